@@ -1,0 +1,242 @@
+"""The symbolic model, assembled once into CasADi Functions that the simulator and the OCP share.
+
+Inputs that change between studies are Function inputs, not constants, so nothing is rebuilt
+per sea state or design:
+
+* ``sea``    = [A0 (m), omega (rad/s), k (rad/m), cos(phi) (-)]        -> :func:`sea_vector`
+* ``design`` = [b_t (N s/m), c_t (N/m), A2 (m^2), A_in (m^2), C_dis (-)] -> :func:`design_vector`
+
+Hull, water, plate area, stroke and resistance are fixed per :class:`Boat` and baked in; the
+Functions are cached per boat (:func:`consistent_model`, :func:`paper_model`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from . import hull as hull_eqs
+from . import resistance as res_eqs
+from . import tank as tank_eqs
+from .parameters import Boat, SeaState, Tank
+from .waves import encounter_frequency, wave_kinematics
+
+SEA_NAMES = ("A0", "omega", "k", "cos_phi")
+DESIGN_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
+
+#: Outputs of the consistent variant, in order (units in :data:`OUTPUT_UNITS`).
+CONSISTENT_OUTPUTS = (
+    "zeta", "zeta_dot", "zeta_ddot", "z_ddot", "Fw", "F_net", "p", "w", "Q_out", "Q_in",
+    "V_j", "zt_dot", "thrust", "resistance", "omega_e", "plate_power", "hydraulic_power",
+    "jet_power", "damper_loss", "outlet_loss", "inlet_loss", "spring_power", "thrust_power",
+)
+#: Outputs of the paper variant, in order.
+PAPER_OUTPUTS = (
+    "zeta", "zeta_dot", "zeta_ddot", "z_ddot", "Fw", "F_net", "zt_dot", "F_r", "V_r",
+    "V_drag", "plate_power", "jet_power", "Fw_zeta", "Fr_zt",
+)
+OUTPUT_UNITS = {
+    "zeta": "m", "zeta_dot": "m/s", "zeta_ddot": "m/s^2", "z_ddot": "m/s^2", "Fw": "N",
+    "F_net": "N", "p": "Pa", "w": "m/s", "Q_out": "m^3/s", "Q_in": "m^3/s", "V_j": "m/s",
+    "zt_dot": "m/s", "thrust": "N", "resistance": "N", "omega_e": "rad/s", "F_r": "N",
+    "V_r": "m/s", "V_drag": "m/s", "Fw_zeta": "N m", "Fr_zt": "N m",
+    **{k: "W" for k in ("plate_power", "hydraulic_power", "jet_power", "damper_loss",
+                        "outlet_loss", "inlet_loss", "spring_power", "thrust_power")},
+}
+
+
+def sea_vector(sea: SeaState) -> np.ndarray:
+    """The ``sea`` input of the model Functions."""
+    return np.array([sea.amplitude, sea.omega, sea.wavenumber, sea.cos_heading])
+
+
+def design_vector(tank: Tank) -> np.ndarray:
+    """The ``design`` input of the model Functions."""
+    return np.array([tank.damping, tank.stiffness, tank.nozzle_area, tank.inlet_area_m2,
+                     tank.discharge_coefficient])
+
+
+def _design(d) -> tank_eqs.TankDesign:
+    return tank_eqs.TankDesign(d[0], d[1], d[2], d[3], d[4])
+
+
+def _boat_key(boat: Boat) -> tuple:
+    return (boat.water, boat.hull, boat.resistance, boat.tank.plate_area, boat.tank.stroke)
+
+
+@dataclass(frozen=True)
+class ConsistentModel:
+    """CasADi Functions of the ``consistent`` variant for one boat.
+
+    ``rhs(x, u, sea, design, blocked, surge) -> (xdot, y)``: exact closed-form orifice law,
+    x = [z, z', z_t, theta, U]; ``blocked`` = 1 while the plate rests on a stop that stops the
+    flow; ``surge`` = 0 holds the speed. y follows :data:`CONSISTENT_OUTPUTS`.
+
+    ``smooth(x, w, theta, U, u, sea, design, eps) -> (xdot, residual, y)``: the form the OCP
+    collocates, x = [z, z', z_t] with the signed orifice velocity w as an algebraic variable
+    and max(., 0) smoothed with width ``eps`` (m/s); ``residual`` = 0 is the force balance.
+    """
+
+    boat: Boat
+    rhs: ca.Function
+    smooth: ca.Function
+
+    def output_index(self, name: str) -> int:
+        """Row of output ``name`` in y."""
+        return CONSISTENT_OUTPUTS.index(name)
+
+
+@dataclass(frozen=True)
+class PaperModel:
+    """CasADi Functions of the ``paper`` variant for one boat.
+
+    ``rhs(x, gate, stop, fw_override, use_override, sea, design, speed0, hydro_force,
+    keep_stop_force, drag_area) -> (xdot, y)`` with x = [z, z', z_t, theta]; the wave is met at
+    the fixed speed ``speed0``. ``gate`` = 1 while the outlet is open, ``stop`` = 1 while the
+    plate rests at H_t; ``hydro_force`` = 1 takes Eq. 12's F_w instead of m(zeta'' - z'');
+    ``keep_stop_force`` = 1 keeps F_r = F_w - c_t z_t on the stop (else 0); ``use_override`` = 1
+    replaces F_w by ``fw_override`` (the crest-mean reading of Eq. 27). y: :data:`PAPER_OUTPUTS`.
+    """
+
+    boat: Boat
+    rhs: ca.Function
+
+    def output_index(self, name: str) -> int:
+        """Row of output ``name`` in y."""
+        return PAPER_OUTPUTS.index(name)
+
+
+def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, amplitude):
+    zeta, zeta_d, zeta_dd = wave_kinematics(theta, amplitude, omega_e)
+    z_dd = hull_eqs.heave_acceleration(boat.hull, z, z_dot, zeta, zeta_d, zeta_dd)
+    return zeta, zeta_d, zeta_dd, z_dd
+
+
+def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, pos, absw, blocked):
+    """Shared algebra of the exact and smooth consistent forms."""
+    rho, a1 = boat.water.density, boat.tank.plate_area
+    dsg = _design(design)
+    omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+    z, z_dot, zt = x3[0], x3[1], x3[2]
+    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+    fw = boat.hull.mass * z_dd  # = a(zeta''-z'') + b(zeta'-z') + c(zeta-z), Eq. 12
+    f_net = fw - dsg.stiffness * zt
+    q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
+    free = 1.0 - blocked
+    q_out, q_in = free * q_out, free * q_in
+    p = free * 0.5 * rho * w * absw(w)
+    zt_dot = (q_out - q_in) / a1
+    thrust = rho * q_out * v_j - rho * q_in * speed
+    drag = res_eqs.resistance(boat, speed)
+    jet = 0.5 * rho * q_out * v_j**2
+    y = {
+        "zeta": zeta, "zeta_dot": zeta_d, "zeta_ddot": zeta_dd, "z_ddot": z_dd, "Fw": fw,
+        "F_net": f_net, "p": p, "w": w, "Q_out": q_out, "Q_in": q_in, "V_j": v_j,
+        "zt_dot": zt_dot, "thrust": thrust, "resistance": drag, "omega_e": omega_e,
+        "plate_power": fw * zt_dot, "hydraulic_power": p * (q_out - q_in), "jet_power": jet,
+        "damper_loss": dsg.damping * zt_dot**2, "outlet_loss": p * q_out - jet,
+        "inlet_loss": -p * q_in, "spring_power": dsg.stiffness * zt * zt_dot,
+        "thrust_power": thrust * speed,
+    }
+    xdot = ca.vertcat(z_dot, z_dd, zt_dot)
+    return xdot, y, f_net, dsg
+
+
+@lru_cache(maxsize=16)
+def _consistent_model(key: tuple) -> ConsistentModel:
+    water, hull, resistance, plate_area, stroke = key
+    boat = Boat(water=water, hull=hull, resistance=resistance)
+    boat = boat.with_tank(length=plate_area / boat.tank.beam, stroke=stroke)
+    x = ca.SX.sym("x", 5)
+    u = ca.SX.sym("u", 2)
+    sea = ca.SX.sym("sea", 4)
+    design = ca.SX.sym("design", 5)
+    blocked = ca.SX.sym("blocked")
+    surge = ca.SX.sym("surge")
+    speed, theta = x[4], x[3]
+    omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+    f_net = boat.hull.mass * _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea[0])[3] \
+        - design[1] * x[2]
+    w = tank_eqs.consistent_orifice_velocity(_design(design), plate_area, water.density,
+                                             f_net, u[0], u[1])
+    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, design,
+                                       None, ca.fabs, blocked)
+    surge_mass = hull.mass * (1.0 + resistance.surge_added_mass_fraction)
+    u_dot = surge * (y["thrust"] - y["resistance"]) / surge_mass
+    xdot = ca.vertcat(xdot3, omega_e, u_dot)
+    yv = ca.vertcat(*[y[n] for n in CONSISTENT_OUTPUTS])
+    rhs = ca.Function("consistent_rhs", [x, u, sea, design, blocked, surge], [xdot, yv],
+                      ["x", "u", "sea", "design", "blocked", "surge"], ["xdot", "y"])
+
+    x3 = ca.SX.sym("x", 3)
+    ws = ca.SX.sym("w")
+    th = ca.SX.sym("theta")
+    us = ca.SX.sym("U")
+    eps = ca.SX.sym("eps")
+    pos = lambda v: tank_eqs.smooth_pos(v, eps)  # noqa: E731
+    absw = lambda v: ca.sqrt(v * v + eps * eps)  # noqa: E731
+    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, design, pos,
+                                                 absw, 0.0)
+    resid = tank_eqs.consistent_residual(dsg, plate_area, water.density, f_net_s, ws, u[0],
+                                         u[1], pos, absw)
+    ysv = ca.vertcat(*[ys[n] for n in CONSISTENT_OUTPUTS])
+    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, design, eps],
+                         [xdot_s, resid, ysv],
+                         ["x", "w", "theta", "U", "u", "sea", "design", "eps"],
+                         ["xdot", "residual", "y"])
+    return ConsistentModel(boat, rhs, smooth)
+
+
+def consistent_model(boat: Boat) -> ConsistentModel:
+    """The consistent-variant Functions for ``boat`` (built once per hull/water/plate)."""
+    return _consistent_model(_boat_key(boat))
+
+
+@lru_cache(maxsize=16)
+def _paper_model(key: tuple) -> PaperModel:
+    water, hull, resistance, plate_area, stroke = key
+    boat = Boat(water=water, hull=hull, resistance=resistance)
+    rho = water.density
+    x = ca.SX.sym("x", 4)
+    gate, stop = ca.SX.sym("gate"), ca.SX.sym("stop")
+    fw_over, use_over = ca.SX.sym("fw_override"), ca.SX.sym("use_override")
+    sea, design = ca.SX.sym("sea", 4), ca.SX.sym("design", 5)
+    speed0, hydro, keep = ca.SX.sym("speed0"), ca.SX.sym("hydro_force"), ca.SX.sym("keep")
+    drag_area = ca.SX.sym("drag_area")
+    dsg = _design(design)
+    omega_e = encounter_frequency(sea[1], sea[2], speed0, sea[3])
+    z, z_dot, zt, theta = x[0], x[1], x[2], x[3]
+    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+    fw_rel = hull.mass * (zeta_dd - z_dd)  # Eq. 27's integrand m d2(zeta - z)/dt2
+    fw_hyd = hull.added_mass * (zeta_dd - z_dd) + hull.damping * (zeta_d - z_dot) \
+        + hull.stiffness * (zeta - z)  # Eq. 12
+    fw = ca.if_else(use_over > 0.5, fw_over, ca.if_else(hydro > 0.5, fw_hyd, fw_rel))
+    f_net = fw - dsg.stiffness * zt
+    moving = gate * (1.0 - stop)
+    zt_dot = moving * tank_eqs.paper_plate_velocity(dsg, plate_area, rho, f_net)
+    f_r_moving = tank_eqs.paper_jet_force(dsg, plate_area, rho, zt_dot)
+    f_r = ca.if_else(stop > 0.5, gate * keep * ca.fmax(f_net, 0.0), f_r_moving)
+    v_r = ca.sqrt(2.0 * f_r / (rho * dsg.nozzle_area))
+    v_drag = res_eqs.paper_drag_speed(f_r, rho, drag_area)
+    y = {
+        "zeta": zeta, "zeta_dot": zeta_d, "zeta_ddot": zeta_dd, "z_ddot": z_dd, "Fw": fw,
+        "F_net": f_net, "zt_dot": zt_dot, "F_r": f_r, "V_r": v_r, "V_drag": v_drag,
+        "plate_power": fw * zt_dot, "jet_power": 0.5 * rho * dsg.nozzle_area * v_r**3,
+        "Fw_zeta": fw * zeta, "Fr_zt": f_r * zt,
+    }
+    xdot = ca.vertcat(z_dot, z_dd, zt_dot, omega_e)
+    yv = ca.vertcat(*[y[n] for n in PAPER_OUTPUTS])
+    rhs = ca.Function("paper_rhs",
+                      [x, gate, stop, fw_over, use_over, sea, design, speed0, hydro, keep,
+                       drag_area], [xdot, yv],
+                      ["x", "gate", "stop", "fw_override", "use_override", "sea", "design",
+                       "speed0", "hydro_force", "keep_stop_force", "drag_area"],
+                      ["xdot", "y"])
+    return PaperModel(boat, rhs)
+
+
+def paper_model(boat: Boat) -> PaperModel:
+    """The paper-variant Functions for ``boat`` (built once per hull/water/plate)."""
+    return _paper_model(_boat_key(boat))

@@ -1,0 +1,65 @@
+"""Wave-power metrics and the energy audit (spec section 6).
+
+Incident power per metre of crest (deep water, regular wave): J = rho g^2 H^2 T / (32 pi), W/m.
+Over the beam J B; heave capture-width limit J lambda / (2 pi) (a point absorber in heave).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .parameters import Boat, SeaState
+
+
+def incident_power_per_metre(sea: SeaState, water_density: float) -> float:
+    """J = rho g^2 H^2 T / (32 pi), W/m (T = 1/f, the wave's own period)."""
+    g = sea.gravity
+    return water_density * g**2 * sea.height**2 / sea.frequency_hz / (32.0 * math.pi)
+
+
+def wave_power_figures(boat: Boat, sea: SeaState) -> dict[str, float]:
+    """J (W/m), J B (W) and the heave limit J lambda/2pi (W) for ``sea``."""
+    j = incident_power_per_metre(sea, boat.water.density)
+    return {"incident_power_W_per_m": j, "incident_power_beam_W": j * boat.hull.beam,
+            "heave_capture_limit_W": j * sea.wavelength / (2.0 * math.pi)}
+
+
+def period_mean(t: np.ndarray, values: np.ndarray) -> float:
+    """Trapezoidal mean of samples over [t[0], t[-1]]."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(values, dtype=float)
+    return float(np.trapezoid(v, t) / (t[-1] - t[0]))
+
+
+#: Terms of the consistent audit: plate power = spring + damper + hydraulic;
+#: hydraulic = jet + outlet orifice loss + inlet loss.
+AUDIT_TERMS = ("plate_power", "spring_power", "damper_loss", "hydraulic_power", "jet_power",
+               "outlet_loss", "inlet_loss", "thrust_power")
+
+
+def consistent_energy_audit(means: dict[str, float], spring_energy_change_W: float = 0.0
+                            ) -> dict[str, float]:
+    """Energy balance of the consistent variant from period-mean powers (W).
+
+    ``spring_energy_change_W`` is the change of spring energy over the window divided by its
+    length (zero over an exact period). Returns the terms and ``balance_error_rel``: the relative
+    residual of plate power = damper + jet + orifice losses + spring storage.
+    """
+    out = {k: float(means[k]) for k in AUDIT_TERMS}
+    sinks = (out["damper_loss"] + out["jet_power"] + out["outlet_loss"] + out["inlet_loss"]
+             + spring_energy_change_W)
+    scale = max(abs(out["plate_power"]), 1e-300)
+    out["dissipated_and_jet_W"] = sinks
+    out["balance_error_rel"] = abs(out["plate_power"] - sinks) / scale
+    return out
+
+
+def paper_energy_audit(means: dict[str, float], boat: Boat, sea: SeaState) -> dict[str, float]:
+    """What the paper's jet force implies: jet power over plate work, P over incident power."""
+    fig = wave_power_figures(boat, sea)
+    plate = float(means["plate_power"])
+    jet = float(means["jet_power"])
+    return {"plate_power_W": plate, "jet_power_W": jet,
+            "jet_over_plate": jet / plate if plate > 0 else float("nan"),
+            "area_ratio_A1_over_A2": boat.tank.plate_area / boat.tank.nozzle_area, **fig}

@@ -1,0 +1,201 @@
+"""Typed, frozen, documented parameters (SI units throughout).
+
+Values are the paper's Table 1 (hull, tank) and the spec's defaults for the parts the paper
+leaves open (discharge coefficient, form factor, ...). Knots and degrees are converted at the
+edge: :func:`knots_to_m_s` is the one place a knot becomes a metre per second.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+
+from .errors import InputError, require_positive, require_range
+
+KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
+
+
+def knots_to_m_s(knots: float) -> float:
+    """Convert a speed in knots to m/s."""
+    return knots * KNOT_M_S
+
+
+@dataclass(frozen=True)
+class Water:
+    """Sea water and gravity."""
+
+    density: float = 1025.0  #: rho, kg/m^3
+    gravity: float = 9.81  #: g, m/s^2 (the paper's wavelengths follow from 9.81)
+    kinematic_viscosity: float = 1.19e-6  #: nu, m^2/s
+
+
+@dataclass(frozen=True)
+class Hull:
+    """Heave coefficients and main dimensions of the hull (paper Table 1, Eqs. 4-6)."""
+
+    mass: float = 4397.932  #: m, kg (displacement)
+    added_mass: float = 607.377  #: a, kg (heave added mass, Eq. 4)
+    damping: float = 2002.124  #: b, N s/m (= 2 * 0.2 * (m + a), Eq. 5)
+    stiffness: float = 162194.42  #: c, N/m (= rho g A_wl, Eq. 6)
+    length: float = 7.13  #: L, m (waterline length)
+    beam: float = 2.26  #: B, m (waterline beam)
+    draft: float = 0.5  #: d, m
+
+    def waterplane_area(self, water: Water) -> float:
+        """A_wl = c / (rho g), m^2."""
+        return self.stiffness / (water.density * water.gravity)
+
+    def displaced_volume(self, water: Water) -> float:
+        """Displaced volume m / rho, m^3."""
+        return self.mass / water.density
+
+    def wetted_surface(self, water: Water) -> float:
+        """Mumford's wetted surface S = 1.7 L d + V / d, m^2 (about 14.6 m^2)."""
+        return 1.7 * self.length * self.draft + self.displaced_volume(water) / self.draft
+
+
+@dataclass(frozen=True)
+class Tank:
+    """The wave actuator: plate, stroke, springs, damper, nozzle and inlet (Table 1, section 4)."""
+
+    length: float = 5.0  #: L_t, m
+    beam: float = 2.0  #: B_t, m
+    stroke: float = 0.5  #: H_t, m (plate travel, 0 <= z_t <= H_t)
+    nozzle_radius: float = 0.1  #: r, m (outlet / thrust nozzle)
+    damping: float = 20.0  #: b_t, N s/m
+    stiffness: float = 20.0  #: c_t, N/m
+    discharge_coefficient: float = 0.97  #: C_dis (section 2.4 gives 0.95-0.99)
+    inlet_area: float | None = None  #: A_in, m^2; None means equal to the nozzle area
+
+    def __post_init__(self) -> None:
+        for name in ("length", "beam", "stroke", "nozzle_radius"):
+            require_positive(f"tank.{name}", getattr(self, name))
+        for name in ("damping", "stiffness"):
+            if not getattr(self, name) >= 0.0:
+                raise InputError(f"tank.{name}", ">= 0", getattr(self, name))
+        require_range("tank.discharge_coefficient", self.discharge_coefficient, 1e-3, 1.0)
+        if self.inlet_area is not None:
+            require_positive("tank.inlet_area", self.inlet_area)
+
+    @property
+    def plate_area(self) -> float:
+        """A1 = L_t B_t, m^2."""
+        return self.length * self.beam
+
+    @property
+    def nozzle_area(self) -> float:
+        """A2 = pi r^2, m^2."""
+        return math.pi * self.nozzle_radius**2
+
+    @property
+    def inlet_area_m2(self) -> float:
+        """A_in, m^2 (the nozzle area unless set)."""
+        return self.nozzle_area if self.inlet_area is None else self.inlet_area
+
+
+@dataclass(frozen=True)
+class Resistance:
+    """Calm-water resistance and surge inertia of the consistent variant (spec section 4b)."""
+
+    form_factor: float = 0.1  #: k_f, -
+    residuary_coefficient: float = 0.0  #: C_R, - (on the waterplane area)
+    surge_added_mass_fraction: float = 0.05  #: a_11 / m, -
+    min_reynolds: float = 1.0e5  #: the ITTC-57 line is evaluated at Re >= this, -
+
+
+@dataclass(frozen=True)
+class Boat:
+    """Everything the physics needs except the sea state: water, hull, tank, resistance."""
+
+    water: Water = field(default_factory=Water)
+    hull: Hull = field(default_factory=Hull)
+    tank: Tank = field(default_factory=Tank)
+    resistance: Resistance = field(default_factory=Resistance)
+
+    def with_tank(self, **changes: float | None) -> "Boat":
+        """A copy with some tank fields replaced (e.g. ``stiffness=40.0``)."""
+        return replace(self, tank=replace(self.tank, **changes))
+
+    def as_dict(self) -> dict:
+        """Nested plain dict of every parameter (for JSON output)."""
+        return asdict(self)
+
+
+#: Breaking limit of deep-water regular waves, H / lambda (section 2.2).
+BREAKING_STEEPNESS = 0.1412
+
+
+@dataclass(frozen=True)
+class SeaState:
+    """A regular deep-water wave: height H (m), frequency f (Hz), heading (deg, 180 = head seas).
+
+    Validated on construction: H > 0, f > 0, H / lambda < 0.1412.
+    """
+
+    height: float  #: H, m (crest to trough)
+    frequency_hz: float  #: f, Hz
+    heading_deg: float = 180.0  #: phi, deg (180 = head seas)
+    gravity: float = 9.81  #: g, m/s^2
+
+    def __post_init__(self) -> None:
+        require_positive("height", self.height)
+        require_positive("frequency", self.frequency_hz)
+        require_range("heading", self.heading_deg, -360.0, 360.0)
+        steep = self.steepness
+        if steep >= BREAKING_STEEPNESS:
+            raise InputError(
+                "height",
+                f"such that H/lambda < {BREAKING_STEEPNESS} (breaking limit; here lambda = "
+                f"{self.wavelength:.3f} m, so H < {BREAKING_STEEPNESS * self.wavelength:.3f} m)",
+                self.height,
+            )
+
+    @property
+    def amplitude(self) -> float:
+        """A0 = H / 2, m."""
+        return 0.5 * self.height
+
+    @property
+    def omega(self) -> float:
+        """Wave angular frequency omega = 2 pi f, rad/s."""
+        return 2.0 * math.pi * self.frequency_hz
+
+    @property
+    def wavenumber(self) -> float:
+        """Deep-water wavenumber k = omega^2 / g, rad/m."""
+        return self.omega**2 / self.gravity
+
+    @property
+    def wavelength(self) -> float:
+        """lambda = 2 pi / k, m."""
+        return 2.0 * math.pi / self.wavenumber
+
+    @property
+    def steepness(self) -> float:
+        """H / lambda, -."""
+        return self.height / self.wavelength
+
+    @property
+    def cos_heading(self) -> float:
+        """cos(phi), -."""
+        return math.cos(math.radians(self.heading_deg))
+
+    def encounter_frequency(self, speed: float) -> float:
+        """omega_e = omega - k U cos(phi), rad/s (Eq. 11); raises if omega_e <= 0."""
+        we = self.omega - self.wavenumber * speed * self.cos_heading
+        if not we > 0.0:
+            raise InputError(
+                "speed",
+                f"such that the encounter frequency is > 0 (a following sea overtaken by the "
+                f"boat; here omega_e = {we:.4g} rad/s at U = {speed:g} m/s)",
+                speed,
+            )
+        return we
+
+    def encounter_period(self, speed: float) -> float:
+        """T_e = 2 pi / omega_e, s."""
+        return 2.0 * math.pi / self.encounter_frequency(speed)
+
+    def as_dict(self) -> dict:
+        """The spec's JSON form: height_m, frequency_hz, heading_deg."""
+        return {"height_m": self.height, "frequency_hz": self.frequency_hz,
+                "heading_deg": self.heading_deg}
