@@ -1,0 +1,57 @@
+"""``wave-ocp``: one entry point, one module per sub-command (``wave_ocp/cmd_*.py``).
+
+Each command module defines ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``.
+Bad input anywhere raises :class:`models.errors.InputError`; it becomes one line on stderr and
+exit code 2, never a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from models.errors import InputError
+
+COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with the project's one-line error convention (exit code 2)."""
+
+    def error(self, message: str) -> None:  # noqa: D401
+        print(f"wave-ocp: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Parser with every available sub-command."""
+    parser = _Parser(prog="wave-ocp", description="Optimal control of wave-actuator boats.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMANDS:
+        try:
+            mod = importlib.import_module(f"wave_ocp.cmd_{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"wave_ocp.cmd_{name}":
+                continue
+            raise
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``wave-ocp``; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args._run(args) or 0)
+    except InputError as exc:
+        print(f"wave-ocp: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("wave-ocp: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
