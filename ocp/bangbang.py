@@ -1,0 +1,121 @@
+"""From relaxed openings to a bang-bang valve timing, and back to stages for the polish.
+
+A relaxed optimum has openings in [0, 1] per interval. Each valve is read as open where its
+opening is >= 0.5; a fractional interval next to a switch moves the switch inside it so that
+the open time is kept (opening u over an interval of length h adds u h of open time). The
+timing then becomes a sequence of stages with fixed 0/1 openings whose durations the
+switching-time polish optimises.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+VALVES = ("outlet", "inlet")
+MIN_STAGE = 1e-6  #: stages shorter than this (in tau) are dropped
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Switch instants (tau in [0, 1)) of each valve: sorted (tau, new_state) per valve, and
+    the state at tau = 0."""
+
+    events: tuple[tuple[tuple[float, int], ...], ...]
+    initial: tuple[int, ...]
+
+    def state_at(self, tau: float) -> tuple[int, ...]:
+        """Openings (0/1) of every valve at ``tau`` (in [0, 1))."""
+        out = []
+        for ev, s0 in zip(self.events, self.initial):
+            s = s0
+            for t, new in ev:
+                if t <= tau:
+                    s = new
+            out.append(s)
+        return tuple(out)
+
+
+def valve_events(u: np.ndarray, threshold: float = 0.5) -> tuple[list[tuple[float, int]], int]:
+    """Switches (tau, new_state) of one valve from per-interval openings ``u`` on a uniform
+    grid of len(u) intervals, and its state at tau = 0 (cyclic)."""
+    n = len(u)
+    h = 1.0 / n
+    on = u >= threshold
+    ev: list[tuple[float, int]] = []
+    for k in range(n):
+        prev = (k - 1) % n
+        if on[k] == on[prev]:
+            continue
+        if on[k]:  # opens in interval k: shift by the fractions of k and of the one before
+            t = k * h + (1.0 - u[k]) * h - u[prev] * h
+        else:  # closes at the start of k
+            t = k * h - (1.0 - u[prev]) * h + u[k] * h
+        ev.append((t % 1.0, 1 if on[k] else 0))
+    ev.sort()
+    return ev, int(on[0]) if not ev else _state_at_zero(ev)
+
+
+def _state_at_zero(ev: list[tuple[float, int]]) -> int:
+    """The state before the first switch is the one the last switch set."""
+    return 1 - ev[0][1] if len(ev) else 0
+
+
+def timing_from_relaxed(controls: np.ndarray) -> Timing:
+    """Timing of every valve from relaxed openings (n_intervals x n_valves)."""
+    evs, init = [], []
+    for j in range(controls.shape[1]):
+        ev, s0 = valve_events(np.asarray(controls[:, j], dtype=float))
+        if not ev:
+            s0 = int(np.mean(controls[:, j]) >= 0.5)
+        evs.append(tuple(ev))
+        init.append(s0)
+    return Timing(tuple(evs), tuple(init))
+
+
+def stages_from_timing(timing: Timing, intervals: int, min_intervals: int = 2
+                       ) -> tuple[tuple[tuple[int, tuple[float, ...]], ...], np.ndarray]:
+    """Stages (intervals, fixed openings) between consecutive switches of any valve, and their
+    durations (tau). Intervals are shared out in proportion to the durations."""
+    cuts = sorted({0.0, 1.0, *[t for ev in timing.events for t, _ in ev]})
+    bounds = [cuts[0]]
+    for c in cuts[1:]:
+        if c - bounds[-1] > MIN_STAGE:
+            bounds.append(c)
+    bounds[-1] = 1.0
+    durs = np.diff(bounds)
+    stages = []
+    for a, d in zip(bounds[:-1], durs):
+        state = timing.state_at(a + 0.5 * d)
+        n = max(min_intervals, int(round(intervals * d)))
+        stages.append((n, tuple(float(s) for s in state)))
+    return tuple(stages), durs
+
+
+def timing_from_stages(stages, durations: np.ndarray) -> Timing:
+    """The valve timing a polished stage sequence implements."""
+    starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])
+    keep = np.asarray(durations) > MIN_STAGE
+    ctrl = np.array([st[1] for st in stages], dtype=int)[keep]
+    starts = starts[keep]
+    evs, init = [], []
+    for j in range(ctrl.shape[1]):
+        ev = [(float(starts[i]), int(ctrl[i, j])) for i in range(len(starts))
+              if ctrl[i, j] != ctrl[i - 1, j]]
+        evs.append(tuple(ev))
+        init.append(int(ctrl[0, j]))
+    return Timing(tuple(evs), tuple(init))
+
+
+def open_intervals(timing: Timing, valve: int) -> list[tuple[float, float]]:
+    """(open, close) pairs in tau of one valve; close < open means the arc wraps past 1."""
+    ev = list(timing.events[valve])
+    if not ev:
+        return [(0.0, 1.0)] if timing.initial[valve] else []
+    opens = [t for t, s in ev if s == 1]
+    closes = [t for t, s in ev if s == 0]
+    out = []
+    for o in opens:
+        later = [c for c in closes if c > o]
+        out.append((o, later[0] if later else closes[0]))
+    return out

@@ -1,0 +1,94 @@
+"""Point models: the dynamics the transcription collocates, one point at a time.
+
+Each point model maps (x, z, theta, U, u, design, p) to (xdot in physical time, algebraic
+residuals, outputs). ``p`` is the NLP parameter vector (:data:`PARAM_NAMES`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+
+from models import Boat
+from models.dynamics import CONSISTENT_OUTPUTS, consistent_model, paper_model
+from models.tank import smooth_pos
+
+#: NLP parameters: sea state, fixed tank data, smoothing width, objective scaling, penalties.
+PARAM_NAMES = ("A0", "omega", "k", "cos_phi", "b_t", "C_dis", "A_in_fixed", "inlet_tied",
+               "eps", "obj_scale", "u_reg", "zt_reg", "drag_area")
+PI = PARAM_NAMES.index
+
+#: Residuals of the force balance are scaled by this (1/N), so that they read in ~10 kPa.
+RESIDUAL_SCALE = 1e-4
+
+PAPER_OUTPUTS = ("Fw", "F_net", "F_r", "V_drag")
+
+
+def sea_of(p):
+    """The ``sea`` input of the model Functions from the NLP parameters."""
+    return ca.vertcat(p[PI("A0")], p[PI("omega")], p[PI("k")], p[PI("cos_phi")])
+
+
+def omega_e_of(p, speed):
+    """Encounter frequency omega - k U cos(phi), rad/s."""
+    return p[PI("omega")] - p[PI("k")] * speed * p[PI("cos_phi")]
+
+
+@dataclass(frozen=True)
+class PointModel:
+    """Sizes and names of one variant's collocated dynamics."""
+
+    variant: str
+    n_x: int
+    n_z: int
+    n_u: int
+    outputs: tuple[str, ...]
+    state_names: tuple[str, ...]
+    stroke: float  #: H_t, m
+    boat: Boat
+
+    def evaluate(self, x, z, theta, speed, u, c_t, radius, p):
+        """(xdot, residual, y) at one point; c_t in N/m, radius in m."""
+        if self.variant == "consistent":
+            return _consistent_point(self.boat, x, z, theta, speed, u, c_t, radius, p)
+        return _paper_point(self.boat, x, theta, speed, u, c_t, radius, p, self.stroke)
+
+
+def point_model(boat: Boat, variant: str) -> PointModel:
+    """The point model of ``variant`` for ``boat``."""
+    if variant == "consistent":
+        return PointModel("consistent", 3, 1, 2, CONSISTENT_OUTPUTS, ("z", "z_dot", "zt"),
+                          boat.tank.stroke, boat)
+    return PointModel("paper", 2, 0, 1, PAPER_OUTPUTS, ("z", "z_dot"), boat.tank.stroke, boat)
+
+
+def design_of(c_t, radius, p):
+    """[b_t, c_t, A2, A_in, C_dis] with A_in tied to A2 when ``inlet_tied`` = 1."""
+    a2 = math.pi * radius**2
+    tied = p[PI("inlet_tied")]
+    a_in = tied * a2 + (1.0 - tied) * p[PI("A_in_fixed")]
+    return ca.vertcat(p[PI("b_t")], c_t, a2, a_in, p[PI("C_dis")])
+
+
+def _consistent_point(boat, x, z, theta, speed, u, c_t, radius, p):
+    model = consistent_model(boat)
+    xdot, res, y = model.smooth(x, z[0], theta, speed, u, sea_of(p), design_of(c_t, radius, p),
+                                p[PI("eps")])
+    return xdot, res * RESIDUAL_SCALE, y
+
+
+def _paper_point(boat, x, theta, speed, u, c_t, radius, p, stroke):
+    """Paper variant with the plate resting on its stop (z_t = H_t): F_r = gate F_net+ and
+    V_drag = sqrt(2 F_r / (rho C)), smoothed with width eps (m/s) and 1000 eps (N)."""
+    model = paper_model(boat)
+    x4 = ca.vertcat(x[0], x[1], stroke, theta)
+    xdot, y = model.rhs(x4, 1.0, 1.0, 0.0, 0.0, sea_of(p), design_of(c_t, radius, p), speed,
+                        0.0, 1.0, p[PI("drag_area")])
+    fw = y[model.output_index("Fw")]
+    f_net = y[model.output_index("F_net")]
+    eps = p[PI("eps")]
+    f_r = u[0] * smooth_pos(f_net, 1e3 * eps)
+    rho = boat.water.density
+    v_drag = ca.sqrt(2.0 * f_r / (rho * p[PI("drag_area")]) + eps**2) - eps
+    return xdot[:2], ca.DM.zeros(0, 1), ca.vertcat(fw, f_net, f_r, v_drag)

@@ -1,0 +1,156 @@
+"""Parameters, bounds and initial guesses of the collocated OCP, and one solve call."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from models import Boat, SeaState
+from models.dynamics import consistent_model, sea_vector
+from models.hull import steady_heave
+
+from .config import OcpConfig
+from .points import PARAM_NAMES
+from .transcription import CT_UNIT, PeriodicNlp, Solution
+
+#: Weight of the mid-stroke preference of z_t (a tie-breaker where c_t z_t has no effect), -.
+ZT_REG = 1e-6
+
+GuessFn = Callable[[np.ndarray], dict[str, np.ndarray]]
+
+
+def nlp_parameters(boat: Boat, sea: SeaState, config: OcpConfig, obj_scale: float,
+                   drag_area: float = 1.0) -> np.ndarray:
+    """The NLP parameter vector (:data:`ocp.points.PARAM_NAMES`)."""
+    t = boat.tank
+    vals = {"b_t": t.damping, "C_dis": t.discharge_coefficient,
+            "A_in_fixed": t.inlet_area_m2, "inlet_tied": 1.0 if t.inlet_area is None else 0.0,
+            "eps": config.eps, "obj_scale": obj_scale, "u_reg": config.u_reg,
+            "zt_reg": ZT_REG, "drag_area": drag_area}
+    sv = sea_vector(sea)
+    vals.update(dict(zip(("A0", "omega", "k", "cos_phi"), sv)))
+    return np.array([float(vals[n]) for n in PARAM_NAMES])
+
+
+def max_head_speed(sea: SeaState, margin: float = 0.95) -> float:
+    """Largest speed (m/s) keeping omega_e > 0 (only binding in following seas)."""
+    c = sea.cos_heading
+    return np.inf if c <= 1e-12 else margin * sea.omega / (sea.wavenumber * c)
+
+
+def grid_tau(nlp: PeriodicNlp, durations: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """tau at interval starts (n,) and at collocation points (n, d) for given stage durations."""
+    durations = np.ones(len(nlp.stages)) if durations is None else np.asarray(durations)
+    starts, cols = [], []
+    t0 = 0.0
+    for (n, _), d in zip(nlp.stages, durations):
+        h = d / n
+        for i in range(n):
+            starts.append(t0 + i * h)
+            cols.append(t0 + (i + nlp.col.tau[1:]) * h)
+        t0 += d
+    return np.array(starts), np.array(cols)
+
+
+@dataclass
+class Design:
+    """Speed (m/s), c_t (N/m) and nozzle radius (m): values and bounds."""
+
+    speed: float
+    c_t: float
+    radius: float
+    speed_bounds: tuple[float, float]
+    c_t_bounds: tuple[float, float]
+    radius_bounds: tuple[float, float]
+
+
+def bounds_and_guess(nlp: PeriodicNlp, design: Design, guess: GuessFn,
+                     durations: np.ndarray | None = None,
+                     control_bounds: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+                     | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lbx, ubx, x0). ``guess(tau)`` returns the model's states, 'w' and 'u_out'/'u_in'
+    ('gate' for the paper variant) at the phases 2 pi tau."""
+    n = nlp.n_x
+    lbx, ubx, x0 = np.full(n, -np.inf), np.full(n, np.inf), np.zeros(n)
+    m = nlp.model
+    names = m.state_names
+    st_lo = {"z": -20.0, "z_dot": -50.0, "zt": 0.0}
+    st_hi = {"z": 20.0, "z_dot": 50.0, "zt": m.stroke}
+    lo = np.array([st_lo[k] for k in names])
+    hi = np.array([st_hi[k] for k in names])
+    starts, cols = grid_tau(nlp, durations)
+    gs = guess(starts)
+    gc = guess(cols.ravel())
+    ix, ixc = nlp.index("X"), nlp.index("Xc")
+    for r, k in enumerate(names):
+        lbx[ix[:, r]], ubx[ix[:, r]] = lo[r], hi[r]
+        lbx[ixc[:, r]], ubx[ixc[:, r]] = lo[r], hi[r]
+        x0[ix[:, r]] = gs[k]
+        x0[ixc[:, r]] = gc[k]
+    if m.n_z:
+        iz = nlp.index("Z")
+        lbx[iz[:, 0]], ubx[iz[:, 0]] = -100.0, 100.0
+        x0[iz[:, 0]] = gc["w"]
+    iu = nlp.index("U")
+    if iu.size:
+        ist = [s for s, (nn, _) in enumerate(nlp.stages) for _ in range(nn)]
+        mask = np.array([nlp.stages[s][1] is None for s in ist])
+        ustarts = starts[mask]
+        gu = guess(cols[mask].mean(axis=1))
+        cnames = ("u_out", "u_in") if m.variant == "consistent" else ("gate",)
+        ulo, uhi = (np.zeros((len(ustarts), m.n_u)), np.ones((len(ustarts), m.n_u))) \
+            if control_bounds is None else control_bounds(ustarts)
+        for r, k in enumerate(cnames):
+            lbx[iu[:, r]], ubx[iu[:, r]] = ulo[:, r], uhi[:, r]
+            x0[iu[:, r]] = np.clip(gu[k], ulo[:, r], uhi[:, r])
+    for grp, val, (blo, bhi), scale in (
+            ("speed", design.speed, design.speed_bounds, 1.0),
+            ("ct", design.c_t, design.c_t_bounds, CT_UNIT),
+            ("radius", design.radius, design.radius_bounds, 1.0)):
+        i = nlp.index(grp)[0, 0]
+        lbx[i], ubx[i] = blo / scale, bhi / scale
+        x0[i] = np.clip(val, blo, bhi) / scale
+    if nlp.free_durations:
+        idur = nlp.index("dur")[0]
+        lbx[idur], ubx[idur] = 0.0, 1.0
+        x0[idur] = durations
+    return lbx, ubx, x0
+
+
+def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: float,
+                   schedule, zt_level: float | None = None) -> GuessFn:
+    """Quasi-steady guess: hull in closed-form steady state, z_t at mid-stroke, w from the
+    exact orifice law with the schedule's openings (used when no simulation is given)."""
+    we = sea.encounter_frequency(speed)
+    zt0 = 0.5 * boat.tank.stroke if zt_level is None else zt_level
+    model = consistent_model(boat)
+    b2 = boat.with_tank(stiffness=c_t, nozzle_radius=radius)
+    from models.dynamics import design_vector  # local: keeps the module import light
+    dv = design_vector(b2.tank)
+    sv = sea_vector(sea)
+
+    def fn(tau: np.ndarray) -> dict[str, np.ndarray]:
+        th = 2.0 * np.pi * np.asarray(tau, dtype=float)
+        z, zd, _ = steady_heave(boat.hull, sea.amplitude, we, th)
+        uo, ui = schedule.sample(th)
+        x = np.vstack([z, zd, np.full_like(z, zt0), th, np.full_like(z, speed)])
+        u = np.vstack([uo, ui])
+        _, y = model.rhs.map(len(th))(x, u, sv, dv, 0.0, 0.0)
+        w = np.asarray(y)[model.output_index("w")]
+        return {"z": z, "z_dot": zd, "zt": np.full_like(z, zt0), "w": w, "u_out": uo,
+                "u_in": ui, "gate": uo}
+
+    return fn
+
+
+def run(nlp: PeriodicNlp, p: np.ndarray, bounds: tuple[np.ndarray, np.ndarray, np.ndarray],
+        config: OcpConfig, thrust_lb: float, warm: Solution | None = None) -> Solution:
+    """One IPOPT solve with the configuration's options (warm from ``warm`` when given)."""
+    lbx, ubx, x0 = bounds
+    if warm is not None:
+        return nlp.solve(p, lbx, ubx, warm.x, thrust_lb, warm.lam_x, warm.lam_g,
+                         config.max_iter, config.tol, config.print_level)
+    return nlp.solve(p, lbx, ubx, x0, thrust_lb, max_iter=config.max_iter, tol=config.tol,
+                     print_level=config.print_level)

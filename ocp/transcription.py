@@ -1,0 +1,265 @@
+"""Direct collocation of the periodic OCP over one encounter period (spec section 5).
+
+Time is scaled to tau in [0, 1]: theta = 2 pi tau, t = T_e tau, T_e = 2 pi / omega_e(U), so
+dx/dtau = T_e xdot and the period moves with the speed U when U is free. The period is split
+into *stages*; stage s covers ``intervals`` collocation intervals of equal length and lasts
+Delta_s in tau (fixed to 1 for the single-stage relaxed problem, decision variables summing to
+1 for the switching-time polish). Each interval carries the states at its start and at the
+``degree`` collocation points, the algebraic orifice velocity w at the collocation points and,
+on stages with free controls, piecewise-constant openings. The state at the end of the last
+interval equals the first (periodicity, which for z_t is the volume balance).
+
+Decision variables (besides those): U (m/s), c_t (kN/m) and the nozzle radius (m); any of them
+is fixed by equal bounds, so one NLP serves fixed and free designs alike. Sea state, fixed
+tank data, smoothing and penalty weights are NLP parameters (:data:`ocp.points.PARAM_NAMES`):
+the NLP is built once per structure, in SX, and re-solved for any sea state.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from models import Boat
+from models.resistance import resistance
+
+from .collocation import collocation
+from .points import PARAM_NAMES, PI, PointModel, omega_e_of
+
+THRUST_SCALE = 1e-2  #: scaling of the mean-thrust constraint, 1/N
+CT_UNIT = 1e3  #: c_t decision variable unit, N/m
+
+#: One stage: (number of intervals, fixed openings or None for free per-interval openings).
+Stage = tuple[int, tuple[float, ...] | None]
+
+
+@dataclass
+class Solution:
+    """Raw result of one NLP solve."""
+
+    x: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    f: float
+    status: str
+    success: bool
+    iterations: int
+    solve_time_s: float
+    max_constraint_violation: float
+    p: np.ndarray
+    extra: dict = field(default_factory=dict)
+
+
+class PeriodicNlp:
+    """The collocated periodic OCP of one structure; build once, solve many times."""
+
+    def __init__(self, model: PointModel, stages: tuple[Stage, ...], degree: int, scheme: str,
+                 objective: str, free_durations: bool) -> None:
+        t0 = time.perf_counter()
+        self.model, self.stages, self.degree, self.scheme = model, stages, degree, scheme
+        self.objective, self.free_durations = objective, free_durations
+        self.col = col = collocation(degree, scheme)
+        self._groups: dict[str, list[np.ndarray]] = {}
+        self._syms: list[ca.SX] = []
+        self._n = 0
+        p = ca.SX.sym("p", len(PARAM_NAMES))
+        self.n_p = p.shape[0]
+        speed = self._add("speed", 1)
+        ct = self._add("ct", 1) * CT_UNIT
+        radius = self._add("radius", 1)
+        dur = self._add("dur", len(stages)) if free_durations else ca.DM.ones(len(stages))
+        omega_e = omega_e_of(p, speed)
+        period = 2.0 * math.pi / omega_e
+        nx, nz = model.n_x, model.n_z
+        g, lbg, ubg = [], [], []
+        pts_tau, pts_x, pts_z, pts_u, pts_y, pts_w = [], [], [], [], [], []
+        starts_tau, starts_u = [], []
+        x_first = None
+        x_prev_end = None
+        tau0 = 0.0
+        for s, (n_int, fixed_u) in enumerate(stages):
+            h = dur[s] / n_int
+            for i in range(n_int):
+                xk = self._add("X", nx)
+                if x_first is None:
+                    x_first = xk
+                else:
+                    g.append(x_prev_end - xk)
+                    lbg += [0.0] * nx
+                    ubg += [0.0] * nx
+                uk = self._add("U", model.n_u) if fixed_u is None else ca.DM(fixed_u)
+                tau_k = tau0 + i * h
+                starts_tau.append(tau_k)
+                starts_u.append(uk)
+                xc = [self._add("Xc", nx) for _ in range(degree)]
+                zc = [self._add("Z", nz) for _ in range(degree)] if nz else [ca.DM.zeros(0)] * degree
+                xs = [xk] + xc
+                x_end = col.D[0] * xk
+                for j in range(1, degree + 1):
+                    tau_j = tau_k + col.tau[j] * h
+                    xdot, res, y = model.evaluate(xs[j], zc[j - 1], 2.0 * math.pi * tau_j,
+                                                  speed, uk, ct, radius, p)
+                    xp = sum(col.C[r, j] * xs[r] for r in range(degree + 1))
+                    g.append(xp - h * period * xdot)
+                    lbg += [0.0] * nx
+                    ubg += [0.0] * nx
+                    if nz:
+                        g.append(res)
+                        lbg += [0.0] * nz
+                        ubg += [0.0] * nz
+                    x_end = x_end + col.D[j] * xs[j]
+                    pts_tau.append(tau_j)
+                    pts_x.append(xs[j])
+                    pts_z.append(zc[j - 1])
+                    pts_u.append(uk)
+                    pts_y.append(y)
+                    pts_w.append(h * col.B[j])
+                x_prev_end = x_end
+            tau0 = tau0 + dur[s]
+        g.append(x_prev_end - x_first)  # periodicity
+        lbg += [0.0] * nx
+        ubg += [0.0] * nx
+        if free_durations:
+            g.append(ca.sum1(dur) - 1.0)
+            lbg.append(0.0)
+            ubg.append(0.0)
+        y_mat = ca.horzcat(*pts_y)
+        wq = ca.vertcat(*pts_w)
+        means = ca.mtimes(y_mat, wq)  # period means of every output
+        names = model.outputs
+        self.boat: Boat = model.boat
+        drag = resistance(self.boat, speed)
+        if model.variant == "consistent":
+            mean_thrust = means[names.index("thrust")]
+            power = means[names.index("plate_power")]
+            obj_value = {"speed": speed, "thrust": mean_thrust - drag, "power": power}[objective]
+        else:
+            mean_thrust = means[names.index("F_r")]
+            power = ca.SX(0.0)
+            crest_speed = 2.0 * means[names.index("V_drag")]
+            obj_value = {"speed": crest_speed, "thrust": 2.0 * mean_thrust}[objective]
+        # mean thrust >= R(U) (the speed objective of the consistent variant; else inactive)
+        self._g_thrust = len(lbg)
+        g.append((mean_thrust - drag) * THRUST_SCALE)
+        lbg.append(-np.inf)
+        ubg.append(np.inf)
+        f = -obj_value / p[PI("obj_scale")]
+        free = [(dur[st] / stages[st][0], u) for u, st in zip(starts_u, self._interval_stage())
+                if stages[st][1] is None]
+        if free:
+            f = f + p[PI("u_reg")] * sum(h_ * ca.sum1(u) for h_, u in free)
+        if model.variant == "consistent":
+            # separable (sparse Hessian) mid-stroke preference of z_t
+            dev = (ca.horzcat(*pts_x)[2, :].T - 0.5 * model.stroke) / model.stroke
+            f = f + p[PI("zt_reg")] * ca.dot(wq, dev * dev)
+        v = ca.vertcat(*self._syms)
+        self.n_x = self._n
+        self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
+        self._nlp = {"x": v, "p": p, "f": f, "g": ca.vertcat(*g)}
+        self.points = ca.Function(
+            "points", [v, p],
+            [ca.horzcat(*pts_tau), ca.horzcat(*pts_x), ca.horzcat(*pts_z) if model.n_z else
+             ca.DM.zeros(0, len(pts_tau)), ca.horzcat(*pts_u), y_mat, wq.T, means,
+             ca.horzcat(*starts_tau), ca.horzcat(*starts_u), obj_value, drag, period, dur,
+             mean_thrust, power])
+        self._solvers: dict[tuple, ca.Function] = {}
+        self.build_time_s = time.perf_counter() - t0
+
+    # -- layout -------------------------------------------------------------------------
+    def _add(self, group: str, size: int) -> ca.SX:
+        sym = ca.SX.sym(group, size)
+        self._groups.setdefault(group, []).append(np.arange(self._n, self._n + size))
+        self._syms.append(sym)
+        self._n += size
+        return sym
+
+    def _interval_stage(self) -> list[int]:
+        return [s for s, (n, _) in enumerate(self.stages) for _ in range(n)]
+
+    def index(self, group: str) -> np.ndarray:
+        """Indices of a variable group, one row per block ('X', 'Xc', 'Z', 'U', ...)."""
+        blocks = self._groups.get(group, [])
+        return np.array(blocks, dtype=int) if blocks else np.zeros((0, 0), dtype=int)
+
+    @property
+    def thrust_constraint_row(self) -> int:
+        """Row of the scaled mean-thrust constraint (mean T - R(U)) / 100 N."""
+        return self._g_thrust
+
+    # -- solving ------------------------------------------------------------------------
+    def solver(self, warm: bool, max_iter: int, tol: float, print_level: int = 0) -> ca.Function:
+        """IPOPT on this NLP (created once per option set)."""
+        key = (warm, max_iter, tol, print_level)
+        if key not in self._solvers:
+            opts = {"ipopt.print_level": print_level, "print_time": False,
+                    "ipopt.max_iter": max_iter, "ipopt.tol": tol,
+                    "ipopt.acceptable_iter": 0, "ipopt.sb": "yes",
+                    "ipopt.mu_strategy": "adaptive" if not warm else "monotone",
+                    "error_on_fail": False}
+            if warm:
+                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                             "ipopt.warm_start_bound_push": 1e-8,
+                             "ipopt.warm_start_mult_bound_push": 1e-8,
+                             "ipopt.warm_start_slack_bound_push": 1e-8})
+            self._solvers[key] = ca.nlpsol("ocp", "ipopt", self._nlp, opts)
+        return self._solvers[key]
+
+    def solve(self, p: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, x0: np.ndarray,
+              thrust_lb: float = -np.inf, lam_x0: np.ndarray | None = None,
+              lam_g0: np.ndarray | None = None, max_iter: int = 500, tol: float = 1e-8,
+              print_level: int = 0) -> Solution:
+        """Solve from ``x0`` (warm, with multipliers, when they are given)."""
+        warm = lam_x0 is not None and lam_g0 is not None
+        lbg, ubg = self._lbg.copy(), self._ubg.copy()
+        lbg[self._g_thrust] = thrust_lb
+        solver = self.solver(warm, max_iter, tol, print_level)
+        args = {"x0": x0, "p": p, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+        if warm:
+            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+        t0 = time.perf_counter()
+        out = solver(**args)
+        wall = time.perf_counter() - t0
+        st = solver.stats()
+        x = np.asarray(out["x"]).ravel()
+        gval = np.asarray(out["g"]).ravel()
+        viol = float(max(np.max(np.maximum(lbg - gval, 0.0), initial=0.0),
+                         np.max(np.maximum(gval - ubg, 0.0), initial=0.0),
+                         np.max(np.maximum(lbx - x, 0.0), initial=0.0),
+                         np.max(np.maximum(x - ubx, 0.0), initial=0.0)))
+        status = str(st.get("return_status", "unknown"))
+        return Solution(x=x, lam_x=np.asarray(out["lam_x"]).ravel(),
+                        lam_g=np.asarray(out["lam_g"]).ravel(), f=float(out["f"]),
+                        status=status, success=bool(st.get("success", False))
+                        and status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"),
+                        iterations=int(st.get("iter_count", -1)),
+                        solve_time_s=float(st.get("t_wall_total", wall)),
+                        max_constraint_violation=viol, p=np.asarray(p, dtype=float))
+
+    def evaluate(self, x: np.ndarray, p: np.ndarray) -> dict:
+        """Trajectories at the collocation points and the period figures of a solution."""
+        out = [np.asarray(o) for o in self.points(x, p)]
+        keys = ("tau", "x", "z", "u", "y", "weights", "means", "start_tau", "start_u",
+                "objective", "resistance", "period", "durations", "mean_thrust", "power")
+        res = dict(zip(keys, out))
+        for k in ("tau", "weights", "start_tau", "means", "durations"):
+            res[k] = res[k].ravel()
+        for k in ("objective", "resistance", "period", "mean_thrust", "power"):
+            res[k] = float(res[k].ravel()[0])
+        return res
+
+
+_CACHE: dict[tuple, PeriodicNlp] = {}
+
+
+def get_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, scheme: str,
+            objective: str, free_durations: bool) -> PeriodicNlp:
+    """The NLP of this structure, built on first use and cached."""
+    b = model.boat
+    key = (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, model.variant,
+           stages, degree, scheme, objective, free_durations)
+    if key not in _CACHE:
+        _CACHE[key] = PeriodicNlp(model, stages, degree, scheme, objective, free_durations)
+    return _CACHE[key]

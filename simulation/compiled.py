@@ -1,0 +1,94 @@
+"""Fast numeric calls of small CasADi Functions inside Python integration loops.
+
+An ODE right-hand side is called thousands of times per simulated period; through CasADi's
+Python binding each call costs ~30 us. Here the same Function is generated as C (CasADi's code
+generator), compiled once per machine with the system C compiler into a cache directory and
+called through ctypes with preallocated buffers (~2 us). Where no compiler is available (or
+``WAVE_OCP_NO_JIT=1``), the CasADi Function itself is called: same numbers, only slower.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import threading
+from pathlib import Path
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+
+
+def _cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "wave-actuator-ocp" / "jit"
+
+
+def _fallback(f: ca.Function) -> Callable[..., np.ndarray]:
+    def call(*args: np.ndarray) -> np.ndarray:
+        return np.asarray(f(*args), dtype=float).ravel()
+    return call
+
+
+def compile_function(f: ca.Function) -> Callable[..., np.ndarray]:
+    """A callable ``g(*dense_inputs) -> first output (1-D array)`` equal to ``f``."""
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if os.environ.get("WAVE_OCP_NO_JIT") == "1" or cc is None:
+        return _fallback(f)
+    try:
+        return _compiled_call(f, cc)
+    except (OSError, subprocess.SubprocessError, AttributeError):
+        return _fallback(f)
+
+
+def _compiled_call(f: ca.Function, cc: str) -> Callable[..., np.ndarray]:
+    name = f.name()
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator(f"{name}.c", {"casadi_int": "long long int"})
+        cg.add(f)
+        cg.generate(tmp + os.sep)
+        code = Path(tmp, f"{name}.c").read_text()
+    key = hashlib.sha256((code + ca.__version__).encode()).hexdigest()[:16]
+    cache = _cache_dir()
+    lib = cache / f"{name}_{key}.so"
+    if not lib.exists():
+        cache.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=cache) as tmp:
+            src = Path(tmp, f"{name}.c")
+            src.write_text(code)
+            out = Path(tmp, lib.name)
+            subprocess.run([cc, "-O2", "-fPIC", "-shared", str(src), "-o", str(out), "-lm"],
+                           check=True, capture_output=True, timeout=120)
+            os.replace(out, lib)  # atomic: concurrent processes never see half a library
+    dll = ctypes.CDLL(str(lib))
+    fn = getattr(dll, name)
+    work = getattr(dll, f"{name}_work")
+    sz = [ctypes.c_longlong() for _ in range(4)]
+    work(*[ctypes.byref(s) for s in sz])
+    n_arg, n_res, n_iw, n_w = (max(int(s.value), 1) for s in sz)
+    ins = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+    outs = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
+    dbl_p = ctypes.POINTER(ctypes.c_double)
+    arg = (dbl_p * n_arg)(*[a.ctypes.data_as(dbl_p) for a in ins])
+    res = (dbl_p * n_res)(*[r.ctypes.data_as(dbl_p) for r in outs])
+    iw = (ctypes.c_longlong * n_iw)()
+    w = (ctypes.c_double * n_w)()
+    fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int]
+    fn.restype = ctypes.c_int
+    arg_p, res_p = ctypes.cast(arg, ctypes.c_void_p), ctypes.cast(res, ctypes.c_void_p)
+    iw_p, w_p = ctypes.cast(iw, ctypes.c_void_p), ctypes.cast(w, ctypes.c_void_p)
+
+    lock = threading.Lock()  # the buffers are shared: one call at a time per process thread
+
+    def call(*args: np.ndarray) -> np.ndarray:
+        with lock:
+            for buf, a in zip(ins, args):
+                buf[:] = a
+            fn(arg_p, res_p, iw_p, w_p, 0)
+            return outs[0].copy()
+
+    call._keepalive = (dll, ins, outs, arg, res, iw, w)  # type: ignore[attr-defined]
+    return call

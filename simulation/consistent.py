@@ -1,0 +1,416 @@
+"""Forward simulation of the ``consistent`` variant from the symbolic model.
+
+The compiled CasADi Function of :mod:`models.dynamics` is the right-hand side of a scipy
+``solve_ivp`` integration (DOP853, tight tolerances). Discontinuities are handled exactly by
+restarting the integration at each of them:
+
+* valve switches: events on the wave phase theta at the schedule's breakpoints;
+* stroke stops: events z_t = H_t (moving up) and z_t = 0 (moving down); on the stop the plate
+  rests and the flow that would move it further stops (``blocked``) until the net plate force
+  F_w - c_t z_t changes sign (an event too) or a valve switches.
+
+Energy terms are integrated as quadrature states, so the period means behind the energy audit
+are exact to the integrator's tolerance, not trapezoidal sums across valve jumps.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from models import metrics
+from models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel, consistent_model,
+                             design_vector, sea_vector)
+from models.errors import InputError
+from models.hull import steady_heave
+from models.parameters import Boat, SeaState
+
+from .compiled import compile_function
+from .result import SimulationResult
+from .valves import TWO_PI, PhaseSchedule
+
+#: Outputs integrated exactly over time (quadrature states), one per energy term + thrust.
+QUADRATURES = ("plate_power", "spring_power", "damper_loss", "hydraulic_power", "jet_power",
+               "outlet_loss", "inlet_loss", "thrust", "resistance", "thrust_power",
+               "Q_out", "Q_in")
+STATE_NAMES = ("z", "z_dot", "zt", "theta", "speed")
+RTOL, ATOL = 1e-9, 1e-12
+
+
+@lru_cache(maxsize=16)
+def _compiled(model: ConsistentModel) -> tuple[Callable, Callable]:
+    """Compiled (augmented rhs, net plate force) of (xa, packed params), params =
+    [u(2), sea(4), design(5), blocked, surge]."""
+    xa = ca.SX.sym("xa", 5 + len(QUADRATURES))
+    prm = ca.SX.sym("prm", 13)
+    xdot, y = model.rhs(xa[:5], prm[0:2], prm[2:6], prm[6:11], prm[11], prm[12])
+    q = ca.vertcat(*[y[CONSISTENT_OUTPUTS.index(n)] for n in QUADRATURES])
+    f = ca.Function("aug", [xa, prm], [ca.vertcat(xdot, q)])
+    fnet = ca.Function("fnet", [xa, prm], [y[CONSISTENT_OUTPUTS.index("F_net")]])
+    return compile_function(f), compile_function(fnet)
+
+
+@dataclass
+class _Segment:
+    t0: float
+    t1: float
+    u: tuple[float, float]
+    blocked: float
+
+
+class _Integrator:
+    """Event-driven integration of one configuration (boat, sea, schedule, speed mode)."""
+
+    def __init__(self, boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool) -> None:
+        self.boat, self.sea, self.schedule = boat, sea, schedule
+        self.model = consistent_model(boat)
+        self.f, self.fnet = _compiled(self.model)
+        self.sea_v = sea_vector(sea)
+        self.design_v = design_vector(boat.tank)
+        self.surge = 1.0 if surge else 0.0
+        self.stroke = boat.tank.stroke
+        self.segments: list[_Segment] = []
+        self.events: list[tuple[float, str]] = []
+
+    def _prm(self, u: tuple[float, float], blocked: float) -> np.ndarray:
+        return np.concatenate([u, self.sea_v, self.design_v, [blocked, self.surge]])
+
+    def _blocked(self, xa: np.ndarray, u: tuple[float, float]) -> tuple[float, int]:
+        """(blocked flag, direction of the F_net release event) at a segment start."""
+        fnet = float(self.fnet(xa, self._prm(u, 0.0))[0])
+        tol = 1e-12 * self.stroke
+        if xa[2] >= self.stroke - tol and fnet > 0.0 and u[0] > 0.0:
+            return 1.0, -1
+        if xa[2] <= tol and fnet < 0.0 and u[1] > 0.0:
+            return 1.0, +1
+        return 0.0, 0
+
+    def run(self, xa0: np.ndarray, t0: float, t_end: float,
+            t_eval: np.ndarray | None = None, on_period=None) -> tuple[np.ndarray, list]:
+        """Integrate from (t0, xa0) to t_end; returns the final state and (t, xa) samples.
+
+        ``on_period(t, xa)`` is called at each theta = 2 pi n crossing (a breakpoint of every
+        schedule); it may return True to stop early.
+        """
+        xa, t = np.array(xa0, dtype=float), float(t0)
+        theta_break = self.schedule.next_break(xa[3] + 1e-12 * max(1.0, abs(xa[3])))
+        u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
+        samples: list[tuple[np.ndarray, np.ndarray]] = []
+        stop_requested = False
+        forced: tuple[float, int] | None = None  # a stop reached with no progress
+        while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
+            blocked, release_dir = forced or self._blocked(xa, u)
+            forced = None
+            prm = self._prm(u, blocked)
+            f, fnet = self.f, self.fnet
+
+            def ev_break(_t, x, tb=theta_break):
+                return x[3] - tb
+            ev_break.terminal, ev_break.direction = True, 1
+            evs = [ev_break]
+            if blocked:
+                def ev_release(_t, x):
+                    return float(fnet(x, prm)[0])
+                ev_release.terminal, ev_release.direction = True, release_dir
+                evs.append(ev_release)
+            else:
+                def ev_top(_t, x):
+                    return x[2] - self.stroke
+                ev_top.terminal, ev_top.direction = True, 1
+
+                def ev_bottom(_t, x):
+                    return x[2]
+                ev_bottom.terminal, ev_bottom.direction = True, -1
+                evs += [ev_top, ev_bottom]
+            sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_end), xa, method="DOP853",
+                            rtol=RTOL, atol=ATOL, events=evs, dense_output=t_eval is not None)
+            if sol.status == -1:
+                raise RuntimeError(f"integration failed at t = {t:.6g} s: {sol.message}")
+            hit = [i for i, e in enumerate(sol.t_events) if e.size] if sol.status == 1 else []
+            kind = hit[0] if hit else -1
+            if kind >= 0:
+                t_new, xa_new = float(sol.t_events[kind][0]), sol.y_events[kind][0].copy()
+            else:
+                t_new, xa_new = float(sol.t[-1]), sol.y[:, -1].copy()
+            if t_eval is not None:
+                te = t_eval[(t_eval >= t) & (t_eval <= t_new)]
+                if te.size:
+                    samples.append((te, sol.sol(te)))
+            self.segments.append(_Segment(t, t_new, u, blocked))
+            if kind >= 0:
+                if kind == 0:  # valve breakpoint (theta exact)
+                    xa_new[3] = theta_break
+                    on_mark = abs(math.remainder(theta_break, TWO_PI)) < 1e-9
+                    theta_break = self.schedule.next_break(theta_break + 1e-9)
+                    u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
+                    self.events.append((t_new, "valve"))
+                    if on_mark and on_period is not None:
+                        stop_requested = bool(on_period(t_new, xa_new))
+                elif blocked:
+                    self.events.append((t_new, "release"))
+                else:
+                    top = kind == 1
+                    xa_new[2] = self.stroke if top else 0.0
+                    self.events.append((t_new, "stop_top" if top else "stop_bottom"))
+                    if t_new <= t:  # on the stop with the force just turning into it
+                        forced = (1.0, -1 if top else +1)
+                if t_new <= t and blocked and kind == 1:
+                    raise RuntimeError(f"no progress at t = {t:.6g} s (release event)")
+            t, xa = t_new, xa_new
+        return xa, samples
+
+    def openings_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(u_out, u_in, blocked) in force at sample times ``t``."""
+        uo, ui, bl = (np.zeros_like(t) for _ in range(3))
+        for s in self.segments:
+            m = (t >= s.t0) & (t <= s.t1)
+            uo[m], ui[m], bl[m] = s.u[0], s.u[1], s.blocked
+        return uo, ui, bl
+
+
+def _outputs(integ: _Integrator, t: np.ndarray, xa: np.ndarray) -> dict[str, np.ndarray]:
+    """Every output at the samples (states + CONSISTENT_OUTPUTS + openings)."""
+    uo, ui, bl = integ.openings_at(t)
+    n = t.size
+    fmap = integ.model.rhs.map(n)
+    _, y = fmap(xa[:5], np.vstack([uo, ui]), np.tile(integ.sea_v[:, None], n),
+                np.tile(integ.design_v[:, None], n), bl[None, :],
+                np.full((1, n), integ.surge))
+    y = np.asarray(y)
+    out = {name: y[i] for i, name in enumerate(CONSISTENT_OUTPUTS)}
+    out.update({name: xa[i] for i, name in enumerate(STATE_NAMES)})
+    out.update(u_out=uo, u_in=ui, blocked=bl)
+    return out
+
+
+def initial_state(boat: Boat, sea: SeaState, speed: float, zt0: float | None = None,
+                  initial: str = "steady", theta0: float = 0.0) -> np.ndarray:
+    """Augmented initial state: hull on its closed-form steady orbit (or at rest), z_t0
+    (default H_t / 2), quadratures zero."""
+    if initial not in ("steady", "rest"):
+        raise InputError("initial", "'steady' or 'rest'", initial)
+    zt0 = 0.5 * boat.tank.stroke if zt0 is None else float(zt0)
+    if not 0.0 <= zt0 <= boat.tank.stroke:
+        raise InputError("zt0", f"in [0, {boat.tank.stroke:g}] m", zt0)
+    z = zd = 0.0
+    if initial == "steady":
+        we = sea.encounter_frequency(speed)
+        z, zd, _ = (float(v) for v in steady_heave(boat.hull, sea.amplitude, we, theta0))
+    return np.concatenate([[z, zd, zt0, theta0, speed], np.zeros(len(QUADRATURES))])
+
+
+def _quadrature_means(xa0: np.ndarray, xa1: np.ndarray, duration: float) -> dict[str, float]:
+    d = (xa1[5:] - xa0[5:]) / duration
+    return {name: float(d[i]) for i, name in enumerate(QUADRATURES)}
+
+
+def _audit(boat: Boat, means: dict[str, float], zt_start: float, zt_end: float,
+           duration: float) -> dict[str, float]:
+    spring = 0.5 * boat.tank.stiffness * (zt_end**2 - zt_start**2) / duration
+    return metrics.consistent_energy_audit(means, spring)
+
+
+@dataclass
+class PeriodicState:
+    """One encounter period of the periodic steady state at a fixed speed.
+
+    ``t`` starts at theta = 0; ``outputs`` as :func:`simulate`; ``means`` are exact period means
+    of the quadrature outputs (W, N, m^3/s); ``audit`` the energy balance;
+    ``periodicity_residual`` = max(|dz|/A0, |dz'|/(w_e A0), |dz_t|/H_t) over the last period.
+    """
+
+    speed: float
+    period_s: float
+    t: np.ndarray
+    outputs: dict[str, np.ndarray]
+    means: dict[str, float]
+    audit: dict[str, float]
+    converged: bool
+    periodicity_residual: float
+    periods_used: int
+    final_state: np.ndarray
+
+
+def _residual(sea: SeaState, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) -> float:
+    we = sea.encounter_frequency(speed)
+    sc = np.array([sea.amplitude, we * sea.amplitude, boat.tank.stroke])
+    return float(np.max(np.abs(b[:3] - a[:3]) / sc))
+
+
+def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
+                          schedule: PhaseSchedule | None = None, zt0: float | None = None,
+                          tol: float = 1e-6, max_periods: int = 400, samples: int = 400
+                          ) -> PeriodicState:
+    """The periodic orbit at fixed ``speed`` (m/s), found by shooting on the plate position.
+
+    The hull starts on its closed-form steady orbit, so only z_t can drift: the plate is
+    neutral (its spring is weak), and a schedule whose outflow and inflow volumes differ drives
+    it onto a stop. The period map z_t(0) -> z_t(T_e) is solved for its fixed point with Brent's
+    method over [0, H_t]; when the drift has one sign over the whole stroke the orbit rests on
+    that stop, and plain period-by-period iteration from the stop converges in a few periods.
+    """
+    schedule = schedule or PhaseSchedule.paper_rule()
+    period = sea.encounter_period(speed)
+    integ = _Integrator(boat, sea, schedule, surge=False)
+    stroke = boat.tank.stroke
+    used = [0]
+
+    def period_map(x_start: np.ndarray) -> np.ndarray:
+        x_end, _ = integ.run(x_start, 0.0, period)
+        x_end[3] = TWO_PI
+        used[0] += 1
+        return x_end
+
+    def drift(z: float) -> float:
+        x = initial_state(boat, sea, speed, z)
+        return float(period_map(x)[2] - z)
+
+    def iterate(x: np.ndarray, n: int) -> tuple[np.ndarray, float]:
+        """Up to ``n`` plain periods from ``x``; (state at the last period start, residual)."""
+        res = math.inf
+        for _ in range(n):
+            x_end = period_map(x)
+            res = _residual(sea, boat, speed, x, x_end)
+            if res < tol:
+                break
+            x = x_end.copy()
+            x[3], x[5:] = 0.0, 0.0
+        return x, res
+
+    z0 = 0.5 * stroke if zt0 is None else float(zt0)
+    xa = initial_state(boat, sea, speed, z0)
+    d0 = drift(z0)
+    if abs(d0) / stroke >= tol:
+        edge = stroke if d0 > 0 else 0.0
+        xa, res = iterate(initial_state(boat, sea, speed, edge), 6)
+        if res >= tol:  # the orbit does not touch the stop: an interior fixed point
+            d_edge = drift(edge)
+            if d_edge * d0 < 0:
+                lo, hi = sorted((z0, edge))
+                z0 = brentq(drift, lo, hi, xtol=tol * stroke * 1e-2, rtol=1e-12)
+                xa = initial_state(boat, sea, speed, z0)
+    xa, _ = iterate(xa, max(max_periods - used[0], 1))
+    integ.segments.clear()
+    t_eval = np.linspace(0.0, period, samples + 1)
+    x_end, smp = integ.run(xa, 0.0, period, t_eval=t_eval)
+    x_end[3] = TWO_PI
+    ts = np.concatenate([s[0] for s in smp])
+    xs = np.hstack([s[1] for s in smp])
+    ts, idx = np.unique(ts, return_index=True)
+    xs = xs[:, idx]
+    out = _outputs(integ, ts, xs)
+    means = _quadrature_means(xa, x_end, period)
+    audit = _audit(boat, means, xa[2], x_end[2], period)
+    res_last = _residual(sea, boat, speed, xa, x_end)
+    return PeriodicState(speed, period, ts, out, means, audit, bool(res_last < tol), res_last,
+                         used[0] + 1, x_end)
+
+
+@dataclass
+class CruiseResult:
+    """Cruise speed: the U at which the period-mean thrust equals R(U)."""
+
+    speed: float  #: m/s
+    mean_thrust: float  #: N
+    resistance: float  #: N
+    state: PeriodicState
+    evaluations: int
+
+
+def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
+                 zt0: float | None = None, xtol: float = 1e-6, max_speed: float = 30.0
+                 ) -> CruiseResult:
+    """Solve mean T(U) = R(U) for U (m/s) with omega_e evaluated at U (Brent's method).
+
+    Returns speed 0 if the schedule gives no positive net thrust even at rest.
+    """
+    schedule = schedule or PhaseSchedule.paper_rule()
+    cache: dict[float, PeriodicState] = {}
+
+    def net(u: float) -> float:
+        st = periodic_steady_state(boat, sea, u, schedule, zt0)
+        cache[u] = st
+        return st.means["thrust"] - st.means["resistance"]
+
+    lo = 1e-4
+    if net(lo) <= 0.0:
+        st = cache[lo]
+        return CruiseResult(0.0, st.means["thrust"], 0.0, st, len(cache))
+    hi = 0.5
+    while net(hi) > 0.0:
+        lo, hi = hi, 2.0 * hi
+        if hi > max_speed:
+            raise RuntimeError(f"no cruise speed below {max_speed} m/s")
+    u = brentq(net, lo, hi, xtol=xtol, rtol=1e-10)
+    st = cache.get(u) or periodic_steady_state(boat, sea, u, schedule, zt0)
+    return CruiseResult(u, st.means["thrust"], st.means["resistance"], st, len(cache))
+
+
+def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
+             speed: float = 1.0, hold_speed: bool = False, duration: float = 30.0,
+             zt0: float | None = None, sample_dt: float = 0.02, initial: str = "steady",
+             periodic_tol: float = 1e-6) -> SimulationResult:
+    """Time-domain simulation with surge (or ``hold_speed``) from speed U0 = ``speed`` (m/s).
+
+    Samples every ``sample_dt`` s. The summary holds the exact window means, the energy audit,
+    the periodic steady state detection (state at successive theta = 2 pi n compared within
+    ``periodic_tol``) and, with surge, the final and last-period speeds.
+    """
+    schedule = schedule or PhaseSchedule.paper_rule()
+    if not duration > 0:
+        raise InputError("duration", "> 0 s", duration)
+    if not 0 < sample_dt <= duration:
+        raise InputError("sample_dt", f"in (0, {duration:g}] s", sample_dt)
+    sea.encounter_frequency(speed)  # rejects omega_e <= 0
+    integ = _Integrator(boat, sea, schedule, surge=not hold_speed)
+    xa0 = initial_state(boat, sea, speed, zt0, initial)
+    marks: list[tuple[float, np.ndarray]] = []
+    periodic_at: list[float] = []
+
+    def on_period(t: float, x: np.ndarray) -> bool:
+        if marks:
+            if _residual(sea, boat, max(x[4], 1e-9), marks[-1][1], x) < periodic_tol \
+                    and not periodic_at:
+                periodic_at.append(marks[-1][0])
+        marks.append((t, x.copy()))
+        return False
+
+    n = int(math.floor(duration / sample_dt + 1e-9))
+    t_eval = np.arange(n + 1) * sample_dt
+    x_end, smp = integ.run(xa0, 0.0, duration, t_eval=t_eval, on_period=on_period)
+    ts = np.concatenate([s[0] for s in smp])
+    xs = np.hstack([s[1] for s in smp])
+    ts, idx = np.unique(ts, return_index=True)
+    xs = xs[:, idx]
+    out = _outputs(integ, ts, xs)
+    means = _quadrature_means(xa0, x_end, duration)
+    summary = {
+        "model": "consistent", "sea_state": sea.as_dict(), "initial_speed_m_s": speed,
+        "hold_speed": hold_speed, "duration_s": duration,
+        "encounter_period_initial_s": sea.encounter_period(speed),
+        "final_speed_m_s": float(x_end[4]),
+        "means": means,
+        "energy_audit": _audit(boat, means, xa0[2], x_end[2], duration),
+        "wave_power": metrics.wave_power_figures(boat, sea),
+        "zt_range_m": [float(out["zt"].min()), float(out["zt"].max())],
+        "events": {k: sum(1 for _, e in integ.events if e == k)
+                   for k in ("valve", "stop_top", "stop_bottom", "release")},
+        "periodic_steady_state": {"reached": bool(periodic_at),
+                                  "from_time_s": periodic_at[0] if periodic_at else None,
+                                  "tolerance": periodic_tol},
+    }
+    if len(marks) >= 2:
+        (ta, xa_), (tb, xb) = marks[-2], marks[-1]
+        summary["last_period"] = {
+            "start_s": ta, "period_s": tb - ta,
+            "means": _quadrature_means(xa_, xb, tb - ta),
+            "speed_mean_m_s": float(np.mean(out["speed"][(ts >= ta) & (ts <= tb)])),
+            "periodicity_residual": _residual(sea, boat, max(xb[4], 1e-9), xa_, xb),
+        }
+    return SimulationResult("consistent", ts, out, list(integ.events), summary)

@@ -1,0 +1,439 @@
+"""Forward simulation of the ``paper`` variant (spec section 4a), every ambiguous reading an option.
+
+The compiled CasADi Function :func:`models.dynamics.paper_model` is the right-hand side of a
+scipy ``solve_ivp`` integration (DOP853). Discontinuities are integration restarts, never
+smeared: crest start/end (theta = n pi, exact times since theta' = omega_e is constant), the
+outlet gate (event F_w - c_t z_t = 0) and the stroke stop (event z_t = H_t). Per-cycle integrals
+are quadrature states, so P, P_c and Mean V_drag are exact to the integrator's tolerance.
+
+Units: SI; P, P_c in W (as the paper prints them), V_drag in m/s.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from models import metrics
+from models.dynamics import PAPER_OUTPUTS, PaperModel, design_vector, paper_model, sea_vector
+from models.errors import InputError, require_positive
+from models.hull import steady_heave
+from models.parameters import Boat, SeaState
+
+from .result import SimulationResult
+
+#: Quadrature states appended to x = [z, z', z_t, theta] (each the time integral of an output).
+QUADRATURES = ("Fw_zeta", "Fr_zt", "V_drag", "plate_power", "jet_power")
+STATE_NAMES = ("z", "z_dot", "zt", "theta")
+RTOL, ATOL = 1e-10, 1e-12
+
+_OPTIONS = {
+    "force": ("relative", "hydro", "crest_mean"),
+    "outlet": ("crest_and_force", "force"),
+    "closed_plate": ("hold", "refill"),
+    "stop": ("keep", "zero", "none"),
+    "cycles": ("last_n", "all"),
+    "normalise": ("sample_time", "crest_duration"),
+    "mean_window": ("crest", "encounter_period", "wave_period"),
+    "hull_start": ("steady", "rest"),
+    "forcing": ("initial", "cruise"),
+}
+
+
+@dataclass(frozen=True)
+class PaperReading:
+    """One reading of the paper's model; the defaults are the spec's best reading (section 4a).
+
+    * ``force``: the F_w driving the plate. ``relative`` = m (zeta'' - z''), the integrand of
+      Eq. 27, instantaneous; ``hydro`` = Eq. 12, a(zeta''-z'') + b(zeta'-z') + c(zeta-z) (= m z'');
+      ``crest_mean`` = Eq. 27 literally: the mean of m (zeta'' - z'') over each crest, constant.
+    * ``outlet``: ``crest_and_force`` = open while zeta > 0 and F_w - c_t z_t > 0;
+      ``force`` = open whenever F_w - c_t z_t > 0 (a check valve, trough included).
+    * ``closed_plate``: ``hold`` = z_t' = 0 while closed (z_t accumulates over the crests);
+      ``refill`` = the springs refill the tank each trough (z_t reset to 0 at crest end).
+    * ``stop``: z_t limited to [0, H_t] with F_r kept (= F_w - c_t z_t) on the stop (``keep``)
+      or zero there (``zero``); ``none`` = no stroke limit.
+    * ``cycles``: ``last_n`` = the last N crests starting before the duration (N = 15/11/6/8 for
+      Cases 1-4, or ``counted_cycles``); ``all`` = every crest starting before it.
+    * ``normalise``: t in Eqs. 30-31; ``sample_time`` = t_s (0.02 s, the integrals read as sums
+      over 50 Hz samples); ``crest_duration`` = t_B - t_A (a true mean power).
+    * ``mean_window``: Eq. 29's window from the crest start: ``crest`` (t_B - t_A),
+      ``encounter_period`` (2 pi / omega_e), ``wave_period`` (1 / f, Eq. 29's "period of
+      regular waves").
+    * ``hull_start``: ``steady`` = the hull on its harmonic steady state (spec section 3) at
+      t = 0; ``rest`` = z = z' = 0 at t = 0.
+    * ``forcing``: omega_e at the ``initial`` speed, or at the predicted ``cruise`` speed
+      (fixed point, see :mod:`simulation.paper_calibration`).
+    """
+
+    force: str = "relative"
+    outlet: str = "crest_and_force"
+    closed_plate: str = "hold"
+    stop: str = "keep"
+    cycles: str = "last_n"
+    normalise: str = "sample_time"
+    mean_window: str = "crest"
+    hull_start: str = "steady"
+    forcing: str = "initial"
+    sample_time: float = 0.02  #: t_s of Eqs. 30-31 under ``normalise = sample_time``, s
+
+    def __post_init__(self) -> None:
+        for name, allowed in _OPTIONS.items():
+            if getattr(self, name) not in allowed:
+                raise InputError(f"reading.{name}", f"one of {', '.join(allowed)}",
+                                 getattr(self, name))
+        require_positive("reading.sample_time", self.sample_time)
+
+    def as_dict(self) -> dict:
+        """Plain dict of the options."""
+        return asdict(self)
+
+    def differences(self) -> dict[str, str]:
+        """The options that differ from the best reading, name -> value."""
+        base = PaperReading()
+        return {k: getattr(self, k) for k in _OPTIONS if getattr(self, k) != getattr(base, k)}
+
+
+def alternatives() -> list[tuple[str, PaperReading]]:
+    """Every single-option departure from the best reading, as (label, reading)."""
+    out: list[tuple[str, PaperReading]] = []
+    base = PaperReading()
+    for name, allowed in _OPTIONS.items():
+        for value in allowed:
+            if value != getattr(base, name):
+                out.append((f"{name}={value}", PaperReading(**{name: value})))
+    return out
+
+
+@dataclass
+class PaperCycle:
+    """One counted crest: window and the per-cycle figures of Tables 3-6."""
+
+    cycle: int  #: 1..N as in the tables
+    crest_index: int  #: 0 = the crest starting at t = 0
+    t_start_s: float
+    t_end_s: float
+    P_W: float  #: Eq. 30
+    Pc_W: float  #: Eq. 31
+    mean_V_drag_m_s: float  #: Eq. 29
+    zt_end_m: float  #: plate displacement at crest end
+
+
+@dataclass
+class PaperResult(SimulationResult):
+    """A paper-variant run: samples, events, summary and the counted cycles."""
+
+    cycles: list[PaperCycle] = field(default_factory=list)
+    reading: PaperReading = field(default_factory=PaperReading)
+    drag_area: float = float("nan")
+
+    @property
+    def cruise_speed(self) -> float:
+        """Mean of the per-cycle Mean V_drag, m/s."""
+        return float(np.mean([c.mean_V_drag_m_s for c in self.cycles]))
+
+    @property
+    def eta(self) -> float:
+        """Sum P_c / sum P over the counted cycles, -."""
+        return float(sum(c.Pc_W for c in self.cycles) / sum(c.P_W for c in self.cycles))
+
+
+@lru_cache(maxsize=16)
+def _compiled(model: PaperModel) -> tuple[ca.Function, ca.Function]:
+    """(augmented rhs, F_net) over packed params (see :func:`_params`)."""
+    xa = ca.SX.sym("xa", 4 + len(QUADRATURES))
+    p = ca.SX.sym("p", 17)
+    xdot, y = model.rhs(xa[:4], p[0], p[1], p[2], p[3], p[4:8], p[8:13], p[13], p[14], p[15],
+                        p[16])
+    q = ca.vertcat(*[y[PAPER_OUTPUTS.index(n)] for n in QUADRATURES])
+    f = ca.Function("paper_aug", [xa, p], [ca.vertcat(xdot, q)])
+    fnet = ca.Function("paper_fnet", [xa, p], [y[PAPER_OUTPUTS.index("F_net")]])
+    return f, fnet
+
+
+@dataclass
+class _Segment:
+    t0: float
+    t1: float
+    prm: np.ndarray
+    sol: object  #: scipy OdeSolution (dense output)
+    moving: bool
+
+
+class _Run:
+    """Event-driven integration of one (boat, sea, reading, speed0, drag_area)."""
+
+    def __init__(self, boat: Boat, sea: SeaState, reading: PaperReading, speed0: float,
+                 drag_area: float) -> None:
+        self.boat, self.sea, self.rd = boat, sea, reading
+        self.model = paper_model(boat)
+        self.f, self.fnet = _compiled(self.model)
+        self.we = sea.encounter_frequency(speed0)
+        self.base = np.concatenate([[0.0, 0.0, 0.0, 0.0], sea_vector(sea),
+                                    design_vector(boat.tank),
+                                    [speed0, 1.0 if reading.force == "hydro" else 0.0,
+                                     1.0 if reading.stop == "keep" else 0.0, drag_area]])
+        self.stroke = boat.tank.stroke
+        self.segments: list[_Segment] = []
+        self.events: list[tuple[float, str]] = []
+
+    def prm(self, gate: float, stop: float, fw_mean: float | None) -> np.ndarray:
+        p = self.base.copy()
+        p[0], p[1] = gate, stop
+        if fw_mean is not None:
+            p[2], p[3] = fw_mean, 1.0
+        return p
+
+    def _opens(self, xa: np.ndarray, stop: float, fw_mean: float | None) -> bool:
+        """Gate at a segment start: F_net > 0 just after (looked ahead when F_net ~ 0)."""
+        closed = self.prm(0.0, stop, fw_mean)
+        fn = float(self.fnet(xa, closed))
+        scale = self.boat.hull.mass * self.we**2 * self.sea.amplitude
+        if abs(fn) > 1e-9 * scale:
+            return fn > 0.0
+        dt = 1e-6 / self.we
+        x2 = xa + dt * np.asarray(self.f(xa, closed)).ravel()
+        return float(self.fnet(x2, closed)) > 0.0
+
+    def _crest_mean_force(self, t0: float, t1: float, xa: np.ndarray) -> float:
+        """Eq. 27: m [(zeta' - z')(t1) - (zeta' - z')(t0)] / (t1 - t0), N."""
+        amp, we = self.sea.amplitude, self.we
+        sol = solve_ivp(lambda _t, x: np.asarray(self.f(x, self.prm(0.0, 0.0, None))).ravel(),
+                        (t0, t1), xa, method="DOP853", rtol=RTOL, atol=ATOL)
+        xb = sol.y[:, -1]
+        rel0 = we * amp * math.cos(xa[3]) - xa[1]
+        rel1 = we * amp * math.cos(xb[3]) - xb[1]
+        return self.boat.hull.mass * (rel1 - rel0) / (t1 - t0)
+
+    def half_period(self, t0: float, t1: float, xa: np.ndarray, crest: bool,
+                    stop: float) -> tuple[np.ndarray, float]:
+        """Integrate one crest or trough [t0, t1]; returns (state, stop flag) at t1."""
+        rd = self.rd
+        fw_mean = self._crest_mean_force(t0, t1, xa) if crest and rd.force == "crest_mean" \
+            else None
+        gated = crest or rd.outlet == "force"
+        gate = 1.0 if gated and self._opens(xa, stop, fw_mean) else 0.0
+        t = t0
+        while t < t1:
+            prm = self.prm(gate, stop, fw_mean)
+            f, fnet = self.f, self.fnet
+            evs = []
+            if gated:
+                def ev_gate(_t, x, p=prm):
+                    return float(fnet(x, p))
+                ev_gate.terminal, ev_gate.direction = True, (-1 if gate else 1)
+                evs.append(ev_gate)
+            if gate and not stop and rd.stop != "none":
+                def ev_stop(_t, x):
+                    return x[2] - self.stroke
+                ev_stop.terminal, ev_stop.direction = True, 1
+                evs.append(ev_stop)
+            sol = solve_ivp(lambda _t, x, p=prm: np.asarray(f(x, p)).ravel(), (t, t1), xa,
+                            method="DOP853", rtol=RTOL, atol=ATOL, events=evs or None,
+                            dense_output=True)
+            if sol.status == -1:
+                raise RuntimeError(f"integration failed at t = {t:.6g} s: {sol.message}")
+            t_new, x_new = float(sol.t[-1]), sol.y[:, -1].copy()
+            self.segments.append(_Segment(t, t_new, prm, sol.sol, bool(gate and not stop)))
+            if sol.status == 1:
+                if len(evs) > 1 and sol.t_events[1].size:
+                    x_new[2], stop = self.stroke, 1.0
+                    self.events.append((t_new, "stop"))
+                else:
+                    gate = 1.0 - gate
+                    self.events.append((t_new, "outlet_open" if gate else "outlet_close"))
+            elif t_new < t1:
+                raise RuntimeError(f"no progress at t = {t:.6g} s")
+            t, xa = (t1 if sol.status == 0 else t_new), x_new
+        return xa, stop
+
+    def state_at(self, t: np.ndarray) -> np.ndarray:
+        """Augmented state at times ``t`` (s) from the dense outputs."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((4 + len(QUADRATURES), t.size))
+        starts = np.array([s.t0 for s in self.segments])
+        idx = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+        for i in np.unique(idx):
+            m = idx == i
+            seg = self.segments[i]
+            out[:, m] = seg.sol(np.clip(t[m], seg.t0, seg.t1))
+        return out
+
+    def params_at(self, t: np.ndarray) -> np.ndarray:
+        """Packed params in force at times ``t`` (left-closed segments)."""
+        starts = np.array([s.t0 for s in self.segments])
+        idx = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+        return np.stack([self.segments[i].prm for i in idx], axis=1)
+
+    def quad(self, a: float, b: float, name: str) -> float:
+        """Integral of quadrature ``name`` over [a, b]."""
+        k = 4 + QUADRATURES.index(name)
+        xs = self.state_at(np.array([a, b]))
+        return float(xs[k, 1] - xs[k, 0])
+
+    def moving_jet_energy(self, a: float, b: float) -> float:
+        """Jet energy over [a, b] counted only while the plate moves, J."""
+        k = 4 + QUADRATURES.index("jet_power")
+        total = 0.0
+        for s in self.segments:
+            lo, hi = max(a, s.t0), min(b, s.t1)
+            if s.moving and hi > lo:
+                total += float(s.sol(hi)[k] - s.sol(lo)[k])
+        return total
+
+
+def initial_state(boat: Boat, sea: SeaState, speed0: float, hull_start: str) -> np.ndarray:
+    """Augmented state at t = 0 (theta = 0, z_t = 0, quadratures zero)."""
+    xa = np.zeros(4 + len(QUADRATURES))
+    if hull_start == "steady":
+        we = sea.encounter_frequency(speed0)
+        z, zd, _ = steady_heave(boat.hull, sea.amplitude, we, 0.0)
+        xa[0], xa[1] = float(z), float(zd)
+    return xa
+
+
+def _cycle_windows(n_start: int, counted: int | None, rd: PaperReading
+                   ) -> list[int]:
+    """Indices of the counted crests among the ``n_start`` crests starting before the end
+    (fewer than ``counted`` when a slower encounter leaves fewer crests: see the summary)."""
+    idx = list(range(n_start))
+    if rd.cycles == "last_n" and counted is not None:
+        if counted < 1:
+            raise InputError("counted_cycles", ">= 1", counted)
+        idx = idx[max(n_start - counted, 0):]  # all of them if the run has fewer crests
+    return idx
+
+
+def simulate_paper(boat: Boat, sea: SeaState, reading: PaperReading | None = None,
+                   speed0: float = 2.0577777777777777, duration: float = 30.0,
+                   drag_area: float | None = None, sample_dt: float = 0.02,
+                   counted_cycles: int | None = None) -> PaperResult:
+    """Simulate the paper variant for ``duration`` s (extended to the end of the last counted
+    window), forced at omega_e(``speed0``) (m/s).
+
+    ``drag_area`` = C = c_d A_wl + c_f A_wt (m^2); ``None`` takes c_d calibrated on Case 2 under
+    ``reading`` and c_f by ITTC-57 at ``speed0``. ``counted_cycles`` = N of the table (None:
+    all crests). Samples every ``sample_dt`` s. The ``forcing`` option is applied by the callers
+    that know the cruise speed (:mod:`simulation.paper_calibration`); here omega_e uses speed0.
+    """
+    rd = reading or PaperReading()
+    require_positive("duration", duration)
+    require_positive("sample_dt", sample_dt)
+    if drag_area is None:
+        from .paper_calibration import drag_area_for  # lazy: calibration runs this module
+        drag_area = drag_area_for(boat, speed0, rd)
+    require_positive("drag_area", drag_area)
+    run = _Run(boat, sea, rd, speed0, drag_area)
+    we, half = run.we, math.pi / run.we
+    n_start = int(math.ceil(duration / (2.0 * half) - 1e-12))  # crests starting < duration
+    counted = _cycle_windows(n_start, counted_cycles, rd)
+    window = {"crest": half, "encounter_period": 2.0 * half,
+              "wave_period": 1.0 / sea.frequency_hz}[rd.mean_window]
+    t_end = max(duration, counted[-1] * 2.0 * half + max(half, window))
+    n_half = int(math.ceil(t_end / half - 1e-9))
+    xa, stop = initial_state(boat, sea, speed0, rd.hull_start), 0.0
+    marks: list[tuple[float, np.ndarray]] = []
+    for j in range(n_half):
+        if j % 2 == 0:
+            marks.append((j * half, np.append(xa[:3], stop)))
+        t0, t1 = j * half, (j + 1) * half
+        crest = j % 2 == 0
+        xa, stop = run.half_period(t0, t1, xa, crest, stop)
+        xa[3] = (j + 1) * math.pi  # theta is exact: theta' = omega_e is constant
+        if crest and rd.closed_plate == "refill":
+            xa[2], stop = 0.0, 0.0
+    t_end = n_half * half
+    cycles = []
+    for num, i in enumerate(counted, start=1):
+        ta, tb = 2 * i * half, (2 * i + 1) * half
+        norm = rd.sample_time if rd.normalise == "sample_time" else tb - ta
+        cycles.append(PaperCycle(
+            num, i, ta, tb, run.quad(ta, tb, "Fw_zeta") / norm,
+            run.quad(ta, tb, "Fr_zt") / norm,
+            run.quad(ta, ta + window, "V_drag") / window,
+            float(run.state_at(np.array([tb]))[2, 0])))
+    t = np.arange(int(math.floor(t_end / sample_dt + 1e-9)) + 1) * sample_dt
+    outputs = _outputs(run, t)
+    res = PaperResult("paper", t, outputs, list(run.events), {}, cycles, rd, drag_area)
+    res.summary = _summary(run, res, speed0, duration, t_end)
+    res.summary["periodic_steady_state"] = periodic_from(marks, sea, we, boat.tank.stroke)
+    return res
+
+
+def periodic_from(marks: list[tuple[float, np.ndarray]], sea: SeaState, we: float,
+                  stroke: float, tol: float = 1e-6) -> dict:
+    """First crest start from which the state (z, z', z_t, on-stop) repeats every encounter
+    period within ``tol`` (relative to A0, omega_e A0 and H_t), or not reached."""
+    scale = np.array([sea.amplitude, we * sea.amplitude, stroke, 1.0])
+    start = None
+    for (ta, xa), (_, xb) in zip(marks, marks[1:]):
+        if np.max(np.abs(xb - xa) / scale) < tol:
+            start = ta if start is None else start
+        else:
+            start = None
+    return {"reached": start is not None, "from_time_s": start, "tolerance": tol,
+            "checked_periods": max(len(marks) - 1, 0)}
+
+
+def _outputs(run: _Run, t: np.ndarray) -> dict[str, np.ndarray]:
+    xs, ps = run.state_at(t), run.params_at(t)
+    _, y = run.model.rhs.map(t.size)(xs[:4], ps[0:1], ps[1:2], ps[2:3], ps[3:4], ps[4:8],
+                                     ps[8:13], ps[13:14], ps[14:15], ps[15:16], ps[16:17])
+    y = np.asarray(y)
+    out = {name: y[i] for i, name in enumerate(PAPER_OUTPUTS)}
+    out.update({name: xs[i] for i, name in enumerate(STATE_NAMES)})
+    out["outlet_open"] = ps[0].copy()
+    out["on_stop"] = ps[1].copy()
+    return out
+
+
+def energy_audit(run: _Run, res: PaperResult) -> dict[str, float]:
+    """Jet power over plate work and the paper's P over the incident power J B (spec 4a, 6).
+
+    Over the counted cycles' crests: ``jet_over_plate`` = jet energy while the plate moves /
+    plate work (about A1/A2 = 318 when F_r ~ F_w); ``jet_over_plate_with_stop`` also counts the
+    jet the ``keep`` reading implies while the plate rests on the stop (no plate work then).
+    """
+    cyc = res.cycles
+    span = sum(c.t_end_s - c.t_start_s for c in cyc)
+    plate = sum(run.quad(c.t_start_s, c.t_end_s, "plate_power") for c in cyc)
+    jet_all = sum(run.quad(c.t_start_s, c.t_end_s, "jet_power") for c in cyc)
+    jet_mov = sum(run.moving_jet_energy(c.t_start_s, c.t_end_s) for c in cyc)
+    out = metrics.paper_energy_audit({"plate_power": plate / span, "jet_power": jet_mov / span},
+                                     run.boat, run.sea)
+    jb = out["incident_power_beam_W"]
+    mean_p = float(np.mean([c.P_W for c in cyc]))
+    out.update({
+        "plate_work_J": plate, "jet_energy_moving_J": jet_mov, "jet_energy_all_J": jet_all,
+        "jet_over_plate_with_stop": jet_all / plate if plate > 0 else float("inf"),
+        "mean_P_W": mean_p, "P_over_incident_beam": mean_p / jb,
+        "mean_Pc_W": float(np.mean([c.Pc_W for c in cyc])),
+        "Pc_over_incident_beam": float(np.mean([c.Pc_W for c in cyc])) / jb,
+        "balance_residual_W": (jet_mov - plate) / span,
+    })
+    return out
+
+
+def _summary(run: _Run, res: PaperResult, speed0: float, duration: float, t_end: float
+             ) -> dict:
+    zt = res.outputs["zt"]
+    moving = (res.outputs["outlet_open"] > 0.5) & (res.outputs["on_stop"] < 0.5)
+    closed = ~moving
+    return {
+        "model": "paper", "reading": res.reading.as_dict(), "sea_state": run.sea.as_dict(),
+        "initial_speed_m_s": speed0, "encounter_frequency_rad_s": run.we,
+        "encounter_period_s": 2.0 * math.pi / run.we, "duration_s": duration,
+        "simulated_to_s": t_end, "drag_area_m2": res.drag_area,
+        "cycles": [asdict(c) for c in res.cycles], "counted_cycles": len(res.cycles),
+        "cruise_speed_m_s": res.cruise_speed, "eta": res.eta,
+        "energy_audit": energy_audit(run, res),
+        "zt_range_m": [float(zt.min()), float(zt.max())],
+        "max_plate_speed_when_closed_m_s": float(np.max(np.abs(res.outputs["zt_dot"][closed]),
+                                                        initial=0.0)),
+        "events": {k: sum(1 for _, e in run.events if e == k)
+                   for k in ("outlet_open", "outlet_close", "stop")},
+    }

@@ -1,0 +1,158 @@
+"""Calibration of the paper's drag area on Case 2 and prediction of Cases 1, 3, 4 (spec 4a).
+
+C = c_d A_wl + c_f A_wt (m^2) enters only V_drag = sqrt(2 F_r / (rho C)) (Eq. 26), so the
+cruise speed scales as C^(-1/2) and the calibration is closed-form: one run at C = 1 m^2 gives
+C_2 = (U_unit / 6.098)^2. c_f is the ITTC-57 line at each case's forcing speed and A_wt the
+Mumford wetted surface, so c_d is the one calibrated number. Nothing else is fitted.
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+from models.paper_cases import PAPER_CASES, PaperCase
+from models.parameters import Boat
+from models.resistance import friction_coefficient
+
+from .paper import PaperReading, PaperResult, simulate_paper
+
+CALIBRATION_CASE = 2
+MAX_FIXED_POINT = 10  #: iterations of the ``forcing = cruise`` fixed point
+DIVERGED_SPEED = 40.0  #: m/s; a ``cruise`` fixed point beyond this is reported as diverged
+
+
+def friction_area(boat: Boat, speed: float) -> float:
+    """c_f A_wt, m^2: ITTC-57 at speed (m/s) times the Mumford wetted surface."""
+    return float(friction_coefficient(boat, speed)) * boat.hull.wetted_surface(boat.water)
+
+
+def drag_area(boat: Boat, c_d: float, speed: float) -> float:
+    """C = c_d A_wl + c_f(speed) A_wt, m^2."""
+    return c_d * boat.hull.waterplane_area(boat.water) + friction_area(boat, speed)
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """c_d from Case 2's published cruise speed under one reading."""
+
+    c_d: float  #: form-drag coefficient on A_wl, -
+    drag_area_case2: float  #: C of Case 2, m^2
+    friction_area_case2: float  #: c_f A_wt at Case 2's forcing speed, m^2
+    forcing_speed_case2: float  #: m/s
+    target_m_s: float  #: 6.098
+
+
+def _forcing_speed(case: PaperCase, reading: PaperReading) -> float:
+    if reading.forcing == "cruise" and case.number == CALIBRATION_CASE:
+        return case.cruise_speed_m_s  # self-consistent by construction once calibrated
+    return case.initial_speed
+
+
+def _run(case: PaperCase, reading: PaperReading, speed0: float, area: float) -> PaperResult:
+    """One run; a non-positive C (c_d calibrated below -c_f A_wt / A_wl) runs at C = 1 m^2
+    (only V_drag depends on C) and the caller reports no cruise speed."""
+    return simulate_paper(case.boat(), case.sea_state, reading, speed0,
+                          drag_area=area if area > 0.0 else 1.0,
+                          counted_cycles=case.counted_cycles)
+
+
+@lru_cache(maxsize=64)
+def calibrate(reading: PaperReading = PaperReading()) -> Calibration:
+    """Closed-form calibration of c_d on Case 2 (one run at C = 1 m^2)."""
+    case = PAPER_CASES[CALIBRATION_CASE]
+    u0 = _forcing_speed(case, reading)
+    unit = _run(case, reading, u0, 1.0).cruise_speed
+    boat = case.boat()
+    c2 = (unit / case.cruise_speed_m_s) ** 2
+    fa = friction_area(boat, case.initial_speed)
+    c_d = (c2 - fa) / boat.hull.waterplane_area(boat.water)
+    return Calibration(c_d, c2, fa, u0, case.cruise_speed_m_s)
+
+
+def drag_area_for(boat: Boat, speed0: float, reading: PaperReading | None = None) -> float:
+    """C for any run: c_d calibrated on Case 2 under ``reading``, c_f at ``speed0``, m^2."""
+    return drag_area(boat, calibrate(reading or PaperReading()).c_d, speed0)
+
+
+@dataclass
+class CaseRun:
+    """One case under one reading, with the calibrated drag area."""
+
+    case: PaperCase
+    result: PaperResult
+    drag_area: float  #: m^2
+    forcing_speed: float  #: speed at which omega_e is evaluated, m/s
+    converged: bool = True  #: the ``cruise`` fixed point (always True for ``initial``)
+    iterations: int = 1
+    history: list[float] = field(default_factory=list)  #: forcing speeds tried, m/s
+
+    @property
+    def valid_area(self) -> bool:
+        """False when the calibrated c_d gives C <= 0 for this case (no cruise speed)."""
+        return self.drag_area > 0.0
+
+    @property
+    def cruise_speed(self) -> float:
+        """Mean of the per-cycle Mean V_drag, m/s (NaN when C <= 0)."""
+        return self.result.cruise_speed if self.valid_area else float("nan")
+
+    @property
+    def cruise_error_pct(self) -> float:
+        """(model - paper) / paper, %."""
+        return 100.0 * (self.cruise_speed / self.case.cruise_speed_m_s - 1.0)
+
+    @property
+    def eta_error_pts(self) -> float:
+        """model - paper efficiency, percentage points."""
+        return 100.0 * self.result.eta - self.case.efficiency_pct
+
+
+def run_case(case: PaperCase, reading: PaperReading, cal: Calibration) -> CaseRun:
+    """Predict one case; under ``forcing = cruise`` iterate omega_e(U) to a fixed point."""
+    boat = case.boat()
+    area = drag_area(boat, cal.c_d, case.initial_speed)  # c_f at the case's initial speed
+    u = _forcing_speed(case, reading)
+    res = _run(case, reading, u, area)
+    if reading.forcing == "initial" or case.number == CALIBRATION_CASE:
+        return CaseRun(case, res, area, u, True, 1, [u])
+    hist, ok = [u], False
+    if area <= 0.0:
+        return CaseRun(case, res, area, u, False, 1, [u])
+    for _ in range(MAX_FIXED_POINT):
+        u_new = 0.5 * (u + res.cruise_speed)
+        if abs(u_new - u) < 1e-3 * max(u, 1.0):
+            ok = True
+            break
+        if u_new > DIVERGED_SPEED:
+            break
+        u = u_new
+        hist.append(u)
+        res = _run(case, reading, u, area)
+    return CaseRun(case, res, area, u, ok, len(hist), hist)
+
+
+@dataclass
+class Reproduction:
+    """All four cases under one reading."""
+
+    reading: PaperReading
+    calibration: Calibration
+    runs: dict[int, CaseRun]
+
+
+def reproduce(reading: PaperReading = PaperReading(), progress: bool = False,
+              label: str = "") -> Reproduction:
+    """Calibrate on Case 2 and run Cases 1-4 under ``reading``."""
+    if progress:
+        print(f"reproduce: reading {label or 'best'}: calibrating on Case 2", file=sys.stderr)
+    cal = calibrate(reading)
+    runs = {}
+    for n, case in PAPER_CASES.items():
+        runs[n] = run_case(case, reading, cal)
+        if progress:
+            r = runs[n]
+            print(f"reproduce:   case {n}: cruise {r.cruise_speed:.3f} m/s "
+                  f"({r.cruise_error_pct:+.1f} %), eta {100 * r.result.eta:.1f} %",
+                  file=sys.stderr)
+    return Reproduction(reading, cal, runs)

@@ -1,0 +1,83 @@
+"""Valve schedules: piecewise-constant openings as a function of the wave phase.
+
+A schedule covers one wave (encounter) period. It is stored against the wave phase
+theta mod 2 pi, so it stays tied to the wave when the speed, and with it the encounter period,
+changes during a surge simulation. Each breakpoint's openings hold until the next breakpoint.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.errors import InputError
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class PhaseSchedule:
+    """Openings u_out, u_in in [0, 1] from phase ``start[i]`` (rad, 0 <= start < 2 pi, the
+    first 0, strictly increasing) until the next breakpoint."""
+
+    start: tuple[float, ...]
+    outlet: tuple[float, ...]
+    inlet: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        n = len(self.start)
+        if n == 0 or len(self.outlet) != n or len(self.inlet) != n:
+            raise InputError("schedule", "non-empty, with one outlet and inlet opening per row")
+        s = np.asarray(self.start, dtype=float)
+        if not np.all(np.isfinite(s)) or abs(s[0]) > 1e-12 or np.any(np.diff(s) <= 0) \
+                or s[-1] >= TWO_PI:
+            raise InputError("schedule phase", "strictly increasing from 0 to below 360 deg")
+        for name, vals in (("outlet_open", self.outlet), ("inlet_open", self.inlet)):
+            v = np.asarray(vals, dtype=float)
+            if not np.all(np.isfinite(v)) or np.any(v < 0.0) or np.any(v > 1.0):
+                raise InputError(name, "in [0, 1]")
+
+    @classmethod
+    def from_arrays(cls, start_rad, outlet, inlet) -> "PhaseSchedule":
+        """Build from arrays, merging consecutive rows with equal openings."""
+        rows: list[tuple[float, float, float]] = []
+        for s, o, i in zip(start_rad, outlet, inlet):
+            if rows and rows[-1][1] == float(o) and rows[-1][2] == float(i):
+                continue
+            rows.append((float(s), float(o), float(i)))
+        return cls(tuple(r[0] for r in rows), tuple(r[1] for r in rows),
+                   tuple(r[2] for r in rows))
+
+    @classmethod
+    def paper_rule(cls) -> "PhaseSchedule":
+        """The paper's rule: outlet open on the crest (zeta > 0), inlet open in the trough."""
+        return cls((0.0, math.pi), (1.0, 0.0), (0.0, 1.0))
+
+    def index(self, phase: float) -> int:
+        """Row in force at ``phase`` (rad, any real)."""
+        ph = phase % TWO_PI
+        return int(np.searchsorted(self.start, ph, side="right") - 1)
+
+    def at(self, phase: float) -> tuple[float, float]:
+        """(u_out, u_in) at ``phase`` (rad)."""
+        i = self.index(phase)
+        return self.outlet[i], self.inlet[i]
+
+    def next_break(self, phase: float) -> float:
+        """The first breakpoint phase strictly after ``phase``, unwrapped (rad)."""
+        base = math.floor(phase / TWO_PI) * TWO_PI
+        ph = phase - base
+        i = int(np.searchsorted(self.start, ph, side="right"))
+        nxt = self.start[i] if i < len(self.start) else TWO_PI + self.start[0]
+        return base + nxt
+
+    def sample(self, phase) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised openings at an array of phases (rad)."""
+        idx = np.searchsorted(self.start, np.mod(phase, TWO_PI), side="right") - 1
+        return np.asarray(self.outlet)[idx], np.asarray(self.inlet)[idx]
+
+    def open_fraction(self) -> tuple[float, float]:
+        """Phase-weighted mean opening of outlet and inlet, -."""
+        widths = np.diff(np.append(self.start, TWO_PI)) / TWO_PI
+        return float(widths @ np.asarray(self.outlet)), float(widths @ np.asarray(self.inlet))

@@ -1,0 +1,218 @@
+r"""Convex upper bound on the OCP's optimum (consistent variant), solved as an LP with cvxpy.
+
+Derivation (spec §4b; every step only *enlarges* the feasible set or the objective):
+
+1. The hull is driven by the wave alone (one-way coupling), so at speed U the plate force
+   F_w(θ) = m z''(θ) = B sin(θ + ψ) is known in closed form (steady heave, Ĥ of spec §3),
+   independent of the valves, the spring and the nozzle.
+2. Force balance p A1 = F_w − c_t z_t − b_t z_t'. While fluid leaves (Q_out > 0, p > 0):
+   z_t' ≥ 0, c_t ≥ 0, z_t ≥ 0, hence **p ≤ F_w⁺ / A1**. While fluid enters (p < 0):
+   z_t' ≤ 0, c_t z_t ≤ c_max H_t, hence **−p ≤ (c_max H_t − F_w)⁺ / A1**.
+3. Orifice law with u ∈ [0, 1] (valves relaxed), A2 ≤ A2,max (nozzle bound), A_in likewise:
+   **Q_out ≤ A2,max C_dis √(2p/ρ) ≤ A2,max V̂(θ)**, with V̂ = C_dis √(2 F_w⁺/(ρ A1)) and
+   **Q_in ≤ A_in,max C_dis √(2 (c_max H_t − F_w)⁺/(ρ A1))**.
+4. Thrust T = ρ Q_out V_j − ρ Q_in U with V_j = C_dis √(2p/ρ) ≤ V̂: **T ≤ ρ V̂ Q_out − ρ U Q_in**,
+   linear in the flows (the jet-thrust term ρ A2 C_dis² 2p/ρ · u, relaxed).
+5. Volume: z_t periodic ⇒ ∫Q_out = ∫Q_in over a period. Stroke: F_w is a single harmonic, so
+   g = F_w − c_t z_t can turn positive only while F_w rises and negative only while it falls
+   (z_t grows only where g > 0); there is one outflow and one inflow interval per period, and
+   z_t ∈ [0, H_t] gives **∫Q_out dt ≤ A1 H_t** (the stroke volume).
+6. Discretise the period into N phase cells and bound each coefficient by its maximum over
+   the cell (closed form for a sinusoid); cell-averaged flows of any feasible policy then
+   satisfy every constraint, so the LP optimum bounds the continuous relaxation from above.
+
+For the ``speed`` objective the LP gives T̄_ub(U) ≥ max mean T(U); the bound on the cruise
+speed is the largest U in the OCP's speed bounds with T̄_ub(U) ≥ R(U): a stacked LP over a grid
+of speeds, refined once inside the bracket of the last crossing; the right end of the bracket
+is reported (resolution about U_max/32² ≈ 6 mm/s; between grid points smoothness of
+T̄_ub − R in U is assumed). The ``power`` objective bounds the mean plate power F_w z_t'.
+
+When it is tight: with c_t → 0 and b_t small (20 N s/m against F_w ~ 10⁴ N) the pressure really
+is F_w/A1 on the crest and the jet really leaves at V̂, so the only slack is in step 2's inflow
+side and in the valve timing freedom; see :func:`diagnose` (stroke utilisation).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import cvxpy as cp
+import numpy as np
+
+from models.hull import heave_transfer
+from models.parameters import Boat, SeaState
+from models.resistance import resistance
+
+N_CELLS = 60  #: phase cells per period (6 deg)
+N_SPEEDS = 32  #: speeds per stacked LP
+
+
+@dataclass(frozen=True)
+class BoundResult:
+    """Upper bounds for one sea state (NaN where not applicable).
+
+    ``thrust_N`` is T̄_ub at ``speed_m_s`` (the speed bound, or the fixed speed);
+    ``stroke_use`` the LP's outflow volume over A1 H_t at that speed (1 = stroke binds).
+    """
+
+    objective: str
+    speed_m_s: float  #: m/s
+    thrust_N: float  #: N
+    power_W: float  #: W (power objective only)
+    stroke_use: float  #: -
+    lp_solves: int
+    branch_speed_m_s: float = math.nan  #: end of the first feasible speed interval, m/s
+
+
+@dataclass(frozen=True)
+class BoundSettings:
+    """Design bounds of the OCP that the relaxation must cover."""
+
+    c_t_max: float = 5000.0  #: N/m
+    nozzle_radius_max: float = 0.1  #: m (the fixed radius unless the nozzle is optimised)
+    speed_bounds: tuple[float, float] = (0.0, 6.0)  #: m/s
+
+
+def _sin_extrema(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(max, min) of sin over each interval [a, b] (rad), exactly."""
+    hi = np.maximum(np.sin(a), np.sin(b))
+    lo = np.minimum(np.sin(a), np.sin(b))
+    peak = np.floor((b - math.pi / 2) / (2 * math.pi)) >= np.ceil((a - math.pi / 2) / (2 * math.pi))
+    trough = np.floor((b + math.pi / 2) / (2 * math.pi)) >= np.ceil((a + math.pi / 2) / (2 * math.pi))
+    return np.where(peak, 1.0, hi), np.where(trough, -1.0, lo)
+
+
+def plate_force_extrema(boat: Boat, sea: SeaState, speed: float, n: int = N_CELLS
+                        ) -> tuple[np.ndarray, np.ndarray, float]:
+    """(max F_w, min F_w) per phase cell (N) and the encounter period (s) at ``speed`` (m/s)."""
+    we = sea.encounter_frequency(speed)
+    c = -boat.hull.mass * we**2 * heave_transfer(boat.hull, we) * sea.amplitude
+    amp, psi = abs(c), math.atan2(c.imag, c.real)
+    edges = 2 * math.pi * np.arange(n + 1) / n + psi
+    hi, lo = _sin_extrema(edges[:-1], edges[1:])
+    return amp * hi, amp * lo, 2 * math.pi / we
+
+
+def _coefficients(boat: Boat, sea: SeaState, speed: float, st: BoundSettings, objective: str,
+                  n: int) -> tuple[np.ndarray, ...]:
+    """(c_out, c_in, cap_out, cap_in, volume cap) of the LP row at one speed (SI units)."""
+    tank, rho = boat.tank, boat.water.density
+    a1, cd = tank.plate_area, tank.discharge_coefficient
+    a2 = math.pi * st.nozzle_radius_max**2
+    a_in = a2 if tank.inlet_area is None else tank.inlet_area
+    f_hi, f_lo, period = plate_force_extrema(boat, sea, speed, n)
+    v_hat = cd * np.sqrt(2 * np.maximum(f_hi, 0.0) / (rho * a1))
+    cap_out = a2 * v_hat
+    cap_in = a_in * cd * np.sqrt(2 * np.maximum(st.c_t_max * tank.stroke - f_lo, 0.0) / (rho * a1))
+    if objective == "power":
+        c_out = np.maximum(f_hi, 0.0) / (a1 * n)
+        c_in = -np.maximum(-f_lo, 0.0) / (a1 * n)
+    else:
+        c_out = rho * v_hat / n
+        c_in = np.full(n, rho * speed / n)
+    vol = n * a1 * tank.stroke / period  # sum_j q_j <= A1 H_t / dt
+    return c_out, c_in, cap_out, cap_in, vol
+
+
+@lru_cache(maxsize=8)
+def _problem(k: int, n: int) -> tuple[cp.Problem, dict]:
+    """Stacked LP for k speeds x n cells, parameters filled per call (DPP, compiled once)."""
+    q, r = cp.Variable((k, n), nonneg=True), cp.Variable((k, n), nonneg=True)
+    prm = {name: cp.Parameter((k, n), name=name) for name in ("c_out", "c_in")}
+    prm.update({name: cp.Parameter((k, n), nonneg=True, name=name)
+                for name in ("cap_out", "cap_in")})
+    prm["vol"] = cp.Parameter(k, nonneg=True, name="vol")
+    rows = cp.sum(cp.multiply(prm["c_out"], q), axis=1) - cp.sum(cp.multiply(prm["c_in"], r), axis=1)
+    cons = [q <= prm["cap_out"], r <= prm["cap_in"], cp.sum(q, axis=1) == cp.sum(r, axis=1),
+            cp.sum(q, axis=1) <= prm["vol"]]
+    prob = cp.Problem(cp.Maximize(cp.sum(rows)), cons)
+    return prob, {"prm": prm, "rows": rows, "q": q}
+
+
+def _solve(prob: cp.Problem) -> None:
+    try:
+        prob.solve(solver=cp.HIGHS)
+    except (cp.error.SolverError, KeyError):  # pragma: no cover - HiGHS missing
+        prob.solve(solver=cp.CLARABEL)
+    if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        raise RuntimeError(f"bound LP: {prob.status}")
+
+
+def lp_bound(boat: Boat, sea: SeaState, speeds: np.ndarray, st: BoundSettings,
+             objective: str = "thrust", n: int = N_CELLS) -> tuple[np.ndarray, np.ndarray]:
+    """Upper bound of mean thrust (N) or plate power (W) at each speed, and stroke use (-)."""
+    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    prob, h = _problem(len(speeds), n)
+    cols = [_coefficients(boat, sea, float(u), st, objective, n) for u in speeds]
+    for i, name in enumerate(("c_out", "c_in", "cap_out", "cap_in")):
+        h["prm"][name].value = np.vstack([c[i] for c in cols])
+    h["prm"]["vol"].value = np.array([c[4] for c in cols])
+    _solve(prob)
+    use = h["q"].value.sum(axis=1) / h["prm"]["vol"].value
+    return np.asarray(h["rows"].value, dtype=float), use
+
+
+def _feasible(boat: Boat, sea: SeaState, grid: np.ndarray, st: BoundSettings, n: int
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(T_ub >= R at each grid speed, T_ub (N), stroke use (-))."""
+    t_ub, use = lp_bound(boat, sea, grid, st, "thrust", n)
+    drag = np.array([float(resistance(boat, float(u))) for u in grid])
+    return t_ub >= drag - 1e-9 * np.maximum(drag, 1.0), t_ub, use
+
+
+def speed_bound(boat: Boat, sea: SeaState, st: BoundSettings, n: int = N_CELLS,
+                k: int = N_SPEEDS) -> BoundResult:
+    """Upper bound of the cruise speed (m/s): the last U with T̄_ub(U) >= R(U).
+
+    Also the end of the first interval of such U from the lower speed bound
+    (``branch_speed_m_s``): no speed above it can be reached by accelerating from rest.
+    """
+    lo, hi = st.speed_bounds
+    grid = np.linspace(lo, hi, k)
+    ok, t_ub, use = _feasible(boat, sea, grid, st, n)
+    solves = 1
+    if not ok[0]:
+        return BoundResult("speed", math.nan, math.nan, math.nan, math.nan, solves, math.nan)
+
+    def refine(a: float, b: float, last: bool) -> tuple[float, float, float]:
+        g = np.linspace(a, b, k)
+        f, t, u = _feasible(boat, sea, g, st, n)
+        if last:  # right end of the bracket of the last crossing
+            i = min(int(np.nonzero(f)[0][-1]) + 1, k - 1) if f.any() else 0
+        else:  # first infeasible point
+            bad = np.nonzero(~f)[0]
+            i = int(bad[0]) if bad.size else k - 1
+        return float(g[i]), float(t[i]), float(u[i])
+
+    last = int(np.nonzero(ok)[0][-1])
+    if last == k - 1:
+        u_g, t_g, s_g = float(grid[-1]), float(t_ub[-1]), float(use[-1])
+    else:
+        u_g, t_g, s_g = refine(grid[last], grid[last + 1], True)
+        solves += 1
+    bad = np.nonzero(~ok)[0]
+    if not bad.size:
+        u_b = float(grid[-1])
+    elif int(bad[0]) == last + 1:
+        u_b = u_g
+    else:
+        u_b = refine(grid[bad[0] - 1], grid[bad[0]], False)[0]
+        solves += 1
+    return BoundResult("speed", u_g, t_g, math.nan, s_g, solves, u_b)
+
+
+def fixed_speed_bound(boat: Boat, sea: SeaState, speed: float, st: BoundSettings,
+                      objective: str = "thrust", n: int = N_CELLS) -> BoundResult:
+    """Upper bound of mean thrust (N) or plate power (W) at a fixed speed (m/s)."""
+    val, use = lp_bound(boat, sea, np.array([speed]), st, objective, n)
+    thrust, power = (float(val[0]), math.nan) if objective == "thrust" else (math.nan,
+                                                                             float(val[0]))
+    return BoundResult(objective, float(speed), thrust, power, float(use[0]), 1, float(speed))
+
+
+def diagnose(result: BoundResult) -> str:
+    """One phrase on which constraint shapes the bound."""
+    if result.stroke_use >= 0.999:
+        return "stroke volume binds (A1 H_t per period)"
+    return "orifice/pressure caps bind (stroke not full)"

@@ -1,0 +1,86 @@
+"""``matrix.csv``: one row per sea state, long form, written atomically.
+
+Statuses: ``optimal`` (solved and verified), ``unverified`` (solved, verification beyond
+tolerance), ``breaking`` (H/lambda >= 0.1412, not solved), a solver status such as
+``Maximum_Iterations_Exceeded`` (failed solve, no schedule), or ``error`` (exception, see
+``message``). Units are in the column names; empty cells are missing values.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from pathlib import Path
+from typing import Any, Iterable
+
+#: Columns of matrix.csv, in order.
+COLUMNS = (
+    "key", "label", "case", "H_m", "f_hz", "T_s", "heading_deg", "wavelength_m", "steepness",
+    "status", "verified", "cruise_speed_m_s", "baseline_speed_m_s", "c_t", "nozzle_radius_m",
+    "mean_thrust_N", "resistance_N", "absorbed_power_W", "incident_power_beam_W",
+    "heave_limit_W", "capture_width_ratio", "upper_bound_speed_m_s",
+    "upper_bound_branch_speed_m_s", "upper_bound_thrust_N", "gap_pct", "branch_gap_pct",
+    "bound_stroke_use", "verify_error", "solve_time_s", "iterations",
+    "max_constraint_violation", "warm_started", "wall_time_s", "message",
+)
+NUMERIC = frozenset(COLUMNS) - {"key", "label", "status", "verified", "warm_started",
+                                "message", "case"}
+SOLVED = ("optimal", "unverified")
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.10g}"
+    return str(v).replace("\n", " ")
+
+
+def to_csv(rows: Iterable[dict]) -> str:
+    """CSV text of ``rows`` (dicts keyed by :data:`COLUMNS`; unknown keys are ignored)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(COLUMNS)
+    for r in rows:
+        w.writerow([_cell(r.get(c)) for c in COLUMNS])
+    return buf.getvalue()
+
+
+def atomic_write(path: Path, data: bytes | str, fsync: bool = True) -> None:
+    """Write ``path`` via a temporary sibling and ``os.replace`` (never half-written)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    raw = data.encode() if isinstance(data, str) else data
+    with open(tmp, "wb") as fh:
+        fh.write(raw)
+        if fsync:
+            fh.flush()
+            os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def write_matrix(path: Path, rows: Iterable[dict]) -> None:
+    """Rewrite ``matrix.csv`` atomically with ``rows``."""
+    atomic_write(path, to_csv(rows))
+
+
+def parse_cell(column: str, text: str) -> Any:
+    """Inverse of the CSV formatting for one cell."""
+    if text == "":
+        return math.nan if column in NUMERIC else None
+    if column in NUMERIC:
+        return float(text)
+    if column in ("verified", "warm_started"):
+        return text == "true"
+    if column == "case":
+        return int(text)
+    return text
+
+
+def read_matrix(path: Path) -> list[dict]:
+    """Rows of a ``matrix.csv`` with typed cells (floats, bools, NaN for empty)."""
+    with open(path, newline="") as fh:
+        return [{k: parse_cell(k, v) for k, v in r.items()} for r in csv.DictReader(fh)]

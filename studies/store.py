@@ -1,0 +1,156 @@
+"""Crash-safe results directory of a sweep.
+
+Layout of ``DIR``::
+
+    study.json          settings, fingerprint and sea-state keys of the study
+    matrix.csv          one row per finished sea state (rebuilt atomically after each one)
+    <key>/row.json      the row (written last inside the folder: the folder's commit mark)
+    <key>/...           schedule.csv, schedule.json, solution.*, verification.json, ...
+    <key>/warm_start.pkl  warm-start data for neighbours (optional)
+
+A sea state is committed by writing its folder under ``.tmp-<key>-<id>`` and renaming it to
+``<key>`` (atomic on POSIX), then rewriting ``matrix.csv`` (temp file + ``os.replace``). A
+SIGKILL at any point leaves: complete folders, possibly a stale ``.tmp-*`` folder (deleted on
+resume) and a ``matrix.csv`` that is either the old or the new one (rebuilt from the folders on
+resume). The folders are the truth; ``matrix.csv`` is derived, so it cannot lose or duplicate
+a row.
+"""
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import shutil
+import uuid
+from pathlib import Path
+from typing import Any
+
+from models.errors import InputError
+
+from .matrix import SOLVED, atomic_write, write_matrix
+from .study import Study
+
+ROW_FILE = "row.json"
+WARM_FILE = "warm_start.pkl"
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # pragma: no cover - platforms without directory fds
+        return
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+class ResultStore:
+    """The results directory of one study (see module docstring)."""
+
+    def __init__(self, out_dir: str | Path, study: Study) -> None:
+        self.dir = Path(out_dir)
+        self.study = study
+        self.order = {p.key: i for i, p in enumerate(study.sea_points)}
+        self.rows: dict[str, dict] = {}
+
+    # ------------------------------------------------------------------ opening / resuming
+    def open(self) -> dict[str, dict]:
+        """Create or resume the directory; returns the finished rows by key."""
+        self.dir.mkdir(parents=True, exist_ok=True)
+        meta_path = self.dir / "study.json"
+        meta = {"name": self.study.name, "fingerprint": self.study.fingerprint(),
+                "settings": self.study.settings(),
+                "sea_states": [p.key for p in self.study.sea_points]}
+        if meta_path.exists():
+            try:
+                old = json.loads(meta_path.read_text())
+            except (OSError, ValueError):
+                old = {}
+            if old.get("fingerprint") not in (None, meta["fingerprint"]):
+                diff = sorted(k for k, v in meta["settings"].items()
+                              if old.get("settings", {}).get(k) != v)
+                raise InputError("out", "a new directory or one holding the same study "
+                                 f"(settings differ: {', '.join(diff) or 'fingerprint'})",
+                                 str(self.dir))
+            keys = list(dict.fromkeys(old.get("sea_states", []) + meta["sea_states"]))
+            meta["sea_states"] = keys
+        atomic_write(meta_path, json.dumps(meta, indent=2))
+        for p in self.dir.iterdir():
+            if p.name.startswith((".tmp-", ".trash-")) and p.is_dir():
+                shutil.rmtree(p, ignore_errors=True)
+        for p in sorted(self.dir.iterdir()):
+            if not p.is_dir() or p.name.startswith("."):
+                continue
+            row_file = p / ROW_FILE
+            try:
+                row = json.loads(row_file.read_text())
+            except (OSError, ValueError):
+                continue  # not a committed sea-state folder
+            if row.get("key") == p.name:
+                self.rows[p.name] = row
+        self.write_matrix()
+        return dict(self.rows)
+
+    # ------------------------------------------------------------------ committing
+    def commit(self, key: str, row: dict, files: dict[str, bytes] | None = None,
+               warm_start: Any = None) -> None:
+        """Write one sea state's folder atomically, then rebuild ``matrix.csv``."""
+        if row.get("key") != key:
+            raise ValueError(f"row key {row.get('key')!r} != {key!r}")
+        tmp = self.dir / f".tmp-{key}-{uuid.uuid4().hex[:8]}"
+        tmp.mkdir()
+        for name, data in (files or {}).items():
+            if "/" in name or name in (ROW_FILE, WARM_FILE) or name.startswith("."):
+                raise ValueError(f"bad result file name {name!r}")
+            (tmp / name).write_bytes(data)
+        if warm_start is not None:
+            (tmp / WARM_FILE).write_bytes(pickle.dumps(warm_start))
+        atomic_write(tmp / ROW_FILE, json.dumps(row, indent=1, default=_json_default))
+        _fsync_dir(tmp)
+        self._before_rename(tmp)
+        final = self.dir / key
+        trash = None
+        if final.exists():
+            trash = self.dir / f".trash-{key}-{uuid.uuid4().hex[:8]}"
+            os.rename(final, trash)
+        os.rename(tmp, final)
+        _fsync_dir(self.dir)
+        if trash is not None:
+            shutil.rmtree(trash, ignore_errors=True)
+        self.rows[key] = row
+        self._before_matrix()
+        self.write_matrix()
+
+    def _before_rename(self, tmp: Path) -> None:
+        """Hook for crash tests (between folder write and rename)."""
+
+    def _before_matrix(self) -> None:
+        """Hook for crash tests (between rename and matrix rewrite)."""
+
+    def write_matrix(self) -> None:
+        """Rewrite ``matrix.csv`` from the committed rows, in study order."""
+        big = len(self.order)
+        rows = sorted(self.rows.values(),
+                      key=lambda r: (self.order.get(r["key"], big), r["key"]))
+        write_matrix(self.dir / "matrix.csv", rows)
+
+    # ------------------------------------------------------------------ reading back
+    def warm_start(self, key: str) -> Any:
+        """The stored warm-start data of a committed sea state (or None)."""
+        path = self.dir / key / WARM_FILE
+        try:
+            return pickle.loads(path.read_bytes())
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+            return None
+
+    def solved(self) -> list[str]:
+        """Keys of committed sea states whose solve succeeded."""
+        return [k for k, r in self.rows.items() if r.get("status") in SOLVED]
+
+
+def _json_default(o: Any) -> Any:
+    try:
+        return float(o)
+    except (TypeError, ValueError):
+        return str(o)

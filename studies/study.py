@@ -1,0 +1,383 @@
+"""Study definitions as data: TOML files (standard-library ``tomllib``), strictly validated.
+
+A study names its sea states (explicit ``[[sea_states]]`` rows, paper cases by number, and/or a
+``[grid]`` of heights x frequencies), the model variant, the objective, the design bounds and
+the transcription. Every unknown key and every out-of-range value raises
+:class:`models.errors.InputError` naming the key (``ocp.intervals``, ``sea_states[2].height_m``).
+
+Schema (all sections but one source of sea states optional)::
+
+    [study]      name, description, model = "consistent"|"paper",
+                 objective = "speed"|"thrust"|"power", speed_m_s (thrust/power objectives;
+                 absent: the paper rule's cruise speed)
+    [ocp]        intervals (even), degree, collocation = "radau"|"legendre",
+                 c_t_bounds_N_m = [lo, hi], nozzle_radius_bounds_m = [lo, hi], optimize_nozzle,
+                 speed_bounds_m_s = [lo, hi]
+    [tank]       damping_N_s_m, stiffness_N_m (initial c_t), nozzle_radius_m
+    [verify]     tolerance (relative, -)
+    [grid]       heights_m, frequencies_hz (list, or {start, stop, num}), heading_deg
+    [[sea_states]] label, case (1-4)  |  label, height_m, frequency_hz, heading_deg
+
+Sea states are *not* checked for breaking here: a breaking one stays in the study and becomes a
+``breaking`` row of the sweep.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+import sys
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any, Callable
+
+from models import VARIANTS
+from models.errors import InputError
+from models.paper_cases import PAPER_CASES
+from models.parameters import BREAKING_STEEPNESS, Tank
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10 only
+    import tomli as tomllib
+
+OBJECTIVES = ("speed", "thrust", "power")
+COLLOCATIONS = ("radau", "legendre")
+STUDY_DIR = Path(__file__).resolve().parent
+_LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}$")
+_DEFAULT_TANK = Tank()
+
+
+@dataclass(frozen=True)
+class SeaPoint:
+    """One sea state of a study: H (m), f (Hz), heading (deg) and the tank coefficients to use.
+
+    ``case`` is the paper case number it came from (or None); ``damping`` is b_t (N s/m),
+    ``stiffness`` the initial/fixed c_t (N/m).
+    """
+
+    height_m: float
+    frequency_hz: float
+    heading_deg: float = 180.0
+    label: str = ""
+    case: int | None = None
+    damping: float = _DEFAULT_TANK.damping
+    stiffness: float = _DEFAULT_TANK.stiffness
+
+    @property
+    def key(self) -> str:
+        """Folder name of this sea state: the label, or ``H1.250_f0.400`` (+ ``_h150`` off 180)."""
+        if self.label:
+            return self.label
+        k = f"H{self.height_m:.3f}_f{self.frequency_hz:.3f}"
+        if self.heading_deg != 180.0:
+            k += f"_h{self.heading_deg:g}"
+        return k
+
+    @property
+    def period_s(self) -> float:
+        """Wave period T = 1/f, s."""
+        return 1.0 / self.frequency_hz
+
+    @property
+    def wavelength_m(self) -> float:
+        """Deep-water wavelength g T^2 / 2 pi with g = 9.81, m."""
+        return 9.81 / (2.0 * math.pi * self.frequency_hz**2)
+
+    @property
+    def breaking(self) -> bool:
+        """True when H / lambda >= 0.1412 (the breaking limit)."""
+        return self.height_m / self.wavelength_m >= BREAKING_STEEPNESS
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study: settings shared by all sea states plus the sea states themselves."""
+
+    name: str
+    sea_points: tuple[SeaPoint, ...]
+    description: str = ""
+    model: str = "consistent"
+    objective: str = "speed"
+    speed_m_s: float | None = None  #: fixed speed of thrust/power (None: paper rule's), m/s
+    intervals: int = 100
+    degree: int = 3
+    collocation: str = "radau"
+    c_t_bounds: tuple[float, float] = (0.0, 5000.0)  #: N/m
+    nozzle_bounds: tuple[float, float] = (0.05, 0.5)  #: m
+    speed_bounds: tuple[float, float] = (0.0, 6.0)  #: cruise speed search range, m/s
+    optimize_nozzle: bool = False
+    nozzle_radius_m: float = _DEFAULT_TANK.nozzle_radius
+    tolerance: float = 0.01  #: verification tolerance, relative
+    source: str = ""
+
+    def settings(self) -> dict[str, Any]:
+        """Everything that determines the results except the sea states (for resume checks)."""
+        d = asdict(self)
+        for k in ("sea_points", "description", "source", "name"):
+            d.pop(k)
+        for k in ("c_t_bounds", "nozzle_bounds", "speed_bounds"):
+            d[k] = list(d[k])
+        return d
+
+    def fingerprint(self) -> str:
+        """Short hash of :meth:`settings`."""
+        blob = json.dumps(self.settings(), sort_keys=True).encode()
+        return hashlib.sha256(blob).hexdigest()[:16]
+
+    def with_overrides(self, **changes: Any) -> "Study":
+        """A copy with some settings replaced and re-validated."""
+        s = replace(self, **{k: v for k, v in changes.items() if v is not None})
+        _check_settings(s)
+        return s
+
+
+# --------------------------------------------------------------------------- validation helpers
+def _unknown(section: str, table: dict, allowed: tuple[str, ...]) -> None:
+    for k in table:
+        if k not in allowed:
+            name = f"{section}.{k}" if section else k
+            raise InputError(name, f"a known key (one of: {', '.join(allowed)})", "unknown key")
+
+
+def _table(doc: dict, name: str) -> dict:
+    t = doc.get(name, {})
+    if not isinstance(t, dict):
+        raise InputError(name, "a table", t)
+    return t
+
+
+def _num(key: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise InputError(key, "a finite number", v)
+    if v > hi or v < lo or (lo_open and v == lo):
+        br = "(" if lo_open else "["
+        raise InputError(key, f"in {br}{lo:g}, {hi:g}]", v)
+    return float(v)
+
+
+def _int(key: str, v: Any, lo: int, hi: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise InputError(key, "an integer", v)
+    if not lo <= v <= hi:
+        raise InputError(key, f"an integer in [{lo}, {hi}]", v)
+    return v
+
+
+def _choice(key: str, v: Any, options: tuple[str, ...]) -> str:
+    if v not in options:
+        raise InputError(key, f"one of {', '.join(options)}", v)
+    return v
+
+
+def _bool(key: str, v: Any) -> bool:
+    if not isinstance(v, bool):
+        raise InputError(key, "true or false", v)
+    return v
+
+
+def _str(key: str, v: Any) -> str:
+    if not isinstance(v, str):
+        raise InputError(key, "a string", v)
+    return v
+
+
+def _pair(key: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> tuple[float, float]:
+    if not isinstance(v, list) or len(v) != 2:
+        raise InputError(key, "a list [lo, hi]", v)
+    a, b = (_num(f"{key}[{i}]", x, lo, hi, lo_open) for i, x in enumerate(v))
+    if a > b:
+        raise InputError(key, "ordered, lo <= hi", v)
+    return a, b
+
+
+def _values(key: str, v: Any, lo: float, hi: float) -> list[float]:
+    """A list of numbers or ``{start, stop, num}`` (inclusive linspace)."""
+    if isinstance(v, dict):
+        _unknown(key, v, ("start", "stop", "num"))
+        for k in ("start", "stop", "num"):
+            if k not in v:
+                raise InputError(f"{key}.{k}", "given")
+        a = _num(f"{key}.start", v["start"], lo, hi, True)
+        b = _num(f"{key}.stop", v["stop"], lo, hi, True)
+        n = _int(f"{key}.num", v["num"], 1, 500)
+        if a > b:
+            raise InputError(f"{key}.stop", f">= start ({a:g})", b)
+        if n == 1:
+            return [a]
+        return [round(a + (b - a) * i / (n - 1), 10) for i in range(n)]
+    if not isinstance(v, list) or not v:
+        raise InputError(key, "a non-empty list or a table {start, stop, num}", v)
+    out = [_num(f"{key}[{i}]", x, lo, hi, True) for i, x in enumerate(v)]
+    if len(set(out)) != len(out):
+        raise InputError(key, "free of duplicates", v)
+    return out
+
+
+H_RANGE = (0.0, 30.0)  #: wave height, m
+F_RANGE = (0.0, 5.0)  #: wave frequency, Hz
+HEADING_RANGE = (-360.0, 360.0)  #: deg
+
+
+def _check_settings(s: Study) -> None:
+    _choice("study.model", s.model, VARIANTS)
+    _choice("study.objective", s.objective, OBJECTIVES)
+    if s.speed_m_s is not None:
+        _num("study.speed_m_s", s.speed_m_s, 0.0, 30.0)
+    _even_intervals(s.intervals)
+    _pair("ocp.speed_bounds_m_s", list(s.speed_bounds), 0.0, 30.0)
+    _int("ocp.degree", s.degree, 1, 9)
+    _choice("ocp.collocation", s.collocation, COLLOCATIONS)
+    _pair("ocp.c_t_bounds_N_m", list(s.c_t_bounds), 0.0, 1e7)
+    _pair("ocp.nozzle_radius_bounds_m", list(s.nozzle_bounds), 0.0, 1.0, True)
+    _num("tank.nozzle_radius_m", s.nozzle_radius_m, 0.0, 1.0, True)
+    _num("verify.tolerance", s.tolerance, 0.0, 1.0, True)
+
+
+def _even_intervals(v: Any) -> int:
+    n = _int("ocp.intervals", v, 4, 2000)
+    if n % 2:
+        raise InputError("ocp.intervals", "an even integer in [4, 2000]", v)
+    return n
+
+
+# --------------------------------------------------------------------------- parsing
+_SECTIONS = ("study", "ocp", "tank", "verify", "grid", "sea_states")
+_STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s")
+_OCP_KEYS = ("intervals", "degree", "collocation", "c_t_bounds_N_m", "nozzle_radius_bounds_m",
+             "optimize_nozzle", "speed_bounds_m_s")
+_TANK_KEYS = ("damping_N_s_m", "stiffness_N_m", "nozzle_radius_m")
+_GRID_KEYS = ("heights_m", "frequencies_hz", "heading_deg")
+_SEA_KEYS = ("label", "case", "height_m", "frequency_hz", "heading_deg")
+
+
+def _sea_row(i: int, row: Any, damping: float, stiffness: float) -> SeaPoint:
+    key = f"sea_states[{i}]"
+    if not isinstance(row, dict):
+        raise InputError(key, "a table")
+    _unknown(key, row, _SEA_KEYS)
+    label = _str(f"{key}.label", row.get("label", ""))
+    if label and not _LABEL.match(label):
+        raise InputError(f"{key}.label", "letters, digits and _.+- (a folder name)", label)
+    if "case" in row:
+        for k in ("height_m", "frequency_hz", "heading_deg"):
+            if k in row:
+                raise InputError(f"{key}.{k}", "absent when 'case' is given")
+        n = _int(f"{key}.case", row["case"], 1, len(PAPER_CASES))
+        c = PAPER_CASES[n]
+        return SeaPoint(c.height_m, c.frequency_hz, c.heading_deg, label or f"case{n}", n,
+                        c.tank_damping, c.tank_stiffness)
+    for k in ("height_m", "frequency_hz"):
+        if k not in row:
+            raise InputError(f"{key}.{k}", "given (or give 'case')")
+    return SeaPoint(_num(f"{key}.height_m", row["height_m"], *H_RANGE, True),
+                    _num(f"{key}.frequency_hz", row["frequency_hz"], *F_RANGE, True),
+                    _num(f"{key}.heading_deg", row.get("heading_deg", 180.0), *HEADING_RANGE),
+                    label, None, damping, stiffness)
+
+
+def grid_points(heights: list[float], frequencies: list[float], heading: float = 180.0,
+                damping: float = _DEFAULT_TANK.damping,
+                stiffness: float = _DEFAULT_TANK.stiffness) -> list[SeaPoint]:
+    """Every (H, f) pair, frequency-major (m, Hz, deg)."""
+    return [SeaPoint(h, f, heading, "", None, damping, stiffness)
+            for f in frequencies for h in heights]
+
+
+def parse_study(doc: dict, source: str = "") -> Study:
+    """Validate a parsed TOML document into a :class:`Study`."""
+    _unknown("", doc, _SECTIONS)
+    st, oc, tk = _table(doc, "study"), _table(doc, "ocp"), _table(doc, "tank")
+    vf, gr = _table(doc, "verify"), _table(doc, "grid")
+    _unknown("study", st, _STUDY_KEYS)
+    _unknown("ocp", oc, _OCP_KEYS)
+    _unknown("tank", tk, _TANK_KEYS)
+    _unknown("verify", vf, ("tolerance",))
+    _unknown("grid", gr, _GRID_KEYS)
+    damping = _num("tank.damping_N_s_m", tk.get("damping_N_s_m", _DEFAULT_TANK.damping),
+                   0.0, 1e7)
+    stiffness = _num("tank.stiffness_N_m", tk.get("stiffness_N_m", _DEFAULT_TANK.stiffness),
+                     0.0, 1e7)
+    points: list[SeaPoint] = []
+    rows = doc.get("sea_states", [])
+    if not isinstance(rows, list):
+        raise InputError("sea_states", "an array of tables [[sea_states]]")
+    points += [_sea_row(i, r, damping, stiffness) for i, r in enumerate(rows)]
+    if gr:
+        for k in ("heights_m", "frequencies_hz"):
+            if k not in gr:
+                raise InputError(f"grid.{k}", "given")
+        points += grid_points(_values("grid.heights_m", gr["heights_m"], *H_RANGE),
+                              _values("grid.frequencies_hz", gr["frequencies_hz"], *F_RANGE),
+                              _num("grid.heading_deg", gr.get("heading_deg", 180.0),
+                                   *HEADING_RANGE), damping, stiffness)
+    if not points:
+        raise InputError("sea_states", "at least one sea state ([[sea_states]] or [grid])")
+    keys = [p.key for p in points]
+    dup = sorted({k for k in keys if keys.count(k) > 1})
+    if dup:
+        raise InputError("sea_states", "distinct (duplicate sea state or label)", dup[0])
+    name = _str("study.name", st.get("name", Path(source).stem if source else "study"))
+    if not _LABEL.match(name):
+        raise InputError("study.name", "letters, digits and _.+-", name)
+    speed = st.get("speed_m_s")
+    get: Callable[[str, Any], Any] = oc.get
+    ctb = _pair("ocp.c_t_bounds_N_m", get("c_t_bounds_N_m", [0.0, 5000.0]), 0.0, 1e7)
+    nzb = _pair("ocp.nozzle_radius_bounds_m", get("nozzle_radius_bounds_m", [0.05, 0.5]),
+                0.0, 1.0, True)
+    study = Study(
+        name=name, sea_points=tuple(points),
+        description=_str("study.description", st.get("description", "")),
+        model=_choice("study.model", st.get("model", "consistent"), VARIANTS),
+        objective=_choice("study.objective", st.get("objective", "speed"), OBJECTIVES),
+        speed_m_s=None if speed is None else _num("study.speed_m_s", speed, 0.0, 30.0),
+        intervals=_even_intervals(get("intervals", 100)),
+        speed_bounds=_pair("ocp.speed_bounds_m_s", get("speed_bounds_m_s", [0.0, 6.0]), 0.0,
+                           30.0),
+        degree=_int("ocp.degree", get("degree", 3), 1, 9),
+        collocation=_choice("ocp.collocation", get("collocation", "radau"), COLLOCATIONS),
+        c_t_bounds=ctb, nozzle_bounds=nzb,
+        optimize_nozzle=_bool("ocp.optimize_nozzle", get("optimize_nozzle", False)),
+        nozzle_radius_m=_num("tank.nozzle_radius_m",
+                             tk.get("nozzle_radius_m", _DEFAULT_TANK.nozzle_radius), 0.0, 1.0,
+                             True),
+        tolerance=_num("verify.tolerance", vf.get("tolerance", 0.01), 0.0, 1.0, True),
+        source=source,
+    )
+    _check_settings(study)
+    return study
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate a study TOML file; a bare name looks in ``studies/`` (``paper_cases``)."""
+    p = Path(path)
+    if not p.exists() and not p.suffix and (STUDY_DIR / f"{p.name}.toml").exists():
+        p = STUDY_DIR / f"{p.name}.toml"
+    if not p.is_file():
+        raise InputError("study", "an existing TOML file", str(path))
+    try:
+        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("study", f"valid TOML ({exc})", str(p)) from None
+    return parse_study(doc, str(p))
+
+
+def study_from_grid(heights: list[float], frequencies: list[float], heading: float = 180.0,
+                    name: str = "grid", **settings: Any) -> Study:
+    """A study from ``--heights``/``--frequencies`` lists (m, Hz) and optional settings."""
+    for i, h in enumerate(heights):
+        _num(f"heights[{i}]", h, *H_RANGE, True)
+    for i, f in enumerate(frequencies):
+        _num(f"frequencies[{i}]", f, *F_RANGE, True)
+    _num("heading", heading, *HEADING_RANGE)
+    if not heights or not frequencies:
+        raise InputError("heights", "non-empty lists of heights and frequencies")
+    if len(set(heights)) != len(heights) or len(set(frequencies)) != len(frequencies):
+        raise InputError("heights", "free of duplicates (heights and frequencies)")
+    study = Study(name=name, sea_points=tuple(grid_points(heights, frequencies, heading)))
+    return study.with_overrides(**settings)
+
+
+__all__ = ["SeaPoint", "Study", "load_study", "parse_study", "study_from_grid", "grid_points",
+           "OBJECTIVES"]
