@@ -38,27 +38,39 @@ class Timing:
 
 def valve_events(u: np.ndarray, threshold: float = 0.5) -> tuple[list[tuple[float, int]], int]:
     """Switches (tau, new_state) of one valve from per-interval openings ``u`` on a uniform
-    grid of len(u) intervals, and its state at tau = 0 (cyclic)."""
+    grid of len(u) intervals, and its state at tau = 0 (cyclic).
+
+    Each run of intervals open >= ``threshold`` becomes one open arc with the run's open time
+    (including the fractions of its two neighbours) centred on the run's opening centroid.
+    """
+    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
     n = len(u)
     h = 1.0 / n
     on = u >= threshold
-    ev: list[tuple[float, int]] = []
-    for k in range(n):
-        prev = (k - 1) % n
-        if on[k] == on[prev]:
+    if on.all() or not on.any():
+        return [], int(on.all())
+    k0 = int(np.argmax(~on))  # an index that is off: runs do not wrap around it
+    arcs = []
+    k = 0
+    while k < n:
+        i = (k0 + k) % n
+        if not on[i]:
+            k += 1
             continue
-        if on[k]:  # opens in interval k: shift by the fractions of k and of the one before
-            t = k * h + (1.0 - u[k]) * h - u[prev] * h
-        else:  # closes at the start of k
-            t = k * h - (1.0 - u[prev]) * h + u[k] * h
-        ev.append((t % 1.0, 1 if on[k] else 0))
+        j = k
+        while j + 1 < n and on[(k0 + j + 1) % n]:
+            j += 1
+        idx = np.arange(k - 1, j + 2) + k0  # unwrapped, with both neighbours
+        mass = u[idx % n] * h
+        total = float(mass.sum())
+        centre = float(np.sum(mass * (idx + 0.5) * h) / total)
+        arcs.append((centre - 0.5 * total, centre + 0.5 * total))
+        k = j + 1
+    ev: list[tuple[float, int]] = []
+    for o, c in arcs:
+        ev += [(o % 1.0, 1), (c % 1.0, 0)]
     ev.sort()
-    return ev, int(on[0]) if not ev else _state_at_zero(ev)
-
-
-def _state_at_zero(ev: list[tuple[float, int]]) -> int:
-    """The state before the first switch is the one the last switch set."""
-    return 1 - ev[0][1] if len(ev) else 0
+    return ev, 1 - ev[0][1]
 
 
 def timing_from_relaxed(controls: np.ndarray) -> Timing:

@@ -67,8 +67,10 @@ class _Segment:
 class _Integrator:
     """Event-driven integration of one configuration (boat, sea, schedule, speed mode)."""
 
-    def __init__(self, boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool) -> None:
+    def __init__(self, boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool,
+                 rtol: float = RTOL) -> None:
         self.boat, self.sea, self.schedule = boat, sea, schedule
+        self.rtol = rtol
         self.model = consistent_model(boat)
         self.f, self.fnet = _compiled(self.model)
         self.sea_v = sea_vector(sea)
@@ -103,7 +105,8 @@ class _Integrator:
         u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
         samples: list[tuple[np.ndarray, np.ndarray]] = []
         stop_requested = False
-        forced: tuple[float, int] | None = None  # a stop reached with no progress
+        forced: tuple[float, int] | None = None  # mode fixed by an event with no progress
+        stalls = 0
         while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
             blocked, release_dir = forced or self._blocked(xa, u)
             forced = None
@@ -120,6 +123,9 @@ class _Integrator:
                 ev_release.terminal, ev_release.direction = True, release_dir
                 evs.append(ev_release)
             else:
+                tol = 1e-12 * self.stroke
+                at_top, at_bottom = xa[2] >= self.stroke - tol, xa[2] <= tol
+
                 def ev_top(_t, x):
                     return x[2] - self.stroke
                 ev_top.terminal, ev_top.direction = True, 1
@@ -127,9 +133,15 @@ class _Integrator:
                 def ev_bottom(_t, x):
                     return x[2]
                 ev_bottom.terminal, ev_bottom.direction = True, -1
-                evs += [ev_top, ev_bottom]
+
+                def ev_turn(_t, x):  # on a stop, the net force turning into it
+                    return float(fnet(x, prm)[0])
+                ev_turn.terminal = True
+                ev_turn.direction = 1 if at_top else -1
+                # events are indexed: 1 = top / turn-at-top, 2 = bottom / turn-at-bottom
+                evs += [ev_turn if at_top else ev_top, ev_turn if at_bottom else ev_bottom]
             sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_end), xa, method="DOP853",
-                            rtol=RTOL, atol=ATOL, events=evs, dense_output=t_eval is not None)
+                            rtol=self.rtol, atol=ATOL, events=evs, dense_output=t_eval is not None)
             if sol.status == -1:
                 raise RuntimeError(f"integration failed at t = {t:.6g} s: {sol.message}")
             hit = [i for i, e in enumerate(sol.t_events) if e.size] if sol.status == 1 else []
@@ -158,10 +170,13 @@ class _Integrator:
                     top = kind == 1
                     xa_new[2] = self.stroke if top else 0.0
                     self.events.append((t_new, "stop_top" if top else "stop_bottom"))
-                    if t_new <= t:  # on the stop with the force just turning into it
-                        forced = (1.0, -1 if top else +1)
-                if t_new <= t and blocked and kind == 1:
-                    raise RuntimeError(f"no progress at t = {t:.6g} s (release event)")
+                    if t_new <= t or (at_top if top else at_bottom):
+                        forced = (1.0, -1 if top else +1)  # now resting on that stop
+                if blocked and kind == 1 and t_new <= t:  # released as soon as blocked
+                    forced = (0.0, 0)
+            stalls = stalls + 1 if t_new <= t else 0
+            if stalls > 8:
+                raise RuntimeError(f"event chattering at t = {t:.6g} s")
             t, xa = t_new, xa_new
         return xa, samples
 
@@ -245,8 +260,8 @@ def _residual(sea: SeaState, boat: Boat, speed: float, a: np.ndarray, b: np.ndar
 
 def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
                           schedule: PhaseSchedule | None = None, zt0: float | None = None,
-                          tol: float = 1e-6, max_periods: int = 400, samples: int = 400
-                          ) -> PeriodicState:
+                          tol: float = 1e-6, max_periods: int = 400, samples: int = 400,
+                          rtol: float = RTOL) -> PeriodicState:
     """The periodic orbit at fixed ``speed`` (m/s), found by shooting on the plate position.
 
     The hull starts on its closed-form steady orbit, so only z_t can drift: the plate is
@@ -257,7 +272,7 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
     """
     schedule = schedule or PhaseSchedule.paper_rule()
     period = sea.encounter_period(speed)
-    integ = _Integrator(boat, sea, schedule, surge=False)
+    integ = _Integrator(boat, sea, schedule, surge=False, rtol=rtol)
     stroke = boat.tank.stroke
     used = [0]
 
@@ -355,12 +370,13 @@ def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = Non
 def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
              speed: float = 1.0, hold_speed: bool = False, duration: float = 30.0,
              zt0: float | None = None, sample_dt: float = 0.02, initial: str = "steady",
-             periodic_tol: float = 1e-6) -> SimulationResult:
+             periodic_tol: float = 1e-6, rtol: float = RTOL) -> SimulationResult:
     """Time-domain simulation with surge (or ``hold_speed``) from speed U0 = ``speed`` (m/s).
 
     Samples every ``sample_dt`` s. The summary holds the exact window means, the energy audit,
     the periodic steady state detection (state at successive theta = 2 pi n compared within
-    ``periodic_tol``) and, with surge, the final and last-period speeds.
+    ``periodic_tol``) and, with surge, the final and last-period speeds. ``rtol`` is the
+    integrator's relative tolerance.
     """
     schedule = schedule or PhaseSchedule.paper_rule()
     if not duration > 0:
@@ -368,7 +384,7 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
     if not 0 < sample_dt <= duration:
         raise InputError("sample_dt", f"in (0, {duration:g}] s", sample_dt)
     sea.encounter_frequency(speed)  # rejects omega_e <= 0
-    integ = _Integrator(boat, sea, schedule, surge=not hold_speed)
+    integ = _Integrator(boat, sea, schedule, surge=not hold_speed, rtol=rtol)
     xa0 = initial_state(boat, sea, speed, zt0, initial)
     marks: list[tuple[float, np.ndarray]] = []
     periodic_at: list[float] = []

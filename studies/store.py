@@ -79,6 +79,8 @@ class ResultStore:
         for p in self.dir.iterdir():
             if p.name.startswith((".tmp-", ".trash-")) and p.is_dir():
                 shutil.rmtree(p, ignore_errors=True)
+            elif p.name.startswith(".") and p.name.endswith(".tmp") and p.is_file():
+                p.unlink(missing_ok=True)  # an interrupted atomic_write
         for p in sorted(self.dir.iterdir()):
             if not p.is_dir() or p.name.startswith("."):
                 continue

@@ -1,0 +1,312 @@
+"""Periodic optimal valve timing, spring and nozzle for one sea state (spec section 5).
+
+:func:`optimize` runs: the paper rule's baseline (forward simulation), the relaxed collocated
+OCP, its bang-bang timing and the polish; :func:`write_outputs` writes the result files.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from models import Boat, SeaState
+from models.dynamics import CONSISTENT_OUTPUTS
+from models.metrics import consistent_energy_audit, wave_power_figures
+from models.resistance import resistance
+from simulation.valves import TWO_PI, PhaseSchedule
+
+from . import bangbang as bb
+from .config import OcpConfig
+from .points import point_model
+from .solve import Design, GuessFn, analytic_guess, bounds_and_guess, max_head_speed, \
+    nlp_parameters, run
+from .transcription import CT_UNIT, PeriodicNlp, Solution, get_nlp
+
+OBJ_SCALE = {("consistent", "speed"): 1.0, ("consistent", "thrust"): 10.0,
+             ("consistent", "power"): 100.0, ("paper", "speed"): 1.0,
+             ("paper", "thrust"): 1e4}
+OBJ_UNITS = {"speed": "m/s", "thrust": "N", "power": "W"}
+DEFAULT_PAPER_SPEED = 2.0577777777777777  #: 4 kn, m/s
+
+
+@dataclass
+class OptimizationResult:
+    """Outcome of one optimisation (SI units). ``success`` is False unless every IPOPT solve
+    that produced the optimum converged; ``schedule`` is then the polished bang-bang timing."""
+
+    status: str
+    success: bool
+    variant: str
+    objective: str
+    cruise_speed: float  #: m/s (the fixed speed for the thrust/power objectives)
+    c_t: float  #: N/m
+    nozzle_radius: float  #: m
+    mean_thrust_N: float
+    resistance_N: float
+    absorbed_power_W: float
+    iterations: int
+    solve_time_s: float
+    max_constraint_violation: float
+    relaxed_objective: float
+    bangbang_objective: float
+    baseline_speed: float  #: cruise speed of the paper rule, same variant, m/s
+    baseline_objective: float
+    period_s: float
+    schedule: PhaseSchedule | None
+    timing: list[dict]
+    metrics: dict
+    sea: SeaState
+    boat: Boat  #: the boat with the optimised c_t and nozzle
+    config: OcpConfig
+    solver: dict = field(default_factory=dict)
+    trajectory: dict = field(default_factory=dict)  #: over one period, sorted by time
+    baseline_trajectory: dict = field(default_factory=dict)
+    build_time_s: float = 0.0
+    warm: dict = field(default_factory=dict, repr=False)  #: solutions for a warm re-solve
+
+    def to_json_dict(self) -> dict:
+        """JSON-ready summary (no arrays)."""
+        t = self.boat.tank
+        return {
+            "model": self.variant, "objective": self.objective, "status": self.status,
+            "success": self.success, "sea_state": self.sea.as_dict(),
+            "cruise_speed_m_s": self.cruise_speed, "period_s": self.period_s,
+            "c_t": self.c_t, "nozzle_radius_m": self.nozzle_radius,
+            "mean_thrust_N": self.mean_thrust_N, "resistance_N": self.resistance_N,
+            "absorbed_power_W": self.absorbed_power_W,
+            "relaxed_objective": self.relaxed_objective,
+            "bangbang_objective": self.bangbang_objective,
+            "objective_units": OBJ_UNITS[self.objective],
+            "baseline_speed_m_s": self.baseline_speed,
+            "baseline_objective": self.baseline_objective,
+            "timing": self.timing, "metrics": self.metrics, "solver": self.solver,
+            "tank": {"b_t": t.damping, "c_t": t.stiffness, "nozzle_radius_m": t.nozzle_radius},
+            "config": self.config.as_dict(), "build_time_s": self.build_time_s,
+        }
+
+
+# -- helpers -------------------------------------------------------------------------------
+def _periodic_interp(tau_pts: np.ndarray, values: np.ndarray) -> callable:
+    order = np.argsort(tau_pts)
+    tp, vp = tau_pts[order] % 1.0, values[order]
+    return lambda tau: np.interp(np.mod(tau, 1.0), tp, vp, period=1.0)
+
+
+def _guess_from_eval(ev: dict, names: tuple[str, ...], has_w: bool) -> GuessFn:
+    fns = {k: _periodic_interp(ev["tau"], ev["x"][i]) for i, k in enumerate(names)}
+    if has_w:
+        fns["w"] = _periodic_interp(ev["tau"], ev["z"][0])
+
+    def fn(tau):
+        return {k: f(tau) for k, f in fns.items()}
+    return fn
+
+
+def _guess_from_state(state, schedule: PhaseSchedule) -> GuessFn:
+    tau = state.t / state.period_s
+    fns = {k: _periodic_interp(tau, state.outputs[k]) for k in ("z", "z_dot", "zt", "w")}
+
+    def fn(t):
+        out = {k: f(t) for k, f in fns.items()}
+        out["u_out"], out["u_in"] = schedule.sample(TWO_PI * np.asarray(t))
+        out["gate"] = out["u_out"]
+        return out
+    return fn
+
+
+def _schedule_from_timing(timing: bb.Timing, n_valves: int) -> PhaseSchedule:
+    cuts = sorted({0.0, *[t for ev in timing.events for t, _ in ev]})
+    cuts = [c for c in cuts if c < 1.0 - 1e-12]
+    states = [timing.state_at(c) for c in cuts]
+    outlet = [float(s[0]) for s in states]
+    inlet = [float(s[1]) if n_valves > 1 else 1.0 - float(s[0] > 0.5) for s in states]
+    return PhaseSchedule.from_arrays([TWO_PI * c for c in cuts], outlet, inlet)
+
+
+def open_arcs(schedule: PhaseSchedule, valve: str) -> list[tuple[float, float]]:
+    """Open arcs (open, close) in rad of one valve; close < open wraps through 0."""
+    vals = schedule.outlet if valve == "outlet" else schedule.inlet
+    ends = list(schedule.start[1:]) + [TWO_PI]
+    segs: list[list[float]] = []
+    for s0, e0, v in zip(schedule.start, ends, vals):
+        if v > 0.5:
+            if segs and abs(segs[-1][1] - s0) < 1e-12:
+                segs[-1][1] = e0
+            else:
+                segs.append([s0, e0])
+    if len(segs) > 1 and segs[0][0] == 0.0 and segs[-1][1] == TWO_PI:
+        segs[0][0] = segs.pop()[0]
+    return [(float(a), float(b)) for a, b in segs]
+
+
+def timing_dicts(schedule: PhaseSchedule, period_s: float) -> list[dict]:
+    """Open/close instants of each valve (deg of wave phase and s from theta = 0)."""
+    out = []
+    for valve in ("outlet", "inlet"):
+        for o, c in open_arcs(schedule, valve):
+            out.append({"valve": valve, "open_deg": math.degrees(o),
+                        "close_deg": math.degrees(c), "open_s": o / TWO_PI * period_s,
+                        "close_s": c / TWO_PI * period_s})
+    return out
+
+
+def _trajectory(nlp: PeriodicNlp, ev: dict) -> dict[str, np.ndarray]:
+    order = np.argsort(ev["tau"], kind="stable")
+    tau = ev["tau"][order]
+    out = {"time_s": tau * ev["period"], "phase_deg": np.degrees(TWO_PI * tau)}
+    for i, k in enumerate(nlp.model.state_names):
+        out[k] = ev["x"][i][order]
+    cn = ("u_out", "u_in") if nlp.model.variant == "consistent" else ("gate",)
+    for i, k in enumerate(cn):
+        out[k] = ev["u"][i][order]
+    for i, k in enumerate(nlp.model.outputs):
+        out[k] = ev["y"][i][order]
+    return out
+
+
+def _merge_solver(sols: list[Solution]) -> dict:
+    last = sols[-1]
+    return {"status": last.status, "iterations": int(sum(s.iterations for s in sols)),
+            "solve_time_s": float(sum(s.solve_time_s for s in sols)),
+            "max_constraint_violation": float(max(s.max_constraint_violation for s in sols)),
+            "stages": [{"status": s.status, "iterations": s.iterations,
+                        "solve_time_s": s.solve_time_s} for s in sols]}
+
+
+def _design(boat: Boat, sea: SeaState, config: OcpConfig, speed: float, fixed_speed: bool
+            ) -> Design:
+    r = boat.tank.nozzle_radius
+    rb = config.nozzle_bounds if config.optimize_nozzle and config.variant == "consistent" \
+        else (r, r)
+    if fixed_speed:
+        sb = (speed, speed)
+    else:
+        sb = (config.speed_bounds[0], min(config.speed_bounds[1], max_head_speed(sea)))
+    return Design(speed, boat.tank.stiffness, r, sb, config.c_t_bounds, rb)
+
+
+# -- consistent variant --------------------------------------------------------------------
+def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig):
+    """Paper rule: cruise speed and the periodic state used as the initial guess."""
+    from simulation.consistent import cruise_speed, periodic_steady_state
+    rule = PhaseSchedule.paper_rule()
+    cr = cruise_speed(boat, sea, rule)
+    if config.objective == "speed":
+        return cr.speed, cr.speed, cr.state
+    u = cr.speed if config.speed is None else config.speed
+    st = periodic_steady_state(boat, sea, u, rule)
+    val = st.means["thrust"] - st.means["resistance"] if config.objective == "thrust" \
+        else st.means["plate_power"]
+    return cr.speed, val, st
+
+
+def _consistent_metrics(boat: Boat, sea: SeaState, ev: dict, traj: dict) -> dict:
+    means = dict(zip(CONSISTENT_OUTPUTS, ev["means"]))
+    audit = consistent_energy_audit(means)
+    m = {f"{k}_W": means[k] for k in ("plate_power", "hydraulic_power", "jet_power",
+                                     "damper_loss", "outlet_loss", "inlet_loss",
+                                     "spring_power", "thrust_power")}
+    m.update({"mean_thrust_N": means["thrust"], "resistance_N": ev["resistance"],
+              "mean_Q_out_m3_s": means["Q_out"], "mean_Q_in_m3_s": means["Q_in"],
+              "zt_min_m": float(traj["zt"].min()), "zt_max_m": float(traj["zt"].max()),
+              "p_min_Pa": float(traj["p"].min()), "p_max_Pa": float(traj["p"].max()),
+              "jet_speed_max_m_s": float(traj["V_j"].max()),
+              "energy_balance_error_rel": audit["balance_error_rel"],
+              "thrust_power_over_plate_power": means["thrust_power"] / means["plate_power"]
+              if means["plate_power"] > 0 else float("nan")})
+    m.update(wave_power_figures(boat, sea))
+    return m
+
+
+def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
+             warm_start: OptimizationResult | None = None) -> OptimizationResult:
+    """Optimise the valve timing (and c_t, optionally the nozzle) for ``sea``."""
+    if config.variant == "paper":
+        from .paper_ocp import optimize_paper
+        return optimize_paper(boat, sea, config, warm_start)
+    model = point_model(boat, "consistent")
+    base_speed, base_obj, base_state = _baseline_consistent(boat, sea, config)
+    fixed = config.objective != "speed"
+    speed0 = (base_speed if config.speed is None else config.speed) if fixed \
+        else max(base_speed, 0.3)
+    design = _design(boat, sea, config, speed0, fixed)
+    p = nlp_parameters(boat, sea, config, OBJ_SCALE[("consistent", config.objective)])
+    thrust_lb = 0.0 if config.objective == "speed" else -np.inf
+    nlp = get_nlp(model, ((config.intervals, None),), config.degree, config.scheme,
+                  config.objective, False)
+    rule = PhaseSchedule.paper_rule()
+    guess = _guess_from_state(base_state, rule) if base_state is not None else \
+        analytic_guess(boat, sea, speed0, boat.tank.stiffness, boat.tank.nozzle_radius, rule)
+    bnds = bounds_and_guess(nlp, design, guess)
+    warm = None
+    if warm_start is not None and warm_start.warm.get("relaxed_nlp") is nlp:
+        warm = warm_start.warm["relaxed"]
+    sol = run(nlp, p, bnds, config, thrust_lb, warm)
+    sols = [sol]
+    ev = nlp.evaluate(sol.x, p)
+    relaxed_obj = ev["objective"]
+    res_nlp, res_sol, res_ev = nlp, sol, ev
+    warm_out = {"relaxed_nlp": nlp, "relaxed": sol}
+    if sol.success and config.bangbang:
+        timing = bb.timing_from_relaxed(ev["start_u"].T)
+        stages, durs = bb.stages_from_timing(timing, config.intervals)
+        pnlp = get_nlp(model, stages, config.degree, config.scheme, config.objective, True)
+        gfn = _guess_from_eval(ev, model.state_names, True)
+        x_sp = sol.x[[nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
+        pdesign = Design(float(x_sp[0]), float(x_sp[1] * CT_UNIT), float(x_sp[2]),
+                         design.speed_bounds, design.c_t_bounds, design.radius_bounds)
+        pb = bounds_and_guess(pnlp, pdesign, gfn, durs)
+        pwarm = None
+        if warm_start is not None and warm_start.warm.get("polish_nlp") is pnlp:
+            pwarm = warm_start.warm["polish"]
+        psol = run(pnlp, p, pb, config, thrust_lb, pwarm)
+        sols.append(psol)
+        res_nlp, res_sol, res_ev = pnlp, psol, pnlp.evaluate(psol.x, p)
+        warm_out.update(polish_nlp=pnlp, polish=psol)
+        final_timing = bb.timing_from_stages(stages, res_ev["durations"])
+    elif sol.success:
+        final_timing = bb.timing_from_relaxed(ev["start_u"].T)
+    else:
+        final_timing = None
+    solver = _merge_solver(sols)
+    success = all(s.success for s in sols)
+    xs = res_sol.x[[res_nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
+    speed, c_t, radius = float(xs[0]), float(xs[1] * CT_UNIT), float(xs[2])
+    opt_boat = boat.with_tank(stiffness=max(c_t, 0.0), nozzle_radius=radius)
+    traj = _trajectory(res_nlp, res_ev)
+    schedule = _schedule_from_timing(final_timing, 2) if final_timing is not None else None
+    period = res_ev["period"]
+    metrics = _consistent_metrics(opt_boat, sea, res_ev, traj)
+    base_traj = {}
+    if base_state is not None:
+        base_traj = {"time_s": base_state.t, **{k: base_state.outputs[k]
+                     for k in ("zt", "p", "thrust", "u_out", "u_in")},
+                     "period_s": base_state.period_s}
+    return OptimizationResult(
+        status=solver["status"], success=success, variant="consistent",
+        objective=config.objective, cruise_speed=speed, c_t=c_t, nozzle_radius=radius,
+        mean_thrust_N=res_ev["mean_thrust"], resistance_N=res_ev["resistance"],
+        absorbed_power_W=res_ev["power"], iterations=solver["iterations"],
+        solve_time_s=solver["solve_time_s"],
+        max_constraint_violation=solver["max_constraint_violation"],
+        relaxed_objective=relaxed_obj, bangbang_objective=res_ev["objective"],
+        baseline_speed=base_speed, baseline_objective=base_obj, period_s=period,
+        schedule=schedule, timing=timing_dicts(schedule, period) if schedule else [],
+        metrics=metrics, sea=sea, boat=opt_boat, config=config, solver=solver,
+        trajectory=traj, baseline_trajectory=base_traj,
+        build_time_s=nlp.build_time_s + (res_nlp.build_time_s if res_nlp is not nlp else 0.0),
+        warm=warm_out)
+
+
+def resistance_at(boat: Boat, speed: float) -> float:
+    """R(U), N (float)."""
+    return float(resistance(boat, speed))
+
+
+def write_outputs(result: OptimizationResult, out_dir: str | Path) -> list[Path]:
+    """schedule.csv, schedule.json, solution.csv and solution.png in ``out_dir``; a failed
+    optimisation writes only ``failed.json`` (never an optimal schedule)."""
+    from .report import write_result_files
+    return write_result_files(result, Path(out_dir))

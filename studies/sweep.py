@@ -1,0 +1,204 @@
+"""Sweep engine: every sea state of a study, in continuation order, on any executor.
+
+* **Continuation** - the next task is the pending sea state closest (in grid steps of H and
+  f) to one already solved; it is warm-started from that neighbour's solution when it is
+  within :data:`WARM_RADIUS` steps. With several slots, the first tasks are seeds spread over
+  the grid.
+* **Durability** - each result is committed by :class:`studies.store.ResultStore` as soon as
+  it arrives (folder renamed into place, ``matrix.csv`` rebuilt atomically). Rerunning resumes:
+  finished sea states are kept (failures too, unless ``retry_failed``).
+* **Rows, not gaps** - breaking sea states are committed as ``breaking`` rows without a
+  solve; a failed solve or an exception in a worker is a row with its status.
+
+``solve_one(task) -> Outcome`` does the work (default: :func:`studies.solver.solve_one`); it
+must be picklable (a module-level function) for process and Dask executors.
+"""
+from __future__ import annotations
+
+import math
+import time
+import traceback
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from .executors import open_executor
+from .matrix import SOLVED
+from .progress import Progress
+from .store import ResultStore
+from .study import SeaPoint, Study
+
+WARM_RADIUS = 2.5  #: largest grid distance (steps) a warm start is taken from
+
+
+@dataclass(frozen=True)
+class Task:
+    """One sea state to solve, with the study settings and an optional warm start."""
+
+    point: SeaPoint
+    study: Study
+    warm_start: Any = None
+    warm_from: str = ""
+
+
+@dataclass
+class Outcome:
+    """What a worker returns: the matrix row, files for the folder, warm-start data."""
+
+    row: dict
+    files: dict[str, bytes] = field(default_factory=dict)
+    warm_start: Any = None
+
+
+SolveOne = Callable[[Task], Outcome]
+
+
+def base_row(p: SeaPoint) -> dict:
+    """The sea-state columns of a row (H, f, T, heading, lambda, steepness, ...)."""
+    return {"key": p.key, "label": p.label, "case": p.case, "H_m": p.height_m,
+            "f_hz": p.frequency_hz, "T_s": p.period_s, "heading_deg": p.heading_deg,
+            "wavelength_m": p.wavelength_m, "steepness": p.height_m / p.wavelength_m}
+
+
+def breaking_row(p: SeaPoint) -> dict:
+    """Row of a sea state beyond the breaking limit."""
+    return {**base_row(p), "status": "breaking", "verified": False,
+            "message": f"H/lambda = {p.height_m / p.wavelength_m:.4f} >= 0.1412"}
+
+
+def run_task(solve_one: SolveOne, task: Task) -> Outcome:
+    """Worker entry: run ``solve_one``, turning any exception into an ``error`` row."""
+    t0 = time.perf_counter()
+    try:
+        if task.point.breaking:
+            out = Outcome(breaking_row(task.point))
+        else:
+            out = solve_one(task)
+    except Exception as exc:  # noqa: BLE001 - a failed sea state is a row, not a crash
+        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        out = Outcome({**base_row(task.point), "status": "error", "verified": False,
+                       "message": tb[:300]})
+    out.row = {**base_row(task.point), **out.row}
+    out.row.setdefault("wall_time_s", time.perf_counter() - t0)
+    out.row["warm_started"] = bool(task.warm_from)
+    return out
+
+
+class _Grid:
+    """Grid coordinates (rank of H, rank of f) for continuation distances."""
+
+    def __init__(self, points: list[SeaPoint]) -> None:
+        hs = sorted({p.height_m for p in points})
+        fs = sorted({p.frequency_hz for p in points})
+        self.pos = {p.key: (hs.index(p.height_m), fs.index(p.frequency_hz)) for p in points}
+
+    def dist(self, a: str, b: str) -> float:
+        (h1, f1), (h2, f2) = self.pos[a], self.pos[b]
+        return math.hypot(h1 - h2, f1 - f2)
+
+
+def _pick(pending: list[SeaPoint], solved: list[str], busy: list[str], grid: _Grid
+          ) -> tuple[SeaPoint, str]:
+    """Next sea state and the key to warm-start it from ('' = cold)."""
+    if solved:
+        best = min(((min((grid.dist(p.key, s), s) for s in solved), i, p)
+                    for i, p in enumerate(pending)), key=lambda t: (t[0][0], t[1]))
+        (d, src), _, p = best
+        if d <= WARM_RADIUS:
+            return p, src
+    if busy:  # a seed far from the running ones
+        far = max(((min(grid.dist(p.key, b) for b in busy), -i, p)
+                   for i, p in enumerate(pending)), key=lambda t: (t[0], t[1]))
+        return far[2], ""
+    return pending[0], ""
+
+
+@dataclass
+class SweepSummary:
+    """Counts of a sweep run (this run and in total) and its wall time, s."""
+
+    total: int
+    reused: int
+    solved: int
+    statuses: dict[str, int]
+    wall_time_s: float
+    out_dir: Path
+
+
+def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = None,
+              workers: int | None = 1, dask: str | None = None, executor: Executor | None = None,
+              slots: int | None = None, retry_failed: bool = False, progress: bool = True,
+              dask_processes: bool = True, stream=None, tty: bool | None = None,
+              store_cls: type[ResultStore] = ResultStore) -> SweepSummary:
+    """Solve every sea state of ``study`` into ``out_dir`` (resuming what is there).
+
+    Give ``executor`` (+ ``slots``) to use one you manage, else ``workers``/``dask`` choose
+    one (:func:`studies.executors.open_executor`).
+    """
+    if solve_one is None:
+        from .solver import solve_one as default
+        solve_one = default
+    t0 = time.perf_counter()
+    store = store_cls(out_dir, study)
+    done = store.open()
+    if retry_failed:
+        done = {k: r for k, r in done.items() if r.get("status") in SOLVED + ("breaking",)}
+    pending = [p for p in study.sea_points if p.key not in done]
+    prog = Progress(len(study.sea_points), len(study.sea_points) - len(pending), stream, tty) \
+        if progress else None
+    for p in [p for p in pending if p.breaking]:
+        store.commit(p.key, breaking_row(p))
+        pending.remove(p)
+        if prog:
+            prog.update(p.key, "breaking")
+    n_reused = len(study.sea_points) - len(pending)
+    if pending:
+        if executor is not None:
+            _drive(study, store, solve_one, executor, slots or 1, pending, prog)
+        else:
+            with open_executor(workers, dask, dask_processes) as (ex, n):
+                _drive(study, store, solve_one, ex, n, pending, prog)
+    if prog:
+        prog.close()
+    counts: dict[str, int] = {}
+    for r in store.rows.values():
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    return SweepSummary(len(study.sea_points), n_reused, len(study.sea_points) - n_reused,
+                        counts, time.perf_counter() - t0, Path(out_dir))
+
+
+def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, slots: int,
+           pending: list[SeaPoint], prog: Progress | None) -> None:
+    """Keep ``slots`` tasks in flight, commit each result as it arrives."""
+    grid = _Grid(list(study.sea_points))
+    solved = [k for k in store.solved() if k in grid.pos]
+    warm: dict[str, Any] = {}
+    running: dict[Future, SeaPoint] = {}
+    pending = list(pending)
+    while pending or running:
+        while pending and len(running) < slots:
+            p, src = _pick(pending, solved, [q.key for q in running.values()], grid)
+            pending.remove(p)
+            data = None
+            if src:
+                data = warm[src] if src in warm else store.warm_start(src)
+            task = Task(p, study, data, src if data is not None else "")
+            running[ex.submit(run_task, solve_one, task)] = p
+        finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+        for fut in finished:
+            p = running.pop(fut)
+            try:
+                out = fut.result()
+            except Exception as exc:  # noqa: BLE001 - worker lost, pickling error, ...
+                out = Outcome({**base_row(p), "status": "error", "verified": False,
+                               "message": f"{type(exc).__name__}: {exc}"[:300]})
+            out.row["key"] = p.key
+            store.commit(p.key, out.row, out.files, out.warm_start)
+            if out.row.get("status") in SOLVED and out.warm_start is not None:
+                warm[p.key] = out.warm_start
+                solved.append(p.key)
+            if prog:
+                u = out.row.get("cruise_speed_m_s")
+                detail = f"U={u:.4g} m/s" if isinstance(u, float) and math.isfinite(u) else ""
+                prog.update(p.key, str(out.row.get("status")), detail)

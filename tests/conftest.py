@@ -1,0 +1,25 @@
+"""Shared fixtures: the paper cases and two reference schedules."""
+from __future__ import annotations
+
+import math
+
+import matplotlib
+import pytest
+
+matplotlib.use("Agg")
+
+from models import PAPER_CASES  # noqa: E402
+from simulation.valves import PhaseSchedule  # noqa: E402
+
+
+@pytest.fixture
+def case2():
+    """Paper Case 2 (f = 0.3 Hz, H = 1.25 m)."""
+    return PAPER_CASES[2]
+
+
+@pytest.fixture
+def trough_rule() -> PhaseSchedule:
+    """Outlet open in the trough, inlet on the crest: the paper's rule shifted by 180 deg,
+    in phase with the consistent variant's plate force F_w = m z''."""
+    return PhaseSchedule((0.0, math.pi), (0.0, 1.0), (1.0, 0.0))

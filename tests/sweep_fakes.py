@@ -1,0 +1,38 @@
+"""Fake optimisers for the sweep tests (module-level, so processes and Dask can pickle them).
+
+Results are a deterministic function of the sea state; ``H = 0.75 m`` fails with an IPOPT-like
+status and ``H = 1.75 m`` raises. ``SWEEP_FAKE_SLEEP`` (s) slows each solve down and
+``SWEEP_FAKE_LOG`` names a file each solve appends its key to.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+
+from studies.sweep import Outcome, Task
+
+
+def fake_solve(task: Task) -> Outcome:
+    """A fake solve: U = 0.1 H + f (m/s), warm start = that speed."""
+    p = task.point
+    delay = float(os.environ.get("SWEEP_FAKE_SLEEP", "0"))
+    if delay:
+        time.sleep(delay)
+    log = os.environ.get("SWEEP_FAKE_LOG")
+    if log:
+        with open(log, "a") as fh:
+            fh.write(p.key + "\n")
+    if abs(p.height_m - 1.75) < 1e-9:
+        raise RuntimeError("fake solver crashed")
+    if abs(p.height_m - 0.75) < 1e-9:
+        return Outcome({"status": "Infeasible_Problem_Detected", "verified": False,
+                        "iterations": 3000.0})
+    u = 0.1 * p.height_m + p.frequency_hz
+    row = {"status": "optimal", "verified": True, "cruise_speed_m_s": u, "c_t": 100.0 * p.height_m,
+           "nozzle_radius_m": 0.1, "mean_thrust_N": 10.0 * u, "absorbed_power_W": 100.0 * u,
+           "iterations": 5.0 if task.warm_start is not None else 20.0,
+           "upper_bound_speed_m_s": 1.1 * u, "gap_pct": 100.0 / 11.0}
+    files = {"schedule.csv": b"time_s,phase_deg,outlet_open,inlet_open\n0,0,1,0\n",
+             "schedule.json": json.dumps({"cruise_speed_m_s": u}).encode()}
+    return Outcome(row, files, {"speed": u, "from": p.key})

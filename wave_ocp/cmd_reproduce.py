@@ -1,0 +1,28 @@
+"""``wave-ocp reproduce --out DIR``: the paper's cases in the ``paper`` variant (issue 2 item 5)."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+NAME = "reproduce"
+HELP = ("reproduce the paper's Tables 3-7 in the paper variant (C calibrated on Case 2) and "
+        "write table7.csv, cycles_case{N}.csv, plots and report.md")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """``--out DIR [--no-alternatives] [--no-consistent] [--quiet]``."""
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--no-alternatives", action="store_true",
+                   help="skip re-running each alternative reading of spec section 4a")
+    p.add_argument("--no-consistent", action="store_true",
+                   help="skip the consistent variant's cruise speeds")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the reproduction to ``args.out``; 0 on success."""
+    from studies.reproduce import run as reproduce  # lazy: keeps ``wave-ocp --help`` fast
+
+    reproduce(Path(args.out), with_alternatives=not args.no_alternatives,
+              with_consistent=not args.no_consistent, progress=not args.quiet)
+    return 0
