@@ -11,6 +11,8 @@ import sys
 from dataclasses import dataclass, field
 from functools import lru_cache
 
+from scipy.optimize import brentq
+
 from models.paper_cases import PAPER_CASES, PaperCase
 from models.parameters import Boat
 from models.resistance import friction_coefficient
@@ -18,8 +20,9 @@ from models.resistance import friction_coefficient
 from .paper import PaperReading, PaperResult, simulate_paper
 
 CALIBRATION_CASE = 2
-MAX_FIXED_POINT = 10  #: iterations of the ``forcing = cruise`` fixed point
-DIVERGED_SPEED = 40.0  #: m/s; a ``cruise`` fixed point beyond this is reported as diverged
+MAX_FIXED_POINT = 12  #: bracketing steps (x1.5) of the ``forcing = cruise`` fixed point
+DIVERGED_SPEED = 40.0  #: m/s; no fixed point below this is reported as not converged
+MIN_FIXED_POINT_SPEED = 0.05  #: m/s; the lower end of the bracket search
 
 
 def friction_area(boat: Boat, speed: float) -> float:
@@ -109,27 +112,44 @@ class CaseRun:
 
 
 def run_case(case: PaperCase, reading: PaperReading, cal: Calibration) -> CaseRun:
-    """Predict one case; under ``forcing = cruise`` iterate omega_e(U) to a fixed point."""
+    """Predict one case; under ``forcing = cruise`` solve U = cruise(U) for the forcing speed."""
     boat = case.boat()
     area = drag_area(boat, cal.c_d, case.initial_speed)  # c_f at the case's initial speed
     u = _forcing_speed(case, reading)
     res = _run(case, reading, u, area)
-    if reading.forcing == "initial" or case.number == CALIBRATION_CASE:
-        return CaseRun(case, res, area, u, True, 1, [u])
-    hist, ok = [u], False
-    if area <= 0.0:
-        return CaseRun(case, res, area, u, False, 1, [u])
+    if reading.forcing == "initial" or case.number == CALIBRATION_CASE or area <= 0.0:
+        return CaseRun(case, res, area, u, reading.forcing == "initial" or area > 0.0, 1, [u])
+    return _fixed_point(case, reading, area, u, res)
+
+
+def _fixed_point(case: PaperCase, reading: PaperReading, area: float, u0: float,
+                 res0: PaperResult) -> CaseRun:
+    """Bracket g(U) = cruise(U) - U from the initial speed, then Brent (xtol 1e-3 m/s)."""
+    runs: dict[float, PaperResult] = {u0: res0}
+
+    def g(u: float) -> float:
+        if u not in runs:
+            runs[u] = _run(case, reading, u, area)
+        return runs[u].cruise_speed - u
+
+    lo, g_lo = u0, g(u0)
+    step = 1.5 if g_lo > 0 else 1.0 / 1.5
+    hi, g_hi = lo, g_lo
     for _ in range(MAX_FIXED_POINT):
-        u_new = 0.5 * (u + res.cruise_speed)
-        if abs(u_new - u) < 1e-3 * max(u, 1.0):
-            ok = True
+        hi = lo * step
+        if not MIN_FIXED_POINT_SPEED < hi < DIVERGED_SPEED:
             break
-        if u_new > DIVERGED_SPEED:
+        g_hi = g(hi)
+        if g_hi * g_lo <= 0.0:
             break
-        u = u_new
-        hist.append(u)
-        res = _run(case, reading, u, area)
-    return CaseRun(case, res, area, u, ok, len(hist), hist)
+        lo, g_lo = hi, g_hi
+    ok = g_hi * g_lo <= 0.0
+    if ok:
+        u = brentq(g, min(lo, hi), max(lo, hi), xtol=1e-3, maxiter=30)
+        g(u)
+    else:
+        u = hi if abs(g_hi) < abs(g_lo) else lo
+    return CaseRun(case, runs[u], area, u, ok, len(runs), list(runs))
 
 
 @dataclass

@@ -1,0 +1,55 @@
+"""Bad input: exit code 2 and one line naming the field and the allowed range."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from wave_ocp.cli import main
+
+BAD = [
+    (["--height", "5", "--frequency", "0.4"], "height", "0.1412"),  # breaking
+    (["--height", "1", "--frequency", "0"], "frequency", "> 0"),
+    (["--height", "1", "--frequency", "-0.2"], "frequency", "> 0"),
+    (["--height", "0", "--frequency", "0.3"], "height", "> 0"),
+    (["--height", "-1", "--frequency", "0.3"], "height", "> 0"),
+    (["--height", "abc", "--frequency", "0.3"], "height", "finite number"),
+    (["--height", "1", "--frequency", "nan"], "frequency", "finite number"),
+    (["--case", "7"], "case", "1, 2, 3, 4"),
+    (["--case", "x"], "case", "1, 2, 3, 4"),
+    (["--case", "2", "--model", "quantum"], "model", "paper, consistent"),
+    (["--height", "1", "--frequency", "0.3", "--heading", "0", "--speed", "20"], "speed",
+     "encounter frequency"),  # following sea overtaken
+    (["--case", "2", "--duration", "-3"], "duration", "(0, 36000]"),
+    (["--case", "2", "--speed", "fast"], "speed", "finite number"),
+    (["--height", "1"], "height", "--frequency"),
+]
+
+
+@pytest.mark.parametrize("argv,field,allowed", BAD)
+def test_simulate_rejects(argv, field, allowed, tmp_path, capsys):
+    rc = main(["simulate", *argv, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err.startswith(f"wave-ocp: error: {field}") and allowed in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_unknown_option_is_one_line(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", "--case", "2", "--bogus", "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_simulate_writes_outputs(tmp_path):
+    out = tmp_path / "sim"
+    assert main(["simulate", "--case", "2", "--duration", "5", "--out", str(out)]) == 0
+    header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
+    for col in ("time_s", "zeta_m", "z_m", "zt_m", "Fw_N", "thrust_N", "speed_m_s"):
+        assert col in header
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["energy_audit"]["balance_error_rel"] < 1e-3
+    assert "incident_power_beam_W" in summary["wave_power"]
+    assert (out / "timeseries.png").stat().st_size > 10_000
