@@ -11,7 +11,8 @@ import numpy as np
 @dataclass(frozen=True)
 class Collocation:
     """``tau`` = [0, tau_1..tau_d]; ``C[r, j]`` = derivative at tau_j of the Lagrange basis r;
-    ``D[r]`` = basis r at 1 (end-point extrapolation); ``B[r]`` = its integral over [0, 1]."""
+    ``D[r]`` = basis r at 1 (end-point extrapolation); ``B[j]`` (j >= 1) = quadrature weights
+    on the collocation points (Radau: exact to degree 2d - 2, Gauss-Legendre: 2d - 1), B[0] = 0."""
 
     degree: int
     scheme: str
@@ -38,5 +39,10 @@ def collocation(degree: int, scheme: str = "radau") -> Collocation:
         dp = np.polyder(p)
         for r in range(n):
             C[j, r] = dp(tau[r])
-        B[j] = np.polyint(p)(1.0)
+    for j in range(1, n):  # interpolatory quadrature on the collocation points only
+        q = np.poly1d([1.0])
+        for r in range(1, n):
+            if r != j:
+                q *= np.poly1d([1.0, -tau[r]]) / (tau[j] - tau[r])
+        B[j] = np.polyint(q)(1.0)
     return Collocation(degree, scheme, tau, C, D, B)

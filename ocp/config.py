@@ -13,9 +13,9 @@ SCHEMES = ("radau", "legendre")
 class OcpConfig:
     """What to optimise and how to transcribe it.
 
-    ``speed`` is the fixed speed (m/s) of the ``thrust`` and ``power`` objectives (None: the
-    paper rule's cruise speed in the same variant) and the speed the ``paper`` variant meets
-    the wave at (None: the case's initial speed, else 2.058 m/s).
+    ``speed`` is the fixed speed (m/s) of the ``thrust`` and ``power`` objectives and the
+    speed the ``paper`` variant meets the wave at; None means 2.058 m/s (4 kn, the initial
+    speed of paper cases 1-3; the CLI passes the case's own initial speed).
     """
 
     variant: str = "consistent"

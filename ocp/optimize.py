@@ -64,6 +64,7 @@ class OptimizationResult:
     trajectory: dict = field(default_factory=dict)  #: over one period, sorted by time
     baseline_trajectory: dict = field(default_factory=dict)
     build_time_s: float = 0.0
+    initial_speed: float | None = None  #: start of verify's surge run (the case's), m/s
     warm: dict = field(default_factory=dict, repr=False)  #: solutions for a warm re-solve
 
     def to_json_dict(self) -> dict:
@@ -87,7 +88,19 @@ class OptimizationResult:
         }
 
 
+POLISH_WINDOW = 2.0  #: a switch may move this many relaxed intervals per polish round
+POLISH_ROUNDS = 4
+
+
 # -- helpers -------------------------------------------------------------------------------
+def _at_window(durs: np.ndarray, bnds, nlp: PeriodicNlp) -> bool:
+    """True if a stage duration sits on a window edge that is not 0 or 1."""
+    idx = nlp.index("dur")[0]
+    lo, hi = bnds[0][idx], bnds[1][idx]
+    tol = 1e-7
+    return bool(np.any(((durs - lo < tol) & (lo > tol)) | ((hi - durs < tol) & (hi < 1 - tol))))
+
+
 def _periodic_interp(tau_pts: np.ndarray, values: np.ndarray) -> callable:
     order = np.argsort(tau_pts)
     tp, vp = tau_pts[order] % 1.0, values[order]
@@ -195,7 +208,7 @@ def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig):
     cr = cruise_speed(boat, sea, rule)
     if config.objective == "speed":
         return cr.speed, cr.speed, cr.state
-    u = cr.speed if config.speed is None else config.speed
+    u = DEFAULT_PAPER_SPEED if config.speed is None else config.speed
     st = periodic_steady_state(boat, sea, u, rule)
     val = st.means["thrust"] - st.means["resistance"] if config.objective == "thrust" \
         else st.means["plate_power"]
@@ -229,7 +242,7 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
     model = point_model(boat, "consistent")
     base_speed, base_obj, base_state = _baseline_consistent(boat, sea, config)
     fixed = config.objective != "speed"
-    speed0 = (base_speed if config.speed is None else config.speed) if fixed \
+    speed0 = (DEFAULT_PAPER_SPEED if config.speed is None else config.speed) if fixed \
         else max(base_speed, 0.3)
     design = _design(boat, sea, config, speed0, fixed)
     p = nlp_parameters(boat, sea, config, OBJ_SCALE[("consistent", config.objective)])
@@ -257,13 +270,26 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
         x_sp = sol.x[[nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
         pdesign = Design(float(x_sp[0]), float(x_sp[1] * CT_UNIT), float(x_sp[2]),
                          design.speed_bounds, design.c_t_bounds, design.radius_bounds)
-        pb = bounds_and_guess(pnlp, pdesign, gfn, durs)
         pwarm = None
         if warm_start is not None and warm_start.warm.get("polish_nlp") is pnlp:
             pwarm = warm_start.warm["polish"]
-        psol = run(pnlp, p, pb, config, thrust_lb, pwarm)
-        sols.append(psol)
-        res_nlp, res_sol, res_ev = pnlp, psol, pnlp.evaluate(psol.x, p)
+        window = POLISH_WINDOW / config.intervals
+        for _ in range(POLISH_ROUNDS):
+            pb = bounds_and_guess(pnlp, pdesign, gfn, durs, duration_window=window)
+            psol = run(pnlp, p, pb, config, thrust_lb, pwarm)
+            sols.append(psol)
+            pev = pnlp.evaluate(psol.x, p)
+            new = pev["durations"]
+            if not psol.success or not _at_window(new, pb, pnlp):
+                break
+            # a switch hit the edge of its window: re-centre there and solve again
+            durs, pwarm = new, psol
+            gfn = _guess_from_eval(pev, model.state_names, True)
+            xs_ = psol.x[[pnlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
+            pdesign = Design(float(xs_[0]), float(xs_[1] * CT_UNIT), float(xs_[2]),
+                             design.speed_bounds, design.c_t_bounds, design.radius_bounds)
+            pwarm = None
+        res_nlp, res_sol, res_ev = pnlp, psol, pev
         warm_out.update(polish_nlp=pnlp, polish=psol)
         final_timing = bb.timing_from_stages(stages, res_ev["durations"])
     elif sol.success:
@@ -273,8 +299,10 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
     solver = _merge_solver(sols)
     success = all(s.success for s in sols)
     xs = res_sol.x[[res_nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
-    speed, c_t, radius = float(xs[0]), float(xs[1] * CT_UNIT), float(xs[2])
-    opt_boat = boat.with_tank(stiffness=max(c_t, 0.0), nozzle_radius=radius)
+    speed = float(xs[0])
+    c_t = float(np.clip(xs[1] * CT_UNIT, *design.c_t_bounds))
+    radius = float(np.clip(xs[2], *design.radius_bounds))
+    opt_boat = boat.with_tank(stiffness=c_t, nozzle_radius=radius)
     traj = _trajectory(res_nlp, res_ev)
     schedule = _schedule_from_timing(final_timing, 2) if final_timing is not None else None
     period = res_ev["period"]

@@ -47,6 +47,7 @@ class PointModel:
     state_names: tuple[str, ...]
     stroke: float  #: H_t, m
     boat: Boat
+    thrust_output: str = "thrust"  #: output whose period mean the thrust constraint takes
 
     def evaluate(self, x, z, theta, speed, u, c_t, radius, p):
         """(xdot, residual, y) at one point; c_t in N/m, radius in m."""
@@ -60,7 +61,8 @@ def point_model(boat: Boat, variant: str) -> PointModel:
     if variant == "consistent":
         return PointModel("consistent", 3, 1, 2, CONSISTENT_OUTPUTS, ("z", "z_dot", "zt"),
                           boat.tank.stroke, boat)
-    return PointModel("paper", 2, 0, 1, PAPER_OUTPUTS, ("z", "z_dot"), boat.tank.stroke, boat)
+    return PointModel("paper", 2, 0, 1, PAPER_OUTPUTS, ("z", "z_dot"), boat.tank.stroke, boat,
+                      "F_r")
 
 
 def design_of(c_t, radius, p):

@@ -218,6 +218,8 @@ def schedule_json(result, samples_note: str = "") -> dict:
         "cruise_speed_m_s": result.cruise_speed,
         "encounter_speed_m_s": result.metrics.get("encounter_speed_m_s", result.cruise_speed),
         "period_s": result.period_s, "timing": result.timing,
+        "initial_speed_m_s": result.initial_speed if result.initial_speed is not None
+        else 2.0577777777777777,
         "metrics": {"mean_thrust_N": result.mean_thrust_N, "resistance_N": result.resistance_N,
                     "absorbed_power_W": result.absorbed_power_W, **result.metrics},
         "objective_value": {"relaxed": result.relaxed_objective,

@@ -69,9 +69,11 @@ class Design:
 def bounds_and_guess(nlp: PeriodicNlp, design: Design, guess: GuessFn,
                      durations: np.ndarray | None = None,
                      control_bounds: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
-                     | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                     | None = None, duration_window: float = 1.0
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(lbx, ubx, x0). ``guess(tau)`` returns the model's states, 'w' and 'u_out'/'u_in'
-    ('gate' for the paper variant) at the phases 2 pi tau."""
+    ('gate' for the paper variant) at the phases 2 pi tau. Stage durations may move by
+    ``duration_window`` (tau) from ``durations``."""
     n = nlp.n_x
     lbx, ubx, x0 = np.full(n, -np.inf), np.full(n, np.inf), np.zeros(n)
     m = nlp.model
@@ -114,9 +116,21 @@ def bounds_and_guess(nlp: PeriodicNlp, design: Design, guess: GuessFn,
         x0[i] = np.clip(val, blo, bhi) / scale
     if nlp.free_durations:
         idur = nlp.index("dur")[0]
-        lbx[idur], ubx[idur] = 0.0, 1.0
+        lbx[idur] = np.maximum(0.0, durations - duration_window)
+        ubx[idur] = np.minimum(1.0, durations + duration_window)
         x0[idur] = durations
     return lbx, ubx, x0
+
+
+def fill_running_sum(nlp: PeriodicNlp, x0: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """x0 with the running thrust integrals S consistent with the rest of the guess."""
+    ev = nlp.evaluate(x0, p)
+    i_t = nlp.model.outputs.index(nlp.model.thrust_output)
+    from .transcription import THRUST_SCALE
+    contrib = (ev["weights"] * np.asarray(ev["y"])[i_t]).reshape(-1, nlp.degree).sum(axis=1)
+    x = x0.copy()
+    x[nlp.index("S")[:, 0]] = np.cumsum(contrib) * THRUST_SCALE
+    return x
 
 
 def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: float,
@@ -149,6 +163,7 @@ def run(nlp: PeriodicNlp, p: np.ndarray, bounds: tuple[np.ndarray, np.ndarray, n
         config: OcpConfig, thrust_lb: float, warm: Solution | None = None) -> Solution:
     """One IPOPT solve with the configuration's options (warm from ``warm`` when given)."""
     lbx, ubx, x0 = bounds
+    x0 = fill_running_sum(nlp, x0, p)
     if warm is not None:
         return nlp.solve(p, lbx, ubx, warm.x, thrust_lb, warm.lam_x, warm.lam_g,
                          config.max_iter, config.tol, config.print_level)

@@ -79,6 +79,8 @@ class PeriodicNlp:
         starts_tau, starts_u = [], []
         x_first = None
         x_prev_end = None
+        s_prev = 0.0
+        i_thrust = model.outputs.index(model.thrust_output)
         tau0 = 0.0
         for s, (n_int, fixed_u) in enumerate(stages):
             h = dur[s] / n_int
@@ -118,6 +120,14 @@ class PeriodicNlp:
                     pts_y.append(y)
                     pts_w.append(h * col.B[j])
                 x_prev_end = x_end
+                # running sum of the thrust integral: keeps the Jacobian banded (no dense row)
+                sk = self._add("S", 1)
+                thrust_k = sum(pts_w[-degree + j] * pts_y[-degree + j][i_thrust]
+                               for j in range(degree))
+                g.append(sk - s_prev - thrust_k * THRUST_SCALE)
+                lbg.append(0.0)
+                ubg.append(0.0)
+                s_prev = sk
             tau0 = tau0 + dur[s]
         g.append(x_prev_end - x_first)  # periodicity
         lbg += [0.0] * nx
@@ -143,7 +153,7 @@ class PeriodicNlp:
             obj_value = {"speed": crest_speed, "thrust": 2.0 * mean_thrust}[objective]
         # mean thrust >= R(U) (the speed objective of the consistent variant; else inactive)
         self._g_thrust = len(lbg)
-        g.append((mean_thrust - drag) * THRUST_SCALE)
+        g.append(s_prev - drag * THRUST_SCALE)
         lbg.append(-np.inf)
         ubg.append(np.inf)
         f = -obj_value / p[PI("obj_scale")]
@@ -151,6 +161,9 @@ class PeriodicNlp:
                 if stages[st][1] is None]
         if free:
             f = f + p[PI("u_reg")] * sum(h_ * ca.sum1(u) for h_, u in free)
+        if free_durations:  # the same open-time penalty on the polished stages
+            f = f + p[PI("u_reg")] * sum(dur[s] * float(sum(fu)) for s, (_, fu) in
+                                         enumerate(stages) if fu is not None)
         if model.variant == "consistent":
             # separable (sparse Hessian) mid-stroke preference of z_t
             dev = (ca.horzcat(*pts_x)[2, :].T - 0.5 * model.stroke) / model.stroke
@@ -186,7 +199,8 @@ class PeriodicNlp:
 
     @property
     def thrust_constraint_row(self) -> int:
-        """Row of the scaled mean-thrust constraint (mean T - R(U)) / 100 N."""
+        """Row of the scaled mean-thrust constraint (mean T - R(U)) / 100 N (the paper variant:
+    mean F_r, inactive)."""
         return self._g_thrust
 
     # -- solving ------------------------------------------------------------------------
@@ -197,13 +211,15 @@ class PeriodicNlp:
             opts = {"ipopt.print_level": print_level, "print_time": False,
                     "ipopt.max_iter": max_iter, "ipopt.tol": tol,
                     "ipopt.acceptable_iter": 0, "ipopt.sb": "yes",
-                    "ipopt.mu_strategy": "adaptive" if not warm else "monotone",
-                    "error_on_fail": False}
+                    "ipopt.mu_strategy": "adaptive", "error_on_fail": False}
             if warm:
+                push = 1e-9
                 opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
-                             "ipopt.warm_start_bound_push": 1e-8,
-                             "ipopt.warm_start_mult_bound_push": 1e-8,
-                             "ipopt.warm_start_slack_bound_push": 1e-8})
+                             "ipopt.warm_start_bound_push": push,
+                             "ipopt.warm_start_bound_frac": push,
+                             "ipopt.warm_start_slack_bound_push": push,
+                             "ipopt.warm_start_slack_bound_frac": push,
+                             "ipopt.warm_start_mult_bound_push": push})
             self._solvers[key] = ca.nlpsol("ocp", "ipopt", self._nlp, opts)
         return self._solvers[key]
 

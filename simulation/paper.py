@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
+from typing import Callable
 
 import casadi as ca
 import numpy as np
@@ -22,91 +23,20 @@ from models import metrics
 from models.dynamics import PAPER_OUTPUTS, PaperModel, design_vector, paper_model, sea_vector
 from models.errors import InputError, require_positive
 from models.hull import steady_heave
-from models.parameters import Boat, SeaState
+from models.parameters import Boat, SeaState, knots_to_m_s
 
+from .compiled import compile_function
+from .paper_reading import OPTIONS, PaperReading, alternatives  # noqa: F401 (re-export)
 from .result import SimulationResult
+from .valves import PhaseSchedule
 
 #: Quadrature states appended to x = [z, z', z_t, theta] (each the time integral of an output).
 QUADRATURES = ("Fw_zeta", "Fr_zt", "V_drag", "plate_power", "jet_power")
 STATE_NAMES = ("z", "z_dot", "zt", "theta")
 RTOL, ATOL = 1e-10, 1e-12
-
-_OPTIONS = {
-    "force": ("relative", "hydro", "crest_mean"),
-    "outlet": ("crest_and_force", "force"),
-    "closed_plate": ("hold", "refill"),
-    "stop": ("keep", "zero", "none"),
-    "cycles": ("last_n", "all"),
-    "normalise": ("sample_time", "crest_duration"),
-    "mean_window": ("crest", "encounter_period", "wave_period"),
-    "hull_start": ("steady", "rest"),
-    "forcing": ("initial", "cruise"),
-}
-
-
-@dataclass(frozen=True)
-class PaperReading:
-    """One reading of the paper's model; the defaults are the spec's best reading (section 4a).
-
-    * ``force``: the F_w driving the plate. ``relative`` = m (zeta'' - z''), the integrand of
-      Eq. 27, instantaneous; ``hydro`` = Eq. 12, a(zeta''-z'') + b(zeta'-z') + c(zeta-z) (= m z'');
-      ``crest_mean`` = Eq. 27 literally: the mean of m (zeta'' - z'') over each crest, constant.
-    * ``outlet``: ``crest_and_force`` = open while zeta > 0 and F_w - c_t z_t > 0;
-      ``force`` = open whenever F_w - c_t z_t > 0 (a check valve, trough included).
-    * ``closed_plate``: ``hold`` = z_t' = 0 while closed (z_t accumulates over the crests);
-      ``refill`` = the springs refill the tank each trough (z_t reset to 0 at crest end).
-    * ``stop``: z_t limited to [0, H_t] with F_r kept (= F_w - c_t z_t) on the stop (``keep``)
-      or zero there (``zero``); ``none`` = no stroke limit.
-    * ``cycles``: ``last_n`` = the last N crests starting before the duration (N = 15/11/6/8 for
-      Cases 1-4, or ``counted_cycles``); ``all`` = every crest starting before it.
-    * ``normalise``: t in Eqs. 30-31; ``sample_time`` = t_s (0.02 s, the integrals read as sums
-      over 50 Hz samples); ``crest_duration`` = t_B - t_A (a true mean power).
-    * ``mean_window``: Eq. 29's window from the crest start: ``crest`` (t_B - t_A),
-      ``encounter_period`` (2 pi / omega_e), ``wave_period`` (1 / f, Eq. 29's "period of
-      regular waves").
-    * ``hull_start``: ``steady`` = the hull on its harmonic steady state (spec section 3) at
-      t = 0; ``rest`` = z = z' = 0 at t = 0.
-    * ``forcing``: omega_e at the ``initial`` speed, or at the predicted ``cruise`` speed
-      (fixed point, see :mod:`simulation.paper_calibration`).
-    """
-
-    force: str = "relative"
-    outlet: str = "crest_and_force"
-    closed_plate: str = "hold"
-    stop: str = "keep"
-    cycles: str = "last_n"
-    normalise: str = "sample_time"
-    mean_window: str = "crest"
-    hull_start: str = "steady"
-    forcing: str = "initial"
-    sample_time: float = 0.02  #: t_s of Eqs. 30-31 under ``normalise = sample_time``, s
-
-    def __post_init__(self) -> None:
-        for name, allowed in _OPTIONS.items():
-            if getattr(self, name) not in allowed:
-                raise InputError(f"reading.{name}", f"one of {', '.join(allowed)}",
-                                 getattr(self, name))
-        require_positive("reading.sample_time", self.sample_time)
-
-    def as_dict(self) -> dict:
-        """Plain dict of the options."""
-        return asdict(self)
-
-    def differences(self) -> dict[str, str]:
-        """The options that differ from the best reading, name -> value."""
-        base = PaperReading()
-        return {k: getattr(self, k) for k in _OPTIONS if getattr(self, k) != getattr(base, k)}
-
-
-def alternatives() -> list[tuple[str, PaperReading]]:
-    """Every single-option departure from the best reading, as (label, reading)."""
-    out: list[tuple[str, PaperReading]] = []
-    base = PaperReading()
-    for name, allowed in _OPTIONS.items():
-        for value in allowed:
-            if value != getattr(base, name):
-                out.append((f"{name}={value}", PaperReading(**{name: value})))
-    return out
+#: Packed parameter vector of the compiled Functions: [gate, stop, fw_override, use_override,
+#: sea (4), design (5), speed0, hydro_force, keep_stop_force, drag_area].
+N_PARAMS = 17
 
 
 @dataclass
@@ -143,16 +73,17 @@ class PaperResult(SimulationResult):
 
 
 @lru_cache(maxsize=16)
-def _compiled(model: PaperModel) -> tuple[ca.Function, ca.Function]:
-    """(augmented rhs, F_net) over packed params (see :func:`_params`)."""
+def _compiled(model: PaperModel) -> tuple[Callable, Callable]:
+    """Compiled (augmented rhs, F_net) of (x + quadratures, packed params :data:`N_PARAMS`),
+    each returning a 1-D array (see :mod:`simulation.compiled`)."""
     xa = ca.SX.sym("xa", 4 + len(QUADRATURES))
-    p = ca.SX.sym("p", 17)
+    p = ca.SX.sym("p", N_PARAMS)
     xdot, y = model.rhs(xa[:4], p[0], p[1], p[2], p[3], p[4:8], p[8:13], p[13], p[14], p[15],
                         p[16])
     q = ca.vertcat(*[y[PAPER_OUTPUTS.index(n)] for n in QUADRATURES])
     f = ca.Function("paper_aug", [xa, p], [ca.vertcat(xdot, q)])
     fnet = ca.Function("paper_fnet", [xa, p], [y[PAPER_OUTPUTS.index("F_net")]])
-    return f, fnet
+    return compile_function(f), compile_function(fnet)
 
 
 @dataclass
@@ -182,6 +113,7 @@ class _Run:
         self.events: list[tuple[float, str]] = []
 
     def prm(self, gate: float, stop: float, fw_mean: float | None) -> np.ndarray:
+        """Packed params for one segment (``fw_mean``: crest-mean F_w override, N)."""
         p = self.base.copy()
         p[0], p[1] = gate, stop
         if fw_mean is not None:
@@ -191,31 +123,37 @@ class _Run:
     def _opens(self, xa: np.ndarray, stop: float, fw_mean: float | None) -> bool:
         """Gate at a segment start: F_net > 0 just after (looked ahead when F_net ~ 0)."""
         closed = self.prm(0.0, stop, fw_mean)
-        fn = float(self.fnet(xa, closed))
+        fn = float(self.fnet(xa, closed)[0])
         scale = self.boat.hull.mass * self.we**2 * self.sea.amplitude
         if abs(fn) > 1e-9 * scale:
             return fn > 0.0
         dt = 1e-6 / self.we
-        x2 = xa + dt * np.asarray(self.f(xa, closed)).ravel()
-        return float(self.fnet(x2, closed)) > 0.0
+        x2 = xa + dt * self.f(xa, closed)
+        return float(self.fnet(x2, closed)[0]) > 0.0
 
     def _crest_mean_force(self, t0: float, t1: float, xa: np.ndarray) -> float:
         """Eq. 27: m [(zeta' - z')(t1) - (zeta' - z')(t0)] / (t1 - t0), N."""
         amp, we = self.sea.amplitude, self.we
-        sol = solve_ivp(lambda _t, x: np.asarray(self.f(x, self.prm(0.0, 0.0, None))).ravel(),
-                        (t0, t1), xa, method="DOP853", rtol=RTOL, atol=ATOL)
+        closed = self.prm(0.0, 0.0, None)
+        sol = solve_ivp(lambda _t, x: self.f(x, closed), (t0, t1), xa, method="DOP853",
+                        rtol=RTOL, atol=ATOL)
         xb = sol.y[:, -1]
         rel0 = we * amp * math.cos(xa[3]) - xa[1]
         rel1 = we * amp * math.cos(xb[3]) - xb[1]
         return self.boat.hull.mass * (rel1 - rel0) / (t1 - t0)
 
-    def half_period(self, t0: float, t1: float, xa: np.ndarray, crest: bool,
-                    stop: float) -> tuple[np.ndarray, float]:
-        """Integrate one crest or trough [t0, t1]; returns (state, stop flag) at t1."""
+    def crest_mean_force(self, t0: float, xa: np.ndarray) -> float | None:
+        """The crest's constant F_w under ``force = crest_mean`` (else None), N."""
+        if self.rd.force != "crest_mean":
+            return None
+        return self._crest_mean_force(t0, t0 + math.pi / self.we, xa)
+
+    def interval(self, t0: float, t1: float, xa: np.ndarray, valve_open: bool,
+                 fw_mean: float | None, stop: float) -> tuple[np.ndarray, float]:
+        """Integrate [t0, t1] with the outlet valve open or shut by the schedule; returns
+        (state, stop flag) at t1. Open means open while F_w - c_t z_t > 0 (events)."""
         rd = self.rd
-        fw_mean = self._crest_mean_force(t0, t1, xa) if crest and rd.force == "crest_mean" \
-            else None
-        gated = crest or rd.outlet == "force"
+        gated = valve_open or rd.outlet == "force"
         gate = 1.0 if gated and self._opens(xa, stop, fw_mean) else 0.0
         t = t0
         while t < t1:
@@ -224,7 +162,7 @@ class _Run:
             evs = []
             if gated:
                 def ev_gate(_t, x, p=prm):
-                    return float(fnet(x, p))
+                    return float(fnet(x, p)[0])
                 ev_gate.terminal, ev_gate.direction = True, (-1 if gate else 1)
                 evs.append(ev_gate)
             if gate and not stop and rd.stop != "none":
@@ -232,7 +170,7 @@ class _Run:
                     return x[2] - self.stroke
                 ev_stop.terminal, ev_stop.direction = True, 1
                 evs.append(ev_stop)
-            sol = solve_ivp(lambda _t, x, p=prm: np.asarray(f(x, p)).ravel(), (t, t1), xa,
+            sol = solve_ivp(lambda _t, x, p=prm: f(x, p), (t, t1), xa,
                             method="DOP853", rtol=RTOL, atol=ATOL, events=evs or None,
                             dense_output=True)
             if sol.status == -1:
@@ -309,18 +247,23 @@ def _cycle_windows(n_start: int, counted: int | None, rd: PaperReading
 
 
 def simulate_paper(boat: Boat, sea: SeaState, reading: PaperReading | None = None,
-                   speed0: float = 2.0577777777777777, duration: float = 30.0,
+                   speed0: float = knots_to_m_s(4.0), duration: float = 30.0,
                    drag_area: float | None = None, sample_dt: float = 0.02,
-                   counted_cycles: int | None = None) -> PaperResult:
+                   counted_cycles: int | None = None,
+                   schedule: PhaseSchedule | None = None) -> PaperResult:
     """Simulate the paper variant for ``duration`` s (extended to the end of the last counted
     window), forced at omega_e(``speed0``) (m/s).
 
     ``drag_area`` = C = c_d A_wl + c_f A_wt (m^2); ``None`` takes c_d calibrated on Case 2 under
     ``reading`` and c_f by ITTC-57 at ``speed0``. ``counted_cycles`` = N of the table (None:
-    all crests). Samples every ``sample_dt`` s. The ``forcing`` option is applied by the callers
-    that know the cruise speed (:mod:`simulation.paper_calibration`); here omega_e uses speed0.
+    all crests). Samples every ``sample_dt`` s. ``schedule`` sets when the outlet valve may
+    open (opening > 0.5 = open; the paper variant has no partial opening and no inlet law), the
+    paper's rule by default; the counted cycles stay the wave crests. The ``forcing`` option is
+    applied by the callers that know the cruise speed (:mod:`simulation.paper_calibration`);
+    here omega_e uses speed0.
     """
     rd = reading or PaperReading()
+    schedule = schedule or PhaseSchedule.paper_rule()
     require_positive("duration", duration)
     require_positive("sample_dt", sample_dt)
     if drag_area is None:
@@ -337,15 +280,22 @@ def simulate_paper(boat: Boat, sea: SeaState, reading: PaperReading | None = Non
     n_half = int(math.ceil(t_end / half - 1e-9))
     xa, stop = initial_state(boat, sea, speed0, rd.hull_start), 0.0
     marks: list[tuple[float, np.ndarray]] = []
-    for j in range(n_half):
-        if j % 2 == 0:
-            marks.append((j * half, np.append(xa[:3], stop)))
-        t0, t1 = j * half, (j + 1) * half
-        crest = j % 2 == 0
-        xa, stop = run.half_period(t0, t1, xa, crest, stop)
-        xa[3] = (j + 1) * math.pi  # theta is exact: theta' = omega_e is constant
-        if crest and rd.closed_plate == "refill":
-            xa[2], stop = 0.0, 0.0
+    zt_end: dict[int, float] = {}
+    fw_mean: float | None = None
+    for ta, tb, k in _intervals(schedule, we, n_half):
+        phase = ta * we  # theta, rad (theta(0) = 0, theta' = omega_e)
+        crest = k % 2 == 0
+        if abs(phase - k * math.pi) < 1e-9 * max(1.0, phase):  # a crest or trough starts
+            xa[3] = k * math.pi  # theta is exact: theta' = omega_e is constant
+            if crest:
+                marks.append((ta, np.append(xa[:3], stop)))
+            fw_mean = run.crest_mean_force(ta, xa) if crest else None
+        valve = schedule.at(0.5 * (ta + tb) * we)[0] > 0.5
+        xa, stop = run.interval(ta, tb, xa, valve, fw_mean, stop)
+        if crest and abs(tb * we - (k + 1) * math.pi) < 1e-9 * max(1.0, tb * we):
+            zt_end[k // 2] = float(xa[2])
+            if rd.closed_plate == "refill":
+                xa[2], stop = 0.0, 0.0
     t_end = n_half * half
     cycles = []
     for num, i in enumerate(counted, start=1):
@@ -354,14 +304,34 @@ def simulate_paper(boat: Boat, sea: SeaState, reading: PaperReading | None = Non
         cycles.append(PaperCycle(
             num, i, ta, tb, run.quad(ta, tb, "Fw_zeta") / norm,
             run.quad(ta, tb, "Fr_zt") / norm,
-            run.quad(ta, ta + window, "V_drag") / window,
-            float(run.state_at(np.array([tb]))[2, 0])))
+            run.quad(ta, ta + window, "V_drag") / window, zt_end[i]))
     t = np.arange(int(math.floor(t_end / sample_dt + 1e-9)) + 1) * sample_dt
     outputs = _outputs(run, t)
     res = PaperResult("paper", t, outputs, list(run.events), {}, cycles, rd, drag_area)
     res.summary = _summary(run, res, speed0, duration, t_end)
     res.summary["periodic_steady_state"] = periodic_from(marks, sea, we, boat.tank.stroke)
     return res
+
+
+def simulate_paper_cli(boat: Boat, sea: SeaState, speed: float, duration: float,
+                       reading: PaperReading | None = None,
+                       counted_cycles: int | None = None) -> PaperResult:
+    """``wave-ocp simulate --model paper``: the best reading (or ``reading``), C calibrated
+    on Case 2 (c_f at ``speed``), forced at omega_e(``speed``), every crest counted unless
+    ``counted_cycles`` is given. Samples extend to the end of the last crest started."""
+    return simulate_paper(boat, sea, reading, speed, duration, None, 0.02, counted_cycles)
+
+
+def _intervals(schedule: PhaseSchedule, we: float, n_half: int
+               ) -> list[tuple[float, float, int]]:
+    """(t_start, t_end, half-period index k) between every crest/trough boundary (theta = k pi)
+    and schedule breakpoint, up to theta = n_half pi."""
+    brk = set()
+    for n in range((n_half + 1) // 2 + 1):
+        brk.update(2.0 * math.pi * n + s for s in (0.0, math.pi, *schedule.start))
+    th = np.array(sorted(b for b in brk if b <= n_half * math.pi + 1e-12))
+    th = th[np.concatenate([[True], np.diff(th) > 1e-12])]
+    return [(a / we, b / we, int(math.floor(a / math.pi + 1e-9))) for a, b in zip(th, th[1:])]
 
 
 def periodic_from(marks: list[tuple[float, np.ndarray]], sea: SeaState, we: float,
@@ -380,6 +350,8 @@ def periodic_from(marks: list[tuple[float, np.ndarray]], sea: SeaState, we: floa
 
 
 def _outputs(run: _Run, t: np.ndarray) -> dict[str, np.ndarray]:
+    """PAPER_OUTPUTS, the states, ``outlet_open``/``on_stop`` flags and the CLI's common
+    ``thrust`` (= F_r) and ``u_out`` (= the effective gate) at the sample times."""
     xs, ps = run.state_at(t), run.params_at(t)
     _, y = run.model.rhs.map(t.size)(xs[:4], ps[0:1], ps[1:2], ps[2:3], ps[3:4], ps[4:8],
                                      ps[8:13], ps[13:14], ps[14:15], ps[15:16], ps[16:17])
@@ -388,6 +360,8 @@ def _outputs(run: _Run, t: np.ndarray) -> dict[str, np.ndarray]:
     out.update({name: xs[i] for i, name in enumerate(STATE_NAMES)})
     out["outlet_open"] = ps[0].copy()
     out["on_stop"] = ps[1].copy()
+    out["thrust"] = out["F_r"]  # the paper's propulsion force (Eq. 20), N
+    out["u_out"] = ps[0].copy()  # effective outlet gate (schedule and F_w - c_t z_t > 0)
     return out
 
 

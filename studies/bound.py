@@ -17,14 +17,16 @@ Derivation (spec §4b; every step only *enlarges* the feasible set or the object
    g = F_w − c_t z_t can turn positive only while F_w rises and negative only while it falls
    (z_t grows only where g > 0); there is one outflow and one inflow interval per period, and
    z_t ∈ [0, H_t] gives **∫Q_out dt ≤ A1 H_t** (the stroke volume).
-6. Discretise the period into N phase cells and bound each coefficient by its maximum over
-   the cell (closed form for a sinusoid); cell-averaged flows of any feasible policy then
-   satisfy every constraint, so the LP optimum bounds the continuous relaxation from above.
+6. Discretise the period into N phase cells; the LP's variables are cell-mean flows. Caps are
+   bounded by means of sub-cell maxima, the thrust of a cell by min(ρ V̂_max q, off + ρ V̂_min q)
+   (the second is exact for a fully open cell, see :func:`_coefficients`); extrema of a
+   sinusoid over an interval are closed-form. Cell averages of any feasible policy satisfy
+   every constraint, so the LP optimum bounds the continuous relaxation from above.
 
 For the ``speed`` objective the LP gives T̄_ub(U) ≥ max mean T(U); the bound on the cruise
-speed is the largest U in the OCP's speed bounds with T̄_ub(U) ≥ R(U): a stacked LP over a grid
-of speeds, refined once inside the bracket of the last crossing; the right end of the bracket
-is reported (resolution about U_max/32² ≈ 6 mm/s; between grid points smoothness of
+speed is the largest U in the OCP's speed bounds with T̄_ub(U) ≥ R(U): a stacked LP over 32
+speeds brackets the last crossing, bisection with single-speed LPs narrows it to 0.5 mm/s, and
+the bracket's right (infeasible) end is reported (between the 32 grid speeds smoothness of
 T̄_ub − R in U is assumed). The ``power`` objective bounds the mean plate power F_w z_t'.
 
 When it is tight: with c_t → 0 and b_t small (20 N s/m against F_w ~ 10⁴ N) the pressure really
@@ -34,6 +36,8 @@ side and in the valve timing freedom; see :func:`diagnose` (stroke utilisation).
 from __future__ import annotations
 
 import math
+import os
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -45,7 +49,9 @@ from models.parameters import Boat, SeaState
 from models.resistance import resistance
 
 N_CELLS = 60  #: phase cells per period (6 deg)
-N_SPEEDS = 32  #: speeds per stacked LP
+SUB_CELLS = 16  #: sub-cells per cell for the cell means of caps
+N_SPEEDS = 32  #: speeds of the stacked LP that brackets the crossings
+BISECT_TOL = 5e-4  #: width of the final bracket of a crossing, m/s
 
 
 @dataclass(frozen=True)
@@ -95,42 +101,80 @@ def plate_force_extrema(boat: Boat, sea: SeaState, speed: float, n: int = N_CELL
 
 
 def _coefficients(boat: Boat, sea: SeaState, speed: float, st: BoundSettings, objective: str,
-                  n: int) -> tuple[np.ndarray, ...]:
-    """(c_out, c_in, cap_out, cap_in, volume cap) of the LP row at one speed (SI units)."""
+                  n: int) -> dict[str, np.ndarray | float]:
+    """LP data at one speed (SI units; sums over cells are divided by n = period means).
+
+    Outflow cell j, flow q_j (cell mean, m^3/s), objective t_j bounded twice (w = rho V_hat for
+    thrust, F_w/A1 for power; both grow with F_w):
+    t_j <= w_max q_j   and   t_j <= off_j + w_min q_j,  off_j >= mean((w - w_min) A2 V_hat),
+    the second from int w q = int w A2 V_hat - int w (A2 V_hat - q) (exact where fully open).
+    Cell means are bounded by means of sub-cell maxima (:data:`SUB_CELLS` per cell).
+    """
     tank, rho = boat.tank, boat.water.density
     a1, cd = tank.plate_area, tank.discharge_coefficient
     a2 = math.pi * st.nozzle_radius_max**2
     a_in = a2 if tank.inlet_area is None else tank.inlet_area
     f_hi, f_lo, period = plate_force_extrema(boat, sea, speed, n)
-    v_hat = cd * np.sqrt(2 * np.maximum(f_hi, 0.0) / (rho * a1))
-    cap_out = a2 * v_hat
-    cap_in = a_in * cd * np.sqrt(2 * np.maximum(st.c_t_max * tank.stroke - f_lo, 0.0) / (rho * a1))
-    if objective == "power":
-        c_out = np.maximum(f_hi, 0.0) / (a1 * n)
-        c_in = -np.maximum(-f_lo, 0.0) / (a1 * n)
-    else:
-        c_out = rho * v_hat / n
-        c_in = np.full(n, rho * speed / n)
-    vol = n * a1 * tank.stroke / period  # sum_j q_j <= A1 H_t / dt
-    return c_out, c_in, cap_out, cap_in, vol
+    fs_hi, fs_lo, _ = plate_force_extrema(boat, sea, speed, n * SUB_CELLS)
+    fs_hi, fs_lo = fs_hi.reshape(n, SUB_CELLS), fs_lo.reshape(n, SUB_CELLS)
+
+    def v_hat(f):
+        return cd * np.sqrt(2 * np.maximum(f, 0.0) / (rho * a1))
+
+    def weight(f):
+        return rho * v_hat(f) if objective != "power" else np.maximum(f, 0.0) / a1
+
+    w_max, w_min = weight(f_hi), weight(f_lo)
+    cap_out = (a2 * v_hat(fs_hi)).mean(axis=1)
+    off = ((weight(fs_hi) - w_min[:, None]) * a2 * v_hat(fs_hi)).mean(axis=1)
+    head = np.maximum(st.c_t_max * tank.stroke - fs_lo, 0.0)
+    cap_in = (a_in * cd * np.sqrt(2 * head / (rho * a1))).mean(axis=1)
+    c_in = -np.maximum(-f_lo, 0.0) / a1 if objective == "power" else np.full(n, rho * speed)
+    return {"w_max": w_max / n, "w_min": w_min / n, "off": off / n, "c_in": c_in / n,
+            "cap_out": cap_out, "cap_in": cap_in,
+            "vol": n * a1 * tank.stroke / period}  # sum_j q_j <= A1 H_t / dt
+
+
+_MATRIX_PRM = ("w_max", "w_min", "off", "c_in", "cap_out", "cap_in")
 
 
 @lru_cache(maxsize=8)
 def _problem(k: int, n: int) -> tuple[cp.Problem, dict]:
     """Stacked LP for k speeds x n cells, parameters filled per call (DPP, compiled once)."""
     q, r = cp.Variable((k, n), nonneg=True), cp.Variable((k, n), nonneg=True)
-    prm = {name: cp.Parameter((k, n), name=name) for name in ("c_out", "c_in")}
+    t = cp.Variable((k, n))
+    prm = {name: cp.Parameter((k, n), name=name) for name in ("w_max", "w_min", "off", "c_in")}
     prm.update({name: cp.Parameter((k, n), nonneg=True, name=name)
                 for name in ("cap_out", "cap_in")})
     prm["vol"] = cp.Parameter(k, nonneg=True, name="vol")
-    rows = cp.sum(cp.multiply(prm["c_out"], q), axis=1) - cp.sum(cp.multiply(prm["c_in"], r), axis=1)
-    cons = [q <= prm["cap_out"], r <= prm["cap_in"], cp.sum(q, axis=1) == cp.sum(r, axis=1),
+    rows = cp.sum(t, axis=1) - cp.sum(cp.multiply(prm["c_in"], r), axis=1)
+    cons = [t <= cp.multiply(prm["w_max"], q), t <= prm["off"] + cp.multiply(prm["w_min"], q),
+            q <= prm["cap_out"], r <= prm["cap_in"], cp.sum(q, axis=1) == cp.sum(r, axis=1),
             cp.sum(q, axis=1) <= prm["vol"]]
     prob = cp.Problem(cp.Maximize(cp.sum(rows)), cons)
     return prob, {"prm": prm, "rows": rows, "q": q}
 
 
+@lru_cache(maxsize=1)
+def _quiet_highs() -> None:
+    """Create the process's first HiGHS instance with fd 1 muted (it prints a banner)."""
+    try:
+        import highspy
+    except ImportError:  # pragma: no cover
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _solve(prob: cp.Problem) -> None:
+    _quiet_highs()
     try:
         prob.solve(solver=cp.HIGHS)
     except (cp.error.SolverError, KeyError):  # pragma: no cover - HiGHS missing
@@ -145,9 +189,9 @@ def lp_bound(boat: Boat, sea: SeaState, speeds: np.ndarray, st: BoundSettings,
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
     prob, h = _problem(len(speeds), n)
     cols = [_coefficients(boat, sea, float(u), st, objective, n) for u in speeds]
-    for i, name in enumerate(("c_out", "c_in", "cap_out", "cap_in")):
-        h["prm"][name].value = np.vstack([c[i] for c in cols])
-    h["prm"]["vol"].value = np.array([c[4] for c in cols])
+    for name in _MATRIX_PRM:
+        h["prm"][name].value = np.vstack([c[name] for c in cols])
+    h["prm"]["vol"].value = np.array([c["vol"] for c in cols])
     _solve(prob)
     use = h["q"].value.sum(axis=1) / h["prm"]["vol"].value
     return np.asarray(h["rows"].value, dtype=float), use
@@ -175,22 +219,29 @@ def speed_bound(boat: Boat, sea: SeaState, st: BoundSettings, n: int = N_CELLS,
     if not ok[0]:
         return BoundResult("speed", math.nan, math.nan, math.nan, math.nan, solves, math.nan)
 
-    def refine(a: float, b: float, last: bool) -> tuple[float, float, float]:
-        g = np.linspace(a, b, k)
-        f, t, u = _feasible(boat, sea, g, st, n)
-        if last:  # right end of the bracket of the last crossing
-            i = min(int(np.nonzero(f)[0][-1]) + 1, k - 1) if f.any() else 0
-        else:  # first infeasible point
-            bad = np.nonzero(~f)[0]
-            i = int(bad[0]) if bad.size else k - 1
-        return float(g[i]), float(t[i]), float(u[i])
+    def refine(a: float, b: float, _last: bool) -> tuple[float, float, float]:
+        """Bisect [a (feasible), b (infeasible)] with single-speed LPs; returns b's data."""
+        nonlocal solves
+        t_b, s_b = math.nan, math.nan
+        while b - a > BISECT_TOL:
+            m = 0.5 * (a + b)
+            f, t, u = _feasible(boat, sea, np.array([m]), st, n)
+            solves += 1
+            if f[0]:
+                a = m
+            else:
+                b, t_b, s_b = m, float(t[0]), float(u[0])
+        if not math.isfinite(t_b):
+            _, t, u = _feasible(boat, sea, np.array([b]), st, n)
+            solves += 1
+            t_b, s_b = float(t[0]), float(u[0])
+        return float(b), t_b, s_b
 
     last = int(np.nonzero(ok)[0][-1])
     if last == k - 1:
         u_g, t_g, s_g = float(grid[-1]), float(t_ub[-1]), float(use[-1])
     else:
         u_g, t_g, s_g = refine(grid[last], grid[last + 1], True)
-        solves += 1
     bad = np.nonzero(~ok)[0]
     if not bad.size:
         u_b = float(grid[-1])
@@ -198,7 +249,6 @@ def speed_bound(boat: Boat, sea: SeaState, st: BoundSettings, n: int = N_CELLS,
         u_b = u_g
     else:
         u_b = refine(grid[bad[0] - 1], grid[bad[0]], False)[0]
-        solves += 1
     return BoundResult("speed", u_g, t_g, math.nan, s_g, solves, u_b)
 
 

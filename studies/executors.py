@@ -60,7 +60,7 @@ def _dask_client(address: str, workers: int, processes: bool, timeout: float):
 
 @contextmanager
 def open_executor(workers: int | None = None, dask: str | None = None,
-                  dask_processes: bool = True, dask_timeout: float = DASK_TIMEOUT_S
+                  dask_processes: bool = True, dask_timeout: float | None = None
                   ) -> Iterator[tuple[Executor, int]]:
     """(executor, slots): Dask if ``dask`` is given, else processes (inline for 1 worker).
 
@@ -70,7 +70,8 @@ def open_executor(workers: int | None = None, dask: str | None = None,
     if n < 1:
         raise InputError("workers", ">= 1", workers)
     if dask:
-        client, cluster = _dask_client(dask, n, dask_processes, dask_timeout)
+        timeout = DASK_TIMEOUT_S if dask_timeout is None else dask_timeout
+        client, cluster = _dask_client(dask, n, dask_processes, timeout)
         try:
             slots = sum(client.nthreads().values()) or n
             with client.get_executor(pure=False) as ex:

@@ -21,7 +21,7 @@ COLUMNS = (
     "mean_thrust_N", "resistance_N", "absorbed_power_W", "incident_power_beam_W",
     "heave_limit_W", "capture_width_ratio", "upper_bound_speed_m_s",
     "upper_bound_branch_speed_m_s", "upper_bound_thrust_N", "gap_pct", "branch_gap_pct",
-    "bound_stroke_use", "verify_error", "solve_time_s", "iterations",
+    "bound_stroke_use", "verify_error", "simulated_speed_m_s", "solve_time_s", "iterations",
     "max_constraint_violation", "warm_started", "wall_time_s", "message",
 )
 NUMERIC = frozenset(COLUMNS) - {"key", "label", "status", "verified", "warm_started",

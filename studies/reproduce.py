@@ -15,7 +15,7 @@ from pathlib import Path
 
 from models.hull import heave_transfer
 from models.paper_cases import PAPER_CASES
-from simulation.paper import PaperReading, _OPTIONS
+from simulation.paper import OPTIONS, PaperReading
 from simulation.paper_calibration import Reproduction, reproduce
 
 from . import reproduce_data as data
@@ -38,6 +38,10 @@ def _f(x: float, nd: int = 1) -> str:
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
 
 
+def _g(x: float) -> str:
+    return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.4g}"
+
+
 def _table(head: list[str], rows: list[list[str]]) -> list[str]:
     return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + \
         ["| " + " | ".join(r) + " |" for r in rows]
@@ -46,8 +50,8 @@ def _table(head: list[str], rows: list[list[str]]) -> list[str]:
 def _reading_section(best: Reproduction) -> list[str]:
     rd, cal = best.reading, best.calibration
     boat = PAPER_CASES[2].boat()
-    rows = [[f"`{k}`", f"`{getattr(rd, k)}`", " / ".join(f"`{v}`" for v in _OPTIONS[k]),
-             _MEANING[k]] for k in _OPTIONS]
+    rows = [[f"`{k}`", f"`{getattr(rd, k)}`", " / ".join(f"`{v}`" for v in OPTIONS[k]),
+             _MEANING[k]] for k in OPTIONS]
     return ["## 1. The reading used (spec section 4a, best reading)", "",
             *_table(["option", "value", "choices", "meaning"], rows), "",
             f"t_s = {rd.sample_time} s. Calibration on Case 2 (closed form, V_drag ~ C^-1/2): "
@@ -96,16 +100,19 @@ def _alt_row(res: data.Residuals) -> list[str]:
     pm = res.P_mean_abs_pct
     return [f"`{res.label}`", _f(res.c_d, 5), *(_f(c[n]) for n in (1, 3, 4)),
             *(_f(e[n]) for n in (1, 2, 3, 4)), *(_f(pm[n]) for n in (1, 2, 3, 4)),
+            *(_f(res.Pc_mean_abs_pct[n]) for n in (2, 3, 4)),
             "".join("y" if res.Pc_rising[n] else "n" for n in (2, 3, 4))]
 
 
 def _alternatives_section(best_res: data.Residuals, alts: list[data.Residuals]) -> list[str]:
     head = ["reading", "c_d", "cruise err C1 %", "C3 %", "C4 %", "eta err C1 pts", "C2", "C3",
-            "C4", "P mean abs err C1 %", "C2", "C3", "C4", "P_c rising C2-C4"]
+            "C4", "P mean abs err C1 %", "C2", "C3", "C4", "P_c mean abs err C2 %", "C3",
+            "C4", "P_c rising C2-C4"]
     notes = [f"- `{a.label}`: {n}" for a in alts for n in a.notes]
     return ["## 4. Each alternative reading and its effect on the residuals", "",
             "One option changed at a time from the best reading, C recalibrated on Case 2 "
-            "each time (so Case 2's cruise error is 0 in every row).", "",
+            "each time (so Case 2's cruise error is 0 in every row). Errors are model minus "
+            "paper; P and P_c errors are per cycle, averaged over the cycles.", "",
             *_table(head, [_alt_row(best_res)] + [_alt_row(a) for a in alts]), "",
             "Per-cycle P errors of the best reading, max |error| over the cycles: "
             + ", ".join(f"Case {n} {_f(best_res.P_max_abs_pct[n])} %" for n in (1, 2, 3, 4))
@@ -141,13 +148,21 @@ def _audit_section(best: Reproduction, cons: dict | str) -> list[str]:
             rows.append([str(n), c["error"]] + [""] * 6)
             continue
         m = c["means"]
-        rows.append([str(n), _f(c["speed_m_s"], 4), _f(c["mean_thrust_N"], 3),
-                     _f(m.get("plate_power", math.nan), 3), _f(m.get("jet_power", math.nan), 3),
-                     _f(c["jet_over_plate"], 3), f"{c['balance_error_rel']:.2e}",
+        rows.append([str(n), _g(c["speed_m_s"]), _g(c["mean_thrust_N"]),
+                     _g(m.get("plate_power", math.nan)), _g(m.get("jet_power", math.nan)),
+                     _g(c["jet_over_plate"]), f"{c['balance_error_rel']:.2e}",
                      _f(c["incident_power_beam_W"] / 1e3, 2)])
-    return out + [*_table(["case", "cruise speed (m/s)", "mean thrust (N)", "plate power (W)",
-                           "jet power (W)", "jet / plate", "balance error (rel.)", "J B (kW)"],
-                          rows), ""]
+    out += [*_table(["case", "cruise speed (m/s)", "mean thrust (N)", "plate power (W)",
+                     "jet power (W)", "jet / plate", "balance error (rel.)", "J B (kW)"],
+                    rows), ""]
+    speeds = [c.get("speed_m_s", math.nan) for c in cons.values()]
+    if all(s < 0.05 for s in speeds):
+        out += ["Under the paper's valve rule the consistent variant hardly moves the boat: "
+                "its F_w (Eq. 12, = m z'') is negative over most of the crest when the hull "
+                "heaves in phase with the wave (compare the `force=hydro` row of section 4), "
+                "so the outlet opens onto a tank under suction and the inlet onto one under "
+                "pressure; the check valves then pass almost nothing.", ""]
+    return out
 
 
 def _speed_section(best: Reproduction, cons: dict | str) -> list[str]:

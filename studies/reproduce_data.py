@@ -11,7 +11,7 @@ import numpy as np
 
 from models.metrics import wave_power_figures
 from models.paper_cases import PAPER_CASES, PaperCase
-from simulation.paper import PaperReading, alternatives
+from simulation.paper import alternatives
 from simulation.paper_calibration import CaseRun, Reproduction, reproduce
 
 TABLE7_COLUMNS = ("case", "cruise_speed_paper", "cruise_speed_model", "cruise_speed_error_pct",

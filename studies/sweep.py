@@ -170,35 +170,64 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
 
 def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, slots: int,
            pending: list[SeaPoint], prog: Progress | None) -> None:
-    """Keep ``slots`` tasks in flight, commit each result as it arrives."""
+    """Keep ``slots`` tasks in flight, commit each result as it arrives.
+
+    A cold-started solve that fails is committed as failed and retried once, warm, as soon
+    as a neighbour within :data:`WARM_RADIUS` has been solved.
+    """
     grid = _Grid(list(study.sea_points))
     solved = [k for k in store.solved() if k in grid.pos]
     warm: dict[str, Any] = {}
-    running: dict[Future, SeaPoint] = {}
-    pending = list(pending)
-    while pending or running:
-        while pending and len(running) < slots:
-            p, src = _pick(pending, solved, [q.key for q in running.values()], grid)
-            pending.remove(p)
-            data = None
-            if src:
-                data = warm[src] if src in warm else store.warm_start(src)
-            task = Task(p, study, data, src if data is not None else "")
-            running[ex.submit(run_task, solve_one, task)] = p
+    running: dict[Future, tuple[SeaPoint, bool]] = {}
+    pending, retry, retried = list(pending), [], set()
+
+    def submit(p: SeaPoint, src: str) -> None:
+        data = (warm[src] if src in warm else store.warm_start(src)) if src else None
+        task = Task(p, study, data, src if data is not None else "")
+        running[ex.submit(run_task, solve_one, task)] = (p, bool(task.warm_from))
+
+    while pending or running or retry:
+        while len(running) < slots:
+            again = [(min(grid.dist(p.key, s) for s in solved), p) for p in retry] \
+                if solved else []
+            again = [(d, p) for d, p in again if d <= WARM_RADIUS]
+            if again:
+                d, p = min(again, key=lambda t: t[0])
+                retry.remove(p)
+                retried.add(p.key)
+                src = min(solved, key=lambda s: grid.dist(p.key, s))
+                submit(p, src)
+            elif pending:
+                p, src = _pick(pending, solved, [q.key for q, _ in running.values()], grid)
+                pending.remove(p)
+                submit(p, src)
+            else:
+                break
+        if not running:
+            break  # only retries without a solved neighbour are left: keep their rows
         finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
         for fut in finished:
-            p = running.pop(fut)
+            p, was_warm = running.pop(fut)
             try:
                 out = fut.result()
             except Exception as exc:  # noqa: BLE001 - worker lost, pickling error, ...
                 out = Outcome({**base_row(p), "status": "error", "verified": False,
                                "message": f"{type(exc).__name__}: {exc}"[:300]})
             out.row["key"] = p.key
+            status = out.row.get("status")
             store.commit(p.key, out.row, out.files, out.warm_start)
-            if out.row.get("status") in SOLVED and out.warm_start is not None:
+            if status in SOLVED and out.warm_start is not None:
                 warm[p.key] = out.warm_start
                 solved.append(p.key)
-            if prog:
+            elif status not in SOLVED and status not in ("breaking", "error") \
+                    and not was_warm and p.key not in retried:
+                retry.append(p)
+            if prog and (status in SOLVED or p not in retry):
                 u = out.row.get("cruise_speed_m_s")
                 detail = f"U={u:.4g} m/s" if isinstance(u, float) and math.isfinite(u) else ""
-                prog.update(p.key, str(out.row.get("status")), detail)
+                if p.key in retried:
+                    detail = (detail + " (retried warm)").strip()
+                prog.update(p.key, str(status), detail)
+    if prog:
+        for p in retry:  # failures that found no solved neighbour
+            prog.update(p.key, "failed (no neighbour to retry from)")

@@ -1,7 +1,7 @@
 """Fake optimisers for the sweep tests (module-level, so processes and Dask can pickle them).
 
 Results are a deterministic function of the sea state; ``H = 0.75 m`` fails with an IPOPT-like
-status and ``H = 1.75 m`` raises. ``SWEEP_FAKE_SLEEP`` (s) slows each solve down and
+status, ``H = 0.5 m`` fails only when cold-started, and ``H = 1.75 m`` raises. ``SWEEP_FAKE_SLEEP`` (s) slows each solve down and
 ``SWEEP_FAKE_LOG`` names a file each solve appends its key to.
 """
 from __future__ import annotations
@@ -25,7 +25,8 @@ def fake_solve(task: Task) -> Outcome:
             fh.write(p.key + "\n")
     if abs(p.height_m - 1.75) < 1e-9:
         raise RuntimeError("fake solver crashed")
-    if abs(p.height_m - 0.75) < 1e-9:
+    if abs(p.height_m - 0.75) < 1e-9 or (abs(p.height_m - 0.5) < 1e-9
+                                         and task.warm_start is None):
         return Outcome({"status": "Infeasible_Problem_Detected", "verified": False,
                         "iterations": 3000.0})
     u = 0.1 * p.height_m + p.frequency_hz

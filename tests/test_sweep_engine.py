@@ -46,9 +46,11 @@ def test_rows_statuses_and_folders(tmp_path) -> None:
     assert (tmp_path / "H1.000_f0.400" / "schedule.csv").exists()
     assert json.loads((tmp_path / "H1.750_f0.400" / "row.json").read_text())["status"] \
         == "breaking"
-    # continuation: exactly one cold start (the first), the rest warm from a neighbour
+    # continuation: one successful cold start, the rest warm from a neighbour; the cold
+    # failure at H = 0.5 m was retried warm and succeeded
     solved = [r for r in rows if r["status"] == "optimal"]
     assert sum(not r["warm_started"] for r in solved) == 1
+    assert by["H0.500_f0.200"]["status"] == "optimal" and by["H0.500_f0.200"]["warm_started"]
     assert set(rows[0].keys()) == set(COLUMNS)
 
 

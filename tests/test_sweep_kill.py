@@ -70,7 +70,9 @@ def test_sigkill_and_resume(tmp_path) -> None:
     run_sweep(study_from_grid(HEIGHTS, FREQS, name="kill"), out, fake_solve, progress=False)
     calls = log.read_text().split()
     assert not set(calls[n_before:]) & committed  # committed results are kept, not redone
-    assert len(calls) <= len(HEIGHTS) * len(FREQS) + kills  # at most the in-flight ones twice
+    # each sea state once, plus the in-flight ones at each kill and the warm retries of
+    # cold failures (H = 0.5 and 0.75 m in the fake)
+    assert len(calls) <= len(HEIGHTS) * len(FREQS) + kills + 4
     rows = read_matrix(out / "matrix.csv")
     study = study_from_grid(HEIGHTS, FREQS, name="kill")
     assert [r["key"] for r in rows] == [p.key for p in study.sea_points]

@@ -79,5 +79,9 @@ def run(args: argparse.Namespace) -> int:
               f"{s['means']['thrust']:.3f} N, energy balance error "
               f"{s['energy_audit']['balance_error_rel']:.2e}; periodic steady state "
               f"{'reached at t = %.2f s' % s['periodic_steady_state']['from_time_s'] if s['periodic_steady_state']['reached'] else 'not reached'}")
+    else:
+        print(f"paper reading: cruise speed {s['cruise_speed_m_s']:.3f} m/s, eta "
+              f"{100 * s['eta']:.1f} % over {s['counted_cycles']} counted crests "
+              f"(drag area C = {s['drag_area_m2']:.4f} m^2, calibrated on Case 2)")
     print(f"wrote {out / 'timeseries.csv'}, {out / 'summary.json'}, {out / 'timeseries.png'}")
     return 0

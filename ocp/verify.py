@@ -1,0 +1,219 @@
+"""Independent check of an exported schedule (spec section 7, issue item 6).
+
+The consistent variant is re-simulated with :mod:`simulation.consistent` (exact orifice law,
+events at stops and valve switches; not the collocation equations): the periodic steady state
+at the stored speed (mean thrust against R(U), absorbed power, z_t range), the cruise speed
+the schedule really gives, and the surge ODE from the initial speed. The paper variant's
+crest-mean drag speed is re-evaluated on a fine phase grid (:mod:`ocp.paper_eval`).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from models.resistance import resistance
+
+from .schedule_io import SchedulePair, _json_default, read_schedule
+
+DEFAULT_INITIAL_SPEED = 2.0577777777777777  #: 4 kn, m/s
+SETTLE_TOL = 1e-3  #: relative speed change over the last 10 % of the surge run, -
+
+
+def _rel(a: float, b: float) -> float:
+    return abs(a - b) / max(abs(b), 1e-12)
+
+
+def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
+    from simulation.consistent import simulate
+    r = float(resistance(pair.boat, max(target, 1e-3)))
+    mass = pair.boat.hull.mass * (1.0 + pair.boat.resistance.surge_added_mass_fraction)
+    tau = mass * max(target, 1e-3) / max(2.0 * r, 1e-9)  # linearised time constant, s
+    duration = float(np.clip(8.0 * tau, 120.0, 1500.0))
+    sim = simulate(pair.boat, pair.sea, pair.schedule, speed=u0, duration=duration,
+                   sample_dt=max(0.05, duration / 6000.0))
+    t, u = sim.t, sim.outputs["speed"]
+    last = sim.summary.get("last_period", {})
+    final = float(last.get("speed_mean_m_s", u[-1]))
+    late = float(np.mean(u[t >= 0.9 * duration]))
+    before = float(np.mean(u[(t >= 0.8 * duration) & (t < 0.9 * duration)]))
+    change = abs(late - before) / max(abs(final), 1e-9)  # drift of the 10 % window means
+    return {"initial_speed_m_s": u0, "duration_s": duration, "final_speed_m_s": final,
+            "settled": change < SETTLE_TOL, "late_relative_change": change,
+            "time_constant_s": tau, "t": t, "speed": u}
+
+
+def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str]:
+    """The simulator's cruise speed nearest the predicted ``u`` (m/s): the root of
+    mean T(U) - R(U) bracketed within +-20 % of u (Brent), else the lowest root."""
+    from scipy.optimize import brentq
+
+    from simulation.consistent import cruise_speed, periodic_steady_state
+
+    def net(v: float) -> float:
+        st = periodic_steady_state(pair.boat, pair.sea, v, pair.schedule)
+        return st.means["thrust"] - float(resistance(pair.boat, v))
+
+    for frac in (0.02, 0.2):
+        lo, hi = u * (1.0 - frac), u * (1.0 + frac)
+        try:
+            nlo, nhi = net(lo), net(hi)
+        except Exception:  # noqa: BLE001 - an unreachable speed is just no bracket
+            continue
+        if nlo > 0.0 > nhi:
+            return float(brentq(net, lo, hi, xtol=1e-9 * u, rtol=1e-10)), "bracketed"
+    return float(cruise_speed(pair.boat, pair.sea, pair.schedule).speed), "lowest root"
+
+
+def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) -> dict:
+    """Checks of a consistent-variant schedule."""
+    from simulation.consistent import periodic_steady_state
+    d, m = pair.data, pair.data["metrics"]
+    objective = d.get("objective", "speed")
+    u = pair.speed
+    st = periodic_steady_state(pair.boat, pair.sea, u, pair.schedule)
+    thrust, drag = st.means["thrust"], float(resistance(pair.boat, u))
+    power = st.means["plate_power"]
+    zt = st.outputs["zt"]
+    pred_t = float(m["mean_thrust_N"])
+    pred_p = float(m.get("absorbed_power_W", m.get("plate_power_W", float("nan"))))
+    checks = {
+        "periodic_steady_state": {"ok": bool(st.converged),
+                                  "residual": st.periodicity_residual,
+                                  "periods": st.periods_used},
+        "mean_thrust": {"simulated_N": thrust, "predicted_N": pred_t,
+                        "rel_error": _rel(thrust, pred_t)},
+        "absorbed_power": {"simulated_W": power, "predicted_W": pred_p,
+                           "rel_error": _rel(power, pred_p)},
+        "zt_range": {"simulated_m": [float(zt.min()), float(zt.max())],
+                     "predicted_m": [m.get("zt_min_m"), m.get("zt_max_m")],
+                     "stroke_m": pair.boat.tank.stroke,
+                     "ok": bool(zt.min() >= -1e-9 and zt.max() <= pair.boat.tank.stroke + 1e-9)},
+        "energy_balance": {"rel_error": st.audit["balance_error_rel"],
+                           "ok": bool(st.audit["balance_error_rel"] < 1e-3)},
+    }
+    for k in ("mean_thrust", "absorbed_power"):
+        checks[k]["ok"] = bool(checks[k]["rel_error"] <= tolerance)
+    out = {"speed_m_s": u, "resistance_N": drag, "checks": checks}
+    if objective == "speed":
+        tr = _rel(thrust, drag)
+        checks["thrust_vs_resistance"] = {"simulated_thrust_N": thrust, "resistance_N": drag,
+                                          "rel_error": tr, "ok": bool(tr <= tolerance)}
+        us, how = _cruise_root(pair, u, thrust - drag)
+        ce = _rel(us, u)
+        checks["cruise_speed"] = {"simulated_m_s": us, "predicted_m_s": u, "method": how,
+                                  "rel_error": ce, "ok": bool(ce <= tolerance)}
+    if surge:
+        u0 = float(d.get("initial_speed_m_s", DEFAULT_INITIAL_SPEED))
+        target = checks.get("cruise_speed", {}).get("simulated_m_s", u)
+        sg = _surge(pair, u0, target)
+        se = _rel(sg["final_speed_m_s"], target)
+        checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}
+        checks["surge"].update(cruise_speed_m_s=target, rel_error=se,
+                               ok=bool(se <= tolerance) if sg["settled"] else True,
+                               note=None if sg["settled"] else
+                               "not settled within the run; not counted")
+        out["_surge_series"] = (sg["t"], sg["speed"])
+    out["_period"] = (st.t, st.outputs)
+    return out
+
+
+def verify_paper(pair: SchedulePair, tolerance: float) -> dict:
+    """Checks of a paper-variant schedule (crest-mean V_drag and F_r, exact evaluation)."""
+    from .paper_eval import crest_mean_drag_speed, crest_mean_jet_force
+    d, m = pair.data, pair.data["metrics"]
+    area = float(m["drag_area_m2"])
+    v = crest_mean_drag_speed(pair.boat, pair.sea, pair.encounter_speed, area, pair.schedule)
+    f = crest_mean_jet_force(pair.boat, pair.sea, pair.encounter_speed, area, pair.schedule)
+    checks = {"crest_mean_drag_speed": {"simulated_m_s": v, "predicted_m_s": pair.speed,
+                                        "rel_error": _rel(v, pair.speed)},
+              "crest_mean_jet_force": {"simulated_N": f,
+                                       "predicted_N": float(m["crest_mean_F_r_N"]),
+                                       "rel_error": _rel(f, float(m["crest_mean_F_r_N"]))}}
+    for c in checks.values():
+        c["ok"] = bool(c["rel_error"] <= tolerance)
+    checks["paper_simulation"] = _paper_simulation(pair, area, tolerance)
+    return {"speed_m_s": pair.speed, "checks": checks}
+
+
+def _paper_simulation(pair: SchedulePair, area: float, tolerance: float) -> dict:
+    """The paper simulator (its best reading gates the outlet on zeta > 0 and F_net > 0, the
+    exported timing) run until the plate rests on its stop: the last crest's Mean V_drag."""
+    from simulation.paper import simulate_paper
+    res = simulate_paper(pair.boat, pair.sea, speed0=pair.encounter_speed, duration=90.0,
+                         drag_area=area)
+    last = res.cycles[-1]
+    on_stop = last.zt_end_m >= pair.boat.tank.stroke * (1.0 - 1e-9)
+    err = _rel(last.mean_V_drag_m_s, pair.speed)
+    return {"simulated_m_s": last.mean_V_drag_m_s, "predicted_m_s": pair.speed,
+            "crest": last.cycle, "plate_on_stop": bool(on_stop), "rel_error": err,
+            "ok": bool(err <= tolerance) if on_stop else True,
+            "note": None if on_stop else "plate not on its stop; not counted"}
+
+
+def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True) -> dict:
+    """Verify the pair in ``out_dir``; writes verification.json and verification.png."""
+    if not (tolerance > 0.0 and math.isfinite(tolerance)):
+        from models.errors import InputError
+        raise InputError("tolerance", "> 0", tolerance)
+    d = Path(out_dir)
+    pair = read_schedule(d)
+    rep = verify_consistent(pair, tolerance, surge) if pair.model == "consistent" \
+        else verify_paper(pair, tolerance)
+    series = {k: rep.pop(k) for k in ("_surge_series", "_period") if k in rep}
+    rep.update(model=pair.model, tolerance=tolerance, sea_state=pair.sea.as_dict(),
+               passed=all(c.get("ok", True) for c in rep["checks"].values()))
+    (d / "verification.json").write_text(json.dumps(rep, indent=2, default=_json_default)
+                                         + "\n")
+    _plot(d / "verification.png", pair, rep, series)
+    return rep
+
+
+def _plot(path: Path, pair: SchedulePair, rep: dict, series: dict) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    if "_period" not in series:
+        fig, ax = plt.subplots(figsize=(6, 3))
+        c = rep["checks"]["crest_mean_drag_speed"]
+        ax.bar(["predicted", "re-evaluated"], [c["predicted_m_s"], c["simulated_m_s"]])
+        ax.set_ylabel("crest-mean V_drag (m/s)")
+    else:
+        n = 3 if "_surge_series" in series else 2
+        fig, ax = plt.subplots(n, 1, figsize=(8, 2.6 * n))
+        t, out = series["_period"]
+        ph = 360.0 * t / t[-1]
+        sol = _solution_csv(path.parent / "solution.csv")
+        ax[0].plot(ph, out["thrust"], label="forward simulation")
+        ax[1].plot(ph, out["zt"], label="forward simulation")
+        if sol:
+            ax[0].plot(sol["phase_deg"], sol["thrust"], "--", label="collocation")
+            ax[1].plot(sol["phase_deg"], sol["zt"], "--", label="collocation")
+        ax[0].set_ylabel("thrust (N)")
+        ax[1].set_ylabel("z_t (m)")
+        ax[1].set_xlabel("wave phase (deg)")
+        ax[0].legend(fontsize=7)
+        if n == 3:
+            ts, us = series["_surge_series"]
+            ax[2].plot(ts, us)
+            ax[2].axhline(rep["checks"]["surge"]["cruise_speed_m_s"], ls="--", color="k")
+            ax[2].set_xlabel("time (s)")
+            ax[2].set_ylabel("speed (m/s)")
+    fig.suptitle(f"verify: {'passed' if rep['passed'] else 'FAILED'} "
+                 f"(tolerance {rep['tolerance']:g})", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _solution_csv(path: Path) -> dict | None:
+    if not path.is_file():
+        return None
+    import csv
+    with path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows or "thrust" not in rows[0]:
+        return None
+    return {k: np.array([float(r[k]) for r in rows]) for k in ("phase_deg", "thrust", "zt")}

@@ -1,0 +1,107 @@
+"""Heat maps of a sweep over (wave period T, wave height H), as PNG.
+
+A study on a full grid (every (T, H) pair once) is drawn as cells (pcolormesh); breaking sea
+states are hatched, failed solves grey. Any other set of sea states (e.g. the paper cases) is
+drawn as labelled markers.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+#: (column, title, unit, scale) of each heat map; file name = column + ".png"
+MAPS = (
+    ("cruise_speed_m_s", "optimal cruise speed", "m/s", 1.0),
+    ("c_t", "optimal spring stiffness c_t", "N/m", 1.0),
+    ("capture_width_ratio", "capture width ratio P_abs / (J B)", "-", 1.0),
+    ("gap_pct", "gap to the convex upper bound", "%", 1.0),
+    ("branch_gap_pct", "gap to the bound on speeds reachable from rest", "%", 1.0),
+)
+
+
+def _num(v) -> float:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return math.nan
+    return x
+
+
+def _edges(c: np.ndarray) -> np.ndarray:
+    if c.size == 1:
+        return np.array([c[0] * 0.9, c[0] * 1.1])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+
+
+def _grid(rows: list[dict]) -> tuple[np.ndarray, np.ndarray, dict] | None:
+    ts = np.array(sorted({round(_num(r["T_s"]), 9) for r in rows}))
+    hs = np.array(sorted({round(_num(r["H_m"]), 9) for r in rows}))
+    cells = {(round(_num(r["T_s"]), 9), round(_num(r["H_m"]), 9)): r for r in rows}
+    if len(cells) != len(rows) or len(cells) != ts.size * hs.size or ts.size * hs.size < 4:
+        return None
+    return ts, hs, cells
+
+
+def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -> Path:
+    """One PNG of ``column`` over (T, H)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), dpi=110)
+    g = _grid(rows)
+    if g is not None:
+        ts, hs, cells = g
+        z = np.full((hs.size, ts.size), np.nan)
+        for i, h in enumerate(hs):
+            for j, t in enumerate(ts):
+                z[i, j] = _num(cells[(t, h)].get(column))
+        ax.set_facecolor("0.85")
+        mesh = ax.pcolormesh(_edges(ts), _edges(hs), np.ma.masked_invalid(z), shading="flat",
+                             cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label=f"{column} ({unit})")
+        et, eh = _edges(ts), _edges(hs)
+        for i, h in enumerate(hs):
+            for j, t in enumerate(ts):
+                st = cells[(t, h)].get("status")
+                if st == "breaking":
+                    ax.fill_between([et[j], et[j + 1]], eh[i], eh[i + 1], facecolor="none",
+                                    edgecolor="0.4", hatch="///", linewidth=0)
+                elif not math.isfinite(z[i, j]):
+                    ax.text(t, h, "x", ha="center", va="center", color="0.3", fontsize=8)
+        # breaking limit H = 0.1412 g T^2 / 2 pi
+        tt = np.linspace(et[0], et[-1], 100)
+        ax.plot(tt, 0.1412 * 9.81 * tt**2 / (2 * math.pi), "r--", lw=1, label="breaking limit")
+        ax.set_xlim(et[0], et[-1])
+        ax.set_ylim(eh[0], eh[-1])
+        ax.legend(loc="lower right", fontsize=8)
+    else:
+        t = np.array([_num(r["T_s"]) for r in rows])
+        h = np.array([_num(r["H_m"]) for r in rows])
+        v = np.array([_num(r.get(column)) for r in rows])
+        sc = ax.scatter(t, h, c=np.ma.masked_invalid(v), s=160, cmap="viridis",
+                        edgecolors="k")
+        fig.colorbar(sc, ax=ax, label=f"{column} ({unit})")
+        for r, ti, hi, vi in zip(rows, t, h, v):
+            txt = f"{r.get('label') or r['key']}: {vi:.4g}" if math.isfinite(vi) \
+                else f"{r.get('label') or r['key']}: {r.get('status')}"
+            ax.annotate(txt, (ti, hi), textcoords="offset points", xytext=(8, 6 + 10 *
+                        (sum(1 for q in rows[:rows.index(r)] if _num(q['T_s']) == ti))),
+                        fontsize=8)
+        ax.margins(0.25)
+    ax.set_xlabel("wave period T (s)")
+    ax.set_ylabel("wave height H (m)")
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def write_heat_maps(rows: list[dict], out_dir: Path) -> list[Path]:
+    """The four heat maps of :data:`MAPS` into ``out_dir``; returns their paths."""
+    out_dir = Path(out_dir)
+    return [heat_map(rows, col, title, unit, out_dir / f"{col}.png")
+            for col, title, unit, _ in MAPS]

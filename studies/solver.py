@@ -1,0 +1,185 @@
+"""The real per-sea-state work of a sweep: optimise, write, verify, bound, summarise as a row.
+
+Runs inside a worker (any process or Dask worker): the files are written to a local scratch
+directory and returned as bytes, so the sweep's driver writes them (atomically) into ``DIR``.
+Warm starts travel between processes as :class:`WarmStart` (the relaxed NLP solution, plain
+arrays); inside one process the last full result is reused directly.
+"""
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from models import Boat, SeaState
+from models.metrics import wave_power_figures
+
+from .bound import BoundSettings, fixed_speed_bound, speed_bound
+from .study import SeaPoint, Study
+from .sweep import Outcome, Task
+
+MAX_FILE_BYTES = 5_000_000
+VERIFY_SURGE = False  #: the surge run of ``verify`` is left to ``wave-ocp verify`` (time)
+
+
+@dataclass
+class WarmStart:
+    """Picklable warm start: the relaxed solution of a neighbour (x, multipliers)."""
+
+    key: str
+    nlp_signature: tuple
+    relaxed: Any  #: ocp.transcription.Solution without its 'extra'
+
+
+_LAST: dict[str, Any] = {}  # per process: warm-start key -> full OptimizationResult
+
+
+def boat_for(point: SeaPoint, study: Study) -> Boat:
+    """The boat of a sea state: the study's nozzle, the point's b_t and initial c_t."""
+    return Boat().with_tank(damping=point.damping, stiffness=point.stiffness,
+                            nozzle_radius=study.nozzle_radius_m)
+
+
+def config_for(study: Study):
+    """The :class:`ocp.config.OcpConfig` of a study."""
+    from ocp.config import OcpConfig
+    return OcpConfig(variant=study.model, objective=study.objective, intervals=study.intervals,
+                     degree=study.degree, scheme=study.collocation,
+                     optimize_nozzle=study.optimize_nozzle, c_t_bounds=study.c_t_bounds,
+                     nozzle_bounds=study.nozzle_bounds, speed=study.speed_m_s,
+                     speed_bounds=study.speed_bounds)
+
+
+def _signature(config) -> tuple:
+    return (config.variant, config.intervals, config.degree, config.scheme, config.objective)
+
+
+class _WarmShim:
+    """Looks like an OptimizationResult to :func:`ocp.optimize.optimize` (its ``warm``)."""
+
+    def __init__(self, boat: Boat, config, relaxed: Any) -> None:
+        from ocp.points import point_model
+        from ocp.transcription import get_nlp
+        nlp = get_nlp(point_model(boat, config.variant), ((config.intervals, None),),
+                      config.degree, config.scheme, config.objective, False)
+        self.warm = {"relaxed_nlp": nlp, "relaxed": relaxed}
+
+
+def _warm_for(task: Task, boat: Boat, config) -> Any:
+    w = task.warm_start
+    if not isinstance(w, WarmStart) or w.nlp_signature != _signature(config):
+        return None
+    if w.key in _LAST:
+        return _LAST[w.key]
+    if config.variant != "consistent":
+        return None
+    return _WarmShim(boat, config, w.relaxed)
+
+
+def _export_warm(key: str, result: Any, config) -> WarmStart | None:
+    sol = getattr(result, "warm", {}).get("relaxed")
+    if sol is None:
+        return None
+    from dataclasses import replace
+    try:
+        sol = replace(sol, extra={})
+    except TypeError:
+        pass
+    _LAST.clear()
+    _LAST[key] = result
+    return WarmStart(key, _signature(config), sol)
+
+
+def _bound(boat: Boat, sea: SeaState, study: Study, achieved_speed: float) -> dict:
+    """Bound columns (NaN for the paper variant)."""
+    nan = math.nan
+    out = {"upper_bound_speed_m_s": nan, "upper_bound_branch_speed_m_s": nan,
+           "upper_bound_thrust_N": nan, "bound_stroke_use": nan}
+    if study.model != "consistent":
+        return out
+    r_max = study.nozzle_bounds[1] if study.optimize_nozzle else study.nozzle_radius_m
+    st = BoundSettings(study.c_t_bounds[1], r_max, study.speed_bounds)
+    if study.objective == "speed":
+        b = speed_bound(boat, sea, st)
+        out.update(upper_bound_speed_m_s=b.speed_m_s, upper_bound_branch_speed_m_s=
+                   b.branch_speed_m_s, upper_bound_thrust_N=b.thrust_N,
+                   bound_stroke_use=b.stroke_use)
+    elif math.isfinite(achieved_speed):
+        b = fixed_speed_bound(boat, sea, achieved_speed, st, study.objective)
+        out.update(upper_bound_thrust_N=b.thrust_N if study.objective == "thrust"
+                   else b.power_W, bound_stroke_use=b.stroke_use)
+    return out
+
+
+def _gap(ub: float, val: float) -> float:
+    if not (math.isfinite(ub) and math.isfinite(val)) or ub <= 0:
+        return math.nan
+    return 100.0 * (ub - val) / ub
+
+
+def _read_files(d: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir())
+            if p.is_file() and p.stat().st_size <= MAX_FILE_BYTES}
+
+
+def _verify(d: Path, tolerance: float, surge: bool) -> tuple[bool, float, float, str]:
+    """(passed, largest relative error, simulated cruise speed m/s, failed checks)."""
+    from ocp.verify import verify
+    rep = verify(d, tolerance, surge=surge)
+    checks = rep.get("checks", {})
+    errs = [float(c["rel_error"]) for c in checks.values()
+            if isinstance(c.get("rel_error"), (int, float)) and math.isfinite(c["rel_error"])]
+    failed = [k for k, c in checks.items() if not c.get("ok", True)]
+    speed = float(checks.get("cruise_speed", {}).get("simulated_m_s", math.nan))
+    msg = "" if rep.get("passed") else "verification failed: " + ", ".join(failed)
+    return bool(rep.get("passed")), max(errs) if errs else math.nan, speed, msg
+
+
+def solve_one(task: Task) -> Outcome:
+    """Optimise, write, verify and bound one sea state (the sweep's default worker)."""
+    from ocp.optimize import optimize, write_outputs
+    p, study = task.point, task.study
+    boat = boat_for(p, study)
+    sea = SeaState(p.height_m, p.frequency_hz, p.heading_deg)
+    config = config_for(study)
+    result = optimize(boat, sea, config, warm_start=_warm_for(task, boat, config))
+    figs = wave_power_figures(boat, sea)
+    row: dict[str, Any] = {
+        "status": result.status, "verified": False,
+        "baseline_speed_m_s": result.baseline_speed,
+        "incident_power_beam_W": figs["incident_power_beam_W"],
+        "heave_limit_W": figs["heave_capture_limit_W"],
+        "solve_time_s": result.solve_time_s, "iterations": float(result.iterations),
+        "max_constraint_violation": result.max_constraint_violation,
+    }
+    with tempfile.TemporaryDirectory(prefix="wave-sweep-") as tmp:
+        d = Path(tmp)
+        write_outputs(result, d)
+        if result.success:
+            row.update({"cruise_speed_m_s": result.cruise_speed, "c_t": result.c_t,
+                        "nozzle_radius_m": result.nozzle_radius,
+                        "mean_thrust_N": result.mean_thrust_N,
+                        "resistance_N": result.resistance_N,
+                        "absorbed_power_W": result.absorbed_power_W,
+                        "capture_width_ratio": result.absorbed_power_W
+                        / figs["incident_power_beam_W"]})
+            ok, err, sim_u, msg = _verify(d, study.tolerance, VERIFY_SURGE)
+            row.update(verified=ok, verify_error=err, simulated_speed_m_s=sim_u, message=msg,
+                       status="optimal" if ok else "unverified")
+        files = _read_files(d)
+    u = row.get("cruise_speed_m_s", math.nan)
+    row.update(_bound(boat, sea, study, u if study.objective == "speed" else
+                      (study.speed_m_s if study.speed_m_s is not None else result.cruise_speed)))
+    if study.objective == "speed":
+        row["gap_pct"] = _gap(row["upper_bound_speed_m_s"], u)
+        row["branch_gap_pct"] = _gap(row["upper_bound_branch_speed_m_s"], u)
+    elif result.success:
+        val = result.mean_thrust_N if study.objective == "thrust" else result.absorbed_power_W
+        row["gap_pct"] = _gap(row["upper_bound_thrust_N"], val)
+    warm = _export_warm(p.key, result, config) if result.success else None
+    return Outcome({k: (float(v) if isinstance(v, np.floating) else v) for k, v in row.items()},
+                   files, warm)

@@ -1,0 +1,80 @@
+"""``wave-ocp optimize``: periodic optimal valve timing (and spring, nozzle) for a sea state."""
+from __future__ import annotations
+
+import argparse
+
+from models.errors import InputError
+from ocp.config import OBJECTIVES, SCHEMES, OcpConfig
+
+from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
+    resolve_sea_state
+
+NAME = "optimize"
+HELP = ("optimise the valve timing, c_t (and the nozzle) over one encounter period; writes "
+        "schedule.csv/.json, solution.csv/.png")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Options of the command."""
+    add_sea_state_arguments(p)
+    add_model_argument(p, "consistent")
+    p.add_argument("--objective", default="speed", help=f"one of {', '.join(OBJECTIVES)}")
+    p.add_argument("--speed", default=None,
+                   help="speed U, m/s: fixed speed of the thrust/power objectives and the "
+                        "paper variant's forcing speed (default: the case's initial speed, "
+                        "else 4 kn = 2.058 m/s)")
+    p.add_argument("--optimize-nozzle", action="store_true",
+                   help="also optimise the nozzle radius (bounds 0.05-0.5 m)")
+    p.add_argument("--intervals", default="100", help="collocation intervals (even)")
+    p.add_argument("--degree", default="3", help="collocation degree")
+    p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
+    p.add_argument("--max-iter", default="500", help="IPOPT iteration limit per solve")
+    p.add_argument("--out", required=True, help="output directory")
+
+
+def _int(field: str, value: str) -> int:
+    try:
+        return int(str(value))
+    except ValueError:
+        raise InputError(field, "an integer", value) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Optimise, write the files; exit 1 (and no schedule) unless IPOPT converged."""
+    from ocp.optimize import optimize, write_outputs
+    sea, boat, case = resolve_sea_state(args)
+    variant = parse_model(args.model)
+    speed = None if args.speed is None else parse_float("speed", args.speed)
+    fixed = variant == "paper" or args.objective != "speed"
+    if fixed and speed is None and case is not None:
+        speed = case.initial_speed
+    cfg = OcpConfig(variant=variant, objective=args.objective,
+                    intervals=_int("intervals", args.intervals),
+                    degree=_int("degree", args.degree), scheme=args.scheme,
+                    optimize_nozzle=bool(args.optimize_nozzle), speed=speed,
+                    max_iter=_int("max-iter", args.max_iter))
+    if speed is not None:
+        sea.encounter_frequency(speed)  # rejects omega_e <= 0
+    res = optimize(boat, sea, cfg)
+    res.initial_speed = case.initial_speed if case is not None else res.initial_speed
+    files = write_outputs(res, args.out)
+    unit = {"speed": "m/s", "thrust": "N", "power": "W"}[cfg.objective]
+    print(f"status: {res.status} ({res.iterations} iterations, {res.solve_time_s:.3f} s, "
+          f"max violation {res.max_constraint_violation:.2e})")
+    if not res.success:
+        print(f"not converged: no schedule written; see {files[0]}")
+        return 1
+    label = "cruise speed" if variant == "consistent" else "crest-mean V_drag (Eq. 26/29)"
+    print(f"{label}: {res.cruise_speed:.6g} m/s (paper rule: {res.baseline_speed:.6g} m/s)")
+    print(f"objective {cfg.objective}: relaxed {res.relaxed_objective:.6g} {unit}, bang-bang "
+          f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
+    print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius:.4g} m, "
+          f"period = {res.period_s:.6g} s")
+    for t in res.timing:
+        print(f"  {t['valve']:6s} open {t['open_deg']:8.3f} deg ({t['open_s']:.4f} s) -> "
+              f"close {t['close_deg']:8.3f} deg ({t['close_s']:.4f} s)")
+    if variant == "consistent" and cfg.objective == "speed" \
+            and res.cruise_speed >= cfg.speed_bounds[1] * (1 - 1e-6):
+        print(f"warning: the speed sits on its upper bound {cfg.speed_bounds[1]:g} m/s")
+    print("wrote " + ", ".join(str(f) for f in files))
+    return 0

@@ -1,0 +1,91 @@
+"""``wave-ocp sweep``: solve every sea state of a study, resumably, locally or on Dask."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from models.errors import InputError, require_finite
+
+NAME = "sweep"
+HELP = ("optimise every sea state of a study (STUDY.toml or --heights/--frequencies) into "
+        "DIR: one folder per sea state, DIR/matrix.csv, heat maps, DIR/report.md; rerun "
+        "to resume")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``wave-ocp sweep``."""
+    p.add_argument("study", nargs="?", help="study TOML file (or a name in studies/, e.g. "
+                   "paper_cases, regular_grid)")
+    p.add_argument("--heights", help="comma-separated wave heights H, m (instead of a study)")
+    p.add_argument("--frequencies", help="comma-separated wave frequencies f, Hz")
+    p.add_argument("--heading", default="180", help="wave heading with --heights, deg")
+    p.add_argument("--model", help="variant: consistent or paper (overrides the study)")
+    p.add_argument("--objective", help="speed, thrust or power (overrides the study)")
+    p.add_argument("--speed", help="fixed speed of the thrust/power objectives, m/s")
+    p.add_argument("--intervals", help="collocation intervals per period (even)")
+    p.add_argument("--degree", help="collocation degree")
+    p.add_argument("--optimize-nozzle", action="store_true", help="optimise the nozzle radius")
+    p.add_argument("--workers", help="parallel workers (default: the number of cores; 1 runs "
+                   "in this process)")
+    p.add_argument("--dask", metavar="ADDRESS|local",
+                   help="run on a Dask scheduler (tcp://host:8786) or a LocalCluster ('local')")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="redo sea states whose solve failed (finished ones are always kept)")
+    p.add_argument("--no-report", action="store_true", help="skip heat maps and report.md")
+    p.add_argument("--out", required=True, help="output directory DIR")
+
+
+def _floats(field: str, text: str) -> list[float]:
+    items = [t for t in text.split(",") if t.strip()]
+    if not items:
+        raise InputError(field, "a comma-separated list of numbers", text)
+    return [require_finite(field, t.strip()) for t in items]
+
+
+def _int(field: str, text: str | None) -> int | None:
+    if text is None:
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise InputError(field, "an integer", text) from None
+
+
+def build_study(args: argparse.Namespace):
+    """The study from the arguments (file or grid), with the overrides applied."""
+    from studies.study import load_study, study_from_grid
+    if args.study and (args.heights or args.frequencies):
+        raise InputError("study", "given alone, without --heights/--frequencies")
+    if args.study:
+        study = load_study(args.study)
+    elif args.heights and args.frequencies:
+        study = study_from_grid(_floats("heights", args.heights),
+                                _floats("frequencies", args.frequencies),
+                                require_finite("heading", args.heading))
+    else:
+        raise InputError("study", "a STUDY.toml, or --heights with --frequencies")
+    speed = None if args.speed is None else require_finite("speed", args.speed)
+    return study.with_overrides(model=args.model, objective=args.objective, speed_m_s=speed,
+                                intervals=_int("intervals", args.intervals),
+                                degree=_int("degree", args.degree),
+                                optimize_nozzle=True if args.optimize_nozzle else None)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep; exit 0 when every sea state has a row (failed solves included)."""
+    from studies.report import write_report
+    from studies.sweep import run_sweep
+    study = build_study(args)
+    workers = _int("workers", args.workers)
+    if workers is not None and workers < 1:
+        raise InputError("workers", ">= 1", workers)
+    summary = run_sweep(study, args.out, workers=workers, dask=args.dask,
+                        retry_failed=args.retry_failed)
+    if not args.no_report:
+        path = write_report(args.out, study)
+        print(f"report: {path}")
+    counts = ", ".join(f"{k}: {v}" for k, v in sorted(summary.statuses.items()))
+    print(f"{summary.total} sea states ({summary.reused} kept from before, {summary.solved} "
+          f"run now) in {summary.wall_time_s:.1f} s; {counts}; matrix: "
+          f"{summary.out_dir / 'matrix.csv'}", file=sys.stdout)
+    return 0
