@@ -34,7 +34,7 @@ def bench(n: int, workers: int, out: Path) -> dict:
     """One sweep of n x n sea states with ``workers`` workers into ``out``."""
     study = study_from_grid(_lin(0.2, 0.8, n), _lin(0.15, 0.5, n), name="bench")
     t0 = time.perf_counter()
-    run_sweep(study, out, workers=workers, progress=False)
+    run_sweep(study, out, workers=workers, progress=False, timeout_s=120.0)
     total = time.perf_counter() - t0
     rows = read_matrix(out / "matrix.csv")
     ok = [r for r in rows if r["status"] in SOLVED]

@@ -14,7 +14,6 @@ import numpy as np
 from models import Boat, SeaState
 from models.dynamics import CONSISTENT_OUTPUTS
 from models.metrics import consistent_energy_audit, wave_power_figures
-from models.resistance import resistance
 from simulation.valves import TWO_PI, PhaseSchedule
 
 from . import bangbang as bb
@@ -68,9 +67,9 @@ class OptimizationResult:
     warm: dict = field(default_factory=dict, repr=False)  #: solutions for a warm re-solve
 
     def to_json_dict(self) -> dict:
-        """JSON-ready summary (no arrays)."""
+        """JSON-ready summary of plain Python types (no arrays)."""
         t = self.boat.tank
-        return {
+        return _plain({
             "model": self.variant, "objective": self.objective, "status": self.status,
             "success": self.success, "sea_state": self.sea.as_dict(),
             "cruise_speed_m_s": self.cruise_speed, "period_s": self.period_s,
@@ -85,7 +84,21 @@ class OptimizationResult:
             "timing": self.timing, "metrics": self.metrics, "solver": self.solver,
             "tank": {"b_t": t.damping, "c_t": t.stiffness, "nozzle_radius_m": t.nozzle_radius},
             "config": self.config.as_dict(), "build_time_s": self.build_time_s,
-        }
+            "initial_speed_m_s": self.initial_speed,
+        })
+
+
+def _plain(o):
+    """Nested dicts/lists with numpy scalars and arrays turned into Python numbers/lists."""
+    if isinstance(o, dict):
+        return {str(k): _plain(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_plain(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return _plain(o.tolist())
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    return o
 
 
 POLISH_WINDOW = 2.0  #: a switch may move this many relaxed intervals per polish round
@@ -201,15 +214,43 @@ def _design(boat: Boat, sea: SeaState, config: OcpConfig, speed: float, fixed_sp
 
 
 # -- consistent variant --------------------------------------------------------------------
+def _baseline_collocated(boat: Boat, sea: SeaState, config: OcpConfig):
+    """Paper rule through the collocation NLP (valves fixed): the fallback baseline when the
+    forward simulation fails. Returns (cruise speed, objective value, None)."""
+    half = config.intervals // 2
+    stages = ((half, (1.0, 0.0)), (half, (0.0, 1.0)))
+    model = point_model(boat, "consistent")
+    nlp = get_nlp(model, stages, config.degree, config.scheme, config.objective, False)
+    fixed = config.objective != "speed"
+    u0 = (DEFAULT_PAPER_SPEED if config.speed is None else config.speed) if fixed else 0.1
+    design = _design(boat, sea, config, u0, fixed)
+    design.c_t_bounds = (boat.tank.stiffness,) * 2
+    guess = analytic_guess(boat, sea, u0, boat.tank.stiffness, boat.tank.nozzle_radius,
+                           PhaseSchedule.paper_rule())
+    p = nlp_parameters(boat, sea, config, OBJ_SCALE[("consistent", config.objective)])
+    sol = run(nlp, p, bounds_and_guess(nlp, design, guess), config,
+              -np.inf if fixed else 0.0)
+    ev = nlp.evaluate(sol.x, p)
+    speed = float(sol.x[nlp.index("speed")[0, 0]]) if sol.success else float("nan")
+    return speed, ev["objective"] if sol.success else float("nan"), None
+
+
 def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig):
-    """Paper rule: cruise speed and the periodic state used as the initial guess."""
+    """Paper rule: cruise speed and the periodic state used as the initial guess (the
+    forward simulation; the collocated paper rule if that fails)."""
     from simulation.consistent import cruise_speed, periodic_steady_state
     rule = PhaseSchedule.paper_rule()
-    cr = cruise_speed(boat, sea, rule)
+    try:
+        cr = cruise_speed(boat, sea, rule)
+    except RuntimeError:
+        return _baseline_collocated(boat, sea, config)
     if config.objective == "speed":
         return cr.speed, cr.speed, cr.state
     u = DEFAULT_PAPER_SPEED if config.speed is None else config.speed
-    st = periodic_steady_state(boat, sea, u, rule)
+    try:
+        st = periodic_steady_state(boat, sea, u, rule)
+    except RuntimeError:
+        return _baseline_collocated(boat, sea, config)
     val = st.means["thrust"] - st.means["resistance"] if config.objective == "thrust" \
         else st.means["plate_power"]
     return cr.speed, val, st
@@ -243,7 +284,7 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
     base_speed, base_obj, base_state = _baseline_consistent(boat, sea, config)
     fixed = config.objective != "speed"
     speed0 = (DEFAULT_PAPER_SPEED if config.speed is None else config.speed) if fixed \
-        else max(base_speed, 0.3)
+        else max(base_speed if base_speed == base_speed else 0.0, 0.3)
     design = _design(boat, sea, config, speed0, fixed)
     p = nlp_parameters(boat, sea, config, OBJ_SCALE[("consistent", config.objective)])
     thrust_lb = 0.0 if config.objective == "speed" else -np.inf
@@ -276,7 +317,7 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
         window = POLISH_WINDOW / config.intervals
         for _ in range(POLISH_ROUNDS):
             pb = bounds_and_guess(pnlp, pdesign, gfn, durs, duration_window=window)
-            psol = run(pnlp, p, pb, config, thrust_lb, pwarm)
+            psol = run(pnlp, p, pb, config, thrust_lb, pwarm, fill=False)
             sols.append(psol)
             pev = pnlp.evaluate(psol.x, p)
             new = pev["durations"]
@@ -326,11 +367,6 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
         trajectory=traj, baseline_trajectory=base_traj,
         build_time_s=nlp.build_time_s + (res_nlp.build_time_s if res_nlp is not nlp else 0.0),
         warm=warm_out)
-
-
-def resistance_at(boat: Boat, speed: float) -> float:
-    """R(U), N (float)."""
-    return float(resistance(boat, speed))
 
 
 def write_outputs(result: OptimizationResult, out_dir: str | Path) -> list[Path]:

@@ -42,7 +42,10 @@ def max_head_speed(sea: SeaState, margin: float = 0.95) -> float:
 def grid_tau(nlp: PeriodicNlp, durations: np.ndarray | None = None
              ) -> tuple[np.ndarray, np.ndarray]:
     """tau at interval starts (n,) and at collocation points (n, d) for given stage durations."""
-    durations = np.ones(len(nlp.stages)) if durations is None else np.asarray(durations)
+    if durations is None:  # the fixed uniform mesh of PeriodicNlp
+        counts = np.array([n for n, _ in nlp.stages], dtype=float)
+        durations = counts / counts.sum()
+    durations = np.asarray(durations, dtype=float)
     starts, cols = [], []
     t0 = 0.0
     for (n, _), d in zip(nlp.stages, durations):
@@ -160,10 +163,13 @@ def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: 
 
 
 def run(nlp: PeriodicNlp, p: np.ndarray, bounds: tuple[np.ndarray, np.ndarray, np.ndarray],
-        config: OcpConfig, thrust_lb: float, warm: Solution | None = None) -> Solution:
-    """One IPOPT solve with the configuration's options (warm from ``warm`` when given)."""
+        config: OcpConfig, thrust_lb: float, warm: Solution | None = None,
+        fill: bool = True) -> Solution:
+    """One IPOPT solve with the configuration's options (warm from ``warm`` when given).
+    ``fill`` makes the running thrust sums of the guess consistent with it."""
     lbx, ubx, x0 = bounds
-    x0 = fill_running_sum(nlp, x0, p)
+    if fill:
+        x0 = fill_running_sum(nlp, x0, p)
     if warm is not None:
         return nlp.solve(p, lbx, ubx, warm.x, thrust_lb, warm.lam_x, warm.lam_g,
                          config.max_iter, config.tol, config.print_level)

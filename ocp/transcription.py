@@ -3,11 +3,14 @@
 Time is scaled to tau in [0, 1]: theta = 2 pi tau, t = T_e tau, T_e = 2 pi / omega_e(U), so
 dx/dtau = T_e xdot and the period moves with the speed U when U is free. The period is split
 into *stages*; stage s covers ``intervals`` collocation intervals of equal length and lasts
-Delta_s in tau (fixed to 1 for the single-stage relaxed problem, decision variables summing to
-1 for the switching-time polish). Each interval carries the states at its start and at the
-``degree`` collocation points, the algebraic orifice velocity w at the collocation points and,
+Delta_s in tau (decision variables summing to 1 for the switching-time polish, else fixed in
+proportion to the interval counts: a uniform mesh, e.g. 1 for the single-stage relaxed
+problem). Each interval carries the states at its start and at the ``degree`` collocation
+points, the algebraic orifice velocity w at the collocation points and,
 on stages with free controls, piecewise-constant openings. The state at the end of the last
-interval equals the first (periodicity, which for z_t is the volume balance).
+interval equals the first (periodicity, which for z_t is the volume balance). The period-mean
+thrust enters through a running sum S_k of its quadrature per interval, so no constraint row
+is dense and the Jacobian is cheap to build; the last S is the mean thrust (x 1/100 N).
 
 Decision variables (besides those): U (m/s), c_t (kN/m) and the nozzle radius (m); any of them
 is fixed by equal bounds, so one NLP serves fixed and free designs alike. Sea state, fixed
@@ -70,7 +73,9 @@ class PeriodicNlp:
         speed = self._add("speed", 1)
         ct = self._add("ct", 1) * CT_UNIT
         radius = self._add("radius", 1)
-        dur = self._add("dur", len(stages)) if free_durations else ca.DM.ones(len(stages))
+        n_all = sum(n for n, _ in stages)
+        dur = self._add("dur", len(stages)) if free_durations else \
+            ca.DM([n / n_all for n, _ in stages])  # fixed: a uniform mesh
         omega_e = omega_e_of(p, speed)
         period = 2.0 * math.pi / omega_e
         nx, nz = model.n_x, model.n_z
@@ -97,7 +102,8 @@ class PeriodicNlp:
                 starts_tau.append(tau_k)
                 starts_u.append(uk)
                 xc = [self._add("Xc", nx) for _ in range(degree)]
-                zc = [self._add("Z", nz) for _ in range(degree)] if nz else [ca.DM.zeros(0)] * degree
+                zc = [self._add("Z", nz) for _ in range(degree)] if nz \
+                    else [ca.DM.zeros(0)] * degree
                 xs = [xk] + xc
                 x_end = col.D[0] * xk
                 for j in range(1, degree + 1):
@@ -204,7 +210,8 @@ class PeriodicNlp:
         return self._g_thrust
 
     # -- solving ------------------------------------------------------------------------
-    def solver(self, warm: bool, max_iter: int, tol: float, print_level: int = 0) -> ca.Function:
+    def solver(self, warm: bool, max_iter: int, tol: float, print_level: int = 0
+               ) -> ca.Function:
         """IPOPT on this NLP (created once per option set)."""
         key = (warm, max_iter, tol, print_level)
         if key not in self._solvers:

@@ -216,7 +216,7 @@ def speed_bound(boat: Boat, sea: SeaState, st: BoundSettings, n: int = N_CELLS,
     grid = np.linspace(lo, hi, k)
     ok, t_ub, use = _feasible(boat, sea, grid, st, n)
     solves = 1
-    if not ok[0]:
+    if not ok.any():  # no grid speed reaches R(U): nothing certified (NaN)
         return BoundResult("speed", math.nan, math.nan, math.nan, math.nan, solves, math.nan)
 
     def refine(a: float, b: float, _last: bool) -> tuple[float, float, float]:
@@ -243,7 +243,9 @@ def speed_bound(boat: Boat, sea: SeaState, st: BoundSettings, n: int = N_CELLS,
     else:
         u_g, t_g, s_g = refine(grid[last], grid[last + 1], True)
     bad = np.nonzero(~ok)[0]
-    if not bad.size:
+    if not ok[0]:
+        u_b = math.nan  # the lower speed bound itself is out of reach
+    elif not bad.size:
         u_b = float(grid[-1])
     elif int(bad[0]) == last + 1:
         u_b = u_g

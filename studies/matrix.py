@@ -2,8 +2,8 @@
 
 Statuses: ``optimal`` (solved and verified), ``unverified`` (solved, verification beyond
 tolerance), ``breaking`` (H/lambda >= 0.1412, not solved), a solver status such as
-``Maximum_Iterations_Exceeded`` (failed solve, no schedule), or ``error`` (exception, see
-``message``). Units are in the column names; empty cells are missing values.
+``Maximum_Iterations_Exceeded`` (failed solve, no schedule), ``timeout`` (past the per-sea-state
+wall-time limit) or ``error`` (exception, see ``message``). Units are in the column names; empty cells are missing values.
 """
 from __future__ import annotations
 

@@ -16,12 +16,15 @@ must be picklable (a module-level function) for process and Dask executors.
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 from .executors import open_executor
 from .matrix import SOLVED
@@ -30,6 +33,7 @@ from .store import ResultStore
 from .study import SeaPoint, Study
 
 WARM_RADIUS = 2.5  #: largest grid distance (steps) a warm start is taken from
+TASK_TIMEOUT_S = 600.0  #: default wall-time limit per sea state, s
 
 
 @dataclass(frozen=True)
@@ -40,6 +44,7 @@ class Task:
     study: Study
     warm_start: Any = None
     warm_from: str = ""
+    timeout_s: float | None = None  #: wall-time limit of the solve (None: no limit), s
 
 
 @dataclass
@@ -67,14 +72,43 @@ def breaking_row(p: SeaPoint) -> dict:
             "message": f"H/lambda = {p.height_m / p.wavelength_m:.4f} >= 0.1412"}
 
 
+class TaskTimeout(Exception):
+    """A solve ran past its wall-time limit."""
+
+
+@contextmanager
+def _time_limit(seconds: float | None) -> Iterator[None]:
+    """Raise :class:`TaskTimeout` after ``seconds`` (SIGALRM; main thread only, else no-op)."""
+    usable = (seconds is not None and seconds > 0 and hasattr(signal, "setitimer")
+              and threading.current_thread() is threading.main_thread())
+    if not usable:
+        yield
+        return
+
+    def _alarm(_sig, _frame):
+        raise TaskTimeout(f"no result within {seconds:g} s")
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, float(seconds))
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def run_task(solve_one: SolveOne, task: Task) -> Outcome:
-    """Worker entry: run ``solve_one``, turning any exception into an ``error`` row."""
+    """Worker entry: run ``solve_one``, turning any exception into an ``error`` row and a
+    run past ``task.timeout_s`` into a ``timeout`` row."""
     t0 = time.perf_counter()
     try:
         if task.point.breaking:
             out = Outcome(breaking_row(task.point))
         else:
-            out = solve_one(task)
+            with _time_limit(task.timeout_s):
+                out = solve_one(task)
+    except TaskTimeout as exc:
+        out = Outcome({**base_row(task.point), "status": "timeout", "verified": False,
+                       "message": str(exc)})
     except Exception as exc:  # noqa: BLE001 - a failed sea state is a row, not a crash
         tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
         out = Outcome({**base_row(task.point), "status": "error", "verified": False,
@@ -130,11 +164,13 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
               workers: int | None = 1, dask: str | None = None, executor: Executor | None = None,
               slots: int | None = None, retry_failed: bool = False, progress: bool = True,
               dask_processes: bool = True, stream=None, tty: bool | None = None,
-              store_cls: type[ResultStore] = ResultStore) -> SweepSummary:
+              store_cls: type[ResultStore] = ResultStore,
+              timeout_s: float | None = TASK_TIMEOUT_S) -> SweepSummary:
     """Solve every sea state of ``study`` into ``out_dir`` (resuming what is there).
 
     Give ``executor`` (+ ``slots``) to use one you manage, else ``workers``/``dask`` choose
-    one (:func:`studies.executors.open_executor`).
+    one (:func:`studies.executors.open_executor`). ``timeout_s`` limits each solve (enforced
+    where the task runs in a process's main thread: inline and local processes).
     """
     if solve_one is None:
         from .solver import solve_one as default
@@ -144,6 +180,7 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
     done = store.open()
     if retry_failed:
         done = {k: r for k, r in done.items() if r.get("status") in SOLVED + ("breaking",)}
+    retry = [p for p in study.sea_points if done.get(p.key, {}).get("retry_pending")]
     pending = [p for p in study.sea_points if p.key not in done]
     prog = Progress(len(study.sea_points), len(study.sea_points) - len(pending), stream, tty) \
         if progress else None
@@ -152,13 +189,14 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
         pending.remove(p)
         if prog:
             prog.update(p.key, "breaking")
-    n_reused = len(study.sea_points) - len(pending)
-    if pending:
+    n_reused = len(study.sea_points) - len(pending) - len(retry)
+    if pending or retry:
+        args = (study, store, solve_one)
         if executor is not None:
-            _drive(study, store, solve_one, executor, slots or 1, pending, prog)
+            _drive(*args, executor, slots or 1, pending, retry, prog, timeout_s)
         else:
             with open_executor(workers, dask, dask_processes) as (ex, n):
-                _drive(study, store, solve_one, ex, n, pending, prog)
+                _drive(*args, ex, n, pending, retry, prog, timeout_s)
     if prog:
         prog.close()
     counts: dict[str, int] = {}
@@ -169,21 +207,23 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
 
 
 def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, slots: int,
-           pending: list[SeaPoint], prog: Progress | None) -> None:
+           pending: list[SeaPoint], retry: list[SeaPoint], prog: Progress | None,
+           timeout_s: float | None) -> None:
     """Keep ``slots`` tasks in flight, commit each result as it arrives.
 
-    A cold-started solve that fails is committed as failed and retried once, warm, as soon
-    as a neighbour within :data:`WARM_RADIUS` has been solved.
+    A cold-started solve that fails is committed as failed (marked ``retry_pending`` in its
+    row.json, so a resumed run does the same) and retried once, warm, as soon as a
+    neighbour within :data:`WARM_RADIUS` has been solved.
     """
     grid = _Grid(list(study.sea_points))
     solved = [k for k in store.solved() if k in grid.pos]
     warm: dict[str, Any] = {}
     running: dict[Future, tuple[SeaPoint, bool]] = {}
-    pending, retry, retried = list(pending), [], set()
+    pending, retry, retried = list(pending), list(retry), set()
 
     def submit(p: SeaPoint, src: str) -> None:
         data = (warm[src] if src in warm else store.warm_start(src)) if src else None
-        task = Task(p, study, data, src if data is not None else "")
+        task = Task(p, study, data, src if data is not None else "", timeout_s)
         running[ex.submit(run_task, solve_one, task)] = (p, bool(task.warm_from))
 
     while pending or running or retry:
@@ -215,12 +255,15 @@ def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, 
                                "message": f"{type(exc).__name__}: {exc}"[:300]})
             out.row["key"] = p.key
             status = out.row.get("status")
+            again = (status not in SOLVED + ("breaking", "error", "timeout")
+                     and not was_warm and p.key not in retried)
+            if again:
+                out.row["retry_pending"] = True
             store.commit(p.key, out.row, out.files, out.warm_start)
             if status in SOLVED and out.warm_start is not None:
                 warm[p.key] = out.warm_start
                 solved.append(p.key)
-            elif status not in SOLVED and status not in ("breaking", "error") \
-                    and not was_warm and p.key not in retried:
+            elif again:
                 retry.append(p)
             if prog and (status in SOLVED or p not in retry):
                 u = out.row.get("cruise_speed_m_s")

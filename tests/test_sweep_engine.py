@@ -92,7 +92,10 @@ def test_resume_after_simulated_crash(tmp_path, monkeypatch, store_cls) -> None:
     s = _study()
     with pytest.raises(KeyboardInterrupt):
         run_sweep(s, tmp_path, fake_solve, progress=False, store_cls=store_cls)
-    committed = {p.name for p in tmp_path.iterdir() if (p / "row.json").exists()}
+    committed = {p.name for p in tmp_path.iterdir()
+                 if (p / "row.json").exists() and not p.name.startswith(".")}
+    finished = {k for k in committed
+                if not json.loads((tmp_path / k / "row.json").read_text()).get("retry_pending")}
     in_matrix = set(_keys(read_matrix(tmp_path / "matrix.csv")))
     assert in_matrix <= committed
     if store_cls is _CrashBeforeMatrix:
@@ -101,7 +104,7 @@ def test_resume_after_simulated_crash(tmp_path, monkeypatch, store_cls) -> None:
     monkeypatch.setenv("SWEEP_FAKE_LOG", str(log))
     run_sweep(s, tmp_path, fake_solve, progress=False)
     redone = set(log.read_text().split())
-    assert not redone & committed  # finished sea states kept
+    assert not redone & finished  # finished sea states kept (a pending warm retry is redone)
     rows = read_matrix(tmp_path / "matrix.csv")
     assert _keys(rows) == [p.key for p in s.sea_points]
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
@@ -131,3 +134,12 @@ def test_progress_plain_and_tty(tmp_path) -> None:
     run_sweep(_study(), tmp_path / "b", fake_solve, stream=buf, tty=True)
     out = buf.getvalue()
     assert "\r[" in out and "ETA" in out and "8/8 100%" in out
+
+
+def test_timeout_row(tmp_path, monkeypatch) -> None:
+    monkeypatch.setenv("SWEEP_FAKE_SLEEP", "5")
+    s = study_from_grid([1.0], [0.2], name="slow")
+    summ = run_sweep(s, tmp_path, fake_solve, progress=False, timeout_s=0.2)
+    assert summ.wall_time_s < 3
+    row = read_matrix(tmp_path / "matrix.csv")[0]
+    assert row["status"] == "timeout" and "0.2 s" in row["message"]

@@ -31,7 +31,8 @@ run_sweep(study_from_grid({HEIGHTS!r}, {FREQS!r}, name="kill"), sys.argv[1], fak
 
 
 def _check_consistent(out: Path) -> set[str]:
-    """Every committed folder complete; matrix parses, is duplicate-free and <= folders."""
+    """Every committed folder complete; matrix parses, is duplicate-free and <= folders.
+    Returns the finished keys."""
     committed = set()
     for p in out.iterdir():
         if p.is_dir() and not p.name.startswith("."):
@@ -40,10 +41,12 @@ def _check_consistent(out: Path) -> set[str]:
             if row["status"] == "optimal":
                 assert (p / "schedule.csv").read_bytes().startswith(b"time_s")
                 assert json.loads((p / "schedule.json").read_text())["cruise_speed_m_s"] > 0
-            committed.add(p.name)
+            if not row.get("retry_pending"):  # a cold failure waiting for its warm retry
+                committed.add(p.name)
     if (out / "matrix.csv").exists():
         keys = [r["key"] for r in read_matrix(out / "matrix.csv")]
-        assert len(keys) == len(set(keys)) and set(keys) <= committed
+        folders = {p.name for p in out.iterdir() if p.is_dir() and not p.name.startswith(".")}
+        assert len(keys) == len(set(keys)) and set(keys) <= folders
     return committed
 
 

@@ -64,8 +64,18 @@ def run(args: argparse.Namespace) -> int:
     if not res.success:
         print(f"not converged: no schedule written; see {files[0]}")
         return 1
-    label = "cruise speed" if variant == "consistent" else "crest-mean V_drag (Eq. 26/29)"
-    print(f"{label}: {res.cruise_speed:.6g} m/s (paper rule: {res.baseline_speed:.6g} m/s)")
+    if variant == "paper":
+        print(f"crest-mean V_drag (Eq. 26/29): {res.cruise_speed:.6g} m/s at forcing speed "
+              f"{speed if speed is not None else res.initial_speed:.6g} m/s (paper rule: "
+              f"{res.baseline_speed:.6g} m/s)")
+    elif cfg.objective == "speed":
+        print(f"cruise speed: {res.cruise_speed:.6g} m/s (paper rule: "
+              f"{res.baseline_speed:.6g} m/s)")
+    else:
+        print(f"speed (fixed): {res.cruise_speed:.6g} m/s; mean thrust "
+              f"{res.mean_thrust_N:.6g} N, R(U) {res.resistance_N:.6g} N, absorbed power "
+              f"{res.absorbed_power_W:.6g} W (paper rule cruise speed "
+              f"{res.baseline_speed:.6g} m/s)")
     print(f"objective {cfg.objective}: relaxed {res.relaxed_objective:.6g} {unit}, bang-bang "
           f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
     print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius:.4g} m, "

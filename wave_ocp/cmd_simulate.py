@@ -62,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("schedule", "only with --model consistent (the paper variant "
                              "uses the paper's own valve rule)")
         from simulation.paper import simulate_paper_cli
-        res = simulate_paper_cli(boat, sea, speed, duration)
+        res = simulate_paper_cli(boat, sea, speed, duration,
+                                 counted_cycles=case.counted_cycles if case else None)
         res.outputs.setdefault("speed", res.outputs["V_drag"])
         res.outputs.setdefault("thrust", res.outputs["F_r"])
         res.outputs.setdefault("u_out", res.outputs.get("gate", 0 * res.t))

@@ -31,6 +31,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="run on a Dask scheduler (tcp://host:8786) or a LocalCluster ('local')")
     p.add_argument("--retry-failed", action="store_true",
                    help="redo sea states whose solve failed (finished ones are always kept)")
+    p.add_argument("--timeout", default="600", help="wall-time limit per sea state, s "
+                   "(local runs; 0 = none); a sea state past it is a 'timeout' row")
     p.add_argument("--no-report", action="store_true", help="skip heat maps and report.md")
     p.add_argument("--out", required=True, help="output directory DIR")
 
@@ -79,8 +81,11 @@ def run(args: argparse.Namespace) -> int:
     workers = _int("workers", args.workers)
     if workers is not None and workers < 1:
         raise InputError("workers", ">= 1", workers)
+    timeout = require_finite("timeout", args.timeout)
+    if timeout < 0:
+        raise InputError("timeout", ">= 0 s", timeout)
     summary = run_sweep(study, args.out, workers=workers, dask=args.dask,
-                        retry_failed=args.retry_failed)
+                        retry_failed=args.retry_failed, timeout_s=timeout or None)
     if not args.no_report:
         path = write_report(args.out, study)
         print(f"report: {path}")
