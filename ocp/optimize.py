@@ -348,6 +348,7 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
     schedule = _schedule_from_timing(final_timing, 2) if final_timing is not None else None
     period = res_ev["period"]
     metrics = _consistent_metrics(opt_boat, sea, res_ev, traj)
+    metrics["gain_over_paper_rule"] = res_ev["objective"] - base_obj  # objective units
     base_traj = {}
     if base_state is not None:
         base_traj = {"time_s": base_state.t, **{k: base_state.outputs[k]

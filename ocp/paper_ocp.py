@@ -92,6 +92,8 @@ def optimize_paper(boat: Boat, sea: SeaState, config: OcpConfig,
     metrics = {"crest_mean_F_r_N": f_bb, "drag_area_m2": area, "forcing_speed_m_s": speed0,
                "encounter_speed_m_s": speed0, "paper_rule_crest_mean_F_r_N": f_base,
                "force_window_deg": [[math.degrees(a), math.degrees(b)] for a, b in arcs],
+               "gain_over_paper_rule": bb_obj - (v_base if config.objective == "speed"
+                                                 else f_base),
                "reading": "plate on its stop, F_r = gate (F_w - c_t H_t)+, "
                           "F_w = m (zeta'' - z''), crest mean of Eq. 26"}
     base_traj_theta = np.linspace(0.0, TWO_PI, 721)

@@ -154,6 +154,42 @@ def _boat(data: dict) -> Boat:
                           inlet_area=None if tied else vals["inlet_area_m2"])
 
 
+def _check_rows(rows: np.ndarray, period: float | None) -> None:
+    """Openings in [0, 1]; time from 0, strictly increasing, below the period."""
+    t, _, uo, ui = rows.T
+    for name, v in (("outlet_open", uo), ("inlet_open", ui)):
+        bad = np.flatnonzero((v < 0.0) | (v > 1.0))
+        if bad.size:
+            raise InputError(f"{CSV_NAME} {name} (row {bad[0] + 1})", "in [0, 1]", v[bad[0]])
+    if abs(t[0]) > 1e-9 * (period or max(abs(t[-1]), 1.0)):
+        raise InputError(f"{CSV_NAME} time_s (row 1)", "0 (a period starting at theta = 0)",
+                         t[0])
+    bad = np.flatnonzero(np.diff(t) <= 0.0)
+    if bad.size:
+        raise InputError(f"{CSV_NAME} time_s (row {bad[0] + 2})", "strictly increasing",
+                         t[bad[0] + 1])
+    if period is not None and t[-1] >= period:
+        raise InputError(f"{CSV_NAME} time_s (last row)", f"< period_s = {period:.9g} s", t[-1])
+
+
+def read_schedule_csv(path: str | Path) -> PhaseSchedule:
+    """A ``schedule.csv`` alone as a :class:`PhaseSchedule` (its phase column; the period is
+    implied by time/phase and must be the same on every row)."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(str(p), "an existing schedule.csv")
+    rows = _read_csv(p)
+    _check_rows(rows, None)
+    t, ph = rows[:, 0], rows[:, 1]
+    if abs(ph[0]) > PHASE_TOL_DEG or np.any(np.diff(ph) <= 0.0) or ph[-1] >= 360.0:
+        raise InputError(f"{CSV_NAME} phase_deg", "strictly increasing from 0 to below 360")
+    if len(t) > 1:
+        periods = 360.0 * t[1:] / ph[1:]
+        if np.ptp(periods) > 1e-6 * np.mean(periods):
+            raise InputError(f"{CSV_NAME} phase_deg", "proportional to time_s (one period)")
+    return PhaseSchedule.from_arrays(np.radians(ph), rows[:, 2], rows[:, 3])
+
+
 def read_schedule(out_dir: str | Path) -> SchedulePair:
     """Read and validate the pair in ``out_dir``."""
     d = Path(out_dir)
@@ -183,20 +219,8 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
         raise InputError("period_s", f"the encounter period {expected:.9g} s of the sea state "
                          f"at {enc:.6g} m/s", period)
     rows = _read_csv(pc)
+    _check_rows(rows, period)
     t, ph, uo, ui = rows.T
-    for name, v in (("outlet_open", uo), ("inlet_open", ui)):
-        bad = np.flatnonzero((v < 0.0) | (v > 1.0))
-        if bad.size:
-            raise InputError(f"{CSV_NAME} {name} (row {bad[0] + 1})", "in [0, 1]", v[bad[0]])
-    if abs(t[0]) > 1e-9 * period:
-        raise InputError(f"{CSV_NAME} time_s (row 1)", "0 (a period starting at theta = 0)",
-                         t[0])
-    bad = np.flatnonzero(np.diff(t) <= 0.0)
-    if bad.size:
-        raise InputError(f"{CSV_NAME} time_s (row {bad[0] + 2})", "strictly increasing",
-                         t[bad[0] + 1])
-    if t[-1] >= period:
-        raise InputError(f"{CSV_NAME} time_s (last row)", f"< period_s = {period:.9g} s", t[-1])
     expect_ph = np.degrees(TWO_PI * t / period)
     dev = np.abs((ph - expect_ph + 180.0) % 360.0 - 180.0)
     if np.any(dev > PHASE_TOL_DEG):

@@ -182,14 +182,13 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
         done = {k: r for k, r in done.items() if r.get("status") in SOLVED + ("breaking",)}
     retry = [p for p in study.sea_points if done.get(p.key, {}).get("retry_pending")]
     pending = [p for p in study.sea_points if p.key not in done]
-    prog = Progress(len(study.sea_points), len(study.sea_points) - len(pending), stream, tty) \
-        if progress else None
+    n_reused = len(study.sea_points) - len(pending) - len(retry)
+    prog = Progress(len(study.sea_points), n_reused, stream, tty) if progress else None
     for p in [p for p in pending if p.breaking]:
         store.commit(p.key, breaking_row(p))
         pending.remove(p)
         if prog:
             prog.update(p.key, "breaking")
-    n_reused = len(study.sea_points) - len(pending) - len(retry)
     if pending or retry:
         args = (study, store, solve_one)
         if executor is not None:

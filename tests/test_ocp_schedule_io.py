@@ -110,3 +110,17 @@ def test_missing_files_and_bad_json(tmp_path, pair_dir, capsys):
     with pytest.raises(InputError):
         read_schedule(pair_dir)
     assert main(["verify", str(pair_dir), "--tolerance", "abc"]) == 2
+
+
+def test_csv_alone(pair_dir, tmp_path):
+    from ocp.schedule_io import read_schedule_csv
+    sched = read_schedule_csv(pair_dir / "schedule.csv")
+    assert sched.outlet == (0.0, 1.0, 0.0)
+    assert sched.start == pytest.approx((0.0, 1.0, 4.0), abs=1e-9)
+    for name in ("nan", "opening above 1", "non-increasing time", "phase disagrees"):
+        d = tmp_path / name.replace(" ", "_")
+        d.mkdir()
+        (d / "schedule.csv").write_text((pair_dir / "schedule.csv").read_text())
+        _edit_csv(d, CSV_DEFECTS[name])
+        with pytest.raises(InputError):
+            read_schedule_csv(d / "schedule.csv")
