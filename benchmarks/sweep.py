@@ -3,7 +3,7 @@
 Grid: H = 0.2-0.8 m x f = 0.15-0.5 Hz (10 x 10, none breaking), consistent variant, max cruise
 speed, 100 intervals, degree 3. Prints per run: total wall time, median warm re-solve time
 (IPOPT, relaxed + polish, from the matrix's solve_time_s), iterations (warm and cold), the
-median wall time per sea state and what it is made of. Usage:
+median wall time per sea state. Each sea state is limited to 30 s (a hang is a timeout row). Usage:
 ``python benchmarks/sweep.py [--n 10] [--workers 1,2] [--out DIR]``.
 """
 from __future__ import annotations
@@ -34,7 +34,7 @@ def bench(n: int, workers: int, out: Path) -> dict:
     """One sweep of n x n sea states with ``workers`` workers into ``out``."""
     study = study_from_grid(_lin(0.2, 0.8, n), _lin(0.15, 0.5, n), name="bench")
     t0 = time.perf_counter()
-    run_sweep(study, out, workers=workers, progress=False, timeout_s=120.0)
+    run_sweep(study, out, workers=workers, progress=False, timeout_s=30.0)
     total = time.perf_counter() - t0
     rows = read_matrix(out / "matrix.csv")
     ok = [r for r in rows if r["status"] in SOLVED]

@@ -3,7 +3,7 @@
 Runs inside a worker (any process or Dask worker): the files are written to a local scratch
 directory and returned as bytes, so the sweep's driver writes them (atomically) into ``DIR``.
 Warm starts travel between processes as :class:`WarmStart` (the relaxed NLP solution, plain
-arrays); inside one process the last full result is reused directly.
+arrays), the same way in every executor.
 """
 from __future__ import annotations
 
@@ -33,9 +33,6 @@ class WarmStart:
     key: str
     nlp_signature: tuple
     relaxed: Any  #: ocp.transcription.Solution without its 'extra'
-
-
-_LAST: dict[str, Any] = {}  # per process: warm-start key -> full OptimizationResult
 
 
 def boat_for(point: SeaPoint, study: Study) -> Boat:
@@ -70,12 +67,11 @@ class _WarmShim:
 
 
 def _warm_for(task: Task, boat: Boat, config) -> Any:
+    """The relaxed-NLP warm start of a neighbour (only the relaxed stage: warm multipliers of
+    a neighbour's polish stage were seen to stall IPOPT at its iteration limit)."""
     w = task.warm_start
-    if not isinstance(w, WarmStart) or w.nlp_signature != _signature(config):
-        return None
-    if w.key in _LAST:
-        return _LAST[w.key]
-    if config.variant != "consistent":
+    if not isinstance(w, WarmStart) or w.nlp_signature != _signature(config) \
+            or config.variant != "consistent":
         return None
     return _WarmShim(boat, config, w.relaxed)
 
@@ -89,8 +85,6 @@ def _export_warm(key: str, result: Any, config) -> WarmStart | None:
         sol = replace(sol, extra={})
     except TypeError:
         pass
-    _LAST.clear()
-    _LAST[key] = result
     return WarmStart(key, _signature(config), sol)
 
 

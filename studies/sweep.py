@@ -8,7 +8,8 @@
   it arrives (folder renamed into place, ``matrix.csv`` rebuilt atomically). Rerunning resumes:
   finished sea states are kept (failures too, unless ``retry_failed``).
 * **Rows, not gaps** - breaking sea states are committed as ``breaking`` rows without a
-  solve; a failed solve or an exception in a worker is a row with its status.
+  solve; a failed solve or an exception in a worker is a row with its status. A failed solve
+  is retried once the other way round (cold -> warm from a solved neighbour, warm -> cold).
 
 ``solve_one(task) -> Outcome`` does the work (default: :func:`studies.solver.solve_one`); it
 must be picklable (a module-level function) for process and Dask executors.
@@ -180,7 +181,8 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
     done = store.open()
     if retry_failed:
         done = {k: r for k, r in done.items() if r.get("status") in SOLVED + ("breaking",)}
-    retry = [p for p in study.sea_points if done.get(p.key, {}).get("retry_pending")]
+    retry = [(p, str(done[p.key]["retry_pending"])) for p in study.sea_points
+             if done.get(p.key, {}).get("retry_pending")]
     pending = [p for p in study.sea_points if p.key not in done]
     n_reused = len(study.sea_points) - len(pending) - len(retry)
     prog = Progress(len(study.sea_points), n_reused, stream, tty) if progress else None
@@ -206,13 +208,13 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
 
 
 def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, slots: int,
-           pending: list[SeaPoint], retry: list[SeaPoint], prog: Progress | None,
-           timeout_s: float | None) -> None:
+           pending: list[SeaPoint], retry: list[tuple[SeaPoint, str]],
+           prog: Progress | None, timeout_s: float | None) -> None:
     """Keep ``slots`` tasks in flight, commit each result as it arrives.
 
-    A cold-started solve that fails is committed as failed (marked ``retry_pending`` in its
-    row.json, so a resumed run does the same) and retried once, warm, as soon as a
-    neighbour within :data:`WARM_RADIUS` has been solved.
+    A failed solve is committed as failed (marked ``retry_pending`` in its row.json, so a
+    resumed run does the same) and retried once the other way: a cold start warm, as soon as
+    a neighbour within :data:`WARM_RADIUS` has been solved; a warm start cold.
     """
     grid = _Grid(list(study.sea_points))
     solved = [k for k in store.solved() if k in grid.pos]
@@ -227,15 +229,17 @@ def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, 
 
     while pending or running or retry:
         while len(running) < slots:
-            again = [(min(grid.dist(p.key, s) for s in solved), p) for p in retry] \
-                if solved else []
-            again = [(d, p) for d, p in again if d <= WARM_RADIUS]
+            again = [(0.0, p, m) for p, m in retry if m == "cold"]
+            if solved:
+                again += [(min(grid.dist(p.key, s) for s in solved), p, m)
+                          for p, m in retry if m == "warm"]
+            again = [t for t in again if t[0] <= WARM_RADIUS]
             if again:
-                d, p = min(again, key=lambda t: t[0])
-                retry.remove(p)
+                _, p, mode = min(again, key=lambda t: t[0])
+                retry.remove((p, mode))
                 retried.add(p.key)
-                src = min(solved, key=lambda s: grid.dist(p.key, s))
-                submit(p, src)
+                submit(p, min(solved, key=lambda s: grid.dist(p.key, s))
+                       if mode == "warm" else "")
             elif pending:
                 p, src = _pick(pending, solved, [q.key for q, _ in running.values()], grid)
                 pending.remove(p)
@@ -254,22 +258,22 @@ def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, 
                                "message": f"{type(exc).__name__}: {exc}"[:300]})
             out.row["key"] = p.key
             status = out.row.get("status")
-            again = (status not in SOLVED + ("breaking", "error", "timeout")
-                     and not was_warm and p.key not in retried)
+            again = status not in SOLVED + ("breaking", "error", "timeout") \
+                and p.key not in retried
             if again:
-                out.row["retry_pending"] = True
+                out.row["retry_pending"] = "cold" if was_warm else "warm"
             store.commit(p.key, out.row, out.files, out.warm_start)
             if status in SOLVED and out.warm_start is not None:
                 warm[p.key] = out.warm_start
                 solved.append(p.key)
             elif again:
-                retry.append(p)
-            if prog and (status in SOLVED or p not in retry):
+                retry.append((p, out.row["retry_pending"]))
+            if prog and not again:
                 u = out.row.get("cruise_speed_m_s")
                 detail = f"U={u:.4g} m/s" if isinstance(u, float) and math.isfinite(u) else ""
                 if p.key in retried:
-                    detail = (detail + " (retried warm)").strip()
+                    detail = (detail + " (retried)").strip()
                 prog.update(p.key, str(status), detail)
     if prog:
-        for p in retry:  # failures that found no solved neighbour
+        for p, _ in retry:  # failures that found no solved neighbour
             prog.update(p.key, "failed (no neighbour to retry from)")

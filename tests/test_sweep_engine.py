@@ -27,9 +27,17 @@ def _keys(rows):
     return [r["key"] for r in rows]
 
 
-def test_rows_statuses_and_folders(tmp_path) -> None:
+def test_rows_statuses_and_folders(tmp_path, monkeypatch) -> None:
     s = _study()
+    log = tmp_path.parent / f"{tmp_path.name}-calls.log"
+    monkeypatch.setenv("SWEEP_FAKE_LOG", str(log))
     summ = run_sweep(s, tmp_path, fake_solve, progress=False)
+    calls = log.read_text().split()
+    # every failed solve retried exactly once the other way (cold <-> warm); errors are not
+    assert calls.count("H0.750_f0.200") == calls.count("H0.500_f0.200") == 2
+    assert calls.count("H1.750_f0.200") == 1 and calls.count("H1.000_f0.200") == 1
+    assert not json.loads((tmp_path / "H0.750_f0.200" / "row.json").read_text()).get(
+        "retry_pending")
     rows = read_matrix(tmp_path / "matrix.csv")
     assert _keys(rows) == [p.key for p in s.sea_points]  # study order, no duplicates
     by = {r["key"]: r for r in rows}
@@ -64,8 +72,9 @@ def test_rerun_is_a_no_op_and_retry_failed(tmp_path, monkeypatch) -> None:
     assert summ.solved == 0 and not log.exists()
     assert (tmp_path / "matrix.csv").read_text() == before
     run_sweep(s, tmp_path, fake_solve, progress=False, retry_failed=True)
-    assert sorted(log.read_text().split()) == ["H0.750_f0.200", "H0.750_f0.400",
-                                               "H1.750_f0.200"]
+    # the failures are redone (H = 0.75 m fails warm, then once more cold); errors once
+    assert sorted(log.read_text().split()) == ["H0.750_f0.200"] * 2 + ["H0.750_f0.400"] * 2 \
+        + ["H1.750_f0.200"]
     assert _keys(read_matrix(tmp_path / "matrix.csv")) == [p.key for p in s.sea_points]
 
 
