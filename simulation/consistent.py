@@ -83,15 +83,27 @@ class _Integrator:
     def _prm(self, u: tuple[float, float], blocked: float) -> np.ndarray:
         return np.concatenate([u, self.sea_v, self.design_v, [blocked, self.surge]])
 
-    def _blocked(self, xa: np.ndarray, u: tuple[float, float]) -> tuple[float, int]:
-        """(blocked flag, direction of the F_net release event) at a segment start."""
+    def _mode(self, xa: np.ndarray, u: tuple[float, float], hint: int = 0
+              ) -> tuple[str, int]:
+        """(mode, sign of F_net) at a segment start.
+
+        ``moving``: the plate is free (between the stops, or leaving one); ``blocked``: it rests
+        on a stop that stops the flow pushing it further; ``resting``: it sits on a stop with no
+        flow either way (the valve towards the stop shut or no force). ``hint`` is the sign of
+        F_net just after an event at which F_net crossed zero (where its value is ~0).
+        """
         fnet = float(self.fnet(xa, self._prm(u, 0.0))[0])
+        sign = hint if hint else (1 if fnet > 0 else -1 if fnet < 0 else 0)
         tol = 1e-12 * self.stroke
-        if xa[2] >= self.stroke - tol and fnet > 0.0 and u[0] > 0.0:
-            return 1.0, -1
-        if xa[2] <= tol and fnet < 0.0 and u[1] > 0.0:
-            return 1.0, +1
-        return 0.0, 0
+        if xa[2] >= self.stroke - tol:
+            if sign > 0 and u[0] > 0:
+                return "blocked", sign
+            return ("moving" if sign < 0 and u[1] > 0 else "resting"), sign
+        if xa[2] <= tol:
+            if sign < 0 and u[1] > 0:
+                return "blocked", sign
+            return ("moving" if sign > 0 and u[0] > 0 else "resting"), sign
+        return "moving", sign
 
     def run(self, xa0: np.ndarray, t0: float, t_end: float,
             t_eval: np.ndarray | None = None, on_period=None) -> tuple[np.ndarray, list]:
@@ -105,11 +117,11 @@ class _Integrator:
         u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
         samples: list[tuple[np.ndarray, np.ndarray]] = []
         stop_requested = False
-        forced: tuple[float, int] | None = None  # mode fixed by an event with no progress
-        stalls = 0
+        hint, stalls = 0, 0
         while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
-            blocked, release_dir = forced or self._blocked(xa, u)
-            forced = None
+            mode, sign = self._mode(xa, u, hint)
+            hint = 0
+            blocked = 1.0 if mode == "blocked" else 0.0
             prm = self._prm(u, blocked)
             f, fnet = self.f, self.fnet
 
@@ -117,15 +129,7 @@ class _Integrator:
                 return x[3] - tb
             ev_break.terminal, ev_break.direction = True, 1
             evs = [ev_break]
-            if blocked:
-                def ev_release(_t, x):
-                    return float(fnet(x, prm)[0])
-                ev_release.terminal, ev_release.direction = True, release_dir
-                evs.append(ev_release)
-            else:
-                tol = 1e-12 * self.stroke
-                at_top, at_bottom = xa[2] >= self.stroke - tol, xa[2] <= tol
-
+            if mode == "moving":
                 def ev_top(_t, x):
                     return x[2] - self.stroke
                 ev_top.terminal, ev_top.direction = True, 1
@@ -133,13 +137,13 @@ class _Integrator:
                 def ev_bottom(_t, x):
                     return x[2]
                 ev_bottom.terminal, ev_bottom.direction = True, -1
-
-                def ev_turn(_t, x):  # on a stop, the net force turning into it
+                evs += [ev_top, ev_bottom]
+            else:  # blocked or resting: wait for F_net to change sign
+                def ev_force(_t, x):
                     return float(fnet(x, prm)[0])
-                ev_turn.terminal = True
-                ev_turn.direction = 1 if at_top else -1
-                # events are indexed: 1 = top / turn-at-top, 2 = bottom / turn-at-bottom
-                evs += [ev_turn if at_top else ev_top, ev_turn if at_bottom else ev_bottom]
+                ev_force.terminal = True
+                ev_force.direction = -sign if sign else 0
+                evs.append(ev_force)
             sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_end), xa, method="DOP853",
                             rtol=self.rtol, atol=ATOL, events=evs, dense_output=t_eval is not None)
             if sol.status == -1:
@@ -155,25 +159,21 @@ class _Integrator:
                 if te.size:
                     samples.append((te, sol.sol(te)))
             self.segments.append(_Segment(t, t_new, u, blocked))
-            if kind >= 0:
-                if kind == 0:  # valve breakpoint (theta exact)
-                    xa_new[3] = theta_break
-                    on_mark = abs(math.remainder(theta_break, TWO_PI)) < 1e-9
-                    theta_break = self.schedule.next_break(theta_break + 1e-9)
-                    u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
-                    self.events.append((t_new, "valve"))
-                    if on_mark and on_period is not None:
-                        stop_requested = bool(on_period(t_new, xa_new))
-                elif blocked:
-                    self.events.append((t_new, "release"))
-                else:
-                    top = kind == 1
-                    xa_new[2] = self.stroke if top else 0.0
-                    self.events.append((t_new, "stop_top" if top else "stop_bottom"))
-                    if t_new <= t or (at_top if top else at_bottom):
-                        forced = (1.0, -1 if top else +1)  # now resting on that stop
-                if blocked and kind == 1 and t_new <= t:  # released as soon as blocked
-                    forced = (0.0, 0)
+            if kind == 0:  # valve breakpoint (theta exact)
+                xa_new[3] = theta_break
+                on_mark = abs(math.remainder(theta_break, TWO_PI)) < 1e-9
+                theta_break = self.schedule.next_break(theta_break + 1e-9)
+                u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
+                self.events.append((t_new, "valve"))
+                if on_mark and on_period is not None:
+                    stop_requested = bool(on_period(t_new, xa_new))
+            elif kind == 1 and mode != "moving":  # F_net changed sign on a stop
+                self.events.append((t_new, "release" if blocked else "turn"))
+                hint = -sign if sign else 0
+            elif kind >= 1:  # reached a stop
+                top = kind == 1
+                xa_new[2] = self.stroke if top else 0.0
+                self.events.append((t_new, "stop_top" if top else "stop_bottom"))
             stalls = stalls + 1 if t_new <= t else 0
             if stalls > 8:
                 raise RuntimeError(f"event chattering at t = {t:.6g} s")
@@ -416,7 +416,7 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
         "wave_power": metrics.wave_power_figures(boat, sea),
         "zt_range_m": [float(out["zt"].min()), float(out["zt"].max())],
         "events": {k: sum(1 for _, e in integ.events if e == k)
-                   for k in ("valve", "stop_top", "stop_bottom", "release")},
+                   for k in ("valve", "stop_top", "stop_bottom", "release", "turn")},
         "periodic_steady_state": {"reached": bool(periodic_at),
                                   "from_time_s": periodic_at[0] if periodic_at else None,
                                   "tolerance": periodic_tol},

@@ -58,6 +58,26 @@ def test_stops_bound_the_plate(case2):
     assert o["zt"].max() > boat.tank.stroke - 1e-9  # it reached the stop
     on = o["blocked"] > 0
     assert on.any() and np.all(o["Q_out"][on] == 0.0) and np.all(o["Q_in"][on] == 0.0)
+    # periodic orbit: what leaves comes back (the plate returns to where it started)
+    assert abs(st.means["Q_out"] - st.means["Q_in"]) <= 1e-6 * st.means["Q_out"]
+
+
+@pytest.mark.parametrize("start_deg", [0.0, 135.0, 180.0, 225.0])
+def test_volume_balance_with_stiff_spring_and_big_nozzle(start_deg):
+    """Half-wave rules with a large nozzle and a stiff spring leave and rest on the stops
+    within the period; the periodic orbit must still return all the water it expels."""
+    import math
+    from models import SeaState
+    a, w = math.radians(start_deg), math.pi
+    cuts = sorted({0.0, *((x % (2 * math.pi)) for x in (a, a + w))})
+    mids = [(c + e) / 2 for c, e in zip(cuts, cuts[1:] + [2 * math.pi])]
+    out = [float((m - a) % (2 * math.pi) < w) for m in mids]
+    sched = PhaseSchedule.from_arrays(cuts, out, [1.0 - x for x in out])
+    boat = Boat().with_tank(nozzle_radius=0.5, stiffness=500.0)
+    st = periodic_steady_state(boat, SeaState(2.0, 0.25), 0.6, sched)
+    assert st.converged
+    assert abs(st.means["Q_out"] - st.means["Q_in"]) <= 1e-6 * max(st.means["Q_out"], 1e-3)
+    assert st.audit["balance_error_rel"] < 1e-6
 
 
 def test_periodic_steady_state_is_periodic(case2, trough_rule):
