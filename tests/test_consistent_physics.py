@@ -59,7 +59,7 @@ def test_stops_bound_the_plate(case2):
     on = o["blocked"] > 0
     assert on.any() and np.all(o["Q_out"][on] == 0.0) and np.all(o["Q_in"][on] == 0.0)
     # periodic orbit: what leaves comes back (the plate returns to where it started)
-    assert abs(st.means["Q_out"] - st.means["Q_in"]) <= 1e-6 * st.means["Q_out"]
+    assert abs(st.means["Q_out"] - st.means["Q_in"]) <= 1e-9
 
 
 @pytest.mark.parametrize("start_deg", [0.0, 135.0, 180.0, 225.0])
