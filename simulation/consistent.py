@@ -204,6 +204,16 @@ def _outputs(integ: _Integrator, t: np.ndarray, xa: np.ndarray) -> dict[str, np.
     return out
 
 
+def _sampled_run(integ: _Integrator, xa0: np.ndarray, t_end: float, t_eval: np.ndarray,
+                 on_period=None) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """Integrate from t = 0 to ``t_end``; (final state, sample times, outputs at them)."""
+    x_end, smp = integ.run(xa0, 0.0, t_end, t_eval=t_eval, on_period=on_period)
+    ts = np.concatenate([s[0] for s in smp])
+    xs = np.hstack([s[1] for s in smp])
+    ts, idx = np.unique(ts, return_index=True)
+    return x_end, ts, _outputs(integ, ts, xs[:, idx])
+
+
 def initial_state(boat: Boat, sea: SeaState, speed: float, zt0: float | None = None,
                   initial: str = "steady", theta0: float = 0.0) -> np.ndarray:
     """Augmented initial state: hull on its closed-form steady orbit (or at rest), z_t0
@@ -313,13 +323,8 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
     xa, _ = iterate(xa, max(max_periods - used[0], 1))
     integ.segments.clear()
     t_eval = np.linspace(0.0, period, samples + 1)
-    x_end, smp = integ.run(xa, 0.0, period, t_eval=t_eval)
+    x_end, ts, out = _sampled_run(integ, xa, period, t_eval)
     x_end[3] = TWO_PI
-    ts = np.concatenate([s[0] for s in smp])
-    xs = np.hstack([s[1] for s in smp])
-    ts, idx = np.unique(ts, return_index=True)
-    xs = xs[:, idx]
-    out = _outputs(integ, ts, xs)
     means = _quadrature_means(xa, x_end, period)
     audit = _audit(boat, means, xa[2], x_end[2], period)
     res_last = _residual(sea, boat, speed, xa, x_end)
@@ -399,12 +404,7 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
 
     n = int(math.floor(duration / sample_dt + 1e-9))
     t_eval = np.arange(n + 1) * sample_dt
-    x_end, smp = integ.run(xa0, 0.0, duration, t_eval=t_eval, on_period=on_period)
-    ts = np.concatenate([s[0] for s in smp])
-    xs = np.hstack([s[1] for s in smp])
-    ts, idx = np.unique(ts, return_index=True)
-    xs = xs[:, idx]
-    out = _outputs(integ, ts, xs)
+    x_end, ts, out = _sampled_run(integ, xa0, duration, t_eval, on_period)
     means = _quadrature_means(xa0, x_end, duration)
     summary = {
         "model": "consistent", "sea_state": sea.as_dict(), "initial_speed_m_s": speed,
