@@ -15,13 +15,15 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	touch $(STAMP)
 
 run: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/wave-ocp reproduce --out results/reproduce
+	MPLBACKEND=Agg $(BIN)/python -m studies.main_job --out results
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/simulate.py
+	$(BIN)/python benchmarks/ocp.py
+	$(BIN)/python benchmarks/sweep.py
 
 clean:
 	rm -rf $(VENV) results
