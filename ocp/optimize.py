@@ -370,8 +370,10 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
         warm=warm_out)
 
 
-def write_outputs(result: OptimizationResult, out_dir: str | Path) -> list[Path]:
-    """schedule.csv, schedule.json, solution.csv and solution.png in ``out_dir``; a failed
-    optimisation writes only ``failed.json`` (never an optimal schedule)."""
+def write_outputs(result: OptimizationResult, out_dir: str | Path, plot: bool = True
+                  ) -> list[Path]:
+    """schedule.csv, schedule.json, solution.csv and (with ``plot``) solution.png in
+    ``out_dir``; a failed optimisation writes only ``failed.json`` (never an optimal
+    schedule). Sweeps pass ``plot=False``: their report draws the heat maps instead."""
     from .report import write_result_files
-    return write_result_files(result, Path(out_dir))
+    return write_result_files(result, Path(out_dir), plot=plot)

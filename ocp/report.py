@@ -77,8 +77,9 @@ def plot_solution(path: Path, result) -> None:
     plt.close(fig)
 
 
-def write_result_files(result, out_dir: Path) -> list[Path]:
-    """Everything for a converged result; ``failed.json`` alone otherwise."""
+def write_result_files(result, out_dir: Path, plot: bool = True) -> list[Path]:
+    """Everything for a converged result (``solution.png`` only with ``plot``);
+    ``failed.json`` alone otherwise."""
     out_dir.mkdir(parents=True, exist_ok=True)
     if not result.success or result.schedule is None:
         p = out_dir / "failed.json"
@@ -89,6 +90,8 @@ def write_result_files(result, out_dir: Path) -> list[Path]:
     ps = out_dir / "solution.csv"
     cols = CONSISTENT_COLUMNS if result.variant == "consistent" else PAPER_COLUMNS
     write_solution_csv(ps, result.trajectory, cols)
+    if not plot:
+        return [pc, pj, ps]
     pp = out_dir / "solution.png"
     plot_solution(pp, result)
     return [pc, pj, ps, pp]

@@ -153,8 +153,10 @@ def _paper_simulation(pair: SchedulePair, area: float, tolerance: float) -> dict
             "note": None if on_stop else "plate not on its stop; not counted"}
 
 
-def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True) -> dict:
-    """Verify the pair in ``out_dir``; writes verification.json and verification.png."""
+def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
+           plot: bool = True) -> dict:
+    """Verify the pair in ``out_dir``; writes verification.json and (with ``plot``)
+    verification.png."""
     if not (tolerance > 0.0 and math.isfinite(tolerance)):
         from models.errors import InputError
         raise InputError("tolerance", "> 0", tolerance)
@@ -167,7 +169,8 @@ def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True) -> 
                passed=all(c.get("ok", True) for c in rep["checks"].values()))
     (d / "verification.json").write_text(json.dumps(rep, indent=2, default=_json_default)
                                          + "\n")
-    _plot(d / "verification.png", pair, rep, series)
+    if plot:
+        _plot(d / "verification.png", pair, rep, series)
     return rep
 
 

@@ -24,6 +24,9 @@ from .sweep import Outcome, Task
 
 MAX_FILE_BYTES = 5_000_000
 VERIFY_SURGE = False  #: the surge run of ``verify`` is left to ``wave-ocp verify`` (time)
+#: Per-sea-state PNGs (solution.png, verification.png): off, the study report draws heat maps
+#: (``wave-ocp optimize`` / ``wave-ocp verify`` on a folder draw them).
+PLOTS = False
 
 
 @dataclass
@@ -123,7 +126,7 @@ def _read_files(d: Path) -> dict[str, bytes]:
 def _verify(d: Path, tolerance: float, surge: bool) -> tuple[bool, float, float, str]:
     """(passed, largest relative error, simulated cruise speed m/s, failed checks)."""
     from ocp.verify import verify
-    rep = verify(d, tolerance, surge=surge)
+    rep = verify(d, tolerance, surge=surge, plot=PLOTS)
     checks = rep.get("checks", {})
     errs = [float(c["rel_error"]) for c in checks.values()
             if isinstance(c.get("rel_error"), (int, float)) and math.isfinite(c["rel_error"])]
@@ -152,7 +155,7 @@ def solve_one(task: Task) -> Outcome:
     }
     with tempfile.TemporaryDirectory(prefix="wave-sweep-") as tmp:
         d = Path(tmp)
-        write_outputs(result, d)
+        write_outputs(result, d, plot=PLOTS)
         if result.success:
             row.update({"cruise_speed_m_s": result.cruise_speed, "c_t": result.c_t,
                         "nozzle_radius_m": result.nozzle_radius,
