@@ -21,7 +21,7 @@ from .config import OcpConfig
 from .points import point_model
 from .solve import Design, GuessFn, analytic_guess, bounds_and_guess, max_head_speed, \
     nlp_parameters, run
-from .transcription import CT_UNIT, PeriodicNlp, Solution, get_nlp
+from .transcription import CT_UNIT, PeriodicNlp, Solution, get_nlp, get_polish_nlp
 
 OBJ_SCALE = {("consistent", "speed"): 1.0, ("consistent", "thrust"): 10.0,
              ("consistent", "power"): 100.0, ("paper", "speed"): 1.0,
@@ -192,13 +192,42 @@ def _trajectory(nlp: PeriodicNlp, ev: dict) -> dict[str, np.ndarray]:
     return out
 
 
-def _merge_solver(sols: list[Solution]) -> dict:
+def _merge_solver(sols: list[Solution], discarded: list[Solution] = ()) -> dict:
+    """Status of the last solve; iterations and IPOPT time of every solve, including warm
+    polish attempts that were given up for a cold solve (``discarded`` stages)."""
     last = sols[-1]
-    return {"status": last.status, "iterations": int(sum(s.iterations for s in sols)),
-            "solve_time_s": float(sum(s.solve_time_s for s in sols)),
+    every = list(sols) + list(discarded)
+    stages = [{"status": s.status, "iterations": s.iterations,
+               "solve_time_s": s.solve_time_s} for s in sols]
+    stages += [{"status": s.status, "iterations": s.iterations, "solve_time_s": s.solve_time_s,
+                "discarded": True} for s in discarded]
+    return {"status": last.status, "iterations": int(sum(s.iterations for s in every)),
+            "solve_time_s": float(sum(s.solve_time_s for s in every)),
             "max_constraint_violation": float(max(s.max_constraint_violation for s in sols)),
-            "stages": [{"status": s.status, "iterations": s.iterations,
-                        "solve_time_s": s.solve_time_s} for s in sols]}
+            "stages": stages}
+
+
+#: Iteration limit of a polish solve warm-started with another solve's multipliers; beyond
+#: it the attempt is given up and the polish is solved cold (the attempt still counts).
+WARM_POLISH_MAX_ITER = 40
+
+
+def _polish_solve(pnlp: PeriodicNlp, p: np.ndarray, bounds, config: OcpConfig,
+                  thrust_lb: float, duals: Solution | None,
+                  discarded: list[Solution]) -> Solution:
+    """One switching-time solve from the primal guess in ``bounds``. With ``duals`` (a
+    solution of this NLP for a nearby sea state or window) IPOPT starts warm from that guess
+    and those multipliers, within :data:`WARM_POLISH_MAX_ITER` iterations; if that does not
+    converge (appended to ``discarded``) or there are no duals, it solves cold."""
+    if duals is not None and duals.lam_x.shape == bounds[2].shape:
+        from dataclasses import replace
+        cap = min(WARM_POLISH_MAX_ITER, config.max_iter)
+        seed = replace(duals, x=bounds[2], extra={})
+        trial = run(pnlp, p, bounds, config.with_(max_iter=cap), thrust_lb, seed, fill=False)
+        if trial.success:
+            return trial
+        discarded.append(trial)
+    return run(pnlp, p, bounds, config, thrust_lb, None, fill=False)
 
 
 def _design(boat: Boat, sea: SeaState, config: OcpConfig, speed: float, fixed_speed: bool
@@ -235,17 +264,33 @@ def _baseline_collocated(boat: Boat, sea: SeaState, config: OcpConfig):
     return speed, ev["objective"] if sol.success else float("nan"), None
 
 
-def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig):
+#: Samples per period of the paper rule's periodic states when the optimisation is warm-started
+#: (the state is then not the initial guess; it is only the paper-rule curve of solution.png).
+WARM_BASELINE_SAMPLES = 32
+
+
+def rule_cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule,
+                      xtol: float = 1e-6, max_speed: float = 30.0, samples: int = 400):
+    """(cruise speed, periodic state there) of ``schedule`` by forward simulation
+    (:func:`simulation.consistent.cruise_speed`)."""
+    from simulation.consistent import cruise_speed
+    cr = cruise_speed(boat, sea, schedule, xtol=xtol, max_speed=max_speed, samples=samples)
+    return cr.speed, cr.state
+
+
+def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig, warm: bool = False):
     """Paper rule: cruise speed and the periodic state used as the initial guess (the
-    forward simulation; the collocated paper rule if that fails)."""
-    from simulation.consistent import cruise_speed, periodic_steady_state
+    forward simulation; the collocated paper rule if that fails). With ``warm`` the state is
+    not the guess, and is sampled coarsely (:data:`WARM_BASELINE_SAMPLES`)."""
+    from simulation.consistent import periodic_steady_state
     rule = PhaseSchedule.paper_rule()
     try:
-        cr = cruise_speed(boat, sea, rule)
+        cr_speed, cr_state = rule_cruise_speed(
+            boat, sea, rule, samples=WARM_BASELINE_SAMPLES if warm else 400)
     except RuntimeError:
         return _baseline_collocated(boat, sea, config)
     if config.objective == "speed":
-        return cr.speed, cr.speed, cr.state
+        return cr_speed, cr_speed, cr_state
     u = DEFAULT_PAPER_SPEED if config.speed is None else config.speed
     try:
         st = periodic_steady_state(boat, sea, u, rule)
@@ -253,7 +298,7 @@ def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig):
         return _baseline_collocated(boat, sea, config)
     val = st.means["thrust"] - st.means["resistance"] if config.objective == "thrust" \
         else st.means["plate_power"]
-    return cr.speed, val, st
+    return cr_speed, val, st
 
 
 def _consistent_metrics(boat: Boat, sea: SeaState, ev: dict, traj: dict) -> dict:
@@ -281,24 +326,26 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
         from .paper_ocp import optimize_paper
         return optimize_paper(boat, sea, config, warm_start)
     model = point_model(boat, "consistent")
-    base_speed, base_obj, base_state = _baseline_consistent(boat, sea, config)
+    nlp = get_nlp(model, ((config.intervals, None),), config.degree, config.scheme,
+                  config.objective, False)
+    warm = None
+    if warm_start is not None and warm_start.warm.get("relaxed_nlp") is nlp:
+        warm = warm_start.warm["relaxed"]
+    base_speed, base_obj, base_state = _baseline_consistent(boat, sea, config,
+                                                            warm=warm is not None)
     fixed = config.objective != "speed"
     speed0 = (DEFAULT_PAPER_SPEED if config.speed is None else config.speed) if fixed \
         else max(base_speed if base_speed == base_speed else 0.0, 0.3)
     design = _design(boat, sea, config, speed0, fixed)
     p = nlp_parameters(boat, sea, config, OBJ_SCALE[("consistent", config.objective)])
     thrust_lb = 0.0 if config.objective == "speed" else -np.inf
-    nlp = get_nlp(model, ((config.intervals, None),), config.degree, config.scheme,
-                  config.objective, False)
     rule = PhaseSchedule.paper_rule()
     guess = _guess_from_state(base_state, rule) if base_state is not None else \
         analytic_guess(boat, sea, speed0, boat.tank.stiffness, boat.tank.nozzle_radius, rule)
     bnds = bounds_and_guess(nlp, design, guess)
-    warm = None
-    if warm_start is not None and warm_start.warm.get("relaxed_nlp") is nlp:
-        warm = warm_start.warm["relaxed"]
     sol = run(nlp, p, bnds, config, thrust_lb, warm)
     sols = [sol]
+    discarded: list[Solution] = []  # warm polish attempts given up (counted in the totals)
     ev = nlp.evaluate(sol.x, p)
     relaxed_obj = ev["objective"]
     res_nlp, res_sol, res_ev = nlp, sol, ev
@@ -306,30 +353,30 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
     if sol.success and config.bangbang:
         timing = bb.timing_from_relaxed(ev["start_u"].T)
         stages, durs = bb.stages_from_timing(timing, config.intervals)
-        pnlp = get_nlp(model, stages, config.degree, config.scheme, config.objective, True)
+        pnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
+        stages = pnlp.stages  # a cached mesh of the same stage sequence may be reused
         gfn = _guess_from_eval(ev, model.state_names, True)
         x_sp = sol.x[[nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
         pdesign = Design(float(x_sp[0]), float(x_sp[1] * CT_UNIT), float(x_sp[2]),
                          design.speed_bounds, design.c_t_bounds, design.radius_bounds)
-        pwarm = None
+        duals = None  # multipliers of a solve of this same polish NLP (a neighbour's)
         if warm_start is not None and warm_start.warm.get("polish_nlp") is pnlp:
-            pwarm = warm_start.warm["polish"]
+            duals = warm_start.warm["polish"]
         window = POLISH_WINDOW / config.intervals
         for _ in range(POLISH_ROUNDS):
             pb = bounds_and_guess(pnlp, pdesign, gfn, durs, duration_window=window)
-            psol = run(pnlp, p, pb, config, thrust_lb, pwarm, fill=False)
+            psol = _polish_solve(pnlp, p, pb, config, thrust_lb, duals, discarded)
             sols.append(psol)
             pev = pnlp.evaluate(psol.x, p)
             new = pev["durations"]
             if not psol.success or not _at_window(new, pb, pnlp):
                 break
             # a switch hit the edge of its window: re-centre there and solve again
-            durs, pwarm = new, psol
+            durs, duals = new, psol
             gfn = _guess_from_eval(pev, model.state_names, True)
             xs_ = psol.x[[pnlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
             pdesign = Design(float(xs_[0]), float(xs_[1] * CT_UNIT), float(xs_[2]),
                              design.speed_bounds, design.c_t_bounds, design.radius_bounds)
-            pwarm = None
         res_nlp, res_sol, res_ev = pnlp, psol, pev
         warm_out.update(polish_nlp=pnlp, polish=psol)
         final_timing = bb.timing_from_stages(stages, res_ev["durations"])
@@ -337,7 +384,7 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
         final_timing = bb.timing_from_relaxed(ev["start_u"].T)
     else:
         final_timing = None
-    solver = _merge_solver(sols)
+    solver = _merge_solver(sols, discarded)
     success = all(s.success for s in sols)
     xs = res_sol.x[[res_nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
     speed = float(xs[0])

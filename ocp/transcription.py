@@ -276,13 +276,53 @@ class PeriodicNlp:
 
 _CACHE: dict[tuple, PeriodicNlp] = {}
 
+#: A cached switching-time NLP is reused for a new timing with the same sequence of stage
+#: openings when no stage's interval count differs by more than this fraction (at least one
+#: interval) from the count the new timing would get: building it and creating IPOPT cost ~1 s,
+#: the mesh difference is far below the collocation error of the polish.
+MESH_REUSE_FRACTION = 0.2
+
+
+def _key(model: PointModel, stages, degree, scheme, objective, free_durations) -> tuple:
+    b = model.boat
+    return (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, model.variant,
+            stages, degree, scheme, objective, free_durations)
+
 
 def get_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, scheme: str,
             objective: str, free_durations: bool) -> PeriodicNlp:
     """The NLP of this structure, built on first use and cached."""
-    b = model.boat
-    key = (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, model.variant,
-           stages, degree, scheme, objective, free_durations)
+    key = _key(model, stages, degree, scheme, objective, free_durations)
     if key not in _CACHE:
         _CACHE[key] = PeriodicNlp(model, stages, degree, scheme, objective, free_durations)
     return _CACHE[key]
+
+
+def cached_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, scheme: str,
+               objective: str, free_durations: bool) -> PeriodicNlp | None:
+    """The NLP of this structure if it has been built in this process, else None."""
+    return _CACHE.get(_key(model, stages, degree, scheme, objective, free_durations))
+
+
+def get_polish_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, scheme: str,
+                   objective: str, fraction: float = MESH_REUSE_FRACTION) -> PeriodicNlp:
+    """The switching-time NLP (free stage durations) for ``stages``: the cached one with the
+    same openings per stage whose interval counts are closest to ``stages``' (each within
+    ``fraction`` of the wanted count, at least one interval), else a new one."""
+    exact = _key(model, stages, degree, scheme, objective, True)
+    if exact in _CACHE:
+        return _CACHE[exact]
+    want = [n for n, _ in stages]
+    pattern = tuple(u for _, u in stages)
+    best, best_dev = None, math.inf
+    for key, nlp in _CACHE.items():
+        if key[:6] != exact[:6] or key[7:] != exact[7:] or len(key[6]) != len(stages) \
+                or tuple(u for _, u in key[6]) != pattern:
+            continue
+        have = [n for n, _ in key[6]]
+        if all(abs(h - w) <= max(1.0, fraction * w) for h, w in zip(have, want)):
+            dev = sum(abs(h - w) for h, w in zip(have, want))
+            if dev < best_dev:
+                best, best_dev = nlp, dev
+    return best if best is not None else get_nlp(model, stages, degree, scheme, objective,
+                                                 True)

@@ -47,24 +47,36 @@ def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
 
 def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str]:
     """The simulator's cruise speed nearest the predicted ``u`` (m/s): the root of
-    mean T(U) - R(U) bracketed within +-20 % of u (Brent), else the lowest root."""
+    mean T(U) - R(U) bracketed between u (where it is ``net_u``) and u (1 +- frac) for frac
+    = 0.001 %, 0.1 %, 2 %, 20 % (Brent), else the lowest root. Brent's method runs on
+    sgn(T) sqrt|T| - sqrt(R): the same roots and signs, almost linear in U."""
     from scipy.optimize import brentq
 
-    from simulation.consistent import cruise_speed, periodic_steady_state
+    from simulation.consistent import periodic_steady_state
 
-    def net(v: float) -> float:
-        st = periodic_steady_state(pair.boat, pair.sea, v, pair.schedule)
-        return st.means["thrust"] - float(resistance(pair.boat, v))
+    from .optimize import rule_cruise_speed
 
-    for frac in (0.02, 0.2):
-        lo, hi = u * (1.0 - frac), u * (1.0 + frac)
+    def root_fn(v: float) -> float:
+        # means are exact quadratures: a coarse sample grid is enough here
+        st = periodic_steady_state(pair.boat, pair.sea, v, pair.schedule, samples=16)
+        t, r = st.means["thrust"], float(resistance(pair.boat, v))
+        return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(max(r, 0.0))
+
+    if net_u == 0.0:
+        return float(u), "bracketed"
+    r_u = float(resistance(pair.boat, u))
+    t_u = net_u + r_u
+    f_u = math.copysign(math.sqrt(abs(t_u)), t_u) - math.sqrt(max(r_u, 0.0))
+    for frac in (1e-5, 1e-3, 0.02, 0.2):
+        v = u * (1.0 + frac) if net_u > 0.0 else u * (1.0 - frac)
         try:
-            nlo, nhi = net(lo), net(hi)
+            f_v = root_fn(v)
         except Exception:  # noqa: BLE001 - an unreachable speed is just no bracket
             continue
-        if nlo > 0.0 > nhi:
-            return float(brentq(net, lo, hi, xtol=1e-9 * u, rtol=1e-10)), "bracketed"
-    return float(cruise_speed(pair.boat, pair.sea, pair.schedule).speed), "lowest root"
+        if f_v * f_u < 0.0 or f_v == 0.0:
+            lo, hi = sorted((u, v))
+            return float(brentq(root_fn, lo, hi, xtol=1e-8 * u, rtol=1e-10)), "bracketed"
+    return float(rule_cruise_speed(pair.boat, pair.sea, pair.schedule)[0]), "lowest root"
 
 
 def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) -> dict:
@@ -123,7 +135,7 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
 def verify_paper(pair: SchedulePair, tolerance: float) -> dict:
     """Checks of a paper-variant schedule (crest-mean V_drag and F_r, exact evaluation)."""
     from .paper_eval import crest_mean_drag_speed, crest_mean_jet_force
-    d, m = pair.data, pair.data["metrics"]
+    m = pair.data["metrics"]
     area = float(m["drag_area_m2"])
     v = crest_mean_drag_speed(pair.boat, pair.sea, pair.encounter_speed, area, pair.schedule)
     f = crest_mean_jet_force(pair.boat, pair.sea, pair.encounter_speed, area, pair.schedule)

@@ -296,40 +296,51 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
         x = initial_state(boat, sea, speed, z)
         return float(period_map(x)[2] - z)
 
-    def iterate(x: np.ndarray, n: int) -> tuple[np.ndarray, float]:
-        """Up to ``n`` plain periods from ``x``; (state at the last period start, residual)."""
-        res = math.inf
-        for _ in range(n):
-            x_end = period_map(x)
+    def iterate(x: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """Up to ``n`` plain periods from ``x``: (last period's start, its end, residual)."""
+        x_end, res = period_map(x), math.inf
+        for i in range(n):
             res = _residual(sea, boat, speed, x, x_end)
-            if res < tol:
+            if res < tol or i == n - 1:
                 break
             x = x_end.copy()
             x[3], x[5:] = 0.0, 0.0
-        return x, res
+            x_end = period_map(x)
+        return x, x_end, res
 
     z0 = 0.5 * stroke if zt0 is None else float(zt0)
-    xa = initial_state(boat, sea, speed, z0)
-    d0 = drift(z0)
-    if abs(d0) / stroke >= tol:
+    xa, x_end, res = iterate(initial_state(boat, sea, speed, z0), 1)
+    if res >= tol and abs(x_end[2] - z0) / stroke >= tol:
+        d0 = x_end[2] - z0
         edge = stroke if d0 > 0 else 0.0
-        xa, res = iterate(initial_state(boat, sea, speed, edge), 6)
+        xa, x_end, res = iterate(initial_state(boat, sea, speed, edge), 6)
         if res >= tol:  # the orbit does not touch the stop: an interior fixed point
             d_edge = drift(edge)
             if d_edge * d0 < 0:
                 lo, hi = sorted((z0, edge))
                 z0 = brentq(drift, lo, hi, xtol=tol * stroke * 1e-2, rtol=1e-12)
-                xa = initial_state(boat, sea, speed, z0)
-    xa, _ = iterate(xa, max(max_periods - used[0], 1))
-    integ.segments.clear()
-    t_eval = np.linspace(0.0, period, samples + 1)
-    x_end, ts, out = _sampled_run(integ, xa, period, t_eval)
-    x_end[3] = TWO_PI
+                xa, x_end, res = iterate(initial_state(boat, sea, speed, z0), 1)
+    if res >= tol:
+        xa, x_end, res = iterate(xa if res == math.inf else _restart(x_end),
+                                 max(max_periods - used[0], 1))
+    out: dict[str, np.ndarray] = {}
+    ts = np.zeros(0)
+    if samples > 0:  # the converged period once more, sampled (same start, same orbit)
+        integ.segments.clear()
+        x_end, ts, out = _sampled_run(integ, xa, period, np.linspace(0.0, period, samples + 1))
+        x_end[3] = TWO_PI
+        res = _residual(sea, boat, speed, xa, x_end)
     means = _quadrature_means(xa, x_end, period)
     audit = _audit(boat, means, xa[2], x_end[2], period)
-    res_last = _residual(sea, boat, speed, xa, x_end)
-    return PeriodicState(speed, period, ts, out, means, audit, bool(res_last < tol), res_last,
-                         used[0] + 1, x_end)
+    return PeriodicState(speed, period, ts, out, means, audit, bool(res < tol), res,
+                         used[0] + (samples > 0), x_end)
+
+
+def _restart(x_end: np.ndarray) -> np.ndarray:
+    """A period's end state as the next period's start (phase and quadratures reset)."""
+    x = x_end.copy()
+    x[3], x[5:] = 0.0, 0.0
+    return x
 
 
 @dataclass
@@ -344,31 +355,44 @@ class CruiseResult:
 
 
 def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
-                 zt0: float | None = None, xtol: float = 1e-6, max_speed: float = 30.0
-                 ) -> CruiseResult:
-    """Solve mean T(U) = R(U) for U (m/s) with omega_e evaluated at U (Brent's method).
+                 zt0: float | None = None, xtol: float = 1e-6, max_speed: float = 30.0,
+                 samples: int = 400) -> CruiseResult:
+    """Solve mean T(U) = R(U) for U (m/s) with omega_e evaluated at U.
 
-    Returns speed 0 if the schedule gives no positive net thrust even at rest.
+    Bracket: 1e-4 m/s, then 0.5 m/s doubled until the net thrust is negative (the lowest root
+    found that way). Brent's method runs on sgn(T) sqrt|T| - sqrt(R), which has the same roots
+    and signs as T - R but is nearly linear in U (T varies slowly, R ~ U^2), so it takes a
+    few periodic states. Returns speed 0 if the schedule gives no positive net thrust even at
+    rest. ``samples`` is passed to :func:`periodic_steady_state` (0: means only).
     """
     schedule = schedule or PhaseSchedule.paper_rule()
     cache: dict[float, PeriodicState] = {}
 
+    def state(u: float) -> PeriodicState:
+        if u not in cache:
+            cache[u] = periodic_steady_state(boat, sea, u, schedule, zt0, samples=samples)
+        return cache[u]
+
     def net(u: float) -> float:
-        st = periodic_steady_state(boat, sea, u, schedule, zt0)
-        cache[u] = st
-        return st.means["thrust"] - st.means["resistance"]
+        m = state(u).means
+        return m["thrust"] - m["resistance"]
+
+    def root_fn(u: float) -> float:
+        m = state(u).means
+        t, r = m["thrust"], max(m["resistance"], 0.0)
+        return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(r)
 
     lo = 1e-4
     if net(lo) <= 0.0:
-        st = cache[lo]
+        st = state(lo)
         return CruiseResult(0.0, st.means["thrust"], 0.0, st, len(cache))
     hi = 0.5
     while net(hi) > 0.0:
         lo, hi = hi, 2.0 * hi
         if hi > max_speed:
             raise RuntimeError(f"no cruise speed below {max_speed} m/s")
-    u = brentq(net, lo, hi, xtol=xtol, rtol=1e-10)
-    st = cache.get(u) or periodic_steady_state(boat, sea, u, schedule, zt0)
+    u = float(brentq(root_fn, lo, hi, xtol=xtol, rtol=1e-10))
+    st = state(u)
     return CruiseResult(u, st.means["thrust"], st.means["resistance"], st, len(cache))
 
 
