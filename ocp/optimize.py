@@ -215,10 +215,11 @@ WARM_POLISH_MAX_ITER = 40
 def _polish_solve(pnlp: PeriodicNlp, p: np.ndarray, bounds, config: OcpConfig,
                   thrust_lb: float, duals: Solution | None,
                   discarded: list[Solution]) -> Solution:
-    """One switching-time solve from the primal guess in ``bounds``. With ``duals`` (a
-    solution of this NLP for a nearby sea state or window) IPOPT starts warm from that guess
-    and those multipliers, within :data:`WARM_POLISH_MAX_ITER` iterations; if that does not
-    converge (appended to ``discarded``) or there are no duals, it solves cold."""
+    """One switching-time solve from the primal guess in ``bounds``. With ``duals`` (the
+    relaxed optimum's multipliers mapped onto this mesh, :func:`_mapped_duals`, or the previous
+    window's polish) IPOPT starts warm from that guess and those multipliers, within
+    :data:`WARM_POLISH_MAX_ITER` iterations; if that does not converge (appended to
+    ``discarded``) or there are no duals, it solves cold."""
     if duals is not None and duals.lam_x.shape == bounds[2].shape:
         from dataclasses import replace
         cap = min(WARM_POLISH_MAX_ITER, config.max_iter)
@@ -228,6 +229,42 @@ def _polish_solve(pnlp: PeriodicNlp, p: np.ndarray, bounds, config: OcpConfig,
             return trial
         discarded.append(trial)
     return run(pnlp, p, bounds, config, thrust_lb, None, fill=False)
+
+
+def _interval_map(nlp: PeriodicNlp, pnlp: PeriodicNlp, durations: np.ndarray) -> np.ndarray:
+    """For each interval of the polish mesh (stage durations ``durations``), the interval of
+    the uniform relaxed mesh that contains its midpoint."""
+    from .solve import grid_tau
+    starts, _ = grid_tau(pnlp, durations)
+    ends = np.append(starts[1:], 1.0)
+    n = sum(k for k, _ in nlp.stages)
+    return np.clip(np.floor(0.5 * (starts + ends) * n).astype(int), 0, n - 1)
+
+
+def _mapped_duals(nlp: PeriodicNlp, sol: Solution, pnlp: PeriodicNlp, durations: np.ndarray
+                  ) -> Solution:
+    """The relaxed optimum's multipliers carried onto the polish NLP interval by interval
+    (the two share every constraint but the openings, which the polish fixes); the stage
+    durations and their sum get zero multipliers."""
+    from dataclasses import replace
+    jmap = _interval_map(nlp, pnlp, durations)
+    d = nlp.degree
+    pmap = (jmap[:, None] * d + np.arange(d)[None, :]).ravel()  # collocation points
+    lam_x = np.zeros(pnlp.n_x)
+    for grp, rows in (("X", jmap), ("Xc", pmap), ("Z", pmap), ("S", jmap)):
+        dst, src = pnlp.index(grp), nlp.index(grp)
+        if dst.size:
+            lam_x[dst] = sol.lam_x[src[rows]]
+    for grp in ("speed", "ct", "radius"):
+        lam_x[pnlp.index(grp)] = sol.lam_x[nlp.index(grp)]
+    lam_g = np.zeros(len(pnlp._lbg))
+    for grp, rows in (("col", pmap), ("sum", jmap)):
+        lam_g[pnlp.g_index(grp)] = sol.lam_g[nlp.g_index(grp)[rows]]
+    cont_src = np.maximum(jmap[1:] - 1, 0)  # continuity into interval j is block j - 1
+    lam_g[pnlp.g_index("cont")] = sol.lam_g[nlp.g_index("cont")[cont_src]]
+    lam_g[pnlp.g_index("per")] = sol.lam_g[nlp.g_index("per")]
+    lam_g[pnlp.thrust_constraint_row] = sol.lam_g[nlp.thrust_constraint_row]
+    return replace(sol, lam_x=lam_x, lam_g=lam_g, extra={})
 
 
 def _design(boat: Boat, sea: SeaState, config: OcpConfig, speed: float, fixed_speed: bool
@@ -359,9 +396,9 @@ def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
         x_sp = sol.x[[nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
         pdesign = Design(float(x_sp[0]), float(x_sp[1] * CT_UNIT), float(x_sp[2]),
                          design.speed_bounds, design.c_t_bounds, design.radius_bounds)
-        duals = None  # multipliers of a solve of this same polish NLP (a neighbour's)
-        if warm_start is not None and warm_start.warm.get("polish_nlp") is pnlp:
-            duals = warm_start.warm["polish"]
+        # the relaxed optimum's own multipliers, carried onto the polish mesh (fewer
+        # iterations than a neighbour's polish multipliers, and available for every NLP)
+        duals = _mapped_duals(nlp, sol, pnlp, durs)
         window = POLISH_WINDOW / config.intervals
         for _ in range(POLISH_ROUNDS):
             pb = bounds_and_guess(pnlp, pdesign, gfn, durs, duration_window=window)

@@ -66,6 +66,7 @@ class PeriodicNlp:
         self.objective, self.free_durations = objective, free_durations
         self.col = col = collocation(degree, scheme)
         self._groups: dict[str, list[np.ndarray]] = {}
+        self._g_groups: dict[str, list[np.ndarray]] = {}
         self._syms: list[ca.SX] = []
         self._n = 0
         p = ca.SX.sym("p", len(PARAM_NAMES))
@@ -95,6 +96,7 @@ class PeriodicNlp:
                     x_first = xk
                 else:
                     g.append(x_prev_end - xk)
+                    self._grow("cont", len(lbg), nx)
                     lbg += [0.0] * nx
                     ubg += [0.0] * nx
                 uk = self._add("U", model.n_u) if fixed_u is None else ca.DM(fixed_u)
@@ -112,6 +114,7 @@ class PeriodicNlp:
                                                   speed, uk, ct, radius, p)
                     xp = sum(col.C[r, j] * xs[r] for r in range(degree + 1))
                     g.append(xp - h * period * xdot)
+                    self._grow("col", len(lbg), nx + nz)
                     lbg += [0.0] * nx
                     ubg += [0.0] * nx
                     if nz:
@@ -131,11 +134,13 @@ class PeriodicNlp:
                 thrust_k = sum(pts_w[-degree + j] * pts_y[-degree + j][i_thrust]
                                for j in range(degree))
                 g.append(sk - s_prev - thrust_k * THRUST_SCALE)
+                self._grow("sum", len(lbg), 1)
                 lbg.append(0.0)
                 ubg.append(0.0)
                 s_prev = sk
             tau0 = tau0 + dur[s]
         g.append(x_prev_end - x_first)  # periodicity
+        self._grow("per", len(lbg), nx)
         lbg += [0.0] * nx
         ubg += [0.0] * nx
         if free_durations:
@@ -195,6 +200,16 @@ class PeriodicNlp:
         self._n += size
         return sym
 
+    def _grow(self, group: str, start: int, size: int) -> None:
+        self._g_groups.setdefault(group, []).append(np.arange(start, start + size))
+
+    def g_index(self, group: str) -> np.ndarray:
+        """Constraint rows of a group, one row per block: 'cont' (continuity, intervals 2..n),
+        'col' (collocation equations and algebraic residuals per collocation point), 'sum'
+        (running thrust sum per interval), 'per' (periodicity)."""
+        blocks = self._g_groups.get(group, [])
+        return np.array(blocks, dtype=int) if blocks else np.zeros((0, 0), dtype=int)
+
     def _interval_stage(self) -> list[int]:
         return [s for s, (n, _) in enumerate(self.stages) for _ in range(n)]
 
@@ -227,6 +242,10 @@ class PeriodicNlp:
                              "ipopt.warm_start_slack_bound_push": push,
                              "ipopt.warm_start_slack_bound_frac": push,
                              "ipopt.warm_start_mult_bound_push": push})
+                if self.free_durations:
+                    # a polish starts next to its optimum (the relaxed one's multipliers):
+                    # no switch to the monotone mu mode, which was seen to stall there
+                    opts["ipopt.adaptive_mu_globalization"] = "never-monotone-mode"
             self._solvers[key] = ca.nlpsol("ocp", "ipopt", self._nlp, opts)
         return self._solvers[key]
 

@@ -31,15 +31,15 @@ PLOTS = False
 
 @dataclass
 class WarmStart:
-    """Picklable warm start: the relaxed solution of a neighbour (x, multipliers) and, when it
-    was polished, its polish solution and stage structure (whose multipliers seed the polish
-    of a sea state that gets the same switching-time NLP in the same process)."""
+    """Picklable warm start: the relaxed solution of a neighbour (x, multipliers). The polish
+    is warm-started from the sea state's own relaxed optimum, so ``polish`` and
+    ``polish_stages`` stay None (kept so that stored warm starts still load)."""
 
     key: str
     nlp_signature: tuple
     relaxed: Any  #: ocp.transcription.Solution without its 'extra'
-    polish: Any = None  #: ocp.transcription.Solution of the last polish round, or None
-    polish_stages: tuple | None = None  #: stages of that polish NLP
+    polish: Any = None  #: unused (always None)
+    polish_stages: tuple | None = None  #: unused (always None)
 
 
 def boat_for(point: SeaPoint, study: Study) -> Boat:
@@ -65,32 +65,24 @@ def _signature(config) -> tuple:
 class _WarmShim:
     """Looks like an OptimizationResult to :func:`ocp.optimize.optimize` (its ``warm``)."""
 
-    def __init__(self, boat: Boat, config, relaxed: Any, polish: Any = None,
-                 polish_stages: tuple | None = None) -> None:
+    def __init__(self, boat: Boat, config, relaxed: Any) -> None:
         from ocp.points import point_model
-        from ocp.transcription import cached_nlp, get_nlp
+        from ocp.transcription import get_nlp
         model = point_model(boat, config.variant)
         nlp = get_nlp(model, ((config.intervals, None),), config.degree, config.scheme,
                       config.objective, False)
         self.warm = {"relaxed_nlp": nlp, "relaxed": relaxed}
-        if polish is not None and polish_stages is not None:
-            # only a polish NLP this process has already built (never built for a warm start)
-            pnlp = cached_nlp(model, polish_stages, config.degree, config.scheme,
-                              config.objective, True)
-            if pnlp is not None:
-                self.warm.update(polish_nlp=pnlp, polish=polish)
 
 
 def _warm_for(task: Task, boat: Boat, config) -> Any:
     """The warm start from a neighbour: its relaxed solution (x and multipliers) for the
-    relaxed NLP; for the polish only its multipliers (the polish starts from this sea state's
-    own relaxed optimum; a neighbour's polish point as well was seen to stall IPOPT)."""
+    relaxed NLP. The polish needs nothing from the neighbour: it starts from this sea state's
+    own relaxed optimum and that optimum's multipliers."""
     w = task.warm_start
     if not isinstance(w, WarmStart) or w.nlp_signature != _signature(config) \
             or config.variant != "consistent":
         return None
-    return _WarmShim(boat, config, w.relaxed, getattr(w, "polish", None),
-                     getattr(w, "polish_stages", None))
+    return _WarmShim(boat, config, w.relaxed)
 
 
 def _export_warm(key: str, result: Any, config) -> WarmStart | None:
@@ -105,10 +97,7 @@ def _export_warm(key: str, result: Any, config) -> WarmStart | None:
             return replace(s, extra={})
         except TypeError:
             return s
-    polish, pnlp = warm.get("polish"), warm.get("polish_nlp")
-    return WarmStart(key, _signature(config), strip(sol),
-                     strip(polish) if polish is not None else None,
-                     tuple(pnlp.stages) if polish is not None and pnlp is not None else None)
+    return WarmStart(key, _signature(config), strip(sol))
 
 
 def _bound(boat: Boat, sea: SeaState, study: Study, achieved_speed: float) -> dict:
