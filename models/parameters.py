@@ -124,6 +124,11 @@ class Boat:
 BREAKING_STEEPNESS = 0.1412
 
 
+def deep_water_wavelength(frequency_hz: float, gravity: float = Water.gravity) -> float:
+    """lambda = g / (2 pi f^2) = 2 pi / k with k = omega^2 / g, m."""
+    return gravity / (2.0 * math.pi * frequency_hz**2)
+
+
 @dataclass(frozen=True)
 class SeaState:
     """A regular deep-water wave: height H (m), frequency f (Hz), heading (deg, 180 = head seas).
@@ -167,7 +172,7 @@ class SeaState:
     @property
     def wavelength(self) -> float:
         """lambda = 2 pi / k, m."""
-        return 2.0 * math.pi / self.wavenumber
+        return deep_water_wavelength(self.frequency_hz, self.gravity)
 
     @property
     def steepness(self) -> float:

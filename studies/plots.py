@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from models.parameters import BREAKING_STEEPNESS, deep_water_wavelength
+
 #: (column, title, unit, scale) of each heat map; file name = column + ".png"
 MAPS = (
     ("cruise_speed_m_s", "optimal cruise speed", "m/s", 1.0),
@@ -73,7 +75,8 @@ def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -
                     ax.text(t, h, "x", ha="center", va="center", color="0.3", fontsize=8)
         # breaking limit H = 0.1412 g T^2 / 2 pi
         tt = np.linspace(et[0], et[-1], 100)
-        ax.plot(tt, 0.1412 * 9.81 * tt**2 / (2 * math.pi), "r--", lw=1, label="breaking limit")
+        ax.plot(tt, BREAKING_STEEPNESS * deep_water_wavelength(1.0 / tt), "r--", lw=1,
+                label="breaking limit")
         ax.set_xlim(et[0], et[-1])
         ax.set_ylim(eh[0], eh[-1])
         ax.legend(loc="lower right", fontsize=8)

@@ -35,7 +35,7 @@ from typing import Any, Callable
 from models import VARIANTS
 from models.errors import InputError
 from models.paper_cases import PAPER_CASES
-from models.parameters import BREAKING_STEEPNESS, Tank
+from models.parameters import BREAKING_STEEPNESS, Tank, deep_water_wavelength
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -82,8 +82,8 @@ class SeaPoint:
 
     @property
     def wavelength_m(self) -> float:
-        """Deep-water wavelength g T^2 / 2 pi with g = 9.81, m."""
-        return 9.81 / (2.0 * math.pi * self.frequency_hz**2)
+        """Deep-water wavelength g T^2 / 2 pi, m (:func:`models.parameters.deep_water_wavelength`)."""
+        return deep_water_wavelength(self.frequency_hz)
 
     @property
     def breaking(self) -> bool:
