@@ -24,8 +24,13 @@ def heave_transfer(hull: Hull, omega_e: float) -> complex:
     return (c - a * w**2 + 1j * b * w) / (c - (m + a) * w**2 + 1j * b * w)
 
 
+def heave_phasor(hull: Hull, amplitude: float, omega_e: float) -> complex:
+    """Complex heave amplitude H A0 (m): z = Im(H A0 e^{i theta}) in steady state."""
+    return heave_transfer(hull, omega_e) * amplitude
+
+
 def steady_heave(hull: Hull, amplitude: float, omega_e: float, theta):
     """(z, z', z'') of the harmonic steady state z = Im(H A0 e^{i theta}); m, m/s, m/s^2."""
-    h = heave_transfer(hull, omega_e) * amplitude
+    h = heave_phasor(hull, amplitude, omega_e)
     e = np.exp(1j * np.asarray(theta, dtype=float))
     return (np.imag(h * e), np.imag(1j * omega_e * h * e), np.imag(-(omega_e**2) * h * e))

@@ -13,6 +13,7 @@ import casadi as ca
 from models import Boat
 from models.dynamics import CONSISTENT_OUTPUTS, consistent_model, paper_model
 from models.tank import smooth_pos
+from models.waves import encounter_frequency
 
 #: NLP parameters: sea state, fixed tank data, smoothing width, objective scaling, penalties.
 PARAM_NAMES = ("A0", "omega", "k", "cos_phi", "b_t", "C_dis", "A_in_fixed", "inlet_tied",
@@ -31,8 +32,8 @@ def sea_of(p):
 
 
 def omega_e_of(p, speed):
-    """Encounter frequency omega - k U cos(phi), rad/s."""
-    return p[PI("omega")] - p[PI("k")] * speed * p[PI("cos_phi")]
+    """Encounter frequency omega - k U cos(phi), rad/s (:func:`models.waves.encounter_frequency`)."""
+    return encounter_frequency(p[PI("omega")], p[PI("k")], speed, p[PI("cos_phi")])
 
 
 @dataclass(frozen=True)

@@ -92,3 +92,19 @@ def _compiled_call(f: ca.Function, cc: str) -> Callable[..., np.ndarray]:
 
     call._keepalive = (dll, ins, outs, arg, res, iw, w)  # type: ignore[attr-defined]
     return call
+
+
+def augmented_rhs(name: str, n_state: int, n_param: int, rhs: Callable, outputs: tuple[str, ...],
+                  quadratures: tuple[str, ...]) -> tuple[Callable, Callable]:
+    """Compiled (state + quadratures derivative, net plate force) of (xa, packed params).
+
+    ``rhs(x, prm) -> (xdot, y)`` evaluates a model Function on the packed parameters; y is
+    ordered as ``outputs``; the quadratures integrate the named outputs exactly.
+    """
+    xa = ca.SX.sym("xa", n_state + len(quadratures))
+    prm = ca.SX.sym("prm", n_param)
+    xdot, y = rhs(xa[:n_state], prm)
+    q = ca.vertcat(*[y[outputs.index(n)] for n in quadratures])
+    f = ca.Function(f"{name}_aug", [xa, prm], [ca.vertcat(xdot, q)])
+    fnet = ca.Function(f"{name}_fnet", [xa, prm], [y[outputs.index("F_net")]])
+    return compile_function(f), compile_function(fnet)

@@ -19,7 +19,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable
 
-import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
@@ -31,7 +30,7 @@ from models.errors import InputError
 from models.hull import steady_heave
 from models.parameters import Boat, SeaState
 
-from .compiled import compile_function
+from .compiled import augmented_rhs
 from .result import SimulationResult
 from .valves import TWO_PI, PhaseSchedule
 
@@ -47,13 +46,8 @@ RTOL, ATOL = 1e-9, 1e-12
 def _compiled(model: ConsistentModel) -> tuple[Callable, Callable]:
     """Compiled (augmented rhs, net plate force) of (xa, packed params), params =
     [u(2), sea(4), design(5), blocked, surge]."""
-    xa = ca.SX.sym("xa", 5 + len(QUADRATURES))
-    prm = ca.SX.sym("prm", 13)
-    xdot, y = model.rhs(xa[:5], prm[0:2], prm[2:6], prm[6:11], prm[11], prm[12])
-    q = ca.vertcat(*[y[CONSISTENT_OUTPUTS.index(n)] for n in QUADRATURES])
-    f = ca.Function("aug", [xa, prm], [ca.vertcat(xdot, q)])
-    fnet = ca.Function("fnet", [xa, prm], [y[CONSISTENT_OUTPUTS.index("F_net")]])
-    return compile_function(f), compile_function(fnet)
+    return augmented_rhs("consistent", 5, 13, lambda x, p: model.rhs(
+        x, p[0:2], p[2:6], p[6:11], p[11], p[12]), CONSISTENT_OUTPUTS, QUADRATURES)
 
 
 @dataclass

@@ -15,7 +15,6 @@ from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from typing import Callable
 
-import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -25,7 +24,7 @@ from models.errors import InputError, require_positive
 from models.hull import steady_heave
 from models.parameters import Boat, SeaState, knots_to_m_s
 
-from .compiled import compile_function
+from .compiled import augmented_rhs
 from .paper_reading import OPTIONS, PaperReading, alternatives  # noqa: F401 (re-export)
 from .result import SimulationResult
 from .valves import PhaseSchedule
@@ -76,14 +75,9 @@ class PaperResult(SimulationResult):
 def _compiled(model: PaperModel) -> tuple[Callable, Callable]:
     """Compiled (augmented rhs, F_net) of (x + quadratures, packed params :data:`N_PARAMS`),
     each returning a 1-D array (see :mod:`simulation.compiled`)."""
-    xa = ca.SX.sym("xa", 4 + len(QUADRATURES))
-    p = ca.SX.sym("p", N_PARAMS)
-    xdot, y = model.rhs(xa[:4], p[0], p[1], p[2], p[3], p[4:8], p[8:13], p[13], p[14], p[15],
-                        p[16])
-    q = ca.vertcat(*[y[PAPER_OUTPUTS.index(n)] for n in QUADRATURES])
-    f = ca.Function("paper_aug", [xa, p], [ca.vertcat(xdot, q)])
-    fnet = ca.Function("paper_fnet", [xa, p], [y[PAPER_OUTPUTS.index("F_net")]])
-    return compile_function(f), compile_function(fnet)
+    return augmented_rhs("paper", 4, N_PARAMS, lambda x, p: model.rhs(
+        x, p[0], p[1], p[2], p[3], p[4:8], p[8:13], p[13], p[14], p[15], p[16]),
+        PAPER_OUTPUTS, QUADRATURES)
 
 
 @dataclass

@@ -44,7 +44,7 @@ from functools import lru_cache
 import cvxpy as cp
 import numpy as np
 
-from models.hull import heave_transfer
+from models.hull import heave_phasor
 from models.parameters import Boat, SeaState
 from models.resistance import resistance
 
@@ -93,7 +93,7 @@ def plate_force_extrema(boat: Boat, sea: SeaState, speed: float, n: int = N_CELL
                         ) -> tuple[np.ndarray, np.ndarray, float]:
     """(max F_w, min F_w) per phase cell (N) and the encounter period (s) at ``speed`` (m/s)."""
     we = sea.encounter_frequency(speed)
-    c = -boat.hull.mass * we**2 * heave_transfer(boat.hull, we) * sea.amplitude
+    c = -boat.hull.mass * we**2 * heave_phasor(boat.hull, sea.amplitude, we)  # m z''
     amp, psi = abs(c), math.atan2(c.imag, c.real)
     edges = 2 * math.pi * np.arange(n + 1) / n + psi
     hi, lo = _sin_extrema(edges[:-1], edges[1:])
