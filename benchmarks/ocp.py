@@ -12,15 +12,13 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from models import PAPER_CASES, SeaState  # noqa: E402
-from ocp.config import OcpConfig  # noqa: E402
-from ocp.optimize import optimize  # noqa: E402
-from ocp.points import point_model  # noqa: E402
-from ocp.solve import Design, analytic_guess, bounds_and_guess, nlp_parameters, run  # noqa: E402
-from ocp.transcription import PeriodicNlp  # noqa: E402
-from simulation.valves import PhaseSchedule  # noqa: E402
+from wave_actuator_ocp.models import PAPER_CASES, SeaState  # noqa: E402
+from wave_actuator_ocp.ocp.config import OcpConfig  # noqa: E402
+from wave_actuator_ocp.ocp.optimize import optimize  # noqa: E402
+from wave_actuator_ocp.ocp.points import point_model  # noqa: E402
+from wave_actuator_ocp.ocp.solve import Design, analytic_guess, bounds_and_guess, nlp_parameters, run  # noqa: E402
+from wave_actuator_ocp.ocp.transcription import PeriodicNlp  # noqa: E402
+from wave_actuator_ocp.simulation.valves import PhaseSchedule  # noqa: E402
 
 
 def timing_figures(repeats: int = 5) -> None:
@@ -67,8 +65,8 @@ def case_figures() -> None:
     """Every paper case: optimum, paper rule, relaxed / bang-bang / forward simulation."""
     import tempfile
 
-    from ocp.optimize import write_outputs
-    from ocp.verify import verify
+    from wave_actuator_ocp.ocp.optimize import write_outputs
+    from wave_actuator_ocp.ocp.verify import verify
     print("\ncase  U_opt (m/s)  paper rule  relaxed     bang-bang   simulated   rel.err   "
           "c_t    iter  IPOPT s  total s")
     for n, case in PAPER_CASES.items():

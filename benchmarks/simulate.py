@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import time
 
-from models import PAPER_CASES
+from wave_actuator_ocp.models import PAPER_CASES
 
 
 def _best(fn, repeat: int = 5) -> float:
@@ -23,7 +23,7 @@ def _best(fn, repeat: int = 5) -> float:
 def main() -> None:
     case = PAPER_CASES[2]
     boat, sea, u0 = case.boat(), case.sea_state, case.initial_speed
-    from simulation.consistent import periodic_steady_state, simulate
+    from wave_actuator_ocp.simulation.consistent import periodic_steady_state, simulate
     t = _best(lambda: simulate(boat, sea, speed=u0, duration=30.0))
     print(f"consistent, surge, 30 s of Case 2:        {t * 1e3:8.1f} ms")
     t = _best(lambda: simulate(boat, sea, speed=u0, hold_speed=True, duration=30.0))
@@ -31,7 +31,7 @@ def main() -> None:
     t = _best(lambda: periodic_steady_state(boat, sea, 0.6))
     print(f"consistent, periodic steady state:        {t * 1e3:8.1f} ms")
     try:
-        from simulation.paper import simulate_paper_cli
+        from wave_actuator_ocp.simulation.paper import simulate_paper_cli
     except ImportError:
         print("paper variant: not available")
         return

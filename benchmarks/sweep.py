@@ -15,11 +15,9 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from studies.matrix import SOLVED, read_matrix  # noqa: E402
-from studies.study import study_from_grid  # noqa: E402
-from studies.sweep import run_sweep  # noqa: E402
+from wave_actuator_ocp.studies.matrix import SOLVED, read_matrix  # noqa: E402
+from wave_actuator_ocp.studies.study import study_from_grid  # noqa: E402
+from wave_actuator_ocp.studies.sweep import run_sweep  # noqa: E402
 
 
 def _lin(a: float, b: float, n: int) -> list[float]:

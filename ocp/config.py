@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 
-from models.errors import InputError
+from wave_actuator_ocp.models.errors import InputError
 
 OBJECTIVES = ("speed", "thrust", "power")
 SCHEMES = ("radau", "legendre")

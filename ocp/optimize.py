@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from models import Boat, SeaState
-from models.dynamics import CONSISTENT_OUTPUTS
-from models.metrics import consistent_energy_audit, wave_power_figures
-from simulation.valves import TWO_PI, PhaseSchedule
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS
+from wave_actuator_ocp.models.metrics import consistent_energy_audit, wave_power_figures
+from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 from . import bangbang as bb
 from .config import OcpConfig
@@ -310,7 +310,7 @@ def rule_cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule,
                       xtol: float = 1e-6, max_speed: float = 30.0, samples: int = 400):
     """(cruise speed, periodic state there) of ``schedule`` by forward simulation
     (:func:`simulation.consistent.cruise_speed`)."""
-    from simulation.consistent import cruise_speed
+    from wave_actuator_ocp.simulation.consistent import cruise_speed
     cr = cruise_speed(boat, sea, schedule, xtol=xtol, max_speed=max_speed, samples=samples)
     return cr.speed, cr.state
 
@@ -319,7 +319,7 @@ def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig, warm: boo
     """Paper rule: cruise speed and the periodic state used as the initial guess (the
     forward simulation; the collocated paper rule if that fails). With ``warm`` the state is
     not the guess, and is sampled coarsely (:data:`WARM_BASELINE_SAMPLES`)."""
-    from simulation.consistent import periodic_steady_state
+    from wave_actuator_ocp.simulation.consistent import periodic_steady_state
     rule = PhaseSchedule.paper_rule()
     try:
         cr_speed, cr_state = rule_cruise_speed(

@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 
-from models import Boat, SeaState
-from models.dynamics import design_vector, paper_model, sea_vector
-from models.hull import steady_heave
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.dynamics import design_vector, paper_model, sea_vector
+from wave_actuator_ocp.models.hull import steady_heave
 
-from simulation.valves import PhaseSchedule
+from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 
 def paper_signals(boat: Boat, sea: SeaState, speed0: float, drag_area: float,

@@ -19,9 +19,9 @@ import math
 
 import numpy as np
 
-from models import Boat, SeaState
-from models.errors import InputError
-from simulation.valves import TWO_PI, PhaseSchedule
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 from .config import OcpConfig
 from .optimize import (DEFAULT_PAPER_SPEED, OBJ_SCALE, OptimizationResult, _design,
@@ -50,7 +50,7 @@ def optimize_paper(boat: Boat, sea: SeaState, config: OcpConfig,
     if config.objective == "power":
         raise InputError("objective", "speed or thrust for the paper variant (the plate on its "
                          "stop absorbs no power)", config.objective)
-    from simulation.paper_calibration import drag_area_for
+    from wave_actuator_ocp.simulation.paper_calibration import drag_area_for
     speed0 = DEFAULT_PAPER_SPEED if config.speed is None else config.speed
     area = drag_area_for(boat, speed0)
     model = point_model(boat, "paper")
@@ -83,7 +83,7 @@ def optimize_paper(boat: Boat, sea: SeaState, config: OcpConfig,
     theta = TWO_PI * tau
     gate, _ = schedule.sample(theta)
     sig = paper_signals(opt_boat, sea, speed0, area, theta, gate)
-    from models.hull import steady_heave
+    from wave_actuator_ocp.models.hull import steady_heave
     z, zd, _ = steady_heave(boat.hull, sea.amplitude, sea.encounter_frequency(speed0), theta)
     traj = {"time_s": tau * period, "phase_deg": np.degrees(theta), "z": z, "z_dot": zd,
             "gate": gate, **sig}

@@ -10,10 +10,10 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from models import Boat
-from models.dynamics import CONSISTENT_OUTPUTS, consistent_model, paper_model
-from models.tank import smooth_pos
-from models.waves import encounter_frequency
+from wave_actuator_ocp.models import Boat
+from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, consistent_model, paper_model
+from wave_actuator_ocp.models.tank import smooth_pos
+from wave_actuator_ocp.models.waves import encounter_frequency
 
 #: NLP parameters: sea state, fixed tank data, smoothing width, objective scaling, penalties.
 PARAM_NAMES = ("A0", "omega", "k", "cos_phi", "b_t", "C_dis", "A_in_fixed", "inlet_tied",

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simulation.valves import TWO_PI
+from wave_actuator_ocp.simulation.valves import TWO_PI
 
 from .schedule_io import _json_default, schedule_json, write_schedule
 

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from models import Boat, Hull, Resistance, SeaState, Water
-from models.errors import InputError, require_finite
-from simulation.valves import TWO_PI, PhaseSchedule
+from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
+from wave_actuator_ocp.models.errors import InputError, require_finite
+from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 CSV_NAME, JSON_NAME = "schedule.csv", "schedule.json"
 COLUMNS = ("time_s", "phase_deg", "outlet_open", "inlet_open")

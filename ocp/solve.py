@@ -6,9 +6,9 @@ from typing import Callable
 
 import numpy as np
 
-from models import Boat, SeaState
-from models.dynamics import consistent_model, sea_vector
-from models.hull import steady_heave
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.dynamics import consistent_model, sea_vector
+from wave_actuator_ocp.models.hull import steady_heave
 
 from .config import OcpConfig
 from .points import PARAM_NAMES
@@ -144,7 +144,7 @@ def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: 
     zt0 = 0.5 * boat.tank.stroke if zt_level is None else zt_level
     model = consistent_model(boat)
     b2 = boat.with_tank(stiffness=c_t, nozzle_radius=radius)
-    from models.dynamics import design_vector  # local: keeps the module import light
+    from wave_actuator_ocp.models.dynamics import design_vector  # local: keeps the module import light
     dv = design_vector(b2.tank)
     sv = sea_vector(sea)
 

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from models import Boat
-from models.resistance import resistance
+from wave_actuator_ocp.models import Boat
+from wave_actuator_ocp.models.resistance import resistance
 
 from .collocation import collocation
 from .points import PARAM_NAMES, PI, PointModel, omega_e_of

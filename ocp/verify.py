@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from models.resistance import resistance
+from wave_actuator_ocp.models.resistance import resistance
 
 from .schedule_io import SchedulePair, _json_default, read_schedule
 
@@ -27,7 +27,7 @@ def _rel(a: float, b: float) -> float:
 
 
 def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
-    from simulation.consistent import simulate
+    from wave_actuator_ocp.simulation.consistent import simulate
     r = float(resistance(pair.boat, max(target, 1e-3)))
     mass = pair.boat.hull.mass * (1.0 + pair.boat.resistance.surge_added_mass_fraction)
     tau = mass * max(target, 1e-3) / max(2.0 * r, 1e-9)  # linearised time constant, s
@@ -52,7 +52,7 @@ def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str
     sgn(T) sqrt|T| - sqrt(R): the same roots and signs, almost linear in U."""
     from scipy.optimize import brentq
 
-    from simulation.consistent import periodic_steady_state
+    from wave_actuator_ocp.simulation.consistent import periodic_steady_state
 
     from .optimize import rule_cruise_speed
 
@@ -81,7 +81,7 @@ def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str
 
 def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) -> dict:
     """Checks of a consistent-variant schedule."""
-    from simulation.consistent import periodic_steady_state
+    from wave_actuator_ocp.simulation.consistent import periodic_steady_state
     d, m = pair.data, pair.data["metrics"]
     objective = d.get("objective", "speed")
     u = pair.speed
@@ -153,7 +153,7 @@ def verify_paper(pair: SchedulePair, tolerance: float) -> dict:
 def _paper_simulation(pair: SchedulePair, area: float, tolerance: float) -> dict:
     """The paper simulator (its best reading gates the outlet on zeta > 0 and F_net > 0, the
     exported timing) run until the plate rests on its stop: the last crest's Mean V_drag."""
-    from simulation.paper import simulate_paper
+    from wave_actuator_ocp.simulation.paper import simulate_paper
     res = simulate_paper(pair.boat, pair.sea, speed0=pair.encounter_speed, duration=90.0,
                          drag_area=area)
     last = res.cycles[-1]
@@ -170,7 +170,7 @@ def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
     """Verify the pair in ``out_dir``; writes verification.json and (with ``plot``)
     verification.png."""
     if not (tolerance > 0.0 and math.isfinite(tolerance)):
-        from models.errors import InputError
+        from wave_actuator_ocp.models.errors import InputError
         raise InputError("tolerance", "> 0", tolerance)
     d = Path(out_dir)
     pair = read_schedule(d)

@@ -23,12 +23,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from models import metrics
-from models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel, consistent_model,
+from wave_actuator_ocp.models import metrics
+from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel, consistent_model,
                              design_vector, sea_vector)
-from models.errors import InputError
-from models.hull import steady_heave
-from models.parameters import Boat, SeaState
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.hull import steady_heave
+from wave_actuator_ocp.models.parameters import Boat, SeaState
 
 from .compiled import augmented_rhs
 from .result import SimulationResult

@@ -18,11 +18,11 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from models import metrics
-from models.dynamics import PAPER_OUTPUTS, PaperModel, design_vector, paper_model, sea_vector
-from models.errors import InputError, require_positive
-from models.hull import steady_heave
-from models.parameters import Boat, SeaState, knots_to_m_s
+from wave_actuator_ocp.models import metrics
+from wave_actuator_ocp.models.dynamics import PAPER_OUTPUTS, PaperModel, design_vector, paper_model, sea_vector
+from wave_actuator_ocp.models.errors import InputError, require_positive
+from wave_actuator_ocp.models.hull import steady_heave
+from wave_actuator_ocp.models.parameters import Boat, SeaState, knots_to_m_s
 
 from .compiled import augmented_rhs
 from .paper_reading import OPTIONS, PaperReading, alternatives  # noqa: F401 (re-export)

@@ -13,9 +13,9 @@ from functools import lru_cache
 
 from scipy.optimize import brentq
 
-from models.paper_cases import PAPER_CASES, PaperCase
-from models.parameters import Boat
-from models.resistance import friction_coefficient
+from wave_actuator_ocp.models.paper_cases import PAPER_CASES, PaperCase
+from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.resistance import friction_coefficient
 
 from .paper import PaperReading, PaperResult, simulate_paper
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from models.errors import InputError, require_positive
+from wave_actuator_ocp.models.errors import InputError, require_positive
 
 OPTIONS = {
     "force": ("relative", "hydro", "crest_mean"),

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.errors import InputError
+from wave_actuator_ocp.models.errors import InputError
 
 TWO_PI = 2.0 * math.pi
 

@@ -44,9 +44,9 @@ from functools import lru_cache
 import cvxpy as cp
 import numpy as np
 
-from models.hull import heave_phasor
-from models.parameters import Boat, SeaState
-from models.resistance import resistance
+from wave_actuator_ocp.models.hull import heave_phasor
+from wave_actuator_ocp.models.parameters import Boat, SeaState
+from wave_actuator_ocp.models.resistance import resistance
 
 N_CELLS = 60  #: phase cells per period (6 deg)
 SUB_CELLS = 16  #: sub-cells per cell for the cell means of caps

@@ -13,7 +13,7 @@ from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator
 
-from models.errors import InputError
+from wave_actuator_ocp.models.errors import InputError
 
 DASK_TIMEOUT_S = 5.0
 

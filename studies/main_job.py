@@ -24,7 +24,7 @@ from .sweep import run_sweep
 
 
 def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
-    from models.paper_cases import PAPER_CASES
+    from wave_actuator_ocp.models.paper_cases import PAPER_CASES
     lines = ["# Main job: the paper's four cases", "",
              "- [Reproduction of Tables 3-7 (`paper` variant)](reproduce/report.md)",
              "- [Optimal valve timing per case (`consistent` variant), verified and bounded]"
@@ -73,8 +73,8 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m studies.main_job [--out results] [--workers N] [--no-reproduction]``."""
-    p = argparse.ArgumentParser(prog="python -m studies.main_job", description=__doc__)
+    """``python -m wave_actuator_ocp.studies.main_job [--out results] [--workers N] [--no-reproduction]``."""
+    p = argparse.ArgumentParser(prog="python -m wave_actuator_ocp.studies.main_job", description=__doc__)
     p.add_argument("--out", default="results")
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--no-reproduction", action="store_true")

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from models.parameters import BREAKING_STEEPNESS, deep_water_wavelength
+from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, deep_water_wavelength
 
 #: (column, title, unit, scale) of each heat map; file name = column + ".png"
 MAPS = (

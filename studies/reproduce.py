@@ -13,10 +13,10 @@ import time
 from dataclasses import asdict, fields
 from pathlib import Path
 
-from models.hull import heave_transfer
-from models.paper_cases import PAPER_CASES
-from simulation.paper import OPTIONS, PaperReading
-from simulation.paper_calibration import Reproduction, reproduce
+from wave_actuator_ocp.models.hull import heave_transfer
+from wave_actuator_ocp.models.paper_cases import PAPER_CASES
+from wave_actuator_ocp.simulation.paper import OPTIONS, PaperReading
+from wave_actuator_ocp.simulation.paper_calibration import Reproduction, reproduce
 
 from . import reproduce_data as data
 from .reproduce_plots import plot_cycles, plot_timeseries

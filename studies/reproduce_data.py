@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from models.metrics import wave_power_figures
-from models.paper_cases import PAPER_CASES, PaperCase
-from simulation.paper import alternatives
-from simulation.paper_calibration import CaseRun, Reproduction, reproduce
+from wave_actuator_ocp.models.metrics import wave_power_figures
+from wave_actuator_ocp.models.paper_cases import PAPER_CASES, PaperCase
+from wave_actuator_ocp.simulation.paper import alternatives
+from wave_actuator_ocp.simulation.paper_calibration import CaseRun, Reproduction, reproduce
 
 TABLE7_COLUMNS = ("case", "cruise_speed_paper", "cruise_speed_model", "cruise_speed_error_pct",
                   "eta_paper_pct", "eta_model_pct", "eta_error_pts")
@@ -129,7 +129,7 @@ def paper_audit(run: CaseRun) -> dict[str, float]:
 def consistent_cruise(progress: bool = True) -> dict[int, dict] | str:
     """The consistent variant's cruise speed and audit per case, or why it is unavailable."""
     try:
-        from simulation.consistent import cruise_speed  # lazy: separate module
+        from wave_actuator_ocp.simulation.consistent import cruise_speed  # lazy: separate module
     except Exception as exc:  # noqa: BLE001 - report any import failure
         return f"consistent variant unavailable ({type(exc).__name__}: {exc})"
     out: dict[int, dict] = {}

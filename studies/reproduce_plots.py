@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from simulation.paper_calibration import CaseRun  # noqa: E402
+from wave_actuator_ocp.simulation.paper_calibration import CaseRun  # noqa: E402
 
 from .reproduce_data import case_label, cycle_rows  # noqa: E402
 

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from models import Boat, SeaState
-from models.metrics import wave_power_figures
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.metrics import wave_power_figures
 
 from .bound import BoundSettings, fixed_speed_bound, speed_bound
 from .study import SeaPoint, Study
@@ -50,7 +50,7 @@ def boat_for(point: SeaPoint, study: Study) -> Boat:
 
 def config_for(study: Study):
     """The :class:`ocp.config.OcpConfig` of a study."""
-    from ocp.config import OcpConfig
+    from wave_actuator_ocp.ocp.config import OcpConfig
     return OcpConfig(variant=study.model, objective=study.objective, intervals=study.intervals,
                      degree=study.degree, scheme=study.collocation,
                      optimize_nozzle=study.optimize_nozzle, c_t_bounds=study.c_t_bounds,
@@ -66,8 +66,8 @@ class _WarmShim:
     """Looks like an OptimizationResult to :func:`ocp.optimize.optimize` (its ``warm``)."""
 
     def __init__(self, boat: Boat, config, relaxed: Any) -> None:
-        from ocp.points import point_model
-        from ocp.transcription import get_nlp
+        from wave_actuator_ocp.ocp.points import point_model
+        from wave_actuator_ocp.ocp.transcription import get_nlp
         model = point_model(boat, config.variant)
         nlp = get_nlp(model, ((config.intervals, None),), config.degree, config.scheme,
                       config.objective, False)
@@ -134,7 +134,7 @@ def _read_files(d: Path) -> dict[str, bytes]:
 
 def _verify(d: Path, tolerance: float, surge: bool) -> tuple[bool, float, float, str]:
     """(passed, largest relative error, simulated cruise speed m/s, failed checks)."""
-    from ocp.verify import verify
+    from wave_actuator_ocp.ocp.verify import verify
     rep = verify(d, tolerance, surge=surge, plot=PLOTS)
     checks = rep.get("checks", {})
     errs = [float(c["rel_error"]) for c in checks.values()
@@ -147,7 +147,7 @@ def _verify(d: Path, tolerance: float, surge: bool) -> tuple[bool, float, float,
 
 def solve_one(task: Task) -> Outcome:
     """Optimise, write, verify and bound one sea state (the sweep's default worker)."""
-    from ocp.optimize import optimize, write_outputs
+    from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
     p, study = task.point, task.study
     boat = boat_for(p, study)
     sea = SeaState(p.height_m, p.frequency_hz, p.heading_deg)

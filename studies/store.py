@@ -25,7 +25,7 @@ import uuid
 from pathlib import Path
 from typing import Any
 
-from models.errors import InputError
+from wave_actuator_ocp.models.errors import InputError
 
 from .matrix import SOLVED, atomic_write, write_matrix
 from .study import Study

@@ -32,10 +32,10 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any, Callable
 
-from models import VARIANTS
-from models.errors import InputError
-from models.paper_cases import PAPER_CASES
-from models.parameters import BREAKING_STEEPNESS, Tank, deep_water_wavelength
+from wave_actuator_ocp.models import VARIANTS
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.paper_cases import PAPER_CASES
+from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, Tank, deep_water_wavelength
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -8,8 +8,8 @@ import pytest
 
 matplotlib.use("Agg")
 
-from models import PAPER_CASES  # noqa: E402
-from simulation.valves import PhaseSchedule  # noqa: E402
+from wave_actuator_ocp.models import PAPER_CASES  # noqa: E402
+from wave_actuator_ocp.simulation.valves import PhaseSchedule  # noqa: E402
 
 
 @pytest.fixture

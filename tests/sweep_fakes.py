@@ -10,7 +10,7 @@ import json
 import os
 import time
 
-from studies.sweep import Outcome, Task
+from wave_actuator_ocp.studies.sweep import Outcome, Task
 
 
 def fake_solve(task: Task) -> Outcome:

@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from models import Boat, SeaState
-from models.resistance import resistance
-from simulation.consistent import cruise_speed, periodic_steady_state
-from simulation.valves import PhaseSchedule
-from studies.bound import (BoundSettings, _sin_extrema, fixed_speed_bound, lp_bound,
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.resistance import resistance
+from wave_actuator_ocp.simulation.consistent import cruise_speed, periodic_steady_state
+from wave_actuator_ocp.simulation.valves import PhaseSchedule
+from wave_actuator_ocp.studies.bound import (BoundSettings, _sin_extrema, fixed_speed_bound, lp_bound,
                            speed_bound)
 
 TWO_PI = 2 * math.pi

@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from wave_ocp.cli import main
+from wave_actuator_ocp.cli import main
 
 BAD = [
     (["--height", "5", "--frequency", "0.4"], "height", "0.1412"),  # breaking

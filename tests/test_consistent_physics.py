@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models import Boat
-from simulation.consistent import cruise_speed, periodic_steady_state, simulate
-from simulation.valves import PhaseSchedule
+from wave_actuator_ocp.models import Boat
+from wave_actuator_ocp.simulation.consistent import cruise_speed, periodic_steady_state, simulate
+from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 
 def test_orifice_law_closed_form(case2, trough_rule):
@@ -67,7 +67,7 @@ def test_volume_balance_with_stiff_spring_and_big_nozzle(start_deg):
     """Half-wave rules with a large nozzle and a stiff spring leave and rest on the stops
     within the period; the periodic orbit must still return all the water it expels."""
     import math
-    from models import SeaState
+    from wave_actuator_ocp.models import SeaState
     a, w = math.radians(start_deg), math.pi
     cuts = sorted({0.0, *((x % (2 * math.pi)) for x in (a, a + w))})
     mids = [(c + e) / 2 for c, e in zip(cuts, cuts[1:] + [2 * math.pi])]

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models import PAPER_CASES
-from models.hull import heave_transfer, steady_heave
-from simulation.consistent import simulate
+from wave_actuator_ocp.models import PAPER_CASES
+from wave_actuator_ocp.models.hull import heave_transfer, steady_heave
+from wave_actuator_ocp.simulation.consistent import simulate
 
 
 @pytest.mark.parametrize("number", [1, 2, 3, 4])

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from ocp import bangbang as bb
-from ocp.collocation import collocation
+from wave_actuator_ocp.ocp import bangbang as bb
+from wave_actuator_ocp.ocp.collocation import collocation
 
 
 @pytest.mark.parametrize("scheme,exact", [("radau", lambda d: 2 * d - 2),

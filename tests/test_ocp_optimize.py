@@ -6,11 +6,11 @@ import shutil
 import numpy as np
 import pytest
 
-from models import PAPER_CASES
-from ocp.config import OcpConfig
-from ocp.optimize import optimize, write_outputs
-from ocp.verify import verify
-from wave_ocp.cli import main
+from wave_actuator_ocp.models import PAPER_CASES
+from wave_actuator_ocp.ocp.config import OcpConfig
+from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
+from wave_actuator_ocp.ocp.verify import verify
+from wave_actuator_ocp.cli import main
 
 _CACHE: dict = {}
 

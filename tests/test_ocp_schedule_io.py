@@ -3,11 +3,11 @@ import json
 
 import pytest
 
-from models import Boat, SeaState
-from models.errors import InputError
-from ocp.schedule_io import boat_parameters, read_schedule, write_schedule
-from simulation.valves import PhaseSchedule
-from wave_ocp.cli import main
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.ocp.schedule_io import boat_parameters, read_schedule, write_schedule
+from wave_actuator_ocp.simulation.valves import PhaseSchedule
+from wave_actuator_ocp.cli import main
 
 SEA = SeaState(1.25, 0.3, 180.0)
 SPEED = 0.5
@@ -113,7 +113,7 @@ def test_missing_files_and_bad_json(tmp_path, pair_dir, capsys):
 
 
 def test_csv_alone(pair_dir, tmp_path):
-    from ocp.schedule_io import read_schedule_csv
+    from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv
     sched = read_schedule_csv(pair_dir / "schedule.csv")
     assert sched.outlet == (0.0, 1.0, 0.0)
     assert sched.start == pytest.approx((0.0, 1.0, 4.0), abs=1e-9)

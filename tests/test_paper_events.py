@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.errors import InputError
-from models.hull import steady_heave
-from models.paper_cases import PAPER_CASES
-from simulation.paper import PaperReading, alternatives, simulate_paper
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.hull import steady_heave
+from wave_actuator_ocp.models.paper_cases import PAPER_CASES
+from wave_actuator_ocp.simulation.paper import PaperReading, alternatives, simulate_paper
 
 
 def _run(n: int, **options):
@@ -88,7 +88,7 @@ def test_schedule_shuts_the_outlet():
     in the first quarter, motion in the second, and less P_c than the paper's rule."""
     import math
 
-    from simulation.valves import PhaseSchedule
+    from wave_actuator_ocp.simulation.valves import PhaseSchedule
     c = PAPER_CASES[2]
     sch = PhaseSchedule((0.0, math.pi / 2, math.pi), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     res = simulate_paper(c.boat(), c.sea_state, PaperReading(), c.initial_speed,

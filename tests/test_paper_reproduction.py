@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.paper_cases import PAPER_CASES
-from simulation.paper import PaperReading, simulate_paper
-from simulation.paper_calibration import calibrate, reproduce
-from studies.reproduce_data import cycle_rows
+from wave_actuator_ocp.models.paper_cases import PAPER_CASES
+from wave_actuator_ocp.simulation.paper import PaperReading, simulate_paper
+from wave_actuator_ocp.simulation.paper_calibration import calibrate, reproduce
+from wave_actuator_ocp.studies.reproduce_data import cycle_rows
 
 PER_CYCLE_P_BOUND_PCT = {2: 26.8 + 1.5, 3: 10.1 + 1.5, 4: 7.5 + 1.5}
 MEAN_P_BOUND_PCT = 8.0

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.paper_cases import PAPER_CASES
-from studies.reproduce_data import published_consistency
+from wave_actuator_ocp.models.paper_cases import PAPER_CASES
+from wave_actuator_ocp.studies.reproduce_data import published_consistency
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4])

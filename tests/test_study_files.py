@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from models.errors import InputError
-from studies.study import load_study, parse_study, study_from_grid
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.studies.study import load_study, parse_study, study_from_grid
 
 BASE = {"study": {"name": "t"}, "sea_states": [{"height_m": 1.0, "frequency_hz": 0.3}]}
 

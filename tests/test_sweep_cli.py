@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from wave_ocp.cli import main
+from wave_actuator_ocp.cli import main
 
 
 @pytest.mark.parametrize("argv, word", [
@@ -22,7 +22,7 @@ from wave_ocp.cli import main
 ])
 def test_sweep_cli_errors(argv, word, capsys, tmp_path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr("studies.executors.DASK_TIMEOUT_S", 1.0)
+    monkeypatch.setattr("wave_actuator_ocp.studies.executors.DASK_TIMEOUT_S", 1.0)
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"wave-ocp: error: {word}")

@@ -7,11 +7,11 @@ import math
 
 import pytest
 
-from models.errors import InputError
-from studies.matrix import COLUMNS, read_matrix
-from studies.store import ResultStore
-from studies.study import study_from_grid
-from studies.sweep import run_sweep
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.studies.matrix import COLUMNS, read_matrix
+from wave_actuator_ocp.studies.store import ResultStore
+from wave_actuator_ocp.studies.study import study_from_grid
+from wave_actuator_ocp.studies.sweep import run_sweep
 
 from sweep_fakes import fake_solve
 

@@ -10,9 +10,9 @@ import sys
 import time
 from pathlib import Path
 
-from studies.matrix import read_matrix
-from studies.study import study_from_grid
-from studies.sweep import run_sweep
+from wave_actuator_ocp.studies.matrix import read_matrix
+from wave_actuator_ocp.studies.study import study_from_grid
+from wave_actuator_ocp.studies.sweep import run_sweep
 
 from sweep_fakes import fake_solve
 
@@ -21,9 +21,9 @@ FREQS = [0.2, 0.3]
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = f"""
 import sys
-sys.path[:0] = [{str(ROOT)!r}, {str(ROOT / 'tests')!r}]
-from studies.study import study_from_grid
-from studies.sweep import run_sweep
+sys.path[:0] = [{str(ROOT / 'tests')!r}]
+from wave_actuator_ocp.studies.study import study_from_grid
+from wave_actuator_ocp.studies.sweep import run_sweep
 from sweep_fakes import fake_solve
 run_sweep(study_from_grid({HEIGHTS!r}, {FREQS!r}, name="kill"), sys.argv[1], fake_solve,
           progress=False)

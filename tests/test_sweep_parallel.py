@@ -6,10 +6,10 @@ import time
 
 import pytest
 
-from models.errors import InputError
-from studies.matrix import read_matrix
-from studies.study import study_from_grid
-from studies.sweep import run_sweep
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.studies.matrix import read_matrix
+from wave_actuator_ocp.studies.study import study_from_grid
+from wave_actuator_ocp.studies.sweep import run_sweep
 
 from sweep_fakes import fake_solve
 
@@ -52,7 +52,7 @@ def test_process_pool_matches_serial(tmp_path) -> None:
 def test_unreachable_scheduler_is_a_clear_error(tmp_path) -> None:
     pytest.importorskip("distributed")
     s = study_from_grid([1.0], [0.2], name="x")
-    from studies import executors
+    from wave_actuator_ocp.studies import executors
     t0 = time.monotonic()
     with pytest.raises(InputError) as ei:
         with executors.open_executor(1, "tcp://127.0.0.1:9", dask_timeout=1.0):

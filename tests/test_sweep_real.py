@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-from studies.matrix import read_matrix
-from wave_ocp.cli import main
+from wave_actuator_ocp.studies.matrix import read_matrix
+from wave_actuator_ocp.cli import main
 
 STUDY = """
 [study]

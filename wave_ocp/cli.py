@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-from models.errors import InputError
+from wave_actuator_ocp.models.errors import InputError
 
 COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep")
 
@@ -29,9 +29,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
         try:
-            mod = importlib.import_module(f"wave_ocp.cmd_{name}")
+            mod = importlib.import_module(f"wave_actuator_ocp.cmd_{name}")
         except ModuleNotFoundError as exc:
-            if exc.name == f"wave_ocp.cmd_{name}":
+            if exc.name == f"wave_actuator_ocp.cmd_{name}":
                 continue
             raise
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)

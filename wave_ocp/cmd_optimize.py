@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import argparse
 
-from models.errors import InputError
-from ocp.config import OBJECTIVES, SCHEMES, OcpConfig
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.ocp.config import OBJECTIVES, SCHEMES, OcpConfig
 
 from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
     resolve_sea_state
@@ -41,7 +41,7 @@ def _int(field: str, value: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Optimise, write the files; exit 1 (and no schedule) unless IPOPT converged."""
-    from ocp.optimize import optimize, write_outputs
+    from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
     sea, boat, case = resolve_sea_state(args)
     variant = parse_model(args.model)
     speed = None if args.speed is None else parse_float("speed", args.speed)

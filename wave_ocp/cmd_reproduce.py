@@ -21,7 +21,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the reproduction to ``args.out``; 0 on success."""
-    from studies.reproduce import run as reproduce  # lazy: keeps ``wave-ocp --help`` fast
+    from wave_actuator_ocp.studies.reproduce import run as reproduce  # lazy: keeps ``wave-ocp --help`` fast
 
     reproduce(Path(args.out), with_alternatives=not args.no_alternatives,
               with_consistent=not args.no_consistent, progress=not args.quiet)

@@ -5,9 +5,9 @@ import argparse
 import json
 from pathlib import Path
 
-from models.errors import InputError
-from simulation.plots import plot_timeseries
-from simulation.valves import PhaseSchedule
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.simulation.plots import plot_timeseries
+from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
     resolve_sea_state
@@ -37,7 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _schedule(path: str | None) -> PhaseSchedule:
     if path is None:
         return PhaseSchedule.paper_rule()
-    from ocp.schedule_io import read_schedule_csv  # the spec section 7 reader
+    from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv  # the spec section 7 reader
     return read_schedule_csv(Path(path))
 
 
@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     sea.encounter_frequency(speed)
     out = Path(args.out)
     if model == "consistent":
-        from simulation.consistent import simulate
+        from wave_actuator_ocp.simulation.consistent import simulate
         res = simulate(boat, sea, _schedule(args.schedule), speed=speed,
                        hold_speed=args.hold_speed, duration=duration)
         cols = COLUMNS + CONSISTENT_EXTRA
@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         if args.schedule is not None:
             raise InputError("schedule", "only with --model consistent (the paper variant "
                              "uses the paper's own valve rule)")
-        from simulation.paper import simulate_paper_cli
+        from wave_actuator_ocp.simulation.paper import simulate_paper_cli
         res = simulate_paper_cli(boat, sea, speed, duration,
                                  counted_cycles=case.counted_cycles if case else None)
         res.outputs.setdefault("speed", res.outputs["V_drag"])

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from models.errors import InputError, require_finite
+from wave_actuator_ocp.models.errors import InputError, require_finite
 
 NAME = "sweep"
 HELP = ("optimise every sea state of a study (STUDY.toml or --heights/--frequencies) into "
@@ -55,7 +55,7 @@ def _int(field: str, text: str | None) -> int | None:
 
 def build_study(args: argparse.Namespace):
     """The study from the arguments (file or grid), with the overrides applied."""
-    from studies.study import load_study, study_from_grid
+    from wave_actuator_ocp.studies.study import load_study, study_from_grid
     if args.study and (args.heights or args.frequencies):
         raise InputError("study", "given alone, without --heights/--frequencies")
     if args.study:
@@ -75,8 +75,8 @@ def build_study(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep; exit 0 when every sea state has a row (failed solves included)."""
-    from studies.report import write_report
-    from studies.sweep import run_sweep
+    from wave_actuator_ocp.studies.report import write_report
+    from wave_actuator_ocp.studies.sweep import run_sweep
     study = build_study(args)
     workers = _int("workers", args.workers)
     if workers is not None and workers < 1:

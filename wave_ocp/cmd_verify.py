@@ -20,7 +20,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Verify; 0 when every check passes, 1 otherwise."""
-    from ocp.verify import verify
+    from wave_actuator_ocp.ocp.verify import verify
     tol = parse_float("tolerance", args.tolerance)
     rep = verify(args.dir, tol, surge=not args.no_surge)
     for name, c in rep["checks"].items():

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import argparse
 
-from models import VARIANTS, Boat, SeaState, paper_case
-from models.errors import InputError, require_finite
-from models.paper_cases import PaperCase
+from wave_actuator_ocp.models import VARIANTS, Boat, SeaState, paper_case
+from wave_actuator_ocp.models.errors import InputError, require_finite
+from wave_actuator_ocp.models.paper_cases import PaperCase
 
 
 def add_sea_state_arguments(p: argparse.ArgumentParser) -> None:
