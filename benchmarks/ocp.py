@@ -16,7 +16,7 @@ from wave_actuator_ocp.models import PAPER_CASES, SeaState  # noqa: E402
 from wave_actuator_ocp.ocp.config import OcpConfig  # noqa: E402
 from wave_actuator_ocp.ocp.optimize import optimize  # noqa: E402
 from wave_actuator_ocp.ocp.points import point_model  # noqa: E402
-from wave_actuator_ocp.ocp.solve import Design, analytic_guess, bounds_and_guess, nlp_parameters, run  # noqa: E402
+from wave_actuator_ocp.ocp.solve import ScalarDecisions, analytic_guess, bounds_and_guess, nlp_parameters, run  # noqa: E402
 from wave_actuator_ocp.ocp.transcription import PeriodicNlp  # noqa: E402
 from wave_actuator_ocp.simulation.valves import PhaseSchedule  # noqa: E402
 
@@ -36,14 +36,14 @@ def timing_figures(repeats: int = 5) -> None:
     t_solver = time.perf_counter() - t0
     guess = analytic_guess(boat, sea, 0.3, boat.tank.stiffness, boat.tank.nozzle_radius,
                            PhaseSchedule.paper_rule())
-    design = Design(0.3, boat.tank.stiffness, boat.tank.nozzle_radius, (0.0, 6.0),
-                    cfg.c_t_bounds, (boat.tank.nozzle_radius,) * 2)
-    bnds = bounds_and_guess(nlp, design, guess)
-    p = nlp_parameters(boat, sea, cfg, 1.0)
+    decisions = ScalarDecisions(0.3, boat.tank.stiffness, boat.tank.nozzle_radius, (0.0, 6.0),
+                                cfg.c_t_bounds, (boat.tank.nozzle_radius,) * 2)
+    bnds = bounds_and_guess(nlp, decisions, guess)
+    p = nlp_parameters(boat, sea, cfg)
     cold = [run(nlp, p, bnds, cfg, 0.0) for _ in range(repeats)]
     warm = [run(nlp, p, bnds, cfg, 0.0, cold[-1]) for _ in range(repeats)]
     sea2 = SeaState(sea.height, sea.frequency_hz * 1.01, sea.heading_deg)
-    p2 = nlp_parameters(boat, sea2, cfg, 1.0)
+    p2 = nlp_parameters(boat, sea2, cfg)
     near = [run(nlp, p2, bnds, cfg, 0.0, cold[-1]) for _ in range(repeats)]
     near_cold = run(nlp, p2, bnds, cfg, 0.0)
     print(f"Case 2, consistent, {cfg.intervals} intervals, degree {cfg.degree} "
@@ -77,14 +77,14 @@ def case_figures() -> None:
             write_outputs(res, d)
             rep = verify(d, surge=False)
         sim = rep["checks"]["cruise_speed"]["simulated_m_s"]
-        print(f"{n:4d}  {res.cruise_speed:11.6f}  {res.baseline_speed:10.6f}  "
+        print(f"{n:4d}  {res.cruise_speed_m_s:11.6f}  {res.baseline_speed_m_s:10.6f}  "
               f"{res.relaxed_objective:10.6f}  {res.bangbang_objective:10.6f}  {sim:10.6f}  "
               f"{rep['checks']['cruise_speed']['rel_error']:8.1e}  {res.c_t:5.1f}  "
               f"{res.iterations:4d}  {res.solve_time_s:7.3f}  {tot:7.2f}")
     print("\nCase 2 with the nozzle radius free (0.05-0.5 m):")
     res = optimize(PAPER_CASES[2].boat(), PAPER_CASES[2].sea_state,
                    OcpConfig(optimize_nozzle=True))
-    print(f"  U = {res.cruise_speed:.6f} m/s, r = {res.nozzle_radius:.4f} m, "
+    print(f"  U = {res.cruise_speed_m_s:.6f} m/s, r = {res.nozzle_radius_m:.4f} m, "
           f"c_t = {res.c_t:.2f} N/m, {res.status}")
     print("\nCase 2, intervals -> cruise speed (relaxed, bang-bang):")
     for n in (50, 100, 200):

@@ -1,10 +1,10 @@
 """The symbolic model, assembled once into CasADi Functions that the simulator and the OCP share.
 
 Inputs that change between studies are Function inputs, not constants, so nothing is rebuilt
-per sea state or design:
+per sea state or tank setting:
 
 * ``sea``    = [A0 (m), omega (rad/s), k (rad/m), cos(phi) (-)]        -> :func:`sea_vector`
-* ``design`` = [b_t (N s/m), c_t (N/m), A2 (m^2), A_in (m^2), C_dis (-)] -> :func:`design_vector`
+* ``tank`` = [b_t (N s/m), c_t (N/m), A2 (m^2), A_in (m^2), C_dis (-)] -> :func:`tank_vector`
 
 Hull, water, plate area, stroke and resistance are fixed per :class:`Boat` and baked in; the
 Functions are cached per boat (:func:`consistent_model`, :func:`paper_model`).
@@ -24,7 +24,7 @@ from .parameters import Boat, SeaState, Tank
 from .waves import encounter_frequency, wave_kinematics
 
 SEA_NAMES = ("A0", "omega", "k", "cos_phi")
-DESIGN_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
+TANK_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
 
 #: Outputs of the consistent variant, in order (units in :data:`OUTPUT_UNITS`).
 CONSISTENT_OUTPUTS = (
@@ -52,14 +52,15 @@ def sea_vector(sea: SeaState) -> np.ndarray:
     return np.array([sea.amplitude, sea.omega, sea.wavenumber, sea.cos_heading])
 
 
-def design_vector(tank: Tank) -> np.ndarray:
-    """The ``design`` input of the model Functions."""
+def tank_vector(tank: Tank) -> np.ndarray:
+    """The ``tank`` input of the model Functions."""
     return np.array([tank.damping, tank.stiffness, tank.nozzle_area, tank.inlet_area_m2,
                      tank.discharge_coefficient])
 
 
-def _design(d) -> tank_eqs.TankDesign:
-    return tank_eqs.TankDesign(d[0], d[1], d[2], d[3], d[4])
+def tank_coefficients(d) -> tank_eqs.TankCoefficients:
+    """The ``tank`` input (vector or symbols) as named tank coefficients."""
+    return tank_eqs.TankCoefficients(d[0], d[1], d[2], d[3], d[4])
 
 
 def _boat_key(boat: Boat) -> tuple:
@@ -70,11 +71,11 @@ def _boat_key(boat: Boat) -> tuple:
 class ConsistentModel:
     """CasADi Functions of the ``consistent`` variant for one boat.
 
-    ``rhs(x, u, sea, design, blocked, surge) -> (xdot, y)``: exact closed-form orifice law,
+    ``rhs(x, u, sea, tank, blocked, surge) -> (xdot, y)``: exact closed-form orifice law,
     x = [z, z', z_t, theta, U]; ``blocked`` = 1 while the plate rests on a stop that stops the
     flow; ``surge`` = 0 holds the speed. y follows :data:`CONSISTENT_OUTPUTS`.
 
-    ``smooth(x, w, theta, U, u, sea, design, eps) -> (xdot, residual, y)``: the form the OCP
+    ``smooth(x, w, theta, U, u, sea, tank, eps) -> (xdot, residual, y)``: the form the OCP
     collocates, x = [z, z', z_t] with the signed orifice velocity w as an algebraic variable
     and max(., 0) smoothed with width ``eps`` (m/s); ``residual`` = 0 is the force balance.
     """
@@ -92,7 +93,7 @@ class ConsistentModel:
 class PaperModel:
     """CasADi Functions of the ``paper`` variant for one boat.
 
-    ``rhs(x, gate, stop, fw_override, use_override, sea, design, speed0, hydro_force,
+    ``rhs(x, gate, stop, fw_override, use_override, sea, tank, speed0, hydro_force,
     keep_stop_force, drag_area) -> (xdot, y)`` with x = [z, z', z_t, theta]; the wave is met at
     the fixed speed ``speed0``. ``gate`` = 1 while the outlet is open, ``stop`` = 1 while the
     plate rests at H_t; ``hydro_force`` = 1 takes Eq. 12's F_w instead of m(zeta'' - z'');
@@ -114,10 +115,10 @@ def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, amplitude):
     return zeta, zeta_d, zeta_dd, z_dd
 
 
-def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, pos, absw, blocked):
+def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, pos, absw, blocked):
     """Shared algebra of the exact and smooth consistent forms."""
     rho, a1 = boat.water.density, boat.tank.plate_area
-    dsg = _design(design)
+    dsg = tank_coefficients(tank)
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
     z, z_dot, zt = x3[0], x3[1], x3[2]
     zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
@@ -152,23 +153,23 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     x = ca.SX.sym("x", 5)
     u = ca.SX.sym("u", 2)
     sea = ca.SX.sym("sea", 4)
-    design = ca.SX.sym("design", 5)
+    tank = ca.SX.sym("tank", 5)
     blocked = ca.SX.sym("blocked")
     surge = ca.SX.sym("surge")
     speed, theta = x[4], x[3]
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
     f_net = boat.hull.mass * _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea[0])[3] \
-        - design[1] * x[2]
-    w = tank_eqs.consistent_orifice_velocity(_design(design), plate_area, water.density,
-                                             f_net, u[0], u[1])
-    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, design,
+        - tank[1] * x[2]
+    w = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area,
+                                             water.density, f_net, u[0], u[1])
+    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank,
                                        None, ca.fabs, blocked)
     surge_mass = hull.mass * (1.0 + resistance.surge_added_mass_fraction)
     u_dot = surge * (y["thrust"] - y["resistance"]) / surge_mass
     xdot = ca.vertcat(xdot3, omega_e, u_dot)
     yv = ca.vertcat(*[y[n] for n in CONSISTENT_OUTPUTS])
-    rhs = ca.Function("consistent_rhs", [x, u, sea, design, blocked, surge], [xdot, yv],
-                      ["x", "u", "sea", "design", "blocked", "surge"], ["xdot", "y"])
+    rhs = ca.Function("consistent_rhs", [x, u, sea, tank, blocked, surge], [xdot, yv],
+                      ["x", "u", "sea", "tank", "blocked", "surge"], ["xdot", "y"])
 
     x3 = ca.SX.sym("x", 3)
     ws = ca.SX.sym("w")
@@ -177,14 +178,14 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     eps = ca.SX.sym("eps")
     pos = lambda v: tank_eqs.smooth_pos(v, eps)  # noqa: E731
     absw = lambda v: ca.sqrt(v * v + eps * eps)  # noqa: E731
-    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, design, pos,
+    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, tank, pos,
                                                  absw, 0.0)
     resid = tank_eqs.consistent_residual(dsg, plate_area, water.density, f_net_s, ws, u[0],
                                          u[1], pos, absw)
     ysv = ca.vertcat(*[ys[n] for n in CONSISTENT_OUTPUTS])
-    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, design, eps],
+    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, tank, eps],
                          [xdot_s, resid, ysv],
-                         ["x", "w", "theta", "U", "u", "sea", "design", "eps"],
+                         ["x", "w", "theta", "U", "u", "sea", "tank", "eps"],
                          ["xdot", "residual", "y"])
     return ConsistentModel(boat, rhs, smooth)
 
@@ -202,10 +203,10 @@ def _paper_model(key: tuple) -> PaperModel:
     x = ca.SX.sym("x", 4)
     gate, stop = ca.SX.sym("gate"), ca.SX.sym("stop")
     fw_over, use_over = ca.SX.sym("fw_override"), ca.SX.sym("use_override")
-    sea, design = ca.SX.sym("sea", 4), ca.SX.sym("design", 5)
+    sea, tank = ca.SX.sym("sea", 4), ca.SX.sym("tank", 5)
     speed0, hydro, keep = ca.SX.sym("speed0"), ca.SX.sym("hydro_force"), ca.SX.sym("keep")
     drag_area = ca.SX.sym("drag_area")
-    dsg = _design(design)
+    dsg = tank_coefficients(tank)
     omega_e = encounter_frequency(sea[1], sea[2], speed0, sea[3])
     z, z_dot, zt, theta = x[0], x[1], x[2], x[3]
     zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
@@ -229,9 +230,9 @@ def _paper_model(key: tuple) -> PaperModel:
     xdot = ca.vertcat(z_dot, z_dd, zt_dot, omega_e)
     yv = ca.vertcat(*[y[n] for n in PAPER_OUTPUTS])
     rhs = ca.Function("paper_rhs",
-                      [x, gate, stop, fw_over, use_over, sea, design, speed0, hydro, keep,
+                      [x, gate, stop, fw_over, use_over, sea, tank, speed0, hydro, keep,
                        drag_area], [xdot, yv],
-                      ["x", "gate", "stop", "fw_override", "use_override", "sea", "design",
+                      ["x", "gate", "stop", "fw_override", "use_override", "sea", "tank",
                        "speed0", "hydro_force", "keep_stop_force", "drag_area"],
                       ["xdot", "y"])
     return PaperModel(boat, rhs)

@@ -12,6 +12,9 @@ from dataclasses import dataclass
 from .errors import InputError
 from .parameters import Boat, SeaState, knots_to_m_s
 
+#: 4 kn, the initial speed of paper cases 1-3: the default fixed speed of the OCP, m/s.
+PAPER_INITIAL_SPEED_M_S = knots_to_m_s(4.0)
+
 
 @dataclass(frozen=True)
 class PublishedColumn:

@@ -24,7 +24,7 @@ import casadi as ca
 
 
 @dataclass(frozen=True)
-class TankDesign:
+class TankCoefficients:
     """The tank quantities an optimiser may vary (symbols or floats)."""
 
     damping: object  #: b_t, N s/m
@@ -39,48 +39,48 @@ def smooth_pos(x, eps):
     return 0.5 * (x + ca.sqrt(x * x + eps * eps))
 
 
-def consistent_flows(design: TankDesign, w, u_out, u_in, pos=None):
+def consistent_flows(coeffs: TankCoefficients, w, u_out, u_in, pos=None):
     """(Q_out, Q_in, V_j, V_in) in m^3/s, m/s from the signed orifice velocity ``w`` (m/s).
 
     ``pos`` is the max(., 0) to use (exact by default, :func:`smooth_pos` in the OCP).
     """
     pos = pos or (lambda x: ca.fmax(x, 0.0))
-    cd = design.discharge_coefficient
+    cd = coeffs.discharge_coefficient
     v_j = cd * pos(w)
     v_in = cd * pos(-w)
-    return u_out * design.nozzle_area * v_j, u_in * design.inlet_area * v_in, v_j, v_in
+    return u_out * coeffs.nozzle_area * v_j, u_in * coeffs.inlet_area * v_in, v_j, v_in
 
 
-def consistent_orifice_velocity(design: TankDesign, plate_area: float, density: float,
+def consistent_orifice_velocity(coeffs: TankCoefficients, plate_area: float, density: float,
                                 net_force, u_out, u_in):
     """Closed-form signed orifice velocity w (m/s) for net plate force F = F_w - c_t z_t (N)."""
     f_abs = ca.fabs(net_force)
-    cd = design.discharge_coefficient
-    beta_out = design.damping * u_out * design.nozzle_area * cd / plate_area
-    beta_in = design.damping * u_in * design.inlet_area * cd / plate_area
+    cd = coeffs.discharge_coefficient
+    beta_out = coeffs.damping * u_out * coeffs.nozzle_area * cd / plate_area
+    beta_in = coeffs.damping * u_in * coeffs.inlet_area * cd / plate_area
     beta = ca.if_else(net_force >= 0, beta_out, beta_in)
     mag = 2.0 * f_abs / (beta + ca.sqrt(beta * beta + 2.0 * density * plate_area * f_abs) + 1e-300)
     return ca.sign(net_force) * mag
 
 
-def consistent_residual(design: TankDesign, plate_area: float, density: float, net_force,
+def consistent_residual(coeffs: TankCoefficients, plate_area: float, density: float, net_force,
                         w, u_out, u_in, pos=None, absw=None):
     """Force balance residual p A1 + b_t z_t' - F (N), zero at the solution for ``w``."""
     absw = absw or ca.fabs
-    q_out, q_in, _, _ = consistent_flows(design, w, u_out, u_in, pos)
+    q_out, q_in, _, _ = consistent_flows(coeffs, w, u_out, u_in, pos)
     p = 0.5 * density * w * absw(w)
-    return p * plate_area + design.damping * (q_out - q_in) / plate_area - net_force
+    return p * plate_area + coeffs.damping * (q_out - q_in) / plate_area - net_force
 
 
-def paper_plate_velocity(design: TankDesign, plate_area: float, density: float, net_force):
+def paper_plate_velocity(coeffs: TankCoefficients, plate_area: float, density: float, net_force):
     """z_t' (m/s) solving F = b_t z_t' + rho A1^2 z_t'^2 / (2 A2) for F > 0 (Eq. 22), else 0."""
-    alpha = 0.5 * density * plate_area**2 / design.nozzle_area
+    alpha = 0.5 * density * plate_area**2 / coeffs.nozzle_area
     f = ca.fmax(net_force, 0.0)
-    b = design.damping
+    b = coeffs.damping
     return 2.0 * f / (b + ca.sqrt(b * b + 4.0 * alpha * f) + 1e-300)
 
 
-def paper_jet_force(design: TankDesign, plate_area: float, density: float, plate_velocity):
+def paper_jet_force(coeffs: TankCoefficients, plate_area: float, density: float, plate_velocity):
     """F_r = rho A2 V_r^2 / 2 with V_r = A1 z_t' / A2 (Eqs. 20-21), N."""
-    v_r = plate_area * plate_velocity / design.nozzle_area
-    return 0.5 * density * design.nozzle_area * v_r**2
+    v_r = plate_area * plate_velocity / coeffs.nozzle_area
+    return 0.5 * density * coeffs.nozzle_area * v_r**2

@@ -7,6 +7,8 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+SCHEMES = ("radau", "legendre")  #: collocation point families (CasADi names)
+
 
 @dataclass(frozen=True)
 class Collocation:

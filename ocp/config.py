@@ -1,12 +1,25 @@
-"""Configuration of the periodic optimal control problem (spec section 5)."""
+"""Configuration of the periodic optimal control problem, validated in one place.
+
+:class:`OcpConfig` checks every field on construction (the Python API, the CLI and the study
+files all build one); a study renames the fields of an error to its TOML keys
+(:mod:`studies.study`).
+"""
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 
-from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models import VARIANTS
+from wave_actuator_ocp.models.errors import (InputError, check_bool, check_choice, check_int,
+                                             check_number, check_pair)
+from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
 
-OBJECTIVES = ("speed", "thrust", "power")
-SCHEMES = ("radau", "legendre")
+from .collocation import SCHEMES
+from .objectives import OBJECTIVE_NAMES
+
+OBJECTIVES = OBJECTIVE_NAMES  #: names of the objectives (:mod:`ocp.objectives`)
+MAX_SPEED_M_S = 30.0  #: largest fixed speed and speed bound accepted, m/s
+MAX_C_T = 1e7  #: largest c_t bound accepted, N/m
+MAX_NOZZLE_RADIUS_M = 1.0  #: largest nozzle radius bound accepted, m
 
 
 @dataclass(frozen=True)
@@ -14,7 +27,7 @@ class OcpConfig:
     """What to optimise and how to transcribe it.
 
     ``speed`` is the fixed speed (m/s) of the ``thrust`` and ``power`` objectives and the
-    speed the ``paper`` variant meets the wave at; None means 2.058 m/s (4 kn, the initial
+    speed the ``paper`` variant meets the wave at; None means 4 kn (2.058 m/s, the initial
     speed of paper cases 1-3; the CLI passes the case's own initial speed).
     """
 
@@ -36,32 +49,35 @@ class OcpConfig:
     print_level: int = 0
 
     def __post_init__(self) -> None:
-        if self.variant not in ("consistent", "paper"):
-            raise InputError("model", "one of paper, consistent", self.variant)
-        if self.objective not in OBJECTIVES:
-            raise InputError("objective", f"one of {', '.join(OBJECTIVES)}", self.objective)
-        if self.scheme not in SCHEMES:
-            raise InputError("scheme", f"one of {', '.join(SCHEMES)}", self.scheme)
-        if not isinstance(self.intervals, int) or not 4 <= self.intervals <= 2000 \
-                or self.intervals % 2:
+        check_choice("model", self.variant, VARIANTS)
+        check_choice("objective", self.objective, OBJECTIVES)
+        check_choice("scheme", self.scheme, SCHEMES)
+        if isinstance(self.intervals, bool) or not isinstance(self.intervals, int) \
+                or not 4 <= self.intervals <= 2000 or self.intervals % 2:
             raise InputError("intervals", "an even integer in [4, 2000]", self.intervals)
-        if not isinstance(self.degree, int) or not 1 <= self.degree <= 9:
-            raise InputError("degree", "an integer in [1, 9]", self.degree)
-        for name in ("c_t_bounds", "nozzle_bounds", "speed_bounds"):
-            lo, hi = getattr(self, name)
-            if not (lo == lo and hi == hi and 0.0 <= lo <= hi):  # NaN-safe
-                raise InputError(name, "0 <= lower <= upper", (lo, hi))
-        if self.nozzle_bounds[0] <= 0.0:
-            raise InputError("nozzle_bounds", "a lower bound > 0", self.nozzle_bounds)
-        if self.speed is not None and not (self.speed == self.speed and self.speed >= 0.0):
-            raise InputError("speed", ">= 0 m/s", self.speed)
+        check_int("degree", self.degree, 1, 9)
+        check_bool("optimize_nozzle", self.optimize_nozzle)
+        check_pair("c_t_bounds", self.c_t_bounds, 0.0, MAX_C_T)
+        check_pair("nozzle_bounds", self.nozzle_bounds, 0.0, MAX_NOZZLE_RADIUS_M, True)
+        if self.speed is not None:
+            check_number("speed", self.speed, 0.0, MAX_SPEED_M_S)
+        check_pair("speed_bounds", self.speed_bounds, 0.0, MAX_SPEED_M_S)
         if not self.eps > 0.0:
             raise InputError("eps", "> 0", self.eps)
-        if not isinstance(self.max_iter, int) or self.max_iter < 0:
+        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) \
+                or self.max_iter < 0:
             raise InputError("max_iter", "an integer >= 0", self.max_iter)
+        for name in ("c_t_bounds", "nozzle_bounds", "speed_bounds"):
+            object.__setattr__(self, name, tuple(float(x) for x in getattr(self, name)))
+
+    @property
+    def fixed_speed_m_s(self) -> float:
+        """The fixed speed of the thrust/power objectives and the paper variant, m/s
+        (``speed``, or 4 kn when it is None)."""
+        return PAPER_INITIAL_SPEED_M_S if self.speed is None else self.speed
 
     def with_(self, **changes) -> "OcpConfig":
-        """A copy with some fields replaced."""
+        """A copy with some fields replaced (and validated)."""
         return replace(self, **changes)
 
     def as_dict(self) -> dict:

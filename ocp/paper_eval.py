@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, SeaState
-from wave_actuator_ocp.models.dynamics import design_vector, paper_model, sea_vector
+from wave_actuator_ocp.models.dynamics import tank_vector, paper_model, sea_vector
 from wave_actuator_ocp.models.hull import steady_heave
 
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
@@ -30,7 +30,7 @@ def paper_signals(boat: Boat, sea: SeaState, speed0: float, drag_area: float,
     n = len(theta)
     x = np.vstack([z, zd, np.full(n, boat.tank.stroke), theta])
     _, y = model.rhs.map(n)(x, np.asarray(gate, float)[None, :], 1.0, 0.0, 0.0,
-                            sea_vector(sea), design_vector(boat.tank), speed0, 0.0, 1.0,
+                            sea_vector(sea), tank_vector(boat.tank), speed0, 0.0, 1.0,
                             drag_area)
     y = np.asarray(y)
     return {k: y[model.output_index(k)] for k in ("Fw", "F_net", "F_r", "V_drag")}

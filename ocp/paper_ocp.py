@@ -24,12 +24,12 @@ from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 from .config import OcpConfig
-from .optimize import (DEFAULT_PAPER_SPEED, OBJ_SCALE, OptimizationResult, _design,
-                       _merge_solver, timing_dicts)
+from .objectives import get_objective
 from .paper_eval import crest_mean_drag_speed, crest_mean_jet_force, force_window, \
     paper_signals
 from .points import point_model
-from .solve import analytic_guess, bounds_and_guess, nlp_parameters, run
+from .result import OptimizationResult, solver_summary, timing_dicts
+from .solve import analytic_guess, bounds_and_guess, nlp_parameters, run, scalar_decisions
 from .transcription import CT_UNIT, get_nlp
 
 
@@ -47,16 +47,17 @@ def _schedule(arcs: list[tuple[float, float]]) -> PhaseSchedule:
 def optimize_paper(boat: Boat, sea: SeaState, config: OcpConfig,
                    warm_start: OptimizationResult | None = None) -> OptimizationResult:
     """Optimise the paper variant's gate and c_t (see the module docstring)."""
-    if config.objective == "power":
+    objective = get_objective(config.objective)
+    if objective.paper is None:
         raise InputError("objective", "speed or thrust for the paper variant (the plate on its "
                          "stop absorbs no power)", config.objective)
     from wave_actuator_ocp.simulation.paper_calibration import drag_area_for
-    speed0 = DEFAULT_PAPER_SPEED if config.speed is None else config.speed
+    speed0 = config.fixed_speed_m_s
     area = drag_area_for(boat, speed0)
     model = point_model(boat, "paper")
     nlp = get_nlp(model, ((config.intervals, None),), config.degree, config.scheme,
                   config.objective, False)
-    design = _design(boat, sea, config.with_(optimize_nozzle=False), speed0, True)
+    decisions = scalar_decisions(boat, sea, config.with_(optimize_nozzle=False), speed0, True)
     rule = PhaseSchedule.paper_rule()
     guess = analytic_guess(boat, sea, speed0, boat.tank.stiffness, boat.tank.nozzle_radius, rule)
 
@@ -64,8 +65,8 @@ def optimize_paper(boat: Boat, sea: SeaState, config: OcpConfig,
         hi = (starts < 0.5 - 1e-12).astype(float)[:, None]
         return np.zeros_like(hi), hi
 
-    bnds = bounds_and_guess(nlp, design, guess, control_bounds=crest_only)
-    p = nlp_parameters(boat, sea, config, OBJ_SCALE[("paper", config.objective)], area)
+    bnds = bounds_and_guess(nlp, decisions, guess, control_bounds=crest_only)
+    p = nlp_parameters(boat, sea, config, area)
     warm = warm_start.warm.get("relaxed") if warm_start is not None and \
         warm_start.warm.get("relaxed_nlp") is nlp else None
     sol = run(nlp, p, bnds, config, -np.inf, warm)
@@ -87,24 +88,25 @@ def optimize_paper(boat: Boat, sea: SeaState, config: OcpConfig,
     z, zd, _ = steady_heave(boat.hull, sea.amplitude, sea.encounter_frequency(speed0), theta)
     traj = {"time_s": tau * period, "phase_deg": np.degrees(theta), "z": z, "z_dot": zd,
             "gate": gate, **sig}
-    solver = _merge_solver([sol])
-    bb_obj = v_bb if config.objective == "speed" else f_bb
+    solver = solver_summary([sol])
+    bb_obj = objective.value("paper", {"crest_drag_speed": v_bb, "crest_jet_force": f_bb})
+    base_obj = objective.value("paper", {"crest_drag_speed": v_base,
+                                         "crest_jet_force": f_base})
     metrics = {"crest_mean_F_r_N": f_bb, "drag_area_m2": area, "forcing_speed_m_s": speed0,
                "encounter_speed_m_s": speed0, "paper_rule_crest_mean_F_r_N": f_base,
                "force_window_deg": [[math.degrees(a), math.degrees(b)] for a, b in arcs],
-               "gain_over_paper_rule": bb_obj - (v_base if config.objective == "speed"
-                                                 else f_base),
+               "gain_over_paper_rule": bb_obj - base_obj,
                "reading": "plate on its stop, F_r = gate (F_w - c_t H_t)+, "
                           "F_w = m (zeta'' - z''), crest mean of Eq. 26"}
     base_traj_theta = np.linspace(0.0, TWO_PI, 721)
     return OptimizationResult(
         status=sol.status, success=sol.success, variant="paper", objective=config.objective,
-        cruise_speed=v_bb, c_t=c_t, nozzle_radius=boat.tank.nozzle_radius,
+        cruise_speed_m_s=v_bb, c_t=c_t, nozzle_radius_m=boat.tank.nozzle_radius,
         mean_thrust_N=f_bb, resistance_N=f_bb, absorbed_power_W=0.0,
         iterations=solver["iterations"], solve_time_s=solver["solve_time_s"],
         max_constraint_violation=solver["max_constraint_violation"],
-        relaxed_objective=ev["objective"], bangbang_objective=bb_obj, baseline_speed=v_base,
-        baseline_objective=v_base if config.objective == "speed" else f_base,
+        relaxed_objective=ev["objective"], bangbang_objective=bb_obj,
+        baseline_speed_m_s=v_base, baseline_objective=base_obj,
         period_s=period, schedule=schedule, timing=timing_dicts(schedule, period),
         metrics=metrics, sea=sea, boat=opt_boat, config=config, solver=solver,
         trajectory=traj,

@@ -1,6 +1,6 @@
 """Point models: the dynamics the transcription collocates, one point at a time.
 
-Each point model maps (x, z, theta, U, u, design, p) to (xdot in physical time, algebraic
+Each point model maps (x, z, theta, U, u, c_t, radius, p) to (xdot in physical time, algebraic
 residuals, outputs). ``p`` is the NLP parameter vector (:data:`PARAM_NAMES`).
 """
 from __future__ import annotations
@@ -18,7 +18,7 @@ from wave_actuator_ocp.models.waves import encounter_frequency
 #: NLP parameters: sea state, fixed tank data, smoothing width, objective scaling, penalties.
 PARAM_NAMES = ("A0", "omega", "k", "cos_phi", "b_t", "C_dis", "A_in_fixed", "inlet_tied",
                "eps", "obj_scale", "u_reg", "zt_reg", "drag_area")
-PI = PARAM_NAMES.index
+param_index = PARAM_NAMES.index  #: position of a named NLP parameter in p
 
 #: Residuals of the force balance are scaled by this (1/N), so that they read in ~10 kPa.
 RESIDUAL_SCALE = 1e-4
@@ -28,12 +28,13 @@ PAPER_OUTPUTS = ("Fw", "F_net", "F_r", "V_drag")
 
 def sea_of(p):
     """The ``sea`` input of the model Functions from the NLP parameters."""
-    return ca.vertcat(p[PI("A0")], p[PI("omega")], p[PI("k")], p[PI("cos_phi")])
+    return ca.vertcat(*(p[param_index(n)] for n in ("A0", "omega", "k", "cos_phi")))
 
 
 def omega_e_of(p, speed):
     """Encounter frequency omega - k U cos(phi), rad/s (:func:`models.waves.encounter_frequency`)."""
-    return encounter_frequency(p[PI("omega")], p[PI("k")], speed, p[PI("cos_phi")])
+    return encounter_frequency(p[param_index("omega")], p[param_index("k")], speed,
+                               p[param_index("cos_phi")])
 
 
 @dataclass(frozen=True)
@@ -66,18 +67,19 @@ def point_model(boat: Boat, variant: str) -> PointModel:
                       "F_r")
 
 
-def design_of(c_t, radius, p):
-    """[b_t, c_t, A2, A_in, C_dis] with A_in tied to A2 when ``inlet_tied`` = 1."""
+def tank_vector_of(c_t, radius, p):
+    """The ``tank`` input of the model Functions, [b_t, c_t, A2, A_in, C_dis], from the
+    decision variables and the parameters; A_in is tied to A2 when ``inlet_tied`` = 1."""
     a2 = math.pi * radius**2
-    tied = p[PI("inlet_tied")]
-    a_in = tied * a2 + (1.0 - tied) * p[PI("A_in_fixed")]
-    return ca.vertcat(p[PI("b_t")], c_t, a2, a_in, p[PI("C_dis")])
+    tied = p[param_index("inlet_tied")]
+    a_in = tied * a2 + (1.0 - tied) * p[param_index("A_in_fixed")]
+    return ca.vertcat(p[param_index("b_t")], c_t, a2, a_in, p[param_index("C_dis")])
 
 
 def _consistent_point(boat, x, z, theta, speed, u, c_t, radius, p):
     model = consistent_model(boat)
-    xdot, res, y = model.smooth(x, z[0], theta, speed, u, sea_of(p), design_of(c_t, radius, p),
-                                p[PI("eps")])
+    xdot, res, y = model.smooth(x, z[0], theta, speed, u, sea_of(p), tank_vector_of(c_t, radius, p),
+                                p[param_index("eps")])
     return xdot, res * RESIDUAL_SCALE, y
 
 
@@ -86,12 +88,12 @@ def _paper_point(boat, x, theta, speed, u, c_t, radius, p, stroke):
     V_drag = sqrt(2 F_r / (rho C)), smoothed with width eps (m/s) and 1000 eps (N)."""
     model = paper_model(boat)
     x4 = ca.vertcat(x[0], x[1], stroke, theta)
-    xdot, y = model.rhs(x4, 1.0, 1.0, 0.0, 0.0, sea_of(p), design_of(c_t, radius, p), speed,
-                        0.0, 1.0, p[PI("drag_area")])
+    xdot, y = model.rhs(x4, 1.0, 1.0, 0.0, 0.0, sea_of(p), tank_vector_of(c_t, radius, p), speed,
+                        0.0, 1.0, p[param_index("drag_area")])
     fw = y[model.output_index("Fw")]
     f_net = y[model.output_index("F_net")]
-    eps = p[PI("eps")]
+    eps = p[param_index("eps")]
     f_r = u[0] * smooth_pos(f_net, 1e3 * eps)
     rho = boat.water.density
-    v_drag = ca.sqrt(2.0 * f_r / (rho * p[PI("drag_area")]) + eps**2) - eps
+    v_drag = ca.sqrt(2.0 * f_r / (rho * p[param_index("drag_area")]) + eps**2) - eps
     return xdot[:2], ca.DM.zeros(0, 1), ca.vertcat(fw, f_net, f_r, v_drag)

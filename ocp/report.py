@@ -9,7 +9,9 @@ import numpy as np
 
 from wave_actuator_ocp.simulation.valves import TWO_PI
 
-from .schedule_io import _json_default, schedule_json, write_schedule
+from wave_actuator_ocp.jsonio import json_default
+
+from .schedule_io import schedule_json, write_schedule
 
 CONSISTENT_COLUMNS = ("time_s", "phase_deg", "z", "z_dot", "zt", "u_out", "u_in", "p", "w",
                       "Q_out", "Q_in", "V_j", "zt_dot", "Fw", "thrust", "plate_power")
@@ -54,9 +56,9 @@ def plot_solution(path: Path, result) -> None:
             a.set_ylabel(unit)
         ax[3].legend(fontsize=7)
         ax[0].set_title(f"{result.sea.height:g} m, {result.sea.frequency_hz:g} Hz: "
-                        f"U = {result.cruise_speed:.4f} m/s (paper rule "
-                        f"{result.baseline_speed:.4f} m/s), c_t = {result.c_t:.1f} N/m, "
-                        f"r = {result.nozzle_radius:.3f} m", fontsize=9)
+                        f"U = {result.cruise_speed_m_s:.4f} m/s (paper rule "
+                        f"{result.baseline_speed_m_s:.4f} m/s), c_t = {result.c_t:.1f} N/m, "
+                        f"r = {result.nozzle_radius_m:.3f} m", fontsize=9)
     else:
         fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
         ax[0].step(ph, uo, where="post", label="outlet (optimum)")
@@ -69,8 +71,8 @@ def plot_solution(path: Path, result) -> None:
         ax[1].legend(fontsize=7)
         ax[2].plot(tr["phase_deg"], tr["V_drag"])
         ax[2].set_ylabel("V_drag (m/s)")
-        ax[0].set_title(f"paper variant: crest-mean V_drag {result.cruise_speed:.4f} m/s "
-                        f"(paper rule {result.baseline_speed:.4f} m/s)", fontsize=9)
+        ax[0].set_title(f"paper variant: crest-mean V_drag {result.cruise_speed_m_s:.4f} m/s "
+                        f"(paper rule {result.baseline_speed_m_s:.4f} m/s)", fontsize=9)
     ax[-1].set_xlabel("wave phase (deg)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -83,7 +85,7 @@ def write_result_files(result, out_dir: Path, plot: bool = True) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     if not result.success or result.schedule is None:
         p = out_dir / "failed.json"
-        p.write_text(json.dumps(result.to_json_dict(), indent=2, default=_json_default) + "\n")
+        p.write_text(json.dumps(result.to_json_dict(), indent=2, default=json_default) + "\n")
         return [p]
     data = schedule_json(result)
     pc, pj = write_schedule(out_dir, result.schedule, data, samples=result.config.intervals)

@@ -16,7 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
+from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models.errors import InputError, require_finite
+from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 CSV_NAME, JSON_NAME = "schedule.csv", "schedule.json"
@@ -82,16 +84,8 @@ def write_schedule(out_dir: Path, schedule: PhaseSchedule, data: dict, samples: 
         w.writerow(COLUMNS)
         for r in rows:
             w.writerow([f"{r[0]:.12g}", f"{r[1]:.12g}", f"{r[2]:.12g}", f"{r[3]:.12g}"])
-    pj.write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
+    pj.write_text(json.dumps(data, indent=2, default=json_default) + "\n")
     return pc, pj
-
-
-def _json_default(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"not JSON serialisable: {type(o)}")
 
 
 def _key(d: dict, key: str, where: str):
@@ -239,18 +233,19 @@ def schedule_json(result, samples_note: str = "") -> dict:
         "model": result.variant, "objective": result.objective,
         "sea_state": result.sea.as_dict(), "parameters": boat_parameters(boat),
         "hull": asdict(boat.hull), "water": asdict(boat.water),
-        "cruise_speed_m_s": result.cruise_speed,
-        "encounter_speed_m_s": result.metrics.get("encounter_speed_m_s", result.cruise_speed),
+        "cruise_speed_m_s": result.cruise_speed_m_s,
+        "encounter_speed_m_s": result.metrics.get("encounter_speed_m_s",
+                                                  result.cruise_speed_m_s),
         "period_s": result.period_s, "timing": result.timing,
         "initial_speed_m_s": result.initial_speed if result.initial_speed is not None
-        else 2.0577777777777777,
+        else PAPER_INITIAL_SPEED_M_S,
         "metrics": {"mean_thrust_N": result.mean_thrust_N, "resistance_N": result.resistance_N,
                     "absorbed_power_W": result.absorbed_power_W, **result.metrics},
         "objective_value": {"relaxed": result.relaxed_objective,
                             "bang_bang": result.bangbang_objective,
                             "paper_rule": result.baseline_objective},
         "baseline": {"rule": "paper (outlet open on the crest, inlet in the trough)",
-                     "cruise_speed_m_s": result.baseline_speed},
+                     "cruise_speed_m_s": result.baseline_speed_m_s},
         "solver": {k: result.solver[k] for k in ("status", "iterations", "solve_time_s",
                                                  "max_constraint_violation")}
         | {"success": result.success, "stages": result.solver.get("stages", []),

@@ -11,6 +11,7 @@ from wave_actuator_ocp.models.dynamics import consistent_model, sea_vector
 from wave_actuator_ocp.models.hull import steady_heave
 
 from .config import OcpConfig
+from .objectives import get_objective
 from .points import PARAM_NAMES
 from .transcription import CT_UNIT, PeriodicNlp, Solution
 
@@ -20,9 +21,11 @@ ZT_REG = 1e-6
 GuessFn = Callable[[np.ndarray], dict[str, np.ndarray]]
 
 
-def nlp_parameters(boat: Boat, sea: SeaState, config: OcpConfig, obj_scale: float,
-                   drag_area: float = 1.0) -> np.ndarray:
-    """The NLP parameter vector (:data:`ocp.points.PARAM_NAMES`)."""
+def nlp_parameters(boat: Boat, sea: SeaState, config: OcpConfig, drag_area: float = 1.0
+                   ) -> np.ndarray:
+    """The NLP parameter vector (:data:`ocp.points.PARAM_NAMES`); the objective's scaling is
+    that of ``config``'s objective and variant (:mod:`ocp.objectives`)."""
+    obj_scale = get_objective(config.objective).scale(config.variant)
     t = boat.tank
     vals = {"b_t": t.damping, "C_dis": t.discharge_coefficient,
             "A_in_fixed": t.inlet_area_m2, "inlet_tied": 1.0 if t.inlet_area is None else 0.0,
@@ -58,8 +61,9 @@ def grid_tau(nlp: PeriodicNlp, durations: np.ndarray | None = None
 
 
 @dataclass
-class Design:
-    """Speed (m/s), c_t (N/m) and nozzle radius (m): values and bounds."""
+class ScalarDecisions:
+    """The NLP's scalar decision variables, speed (m/s), c_t (N/m) and nozzle radius (m):
+    start values and bounds (equal bounds fix one)."""
 
     speed: float
     c_t: float
@@ -69,7 +73,22 @@ class Design:
     radius_bounds: tuple[float, float]
 
 
-def bounds_and_guess(nlp: PeriodicNlp, design: Design, guess: GuessFn,
+def scalar_decisions(boat: Boat, sea: SeaState, config: OcpConfig, speed: float,
+                     fixed_speed: bool) -> ScalarDecisions:
+    """Start values and bounds of speed, c_t and nozzle radius for ``config``: the speed fixed
+    at ``speed`` or free in the configured range (below :func:`max_head_speed`), c_t free in
+    its bounds, the nozzle free only when optimised (consistent variant)."""
+    r = boat.tank.nozzle_radius
+    rb = config.nozzle_bounds if config.optimize_nozzle and config.variant == "consistent" \
+        else (r, r)
+    if fixed_speed:
+        sb = (speed, speed)
+    else:
+        sb = (config.speed_bounds[0], min(config.speed_bounds[1], max_head_speed(sea)))
+    return ScalarDecisions(speed, boat.tank.stiffness, r, sb, config.c_t_bounds, rb)
+
+
+def bounds_and_guess(nlp: PeriodicNlp, decisions: ScalarDecisions, guess: GuessFn,
                      durations: np.ndarray | None = None,
                      control_bounds: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
                      | None = None, duration_window: float = 1.0
@@ -111,9 +130,9 @@ def bounds_and_guess(nlp: PeriodicNlp, design: Design, guess: GuessFn,
             lbx[iu[:, r]], ubx[iu[:, r]] = ulo[:, r], uhi[:, r]
             x0[iu[:, r]] = np.clip(gu[k], ulo[:, r], uhi[:, r])
     for grp, val, (blo, bhi), scale in (
-            ("speed", design.speed, design.speed_bounds, 1.0),
-            ("ct", design.c_t, design.c_t_bounds, CT_UNIT),
-            ("radius", design.radius, design.radius_bounds, 1.0)):
+            ("speed", decisions.speed, decisions.speed_bounds, 1.0),
+            ("ct", decisions.c_t, decisions.c_t_bounds, CT_UNIT),
+            ("radius", decisions.radius, decisions.radius_bounds, 1.0)):
         i = nlp.index(grp)[0, 0]
         lbx[i], ubx[i] = blo / scale, bhi / scale
         x0[i] = np.clip(val, blo, bhi) / scale
@@ -144,8 +163,8 @@ def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: 
     zt0 = 0.5 * boat.tank.stroke if zt_level is None else zt_level
     model = consistent_model(boat)
     b2 = boat.with_tank(stiffness=c_t, nozzle_radius=radius)
-    from wave_actuator_ocp.models.dynamics import design_vector  # local: keeps the module import light
-    dv = design_vector(b2.tank)
+    from wave_actuator_ocp.models.dynamics import tank_vector  # local: a light module import
+    dv = tank_vector(b2.tank)
     sv = sea_vector(sea)
 
     def fn(tau: np.ndarray) -> dict[str, np.ndarray]:

@@ -30,7 +30,8 @@ from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.resistance import resistance
 
 from .collocation import collocation
-from .points import PARAM_NAMES, PI, PointModel, omega_e_of
+from .objectives import get_objective
+from .points import PARAM_NAMES, PointModel, omega_e_of, param_index
 
 THRUST_SCALE = 1e-2  #: scaling of the mean-thrust constraint, 1/N
 CT_UNIT = 1e3  #: c_t decision variable unit, N/m
@@ -57,52 +58,82 @@ class Solution:
 
 
 class PeriodicNlp:
-    """The collocated periodic OCP of one structure; build once, solve many times."""
+    """The collocated periodic OCP of one structure; build once, solve many times.
+
+    Built in named steps: :meth:`_declare_scalars` (U, c_t, radius, stage durations),
+    :meth:`_collocate` (states, openings, collocation and continuity rows, running thrust
+    sums), :meth:`_close_period` (periodicity), :meth:`_period_figures` (period means and the
+    objective of :mod:`ocp.objectives`), :meth:`_add_thrust_row`, :meth:`_cost` and
+    :meth:`_assemble` (the NLP and the evaluation Function).
+    """
 
     def __init__(self, model: PointModel, stages: tuple[Stage, ...], degree: int, scheme: str,
                  objective: str, free_durations: bool) -> None:
         t0 = time.perf_counter()
         self.model, self.stages, self.degree, self.scheme = model, stages, degree, scheme
         self.objective, self.free_durations = objective, free_durations
-        self.col = col = collocation(degree, scheme)
+        self.col = collocation(degree, scheme)
+        self.boat: Boat = model.boat
         self._groups: dict[str, list[np.ndarray]] = {}
         self._g_groups: dict[str, list[np.ndarray]] = {}
         self._syms: list[ca.SX] = []
         self._n = 0
+        self._g: list = []
+        self._lbg_rows: list[float] = []
+        self._ubg_rows: list[float] = []
         p = ca.SX.sym("p", len(PARAM_NAMES))
         self.n_p = p.shape[0]
+        speed, ct, radius, dur = self._declare_scalars()
+        period = 2.0 * math.pi / omega_e_of(p, speed)
+        pts = self._collocate(speed, ct, radius, dur, period, p)
+        self._close_period(pts, dur)
+        figures, obj_value = self._period_figures(pts, speed)
+        self._add_thrust_row(pts.s_last, figures["resistance"])
+        self._f = self._cost(obj_value, p, dur, pts)
+        self._assemble(p, pts, obj_value, figures, period, dur)
+        self.build_time_s = time.perf_counter() - t0
+
+    # -- building steps -------------------------------------------------------------------
+    def _declare_scalars(self):
+        """U (m/s), c_t (N/m, scaled by :data:`CT_UNIT`), radius (m) and the stage durations
+        (free for the switching-time polish, else fixed in proportion to the counts)."""
         speed = self._add("speed", 1)
         ct = self._add("ct", 1) * CT_UNIT
         radius = self._add("radius", 1)
-        n_all = sum(n for n, _ in stages)
-        dur = self._add("dur", len(stages)) if free_durations else \
-            ca.DM([n / n_all for n, _ in stages])  # fixed: a uniform mesh
-        omega_e = omega_e_of(p, speed)
-        period = 2.0 * math.pi / omega_e
+        n_all = sum(n for n, _ in self.stages)
+        dur = self._add("dur", len(self.stages)) if self.free_durations else \
+            ca.DM([n / n_all for n, _ in self.stages])  # fixed: a uniform mesh
+        return speed, ct, radius, dur
+
+    def _rows(self, expr, n: int, lo: float = 0.0, hi: float = 0.0) -> None:
+        """Append constraint rows ``lo <= expr <= hi`` (``n`` rows)."""
+        self._g.append(expr)
+        self._lbg_rows += [lo] * n
+        self._ubg_rows += [hi] * n
+
+    def _collocate(self, speed, ct, radius, dur, period, p) -> "_Points":
+        """Every interval of every stage: its variables, collocation equations, continuity
+        with the previous interval and the running sum of the thrust quadrature."""
+        model, col, degree = self.model, self.col, self.degree
         nx, nz = model.n_x, model.n_z
-        g, lbg, ubg = [], [], []
-        pts_tau, pts_x, pts_z, pts_u, pts_y, pts_w = [], [], [], [], [], []
-        starts_tau, starts_u = [], []
-        x_first = None
+        pts = _Points()
         x_prev_end = None
         s_prev = 0.0
         i_thrust = model.outputs.index(model.thrust_output)
         tau0 = 0.0
-        for s, (n_int, fixed_u) in enumerate(stages):
+        for s, (n_int, fixed_u) in enumerate(self.stages):
             h = dur[s] / n_int
             for i in range(n_int):
                 xk = self._add("X", nx)
-                if x_first is None:
-                    x_first = xk
+                if pts.x_first is None:
+                    pts.x_first = xk
                 else:
-                    g.append(x_prev_end - xk)
-                    self._grow("cont", len(lbg), nx)
-                    lbg += [0.0] * nx
-                    ubg += [0.0] * nx
+                    self._grow("cont", len(self._lbg_rows), nx)
+                    self._rows(x_prev_end - xk, nx)
                 uk = self._add("U", model.n_u) if fixed_u is None else ca.DM(fixed_u)
                 tau_k = tau0 + i * h
-                starts_tau.append(tau_k)
-                starts_u.append(uk)
+                pts.starts_tau.append(tau_k)
+                pts.starts_u.append(uk)
                 xc = [self._add("Xc", nx) for _ in range(degree)]
                 zc = [self._add("Z", nz) for _ in range(degree)] if nz \
                     else [ca.DM.zeros(0)] * degree
@@ -113,84 +144,98 @@ class PeriodicNlp:
                     xdot, res, y = model.evaluate(xs[j], zc[j - 1], 2.0 * math.pi * tau_j,
                                                   speed, uk, ct, radius, p)
                     xp = sum(col.C[r, j] * xs[r] for r in range(degree + 1))
-                    g.append(xp - h * period * xdot)
-                    self._grow("col", len(lbg), nx + nz)
-                    lbg += [0.0] * nx
-                    ubg += [0.0] * nx
+                    self._grow("col", len(self._lbg_rows), nx + nz)
+                    self._rows(xp - h * period * xdot, nx)
                     if nz:
-                        g.append(res)
-                        lbg += [0.0] * nz
-                        ubg += [0.0] * nz
+                        self._rows(res, nz)
                     x_end = x_end + col.D[j] * xs[j]
-                    pts_tau.append(tau_j)
-                    pts_x.append(xs[j])
-                    pts_z.append(zc[j - 1])
-                    pts_u.append(uk)
-                    pts_y.append(y)
-                    pts_w.append(h * col.B[j])
+                    pts.tau.append(tau_j)
+                    pts.x.append(xs[j])
+                    pts.z.append(zc[j - 1])
+                    pts.u.append(uk)
+                    pts.y.append(y)
+                    pts.w.append(h * col.B[j])
                 x_prev_end = x_end
                 # running sum of the thrust integral: keeps the Jacobian banded (no dense row)
                 sk = self._add("S", 1)
-                thrust_k = sum(pts_w[-degree + j] * pts_y[-degree + j][i_thrust]
+                thrust_k = sum(pts.w[-degree + j] * pts.y[-degree + j][i_thrust]
                                for j in range(degree))
-                g.append(sk - s_prev - thrust_k * THRUST_SCALE)
-                self._grow("sum", len(lbg), 1)
-                lbg.append(0.0)
-                ubg.append(0.0)
+                self._grow("sum", len(self._lbg_rows), 1)
+                self._rows(sk - s_prev - thrust_k * THRUST_SCALE, 1)
                 s_prev = sk
             tau0 = tau0 + dur[s]
-        g.append(x_prev_end - x_first)  # periodicity
-        self._grow("per", len(lbg), nx)
-        lbg += [0.0] * nx
-        ubg += [0.0] * nx
-        if free_durations:
-            g.append(ca.sum1(dur) - 1.0)
-            lbg.append(0.0)
-            ubg.append(0.0)
-        y_mat = ca.horzcat(*pts_y)
-        wq = ca.vertcat(*pts_w)
-        means = ca.mtimes(y_mat, wq)  # period means of every output
+        pts.x_last, pts.s_last = x_prev_end, s_prev
+        return pts
+
+    def _close_period(self, pts: "_Points", dur) -> None:
+        """Periodicity (the end of the last interval is the first state) and, with free
+        durations, their sum = 1."""
+        nx = self.model.n_x
+        self._grow("per", len(self._lbg_rows), nx)
+        self._rows(pts.x_last - pts.x_first, nx)
+        if self.free_durations:
+            self._rows(ca.sum1(dur) - 1.0, 1)
+
+    def _period_figures(self, pts: "_Points", speed):
+        """Period means of every output, the named figures of :mod:`ocp.objectives` and the
+        objective's value."""
+        model = self.model
+        pts.y_mat = ca.horzcat(*pts.y)
+        pts.wq = ca.vertcat(*pts.w)
+        pts.means = means = ca.mtimes(pts.y_mat, pts.wq)  # period means of every output
         names = model.outputs
-        self.boat: Boat = model.boat
         drag = resistance(self.boat, speed)
         if model.variant == "consistent":
             mean_thrust = means[names.index("thrust")]
-            power = means[names.index("plate_power")]
-            obj_value = {"speed": speed, "thrust": mean_thrust - drag, "power": power}[objective]
+            figures = {"speed": speed, "mean_thrust": mean_thrust, "resistance": drag,
+                       "plate_power": means[names.index("plate_power")]}
         else:
             mean_thrust = means[names.index("F_r")]
-            power = ca.SX(0.0)
-            crest_speed = 2.0 * means[names.index("V_drag")]
-            obj_value = {"speed": crest_speed, "thrust": 2.0 * mean_thrust}[objective]
-        # mean thrust >= R(U) (the speed objective of the consistent variant; else inactive)
-        self._g_thrust = len(lbg)
-        g.append(s_prev - drag * THRUST_SCALE)
-        lbg.append(-np.inf)
-        ubg.append(np.inf)
-        f = -obj_value / p[PI("obj_scale")]
-        free = [(dur[st] / stages[st][0], u) for u, st in zip(starts_u, self._interval_stage())
+            figures = {"mean_thrust": mean_thrust, "resistance": drag,
+                       "plate_power": ca.SX(0.0),
+                       "crest_drag_speed": 2.0 * means[names.index("V_drag")],
+                       "crest_jet_force": 2.0 * mean_thrust}
+        return figures, get_objective(self.objective).value(model.variant, figures)
+
+    def _add_thrust_row(self, s_last, drag) -> None:
+        """mean thrust >= R(U) (the speed objective of the consistent variant; else inactive:
+        :meth:`solve` sets its lower bound)."""
+        self._g_thrust = len(self._lbg_rows)
+        self._rows(s_last - drag * THRUST_SCALE, 1, -np.inf, np.inf)
+
+    def _cost(self, obj_value, p, dur, pts: "_Points"):
+        """-objective / scale, the open-time penalty and the mid-stroke preference of z_t."""
+        stages, model = self.stages, self.model
+        f = -obj_value / p[param_index("obj_scale")]
+        free = [(dur[st] / stages[st][0], u) for u, st in zip(pts.starts_u,
+                                                               self._interval_stage())
                 if stages[st][1] is None]
         if free:
-            f = f + p[PI("u_reg")] * sum(h_ * ca.sum1(u) for h_, u in free)
-        if free_durations:  # the same open-time penalty on the polished stages
-            f = f + p[PI("u_reg")] * sum(dur[s] * float(sum(fu)) for s, (_, fu) in
-                                         enumerate(stages) if fu is not None)
+            f = f + p[param_index("u_reg")] * sum(h_ * ca.sum1(u) for h_, u in free)
+        if self.free_durations:  # the same open-time penalty on the polished stages
+            f = f + p[param_index("u_reg")] * sum(dur[s] * float(sum(fu)) for s, (_, fu) in
+                                                  enumerate(stages) if fu is not None)
         if model.variant == "consistent":
             # separable (sparse Hessian) mid-stroke preference of z_t
-            dev = (ca.horzcat(*pts_x)[2, :].T - 0.5 * model.stroke) / model.stroke
-            f = f + p[PI("zt_reg")] * ca.dot(wq, dev * dev)
+            dev = (ca.horzcat(*pts.x)[2, :].T - 0.5 * model.stroke) / model.stroke
+            f = f + p[param_index("zt_reg")] * ca.dot(pts.wq, dev * dev)
+        return f
+
+    def _assemble(self, p, pts: "_Points", obj_value, figures: dict, period, dur) -> None:
+        """The NLP dict for IPOPT and the Function :meth:`evaluate` reads."""
         v = ca.vertcat(*self._syms)
         self.n_x = self._n
-        self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
-        self._nlp = {"x": v, "p": p, "f": f, "g": ca.vertcat(*g)}
+        self._lbg = np.array(self._lbg_rows, dtype=float)
+        self._ubg = np.array(self._ubg_rows, dtype=float)
+        self._nlp = {"x": v, "p": p, "f": self._f, "g": ca.vertcat(*self._g)}
         self.points = ca.Function(
             "points", [v, p],
-            [ca.horzcat(*pts_tau), ca.horzcat(*pts_x), ca.horzcat(*pts_z) if model.n_z else
-             ca.DM.zeros(0, len(pts_tau)), ca.horzcat(*pts_u), y_mat, wq.T, means,
-             ca.horzcat(*starts_tau), ca.horzcat(*starts_u), obj_value, drag, period, dur,
-             mean_thrust, power])
+            [ca.horzcat(*pts.tau), ca.horzcat(*pts.x), ca.horzcat(*pts.z) if self.model.n_z
+             else ca.DM.zeros(0, len(pts.tau)), ca.horzcat(*pts.u), pts.y_mat, pts.wq.T,
+             pts.means, ca.horzcat(*pts.starts_tau), ca.horzcat(*pts.starts_u), obj_value,
+             figures["resistance"], period, dur, figures["mean_thrust"],
+             figures["plate_power"]])
         self._solvers: dict[tuple, ca.Function] = {}
-        self.build_time_s = time.perf_counter() - t0
 
     # -- layout -------------------------------------------------------------------------
     def _add(self, group: str, size: int) -> ca.SX:
@@ -209,6 +254,11 @@ class PeriodicNlp:
         (running thrust sum per interval), 'per' (periodicity)."""
         blocks = self._g_groups.get(group, [])
         return np.array(blocks, dtype=int) if blocks else np.zeros((0, 0), dtype=int)
+
+    @property
+    def n_g(self) -> int:
+        """Number of constraint rows."""
+        return len(self._lbg)
 
     def _interval_stage(self) -> list[int]:
         return [s for s, (n, _) in enumerate(self.stages) for _ in range(n)]
@@ -291,6 +341,26 @@ class PeriodicNlp:
         for k in ("objective", "resistance", "period", "mean_thrust", "power"):
             res[k] = float(res[k].ravel()[0])
         return res
+
+
+@dataclass
+class _Points:
+    """What the collocation loop collects per collocation point and interval start."""
+
+    tau: list = field(default_factory=list)
+    x: list = field(default_factory=list)
+    z: list = field(default_factory=list)
+    u: list = field(default_factory=list)
+    y: list = field(default_factory=list)
+    w: list = field(default_factory=list)
+    starts_tau: list = field(default_factory=list)
+    starts_u: list = field(default_factory=list)
+    x_first: object = None
+    x_last: object = None
+    s_last: object = 0.0
+    y_mat: object = None
+    wq: object = None
+    means: object = None
 
 
 _CACHE: dict[tuple, PeriodicNlp] = {}

@@ -16,9 +16,12 @@ import numpy as np
 
 from wave_actuator_ocp.models.resistance import resistance
 
-from .schedule_io import SchedulePair, _json_default, read_schedule
+from wave_actuator_ocp.jsonio import json_default
+from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
 
-DEFAULT_INITIAL_SPEED = 2.0577777777777777  #: 4 kn, m/s
+from .schedule_io import SchedulePair, read_schedule
+
+DEFAULT_INITIAL_SPEED = PAPER_INITIAL_SPEED_M_S  #: 4 kn, m/s (a pair without initial_speed_m_s)
 SETTLE_TOL = 1e-3  #: relative speed change over the last 10 % of the surge run, -
 
 
@@ -54,7 +57,7 @@ def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str
 
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state
 
-    from .optimize import rule_cruise_speed
+    from .baseline import rule_cruise_speed
 
     def root_fn(v: float) -> float:
         # means are exact quadratures: a coarse sample grid is enough here
@@ -179,7 +182,7 @@ def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
     series = {k: rep.pop(k) for k in ("_surge_series", "_period") if k in rep}
     rep.update(model=pair.model, tolerance=tolerance, sea_state=pair.sea.as_dict(),
                passed=all(c.get("ok", True) for c in rep["checks"].values()))
-    (d / "verification.json").write_text(json.dumps(rep, indent=2, default=_json_default)
+    (d / "verification.json").write_text(json.dumps(rep, indent=2, default=json_default)
                                          + "\n")
     if plot:
         _plot(d / "verification.png", pair, rep, series)

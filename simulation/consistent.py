@@ -25,7 +25,7 @@ from scipy.optimize import brentq
 
 from wave_actuator_ocp.models import metrics
 from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel, consistent_model,
-                             design_vector, sea_vector)
+                             tank_vector, sea_vector)
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import steady_heave
 from wave_actuator_ocp.models.parameters import Boat, SeaState
@@ -45,7 +45,7 @@ RTOL, ATOL = 1e-9, 1e-12
 @lru_cache(maxsize=16)
 def _compiled(model: ConsistentModel) -> tuple[Callable, Callable]:
     """Compiled (augmented rhs, net plate force) of (xa, packed params), params =
-    [u(2), sea(4), design(5), blocked, surge]."""
+    [u(2), sea(4), tank(5), blocked, surge]."""
     return augmented_rhs("consistent", 5, 13, lambda x, p: model.rhs(
         x, p[0:2], p[2:6], p[6:11], p[11], p[12]), CONSISTENT_OUTPUTS, QUADRATURES)
 
@@ -68,14 +68,14 @@ class _Integrator:
         self.model = consistent_model(boat)
         self.f, self.fnet = _compiled(self.model)
         self.sea_v = sea_vector(sea)
-        self.design_v = design_vector(boat.tank)
+        self.tank_v = tank_vector(boat.tank)
         self.surge = 1.0 if surge else 0.0
         self.stroke = boat.tank.stroke
         self.segments: list[_Segment] = []
         self.events: list[tuple[float, str]] = []
 
     def _prm(self, u: tuple[float, float], blocked: float) -> np.ndarray:
-        return np.concatenate([u, self.sea_v, self.design_v, [blocked, self.surge]])
+        return np.concatenate([u, self.sea_v, self.tank_v, [blocked, self.surge]])
 
     def _mode(self, xa: np.ndarray, u: tuple[float, float], hint: int = 0
               ) -> tuple[str, int]:
@@ -189,7 +189,7 @@ def _outputs(integ: _Integrator, t: np.ndarray, xa: np.ndarray) -> dict[str, np.
     n = t.size
     fmap = integ.model.rhs.map(n)
     _, y = fmap(xa[:5], np.vstack([uo, ui]), np.tile(integ.sea_v[:, None], n),
-                np.tile(integ.design_v[:, None], n), bl[None, :],
+                np.tile(integ.tank_v[:, None], n), bl[None, :],
                 np.full((1, n), integ.surge))
     y = np.asarray(y)
     out = {name: y[i] for i, name in enumerate(CONSISTENT_OUTPUTS)}

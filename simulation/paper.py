@@ -19,10 +19,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from wave_actuator_ocp.models import metrics
-from wave_actuator_ocp.models.dynamics import PAPER_OUTPUTS, PaperModel, design_vector, paper_model, sea_vector
+from wave_actuator_ocp.models.dynamics import PAPER_OUTPUTS, PaperModel, tank_vector, paper_model, sea_vector
 from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import steady_heave
-from wave_actuator_ocp.models.parameters import Boat, SeaState, knots_to_m_s
+from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
+from wave_actuator_ocp.models.parameters import Boat, SeaState
 
 from .compiled import augmented_rhs
 from .paper_reading import OPTIONS, PaperReading, alternatives  # noqa: F401 (re-export)
@@ -34,7 +35,7 @@ QUADRATURES = ("Fw_zeta", "Fr_zt", "V_drag", "plate_power", "jet_power")
 STATE_NAMES = ("z", "z_dot", "zt", "theta")
 RTOL, ATOL = 1e-10, 1e-12
 #: Packed parameter vector of the compiled Functions: [gate, stop, fw_override, use_override,
-#: sea (4), design (5), speed0, hydro_force, keep_stop_force, drag_area].
+#: sea (4), tank (5), speed0, hydro_force, keep_stop_force, drag_area].
 N_PARAMS = 17
 
 
@@ -99,7 +100,7 @@ class _Run:
         self.f, self.fnet = _compiled(self.model)
         self.we = sea.encounter_frequency(speed0)
         self.base = np.concatenate([[0.0, 0.0, 0.0, 0.0], sea_vector(sea),
-                                    design_vector(boat.tank),
+                                    tank_vector(boat.tank),
                                     [speed0, 1.0 if reading.force == "hydro" else 0.0,
                                      1.0 if reading.stop == "keep" else 0.0, drag_area]])
         self.stroke = boat.tank.stroke
@@ -241,7 +242,7 @@ def _cycle_windows(n_start: int, counted: int | None, rd: PaperReading
 
 
 def simulate_paper(boat: Boat, sea: SeaState, reading: PaperReading | None = None,
-                   speed0: float = knots_to_m_s(4.0), duration: float = 30.0,
+                   speed0: float = PAPER_INITIAL_SPEED_M_S, duration: float = 30.0,
                    drag_area: float | None = None, sample_dt: float = 0.02,
                    counted_cycles: int | None = None,
                    schedule: PhaseSchedule | None = None) -> PaperResult:

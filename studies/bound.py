@@ -80,7 +80,7 @@ class BoundSettings:
     speed_bounds: tuple[float, float] = (0.0, 6.0)  #: m/s
 
 
-def _sin_extrema(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def sin_extrema(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(max, min) of sin over each interval [a, b] (rad), exactly."""
     hi = np.maximum(np.sin(a), np.sin(b))
     lo = np.minimum(np.sin(a), np.sin(b))
@@ -96,7 +96,7 @@ def plate_force_extrema(boat: Boat, sea: SeaState, speed: float, n: int = N_CELL
     c = -boat.hull.mass * we**2 * heave_phasor(boat.hull, sea.amplitude, we)  # m z''
     amp, psi = abs(c), math.atan2(c.imag, c.real)
     edges = 2 * math.pi * np.arange(n + 1) / n + psi
-    hi, lo = _sin_extrema(edges[:-1], edges[1:])
+    hi, lo = sin_extrema(edges[:-1], edges[1:])
     return amp * hi, amp * lo, 2 * math.pi / we
 
 

@@ -17,10 +17,11 @@ import numpy as np
 
 from wave_actuator_ocp.models import Boat, SeaState
 from wave_actuator_ocp.models.metrics import wave_power_figures
+from wave_actuator_ocp.ocp.objectives import get_objective
 
 from .bound import BoundSettings, fixed_speed_bound, speed_bound
 from .study import SeaPoint, Study
-from .sweep import Outcome, Task
+from .tasks import Outcome, Task
 
 MAX_FILE_BYTES = 5_000_000
 VERIFY_SURGE = False  #: the surge run of ``verify`` is left to ``wave-ocp verify`` (time)
@@ -50,12 +51,7 @@ def boat_for(point: SeaPoint, study: Study) -> Boat:
 
 def config_for(study: Study):
     """The :class:`ocp.config.OcpConfig` of a study."""
-    from wave_actuator_ocp.ocp.config import OcpConfig
-    return OcpConfig(variant=study.model, objective=study.objective, intervals=study.intervals,
-                     degree=study.degree, scheme=study.collocation,
-                     optimize_nozzle=study.optimize_nozzle, c_t_bounds=study.c_t_bounds,
-                     nozzle_bounds=study.nozzle_bounds, speed=study.speed_m_s,
-                     speed_bounds=study.speed_bounds)
+    return study.config
 
 
 def _signature(config) -> tuple:
@@ -105,19 +101,22 @@ def _bound(boat: Boat, sea: SeaState, study: Study, achieved_speed: float) -> di
     nan = math.nan
     out = {"upper_bound_speed_m_s": nan, "upper_bound_branch_speed_m_s": nan,
            "upper_bound_thrust_N": nan, "bound_stroke_use": nan}
-    if study.model != "consistent":
+    config = study.config
+    if config.variant != "consistent":
         return out
-    r_max = study.nozzle_bounds[1] if study.optimize_nozzle else study.nozzle_radius_m
-    st = BoundSettings(study.c_t_bounds[1], r_max, study.speed_bounds)
-    if study.objective == "speed":
+    r_max = config.nozzle_bounds[1] if config.optimize_nozzle else study.nozzle_radius_m
+    st = BoundSettings(config.c_t_bounds[1], r_max, config.speed_bounds)
+    objective = get_objective(config.objective)
+    if not objective.fixed_speed:
         b = speed_bound(boat, sea, st)
         out.update(upper_bound_speed_m_s=b.speed_m_s, upper_bound_branch_speed_m_s=
                    b.branch_speed_m_s, upper_bound_thrust_N=b.thrust_N,
                    bound_stroke_use=b.stroke_use)
     elif math.isfinite(achieved_speed):
-        b = fixed_speed_bound(boat, sea, achieved_speed, st, study.objective)
-        out.update(upper_bound_thrust_N=b.thrust_N if study.objective == "thrust"
-                   else b.power_W, bound_stroke_use=b.stroke_use)
+        b = fixed_speed_bound(boat, sea, achieved_speed, st, objective.name)
+        # the column holds the bound of the objective's quantity (thrust N or power W)
+        out.update(upper_bound_thrust_N=getattr(b, objective.bound_field),
+                   bound_stroke_use=b.stroke_use)
     return out
 
 
@@ -156,7 +155,7 @@ def solve_one(task: Task) -> Outcome:
     figs = wave_power_figures(boat, sea)
     row: dict[str, Any] = {
         "status": result.status, "verified": False,
-        "baseline_speed_m_s": result.baseline_speed,
+        "baseline_speed_m_s": result.baseline_speed_m_s,
         "incident_power_beam_W": figs["incident_power_beam_W"],
         "heave_limit_W": figs["heave_capture_limit_W"],
         "solve_time_s": result.solve_time_s, "iterations": float(result.iterations),
@@ -166,8 +165,8 @@ def solve_one(task: Task) -> Outcome:
         d = Path(tmp)
         write_outputs(result, d, plot=PLOTS)
         if result.success:
-            row.update({"cruise_speed_m_s": result.cruise_speed, "c_t": result.c_t,
-                        "nozzle_radius_m": result.nozzle_radius,
+            row.update({"cruise_speed_m_s": result.cruise_speed_m_s, "c_t": result.c_t,
+                        "nozzle_radius_m": result.nozzle_radius_m,
                         "mean_thrust_N": result.mean_thrust_N,
                         "resistance_N": result.resistance_N,
                         "absorbed_power_W": result.absorbed_power_W,
@@ -178,14 +177,14 @@ def solve_one(task: Task) -> Outcome:
                        status="optimal" if ok else "unverified")
         files = _read_files(d)
     u = row.get("cruise_speed_m_s", math.nan)
-    row.update(_bound(boat, sea, study, u if study.objective == "speed" else
-                      (study.speed_m_s if study.speed_m_s is not None else result.cruise_speed)))
-    if study.objective == "speed":
+    objective = get_objective(config.objective)
+    fixed_u = config.speed if config.speed is not None else result.cruise_speed_m_s
+    row.update(_bound(boat, sea, study, fixed_u if objective.fixed_speed else u))
+    if not objective.fixed_speed:
         row["gap_pct"] = _gap(row["upper_bound_speed_m_s"], u)
         row["branch_gap_pct"] = _gap(row["upper_bound_branch_speed_m_s"], u)
     elif result.success:
-        val = result.mean_thrust_N if study.objective == "thrust" else result.absorbed_power_W
-        row["gap_pct"] = _gap(row["upper_bound_thrust_N"], val)
+        row["gap_pct"] = _gap(row["upper_bound_thrust_N"], getattr(result, objective.bounded))
     warm = _export_warm(p.key, result, config) if result.success else None
     return Outcome({k: (float(v) if isinstance(v, np.floating) else v) for k, v in row.items()},
                    files, warm)

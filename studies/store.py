@@ -25,6 +25,7 @@ import uuid
 from pathlib import Path
 from typing import Any
 
+from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models.errors import InputError
 
 from .matrix import SOLVED, atomic_write, write_matrix
@@ -108,7 +109,7 @@ class ResultStore:
             (tmp / name).write_bytes(data)
         if warm_start is not None:
             (tmp / WARM_FILE).write_bytes(pickle.dumps(warm_start))
-        atomic_write(tmp / ROW_FILE, json.dumps(row, indent=1, default=_json_default))
+        atomic_write(tmp / ROW_FILE, json.dumps(row, indent=1, default=json_default))
         _fsync_dir(tmp)
         self._before_rename(tmp)
         final = self.dir / key
@@ -149,10 +150,3 @@ class ResultStore:
     def solved(self) -> list[str]:
         """Keys of committed sea states whose solve succeeded."""
         return [k for k, r in self.rows.items() if r.get("status") in SOLVED]
-
-
-def _json_default(o: Any) -> Any:
-    try:
-        return float(o)
-    except (TypeError, ValueError):
-        return str(o)

@@ -25,25 +25,22 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import re
 import sys
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
-from wave_actuator_ocp.models import VARIANTS
-from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.errors import InputError, check_int, check_number
 from wave_actuator_ocp.models.paper_cases import PAPER_CASES
 from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, Tank, deep_water_wavelength
+from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10 only
     import tomli as tomllib
 
-OBJECTIVES = ("speed", "thrust", "power")
-COLLOCATIONS = ("radau", "legendre")
 STUDY_DIR = Path(__file__).resolve().parent
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}$")
 _DEFAULT_TANK = Tank()
@@ -91,35 +88,67 @@ class SeaPoint:
         return self.height_m / self.wavelength_m >= BREAKING_STEEPNESS
 
 
+#: The study's names of the OCP settings: TOML key (as errors name it) and OcpConfig field.
+CONFIG_KEYS = {"model": ("study.model", "variant"),
+               "objective": ("study.objective", "objective"),
+               "speed_m_s": ("study.speed_m_s", "speed"),
+               "intervals": ("ocp.intervals", "intervals"), "degree": ("ocp.degree", "degree"),
+               "collocation": ("ocp.collocation", "scheme"),
+               "c_t_bounds": ("ocp.c_t_bounds_N_m", "c_t_bounds"),
+               "nozzle_bounds": ("ocp.nozzle_radius_bounds_m", "nozzle_bounds"),
+               "speed_bounds": ("ocp.speed_bounds_m_s", "speed_bounds"),
+               "optimize_nozzle": ("ocp.optimize_nozzle", "optimize_nozzle")}
+#: OcpConfig's error field names -> the study's TOML keys.
+_TOML_KEY = {"model" if f == "variant" else f: key for key, f in CONFIG_KEYS.values()}
+
+
+def study_config(base: OcpConfig | None = None, **settings: Any) -> OcpConfig:
+    """An :class:`OcpConfig` from the study's names of its settings (``model``,
+    ``speed_m_s``, ``collocation``, ... see :data:`CONFIG_KEYS`), validated by OcpConfig
+    itself; an error names the TOML key (``ocp.intervals``, ``study.model``)."""
+    fields = {CONFIG_KEYS[k][1]: (tuple(v) if isinstance(v, list) and len(v) == 2 else v)
+              for k, v in settings.items()}
+    try:
+        return (base or OcpConfig()).with_(**fields)
+    except InputError as exc:
+        head, bracket, tail = exc.field.partition("[")
+        if head not in _TOML_KEY:
+            raise
+        raise InputError(_TOML_KEY[head] + bracket + tail, exc.allowed, exc.value) from None
+
+
 @dataclass(frozen=True)
 class Study:
-    """A validated study: settings shared by all sea states plus the sea states themselves."""
+    """A validated study: the OCP configuration and tank/verify settings shared by all sea
+    states, plus the sea states themselves."""
 
     name: str
     sea_points: tuple[SeaPoint, ...]
     description: str = ""
-    model: str = "consistent"
-    objective: str = "speed"
-    speed_m_s: float | None = None  #: fixed speed of thrust/power (None: paper rule's), m/s
-    intervals: int = 100
-    degree: int = 3
-    collocation: str = "radau"
-    c_t_bounds: tuple[float, float] = (0.0, 5000.0)  #: N/m
-    nozzle_bounds: tuple[float, float] = (0.05, 0.5)  #: m
-    speed_bounds: tuple[float, float] = (0.0, 6.0)  #: cruise speed search range, m/s
-    optimize_nozzle: bool = False
+    config: OcpConfig = OcpConfig()  #: the OCP settings (validated there)
     nozzle_radius_m: float = _DEFAULT_TANK.nozzle_radius
     tolerance: float = 0.01  #: verification tolerance, relative
     source: str = ""
 
+    @property
+    def model(self) -> str:
+        """The model variant (``config.variant``)."""
+        return self.config.variant
+
+    @property
+    def objective(self) -> str:
+        """The objective (``config.objective``)."""
+        return self.config.objective
+
     def settings(self) -> dict[str, Any]:
-        """Everything that determines the results except the sea states (for resume checks)."""
-        d = asdict(self)
-        for k in ("sea_points", "description", "source", "name"):
-            d.pop(k)
-        for k in ("c_t_bounds", "nozzle_bounds", "speed_bounds"):
-            d[k] = list(d[k])
-        return d
+        """Everything that determines the results except the sea states (for resume checks),
+        under the study's names."""
+        c = self.config
+        return {"model": c.variant, "objective": c.objective, "speed_m_s": c.speed,
+                "intervals": c.intervals, "degree": c.degree, "collocation": c.scheme,
+                "c_t_bounds": list(c.c_t_bounds), "nozzle_bounds": list(c.nozzle_bounds),
+                "speed_bounds": list(c.speed_bounds), "optimize_nozzle": c.optimize_nozzle,
+                "nozzle_radius_m": self.nozzle_radius_m, "tolerance": self.tolerance}
 
     def fingerprint(self) -> str:
         """Short hash of :meth:`settings`."""
@@ -127,8 +156,10 @@ class Study:
         return hashlib.sha256(blob).hexdigest()[:16]
 
     def with_overrides(self, **changes: Any) -> "Study":
-        """A copy with some settings replaced and re-validated."""
-        s = replace(self, **{k: v for k, v in changes.items() if v is not None})
+        """A copy with some settings replaced (study names, None = keep) and re-validated."""
+        changes = {k: v for k, v in changes.items() if v is not None}
+        ocp = {k: changes.pop(k) for k in list(changes) if k in CONFIG_KEYS}
+        s = replace(self, config=study_config(self.config, **ocp), **changes)
         _check_settings(s)
         return s
 
@@ -148,48 +179,10 @@ def _table(doc: dict, name: str) -> dict:
     return t
 
 
-def _num(key: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise InputError(key, "a finite number", v)
-    if v > hi or v < lo or (lo_open and v == lo):
-        br = "(" if lo_open else "["
-        raise InputError(key, f"in {br}{lo:g}, {hi:g}]", v)
-    return float(v)
-
-
-def _int(key: str, v: Any, lo: int, hi: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, int):
-        raise InputError(key, "an integer", v)
-    if not lo <= v <= hi:
-        raise InputError(key, f"an integer in [{lo}, {hi}]", v)
-    return v
-
-
-def _choice(key: str, v: Any, options: tuple[str, ...]) -> str:
-    if v not in options:
-        raise InputError(key, f"one of {', '.join(options)}", v)
-    return v
-
-
-def _bool(key: str, v: Any) -> bool:
-    if not isinstance(v, bool):
-        raise InputError(key, "true or false", v)
-    return v
-
-
 def _str(key: str, v: Any) -> str:
     if not isinstance(v, str):
         raise InputError(key, "a string", v)
     return v
-
-
-def _pair(key: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> tuple[float, float]:
-    if not isinstance(v, list) or len(v) != 2:
-        raise InputError(key, "a list [lo, hi]", v)
-    a, b = (_num(f"{key}[{i}]", x, lo, hi, lo_open) for i, x in enumerate(v))
-    if a > b:
-        raise InputError(key, "ordered, lo <= hi", v)
-    return a, b
 
 
 def _values(key: str, v: Any, lo: float, hi: float) -> list[float]:
@@ -199,9 +192,9 @@ def _values(key: str, v: Any, lo: float, hi: float) -> list[float]:
         for k in ("start", "stop", "num"):
             if k not in v:
                 raise InputError(f"{key}.{k}", "given")
-        a = _num(f"{key}.start", v["start"], lo, hi, True)
-        b = _num(f"{key}.stop", v["stop"], lo, hi, True)
-        n = _int(f"{key}.num", v["num"], 1, 500)
+        a = check_number(f"{key}.start", v["start"], lo, hi, True)
+        b = check_number(f"{key}.stop", v["stop"], lo, hi, True)
+        n = check_int(f"{key}.num", v["num"], 1, 500)
         if a > b:
             raise InputError(f"{key}.stop", f">= start ({a:g})", b)
         if n == 1:
@@ -209,7 +202,7 @@ def _values(key: str, v: Any, lo: float, hi: float) -> list[float]:
         return [round(a + (b - a) * i / (n - 1), 10) for i in range(n)]
     if not isinstance(v, list) or not v:
         raise InputError(key, "a non-empty list or a table {start, stop, num}", v)
-    out = [_num(f"{key}[{i}]", x, lo, hi, True) for i, x in enumerate(v)]
+    out = [check_number(f"{key}[{i}]", x, lo, hi, True) for i, x in enumerate(v)]
     if len(set(out)) != len(out):
         raise InputError(key, "free of duplicates", v)
     return out
@@ -221,25 +214,9 @@ HEADING_RANGE = (-360.0, 360.0)  #: deg
 
 
 def _check_settings(s: Study) -> None:
-    _choice("study.model", s.model, VARIANTS)
-    _choice("study.objective", s.objective, OBJECTIVES)
-    if s.speed_m_s is not None:
-        _num("study.speed_m_s", s.speed_m_s, 0.0, 30.0)
-    _even_intervals(s.intervals)
-    _pair("ocp.speed_bounds_m_s", list(s.speed_bounds), 0.0, 30.0)
-    _int("ocp.degree", s.degree, 1, 9)
-    _choice("ocp.collocation", s.collocation, COLLOCATIONS)
-    _pair("ocp.c_t_bounds_N_m", list(s.c_t_bounds), 0.0, 1e7)
-    _pair("ocp.nozzle_radius_bounds_m", list(s.nozzle_bounds), 0.0, 1.0, True)
-    _num("tank.nozzle_radius_m", s.nozzle_radius_m, 0.0, 1.0, True)
-    _num("verify.tolerance", s.tolerance, 0.0, 1.0, True)
-
-
-def _even_intervals(v: Any) -> int:
-    n = _int("ocp.intervals", v, 4, 2000)
-    if n % 2:
-        raise InputError("ocp.intervals", "an even integer in [4, 2000]", v)
-    return n
+    """The study's own settings (the OCP settings are checked by :class:`OcpConfig`)."""
+    check_number("tank.nozzle_radius_m", s.nozzle_radius_m, 0.0, 1.0, True)
+    check_number("verify.tolerance", s.tolerance, 0.0, 1.0, True)
 
 
 # --------------------------------------------------------------------------- parsing
@@ -264,16 +241,16 @@ def _sea_row(i: int, row: Any, damping: float, stiffness: float) -> SeaPoint:
         for k in ("height_m", "frequency_hz", "heading_deg"):
             if k in row:
                 raise InputError(f"{key}.{k}", "absent when 'case' is given")
-        n = _int(f"{key}.case", row["case"], 1, len(PAPER_CASES))
+        n = check_int(f"{key}.case", row["case"], 1, len(PAPER_CASES))
         c = PAPER_CASES[n]
         return SeaPoint(c.height_m, c.frequency_hz, c.heading_deg, label or f"case{n}", n,
                         c.tank_damping, c.tank_stiffness)
     for k in ("height_m", "frequency_hz"):
         if k not in row:
             raise InputError(f"{key}.{k}", "given (or give 'case')")
-    return SeaPoint(_num(f"{key}.height_m", row["height_m"], *H_RANGE, True),
-                    _num(f"{key}.frequency_hz", row["frequency_hz"], *F_RANGE, True),
-                    _num(f"{key}.heading_deg", row.get("heading_deg", 180.0), *HEADING_RANGE),
+    return SeaPoint(check_number(f"{key}.height_m", row["height_m"], *H_RANGE, True),
+                    check_number(f"{key}.frequency_hz", row["frequency_hz"], *F_RANGE, True),
+                    check_number(f"{key}.heading_deg", row.get("heading_deg", 180.0), *HEADING_RANGE),
                     label, None, damping, stiffness)
 
 
@@ -295,9 +272,9 @@ def parse_study(doc: dict, source: str = "") -> Study:
     _unknown("tank", tk, _TANK_KEYS)
     _unknown("verify", vf, ("tolerance",))
     _unknown("grid", gr, _GRID_KEYS)
-    damping = _num("tank.damping_N_s_m", tk.get("damping_N_s_m", _DEFAULT_TANK.damping),
+    damping = check_number("tank.damping_N_s_m", tk.get("damping_N_s_m", _DEFAULT_TANK.damping),
                    0.0, 1e7)
-    stiffness = _num("tank.stiffness_N_m", tk.get("stiffness_N_m", _DEFAULT_TANK.stiffness),
+    stiffness = check_number("tank.stiffness_N_m", tk.get("stiffness_N_m", _DEFAULT_TANK.stiffness),
                      0.0, 1e7)
     points: list[SeaPoint] = []
     rows = doc.get("sea_states", [])
@@ -310,7 +287,7 @@ def parse_study(doc: dict, source: str = "") -> Study:
                 raise InputError(f"grid.{k}", "given")
         points += grid_points(_values("grid.heights_m", gr["heights_m"], *H_RANGE),
                               _values("grid.frequencies_hz", gr["frequencies_hz"], *F_RANGE),
-                              _num("grid.heading_deg", gr.get("heading_deg", 180.0),
+                              check_number("grid.heading_deg", gr.get("heading_deg", 180.0),
                                    *HEADING_RANGE), damping, stiffness)
     if not points:
         raise InputError("sea_states", "at least one sea state ([[sea_states]] or [grid])")
@@ -321,28 +298,24 @@ def parse_study(doc: dict, source: str = "") -> Study:
     name = _str("study.name", st.get("name", Path(source).stem if source else "study"))
     if not _LABEL.match(name):
         raise InputError("study.name", "letters, digits and _.+-", name)
-    speed = st.get("speed_m_s")
-    get: Callable[[str, Any], Any] = oc.get
-    ctb = _pair("ocp.c_t_bounds_N_m", get("c_t_bounds_N_m", [0.0, 5000.0]), 0.0, 1e7)
-    nzb = _pair("ocp.nozzle_radius_bounds_m", get("nozzle_radius_bounds_m", [0.05, 0.5]),
-                0.0, 1.0, True)
+    _str("study.description", st.get("description", ""))
+    ocp_settings = {"model": st.get("model", "consistent"),
+                    "objective": st.get("objective", "speed"),
+                    "speed_m_s": st.get("speed_m_s"),
+                    "intervals": oc.get("intervals", 100),
+                    "speed_bounds": oc.get("speed_bounds_m_s", [0.0, 6.0]),
+                    "degree": oc.get("degree", 3),
+                    "collocation": oc.get("collocation", "radau"),
+                    "c_t_bounds": oc.get("c_t_bounds_N_m", [0.0, 5000.0]),
+                    "nozzle_bounds": oc.get("nozzle_radius_bounds_m", [0.05, 0.5]),
+                    "optimize_nozzle": oc.get("optimize_nozzle", False)}
     study = Study(
-        name=name, sea_points=tuple(points),
-        description=_str("study.description", st.get("description", "")),
-        model=_choice("study.model", st.get("model", "consistent"), VARIANTS),
-        objective=_choice("study.objective", st.get("objective", "speed"), OBJECTIVES),
-        speed_m_s=None if speed is None else _num("study.speed_m_s", speed, 0.0, 30.0),
-        intervals=_even_intervals(get("intervals", 100)),
-        speed_bounds=_pair("ocp.speed_bounds_m_s", get("speed_bounds_m_s", [0.0, 6.0]), 0.0,
-                           30.0),
-        degree=_int("ocp.degree", get("degree", 3), 1, 9),
-        collocation=_choice("ocp.collocation", get("collocation", "radau"), COLLOCATIONS),
-        c_t_bounds=ctb, nozzle_bounds=nzb,
-        optimize_nozzle=_bool("ocp.optimize_nozzle", get("optimize_nozzle", False)),
-        nozzle_radius_m=_num("tank.nozzle_radius_m",
+        name=name, sea_points=tuple(points), description=st.get("description", ""),
+        config=study_config(**ocp_settings),
+        nozzle_radius_m=check_number("tank.nozzle_radius_m",
                              tk.get("nozzle_radius_m", _DEFAULT_TANK.nozzle_radius), 0.0, 1.0,
                              True),
-        tolerance=_num("verify.tolerance", vf.get("tolerance", 0.01), 0.0, 1.0, True),
+        tolerance=check_number("verify.tolerance", vf.get("tolerance", 0.01), 0.0, 1.0, True),
         source=source,
     )
     _check_settings(study)
@@ -367,10 +340,10 @@ def study_from_grid(heights: list[float], frequencies: list[float], heading: flo
                     name: str = "grid", **settings: Any) -> Study:
     """A study from ``--heights``/``--frequencies`` lists (m, Hz) and optional settings."""
     for i, h in enumerate(heights):
-        _num(f"heights[{i}]", h, *H_RANGE, True)
+        check_number(f"heights[{i}]", h, *H_RANGE, True)
     for i, f in enumerate(frequencies):
-        _num(f"frequencies[{i}]", f, *F_RANGE, True)
-    _num("heading", heading, *HEADING_RANGE)
+        check_number(f"frequencies[{i}]", f, *F_RANGE, True)
+    check_number("heading", heading, *HEADING_RANGE)
     if not heights or not frequencies:
         raise InputError("heights", "non-empty lists of heights and frequencies")
     if len(set(heights)) != len(heights) or len(set(frequencies)) != len(frequencies):

@@ -23,54 +23,19 @@ import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 
 from .executors import open_executor
 from .matrix import SOLVED
 from .progress import Progress
 from .store import ResultStore
 from .study import SeaPoint, Study
+from .tasks import Outcome, SolveOne, Task, base_row, breaking_row
 
 WARM_RADIUS = 2.5  #: largest grid distance (steps) a warm start is taken from
 TASK_TIMEOUT_S = 600.0  #: default wall-time limit per sea state, s
-
-
-@dataclass(frozen=True)
-class Task:
-    """One sea state to solve, with the study settings and an optional warm start."""
-
-    point: SeaPoint
-    study: Study
-    warm_start: Any = None
-    warm_from: str = ""
-    timeout_s: float | None = None  #: wall-time limit of the solve (None: no limit), s
-
-
-@dataclass
-class Outcome:
-    """What a worker returns: the matrix row, files for the folder, warm-start data."""
-
-    row: dict
-    files: dict[str, bytes] = field(default_factory=dict)
-    warm_start: Any = None
-
-
-SolveOne = Callable[[Task], Outcome]
-
-
-def base_row(p: SeaPoint) -> dict:
-    """The sea-state columns of a row (H, f, T, heading, lambda, steepness, ...)."""
-    return {"key": p.key, "label": p.label, "case": p.case, "H_m": p.height_m,
-            "f_hz": p.frequency_hz, "T_s": p.period_s, "heading_deg": p.heading_deg,
-            "wavelength_m": p.wavelength_m, "steepness": p.height_m / p.wavelength_m}
-
-
-def breaking_row(p: SeaPoint) -> dict:
-    """Row of a sea state beyond the breaking limit."""
-    return {**base_row(p), "status": "breaking", "verified": False,
-            "message": f"H/lambda = {p.height_m / p.wavelength_m:.4f} >= 0.1412"}
 
 
 class TaskTimeout(Exception):

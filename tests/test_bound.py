@@ -11,7 +11,7 @@ from wave_actuator_ocp.models import Boat, SeaState
 from wave_actuator_ocp.models.resistance import resistance
 from wave_actuator_ocp.simulation.consistent import cruise_speed, periodic_steady_state
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
-from wave_actuator_ocp.studies.bound import (BoundSettings, _sin_extrema, fixed_speed_bound, lp_bound,
+from wave_actuator_ocp.studies.bound import (BoundSettings, sin_extrema, fixed_speed_bound, lp_bound,
                            speed_bound)
 
 TWO_PI = 2 * math.pi
@@ -30,7 +30,7 @@ def test_sin_extrema_exact() -> None:
     rng = np.random.default_rng(1)
     a = rng.uniform(-10, 10, 200)
     b = a + rng.uniform(0, 3, 200)
-    hi, lo = _sin_extrema(a, b)
+    hi, lo = sin_extrema(a, b)
     dense = np.sin(np.linspace(a, b, 4001))
     assert np.all(hi >= dense.max(axis=0) - 1e-12) and np.all(hi - dense.max(axis=0) < 1e-6)
     assert np.all(lo <= dense.min(axis=0) + 1e-12) and np.all(dense.min(axis=0) - lo < 1e-6)

@@ -40,10 +40,10 @@ def test_optimum_agrees_with_forward_simulation(n, tmp_path_factory):
     assert ch["mean_thrust"]["rel_error"] < 0.01
     assert ch["periodic_steady_state"]["residual"] < 1e-6
     # the optimum is never worse than the paper's rule, and bang-bang keeps the relaxed value
-    assert res.cruise_speed >= res.baseline_speed
-    assert res.relaxed_objective >= res.baseline_speed
+    assert res.cruise_speed_m_s >= res.baseline_speed_m_s
+    assert res.relaxed_objective >= res.baseline_speed_m_s
     assert res.bangbang_objective == pytest.approx(res.relaxed_objective, rel=1e-3)
-    assert 0.0 < res.cruise_speed < 6.0
+    assert 0.0 < res.cruise_speed_m_s < 6.0
 
 
 @pytest.mark.parametrize("n", [2])
@@ -65,10 +65,10 @@ def test_periodicity_and_energy_balance(n, tmp_path_factory):
 
 def test_interval_convergence(tmp_path_factory):
     u = {N: solved(2, tmp_path_factory, intervals=N)[0] for N in (50, 100, 200)}
-    ref = u[200].cruise_speed
+    ref = u[200].cruise_speed_m_s
     assert all(r.success for r in u.values())
-    assert abs(u[100].cruise_speed - ref) <= 1e-4 * ref
-    assert abs(u[50].cruise_speed - ref) <= 1e-3 * ref
+    assert abs(u[100].cruise_speed_m_s - ref) <= 1e-4 * ref
+    assert abs(u[50].cruise_speed_m_s - ref) <= 1e-3 * ref
     rel = {N: abs(r.relaxed_objective - u[200].relaxed_objective) for N, r in u.items()}
     assert rel[100] <= rel[50] + 1e-9
     assert rel[50] <= 1e-2 * ref
@@ -78,7 +78,7 @@ def test_legendre_agrees_with_radau(tmp_path_factory):
     leg, _ = solved(2, tmp_path_factory, scheme="legendre")
     rad, _ = solved(2, tmp_path_factory)
     assert leg.success
-    assert leg.cruise_speed == pytest.approx(rad.cruise_speed, rel=1e-4)
+    assert leg.cruise_speed_m_s == pytest.approx(rad.cruise_speed_m_s, rel=1e-4)
 
 
 def test_warm_resolve(tmp_path_factory):
@@ -88,7 +88,7 @@ def test_warm_resolve(tmp_path_factory):
     cold = optimize(case.boat(), sea, OcpConfig())
     warm = optimize(case.boat(), sea, OcpConfig(), warm_start=rad)
     assert warm.success and cold.success
-    assert warm.cruise_speed == pytest.approx(cold.cruise_speed, rel=1e-6)
+    assert warm.cruise_speed_m_s == pytest.approx(cold.cruise_speed_m_s, rel=1e-6)
     assert warm.solver["stages"][0]["iterations"] < cold.solver["stages"][0]["iterations"]
 
 
@@ -129,7 +129,7 @@ def test_cli_optimize_verify_and_tampering(tmp_path, capsys):
 @pytest.mark.parametrize("objective", ["thrust", "power"])
 def test_fixed_speed_objectives(objective, tmp_path_factory):
     res, d = solved(2, tmp_path_factory, objective=objective, speed=1.0)
-    assert res.success and res.cruise_speed == pytest.approx(1.0)
+    assert res.success and res.cruise_speed_m_s == pytest.approx(1.0)
     assert res.bangbang_objective >= res.baseline_objective
     rep = verify(d, tolerance=0.01, surge=False)
     assert rep["passed"], rep["checks"]
@@ -139,8 +139,8 @@ def test_nozzle_optimisation_helps(tmp_path_factory):
     noz, d = solved(2, tmp_path_factory, optimize_nozzle=True)
     fixed, _ = solved(2, tmp_path_factory)
     assert noz.success
-    assert 0.05 <= noz.nozzle_radius <= 0.5
-    assert noz.cruise_speed >= fixed.cruise_speed
+    assert 0.05 <= noz.nozzle_radius_m <= 0.5
+    assert noz.cruise_speed_m_s >= fixed.cruise_speed_m_s
     assert verify(d, tolerance=0.01, surge=False)["passed"]
 
 

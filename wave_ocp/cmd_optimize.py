@@ -4,7 +4,9 @@ from __future__ import annotations
 import argparse
 
 from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.ocp.config import OBJECTIVES, SCHEMES, OcpConfig
+from wave_actuator_ocp.ocp.collocation import SCHEMES
+from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
+from wave_actuator_ocp.ocp.objectives import get_objective
 
 from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
     resolve_sea_state
@@ -58,33 +60,33 @@ def run(args: argparse.Namespace) -> int:
     res = optimize(boat, sea, cfg)
     res.initial_speed = case.initial_speed if case is not None else res.initial_speed
     files = write_outputs(res, args.out)
-    unit = {"speed": "m/s", "thrust": "N", "power": "W"}[cfg.objective]
+    unit = get_objective(cfg.objective).units
     print(f"status: {res.status} ({res.iterations} iterations, {res.solve_time_s:.3f} s, "
           f"max violation {res.max_constraint_violation:.2e})")
     if not res.success:
         print(f"not converged: no schedule written; see {files[0]}")
         return 1
     if variant == "paper":
-        print(f"crest-mean V_drag (Eq. 26/29): {res.cruise_speed:.6g} m/s at forcing speed "
+        print(f"crest-mean V_drag (Eq. 26/29): {res.cruise_speed_m_s:.6g} m/s at forcing speed "
               f"{speed if speed is not None else res.initial_speed:.6g} m/s (paper rule: "
-              f"{res.baseline_speed:.6g} m/s)")
+              f"{res.baseline_speed_m_s:.6g} m/s)")
     elif cfg.objective == "speed":
-        print(f"cruise speed: {res.cruise_speed:.6g} m/s (paper rule: "
-              f"{res.baseline_speed:.6g} m/s)")
+        print(f"cruise speed: {res.cruise_speed_m_s:.6g} m/s (paper rule: "
+              f"{res.baseline_speed_m_s:.6g} m/s)")
     else:
-        print(f"speed (fixed): {res.cruise_speed:.6g} m/s; mean thrust "
+        print(f"speed (fixed): {res.cruise_speed_m_s:.6g} m/s; mean thrust "
               f"{res.mean_thrust_N:.6g} N, R(U) {res.resistance_N:.6g} N, absorbed power "
               f"{res.absorbed_power_W:.6g} W (paper rule cruise speed "
-              f"{res.baseline_speed:.6g} m/s)")
+              f"{res.baseline_speed_m_s:.6g} m/s)")
     print(f"objective {cfg.objective}: relaxed {res.relaxed_objective:.6g} {unit}, bang-bang "
           f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
-    print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius:.4g} m, "
+    print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius_m:.4g} m, "
           f"period = {res.period_s:.6g} s")
     for t in res.timing:
         print(f"  {t['valve']:6s} open {t['open_deg']:8.3f} deg ({t['open_s']:.4f} s) -> "
               f"close {t['close_deg']:8.3f} deg ({t['close_s']:.4f} s)")
     if variant == "consistent" and cfg.objective == "speed" \
-            and res.cruise_speed >= cfg.speed_bounds[1] * (1 - 1e-6):
+            and res.cruise_speed_m_s >= cfg.speed_bounds[1] * (1 - 1e-6):
         print(f"warning: the speed sits on its upper bound {cfg.speed_bounds[1]:g} m/s")
     print("wrote " + ", ".join(str(f) for f in files))
     return 0

@@ -1,0 +1,180 @@
+"""The switching-time polish of the consistent variant: from the relaxed optimum's bang-bang
+timing to stages with free durations, solved warm from the relaxed optimum's multipliers and
+re-centred while a switch sits on the edge of its window."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
+
+from . import bangbang as bb
+from .config import OcpConfig
+from .points import PointModel
+from .solve import GuessFn, ScalarDecisions, bounds_and_guess, grid_tau, run
+from .transcription import CT_UNIT, PeriodicNlp, Solution, get_polish_nlp
+
+POLISH_WINDOW = 2.0  #: a switch may move this many relaxed intervals per polish round
+POLISH_ROUNDS = 4
+#: Iteration limit of a polish solve warm-started with another solve's multipliers; beyond
+#: it the attempt is given up and the polish is solved cold (the attempt still counts).
+WARM_POLISH_MAX_ITER = 40
+
+
+@dataclass
+class Polished:
+    """The last polish solve, its NLP and evaluation, every solve made, the given-up warm
+    attempts and the final timing."""
+
+    nlp: PeriodicNlp
+    sol: Solution
+    ev: dict
+    sols: list[Solution] = field(default_factory=list)
+    discarded: list[Solution] = field(default_factory=list)
+    timing: bb.Timing | None = None
+
+
+def periodic_interp(tau_pts: np.ndarray, values: np.ndarray):
+    """Periodic linear interpolant in tau of samples at ``tau_pts``."""
+    order = np.argsort(tau_pts)
+    tp, vp = tau_pts[order] % 1.0, values[order]
+    return lambda tau: np.interp(np.mod(tau, 1.0), tp, vp, period=1.0)
+
+
+def guess_from_eval(ev: dict, names: tuple[str, ...], has_w: bool) -> GuessFn:
+    """A guess function from an NLP evaluation (states and, with ``has_w``, w)."""
+    fns = {k: periodic_interp(ev["tau"], ev["x"][i]) for i, k in enumerate(names)}
+    if has_w:
+        fns["w"] = periodic_interp(ev["tau"], ev["z"][0])
+
+    def fn(tau):
+        return {k: f(tau) for k, f in fns.items()}
+    return fn
+
+
+def guess_from_state(state, schedule: PhaseSchedule) -> GuessFn:
+    """A guess function from a simulated periodic steady state under ``schedule``."""
+    tau = state.t / state.period_s
+    fns = {k: periodic_interp(tau, state.outputs[k]) for k in ("z", "z_dot", "zt", "w")}
+
+    def fn(t):
+        out = {k: f(t) for k, f in fns.items()}
+        out["u_out"], out["u_in"] = schedule.sample(TWO_PI * np.asarray(t))
+        out["gate"] = out["u_out"]
+        return out
+    return fn
+
+
+def schedule_from_timing(timing: bb.Timing, n_valves: int) -> PhaseSchedule:
+    """The phase schedule of a bang-bang timing (one valve: the inlet is its complement)."""
+    cuts = sorted({0.0, *[t for ev in timing.events for t, _ in ev]})
+    cuts = [c for c in cuts if c < 1.0 - 1e-12]
+    states = [timing.state_at(c) for c in cuts]
+    outlet = [float(s[0]) for s in states]
+    inlet = [float(s[1]) if n_valves > 1 else 1.0 - float(s[0] > 0.5) for s in states]
+    return PhaseSchedule.from_arrays([TWO_PI * c for c in cuts], outlet, inlet)
+
+
+def scalar_values(nlp: PeriodicNlp, x: np.ndarray) -> np.ndarray:
+    """(speed m/s, c_t kN/m, radius m) of a solution vector."""
+    return x[[nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
+
+
+def at_window(durs: np.ndarray, bnds, nlp: PeriodicNlp) -> bool:
+    """True if a stage duration sits on a window edge that is not 0 or 1."""
+    idx = nlp.index("dur")[0]
+    lo, hi = bnds[0][idx], bnds[1][idx]
+    tol = 1e-7
+    return bool(np.any(((durs - lo < tol) & (lo > tol)) | ((hi - durs < tol) & (hi < 1 - tol))))
+
+
+def interval_map(nlp: PeriodicNlp, pnlp: PeriodicNlp, durations: np.ndarray) -> np.ndarray:
+    """For each interval of the polish mesh (stage durations ``durations``), the interval of
+    the uniform relaxed mesh that contains its midpoint."""
+    starts, _ = grid_tau(pnlp, durations)
+    ends = np.append(starts[1:], 1.0)
+    n = sum(k for k, _ in nlp.stages)
+    return np.clip(np.floor(0.5 * (starts + ends) * n).astype(int), 0, n - 1)
+
+
+def mapped_duals(nlp: PeriodicNlp, sol: Solution, pnlp: PeriodicNlp, durations: np.ndarray
+                 ) -> Solution:
+    """The relaxed optimum's multipliers carried onto the polish NLP interval by interval
+    (the two share every constraint but the openings, which the polish fixes); the stage
+    durations and their sum get zero multipliers."""
+    jmap = interval_map(nlp, pnlp, durations)
+    d = nlp.degree
+    pmap = (jmap[:, None] * d + np.arange(d)[None, :]).ravel()  # collocation points
+    lam_x = np.zeros(pnlp.n_x)
+    for grp, rows in (("X", jmap), ("Xc", pmap), ("Z", pmap), ("S", jmap)):
+        dst, src = pnlp.index(grp), nlp.index(grp)
+        if dst.size:
+            lam_x[dst] = sol.lam_x[src[rows]]
+    for grp in ("speed", "ct", "radius"):
+        lam_x[pnlp.index(grp)] = sol.lam_x[nlp.index(grp)]
+    lam_g = np.zeros(pnlp.n_g)
+    for grp, rows in (("col", pmap), ("sum", jmap)):
+        lam_g[pnlp.g_index(grp)] = sol.lam_g[nlp.g_index(grp)[rows]]
+    cont_src = np.maximum(jmap[1:] - 1, 0)  # continuity into interval j is block j - 1
+    lam_g[pnlp.g_index("cont")] = sol.lam_g[nlp.g_index("cont")[cont_src]]
+    lam_g[pnlp.g_index("per")] = sol.lam_g[nlp.g_index("per")]
+    lam_g[pnlp.thrust_constraint_row] = sol.lam_g[nlp.thrust_constraint_row]
+    return replace(sol, lam_x=lam_x, lam_g=lam_g, extra={})
+
+
+def polish_solve(pnlp: PeriodicNlp, p: np.ndarray, bounds, config: OcpConfig,
+                 thrust_lb: float, duals: Solution | None,
+                 discarded: list[Solution]) -> Solution:
+    """One switching-time solve from the primal guess in ``bounds``. With ``duals`` (the
+    relaxed optimum's multipliers mapped onto this mesh, :func:`mapped_duals`, or the previous
+    window's polish) IPOPT starts warm from that guess and those multipliers, within
+    :data:`WARM_POLISH_MAX_ITER` iterations; if that does not converge (appended to
+    ``discarded``) or there are no duals, it solves cold."""
+    if duals is not None and duals.lam_x.shape == bounds[2].shape:
+        cap = min(WARM_POLISH_MAX_ITER, config.max_iter)
+        seed = replace(duals, x=bounds[2], extra={})
+        trial = run(pnlp, p, bounds, config.with_(max_iter=cap), thrust_lb, seed, fill=False)
+        if trial.success:
+            return trial
+        discarded.append(trial)
+    return run(pnlp, p, bounds, config, thrust_lb, None, fill=False)
+
+
+def _decisions_at(nlp: PeriodicNlp, x: np.ndarray, like: ScalarDecisions) -> ScalarDecisions:
+    xs = scalar_values(nlp, x)
+    return ScalarDecisions(float(xs[0]), float(xs[1] * CT_UNIT), float(xs[2]),
+                           like.speed_bounds, like.c_t_bounds, like.radius_bounds)
+
+
+def polish(model: PointModel, nlp: PeriodicNlp, sol: Solution, ev: dict, p: np.ndarray,
+           decisions: ScalarDecisions, config: OcpConfig, thrust_lb: float) -> Polished:
+    """Bang-bang timing of the relaxed optimum ``sol``, polished by the switching-time NLP:
+    up to :data:`POLISH_ROUNDS` solves, each switch free within :data:`POLISH_WINDOW` relaxed
+    intervals of the previous round's."""
+    timing = bb.timing_from_relaxed(ev["start_u"].T)
+    stages, durs = bb.stages_from_timing(timing, config.intervals)
+    pnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
+    stages = pnlp.stages  # a cached mesh of the same stage sequence may be reused
+    gfn = guess_from_eval(ev, model.state_names, True)
+    pdec = _decisions_at(nlp, sol.x, decisions)
+    # the relaxed optimum's own multipliers, carried onto the polish mesh (fewer
+    # iterations than a neighbour's polish multipliers, and available for every NLP)
+    duals = mapped_duals(nlp, sol, pnlp, durs)
+    window = POLISH_WINDOW / config.intervals
+    sols: list[Solution] = []
+    discarded: list[Solution] = []  # warm polish attempts given up (counted in the totals)
+    for _ in range(POLISH_ROUNDS):
+        pb = bounds_and_guess(pnlp, pdec, gfn, durs, duration_window=window)
+        psol = polish_solve(pnlp, p, pb, config, thrust_lb, duals, discarded)
+        sols.append(psol)
+        pev = pnlp.evaluate(psol.x, p)
+        new = pev["durations"]
+        if not psol.success or not at_window(new, pb, pnlp):
+            break
+        # a switch hit the edge of its window: re-centre there and solve again
+        durs, duals = new, psol
+        gfn = guess_from_eval(pev, model.state_names, True)
+        pdec = _decisions_at(pnlp, psol.x, decisions)
+    return Polished(pnlp, psol, pev, sols, discarded,
+                    bb.timing_from_stages(stages, pev["durations"]))

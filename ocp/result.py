@@ -1,0 +1,113 @@
+"""The outcome of one optimisation and the timing tables derived from its schedule."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from wave_actuator_ocp.jsonio import plain
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
+
+from .config import OcpConfig
+from .objectives import get_objective
+from .transcription import Solution
+
+
+@dataclass
+class OptimizationResult:
+    """Outcome of one optimisation (SI units). ``success`` is False unless every IPOPT solve
+    that produced the optimum converged; ``schedule`` is then the polished bang-bang timing."""
+
+    status: str
+    success: bool
+    variant: str
+    objective: str
+    cruise_speed_m_s: float  #: m/s (the fixed speed for the thrust/power objectives)
+    c_t: float  #: N/m
+    nozzle_radius_m: float  #: m
+    mean_thrust_N: float
+    resistance_N: float
+    absorbed_power_W: float
+    iterations: int
+    solve_time_s: float
+    max_constraint_violation: float
+    relaxed_objective: float
+    bangbang_objective: float
+    baseline_speed_m_s: float  #: cruise speed of the paper rule, same variant, m/s
+    baseline_objective: float
+    period_s: float
+    schedule: PhaseSchedule | None
+    timing: list[dict]
+    metrics: dict
+    sea: SeaState
+    boat: Boat  #: the boat with the optimised c_t and nozzle
+    config: OcpConfig
+    solver: dict = field(default_factory=dict)
+    trajectory: dict = field(default_factory=dict)  #: over one period, sorted by time
+    baseline_trajectory: dict = field(default_factory=dict)
+    build_time_s: float = 0.0
+    initial_speed: float | None = None  #: start of verify's surge run (the case's), m/s
+    warm: dict = field(default_factory=dict, repr=False)  #: solutions for a warm re-solve
+
+    def to_json_dict(self) -> dict:
+        """JSON-ready summary of plain Python types (no arrays)."""
+        t = self.boat.tank
+        return plain({
+            "model": self.variant, "objective": self.objective, "status": self.status,
+            "success": self.success, "sea_state": self.sea.as_dict(),
+            "cruise_speed_m_s": self.cruise_speed_m_s, "period_s": self.period_s,
+            "c_t": self.c_t, "nozzle_radius_m": self.nozzle_radius_m,
+            "mean_thrust_N": self.mean_thrust_N, "resistance_N": self.resistance_N,
+            "absorbed_power_W": self.absorbed_power_W,
+            "relaxed_objective": self.relaxed_objective,
+            "bangbang_objective": self.bangbang_objective,
+            "objective_units": get_objective(self.objective).units,
+            "baseline_speed_m_s": self.baseline_speed_m_s,
+            "baseline_objective": self.baseline_objective,
+            "timing": self.timing, "metrics": self.metrics, "solver": self.solver,
+            "tank": {"b_t": t.damping, "c_t": t.stiffness, "nozzle_radius_m": t.nozzle_radius},
+            "config": self.config.as_dict(), "build_time_s": self.build_time_s,
+            "initial_speed_m_s": self.initial_speed,
+        })
+
+
+def open_arcs(schedule: PhaseSchedule, valve: str) -> list[tuple[float, float]]:
+    """Open arcs (open, close) in rad of one valve; close < open wraps through 0."""
+    vals = schedule.outlet if valve == "outlet" else schedule.inlet
+    ends = list(schedule.start[1:]) + [TWO_PI]
+    segs: list[list[float]] = []
+    for s0, e0, v in zip(schedule.start, ends, vals):
+        if v > 0.5:
+            if segs and abs(segs[-1][1] - s0) < 1e-12:
+                segs[-1][1] = e0
+            else:
+                segs.append([s0, e0])
+    if len(segs) > 1 and segs[0][0] == 0.0 and segs[-1][1] == TWO_PI:
+        segs[0][0] = segs.pop()[0]
+    return [(float(a), float(b)) for a, b in segs]
+
+
+def timing_dicts(schedule: PhaseSchedule, period_s: float) -> list[dict]:
+    """Open/close instants of each valve (deg of wave phase and s from theta = 0)."""
+    out = []
+    for valve in ("outlet", "inlet"):
+        for o, c in open_arcs(schedule, valve):
+            out.append({"valve": valve, "open_deg": math.degrees(o),
+                        "close_deg": math.degrees(c), "open_s": o / TWO_PI * period_s,
+                        "close_s": c / TWO_PI * period_s})
+    return out
+
+
+def solver_summary(sols: list[Solution], discarded: list[Solution] = ()) -> dict:
+    """Status of the last solve; iterations and IPOPT time of every solve, including warm
+    polish attempts that were given up for a cold solve (``discarded`` stages)."""
+    last = sols[-1]
+    every = list(sols) + list(discarded)
+    stages = [{"status": s.status, "iterations": s.iterations,
+               "solve_time_s": s.solve_time_s} for s in sols]
+    stages += [{"status": s.status, "iterations": s.iterations, "solve_time_s": s.solve_time_s,
+                "discarded": True} for s in discarded]
+    return {"status": last.status, "iterations": int(sum(s.iterations for s in every)),
+            "solve_time_s": float(sum(s.solve_time_s for s in every)),
+            "max_constraint_violation": float(max(s.max_constraint_violation for s in sols)),
+            "stages": stages}
