@@ -49,13 +49,14 @@ class PaperCase:
         return knots_to_m_s(self.initial_speed_knots)
 
     @property
-    def sea_state(self) -> SeaState:
+    def sea(self) -> SeaState:
         """The case's regular wave."""
         return SeaState(self.height_m, self.frequency_hz, self.heading_deg)
 
-    def boat(self, base: Boat | None = None) -> Boat:
-        """The boat with this case's tank coefficients."""
-        return (base or Boat()).with_tank(damping=self.tank_damping, stiffness=self.tank_stiffness)
+    @property
+    def boat(self) -> Boat:
+        """The default boat with this case's tank coefficients (b_t, c_t)."""
+        return Boat().with_tank(damping=self.tank_damping, stiffness=self.tank_stiffness)
 
     def per_cycle(self) -> list[tuple[int, PublishedColumn]]:
         """(cycle, column) for every cycle 1..N, a lumped column repeated over its span."""

@@ -39,10 +39,10 @@ def resolve_sea_state(args: argparse.Namespace) -> tuple[SeaState, Boat, PaperCa
         if args.height is not None or args.frequency is not None:
             raise InputError("case", "given alone, without --height/--frequency")
         case = paper_case(args.case)
-        sea = case.sea_state
+        sea = case.sea
         if args.heading is not None:
             sea = SeaState(sea.height, sea.frequency_hz, parse_float("heading", args.heading))
-        return sea, case.boat(), case
+        return sea, case.boat, case
     if args.height is None or args.frequency is None:
         raise InputError("height", "given together with --frequency (or use --case 1-4)")
     heading = 180.0 if args.heading is None else parse_float("heading", args.heading)
