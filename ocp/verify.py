@@ -1,4 +1,4 @@
-"""Independent check of an exported schedule (spec section 7, issue item 6).
+"""Independent check of an exported schedule (or of an optimisation result in memory).
 
 The consistent variant is re-simulated with :mod:`simulation.consistent` (exact orifice law,
 events at stops and valve switches; not the collocation equations): the periodic steady state
@@ -10,16 +10,17 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from wave_actuator_ocp.jsonio import json_default
+from wave_actuator_ocp.models import SeaState
+from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
 from wave_actuator_ocp.models.resistance import resistance
 
-from wave_actuator_ocp.jsonio import json_default
-from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
-
-from .schedule_io import SchedulePair, read_schedule
+from .schedule_io import SchedulePair, read_schedule, schedule_json, schedule_rows
 
 DEFAULT_INITIAL_SPEED = PAPER_INITIAL_SPEED_M_S  #: 4 kn, m/s (a pair without initial_speed_m_s)
 SETTLE_TOL = 1e-3  #: relative speed change over the last 10 % of the surge run, -
@@ -168,62 +169,104 @@ def _paper_simulation(pair: SchedulePair, area: float, tolerance: float) -> dict
             "note": None if on_stop else "plate not on its stop; not counted"}
 
 
-def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
-           plot: bool = True) -> dict:
-    """Verify the pair in ``out_dir``; writes verification.json and (with ``plot``)
-    verification.png."""
+@dataclass
+class Verification:
+    """Outcome of :func:`verify_pair`: every check's figures and whether all passed.
+
+    ``checks`` maps a check's name to its figures (``simulated_*``, ``predicted_*``,
+    ``rel_error``, ``ok``); ``period`` is the simulated periodic state (t s, outputs) and
+    ``surge`` the surge run (t s, speed m/s) of the consistent variant (None otherwise);
+    ``predicted`` the collocated trajectory (phase_deg, thrust, zt) when known.
+    """
+
+    model: str
+    tolerance: float
+    speed_m_s: float
+    checks: dict
+    passed: bool
+    sea: SeaState
+    resistance_N: float | None = None
+    period: tuple | None = field(default=None, repr=False)
+    surge: tuple | None = field(default=None, repr=False)
+    predicted: dict | None = field(default=None, repr=False)
+
+    def __repr__(self) -> str:
+        failed = [k for k, c in self.checks.items() if not c.get("ok", True)]
+        return (f"Verification({self.model}, {'passed' if self.passed else 'FAILED'}, "
+                f"tolerance {self.tolerance:g}, {len(self.checks)} checks"
+                + (f", failed: {', '.join(failed)})" if failed else ")"))
+
+    def as_dict(self) -> dict:
+        """The content of verification.json."""
+        out: dict = {"speed_m_s": self.speed_m_s}
+        if self.resistance_N is not None:
+            out["resistance_N"] = self.resistance_N
+        out.update(checks=self.checks, model=self.model, tolerance=self.tolerance,
+                   sea_state=self.sea.as_dict(), passed=self.passed)
+        return out
+
+    def write(self, out_dir: str | Path, plot: bool = True) -> list[Path]:
+        """verification.json and (with ``plot``) verification.png in ``out_dir``."""
+        d = Path(out_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        pj = d / "verification.json"
+        pj.write_text(json.dumps(self.as_dict(), indent=2, default=json_default) + "\n")
+        if not plot:
+            return [pj]
+        return [pj, _write_png(d / "verification.png", self)]
+
+
+def _check_tolerance(tolerance: float) -> None:
     if not (tolerance > 0.0 and math.isfinite(tolerance)):
         from wave_actuator_ocp.models.errors import InputError
         raise InputError("tolerance", "> 0", tolerance)
-    d = Path(out_dir)
-    pair = read_schedule(d)
+
+
+def verify_pair(pair: SchedulePair, tolerance: float = 0.01, surge: bool = True,
+                predicted: dict | None = None) -> Verification:
+    """Every check of a schedule pair (read from files, or :func:`pair_from_result`)."""
+    _check_tolerance(tolerance)
     rep = verify_consistent(pair, tolerance, surge) if pair.model == "consistent" \
         else verify_paper(pair, tolerance)
-    series = {k: rep.pop(k) for k in ("_surge_series", "_period") if k in rep}
-    rep.update(model=pair.model, tolerance=tolerance, sea_state=pair.sea.as_dict(),
-               passed=all(c.get("ok", True) for c in rep["checks"].values()))
-    (d / "verification.json").write_text(json.dumps(rep, indent=2, default=json_default)
-                                         + "\n")
-    if plot:
-        _plot(d / "verification.png", pair, rep, series)
-    return rep
+    return Verification(
+        model=pair.model, tolerance=tolerance, speed_m_s=rep["speed_m_s"],
+        checks=rep["checks"], passed=all(c.get("ok", True) for c in rep["checks"].values()),
+        sea=pair.sea, resistance_N=rep.get("resistance_N"), period=rep.get("_period"),
+        surge=rep.get("_surge_series"), predicted=predicted)
 
 
-def _plot(path: Path, pair: SchedulePair, rep: dict, series: dict) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    if "_period" not in series:
-        fig, ax = plt.subplots(figsize=(6, 3))
-        c = rep["checks"]["crest_mean_drag_speed"]
-        ax.bar(["predicted", "re-evaluated"], [c["predicted_m_s"], c["simulated_m_s"]])
-        ax.set_ylabel("crest-mean V_drag (m/s)")
-    else:
-        n = 3 if "_surge_series" in series else 2
-        fig, ax = plt.subplots(n, 1, figsize=(8, 2.6 * n))
-        t, out = series["_period"]
-        ph = 360.0 * t / t[-1]
-        sol = _solution_csv(path.parent / "solution.csv")
-        ax[0].plot(ph, out["thrust"], label="forward simulation")
-        ax[1].plot(ph, out["zt"], label="forward simulation")
-        if sol:
-            ax[0].plot(sol["phase_deg"], sol["thrust"], "--", label="collocation")
-            ax[1].plot(sol["phase_deg"], sol["zt"], "--", label="collocation")
-        ax[0].set_ylabel("thrust (N)")
-        ax[1].set_ylabel("z_t (m)")
-        ax[1].set_xlabel("wave phase (deg)")
-        ax[0].legend(fontsize=7)
-        if n == 3:
-            ts, us = series["_surge_series"]
-            ax[2].plot(ts, us)
-            ax[2].axhline(rep["checks"]["surge"]["cruise_speed_m_s"], ls="--", color="k")
-            ax[2].set_xlabel("time (s)")
-            ax[2].set_ylabel("speed (m/s)")
-    fig.suptitle(f"verify: {'passed' if rep['passed'] else 'FAILED'} "
-                 f"(tolerance {rep['tolerance']:g})", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+def pair_from_result(result) -> SchedulePair:
+    """The schedule pair an :class:`ocp.result.OptimizationResult` would write, in memory
+    (its exact schedule rather than the CSV's 12 digits)."""
+    if not result.success or result.schedule is None:
+        raise ValueError(f"no schedule to verify: the optimisation did not converge "
+                         f"(status {result.status})")
+    data = schedule_json(result)
+    rows = schedule_rows(result.schedule, result.period_s, result.config.intervals)
+    return SchedulePair(result.variant, result.sea, result.boat, result.cruise_speed_m_s,
+                        float(data["encounter_speed_m_s"]), result.period_s, result.schedule,
+                        rows, data)
+
+
+def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
+           plot: bool = True) -> dict:
+    """Verify the pair in ``out_dir``; writes verification.json and (with ``plot``)
+    verification.png; returns the JSON content."""
+    _check_tolerance(tolerance)
+    d = Path(out_dir)
+    v = verify_pair(read_schedule(d), tolerance, surge, _solution_csv(d / "solution.csv"))
+    v.write(d, plot=plot)
+    return v.as_dict()
+
+
+def _write_png(path: Path, v: Verification) -> Path:
+    from wave_actuator_ocp.simulation.plots import file_axes, save_figure
+
+    from .plots import plot_verification
+    n = 1 if v.period is None else (3 if v.surge is not None else 2)
+    fig, axs = file_axes(n, (6, 3) if n == 1 else (8, 2.6 * n), sharex=False)
+    plot_verification(v, axs)
+    return save_figure(fig, path, dpi=100)
 
 
 def _solution_csv(path: Path) -> dict | None:

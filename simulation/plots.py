@@ -3,20 +3,55 @@ then plate force, plate position, thrust and speed)."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from .result import SimulationResult  # noqa: E402
+from .result import SimulationResult
 
 
-def plot_timeseries(res: SimulationResult, path: Path, title: str = "") -> None:
-    """Write a five-panel PNG of ``res`` to ``path``."""
+def panel_axes(ax: Any, n: int, figsize: tuple[float, float], sharex: bool = True
+               ) -> np.ndarray:
+    """``n`` stacked Axes: the given ones (a sequence of at least ``n``), or a new pyplot
+    figure's when ``ax`` is None (shown inline in a notebook; no backend is chosen here)."""
+    if ax is None:
+        import matplotlib.pyplot as plt
+        _, axs = plt.subplots(n, 1, figsize=figsize, sharex=sharex, squeeze=False)
+        return axs[:, 0]
+    axs = np.atleast_1d(np.asarray(ax, dtype=object)).ravel()
+    if axs.size < n:
+        raise ValueError(f"need {n} Axes, got {axs.size}")
+    return axs[:n]
+
+
+def file_axes(n: int, figsize: tuple[float, float], dpi: float = 100.0, sharex: bool = True):
+    """(figure, ``n`` stacked Axes) of a figure that is only written to a file: a bare
+    :class:`matplotlib.figure.Figure`, outside pyplot, so no backend is involved."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize, dpi=dpi)
+    axs = fig.subplots(n, 1, sharex=sharex, squeeze=False)[:, 0]
+    return fig, axs
+
+
+def save_figure(fig, path: Path, dpi: float | None = None) -> Path:
+    """Lay out and write a figure from :func:`file_axes` (PNG by the file suffix)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+def plot_timeseries(res: SimulationResult, path: Path | None = None, title: str = "",
+                    ax: Any = None) -> np.ndarray:
+    """Five panels of ``res`` (wave and hull, F_w, z_t, thrust, speed) into ``ax`` (five
+    Axes; None: a new figure); with ``path``, a PNG written there instead. Returns the Axes."""
     o, t = res.outputs, res.t
     paper = res.variant == "paper"
-    fig, ax = plt.subplots(5, 1, figsize=(10, 11), sharex=True)
+    fig = None
+    if path is not None:
+        fig, ax = file_axes(5, (10, 11), dpi=110)
+    ax = panel_axes(ax, 5, (10, 11))
     ax[0].plot(t, o["zeta"], color="tab:orange", label="wave ζ")
     ax[0].plot(t, o["z"], color="tab:blue", label="hull z")
     ax[0].set_ylabel("elevation (m)")
@@ -32,8 +67,7 @@ def plot_timeseries(res: SimulationResult, path: Path, title: str = "") -> None:
     ax[4].set_xlabel("time (s)")
     for a in ax:
         a.grid(alpha=0.3)
-    fig.suptitle(title or f"{res.variant} variant")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    ax[0].figure.suptitle(title or f"{res.variant} variant")
+    if fig is not None:
+        save_figure(fig, path, dpi=110)
+    return ax

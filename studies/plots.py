@@ -1,4 +1,4 @@
-"""Heat maps of a sweep over (wave period T, wave height H), as PNG.
+"""Heat maps of a sweep over (wave period T, wave height H), into given Axes or as PNG.
 
 A study on a full grid (every (T, H) pair once) is drawn as cells (pcolormesh); breaking sea
 states are hatched, failed solves grey. Any other set of sea states (e.g. the paper cases) is
@@ -8,10 +8,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, deep_water_wavelength
+
+from .matrix import read_matrix
 
 #: (column, title, unit, scale) of each heat map; file name = column + ".png"
 MAPS = (
@@ -47,12 +50,42 @@ def _grid(rows: list[dict]) -> tuple[np.ndarray, np.ndarray, dict] | None:
     return ts, hs, cells
 
 
-def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -> Path:
-    """One PNG of ``column`` over (T, H)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4.6), dpi=110)
+def _rows(matrix: Any) -> list[dict]:
+    """Rows of a sweep: a list of row dicts, a ``matrix.csv`` path or a sweep directory."""
+    if isinstance(matrix, (str, Path)):
+        p = Path(matrix)
+        return read_matrix(p / "matrix.csv" if p.is_dir() else p)
+    return list(matrix)
+
+
+def plot_heat_map(matrix: Any, column: str, ax: Any = None, title: str | None = None,
+                  unit: str | None = None):
+    """One column of a sweep over (wave period T, wave height H).
+
+    Parameters
+    ----------
+    matrix : list of dict, str or Path
+        The rows of ``matrix.csv`` (:func:`studies.matrix.read_matrix`), the file itself or the
+        sweep's directory.
+    column : str
+        A numeric column of ``matrix.csv``, e.g. ``"cruise_speed_m_s"``.
+    ax : matplotlib Axes or None
+        Where to draw (None: a new figure). The colour bar goes next to it.
+    title, unit : str, optional
+        Default: those of :data:`MAPS` for its columns, else the column name and no unit.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    rows = _rows(matrix)
+    known = {c: (t, u) for c, t, u, _ in MAPS}
+    title = title if title is not None else known.get(column, (column, ""))[0]
+    unit = unit if unit is not None else known.get(column, ("", "-"))[1]
+    if ax is None:
+        import matplotlib.pyplot as plt
+        _, ax = plt.subplots(figsize=(6.4, 4.6))
+    fig = ax.figure
     g = _grid(rows)
     if g is not None:
         ts, hs, cells = g
@@ -97,9 +130,16 @@ def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -
     ax.set_xlabel("wave period T (s)")
     ax.set_ylabel("wave height H (m)")
     ax.set_title(title)
+    return ax
+
+
+def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -> Path:
+    """One PNG of ``column`` over (T, H) (:func:`plot_heat_map` on a bare figure)."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(6.4, 4.6), dpi=110)
+    plot_heat_map(rows, column, fig.subplots(), title, unit)
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
     return path
 
 

@@ -3,15 +3,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from wave_actuator_ocp.simulation.paper_calibration import CaseRun
+from wave_actuator_ocp.simulation.plots import file_axes, save_figure
 
-from wave_actuator_ocp.simulation.paper_calibration import CaseRun  # noqa: E402
-
-from .reproduce_data import case_label, cycle_rows  # noqa: E402
+from .reproduce_data import case_label, cycle_rows
 
 _PANELS = (("P_W", "P_paper_W", "P (Eq. 30), kW", 1e-3),
            ("Pc_W", "Pc_paper_W", "P_c (Eq. 31), kW", 1e-3),
@@ -22,7 +19,7 @@ def plot_cycles(run: CaseRun, path: Path) -> None:
     """Three panels (P, P_c, Mean V_drag) per cycle, model against the paper."""
     rows = cycle_rows(run)
     cyc = np.array([r["cycle"] for r in rows])
-    fig, axes = plt.subplots(3, 1, figsize=(7.0, 8.0), sharex=True)
+    fig, axes = file_axes(3, (7.0, 8.0))
     for ax, (mk, pk, title, s) in zip(axes, _PANELS):
         ax.plot(cyc, [r[pk] * s for r in rows], "s--", color="tab:orange", label="paper")
         ax.plot(cyc, [r[mk] * s for r in rows], "o-", color="tab:blue", label="model")
@@ -33,16 +30,14 @@ def plot_cycles(run: CaseRun, path: Path) -> None:
     axes[-1].set_xticks(cyc)
     fig.suptitle(case_label(run.case) + "\nmodel: paper variant, best reading, C from Case 2",
                  fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)
 
 
 def plot_timeseries(run: CaseRun, path: Path) -> None:
     """Wave and hull heave, F_w and F_r, z_t over time (cf. the paper's Figs. 11-14)."""
     r = run.result
     t, o = r.t, r.outputs
-    fig, axes = plt.subplots(3, 1, figsize=(8.0, 7.0), sharex=True)
+    fig, axes = file_axes(3, (8.0, 7.0))
     axes[0].plot(t, o["zeta"], color="tab:orange", label="wave zeta")
     axes[0].plot(t, o["z"], color="tab:blue", label="hull z")
     axes[0].set_ylabel("m")
@@ -57,6 +52,4 @@ def plot_timeseries(run: CaseRun, path: Path) -> None:
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle(case_label(run.case), fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)

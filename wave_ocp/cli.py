@@ -43,6 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run ``wave-ocp``; returns the exit code."""
     args = build_parser().parse_args(argv)
+    import matplotlib
+    matplotlib.use("Agg")  # the command line only writes files: no window, no GUI toolkit
     try:
         return int(args._run(args) or 0)
     except InputError as exc:
