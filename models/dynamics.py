@@ -20,8 +20,8 @@ import numpy as np
 from . import hull as hull_eqs
 from . import resistance as res_eqs
 from . import tank as tank_eqs
-from .parameters import Boat, SeaState, Tank
-from .waves import encounter_frequency, wave_kinematics
+from .parameters import Boat, Tank
+from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 
 SEA_NAMES = ("A0", "omega", "k", "cos_phi")
 DESIGN_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
@@ -47,8 +47,9 @@ OUTPUT_UNITS = {
 }
 
 
-def sea_vector(sea: SeaState) -> np.ndarray:
-    """The ``sea`` input of the model Functions."""
+def sea_vector(sea: Sea) -> np.ndarray:
+    """The ``sea`` input of the model Functions (a one-component sea, :func:`regular_wave`)."""
+    sea = regular_wave(sea)
     return np.array([sea.amplitude, sea.omega, sea.wavenumber, sea.cos_heading])
 
 

@@ -9,17 +9,20 @@ import math
 
 import numpy as np
 
-from .parameters import Boat, SeaState
+from .parameters import Boat
+from .waves import Sea, regular_wave
 
 
-def incident_power_per_metre(sea: SeaState, water_density: float) -> float:
+def incident_power_per_metre(sea: Sea, water_density: float) -> float:
     """J = rho g^2 H^2 T / (32 pi), W/m (T = 1/f, the wave's own period)."""
+    sea = regular_wave(sea)
     g = sea.gravity
     return water_density * g**2 * sea.height**2 / sea.frequency_hz / (32.0 * math.pi)
 
 
-def wave_power_figures(boat: Boat, sea: SeaState) -> dict[str, float]:
+def wave_power_figures(boat: Boat, sea: Sea) -> dict[str, float]:
     """J (W/m), J B (W) and the heave limit J lambda/2pi (W) for ``sea``."""
+    sea = regular_wave(sea)
     j = incident_power_per_metre(sea, boat.water.density)
     return {"incident_power_W_per_m": j, "incident_power_beam_W": j * boat.hull.beam,
             "heave_capture_limit_W": j * sea.wavelength / (2.0 * math.pi)}
@@ -55,7 +58,7 @@ def consistent_energy_audit(means: dict[str, float], spring_energy_change_W: flo
     return out
 
 
-def paper_energy_audit(means: dict[str, float], boat: Boat, sea: SeaState) -> dict[str, float]:
+def paper_energy_audit(means: dict[str, float], boat: Boat, sea: Sea) -> dict[str, float]:
     """What the paper's jet force implies: jet power over plate work, P over incident power."""
     fig = wave_power_figures(boat, sea)
     plate = float(means["plate_power"])

@@ -1,5 +1,8 @@
 """Typed, frozen, documented parameters (SI units throughout).
 
+The sea state is not a boat parameter: its classes live in :mod:`models.waves`
+(``SeaState`` here is :class:`models.waves.RegularWave` under its former name).
+
 Values are the paper's Table 1 (hull, tank) and the spec's defaults for the parts the paper
 leaves open (discharge coefficient, form factor, ...). Knots and degrees are converted at the
 edge: :func:`knots_to_m_s` is the one place a knot becomes a metre per second.
@@ -10,6 +13,7 @@ import math
 from dataclasses import asdict, dataclass, field, replace
 
 from .errors import InputError, require_positive, require_range
+from .waves import BREAKING_STEEPNESS, RegularWave, deep_water_wavelength  # noqa: F401 (re-exported)
 
 KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
 
@@ -120,87 +124,5 @@ class Boat:
         return asdict(self)
 
 
-#: Breaking limit of deep-water regular waves, H / lambda (section 2.2).
-BREAKING_STEEPNESS = 0.1412
-
-
-def deep_water_wavelength(frequency_hz: float, gravity: float = Water.gravity) -> float:
-    """lambda = g / (2 pi f^2) = 2 pi / k with k = omega^2 / g, m."""
-    return gravity / (2.0 * math.pi * frequency_hz**2)
-
-
-@dataclass(frozen=True)
-class SeaState:
-    """A regular deep-water wave: height H (m), frequency f (Hz), heading (deg, 180 = head seas).
-
-    Validated on construction: H > 0, f > 0, H / lambda < 0.1412.
-    """
-
-    height: float  #: H, m (crest to trough)
-    frequency_hz: float  #: f, Hz
-    heading_deg: float = 180.0  #: phi, deg (180 = head seas)
-    gravity: float = 9.81  #: g, m/s^2
-
-    def __post_init__(self) -> None:
-        require_positive("height", self.height)
-        require_positive("frequency", self.frequency_hz)
-        require_range("heading", self.heading_deg, -360.0, 360.0)
-        steep = self.steepness
-        if steep >= BREAKING_STEEPNESS:
-            raise InputError(
-                "height",
-                f"such that H/lambda < {BREAKING_STEEPNESS} (breaking limit; here lambda = "
-                f"{self.wavelength:.3f} m, so H < {BREAKING_STEEPNESS * self.wavelength:.3f} m)",
-                self.height,
-            )
-
-    @property
-    def amplitude(self) -> float:
-        """A0 = H / 2, m."""
-        return 0.5 * self.height
-
-    @property
-    def omega(self) -> float:
-        """Wave angular frequency omega = 2 pi f, rad/s."""
-        return 2.0 * math.pi * self.frequency_hz
-
-    @property
-    def wavenumber(self) -> float:
-        """Deep-water wavenumber k = omega^2 / g, rad/m."""
-        return self.omega**2 / self.gravity
-
-    @property
-    def wavelength(self) -> float:
-        """lambda = 2 pi / k, m."""
-        return deep_water_wavelength(self.frequency_hz, self.gravity)
-
-    @property
-    def steepness(self) -> float:
-        """H / lambda, -."""
-        return self.height / self.wavelength
-
-    @property
-    def cos_heading(self) -> float:
-        """cos(phi), -."""
-        return math.cos(math.radians(self.heading_deg))
-
-    def encounter_frequency(self, speed: float) -> float:
-        """omega_e = omega - k U cos(phi), rad/s (Eq. 11); raises if omega_e <= 0."""
-        we = self.omega - self.wavenumber * speed * self.cos_heading
-        if not we > 0.0:
-            raise InputError(
-                "speed",
-                f"such that the encounter frequency is > 0 (a following sea overtaken by the "
-                f"boat; here omega_e = {we:.4g} rad/s at U = {speed:g} m/s)",
-                speed,
-            )
-        return we
-
-    def encounter_period(self, speed: float) -> float:
-        """T_e = 2 pi / omega_e, s."""
-        return 2.0 * math.pi / self.encounter_frequency(speed)
-
-    def as_dict(self) -> dict:
-        """The spec's JSON form: height_m, frequency_hz, heading_deg."""
-        return {"height_m": self.height, "frequency_hz": self.frequency_hz,
-                "heading_deg": self.heading_deg}
+#: The regular wave of the sea-state interface (:mod:`models.waves`) under its former name.
+SeaState = RegularWave

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models import Boat, Sea, SeaState, regular_wave
 from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS
 from wave_actuator_ocp.models.metrics import consistent_energy_audit, wave_power_figures
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
@@ -267,7 +267,7 @@ def _mapped_duals(nlp: PeriodicNlp, sol: Solution, pnlp: PeriodicNlp, durations:
     return replace(sol, lam_x=lam_x, lam_g=lam_g, extra={})
 
 
-def _design(boat: Boat, sea: SeaState, config: OcpConfig, speed: float, fixed_speed: bool
+def _design(boat: Boat, sea: Sea, config: OcpConfig, speed: float, fixed_speed: bool
             ) -> Design:
     r = boat.tank.nozzle_radius
     rb = config.nozzle_bounds if config.optimize_nozzle and config.variant == "consistent" \
@@ -280,7 +280,7 @@ def _design(boat: Boat, sea: SeaState, config: OcpConfig, speed: float, fixed_sp
 
 
 # -- consistent variant --------------------------------------------------------------------
-def _baseline_collocated(boat: Boat, sea: SeaState, config: OcpConfig):
+def _baseline_collocated(boat: Boat, sea: Sea, config: OcpConfig):
     """Paper rule through the collocation NLP (valves fixed): the fallback baseline when the
     forward simulation fails. Returns (cruise speed, objective value, None)."""
     half = config.intervals // 2
@@ -306,7 +306,7 @@ def _baseline_collocated(boat: Boat, sea: SeaState, config: OcpConfig):
 WARM_BASELINE_SAMPLES = 32
 
 
-def rule_cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule,
+def rule_cruise_speed(boat: Boat, sea: Sea, schedule: PhaseSchedule,
                       xtol: float = 1e-6, max_speed: float = 30.0, samples: int = 400):
     """(cruise speed, periodic state there) of ``schedule`` by forward simulation
     (:func:`simulation.consistent.cruise_speed`)."""
@@ -315,7 +315,7 @@ def rule_cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule,
     return cr.speed, cr.state
 
 
-def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig, warm: bool = False):
+def _baseline_consistent(boat: Boat, sea: Sea, config: OcpConfig, warm: bool = False):
     """Paper rule: cruise speed and the periodic state used as the initial guess (the
     forward simulation; the collocated paper rule if that fails). With ``warm`` the state is
     not the guess, and is sampled coarsely (:data:`WARM_BASELINE_SAMPLES`)."""
@@ -338,7 +338,7 @@ def _baseline_consistent(boat: Boat, sea: SeaState, config: OcpConfig, warm: boo
     return cr_speed, val, st
 
 
-def _consistent_metrics(boat: Boat, sea: SeaState, ev: dict, traj: dict) -> dict:
+def _consistent_metrics(boat: Boat, sea: Sea, ev: dict, traj: dict) -> dict:
     means = dict(zip(CONSISTENT_OUTPUTS, ev["means"]))
     audit = consistent_energy_audit(means)
     m = {f"{k}_W": means[k] for k in ("plate_power", "hydraulic_power", "jet_power",
@@ -356,9 +356,11 @@ def _consistent_metrics(boat: Boat, sea: SeaState, ev: dict, traj: dict) -> dict
     return m
 
 
-def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
+def optimize(boat: Boat, sea: Sea, config: OcpConfig,
              warm_start: OptimizationResult | None = None) -> OptimizationResult:
-    """Optimise the valve timing (and c_t, optionally the nozzle) for ``sea``."""
+    """Optimise the valve timing (and c_t, optionally the nozzle) for ``sea`` (a one-component
+    sea: the periodic OCP is phase-locked to one wave)."""
+    sea = regular_wave(sea)
     if config.variant == "paper":
         from .paper_ocp import optimize_paper
         return optimize_paper(boat, sea, config, warm_start)

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models import Boat, Sea, regular_wave
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
@@ -44,9 +44,10 @@ def _schedule(arcs: list[tuple[float, float]]) -> PhaseSchedule:
     return PhaseSchedule.from_arrays(cuts, out, inl)
 
 
-def optimize_paper(boat: Boat, sea: SeaState, config: OcpConfig,
+def optimize_paper(boat: Boat, sea: Sea, config: OcpConfig,
                    warm_start: OptimizationResult | None = None) -> OptimizationResult:
     """Optimise the paper variant's gate and c_t (see the module docstring)."""
+    sea = regular_wave(sea)
     if config.objective == "power":
         raise InputError("objective", "speed or thrust for the paper variant (the plate on its "
                          "stop absorbs no power)", config.objective)

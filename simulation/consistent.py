@@ -28,7 +28,8 @@ from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentMod
                              design_vector, sea_vector)
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import steady_heave
-from wave_actuator_ocp.models.parameters import Boat, SeaState
+from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.waves import Sea, regular_wave
 
 from .compiled import augmented_rhs
 from .result import SimulationResult
@@ -61,7 +62,7 @@ class _Segment:
 class _Integrator:
     """Event-driven integration of one configuration (boat, sea, schedule, speed mode)."""
 
-    def __init__(self, boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool,
+    def __init__(self, boat: Boat, sea: Sea, schedule: PhaseSchedule, surge: bool,
                  rtol: float = RTOL) -> None:
         self.boat, self.sea, self.schedule = boat, sea, schedule
         self.rtol = rtol
@@ -208,10 +209,11 @@ def _sampled_run(integ: _Integrator, xa0: np.ndarray, t_end: float, t_eval: np.n
     return x_end, ts, _outputs(integ, ts, xs[:, idx])
 
 
-def initial_state(boat: Boat, sea: SeaState, speed: float, zt0: float | None = None,
+def initial_state(boat: Boat, sea: Sea, speed: float, zt0: float | None = None,
                   initial: str = "steady", theta0: float = 0.0) -> np.ndarray:
     """Augmented initial state: hull on its closed-form steady orbit (or at rest), z_t0
     (default H_t / 2), quadratures zero."""
+    sea = regular_wave(sea)
     if initial not in ("steady", "rest"):
         raise InputError("initial", "'steady' or 'rest'", initial)
     zt0 = 0.5 * boat.tank.stroke if zt0 is None else float(zt0)
@@ -256,13 +258,13 @@ class PeriodicState:
     final_state: np.ndarray
 
 
-def _residual(sea: SeaState, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) -> float:
+def _residual(sea: Sea, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) -> float:
     we = sea.encounter_frequency(speed)
     sc = np.array([sea.amplitude, we * sea.amplitude, boat.tank.stroke])
     return float(np.max(np.abs(b[:3] - a[:3]) / sc))
 
 
-def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
+def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
                           schedule: PhaseSchedule | None = None, zt0: float | None = None,
                           tol: float = 1e-6, max_periods: int = 400, samples: int = 400,
                           rtol: float = RTOL) -> PeriodicState:
@@ -274,6 +276,7 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
     method over [0, H_t]; when the drift has one sign over the whole stroke the orbit rests on
     that stop, and plain period-by-period iteration from the stop converges in a few periods.
     """
+    sea = regular_wave(sea)
     schedule = schedule or PhaseSchedule.paper_rule()
     period = sea.encounter_period(speed)
     integ = _Integrator(boat, sea, schedule, surge=False, rtol=rtol)
@@ -348,7 +351,7 @@ class CruiseResult:
     evaluations: int
 
 
-def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
+def cruise_speed(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
                  zt0: float | None = None, xtol: float = 1e-6, max_speed: float = 30.0,
                  samples: int = 400) -> CruiseResult:
     """Solve mean T(U) = R(U) for U (m/s) with omega_e evaluated at U.
@@ -359,6 +362,7 @@ def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = Non
     few periodic states. Returns speed 0 if the schedule gives no positive net thrust even at
     rest. ``samples`` is passed to :func:`periodic_steady_state` (0: means only).
     """
+    sea = regular_wave(sea)
     schedule = schedule or PhaseSchedule.paper_rule()
     cache: dict[float, PeriodicState] = {}
 
@@ -390,7 +394,7 @@ def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = Non
     return CruiseResult(u, st.means["thrust"], st.means["resistance"], st, len(cache))
 
 
-def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
+def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
              speed: float = 1.0, hold_speed: bool = False, duration: float = 30.0,
              zt0: float | None = None, sample_dt: float = 0.02, initial: str = "steady",
              periodic_tol: float = 1e-6, rtol: float = RTOL) -> SimulationResult:
@@ -401,6 +405,7 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
     ``periodic_tol``) and, with surge, the final and last-period speeds. ``rtol`` is the
     integrator's relative tolerance.
     """
+    sea = regular_wave(sea)
     schedule = schedule or PhaseSchedule.paper_rule()
     if not duration > 0:
         raise InputError("duration", "> 0 s", duration)
@@ -408,7 +413,7 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
         raise InputError("sample_dt", f"in (0, {duration:g}] s", sample_dt)
     sea.encounter_frequency(speed)  # rejects omega_e <= 0
     integ = _Integrator(boat, sea, schedule, surge=not hold_speed, rtol=rtol)
-    xa0 = initial_state(boat, sea, speed, zt0, initial)
+    xa0 = initial_state(boat, sea, speed, zt0, initial, theta0=sea.phase_rad)
     marks: list[tuple[float, np.ndarray]] = []
     periodic_at: list[float] = []
 

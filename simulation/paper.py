@@ -23,6 +23,7 @@ from wave_actuator_ocp.models.dynamics import PAPER_OUTPUTS, PaperModel, design_
 from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import steady_heave
 from wave_actuator_ocp.models.parameters import Boat, SeaState, knots_to_m_s
+from wave_actuator_ocp.models.waves import Sea, regular_wave
 
 from .compiled import augmented_rhs
 from .paper_reading import OPTIONS, PaperReading, alternatives  # noqa: F401 (re-export)
@@ -218,8 +219,9 @@ class _Run:
         return total
 
 
-def initial_state(boat: Boat, sea: SeaState, speed0: float, hull_start: str) -> np.ndarray:
+def initial_state(boat: Boat, sea: Sea, speed0: float, hull_start: str) -> np.ndarray:
     """Augmented state at t = 0 (theta = 0, z_t = 0, quadratures zero)."""
+    sea = regular_wave(sea)
     xa = np.zeros(4 + len(QUADRATURES))
     if hull_start == "steady":
         we = sea.encounter_frequency(speed0)
@@ -240,7 +242,7 @@ def _cycle_windows(n_start: int, counted: int | None, rd: PaperReading
     return idx
 
 
-def simulate_paper(boat: Boat, sea: SeaState, reading: PaperReading | None = None,
+def simulate_paper(boat: Boat, sea: Sea, reading: PaperReading | None = None,
                    speed0: float = knots_to_m_s(4.0), duration: float = 30.0,
                    drag_area: float | None = None, sample_dt: float = 0.02,
                    counted_cycles: int | None = None,
@@ -256,6 +258,7 @@ def simulate_paper(boat: Boat, sea: SeaState, reading: PaperReading | None = Non
     applied by the callers that know the cruise speed (:mod:`simulation.paper_calibration`);
     here omega_e uses speed0.
     """
+    sea = regular_wave(sea)  # the variant counts theta from 0: a wave phase shifts the clock
     rd = reading or PaperReading()
     schedule = schedule or PhaseSchedule.paper_rule()
     require_positive("duration", duration)
@@ -307,7 +310,7 @@ def simulate_paper(boat: Boat, sea: SeaState, reading: PaperReading | None = Non
     return res
 
 
-def simulate_paper_cli(boat: Boat, sea: SeaState, speed: float, duration: float,
+def simulate_paper_cli(boat: Boat, sea: Sea, speed: float, duration: float,
                        reading: PaperReading | None = None,
                        counted_cycles: int | None = None) -> PaperResult:
     """``wave-ocp simulate --model paper``: the best reading (or ``reading``), C calibrated

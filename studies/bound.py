@@ -45,7 +45,8 @@ import cvxpy as cp
 import numpy as np
 
 from wave_actuator_ocp.models.hull import heave_phasor
-from wave_actuator_ocp.models.parameters import Boat, SeaState
+from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.waves import Sea, regular_wave
 from wave_actuator_ocp.models.resistance import resistance
 
 N_CELLS = 60  #: phase cells per period (6 deg)
@@ -89,9 +90,10 @@ def _sin_extrema(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.where(peak, 1.0, hi), np.where(trough, -1.0, lo)
 
 
-def plate_force_extrema(boat: Boat, sea: SeaState, speed: float, n: int = N_CELLS
+def plate_force_extrema(boat: Boat, sea: Sea, speed: float, n: int = N_CELLS
                         ) -> tuple[np.ndarray, np.ndarray, float]:
     """(max F_w, min F_w) per phase cell (N) and the encounter period (s) at ``speed`` (m/s)."""
+    sea = regular_wave(sea)
     we = sea.encounter_frequency(speed)
     c = -boat.hull.mass * we**2 * heave_phasor(boat.hull, sea.amplitude, we)  # m z''
     amp, psi = abs(c), math.atan2(c.imag, c.real)
@@ -100,7 +102,7 @@ def plate_force_extrema(boat: Boat, sea: SeaState, speed: float, n: int = N_CELL
     return amp * hi, amp * lo, 2 * math.pi / we
 
 
-def _coefficients(boat: Boat, sea: SeaState, speed: float, st: BoundSettings, objective: str,
+def _coefficients(boat: Boat, sea: Sea, speed: float, st: BoundSettings, objective: str,
                   n: int) -> dict[str, np.ndarray | float]:
     """LP data at one speed (SI units; sums over cells are divided by n = period means).
 
@@ -183,9 +185,10 @@ def _solve(prob: cp.Problem) -> None:
         raise RuntimeError(f"bound LP: {prob.status}")
 
 
-def lp_bound(boat: Boat, sea: SeaState, speeds: np.ndarray, st: BoundSettings,
+def lp_bound(boat: Boat, sea: Sea, speeds: np.ndarray, st: BoundSettings,
              objective: str = "thrust", n: int = N_CELLS) -> tuple[np.ndarray, np.ndarray]:
     """Upper bound of mean thrust (N) or plate power (W) at each speed, and stroke use (-)."""
+    sea = regular_wave(sea)
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
     prob, h = _problem(len(speeds), n)
     cols = [_coefficients(boat, sea, float(u), st, objective, n) for u in speeds]
@@ -197,7 +200,7 @@ def lp_bound(boat: Boat, sea: SeaState, speeds: np.ndarray, st: BoundSettings,
     return np.asarray(h["rows"].value, dtype=float), use
 
 
-def _feasible(boat: Boat, sea: SeaState, grid: np.ndarray, st: BoundSettings, n: int
+def _feasible(boat: Boat, sea: Sea, grid: np.ndarray, st: BoundSettings, n: int
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(T_ub >= R at each grid speed, T_ub (N), stroke use (-))."""
     t_ub, use = lp_bound(boat, sea, grid, st, "thrust", n)
@@ -205,7 +208,7 @@ def _feasible(boat: Boat, sea: SeaState, grid: np.ndarray, st: BoundSettings, n:
     return t_ub >= drag - 1e-9 * np.maximum(drag, 1.0), t_ub, use
 
 
-def speed_bound(boat: Boat, sea: SeaState, st: BoundSettings, n: int = N_CELLS,
+def speed_bound(boat: Boat, sea: Sea, st: BoundSettings, n: int = N_CELLS,
                 k: int = N_SPEEDS) -> BoundResult:
     """Upper bound of the cruise speed (m/s): the last U with T̄_ub(U) >= R(U).
 
@@ -254,7 +257,7 @@ def speed_bound(boat: Boat, sea: SeaState, st: BoundSettings, n: int = N_CELLS,
     return BoundResult("speed", u_g, t_g, math.nan, s_g, solves, u_b)
 
 
-def fixed_speed_bound(boat: Boat, sea: SeaState, speed: float, st: BoundSettings,
+def fixed_speed_bound(boat: Boat, sea: Sea, speed: float, st: BoundSettings,
                       objective: str = "thrust", n: int = N_CELLS) -> BoundResult:
     """Upper bound of mean thrust (N) or plate power (W) at a fixed speed (m/s)."""
     val, use = lp_bound(boat, sea, np.array([speed]), st, objective, n)
