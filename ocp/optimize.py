@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models import Boat, Sea, regular_wave
 from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS
 from wave_actuator_ocp.models.metrics import consistent_energy_audit, wave_power_figures
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
@@ -31,15 +31,17 @@ __all__ = ["optimize", "write_outputs", "OptimizationResult", "open_arcs", "timi
            "rule_cruise_speed"]
 
 
-def optimize(boat: Boat, sea: SeaState, config: OcpConfig,
+def optimize(boat: Boat, sea: Sea, config: OcpConfig,
              warm_start: OptimizationResult | None = None) -> OptimizationResult:
-    """Optimise the valve timing (and c_t, optionally the nozzle) for ``sea``."""
+    """Optimise the valve timing (and c_t, optionally the nozzle) for ``sea`` (a one-component
+    sea: the periodic OCP is phase-locked to one wave)."""
+    sea = regular_wave(sea)
     if config.variant == "paper":
         return optimize_paper(boat, sea, config, warm_start)
     return optimize_consistent(boat, sea, config, warm_start)
 
 
-def optimize_consistent(boat: Boat, sea: SeaState, config: OcpConfig,
+def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
                         warm_start: OptimizationResult | None = None) -> OptimizationResult:
     """The consistent variant: baseline, relaxed OCP, bang-bang polish, result."""
     model = point_model(boat, "consistent")
@@ -92,7 +94,7 @@ def _trajectory(nlp: PeriodicNlp, ev: dict) -> dict[str, np.ndarray]:
     return out
 
 
-def _consistent_metrics(boat: Boat, sea: SeaState, ev: dict, traj: dict) -> dict:
+def _consistent_metrics(boat: Boat, sea: Sea, ev: dict, traj: dict) -> dict:
     means = dict(zip(CONSISTENT_OUTPUTS, ev["means"]))
     audit = consistent_energy_audit(means)
     m = {f"{k}_W": means[k] for k in ("plate_power", "hydraulic_power", "jet_power",
@@ -118,7 +120,7 @@ def _baseline_trajectory(base: Baseline) -> dict:
             "period_s": st.period_s}
 
 
-def _consistent_result(boat: Boat, sea: SeaState, config: OcpConfig, decisions, base: Baseline,
+def _consistent_result(boat: Boat, sea: Sea, config: OcpConfig, decisions, base: Baseline,
                        relaxed_nlp: PeriodicNlp, relaxed_objective: float, final: Polished,
                        warm_out: dict) -> OptimizationResult:
     """The result from the final (polished or relaxed) solve."""
