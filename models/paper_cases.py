@@ -98,7 +98,28 @@ PAPER_CASES: dict[int, PaperCase] = {
 
 
 def paper_case(number: object) -> PaperCase:
-    """Look up a case by number (1-4); raises :class:`InputError` otherwise."""
+    """One of the paper's four cases, by number.
+
+    Parameters
+    ----------
+    number : int or str
+        1-4; anything else raises :class:`InputError` (one line naming ``case``).
+
+    Returns
+    -------
+    PaperCase
+        ``.sea`` (the regular wave), ``.boat`` (the paper's boat with the case's b_t, c_t),
+        ``.initial_speed`` (m/s) and the published results (``.columns`` of Tables 3-6,
+        ``.cruise_speed_m_s`` and ``.efficiency_pct`` of Table 7).
+
+    Examples
+    --------
+    >>> case = paper_case(2)
+    >>> case.sea.height_m, case.sea.frequency_hz, case.boat.tank.stiffness
+    (1.25, 0.3, 20.0)
+    >>> round(case.initial_speed, 4), case.cruise_speed_m_s
+    (2.0578, 6.098)
+    """
     try:
         n = int(str(number))
     except ValueError:

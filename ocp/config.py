@@ -29,6 +29,16 @@ class OcpConfig:
     ``speed`` is the fixed speed (m/s) of the ``thrust`` and ``power`` objectives and the
     speed the ``paper`` variant meets the wave at; None means 4 kn (2.058 m/s, the initial
     speed of paper cases 1-3; the CLI passes the case's own initial speed).
+
+    Examples
+    --------
+    >>> cfg = OcpConfig(objective="thrust", speed=2.0, intervals=60)
+    >>> cfg.fixed_speed_m_s, cfg.with_(intervals=80).intervals
+    (2.0, 80)
+    >>> OcpConfig(intervals=7)
+    Traceback (most recent call last):
+    ...
+    wave_actuator_ocp.models.errors.InputError: intervals: must be an even integer in [4, 2000] (got 7)
     """
 
     variant: str = "consistent"

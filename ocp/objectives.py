@@ -24,7 +24,16 @@ Figures = Mapping[str, Any]
 
 @dataclass(frozen=True)
 class Objective:
-    """One objective of the OCP (maximised)."""
+    """One objective of the OCP (maximised).
+
+    Examples
+    --------
+    >>> thrust = OBJECTIVES["thrust"]
+    >>> thrust.units, thrust.fixed_speed
+    ('N', True)
+    >>> thrust.value("consistent", {"mean_thrust": 120.0, "resistance": 100.0})
+    20.0
+    """
 
     name: str
     units: str

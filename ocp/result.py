@@ -3,9 +3,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
 
 from wave_actuator_ocp.jsonio import plain
-from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models import Boat, InputError, Sea
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 from .config import OcpConfig
@@ -16,7 +19,19 @@ from .transcription import Solution
 @dataclass
 class OptimizationResult:
     """Outcome of one optimisation (SI units). ``success`` is False unless every IPOPT solve
-    that produced the optimum converged; ``schedule`` is then the polished bang-bang timing."""
+    that produced the optimum converged; ``schedule`` is then the polished bang-bang timing.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import wave_actuator_ocp as wao
+    >>> res = wao.optimize(wao.paper_case(2), intervals=20)
+    >>> res  # doctest: +ELLIPSIS
+    OptimizationResult(consistent, objective speed = 0.67... m/s, U = 0.67... m/s, ...)
+    >>> zt = res.sample("zt", phase_deg=np.linspace(0.0, 360.0, 7))
+    >>> bool(np.all((zt >= 0.0) & (zt <= res.boat.tank.stroke)))
+    True
+    """
 
     status: str
     success: bool
@@ -39,7 +54,7 @@ class OptimizationResult:
     schedule: PhaseSchedule | None
     timing: list[dict]
     metrics: dict
-    sea: SeaState
+    sea: Sea
     boat: Boat  #: the boat with the optimised c_t and nozzle
     config: OcpConfig
     solver: dict = field(default_factory=dict)
@@ -48,6 +63,65 @@ class OptimizationResult:
     build_time_s: float = 0.0
     initial_speed: float | None = None  #: start of verify's surge run (the case's), m/s
     warm: dict = field(default_factory=dict, repr=False)  #: solutions for a warm re-solve
+
+    def __repr__(self) -> str:
+        obj = get_objective(self.objective)
+        value = f"{self.bangbang_objective:.6g} {obj.units}"
+        return (f"OptimizationResult({self.variant}, objective {self.objective} = {value}, "
+                f"U = {self.cruise_speed_m_s:.6g} m/s, c_t = {self.c_t:.6g} N/m, "
+                f"nozzle {self.nozzle_radius_m:.4g} m, status {self.status}, "
+                f"{self.iterations} iterations)")
+
+    def write(self, out_dir: str | Path, plot: bool = True) -> list[Path]:
+        """Write the result files into ``out_dir`` and return their paths.
+
+        A converged result writes ``schedule.csv`` and ``schedule.json`` (the schedule pair,
+        see docs/model.md), ``solution.csv`` and, with ``plot``, ``solution.png``; a failed one
+        writes only ``failed.json`` (never a schedule).
+        """
+        from .report import write_result_files
+        return write_result_files(self, Path(out_dir), plot=plot)
+
+    def quantities(self) -> tuple[str, ...]:
+        """Names :meth:`sample` accepts (states, openings, outputs)."""
+        return tuple(k for k in self.trajectory if k not in ("time_s", "phase_deg"))
+
+    def sample(self, name: str, phase_deg=None, time_s=None) -> np.ndarray:
+        """One quantity of the optimum over the period, as a numpy array.
+
+        Parameters
+        ----------
+        name : str
+            A state (``z``, ``z_dot``, ``zt``), an opening (``u_out``, ``u_in``; ``gate`` in
+            the paper variant) or an output (``p``, ``Q_out``, ``thrust``, ``plate_power``,
+            ...; :meth:`quantities` lists them). ``time_s`` and ``phase_deg`` give the grid.
+        phase_deg, time_s : array_like, optional
+            Where to sample: wave phase (deg) or time from theta = 0 (s), periodic. Neither:
+            the values at the collocation points (sorted by time).
+
+        Returns
+        -------
+        numpy.ndarray
+            Openings come from the exported schedule (exact steps), everything else is
+            interpolated linearly, periodically, between collocation points.
+        """
+        traj = self.trajectory
+        if name not in traj:
+            raise InputError("name", "one of " + ", ".join(traj), name)
+        if phase_deg is None and time_s is None:
+            return np.asarray(traj[name], dtype=float).copy()
+        if phase_deg is not None and time_s is not None:
+            raise InputError("phase_deg", "given alone, without time_s")
+        ph = np.asarray(phase_deg, dtype=float) if phase_deg is not None else \
+            360.0 * np.asarray(time_s, dtype=float) / self.period_s
+        if name == "phase_deg":
+            return np.mod(ph, 360.0)
+        if name == "time_s":
+            return np.mod(ph, 360.0) / 360.0 * self.period_s
+        if name in ("u_out", "u_in", "gate") and self.schedule is not None:
+            uo, ui = self.schedule.sample(phase_deg=ph)
+            return ui if name == "u_in" else uo
+        return np.interp(np.mod(ph, 360.0), traj["phase_deg"], traj[name], period=360.0)
 
     def to_json_dict(self) -> dict:
         """JSON-ready summary of plain Python types (no arrays)."""

@@ -254,7 +254,7 @@ def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
     verification.png; returns the JSON content."""
     _check_tolerance(tolerance)
     d = Path(out_dir)
-    v = verify_pair(read_schedule(d), tolerance, surge, _solution_csv(d / "solution.csv"))
+    v = verify_pair(read_schedule(d), tolerance, surge, solution_csv(d / "solution.csv"))
     v.write(d, plot=plot)
     return v.as_dict()
 
@@ -269,7 +269,8 @@ def _write_png(path: Path, v: Verification) -> Path:
     return save_figure(fig, path, dpi=100)
 
 
-def _solution_csv(path: Path) -> dict | None:
+def solution_csv(path: Path) -> dict | None:
+    """phase_deg, thrust and zt of a solution.csv (None if absent or of the paper variant)."""
     if not path.is_file():
         return None
     import csv

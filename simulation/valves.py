@@ -72,10 +72,44 @@ class PhaseSchedule:
         nxt = self.start[i] if i < len(self.start) else TWO_PI + self.start[0]
         return base + nxt
 
-    def sample(self, phase) -> tuple[np.ndarray, np.ndarray]:
-        """Vectorised openings at an array of phases (rad)."""
+    def sample(self, phase_rad=None, *, phase_deg=None) -> tuple[np.ndarray, np.ndarray]:
+        """Openings (outlet, inlet) at wave phases, as arrays of the phases' shape.
+
+        Parameters
+        ----------
+        phase_rad : array_like, optional
+            Wave phases theta, rad (any real; the schedule repeats every 2 pi).
+        phase_deg : array_like, optional
+            The same in degrees (give one of the two).
+
+        Returns
+        -------
+        outlet, inlet : numpy.ndarray
+            Openings in [0, 1]; a breakpoint's own phase takes the new value.
+
+        Examples
+        --------
+        >>> rule = PhaseSchedule.paper_rule()
+        >>> rule.sample(phase_deg=[0.0, 90.0, 180.0, 270.0, 360.0])
+        (array([1., 1., 0., 0., 1.]), array([0., 0., 1., 1., 0.]))
+        """
+        if (phase_rad is None) == (phase_deg is None):
+            raise InputError("phase", "given once: phase_rad or phase_deg")
+        phase = np.radians(phase_deg) if phase_rad is None else phase_rad
         idx = np.searchsorted(self.start, np.mod(phase, TWO_PI), side="right") - 1
         return np.asarray(self.outlet)[idx], np.asarray(self.inlet)[idx]
+
+    def to_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The breakpoints as arrays: (phase_deg, outlet, inlet), each opening holding from
+        its phase to the next one (the last until 360 deg).
+
+        Examples
+        --------
+        >>> PhaseSchedule.paper_rule().to_arrays()
+        (array([  0., 180.]), array([1., 0.]), array([0., 1.]))
+        """
+        return (np.degrees(np.asarray(self.start, dtype=float)),
+                np.asarray(self.outlet, dtype=float), np.asarray(self.inlet, dtype=float))
 
     def open_fraction(self) -> tuple[float, float]:
         """Phase-weighted mean opening of outlet and inlet, -."""

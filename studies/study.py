@@ -338,7 +338,29 @@ def load_study(path: str | Path) -> Study:
 
 def study_from_grid(heights: list[float], frequencies: list[float], heading: float = 180.0,
                     name: str = "grid", **settings: Any) -> Study:
-    """A study from ``--heights``/``--frequencies`` lists (m, Hz) and optional settings."""
+    """A study over every (H, f) pair of two lists (m, Hz), with optional settings.
+
+    Parameters
+    ----------
+    heights, frequencies : list of float
+        Wave heights H (m) and frequencies f (Hz).
+    heading : float
+        Wave heading, deg (180 = head seas).
+    name : str
+        The study's name (a folder-safe label).
+    **settings
+        Study settings by their study names: ``model``, ``objective``, ``speed_m_s``,
+        ``intervals``, ``degree``, ``collocation``, ``c_t_bounds``, ``nozzle_bounds``,
+        ``speed_bounds``, ``optimize_nozzle``, ``nozzle_radius_m``, ``tolerance``.
+
+    Examples
+    --------
+    >>> study = study_from_grid([1.0, 1.5], [0.25, 0.3], intervals=40)
+    >>> [p.key for p in study.sea_points]
+    ['H1.000_f0.250', 'H1.500_f0.250', 'H1.000_f0.300', 'H1.500_f0.300']
+    >>> study.config.intervals, study.model
+    (40, 'consistent')
+    """
     for i, h in enumerate(heights):
         check_number(f"heights[{i}]", h, *H_RANGE, True)
     for i, f in enumerate(frequencies):

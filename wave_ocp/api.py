@@ -1,0 +1,230 @@
+"""The library entry points: simulate, optimise, verify and sweep from Python.
+
+These are thin, documented front doors to :mod:`simulation`, :mod:`ocp` and :mod:`studies`;
+every number still goes through the one validation layer (:class:`InputError`). All values are
+SI (m, s, N, W, rad, Hz) with the unit in the keyword where it is not obvious.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from wave_actuator_ocp.models import Boat, PaperCase, Sea
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.ocp.config import OcpConfig
+from wave_actuator_ocp.ocp.objectives import get_objective
+from wave_actuator_ocp.ocp.result import OptimizationResult
+from wave_actuator_ocp.ocp.schedule_io import SchedulePair
+from wave_actuator_ocp.ocp.verify import Verification
+from wave_actuator_ocp.simulation.result import SimulationResult
+from wave_actuator_ocp.simulation.valves import PhaseSchedule
+
+__all__ = ["simulate", "optimize", "verify", "sweep", "read_schedule"]
+
+
+def _sea_and_boat(sea: Sea | PaperCase, boat: Boat | None) -> tuple[Sea, Boat, PaperCase | None]:
+    if isinstance(sea, PaperCase):
+        return sea.sea, boat if boat is not None else sea.boat, sea
+    if not isinstance(sea, Sea):
+        raise InputError("sea", "a RegularWave (or a paper case)", type(sea).__name__)
+    return sea, boat if boat is not None else Boat(), None
+
+
+def _schedule(schedule: Any) -> PhaseSchedule:
+    """A PhaseSchedule from a schedule, a result, a pair, a directory or a schedule.csv."""
+    if schedule is None:
+        return PhaseSchedule.paper_rule()
+    if isinstance(schedule, PhaseSchedule):
+        return schedule
+    if isinstance(schedule, (OptimizationResult, SchedulePair)):
+        if schedule.schedule is None:
+            raise InputError("schedule", "a converged optimisation (it has no schedule)")
+        return schedule.schedule
+    if isinstance(schedule, (str, Path)):
+        from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv
+        p = Path(schedule)
+        return read_schedule_csv(p / "schedule.csv" if p.is_dir() else p)
+    raise InputError("schedule", "a PhaseSchedule, an OptimizationResult, a schedule pair or "
+                     "a path", type(schedule).__name__)
+
+
+def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = None, *,
+             model: str = "consistent", speed_m_s: float | None = None,
+             duration_s: float = 30.0, **options: Any) -> SimulationResult:
+    """Forward simulation of one sea state in time.
+
+    Parameters
+    ----------
+    sea : RegularWave or PaperCase
+        The sea state (a paper case brings its boat and initial speed).
+    boat : Boat, optional
+        Default: the paper's boat (or the case's).
+    schedule : PhaseSchedule, OptimizationResult, SchedulePair, str or Path, optional
+        The valve timing over the wave phase (a result's or pair's schedule, a directory
+        holding ``schedule.csv``, or the file); default the paper rule (outlet open on the
+        crest, inlet in the trough). Consistent variant only.
+    model : {"consistent", "paper"}
+        The variant.
+    speed_m_s : float, optional
+        Initial speed U0 (the case's initial speed, else 1.0 m/s).
+    duration_s : float
+        Simulated time, s.
+    **options
+        Passed on to :func:`simulation.consistent.simulate` (``hold_speed``, ``sample_dt``,
+        ...) or :func:`simulation.paper.simulate_paper` (``counted_cycles``, ``reading``).
+
+    Returns
+    -------
+    SimulationResult
+        ``t`` (s), ``outputs`` (name -> samples) and ``summary`` (means, energy audit,
+        periodic steady state, final speed).
+
+    Examples
+    --------
+    >>> import wave_actuator_ocp as wao
+    >>> sim = wao.simulate(wao.paper_case(2), duration_s=5.0)
+    >>> float(sim.t[-1]), sorted(sim.outputs)[:3]
+    (5.0, ['F_net', 'Fw', 'Q_in'])
+    """
+    sea, boat, case = _sea_and_boat(sea, boat)
+    if speed_m_s is None:
+        speed_m_s = case.initial_speed if case is not None else 1.0
+    if model == "consistent":
+        from wave_actuator_ocp.simulation.consistent import simulate as run
+        return run(boat, sea, _schedule(schedule), speed=speed_m_s, duration=duration_s,
+                   **options)
+    if model == "paper":
+        if schedule is not None:
+            raise InputError("schedule", "None for the paper variant (it has its own rule)")
+        from wave_actuator_ocp.simulation.paper import simulate_paper
+        options.setdefault("counted_cycles", case.counted_cycles if case else None)
+        return simulate_paper(boat, sea, speed0=speed_m_s, duration=duration_s, **options)
+    raise InputError("model", "one of paper, consistent", model)
+
+
+def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig | None = None,
+             *, warm_start: OptimizationResult | None = None, **options: Any
+             ) -> OptimizationResult:
+    """Periodic optimal valve timing (and spring c_t, optionally the nozzle) for one sea state.
+
+    Parameters
+    ----------
+    sea : RegularWave or PaperCase
+        The sea state. A paper case brings its boat, and its initial speed as the fixed speed
+        of the thrust/power objectives and the paper variant (as ``wave-ocp optimize --case``).
+    boat : Boat, optional
+        Default: the paper's boat (or the case's).
+    config : OcpConfig, optional
+        What to optimise and how; default ``OcpConfig()`` (consistent variant, cruise speed).
+    warm_start : OptimizationResult, optional
+        A neighbouring sea state's result on the same NLP (fewer iterations).
+    **options
+        Fields of :class:`OcpConfig` replacing those of ``config`` (``objective="thrust"``,
+        ``intervals=60``, ``optimize_nozzle=True``, ...).
+
+    Returns
+    -------
+    OptimizationResult
+        ``status`` says whether IPOPT converged; only then is ``schedule`` the optimum.
+
+    Examples
+    --------
+    >>> import wave_actuator_ocp as wao
+    >>> res = wao.optimize(wao.paper_case(2), intervals=20)
+    >>> res.status, round(res.cruise_speed_m_s, 2)
+    ('Solve_Succeeded', 0.68)
+    """
+    sea, boat, case = _sea_and_boat(sea, boat)
+    cfg = (config or OcpConfig()).with_(**options) if options else (config or OcpConfig())
+    fixed = cfg.variant == "paper" or get_objective(cfg.objective).fixed_speed
+    if case is not None and fixed and cfg.speed is None:
+        cfg = cfg.with_(speed=case.initial_speed)
+    if fixed:
+        sea.encounter_frequency(cfg.fixed_speed_m_s)  # rejects omega_e <= 0
+    from wave_actuator_ocp.ocp.optimize import optimize as run
+    res = run(boat, sea, cfg, warm_start)
+    if case is not None:
+        res.initial_speed = case.initial_speed
+    return res
+
+
+def verify(result_or_dir: OptimizationResult | str | Path, tolerance: float = 0.01,
+           surge: bool = True) -> Verification:
+    """Check a schedule by forward simulation (not the collocation equations).
+
+    Parameters
+    ----------
+    result_or_dir : OptimizationResult, str or Path
+        A converged result in memory, or a directory holding ``schedule.csv`` and
+        ``schedule.json`` (``result.write(dir)``, ``wave-ocp optimize --out dir``).
+    tolerance : float
+        Largest relative error a check accepts, -.
+    surge : bool
+        Also run the surge ODE from the initial speed (consistent variant; the slowest check).
+
+    Returns
+    -------
+    Verification
+        ``passed`` and ``checks`` (each check's simulated and predicted figures, relative
+        error and ``ok``). Nothing is written; ``Verification.write(dir)`` writes
+        ``verification.json`` and ``.png``.
+    """
+    from wave_actuator_ocp.ocp.verify import pair_from_result, verify_pair
+    if isinstance(result_or_dir, OptimizationResult):
+        res = result_or_dir
+        pred = {k: res.trajectory[k] for k in ("phase_deg", "thrust", "zt")} \
+            if res.variant == "consistent" else None
+        return verify_pair(pair_from_result(res), tolerance, surge, pred)
+    if not isinstance(result_or_dir, (str, Path)):
+        raise InputError("result_or_dir", "an OptimizationResult or a directory",
+                         type(result_or_dir).__name__)
+    from wave_actuator_ocp.ocp.schedule_io import read_schedule as read
+    from wave_actuator_ocp.ocp.verify import solution_csv
+    d = Path(result_or_dir)
+    return verify_pair(read(d), tolerance, surge, solution_csv(d / "solution.csv"))
+
+
+def read_schedule(out_dir: str | Path) -> SchedulePair:
+    """Read and validate the schedule pair in ``out_dir``.
+
+    Returns
+    -------
+    SchedulePair
+        ``model``, ``sea``, ``boat`` (with the optimised c_t and nozzle), ``speed`` (m/s),
+        ``period_s``, ``schedule`` (a PhaseSchedule) and ``data`` (the JSON).
+    """
+    from wave_actuator_ocp.ocp.schedule_io import read_schedule as read
+    return read(out_dir)
+
+
+def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: Any):
+    """Optimise every sea state of a study into ``out_dir`` (resumable: rerun to continue).
+
+    Parameters
+    ----------
+    study : Study, str or Path
+        A :class:`studies.study.Study` (e.g. from :func:`study_from_grid`), a study TOML file
+        or the name of one shipped with the package (``"paper_cases"``, ``"regular_grid"``).
+    out_dir : str or Path
+        One folder per sea state, ``matrix.csv`` (one row each) and, with ``report``, heat
+        maps and ``report.md``.
+    report : bool
+        Write the heat maps and ``report.md`` afterwards.
+    **options
+        Passed on to :func:`studies.sweep.run_sweep` (``workers``, ``dask``,
+        ``retry_failed``, ``progress``, ``timeout_s``).
+
+    Returns
+    -------
+    SweepSummary
+        Counts of sea states (total, kept from before, solved now), statuses, wall time.
+    """
+    from wave_actuator_ocp.studies.study import Study, load_study
+    from wave_actuator_ocp.studies.sweep import run_sweep
+    st = study if isinstance(study, Study) else load_study(study)
+    options.setdefault("workers", 1)
+    summary = run_sweep(st, out_dir, **options)
+    if report:
+        from wave_actuator_ocp.studies.report import write_report
+        write_report(out_dir, st)
+    return summary
