@@ -2,7 +2,7 @@
 
 (m + a) z'' + b z' + c z = a zeta'' + b zeta' + c zeta.
 The hull is driven by the wave only: the tank's plate is massless and sits inside the hull, so
-the spec's heave equation has no tank term (the coupling is one-way, hull to tank).
+the heave equation (docs/model.md §3) has no tank term (the coupling is one-way, hull to tank).
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Wave-power metrics and the energy audit (spec section 6).
+"""Wave-power metrics and the energy audit (docs/model.md §6).
 
 Incident power per metre of crest (deep water, regular wave): J = rho g^2 H^2 T / (32 pi), W/m.
 Over the beam J B; heave capture-width limit J lambda / (2 pi) (a point absorber in heave).

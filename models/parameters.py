@@ -3,9 +3,10 @@
 The sea state is not a boat parameter: its classes live in :mod:`models.waves`
 (``SeaState`` here is :class:`models.waves.RegularWave` under its former name).
 
-Values are the paper's Table 1 (hull, tank) and the spec's defaults for the parts the paper
-leaves open (discharge coefficient, form factor, ...). Knots and degrees are converted at the
-edge: :func:`knots_to_m_s` is the one place a knot becomes a metre per second.
+Values are the paper's Table 1 (hull, tank) and this project's defaults for the parts the paper
+leaves open (discharge coefficient, form factor, ...), with their sources in docs/model.md §9.
+Knots and degrees are converted at the edge: :func:`knots_to_m_s` is the one place a knot
+becomes a metre per second.
 """
 from __future__ import annotations
 
@@ -98,7 +99,7 @@ class Tank:
 
 @dataclass(frozen=True)
 class Resistance:
-    """Calm-water resistance and surge inertia of the consistent variant (spec section 4b)."""
+    """Calm-water resistance and surge inertia of the consistent variant (docs/model.md §4b)."""
 
     form_factor: float = 0.1  #: k_f, -
     residuary_coefficient: float = 0.0  #: C_R, - (on the waterplane area)

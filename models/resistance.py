@@ -1,4 +1,4 @@
-"""Calm-water resistance (spec section 4b) and the paper's drag speed (Eqs. 24-26).
+"""Calm-water resistance (docs/model.md §4b) and the paper's drag speed (Eqs. 24-26).
 
 R(U) = 1/2 rho S (1 + k_f) C_F(Re) U|U| + 1/2 rho C_R A_wl U|U|,  C_F = 0.075 / (log10 Re - 2)^2.
 """

@@ -1,4 +1,4 @@
-"""The wave actuator's tank and valves, in both variants (spec section 4).
+"""The wave actuator's tank and valves, in both variants (docs/model.md §4).
 
 Plate displacement z_t in [0, H_t] (compression positive), massless plate:
     F_w = F_fluid + b_t z_t' + c_t z_t                                        (Eq. 13)

@@ -1,4 +1,4 @@
-"""Periodic optimal control of the wave actuator (spec section 5): direct collocation with
+"""Periodic optimal control of the wave actuator (docs/model.md §5): direct collocation with
 IPOPT, bang-bang valve timing, schedule files and their verification.
 
 Entry points: :func:`ocp.optimize.optimize`, :func:`ocp.optimize.write_outputs`,

@@ -2,9 +2,9 @@
 
 The paper-variant OCP models the regime Tables 3-6 settle in: the plate has reached its stop
 (z_t = H_t, reached within the first crests since z_t only grows while the outlet is open) and,
-under the spec's reading (section 4a), F_r keeps the value F_w - c_t H_t there while the outlet
-is open. So F_r = gate * max(F_w - c_t H_t, 0) with F_w = m (zeta'' - z''), the hull in its
-harmonic steady state at the forcing speed, and V_drag = sqrt(2 F_r / (rho C)) (Eq. 26). The
+under the best reading (docs/model.md §4a), F_r keeps the value F_w - c_t H_t there while the
+outlet is open. So F_r = gate * max(F_w - c_t H_t, 0) with F_w = m (zeta'' - z''), the hull in
+its harmonic steady state at the forcing speed, and V_drag = sqrt(2 F_r / (rho C)) (Eq. 26). The
 objective is the crest mean of V_drag (Eq. 29 over [t_A, t_B], theta in [0, pi]); the outlet
 is only credited on the crest. Nothing here uses the collocation equations.
 """

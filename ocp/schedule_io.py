@@ -1,4 +1,4 @@
-"""The schedule pair of spec section 7: ``schedule.csv`` + ``schedule.json``, written and read.
+"""The schedule pair of docs/model.md §7: ``schedule.csv`` + ``schedule.json``, written and read.
 
 Reading validates strictly; every defect raises :class:`models.errors.InputError` (one line at
 the CLI): a missing file, column or key, a non-numeric or NaN value, an opening outside [0, 1],
@@ -48,7 +48,7 @@ class SchedulePair:
 
 
 def boat_parameters(boat: Boat) -> dict:
-    """The spec's ``parameters`` block (plus the tank beam and the inlet tie)."""
+    """The ``parameters`` block of docs/model.md §7 (plus the tank beam and the inlet tie)."""
     t, r = boat.tank, boat.resistance
     return {"c_t": t.stiffness, "b_t": t.damping, "nozzle_radius_m": t.nozzle_radius,
             "inlet_area_m2": t.inlet_area_m2, "inlet_tied_to_nozzle": t.inlet_area is None,
@@ -72,7 +72,7 @@ def schedule_rows(schedule: PhaseSchedule, period_s: float, samples: int) -> np.
 
 def write_schedule(out_dir: Path, schedule: PhaseSchedule, data: dict, samples: int = 360
                    ) -> tuple[Path, Path]:
-    """Write the pair; ``data`` is the JSON content (must hold the spec's keys)."""
+    """Write the pair; ``data`` is the JSON content (must hold the keys of docs/model.md §7)."""
     missing = [k for k in TOP_KEYS if k not in data]
     if missing:
         raise ValueError(f"schedule.json content lacks {missing}")

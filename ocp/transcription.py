@@ -1,4 +1,4 @@
-"""Direct collocation of the periodic OCP over one encounter period (spec section 5).
+"""Direct collocation of the periodic OCP over one encounter period (docs/model.md §5).
 
 Time is scaled to tau in [0, 1]: theta = 2 pi tau, t = T_e tau, T_e = 2 pi / omega_e(U), so
 dx/dtau = T_e xdot and the period moves with the speed U when U is free. The period is split

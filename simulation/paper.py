@@ -1,4 +1,5 @@
-"""Forward simulation of the ``paper`` variant (spec section 4a), every ambiguous reading an option.
+"""Forward simulation of the ``paper`` variant (docs/model.md §4a), every ambiguous reading
+an option.
 
 The compiled CasADi Function :func:`models.dynamics.paper_model` is the right-hand side of a
 scipy ``solve_ivp`` integration (DOP853). Discontinuities are integration restarts, never
@@ -364,7 +365,8 @@ def _outputs(run: _Run, t: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def energy_audit(run: _Run, res: PaperResult) -> dict[str, float]:
-    """Jet power over plate work and the paper's P over the incident power J B (spec 4a, 6).
+    """Jet power over plate work and the paper's P over the incident power J B
+    (docs/model.md §4a, §6).
 
     Over the counted cycles' crests: ``jet_over_plate`` = jet energy while the plate moves /
     plate work (about A1/A2 = 318 when F_r ~ F_w); ``jet_over_plate_with_stop`` also counts the

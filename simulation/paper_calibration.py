@@ -1,4 +1,5 @@
-"""Calibration of the paper's drag area on Case 2 and prediction of Cases 1, 3, 4 (spec 4a).
+"""Calibration of the paper's drag area on Case 2 and prediction of Cases 1, 3, 4
+(docs/model.md §4a).
 
 C = c_d A_wl + c_f A_wt (m^2) enters only V_drag = sqrt(2 F_r / (rho C)) (Eq. 26), so the
 cruise speed scales as C^(-1/2) and the calibration is closed-form: one run at C = 1 m^2 gives

@@ -1,4 +1,4 @@
-"""The readings of the paper's model that its text leaves open (spec section 4a), as options."""
+"""The readings of the paper's model that its text leaves open (docs/model.md §4a), as options."""
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
@@ -20,7 +20,7 @@ OPTIONS = {
 
 @dataclass(frozen=True)
 class PaperReading:
-    """One reading of the paper's model; the defaults are the spec's best reading (section 4a).
+    """One reading of the paper's model; the defaults are the best reading (docs/model.md §4a).
 
     * ``force``: the F_w driving the plate. ``relative`` = m (zeta'' - z''), the integrand of
       Eq. 27, instantaneous; ``hydro`` = Eq. 12, a(zeta''-z'') + b(zeta'-z') + c(zeta-z) (= m z'');
@@ -38,7 +38,7 @@ class PaperReading:
     * ``mean_window``: Eq. 29's window from the crest start: ``crest`` (t_B - t_A),
       ``encounter_period`` (2 pi / omega_e), ``wave_period`` (1 / f, Eq. 29's "period of
       regular waves").
-    * ``hull_start``: ``steady`` = the hull on its harmonic steady state (spec section 3) at
+    * ``hull_start``: ``steady`` = the hull on its harmonic steady state (docs/model.md §3) at
       t = 0; ``rest`` = z = z' = 0 at t = 0.
     * ``forcing``: omega_e at the ``initial`` speed, or at the predicted ``cruise`` speed
       (fixed point, see :mod:`simulation.paper_calibration`).

@@ -1,9 +1,10 @@
 r"""Convex upper bound on the OCP's optimum (consistent variant), solved as an LP with cvxpy.
 
-Derivation (spec §4b; every step only *enlarges* the feasible set or the objective):
+Derivation (docs/model.md §4b; every step only *enlarges* the feasible set or the objective):
 
 1. The hull is driven by the wave alone (one-way coupling), so at speed U the plate force
-   F_w(θ) = m z''(θ) = B sin(θ + ψ) is known in closed form (steady heave, Ĥ of spec §3),
+   F_w(θ) = m z''(θ) = B sin(θ + ψ) is known in closed form (steady heave, Ĥ of
+   docs/model.md §3),
    independent of the valves, the spring and the nozzle.
 2. Force balance p A1 = F_w − c_t z_t − b_t z_t'. While fluid leaves (Q_out > 0, p > 0):
    z_t' ≥ 0, c_t ≥ 0, z_t ≥ 0, hence **p ≤ F_w⁺ / A1**. While fluid enters (p < 0):

@@ -52,7 +52,7 @@ def _reading_section(best: Reproduction) -> list[str]:
     boat = PAPER_CASES[2].boat
     rows = [[f"`{k}`", f"`{getattr(rd, k)}`", " / ".join(f"`{v}`" for v in OPTIONS[k]),
              _MEANING[k]] for k in OPTIONS]
-    return ["## 1. The reading used (spec section 4a, best reading)", "",
+    return ["## 1. The reading used (docs/model.md §4a, best reading)", "",
             *_table(["option", "value", "choices", "meaning"], rows), "",
             f"t_s = {rd.sample_time} s. Calibration on Case 2 (closed form, V_drag ~ C^-1/2): "
             f"C = {cal.drag_area_case2:.5f} m^2 = c_d A_wl + c_f A_wt with "
@@ -139,7 +139,8 @@ def _audit_section(best: Reproduction, cons: dict | str) -> list[str]:
            "the plate: the paper variant creates energy. With F_r kept on the stop the jet "
            "keeps blowing with the plate at rest (last column). The paper's P (Eq. 30 over "
            "t_s) exceeds the incident wave power across the beam J B several times.", ""]
-    out += ["### Consistent variant (spec section 4b, paper's valve rule, at its cruise speed)", ""]
+    out += ["### Consistent variant (docs/model.md §4b, paper's valve rule, at its cruise "
+            "speed)", ""]
     if isinstance(cons, str):
         return out + [cons, ""]
     rows = []

@@ -1,4 +1,4 @@
-"""Hull heave against the closed-form steady state of spec section 3."""
+"""Hull heave against the closed-form steady state of docs/model.md §3."""
 from __future__ import annotations
 
 import numpy as np

@@ -57,7 +57,7 @@ def test_plate_holds_between_crests():
 
 
 def test_heave_is_the_closed_form_steady_state():
-    """The hull integrated from its steady state stays on it (spec section 3), < 1e-4."""
+    """The hull integrated from its steady state stays on it (docs/model.md §3), < 1e-4."""
     res = _run(2)
     c = PAPER_CASES[2]
     we = c.sea.encounter_frequency(c.initial_speed)

@@ -1,4 +1,4 @@
-"""The paper variant's reproduction of Tables 3-7 under the spec's best reading (spec 4a).
+"""The paper variant's reproduction of Tables 3-7 under the best reading (docs/model.md §4a).
 
 Tolerances are what the best reading achieves, measured on this model, plus a small margin:
 cycle-mean P error of Cases 2-4 is -7.4 / -0.6 / +0.2 % (bound 8 %); per-cycle max |P error|

@@ -168,6 +168,19 @@ def verify(result_or_dir: OptimizationResult | str | Path, tolerance: float = 0.
         ``passed`` and ``checks`` (each check's simulated and predicted figures, relative
         error and ``ok``). Nothing is written; ``Verification.write(dir)`` writes
         ``verification.json`` and ``.png``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import wave_actuator_ocp as wao
+    >>> res = wao.optimize(wao.paper_case(2), intervals=20)
+    >>> check = wao.verify(res, surge=False)
+    >>> check.passed, check.checks["cruise_speed"]["rel_error"] < 1e-3
+    (True, True)
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     files = res.write(out, plot=False)
+    ...     print(wao.verify(out, surge=False).passed)
+    True
     """
     from wave_actuator_ocp.ocp.verify import pair_from_result, verify_pair
     if isinstance(result_or_dir, OptimizationResult):
@@ -192,6 +205,17 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
     SchedulePair
         ``model``, ``sea``, ``boat`` (with the optimised c_t and nozzle), ``speed`` (m/s),
         ``period_s``, ``schedule`` (a PhaseSchedule) and ``data`` (the JSON).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import wave_actuator_ocp as wao
+    >>> res = wao.optimize(wao.paper_case(2), intervals=20)
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     _ = res.write(out, plot=False)
+    ...     pair = wao.read_schedule(out)
+    >>> pair.model, pair.period_s == res.period_s
+    ('consistent', True)
     """
     from wave_actuator_ocp.ocp.schedule_io import read_schedule as read
     return read(out_dir)
@@ -218,6 +242,14 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
     -------
     SweepSummary
         Counts of sea states (total, kept from before, solved now), statuses, wall time.
+
+    Examples
+    --------
+    A 2 x 2 grid (``examples/sweep_heat_map.py`` runs it; a few seconds)::
+
+        study = wao.study_from_grid([1.0, 1.5], [0.25, 0.3], intervals=40)
+        summary = wao.sweep(study, "grid")
+        wao.plot_heat_map("grid", "cruise_speed_m_s")
     """
     from wave_actuator_ocp.studies.study import Study, load_study
     from wave_actuator_ocp.studies.sweep import run_sweep

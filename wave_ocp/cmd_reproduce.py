@@ -13,7 +13,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """``--out DIR [--no-alternatives] [--no-consistent] [--quiet]``."""
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--no-alternatives", action="store_true",
-                   help="skip re-running each alternative reading of spec section 4a")
+                   help="skip re-running each alternative reading of docs/model.md §4a")
     p.add_argument("--no-consistent", action="store_true",
                    help="skip the consistent variant's cruise speeds")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")

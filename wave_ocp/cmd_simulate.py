@@ -30,14 +30,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--hold-speed", action="store_true", help="keep the speed constant")
     add_model_argument(p, "consistent")
     p.add_argument("--duration", default="30", help="simulated time, s (default 30)")
-    p.add_argument("--schedule", help="a schedule.csv (spec section 7) instead of the paper rule")
+    p.add_argument("--schedule",
+                   help="a schedule.csv (docs/model.md §7) instead of the paper rule")
     p.add_argument("--out", required=True, help="output directory")
 
 
 def _schedule(path: str | None) -> PhaseSchedule:
     if path is None:
         return PhaseSchedule.paper_rule()
-    from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv  # the spec section 7 reader
+    from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv  # docs/model.md §7
     return read_schedule_csv(Path(path))
 
 
