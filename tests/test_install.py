@@ -1,6 +1,7 @@
 """A non-editable install exposes one top-level package, ``wave_actuator_ocp``, carries the
 study TOML files, and a user's own ``models/`` and ``ocp/`` packages in the working directory
-change nothing; the library call agrees with ``wave-ocp optimize --case 2``.
+change nothing; the library call agrees with ``wave-ocp optimize --case 2`` (run from the
+same install) to 1e-9.
 
 What this proves and what not: the wheel is built once (``pip wheel --no-deps
 --no-build-isolation``) and its file list is what ``pip install`` puts into site-packages
@@ -35,6 +36,8 @@ res = wao.optimize(case.sea, boat=case.boat)
 res.write("out"); assert wao.verify("out").passed
 out, inl = res.schedule.sample(phase_deg=np.linspace(0, 360, 721))
 import json, sys
+from wave_actuator_ocp.cli import main  # the installed command, in the same interpreter
+assert main(["optimize", "--case", "2", "--out", "cli"]) == 0
 print(json.dumps({"file": wao.__file__, "n": int(out.size),
                   "models": sys.modules["wave_actuator_ocp.models"].__file__}))
 """
@@ -87,11 +90,8 @@ def test_decoy_packages_change_nothing_and_api_equals_cli(wheel: Path, tmp_path)
     info = json.loads(run.stdout.strip().splitlines()[-1])
     assert Path(info["file"]).is_relative_to(site_dir)
     assert Path(info["models"]).is_relative_to(site_dir) and info["n"] == 721
-
-    from wave_actuator_ocp.cli import main
-    assert main(["optimize", "--case", "2", "--out", str(tmp_path / "cli")]) == 0
     api = json.loads((work / "out" / "schedule.json").read_text())
-    cli = json.loads((tmp_path / "cli" / "schedule.json").read_text())
+    cli = json.loads((work / "cli" / "schedule.json").read_text())
     for key in ("cruise_speed_m_s", "period_s"):
         assert api[key] == pytest.approx(cli[key], rel=1e-9, abs=0.0)
     for key in ("c_t", "nozzle_radius_m"):
