@@ -235,8 +235,8 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
     report : bool
         Write the heat maps and ``report.md`` afterwards.
     **options
-        Passed on to :func:`studies.sweep.run_sweep` (``workers``, ``dask``,
-        ``retry_failed``, ``progress``, ``timeout_s``).
+        Passed on to :func:`studies.sweep.run_sweep` (``workers``, default 1: this process;
+        ``dask``, ``retry_failed``, ``progress``, ``timeout_s``).
 
     Returns
     -------
