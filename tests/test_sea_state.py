@@ -29,11 +29,11 @@ BEFORE = {
 def test_paper_case_cruise_speeds_bit_for_bit(n):
     case = PAPER_CASES[n]
     rule, opt, paper = (float.fromhex(h) for h in BEFORE[n])
-    assert cruise_speed(case.boat(), case.sea_state, samples=0).speed == rule
-    res = optimize(case.boat(), case.sea_state, OcpConfig())
+    assert cruise_speed(case.boat, case.sea, samples=0).speed == rule
+    res = optimize(case.boat, case.sea, OcpConfig())
     assert res.status == "Solve_Succeeded"
-    assert float(res.cruise_speed) == opt
-    sim = simulate_paper(case.boat(), case.sea_state, speed0=case.initial_speed,
+    assert float(res.cruise_speed_m_s) == opt
+    sim = simulate_paper(case.boat, case.sea, speed0=case.initial_speed,
                          counted_cycles=case.counted_cycles)
     assert float(sim.cruise_speed) == paper
 
@@ -53,8 +53,8 @@ def test_one_component_sea_is_the_regular_wave():
     assert np.allclose(reg.elevation(t, u * t),
                        reg.amplitude * np.sin(reg.encounter_frequency(u) * t), atol=1e-12)
     assert np.array_equal(one.elevation(t, u * t), reg.elevation(t, u * t))
-    assert cruise_speed(PAPER_CASES[2].boat(), one, samples=0).speed == \
-        cruise_speed(PAPER_CASES[2].boat(), reg, samples=0).speed
+    assert cruise_speed(PAPER_CASES[2].boat, one, samples=0).speed == \
+        cruise_speed(PAPER_CASES[2].boat, reg, samples=0).speed
 
 
 def test_elevation_is_the_sum_of_its_components():
