@@ -95,7 +95,7 @@ class _Segment:
 class _Run:
     """Event-driven integration of one (boat, sea, reading, speed0, drag_area)."""
 
-    def __init__(self, boat: Boat, sea: SeaState, reading: PaperReading, speed0: float,
+    def __init__(self, boat: Boat, sea: Sea, reading: PaperReading, speed0: float,
                  drag_area: float) -> None:
         self.boat, self.sea, self.rd = boat, sea, reading
         self.model = paper_model(boat)
@@ -333,7 +333,7 @@ def _intervals(schedule: PhaseSchedule, we: float, n_half: int
     return [(a / we, b / we, int(math.floor(a / math.pi + 1e-9))) for a, b in zip(th, th[1:])]
 
 
-def periodic_from(marks: list[tuple[float, np.ndarray]], sea: SeaState, we: float,
+def periodic_from(marks: list[tuple[float, np.ndarray]], sea: Sea, we: float,
                   stroke: float, tol: float = 1e-6) -> dict:
     """First crest start from which the state (z, z', z_t, on-stop) repeats every encounter
     period within ``tol`` (relative to A0, omega_e A0 and H_t), or not reached."""
