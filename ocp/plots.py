@@ -29,6 +29,17 @@ def plot_solution(result, ax: Any = None) -> np.ndarray:
     -------
     numpy.ndarray of Axes
         The Axes drawn into.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import wave_actuator_ocp as wao
+    >>> res = wao.optimize(wao.paper_case(2), intervals=20)
+    >>> fig, axes = plt.subplots(4, 1, sharex=True)
+    >>> drawn = wao.plot_solution(res, axes)
+    >>> fig, ax = plt.subplots()
+    >>> wao.plot_solution(res, ax)[0] is ax  # one Axes: the valve openings only
+    True
     """
     if result.schedule is None:
         raise ValueError(f"no schedule to plot (status {result.status})")
@@ -98,6 +109,15 @@ def plot_verification(verification, ax: Any = None) -> np.ndarray:
     Returns
     -------
     numpy.ndarray of Axes
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import wave_actuator_ocp as wao
+    >>> res = wao.optimize(wao.paper_case(2), intervals=20)
+    >>> fig, axes = plt.subplots(2, 1)
+    >>> len(wao.plot_verification(wao.verify(res, surge=False), axes))
+    2
     """
     v = verification
     title = f"verify: {'passed' if v.passed else 'FAILED'} (tolerance {v.tolerance:g})"

@@ -77,6 +77,16 @@ def plot_heat_map(matrix: Any, column: str, ax: Any = None, title: str | None = 
     Returns
     -------
     matplotlib Axes
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> rows = [{"key": f"k{i}", "T_s": t, "H_m": h, "status": "optimal",
+    ...          "cruise_speed_m_s": 0.2 * i}
+    ...         for i, (t, h) in enumerate([(3, 1.0), (4, 1.0), (3, 1.5), (4, 1.5)])]
+    >>> fig, ax = plt.subplots()
+    >>> plot_heat_map(rows, "cruise_speed_m_s", ax=ax) is ax
+    True
     """
     rows = _rows(matrix)
     known = {c: (t, u) for c, t, u, _ in MAPS}

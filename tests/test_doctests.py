@@ -6,6 +6,7 @@ from __future__ import annotations
 import doctest
 import importlib
 
+import matplotlib.pyplot as plt
 import pytest
 
 #: Modules whose docstring examples are cheap enough to run in every test run.
@@ -15,8 +16,10 @@ MODULES = (
     "wave_actuator_ocp.models.paper_cases",
     "wave_actuator_ocp.ocp.config",
     "wave_actuator_ocp.ocp.objectives",
+    "wave_actuator_ocp.ocp.plots",
     "wave_actuator_ocp.ocp.result",
     "wave_actuator_ocp.simulation.valves",
+    "wave_actuator_ocp.studies.plots",
     "wave_actuator_ocp.studies.study",
 )
 
@@ -24,7 +27,10 @@ MODULES = (
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name: str) -> None:
     mod = importlib.import_module(name)
-    res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE,
-                          verbose=False)
+    try:
+        res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE,
+                              verbose=False)
+    finally:
+        plt.close("all")
     assert res.attempted > 0, f"{name} has no examples"
     assert res.failed == 0
