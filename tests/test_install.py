@@ -54,9 +54,11 @@ def wheel(tmp_path_factory) -> Path:
             shutil.copytree(p, src / name, ignore=shutil.ignore_patterns("__pycache__"))
         else:
             shutil.copy2(p, src / name)
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
-                    "--no-build-isolation", "-w", str(tmp / "dist"), str(src)],
-                   check=True, capture_output=True)
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
+                            "--no-build-isolation", "-w", str(tmp / "dist"), str(src)],
+                           capture_output=True, text=True)
+    if build.returncode:  # e.g. setuptools < 77 (install the test extra: pip install .[test])
+        pytest.fail("building the wheel failed:\n" + build.stderr[-2000:])
     (whl,) = (tmp / "dist").glob("wave_actuator_ocp-*.whl")
     return whl
 
