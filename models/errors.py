@@ -14,15 +14,33 @@ class InputError(ValueError):
         self.field = field
         self.allowed = allowed
         self.value = value
-        got = "" if value is None else f" (got {value!r})"
+        got = "" if value is None else f" (got {_shown(value)})"
         super().__init__(f"{field}: must be {allowed}{got}")
+
+
+def _shown(value: object) -> str:
+    """A value as a user typed it: numbers plainly (never ``np.float64(1.5)``), text quoted."""
+    try:
+        import numpy as np
+        if isinstance(value, np.generic):
+            value = value.item()
+    except ImportError:  # pragma: no cover
+        pass
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (bool, int)):
+        return str(value)
+    text = value if isinstance(value, str) else repr(value)
+    return repr(text) if len(text) <= 80 else repr(text[:77] + "...")
 
 
 def require_finite(field: str, value: object) -> float:
     """Return ``value`` as a float or raise :class:`InputError` if non-numeric/NaN/inf."""
+    if isinstance(value, bool):
+        raise InputError(field, "a finite number", value)
     try:
-        x = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
+        x = float(value.strip() if isinstance(value, str) else value)  # type: ignore[arg-type]
+    except (TypeError, ValueError, OverflowError):
         raise InputError(field, "a finite number", value) from None
     if not math.isfinite(x):
         raise InputError(field, "a finite number", value)
@@ -37,9 +55,62 @@ def require_positive(field: str, value: object) -> float:
     return x
 
 
-def require_range(field: str, value: object, lo: float, hi: float) -> float:
-    """Return ``value`` as a float, raising unless lo <= value <= hi."""
+def require_range(field: str, value: object, lo: float, hi: float, lo_open: bool = False,
+                  unit: str = "") -> float:
+    """Return ``value`` as a float, raising unless lo <= value <= hi (lo < value with
+    ``lo_open``)."""
     x = require_finite(field, value)
-    if not lo <= x <= hi:
-        raise InputError(field, f"in [{lo:g}, {hi:g}]", value)
+    if not (lo < x if lo_open else lo <= x) or not x <= hi:
+        br = "(" if lo_open else "["
+        raise InputError(field, f"in {br}{lo:g}, {hi:g}]{' ' + unit if unit else ''}", value)
     return x
+
+
+def require_int(field: str, value: object, lo: int, hi: int) -> int:
+    """Return ``value`` as an int (an integral number or its text), raising unless in
+    [lo, hi]."""
+    allowed = f"an integer in [{lo}, {hi}]"
+    if isinstance(value, bool):
+        raise InputError(field, allowed, value)
+    if isinstance(value, str):
+        try:
+            n = int(value.strip())
+        except ValueError:
+            raise InputError(field, allowed, value) from None
+    elif isinstance(value, int):
+        n = value
+    elif isinstance(value, float) and value.is_integer():
+        n = int(value)
+    else:
+        raise InputError(field, allowed, value)
+    if not lo <= n <= hi:
+        raise InputError(field, allowed, value)
+    return n
+
+
+def from_mapping(cls, data: object, where: str):
+    """Build the frozen dataclass ``cls`` from a JSON/TOML table ``data``: an unknown key, a
+    missing required one or a bad value raises :class:`InputError` naming ``where.key``
+    (the class validates its values in ``__post_init__``, with field names prefixed by
+    ``where``)."""
+    from dataclasses import MISSING, fields
+    if not isinstance(data, dict):
+        raise InputError(where, "a table/object of named values", data)
+    names = [f.name for f in fields(cls)]
+    for k in data:
+        if k not in names:
+            raise InputError(f"{where}.{k}", f"a known key (one of: {', '.join(names)})",
+                             "unknown key")
+    for f in fields(cls):
+        if f.name not in data and f.default is MISSING and f.default_factory is MISSING:
+            raise InputError(f"{where}.{f.name}", "given")
+    for k, v in data.items():
+        if isinstance(v, (dict, list)):
+            raise InputError(f"{where}.{k}", "a number", v)
+    try:
+        return cls(**data)
+    except InputError as exc:
+        if exc.field.startswith(where + "."):
+            raise
+        raise InputError(f"{where}.{exc.field.split('.')[-1]}", exc.allowed,
+                         exc.value) from None

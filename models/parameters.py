@@ -9,9 +9,28 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, replace
 
-from .errors import InputError, require_positive, require_range
+from .errors import InputError, require_range
 
 KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
+
+#: Accepted ranges of a regular sea state and a boat speed (every entry point checks these).
+HEIGHT_RANGE = (1e-3, 30.0)  #: wave height H, m
+FREQUENCY_RANGE = (0.01, 5.0)  #: wave frequency f, Hz (periods 0.2-100 s)
+HEADING_RANGE = (-360.0, 360.0)  #: deg
+SPEED_RANGE = (0.0, 30.0)  #: boat speed U, m/s (ahead; 0 = rest)
+
+
+def _check(obj, where: str, ranges: dict) -> None:
+    """Validate the fields of a parameter dataclass: finite, inside its range (SI units)."""
+    for name, (lo, hi, lo_open, unit) in ranges.items():
+        value = getattr(obj, name)
+        require_range(f"{where}.{name}", value, lo, hi, lo_open, unit)
+        object.__setattr__(obj, name, float(value))
+
+
+def check_speed(field: str, value: object) -> float:
+    """A boat speed in :data:`SPEED_RANGE` (m/s)."""
+    return require_range(field, value, *SPEED_RANGE, unit="m/s")
 
 
 def knots_to_m_s(knots: float) -> float:
@@ -27,6 +46,11 @@ class Water:
     gravity: float = 9.81  #: g, m/s^2 (the paper's wavelengths follow from 9.81)
     kinematic_viscosity: float = 1.19e-6  #: nu, m^2/s
 
+    def __post_init__(self) -> None:
+        _check(self, "water", {"density": (500.0, 2000.0, False, "kg/m^3"),
+                               "gravity": (1.0, 30.0, False, "m/s^2"),
+                               "kinematic_viscosity": (1e-8, 1e-2, False, "m^2/s")})
+
 
 @dataclass(frozen=True)
 class Hull:
@@ -39,6 +63,13 @@ class Hull:
     length: float = 7.13  #: L, m (waterline length)
     beam: float = 2.26  #: B, m (waterline beam)
     draft: float = 0.5  #: d, m
+
+    def __post_init__(self) -> None:
+        _check(self, "hull", {"mass": (0.0, 1e8, True, "kg"), "added_mass": (0.0, 1e8, False, "kg"),
+                              "damping": (0.0, 1e9, False, "N s/m"),
+                              "stiffness": (0.0, 1e10, True, "N/m"),
+                              "length": (0.0, 500.0, True, "m"), "beam": (0.0, 100.0, True, "m"),
+                              "draft": (0.0, 50.0, True, "m")})
 
     def waterplane_area(self, water: Water) -> float:
         """A_wl = c / (rho g), m^2."""
@@ -67,14 +98,14 @@ class Tank:
     inlet_area: float | None = None  #: A_in, m^2; None means equal to the nozzle area
 
     def __post_init__(self) -> None:
-        for name in ("length", "beam", "stroke", "nozzle_radius"):
-            require_positive(f"tank.{name}", getattr(self, name))
-        for name in ("damping", "stiffness"):
-            if not getattr(self, name) >= 0.0:
-                raise InputError(f"tank.{name}", ">= 0", getattr(self, name))
-        require_range("tank.discharge_coefficient", self.discharge_coefficient, 1e-3, 1.0)
+        _check(self, "tank", {"length": (0.0, 100.0, True, "m"), "beam": (0.0, 100.0, True, "m"),
+                              "stroke": (0.0, 10.0, True, "m"),
+                              "nozzle_radius": (0.0, 5.0, True, "m"),
+                              "damping": (0.0, 1e9, False, "N s/m"),
+                              "stiffness": (0.0, 1e9, False, "N/m"),
+                              "discharge_coefficient": (1e-3, 1.0, False, "-")})
         if self.inlet_area is not None:
-            require_positive("tank.inlet_area", self.inlet_area)
+            require_range("tank.inlet_area", self.inlet_area, 0.0, 100.0, True, "m^2")
 
     @property
     def plate_area(self) -> float:
@@ -100,6 +131,12 @@ class Resistance:
     residuary_coefficient: float = 0.0  #: C_R, - (on the waterplane area)
     surge_added_mass_fraction: float = 0.05  #: a_11 / m, -
     min_reynolds: float = 1.0e5  #: the ITTC-57 line is evaluated at Re >= this, -
+
+    def __post_init__(self) -> None:
+        _check(self, "resistance", {"form_factor": (0.0, 5.0, False, "-"),
+                                    "residuary_coefficient": (0.0, 1.0, False, "-"),
+                                    "surge_added_mass_fraction": (0.0, 5.0, False, "-"),
+                                    "min_reynolds": (1.0, 1e9, False, "-")})
 
 
 @dataclass(frozen=True)
@@ -142,9 +179,12 @@ class SeaState:
     gravity: float = 9.81  #: g, m/s^2
 
     def __post_init__(self) -> None:
-        require_positive("height", self.height)
-        require_positive("frequency", self.frequency_hz)
-        require_range("heading", self.heading_deg, -360.0, 360.0)
+        for name, attr, rng, unit in (("height", "height", HEIGHT_RANGE, "m"),
+                                      ("frequency", "frequency_hz", FREQUENCY_RANGE, "Hz"),
+                                      ("heading", "heading_deg", HEADING_RANGE, "deg"),
+                                      ("gravity", "gravity", (1.0, 30.0), "m/s^2")):
+            x = require_range(name, getattr(self, attr), *rng, unit=unit)
+            object.__setattr__(self, attr, x)
         steep = self.steepness
         if steep >= BREAKING_STEEPNESS:
             raise InputError(
@@ -186,6 +226,7 @@ class SeaState:
 
     def encounter_frequency(self, speed: float) -> float:
         """omega_e = omega - k U cos(phi), rad/s (Eq. 11); raises if omega_e <= 0."""
+        speed = check_speed("speed", speed)
         we = self.omega - self.wavenumber * speed * self.cos_heading
         if not we > 0.0:
             raise InputError(

@@ -19,7 +19,7 @@ PAPER_COLUMNS = ("time_s", "phase_deg", "z", "z_dot", "gate", "Fw", "F_net", "F_
 def write_solution_csv(path: Path, traj: dict, columns: tuple[str, ...]) -> None:
     """One row per collocation point over the period."""
     with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
+        w = csv.writer(fh, lineterminator="\n")
         w.writerow(columns)
         for i in range(len(traj["time_s"])):
             w.writerow([f"{float(traj[c][i]):.10g}" for c in columns])
@@ -79,19 +79,26 @@ def plot_solution(path: Path, result) -> None:
 
 def write_result_files(result, out_dir: Path, plot: bool = True) -> list[Path]:
     """Everything for a converged result (``solution.png`` only with ``plot``);
-    ``failed.json`` alone otherwise."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    ``failed.json`` alone otherwise. The directory is written as one run
+    (:func:`wave_actuator_ocp.result_dir.staged_run`): no file of an earlier run survives."""
+    from wave_actuator_ocp.result_dir import staged_run
+    with staged_run(out_dir, "optimize") as tmp:
+        names = _write_into(result, tmp, plot)
+    return [Path(out_dir) / n for n in names]
+
+
+def _write_into(result, out_dir: Path, plot: bool) -> list[str]:
     if not result.success or result.schedule is None:
         p = out_dir / "failed.json"
         p.write_text(json.dumps(result.to_json_dict(), indent=2, default=_json_default) + "\n")
-        return [p]
+        return [p.name]
     data = schedule_json(result)
     pc, pj = write_schedule(out_dir, result.schedule, data, samples=result.config.intervals)
     ps = out_dir / "solution.csv"
     cols = CONSISTENT_COLUMNS if result.variant == "consistent" else PAPER_COLUMNS
     write_solution_csv(ps, result.trajectory, cols)
     if not plot:
-        return [pc, pj, ps]
+        return [pc.name, pj.name, ps.name]
     pp = out_dir / "solution.png"
     plot_solution(pp, result)
-    return [pc, pj, ps, pp]
+    return [pc.name, pj.name, ps.name, pp.name]

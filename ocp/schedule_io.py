@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
-from wave_actuator_ocp.models.errors import InputError, require_finite
+from wave_actuator_ocp.models.errors import InputError, from_mapping, require_finite, \
+    require_range
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 CSV_NAME, JSON_NAME = "schedule.csv", "schedule.json"
@@ -78,7 +79,7 @@ def write_schedule(out_dir: Path, schedule: PhaseSchedule, data: dict, samples: 
     rows = schedule_rows(schedule, float(data["period_s"]), samples)
     pc, pj = out_dir / CSV_NAME, out_dir / JSON_NAME
     with pc.open("w", newline="") as fh:
-        w = csv.writer(fh)
+        w = csv.writer(fh, lineterminator="\n")
         w.writerow(COLUMNS)
         for r in rows:
             w.writerow([f"{r[0]:.12g}", f"{r[1]:.12g}", f"{r[2]:.12g}", f"{r[3]:.12g}"])
@@ -104,8 +105,16 @@ def _num(d: dict, key: str, where: str) -> float:
     return require_finite(f"{where}{key}", _key(d, key, where))
 
 
-def _read_csv(path: Path) -> np.ndarray:
-    with path.open(newline="") as fh:
+def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, file line number of each row); a UTF-8 byte-order mark (Excel) is accepted."""
+    try:
+        text = path.read_bytes().decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(CSV_NAME, "UTF-8 text", f"byte {exc.start}") from None
+    except OSError as exc:
+        raise InputError(CSV_NAME, "a readable file", f"{path}: {exc.strerror}") from None
+    import io
+    with io.StringIO(text, newline="") as fh:
         reader = csv.reader(fh)
         try:
             header = [h.strip() for h in next(reader)]
@@ -115,61 +124,80 @@ def _read_csv(path: Path) -> np.ndarray:
             if c not in header:
                 raise InputError(f"{CSV_NAME} column {c}", "present in the header")
         idx = [header.index(c) for c in COLUMNS]
-        rows = []
-        for n, row in enumerate(reader, start=2):
+        rows, lines = [], []
+        for row in reader:
+            n = reader.line_num
             if not row or all(not x.strip() for x in row):
                 continue
+            lines.append(n)
             if len(row) < len(header):
-                raise InputError(f"{CSV_NAME} line {n}", f"{len(header)} fields", len(row))
+                    raise InputError(f"{CSV_NAME} line {n}", f"{len(header)} fields", len(row))
             rows.append([require_finite(f"{CSV_NAME} line {n} {COLUMNS[j]}", row[i])
                          for j, i in enumerate(idx)])
     if not rows:
         raise InputError(CSV_NAME, "at least one data row")
-    return np.array(rows, dtype=float)
+    return np.array(rows, dtype=float), np.array(lines)
 
 
 def _boat(data: dict) -> Boat:
     prm = _key(data, "parameters", "")
+    if not isinstance(prm, dict):
+        raise InputError("parameters", "a JSON object", prm)
     vals = {k: _num(prm, k, "parameters.") for k in PARAM_KEYS}
     base = Boat()
-    water = Water(**data["water"]) if isinstance(data.get("water"), dict) else base.water
-    hull = Hull(**data["hull"]) if isinstance(data.get("hull"), dict) else base.hull
-    res = Resistance(form_factor=vals["form_factor"],
-                     residuary_coefficient=vals["residuary_coefficient"],
-                     surge_added_mass_fraction=float(prm.get("surge_added_mass_fraction",
-                                                             base.resistance
-                                                             .surge_added_mass_fraction)),
-                     min_reynolds=float(prm.get("min_reynolds", base.resistance.min_reynolds)))
-    beam = float(prm.get("plate_beam_m", base.tank.beam))
+    water = from_mapping(Water, data["water"], "water") if "water" in data else base.water
+    hull = from_mapping(Hull, data["hull"], "hull") if "hull" in data else base.hull
+
+    def opt(key: str, default: float) -> float:
+        return require_finite(f"parameters.{key}", prm.get(key, default))
+    res = from_mapping(Resistance, {
+        "form_factor": vals["form_factor"],
+        "residuary_coefficient": vals["residuary_coefficient"],
+        "surge_added_mass_fraction": opt("surge_added_mass_fraction",
+                                         base.resistance.surge_added_mass_fraction),
+        "min_reynolds": opt("min_reynolds", base.resistance.min_reynolds)}, "parameters")
+    beam = require_range("parameters.plate_beam_m", prm.get("plate_beam_m", base.tank.beam),
+                         0.0, 100.0, True, "m")
     r = vals["nozzle_radius_m"]
-    tied = bool(prm.get("inlet_tied_to_nozzle",
-                        abs(vals["inlet_area_m2"] - math.pi * r * r) <= 1e-12))
-    if vals["c_t"] < 0 or vals["b_t"] < 0:
-        raise InputError("parameters.c_t/b_t", ">= 0")
+    tied = prm.get("inlet_tied_to_nozzle")
+    if tied is not None and not isinstance(tied, bool):
+        raise InputError("parameters.inlet_tied_to_nozzle", "true or false", tied)
+    if tied is None:
+        tied = abs(vals["inlet_area_m2"] - math.pi * r * r) <= 1e-12
     boat = Boat(water=water, hull=hull, resistance=res)
-    return boat.with_tank(length=vals["plate_area_m2"] / beam, beam=beam,
-                          stroke=vals["stroke_m"], nozzle_radius=r, damping=vals["b_t"],
-                          stiffness=vals["c_t"],
-                          discharge_coefficient=vals["discharge_coefficient"],
-                          inlet_area=None if tied else vals["inlet_area_m2"])
+    tank = {"length": vals["plate_area_m2"] / beam, "beam": beam, "stroke": vals["stroke_m"],
+            "nozzle_radius": r, "damping": vals["b_t"], "stiffness": vals["c_t"],
+            "discharge_coefficient": vals["discharge_coefficient"],
+            "inlet_area": None if tied else vals["inlet_area_m2"]}
+    names = {"length": "plate_area_m2", "stroke": "stroke_m", "nozzle_radius": "nozzle_radius_m",
+             "damping": "b_t", "stiffness": "c_t", "inlet_area": "inlet_area_m2"}
+    try:
+        return boat.with_tank(**tank)
+    except InputError as exc:
+        key = exc.field.split(".")[-1]
+        raise InputError(f"parameters.{names.get(key, key)}", exc.allowed, exc.value) from None
 
 
-def _check_rows(rows: np.ndarray, period: float | None) -> None:
-    """Openings in [0, 1]; time from 0, strictly increasing, below the period."""
+def _check_rows(rows: np.ndarray, period: float | None, lines: np.ndarray) -> None:
+    """Openings in [0, 1]; time from 0, strictly increasing, below the period. Messages give
+    the file's line number (the header is line 1)."""
     t, _, uo, ui = rows.T
     for name, v in (("outlet_open", uo), ("inlet_open", ui)):
         bad = np.flatnonzero((v < 0.0) | (v > 1.0))
         if bad.size:
-            raise InputError(f"{CSV_NAME} {name} (row {bad[0] + 1})", "in [0, 1]", v[bad[0]])
+            raise InputError(f"{CSV_NAME} line {lines[bad[0]]} {name}", "in [0, 1]",
+                             v[bad[0]])
     if abs(t[0]) > 1e-9 * (period or max(abs(t[-1]), 1.0)):
-        raise InputError(f"{CSV_NAME} time_s (row 1)", "0 (a period starting at theta = 0)",
+        raise InputError(f"{CSV_NAME} line {lines[0]} time_s",
+                         "0 (a period starting at theta = 0)",
                          t[0])
     bad = np.flatnonzero(np.diff(t) <= 0.0)
     if bad.size:
-        raise InputError(f"{CSV_NAME} time_s (row {bad[0] + 2})", "strictly increasing",
+        raise InputError(f"{CSV_NAME} line {lines[bad[0] + 1]} time_s", "strictly increasing",
                          t[bad[0] + 1])
     if period is not None and t[-1] >= period:
-        raise InputError(f"{CSV_NAME} time_s (last row)", f"< period_s = {period:.9g} s", t[-1])
+        raise InputError(f"{CSV_NAME} line {lines[-1]} time_s", f"< period_s = {period:.9g} s",
+                         t[-1])
 
 
 def read_schedule_csv(path: str | Path) -> PhaseSchedule:
@@ -178,8 +206,8 @@ def read_schedule_csv(path: str | Path) -> PhaseSchedule:
     p = Path(path)
     if not p.is_file():
         raise InputError(str(p), "an existing schedule.csv")
-    rows = _read_csv(p)
-    _check_rows(rows, None)
+    rows, lines = _read_csv(p)
+    _check_rows(rows, None, lines)
     t, ph = rows[:, 0], rows[:, 1]
     if abs(ph[0]) > PHASE_TOL_DEG or np.any(np.diff(ph) <= 0.0) or ph[-1] >= 360.0:
         raise InputError(f"{CSV_NAME} phase_deg", "strictly increasing from 0 to below 360")
@@ -198,7 +226,11 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
         if not p.is_file():
             raise InputError(str(p), "an existing file (run `wave-ocp optimize --out DIR`)")
     try:
-        data = json.loads(pj.read_text())
+        data = json.loads(pj.read_bytes().decode("utf-8-sig"))
+    except UnicodeDecodeError as exc:
+        raise InputError(JSON_NAME, "UTF-8 text", f"byte {exc.start}") from None
+    except RecursionError:
+        raise InputError(JSON_NAME, "JSON nested less deeply") from None
     except json.JSONDecodeError as exc:
         raise InputError(JSON_NAME, f"valid JSON ({exc.msg} at line {exc.lineno})") from None
     if not isinstance(data, dict):
@@ -206,7 +238,7 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
     for k in TOP_KEYS:
         _key(data, k, "")
     model = data["model"]
-    if model not in ("consistent", "paper"):
+    if not isinstance(model, str) or model not in ("consistent", "paper"):
         raise InputError("model", "consistent or paper", model)
     ss = _key(data, "sea_state", "")
     sea = SeaState(*(_num(ss, k, "sea_state.") for k in SEA_KEYS))
@@ -218,22 +250,31 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
     if not abs(period - expected) <= PERIOD_RTOL * expected:
         raise InputError("period_s", f"the encounter period {expected:.9g} s of the sea state "
                          f"at {enc:.6g} m/s", period)
-    rows = _read_csv(pc)
-    _check_rows(rows, period)
+    rows, lines = _read_csv(pc)
+    _check_rows(rows, period, lines)
     t, ph, uo, ui = rows.T
     expect_ph = np.degrees(TWO_PI * t / period)
     dev = np.abs((ph - expect_ph + 180.0) % 360.0 - 180.0)
     if np.any(dev > PHASE_TOL_DEG):
         i = int(np.argmax(dev))
-        raise InputError(f"{CSV_NAME} phase_deg (row {i + 1})",
+        raise InputError(f"{CSV_NAME} line {lines[i]} phase_deg",
                          f"360 time_s / period_s = {expect_ph[i]:.6f} (period disagrees with "
                          "the sea state)", ph[i])
     sched = PhaseSchedule.from_arrays(TWO_PI * t / period, uo, ui)
     return SchedulePair(model, sea, boat, speed, enc, period, sched, rows, data)
 
 
+#: Units of the keys of schedule.json that do not carry them in their name.
+UNITS = {"c_t": "N/m", "b_t": "N s/m", "discharge_coefficient": "-", "form_factor": "-",
+         "residuary_coefficient": "-", "surge_added_mass_fraction": "-", "min_reynolds": "-",
+         "period_s": "s", "status": "optimal | unreachable | unstable (see README)"}
+
+
 def schedule_json(result, samples_note: str = "") -> dict:
-    """The JSON content for an :class:`ocp.optimize.OptimizationResult`."""
+    """The JSON content for an :class:`ocp.optimize.OptimizationResult`. ``status`` is
+    :func:`ocp.reach.outcome_status`; ``initial_speed_m_s`` the stated start of the surge
+    (0 = rest) from which the cruise speed must be reached."""
+    from .reach import outcome_status
     boat = result.boat
     d = {
         "model": result.variant, "objective": result.objective,
@@ -243,7 +284,10 @@ def schedule_json(result, samples_note: str = "") -> dict:
         "encounter_speed_m_s": result.metrics.get("encounter_speed_m_s", result.cruise_speed),
         "period_s": result.period_s, "timing": result.timing,
         "initial_speed_m_s": result.initial_speed if result.initial_speed is not None
-        else 2.0577777777777777,
+        else 0.0,
+        "status": outcome_status(result),
+        "periodic_speed_m_s": result.cruise_speed,
+        "units": UNITS,
         "metrics": {"mean_thrust_N": result.mean_thrust_N, "resistance_N": result.resistance_N,
                     "absorbed_power_W": result.absorbed_power_W, **result.metrics},
         "objective_value": {"relaxed": result.relaxed_objective,

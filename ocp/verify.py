@@ -14,11 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
+from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.models.resistance import resistance
 
 from .schedule_io import SchedulePair, _json_default, read_schedule
 
-DEFAULT_INITIAL_SPEED = 2.0577777777777777  #: 4 kn, m/s
+DEFAULT_INITIAL_SPEED = 0.0  #: start of the surge when schedule.json names none: rest, m/s
 SETTLE_TOL = 1e-3  #: relative speed change over the last 10 % of the surge run, -
 
 
@@ -106,6 +107,8 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         "energy_balance": {"rel_error": st.audit["balance_error_rel"],
                            "ok": bool(st.audit["balance_error_rel"] < 1e-3)},
     }
+    if objective != "speed":  # fixed speed: T need not equal R, so thrust is compared only
+        checks["mean_thrust"]["note"] = "at the fixed speed (not a cruise speed)"
     for k in ("mean_thrust", "absorbed_power"):
         checks[k]["ok"] = bool(checks[k]["rel_error"] <= tolerance)
     out = {"speed_m_s": u, "resistance_N": drag, "checks": checks}
@@ -117,16 +120,25 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         ce = _rel(us, u)
         checks["cruise_speed"] = {"simulated_m_s": us, "predicted_m_s": u, "method": how,
                                   "rel_error": ce, "ok": bool(ce <= tolerance)}
+    u0 = check_speed("initial_speed_m_s", d.get("initial_speed_m_s", DEFAULT_INITIAL_SPEED))
+    if objective == "speed":
+        from .reach import assess_reach
+        target = checks["cruise_speed"]["simulated_m_s"]
+        rc = assess_reach(pair.boat, pair.sea, pair.schedule, target, u0)
+        checks["reach"] = {**rc.as_dict(), "rel_error": _rel(rc.reached_speed_m_s, target),
+                           "ok": bool(rc.reachable),
+                           "note": "cruise speed: stable and reached from the start" if
+                           rc.reachable else rc.describe()}
     if surge:
-        u0 = float(d.get("initial_speed_m_s", DEFAULT_INITIAL_SPEED))
         target = checks.get("cruise_speed", {}).get("simulated_m_s", u)
         sg = _surge(pair, u0, target)
         se = _rel(sg["final_speed_m_s"], target)
         checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}
         checks["surge"].update(cruise_speed_m_s=target, rel_error=se,
-                               ok=bool(se <= tolerance) if sg["settled"] else True,
+                               counted=bool(sg["settled"]),
+                               ok=bool(se <= tolerance) if sg["settled"] else None,
                                note=None if sg["settled"] else
-                               "not settled within the run; not counted")
+                               "the speed was still changing at the end of the run")
         out["_surge_series"] = (sg["t"], sg["speed"])
     out["_period"] = (st.t, st.outputs)
     return out
@@ -161,66 +173,107 @@ def _paper_simulation(pair: SchedulePair, area: float, tolerance: float) -> dict
     err = _rel(last.mean_V_drag_m_s, pair.speed)
     return {"simulated_m_s": last.mean_V_drag_m_s, "predicted_m_s": pair.speed,
             "crest": last.cycle, "plate_on_stop": bool(on_stop), "rel_error": err,
-            "ok": bool(err <= tolerance) if on_stop else True,
-            "note": None if on_stop else "plate not on its stop; not counted"}
+            "counted": bool(on_stop), "ok": bool(err <= tolerance) if on_stop else None,
+            "note": None if on_stop else "the plate is not on its stop at the last crest"}
+
+
+SWEEP_ROW = "row.json"  #: marks a sweep's sea-state folder (studies/store.py)
+RERUN_NAME = "verification_rerun"  #: report name of a re-verification inside a sweep folder
+
+
+def counted(check: dict) -> bool:
+    """Whether a check counts towards ``passed`` (a check that could not be decided, such as
+    a surge run that had not settled, is reported but does not count)."""
+    return bool(check.get("counted", True))
 
 
 def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
            plot: bool = True) -> dict:
     """Verify the pair in ``out_dir``; writes verification.json and (with ``plot``)
-    verification.png."""
-    if not (tolerance > 0.0 and math.isfinite(tolerance)):
-        from wave_actuator_ocp.models.errors import InputError
-        raise InputError("tolerance", "> 0", tolerance)
+    verification.png, added to the directory's run (:mod:`wave_actuator_ocp.result_dir`).
+    Inside a sweep's sea-state folder the sweep's own verification.json (which matrix.csv
+    summarises) is left alone: the report goes to ``verification_rerun.json`` (``rep['file']``)."""
+    from wave_actuator_ocp.models.errors import InputError, require_range
+    from wave_actuator_ocp.result_dir import add_to_run, is_incomplete
+    require_range("tolerance", tolerance, 0.0, 1.0, True)
     d = Path(out_dir)
+    if not d.is_dir():
+        raise InputError("dir", "an existing directory written by `wave-ocp optimize`", str(d))
+    if is_incomplete(d):
+        raise InputError("dir", "a complete result directory (an interrupted write left it "
+                         "incomplete; run `wave-ocp optimize` again)", str(d))
+    if (d / "failed.json").is_file() and not (d / "schedule.json").is_file():
+        raise InputError("dir", "a directory with a schedule (its optimisation failed: see "
+                         "failed.json)", str(d))
     pair = read_schedule(d)
     rep = verify_consistent(pair, tolerance, surge) if pair.model == "consistent" \
         else verify_paper(pair, tolerance)
     series = {k: rep.pop(k) for k in ("_surge_series", "_period") if k in rep}
+    for c in rep["checks"].values():
+        c.setdefault("counted", True)
+        if c["counted"]:
+            c["ok"] = bool(c.get("ok", True))
     rep.update(model=pair.model, tolerance=tolerance, sea_state=pair.sea.as_dict(),
-               passed=all(c.get("ok", True) for c in rep["checks"].values()))
-    (d / "verification.json").write_text(json.dumps(rep, indent=2, default=_json_default)
-                                         + "\n")
+               passed=all(c["ok"] for c in rep["checks"].values() if counted(c)),
+               status=pair.data.get("status", "optimal"))
+    name = RERUN_NAME if (d / SWEEP_ROW).is_file() else "verification"
+    rep["file"] = str(d / f"{name}.json")
+    files = {f"{name}.json": (json.dumps(rep, indent=2, default=_json_default) + "\n").encode()}
     if plot:
-        _plot(d / "verification.png", pair, rep, series)
+        files[f"{name}.png"] = _plot(pair, rep, series, d)
+    add_to_run(d, files)
     return rep
 
 
-def _plot(path: Path, pair: SchedulePair, rep: dict, series: dict) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def _plot(pair: SchedulePair, rep: dict, series: dict, d: Path) -> bytes:
+    """verification.png as bytes."""
+    import io
+
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(8, 7.8) if "_surge_series" in series else (8, 5.2))
     if "_period" not in series:
-        fig, ax = plt.subplots(figsize=(6, 3))
+        fig.set_size_inches(6, 3.2)
+        ax = fig.subplots()
         c = rep["checks"]["crest_mean_drag_speed"]
-        ax.bar(["predicted", "re-evaluated"], [c["predicted_m_s"], c["simulated_m_s"]])
+        j = rep["checks"]["crest_mean_jet_force"]
+        ax.bar(["V_drag predicted", "V_drag re-evaluated"],
+               [c["predicted_m_s"], c["simulated_m_s"]], color=["C0", "C1"])
         ax.set_ylabel("crest-mean V_drag (m/s)")
+        ax.set_title(f"paper variant; crest-mean F_r {j['predicted_N']:.4g} N predicted, "
+                     f"{j['simulated_N']:.4g} N re-evaluated", fontsize=8)
     else:
         n = 3 if "_surge_series" in series else 2
-        fig, ax = plt.subplots(n, 1, figsize=(8, 2.6 * n))
+        ax = fig.subplots(n, 1)
         t, out = series["_period"]
         ph = 360.0 * t / t[-1]
-        sol = _solution_csv(path.parent / "solution.csv")
+        sol = _solution_csv(d / "solution.csv")
         ax[0].plot(ph, out["thrust"], label="forward simulation")
         ax[1].plot(ph, out["zt"], label="forward simulation")
         if sol:
             ax[0].plot(sol["phase_deg"], sol["thrust"], "--", label="collocation")
             ax[1].plot(sol["phase_deg"], sol["zt"], "--", label="collocation")
         ax[0].set_ylabel("thrust (N)")
+        ax[0].set_xlabel("wave phase (deg)")
         ax[1].set_ylabel("z_t (m)")
         ax[1].set_xlabel("wave phase (deg)")
         ax[0].legend(fontsize=7)
         if n == 3:
             ts, us = series["_surge_series"]
-            ax[2].plot(ts, us)
-            ax[2].axhline(rep["checks"]["surge"]["cruise_speed_m_s"], ls="--", color="k")
+            ax[2].plot(ts, us, label="surge simulation")
+            ax[2].axhline(rep["checks"]["surge"]["cruise_speed_m_s"], ls="--", color="k",
+                          label="periodic equilibrium U*")
+            if "reach" in rep["checks"]:
+                ax[2].axhline(rep["checks"]["reach"]["reached_speed_m_s"], ls=":", color="C3",
+                              label="end of the averaged surge")
             ax[2].set_xlabel("time (s)")
             ax[2].set_ylabel("speed (m/s)")
+            ax[2].legend(fontsize=7)
     fig.suptitle(f"verify: {'passed' if rep['passed'] else 'FAILED'} "
                  f"(tolerance {rep['tolerance']:g})", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    return buf.getvalue()
 
 
 def _solution_csv(path: Path) -> dict | None:

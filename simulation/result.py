@@ -27,7 +27,7 @@ class SimulationResult:
         """Write ``time_s`` and the (header, output-name) ``columns`` to ``path``."""
         path.parent.mkdir(parents=True, exist_ok=True)
         with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
+            w = csv.writer(fh, lineterminator="\n")
             w.writerow(["time_s"] + [h for h, _ in columns])
             data = np.column_stack([self.t] + [self.outputs[n] for _, n in columns])
             for row in data:

@@ -59,7 +59,7 @@ def cycle_rows(run: CaseRun) -> list[dict]:
 def write_csv(path: Path, columns: tuple[str, ...], rows: list[dict]) -> None:
     """CSV with a header; floats with 6 significant digits beyond the point as needed."""
     with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
+        w = csv.writer(fh, lineterminator="\n")
         w.writerow(columns)
         for r in rows:
             w.writerow([r[c] if isinstance(r[c], int) else f"{r[c]:.6g}" for c in columns])

@@ -9,10 +9,10 @@ from wave_actuator_ocp.cli import main
 
 BAD = [
     (["--height", "5", "--frequency", "0.4"], "height", "0.1412"),  # breaking
-    (["--height", "1", "--frequency", "0"], "frequency", "> 0"),
-    (["--height", "1", "--frequency", "-0.2"], "frequency", "> 0"),
-    (["--height", "0", "--frequency", "0.3"], "height", "> 0"),
-    (["--height", "-1", "--frequency", "0.3"], "height", "> 0"),
+    (["--height", "1", "--frequency", "0"], "frequency", "[0.01, 5] Hz"),
+    (["--height", "1", "--frequency", "-0.2"], "frequency", "[0.01, 5] Hz"),
+    (["--height", "0", "--frequency", "0.3"], "height", "[0.001, 30] m"),
+    (["--height", "-1", "--frequency", "0.3"], "height", "[0.001, 30] m"),
     (["--height", "abc", "--frequency", "0.3"], "height", "finite number"),
     (["--height", "1", "--frequency", "nan"], "frequency", "finite number"),
     (["--case", "7"], "case", "1, 2, 3, 4"),

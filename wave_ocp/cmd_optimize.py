@@ -6,7 +6,7 @@ import argparse
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.ocp.config import OBJECTIVES, SCHEMES, OcpConfig
 
-from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
+from .common import add_model_argument, add_sea_state_arguments, parse_model, parse_speed, \
     resolve_sea_state
 
 NAME = "optimize"
@@ -23,6 +23,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="speed U, m/s: fixed speed of the thrust/power objectives and the "
                         "paper variant's forcing speed (default: the case's initial speed, "
                         "else 4 kn = 2.058 m/s)")
+    p.add_argument("--initial-speed", default=None,
+                   help="start of the surge from which the cruise speed must be reached, m/s "
+                        "(default: the case's initial speed, else 0 = rest)")
     p.add_argument("--optimize-nozzle", action="store_true",
                    help="also optimise the nozzle radius (bounds 0.05-0.5 m)")
     p.add_argument("--intervals", default="100", help="collocation intervals (even)")
@@ -32,50 +35,86 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="output directory")
 
 
-def _int(field: str, value: str) -> int:
+def _int(field: str, value: str, lo: int, hi: int) -> int:
     try:
-        return int(str(value))
+        n = int(str(value).strip())
     except ValueError:
-        raise InputError(field, "an integer", value) from None
+        raise InputError(field, f"an integer in [{lo}, {hi}]", value) from None
+    if not lo <= n <= hi:
+        raise InputError(field, f"an integer in [{lo}, {hi}]", n)
+    return n
+
+
+def _check_applicable(args: argparse.Namespace, variant: str) -> None:
+    """Options that would be silently ignored are errors."""
+    if args.objective == "speed" and variant == "consistent" and args.speed is not None:
+        raise InputError("speed", "given only with --objective thrust|power or --model paper "
+                         "(the speed objective optimises the speed)", args.speed)
+    if args.optimize_nozzle and variant == "paper":
+        raise InputError("optimize-nozzle", "used only with --model consistent (the paper "
+                         "variant's nozzle is fixed)", "--model paper")
+    if args.initial_speed is not None and not (variant == "consistent"
+                                               and args.objective == "speed"):
+        raise InputError("initial-speed", "used only with --model consistent --objective "
+                         "speed (the start of the surge to the cruise speed)",
+                         args.initial_speed)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Optimise, write the files; exit 1 (and no schedule) unless IPOPT converged."""
+    """Optimise, write the files; exit 1 unless IPOPT converged and (speed objective) the
+    periodic optimum is a cruise speed reached from the start."""
     from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
+    from wave_actuator_ocp.ocp.reach import judge_result, outcome_status
+    from wave_actuator_ocp.result_dir import prepare_out
     sea, boat, case = resolve_sea_state(args)
     variant = parse_model(args.model)
-    speed = None if args.speed is None else parse_float("speed", args.speed)
+    if args.objective not in OBJECTIVES:
+        raise InputError("objective", f"one of {', '.join(OBJECTIVES)}", args.objective)
+    _check_applicable(args, variant)
+    speed = None if args.speed is None else parse_speed("speed", args.speed)
     fixed = variant == "paper" or args.objective != "speed"
     if fixed and speed is None and case is not None:
         speed = case.initial_speed
+    start = parse_speed("initial-speed", args.initial_speed) if args.initial_speed is not None \
+        else (case.initial_speed if case is not None else 0.0)
     cfg = OcpConfig(variant=variant, objective=args.objective,
-                    intervals=_int("intervals", args.intervals),
-                    degree=_int("degree", args.degree), scheme=args.scheme,
+                    intervals=_int("intervals", args.intervals, 2, 2000),
+                    degree=_int("degree", args.degree, 1, 9), scheme=args.scheme,
                     optimize_nozzle=bool(args.optimize_nozzle), speed=speed,
-                    max_iter=_int("max-iter", args.max_iter))
+                    max_iter=_int("max-iter", args.max_iter, 1, 100000))
     if speed is not None:
         sea.encounter_frequency(speed)  # rejects omega_e <= 0
+    out = prepare_out(args.out)  # before the solve: a bad --out fails at once
     res = optimize(boat, sea, cfg)
-    res.initial_speed = case.initial_speed if case is not None else res.initial_speed
-    files = write_outputs(res, args.out)
+    res.initial_speed = start if not fixed else (case.initial_speed if case else None)
+    reach = judge_result(res, start) if not fixed else None
+    status = outcome_status(res)
+    files = write_outputs(res, out)
     unit = {"speed": "m/s", "thrust": "N", "power": "W"}[cfg.objective]
-    print(f"status: {res.status} ({res.iterations} iterations, {res.solve_time_s:.3f} s, "
+    print(f"solver: {res.status} ({res.iterations} iterations, {res.solve_time_s:.3f} s, "
           f"max violation {res.max_constraint_violation:.2e})")
     if not res.success:
-        print(f"not converged: no schedule written; see {files[0]}")
+        print(f"status: {status}: not converged, no schedule written; see {files[0]}")
         return 1
     if variant == "paper":
         print(f"crest-mean V_drag (Eq. 26/29): {res.cruise_speed:.6g} m/s at forcing speed "
               f"{speed if speed is not None else res.initial_speed:.6g} m/s (paper rule: "
               f"{res.baseline_speed:.6g} m/s)")
     elif cfg.objective == "speed":
-        print(f"cruise speed: {res.cruise_speed:.6g} m/s (paper rule: "
-              f"{res.baseline_speed:.6g} m/s)")
+        if reach is not None and not reach.reachable:
+            print(f"status: {status}: the periodic optimum {res.cruise_speed:.6g} m/s "
+                  f"(T = R there) is not a cruise speed: {reach.describe()}")
+        else:
+            print(f"status: optimal; cruise speed {res.cruise_speed:.6g} m/s, "
+                  f"{reach.describe() if reach else ''} (paper rule: "
+                  f"{res.baseline_speed:.6g} m/s)")
     else:
-        print(f"speed (fixed): {res.cruise_speed:.6g} m/s; mean thrust "
-              f"{res.mean_thrust_N:.6g} N, R(U) {res.resistance_N:.6g} N, absorbed power "
-              f"{res.absorbed_power_W:.6g} W (paper rule cruise speed "
-              f"{res.baseline_speed:.6g} m/s)")
+        net = res.mean_thrust_N - res.resistance_N
+        held = "held" if net >= -1e-6 * max(res.resistance_N, 1.0) else \
+            "NOT held: thrust below resistance, the boat slows down"
+        print(f"fixed speed {res.cruise_speed:.6g} m/s (not a cruise speed: {held}); best "
+              f"mean thrust {res.mean_thrust_N:.6g} N against R(U) {res.resistance_N:.6g} N, "
+              f"absorbed power {res.absorbed_power_W:.6g} W")
     print(f"objective {cfg.objective}: relaxed {res.relaxed_objective:.6g} {unit}, bang-bang "
           f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
     print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius:.4g} m, "
@@ -87,4 +126,4 @@ def run(args: argparse.Namespace) -> int:
             and res.cruise_speed >= cfg.speed_bounds[1] * (1 - 1e-6):
         print(f"warning: the speed sits on its upper bound {cfg.speed_bounds[1]:g} m/s")
     print("wrote " + ", ".join(str(f) for f in files))
-    return 0
+    return 0 if status == "optimal" else 1

@@ -5,11 +5,12 @@ import argparse
 import json
 from pathlib import Path
 
-from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.errors import InputError, require_range
+from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
-from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
+from .common import add_model_argument, add_sea_state_arguments, parse_model, parse_speed, \
     resolve_sea_state
 
 NAME = "simulate"
@@ -26,41 +27,67 @@ PAPER_EXTRA = [("F_r_N", "F_r"), ("V_r_m_s", "V_r"), ("V_drag_m_s", "V_drag")]
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """CLI arguments (see the README)."""
     add_sea_state_arguments(p)
-    p.add_argument("--speed", help="initial speed U0, m/s (default: the case's, else 1.0)")
+    p.add_argument("--speed", help="initial speed U0, m/s, in [0, 30] (default: the "
+                   "schedule's start, else the case's, else 1.0)")
     p.add_argument("--hold-speed", action="store_true", help="keep the speed constant")
     add_model_argument(p, "consistent")
     p.add_argument("--duration", default="30", help="simulated time, s (default 30)")
-    p.add_argument("--schedule", help="a schedule.csv (spec section 7) instead of the paper rule")
+    p.add_argument("--schedule", help="a schedule.csv (with its schedule.json beside it, for "
+                   "this sea state) instead of the paper rule")
     p.add_argument("--out", required=True, help="output directory")
 
 
-def _schedule(path: str | None) -> PhaseSchedule:
+def _schedule(path: str | None, sea) -> tuple[PhaseSchedule, float | None]:
+    """The schedule and its stated start speed (m/s; None for the paper rule). A
+    ``schedule.csv`` must have its ``schedule.json`` beside it, made for this sea state."""
     if path is None:
-        return PhaseSchedule.paper_rule()
-    from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv  # the spec section 7 reader
-    return read_schedule_csv(Path(path))
+        return PhaseSchedule.paper_rule(), None
+    from wave_actuator_ocp.ocp.schedule_io import JSON_NAME, read_schedule
+    p = Path(path)
+    if p.is_dir():
+        p = p / "schedule.csv"
+    if p.name != "schedule.csv" or not (p.parent / JSON_NAME).is_file():
+        raise InputError("schedule", "a schedule.csv with its schedule.json beside it (as "
+                         "`wave-ocp optimize` writes them; the JSON names the sea state)", path)
+    pair = read_schedule(p.parent)
+    mine, theirs = sea.as_dict(), pair.sea.as_dict()
+    if any(abs(mine[k] - theirs[k]) > 1e-9 * max(1.0, abs(theirs[k])) for k in mine):
+        raise InputError("schedule", "a schedule made for this sea state (it is for H = "
+                         f"{pair.sea.height:g} m, f = {pair.sea.frequency_hz:g} Hz, heading "
+                         f"{pair.sea.heading_deg:g} deg)", path)
+    if pair.model != "consistent":
+        raise InputError("schedule", "a consistent-variant schedule", pair.model)
+    start = pair.data.get("initial_speed_m_s", pair.speed)
+    return pair.schedule, check_speed("schedule.json initial_speed_m_s", start)
 
 
 def run(args: argparse.Namespace) -> int:
     """Simulate and write timeseries.csv, summary.json and timeseries.png."""
+    from wave_actuator_ocp.result_dir import prepare_out, staged_run
     model = parse_model(args.model)
     sea, boat, case = resolve_sea_state(args)
-    speed = case.initial_speed if (case and args.speed is None) else \
-        parse_float("speed", 1.0 if args.speed is None else args.speed)
-    duration = parse_float("duration", args.duration)
-    if not 0 < duration <= 36000:
-        raise InputError("duration", "in (0, 36000] s", args.duration)
+    if args.schedule is not None and model != "consistent":
+        raise InputError("schedule", "only with --model consistent (the paper variant "
+                         "uses the paper's own valve rule)", args.schedule)
+    schedule, sched_speed = _schedule(args.schedule, sea) if model == "consistent" \
+        else (None, None)
+    if args.speed is not None:
+        speed = parse_speed("speed", args.speed)
+    elif sched_speed is not None:
+        speed = sched_speed
+    elif case is not None:
+        speed = case.initial_speed
+    else:
+        speed = 1.0
+    duration = require_range("duration", args.duration, 0.0, 36000.0, True, "s")
     sea.encounter_frequency(speed)
-    out = Path(args.out)
+    out = prepare_out(args.out)
     if model == "consistent":
         from wave_actuator_ocp.simulation.consistent import simulate
-        res = simulate(boat, sea, _schedule(args.schedule), speed=speed,
+        res = simulate(boat, sea, schedule, speed=speed,
                        hold_speed=args.hold_speed, duration=duration)
         cols = COLUMNS + CONSISTENT_EXTRA
     else:
-        if args.schedule is not None:
-            raise InputError("schedule", "only with --model consistent (the paper variant "
-                             "uses the paper's own valve rule)")
         from wave_actuator_ocp.simulation.paper import simulate_paper_cli
         res = simulate_paper_cli(boat, sea, speed, duration,
                                  counted_cycles=case.counted_cycles if case else None)
@@ -69,11 +96,11 @@ def run(args: argparse.Namespace) -> int:
         res.outputs.setdefault("u_out", res.outputs.get("gate", 0 * res.t))
         res.outputs.setdefault("u_in", 1.0 - res.outputs["u_out"])
         cols = COLUMNS + PAPER_EXTRA
-    out.mkdir(parents=True, exist_ok=True)
-    res.write_csv(out / "timeseries.csv", cols)
-    (out / "summary.json").write_text(json.dumps(res.summary, indent=2, default=float))
     label = f"case {case.number}" if case else f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
-    plot_timeseries(res, out / "timeseries.png", f"{model} variant, {label}")
+    with staged_run(out, "simulate") as tmp:
+        res.write_csv(tmp / "timeseries.csv", cols)
+        (tmp / "summary.json").write_text(json.dumps(res.summary, indent=2, default=float))
+        plot_timeseries(res, tmp / "timeseries.png", f"{model} variant, {label}")
     s = res.summary
     if model == "consistent":
         print(f"final speed {s['final_speed_m_s']:.4f} m/s, mean thrust "

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import parse_float
+from wave_actuator_ocp.models.errors import require_range
 
 NAME = "verify"
 HELP = ("re-simulate DIR/schedule.csv + schedule.json until periodic and compare with the "
@@ -19,15 +19,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Verify; 0 when every check passes, 1 otherwise."""
-    from wave_actuator_ocp.ocp.verify import verify
-    tol = parse_float("tolerance", args.tolerance)
+    """Verify; 0 when every counted check passes, 1 otherwise. Each line says whether its
+    check counted: ``ok``/``FAIL`` (counted) or ``--`` (reported, not counted, and why)."""
+    from wave_actuator_ocp.ocp.verify import counted, verify
+    tol = require_range("tolerance", args.tolerance, 0.0, 1.0, True)
     rep = verify(args.dir, tol, surge=not args.no_surge)
     for name, c in rep["checks"].items():
         err = c.get("rel_error")
-        extra = f" rel. error {err:.3e}" if err is not None else ""
-        note = f" ({c['note']})" if c.get("note") else ""
-        print(f"{'ok  ' if c.get('ok', True) else 'FAIL'} {name}{extra}{note}")
+        extra = f" rel. error {err:.3e}" if isinstance(err, (int, float)) else ""
+        note = f"; {c['note']}" if c.get("note") else ""
+        if counted(c):
+            print(f"{'ok  ' if c['ok'] else 'FAIL'} {name}{extra} (counted{note})")
+        else:
+            print(f"--   {name}{extra} (not counted{note})")
+    status = rep.get("status", "optimal")
     print(f"verification {'passed' if rep['passed'] else 'FAILED'} (tolerance {tol:g}); "
-          f"wrote {args.dir}/verification.json")
+          f"schedule status: {status}; wrote {rep['file']}")
+    if rep["file"].endswith("verification_rerun.json"):
+        print("this is a sweep's folder: its verification.json and matrix.csv are unchanged")
     return 0 if rep["passed"] else 1

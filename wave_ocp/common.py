@@ -6,6 +6,7 @@ import argparse
 from wave_actuator_ocp.models import VARIANTS, Boat, SeaState, paper_case
 from wave_actuator_ocp.models.errors import InputError, require_finite
 from wave_actuator_ocp.models.paper_cases import PaperCase
+from wave_actuator_ocp.models.parameters import check_speed
 
 
 def add_sea_state_arguments(p: argparse.ArgumentParser) -> None:
@@ -31,6 +32,11 @@ def parse_model(value: str) -> str:
 def parse_float(field: str, value: object) -> float:
     """A finite float, or an InputError naming ``field``."""
     return require_finite(field, value)
+
+
+def parse_speed(field: str, value: object) -> float:
+    """A boat speed, m/s, in :data:`models.parameters.SPEED_RANGE` (ahead; 0 = rest)."""
+    return check_speed(field, value)
 
 
 def resolve_sea_state(args: argparse.Namespace) -> tuple[SeaState, Boat, PaperCase | None]:

@@ -1,0 +1,160 @@
+"""Is a periodic optimum a cruise speed? One definition for the optimiser, verify and sweeps.
+
+A periodic equilibrium U* (mean thrust T(U*) = R(U*) of the schedule's periodic steady state)
+is a **cruise speed** only if
+
+1. it is **stable**: dT/dU < dR/dU at U* (a little faster and the boat slows down, a little
+   slower and it speeds up), and
+2. it is **reached from the stated start** U0 (rest, 0 m/s, unless a start speed is given) by
+   the surge equation under that schedule.
+
+The surge equation here is the period-averaged one, M dU/dt = T(U) - R(U) (M = m (1 + a11/m)),
+which the time-domain surge simulation follows while the speed changes over many periods (it
+does: tens to hundreds of periods). Its trajectory from U0 is monotone and ends at the first
+equilibrium in the direction of T(U0) - R(U0): accelerating, the first U > U0 with T <= R;
+decelerating, the highest U < U0 with T >= R (or rest). :func:`assess_reach` finds that speed
+by scanning T - R on :data:`SCAN_POINTS` speeds between U0 and U* (a dip of T - R below zero
+narrower than one scan step is not resolved) and refining the first sign change with Brent's
+method. ``wave-ocp verify`` also runs the time-domain surge simulation from U0 and compares.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.resistance import resistance
+from wave_actuator_ocp.simulation.valves import PhaseSchedule
+
+SCAN_POINTS = 24  #: speeds scanned between the start and the periodic optimum
+STABILITY_STEP = 1e-3  #: relative speed step of the stability test at U*, -
+REACH_RTOL = 1e-3  #: the reached speed must equal U* to this relative tolerance, -
+ROOT_XTOL = 1e-6  #: m/s, Brent tolerance of the reached speed
+MIN_SPEED = 1e-4  #: m/s, the slowest speed a periodic state is computed at ("rest")
+
+
+@dataclass(frozen=True)
+class Reach:
+    """Outcome of :func:`assess_reach` (speeds in m/s)."""
+
+    periodic_speed_m_s: float  #: the periodic equilibrium U* being judged
+    start_speed_m_s: float  #: U0 (0 = rest)
+    reached_speed_m_s: float  #: where the averaged surge from U0 ends
+    stable: bool  #: dT/dU < dR/dU at U*
+    reachable: bool  #: stable and reached (|U_reached - U*| <= REACH_RTOL U*)
+    evaluations: int  #: periodic steady states computed
+
+    @property
+    def status(self) -> str:
+        """``cruise`` if reachable, else ``unstable`` or ``unreachable``."""
+        if self.reachable:
+            return "cruise"
+        return "unstable" if not self.stable else "unreachable"
+
+    def describe(self) -> str:
+        """One line for the terminal."""
+        start = "rest" if self.start_speed_m_s == 0.0 else f"{self.start_speed_m_s:.4g} m/s"
+        if self.reachable:
+            return (f"stable and reached from {start} (surge ends at "
+                    f"{self.reached_speed_m_s:.6g} m/s)")
+        why = "unstable (dT/dU >= dR/dU) and " if not self.stable else ""
+        return (f"{why}not reached from {start}: the surge under this schedule ends at "
+                f"{self.reached_speed_m_s:.6g} m/s")
+
+    def as_dict(self) -> dict:
+        """JSON form (plus ``status``)."""
+        return {**asdict(self), "status": self.status}
+
+
+def _net_fn(boat: Boat, sea: SeaState, schedule: PhaseSchedule):
+    from wave_actuator_ocp.simulation.consistent import periodic_steady_state
+    cache: dict[float, float] = {}
+
+    def net(u: float) -> float:
+        """sgn(T) sqrt|T| - sqrt(R): the sign of T - R, nearly linear in U."""
+        if u not in cache:
+            st = periodic_steady_state(boat, sea, u, schedule, samples=0)
+            t, r = st.means["thrust"], max(float(resistance(boat, u)), 0.0)
+            cache[u] = math.copysign(math.sqrt(abs(t)), t) - math.sqrt(r)
+        return cache[u]
+    return net, cache
+
+
+def _root(net, a: float, b: float) -> float:
+    from scipy.optimize import brentq
+    if net(a) == 0.0:
+        return a
+    if net(b) == 0.0:
+        return b
+    return float(brentq(net, a, b, xtol=ROOT_XTOL, rtol=1e-10))
+
+
+def surge_end(net, start: float, toward: float, points: int = SCAN_POINTS) -> float:
+    """Where the averaged surge from ``start`` (m/s) ends: scan ``net`` (sign of T - R) in the
+    direction the boat moves, on ``points`` speeds up to ``toward`` (m/s) if that lies in that
+    direction (else up to twice the start, or down to rest), and refine the first sign change."""
+    s0 = net(start)
+    if s0 == 0.0:
+        return start
+    up = s0 > 0.0
+    if up:
+        end = toward if toward > start else 2.0 * max(start, 0.5)
+    else:
+        end = toward if toward < start else 0.0
+    grid = np.linspace(start, end, points + 1)[1:]
+    prev = start
+    for u in grid:
+        u = float(u)
+        if (net(u) <= 0.0) if up else (net(u) >= 0.0):
+            return _root(net, min(prev, u), max(prev, u))
+        prev = u
+    return 0.0 if end == 0.0 else float(end)
+
+
+def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_speed: float,
+                 start_speed: float = 0.0, points: int = SCAN_POINTS) -> Reach:
+    """Judge the periodic equilibrium ``periodic_speed`` (m/s) of ``schedule``: stable, and
+    reached by the averaged surge from ``start_speed`` (m/s, 0 = rest)? See the module text."""
+    net, cache = _net_fn(boat, sea, schedule)
+    u_star, u0 = float(periodic_speed), max(float(start_speed), 0.0)
+    if not u_star > 0.0:  # no positive equilibrium: reached only by a boat at rest
+        return Reach(u_star, u0, 0.0, True, u0 == 0.0, 0)
+    h = STABILITY_STEP * u_star
+    stable = net(u_star + h) < 0.0 and (u_star - h <= MIN_SPEED or net(u_star - h) > 0.0)
+    start = max(u0, MIN_SPEED)  # the periodic state at exactly 0 m/s is the same as here
+    if abs(start - u_star) <= h:
+        reached = u_star if stable else start
+    else:
+        past = u_star + h if start < u_star else u_star - h
+        reached = surge_end(net, start, past, points)
+        if reached < MIN_SPEED * 1.0001:
+            reached = 0.0
+    ok = stable and abs(reached - u_star) <= REACH_RTOL * u_star
+    return Reach(u_star, u0, float(reached), bool(stable), bool(ok), len(cache))
+
+
+def judge_result(result, start_speed: float = 0.0) -> Reach | None:
+    """Judge a converged consistent-variant, speed-objective optimisation (an
+    :class:`ocp.optimize.OptimizationResult`) from ``start_speed`` (m/s, 0 = rest) and store
+    the verdict in ``result.metrics['reach']``; None (nothing stored) for other results."""
+    if not (result.success and result.schedule is not None and result.variant == "consistent"
+            and result.objective == "speed"):
+        return None
+    r = assess_reach(result.boat, result.sea, result.schedule, result.cruise_speed,
+                     start_speed)
+    result.metrics["reach"] = r.as_dict()
+    return r
+
+
+def outcome_status(result) -> str:
+    """The one status word of an optimisation: the solver's status if it failed, else
+    ``optimal``, or ``unreachable`` / ``unstable`` when the periodic optimum is not a cruise
+    speed (:func:`judge_result`)."""
+    if not result.success or result.schedule is None:
+        return str(result.status)
+    reach = result.metrics.get("reach")
+    if reach and not reach.get("reachable", True):
+        return str(reach["status"])
+    return "optimal"
