@@ -1,7 +1,10 @@
 """``matrix.csv``: one row per sea state, long form, written atomically.
 
-Statuses: ``optimal`` (solved and verified), ``unverified`` (solved, verification beyond
-tolerance), ``breaking`` (H/lambda >= 0.1412, not solved), a solver status such as
+Statuses: ``optimal`` (solved and verified; for the speed objective a cruise speed: stable and
+reached from rest, ocp/reach.py), ``unreachable`` / ``unstable`` (solved, but the periodic
+optimum ``periodic_speed_m_s`` is not reached from rest / not stable: ``reached_speed_m_s`` is
+where the boat ends up, ``cruise_speed_m_s`` stays empty), ``unverified`` (solved, verification
+beyond tolerance), ``breaking`` (H/lambda >= 0.1412, not solved), a solver status such as
 ``Maximum_Iterations_Exceeded`` (failed solve, no schedule), ``timeout`` (past the per-sea-state
 wall-time limit) or ``error`` (exception, see ``message``). Units are in the column names; empty cells are missing values.
 """
@@ -17,7 +20,8 @@ from typing import Any, Iterable
 #: Columns of matrix.csv, in order.
 COLUMNS = (
     "key", "label", "case", "H_m", "f_hz", "T_s", "heading_deg", "wavelength_m", "steepness",
-    "status", "verified", "cruise_speed_m_s", "baseline_speed_m_s", "c_t", "nozzle_radius_m",
+    "status", "verified", "cruise_speed_m_s", "periodic_speed_m_s", "reached_speed_m_s",
+    "fixed_speed_m_s", "baseline_speed_m_s", "c_t_N_m", "nozzle_radius_m",
     "mean_thrust_N", "resistance_N", "absorbed_power_W", "incident_power_beam_W",
     "heave_limit_W", "capture_width_ratio", "upper_bound_speed_m_s",
     "upper_bound_branch_speed_m_s", "upper_bound_thrust_N", "gap_pct", "branch_gap_pct",
@@ -26,7 +30,7 @@ COLUMNS = (
 )
 NUMERIC = frozenset(COLUMNS) - {"key", "label", "status", "verified", "warm_started",
                                 "message", "case"}
-SOLVED = ("optimal", "unverified")
+SOLVED = ("optimal", "unverified", "unreachable", "unstable")  #: converged, schedule written
 
 
 def _cell(v: Any) -> str:

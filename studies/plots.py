@@ -15,12 +15,29 @@ from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, deep_water_w
 
 #: (column, title, unit, scale) of each heat map; file name = column + ".png"
 MAPS = (
-    ("cruise_speed_m_s", "optimal cruise speed", "m/s", 1.0),
-    ("c_t", "optimal spring stiffness c_t", "N/m", 1.0),
+    ("cruise_speed_m_s", "optimal cruise speed (reached from rest)", "m/s", 1.0),
+    ("c_t_N_m", "optimal spring stiffness c_t", "N/m", 1.0),
     ("capture_width_ratio", "capture width ratio P_abs / (J B)", "-", 1.0),
     ("gap_pct", "gap to the convex upper bound", "%", 1.0),
     ("branch_gap_pct", "gap to the bound on speeds reachable from rest", "%", 1.0),
 )
+
+
+#: Maps of a fixed-speed study (thrust/power objective): no cruise speed, no speed gaps.
+FIXED_SPEED_MAPS = (
+    ("mean_thrust_N", "best mean thrust at the fixed speed", "N", 1.0),
+    ("absorbed_power_W", "absorbed plate power at the fixed speed", "W", 1.0),
+    ("c_t_N_m", "optimal spring stiffness c_t", "N/m", 1.0),
+    ("gap_pct", "gap to the convex upper bound", "%", 1.0),
+)
+
+
+def maps_for(rows: list[dict]) -> tuple:
+    """The maps worth drawing: fixed-speed maps when no row has a cruise or periodic speed;
+    a map without a single value is left out."""
+    fixed = any(math.isfinite(_num(r.get("fixed_speed_m_s"))) for r in rows)
+    chosen = FIXED_SPEED_MAPS if fixed else MAPS
+    return tuple(m for m in chosen if any(math.isfinite(_num(r.get(m[0]))) for r in rows))
 
 
 def _num(v) -> float:
@@ -47,12 +64,21 @@ def _grid(rows: list[dict]) -> tuple[np.ndarray, np.ndarray, dict] | None:
     return ts, hs, cells
 
 
+def _colorbar(fig, mappable, ax, values: np.ndarray, title: str, unit: str) -> None:
+    finite = values[np.isfinite(values)]
+    cb = fig.colorbar(mappable, ax=ax, label=f"{title} ({unit})")
+    if finite.size and float(finite.max()) == float(finite.min()):
+        v = float(finite[0])  # a constant: one tick at its value, not a made-up scale
+        mappable.set_clim(v - 1.0, v + 1.0)
+        cb.set_ticks([v])
+        cb.set_ticklabels([f"{v:.4g} everywhere"])
+
+
 def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -> Path:
     """One PNG of ``column`` over (T, H)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4.6), dpi=110)
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(6.4, 4.6), dpi=110)
+    ax = fig.subplots()
     g = _grid(rows)
     if g is not None:
         ts, hs, cells = g
@@ -63,7 +89,7 @@ def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -
         ax.set_facecolor("0.85")
         mesh = ax.pcolormesh(_edges(ts), _edges(hs), np.ma.masked_invalid(z), shading="flat",
                              cmap="viridis")
-        fig.colorbar(mesh, ax=ax, label=f"{column} ({unit})")
+        _colorbar(fig, mesh, ax, z, title, unit)
         et, eh = _edges(ts), _edges(hs)
         for i, h in enumerate(hs):
             for j, t in enumerate(ts):
@@ -84,9 +110,12 @@ def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -
         t = np.array([_num(r["T_s"]) for r in rows])
         h = np.array([_num(r["H_m"]) for r in rows])
         v = np.array([_num(r.get(column)) for r in rows])
-        sc = ax.scatter(t, h, c=np.ma.masked_invalid(v), s=160, cmap="viridis",
-                        edgecolors="k")
-        fig.colorbar(sc, ax=ax, label=f"{column} ({unit})")
+        ok = np.isfinite(v)
+        if (~ok).any():
+            ax.scatter(t[~ok], h[~ok], s=160, color="0.85", edgecolors="k")
+        if ok.any():
+            sc = ax.scatter(t[ok], h[ok], c=v[ok], s=160, cmap="viridis", edgecolors="k")
+            _colorbar(fig, sc, ax, v, title, unit)
         for r, ti, hi, vi in zip(rows, t, h, v):
             txt = f"{r.get('label') or r['key']}: {vi:.4g}" if math.isfinite(vi) \
                 else f"{r.get('label') or r['key']}: {r.get('status')}"
@@ -99,12 +128,11 @@ def heat_map(rows: list[dict], column: str, title: str, unit: str, path: Path) -
     ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
     return path
 
 
 def write_heat_maps(rows: list[dict], out_dir: Path) -> list[Path]:
-    """The four heat maps of :data:`MAPS` into ``out_dir``; returns their paths."""
+    """The heat maps of :func:`maps_for` into ``out_dir``; returns their paths."""
     out_dir = Path(out_dir)
     return [heat_map(rows, col, title, unit, out_dir / f"{col}.png")
-            for col, title, unit, _ in MAPS]
+            for col, title, unit, _ in maps_for(rows)]

@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from .matrix import SOLVED, atomic_write, read_matrix
-from .plots import MAPS, write_heat_maps
+from .plots import maps_for, write_heat_maps
 from .study import Study
 
 
@@ -20,19 +20,40 @@ def _f(v, fmt: str = ".4g") -> str:
 
 
 def _table(rows: list[dict]) -> list[str]:
-    head = ("sea state", "H (m)", "f (Hz)", "T (s)", "status", "U* (m/s)", "U rule (m/s)",
+    fixed = any(math.isfinite(float(r.get("fixed_speed_m_s", math.nan))) for r in rows)
+    if fixed:
+        return _fixed_table(rows)
+    head = ("sea state", "H (m)", "f (Hz)", "T (s)", "status", "U* (m/s)", "U periodic (m/s)",
+            "U reached (m/s)", "U rule (m/s)",
             "U bound (m/s)", "U bound, from rest (m/s)", "gap (%)", "c_t (N/m)", "r (m)",
             "P_abs (W)", "J B (W)", "J λ/2π (W)", "P_abs/(J B)")
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         out.append("| " + " | ".join([
             str(r.get("label") or r["key"]), _f(r["H_m"]), _f(r["f_hz"]), _f(r["T_s"], ".3g"),
-            str(r["status"]), _f(r.get("cruise_speed_m_s")), _f(r.get("baseline_speed_m_s")),
+            str(r["status"]), _f(r.get("cruise_speed_m_s")), _f(r.get("periodic_speed_m_s")),
+            _f(r.get("reached_speed_m_s")), _f(r.get("baseline_speed_m_s")),
             _f(r.get("upper_bound_speed_m_s")), _f(r.get("upper_bound_branch_speed_m_s")),
-            _f(r.get("gap_pct"), ".2f"), _f(r.get("c_t"), ".3g"),
+            _f(r.get("gap_pct"), ".2f"), _f(r.get("c_t_N_m"), ".3g"),
             _f(r.get("nozzle_radius_m"), ".3g"), _f(r.get("absorbed_power_W")),
             _f(r.get("incident_power_beam_W")), _f(r.get("heave_limit_W")),
             _f(r.get("capture_width_ratio"), ".3g")]) + " |")
+    return out
+
+
+def _fixed_table(rows: list[dict]) -> list[str]:
+    """Table of a fixed-speed study (thrust/power objective): no cruise speed in it."""
+    head = ("sea state", "H (m)", "f (Hz)", "status", "fixed U (m/s)", "mean T (N)",
+            "R(U) (N)", "T - R (N)", "T bound (N)", "P_abs (W)", "c_t (N/m)", "note")
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        t, res = float(r.get("mean_thrust_N", math.nan)), float(r.get("resistance_N", math.nan))
+        note = "speed not held (T < R)" if t < res else ("speed held" if t >= res else "")
+        out.append("| " + " | ".join([
+            str(r.get("label") or r["key"]), _f(r["H_m"]), _f(r["f_hz"]), str(r["status"]),
+            _f(r.get("fixed_speed_m_s")), _f(t), _f(res), _f(t - res),
+            _f(r.get("upper_bound_thrust_N")), _f(r.get("absorbed_power_W")),
+            _f(r.get("c_t_N_m"), ".3g"), note]) + " |")
     return out
 
 
@@ -72,11 +93,15 @@ def write_report(out_dir: str | Path, study: Study | None = None) -> Path:
         s = study.settings()
         lines += ["Settings: " + ", ".join(f"{k} = {v}" for k, v in s.items()), ""]
     lines += ["Statuses: " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())), "",
-              "`optimal` = solved and verified by forward simulation; `unverified` = solved, "
-              "verification beyond tolerance; `breaking` = H/λ ≥ 0.1412, not solved; any "
-              "other status is the solver's (no schedule written).", ""]
+              "`optimal` = solved and verified by forward simulation (speed objective: a "
+              "cruise speed, a stable equilibrium T(U) = R(U) reached from rest); "
+              "`unreachable`/`unstable` = solved and verified as a periodic equilibrium, "
+              "but the boat does not get there from rest / does not stay there (U periodic "
+              "and U reached columns); `unverified` = solved, verification beyond "
+              "tolerance; `breaking` = H/λ ≥ 0.1412, not solved; any other status is the "
+              "solver's (no schedule written).", ""]
     lines += ["## Heat maps over (T, H)", ""]
-    lines += [f"![{title}]({col}.png)" for col, title, _, _ in MAPS] + [""]
+    lines += [f"![{title}]({col}.png)" for col, title, _, _ in maps_for(rows)] + [""]
     lines += ["## Per sea state", "",
               "U* is the exported bang-bang optimum, U rule the paper's valve rule in the same "
               "variant, U bound the convex upper bound (studies/bound.py) and gap = "

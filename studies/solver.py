@@ -2,8 +2,8 @@
 
 Runs inside a worker (any process or Dask worker): the files are written to a local scratch
 directory and returned as bytes, so the sweep's driver writes them (atomically) into ``DIR``.
-Warm starts travel between processes as :class:`WarmStart` (the relaxed NLP solution, plain
-arrays), the same way in every executor.
+Warm starts travel between processes as :class:`studies.warm.WarmStart` (the relaxed NLP
+solution, plain arrays) and are stored as ``warm_start.npz``.
 """
 from __future__ import annotations
 
@@ -21,25 +21,13 @@ from wave_actuator_ocp.models.metrics import wave_power_figures
 from .bound import BoundSettings, fixed_speed_bound, speed_bound
 from .study import SeaPoint, Study
 from .sweep import Outcome, Task
+from .warm import WarmStart
 
 MAX_FILE_BYTES = 5_000_000
 VERIFY_SURGE = False  #: the surge run of ``verify`` is left to ``wave-ocp verify`` (time)
 #: Per-sea-state PNGs (solution.png, verification.png): off, the study report draws heat maps
 #: (``wave-ocp optimize`` / ``wave-ocp verify`` on a folder draw them).
 PLOTS = False
-
-
-@dataclass
-class WarmStart:
-    """Picklable warm start: the relaxed solution of a neighbour (x, multipliers). The polish
-    is warm-started from the sea state's own relaxed optimum, so ``polish`` and
-    ``polish_stages`` stay None (kept so that stored warm starts still load)."""
-
-    key: str
-    nlp_signature: tuple
-    relaxed: Any  #: ocp.transcription.Solution without its 'extra'
-    polish: Any = None  #: unused (always None)
-    polish_stages: tuple | None = None  #: unused (always None)
 
 
 def boat_for(point: SeaPoint, study: Study) -> Boat:
@@ -132,17 +120,49 @@ def _read_files(d: Path) -> dict[str, bytes]:
             if p.is_file() and p.stat().st_size <= MAX_FILE_BYTES}
 
 
-def _verify(d: Path, tolerance: float, surge: bool) -> tuple[bool, float, float, str]:
-    """(passed, largest relative error, simulated cruise speed m/s, failed checks)."""
+def _verify(d: Path, tolerance: float, surge: bool) -> dict:
+    """verify()'s report of the folder ``d`` (checks, passed)."""
     from wave_actuator_ocp.ocp.verify import verify
-    rep = verify(d, tolerance, surge=surge, plot=PLOTS)
+    return verify(d, tolerance, surge=surge, plot=PLOTS)
+
+
+def _verdict(rep: dict) -> dict:
+    """Row columns from a verification report: status, verified, errors, reach."""
+    from wave_actuator_ocp.ocp.verify import counted
     checks = rep.get("checks", {})
-    errs = [float(c["rel_error"]) for c in checks.values()
-            if isinstance(c.get("rel_error"), (int, float)) and math.isfinite(c["rel_error"])]
-    failed = [k for k, c in checks.items() if not c.get("ok", True)]
+    errs = [float(c["rel_error"]) for k, c in checks.items()
+            if k != "reach" and counted(c) and isinstance(c.get("rel_error"), (int, float))
+            and math.isfinite(c["rel_error"])]
+    failed = [k for k, c in checks.items() if counted(c) and not c.get("ok", True)
+              and k != "reach"]
     speed = float(checks.get("cruise_speed", {}).get("simulated_m_s", math.nan))
-    msg = "" if rep.get("passed") else "verification failed: " + ", ".join(failed)
-    return bool(rep.get("passed")), max(errs) if errs else math.nan, speed, msg
+    row = {"verified": not failed, "verify_error": max(errs) if errs else math.nan,
+           "simulated_speed_m_s": speed,
+           "message": "verification failed: " + ", ".join(failed) if failed else ""}
+    reach = checks.get("reach")
+    if failed:
+        row["status"] = "unverified"
+    elif reach is not None and not reach.get("ok"):
+        row["status"] = reach["status"]
+        row["reached_speed_m_s"] = reach["reached_speed_m_s"]
+        row["message"] = ("not a cruise speed: " + str(reach.get("note", "")))[:300]
+    else:
+        row["status"] = "optimal"
+        if reach is not None:
+            row["reached_speed_m_s"] = reach["reached_speed_m_s"]
+    return row
+
+
+def _mark_schedule(d: Path, rep: dict, status: str) -> None:
+    """Write the sweep's verdict (status, reach from rest) into the folder's schedule.json."""
+    import json
+    p = d / "schedule.json"
+    data = json.loads(p.read_text())
+    data["status"] = status
+    if "reach" in rep.get("checks", {}):
+        data.setdefault("metrics", {})["reach"] = {
+            k: v for k, v in rep["checks"]["reach"].items() if k not in ("ok", "note")}
+    p.write_text(json.dumps(data, indent=2) + "\n")
 
 
 def solve_one(task: Task) -> Outcome:
@@ -166,21 +186,36 @@ def solve_one(task: Task) -> Outcome:
         d = Path(tmp)
         write_outputs(result, d, plot=PLOTS)
         if result.success:
-            row.update({"cruise_speed_m_s": result.cruise_speed, "c_t": result.c_t,
-                        "nozzle_radius_m": result.nozzle_radius,
+            speed_obj = study.objective == "speed" and study.model == "consistent"
+            row.update({"c_t_N_m": result.c_t, "nozzle_radius_m": result.nozzle_radius,
                         "mean_thrust_N": result.mean_thrust_N,
                         "resistance_N": result.resistance_N,
                         "absorbed_power_W": result.absorbed_power_W,
                         "capture_width_ratio": result.absorbed_power_W
                         / figs["incident_power_beam_W"]})
-            ok, err, sim_u, msg = _verify(d, study.tolerance, VERIFY_SURGE)
-            row.update(verified=ok, verify_error=err, simulated_speed_m_s=sim_u, message=msg,
-                       status="optimal" if ok else "unverified")
+            if speed_obj:
+                row["periodic_speed_m_s"] = result.cruise_speed
+            elif study.objective != "speed":
+                row["fixed_speed_m_s"] = result.cruise_speed
+            else:  # paper variant: its crest-mean drag speed
+                row["cruise_speed_m_s"] = result.cruise_speed
+            rep = _verify(d, study.tolerance, VERIFY_SURGE)
+            row.update(_verdict(rep))
+            if speed_obj and row["status"] == "optimal":
+                row["cruise_speed_m_s"] = result.cruise_speed
+            if not row["verified"] and not speed_obj:
+                row["status"] = "unverified"
+            if study.objective != "speed" and result.mean_thrust_N < result.resistance_N:
+                row["message"] = (row.get("message", "") + f" fixed speed not held: mean "
+                                  f"thrust {result.mean_thrust_N:.4g} N < R "
+                                  f"{result.resistance_N:.4g} N").strip()
+            _mark_schedule(d, rep, row["status"])
         files = _read_files(d)
     u = row.get("cruise_speed_m_s", math.nan)
     row.update(_bound(boat, sea, study, u if study.objective == "speed" else
                       (study.speed_m_s if study.speed_m_s is not None else result.cruise_speed)))
     if study.objective == "speed":
+        # the gap of a periodic optimum the boat does not reach is not reported: no cruise speed
         row["gap_pct"] = _gap(row["upper_bound_speed_m_s"], u)
         row["branch_gap_pct"] = _gap(row["upper_bound_branch_speed_m_s"], u)
     elif result.success:

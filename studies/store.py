@@ -6,7 +6,8 @@ Layout of ``DIR``::
     matrix.csv          one row per finished sea state (rebuilt atomically after each one)
     <key>/row.json      the row (written last inside the folder: the folder's commit mark)
     <key>/...           schedule.csv, schedule.json, solution.*, verification.json, ...
-    <key>/warm_start.pkl  warm-start data for neighbours (optional)
+    <key>/warm_start.npz  warm-start data for neighbours (optional; plain arrays, read with
+                          allow_pickle=False, or warm_start.json; studies/warm.py)
 
 A sea state is committed by writing its folder under ``.tmp-<key>-<id>`` and renaming it to
 ``<key>`` (atomic on POSIX), then rewriting ``matrix.csv`` (temp file + ``os.replace``). A
@@ -19,7 +20,6 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
 import shutil
 import uuid
 from pathlib import Path
@@ -28,10 +28,11 @@ from typing import Any
 from wave_actuator_ocp.models.errors import InputError
 
 from .matrix import SOLVED, atomic_write, write_matrix
+from . import warm as warm_codec
 from .study import Study
 
 ROW_FILE = "row.json"
-WARM_FILE = "warm_start.pkl"
+WARM_FILES = (warm_codec.NPZ_FILE, warm_codec.JSON_FILE)
 
 
 def _fsync_dir(path: Path) -> None:
@@ -66,15 +67,14 @@ class ResultStore:
             try:
                 old = json.loads(meta_path.read_text())
             except (OSError, ValueError):
-                old = {}
-            if old.get("fingerprint") not in (None, meta["fingerprint"]):
-                diff = sorted(k for k, v in meta["settings"].items()
-                              if old.get("settings", {}).get(k) != v)
-                raise InputError("out", "a new directory or one holding the same study "
-                                 f"(settings differ: {', '.join(diff) or 'fingerprint'})",
-                                 str(self.dir))
-            keys = list(dict.fromkeys(old.get("sea_states", []) + meta["sea_states"]))
-            meta["sea_states"] = keys
+                old = None
+            self._same_study(old if isinstance(old, dict) else {}, meta)
+        else:
+            foreign = sorted(p.name for p in self.dir.iterdir()
+                             if p.name == "run.json" or (p / ROW_FILE).is_file())
+            if foreign:
+                raise InputError("out", "a new directory or one holding this study (this one "
+                                 "holds other results and no study.json)", str(self.dir))
         atomic_write(meta_path, json.dumps(meta, indent=2))
         for p in self.dir.iterdir():
             if p.name.startswith((".tmp-", ".trash-")) and p.is_dir():
@@ -94,6 +94,24 @@ class ResultStore:
         self.write_matrix()
         return dict(self.rows)
 
+    def _same_study(self, old: dict, meta: dict) -> None:
+        """InputError unless ``old`` (the directory's study.json) is this study: the same
+        name, settings and sea states. A directory never mixes two studies' results."""
+        diff = []
+        if old.get("name") != meta["name"]:
+            diff.append(f"name {old.get('name')!r} here, {meta['name']!r} now")
+        if old.get("fingerprint") != meta["fingerprint"]:
+            keys = sorted(k for k, v in meta["settings"].items()
+                          if old.get("settings", {}).get(k) != v)
+            diff.append(f"settings differ: {', '.join(keys) or 'fingerprint'}")
+        was, now = old.get("sea_states", []), meta["sea_states"]
+        if set(was) != set(now):
+            added, gone = len(set(now) - set(was)), len(set(was) - set(now))
+            diff.append(f"sea states differ: {added} new, {gone} not in this study")
+        if diff:
+            raise InputError("out", "a new directory or one holding the same study ("
+                             + "; ".join(diff) + ")", str(self.dir))
+
     # ------------------------------------------------------------------ committing
     def commit(self, key: str, row: dict, files: dict[str, bytes] | None = None,
                warm_start: Any = None) -> None:
@@ -103,11 +121,12 @@ class ResultStore:
         tmp = self.dir / f".tmp-{key}-{uuid.uuid4().hex[:8]}"
         tmp.mkdir()
         for name, data in (files or {}).items():
-            if "/" in name or name in (ROW_FILE, WARM_FILE) or name.startswith("."):
+            if "/" in name or name in (ROW_FILE, *WARM_FILES) or name.startswith("."):
                 raise ValueError(f"bad result file name {name!r}")
             (tmp / name).write_bytes(data)
         if warm_start is not None:
-            (tmp / WARM_FILE).write_bytes(pickle.dumps(warm_start))
+            name, data = warm_codec.encode(warm_start)
+            (tmp / name).write_bytes(data)
         atomic_write(tmp / ROW_FILE, json.dumps(row, indent=1, default=_json_default))
         _fsync_dir(tmp)
         self._before_rename(tmp)
@@ -140,11 +159,14 @@ class ResultStore:
     # ------------------------------------------------------------------ reading back
     def warm_start(self, key: str) -> Any:
         """The stored warm-start data of a committed sea state (or None)."""
-        path = self.dir / key / WARM_FILE
-        try:
-            return pickle.loads(path.read_bytes())
-        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
-            return None
+        for name in WARM_FILES:
+            path = self.dir / key / name
+            try:
+                data = path.read_bytes()
+            except OSError:
+                continue
+            return warm_codec.decode(name, data)
+        return None
 
     def solved(self) -> list[str]:
         """Keys of committed sea states whose solve succeeded."""

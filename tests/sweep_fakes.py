@@ -30,7 +30,7 @@ def fake_solve(task: Task) -> Outcome:
         return Outcome({"status": "Infeasible_Problem_Detected", "verified": False,
                         "iterations": 3000.0})
     u = 0.1 * p.height_m + p.frequency_hz
-    row = {"status": "optimal", "verified": True, "cruise_speed_m_s": u, "c_t": 100.0 * p.height_m,
+    row = {"status": "optimal", "verified": True, "cruise_speed_m_s": u, "c_t_N_m": 100.0 * p.height_m,
            "nozzle_radius_m": 0.1, "mean_thrust_N": 10.0 * u, "absorbed_power_W": 100.0 * u,
            "iterations": 5.0 if task.warm_start is not None else 20.0,
            "upper_bound_speed_m_s": 1.1 * u, "gap_pct": 100.0 / 11.0}

@@ -8,7 +8,7 @@ from wave_actuator_ocp.studies.matrix import read_matrix
 from wave_actuator_ocp.studies.study import study_from_grid
 from wave_actuator_ocp.studies.sweep import run_sweep
 
-COMPARED = ("status", "cruise_speed_m_s", "c_t", "baseline_speed_m_s",
+COMPARED = ("status", "cruise_speed_m_s", "c_t_N_m", "baseline_speed_m_s",
             "upper_bound_speed_m_s", "verified")
 
 

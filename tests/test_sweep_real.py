@@ -33,7 +33,7 @@ def test_real_sweep_bound_and_verification(tmp_path, capsys) -> None:
         assert 0 < u <= ub <= r["upper_bound_speed_m_s"]  # bound >= optimum
         # tight here: c_t -> 0 gives p = F_w/A1 on the crest and the stroke is far from full,
         # so only the 6-degree cells and the 0.5 mm/s bracket separate bound and optimum
-        assert r["c_t"] < 1.0 and r["bound_stroke_use"] < 0.1
+        assert r["c_t_N_m"] < 1.0 and r["bound_stroke_use"] < 0.1
         assert r["branch_gap_pct"] < 1.0
         assert r["simulated_speed_m_s"] == __import__("pytest").approx(u, rel=0.01)
         assert r["capture_width_ratio"] < 1 and r["absorbed_power_W"] < r["heave_limit_W"]
