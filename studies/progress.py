@@ -26,17 +26,22 @@ class Progress:
         self.width = width
         self.t0 = time.monotonic()
         self.solved_here = 0
+        self.skipped = 0  #: finished without a solve (breaking): not in the rate
 
     def eta(self) -> float:
-        """Seconds left, from the mean wall time per sea state solved in this run."""
-        n = self.done - self.done0
-        if n == 0:
+        """Seconds left, from the mean wall time per sea state solved in this run (sea states
+        finished without a solve, such as breaking ones, take no time and are not counted)."""
+        n = self.done - self.done0 - self.skipped
+        if n <= 0:
             return math.inf
         return (time.monotonic() - self.t0) / n * (self.total - self.done)
 
     def update(self, key: str, status: str, detail: str = "", solved: bool = True) -> None:
-        """Record one finished sea state and redraw."""
+        """Record one finished sea state and redraw (``status`` breaking: no solve)."""
         self.done += 1
+        if status == "breaking":
+            self.skipped += 1
+            self.t0 = time.monotonic() if self.done - self.done0 == self.skipped else self.t0
         pct = self.done / max(self.total, 1)
         if self.tty:
             fill = int(round(pct * self.width))

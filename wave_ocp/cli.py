@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from wave_actuator_ocp.models.errors import InputError
@@ -17,6 +18,12 @@ COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep")
 
 class _Parser(argparse.ArgumentParser):
     """argparse with the project's one-line error convention (exit code 2)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # "-0.5" and "-0.5,1" are values (then rejected by range, with the field named), not
+        # unknown options
+        self._negative_number_matcher = re.compile(r"^-\.?\d[\d.,eE+-]*$")
 
     def error(self, message: str) -> None:  # noqa: D401
         print(f"wave-ocp: error: {message}", file=sys.stderr)
@@ -48,6 +55,8 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"wave-ocp: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # pragma: no cover - output piped into head
+        return 1
     except KeyboardInterrupt:
         print("wave-ocp: interrupted", file=sys.stderr)
         return 130

@@ -4,7 +4,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from wave_actuator_ocp.models.errors import InputError, require_finite
+from wave_actuator_ocp.models.errors import InputError, require_int, require_range
+from wave_actuator_ocp.models.parameters import FREQUENCY_RANGE, HEADING_RANGE, HEIGHT_RANGE, \
+    check_speed
 
 NAME = "sweep"
 HELP = ("optimise every sea state of a study (STUDY.toml or --heights/--frequencies) into "
@@ -37,20 +39,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="output directory DIR")
 
 
-def _floats(field: str, text: str) -> list[float]:
-    items = [t for t in text.split(",") if t.strip()]
-    if not items:
-        raise InputError(field, "a comma-separated list of numbers", text)
-    return [require_finite(field, t.strip()) for t in items]
+def _floats(field: str, text: str, lo: float, hi: float, unit: str) -> list[float]:
+    items = text.split(",")
+    for i, t in enumerate(items, start=1):
+        if not t.strip():
+            raise InputError(f"{field} item {i}", "a number (the list has an empty item)", text)
+    return [require_range(f"{field} item {i}", t, lo, hi, True, unit)
+            for i, t in enumerate(items, start=1)]
 
 
-def _int(field: str, text: str | None) -> int | None:
+def _int(field: str, text: str | None, lo: int, hi: int) -> int | None:
     if text is None:
         return None
-    try:
-        return int(text)
-    except ValueError:
-        raise InputError(field, "an integer", text) from None
+    return require_int(field, text, lo, hi)
 
 
 def build_study(args: argparse.Namespace):
@@ -61,16 +62,25 @@ def build_study(args: argparse.Namespace):
     if args.study:
         study = load_study(args.study)
     elif args.heights and args.frequencies:
-        study = study_from_grid(_floats("heights", args.heights),
-                                _floats("frequencies", args.frequencies),
-                                require_finite("heading", args.heading))
+        study = study_from_grid(_floats("heights", args.heights, 0.0, HEIGHT_RANGE[1], "m"),
+                                _floats("frequencies", args.frequencies, 0.0,
+                                        FREQUENCY_RANGE[1], "Hz"),
+                                require_range("heading", args.heading, *HEADING_RANGE,
+                                              unit="deg"))
     else:
         raise InputError("study", "a STUDY.toml, or --heights with --frequencies")
-    speed = None if args.speed is None else require_finite("speed", args.speed)
-    return study.with_overrides(model=args.model, objective=args.objective, speed_m_s=speed,
-                                intervals=_int("intervals", args.intervals),
-                                degree=_int("degree", args.degree),
-                                optimize_nozzle=True if args.optimize_nozzle else None)
+    speed = None if args.speed is None else check_speed("speed", args.speed)
+    study = study.with_overrides(model=args.model, objective=args.objective, speed_m_s=speed,
+                                 intervals=_int("intervals", args.intervals, 4, 2000),
+                                 degree=_int("degree", args.degree, 1, 9),
+                                 optimize_nozzle=True if args.optimize_nozzle else None)
+    if speed is not None and study.objective == "speed" and study.model == "consistent":
+        raise InputError("speed", "given only with --objective thrust|power (the speed "
+                         "objective optimises the speed)", args.speed)
+    if study.optimize_nozzle and study.model == "paper":
+        raise InputError("optimize-nozzle", "used only with the consistent variant (the paper "
+                         "variant's nozzle is fixed)", "--model paper")
+    return study
 
 
 def run(args: argparse.Namespace) -> int:
@@ -78,12 +88,10 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.studies.report import write_report
     from wave_actuator_ocp.studies.sweep import run_sweep
     study = build_study(args)
-    workers = _int("workers", args.workers)
-    if workers is not None and workers < 1:
-        raise InputError("workers", ">= 1", workers)
-    timeout = require_finite("timeout", args.timeout)
-    if timeout < 0:
-        raise InputError("timeout", ">= 0 s", timeout)
+    workers = _int("workers", args.workers, 1, 512)
+    timeout = require_range("timeout", args.timeout, 0.0, 1e7, unit="s")
+    from wave_actuator_ocp.result_dir import prepare_out
+    prepare_out(args.out)
     summary = run_sweep(study, args.out, workers=workers, dask=args.dask,
                         retry_failed=args.retry_failed, timeout_s=timeout or None)
     if not args.no_report:
