@@ -51,7 +51,8 @@ def _schedule(path: str | None, sea) -> tuple[PhaseSchedule, float | None]:
                          "`wave-ocp optimize` writes them; the JSON names the sea state)", path)
     pair = read_schedule(p.parent)
     mine, theirs = sea.as_dict(), pair.sea.as_dict()
-    if any(abs(mine[k] - theirs[k]) > 1e-9 * max(1.0, abs(theirs[k])) for k in mine):
+    keys = ("height_m", "frequency_hz", "heading_deg")
+    if any(abs(mine[k] - theirs[k]) > 1e-9 * max(1.0, abs(theirs[k])) for k in keys):
         raise InputError("schedule", "a schedule made for this sea state (it is for H = "
                          f"{pair.sea.height:g} m, f = {pair.sea.frequency_hz:g} Hz, heading "
                          f"{pair.sea.heading_deg:g} deg)", path)
