@@ -7,6 +7,8 @@ Mumford wetted surface, so c_d is the one calibrated number. Nothing else is fit
 """
 from __future__ import annotations
 
+import math
+
 import sys
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -165,14 +167,19 @@ def reproduce(reading: PaperReading = PaperReading(), progress: bool = False,
               label: str = "") -> Reproduction:
     """Calibrate on Case 2 and run Cases 1-4 under ``reading``."""
     if progress:
-        print(f"reproduce: reading {label or 'best'}: calibrating on Case 2", file=sys.stderr)
+        print(f"reproduce: paper variant, reading '{label or 'best'}': calibrating the drag "
+              "area C on Case 2", file=sys.stderr)
     cal = calibrate(reading)
     runs = {}
     for n, case in PAPER_CASES.items():
         runs[n] = run_case(case, reading, cal)
         if progress:
             r = runs[n]
-            print(f"reproduce:   case {n}: cruise {r.cruise_speed:.3f} m/s "
-                  f"({r.cruise_error_pct:+.1f} %), eta {100 * r.result.eta:.1f} %",
-                  file=sys.stderr)
+            if math.isfinite(r.cruise_speed):
+                what = (f"cruise speed {r.cruise_speed:.3f} m/s against the paper's "
+                        f"{case.cruise_speed_m_s:g} m/s ({r.cruise_error_pct:+.1f} %), "
+                        f"eta {100 * r.result.eta:.1f} %")
+            else:
+                what = "no cruise speed under this reading (no crest with a jet)"
+            print(f"reproduce:   case {n} ('{label or 'best'}'): {what}", file=sys.stderr)
     return Reproduction(reading, cal, runs)

@@ -8,6 +8,12 @@
 3. the study report (``results/paper_cases/report.md``) and an index ``results/report.md``.
 
 Embedded settings only (no server); a few minutes at most on two cores.
+
+Results are reused only while their inputs and the code are unchanged: each part has a
+fingerprint (SHA-256 of every source file of the package, the study file, the versions of the
+numerical libraries) in ``results/fingerprints.json``; a part whose fingerprint changed is
+recomputed from scratch (its directory replaced), one whose fingerprint matches is kept. The
+last lines printed are the headline numbers: each case's optimum and whether it was verified.
 """
 from __future__ import annotations
 
@@ -17,7 +23,11 @@ import sys
 import time
 from pathlib import Path
 
-from .matrix import SOLVED, atomic_write, read_matrix
+import hashlib
+import json
+import shutil
+
+from .matrix import atomic_write, read_matrix
 from .report import write_report
 from .study import load_study
 from .sweep import run_sweep
@@ -48,27 +58,118 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
     return path
 
 
+LIBRARIES = ("casadi", "numpy", "scipy", "cvxpy", "highspy", "matplotlib")
+FINGERPRINTS = "fingerprints.json"
+
+
+def code_fingerprint() -> str:
+    """SHA-256 (16 hex digits) of every source and study file of the package and of the
+    versions of the numerical libraries the results depend on."""
+    import importlib
+    import importlib.metadata as md
+    h = hashlib.sha256()
+    for name in ("wave_actuator_ocp", "wave_actuator_ocp.models", "wave_actuator_ocp.ocp",
+                 "wave_actuator_ocp.simulation", "wave_actuator_ocp.studies"):
+        root = Path(importlib.import_module(name).__file__).parent
+        for f in sorted(list(root.glob("*.py")) + list(root.glob("*.toml"))):
+            h.update(f"{name}/{f.name}\0".encode())
+            h.update(f.read_bytes())
+    for lib in LIBRARIES:
+        try:
+            h.update(f"{lib}={md.version(lib)}\0".encode())
+        except md.PackageNotFoundError:
+            h.update(f"{lib}=absent\0".encode())
+    return h.hexdigest()[:16]
+
+
+def _fingerprints(out: Path) -> dict:
+    try:
+        d = json.loads((out / FINGERPRINTS).read_text())
+    except (OSError, ValueError):
+        return {}
+    return d if isinstance(d, dict) else {}
+
+
+def _fresh(out: Path, part: str, fp: str, marker: str) -> bool:
+    """True if ``out/part`` holds a finished result of this fingerprint; otherwise the old
+    directory (if any) is removed so the part is recomputed from scratch."""
+    d = out / part
+    if _fingerprints(out).get(part) == fp and (d / marker).is_file():
+        return True
+    if d.is_dir() and ((d / "study.json").is_file() or (d / "run.json").is_file()
+                       or (d / "reproduce.json").is_file()):
+        shutil.rmtree(d)
+    return False
+
+
+def _record(out: Path, part: str, fp: str) -> None:
+    d = _fingerprints(out)
+    d[part] = fp
+    atomic_write(out / FINGERPRINTS, json.dumps(d, indent=1) + "\n")
+
+
+def headline(rows: list[dict]) -> list[str]:
+    """One line per paper case: the optimum, its status and whether it was verified."""
+    out = []
+    for r in rows:
+        u = r.get("cruise_speed_m_s")
+        per = r.get("periodic_speed_m_s")
+        if isinstance(u, float) and math.isfinite(u):
+            what = f"optimum U* = {u:.4f} m/s"
+        elif isinstance(per, float) and math.isfinite(per):
+            what = (f"periodic optimum {per:.4f} m/s, not a cruise speed (reached from rest: "
+                    f"{r.get('reached_speed_m_s', math.nan):.4f} m/s)")
+        else:
+            what = "no optimum"
+        ver = "verified" if r.get("verified") else "NOT verified"
+        out.append(f"  {r.get('label') or r['key']}: {what}; {r['status']}, {ver}")
+    return out
+
+
 def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool = True,
                  reproduction: bool = True) -> int:
     """Run the main job into ``out``; returns 0 when every case is solved and verified."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    from wave_actuator_ocp.result_dir import prepare_out
+    out = prepare_out(out)
     timings: dict[str, float] = {}
+    code = code_fingerprint()
+    notes = []
     if reproduction:
-        from .reproduce import run as reproduce
-        t0 = time.perf_counter()
-        reproduce(out / "reproduce", progress=progress)
-        timings["reproduction"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
+        fp = hashlib.sha256(f"reproduce:{code}".encode()).hexdigest()[:16]
+        if _fresh(out, "reproduce", fp, "reproduce.json"):
+            notes.append(f"reproduction reused (code and inputs unchanged, fingerprint {fp})")
+        else:
+            from wave_actuator_ocp.result_dir import staged_run
+
+            from .reproduce import run as reproduce
+            t0 = time.perf_counter()
+            with staged_run(out / "reproduce", "reproduce") as tmp:
+                reproduce(tmp, progress=progress)
+            timings["reproduction"] = time.perf_counter() - t0
+            _record(out, "reproduce", fp)
+            notes.append(f"reproduction recomputed (fingerprint {fp})")
     study = load_study("paper_cases")
-    run_sweep(study, out / "paper_cases", workers=workers, progress=progress)
-    write_report(out / "paper_cases", study)
+    fp = hashlib.sha256(f"paper_cases:{code}:{study.fingerprint()}:"
+                        f"{json.dumps([p.key for p in study.sea_points])}".encode()
+                        ).hexdigest()[:16]
+    t0 = time.perf_counter()
+    if _fresh(out, "paper_cases", fp, "report.md"):
+        notes.append(f"optimisation study reused (fingerprint {fp})")
+    else:
+        run_sweep(study, out / "paper_cases", workers=workers, progress=progress)
+        write_report(out / "paper_cases", study)
+        _record(out, "paper_cases", fp)
+        notes.append(f"optimisation study recomputed (fingerprint {fp})")
     timings["optimisation study"] = time.perf_counter() - t0
     rows = read_matrix(out / "paper_cases" / "matrix.csv")
     index = _index(out, rows, timings)
-    ok = all(r["status"] in SOLVED and r["verified"] for r in rows)
-    print(f"main job: {index} ({'all cases optimal and verified' if ok else 'see failures'})",
-          file=sys.stderr)
+    ok = all(r["status"] == "optimal" and r["verified"] for r in rows)
+    print("; ".join(notes), file=sys.stderr)
+    print(f"main job: {index}")
+    print("headline (consistent variant, optimal valve timing per paper case):")
+    print("\n".join(headline(rows)))
+    print("all four cases optimal and verified" if ok else
+          "NOT all cases optimal and verified: see results/paper_cases/report.md")
     return 0 if ok else 1
 
 

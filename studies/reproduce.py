@@ -251,7 +251,7 @@ def run(out: Path, with_alternatives: bool = True, with_consistent: bool = True,
                "consistent": cons, "published_checks": pub, "run_time_s": elapsed}
     (out / "reproduce.json").write_text(json.dumps(summary, indent=1, default=_json))
     if progress:
-        print(f"reproduce: wrote {out} in {elapsed:.1f} s", file=sys.stderr)
+        print(f"reproduce: done in {elapsed:.1f} s", file=sys.stderr)
     return summary
 
 

@@ -147,8 +147,11 @@ def consistent_cruise(progress: bool = True) -> dict[int, dict] | str:
         except Exception as exc:  # noqa: BLE001 - a failing case is reported, not fatal
             out[n] = {"error": f"{type(exc).__name__}: {exc}"}
         if progress:
-            print(f"reproduce: consistent case {n}: "
-                  f"{out[n].get('speed_m_s', out[n].get('error'))}", file=sys.stderr)
+            got = out[n].get("speed_m_s")
+            what = f"cruise speed {got:.4g} m/s" if isinstance(got, float) else \
+                f"no cruise speed ({out[n].get('error')})"
+            print(f"reproduce: consistent variant, paper valve rule, case {n}: {what}",
+                  file=sys.stderr)
     return out
 
 

@@ -21,8 +21,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the reproduction to ``args.out``; 0 on success."""
+    from wave_actuator_ocp.result_dir import staged_run
     from wave_actuator_ocp.studies.reproduce import run as reproduce  # lazy: keeps ``wave-ocp --help`` fast
 
-    reproduce(Path(args.out), with_alternatives=not args.no_alternatives,
-              with_consistent=not args.no_consistent, progress=not args.quiet)
+    with staged_run(Path(args.out), "reproduce") as tmp:
+        reproduce(tmp, with_alternatives=not args.no_alternatives,
+                  with_consistent=not args.no_consistent, progress=not args.quiet)
+    print(f"wrote {args.out}/report.md, table7.csv, cycles_case1-4.csv/.png, "
+          "timeseries_case1-4.png, reproduce.json")
     return 0

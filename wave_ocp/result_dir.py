@@ -29,7 +29,11 @@ MANIFEST = "run.json"
 RESULT_NAMES = frozenset({
     "schedule.csv", "schedule.json", "solution.csv", "solution.png", "failed.json",
     "verification.json", "verification.png", "timeseries.csv", "summary.json",
-    "timeseries.png", MANIFEST,
+    "timeseries.png", MANIFEST, "verification_rerun.json", "verification_rerun.png",
+    "table7.csv", "report.md", "reproduce.json",
+    *(f"{stem}{n}.{ext}" for n in (1, 2, 3, 4)
+      for stem, ext in (("cycles_case", "csv"), ("cycles_case", "png"),
+                        ("timeseries_case", "png"))),
 })
 _STAGING = (".tmp-", ".trash-")
 
