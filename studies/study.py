@@ -35,7 +35,8 @@ from typing import Any, Callable
 from wave_actuator_ocp.models import VARIANTS
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.paper_cases import PAPER_CASES
-from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, Tank, deep_water_wavelength
+from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, FREQUENCY_RANGE, \
+    HEIGHT_RANGE, Tank, deep_water_wavelength
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -215,8 +216,9 @@ def _values(key: str, v: Any, lo: float, hi: float) -> list[float]:
     return out
 
 
-H_RANGE = (0.0, 30.0)  #: wave height, m
-F_RANGE = (0.0, 5.0)  #: wave frequency, Hz
+#: The sea-state classes' ranges (models.waves), as (open lower end, upper end) for _num.
+H_RANGE = (HEIGHT_RANGE[0] * (1 - 1e-12), HEIGHT_RANGE[1])  #: wave height, m
+F_RANGE = (FREQUENCY_RANGE[0] * (1 - 1e-12), FREQUENCY_RANGE[1])  #: wave frequency, Hz
 HEADING_RANGE = (-360.0, 360.0)  #: deg
 
 
@@ -357,7 +359,13 @@ def load_study(path: str | Path) -> Study:
     if not p.is_file():
         raise InputError("study", "an existing TOML file", str(path))
     try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+        doc = tomllib.loads(p.read_bytes().decode("utf-8-sig"))
+    except UnicodeDecodeError as exc:
+        raise InputError("study", f"UTF-8 text (bad byte at {exc.start})", str(p)) from None
+    except OSError as exc:
+        raise InputError("study", "a readable file", f"{p}: {exc.strerror}") from None
+    except RecursionError:
+        raise InputError("study", "TOML nested less deeply", str(p)) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError("study", f"valid TOML ({exc})", str(p)) from None
     return parse_study(doc, str(p))
