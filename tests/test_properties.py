@@ -15,7 +15,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from wave_actuator_ocp.cli import main
@@ -40,16 +40,32 @@ def _stub(*_a, **_k):
 
 
 #: Numbers as a user types them: ordinary, huge, tiny, negative, non-finite, not numbers.
+HOSTILE = st.sampled_from(["1e308", "-1e308", "1e-309", "1e-308", "0", "-0", "nan", "inf",
+                           "-inf", "", " ", "0x10", "1,5", "1_000", "+1", ".5", "5.", "abc",
+                           "1e", "--1", "-0.5,1", "0.5,,1", "1e3", "True", "-1", "1e400"])
 NUMBER_TEXT = st.one_of(
+    HOSTILE, HOSTILE,
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
     st.floats(min_value=-50, max_value=50).map(lambda x: f"{x:g}"),
     st.integers(-10**6, 10**6).map(str),
-    st.sampled_from(["1e308", "-1e308", "1e-309", "1e-308", "0", "-0", "nan", "inf", "-inf",
-                     "", " ", "0x10", "1,5", "1_000", "+1", ".5", "5.", "abc", "1e", "--1",
-                     "-0.5,1", "0.5,,1", "1e3", "True"]),
     st.text(alphabet="0123456789.-+eE, ", max_size=8),
 )
+
+
+def typed(lo: float, hi: float) -> st.SearchStrategy[str]:
+    """Mostly a plausible value in [lo, hi] (so the other fields get tested too), else any
+    text from :data:`NUMBER_TEXT`."""
+    ok = st.floats(lo, hi).map(lambda x: f"{x:.6g}")
+    return st.one_of(ok, ok, ok, NUMBER_TEXT)
+
+
+H, F, U = typed(0.1, 2.0), typed(0.15, 0.6), typed(0.0, 3.0)
 LIST_TEXT = st.one_of(NUMBER_TEXT, st.lists(NUMBER_TEXT, min_size=1, max_size=4).map(",".join))
+
+
+def typed_list(lo: float, hi: float) -> st.SearchStrategy[str]:
+    """A comma-separated list, mostly of plausible values."""
+    return st.one_of(st.lists(typed(lo, hi), min_size=1, max_size=3).map(",".join), LIST_TEXT)
 
 
 def _tree(root: Path) -> dict[str, tuple[int, float]]:
@@ -103,7 +119,11 @@ def stubs(monkeypatch):
 
 # ------------------------------------------------------------------------------ CLI numbers
 @FEW
-@given(h=NUMBER_TEXT, f=NUMBER_TEXT, heading=NUMBER_TEXT, speed=NUMBER_TEXT, dur=NUMBER_TEXT)
+@given(h=H, f=F, heading=typed(90, 180), speed=U, dur=typed(0.1, 10))
+@example(h="1", f="1e308", heading="180", speed="1", dur="1")  # the issue's commands
+@example(h="1e-309", f="1e-308", heading="180", speed="1", dur="1")
+@example(h="0.5", f="0.3", heading="180", speed="1e308", dur="1")
+@example(h="0.5", f="0.3", heading="180", speed="-1", dur="1e308")
 def test_simulate_numbers(h, f, heading, speed, dur, stubs, monkeypatch, capsys):
     _run_cli(lambda out: ["simulate", "--height", h, "--frequency", f, "--heading", heading,
                           "--speed", speed, "--duration", dur, "--out", out],
@@ -111,9 +131,14 @@ def test_simulate_numbers(h, f, heading, speed, dur, stubs, monkeypatch, capsys)
 
 
 @FEW
-@given(h=NUMBER_TEXT, f=NUMBER_TEXT, speed=NUMBER_TEXT, n=NUMBER_TEXT, deg=NUMBER_TEXT,
-       it=NUMBER_TEXT, obj=st.sampled_from(["speed", "thrust", "power", "x"]),
+@given(h=H, f=F, speed=U, n=typed(4, 200).map(lambda t: t.split(".")[0]),
+       deg=typed(1, 5).map(lambda t: t.split(".")[0]), it=typed(1, 500), obj=st.sampled_from(["speed", "thrust", "power", "x"]),
        model=st.sampled_from(["consistent", "paper", ""]))
+@example(h="1", f="1e308", speed="1", n="10", deg="3", it="5", obj="thrust", model="consistent")
+@example(h="1e-309", f="1e-308", speed="1", n="10", deg="3", it="5", obj="power",
+         model="consistent")
+@example(h="0.5", f="0.3", speed="1e308", n="10", deg="3", it="5", obj="thrust",
+         model="consistent")
 def test_optimize_numbers(h, f, speed, n, deg, it, obj, model, stubs, monkeypatch, capsys):
     _run_cli(lambda out: ["optimize", "--height", h, "--frequency", f, "--speed", speed,
                           "--intervals", n, "--degree", deg, "--max-iter", it, "--objective",
@@ -121,15 +146,16 @@ def test_optimize_numbers(h, f, speed, n, deg, it, obj, model, stubs, monkeypatc
 
 
 @FEW
-@given(start=NUMBER_TEXT, case=st.sampled_from(["1", "2", "3", "4", "0", "x", "2.0"]))
+@given(start=U, case=st.sampled_from(["1", "2", "3", "4", "0", "x", "2.0"]))
 def test_optimize_start_and_case(start, case, stubs, monkeypatch, capsys):
     _run_cli(lambda out: ["optimize", "--case", case, "--initial-speed", start, "--out", out],
              monkeypatch, capsys)
 
 
 @FEW
-@given(hs=LIST_TEXT, fs=LIST_TEXT, heading=NUMBER_TEXT, workers=NUMBER_TEXT,
-       timeout=NUMBER_TEXT, n=NUMBER_TEXT)
+@given(hs=typed_list(0.1, 2.0), fs=typed_list(0.15, 0.6), heading=typed(90, 180),
+       workers=typed(1, 4).map(lambda t: t.split(".")[0]), timeout=typed(0, 100),
+       n=typed(4, 100).map(lambda t: t.split(".")[0]))
 def test_sweep_numbers(hs, fs, heading, workers, timeout, n, stubs, monkeypatch, capsys):
     _run_cli(lambda out: ["sweep", "--heights", hs, "--frequencies", fs, "--heading", heading,
                           "--workers", workers, "--timeout", timeout, "--intervals", n,
@@ -137,7 +163,7 @@ def test_sweep_numbers(hs, fs, heading, workers, timeout, n, stubs, monkeypatch,
 
 
 @FEW
-@given(tol=NUMBER_TEXT)
+@given(tol=typed(1e-6, 0.5))
 def test_verify_tolerance(tol, stubs, monkeypatch, capsys, tmp_path):
     d = tmp_path / "pair"
     if not d.exists():
@@ -146,6 +172,8 @@ def test_verify_tolerance(tol, stubs, monkeypatch, capsys, tmp_path):
         rc = main(["verify", str(d), "--tolerance", tol])
     except Passed:
         rc = None
+    except SystemExit as exc:  # argparse
+        rc = exc.code
     assert rc in (None, 2)
     assert "Traceback" not in capsys.readouterr().err
 
@@ -183,6 +211,10 @@ PATHS = st.sampled_from([
 
 @FEW
 @given(path=PATHS, value=JSON_VALUES)
+@example(path=("hull", "extra_key"), value=1.0)  # the issue's schedule.json defects
+@example(path=("hull", "mass"), value=-4000.0)
+@example(path=("water", "density"), value=0)
+@example(path=("water", "density"), value="1025")
 def test_schedule_json_fields(path, value):
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
@@ -292,8 +324,14 @@ NUMBERS = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
                     st.none(), st.booleans())
 
 
+def typed_num(lo: float, hi: float):
+    """Mostly a plausible number in [lo, hi], else anything from :data:`NUMBERS`."""
+    return st.one_of(st.floats(lo, hi), st.floats(lo, hi), NUMBERS)
+
+
 @FEW
-@given(h=NUMBERS, f=NUMBERS, heading=NUMBERS, u=NUMBERS)
+@given(h=typed_num(0.1, 2), f=typed_num(0.1, 1), heading=typed_num(0, 180),
+       u=typed_num(0, 5))
 def test_sea_state_constructor(h, f, heading, u):
     try:
         sea = SeaState(h, f, heading)
@@ -319,7 +357,8 @@ def test_parameter_constructors(cls, data):
 
 
 @FEW
-@given(intervals=NUMBERS, degree=NUMBERS, speed=NUMBERS,
+@given(intervals=st.one_of(st.integers(4, 200), NUMBERS),
+       degree=st.one_of(st.integers(1, 5), NUMBERS), speed=typed_num(0, 5),
        objective=st.sampled_from(["speed", "thrust", "power", "x", 3]))
 def test_ocp_config_constructor(intervals, degree, speed, objective):
     from wave_actuator_ocp.ocp.config import OcpConfig

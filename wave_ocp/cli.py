@@ -23,7 +23,8 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         # "-0.5" and "-0.5,1" are values (then rejected by range, with the field named), not
         # unknown options
-        self._negative_number_matcher = re.compile(r"^-\.?\d[\d.,eE+-]*$")
+        self._negative_number_matcher = re.compile(
+            r"^-(\.?\d[\d.,eE+-]*|inf|infinity|nan)$", re.IGNORECASE)
 
     def error(self, message: str) -> None:  # noqa: D401
         print(f"wave-ocp: error: {message}", file=sys.stderr)
