@@ -66,6 +66,16 @@ def require_range(field: str, value: object, lo: float, hi: float, lo_open: bool
     return x
 
 
+def require_number(field: str, value: object, lo: float, hi: float, lo_open: bool = False,
+                   unit: str = "") -> float:
+    """As :func:`require_range`, but only for an int or float (a JSON/TOML/API value: the
+    text "1025" or a boolean is not a number here)."""
+    import numbers
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InputError(field, "a number", value)
+    return require_range(field, value, lo, hi, lo_open, unit)
+
+
 def require_int(field: str, value: object, lo: int, hi: int) -> int:
     """Return ``value`` as an int (an integral number or its text), raising unless in
     [lo, hi]."""

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, replace
 
-from .errors import InputError, require_range
+from .errors import InputError, require_number, require_range
 from .waves import (BREAKING_STEEPNESS, FREQUENCY_RANGE, HEADING_RANGE,  # noqa: F401 (re-exported)
                     HEIGHT_RANGE, SPEED_RANGE, RegularWave, check_speed, deep_water_wavelength)
 
@@ -28,7 +28,7 @@ def _check(obj, where: str, ranges: dict) -> None:
     """Validate the fields of a parameter dataclass: finite, inside its range (SI units)."""
     for name, (lo, hi, lo_open, unit) in ranges.items():
         value = getattr(obj, name)
-        require_range(f"{where}.{name}", value, lo, hi, lo_open, unit)
+        require_number(f"{where}.{name}", value, lo, hi, lo_open, unit)
         object.__setattr__(obj, name, float(value))
 
 
@@ -99,7 +99,7 @@ class Tank:
                               "stiffness": (0.0, 1e9, False, "N/m"),
                               "discharge_coefficient": (1e-3, 1.0, False, "-")})
         if self.inlet_area is not None:
-            require_range("tank.inlet_area", self.inlet_area, 0.0, 100.0, True, "m^2")
+            require_number("tank.inlet_area", self.inlet_area, 0.0, 100.0, True, "m^2")
 
     @property
     def plate_area(self) -> float:

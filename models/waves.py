@@ -25,7 +25,7 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
-from .errors import InputError, require_finite, require_range
+from .errors import InputError, require_finite, require_number, require_range
 
 #: Breaking limit of deep-water regular waves, H / lambda (section 2.2).
 BREAKING_STEEPNESS = 0.1412
@@ -149,7 +149,7 @@ class RegularWave(Sea):
                                       ("frequency", "frequency_hz", FREQUENCY_RANGE, "Hz"),
                                       ("heading", "heading_deg", HEADING_RANGE, "deg"),
                                       ("gravity", "gravity", GRAVITY_RANGE, "m/s^2")):
-            x = require_range(name, getattr(self, attr), *rng, unit=unit)
+            x = require_number(name, getattr(self, attr), *rng, unit=unit)
             object.__setattr__(self, attr, x)
         object.__setattr__(self, "phase_rad", require_finite("phase", self.phase_rad))
         steep = self.steepness

@@ -68,14 +68,20 @@ class Reach:
         return {**asdict(self), "status": self.status}
 
 
-def _net_fn(boat: Boat, sea: SeaState, schedule: PhaseSchedule):
+#: Periodicity tolerance of the scan's periodic states (the sign of T - R away from a root;
+#: any sign change found with it is confirmed at the simulator's full tolerance).
+SCAN_TOL = 1e-4
+
+
+def _net_fn(boat: Boat, sea: SeaState, schedule: PhaseSchedule, tol: float | None = None):
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state
     cache: dict[float, float] = {}
+    kw = {} if tol is None else {"tol": tol}
 
     def net(u: float) -> float:
         """sgn(T) sqrt|T| - sqrt(R): the sign of T - R, nearly linear in U."""
         if u not in cache:
-            st = periodic_steady_state(boat, sea, u, schedule, samples=0)
+            st = periodic_steady_state(boat, sea, u, schedule, samples=0, **kw)
             t, r = st.means["thrust"], max(float(resistance(boat, u)), 0.0)
             cache[u] = math.copysign(math.sqrt(abs(t)), t) - math.sqrt(r)
         return cache[u]
@@ -91,10 +97,14 @@ def _root(net, a: float, b: float) -> float:
     return float(brentq(net, a, b, xtol=ROOT_XTOL, rtol=1e-10))
 
 
-def surge_end(net, start: float, toward: float, points: int = SCAN_POINTS) -> float:
-    """Where the averaged surge from ``start`` (m/s) ends: scan ``net`` (sign of T - R) in the
+def surge_end(net, start: float, toward: float, points: int = SCAN_POINTS,
+              coarse=None) -> float:
+    """Where the averaged surge from ``start`` (m/s) ends: scan the sign of T - R in the
     direction the boat moves, on ``points`` speeds up to ``toward`` (m/s) if that lies in that
-    direction (else up to twice the start, or down to rest), and refine the first sign change."""
+    direction (else up to twice the start, or down to rest), and refine the first sign change
+    with Brent's method on ``net``. ``coarse`` (default ``net``) is a cheaper estimate used
+    for the scan; a sign change it shows is confirmed with ``net`` before it counts."""
+    coarse = coarse or net
     s0 = net(start)
     if s0 == 0.0:
         return start
@@ -103,12 +113,16 @@ def surge_end(net, start: float, toward: float, points: int = SCAN_POINTS) -> fl
         end = toward if toward > start else 2.0 * max(start, 0.5)
     else:
         end = toward if toward < start else 0.0
-    grid = np.linspace(start, end, points + 1)[1:]
+
+    def stops(v: float) -> bool:
+        return v <= 0.0 if up else v >= 0.0
     prev = start
-    for u in grid:
+    for u in np.linspace(start, end, points + 1)[1:]:
         u = float(u)
-        if (net(u) <= 0.0) if up else (net(u) >= 0.0):
-            return _root(net, min(prev, u), max(prev, u))
+        if stops(coarse(u)) and stops(net(u)):
+            if not stops(net(prev)):
+                return _root(net, min(prev, u), max(prev, u))
+            return prev  # pragma: no cover - the coarse scan missed an earlier change
         prev = u
     return 0.0 if end == 0.0 else float(end)
 
@@ -118,6 +132,7 @@ def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_sp
     """Judge the periodic equilibrium ``periodic_speed`` (m/s) of ``schedule``: stable, and
     reached by the averaged surge from ``start_speed`` (m/s, 0 = rest)? See the module text."""
     net, cache = _net_fn(boat, sea, schedule)
+    coarse, coarse_cache = _net_fn(boat, sea, schedule, SCAN_TOL)
     u_star, u0 = float(periodic_speed), max(float(start_speed), 0.0)
     if not u_star > 0.0:  # no positive equilibrium: reached only by a boat at rest
         return Reach(u_star, u0, 0.0, True, u0 == 0.0, 0)
@@ -128,11 +143,12 @@ def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_sp
         reached = u_star if stable else start
     else:
         past = u_star + h if start < u_star else u_star - h
-        reached = surge_end(net, start, past, points)
+        reached = surge_end(net, start, past, points, coarse)
         if reached < MIN_SPEED * 1.0001:
             reached = 0.0
     ok = stable and abs(reached - u_star) <= REACH_RTOL * u_star
-    return Reach(u_star, u0, float(reached), bool(stable), bool(ok), len(cache))
+    return Reach(u_star, u0, float(reached), bool(stable), bool(ok),
+                 len(cache) + len(coarse_cache))
 
 
 def judge_result(result, start_speed: float = 0.0) -> Reach | None:

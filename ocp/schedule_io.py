@@ -102,7 +102,11 @@ def _key(d: dict, key: str, where: str):
 
 
 def _num(d: dict, key: str, where: str) -> float:
-    return require_finite(f"{where}{key}", _key(d, key, where))
+    """A JSON number (not text, not a boolean), finite."""
+    v = _key(d, key, where)
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise InputError(f"{where}{key}", "a number", v)
+    return require_finite(f"{where}{key}", v)
 
 
 def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -149,15 +153,16 @@ def _boat(data: dict) -> Boat:
     hull = from_mapping(Hull, data["hull"], "hull") if "hull" in data else base.hull
 
     def opt(key: str, default: float) -> float:
-        return require_finite(f"parameters.{key}", prm.get(key, default))
+        return _num({key: prm.get(key, default)}, key, "parameters.")
     res = from_mapping(Resistance, {
         "form_factor": vals["form_factor"],
         "residuary_coefficient": vals["residuary_coefficient"],
         "surge_added_mass_fraction": opt("surge_added_mass_fraction",
                                          base.resistance.surge_added_mass_fraction),
         "min_reynolds": opt("min_reynolds", base.resistance.min_reynolds)}, "parameters")
-    beam = require_range("parameters.plate_beam_m", prm.get("plate_beam_m", base.tank.beam),
-                         0.0, 100.0, True, "m")
+    beam = require_range("parameters.plate_beam_m",
+                         _num({"plate_beam_m": prm.get("plate_beam_m", base.tank.beam)},
+                              "plate_beam_m", "parameters."), 0.0, 100.0, True, "m")
     r = vals["nozzle_radius_m"]
     tied = prm.get("inlet_tied_to_nozzle")
     if tied is not None and not isinstance(tied, bool):
@@ -244,7 +249,8 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
     sea = SeaState(*(_num(ss, k, "sea_state.") for k in SEA_KEYS))
     boat = _boat(data)
     speed = _num(data, "cruise_speed_m_s", "")
-    enc = require_finite("encounter_speed_m_s", data.get("encounter_speed_m_s", speed))
+    enc = _num({"encounter_speed_m_s": data.get("encounter_speed_m_s", speed)},
+               "encounter_speed_m_s", "")
     period = _num(data, "period_s", "")
     expected = sea.encounter_period(enc)
     if not abs(period - expected) <= PERIOD_RTOL * expected:
