@@ -16,34 +16,54 @@ CONSISTENT_COLUMNS = ("time_s", "phase_deg", "z", "z_dot", "zt", "u_out", "u_in"
 PAPER_COLUMNS = ("time_s", "phase_deg", "z", "z_dot", "gate", "Fw", "F_net", "F_r", "V_drag")
 
 
+#: Units of the trajectory's states and controls (outputs: models.dynamics.OUTPUT_UNITS).
+STATE_UNITS = {"z": "m", "z_dot": "m/s", "zt": "m", "u_out": "-", "u_in": "-", "gate": "-"}
+
+
+def column_header(name: str) -> str:
+    """``zt`` -> ``zt_m``: a solution.csv column with its unit in the name."""
+    from wave_actuator_ocp.models.dynamics import OUTPUT_UNITS
+    if name in ("time_s", "phase_deg"):
+        return name
+    if name in ("u_out", "u_in", "gate"):
+        return {"u_out": "outlet_open", "u_in": "inlet_open", "gate": "outlet_open"}[name]
+    unit = STATE_UNITS.get(name) or OUTPUT_UNITS.get(name, "")
+    suffix = unit.replace("^", "").replace("/", "_").replace(" ", "_")
+    return f"{name}_{suffix}" if suffix else name
+
+
 def write_solution_csv(path: Path, traj: dict, columns: tuple[str, ...]) -> None:
-    """One row per collocation point over the period."""
+    """One row per collocation point over the period; headers carry units (``zt_m``)."""
     with path.open("w", newline="") as fh:
         w = csv.writer(fh, lineterminator="\n")
-        w.writerow(columns)
+        w.writerow([column_header(c) for c in columns])
         for i in range(len(traj["time_s"])):
             w.writerow([f"{float(traj[c][i]):.10g}" for c in columns])
 
 
 def plot_solution(path: Path, result) -> None:
     """Valves, z_t, p and thrust over the period (consistent), against the paper rule."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     tr, base = result.trajectory, result.baseline_trajectory
     ph = np.linspace(0.0, 360.0, 1441)
     uo, ui = result.schedule.sample(np.radians(ph))
     if result.variant == "consistent":
-        fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
-        ax[0].step(ph, uo, where="post", label="outlet (optimum)", color="C0")
-        ax[0].step(ph, ui + 0.02, where="post", label="inlet (optimum)", color="C1")
-        ax[0].step(ph, (ph < 180.0).astype(float) - 0.02, where="post", ls="--", color="C0",
-                   alpha=0.5, label="outlet (paper rule)")
-        ax[0].step(ph, (ph >= 180.0).astype(float) + 0.04, where="post", ls="--", color="C1",
-                   alpha=0.5, label="inlet (paper rule)")
-        ax[0].set_ylabel("opening")
-        ax[0].legend(fontsize=7, ncol=2)
+        fig = Figure(figsize=(8, 9))
+        ax = fig.subplots(4, 1, sharex=True)
+        # openings are 0 or 1: the curves are drawn at their values, told apart by colour,
+        # width and dash (no offsets)
+        ax[0].step(ph, uo, where="post", label="outlet (optimum)", color="C0", lw=3,
+                   alpha=0.6)
+        ax[0].step(ph, ui, where="post", label="inlet (optimum)", color="C1", lw=1.5)
+        ax[0].step(ph, (ph < 180.0).astype(float), where="post", ls="--", color="C2",
+                   label="outlet (paper rule)")
+        ax[0].step(ph, (ph >= 180.0).astype(float), where="post", ls=":", color="C3",
+                   label="inlet (paper rule)")
+        ax[0].set_ylabel("opening (0 shut, 1 open)")
+        ax[0].set_ylim(-0.1, 1.45)
+        ax[0].set_yticks([0.0, 1.0])
+        ax[0].legend(fontsize=7, ncol=4, loc="upper center")
         for a, key, scale, unit in ((ax[1], "zt", 1.0, "z_t (m)"),
                                     (ax[2], "p", 1e-3, "p (kPa)"),
                                     (ax[3], "thrust", 1.0, "thrust (N)")):
@@ -58,11 +78,15 @@ def plot_solution(path: Path, result) -> None:
                         f"{result.baseline_speed:.4f} m/s), c_t = {result.c_t:.1f} N/m, "
                         f"r = {result.nozzle_radius:.3f} m", fontsize=9)
     else:
-        fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-        ax[0].step(ph, uo, where="post", label="outlet (optimum)")
-        ax[0].step(ph, (ph < 180.0).astype(float) - 0.02, where="post", ls="--",
+        fig = Figure(figsize=(8, 7))
+        ax = fig.subplots(3, 1, sharex=True)
+        ax[0].step(ph, uo, where="post", label="outlet (optimum)", lw=3, alpha=0.6)
+        ax[0].step(ph, (ph < 180.0).astype(float), where="post", ls="--",
                    label="outlet (paper rule)")
-        ax[0].legend(fontsize=7)
+        ax[0].set_ylabel("opening (0 shut, 1 open)")
+        ax[0].set_ylim(-0.1, 1.45)
+        ax[0].set_yticks([0.0, 1.0])
+        ax[0].legend(fontsize=7, ncol=2, loc="upper center")
         ax[1].plot(tr["phase_deg"], tr["F_net"], label="F_w - c_t H_t")
         ax[1].plot(tr["phase_deg"], tr["F_r"], label="F_r")
         ax[1].set_ylabel("force (N)")
@@ -74,7 +98,6 @@ def plot_solution(path: Path, result) -> None:
     ax[-1].set_xlabel("wave phase (deg)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def write_result_files(result, out_dir: Path, plot: bool = True) -> list[Path]:

@@ -282,6 +282,10 @@ def _solution_csv(path: Path) -> dict | None:
     import csv
     with path.open() as fh:
         rows = list(csv.DictReader(fh))
-    if not rows or "thrust" not in rows[0]:
+    want = {"phase_deg": "phase_deg", "thrust": "thrust_N", "zt": "zt_m"}
+    if not rows or any(v not in rows[0] for v in want.values()):
         return None
-    return {k: np.array([float(r[k]) for r in rows]) for k in ("phase_deg", "thrust", "zt")}
+    try:
+        return {k: np.array([float(r[v]) for r in rows]) for k, v in want.items()}
+    except (TypeError, ValueError):
+        return None

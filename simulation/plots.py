@@ -4,10 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure
 
 from .result import SimulationResult  # noqa: E402
 
@@ -16,7 +13,8 @@ def plot_timeseries(res: SimulationResult, path: Path, title: str = "") -> None:
     """Write a five-panel PNG of ``res`` to ``path``."""
     o, t = res.outputs, res.t
     paper = res.variant == "paper"
-    fig, ax = plt.subplots(5, 1, figsize=(10, 11), sharex=True)
+    fig = Figure(figsize=(10, 11))
+    ax = fig.subplots(5, 1, sharex=True)
     ax[0].plot(t, o["zeta"], color="tab:orange", label="wave ζ")
     ax[0].plot(t, o["z"], color="tab:blue", label="hull z")
     ax[0].set_ylabel("elevation (m)")
@@ -36,4 +34,3 @@ def plot_timeseries(res: SimulationResult, path: Path, title: str = "") -> None:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -64,7 +64,7 @@ def _reading_section(best: Reproduction) -> list[str]:
 
 
 def _table7_section(best: Reproduction) -> list[str]:
-    rows = [[str(r["case"]), _f(r["cruise_speed_paper"], 3), _f(r["cruise_speed_model"], 3),
+    rows = [[str(r["case"]), _f(r["cruise_speed_paper_m_s"], 3), _f(r["cruise_speed_model_m_s"], 3),
              _f(r["cruise_speed_error_pct"]), _f(r["eta_paper_pct"]), _f(r["eta_model_pct"]),
              _f(r["eta_error_pts"])] for r in data.table7_rows(best)]
     return ["## 2. Table 7 (cruise speed and efficiency)", "",

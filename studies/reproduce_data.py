@@ -14,8 +14,8 @@ from wave_actuator_ocp.models.paper_cases import PAPER_CASES, PaperCase
 from wave_actuator_ocp.simulation.paper import alternatives
 from wave_actuator_ocp.simulation.paper_calibration import CaseRun, Reproduction, reproduce
 
-TABLE7_COLUMNS = ("case", "cruise_speed_paper", "cruise_speed_model", "cruise_speed_error_pct",
-                  "eta_paper_pct", "eta_model_pct", "eta_error_pts")
+TABLE7_COLUMNS = ("case", "cruise_speed_paper_m_s", "cruise_speed_model_m_s",
+                  "cruise_speed_error_pct", "eta_paper_pct", "eta_model_pct", "eta_error_pts")
 CYCLE_COLUMNS = ("cycle", "t_start_s", "P_W", "Pc_W", "mean_V_drag_m_s", "P_paper_W",
                  "Pc_paper_W", "mean_V_drag_paper_m_s")
 P_CASES = (2, 3, 4)  #: the cases whose per-cycle P the best reading reproduces
@@ -25,8 +25,8 @@ def table7_rows(rep: Reproduction) -> list[dict]:
     """One row per case in :data:`TABLE7_COLUMNS` order."""
     rows = []
     for n, r in rep.runs.items():
-        rows.append({"case": n, "cruise_speed_paper": r.case.cruise_speed_m_s,
-                     "cruise_speed_model": r.cruise_speed,
+        rows.append({"case": n, "cruise_speed_paper_m_s": r.case.cruise_speed_m_s,
+                     "cruise_speed_model_m_s": r.cruise_speed,
                      "cruise_speed_error_pct": r.cruise_error_pct,
                      "eta_paper_pct": r.case.efficiency_pct, "eta_model_pct": 100 * r.result.eta,
                      "eta_error_pts": r.eta_error_pts})
@@ -173,5 +173,5 @@ def published_consistency() -> dict[int, dict[str, float]]:
 
 def case_label(case: PaperCase) -> str:
     """"Case N (f Hz, b_t/c_t, U0)" for captions."""
-    return (f"Case {case.number} (f = {case.frequency_hz} Hz, b_t = {case.tank_damping:g}, "
-            f"c_t = {case.tank_stiffness:g}, U0 = {case.initial_speed:.3f} m/s)")
+    return (f"Case {case.number} (f = {case.frequency_hz} Hz, b_t = {case.tank_damping:g} N s/m, "
+            f"c_t = {case.tank_stiffness:g} N/m, U0 = {case.initial_speed:.3f} m/s)")

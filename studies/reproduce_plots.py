@@ -3,10 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure
 import numpy as np  # noqa: E402
 
 from wave_actuator_ocp.simulation.paper_calibration import CaseRun  # noqa: E402
@@ -22,7 +19,8 @@ def plot_cycles(run: CaseRun, path: Path) -> None:
     """Three panels (P, P_c, Mean V_drag) per cycle, model against the paper."""
     rows = cycle_rows(run)
     cyc = np.array([r["cycle"] for r in rows])
-    fig, axes = plt.subplots(3, 1, figsize=(7.0, 8.0), sharex=True)
+    fig = Figure(figsize=(7.0, 8.0))
+    axes = fig.subplots(3, 1, sharex=True)
     for ax, (mk, pk, title, s) in zip(axes, _PANELS):
         ax.plot(cyc, [r[pk] * s for r in rows], "s--", color="tab:orange", label="paper")
         ax.plot(cyc, [r[mk] * s for r in rows], "o-", color="tab:blue", label="model")
@@ -35,28 +33,29 @@ def plot_cycles(run: CaseRun, path: Path) -> None:
                  fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def plot_timeseries(run: CaseRun, path: Path) -> None:
     """Wave and hull heave, F_w and F_r, z_t over time (cf. the paper's Figs. 11-14)."""
     r = run.result
     t, o = r.t, r.outputs
-    fig, axes = plt.subplots(3, 1, figsize=(8.0, 7.0), sharex=True)
-    axes[0].plot(t, o["zeta"], color="tab:orange", label="wave zeta")
-    axes[0].plot(t, o["z"], color="tab:blue", label="hull z")
-    axes[0].set_ylabel("m")
-    axes[0].legend(loc="upper right")
-    axes[1].plot(t, o["Fw"] * 1e-3, label="F_w")
-    axes[1].plot(t, o["F_r"] * 1e-3, label="F_r")
-    axes[1].set_ylabel("kN")
-    axes[1].legend(loc="upper right")
-    axes[2].plot(t, o["zt"], color="tab:green")
-    axes[2].set_ylabel("z_t, m")
-    axes[2].set_xlabel("t, s")
+    fig = Figure(figsize=(8.0, 7.0))
+    axes = fig.subplots(3, 1, sharex=True)
+    axes[0].plot(t, o["zeta"], color="tab:orange", label="wave elevation zeta")
+    axes[0].plot(t, o["z"], color="tab:blue", label="hull heave z")
+    axes[0].set_ylabel("elevation (m)")
+    axes[1].plot(t, o["Fw"] * 1e-3, label="plate force F_w")
+    axes[1].plot(t, o["F_r"] * 1e-3, label="jet force F_r (Eq. 22)")
+    axes[1].set_ylabel("force (kN)")
+    axes[2].plot(t, o["zt"], color="tab:green", label="plate position z_t")
+    axes[2].set_ylabel("plate position z_t (m)")
+    axes[2].set_xlabel("time t (s)")
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.suptitle(case_label(run.case), fontsize=9)
+        # legends above the axes, never over the curves
+        ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize=7,
+                  frameon=False, borderaxespad=0.1)
+    fig.suptitle(f"paper variant (best reading, C calibrated on Case 2): "
+                 f"{case_label(run.case)}", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
