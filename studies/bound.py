@@ -212,8 +212,12 @@ def speed_bound(boat: Boat, sea: Sea, st: BoundSettings, n: int = N_CELLS,
                 k: int = N_SPEEDS) -> BoundResult:
     """Upper bound of the cruise speed (m/s): the last U with T̄_ub(U) >= R(U).
 
-    Also the end of the first interval of such U from the lower speed bound
-    (``branch_speed_m_s``): no speed above it can be reached by accelerating from rest.
+    Also the bound on the speed reached from rest (``branch_speed_m_s``), by the rule that
+    defines a cruise speed (:mod:`ocp.reach`): the period-averaged surge from rest ends at the
+    first U where T(U) <= R(U); since T <= T̄_ub, it ends at or below the end of the first
+    interval of U with T̄_ub(U) >= R(U) from the lower speed bound (rest). 0 if that interval is
+    empty at rest (the boat cannot move); NaN if the lower speed bound, above rest, is already
+    out of reach.
     """
     lo, hi = st.speed_bounds
     grid = np.linspace(lo, hi, k)
@@ -247,7 +251,7 @@ def speed_bound(boat: Boat, sea: Sea, st: BoundSettings, n: int = N_CELLS,
         u_g, t_g, s_g = refine(grid[last], grid[last + 1], True)
     bad = np.nonzero(~ok)[0]
     if not ok[0]:
-        u_b = math.nan  # the lower speed bound itself is out of reach
+        u_b = 0.0 if lo == 0.0 else math.nan  # at rest: stays there; above: out of reach
     elif not bad.size:
         u_b = float(grid[-1])
     elif int(bad[0]) == last + 1:
