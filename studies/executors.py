@@ -38,6 +38,14 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def check_dask_address(address: str) -> str:
+    """``local`` or something that looks like a scheduler address (InputError otherwise)."""
+    if address != "local" and "://" not in address and ":" not in address:
+        raise InputError("dask", "'local' or a scheduler address such as tcp://host:8786",
+                         address)
+    return address
+
+
 def _dask_client(address: str, workers: int, processes: bool, timeout: float):
     try:
         from distributed import Client, LocalCluster
@@ -48,9 +56,7 @@ def _dask_client(address: str, workers: int, processes: bool, timeout: float):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes,
                                dashboard_address=None, silence_logs=40)
         return Client(cluster), cluster
-    if "://" not in address and ":" not in address:
-        raise InputError("dask", "'local' or a scheduler address such as tcp://host:8786",
-                         address)
+    check_dask_address(address)
     try:
         return Client(address, timeout=f"{timeout}s"), None
     except (OSError, TimeoutError) as exc:

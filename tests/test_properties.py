@@ -366,3 +366,18 @@ def test_ocp_config_constructor(intervals, degree, speed, objective):
         OcpConfig(intervals=intervals, degree=degree, speed=speed, objective=objective)
     except InputError as exc:
         assert exc.field and exc.allowed
+
+
+@FEW
+@given(amps=st.lists(typed_num(0.0, 1.0), min_size=0, max_size=3),
+       freqs=st.lists(typed_num(0.1, 1.0), min_size=0, max_size=3),
+       phases=st.lists(typed_num(0.0, 6.3), min_size=0, max_size=3),
+       heading=typed_num(0.0, 180.0))
+def test_irregular_wave_constructor(amps, freqs, phases, heading):
+    from wave_actuator_ocp.models.waves import IrregularWave
+    try:
+        sea = IrregularWave(amps, freqs, phases, heading)
+    except InputError as exc:
+        assert exc.field and exc.allowed
+    else:
+        assert all(math.isfinite(a) for a in sea.amplitudes_m)

@@ -90,6 +90,9 @@ def run(args: argparse.Namespace) -> int:
     study = build_study(args)
     workers = _int("workers", args.workers, 1, 512)
     timeout = require_range("timeout", args.timeout, 0.0, 1e7, unit="s")
+    if args.dask is not None:
+        from wave_actuator_ocp.studies.executors import check_dask_address
+        check_dask_address(args.dask)
     from wave_actuator_ocp.result_dir import prepare_out
     prepare_out(args.out)
     summary = run_sweep(study, args.out, workers=workers, dask=args.dask,

@@ -101,6 +101,10 @@ def staged_run(out: str | Path, command: str) -> Iterator[Path]:
     """Yield a staging directory inside ``out``; on normal exit its files replace the previous
     run's (see the module text); on an exception they are discarded and ``out`` is unchanged."""
     d = prepare_out(out)
+    if (d / "study.json").is_file() or any((q / "row.json").is_file() for q in d.iterdir()
+                                           if q.is_dir()):
+        raise InputError("out", f"a directory that is not a sweep's (it holds a study; "
+                         f"`wave-ocp {command}` writes elsewhere)", str(d))
     _clean_staging(d)
     run_id = uuid.uuid4().hex[:12]
     tmp = d / f".tmp-{run_id}"
