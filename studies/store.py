@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import sys
 import uuid
 from pathlib import Path
 from typing import Any
@@ -60,7 +61,9 @@ class ResultStore:
         """Create or resume the directory; returns the finished rows by key."""
         self.dir.mkdir(parents=True, exist_ok=True)
         meta_path = self.dir / "study.json"
+        from .fingerprint import code_fingerprint
         meta = {"name": self.study.name, "fingerprint": self.study.fingerprint(),
+                "code_fingerprint": code_fingerprint(),
                 "settings": self.study.settings(),
                 "sea_states": [p.key for p in self.study.sea_points]}
         if meta_path.exists():
@@ -68,7 +71,15 @@ class ResultStore:
                 old = json.loads(meta_path.read_text())
             except (OSError, ValueError):
                 old = None
-            self._same_study(old if isinstance(old, dict) else {}, meta)
+            old = old if isinstance(old, dict) else {}
+            self._same_study(old, meta)
+            if old.get("code_fingerprint") not in (None, meta["code_fingerprint"]) \
+                    and any(p.is_dir() and not p.name.startswith(".") for p in self.dir.iterdir()):
+                print(f"warning: {self.dir} holds results of other code (fingerprint "
+                      f"{old['code_fingerprint']}, now {meta['code_fingerprint']}); they are "
+                      "kept and resumed - use a new directory to recompute them",
+                      file=sys.stderr)
+                meta["code_fingerprint"] = old["code_fingerprint"]
         else:
             foreign = sorted(p.name for p in self.dir.iterdir()
                              if p.name == "run.json" or (p / ROW_FILE).is_file())

@@ -207,6 +207,25 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
                         counts, time.perf_counter() - t0, Path(out_dir))
 
 
+def _speed(row: dict, key: str) -> float:
+    v = row.get(key)
+    return float(v) if isinstance(v, (int, float)) and math.isfinite(v) else math.nan
+
+
+def _detail(row: dict) -> str:
+    """Progress detail: the cruise speed, or what the boat reaches instead, or the fixed
+    speed (thrust/power objectives)."""
+    u, per = _speed(row, "cruise_speed_m_s"), _speed(row, "periodic_speed_m_s")
+    fixed, reached = _speed(row, "fixed_speed_m_s"), _speed(row, "reached_speed_m_s")
+    if math.isfinite(u):
+        return f"U={u:.4g} m/s"
+    if math.isfinite(per):
+        return f"periodic U={per:.4g} m/s, reached from rest {reached:.4g} m/s"
+    if math.isfinite(fixed):
+        return f"fixed U={fixed:.4g} m/s, T={_speed(row, 'mean_thrust_N'):.4g} N"
+    return ""
+
+
 def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, slots: int,
            pending: list[SeaPoint], retry: list[tuple[SeaPoint, str]],
            prog: Progress | None, timeout_s: float | None) -> None:
@@ -269,8 +288,7 @@ def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, 
             elif again:
                 retry.append((p, out.row["retry_pending"]))
             if prog and not again:
-                u = out.row.get("cruise_speed_m_s")
-                detail = f"U={u:.4g} m/s" if isinstance(u, float) and math.isfinite(u) else ""
+                detail = _detail(out.row)
                 if p.key in retried:
                     detail = (detail + " (retried)").strip()
                 prog.update(p.key, str(status), detail)
