@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, replace
 
-from .errors import InputError, require_number, require_range
+from .errors import require_number
 from .waves import (BREAKING_STEEPNESS, FREQUENCY_RANGE, HEADING_RANGE,  # noqa: F401 (re-exported)
                     HEIGHT_RANGE, SPEED_RANGE, RegularWave, check_speed, deep_water_wavelength)
 
