@@ -134,11 +134,13 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         sg = _surge(pair, u0, target)
         se = _rel(sg["final_speed_m_s"], target)
         checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}
-        checks["surge"].update(cruise_speed_m_s=target, rel_error=se,
-                               counted=bool(sg["settled"]),
-                               ok=bool(se <= tolerance) if sg["settled"] else None,
-                               note=None if sg["settled"] else
-                               "the speed was still changing at the end of the run")
+        counts = bool(sg["settled"]) and objective == "speed"
+        checks["surge"].update(cruise_speed_m_s=target, rel_error=se, counted=counts,
+                               ok=bool(se <= tolerance) if counts else None,
+                               note=None if counts else
+                               "the speed was still changing at the end of the run"
+                               if objective == "speed" else
+                               "a fixed-speed objective: the boat need not hold this speed")
         out["_surge_series"] = (sg["t"], sg["speed"])
     out["_period"] = (st.t, st.outputs)
     return out
@@ -261,7 +263,8 @@ def _plot(pair: SchedulePair, rep: dict, series: dict, d: Path) -> bytes:
             ts, us = series["_surge_series"]
             ax[2].plot(ts, us, label="surge simulation")
             ax[2].axhline(rep["checks"]["surge"]["cruise_speed_m_s"], ls="--", color="k",
-                          label="periodic equilibrium U*")
+                          label="periodic equilibrium U*" if "reach" in rep["checks"]
+                          else "fixed speed of the objective")
             if "reach" in rep["checks"]:
                 ax[2].axhline(rep["checks"]["reach"]["reached_speed_m_s"], ls=":", color="C3",
                               label="end of the averaged surge")
