@@ -206,3 +206,32 @@ def test_small_ones_are_one_line(tmp_path, capsys, argv, msg):
     err = capsys.readouterr().err
     assert msg in err and len(err.splitlines()) == 1 and "np.float64" not in err
     assert not (tmp_path / "o").exists()
+
+
+# ------------------------------------------------------------------ make run
+def test_main_job_recomputes_a_part_whose_fingerprint_changed(tmp_path):
+    from wave_actuator_ocp.studies.main_job import _fresh, _record, headline
+    part = tmp_path / "paper_cases"
+    part.mkdir()
+    (part / "study.json").write_text("{}")
+    (part / "report.md").write_text("old")
+    _record(tmp_path, "paper_cases", "aaaa")
+    assert _fresh(tmp_path, "paper_cases", "aaaa", "report.md")  # unchanged: kept
+    assert not _fresh(tmp_path, "paper_cases", "bbbb", "report.md")  # changed: removed
+    assert not part.exists()
+    lines = headline([{"key": "case1", "label": "case1", "status": "optimal", "verified": True,
+                       "cruise_speed_m_s": 1.23, "periodic_speed_m_s": 1.23},
+                      {"key": "k", "label": "", "status": "unreachable", "verified": True,
+                       "cruise_speed_m_s": float("nan"), "periodic_speed_m_s": 2.956,
+                       "reached_speed_m_s": 0.149}])
+    assert "optimum U* = 1.2300 m/s; optimal, verified" in lines[0]
+    assert "not a cruise speed" in lines[1] and "0.1490" in lines[1]
+
+
+def test_code_fingerprint_covers_the_library_versions(monkeypatch):
+    from wave_actuator_ocp.studies import fingerprint
+    a = fingerprint.code_fingerprint()
+    fingerprint.code_fingerprint.cache_clear()
+    monkeypatch.setattr(fingerprint, "LIBRARIES", ("numpy", "a-library-that-is-absent"))
+    assert fingerprint.code_fingerprint() != a
+    fingerprint.code_fingerprint.cache_clear()
