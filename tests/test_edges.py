@@ -132,6 +132,9 @@ def test_a_failed_run_leaves_no_schedule_and_a_success_no_failed_json(tmp_path):
     with pytest.raises(InputError, match="failed.json"):
         from wave_actuator_ocp.ocp.verify import verify
         verify(d)
+    # another command's run is not overwritten (simulate would delete the schedule it reads)
+    assert main(["simulate", "--case", "2", "--out", str(d)]) == 2
+    assert (d / "failed.json").is_file()
 
 
 def test_optimize_checks_out_before_solving(tmp_path, monkeypatch, capsys):

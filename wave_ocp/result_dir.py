@@ -1,12 +1,14 @@
 """The one way a command writes its output directory: staged, then swapped in by renames.
 
 A run writes into ``DIR/.tmp-<id>/``; on success the previous run's files (those listed in
-``DIR/run.json``, plus any file with a name some command writes, :data:`RESULT_NAMES`) are
-moved out, the new files renamed in, and ``run.json`` (run id, command, file list) renamed in
-last. ``DIR`` therefore never holds files of two runs: a failed ``optimize`` leaves only its
-``failed.json``, a later success removes it. A crash during the swap (a few renames) leaves no
-``run.json``; readers then refuse the directory as incomplete, and the next run cleans it up.
-Files the toolkit never writes are left alone, and nothing outside ``DIR`` is touched.
+``DIR/run.json``) are moved out, the new files renamed in, and ``run.json`` (run id, command,
+file list) renamed in last. ``DIR`` therefore never holds files of two runs: a failed
+``optimize`` leaves only its ``failed.json``, a later success removes it. Without a
+``run.json`` (a directory written before it existed) the previous run's files are the names
+this command writes (:data:`COMMAND_NAMES`). A directory holding another command's run, or a
+sweep, is refused. A crash during the swap (a few renames) leaves no ``run.json``; readers
+then refuse the directory as incomplete, and the next run cleans it up. Files the toolkit
+never writes are left alone, and nothing outside ``DIR`` is touched.
 
 :func:`prepare_out` validates ``DIR`` before any work (an existing file, an unwritable place
 -> :class:`models.errors.InputError`, exit code 2).
@@ -25,16 +27,16 @@ from typing import Iterator
 from wave_actuator_ocp.models.errors import InputError
 
 MANIFEST = "run.json"
-#: Every file name a command writes into its output directory.
-RESULT_NAMES = frozenset({
-    "schedule.csv", "schedule.json", "solution.csv", "solution.png", "failed.json",
-    "verification.json", "verification.png", "timeseries.csv", "summary.json",
-    "timeseries.png", MANIFEST, "verification_rerun.json", "verification_rerun.png",
-    "table7.csv", "report.md", "reproduce.json",
-    *(f"{stem}{n}.{ext}" for n in (1, 2, 3, 4)
-      for stem, ext in (("cycles_case", "csv"), ("cycles_case", "png"),
-                        ("timeseries_case", "png"))),
-})
+#: The file names each command writes into its output directory.
+COMMAND_NAMES = {
+    "optimize": frozenset({"schedule.csv", "schedule.json", "solution.csv", "solution.png",
+                           "failed.json", "verification.json", "verification.png"}),
+    "simulate": frozenset({"timeseries.csv", "summary.json", "timeseries.png"}),
+    "reproduce": frozenset({"table7.csv", "report.md", "reproduce.json",
+                            *(f"{stem}{n}.{ext}" for n in (1, 2, 3, 4)
+                              for stem, ext in (("cycles_case", "csv"), ("cycles_case", "png"),
+                                                ("timeseries_case", "png")))}),
+}
 _STAGING = (".tmp-", ".trash-")
 
 
@@ -105,6 +107,10 @@ def staged_run(out: str | Path, command: str) -> Iterator[Path]:
                                            if q.is_dir()):
         raise InputError("out", f"a directory that is not a sweep's (it holds a study; "
                          f"`wave-ocp {command}` writes elsewhere)", str(d))
+    previous = read_manifest(d)
+    if previous is not None and previous.get("command") not in (None, command):
+        raise InputError("out", f"a new directory or one of an earlier `{command}` run (it "
+                         f"holds a `{previous.get('command')}` run)", str(d))
     _clean_staging(d)
     run_id = uuid.uuid4().hex[:12]
     tmp = d / f".tmp-{run_id}"
@@ -115,9 +121,12 @@ def staged_run(out: str | Path, command: str) -> Iterator[Path]:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     new = sorted(q.name for q in tmp.iterdir() if q.is_file())
-    old_m = read_manifest(d) or {}
-    old = set(old_m.get("files", [])) | {q.name for q in d.iterdir()
-                                        if q.is_file() and q.name in RESULT_NAMES}
+    old_m = read_manifest(d)
+    if old_m is not None:  # the previous run says what it wrote
+        old = set(old_m.get("files", []))
+    else:  # a directory from before run.json: the names this command writes
+        old = {q.name for q in d.iterdir()
+               if q.is_file() and q.name in COMMAND_NAMES.get(command, frozenset())}
     old = {n for n in old if "/" not in n and not n.startswith(".")}
     manifest = {"run_id": run_id, "command": command, "files": new,
                 "written_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
