@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
                     max_iter=_int("max-iter", args.max_iter, 1, 100000))
     if speed is not None:
         sea.encounter_frequency(speed)  # rejects omega_e <= 0
-    out = prepare_out(args.out)  # before the solve: a bad --out fails at once
+    out = prepare_out(args.out, command="optimize")  # before the solve: a bad --out fails at once
     res = optimize(boat, sea, cfg)
     res.initial_speed = start if not fixed else (case.initial_speed if case else None)
     reach = judge_result(res, start) if not fixed else None

@@ -24,6 +24,8 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.result_dir import staged_run
     from wave_actuator_ocp.studies.reproduce import run as reproduce  # lazy: keeps ``wave-ocp --help`` fast
 
+    from wave_actuator_ocp.result_dir import prepare_out
+    prepare_out(args.out, command="reproduce")
     with staged_run(Path(args.out), "reproduce") as tmp:
         reproduce(tmp, with_alternatives=not args.no_alternatives,
                   with_consistent=not args.no_consistent, progress=not args.quiet)

@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         speed = 1.0
     duration = require_range("duration", args.duration, 0.0, 36000.0, True, "s")
     sea.encounter_frequency(speed)
-    out = prepare_out(args.out)
+    out = prepare_out(args.out, command="simulate")
     if model == "consistent":
         from wave_actuator_ocp.simulation.consistent import simulate
         res = simulate(boat, sea, schedule, speed=speed,

@@ -57,8 +57,10 @@ def atomic_write(path: Path, data: bytes | str, fsync: bool = True) -> None:
         raise
 
 
-def prepare_out(out: str | Path, field: str = "out") -> Path:
-    """``out`` as a Path, created if missing; InputError unless it is a writable directory."""
+def prepare_out(out: str | Path, field: str = "out", command: str | None = None) -> Path:
+    """``out`` as a Path, created if missing; InputError unless it is a writable directory
+    and, with ``command``, neither a sweep's directory nor one holding another command's run
+    (checked before any work is done)."""
     p = Path(out)
     if str(out).strip() == "":
         raise InputError(field, "a directory path", out)
@@ -72,6 +74,15 @@ def prepare_out(out: str | Path, field: str = "out") -> Path:
     except OSError as exc:
         raise InputError(field, "a directory that can be created and written",
                          f"{p}: {exc.strerror or exc}") from None
+    if command is not None:
+        if (p / "study.json").is_file() or any((q / "row.json").is_file()
+                                               for q in p.iterdir() if q.is_dir()):
+            raise InputError(field, f"a directory that is not a sweep's (it holds a study; "
+                             f"`wave-ocp {command}` writes elsewhere)", str(p))
+        previous = read_manifest(p)
+        if previous is not None and previous.get("command") not in (None, command):
+            raise InputError(field, f"a new directory or one of an earlier `{command}` run "
+                             f"(it holds a `{previous.get('command')}` run)", str(p))
     return p
 
 
@@ -102,15 +113,7 @@ def is_incomplete(d: Path) -> bool:
 def staged_run(out: str | Path, command: str) -> Iterator[Path]:
     """Yield a staging directory inside ``out``; on normal exit its files replace the previous
     run's (see the module text); on an exception they are discarded and ``out`` is unchanged."""
-    d = prepare_out(out)
-    if (d / "study.json").is_file() or any((q / "row.json").is_file() for q in d.iterdir()
-                                           if q.is_dir()):
-        raise InputError("out", f"a directory that is not a sweep's (it holds a study; "
-                         f"`wave-ocp {command}` writes elsewhere)", str(d))
-    previous = read_manifest(d)
-    if previous is not None and previous.get("command") not in (None, command):
-        raise InputError("out", f"a new directory or one of an earlier `{command}` run (it "
-                         f"holds a `{previous.get('command')}` run)", str(d))
+    d = prepare_out(out, command=command)
     _clean_staging(d)
     run_id = uuid.uuid4().hex[:12]
     tmp = d / f".tmp-{run_id}"
