@@ -2,9 +2,9 @@
 
 The paper-variant OCP models the regime Tables 3-6 settle in: the plate has reached its stop
 (z_t = H_t, reached within the first crests since z_t only grows while the outlet is open) and,
-under the spec's reading (section 4a), F_r keeps the value F_w - c_t H_t there while the outlet
-is open. So F_r = gate * max(F_w - c_t H_t, 0) with F_w = m (zeta'' - z''), the hull in its
-harmonic steady state at the forcing speed, and V_drag = sqrt(2 F_r / (rho C)) (Eq. 26). The
+under the best reading (docs/model.md §4a), F_r keeps the value F_w - c_t H_t there while the
+outlet is open. So F_r = gate * max(F_w - c_t H_t, 0) with F_w = m (zeta'' - z''), the hull in
+its harmonic steady state at the forcing speed, and V_drag = sqrt(2 F_r / (rho C)) (Eq. 26). The
 objective is the crest mean of V_drag (Eq. 29 over [t_A, t_B], theta in [0, pi]); the outlet
 is only credited on the crest. Nothing here uses the collocation equations.
 """
@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, SeaState
-from wave_actuator_ocp.models.dynamics import design_vector, paper_model, sea_vector
+from wave_actuator_ocp.models.dynamics import tank_vector, paper_model, sea_vector
 from wave_actuator_ocp.models.hull import steady_heave
 
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
@@ -30,7 +30,7 @@ def paper_signals(boat: Boat, sea: SeaState, speed0: float, drag_area: float,
     n = len(theta)
     x = np.vstack([z, zd, np.full(n, boat.tank.stroke), theta])
     _, y = model.rhs.map(n)(x, np.asarray(gate, float)[None, :], 1.0, 0.0, 0.0,
-                            sea_vector(sea), design_vector(boat.tank), speed0, 0.0, 1.0,
+                            sea_vector(sea), tank_vector(boat.tank), speed0, 0.0, 1.0,
                             drag_area)
     y = np.asarray(y)
     return {k: y[model.output_index(k)] for k in ("Fw", "F_net", "F_r", "V_drag")}

@@ -158,7 +158,7 @@ def judge_result(result, start_speed: float = 0.0) -> Reach | None:
     if not (result.success and result.schedule is not None and result.variant == "consistent"
             and result.objective == "speed"):
         return None
-    r = assess_reach(result.boat, result.sea, result.schedule, result.cruise_speed,
+    r = assess_reach(result.boat, result.sea, result.schedule, result.cruise_speed_m_s,
                      start_speed)
     result.metrics["reach"] = r.as_dict()
     return r

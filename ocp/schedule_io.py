@@ -1,4 +1,4 @@
-"""The schedule pair of spec section 7: ``schedule.csv`` + ``schedule.json``, written and read.
+"""The schedule pair of docs/model.md §7: ``schedule.csv`` + ``schedule.json``, written and read.
 
 Reading validates strictly; every defect raises :class:`models.errors.InputError` (one line at
 the CLI): a missing file, column or key, a non-numeric or NaN value, an opening outside [0, 1],
@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
+from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models.errors import InputError, from_mapping, require_finite, \
     require_range
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
@@ -47,7 +48,7 @@ class SchedulePair:
 
 
 def boat_parameters(boat: Boat) -> dict:
-    """The spec's ``parameters`` block (plus the tank beam and the inlet tie)."""
+    """The ``parameters`` block of docs/model.md §7 (plus the tank beam and the inlet tie)."""
     t, r = boat.tank, boat.resistance
     return {"c_t": t.stiffness, "b_t": t.damping, "nozzle_radius_m": t.nozzle_radius,
             "inlet_area_m2": t.inlet_area_m2, "inlet_tied_to_nozzle": t.inlet_area is None,
@@ -71,7 +72,7 @@ def schedule_rows(schedule: PhaseSchedule, period_s: float, samples: int) -> np.
 
 def write_schedule(out_dir: Path, schedule: PhaseSchedule, data: dict, samples: int = 360
                    ) -> tuple[Path, Path]:
-    """Write the pair; ``data`` is the JSON content (must hold the spec's keys)."""
+    """Write the pair; ``data`` is the JSON content (must hold the keys of docs/model.md §7)."""
     missing = [k for k in TOP_KEYS if k not in data]
     if missing:
         raise ValueError(f"schedule.json content lacks {missing}")
@@ -83,16 +84,8 @@ def write_schedule(out_dir: Path, schedule: PhaseSchedule, data: dict, samples: 
         w.writerow(COLUMNS)
         for r in rows:
             w.writerow([f"{r[0]:.12g}", f"{r[1]:.12g}", f"{r[2]:.12g}", f"{r[3]:.12g}"])
-    pj.write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
+    pj.write_text(json.dumps(data, indent=2, default=json_default) + "\n")
     return pc, pj
-
-
-def _json_default(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"not JSON serialisable: {type(o)}")
 
 
 def _key(d: dict, key: str, where: str):
@@ -286,13 +279,14 @@ def schedule_json(result, samples_note: str = "") -> dict:
         "model": result.variant, "objective": result.objective,
         "sea_state": result.sea.as_dict(), "parameters": boat_parameters(boat),
         "hull": asdict(boat.hull), "water": asdict(boat.water),
-        "cruise_speed_m_s": result.cruise_speed,
-        "encounter_speed_m_s": result.metrics.get("encounter_speed_m_s", result.cruise_speed),
+        "cruise_speed_m_s": result.cruise_speed_m_s,
+        "encounter_speed_m_s": result.metrics.get("encounter_speed_m_s",
+                                                  result.cruise_speed_m_s),
         "period_s": result.period_s, "timing": result.timing,
         "initial_speed_m_s": result.initial_speed if result.initial_speed is not None
         else 0.0,
         "status": outcome_status(result),
-        "periodic_speed_m_s": result.cruise_speed,
+        "periodic_speed_m_s": result.cruise_speed_m_s,
         "units": UNITS,
         "metrics": {"mean_thrust_N": result.mean_thrust_N, "resistance_N": result.resistance_N,
                     "absorbed_power_W": result.absorbed_power_W, **result.metrics},
@@ -300,7 +294,7 @@ def schedule_json(result, samples_note: str = "") -> dict:
                             "bang_bang": result.bangbang_objective,
                             "paper_rule": result.baseline_objective},
         "baseline": {"rule": "paper (outlet open on the crest, inlet in the trough)",
-                     "cruise_speed_m_s": result.baseline_speed},
+                     "cruise_speed_m_s": result.baseline_speed_m_s},
         "solver": {k: result.solver[k] for k in ("status", "iterations", "solve_time_s",
                                                  "max_constraint_violation")}
         | {"success": result.success, "stages": result.solver.get("stages", []),

@@ -1,4 +1,4 @@
-"""Independent check of an exported schedule (spec section 7, issue item 6).
+"""Independent check of an exported schedule (or of an optimisation result in memory).
 
 The consistent variant is re-simulated with :mod:`simulation.consistent` (exact orifice law,
 events at stops and valve switches; not the collocation equations): the periodic steady state
@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from wave_actuator_ocp.jsonio import json_default
+from wave_actuator_ocp.models import SeaState
 from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.models.resistance import resistance
 
-from .schedule_io import SchedulePair, _json_default, read_schedule
+from .schedule_io import SchedulePair, read_schedule, schedule_json, schedule_rows
 
 DEFAULT_INITIAL_SPEED = 0.0  #: start of the surge when schedule.json names none: rest, m/s
 SETTLE_TOL = 1e-3  #: relative speed change over the last 10 % of the surge run, -
@@ -55,7 +58,7 @@ def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str
 
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state
 
-    from .optimize import rule_cruise_speed
+    from .baseline import rule_cruise_speed
 
     def root_fn(v: float) -> float:
         # means are exact quadratures: a coarse sample grid is enough here
@@ -189,15 +192,112 @@ def counted(check: dict) -> bool:
     return bool(check.get("counted", True))
 
 
+@dataclass
+class Verification:
+    """Outcome of :func:`verify_pair`: every check's figures and whether all passed.
+
+    ``checks`` maps a check's name to its figures (``simulated_*``, ``predicted_*``,
+    ``rel_error``, ``ok``, ``counted``: a check that could not be decided, such as a surge run
+    still changing at its end, is reported with ``counted`` false and does not enter
+    ``passed``); ``status`` is the schedule's own status (``optimal``, ``unreachable``, ...);
+    ``period`` is the simulated periodic state (t s, outputs) and ``surge`` the surge run
+    (t s, speed m/s) of the consistent variant (None otherwise); ``predicted`` the collocated
+    trajectory (phase_deg, thrust, zt) when known.
+    """
+
+    model: str
+    tolerance: float
+    speed_m_s: float
+    checks: dict
+    passed: bool
+    sea: SeaState
+    resistance_N: float | None = None
+    status: str = "optimal"
+    period: tuple | None = field(default=None, repr=False)
+    surge: tuple | None = field(default=None, repr=False)
+    predicted: dict | None = field(default=None, repr=False)
+
+    def __repr__(self) -> str:
+        failed = [k for k, c in self.checks.items() if counted(c) and not c.get("ok", True)]
+        return (f"Verification({self.model}, {'passed' if self.passed else 'FAILED'}, "
+                f"tolerance {self.tolerance:g}, {len(self.checks)} checks"
+                + (f", failed: {', '.join(failed)})" if failed else ")"))
+
+    def as_dict(self) -> dict:
+        """The content of verification.json."""
+        out: dict = {"speed_m_s": self.speed_m_s}
+        if self.resistance_N is not None:
+            out["resistance_N"] = self.resistance_N
+        out.update(checks=self.checks, model=self.model, tolerance=self.tolerance,
+                   sea_state=self.sea.as_dict(), passed=self.passed, status=self.status)
+        return out
+
+    def write(self, out_dir: str | Path, plot: bool = True) -> list[Path]:
+        """verification.json and (with ``plot``) verification.png in ``out_dir``, added to the
+        directory's run (:mod:`wave_actuator_ocp.result_dir`). In a sweep's sea-state folder
+        the sweep's own verification.json (which matrix.csv summarises) is left alone: the
+        files are ``verification_rerun.json`` / ``.png``."""
+        from wave_actuator_ocp.result_dir import add_to_run
+        d = Path(out_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        name = report_name(d)
+        files = {f"{name}.json": (json.dumps(self.as_dict(), indent=2, default=json_default)
+                                  + "\n").encode()}
+        if plot:
+            files[f"{name}.png"] = _png_bytes(self)
+        return add_to_run(d, files)
+
+
+def report_name(d: Path) -> str:
+    """``verification``, or ``verification_rerun`` in a sweep's sea-state folder."""
+    return RERUN_NAME if (Path(d) / SWEEP_ROW).is_file() else "verification"
+
+
+def _check_tolerance(tolerance: float) -> None:
+    from wave_actuator_ocp.models.errors import require_range
+    require_range("tolerance", tolerance, 0.0, 1.0, True)
+
+
+def verify_pair(pair: SchedulePair, tolerance: float = 0.01, surge: bool = True,
+                predicted: dict | None = None) -> Verification:
+    """Every check of a schedule pair (read from files, or :func:`pair_from_result`)."""
+    _check_tolerance(tolerance)
+    rep = verify_consistent(pair, tolerance, surge) if pair.model == "consistent" \
+        else verify_paper(pair, tolerance)
+    for c in rep["checks"].values():
+        c.setdefault("counted", True)
+        if c["counted"]:
+            c["ok"] = bool(c.get("ok", True))
+    return Verification(
+        model=pair.model, tolerance=tolerance, speed_m_s=rep["speed_m_s"],
+        checks=rep["checks"],
+        passed=all(c["ok"] for c in rep["checks"].values() if counted(c)),
+        sea=pair.sea, resistance_N=rep.get("resistance_N"),
+        status=str(pair.data.get("status", "optimal")), period=rep.get("_period"),
+        surge=rep.get("_surge_series"), predicted=predicted)
+
+
+def pair_from_result(result) -> SchedulePair:
+    """The schedule pair an :class:`ocp.result.OptimizationResult` would write, in memory
+    (its exact schedule rather than the CSV's 12 digits)."""
+    if not result.success or result.schedule is None:
+        raise ValueError(f"no schedule to verify: the optimisation did not converge "
+                         f"(status {result.status})")
+    data = schedule_json(result)
+    rows = schedule_rows(result.schedule, result.period_s, result.config.intervals)
+    return SchedulePair(result.variant, result.sea, result.boat, result.cruise_speed_m_s,
+                        float(data["encounter_speed_m_s"]), result.period_s, result.schedule,
+                        rows, data)
+
+
 def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
            plot: bool = True) -> dict:
     """Verify the pair in ``out_dir``; writes verification.json and (with ``plot``)
-    verification.png, added to the directory's run (:mod:`wave_actuator_ocp.result_dir`).
-    Inside a sweep's sea-state folder the sweep's own verification.json (which matrix.csv
-    summarises) is left alone: the report goes to ``verification_rerun.json`` (``rep['file']``)."""
-    from wave_actuator_ocp.models.errors import InputError, require_range
-    from wave_actuator_ocp.result_dir import add_to_run, is_incomplete
-    require_range("tolerance", tolerance, 0.0, 1.0, True)
+    verification.png (``verification_rerun.*`` in a sweep's folder, :meth:`Verification.write`);
+    returns the JSON content plus ``file``, the report's path."""
+    from wave_actuator_ocp.models.errors import InputError
+    from wave_actuator_ocp.result_dir import is_incomplete
+    _check_tolerance(tolerance)
     d = Path(out_dir)
     if not d.is_dir():
         raise InputError("dir", "an existing directory written by `wave-ocp optimize`", str(d))
@@ -207,79 +307,28 @@ def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
     if (d / "failed.json").is_file() and not (d / "schedule.json").is_file():
         raise InputError("dir", "a directory with a schedule (its optimisation failed: see "
                          "failed.json)", str(d))
-    pair = read_schedule(d)
-    rep = verify_consistent(pair, tolerance, surge) if pair.model == "consistent" \
-        else verify_paper(pair, tolerance)
-    series = {k: rep.pop(k) for k in ("_surge_series", "_period") if k in rep}
-    for c in rep["checks"].values():
-        c.setdefault("counted", True)
-        if c["counted"]:
-            c["ok"] = bool(c.get("ok", True))
-    rep.update(model=pair.model, tolerance=tolerance, sea_state=pair.sea.as_dict(),
-               passed=all(c["ok"] for c in rep["checks"].values() if counted(c)),
-               status=pair.data.get("status", "optimal"))
-    name = RERUN_NAME if (d / SWEEP_ROW).is_file() else "verification"
-    rep["file"] = str(d / f"{name}.json")
-    files = {f"{name}.json": (json.dumps(rep, indent=2, default=_json_default) + "\n").encode()}
-    if plot:
-        files[f"{name}.png"] = _plot(pair, rep, series, d)
-    add_to_run(d, files)
-    return rep
+    v = verify_pair(read_schedule(d), tolerance, surge, solution_csv(d / "solution.csv"))
+    v.write(d, plot=plot)
+    return {**v.as_dict(), "file": str(d / f"{report_name(d)}.json")}
 
 
-def _plot(pair: SchedulePair, rep: dict, series: dict, d: Path) -> bytes:
-    """verification.png as bytes."""
+def _png_bytes(v: Verification) -> bytes:
     import io
 
-    from matplotlib.figure import Figure
-    fig = Figure(figsize=(8, 7.8) if "_surge_series" in series else (8, 5.2))
-    if "_period" not in series:
-        fig.set_size_inches(6, 3.2)
-        ax = fig.subplots()
-        c = rep["checks"]["crest_mean_drag_speed"]
-        j = rep["checks"]["crest_mean_jet_force"]
-        ax.bar(["V_drag predicted", "V_drag re-evaluated"],
-               [c["predicted_m_s"], c["simulated_m_s"]], color=["C0", "C1"])
-        ax.set_ylabel("crest-mean V_drag (m/s)")
-        ax.set_title(f"paper variant; crest-mean F_r {j['predicted_N']:.4g} N predicted, "
-                     f"{j['simulated_N']:.4g} N re-evaluated", fontsize=8)
-    else:
-        n = 3 if "_surge_series" in series else 2
-        ax = fig.subplots(n, 1)
-        t, out = series["_period"]
-        ph = 360.0 * t / t[-1]
-        sol = _solution_csv(d / "solution.csv")
-        ax[0].plot(ph, out["thrust"], label="forward simulation")
-        ax[1].plot(ph, out["zt"], label="forward simulation")
-        if sol:
-            ax[0].plot(sol["phase_deg"], sol["thrust"], "--", label="collocation")
-            ax[1].plot(sol["phase_deg"], sol["zt"], "--", label="collocation")
-        ax[0].set_ylabel("thrust (N)")
-        ax[0].set_xlabel("wave phase (deg)")
-        ax[1].set_ylabel("z_t (m)")
-        ax[1].set_xlabel("wave phase (deg)")
-        ax[0].legend(fontsize=7)
-        if n == 3:
-            ts, us = series["_surge_series"]
-            ax[2].plot(ts, us, label="surge simulation")
-            ax[2].axhline(rep["checks"]["surge"]["cruise_speed_m_s"], ls="--", color="k",
-                          label="periodic equilibrium U*" if "reach" in rep["checks"]
-                          else "fixed speed of the objective")
-            if "reach" in rep["checks"]:
-                ax[2].axhline(rep["checks"]["reach"]["reached_speed_m_s"], ls=":", color="C3",
-                              label="end of the averaged surge")
-            ax[2].set_xlabel("time (s)")
-            ax[2].set_ylabel("speed (m/s)")
-            ax[2].legend(fontsize=7)
-    fig.suptitle(f"verify: {'passed' if rep['passed'] else 'FAILED'} "
-                 f"(tolerance {rep['tolerance']:g})", fontsize=9)
+    from wave_actuator_ocp.simulation.plots import file_axes
+
+    from .plots import plot_verification
+    n = 1 if v.period is None else (3 if v.surge is not None else 2)
+    fig, axs = file_axes(n, (6, 3.4) if n == 1 else (8, 2.7 * n), sharex=False)
+    plot_verification(v, axs)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     return buf.getvalue()
 
 
-def _solution_csv(path: Path) -> dict | None:
+def solution_csv(path: Path) -> dict | None:
+    """phase_deg, thrust and zt of a solution.csv (None if absent or of the paper variant)."""
     if not path.is_file():
         return None
     import csv

@@ -1,4 +1,5 @@
-"""Forward simulation of the ``paper`` variant (spec section 4a), every ambiguous reading an option.
+"""Forward simulation of the ``paper`` variant (docs/model.md §4a), every ambiguous reading
+an option.
 
 The compiled CasADi Function :func:`models.dynamics.paper_model` is the right-hand side of a
 scipy ``solve_ivp`` integration (DOP853). Discontinuities are integration restarts, never
@@ -19,10 +20,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from wave_actuator_ocp.models import metrics
-from wave_actuator_ocp.models.dynamics import PAPER_OUTPUTS, PaperModel, design_vector, paper_model, sea_vector
+from wave_actuator_ocp.models.dynamics import PAPER_OUTPUTS, PaperModel, tank_vector, paper_model, sea_vector
 from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import steady_heave
-from wave_actuator_ocp.models.parameters import Boat, SeaState, knots_to_m_s
+from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
+from wave_actuator_ocp.models.parameters import Boat, SeaState
 from wave_actuator_ocp.models.waves import Sea, regular_wave
 
 from .compiled import augmented_rhs
@@ -35,7 +37,7 @@ QUADRATURES = ("Fw_zeta", "Fr_zt", "V_drag", "plate_power", "jet_power")
 STATE_NAMES = ("z", "z_dot", "zt", "theta")
 RTOL, ATOL = 1e-10, 1e-12
 #: Packed parameter vector of the compiled Functions: [gate, stop, fw_override, use_override,
-#: sea (4), design (5), speed0, hydro_force, keep_stop_force, drag_area].
+#: sea (4), tank (5), speed0, hydro_force, keep_stop_force, drag_area].
 N_PARAMS = 17
 
 
@@ -93,14 +95,14 @@ class _Segment:
 class _Run:
     """Event-driven integration of one (boat, sea, reading, speed0, drag_area)."""
 
-    def __init__(self, boat: Boat, sea: SeaState, reading: PaperReading, speed0: float,
+    def __init__(self, boat: Boat, sea: Sea, reading: PaperReading, speed0: float,
                  drag_area: float) -> None:
         self.boat, self.sea, self.rd = boat, sea, reading
         self.model = paper_model(boat)
         self.f, self.fnet = _compiled(self.model)
         self.we = sea.encounter_frequency(speed0)
         self.base = np.concatenate([[0.0, 0.0, 0.0, 0.0], sea_vector(sea),
-                                    design_vector(boat.tank),
+                                    tank_vector(boat.tank),
                                     [speed0, 1.0 if reading.force == "hydro" else 0.0,
                                      1.0 if reading.stop == "keep" else 0.0, drag_area]])
         self.stroke = boat.tank.stroke
@@ -243,7 +245,7 @@ def _cycle_windows(n_start: int, counted: int | None, rd: PaperReading
 
 
 def simulate_paper(boat: Boat, sea: Sea, reading: PaperReading | None = None,
-                   speed0: float = knots_to_m_s(4.0), duration: float = 30.0,
+                   speed0: float = PAPER_INITIAL_SPEED_M_S, duration: float = 30.0,
                    drag_area: float | None = None, sample_dt: float = 0.02,
                    counted_cycles: int | None = None,
                    schedule: PhaseSchedule | None = None) -> PaperResult:
@@ -331,7 +333,7 @@ def _intervals(schedule: PhaseSchedule, we: float, n_half: int
     return [(a / we, b / we, int(math.floor(a / math.pi + 1e-9))) for a, b in zip(th, th[1:])]
 
 
-def periodic_from(marks: list[tuple[float, np.ndarray]], sea: SeaState, we: float,
+def periodic_from(marks: list[tuple[float, np.ndarray]], sea: Sea, we: float,
                   stroke: float, tol: float = 1e-6) -> dict:
     """First crest start from which the state (z, z', z_t, on-stop) repeats every encounter
     period within ``tol`` (relative to A0, omega_e A0 and H_t), or not reached."""
@@ -363,7 +365,8 @@ def _outputs(run: _Run, t: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def energy_audit(run: _Run, res: PaperResult) -> dict[str, float]:
-    """Jet power over plate work and the paper's P over the incident power J B (spec 4a, 6).
+    """Jet power over plate work and the paper's P over the incident power J B
+    (docs/model.md §4a, §6).
 
     Over the counted cycles' crests: ``jet_over_plate`` = jet energy while the plate moves /
     plate work (about A1/A2 = 318 when F_r ~ F_w); ``jet_over_plate_with_stop`` also counts the

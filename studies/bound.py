@@ -1,9 +1,10 @@
 r"""Convex upper bound on the OCP's optimum (consistent variant), solved as an LP with cvxpy.
 
-Derivation (spec §4b; every step only *enlarges* the feasible set or the objective):
+Derivation (docs/model.md §4b; every step only *enlarges* the feasible set or the objective):
 
 1. The hull is driven by the wave alone (one-way coupling), so at speed U the plate force
-   F_w(θ) = m z''(θ) = B sin(θ + ψ) is known in closed form (steady heave, Ĥ of spec §3),
+   F_w(θ) = m z''(θ) = B sin(θ + ψ) is known in closed form (steady heave, Ĥ of
+   docs/model.md §3),
    independent of the valves, the spring and the nozzle.
 2. Force balance p A1 = F_w − c_t z_t − b_t z_t'. While fluid leaves (Q_out > 0, p > 0):
    z_t' ≥ 0, c_t ≥ 0, z_t ≥ 0, hence **p ≤ F_w⁺ / A1**. While fluid enters (p < 0):
@@ -81,7 +82,7 @@ class BoundSettings:
     speed_bounds: tuple[float, float] = (0.0, 6.0)  #: m/s
 
 
-def _sin_extrema(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def sin_extrema(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(max, min) of sin over each interval [a, b] (rad), exactly."""
     hi = np.maximum(np.sin(a), np.sin(b))
     lo = np.minimum(np.sin(a), np.sin(b))
@@ -98,7 +99,7 @@ def plate_force_extrema(boat: Boat, sea: Sea, speed: float, n: int = N_CELLS
     c = -boat.hull.mass * we**2 * heave_phasor(boat.hull, sea.amplitude, we)  # m z''
     amp, psi = abs(c), math.atan2(c.imag, c.real)
     edges = 2 * math.pi * np.arange(n + 1) / n + psi
-    hi, lo = _sin_extrema(edges[:-1], edges[1:])
+    hi, lo = sin_extrema(edges[:-1], edges[1:])
     return amp * hi, amp * lo, 2 * math.pi / we
 
 

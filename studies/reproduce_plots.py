@@ -3,12 +3,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from matplotlib.figure import Figure
-import numpy as np  # noqa: E402
+import numpy as np
 
-from wave_actuator_ocp.simulation.paper_calibration import CaseRun  # noqa: E402
+from wave_actuator_ocp.simulation.paper_calibration import CaseRun
+from wave_actuator_ocp.simulation.plots import file_axes, save_figure
 
-from .reproduce_data import case_label, cycle_rows  # noqa: E402
+from .reproduce_data import case_label, cycle_rows
 
 _PANELS = (("P_W", "P_paper_W", "P (Eq. 30), kW", 1e-3),
            ("Pc_W", "Pc_paper_W", "P_c (Eq. 31), kW", 1e-3),
@@ -19,8 +19,7 @@ def plot_cycles(run: CaseRun, path: Path) -> None:
     """Three panels (P, P_c, Mean V_drag) per cycle, model against the paper."""
     rows = cycle_rows(run)
     cyc = np.array([r["cycle"] for r in rows])
-    fig = Figure(figsize=(7.0, 8.0))
-    axes = fig.subplots(3, 1, sharex=True)
+    fig, axes = file_axes(3, (7.0, 8.0))
     for ax, (mk, pk, title, s) in zip(axes, _PANELS):
         ax.plot(cyc, [r[pk] * s for r in rows], "s--", color="tab:orange", label="paper")
         ax.plot(cyc, [r[mk] * s for r in rows], "o-", color="tab:blue", label="model")
@@ -31,16 +30,14 @@ def plot_cycles(run: CaseRun, path: Path) -> None:
     axes[-1].set_xticks(cyc)
     fig.suptitle(case_label(run.case) + "\nmodel: paper variant, best reading, C from Case 2",
                  fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
 
 
 def plot_timeseries(run: CaseRun, path: Path) -> None:
     """Wave and hull heave, F_w and F_r, z_t over time (cf. the paper's Figs. 11-14)."""
     r = run.result
     t, o = r.t, r.outputs
-    fig = Figure(figsize=(8.0, 7.0))
-    axes = fig.subplots(3, 1, sharex=True)
+    fig, axes = file_axes(3, (8.0, 7.0))
     axes[0].plot(t, o["zeta"], color="tab:orange", label="wave elevation zeta")
     axes[0].plot(t, o["z"], color="tab:blue", label="hull heave z")
     axes[0].set_ylabel("elevation (m)")
@@ -57,5 +54,4 @@ def plot_timeseries(run: CaseRun, path: Path) -> None:
                   frameon=False, borderaxespad=0.1)
     fig.suptitle(f"paper variant (best reading, C calibrated on Case 2): "
                  f"{case_label(run.case)}", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)

@@ -26,7 +26,7 @@ def test_reach_agrees_with_the_lowest_root_from_rest(case2, trough_rule):
     finds by bracketing from rest): that root is stable and reached; twice it is neither an
     equilibrium nor reached."""
     from wave_actuator_ocp.simulation.consistent import cruise_speed
-    boat, sea = case2.boat(), case2.sea_state
+    boat, sea = case2.boat, case2.sea
     u = cruise_speed(boat, sea, trough_rule, samples=0).speed
     r = assess_reach(boat, sea, trough_rule, u, 0.0)
     assert r.stable and r.reachable and r.status == "cruise"

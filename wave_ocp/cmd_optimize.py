@@ -4,7 +4,9 @@ from __future__ import annotations
 import argparse
 
 from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.ocp.config import OBJECTIVES, SCHEMES, OcpConfig
+from wave_actuator_ocp.ocp.collocation import SCHEMES
+from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
+from wave_actuator_ocp.ocp.objectives import get_objective
 
 from .common import add_model_argument, add_sea_state_arguments, parse_model, parse_speed, \
     resolve_sea_state
@@ -90,40 +92,40 @@ def run(args: argparse.Namespace) -> int:
     reach = judge_result(res, start) if not fixed else None
     status = outcome_status(res)
     files = write_outputs(res, out)
-    unit = {"speed": "m/s", "thrust": "N", "power": "W"}[cfg.objective]
+    unit = get_objective(cfg.objective).units
     print(f"solver: {res.status} ({res.iterations} iterations, {res.solve_time_s:.3f} s, "
           f"max violation {res.max_constraint_violation:.2e})")
     if not res.success:
         print(f"status: {status}: not converged, no schedule written; see {files[0]}")
         return 1
     if variant == "paper":
-        print(f"crest-mean V_drag (Eq. 26/29): {res.cruise_speed:.6g} m/s at forcing speed "
+        print(f"crest-mean V_drag (Eq. 26/29): {res.cruise_speed_m_s:.6g} m/s at forcing speed "
               f"{speed if speed is not None else res.initial_speed:.6g} m/s (paper rule: "
-              f"{res.baseline_speed:.6g} m/s)")
+              f"{res.baseline_speed_m_s:.6g} m/s)")
     elif cfg.objective == "speed":
         if reach is not None and not reach.reachable:
-            print(f"status: {status}: the periodic optimum {res.cruise_speed:.6g} m/s "
+            print(f"status: {status}: the periodic optimum {res.cruise_speed_m_s:.6g} m/s "
                   f"(T = R there) is not a cruise speed: {reach.describe()}")
         else:
-            print(f"status: optimal; cruise speed {res.cruise_speed:.6g} m/s, "
+            print(f"status: optimal; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
                   f"{reach.describe() if reach else ''} (paper rule: "
-                  f"{res.baseline_speed:.6g} m/s)")
+                  f"{res.baseline_speed_m_s:.6g} m/s)")
     else:
         net = res.mean_thrust_N - res.resistance_N
         held = "held" if net >= -1e-6 * max(res.resistance_N, 1.0) else \
             "NOT held: thrust below resistance, the boat slows down"
-        print(f"fixed speed {res.cruise_speed:.6g} m/s (not a cruise speed: {held}); best "
+        print(f"fixed speed {res.cruise_speed_m_s:.6g} m/s (not a cruise speed: {held}); best "
               f"mean thrust {res.mean_thrust_N:.6g} N against R(U) {res.resistance_N:.6g} N, "
               f"absorbed power {res.absorbed_power_W:.6g} W")
     print(f"objective {cfg.objective}: relaxed {res.relaxed_objective:.6g} {unit}, bang-bang "
           f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
-    print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius:.4g} m, "
+    print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius_m:.4g} m, "
           f"period = {res.period_s:.6g} s")
     for t in res.timing:
         print(f"  {t['valve']:6s} open {t['open_deg']:8.3f} deg ({t['open_s']:.4f} s) -> "
               f"close {t['close_deg']:8.3f} deg ({t['close_s']:.4f} s)")
     if variant == "consistent" and cfg.objective == "speed" \
-            and res.cruise_speed >= cfg.speed_bounds[1] * (1 - 1e-6):
+            and res.cruise_speed_m_s >= cfg.speed_bounds[1] * (1 - 1e-6):
         print(f"warning: the speed sits on its upper bound {cfg.speed_bounds[1]:g} m/s")
     print("wrote " + ", ".join(str(f) for f in files))
     return 0 if status == "optimal" else 1

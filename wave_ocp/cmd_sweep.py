@@ -77,7 +77,7 @@ def build_study(args: argparse.Namespace):
     if speed is not None and study.objective == "speed" and study.model == "consistent":
         raise InputError("speed", "given only with --objective thrust|power (the speed "
                          "objective optimises the speed)", args.speed)
-    if study.optimize_nozzle and study.model == "paper":
+    if study.config.optimize_nozzle and study.model == "paper":
         raise InputError("optimize-nozzle", "used only with the consistent variant (the paper "
                          "variant's nozzle is fixed)", "--model paper")
     return study
