@@ -13,8 +13,9 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, replace
 
-from .errors import InputError, require_positive, require_range
-from .waves import BREAKING_STEEPNESS, RegularWave, deep_water_wavelength  # noqa: F401 (re-exported)
+from .errors import require_number
+from .waves import (BREAKING_STEEPNESS, FREQUENCY_RANGE, HEADING_RANGE,  # noqa: F401 (re-exported)
+                    HEIGHT_RANGE, SPEED_RANGE, RegularWave, check_speed, deep_water_wavelength)
 
 KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
 
@@ -24,6 +25,14 @@ def knots_to_m_s(knots: float) -> float:
     return knots * KNOT_M_S
 
 
+def _check(obj, where: str, ranges: dict) -> None:
+    """Validate the fields of a parameter dataclass: finite, inside its range (SI units)."""
+    for name, (lo, hi, lo_open, unit) in ranges.items():
+        value = getattr(obj, name)
+        require_number(f"{where}.{name}", value, lo, hi, lo_open, unit)
+        object.__setattr__(obj, name, float(value))
+
+
 @dataclass(frozen=True)
 class Water:
     """Sea water and gravity."""
@@ -31,6 +40,11 @@ class Water:
     density: float = 1025.0  #: rho, kg/m^3
     gravity: float = 9.81  #: g, m/s^2 (the paper's wavelengths follow from 9.81)
     kinematic_viscosity: float = 1.19e-6  #: nu, m^2/s
+
+    def __post_init__(self) -> None:
+        _check(self, "water", {"density": (500.0, 2000.0, False, "kg/m^3"),
+                               "gravity": (1.0, 30.0, False, "m/s^2"),
+                               "kinematic_viscosity": (1e-8, 1e-2, False, "m^2/s")})
 
 
 @dataclass(frozen=True)
@@ -44,6 +58,13 @@ class Hull:
     length: float = 7.13  #: L, m (waterline length)
     beam: float = 2.26  #: B, m (waterline beam)
     draft: float = 0.5  #: d, m
+
+    def __post_init__(self) -> None:
+        _check(self, "hull", {"mass": (0.0, 1e8, True, "kg"), "added_mass": (0.0, 1e8, False, "kg"),
+                              "damping": (0.0, 1e9, False, "N s/m"),
+                              "stiffness": (0.0, 1e10, True, "N/m"),
+                              "length": (0.0, 500.0, True, "m"), "beam": (0.0, 100.0, True, "m"),
+                              "draft": (0.0, 50.0, True, "m")})
 
     def waterplane_area(self, water: Water) -> float:
         """A_wl = c / (rho g), m^2."""
@@ -72,14 +93,14 @@ class Tank:
     inlet_area: float | None = None  #: A_in, m^2; None means equal to the nozzle area
 
     def __post_init__(self) -> None:
-        for name in ("length", "beam", "stroke", "nozzle_radius"):
-            require_positive(f"tank.{name}", getattr(self, name))
-        for name in ("damping", "stiffness"):
-            if not getattr(self, name) >= 0.0:
-                raise InputError(f"tank.{name}", ">= 0", getattr(self, name))
-        require_range("tank.discharge_coefficient", self.discharge_coefficient, 1e-3, 1.0)
+        _check(self, "tank", {"length": (0.0, 100.0, True, "m"), "beam": (0.0, 100.0, True, "m"),
+                              "stroke": (0.0, 10.0, True, "m"),
+                              "nozzle_radius": (0.0, 5.0, True, "m"),
+                              "damping": (0.0, 1e9, False, "N s/m"),
+                              "stiffness": (0.0, 1e9, False, "N/m"),
+                              "discharge_coefficient": (1e-3, 1.0, False, "-")})
         if self.inlet_area is not None:
-            require_positive("tank.inlet_area", self.inlet_area)
+            require_number("tank.inlet_area", self.inlet_area, 0.0, 100.0, True, "m^2")
 
     @property
     def plate_area(self) -> float:
@@ -105,6 +126,12 @@ class Resistance:
     residuary_coefficient: float = 0.0  #: C_R, - (on the waterplane area)
     surge_added_mass_fraction: float = 0.05  #: a_11 / m, -
     min_reynolds: float = 1.0e5  #: the ITTC-57 line is evaluated at Re >= this, -
+
+    def __post_init__(self) -> None:
+        _check(self, "resistance", {"form_factor": (0.0, 5.0, False, "-"),
+                                    "residuary_coefficient": (0.0, 1.0, False, "-"),
+                                    "surge_added_mass_fraction": (0.0, 5.0, False, "-"),
+                                    "min_reynolds": (1.0, 1e9, False, "-")})
 
 
 @dataclass(frozen=True)

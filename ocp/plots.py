@@ -52,16 +52,19 @@ def plot_solution(result, ax: Any = None) -> np.ndarray:
     ph = np.linspace(0.0, 360.0, 1441)
     uo, ui = result.schedule.sample(np.radians(ph))
     a0 = axs[0]
-    a0.step(ph, uo, where="post", label="outlet (optimum)", color="C0")
+    # openings are 0 or 1: drawn at their values, told apart by colour, width and dash
+    a0.step(ph, uo, where="post", label="outlet (optimum)", color="C0", lw=3, alpha=0.6)
     if consistent:
-        a0.step(ph, ui + 0.02, where="post", label="inlet (optimum)", color="C1")
-    a0.step(ph, (ph < 180.0).astype(float) - 0.02, where="post", ls="--", color="C0",
-            alpha=0.5, label="outlet (paper rule)")
+        a0.step(ph, ui, where="post", label="inlet (optimum)", color="C1", lw=1.5)
+    a0.step(ph, (ph < 180.0).astype(float), where="post", ls="--", color="C2",
+            label="outlet (paper rule)")
     if consistent:
-        a0.step(ph, (ph >= 180.0).astype(float) + 0.04, where="post", ls="--", color="C1",
-                alpha=0.5, label="inlet (paper rule)")
-    a0.set_ylabel("opening")
-    a0.legend(fontsize=7, ncol=2 if consistent else 1)
+        a0.step(ph, (ph >= 180.0).astype(float), where="post", ls=":", color="C3",
+                label="inlet (paper rule)")
+    a0.set_ylabel("opening (0 shut, 1 open)")
+    a0.set_ylim(-0.1, 1.45)
+    a0.set_yticks([0.0, 1.0])
+    a0.legend(fontsize=7, ncol=4 if consistent else 2, loc="upper center")
     if consistent:
         a0.set_title(f"{result.sea.height:g} m, {result.sea.frequency_hz:g} Hz: "
                      f"U = {result.cruise_speed_m_s:.4f} m/s (paper rule "
@@ -124,9 +127,12 @@ def plot_verification(verification, ax: Any = None) -> np.ndarray:
     if v.period is None:
         axs = panel_axes(ax, 1, (6, 3))
         c = v.checks["crest_mean_drag_speed"]
-        axs[0].bar(["predicted", "re-evaluated"], [c["predicted_m_s"], c["simulated_m_s"]])
+        j = v.checks["crest_mean_jet_force"]
+        axs[0].bar(["V_drag predicted", "V_drag re-evaluated"],
+                   [c["predicted_m_s"], c["simulated_m_s"]], color=["C0", "C1"])
         axs[0].set_ylabel("crest-mean V_drag (m/s)")
-        axs[0].set_title(title, fontsize=9)
+        axs[0].set_title(f"{title}\npaper variant; crest-mean F_r {j['predicted_N']:.4g} N "
+                         f"predicted, {j['simulated_N']:.4g} N re-evaluated", fontsize=8)
         return axs
     n = 3 if v.surge is not None else 2
     axs = panel_axes(ax, n, (8, 2.6 * n), sharex=False)
@@ -139,14 +145,22 @@ def plot_verification(verification, ax: Any = None) -> np.ndarray:
         axs[0].plot(pred["phase_deg"], pred["thrust"], "--", label="collocation")
         axs[1].plot(pred["phase_deg"], pred["zt"], "--", label="collocation")
     axs[0].set_ylabel("thrust (N)")
+    axs[0].set_xlabel("wave phase (deg)")
     axs[1].set_ylabel("z_t (m)")
     axs[1].set_xlabel("wave phase (deg)")
     axs[0].legend(fontsize=7)
     axs[0].set_title(title, fontsize=9)
     if n == 3:
         ts, us = v.surge
-        axs[2].plot(ts, us)
-        axs[2].axhline(v.checks["surge"]["cruise_speed_m_s"], ls="--", color="k")
+        axs[2].plot(ts, us, label="surge simulation")
+        reach = v.checks.get("reach")
+        axs[2].axhline(v.checks["surge"]["cruise_speed_m_s"], ls="--", color="k",
+                       label="periodic equilibrium U*" if reach else
+                       "fixed speed of the objective")
+        if reach:
+            axs[2].axhline(reach["reached_speed_m_s"], ls=":", color="C3",
+                           label="end of the averaged surge")
         axs[2].set_xlabel("time (s)")
         axs[2].set_ylabel("speed (m/s)")
+        axs[2].legend(fontsize=7)
     return axs

@@ -103,8 +103,8 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
 
 
 def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig | None = None,
-             *, warm_start: OptimizationResult | None = None, **options: Any
-             ) -> OptimizationResult:
+             *, warm_start: OptimizationResult | None = None,
+             initial_speed_m_s: float | None = None, **options: Any) -> OptimizationResult:
     """Periodic optimal valve timing (and spring c_t, optionally the nozzle) for one sea state.
 
     Parameters
@@ -118,6 +118,10 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         What to optimise and how; default ``OcpConfig()`` (consistent variant, cruise speed).
     warm_start : OptimizationResult, optional
         A neighbouring sea state's result on the same NLP (fewer iterations).
+    initial_speed_m_s : float, optional
+        The start (m/s) from which the periodic optimum must be reached to be a cruise speed
+        (speed objective, consistent variant; :mod:`ocp.reach`). Default: the case's initial
+        speed, else 0 (rest).
     **options
         Fields of :class:`OcpConfig` replacing those of ``config`` (``objective="thrust"``,
         ``intervals=60``, ``optimize_nozzle=True``, ...).
@@ -126,6 +130,9 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
     -------
     OptimizationResult
         ``status`` says whether IPOPT converged; only then is ``schedule`` the optimum.
+        ``outcome`` is ``optimal`` only if, in addition (speed objective), the optimum is a
+        cruise speed: stable and reached from the start (else ``unreachable``/``unstable``,
+        with ``metrics['reach']``).
 
     Examples
     --------
@@ -142,9 +149,18 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
     if fixed:
         sea.encounter_frequency(cfg.fixed_speed_m_s)  # rejects omega_e <= 0
     from wave_actuator_ocp.ocp.optimize import optimize as run
+    start = None
+    if initial_speed_m_s is not None:
+        from wave_actuator_ocp.models.parameters import check_speed
+        start = check_speed("initial_speed_m_s", initial_speed_m_s)
     res = run(boat, sea, cfg, warm_start)
     if case is not None:
         res.initial_speed = case.initial_speed
+    if not fixed:
+        from wave_actuator_ocp.ocp.reach import judge_result
+        start = start if start is not None else (case.initial_speed if case else 0.0)
+        res.initial_speed = start
+        judge_result(res, start)
     return res
 
 
