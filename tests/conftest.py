@@ -23,3 +23,17 @@ def trough_rule() -> PhaseSchedule:
     """Outlet open in the trough, inlet on the crest: the paper's rule shifted by 180 deg,
     in phase with the consistent variant's plate force F_w = m z''."""
     return PhaseSchedule((0.0, math.pi), (0.0, 1.0), (1.0, 0.0))
+
+
+def pytest_addoption(parser):
+    parser.addoption("--runslow", action="store_true", default=False,
+                     help="also run tests marked slow")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--runslow"):
+        return
+    skip = pytest.mark.skip(reason="slow: run with --runslow")
+    for item in items:
+        if "slow" in item.keywords:
+            item.add_marker(skip)

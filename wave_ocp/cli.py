@@ -12,7 +12,7 @@ import sys
 
 from wave_actuator_ocp.models.errors import InputError
 
-COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep")
+COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep", "hydro")
 
 
 class _Parser(argparse.ArgumentParser):

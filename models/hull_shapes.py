@@ -1,0 +1,204 @@
+"""Shipped hull shapes for the BEM hydrodynamics and their wetted-surface panel meshes.
+
+Both shipped hulls are rectangular barges (wall-sided, flat-bottomed) with the tank plate
+(5 x 2 m) centred on the bottom. The mesh is structured and conforming, with panel edges on the
+plate's outline, so the plate is an exact set of bottom panels.
+
+* ``box``      -- the paper's main dimensions L x B x d = 7.13 x 2.26 x 0.5 m as a box
+  (displaces 8,258 kg, not the paper's 4,398 kg; kept for comparison with the audit).
+* ``default``  -- the self-consistent hull: the paper's L, B and mass, and the draft of
+  floating equilibrium d = m / (rho L B) = 0.2664 m (see docs/model.md for why the draft,
+  not the mass, gives).
+
+Capytaine-free: only numpy. :mod:`models.bem_solver` turns the mesh into a Capytaine body.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+from .parameters import Hull, Tank, Water
+
+
+@dataclass(frozen=True)
+class HullShape:
+    """A wall-sided barge with a flat bottom carrying the tank plate.
+
+    Attributes
+    ----------
+    name : str
+        Hull name (``box``, ``default``).
+    length, beam, draft : float
+        Waterline length, beam and draft, m.
+    plate_length, plate_beam : float
+        The tank plate on the bottom, centred, m.
+    """
+
+    name: str
+    length: float
+    beam: float
+    draft: float
+    plate_length: float = Tank.length
+    plate_beam: float = Tank.beam
+
+    def displaced_volume(self) -> float:
+        """L B d, m^3."""
+        return self.length * self.beam * self.draft
+
+    def mass(self, water: Water = Water()) -> float:
+        """Floating-equilibrium mass rho L B d, kg."""
+        return water.density * self.displaced_volume()
+
+    def waterplane_area(self) -> float:
+        """L B, m^2."""
+        return self.length * self.beam
+
+    def wetted_area(self) -> float:
+        """Bottom plus sides, m^2."""
+        return self.length * self.beam + 2.0 * (self.length + self.beam) * self.draft
+
+    def hull(self, water: Water = Water()) -> Hull:
+        """The :class:`Hull` record of this shape (mass, c = rho g A_wp, dimensions).
+
+        ``added_mass`` and ``damping`` keep the paper's constants: they are only used by the
+        ``paper`` hydrodynamics; the BEM hydrodynamics takes them from the database.
+        """
+        return Hull(mass=self.mass(water),
+                    stiffness=water.density * water.gravity * self.waterplane_area(),
+                    length=self.length, beam=self.beam, draft=self.draft)
+
+
+def _default_draft() -> float:
+    h, w = Hull(), Water()
+    return h.mass / (w.density * h.length * h.beam)
+
+
+HULL_SHAPES = {
+    "box": HullShape("box", Hull.length, Hull.beam, Hull.draft),
+    "default": HullShape("default", Hull.length, Hull.beam, round(_default_draft(), 6)),
+}
+
+
+def hull_shape(name: str) -> HullShape:
+    """The shipped hull ``name``; one-line :class:`InputError` otherwise."""
+    try:
+        return HULL_SHAPES[name]
+    except KeyError:
+        raise InputError("hull", f"one of {sorted(HULL_SHAPES)}", name) from None
+
+
+def _segments(breaks: list[float], size: float) -> np.ndarray:
+    """Node coordinates over consecutive segments, each split into ~size-long cells."""
+    nodes = [breaks[0]]
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        n = max(1, int(round((b - a) / size)))
+        nodes.extend(np.linspace(a, b, n + 1)[1:])
+    return np.asarray(nodes)
+
+
+@dataclass(frozen=True)
+class PanelMesh:
+    """Quadrilateral panels of the wetted surface (normals out of the hull, into the water).
+
+    Attributes
+    ----------
+    vertices : ndarray (n, 3)
+        m.
+    faces : ndarray (p, 4)
+        Vertex indices, counter-clockwise seen from the water.
+    plate : ndarray (p,) of bool
+        Panels of the tank plate.
+    bottom : ndarray (p,) of bool
+        Panels of the flat bottom (plate included).
+    lid_vertices, lid_faces :
+        Waterplane panels at z = 0 (Capytaine's lid, removes irregular frequencies).
+    """
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    plate: np.ndarray
+    bottom: np.ndarray
+    lid_vertices: np.ndarray
+    lid_faces: np.ndarray
+
+    @property
+    def panel_count(self) -> int:
+        """Number of hull panels (lid excluded)."""
+        return len(self.faces)
+
+    def areas(self) -> np.ndarray:
+        """Panel areas, m^2 (exact for planar quadrilaterals)."""
+        v = self.vertices[self.faces]
+        return 0.5 * np.linalg.norm(np.cross(v[:, 2] - v[:, 0], v[:, 3] - v[:, 1]), axis=1)
+
+
+def panel_mesh(shape: HullShape, panels: int) -> PanelMesh:
+    """Structured mesh of ``shape``'s wetted surface with about ``panels`` panels.
+
+    Each stretch between the plate's and the hull's edges gets round(length / h) cells (at
+    least one); the panel size h is the one, near sqrt(wetted area / panels), whose count is
+    closest to ``panels``.
+    """
+    if not 8 <= panels <= 20000:
+        raise InputError("panels", "an integer in [8, 20000]", panels)
+    hl, hb, d = 0.5 * shape.length, 0.5 * shape.beam, shape.draft
+    pl, pb = 0.5 * shape.plate_length, 0.5 * shape.plate_beam
+    xb = [-hl, -pl, pl, hl] if pl < hl else [-hl, hl]
+    yb = [-hb, -pb, pb, hb] if pb < hb else [-hb, hb]
+
+    def grids(h: float):
+        return _segments(xb, h), _segments(yb, h), _segments([-d, 0.0], h)
+
+    def count(h: float) -> int:
+        nx, ny, nz = (len(g) - 1 for g in grids(h))
+        return nx * ny + 2 * (nx + ny) * nz
+
+    h0 = math.sqrt(shape.wetted_area() / panels)
+    h = min((h0 * s for s in np.linspace(0.7, 1.6, 181)), key=lambda v: abs(count(v) - panels))
+    xs, ys, zs = grids(h)
+    verts: list[tuple[float, float, float]] = []
+    index: dict[tuple[float, float, float], int] = {}
+
+    def vid(p: tuple[float, float, float]) -> int:
+        key = tuple(round(c, 12) for c in p)
+        if key not in index:
+            index[key] = len(verts)
+            verts.append(key)
+        return index[key]
+
+    faces, plate, bottom = [], [], []
+
+    def quad(p0, p1, p2, p3, on_plate=False, on_bottom=False):
+        faces.append([vid(p0), vid(p1), vid(p2), vid(p3)])
+        plate.append(on_plate)
+        bottom.append(on_bottom)
+
+    # bottom, normal -z: seen from below, counter-clockwise is (x0,y0)->(x0,y1)->(x1,y1)->(x1,y0)
+    for i in range(len(xs) - 1):
+        for j in range(len(ys) - 1):
+            x0, x1, y0, y1 = xs[i], xs[i + 1], ys[j], ys[j + 1]
+            xm, ym = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+            inside = abs(xm) < pl and abs(ym) < pb
+            quad((x0, y0, -d), (x0, y1, -d), (x1, y1, -d), (x1, y0, -d), inside, True)
+    for i in range(len(xs) - 1):  # sides y = -hb (normal -y) and y = +hb (normal +y)
+        for k in range(len(zs) - 1):
+            x0, x1, z0, z1 = xs[i], xs[i + 1], zs[k], zs[k + 1]
+            quad((x0, -hb, z0), (x1, -hb, z0), (x1, -hb, z1), (x0, -hb, z1))
+            quad((x0, hb, z0), (x0, hb, z1), (x1, hb, z1), (x1, hb, z0))
+    for j in range(len(ys) - 1):  # ends x = -hl (normal -x) and x = +hl (normal +x)
+        for k in range(len(zs) - 1):
+            y0, y1, z0, z1 = ys[j], ys[j + 1], zs[k], zs[k + 1]
+            quad((-hl, y0, z0), (-hl, y0, z1), (-hl, y1, z1), (-hl, y1, z0))
+            quad((hl, y0, z0), (hl, y1, z0), (hl, y1, z1), (hl, y0, z1))
+    lid_v, lid_f = [], []
+    for i in range(len(xs) - 1):
+        for j in range(len(ys) - 1):
+            n = len(lid_v)
+            lid_v += [(xs[i], ys[j], 0.0), (xs[i + 1], ys[j], 0.0), (xs[i + 1], ys[j + 1], 0.0),
+                      (xs[i], ys[j + 1], 0.0)]
+            lid_f.append([n, n + 1, n + 2, n + 3])
+    return PanelMesh(np.asarray(verts), np.asarray(faces), np.asarray(plate),
+                     np.asarray(bottom), np.asarray(lid_v), np.asarray(lid_f))

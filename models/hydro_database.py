@@ -1,0 +1,265 @@
+"""Read a heave hydrodynamic database (Capytaine's dataset layout) and interpolate it in omega.
+
+Needs xarray and scipy only (no Capytaine): the shipped databases (``models/data/*.nc``,
+written by ``wave-ocp hydro``) are NETCDF3 files, which xarray reads with scipy. A database
+written by Capytaine's own writer (NETCDF4/HDF5) needs ``h5netcdf`` (extra ``bem``).
+
+Values keep Capytaine's convention (time factor e^{-i omega t}, wave elevation at the origin
+Re(e^{-i omega t}) per unit amplitude). :mod:`models.hull` converts them to the model's
+convention. The interpolants are CasADi B-splines through the grid values (cubic, smooth in
+omega, so IPOPT gets exact derivatives when omega_e depends on the speed); outside the grid
+the value at the nearest end is held.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError
+
+#: Shipped hull databases (``wave-ocp hydro --hull NAME`` computed them).
+SHIPPED = ("default", "box")
+_HEAVE = {"influenced_dof": "Heave", "radiating_dof": "Heave"}
+_REQUIRED = ("added_mass", "radiation_damping", "excitation_force", "hydrostatic_stiffness",
+             "inertia_matrix", "plate_excitation_force", "plate_radiation_force")
+
+
+def shipped_path(name: str) -> Path:
+    """Path of the shipped database ``name`` (``default`` or ``box``)."""
+    if name not in SHIPPED:
+        raise InputError("hull", f"one of {', '.join(SHIPPED)} or a .nc database file", name)
+    return Path(str(resources.files("wave_actuator_ocp.models") / "data" / f"{name}.nc"))
+
+
+def resolve_path(hull: str) -> Path:
+    """A shipped hull name or a path to a database file."""
+    if hull in SHIPPED:
+        return shipped_path(hull)
+    path = Path(hull)
+    if not path.is_file():
+        raise InputError("hull", f"one of {', '.join(SHIPPED)} or an existing .nc file", hull)
+    return path
+
+
+def file_sha256(path: Path) -> str:
+    """SHA-256 of the file's bytes (hex)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _complex(da) -> np.ndarray:
+    """Merge Capytaine's split complex (a leading ``complex`` = [re, im] dim) into complex."""
+    if "complex" in da.dims:
+        da = da.transpose("complex", ...)
+        return np.asarray(da.sel(complex="re").values + 1j * da.sel(complex="im").values)
+    return np.asarray(da.values)
+
+
+@dataclass(frozen=True, eq=False)
+class HydroDatabase:
+    """Heave hydrodynamics of one hull on an omega grid (SI, Capytaine's convention).
+
+    Attributes
+    ----------
+    name : str
+        Hull name (file attribute ``hull``, else the file stem).
+    sha256 : str
+        Hash of the database file.
+    omega : ndarray (n,)
+        rad/s, increasing.
+    heading : ndarray (h,)
+        Wave directions beta in [0, pi], rad (0 = waves travelling towards +x, the bow).
+    added_mass, damping : ndarray (n,)
+        A33 (kg), B33 (N s/m).
+    excitation : ndarray (n, h) complex
+        X3 per unit wave amplitude, N/m.
+    plate_excitation : ndarray (n, h) complex
+        Incident + diffracted pressure force on the plate per unit wave amplitude, N/m.
+    plate_added_mass, plate_damping : ndarray (n,)
+        Radiated pressure force on the plate per unit heave: omega^2 A_p + i omega B_p.
+    stiffness, mass : float
+        Hydrostatic heave stiffness rho g A_wp (N/m) and the hull's mass (kg).
+    plate_stiffness : float
+        rho g A_plate, N/m (hydrostatic change of the plate's submergence per metre of heave).
+    bottom_excitation : ndarray (n, h) complex, bottom_added_mass, bottom_damping,
+    bottom_stiffness
+        The same integrals over every flat-bottom panel (``Bottom`` dof), for checks.
+    attrs : dict
+        The file's attributes (provenance).
+    """
+
+    name: str
+    sha256: str
+    omega: np.ndarray
+    heading: np.ndarray
+    added_mass: np.ndarray
+    damping: np.ndarray
+    excitation: np.ndarray
+    plate_excitation: np.ndarray
+    plate_added_mass: np.ndarray
+    plate_damping: np.ndarray
+    stiffness: float
+    mass: float
+    plate_stiffness: float
+    bottom_excitation: np.ndarray
+    bottom_added_mass: np.ndarray
+    bottom_damping: np.ndarray
+    bottom_stiffness: float
+    attrs: dict = field(default_factory=dict)
+    convergence: dict = field(default_factory=dict)
+
+    @property
+    def draft(self) -> float:
+        """Hull draft, m (file attribute)."""
+        return float(self.attrs["hull_draft_m"])
+
+    @property
+    def plate_area(self) -> float:
+        """Plate area, m^2 (sum of the plate's panels)."""
+        return float(self.attrs["plate_area_m2"])
+
+
+def _read(path: Path) -> HydroDatabase:
+    try:
+        import xarray as xr  # noqa: PLC0415
+    except ImportError:  # pragma: no cover - xarray is a core dependency
+        raise InputError("hull", "readable: install xarray", str(path)) from None
+    try:
+        ds = xr.load_dataset(path)
+    except (OSError, ValueError) as exc:
+        raise InputError("hull", "a NetCDF database written by `wave-ocp hydro` (NETCDF4 "
+                         "files need h5netcdf: pip install -e '.[bem]')",
+                         f"{path}: {exc}") from None
+    missing = [v for v in _REQUIRED if v not in ds.variables]
+    dofs = [str(d) for d in (ds["influenced_dof"].values if "influenced_dof" in ds.coords
+                             else [])]
+    if missing or not {"Heave", "Plate", "Bottom"} <= set(dofs):
+        raise InputError("hull", "a database with added_mass, radiation_damping, "
+                         "excitation_force, hydrostatic_stiffness, inertia_matrix, "
+                         "plate_excitation_force, plate_radiation_force and dofs Heave, "
+                         "Plate, Bottom", f"{path} (missing {missing or 'dofs'})")
+    ds = ds.assign_coords(influenced_dof=dofs,
+                          radiating_dof=[str(d) for d in ds.coords["radiating_dof"].values])
+    ds = ds.sortby("omega")
+    beta = np.mod(ds["wave_direction"].values, 2.0 * np.pi)
+    keep = np.nonzero(beta <= np.pi + 1e-9)[0]
+    order = keep[np.argsort(beta[keep])]
+    ds = ds.isel(wave_direction=order)
+    heading = np.mod(ds["wave_direction"].values, 2.0 * np.pi)
+    if heading[0] > 1e-9 or abs(heading[-1] - np.pi) > 1e-9 or len(heading) < 3:
+        raise InputError("hull", "a database with wave directions covering 0 to 180 deg",
+                         str(path))
+    omega = ds["omega"].values.astype(float)
+    if len(omega) < 4 or not np.all(np.diff(omega) > 0):
+        raise InputError("hull", "a database with >= 4 distinct frequencies", str(path))
+
+    def rad(var: str, dof: str) -> np.ndarray:
+        return ds[var].sel(influenced_dof=dof, radiating_dof="Heave").values.astype(float)
+
+    def exc(dof: str) -> np.ndarray:
+        return _complex(ds["excitation_force"].sel(influenced_dof=dof)
+                        .transpose(..., "omega", "wave_direction"))
+
+    def stat(var: str, dof: str) -> float:
+        return float(ds[var].sel(influenced_dof=dof, radiating_dof="Heave"))
+
+    conv = {k[len("doubling_change_"):]: ds[k].values.astype(float) for k in ds.data_vars
+            if k.startswith("doubling_change_")}
+    attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in ds.attrs.items()}
+    return HydroDatabase(
+        name=str(attrs.get("hull", path.stem)), sha256=file_sha256(path), omega=omega,
+        heading=heading, added_mass=rad("added_mass", "Heave"),
+        damping=rad("radiation_damping", "Heave"), excitation=exc("Heave"),
+        plate_excitation=exc("Plate"), plate_added_mass=rad("added_mass", "Plate"),
+        plate_damping=rad("radiation_damping", "Plate"),
+        stiffness=stat("hydrostatic_stiffness", "Heave"), mass=stat("inertia_matrix", "Heave"),
+        plate_stiffness=stat("hydrostatic_stiffness", "Plate"),
+        bottom_excitation=exc("Bottom"), bottom_added_mass=rad("added_mass", "Bottom"),
+        bottom_damping=rad("radiation_damping", "Bottom"),
+        bottom_stiffness=stat("hydrostatic_stiffness", "Bottom"), attrs=attrs,
+        convergence=conv)
+
+
+@lru_cache(maxsize=8)
+def _load(path: str, mtime: float) -> HydroDatabase:
+    return _read(Path(path))
+
+
+def load_database(hull: str) -> HydroDatabase:
+    """The database of a shipped hull name (``default``, ``box``) or of a ``.nc`` file."""
+    path = resolve_path(hull).resolve()
+    return _load(str(path), path.stat().st_mtime)
+
+
+@dataclass(frozen=True, eq=False)
+class Interpolants:
+    """CasADi Functions of one database, smooth in omega (cubic B-splines through the grid).
+
+    ``radiation(omega_e) -> [A33, B33, A_p, B_p, A_bottom, B_bottom]`` and
+    ``excitation(omega, beta) -> [Re X3, Im X3, Re P, Im P, Re X_bottom, Im X_bottom]``
+    (Capytaine's convention, per unit wave amplitude). omega is clamped to the grid.
+    """
+
+    radiation: ca.Function
+    excitation: ca.Function
+    omega_min: float
+    omega_max: float
+
+
+def _build_interpolants(db: HydroDatabase) -> Interpolants:
+    w, beta = db.omega, db.heading
+    rad_cols = [db.added_mass, db.damping, db.plate_added_mass, db.plate_damping,
+                db.bottom_added_mass, db.bottom_damping]
+    rad = [ca.interpolant(f"r{i}", "bspline", [w], np.asarray(c, float))
+           for i, c in enumerate(rad_cols)]
+    exc_cols = []
+    for x in (db.excitation, db.plate_excitation, db.bottom_excitation):
+        exc_cols += [np.real(x), np.imag(x)]
+    # CasADi grids are column-major: the first grid axis varies fastest
+    exc = [ca.interpolant(f"x{i}", "bspline", [w, beta], np.asarray(c, float).ravel(order="F"))
+           for i, c in enumerate(exc_cols)]
+    we = ca.SX.sym("omega_e")
+    wc = ca.fmin(ca.fmax(we, w[0]), w[-1])
+    radiation = ca.Function("hydro_radiation", [we], [ca.vertcat(*[f(wc) for f in rad])],
+                            ["omega_e"], ["coefficients"])
+    om, b = ca.SX.sym("omega"), ca.SX.sym("beta")
+    arg = ca.vertcat(ca.fmin(ca.fmax(om, w[0]), w[-1]), ca.fmin(ca.fmax(b, 0.0), np.pi))
+    excitation = ca.Function("hydro_excitation", [om, b],
+                             [ca.vertcat(*[f(arg) for f in exc])], ["omega", "beta"],
+                             ["forces"])
+    return Interpolants(radiation, excitation, float(w[0]), float(w[-1]))
+
+
+def interpolants(db: HydroDatabase) -> Interpolants:
+    """The CasADi interpolants of ``db`` (built once per database object)."""
+    cached = db.__dict__.get("_interpolants")
+    if cached is None:
+        cached = _build_interpolants(db)
+        db.__dict__["_interpolants"] = cached
+    return cached
+
+
+def radiation_coefficients(db: HydroDatabase, omega_e):
+    """(A33, B33, A_p, B_p, A_bottom, B_bottom) at omega_e; floats or CasADi expressions."""
+    out = interpolants(db).radiation(omega_e)
+    if isinstance(omega_e, (ca.SX, ca.MX)):
+        return tuple(out[i] for i in range(6))
+    v = np.asarray(out).ravel()
+    return tuple(float(x) for x in v)
+
+
+def excitation_forces(db: HydroDatabase, omega, beta):
+    """(X3, P, X_bottom) per unit amplitude at (omega, beta), Capytaine's convention.
+
+    Numeric inputs give complex numbers; CasADi inputs give ((Re, Im), ...) pairs.
+    """
+    out = interpolants(db).excitation(omega, beta)
+    if isinstance(omega, (ca.SX, ca.MX)) or isinstance(beta, (ca.SX, ca.MX)):
+        return tuple((out[2 * i], out[2 * i + 1]) for i in range(3))
+    v = np.asarray(out).ravel()
+    return tuple(complex(v[2 * i], v[2 * i + 1]) for i in range(3))
