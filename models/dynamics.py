@@ -20,6 +20,7 @@ import numpy as np
 from . import hull as hull_eqs
 from . import resistance as res_eqs
 from . import tank as tank_eqs
+from .errors import InputError
 from .parameters import Boat, Tank
 from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 
@@ -109,10 +110,17 @@ class PaperModel:
         return PAPER_OUTPUTS.index(name)
 
 
-def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, amplitude):
-    zeta, zeta_d, zeta_dd = wave_kinematics(theta, amplitude, omega_e)
-    z_dd = hull_eqs.heave_acceleration(boat.hull, z, z_dot, zeta, zeta_d, zeta_dd)
-    return zeta, zeta_d, zeta_dd, z_dd
+def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, sea):
+    """(zeta, zeta', zeta'', z'', F_w): the wave at the boat, the hull's heave acceleration and
+    the force that drives the tank plate (``boat.hull.plate_force``), from the hull's
+    hydrodynamics (models/hull.py). ``sea`` = [A0, omega, k, cos(phi)]."""
+    zeta, zeta_d, zeta_dd = wave_kinematics(theta, sea[0], omega_e)
+    hull = boat.hull
+    z_dd = hull_eqs.heave_acceleration(hull, z, z_dot, zeta, zeta_d, zeta_dd, omega_e,
+                                       sea[1], sea[3])
+    fw = hull_eqs.plate_force(hull, None, z, z_dot, z_dd, zeta, zeta_d, omega_e, sea[1],
+                              sea[3], boat.tank.length, boat.tank.beam, boat.water)
+    return zeta, zeta_d, zeta_dd, z_dd, fw
 
 
 def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, pos, absw, blocked):
@@ -121,8 +129,7 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, pos, absw
     dsg = _design(design)
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
     z, z_dot, zt = x3[0], x3[1], x3[2]
-    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
-    fw = boat.hull.mass * z_dd  # = a(zeta''-z'') + b(zeta'-z') + c(zeta-z), Eq. 12
+    zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     f_net = fw - dsg.stiffness * zt
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
     free = 1.0 - blocked
@@ -158,8 +165,7 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     surge = ca.SX.sym("surge")
     speed, theta = x[4], x[3]
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
-    f_net = boat.hull.mass * _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea[0])[3] \
-        - design[1] * x[2]
+    f_net = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)[4] - design[1] * x[2]
     w = tank_eqs.consistent_orifice_velocity(_design(design), plate_area, water.density,
                                              f_net, u[0], u[1])
     xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, design,
@@ -195,6 +201,13 @@ def consistent_model(boat: Boat) -> ConsistentModel:
     return _consistent_model(_boat_key(boat))
 
 
+def _require_paper_hull(boat: Boat) -> None:
+    if isinstance(boat.hull, hull_eqs.BemHull) or boat.hull.plate_force != "hull":
+        raise InputError("hydrodynamics", "paper with plate_force hull for the paper variant "
+                         "(the published model)",
+                         f"{hull_eqs.hydrodynamics_name(boat.hull)}/{boat.hull.plate_force}")
+
+
 @lru_cache(maxsize=16)
 def _paper_model(key: tuple) -> PaperModel:
     water, hull, resistance, plate_area, stroke = key
@@ -209,7 +222,7 @@ def _paper_model(key: tuple) -> PaperModel:
     dsg = _design(design)
     omega_e = encounter_frequency(sea[1], sea[2], speed0, sea[3])
     z, z_dot, zt, theta = x[0], x[1], x[2], x[3]
-    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+    zeta, zeta_d, zeta_dd, z_dd, _ = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     fw_rel = hull.mass * (zeta_dd - z_dd)  # Eq. 27's integrand m d2(zeta - z)/dt2
     fw_hyd = hull.added_mass * (zeta_dd - z_dd) + hull.damping * (zeta_d - z_dot) \
         + hull.stiffness * (zeta - z)  # Eq. 12
@@ -239,5 +252,9 @@ def _paper_model(key: tuple) -> PaperModel:
 
 
 def paper_model(boat: Boat) -> PaperModel:
-    """The paper-variant Functions for ``boat`` (built once per hull/water/plate)."""
+    """The paper-variant Functions for ``boat`` (built once per hull/water/plate).
+
+    The paper variant is the published model: it needs the paper's hydrodynamics with the
+    plate driven by the hull's force (:class:`InputError` otherwise)."""
+    _require_paper_hull(boat)
     return _paper_model(_boat_key(boat))

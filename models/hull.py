@@ -22,16 +22,13 @@ incident + diffracted + radiated pressure plus the hydrostatic change of its sub
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
 
 from .errors import InputError
-from .parameters import Hull, Water
-
-#: Valid plate-force models.
-PLATE_FORCES = ("pressure", "hull")
+from .parameters import PLATE_FORCES, Hull, Water
 #: Valid hydrodynamics.
 HYDRODYNAMICS = ("bem", "paper")
 
@@ -51,6 +48,7 @@ class BemHull(Hull):
         Hash of the database file (checked when a schedule is read back).
     """
 
+    plate_force: str = "pressure"
     database: str = "default"
     database_sha256: str = ""
 
@@ -62,7 +60,7 @@ class BemHull(Hull):
 
 
 def bem_hull(database: str = "default", water: Water = Water(),
-             expected_sha256: str | None = None) -> BemHull:
+             expected_sha256: str | None = None, plate_force: str = "pressure") -> BemHull:
     """The :class:`BemHull` of a shipped hull name or database file.
 
     Raises :class:`InputError` when ``expected_sha256`` is given and differs.
@@ -79,16 +77,22 @@ def bem_hull(database: str = "default", water: Water = Water(),
     return BemHull(mass=db.mass, stiffness=db.stiffness,
                    length=float(db.attrs["hull_length_m"]),
                    beam=float(db.attrs["hull_beam_m"]), draft=db.draft,
-                   database=database, database_sha256=db.sha256)
+                   plate_force=plate_force, database=database, database_sha256=db.sha256)
 
 
-def hull_for(hydrodynamics: str, hull: str = "default", base: Hull = Hull(),
-             water: Water = Water()) -> Hull:
-    """The hull object of ``hydrodynamics`` (``paper``: ``base``; ``bem``: the database's)."""
+def hull_for(hydrodynamics: str = "bem", plate_force: str = "pressure",
+             hull: str = "default", base: Hull = Hull(), water: Water = Water()) -> Hull:
+    """The hull object of a hydrodynamics choice.
+
+    ``paper``: ``base`` (the paper's constants) with ``plate_force``; ``bem``: the database of
+    ``hull`` (a shipped name or a ``.nc`` file) with ``plate_force``.
+    """
+    check_plate_force(plate_force)
     if hydrodynamics == "paper":
-        return base if not isinstance(base, BemHull) else Hull()
+        base = Hull() if isinstance(base, BemHull) else base
+        return replace(base, plate_force=plate_force)
     if hydrodynamics == "bem":
-        return bem_hull(hull, water)
+        return bem_hull(hull, water, plate_force=plate_force)
     raise InputError("hydrodynamics", f"one of {', '.join(HYDRODYNAMICS)}", hydrodynamics)
 
 
@@ -213,10 +217,12 @@ def _plate_fk_factor(hull: Hull, omega, cos_heading, plate_length, plate_beam, g
             * sinc(0.5 * k * plate_beam * sin_h))
 
 
-def plate_force(hull: Hull, mode: str, z, z_dot, z_ddot, zeta, zeta_dot, omega_e, omega=None,
-                cos_heading=-1.0, plate_length: float = 5.0, plate_beam: float = 2.0,
-                water: Water = Water()):
+def plate_force(hull: Hull, mode: str | None, z, z_dot, z_ddot, zeta, zeta_dot, omega_e,
+                omega=None, cos_heading=-1.0, plate_length: float = 5.0,
+                plate_beam: float = 2.0, water: Water = Water()):
     """Wave-induced upward force on the tank plate, N (floats or CasADi expressions).
+
+    ``mode`` None takes ``hull.plate_force``.
 
     ``hull``: F_w = m z'' (the whole hull's wave force). ``pressure``:
     BEM -- Re(P) zeta - Im(P) zeta'/w_e - rho g A1 z - A_p(w_e) z'' - B_p(w_e) z'
@@ -225,6 +231,7 @@ def plate_force(hull: Hull, mode: str, z, z_dot, z_ddot, zeta, zeta_dot, omega_e
     F = e^{-kd} sinc(k L_t cos(beta)/2) sinc(k B_t sin(beta)/2) (Froude-Krylov of the
     incident wave only: the paper's hull has no pressure field).
     """
+    mode = hull.plate_force if mode is None else mode
     if mode == "hull":
         return hull.mass * z_ddot
     if mode != "pressure":
@@ -245,7 +252,7 @@ def plate_force(hull: Hull, mode: str, z, z_dot, z_ddot, zeta, zeta_dot, omega_e
             - db.plate_stiffness * z - a_p * z_ddot - b_p * z_dot)
 
 
-def plate_transfer(hull: Hull, mode: str, omega_e: float, omega: float | None = None,
+def plate_transfer(hull: Hull, mode: str | None, omega_e: float, omega: float | None = None,
                    cos_heading: float = -1.0, plate_length: float = 5.0,
                    plate_beam: float = 2.0, water: Water = Water()) -> complex:
     """Complex plate force per unit wave amplitude (N/m): F = Im(G A0 e^{i theta})."""

@@ -16,6 +16,8 @@ from .errors import InputError, require_positive, require_range
 from .waves import BREAKING_STEEPNESS, RegularWave, deep_water_wavelength  # noqa: F401 (re-exported)
 
 KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
+#: Plate-force models of :class:`Hull` (models/hull.py).
+PLATE_FORCES = ("pressure", "hull")
 
 
 def knots_to_m_s(knots: float) -> float:
@@ -43,6 +45,15 @@ class Hull:
     length: float = 7.13  #: L, m (waterline length)
     beam: float = 2.26  #: B, m (waterline beam)
     draft: float = 0.5  #: d, m
+    #: which force drives the tank plate: ``hull`` (the whole hull's wave force F_w = m z'',
+    #: the original model) or ``pressure`` (the pressure integrated over the plate);
+    #: see models/hull.py and docs/model.md
+    plate_force: str = "hull"
+
+    def __post_init__(self) -> None:
+        if self.plate_force not in PLATE_FORCES:
+            raise InputError("plate_force", f"one of {', '.join(PLATE_FORCES)}",
+                             self.plate_force)
 
     def waterplane_area(self, water: Water) -> float:
         """A_wl = c / (rho g), m^2."""

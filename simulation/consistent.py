@@ -222,7 +222,8 @@ def initial_state(boat: Boat, sea: Sea, speed: float, zt0: float | None = None,
     z = zd = 0.0
     if initial == "steady":
         we = sea.encounter_frequency(speed)
-        z, zd, _ = (float(v) for v in steady_heave(boat.hull, sea.amplitude, we, theta0))
+        z, zd, _ = (float(v) for v in steady_heave(boat.hull, sea.amplitude, we, theta0,
+                                                   sea.omega, sea.cos_heading))
     return np.concatenate([[z, zd, zt0, theta0, speed], np.zeros(len(QUADRATURES))])
 
 

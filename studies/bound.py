@@ -3,7 +3,8 @@ r"""Convex upper bound on the OCP's optimum (consistent variant), solved as an L
 Derivation (spec §4b; every step only *enlarges* the feasible set or the objective):
 
 1. The hull is driven by the wave alone (one-way coupling), so at speed U the plate force
-   F_w(θ) = m z''(θ) = B sin(θ + ψ) is known in closed form (steady heave, Ĥ of spec §3),
+   F_w(θ) = B sin(θ + ψ) (``hull``: m z''; ``pressure``: the plate's pressure integral, both
+   linear in the wave; models/hull.py ``plate_transfer``) is known in closed form,
    independent of the valves, the spring and the nozzle.
 2. Force balance p A1 = F_w − c_t z_t − b_t z_t'. While fluid leaves (Q_out > 0, p > 0):
    z_t' ≥ 0, c_t ≥ 0, z_t ≥ 0, hence **p ≤ F_w⁺ / A1**. While fluid enters (p < 0):
@@ -44,7 +45,7 @@ from functools import lru_cache
 import cvxpy as cp
 import numpy as np
 
-from wave_actuator_ocp.models.hull import heave_phasor
+from wave_actuator_ocp.models.hull import plate_transfer
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, regular_wave
 from wave_actuator_ocp.models.resistance import resistance
@@ -95,7 +96,8 @@ def plate_force_extrema(boat: Boat, sea: Sea, speed: float, n: int = N_CELLS
     """(max F_w, min F_w) per phase cell (N) and the encounter period (s) at ``speed`` (m/s)."""
     sea = regular_wave(sea)
     we = sea.encounter_frequency(speed)
-    c = -boat.hull.mass * we**2 * heave_phasor(boat.hull, sea.amplitude, we)  # m z''
+    c = sea.amplitude * plate_transfer(boat.hull, None, we, sea.omega, sea.cos_heading,
+                                       boat.tank.length, boat.tank.beam, boat.water)
     amp, psi = abs(c), math.atan2(c.imag, c.real)
     edges = 2 * math.pi * np.arange(n + 1) / n + psi
     hi, lo = _sin_extrema(edges[:-1], edges[1:])
