@@ -108,12 +108,6 @@ def check_plate_force(value: str) -> str:
     return value
 
 
-def _beta(cos_heading):
-    if isinstance(cos_heading, (ca.SX, ca.MX)):
-        return ca.acos(ca.fmin(ca.fmax(cos_heading, -1.0), 1.0))
-    return math.acos(min(max(float(cos_heading), -1.0), 1.0))
-
-
 def _is_symbolic(*values) -> bool:
     return any(isinstance(v, (ca.SX, ca.MX)) for v in values)
 
@@ -139,7 +133,7 @@ def excitation(hull: Hull, omega_e, omega=None, cos_heading=-1.0):
         return c - a * omega_e**2 + 1j * b * omega_e
     from .hydro_database import excitation_forces  # noqa: PLC0415
     w = omega_e if omega is None else omega
-    x3, _, _ = excitation_forces(hull.db, w, _beta(cos_heading))
+    x3, _, _ = excitation_forces(hull.db, w, cos_heading)
     return complex(np.conj(x3))
 
 
@@ -165,7 +159,7 @@ def _wave_force(hull: BemHull, which: int, zeta, zeta_dot, omega_e, omega, cos_h
     """Re(X) zeta - Im(X) zeta'/w_e for X = X3 (0), plate (1) or bottom (2) excitation."""
     from .hydro_database import excitation_forces  # noqa: PLC0415
     w = omega_e if omega is None else omega
-    forces = excitation_forces(hull.db, w, _beta(cos_heading))
+    forces = excitation_forces(hull.db, w, cos_heading)
     x = forces[which]
     if isinstance(x, tuple):
         re, im = x

@@ -201,7 +201,7 @@ class Interpolants:
     """CasADi Functions of one database, smooth in omega (cubic B-splines through the grid).
 
     ``radiation(omega_e) -> [A33, B33, A_p, B_p, A_bottom, B_bottom]`` and
-    ``excitation(omega, beta) -> [Re X3, Im X3, Re P, Im P, Re X_bottom, Im X_bottom]``
+    ``excitation(omega, cos_beta) -> [Re X3, Im X3, Re P, Im P, Re X_bottom, Im X_bottom]``
     (Capytaine's convention, per unit wave amplitude). omega is clamped to the grid.
     """
 
@@ -217,20 +217,25 @@ def _build_interpolants(db: HydroDatabase) -> Interpolants:
                 db.bottom_added_mass, db.bottom_damping]
     rad = [ca.interpolant(f"r{i}", "bspline", [w], np.asarray(c, float))
            for i, c in enumerate(rad_cols)]
+    # excitation over (omega, cos beta): a port-starboard symmetric hull's X(beta) is even
+    # about beta = 0 and pi, hence smooth in cos beta (and no acos, whose slope is infinite at
+    # head seas, enters the model)
+    cos_b = np.cos(beta)[::-1]
     exc_cols = []
     for x in (db.excitation, db.plate_excitation, db.bottom_excitation):
-        exc_cols += [np.real(x), np.imag(x)]
+        exc_cols += [np.real(x)[:, ::-1], np.imag(x)[:, ::-1]]
     # CasADi grids are column-major: the first grid axis varies fastest
-    exc = [ca.interpolant(f"x{i}", "bspline", [w, beta], np.asarray(c, float).ravel(order="F"))
+    exc = [ca.interpolant(f"x{i}", "bspline", [w, cos_b],
+                          np.asarray(c, float).ravel(order="F"))
            for i, c in enumerate(exc_cols)]
     we = ca.SX.sym("omega_e")
     wc = ca.fmin(ca.fmax(we, w[0]), w[-1])
     radiation = ca.Function("hydro_radiation", [we], [ca.vertcat(*[f(wc) for f in rad])],
                             ["omega_e"], ["coefficients"])
-    om, b = ca.SX.sym("omega"), ca.SX.sym("beta")
-    arg = ca.vertcat(ca.fmin(ca.fmax(om, w[0]), w[-1]), ca.fmin(ca.fmax(b, 0.0), np.pi))
-    excitation = ca.Function("hydro_excitation", [om, b],
-                             [ca.vertcat(*[f(arg) for f in exc])], ["omega", "beta"],
+    om, cb = ca.SX.sym("omega"), ca.SX.sym("cos_beta")
+    arg = ca.vertcat(ca.fmin(ca.fmax(om, w[0]), w[-1]), ca.fmin(ca.fmax(cb, -1.0), 1.0))
+    excitation = ca.Function("hydro_excitation", [om, cb],
+                             [ca.vertcat(*[f(arg) for f in exc])], ["omega", "cos_beta"],
                              ["forces"])
     return Interpolants(radiation, excitation, float(w[0]), float(w[-1]))
 
@@ -253,13 +258,14 @@ def radiation_coefficients(db: HydroDatabase, omega_e):
     return tuple(float(x) for x in v)
 
 
-def excitation_forces(db: HydroDatabase, omega, beta):
-    """(X3, P, X_bottom) per unit amplitude at (omega, beta), Capytaine's convention.
+def excitation_forces(db: HydroDatabase, omega, cos_beta):
+    """(X3, P, X_bottom) per unit amplitude at (omega, cos beta), Capytaine's convention
+    (beta = the heading: cos beta = -1 is head seas).
 
     Numeric inputs give complex numbers; CasADi inputs give ((Re, Im), ...) pairs.
     """
-    out = interpolants(db).excitation(omega, beta)
-    if isinstance(omega, (ca.SX, ca.MX)) or isinstance(beta, (ca.SX, ca.MX)):
+    out = interpolants(db).excitation(omega, cos_beta)
+    if isinstance(omega, (ca.SX, ca.MX)) or isinstance(cos_beta, (ca.SX, ca.MX)):
         return tuple((out[2 * i], out[2 * i + 1]) for i in range(3))
     v = np.asarray(out).ravel()
     return tuple(complex(v[2 * i], v[2 * i + 1]) for i in range(3))

@@ -90,7 +90,7 @@ def test_excitation_at_the_wave_frequency_radiation_at_encounter(bem_boat):
     db = hull.db
     we = sea.encounter_frequency(1.5)
     a, b, *_ = radiation_coefficients(db, we)
-    x3 = excitation_forces(db, sea.omega, math.pi)[0]
+    x3 = excitation_forces(db, sea.omega, -1.0)[0]
     expect = np.conj(x3) / (hull.stiffness - (hull.mass + a) * we**2 + 1j * b * we)
     assert heave_transfer(hull, we, sea.omega, sea.cos_heading) == pytest.approx(expect,
                                                                                 rel=1e-12)

@@ -139,7 +139,7 @@ def test_bottom_panels_carry_the_whole_heave_force(name):
     for w in (0.8, 1.885, 2.6, 4.0):
         h = heave_transfer(hull, w)
         a, b, _, _, ab, bb = radiation_coefficients(db, w)
-        xb = np.conj(excitation_forces(db, w, math.pi)[2])
+        xb = np.conj(excitation_forces(db, w, -1.0)[2])
         total = -db.mass * w**2 * h
         bottom = xb - db.bottom_stiffness * h + (w**2 * ab - 1j * w * bb) * h
         assert abs(bottom - total) < 1e-9 * scale
