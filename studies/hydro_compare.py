@@ -125,9 +125,13 @@ def _explain(rows: list[dict]) -> list[str]:
                       if p in by[n] and b in by[n])
     lines.append(f"- The optimiser follows the plate force: the outlet is open around {opens} "
                  "(the half-period in which the plate is pushed in). Under the paper's "
-                 "hydrodynamics the overshooting hull rises out of the water at the crest, so "
-                 "the plate is pushed in the trough; under the BEM pressure the wave's own "
-                 "pressure dominates the small hull motion and the plate is pushed under the "
+                 "hydrodynamics the overshooting hull (|z/ζ| > 1) rises out of the water at "
+                 "the crest, so F_w = m z'' pushes the plate in the trough. Under BEM the "
+                 "plate feels the wave's pressure on it (reduced by e^{-kd} and averaged over "
+                 "5 m, plus diffraction) minus the hydrostatic loss ρ g A1 z of the rising "
+                 "hull and the radiated pressure: where the hull follows the wave closely "
+                 "the loss wins and the plate is pushed in the trough; where the hull lags "
+                 "or barely moves the wave's pressure wins and the plate is pushed under the "
                  "crest, as the paper's valve rule assumes.")
     if ratios:
         lines.append(f"- The cruise speed changes by a factor {min(ratios):.2f}–"
