@@ -135,11 +135,12 @@ def compute_database(shape: HullShape, *, panels: int = DEFAULT_PANELS,
         Capytaine's layout plus ``plate_excitation_force``, ``plate_radiation_force``,
         ``hydrostatic_stiffness``, ``inertia_matrix`` and provenance attributes.
     """
-    cpt = _capytaine()
     lo, hi, n = frequencies
-    if not (0.0 < lo < hi and 2 <= int(n) <= 400):
-        raise InputError("frequencies", "LO,HI,N with 0 < LO < HI and 2 <= N <= 400",
-                         f"{lo},{hi},{n}")
+    if not (0.0 < lo < hi <= 50.0 and 2 <= int(n) <= 400):
+        raise InputError("frequencies", "LO,HI,N with 0 < LO < HI <= 50 rad/s and "
+                         "2 <= N <= 400", f"{lo},{hi},{n}")
+    panel_mesh(shape, panels)  # validates the panel count before Capytaine is needed
+    cpt = _capytaine()
     omegas = np.linspace(lo, hi, int(n))
     t0 = time.perf_counter()
     ds, mesh, rigid = _solve(cpt, shape, panels, omegas, headings_deg, water)

@@ -101,6 +101,16 @@ def hydrodynamics_name(hull: Hull) -> str:
     return "bem" if isinstance(hull, BemHull) else "paper"
 
 
+def hydrodynamics_record(hull: Hull) -> dict[str, str]:
+    """What a result file records about the hydrodynamics: ``hydrodynamics``, ``plate_force``,
+    ``hull`` (database name or path; ``paper`` for the paper's constants) and
+    ``hull_database_sha256`` (empty for the paper's constants)."""
+    bem = isinstance(hull, BemHull)
+    return {"hydrodynamics": hydrodynamics_name(hull), "plate_force": hull.plate_force,
+            "hull": hull.database if bem else "paper",
+            "hull_database_sha256": hull.database_sha256 if bem else ""}
+
+
 def check_plate_force(value: str) -> str:
     """Validated plate-force model name."""
     if value not in PLATE_FORCES:

@@ -27,7 +27,7 @@ from wave_actuator_ocp.models import metrics
 from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel, consistent_model,
                              design_vector, sea_vector)
 from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.models.hull import steady_heave
+from wave_actuator_ocp.models.hull import hydrodynamics_record, steady_heave
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, regular_wave
 
@@ -432,6 +432,7 @@ def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
     means = _quadrature_means(xa0, x_end, duration)
     summary = {
         "model": "consistent", "sea_state": sea.as_dict(), "initial_speed_m_s": speed,
+        **hydrodynamics_record(boat.hull),
         "hold_speed": hold_speed, "duration_s": duration,
         "encounter_period_initial_s": sea.encounter_period(speed),
         "final_speed_m_s": float(x_end[4]),

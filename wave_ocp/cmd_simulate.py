@@ -9,6 +9,7 @@ from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
+from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
 from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
     resolve_sea_state
 
@@ -29,6 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--speed", help="initial speed U0, m/s (default: the case's, else 1.0)")
     p.add_argument("--hold-speed", action="store_true", help="keep the speed constant")
     add_model_argument(p, "consistent")
+    add_hydro_arguments(p)
     p.add_argument("--duration", default="30", help="simulated time, s (default 30)")
     p.add_argument("--schedule", help="a schedule.csv (spec section 7) instead of the paper rule")
     p.add_argument("--out", required=True, help="output directory")
@@ -45,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     """Simulate and write timeseries.csv, summary.json and timeseries.png."""
     model = parse_model(args.model)
     sea, boat, case = resolve_sea_state(args)
+    boat = boat_with_hydro(boat, hydro_choice(args, model))
     speed = case.initial_speed if (case and args.speed is None) else \
         parse_float("speed", 1.0 if args.speed is None else args.speed)
     duration = parse_float("duration", args.duration)
