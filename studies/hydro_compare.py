@@ -44,7 +44,7 @@ def hydro_point(boat: Boat, case: int, speed: float) -> dict[str, float]:
     """RAO and plate force (per the boat's plate-force model) of paper case ``case`` at
     ``speed`` (m/s): |z/zeta|, the plate force amplitude (N) and the wave phase (deg) at which
     it peaks (crest at 90 deg, trough at 270 deg)."""
-    sea = PAPER_CASES[case].sea_state
+    sea = PAPER_CASES[case].sea
     u = speed if math.isfinite(speed) else 0.0
     we = sea.encounter_frequency(u)
     hull = boat.hull

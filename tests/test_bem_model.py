@@ -18,7 +18,7 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 @pytest.fixture(scope="module")
 def bem_boat():
-    return replace(PAPER_CASES[2].boat(), hull=bem_hull("default"))
+    return replace(PAPER_CASES[2].boat, hull=bem_hull("default"))
 
 
 def _project(theta, signal):
@@ -30,7 +30,7 @@ def _project(theta, signal):
 def test_bem_heave_from_rest_settles_on_closed_form(bem_boat):
     """Free transient decays at B33/(2(m+A33)) ~ 0.5 1/s at 0.3 Hz and 0.5 m/s: after 40 s
     it is ~1e-9 of the response."""
-    sea, u = PAPER_CASES[2].sea_state, 0.5
+    sea, u = PAPER_CASES[2].sea, 0.5
     res = simulate(bem_boat, sea, speed=u, hold_speed=True, duration=40.0, initial="rest",
                    sample_dt=0.01)
     we = sea.encounter_frequency(u)
@@ -50,13 +50,13 @@ def test_bem_heave_from_rest_settles_on_closed_form(bem_boat):
 def test_energy_audit_closes_with_bem(bem_boat, plate_force):
     boat = replace(bem_boat, hull=replace(bem_boat.hull, plate_force=plate_force))
     trough = PhaseSchedule((0.0, math.pi), (0.0, 1.0), (1.0, 0.0))
-    st = periodic_steady_state(boat, PAPER_CASES[2].sea_state, 0.3, trough)
+    st = periodic_steady_state(boat, PAPER_CASES[2].sea, 0.3, trough)
     assert st.converged
     assert abs(st.audit["balance_error_rel"]) < 1e-9
 
 
 def test_hull_plate_force_is_m_z_ddot(bem_boat):
-    sea = PAPER_CASES[1].sea_state
+    sea = PAPER_CASES[1].sea
     hull = replace(bem_boat.hull, plate_force="hull")
     we = sea.encounter_frequency(1.0)
     h = heave_transfer(hull, we, sea.omega, sea.cos_heading)
@@ -65,7 +65,7 @@ def test_hull_plate_force_is_m_z_ddot(bem_boat):
 
 
 def test_paper_hydrodynamics_with_hull_force_is_the_original_model():
-    boat = PAPER_CASES[2].boat()
+    boat = PAPER_CASES[2].boat
     assert hull_for("paper", "hull") == boat.hull
 
 
@@ -86,7 +86,7 @@ def test_excitation_at_the_wave_frequency_radiation_at_encounter(bem_boat):
     at U = 0 both are at omega."""
     from wave_actuator_ocp.models.hydro_database import (excitation_forces,
                                                          radiation_coefficients)
-    hull, sea = bem_boat.hull, PAPER_CASES[2].sea_state
+    hull, sea = bem_boat.hull, PAPER_CASES[2].sea
     db = hull.db
     we = sea.encounter_frequency(1.5)
     a, b, *_ = radiation_coefficients(db, we)

@@ -169,8 +169,8 @@ def test_panel_mesh_geometry(name):
 def test_paper_plate_pressure_is_froude_krylov_plus_hydrostatics():
     """Paper hydrodynamics, plate-force 'pressure': rho g A1 (e^{-kd} sinc zeta - z)."""
     case = PAPER_CASES[3]
-    hull = case.boat().hull
-    w = case.sea_state.omega
+    hull = case.boat.hull
+    w = case.sea.omega
     g = plate_transfer(hull, "pressure", w)
     k = w**2 / W.gravity
     fk = math.exp(-k * hull.draft) * np.sinc(0.5 * k * 5.0 / math.pi)
