@@ -38,7 +38,7 @@ class BemHull(Hull):
     """A hull whose heave hydrodynamics come from a BEM database.
 
     ``mass``, ``stiffness`` and the dimensions are the database's (floating equilibrium);
-    ``added_mass`` / ``damping`` are unused (kept for the record only).
+    ``added_mass`` / ``damping`` are 0 and unused (A33, B33 come from the database).
 
     Attributes
     ----------
@@ -74,7 +74,7 @@ def bem_hull(database: str = "default", water: Water = Water(),
     if abs(rho - water.density) > 1e-9 or abs(g - water.gravity) > 1e-9:
         raise InputError("hull", f"a database computed for rho = {water.density}, "
                          f"g = {water.gravity}", f"{database} (rho {rho}, g {g})")
-    return BemHull(mass=db.mass, stiffness=db.stiffness,
+    return BemHull(mass=db.mass, added_mass=0.0, damping=0.0, stiffness=db.stiffness,
                    length=float(db.attrs["hull_length_m"]),
                    beam=float(db.attrs["hull_beam_m"]), draft=db.draft,
                    plate_force=plate_force, database=database, database_sha256=db.sha256)

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
+from wave_actuator_ocp.models.hull import bem_hull, hydrodynamics_record
 from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models.errors import InputError, require_finite
 from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
@@ -56,7 +57,7 @@ def boat_parameters(boat: Boat) -> dict:
             "plate_beam_m": t.beam, "stroke_m": t.stroke, "form_factor": r.form_factor,
             "residuary_coefficient": r.residuary_coefficient,
             "surge_added_mass_fraction": r.surge_added_mass_fraction,
-            "min_reynolds": r.min_reynolds}
+            "min_reynolds": r.min_reynolds, **hydrodynamics_record(boat.hull)}
 
 
 def schedule_rows(schedule: PhaseSchedule, period_s: float, samples: int) -> np.ndarray:
@@ -122,12 +123,28 @@ def _read_csv(path: Path) -> np.ndarray:
     return np.array(rows, dtype=float)
 
 
+def _hull(data: dict, water: Water) -> Hull:
+    """The hull record: the paper's constants, or a BEM database (by name or path, its hash
+    checked against the one the schedule was computed with)."""
+    h = dict(data["hull"])
+    if "database" not in h:
+        try:
+            return Hull(**h)
+        except TypeError as exc:
+            raise InputError("hull", "the fields of the paper's hull record", str(exc)) from None
+    sha = h.get("database_sha256")
+    if not isinstance(sha, str) or not isinstance(h["database"], str):
+        raise InputError("hull.database_sha256", "the hash of the hull's database", sha)
+    return bem_hull(h["database"], water, expected_sha256=sha,
+                    plate_force=str(h.get("plate_force", "pressure")))
+
+
 def _boat(data: dict) -> Boat:
     prm = _key(data, "parameters", "")
     vals = {k: _num(prm, k, "parameters.") for k in PARAM_KEYS}
     base = Boat()
     water = Water(**data["water"]) if isinstance(data.get("water"), dict) else base.water
-    hull = Hull(**data["hull"]) if isinstance(data.get("hull"), dict) else base.hull
+    hull = _hull(data, water) if isinstance(data.get("hull"), dict) else base.hull
     res = Resistance(form_factor=vals["form_factor"],
                      residuary_coefficient=vals["residuary_coefficient"],
                      surge_added_mass_fraction=float(prm.get("surge_added_mass_fraction",

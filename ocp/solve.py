@@ -169,7 +169,7 @@ def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: 
 
     def fn(tau: np.ndarray) -> dict[str, np.ndarray]:
         th = 2.0 * np.pi * np.asarray(tau, dtype=float)
-        z, zd, _ = steady_heave(boat.hull, sea.amplitude, we, th)
+        z, zd, _ = steady_heave(boat.hull, sea.amplitude, we, th, sea.omega, sea.cos_heading)
         uo, ui = schedule.sample(th)
         x = np.vstack([z, zd, np.full_like(z, zt0), th, np.full_like(z, speed)])
         u = np.vstack([uo, ui])

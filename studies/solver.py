@@ -44,9 +44,11 @@ class WarmStart:
 
 
 def boat_for(point: SeaPoint, study: Study) -> Boat:
-    """The boat of a sea state: the study's nozzle, the point's b_t and initial c_t."""
-    return Boat().with_tank(damping=point.damping, stiffness=point.stiffness,
-                            nozzle_radius=study.nozzle_radius_m)
+    """The boat of a sea state: the study's hydrodynamics and nozzle, the point's b_t and
+    initial c_t."""
+    return Boat(hull=study.hull_model()).with_tank(damping=point.damping,
+                                                   stiffness=point.stiffness,
+                                                   nozzle_radius=study.nozzle_radius_m)
 
 
 def config_for(study: Study):

@@ -9,7 +9,9 @@ Schema (all sections but one source of sea states optional)::
 
     [study]      name, description, model = "consistent"|"paper",
                  objective = "speed"|"thrust"|"power", speed_m_s (thrust/power objectives;
-                 absent: the paper rule's cruise speed)
+                 absent: the paper rule's cruise speed), hydrodynamics = "bem"|"paper",
+                 plate_force = "pressure"|"hull" (defaults bem/pressure; paper/hull for
+                 model = "paper"), hull = "default"|"box"|a database file
     [ocp]        intervals (even), degree, collocation = "radau"|"legendre",
                  c_t_bounds_N_m = [lo, hi], nozzle_radius_bounds_m = [lo, hi], optimize_nozzle,
                  speed_bounds_m_s = [lo, hi]
@@ -129,6 +131,25 @@ class Study:
     nozzle_radius_m: float = _DEFAULT_TANK.nozzle_radius
     tolerance: float = 0.01  #: verification tolerance, relative
     source: str = ""
+    #: hull hydrodynamics ``bem`` | ``paper``; None: ``bem`` (consistent), ``paper`` (paper)
+    hydrodynamics: str | None = None
+    #: force on the tank plate ``pressure`` | ``hull``; None: ``pressure`` / ``hull`` likewise
+    plate_force: str | None = None
+    hull: str = "default"  #: BEM hull: ``default``, ``box`` or a database file
+
+    def hydro_choice(self) -> dict[str, str]:
+        """The effective hydrodynamics (the variant's defaults where unset)."""
+        paper = self.config.variant == "paper"
+        return {"hydrodynamics": self.hydrodynamics or ("paper" if paper else "bem"),
+                "plate_force": self.plate_force or ("hull" if paper else "pressure"),
+                "hull": self.hull}
+
+    def hull_model(self, base=None):
+        """The hull object (models/hull.py) of this study's hydrodynamics."""
+        from wave_actuator_ocp.models.hull import hull_for  # noqa: PLC0415
+        from wave_actuator_ocp.models.parameters import Hull  # noqa: PLC0415
+        c = self.hydro_choice()
+        return hull_for(c["hydrodynamics"], c["plate_force"], c["hull"], base or Hull())
 
     @property
     def model(self) -> str:
@@ -148,7 +169,8 @@ class Study:
                 "intervals": c.intervals, "degree": c.degree, "collocation": c.scheme,
                 "c_t_bounds": list(c.c_t_bounds), "nozzle_bounds": list(c.nozzle_bounds),
                 "speed_bounds": list(c.speed_bounds), "optimize_nozzle": c.optimize_nozzle,
-                "nozzle_radius_m": self.nozzle_radius_m, "tolerance": self.tolerance}
+                "nozzle_radius_m": self.nozzle_radius_m, "tolerance": self.tolerance,
+                **_hydro_settings(self)}
 
     def fingerprint(self) -> str:
         """Short hash of :meth:`settings`."""
@@ -213,15 +235,44 @@ F_RANGE = (0.0, 5.0)  #: wave frequency, Hz
 HEADING_RANGE = (-360.0, 360.0)  #: deg
 
 
+def _hydro_settings(s: "Study") -> dict[str, str]:
+    """Effective hydrodynamics plus the database's hash (a changed database is a changed
+    study: a sweep does not resume on it)."""
+    from wave_actuator_ocp.models.hull import hydrodynamics_record  # noqa: PLC0415
+    rec = hydrodynamics_record(s.hull_model())
+    return {k: rec[k] for k in ("hydrodynamics", "plate_force", "hull",
+                                "hull_database_sha256")}
+
+
 def _check_settings(s: Study) -> None:
     """The study's own settings (the OCP settings are checked by :class:`OcpConfig`)."""
+    from wave_actuator_ocp.models.hull import HYDRODYNAMICS  # noqa: PLC0415
+    from wave_actuator_ocp.models.parameters import PLATE_FORCES  # noqa: PLC0415
     check_number("tank.nozzle_radius_m", s.nozzle_radius_m, 0.0, 1.0, True)
     check_number("verify.tolerance", s.tolerance, 0.0, 1.0, True)
+    if s.hydrodynamics is not None and s.hydrodynamics not in HYDRODYNAMICS:
+        raise InputError("study.hydrodynamics", f"one of {', '.join(HYDRODYNAMICS)}",
+                         s.hydrodynamics)
+    if s.plate_force is not None and s.plate_force not in PLATE_FORCES:
+        raise InputError("study.plate_force", f"one of {', '.join(PLATE_FORCES)}",
+                         s.plate_force)
+    _str("study.hull", s.hull)
+    c = s.hydro_choice()
+    if s.config.variant == "paper" and (c["hydrodynamics"], c["plate_force"]) != ("paper",
+                                                                                 "hull"):
+        raise InputError("study.hydrodynamics", "paper with plate_force = \"hull\" for model "
+                         "= \"paper\" (the published model)",
+                         f"{c['hydrodynamics']}/{c['plate_force']}")
+    try:
+        s.hull_model()
+    except InputError as exc:
+        raise InputError(f"study.{exc.field}", exc.allowed, exc.value) from None
 
 
 # --------------------------------------------------------------------------- parsing
 _SECTIONS = ("study", "ocp", "tank", "verify", "grid", "sea_states")
-_STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s")
+_STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s", "hydrodynamics",
+               "plate_force", "hull")
 _OCP_KEYS = ("intervals", "degree", "collocation", "c_t_bounds_N_m", "nozzle_radius_bounds_m",
              "optimize_nozzle", "speed_bounds_m_s")
 _TANK_KEYS = ("damping_N_s_m", "stiffness_N_m", "nozzle_radius_m")
@@ -317,6 +368,8 @@ def parse_study(doc: dict, source: str = "") -> Study:
                              True),
         tolerance=check_number("verify.tolerance", vf.get("tolerance", 0.01), 0.0, 1.0, True),
         source=source,
+        hydrodynamics=st.get("hydrodynamics"), plate_force=st.get("plate_force"),
+        hull=st.get("hull", "default"),
     )
     _check_settings(study)
     return study

@@ -4,10 +4,12 @@ from __future__ import annotations
 import argparse
 
 from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.hull import hydrodynamics_name
 from wave_actuator_ocp.ocp.collocation import SCHEMES
 from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 from wave_actuator_ocp.ocp.objectives import get_objective
 
+from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
 from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
     resolve_sea_state
 
@@ -20,6 +22,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of the command."""
     add_sea_state_arguments(p)
     add_model_argument(p, "consistent")
+    add_hydro_arguments(p)
     p.add_argument("--objective", default="speed", help=f"one of {', '.join(OBJECTIVES)}")
     p.add_argument("--speed", default=None,
                    help="speed U, m/s: fixed speed of the thrust/power objectives and the "
@@ -46,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
     sea, boat, case = resolve_sea_state(args)
     variant = parse_model(args.model)
+    boat = boat_with_hydro(boat, hydro_choice(args, variant))
     speed = None if args.speed is None else parse_float("speed", args.speed)
     fixed = variant == "paper" or args.objective != "speed"
     if fixed and speed is None and case is not None:
@@ -80,6 +84,9 @@ def run(args: argparse.Namespace) -> int:
               f"{res.baseline_speed_m_s:.6g} m/s)")
     print(f"objective {cfg.objective}: relaxed {res.relaxed_objective:.6g} {unit}, bang-bang "
           f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
+    hyd = res.boat.hull
+    print(f"hydrodynamics {hydrodynamics_name(hyd)}, plate force {hyd.plate_force}"
+          + (f", hull {hyd.database}" if hydrodynamics_name(hyd) == "bem" else ""))
     print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius_m:.4g} m, "
           f"period = {res.period_s:.6g} s")
     for t in res.timing:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .hydro_args import add_hydro_arguments
 from wave_actuator_ocp.models.errors import InputError, require_finite
 
 NAME = "sweep"
@@ -21,6 +22,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--heading", default="180", help="wave heading with --heights, deg")
     p.add_argument("--model", help="variant: consistent or paper (overrides the study)")
     p.add_argument("--objective", help="speed, thrust or power (overrides the study)")
+    add_hydro_arguments(p)
     p.add_argument("--speed", help="fixed speed of the thrust/power objectives, m/s")
     p.add_argument("--intervals", help="collocation intervals per period (even)")
     p.add_argument("--degree", help="collocation degree")
@@ -70,7 +72,9 @@ def build_study(args: argparse.Namespace):
     return study.with_overrides(model=args.model, objective=args.objective, speed_m_s=speed,
                                 intervals=_int("intervals", args.intervals),
                                 degree=_int("degree", args.degree),
-                                optimize_nozzle=True if args.optimize_nozzle else None)
+                                optimize_nozzle=True if args.optimize_nozzle else None,
+                                hydrodynamics=args.hydrodynamics,
+                                plate_force=args.plate_force, hull=args.hull)
 
 
 def run(args: argparse.Namespace) -> int:
