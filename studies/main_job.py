@@ -4,7 +4,9 @@
    (:func:`studies.reproduce.run` -> ``results/reproduce/``);
 2. the optimum per paper case in the ``consistent`` variant, each schedule verified by forward
    simulation and bounded by the convex relaxation (sweep of ``studies/paper_cases.toml`` ->
-   ``results/paper_cases/``, resumable);
+   ``results/paper_cases/``, resumable; BEM hydrodynamics and plate pressure), and the same
+   under the paper's hydrodynamics (``results/paper_cases_paper_hydrodynamics/``), compared in
+   ``results/hydrodynamics.md``;
 3. the study report (``results/paper_cases/report.md``) and an index ``results/report.md``.
 
 Embedded settings only (no server); a few minutes at most on two cores.
@@ -27,8 +29,12 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
     lines = ["# Main job: the paper's four cases", "",
              "- [Reproduction of Tables 3-7 (`paper` variant)](reproduce/report.md)",
-             "- [Optimal valve timing per case (`consistent` variant), verified and bounded]"
-             "(paper_cases/report.md), data in `paper_cases/matrix.csv`", "",
+             "- [Optimal valve timing per case (`consistent` variant, BEM hydrodynamics and "
+             "plate pressure), verified and bounded](paper_cases/report.md), data in "
+             "`paper_cases/matrix.csv`",
+             "- [The same under the paper's hydrodynamics](paper_cases_paper_hydrodynamics/"
+             "report.md) and [both side by side, with A33, B33, |X3| and the RAO against "
+             "frequency](hydrodynamics.md)", "",
              "| case | paper Table 7 U (m/s) | paper rule, consistent (m/s) | optimum U* (m/s) "
              "| bound (m/s) | gap (%) | verified |", "|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -64,8 +70,20 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
     run_sweep(study, out / "paper_cases", workers=workers, progress=progress)
     write_report(out / "paper_cases", study)
     timings["optimisation study"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    paper_hydro = study.with_overrides(name=f"{study.name}_paper_hydrodynamics",
+                                       hydrodynamics="paper", plate_force="hull")
+    paper_dir = out / "paper_cases_paper_hydrodynamics"
+    run_sweep(paper_hydro, paper_dir, workers=workers, progress=progress)
+    write_report(paper_dir, paper_hydro)
+    from wave_actuator_ocp.models.parameters import Boat
+    from .hydro_compare import write_comparison
+    write_comparison(out, {"paper": (paper_dir, Boat(hull=paper_hydro.hull_model())),
+                           "bem": (out / "paper_cases", Boat(hull=study.hull_model()))})
+    timings["paper-hydrodynamics study and comparison"] = time.perf_counter() - t0
     rows = read_matrix(out / "paper_cases" / "matrix.csv")
     index = _index(out, rows, timings)
+    rows = rows + read_matrix(paper_dir / "matrix.csv")
     ok = all(r["status"] in SOLVED and r["verified"] for r in rows)
     print(f"main job: {index} ({'all cases optimal and verified' if ok else 'see failures'})",
           file=sys.stderr)
