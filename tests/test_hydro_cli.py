@@ -41,3 +41,82 @@ def test_simulate_records_the_hydrodynamics(tmp_path):
     assert (s["hydrodynamics"], s["plate_force"], s["hull"]) == ("bem", "pressure", "box")
     assert len(s["hull_database_sha256"]) == 64
     assert s["energy_audit"]["balance_error_rel"] < 1e-9
+
+
+# ----------------------------------------------------------------- study keys, schedule files
+from dataclasses import asdict  # noqa: E402
+
+from wave_actuator_ocp.models import Boat, SeaState  # noqa: E402
+from wave_actuator_ocp.models.errors import InputError  # noqa: E402
+from wave_actuator_ocp.models.hull import bem_hull  # noqa: E402
+from wave_actuator_ocp.ocp.schedule_io import (boat_parameters, read_schedule,  # noqa: E402
+                                               write_schedule)
+from wave_actuator_ocp.simulation.valves import PhaseSchedule  # noqa: E402
+from wave_actuator_ocp.studies.study import load_study, parse_study  # noqa: E402
+
+DOC = {"study": {"name": "t"}, "sea_states": [{"height_m": 1.0, "frequency_hz": 0.3}]}
+
+
+def test_study_defaults_and_keys():
+    s = load_study("paper_cases")
+    assert s.hydro_choice() == {"hydrodynamics": "bem", "plate_force": "pressure",
+                                "hull": "default"}
+    assert len(s.settings()["hull_database_sha256"]) == 64
+    p = parse_study({"study": {"name": "t", "model": "paper"}, "sea_states": DOC["sea_states"]})
+    assert p.hydro_choice()["hydrodynamics"] == "paper"
+    assert s.with_overrides(hydrodynamics="paper").fingerprint() != s.fingerprint()
+
+
+@pytest.mark.parametrize("study, key", [
+    ({"hydrodynamics": "cfd"}, "study.hydrodynamics"),
+    ({"plate_force": "tank"}, "study.plate_force"),
+    ({"hull": "nope.nc"}, "study.hull"),
+    ({"model": "paper", "hydrodynamics": "bem"}, "study.hydrodynamics"),
+])
+def test_study_rejects_bad_hydrodynamics(study, key):
+    with pytest.raises(InputError) as exc:
+        parse_study({"study": {"name": "t", **study}, "sea_states": DOC["sea_states"]})
+    assert exc.value.field == key
+
+
+def _pair(tmp_path, boat):
+    sea, speed = SeaState(1.25, 0.3, 180.0), 0.5
+    data = {"model": "consistent", "objective": "speed", "sea_state": sea.as_dict(),
+            "parameters": boat_parameters(boat), "hull": asdict(boat.hull),
+            "cruise_speed_m_s": speed, "period_s": sea.encounter_period(speed), "timing": [],
+            "metrics": {"mean_thrust_N": 1.0, "absorbed_power_W": 1.0},
+            "solver": {"status": "Solve_Succeeded", "iterations": 1, "solve_time_s": 0.1,
+                       "max_constraint_violation": 0.0}}
+    write_schedule(tmp_path, PhaseSchedule((0.0, 3.0), (1.0, 0.0), (0.0, 1.0)), data, 24)
+    return data
+
+
+def test_schedule_round_trip_keeps_the_bem_hull(tmp_path):
+    boat = Boat(hull=bem_hull("box"))
+    data = _pair(tmp_path, boat)
+    prm = data["parameters"]
+    assert (prm["hydrodynamics"], prm["plate_force"], prm["hull"]) == ("bem", "pressure", "box")
+    assert read_schedule(tmp_path).boat.hull == boat.hull
+
+
+def test_schedule_with_another_database_is_rejected(tmp_path, capsys):
+    data = _pair(tmp_path, Boat(hull=bem_hull("box")))
+    data["hull"]["database_sha256"] = "0" * 64
+    (tmp_path / "schedule.json").write_text(json.dumps(data))
+    with pytest.raises(InputError, match="database_sha256"):
+        read_schedule(tmp_path)
+    assert main(["verify", str(tmp_path)]) == 2
+    assert "database_sha256" in capsys.readouterr().err
+
+
+def test_optimize_uses_bem_and_pressure_by_default_and_verifies(tmp_path):
+    out = tmp_path / "opt"
+    assert main(["optimize", "--case", "2", "--intervals", "50", "--out", str(out)]) == 0
+    data = json.loads((out / "schedule.json").read_text())
+    prm = data["parameters"]
+    assert (prm["hydrodynamics"], prm["plate_force"], prm["hull"]) == ("bem", "pressure",
+                                                                      "default")
+    assert data["hull"]["database"] == "default"
+    assert main(["verify", str(out), "--no-surge"]) == 0
+    ver = json.loads((out / "verification.json").read_text())
+    assert ver["passed"] and ver["checks"]["energy_balance"]["ok"]
