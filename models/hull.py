@@ -144,7 +144,7 @@ def excitation(hull: Hull, omega_e, omega=None, cos_heading=-1.0):
     from .hydro_database import excitation_forces  # noqa: PLC0415
     w = omega_e if omega is None else omega
     x3, _, _ = excitation_forces(hull.db, w, cos_heading)
-    return complex(np.conj(x3))
+    return np.conj(x3) if np.ndim(x3) else complex(np.conj(x3))
 
 
 def heave_acceleration(hull: Hull, z, z_dot, zeta, zeta_dot, zeta_ddot, omega_e=None,
@@ -181,6 +181,8 @@ def _wave_force(hull: BemHull, which: int, zeta, zeta_dot, omega_e, omega, cos_h
 def heave_transfer(hull: Hull, omega_e: float, omega: float | None = None,
                    cos_heading: float = -1.0) -> complex:
     """Complex heave RAO H (-): z = Im(H A0 e^{i theta}) in steady state.
+
+    Floats, or numpy arrays (one value per component, e.g. of an irregular sea).
 
     Paper: H = (c - a w^2 + i b w) / (c - (m+a) w^2 + i b w), w = w_e.
     BEM: H = conj(X3(omega, beta)) / (c - (m + A33) w_e^2 + i B33 w_e).

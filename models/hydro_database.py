@@ -215,8 +215,10 @@ def _build_interpolants(db: HydroDatabase) -> Interpolants:
     w, beta = db.omega, db.heading
     rad_cols = [db.added_mass, db.damping, db.plate_added_mass, db.plate_damping,
                 db.bottom_added_mass, db.bottom_damping]
-    rad = [ca.interpolant(f"r{i}", "bspline", [w], np.asarray(c, float))
-           for i, c in enumerate(rad_cols)]
+    # one B-spline with several outputs per quantity group: one basis evaluation per call
+    # (values: the outputs of a grid point contiguous, grid points column-major)
+    rad = ca.interpolant("radiation", "bspline", [w],
+                         np.column_stack(rad_cols).astype(float).ravel())
     # excitation over (omega, cos beta): a port-starboard symmetric hull's X(beta) is even
     # about beta = 0 and pi, hence smooth in cos beta (and no acos, whose slope is infinite at
     # head seas, enters the model)
@@ -224,18 +226,15 @@ def _build_interpolants(db: HydroDatabase) -> Interpolants:
     exc_cols = []
     for x in (db.excitation, db.plate_excitation, db.bottom_excitation):
         exc_cols += [np.real(x)[:, ::-1], np.imag(x)[:, ::-1]]
-    # CasADi grids are column-major: the first grid axis varies fastest
-    exc = [ca.interpolant(f"x{i}", "bspline", [w, cos_b],
-                          np.asarray(c, float).ravel(order="F"))
-           for i, c in enumerate(exc_cols)]
+    stacked = np.stack([c.ravel(order="F") for c in exc_cols], axis=1)  # (n_w * n_b, 6)
+    exc = ca.interpolant("excitation", "bspline", [w, cos_b], stacked.astype(float).ravel())
     we = ca.SX.sym("omega_e")
     wc = ca.fmin(ca.fmax(we, w[0]), w[-1])
-    radiation = ca.Function("hydro_radiation", [we], [ca.vertcat(*[f(wc) for f in rad])],
-                            ["omega_e"], ["coefficients"])
+    radiation = ca.Function("hydro_radiation", [we], [rad(wc)], ["omega_e"],
+                            ["coefficients"])
     om, cb = ca.SX.sym("omega"), ca.SX.sym("cos_beta")
     arg = ca.vertcat(ca.fmin(ca.fmax(om, w[0]), w[-1]), ca.fmin(ca.fmax(cb, -1.0), 1.0))
-    excitation = ca.Function("hydro_excitation", [om, cb],
-                             [ca.vertcat(*[f(arg) for f in exc])], ["omega", "cos_beta"],
+    excitation = ca.Function("hydro_excitation", [om, cb], [exc(arg)], ["omega", "cos_beta"],
                              ["forces"])
     return Interpolants(radiation, excitation, float(w[0]), float(w[-1]))
 
@@ -251,10 +250,14 @@ def interpolants(db: HydroDatabase) -> Interpolants:
 
 def radiation_coefficients(db: HydroDatabase, omega_e):
     """(A33, B33, A_p, B_p, A_bottom, B_bottom) at omega_e; floats or CasADi expressions."""
-    out = interpolants(db).radiation(omega_e)
     if isinstance(omega_e, (ca.SX, ca.MX)):
+        out = interpolants(db).radiation(omega_e)
         return tuple(out[i] for i in range(6))
-    v = np.asarray(out).ravel()
+    if np.ndim(omega_e) > 0:  # arrays: one mapped call, arrays of omega_e's shape back
+        w = np.asarray(omega_e, float)
+        v = np.asarray(interpolants(db).radiation.map(w.size)(w.reshape(1, -1)))
+        return tuple(v[i].reshape(w.shape) for i in range(6))
+    v = np.asarray(interpolants(db).radiation(omega_e)).ravel()
     return tuple(float(x) for x in v)
 
 
@@ -264,8 +267,13 @@ def excitation_forces(db: HydroDatabase, omega, cos_beta):
 
     Numeric inputs give complex numbers; CasADi inputs give ((Re, Im), ...) pairs.
     """
-    out = interpolants(db).excitation(omega, cos_beta)
     if isinstance(omega, (ca.SX, ca.MX)) or isinstance(cos_beta, (ca.SX, ca.MX)):
+        out = interpolants(db).excitation(omega, cos_beta)
         return tuple((out[2 * i], out[2 * i + 1]) for i in range(3))
-    v = np.asarray(out).ravel()
+    if np.ndim(omega) > 0 or np.ndim(cos_beta) > 0:
+        w, c = np.broadcast_arrays(np.asarray(omega, float), np.asarray(cos_beta, float))
+        v = np.asarray(interpolants(db).excitation.map(w.size)(w.reshape(1, -1),
+                                                                c.reshape(1, -1)))
+        return tuple((v[2 * i] + 1j * v[2 * i + 1]).reshape(w.shape) for i in range(3))
+    v = np.asarray(interpolants(db).excitation(omega, cos_beta)).ravel()
     return tuple(complex(v[2 * i], v[2 * i + 1]) for i in range(3))

@@ -96,3 +96,12 @@ def test_excitation_at_the_wave_frequency_radiation_at_encounter(bem_boat):
                                                                                 rel=1e-12)
     assert heave_transfer(hull, sea.omega) == pytest.approx(
         heave_transfer(hull, sea.omega, sea.omega, -1.0), rel=1e-12)
+
+
+def test_heave_transfer_takes_arrays(bem_boat):
+    """One value per component (irregular seas): the same as the scalar calls."""
+    w = np.array([0.8, 1.3, 2.2, 3.5])
+    h = heave_transfer(bem_boat.hull, w, 0.9 * w, -1.0)
+    for i, x in enumerate(w):
+        assert h[i] == pytest.approx(heave_transfer(bem_boat.hull, float(x), 0.9 * x, -1.0),
+                                     rel=1e-12)
