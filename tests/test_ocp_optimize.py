@@ -12,6 +12,9 @@ from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
 from wave_actuator_ocp.ocp.verify import verify
 from wave_actuator_ocp.cli import main
 
+#: the configuration these tests were written for (the CLI default is BEM + plate pressure)
+PAPER_HYDRO = ("--hydrodynamics", "paper", "--plate-force", "hull")
+
 _CACHE: dict = {}
 
 
@@ -93,7 +96,8 @@ def test_warm_resolve(tmp_path_factory):
 
 
 def test_forced_nonconvergence_writes_no_schedule(tmp_path, capsys):
-    rc = main(["optimize", "--case", "2", "--max-iter", "1", "--out", str(tmp_path)])
+    rc = main(["optimize", "--case", "2", "--max-iter", "1", *PAPER_HYDRO,
+               "--out", str(tmp_path)])
     assert rc == 1
     assert not (tmp_path / "schedule.csv").exists()
     assert not (tmp_path / "schedule.json").exists()
@@ -104,7 +108,7 @@ def test_forced_nonconvergence_writes_no_schedule(tmp_path, capsys):
 
 def test_cli_optimize_verify_and_tampering(tmp_path, capsys):
     out = tmp_path / "c4"
-    assert main(["optimize", "--case", "4", "--out", str(out)]) == 0
+    assert main(["optimize", "--case", "4", *PAPER_HYDRO, "--out", str(out)]) == 0
     for f in ("schedule.csv", "schedule.json", "solution.csv", "solution.png"):
         assert (out / f).is_file()
     data = json.loads((out / "schedule.json").read_text())

@@ -10,6 +10,9 @@ from wave_actuator_ocp.cli import main
 STUDY = """
 [study]
 name = "real"
+# the configuration this test was written for (the default is BEM + plate pressure)
+hydrodynamics = "paper"
+plate_force = "hull"
 [ocp]
 intervals = 100
 [[sea_states]]
