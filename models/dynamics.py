@@ -117,10 +117,11 @@ def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, sea):
     hydrodynamics (models/hull.py). ``sea`` = [A0, omega, k, cos(phi)]."""
     zeta, zeta_d, zeta_dd = wave_kinematics(theta, sea[0], omega_e)
     hull = boat.hull
+    omega, cos_heading = sea[1], sea[3]  # the same objects for both: shared spline calls
     z_dd = hull_eqs.heave_acceleration(hull, z, z_dot, zeta, zeta_d, zeta_dd, omega_e,
-                                       sea[1], sea[3])
-    fw = hull_eqs.plate_force(hull, None, z, z_dot, z_dd, zeta, zeta_d, omega_e, sea[1],
-                              sea[3], boat.tank.length, boat.tank.beam, boat.water)
+                                       omega, cos_heading)
+    fw = hull_eqs.plate_force(hull, None, z, z_dot, z_dd, zeta, zeta_d, omega_e, omega,
+                              cos_heading, boat.tank.length, boat.tank.beam, boat.water)
     return zeta, zeta_d, zeta_dd, z_dd, fw
 
 

@@ -248,10 +248,27 @@ def interpolants(db: HydroDatabase) -> Interpolants:
     return cached
 
 
+_SYMBOLIC: dict[tuple, tuple] = {}
+
+
+def _symbolic_call(db: HydroDatabase, which: str, args: tuple):
+    """One call node per (database, argument objects): the heave equation and the plate force
+    of one model share the spline evaluations (same Python objects = same expressions)."""
+    key = (id(db), which, *(id(a) for a in args))
+    hit = _SYMBOLIC.get(key)
+    if hit is not None and all(x is y for x, y in zip(hit[0], args)):
+        return hit[1]
+    if len(_SYMBOLIC) > 64:
+        _SYMBOLIC.clear()
+    out = getattr(interpolants(db), which)(*args)
+    _SYMBOLIC[key] = (args, out)
+    return out
+
+
 def radiation_coefficients(db: HydroDatabase, omega_e):
     """(A33, B33, A_p, B_p, A_bottom, B_bottom) at omega_e; floats or CasADi expressions."""
     if isinstance(omega_e, (ca.SX, ca.MX)):
-        out = interpolants(db).radiation(omega_e)
+        out = _symbolic_call(db, "radiation", (omega_e,))
         return tuple(out[i] for i in range(6))
     if np.ndim(omega_e) > 0:  # arrays: one mapped call, arrays of omega_e's shape back
         w = np.asarray(omega_e, float)
@@ -268,7 +285,7 @@ def excitation_forces(db: HydroDatabase, omega, cos_beta):
     Numeric inputs give complex numbers; CasADi inputs give ((Re, Im), ...) pairs.
     """
     if isinstance(omega, (ca.SX, ca.MX)) or isinstance(cos_beta, (ca.SX, ca.MX)):
-        out = interpolants(db).excitation(omega, cos_beta)
+        out = _symbolic_call(db, "excitation", (omega, cos_beta))
         return tuple((out[2 * i], out[2 * i + 1]) for i in range(3))
     if np.ndim(omega) > 0 or np.ndim(cos_beta) > 0:
         w, c = np.broadcast_arrays(np.asarray(omega, float), np.asarray(cos_beta, float))
