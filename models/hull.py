@@ -12,7 +12,8 @@ Every function takes the boat's ``hull``, which is the hydrodynamics object:
   by its wavenumber k = w^2/g), beta = the heading phi (180 deg = head seas).
 
 Steady state: z = Im(H A0 e^{i theta}) with :func:`heave_transfer` H. The hull is driven by
-the wave only: the tank's plate is massless and inside the hull, so the coupling is one-way.
+the wave only: the tank's plate is massless and inside the hull, so the heave equation has no
+tank term (the coupling is one-way, hull to tank).
 
 The plate force (what drives the tank; :func:`plate_force`) is either ``hull`` -- the whole
 hull's wave force F_w = m z'' -- or ``pressure`` -- the pressure integrated over the plate:

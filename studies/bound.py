@@ -1,6 +1,6 @@
 r"""Convex upper bound on the OCP's optimum (consistent variant), solved as an LP with cvxpy.
 
-Derivation (spec §4b; every step only *enlarges* the feasible set or the objective):
+Derivation (docs/model.md §4b; every step only *enlarges* the feasible set or the objective):
 
 1. The hull is driven by the wave alone (one-way coupling), so at speed U the plate force
    F_w(θ) = B sin(θ + ψ) (``hull``: m z''; ``pressure``: the plate's pressure integral, both
