@@ -89,7 +89,10 @@ def test_decoy_packages_change_nothing_and_api_equals_cli(wheel: Path, tmp_path)
     assert Path(info["models"]).is_relative_to(site_dir) and info["n"] == 721
 
     from wave_actuator_ocp.cli import main
-    assert main(["optimize", "--case", "2", "--out", str(tmp_path / "cli")]) == 0
+    # the library call passes the case's boat (the paper's hydrodynamics, hull force): the
+    # CLI's default is BEM + plate pressure, so the configuration is pinned
+    assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
+                 "--out", str(tmp_path / "cli")]) == 0
     api = json.loads((work / "out" / "schedule.json").read_text())
     cli = json.loads((tmp_path / "cli" / "schedule.json").read_text())
     for key in ("cruise_speed_m_s", "period_s"):

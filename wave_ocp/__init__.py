@@ -24,6 +24,7 @@ from .api import optimize, read_schedule, simulate, sweep, verify
 from .models import (PAPER_CASES, Boat, Hull, InputError, IrregularWave, PaperCase,
                      RegularWave, Resistance, Sea, SeaState, Tank, Water, knots_to_m_s,
                      paper_case)
+from .models.hull import BemHull, hull_for
 from .ocp.config import OcpConfig
 from .ocp.objectives import OBJECTIVES, Objective
 from .ocp.plots import plot_solution, plot_verification
@@ -44,6 +45,8 @@ __all__ = [
     # sea states, boat, paper cases
     "Sea", "RegularWave", "IrregularWave", "SeaState", "Boat", "Hull", "Tank", "Water",
     "Resistance", "paper_case", "PaperCase", "PAPER_CASES", "knots_to_m_s",
+    # hull hydrodynamics: the paper's constants (Hull) or a BEM database (BemHull)
+    "BemHull", "hull_for",
     # one sea state
     "simulate", "SimulationResult", "PhaseSchedule", "optimize", "OcpConfig", "OBJECTIVES",
     "Objective", "OptimizationResult", "verify", "Verification", "read_schedule",

@@ -58,7 +58,9 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     sea : RegularWave or PaperCase
         The sea state (a paper case brings its boat and initial speed).
     boat : Boat, optional
-        Default: the paper's boat (or the case's).
+        Default: the paper's boat (or the case's): the paper's hydrodynamics with the plate
+        driven by the hull's force. ``Boat(hull=hull_for("bem", "pressure"))`` is the BEM
+        hull with the plate pressure, the command line's default (docs/model.md §3).
     schedule : PhaseSchedule, OptimizationResult, SchedulePair, str or Path, optional
         The valve timing over the wave phase (a result's or pair's schedule, a directory
         holding ``schedule.csv``, or the file); default the paper rule (outlet open on the
@@ -113,7 +115,9 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         The sea state. A paper case brings its boat, and its initial speed as the fixed speed
         of the thrust/power objectives and the paper variant (as ``wave-ocp optimize --case``).
     boat : Boat, optional
-        Default: the paper's boat (or the case's).
+        Default: the paper's boat (or the case's): the paper's hydrodynamics with the plate
+        driven by the hull's force. ``Boat(hull=hull_for("bem", "pressure"))`` is the BEM
+        hull with the plate pressure, the command line's default (docs/model.md §3).
     config : OcpConfig, optional
         What to optimise and how; default ``OcpConfig()`` (consistent variant, cruise speed).
     warm_start : OptimizationResult, optional
