@@ -197,3 +197,28 @@ def test_capytaine_recomputes_the_box_database(tmp_path):
     assert np.allclose(a, db.added_mass[idx], rtol=1e-6)
     b = new["radiation_damping"].sel(sel).values[[0, 4, 8]]
     assert np.allclose(b, db.damping[idx], rtol=1e-6)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_froude_krylov_is_the_closed_form(name):
+    """The incident wave's pressure over a flat bottom at depth d, per unit amplitude:
+    rho g e^{-kd} B L sinc(k L cos(beta)/2) sinc(k B sin(beta)/2), real (the hull is centred on
+    the origin); over the plate the same with its L_t, B_t. Panel-centre quadrature of
+    e^{i k x}: relative error <= (k h)^2 / 24 with h the panel length."""
+    ds = xr.open_dataset(shipped_path(name))
+    shape = hull_shape(name)
+    fk = ds["Froude_Krylov_force"].sel(complex="re") + 1j * ds["Froude_Krylov_force"].sel(
+        complex="im")
+    k = ds["omega"].values ** 2 / W.gravity
+    h = ds.attrs["largest_panel_size_m"] * math.sqrt(2.0)
+    for beta in (math.pi, 0.5 * math.pi):
+        c, s = math.cos(beta), math.sin(beta)
+        for dof, (length, beam) in (("Heave", (shape.length, shape.beam)),
+                                    ("Plate", (shape.plate_length, shape.plate_beam))):
+            exact = (W.density * W.gravity * np.exp(-k * shape.draft) * length * beam
+                     * np.sinc(k * length * c / 2 / math.pi) * np.sinc(k * beam * s / 2 / math.pi))
+            got = fk.sel(influenced_dof=dof).sel(wave_direction=beta, method="nearest").values
+            ok = _resolved(load_database(name))
+            tol = (k * h) ** 2 / 24 * W.density * W.gravity * length * beam + 1e-9
+            assert np.all(np.abs(got - exact)[ok] <= tol[ok]), (dof, beta)
+    ds.close()
