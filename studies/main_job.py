@@ -4,7 +4,9 @@
    (:func:`studies.reproduce.run` -> ``results/reproduce/``);
 2. the optimum per paper case in the ``consistent`` variant, each schedule verified by forward
    simulation and bounded by the convex relaxation (sweep of ``studies/paper_cases.toml`` ->
-   ``results/paper_cases/``, resumable);
+   ``results/paper_cases/``, resumable; BEM hydrodynamics and plate pressure), and the same
+   under the paper's hydrodynamics (``results/paper_cases_paper_hydrodynamics/``), compared in
+   ``results/hydrodynamics.md``;
 3. the study report (``results/paper_cases/report.md``) and an index ``results/report.md``.
 
 Embedded settings only (no server); a few minutes at most on two cores.
@@ -38,8 +40,12 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
     lines = ["# Main job: the paper's four cases", "",
              "- [Reproduction of Tables 3-7 (`paper` variant)](reproduce/report.md)",
-             "- [Optimal valve timing per case (`consistent` variant), verified and bounded]"
-             "(paper_cases/report.md), data in `paper_cases/matrix.csv`", "",
+             "- [Optimal valve timing per case (`consistent` variant, BEM hydrodynamics and "
+             "plate pressure), verified and bounded](paper_cases/report.md), data in "
+             "`paper_cases/matrix.csv`",
+             "- [The same under the paper's hydrodynamics](paper_cases_paper_hydrodynamics/"
+             "report.md) and [both side by side, with A33, B33, |X3| and the RAO against "
+             "frequency](hydrodynamics.md)", "",
              "| case | paper Table 7 U (m/s) | paper rule, consistent (m/s) | optimum U* (m/s) "
              "| bound (m/s) | gap (%) | verified |", "|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -141,15 +147,39 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
         _record(out, "paper_cases", fp)
         notes.append(f"optimisation study recomputed (fingerprint {fp})")
     timings["optimisation study"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    paper_hydro = study.with_overrides(name=f"{study.name}_paper_hydrodynamics",
+                                       hydrodynamics="paper", plate_force="hull")
+    part = "paper_cases_paper_hydrodynamics"
+    paper_dir = out / part
+    fp = hashlib.sha256(f"{part}:{code}:{paper_hydro.fingerprint()}:"
+                        f"{json.dumps([p.key for p in paper_hydro.sea_points])}".encode()
+                        ).hexdigest()[:16]
+    if _fresh(out, part, fp, "report.md"):
+        notes.append(f"paper-hydrodynamics study reused (fingerprint {fp})")
+    else:
+        run_sweep(paper_hydro, paper_dir, workers=workers, progress=progress)
+        write_report(paper_dir, paper_hydro)
+        _record(out, part, fp)
+        notes.append(f"paper-hydrodynamics study recomputed (fingerprint {fp})")
+    from wave_actuator_ocp.models.parameters import Boat
+    from .hydro_compare import write_comparison
+    write_comparison(out, {"paper": (paper_dir, Boat(hull=paper_hydro.hull_model())),
+                           "bem": (out / "paper_cases", Boat(hull=study.hull_model()))})
+    timings["paper-hydrodynamics study and comparison"] = time.perf_counter() - t0
     rows = read_matrix(out / "paper_cases" / "matrix.csv")
+    paper_rows = read_matrix(paper_dir / "matrix.csv")
     index = _index(out, rows, timings)
-    ok = all(r["status"] == "optimal" and r["verified"] for r in rows)
+    ok = all(r["status"] == "optimal" and r["verified"] for r in rows + paper_rows)
     print("; ".join(notes), file=sys.stderr)
     print(f"main job: {index}")
-    print("headline (consistent variant, optimal valve timing per paper case):")
+    print("headline (consistent variant, optimal valve timing per paper case, BEM "
+          "hydrodynamics and plate pressure):")
     print("\n".join(headline(rows)))
-    print("all four cases optimal and verified" if ok else
-          "NOT all cases optimal and verified: see results/paper_cases/report.md")
+    print("the same under the paper's hydrodynamics (hull force):")
+    print("\n".join(headline(paper_rows)))
+    print("all cases optimal and verified" if ok else
+          "NOT all cases optimal and verified: see results/paper_cases*/report.md")
     return 0 if ok else 1
 
 

@@ -353,7 +353,7 @@ def test_parameter_constructors(cls, data):
     else:
         for f in fields(obj):
             v = getattr(obj, f.name)
-            assert v is None or math.isfinite(v)
+            assert v is None or isinstance(v, str) or math.isfinite(v)
 
 
 @FEW
