@@ -1,7 +1,8 @@
 """A non-editable install exposes one top-level package, ``wave_actuator_ocp``, carries the
-study TOML files, and a user's own ``models/`` and ``ocp/`` packages in the working directory
-change nothing; the library call agrees with ``wave-ocp optimize --case 2`` (run from the
-same install) to 1e-9.
+study TOML files and the BEM databases, and a user's own ``models/`` and ``ocp/`` packages in
+the working directory change nothing; the library call agrees with ``wave-ocp optimize --case
+2`` (run from the same install, with the paper hydrodynamics the library's ``case.boat`` has;
+the command's own default is the BEM hull) to 1e-9.
 
 What this proves and what not: the wheel is built once (``pip wheel --no-deps
 --no-build-isolation``) and its file list is what ``pip install`` puts into site-packages
@@ -72,6 +73,9 @@ def test_wheel_has_one_top_level_package_and_the_studies(wheel: Path) -> None:
         assert f"wave_actuator_ocp/{sub}/__init__.py" in names
     assert {"wave_actuator_ocp/studies/paper_cases.toml",
             "wave_actuator_ocp/studies/regular_grid.toml"} <= set(names)
+    shipped = {f"wave_actuator_ocp/models/data/{p.name}" for p in (ROOT / "models" / "data")
+               .glob("*.nc")}  # the BEM databases the default hulls read
+    assert shipped <= set(names)
     (ep,) = [n for n in names if n.endswith("entry_points.txt")]
     assert "wave-ocp = wave_actuator_ocp.cli:main" in zipfile.ZipFile(wheel).read(ep).decode()
 
