@@ -28,12 +28,12 @@ def test_reach_agrees_with_the_lowest_root_from_rest(case2, trough_rule):
     from wave_actuator_ocp.simulation.consistent import cruise_speed
     boat, sea = case2.boat, case2.sea
     u = cruise_speed(boat, sea, trough_rule, samples=0).speed
-    r = assess_reach(boat, sea, trough_rule, u, 0.0)
+    r = assess_reach(boat, sea, trough_rule, u, 0.0, points=12)
     assert r.stable and r.reachable and r.status == "cruise"
     assert r.reached_speed_m_s == pytest.approx(u, rel=1e-4)
     # from above it decelerates onto the same root
-    assert assess_reach(boat, sea, trough_rule, u, 3.0 * u).reachable
-    fake = assess_reach(boat, sea, trough_rule, 2.0 * u, 0.0)
+    assert assess_reach(boat, sea, trough_rule, u, 3.0 * u, points=12).reachable
+    fake = assess_reach(boat, sea, trough_rule, 2.0 * u, 0.0, points=12)
     assert not fake.reachable and fake.reached_speed_m_s == pytest.approx(u, rel=1e-4)
 
 
