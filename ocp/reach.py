@@ -166,11 +166,54 @@ def judge_result(result, start_speed: float = 0.0) -> Reach | None:
 
 def outcome_status(result) -> str:
     """The one status word of an optimisation: the solver's status if it failed, else
-    ``optimal``, or ``unreachable`` / ``unstable`` when the periodic optimum is not a cruise
-    speed (:func:`judge_result`)."""
+    ``optimal``, ``unreachable`` / ``unstable`` when the periodic optimum is not a cruise
+    speed (:func:`judge_result`), or ``capped``: a cruise speed found with the speed bound
+    lowered because the uncapped optimum is not one (:func:`search_reachable`)."""
     if not result.success or result.schedule is None:
         return str(result.status)
     reach = result.metrics.get("reach")
     if reach and not reach.get("reachable", True):
         return str(reach["status"])
+    if result.metrics.get("speed_cap"):
+        return "capped"
     return "optimal"
+
+
+#: Bisection steps on the speed cap when the periodic optimum is not a cruise speed.
+CAP_STEPS = 5
+
+
+def search_reachable(boat: Boat, sea: SeaState, config, first, start_speed: float = 0.0,
+                     steps: int = CAP_STEPS):
+    """The best cruise speed found below an unreachable (or unstable) periodic optimum.
+
+    The speed objective's upper speed bound is bisected between 0 and the unreachable U*
+    (``steps`` solves, each warm-started from ``first``): a capped optimum that is a cruise
+    speed (:func:`judge_result` from ``start_speed``, m/s) raises the lower end, one that is not
+    lowers the upper end. Returns the best such result (its ``metrics['speed_cap']`` names the
+    cap and the uncapped optimum; :func:`outcome_status` calls it ``capped``), or None. The
+    search is a bisection, not a proof: a higher cruise speed between the caps tried may exist.
+    """
+    from .optimize import optimize
+    lo, hi = config.speed_bounds[0], float(first.cruise_speed_m_s)
+    best = None
+    for _ in range(steps):
+        cap = 0.5 * (lo + hi)
+        if cap <= config.speed_bounds[0]:
+            break
+        res = optimize(boat, sea, config.with_(speed_bounds=(config.speed_bounds[0], cap)),
+                       warm_start=first)
+        res.initial_speed = start_speed
+        verdict = judge_result(res, start_speed)
+        if verdict is not None and verdict.reachable:
+            if best is None or res.cruise_speed_m_s > best.cruise_speed_m_s:
+                best = res
+            lo = cap
+        else:
+            hi = cap
+    if best is not None:
+        best.metrics["speed_cap"] = {
+            "cap_m_s": float(best.config.speed_bounds[1]), "steps": steps,
+            "uncapped_periodic_speed_m_s": float(first.cruise_speed_m_s),
+            "uncapped_reach": first.metrics.get("reach")}
+    return best

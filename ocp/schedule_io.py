@@ -266,7 +266,7 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
 #: Units of the keys of schedule.json that do not carry them in their name.
 UNITS = {"c_t": "N/m", "b_t": "N s/m", "discharge_coefficient": "-", "form_factor": "-",
          "residuary_coefficient": "-", "surge_added_mass_fraction": "-", "min_reynolds": "-",
-         "period_s": "s", "status": "optimal | unreachable | unstable (see README)"}
+         "period_s": "s", "status": "optimal | capped | unreachable | unstable (see README)"}
 
 
 def schedule_json(result, samples_note: str = "") -> dict:

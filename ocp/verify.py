@@ -30,23 +30,50 @@ def _rel(a: float, b: float) -> float:
     return abs(a - b) / max(abs(b), 1e-12)
 
 
+SURGE_MAX_S = 3000.0  #: longest surge run, s (a run that has not settled is extended to it)
+
+
+def _window_means(t: np.ndarray, u: np.ndarray, duration: float) -> list[float]:
+    """Means of the speed over the last three tenths of the run, oldest first."""
+    return [float(np.mean(u[(t >= a * duration) & (t < b * duration + 1e-9)]))
+            for a, b in ((0.7, 0.8), (0.8, 0.9), (0.9, 1.0))]
+
+
+def _asymptote(m: list[float]) -> float | None:
+    """Aitken's extrapolation of three window means of an exponential approach (the linearised
+    surge near a stable equilibrium); None unless they converge geometrically."""
+    d1, d2 = m[1] - m[0], m[2] - m[1]
+    if d1 == 0.0 or d2 == 0.0 or d1 * d2 < 0.0 or abs(d2) >= abs(d1):
+        return None
+    return m[2] - d2 * d2 / (d2 - d1)
+
+
 def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
+    """Time-domain surge run from ``u0`` (m/s): 8 linearised time constants at ``target``
+    (120-1500 s), extended once (to at most :data:`SURGE_MAX_S`) while the speed still
+    changes. ``final_speed_m_s`` is the last period's mean, ``asymptote_m_s`` its Aitken
+    extrapolation from the last three tenths (the approach to a stable equilibrium is
+    exponential), which the check compares when it exists."""
     from wave_actuator_ocp.simulation.consistent import simulate
     r = float(resistance(pair.boat, max(target, 1e-3)))
     mass = pair.boat.hull.mass * (1.0 + pair.boat.resistance.surge_added_mass_fraction)
     tau = mass * max(target, 1e-3) / max(2.0 * r, 1e-9)  # linearised time constant, s
     duration = float(np.clip(8.0 * tau, 120.0, 1500.0))
-    sim = simulate(pair.boat, pair.sea, pair.schedule, speed=u0, duration=duration,
-                   sample_dt=max(0.05, duration / 6000.0))
-    t, u = sim.t, sim.outputs["speed"]
-    last = sim.summary.get("last_period", {})
-    final = float(last.get("speed_mean_m_s", u[-1]))
-    late = float(np.mean(u[t >= 0.9 * duration]))
-    before = float(np.mean(u[(t >= 0.8 * duration) & (t < 0.9 * duration)]))
-    change = abs(late - before) / max(abs(final), 1e-9)  # drift of the 10 % window means
+    while True:
+        sim = simulate(pair.boat, pair.sea, pair.schedule, speed=u0, duration=duration,
+                       sample_dt=max(0.05, duration / 6000.0))
+        t, u = sim.t, sim.outputs["speed"]
+        last = sim.summary.get("last_period", {})
+        final = float(last.get("speed_mean_m_s", u[-1]))
+        means = _window_means(t, u, duration)
+        change = abs(means[2] - means[1]) / max(abs(final), 1e-9)  # drift of the last tenths
+        if change < SETTLE_TOL or duration >= SURGE_MAX_S:
+            break
+        duration = SURGE_MAX_S
+    asym = _asymptote(means)
     return {"initial_speed_m_s": u0, "duration_s": duration, "final_speed_m_s": final,
-            "settled": change < SETTLE_TOL, "late_relative_change": change,
-            "time_constant_s": tau, "t": t, "speed": u}
+            "asymptote_m_s": asym, "settled": change < SETTLE_TOL,
+            "late_relative_change": change, "time_constant_s": tau, "t": t, "speed": u}
 
 
 def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str]:
@@ -134,16 +161,22 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
                            rc.reachable else rc.describe()}
     if surge:
         target = checks.get("cruise_speed", {}).get("simulated_m_s", u)
-        sg = _surge(pair, u0, target)
-        se = _rel(sg["final_speed_m_s"], target)
+        ends = checks.get("reach", {}).get("reached_speed_m_s", target)
+        sg = _surge(pair, u0, ends if ends > 0.0 else target)
+        end = sg["asymptote_m_s"] if sg["asymptote_m_s"] is not None else sg["final_speed_m_s"]
+        se = _rel(end, target)
         checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}
-        counts = bool(sg["settled"]) and objective == "speed"
+        decided = bool(sg["settled"]) or sg["asymptote_m_s"] is not None
+        counts = decided and objective == "speed"
+        note = None
+        if objective != "speed":
+            note = "a fixed-speed objective: the boat need not hold this speed"
+        elif not decided:
+            note = "the speed was still changing at the end of the run"
+        elif not sg["settled"]:
+            note = "still approaching: its extrapolated end is compared"
         checks["surge"].update(cruise_speed_m_s=target, rel_error=se, counted=counts,
-                               ok=bool(se <= tolerance) if counts else None,
-                               note=None if counts else
-                               "the speed was still changing at the end of the run"
-                               if objective == "speed" else
-                               "a fixed-speed objective: the boat need not hold this speed")
+                               ok=bool(se <= tolerance) if counts else None, note=note)
         out["_surge_series"] = (sg["t"], sg["speed"])
     out["_period"] = (st.t, st.outputs)
     return out

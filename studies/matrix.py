@@ -30,7 +30,7 @@ COLUMNS = (
 )
 NUMERIC = frozenset(COLUMNS) - {"key", "label", "status", "verified", "warm_started",
                                 "message", "case"}
-SOLVED = ("optimal", "unverified", "unreachable", "unstable")  #: converged, schedule written
+SOLVED = ("optimal", "unverified", "unreachable", "unstable", "capped")  #: converged, schedule written
 
 
 def _cell(v: Any) -> str:

@@ -37,6 +37,23 @@ def test_reach_agrees_with_the_lowest_root_from_rest(case2, trough_rule):
     assert not fake.reachable and fake.reached_speed_m_s == pytest.approx(u, rel=1e-4)
 
 
+def test_a_cruise_speed_is_found_below_an_unreachable_optimum():
+    """H 0.55 m, f 0.5 Hz: the periodic optimum (heave-resonance band) is unreachable; one
+    bisection step on the speed bound finds a cruise speed that a surge from rest reaches."""
+    import wave_actuator_ocp as wao
+    from wave_actuator_ocp.ocp.reach import search_reachable
+    sea = wao.SeaState(0.55, 0.5)
+    first = wao.optimize(sea, intervals=40)
+    assert first.outcome == "unreachable" and first.cruise_speed_m_s > 2.5
+    assert "unreachable: reached" in repr(first) and len(repr(first)) < 400
+    best = search_reachable(wao.Boat(), sea, first.config, first, 0.0, steps=1)
+    assert best is not None and best.outcome == "capped"
+    reach = best.metrics["reach"]
+    assert reach["reachable"] and reach["start_speed_m_s"] == 0.0
+    assert reach["reached_speed_m_s"] == pytest.approx(best.cruise_speed_m_s, rel=1e-3)
+    assert best.cruise_speed_m_s > 5 * first.metrics["reach"]["reached_speed_m_s"]
+
+
 @pytest.fixture(scope="module")
 def unreachable_sweep(tmp_path_factory):
     """The issue's sea state H 0.55 m, f 0.5 Hz, swept (solve, verify, bound)."""

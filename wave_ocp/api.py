@@ -104,7 +104,8 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
 
 def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig | None = None,
              *, warm_start: OptimizationResult | None = None,
-             initial_speed_m_s: float | None = None, **options: Any) -> OptimizationResult:
+             initial_speed_m_s: float | None = None, cap_search: bool = False,
+             **options: Any) -> OptimizationResult:
     """Periodic optimal valve timing (and spring c_t, optionally the nozzle) for one sea state.
 
     Parameters
@@ -122,6 +123,10 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         The start (m/s) from which the periodic optimum must be reached to be a cruise speed
         (speed objective, consistent variant; :mod:`ocp.reach`). Default: the case's initial
         speed, else 0 (rest).
+    cap_search : bool
+        When the periodic optimum is not a cruise speed, search below it (bisection on the
+        speed bound, :func:`ocp.reach.search_reachable`, as ``wave-ocp optimize`` does) and
+        return the best cruise speed found (``outcome`` ``capped``) if there is one.
     **options
         Fields of :class:`OcpConfig` replacing those of ``config`` (``objective="thrust"``,
         ``intervals=60``, ``optimize_nozzle=True``, ...).
@@ -160,7 +165,10 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         from wave_actuator_ocp.ocp.reach import judge_result
         start = start if start is not None else (case.initial_speed if case else 0.0)
         res.initial_speed = start
-        judge_result(res, start)
+        verdict = judge_result(res, start)
+        if cap_search and verdict is not None and not verdict.reachable:
+            from wave_actuator_ocp.ocp.reach import search_reachable
+            res = search_reachable(boat, sea, cfg, res, start) or res
     return res
 
 

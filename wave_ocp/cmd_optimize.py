@@ -28,6 +28,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--initial-speed", default=None,
                    help="start of the surge from which the cruise speed must be reached, m/s "
                         "(default: the case's initial speed, else 0 = rest)")
+    p.add_argument("--no-cap-search", action="store_true",
+                   help="when the periodic optimum is not reached from the start, report it "
+                        "(status unreachable, exit 1) without searching for the best cruise "
+                        "speed below it")
     p.add_argument("--optimize-nozzle", action="store_true",
                    help="also optimise the nozzle radius (bounds 0.05-0.5 m)")
     p.add_argument("--intervals", default="100", help="collocation intervals (even)")
@@ -91,6 +95,17 @@ def run(args: argparse.Namespace) -> int:
     res.initial_speed = start if not fixed else (case.initial_speed if case else None)
     reach = judge_result(res, start) if not fixed else None
     status = outcome_status(res)
+    if reach is not None and not reach.reachable:
+        print(f"status: {status}: the periodic optimum {res.cruise_speed_m_s:.6g} m/s "
+              f"(T = R there) is not a cruise speed: {reach.describe()}")
+        if not args.no_cap_search:
+            from wave_actuator_ocp.ocp.reach import CAP_STEPS, search_reachable
+            print(f"searching below it: bisection on the speed bound ({CAP_STEPS} solves)")
+            capped = search_reachable(boat, sea, cfg, res, start)
+            if capped is None:
+                print("no cruise speed found below it")
+            else:
+                res, reach, status = capped, judge_result(capped, start), "capped"
     files = write_outputs(res, out)
     unit = get_objective(cfg.objective).units
     print(f"solver: {res.status} ({res.iterations} iterations, {res.solve_time_s:.3f} s, "
@@ -103,9 +118,14 @@ def run(args: argparse.Namespace) -> int:
               f"{speed if speed is not None else res.initial_speed:.6g} m/s (paper rule: "
               f"{res.baseline_speed_m_s:.6g} m/s)")
     elif cfg.objective == "speed":
-        if reach is not None and not reach.reachable:
-            print(f"status: {status}: the periodic optimum {res.cruise_speed_m_s:.6g} m/s "
-                  f"(T = R there) is not a cruise speed: {reach.describe()}")
+        if status == "capped":
+            cap = res.metrics["speed_cap"]
+            print(f"status: capped; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
+                  f"{reach.describe()}, with the speed bound lowered to {cap['cap_m_s']:.4g} "
+                  f"m/s (the best found; the uncapped periodic optimum "
+                  f"{cap['uncapped_periodic_speed_m_s']:.6g} m/s is not a cruise speed)")
+        elif reach is not None and not reach.reachable:
+            pass  # said above
         else:
             print(f"status: optimal; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
                   f"{reach.describe() if reach else ''} (paper rule: "
@@ -128,4 +148,4 @@ def run(args: argparse.Namespace) -> int:
             and res.cruise_speed_m_s >= cfg.speed_bounds[1] * (1 - 1e-6):
         print(f"warning: the speed sits on its upper bound {cfg.speed_bounds[1]:g} m/s")
     print("wrote " + ", ".join(str(f) for f in files))
-    return 0 if status == "optimal" else 1
+    return 0 if status in ("optimal", "capped") else 1
