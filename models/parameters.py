@@ -13,11 +13,13 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, replace
 
-from .errors import require_number
+from .errors import InputError, require_number
 from .waves import (BREAKING_STEEPNESS, FREQUENCY_RANGE, HEADING_RANGE,  # noqa: F401 (re-exported)
                     HEIGHT_RANGE, SPEED_RANGE, RegularWave, check_speed, deep_water_wavelength)
 
 KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
+#: Plate-force models of :class:`Hull` (models/hull.py).
+PLATE_FORCES = ("pressure", "hull")
 
 
 def knots_to_m_s(knots: float) -> float:
@@ -58,8 +60,15 @@ class Hull:
     length: float = 7.13  #: L, m (waterline length)
     beam: float = 2.26  #: B, m (waterline beam)
     draft: float = 0.5  #: d, m
+    #: which force drives the tank plate: ``hull`` (the whole hull's wave force F_w = m z'',
+    #: the original model) or ``pressure`` (the pressure integrated over the plate);
+    #: see models/hull.py and docs/model.md
+    plate_force: str = "hull"
 
     def __post_init__(self) -> None:
+        if self.plate_force not in PLATE_FORCES:
+            raise InputError("hull.plate_force", f"one of {', '.join(PLATE_FORCES)}",
+                             self.plate_force)
         _check(self, "hull", {"mass": (0.0, 1e8, True, "kg"), "added_mass": (0.0, 1e8, False, "kg"),
                               "damping": (0.0, 1e9, False, "N s/m"),
                               "stiffness": (0.0, 1e10, True, "N/m"),

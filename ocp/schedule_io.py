@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
+from wave_actuator_ocp.models.hull import bem_hull, hydrodynamics_record
 from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models.errors import InputError, from_mapping, require_finite, \
     require_range
@@ -56,7 +57,7 @@ def boat_parameters(boat: Boat) -> dict:
             "plate_beam_m": t.beam, "stroke_m": t.stroke, "form_factor": r.form_factor,
             "residuary_coefficient": r.residuary_coefficient,
             "surge_added_mass_fraction": r.surge_added_mass_fraction,
-            "min_reynolds": r.min_reynolds}
+            "min_reynolds": r.min_reynolds, **hydrodynamics_record(boat.hull)}
 
 
 def schedule_rows(schedule: PhaseSchedule, period_s: float, samples: int) -> np.ndarray:
@@ -136,6 +137,19 @@ def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array(rows, dtype=float), np.array(lines)
 
 
+def _hull(data: dict, water: Water) -> Hull:
+    """The hull record: the paper's constants, or a BEM database (by name or path, its hash
+    checked against the one the schedule was computed with)."""
+    if not isinstance(data["hull"], dict) or "database" not in data["hull"]:
+        return from_mapping(Hull, data["hull"], "hull")
+    h = dict(data["hull"])
+    sha = h.get("database_sha256")
+    if not isinstance(sha, str) or not isinstance(h["database"], str):
+        raise InputError("hull.database_sha256", "the hash of the hull's database", sha)
+    return bem_hull(h["database"], water, expected_sha256=sha,
+                    plate_force=str(h.get("plate_force", "pressure")))
+
+
 def _boat(data: dict) -> Boat:
     prm = _key(data, "parameters", "")
     if not isinstance(prm, dict):
@@ -143,7 +157,7 @@ def _boat(data: dict) -> Boat:
     vals = {k: _num(prm, k, "parameters.") for k in PARAM_KEYS}
     base = Boat()
     water = from_mapping(Water, data["water"], "water") if "water" in data else base.water
-    hull = from_mapping(Hull, data["hull"], "hull") if "hull" in data else base.hull
+    hull = _hull(data, water) if "hull" in data else base.hull
 
     def opt(key: str, default: float) -> float:
         return _num({key: prm.get(key, default)}, key, "parameters.")

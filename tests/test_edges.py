@@ -56,9 +56,12 @@ def test_a_cruise_speed_is_found_below_an_unreachable_optimum():
 
 @pytest.fixture(scope="module")
 def unreachable_sweep(tmp_path_factory):
-    """The issue's sea state H 0.55 m, f 0.5 Hz, swept (solve, verify, bound)."""
+    """The issue's sea state H 0.55 m, f 0.5 Hz, swept (solve, verify, bound) under the paper's
+    hydrodynamics, whose lightly damped heave resonance puts a periodic optimum there that the
+    boat cannot reach (with the BEM hull that resonance does not exist)."""
     out = tmp_path_factory.mktemp("sw") / "Y"
     assert main(["sweep", "--heights", "0.55", "--frequencies", "0.5", "--workers", "1",
+                 "--hydrodynamics", "paper", "--plate-force", "hull",
                  "--no-report", "--out", str(out)]) == 0
     return out
 

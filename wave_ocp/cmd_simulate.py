@@ -10,6 +10,7 @@ from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
+from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
 from .common import add_model_argument, add_sea_state_arguments, parse_model, parse_speed, \
     resolve_sea_state
 
@@ -31,6 +32,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "schedule's start, else the case's, else 1.0)")
     p.add_argument("--hold-speed", action="store_true", help="keep the speed constant")
     add_model_argument(p, "consistent")
+    add_hydro_arguments(p)
     p.add_argument("--duration", default="30", help="simulated time, s (default 30)")
     p.add_argument("--schedule", help="a schedule.csv (with its schedule.json beside it, for "
                    "this sea state) instead of the paper rule")
@@ -67,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
     model = parse_model(args.model)
     sea, boat, case = resolve_sea_state(args)
+    boat = boat_with_hydro(boat, hydro_choice(args, model))
     if args.schedule is not None and model != "consistent":
         raise InputError("schedule", "only with --model consistent (the paper variant "
                          "uses the paper's own valve rule)", args.schedule)
