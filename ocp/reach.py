@@ -183,18 +183,18 @@ def outcome_status(result) -> str:
 CAP_STEPS = 5
 
 
-def search_reachable(boat: Boat, sea: SeaState, config, first, start_speed: float = 0.0,
-                     steps: int = CAP_STEPS):
+def search_reachable(optimize, boat: Boat, sea: SeaState, config, first,
+                     start_speed: float = 0.0, steps: int = CAP_STEPS):
     """The best cruise speed found below an unreachable (or unstable) periodic optimum.
 
     The speed objective's upper speed bound is bisected between 0 and the unreachable U*
-    (``steps`` solves, each warm-started from ``first``): a capped optimum that is a cruise
+    (``steps`` solves with ``optimize(boat, sea, config, warm_start=first)``, i.e.
+    :func:`ocp.optimize.optimize`): a capped optimum that is a cruise
     speed (:func:`judge_result` from ``start_speed``, m/s) raises the lower end, one that is not
     lowers the upper end. Returns the best such result (its ``metrics['speed_cap']`` names the
     cap and the uncapped optimum; :func:`outcome_status` calls it ``capped``), or None. The
     search is a bisection, not a proof: a higher cruise speed between the caps tried may exist.
     """
-    from .optimize import optimize
     lo, hi = config.speed_bounds[0], float(first.cruise_speed_m_s)
     best = None
     for _ in range(steps):

@@ -46,7 +46,8 @@ def test_a_cruise_speed_is_found_below_an_unreachable_optimum():
     first = wao.optimize(sea, intervals=40)
     assert first.outcome == "unreachable" and first.cruise_speed_m_s > 2.5
     assert "unreachable: reached" in repr(first) and len(repr(first)) < 400
-    best = search_reachable(wao.Boat(), sea, first.config, first, 0.0, steps=1)
+    from wave_actuator_ocp.ocp.optimize import optimize
+    best = search_reachable(optimize, wao.Boat(), sea, first.config, first, 0.0, steps=1)
     assert best is not None and best.outcome == "capped"
     reach = best.metrics["reach"]
     assert reach["reachable"] and reach["start_speed_m_s"] == 0.0

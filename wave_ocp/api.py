@@ -172,7 +172,7 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         verdict = judge_result(res, start)
         if cap_search and verdict is not None and not verdict.reachable:
             from wave_actuator_ocp.ocp.reach import search_reachable
-            res = search_reachable(boat, sea, cfg, res, start) or res
+            res = search_reachable(run, boat, sea, cfg, res, start) or res
     return res
 
 

@@ -105,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         if not args.no_cap_search:
             from wave_actuator_ocp.ocp.reach import CAP_STEPS, search_reachable
             print(f"searching below it: bisection on the speed bound ({CAP_STEPS} solves)")
-            capped = search_reachable(boat, sea, cfg, res, start)
+            capped = search_reachable(optimize, boat, sea, cfg, res, start)
             if capped is None:
                 print("no cruise speed found below it")
             else:
