@@ -64,11 +64,23 @@ class OptimizationResult:
     initial_speed: float | None = None  #: start of verify's surge run (the case's), m/s
     warm: dict = field(default_factory=dict, repr=False)  #: solutions for a warm re-solve
 
+    @property
+    def outcome(self) -> str:
+        """``optimal``, ``unreachable``/``unstable`` (a periodic optimum that is not a cruise
+        speed, :mod:`ocp.reach`) or IPOPT's status when it did not converge."""
+        from .reach import outcome_status
+        return outcome_status(self)
+
     def __repr__(self) -> str:
         obj = get_objective(self.objective)
         value = f"{self.bangbang_objective:.6g} {obj.units}"
+        reach = self.metrics.get("reach") if isinstance(self.metrics, dict) else None
+        cruise = "" if not reach else (
+            ", a cruise speed" if reach.get("reachable") else
+            f", {reach.get('status')}: reached {reach.get('reached_speed_m_s', float('nan')):.4g}"
+            " m/s")
         return (f"OptimizationResult({self.variant}, objective {self.objective} = {value}, "
-                f"U = {self.cruise_speed_m_s:.6g} m/s, c_t = {self.c_t:.6g} N/m, "
+                f"U = {self.cruise_speed_m_s:.6g} m/s{cruise}, c_t = {self.c_t:.6g} N/m, "
                 f"nozzle {self.nozzle_radius_m:.4g} m, status {self.status}, "
                 f"{self.iterations} iterations)")
 

@@ -64,7 +64,7 @@ def _reading_section(best: Reproduction) -> list[str]:
 
 
 def _table7_section(best: Reproduction) -> list[str]:
-    rows = [[str(r["case"]), _f(r["cruise_speed_paper"], 3), _f(r["cruise_speed_model"], 3),
+    rows = [[str(r["case"]), _f(r["cruise_speed_paper_m_s"], 3), _f(r["cruise_speed_model_m_s"], 3),
              _f(r["cruise_speed_error_pct"]), _f(r["eta_paper_pct"]), _f(r["eta_model_pct"]),
              _f(r["eta_error_pts"])] for r in data.table7_rows(best)]
     return ["## 2. Table 7 (cruise speed and efficiency)", "",
@@ -252,7 +252,7 @@ def run(out: Path, with_alternatives: bool = True, with_consistent: bool = True,
                "consistent": cons, "published_checks": pub, "run_time_s": elapsed}
     (out / "reproduce.json").write_text(json.dumps(summary, indent=1, default=_json))
     if progress:
-        print(f"reproduce: wrote {out} in {elapsed:.1f} s", file=sys.stderr)
+        print(f"reproduce: done in {elapsed:.1f} s", file=sys.stderr)
     return summary
 
 

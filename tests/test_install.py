@@ -1,6 +1,7 @@
 """A non-editable install exposes one top-level package, ``wave_actuator_ocp``, carries the
 study TOML files, and a user's own ``models/`` and ``ocp/`` packages in the working directory
-change nothing; the library call agrees with ``wave-ocp optimize --case 2``.
+change nothing; the library call agrees with ``wave-ocp optimize --case 2`` (run from the
+same install) to 1e-9.
 
 What this proves and what not: the wheel is built once (``pip wheel --no-deps
 --no-build-isolation``) and its file list is what ``pip install`` puts into site-packages
@@ -35,8 +36,16 @@ res = wao.optimize(case.sea, boat=case.boat)
 res.write("out"); assert wao.verify("out").passed
 out, inl = res.schedule.sample(phase_deg=np.linspace(0, 360, 721))
 import json, sys
+from wave_actuator_ocp.cli import main  # the installed command, in the same interpreter
+# the library call passes the case's boat (the paper's hydrodynamics, hull force); the
+# command's default is BEM + plate pressure, so the configuration is pinned
+assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
+             "--out", "cli"]) == 0
+from wave_actuator_ocp.models.hydro_database import shipped_path
+bem = wao.hull_for("bem", "pressure")  # the shipped database comes with the wheel
 print(json.dumps({"file": wao.__file__, "n": int(out.size),
-                  "models": sys.modules["wave_actuator_ocp.models"].__file__}))
+                  "models": sys.modules["wave_actuator_ocp.models"].__file__,
+                  "database": str(shipped_path("default")), "mass": bem.mass}))
 """
 
 
@@ -51,9 +60,11 @@ def wheel(tmp_path_factory) -> Path:
             shutil.copytree(p, src / name, ignore=shutil.ignore_patterns("__pycache__"))
         else:
             shutil.copy2(p, src / name)
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
-                    "--no-build-isolation", "-w", str(tmp / "dist"), str(src)],
-                   check=True, capture_output=True)
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
+                            "--no-build-isolation", "-w", str(tmp / "dist"), str(src)],
+                           capture_output=True, text=True)
+    if build.returncode:  # e.g. setuptools < 77 (install the test extra: pip install .[test])
+        pytest.fail("building the wheel failed:\n" + build.stderr[-2000:])
     (whl,) = (tmp / "dist").glob("wave_actuator_ocp-*.whl")
     return whl
 
@@ -87,14 +98,9 @@ def test_decoy_packages_change_nothing_and_api_equals_cli(wheel: Path, tmp_path)
     info = json.loads(run.stdout.strip().splitlines()[-1])
     assert Path(info["file"]).is_relative_to(site_dir)
     assert Path(info["models"]).is_relative_to(site_dir) and info["n"] == 721
-
-    from wave_actuator_ocp.cli import main
-    # the library call passes the case's boat (the paper's hydrodynamics, hull force): the
-    # CLI's default is BEM + plate pressure, so the configuration is pinned
-    assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
-                 "--out", str(tmp_path / "cli")]) == 0
+    assert Path(info["database"]).is_relative_to(site_dir) and info["mass"] > 4000
     api = json.loads((work / "out" / "schedule.json").read_text())
-    cli = json.loads((tmp_path / "cli" / "schedule.json").read_text())
+    cli = json.loads((work / "cli" / "schedule.json").read_text())
     for key in ("cruise_speed_m_s", "period_s"):
         assert api[key] == pytest.approx(cli[key], rel=1e-9, abs=0.0)
     for key in ("c_t", "nozzle_radius_m"):
