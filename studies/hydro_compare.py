@@ -66,7 +66,8 @@ def comparison_rows(sweeps: dict[str, tuple[Path, Boat]]) -> list[dict]:
             u = _num(r.get("cruise_speed_m_s"))
             row = {"case": n, "hydrodynamics": label, "status": r["status"],
                    "verified": r.get("verified"), "cruise_speed": u,
-                   "rule_speed": _num(r.get("baseline_speed_m_s")), "c_t": _num(r.get("c_t")),
+                   "rule_speed": _num(r.get("baseline_speed_m_s")),
+                   "c_t": _num(r.get("c_t_N_m", r.get("c_t"))),
                    "solve_time_s": _num(r.get("solve_time_s")),
                    **hydro_point(boat, n, u if r["status"] in SOLVED else math.nan)}
             row["timing"] = _timing(Path(out_dir) / r["key"] / "schedule.json")

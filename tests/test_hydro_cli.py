@@ -135,3 +135,26 @@ def test_the_resonance_band_belongs_to_the_papers_constants(tmp_path):
     assert 0 < row["cruise_speed_m_s"] < 1.0
     assert row["upper_bound_speed_m_s"] == pytest.approx(
         row["upper_bound_branch_speed_m_s"], rel=1e-6)  # no second band
+
+
+def test_side_by_side_report(tmp_path):
+    """The comparison reads two sweeps' matrices and schedules and explains from the numbers."""
+    from wave_actuator_ocp.models.hull import hull_for
+    from wave_actuator_ocp.studies.hydro_compare import write_comparison
+    from wave_actuator_ocp.studies.matrix import to_csv
+    sweeps = {}
+    for label, u, timing in (("paper", 0.68, (190.0, 350.0)), ("bem", 0.163, (5.0, 171.0))):
+        d = tmp_path / label
+        (d / "case2").mkdir(parents=True)
+        (d / "matrix.csv").write_text(to_csv([{
+            "key": "case2", "label": "case2", "case": 2, "status": "optimal", "verified": True,
+            "cruise_speed_m_s": u, "baseline_speed_m_s": 0.1, "c_t_N_m": 0.0,
+            "solve_time_s": 1.0}]))
+        (d / "case2" / "schedule.json").write_text(json.dumps({"timing": [
+            {"valve": "outlet", "open_deg": timing[0], "close_deg": timing[1]}]}))
+        hull = hull_for(label, "hull" if label == "paper" else "pressure")
+        sweeps[label] = (d, Boat(hull=hull))
+    text = write_comparison(tmp_path, sweeps, plot=False).read_text()
+    assert "| 2 | bem | optimal |" in text and "| 2 | paper | optimal |" in text
+    assert "trough → crest" in text and "190–350°" in text
+    assert "factor 0.24" in text  # 0.163 / 0.68
