@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
-from wave_actuator_ocp.models.hull import BemHull, bem_hull, hydrodynamics_record
+from wave_actuator_ocp.models.hull import bem_hull, hydrodynamics_record
 from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models.errors import InputError, from_mapping, require_finite, \
     require_range
@@ -140,10 +140,9 @@ def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
 def _hull(data: dict, water: Water) -> Hull:
     """The hull record: the paper's constants, or a BEM database (by name or path, its hash
     checked against the one the schedule was computed with)."""
-    h = data["hull"]
-    if not isinstance(h, dict) or "database" not in h:
-        return from_mapping(Hull, h, "hull")
-    from_mapping(BemHull, h, "hull")  # the record's keys and values
+    if not isinstance(data["hull"], dict) or "database" not in data["hull"]:
+        return from_mapping(Hull, data["hull"], "hull")
+    h = dict(data["hull"])
     sha = h.get("database_sha256")
     if not isinstance(sha, str) or not isinstance(h["database"], str):
         raise InputError("hull.database_sha256", "the hash of the hull's database", sha)

@@ -150,15 +150,17 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
     t0 = time.perf_counter()
     paper_hydro = study.with_overrides(name=f"{study.name}_paper_hydrodynamics",
                                        hydrodynamics="paper", plate_force="hull")
-    paper_dir = out / "paper_cases_paper_hydrodynamics"
-    fp = hashlib.sha256(f"paper_hydro:{code}:{paper_hydro.fingerprint()}".encode()
+    part = "paper_cases_paper_hydrodynamics"
+    paper_dir = out / part
+    fp = hashlib.sha256(f"{part}:{code}:{paper_hydro.fingerprint()}:"
+                        f"{json.dumps([p.key for p in paper_hydro.sea_points])}".encode()
                         ).hexdigest()[:16]
-    if _fresh(out, "paper_cases_paper_hydrodynamics", fp, "report.md"):
+    if _fresh(out, part, fp, "report.md"):
         notes.append(f"paper-hydrodynamics study reused (fingerprint {fp})")
     else:
         run_sweep(paper_hydro, paper_dir, workers=workers, progress=progress)
         write_report(paper_dir, paper_hydro)
-        _record(out, "paper_cases_paper_hydrodynamics", fp)
+        _record(out, part, fp)
         notes.append(f"paper-hydrodynamics study recomputed (fingerprint {fp})")
     from wave_actuator_ocp.models.parameters import Boat
     from .hydro_compare import write_comparison
@@ -171,13 +173,13 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
     ok = all(r["status"] == "optimal" and r["verified"] for r in rows + paper_rows)
     print("; ".join(notes), file=sys.stderr)
     print(f"main job: {index}")
-    print("headline (consistent variant, optimal valve timing per paper case; BEM hull, "
-          "plate pressure):")
+    print("headline (consistent variant, optimal valve timing per paper case, BEM "
+          "hydrodynamics and plate pressure):")
     print("\n".join(headline(rows)))
-    print("the same under the paper's hydrodynamics (hull force on the plate):")
+    print("the same under the paper's hydrodynamics (hull force):")
     print("\n".join(headline(paper_rows)))
     print(f"side by side: {out / 'hydrodynamics.md'}")
-    print("all four cases optimal and verified under both hydrodynamics" if ok else
+    print("all cases optimal and verified" if ok else
           "NOT all cases optimal and verified: see results/paper_cases*/report.md")
     return 0 if ok else 1
 

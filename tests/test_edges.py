@@ -39,9 +39,9 @@ def test_reach_agrees_with_the_lowest_root_from_rest(case2, trough_rule):
 
 @pytest.fixture(scope="module")
 def unreachable_sweep(tmp_path_factory):
-    """The issue's sea state H 0.55 m, f 0.5 Hz, swept (solve, verify, bound), with the
-    paper's hydrodynamics (the heave resonance this test is about is theirs; with the BEM
-    hull the sea state is an ordinary optimum, tests/test_hydro_cli.py)."""
+    """The issue's sea state H 0.55 m, f 0.5 Hz, swept (solve, verify, bound) under the paper's
+    hydrodynamics, whose lightly damped heave resonance puts a periodic optimum there that the
+    boat cannot reach (with the BEM hull that resonance does not exist)."""
     out = tmp_path_factory.mktemp("sw") / "Y"
     assert main(["sweep", "--heights", "0.55", "--frequencies", "0.5", "--workers", "1",
                  "--hydrodynamics", "paper", "--plate-force", "hull",

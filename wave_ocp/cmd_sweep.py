@@ -4,10 +4,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .hydro_args import add_hydro_arguments
 from wave_actuator_ocp.models.errors import InputError, require_int, require_range
 from wave_actuator_ocp.models.parameters import FREQUENCY_RANGE, HEADING_RANGE, HEIGHT_RANGE, \
     check_speed
+
+from .hydro_args import add_hydro_arguments
 
 NAME = "sweep"
 HELP = ("optimise every sea state of a study (STUDY.toml or --heights/--frequencies) into "
