@@ -12,8 +12,7 @@ import json
 import math
 from pathlib import Path
 
-from wave_actuator_ocp.models.hull import (heave_transfer, hydrodynamics_name,
-                                           plate_transfer)
+from wave_actuator_ocp.models.hull import heave_transfer, plate_transfer
 from wave_actuator_ocp.models.paper_cases import PAPER_CASES
 from wave_actuator_ocp.models.parameters import Boat
 
@@ -175,7 +174,3 @@ def write_comparison(out: str | Path, sweeps: dict[str, tuple[Path, Boat]],
     atomic_write(path, "\n".join(lines) + "\n")
     return path
 
-
-def label_of(boat: Boat) -> str:
-    """``paper`` or ``bem`` (the hydrodynamics of ``boat``)."""
-    return hydrodynamics_name(boat.hull)
