@@ -12,8 +12,7 @@ import json
 import math
 from pathlib import Path
 
-from wave_actuator_ocp.models.hull import (heave_transfer, hydrodynamics_name,
-                                           plate_transfer)
+from wave_actuator_ocp.models.hull import heave_transfer, plate_transfer
 from wave_actuator_ocp.models.paper_cases import PAPER_CASES
 from wave_actuator_ocp.models.parameters import Boat
 
@@ -66,7 +65,8 @@ def comparison_rows(sweeps: dict[str, tuple[Path, Boat]]) -> list[dict]:
             u = _num(r.get("cruise_speed_m_s"))
             row = {"case": n, "hydrodynamics": label, "status": r["status"],
                    "verified": r.get("verified"), "cruise_speed": u,
-                   "rule_speed": _num(r.get("baseline_speed_m_s")), "c_t": _num(r.get("c_t")),
+                   "rule_speed": _num(r.get("baseline_speed_m_s")),
+                   "c_t": _num(r.get("c_t_N_m", r.get("c_t"))),
                    "solve_time_s": _num(r.get("solve_time_s")),
                    **hydro_point(boat, n, u if r["status"] in SOLVED else math.nan)}
             row["timing"] = _timing(Path(out_dir) / r["key"] / "schedule.json")
@@ -174,7 +174,3 @@ def write_comparison(out: str | Path, sweeps: dict[str, tuple[Path, Boat]],
     atomic_write(path, "\n".join(lines) + "\n")
     return path
 
-
-def label_of(boat: Boat) -> str:
-    """``paper`` or ``bem`` (the hydrodynamics of ``boat``)."""
-    return hydrodynamics_name(boat.hull)

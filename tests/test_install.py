@@ -37,10 +37,15 @@ res.write("out"); assert wao.verify("out").passed
 out, inl = res.schedule.sample(phase_deg=np.linspace(0, 360, 721))
 import json, sys
 from wave_actuator_ocp.cli import main  # the installed command, in the same interpreter
+# the library call passes the case's boat (the paper's hydrodynamics, hull force); the
+# command's default is BEM + plate pressure, so the configuration is pinned
 assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
              "--out", "cli"]) == 0
+from wave_actuator_ocp.models.hydro_database import shipped_path
+bem = wao.hull_for("bem", "pressure")  # the shipped database comes with the wheel
 print(json.dumps({"file": wao.__file__, "n": int(out.size),
-                  "models": sys.modules["wave_actuator_ocp.models"].__file__}))
+                  "models": sys.modules["wave_actuator_ocp.models"].__file__,
+                  "database": str(shipped_path("default")), "mass": bem.mass}))
 """
 
 
@@ -93,6 +98,7 @@ def test_decoy_packages_change_nothing_and_api_equals_cli(wheel: Path, tmp_path)
     info = json.loads(run.stdout.strip().splitlines()[-1])
     assert Path(info["file"]).is_relative_to(site_dir)
     assert Path(info["models"]).is_relative_to(site_dir) and info["n"] == 721
+    assert Path(info["database"]).is_relative_to(site_dir) and info["mass"] > 4000
     api = json.loads((work / "out" / "schedule.json").read_text())
     cli = json.loads((work / "cli" / "schedule.json").read_text())
     for key in ("cruise_speed_m_s", "period_s"):
