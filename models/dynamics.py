@@ -78,11 +78,17 @@ class ConsistentModel:
     ``smooth(x, w, theta, U, u, sea, design, eps) -> (xdot, residual, y)``: the form the OCP
     collocates, x = [z, z', z_t] with the signed orifice velocity w as an algebraic variable
     and max(., 0) smoothed with width ``eps`` (m/s); ``residual`` = 0 is the force balance.
+
+    ``forced(x, u, forcing, design, blocked, surge) -> (xdot, y)``: the tank and surge of
+    ``rhs`` with the sea given as ``forcing`` = [zeta, zeta', zeta'', z, z', z''] (m, m/s,
+    m/s^2) at the boat, x = [z_t, U], xdot = [z_t', U']: the irregular-sea simulator supplies
+    the wave and the hull heave by superposition, the tank and valves are these equations.
     """
 
     boat: Boat
     rhs: ca.Function
     smooth: ca.Function
+    forced: ca.Function
 
     def output_index(self, name: str) -> int:
         """Row of output ``name`` in y."""
@@ -115,13 +121,22 @@ def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, amplitude):
     return zeta, zeta_d, zeta_dd, z_dd
 
 
-def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, pos, absw, blocked):
-    """Shared algebra of the exact and smooth consistent forms."""
+def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, pos, absw, blocked,
+                      wave=None):
+    """Shared algebra of the exact, smooth and forced consistent forms.
+
+    ``wave`` = (zeta, zeta', zeta'', z'') given from outside (the irregular-sea forcing) replaces
+    the regular wave of phase ``theta`` and its hull ODE; ``omega_e`` is then reported as 0.
+    """
     rho, a1 = boat.water.density, boat.tank.plate_area
     dsg = _design(design)
-    omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
     z, z_dot, zt = x3[0], x3[1], x3[2]
-    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+    if wave is None:
+        omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+        zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+    else:
+        omega_e = 0.0
+        zeta, zeta_d, zeta_dd, z_dd = wave
     fw = boat.hull.mass * z_dd  # = a(zeta''-z'') + b(zeta'-z') + c(zeta-z), Eq. 12
     f_net = fw - dsg.stiffness * zt
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
@@ -187,7 +202,21 @@ def _consistent_model(key: tuple) -> ConsistentModel:
                          [xdot_s, resid, ysv],
                          ["x", "w", "theta", "U", "u", "sea", "design", "eps"],
                          ["xdot", "residual", "y"])
-    return ConsistentModel(boat, rhs, smooth)
+    xf = ca.SX.sym("x", 2)
+    forcing = ca.SX.sym("forcing", 6)
+    f_net_f = boat.hull.mass * forcing[5] - design[1] * xf[0]
+    w_f = tank_eqs.consistent_orifice_velocity(_design(design), plate_area, water.density,
+                                               f_net_f, u[0], u[1])
+    x3f = ca.vertcat(forcing[3], forcing[4], xf[0])
+    xdot_f, yf, _, _ = _consistent_terms(boat, x3f, w_f, 0.0, xf[1], u, None, design, None,
+                                         ca.fabs, blocked, wave=(forcing[0], forcing[1],
+                                                                 forcing[2], forcing[5]))
+    u_dot_f = surge * (yf["thrust"] - yf["resistance"]) / surge_mass
+    yfv = ca.vertcat(*[yf[n] for n in CONSISTENT_OUTPUTS])
+    forced = ca.Function("consistent_forced", [xf, u, forcing, design, blocked, surge],
+                         [ca.vertcat(xdot_f[2], u_dot_f), yfv],
+                         ["x", "u", "forcing", "design", "blocked", "surge"], ["xdot", "y"])
+    return ConsistentModel(boat, rhs, smooth, forced)
 
 
 def consistent_model(boat: Boat) -> ConsistentModel:

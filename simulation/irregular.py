@@ -1,0 +1,439 @@
+"""Time-domain simulation of the ``consistent`` variant in an irregular sea, with surge.
+
+The sea enters only through the forcing at the boat: for components a_i, omega_i, k_i,
+beta_i, phi_i (:mod:`models.waves`) and the boat's travelled distance x(t) (a state),
+
+    theta_i = omega_i t - k_i x cos(beta_i) + phi_i,         theta_i' = omega_e,i(U),
+    zeta = sum a_i sin(theta_i),  z = sum a_i Im(H(omega_e,i) e^{i theta_i}),
+
+with the hull's heave transfer H of :func:`models.hull.heave_transfer` at each component's
+encounter frequency (the hull is linear and driven by the wave alone, so its response is the
+superposition of its steady responses; H is re-evaluated at the current speed every chunk,
+``CHUNK_S`` seconds: the speed changes over tens of seconds). zeta', zeta'', z', z'' follow
+with theta_i' = omega_e,i (quasi-steady, as for the regular wave). The tank, valves and surge
+are the model's ``forced`` Function (:mod:`models.dynamics`).
+
+Integration: classical Runge-Kutta (RK4) with a fixed step dt (at least ``STEPS_PER_PERIOD``
+steps per shortest encounter period), the model and the valve law compiled together into one
+step that is repeated over a chunk in C (CasADi ``mapaccum``). The valve law is a sampled
+controller: it decides the openings at the start of each step from the measurements then
+(:mod:`simulation.laws`). The plate's stops: a plate on a stop whose valve would push it further
+is held there (no flow) for the step; a step that overshoots a stop ends on it. Because the
+phases depend on x(t), the forcing of a chunk is computed on a predicted path and the chunk
+re-integrated on the path it produced until x changes by less than ``X_TOL`` m.
+
+Start-up: the wave amplitudes rise with a half-cosine ramp over ``ramp_s``; with surge, a pilot
+of ``pilot_s`` seconds follows in which the surge inertia is divided by ``PILOT_GAIN`` so the
+speed settles on its mean quickly (the mean speed, where mean thrust = mean resistance, does not
+depend on the inertia); the record then runs for ``duration`` s with the true inertia. Ramp and
+pilot are excluded from every statistic. The mean speed is the distance run over the record
+divided by its duration; its standard error comes from the integrated autocorrelation time of
+the speed samples (:func:`mean_and_stderr`).
+"""
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from wave_actuator_ocp.models import metrics
+from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel,
+                                               consistent_model, design_vector)
+from wave_actuator_ocp.models.errors import InputError, require_positive
+from wave_actuator_ocp.models.hull import heave_transfer
+from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.waves import Sea, WaveComponents
+
+from .compiled import compile_function
+from .consistent import QUADRATURES
+from .laws import MAX_PARAMS, Policy
+from .result import SimulationResult
+
+STATE_NAMES = ("zt", "speed", "x", "u_out", "u_in", "p_prev") + QUADRATURES
+RECORD_NAMES = ("zeta", "z", "z_dot", "Fw", "p", "Q_out", "Q_in", "thrust", "resistance",
+                "u_out", "u_in", "blocked")
+STEPS_PER_PERIOD = 24
+CHUNK_STEPS = 128
+X_TOL = 1e-4  #: m, convergence of a chunk's path (phase error <= k_max X_TOL)
+PHASE_TOL = 3e-2  #: rad, largest phase shift the first-order path correction may carry
+MAX_PASSES = 6
+PILOT_GAIN = 5.0
+DEFAULT_RAMP_S = 60.0
+DEFAULT_PILOT_S = 120.0
+
+
+@dataclass(frozen=True)
+class TimeSchedule:
+    """Openings (piecewise constant) as a time series: ``time_s[i]`` (s, increasing, the
+    first 0) holds ``outlet[i]``, ``inlet[i]`` until the next row; the last row holds on."""
+
+    time_s: np.ndarray
+    outlet: np.ndarray
+    inlet: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.time_s, dtype=float)
+        o, i = np.asarray(self.outlet, dtype=float), np.asarray(self.inlet, dtype=float)
+        if t.ndim != 1 or t.size == 0 or o.shape != t.shape or i.shape != t.shape:
+            raise InputError("schedule", "time_s, outlet_open, inlet_open rows of equal length")
+        if not np.all(np.isfinite(t)) or t[0] != 0.0 or np.any(np.diff(t) <= 0):
+            raise InputError("schedule time_s", "strictly increasing from 0")
+        for name, v in (("outlet_open", o), ("inlet_open", i)):
+            if not np.all(np.isfinite(v)) or v.min() < 0.0 or v.max() > 1.0:
+                raise InputError(name, "in [0, 1]")
+        object.__setattr__(self, "time_s", t)
+        object.__setattr__(self, "outlet", o)
+        object.__setattr__(self, "inlet", i)
+
+    def at(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Openings in force at times ``t`` (s)."""
+        idx = np.clip(np.searchsorted(self.time_s, np.asarray(t, dtype=float) + 1e-12,
+                                      side="right") - 1, 0, self.time_s.size - 1)
+        return self.outlet[idx], self.inlet[idx]
+
+
+# --------------------------------------------------------------------------- compiled step
+def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
+    """One RK4 step with the valve law: (X, F[18], sched[2], prm, dt, surge, design) -> (X+, r)."""
+    from .laws import law as get_law
+    boat = model.boat
+    nq = len(QUADRATURES)
+    nx = 6 + nq
+    X = ca.SX.sym("X", nx)
+    F = ca.SX.sym("F", 18)
+    sched = ca.SX.sym("sched", 2)
+    prm = ca.SX.sym("prm", MAX_PARAMS)
+    dt, surge = ca.SX.sym("dt"), ca.SX.sym("surge")
+    design = ca.SX.sym("design", 5)
+    zt, speed, u_prev, p_prev = X[0], X[1], X[3:5], X[5]
+    stroke, mass = boat.tank.stroke, boat.hull.mass
+    ip = CONSISTENT_OUTPUTS.index
+    qidx = [ip(n) for n in QUADRATURES]
+
+    def blocked_for(u, forcing, z_t):
+        fnet = mass * forcing[5] - design[1] * z_t
+        top = ca.logic_and(ca.logic_and(z_t >= stroke * (1.0 - 1e-12), fnet > 0), u[0] > 0)
+        bottom = ca.logic_and(ca.logic_and(z_t <= stroke * 1e-12, fnet < 0), u[1] > 0)
+        return ca.if_else(ca.logic_or(top, bottom), 1.0, 0.0)
+
+    f0 = F[0:6]
+    _, y_prev = model.forced(ca.vertcat(zt, speed), u_prev, f0, design,
+                             blocked_for(u_prev, f0, zt), surge)
+    p0 = y_prev[ip("p")]
+    meas = ca.vertcat(p0, (p0 - p_prev) / dt, f0[0], f0[4])
+    if law_name == "schedule":
+        u = sched
+    else:
+        uo, ui = get_law(law_name).decide(meas, u_prev, prm)
+        u = ca.vertcat(uo, ui)
+    blk = blocked_for(u, f0, zt)
+
+    def g(s, forcing):
+        xdot, y = model.forced(s[0:2], u, forcing, design, blk, surge)
+        return ca.vertcat(xdot[0], xdot[1], s[1], y[qidx]), y
+
+    s0 = ca.vertcat(zt, speed, X[2], X[6:])
+    k1, y0 = g(s0, f0)
+    k2, _ = g(s0 + 0.5 * dt * k1, F[6:12])
+    k3, _ = g(s0 + 0.5 * dt * k2, F[6:12])
+    k4, _ = g(s0 + dt * k3, F[12:18])
+    s1 = s0 + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    zt1 = ca.fmin(ca.fmax(s1[0], 0.0), stroke)
+    x_next = ca.vertcat(zt1, s1[1], s1[2], u, p0, s1[3:])
+    rec = ca.vertcat(f0[0], f0[3], f0[4], mass * f0[5], y0[ip("p")], y0[ip("Q_out")],
+                     y0[ip("Q_in")], y0[ip("thrust")], y0[ip("resistance")], u, blk)
+    return ca.Function("irregular_step", [X, F, sched, prm, dt, surge, design], [x_next, rec])
+
+
+@lru_cache(maxsize=16)
+def _chunk(model: ConsistentModel, law_name: str, m: int) -> Callable[..., np.ndarray]:
+    """Compiled m steps: (X0, F[18 x m], sched[2 x m], prm, dt, surge, design) ->
+    [X_1..X_m ; r_0..r_{m-1}] ((nx + nr) x m, column-major)."""
+    step = _step_function(model, law_name)
+    acc = step.mapaccum("irregular_acc", m)
+    nx = step.size1_in(0)
+    X0 = ca.MX.sym("X0", nx)
+    F = ca.MX.sym("F", 18, m)
+    sched = ca.MX.sym("sched", 2, m)
+    prm = ca.MX.sym("prm", MAX_PARAMS)
+    dt, surge = ca.MX.sym("dt"), ca.MX.sym("surge")
+    design = ca.MX.sym("design", 5)
+    xs, rs = acc(X0, F, sched, ca.repmat(prm, 1, m), ca.repmat(dt, 1, m),
+                 ca.repmat(surge, 1, m), ca.repmat(design, 1, m))
+    f = ca.Function(f"irregular_chunk_{law_name.replace('-', '_')}_{m}",
+                    [X0, F, sched, prm, dt, surge, design], [ca.vertcat(xs, rs)])
+    return compile_function(f)
+
+
+# --------------------------------------------------------------------------- forcing
+class _Forcing:
+    """zeta, zeta', zeta'', z, z', z'' at the boat by superposition (see the module text).
+
+    :meth:`prepare` evaluates the components' sines and cosines on a path x(t) (the costly
+    part, N x len(t)); :meth:`evaluate` gives the forcing on a nearby path x + delta to first
+    order in delta (the phases shift by -k cos(beta) delta): the re-integrations of a chunk
+    reuse the sines. :attr:`max_kc` bounds the phase error per metre of delta.
+    """
+
+    def __init__(self, boat: Boat, comps: WaveComponents) -> None:
+        keep = comps.amplitude_m > 0.0
+        self.a = comps.amplitude_m[keep]
+        self.w = comps.omega[keep]
+        self.kc = (comps.wavenumber * comps.cos_direction)[keep]
+        self.phi = comps.phase_rad[keep]
+        self.max_kc = float(np.max(np.abs(self.kc))) if self.kc.size else 0.0
+        self.hull = boat.hull
+        self.set_speed(0.0)
+
+    def set_speed(self, speed: float) -> None:
+        """Evaluate the heave transfer at the encounter frequencies at ``speed`` (m/s)."""
+        h = heave_transfer(self.hull, self.w - self.kc * speed)
+        a, w, kc, hr, hi = self.a, self.w, self.kc, h.real, h.imag
+        ws = np.vstack([a, a * w**2, a * w * kc, a * kc**2, a * hr, a * w * hi,
+                        a * kc * hi, a * w**2 * hr, a * w * kc * hr, a * kc**2 * hr])
+        wc = np.vstack([a * w, a * kc, a * hi, a * w * hr, a * kc * hr, a * w**2 * hi,
+                        a * w * kc * hi, a * kc**2 * hi])
+        # rows multiplying sin(theta) and cos(theta); d/dx sin = -kc cos, d/dx cos = kc sin
+        self.w_sin = np.vstack([ws, wc * kc])
+        self.w_cos = np.vstack([wc, -ws * kc])
+        self.ns, self.nc = ws.shape[0], wc.shape[0]
+
+    def prepare(self, t: np.ndarray, x: np.ndarray) -> None:
+        """Sines and cosines of the phases at times t (s) on the path x (m)."""
+        # phases relative to the path's start, reduced mod 2 pi there (small arguments keep
+        # numpy's sine fast and exact)
+        th0 = np.mod(self.w * t[0] - self.kc * x[0] + self.phi, 2.0 * math.pi)
+        th = th0[:, None] + self.w[:, None] * (t - t[0])[None, :] \
+            - self.kc[:, None] * (x - x[0])[None, :]
+        a = self.w_sin @ np.sin(th)
+        b = self.w_cos @ np.cos(th)
+        ns, nc = self.ns, self.nc
+        self.s0, self.c0 = a[:ns], b[:nc]
+        self.ds, self.dc = b[nc:], a[ns:]  # d(rows)/dx: sin rows from cos, cos rows from sin
+        self.x0 = x.copy()
+
+    def evaluate(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """(6, len(t)) forcing on the path ``x`` (m, near the prepared one) at speeds u (m/s)."""
+        d = x - self.x0
+        s = self.s0 + self.ds * d
+        c = self.c0 + self.dc * d
+        zeta = s[0]
+        zeta_d = c[0] - u * c[1]
+        zeta_dd = -(s[1] - 2.0 * u * s[2] + u**2 * s[3])
+        z = s[4] + c[2]
+        z_d = (c[3] - s[5]) - u * (c[4] - s[6])
+        z_dd = -((s[7] + c[5]) - 2.0 * u * (s[8] + c[6]) + u**2 * (s[9] + c[7]))
+        return np.vstack([zeta, zeta_d, zeta_dd, z, z_d, z_dd])
+
+    def __call__(self, t: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """(6, len(t)) forcing at times t (s), distances x (m), speeds u (m/s)."""
+        self.prepare(t, x)
+        return self.evaluate(x, u)
+
+
+def _ramp(t: np.ndarray, ramp_s: float) -> np.ndarray:
+    if ramp_s <= 0:
+        return np.ones_like(t)
+    r = 0.5 * (1.0 - np.cos(np.pi * np.clip(t / ramp_s, 0.0, 1.0)))
+    return r
+
+
+# --------------------------------------------------------------------------- statistics
+def mean_and_stderr(samples: np.ndarray, c: float = 5.0) -> tuple[float, float, float]:
+    """(mean, standard error, integrated autocorrelation time in samples) of a correlated
+    series: tau = 1 + 2 sum_k rho(k) summed up to the first window M >= c tau(M) (Sokal's
+    automatic window); stderr = std sqrt(tau / n)."""
+    x = np.asarray(samples, dtype=float)
+    n = x.size
+    if n < 4:
+        return float(np.mean(x)), math.nan, math.nan
+    d = x - x.mean()
+    var = float(d @ d) / n
+    if var == 0.0:
+        return float(x.mean()), 0.0, 1.0
+    nfft = 1 << int(math.ceil(math.log2(2 * n)))
+    fx = np.fft.rfft(d, nfft)
+    acf = np.fft.irfft(fx * np.conj(fx), nfft)[:n] / (var * n)
+    taus = 2.0 * np.cumsum(acf) - 1.0
+    window = np.arange(n)
+    ok = window >= c * taus
+    m = int(np.argmax(ok)) if ok.any() else n - 1
+    tau = max(float(taus[m]), 1.0)
+    return float(x.mean()), float(math.sqrt(var * tau / n)), tau
+
+
+# --------------------------------------------------------------------------- simulation
+@dataclass
+class IrregularResult(SimulationResult):
+    """Irregular-sea simulation: records every ``record_every`` steps (``t`` from the start,
+    ramp included; ``summary['record_start_s']`` marks where the statistics begin)."""
+
+    window: tuple[float, float] = (0.0, 0.0)
+    speed_window: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    dt: float = 0.0
+
+
+def default_step(comps: WaveComponents, speed_max: float = 2.5) -> float:
+    """dt (s): ``STEPS_PER_PERIOD`` steps in the shortest encounter period up to speed_max."""
+    keep = comps.amplitude_m > 0
+    we = np.abs(comps.omega[keep] - comps.wavenumber[keep] * comps.cos_direction[keep]
+                * speed_max)
+    we = np.maximum(we, comps.omega[keep])
+    return float(min(0.05, 2.0 * math.pi / (STEPS_PER_PERIOD * float(np.max(we)))))
+
+
+def simulate_irregular(boat: Boat, sea: Sea, policy: Policy | TimeSchedule,
+                       speed: float = 0.5, duration: float | None = None,
+                       hold_speed: bool = False, ramp_s: float = DEFAULT_RAMP_S,
+                       pilot_s: float = DEFAULT_PILOT_S, dt: float | None = None,
+                       zt0: float | None = None, record_every: int = 1) -> IrregularResult:
+    """Simulate ``duration`` s (default: the sea's ``duration_s``, else 1200 s) after the ramp
+    (and, with surge, the pilot), from speed ``speed`` (m/s), under a causal ``policy`` or a
+    time-series schedule (its time axis starts at the beginning of the record).
+
+    Returns records of the states and :data:`RECORD_NAMES`, and a summary with
+    ``mean_speed_m_s``, ``mean_speed_stderr_m_s``, exact window means of the energy terms, the
+    energy audit, the sea's figures and the timing.
+    """
+    with threadpool_limits(1, user_api="blas"):  # small products: threads only contend
+        return _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, dt,
+                         zt0, record_every)
+
+
+def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, dt, zt0,
+              record_every) -> IrregularResult:
+    wall = _time.perf_counter()
+    comps = sea.components
+    duration = float(getattr(sea, "duration_s", 1200.0) if duration is None else duration)
+    require_positive("duration", duration)
+    if not ramp_s >= 0 or not pilot_s >= 0:
+        raise InputError("ramp", ">= 0 s", ramp_s)
+    dt = default_step(comps) if dt is None else require_positive("dt", dt)
+    if hold_speed:
+        pilot_s = 0.0
+    model = consistent_model(boat)
+    is_schedule = isinstance(policy, TimeSchedule)
+    name = "schedule" if is_schedule else policy.name
+    prm = np.zeros(MAX_PARAMS) if is_schedule else np.asarray(policy.padded())
+    run = _chunk(model, name, CHUNK_STEPS)
+    forcing = _Forcing(boat, comps)
+    design = design_vector(boat.tank)
+    stroke = boat.tank.stroke
+    zt0 = 0.5 * stroke if zt0 is None else float(zt0)
+    if not 0.0 <= zt0 <= stroke:
+        raise InputError("zt0", f"in [0, {stroke:g}] m", zt0)
+
+    t_start = ramp_s + pilot_s
+    n_pre = int(round(t_start / dt))
+    n_rec = int(round(duration / dt))
+    t_start = n_pre * dt
+    n_total = n_pre + n_rec
+    nx = len(STATE_NAMES)
+    X = np.zeros(nx)
+    X[0], X[1] = zt0, speed
+    states = np.empty((nx, n_total + 1))
+    records = np.empty((len(RECORD_NAMES), n_total))
+    states[:, 0] = X
+    m = CHUNK_STEPS
+    acc = 0.0
+    passes_total, unconverged = 0, 0
+    k = 0
+    j = np.arange(2 * m + 1)
+    while k < n_total:
+        t0 = k * dt
+        gain = 0.0 if hold_speed else (PILOT_GAIN if k < n_pre else 1.0)
+        forcing.set_speed(X[1])
+        tt = t0 + 0.5 * dt * j
+        tau = tt - t0
+        xp = X[2] + X[1] * tau + 0.5 * acc * tau**2
+        up = X[1] + acc * tau
+        if is_schedule:
+            so, si = policy.at(t0 - t_start + dt * np.arange(m))
+            sched = np.vstack([so, si])
+        else:
+            sched = np.zeros((2, m))
+        ramp = _ramp(tt, ramp_s)
+        forcing.prepare(tt, xp)
+        for npass in range(MAX_PASSES):
+            if forcing.max_kc * float(np.max(np.abs(xp - forcing.x0))) > PHASE_TOL:
+                forcing.prepare(tt, xp)
+            fr = forcing.evaluate(xp, up) * ramp
+            Fm = np.vstack([fr[:, 0:-1:2], fr[:, 1::2], fr[:, 2::2]])
+            out = run(X, Fm.ravel(order="F"), sched.ravel(order="F"), prm, dt, gain, design)
+            out = out.reshape((nx + len(RECORD_NAMES), m), order="F")
+            xs = out[:nx]
+            x_full = np.concatenate([[X[2]], xs[2]])
+            u_full = np.concatenate([[X[1]], xs[1]])
+            x_new = np.empty(2 * m + 1)
+            u_new = np.empty(2 * m + 1)
+            x_new[0::2], u_new[0::2] = x_full, u_full
+            x_new[1::2] = 0.5 * (x_full[:-1] + x_full[1:]) + dt / 8.0 * (u_full[:-1] - u_full[1:])
+            u_new[1::2] = 0.5 * (u_full[:-1] + u_full[1:])
+            change = float(np.max(np.abs(x_new - xp)))
+            xp, up = x_new, u_new
+            passes_total += 1
+            if change < X_TOL:
+                break
+        else:
+            unconverged += 1
+        take = min(m, n_total - k)
+        states[:, k + 1:k + 1 + take] = xs[:, :take]
+        records[:, k:k + take] = out[nx:, :take]
+        acc = float((xs[1, take - 1] - X[1]) / (take * dt))  # the chunk's mean acceleration
+        X = xs[:, take - 1].copy()
+        k += take
+    wall = _time.perf_counter() - wall
+
+    t = np.arange(n_total + 1) * dt
+    a, b = n_pre, n_total
+    speeds = states[1, a:b + 1]
+    mean_u = float((states[2, b] - states[2, a]) / (t[b] - t[a]))
+    _, se, tau = mean_and_stderr(speeds)
+    quad = {nm: float((states[6 + i, b] - states[6 + i, a]) / (t[b] - t[a]))
+            for i, nm in enumerate(QUADRATURES)}
+    spring = 0.5 * boat.tank.stiffness * (states[0, b]**2 - states[0, a]**2) / (t[b] - t[a])
+    summary = {
+        "model": "consistent", "sea": "irregular", "policy": (
+            {"policy": "schedule"} if is_schedule else policy.as_dict()),
+        "sea_state": _sea_figures(sea, boat),
+        "initial_speed_m_s": speed, "hold_speed": hold_speed, "duration_s": n_rec * dt,
+        "ramp_s": ramp_s, "pilot_s": pilot_s if not hold_speed else 0.0,
+        "pilot_inertia_divisor": PILOT_GAIN, "record_start_s": t_start, "dt_s": dt,
+        "steps": n_total, "mean_speed_m_s": mean_u, "mean_speed_stderr_m_s": se,
+        "speed_autocorrelation_time_s": tau * dt,
+        "speed_std_m_s": float(np.std(speeds)),
+        "final_speed_m_s": float(states[1, b]),
+        "means": quad,
+        "energy_audit": metrics.consistent_energy_audit(quad, spring),
+        "zt_range_m": [float(states[0, a:].min()), float(states[0, a:].max())],
+        "valve_switches": int(np.sum(np.abs(np.diff(records[9, a:])) > 0.5)
+                              + np.sum(np.abs(np.diff(records[10, a:])) > 0.5)),
+        "chunk_passes_mean": passes_total / max(1, math.ceil(n_total / m)),
+        "chunks_not_converged": unconverged,
+        "wall_time_s": wall,
+    }
+    idx = np.arange(0, n_total, max(1, int(record_every)))
+    outputs = {nm: states[i, idx] for i, nm in enumerate(STATE_NAMES[:3])}
+    outputs.update({nm: records[i, idx] for i, nm in enumerate(RECORD_NAMES)})
+    return IrregularResult("consistent", t[idx], outputs, [], summary, (t[a], t[b]),
+                           speeds, dt)
+
+
+def _sea_figures(sea: Sea, boat: Boat) -> dict:
+    fig = getattr(sea, "figures", None)
+    if fig is not None:
+        return fig(boat.water.density)
+    c = sea.components
+    out = dict(sea.as_dict())
+    m0 = float(np.sum(c.amplitude_m**2) / 2.0)
+    cg = c.gravity / (2.0 * c.omega)
+    out.update(hm0_m=4.0 * math.sqrt(m0),
+               energy_flux_W_per_m=float(boat.water.density * c.gravity
+                                         * np.sum(cg * c.amplitude_m**2 / 2.0)))
+    return out

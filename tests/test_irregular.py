@@ -1,0 +1,201 @@
+"""Irregular seas: spectra and their IEC figures, the realisation, the irregular-sea simulator
+against the regular-wave path and against superposition, causal valve laws."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from wave_actuator_ocp.models import PAPER_CASES, InputError, IrregularWave
+from wave_actuator_ocp.models.spectra import (SpectralSea, discretise, energy_to_peak_period,
+                                              iec_gamma, spectral_shape)
+from wave_actuator_ocp.simulation.consistent import simulate
+from wave_actuator_ocp.simulation.irregular import (TimeSchedule, mean_and_stderr,
+                                                    simulate_irregular)
+from wave_actuator_ocp.simulation.laws import Policy
+from wave_actuator_ocp.simulation.valves import PhaseSchedule
+
+RHO, G = 1025.0, 9.81
+
+
+def test_iec_gamma_rule():
+    assert iec_gamma(1.0, 3.0) == 5.0 and iec_gamma(1.0, 6.0) == 1.0
+    assert iec_gamma(1.0, 4.0) == pytest.approx(math.exp(5.75 - 4.6))
+
+
+def test_spectral_moments_against_wavespectra():
+    ws = pytest.importorskip("wavespectra.construct.frequency")
+    sea = SpectralSea("jonswap", 1.0, 4.0, gamma=3.3, seed=1)
+    d = sea.discretisation
+    ref = ws.jonswap(d.frequency_hz, 1.0 / 4.0, gamma=3.3, hs=1.0)
+    ratio = ref.values / d.density
+    assert np.ptp(ratio) < 1e-12 * ratio.mean()  # the same shape, point by point
+    ref = ref * (1.0 / ratio.mean())  # our scaling: m0 = H_m0^2 / 16 on the bins
+    assert float(ref.spec.hs(tail=False)) == pytest.approx(sea.hm0_spectral_m, rel=1e-12)
+    assert float(ref.spec.hs(tail=False)) == pytest.approx(1.0, rel=1e-12)
+    te_ref = float(ref.spec.momf(-1) / ref.spec.momf(0))
+    assert sea.te_s == pytest.approx(te_ref, rel=1e-12)
+    assert float(ref.spec.tp(smooth=False)) == pytest.approx(4.0, abs=4.0**2 * d.df_hz)
+    pm = SpectralSea("pm", 1.0, 4.0, seed=1).discretisation
+    ref_pm = ws.pierson_moskowitz(pm.frequency_hz, 0.25, hs=1.0).values
+    assert np.ptp(ref_pm / pm.density) < 1e-12 * np.mean(ref_pm / pm.density)
+
+
+def test_energy_flux_closed_form_and_energy_period():
+    # deep water: J = rho g sum c_g S df with c_g = g / (4 pi f) is rho g^2 Hm0^2 Te / (64 pi)
+    for sea in (SpectralSea("jonswap", 1.5, 6.0, gamma=7.0, seed=3),
+                SpectralSea("pm", 0.8, 5.0, seed=3)):
+        closed = RHO * G**2 * sea.hm0_m**2 * sea.te_s / (64.0 * math.pi)
+        assert sea.energy_flux(RHO) == pytest.approx(closed, rel=1e-12)
+    # the narrower the spectrum, the closer Te to Tp (the regular-wave limit)
+    ratios = [SpectralSea("jonswap", 1.0, 5.0, gamma=g, seed=0).te_s / 5.0
+              for g in (1.0, 3.3, 7.0, 20.0)]
+    assert np.all(np.diff(ratios) > 0) and 0.95 < ratios[-1] < 1.0
+    # the Te / Tp ratios of the continuous spectra (PM 0.857)
+    assert energy_to_peak_period(1.0, band=(0.05, 60.0)) == pytest.approx(0.8572, abs=2e-4)
+    sea = SpectralSea.from_energy_period("jonswap", 1.0, 3.6, seed=7)
+    assert sea.te_s == pytest.approx(3.6, rel=2e-3)  # binning only
+
+
+def test_realisation_reproducible_and_repeat_period():
+    a = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=300.0)
+    b = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=300.0)
+    c = SpectralSea("jonswap", 1.0, 4.0, seed=8, duration_s=300.0)
+    assert np.array_equal(a.components.phase_rad, b.components.phase_rad)
+    assert not np.array_equal(a.components.phase_rad, c.components.phase_rad)
+    t = np.linspace(0.0, 50.0, 301)
+    assert np.allclose(a.elevation(t), a.elevation(t + 300.0), atol=1e-9)
+    # over one repeat period the variance is exactly m0 (Parseval on the bins)
+    assert a.hm0_realised() == pytest.approx(1.0, rel=1e-9)
+    assert a.discretisation.repeat_period_s == pytest.approx(300.0)
+    assert a.realisation.components.size == a.parameters()["components"]
+
+
+def test_realised_hm0_within_its_statistical_tolerance():
+    """Over a record of length T shorter than the repeat period, m0_hat = mean(zeta^2) differs
+    from m0 = sum a_i^2 / 2 by the cross terms a_i a_j <cos(theta_i - theta_j)>_T; with
+    independent uniform phases they are uncorrelated with variance a_i^2 a_j^2 sinc^2(pi
+    (f_i - f_j) T) / 2, so var(m0_hat) = sum_{i<j} of that and H_m0 = 4 sqrt(m0_hat) has half
+    its relative standard deviation sigma. 12 seeds stay within 4 sigma, their spread is
+    sigma-sized (the sample spread of 12 varies by about 20 %)."""
+    T = 600.0
+    errs = []
+    for seed in range(12):
+        sea = SpectralSea("jonswap", 1.0, 4.0, seed=seed, duration_s=1800.0)
+        errs.append(sea.hm0_realised(t0=100.0, duration=T) - 1.0)
+    d = sea.discretisation
+    a2, f = d.amplitude_m**2, d.frequency_hz
+    x = np.pi * (f[:, None] - f[None, :]) * T
+    sinc = np.sinc(x / np.pi)
+    var = 0.5 * np.sum(np.triu(np.outer(a2, a2) * sinc**2, 1))
+    sigma = 0.5 * math.sqrt(var) / d.moment(0)
+    errs = np.array(errs)
+    assert np.all(np.abs(errs) < 4.0 * sigma)
+    assert 0.4 * sigma < np.sqrt(np.mean(errs**2)) < 1.6 * sigma
+
+
+def test_bad_spectra_are_input_errors():
+    with pytest.raises(InputError, match="spectrum"):
+        SpectralSea("bretschneider", 1.0, 4.0)
+    with pytest.raises(InputError, match="hs"):
+        SpectralSea("jonswap", -1.0, 4.0)
+    with pytest.raises(InputError, match="hs"):
+        SpectralSea("jonswap", 5.0, 2.0)  # steeper than H_m0 / lambda_p = 0.1
+    with pytest.raises(InputError, match="gamma"):
+        SpectralSea("pm", 1.0, 4.0, gamma=3.3)
+    with pytest.raises(InputError, match="seed"):
+        SpectralSea("jonswap", 1.0, 4.0, seed=-1)
+    with pytest.raises(InputError, match="components"):
+        discretise(1.0, 4.0, 3.3, repeat_period_s=1e6)
+
+
+def _one_component():
+    reg = PAPER_CASES[2].sea_state
+    return reg, IrregularWave([reg.amplitude], [reg.frequency_hz], [0.0], 180.0)
+
+
+def test_one_component_sea_matches_the_regular_simulator():
+    """Same schedule (outlet open in the trough half, inlet on the crest half), held speed:
+    the fixed-step irregular simulator agrees with the event-driven regular one to its
+    discretisation error (1e-4 at 128 steps per period, falling with the step)."""
+    boat = PAPER_CASES[2].boat()
+    reg, one = _one_component()
+    u = 0.68
+    period = reg.encounter_period(u)
+    dur = 10 * period
+    r = simulate(boat, reg, PhaseSchedule((0.0, math.pi), (0.0, 1.0), (1.0, 0.0)), speed=u,
+                 hold_speed=True, duration=dur)
+    k = np.arange(21)
+    ts = TimeSchedule(k * period / 2, (k % 2 == 1) * 1.0, (k % 2 == 0) * 1.0)
+    ri = simulate_irregular(boat, one, ts, speed=u, hold_speed=True, duration=dur, ramp_s=0.0,
+                            pilot_s=0.0, dt=period / 128)
+    for name in ("thrust", "plate_power", "Q_out", "jet_power"):
+        ref = r.summary["means"][name]
+        assert ri.summary["means"][name] == pytest.approx(ref, rel=1e-3), name
+    assert abs(ri.summary["energy_audit"]["balance_error_rel"]) < 1e-9
+
+
+def test_wave_and_heave_are_the_superposition():
+    """At a held speed the recorded elevation is the sea's at x = U t, and the recorded heave
+    solves the hull's ODE (m + a) z'' + b z' + c z = a zeta'' + b zeta' + c zeta driven by it."""
+    boat = PAPER_CASES[2].boat()
+    sea = SpectralSea("jonswap", 1.0, 4.0, seed=2, duration_s=200.0)
+    u = 0.7
+    res = simulate_irregular(boat, sea, Policy.make("check-valve"), speed=u, hold_speed=True,
+                             duration=60.0, ramp_s=0.0, pilot_s=0.0)
+    t, o = res.t, res.outputs
+    assert np.allclose(o["zeta"], sea.elevation(t, u * t), atol=1e-9)
+    assert np.allclose(o["x"], u * t, atol=1e-9)
+    h = boat.hull
+    comps = sea.components
+    kc = comps.wavenumber * comps.cos_direction
+
+    def wave(tt):
+        th = comps.omega * tt - kc * u * tt + comps.phase_rad
+        we = comps.omega - kc * u
+        a = comps.amplitude_m
+        return a @ np.sin(th), a @ (we * np.cos(th)), -(a @ (we**2 * np.sin(th)))
+
+    def rhs(tt, y):
+        z, zd = y
+        zeta, zeta_d, zeta_dd = wave(tt)
+        return [zd, (h.added_mass * zeta_dd + h.damping * (zeta_d - zd)
+                     + h.stiffness * (zeta - z)) / (h.mass + h.added_mass)]
+    sol = solve_ivp(rhs, (0.0, 60.0), [o["z"][0], o["z_dot"][0]], t_eval=t[t <= 60.0],
+                    rtol=1e-10, atol=1e-12, method="DOP853")
+    assert np.max(np.abs(sol.y[0] - o["z"][: sol.t.size])) < 1e-6 * np.max(np.abs(o["z"]))
+
+
+def test_mean_and_stderr_of_a_correlated_series():
+    rng = np.random.default_rng(0)
+    phi, n = 0.9, 200000  # AR(1): tau_int = (1 + phi) / (1 - phi) = 19
+    e = rng.standard_normal(n)
+    x = np.empty(n)
+    x[0] = 0.0
+    for i in range(1, n):
+        x[i] = phi * x[i - 1] + e[i]
+    m, se, tau = mean_and_stderr(x)
+    assert tau == pytest.approx(19.0, rel=0.15)
+    assert se == pytest.approx(math.sqrt(np.var(x) * 19.0 / n), rel=0.1)
+    assert abs(m) < 5 * se
+
+
+def test_causal_laws_run_and_balance_energy():
+    boat = PAPER_CASES[2].boat()
+    sea = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=120.0)
+    speeds = {}
+    for name, prm in (("paper-rule", None), ("check-valve", {"p_out_crack_Pa": 500.0}),
+                      ("pressure-lead", {"p_out_Pa": 200.0, "lead_s": 0.1})):
+        r = simulate_irregular(boat, sea, Policy.make(name, prm), speed=0.8, duration=120.0,
+                               ramp_s=20.0, pilot_s=20.0)
+        s = r.summary
+        assert abs(s["energy_audit"]["balance_error_rel"]) < 1e-9
+        assert s["chunks_not_converged"] == 0
+        assert 0.0 <= s["zt_range_m"][0] <= s["zt_range_m"][1] <= boat.tank.stroke
+        assert s["mean_speed_stderr_m_s"] > 0
+        speeds[name] = s["mean_speed_m_s"]
+    assert all(0.0 < v < 3.0 for v in speeds.values())
+    with pytest.raises(InputError, match="p_out_crack_Pa"):
+        Policy.make("check-valve", {"p_out_crack_Pa": -1.0})
+    with pytest.raises(InputError, match="policy"):
+        Policy.make("latching")
