@@ -199,3 +199,40 @@ def test_causal_laws_run_and_balance_energy():
         Policy.make("check-valve", {"p_out_crack_Pa": -1.0})
     with pytest.raises(InputError, match="policy"):
         Policy.make("latching")
+
+
+def test_cli_simulate_irregular_writes_the_sea_and_the_mean_speed(tmp_path):
+    from wave_actuator_ocp.cli import main
+    from wave_actuator_ocp.simulation.irregular_io import read_sea_csv
+    import json
+    out = tmp_path / "D"
+    assert main(["simulate", "--spectrum", "jonswap", "--hs", "1.0", "--tp", "4.0", "--seed",
+                 "7", "--duration", "240", "--policy", "check-valve", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    ss = s["sea_state"]
+    assert abs(ss["hm0_m"] - 1.0) < 0.01 and abs(ss["hm0_spectral_m"] - 1.0) < 1e-9
+    closed = RHO * G**2 * ss["hm0_m"] ** 2 * ss["te_s"] / (64.0 * math.pi)
+    assert ss["energy_flux_W_per_m"] == pytest.approx(closed, rel=1e-12)
+    assert s["mean_speed_m_s"] > 0 and s["mean_speed_stderr_m_s"] > 0
+    assert (out / "policy.json").exists() and (out / "convergence.png").exists()
+    # sea.csv rebuilds the realisation without this package's spectra
+    rebuilt = read_sea_csv(out / "sea.csv")
+    sea = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=240.0)
+    t = np.linspace(0.0, 100.0, 501)
+    assert np.allclose(rebuilt.elevation(t, 0.3 * t), sea.elevation(t, 0.3 * t), atol=1e-12)
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["--spectrum", "jonswap", "--hs", "1", "--duration", "100"], "tp"),
+    (["--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--te", "3.6"], "tp"),
+    (["--spectrum", "swell", "--hs", "1", "--tp", "4"], "spectrum"),
+    (["--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--seed", "x"], "seed"),
+    (["--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--policy", "latch"], "policy"),
+    (["--hs", "1", "--tp", "4"], "hs"),
+    (["--case", "2", "--spectrum", "pm", "--hs", "1", "--tp", "4"], "case"),
+])
+def test_cli_irregular_bad_input_is_one_line(argv, field, tmp_path, capsys):
+    from wave_actuator_ocp.cli import main
+    assert main(["simulate", *argv, "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"wave-ocp: error: {field}")

@@ -9,11 +9,13 @@ from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
-from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
-    resolve_sea_state
+from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
+                     add_spectrum_arguments, parse_float, parse_model, resolve_sea_state,
+                     resolve_spectral_sea)
 
 NAME = "simulate"
-HELP = "simulate one sea state in time (paper valve rule unless --schedule is given)"
+HELP = ("simulate one sea state in time (paper valve rule unless --schedule or --policy is "
+        "given; --spectrum for an irregular sea)")
 
 COLUMNS = [("zeta_m", "zeta"), ("z_m", "z"), ("zt_m", "zt"), ("Fw_N", "Fw"),
            ("thrust_N", "thrust"), ("speed_m_s", "speed"), ("outlet_open", "u_out"),
@@ -26,11 +28,15 @@ PAPER_EXTRA = [("F_r_N", "F_r"), ("V_r_m_s", "V_r"), ("V_drag_m_s", "V_drag")]
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """CLI arguments (see the README)."""
     add_sea_state_arguments(p)
-    p.add_argument("--speed", help="initial speed U0, m/s (default: the case's, else 1.0)")
+    add_spectrum_arguments(p)
+    p.add_argument("--speed", help="initial speed U0, m/s (default: the case's, else 1.0; "
+                   "0.5 in an irregular sea)")
     p.add_argument("--hold-speed", action="store_true", help="keep the speed constant")
     add_model_argument(p, "consistent")
-    p.add_argument("--duration", default="30", help="simulated time, s (default 30)")
+    p.add_argument("--duration", default=None, help="simulated time, s (default 30; an "
+                   "irregular sea: its record, 1200, after the ramp and pilot)")
     p.add_argument("--schedule", help="a schedule.csv (spec section 7) instead of the paper rule")
+    add_policy_arguments(p)
     p.add_argument("--out", required=True, help="output directory")
 
 
@@ -44,10 +50,16 @@ def _schedule(path: str | None) -> PhaseSchedule:
 def run(args: argparse.Namespace) -> int:
     """Simulate and write timeseries.csv, summary.json and timeseries.png."""
     model = parse_model(args.model)
+    spectral = resolve_spectral_sea(args)
+    policy = _policy(args)
+    if spectral is not None or policy is not None:
+        if model != "consistent":
+            raise InputError("model", "consistent for an irregular sea or a valve law")
+        return _run_irregular(args, spectral, policy)
     sea, boat, case = resolve_sea_state(args)
     speed = case.initial_speed if (case and args.speed is None) else \
         parse_float("speed", 1.0 if args.speed is None else args.speed)
-    duration = parse_float("duration", args.duration)
+    duration = parse_float("duration", "30" if args.duration is None else args.duration)
     if not 0 < duration <= 36000:
         raise InputError("duration", "in (0, 36000] s", args.duration)
     sea.encounter_frequency(speed)
@@ -85,4 +97,80 @@ def run(args: argparse.Namespace) -> int:
               f"{100 * s['eta']:.1f} % over {s['counted_cycles']} counted crests "
               f"(drag area C = {s['drag_area_m2']:.4f} m^2, calibrated on Case 2)")
     print(f"wrote {out / 'timeseries.csv'}, {out / 'summary.json'}, {out / 'timeseries.png'}")
+    return 0
+
+
+def _policy(args: argparse.Namespace):
+    """The causal policy of ``--policy`` / ``--policy-file`` (None: the schedule path)."""
+    from wave_actuator_ocp.simulation.laws import POLICIES, Policy, read_policy
+    name = args.policy
+    if name is not None and name not in POLICIES:
+        raise InputError("policy", f"one of {', '.join(POLICIES)}", name)
+    if args.policy_file is not None:
+        pol = read_policy(args.policy_file)
+        if name is not None and name != pol.name:
+            raise InputError("policy", f"{pol.name} (the law of {args.policy_file})", name)
+        return pol
+    if name is None or name == "schedule":
+        if name == "schedule" and args.schedule is None and args.spectrum is not None:
+            raise InputError("schedule", "a time-series schedule.csv with --policy schedule")
+        return None if args.spectrum is None else ("schedule" if name else None)
+    return Policy.make(name)
+
+
+def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
+    """An irregular sea (or a regular one under a causal law): the irregular-sea simulator."""
+    from wave_actuator_ocp.models import Boat
+    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    from wave_actuator_ocp.simulation.irregular_io import read_time_schedule, \
+        write_irregular_outputs
+    from wave_actuator_ocp.simulation.laws import Policy
+    if spectral is not None:
+        sea, boat = spectral, Boat()
+        duration = sea.duration_s
+        label = (f"{sea.spectrum} H_m0 = {sea.hm0_m:g} m, T_p = {sea.tp_s:.4g} s, "
+                 f"seed {sea.seed}")
+    else:
+        sea, boat, case = resolve_sea_state(args)
+        duration = parse_float("duration", "1200" if args.duration is None else args.duration)
+        label = f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
+    if not 0 < duration <= 36000:
+        raise InputError("duration", "in (0, 36000] s", duration)
+    speed = parse_float("speed", 0.5 if args.speed is None else args.speed)
+    if policy is None:
+        if args.schedule is not None:
+            policy = "schedule"
+        else:
+            policy = Policy.make("paper-rule")
+    if policy == "schedule":
+        if args.schedule is None:
+            raise InputError("schedule", "a time-series schedule.csv with --policy schedule")
+        policy = read_time_schedule(args.schedule)
+    res = simulate_irregular(boat, sea, policy, speed=speed, duration=duration,
+                             hold_speed=args.hold_speed)
+    out = Path(args.out)
+    every = max(1, int(round(0.05 / res.dt)))
+    res_dec = res
+    if every > 1:
+        from dataclasses import replace
+        res_dec = replace(res, t=res.t[::every],
+                          outputs={k: v[::every] for k, v in res.outputs.items()})
+    files = write_irregular_outputs(res_dec, sea.components, out)
+    if isinstance(policy, Policy):
+        from wave_actuator_ocp.simulation.irregular_io import write_json
+        write_json(out / "policy.json", {**policy.as_dict(), "sea_state": res.summary["sea_state"],
+                                         "mean_speed_m_s": res.summary["mean_speed_m_s"],
+                                         "mean_speed_stderr_m_s":
+                                             res.summary["mean_speed_stderr_m_s"]})
+        files.append(out / "policy.json")
+    plot_timeseries(res_dec, out / "timeseries.png", f"consistent variant, {label}")
+    s = res.summary
+    ss = s["sea_state"]
+    print(f"mean speed {s['mean_speed_m_s']:.4f} +- {s['mean_speed_stderr_m_s']:.4f} m/s "
+          f"(1 s.e.) over {s['duration_s']:.0f} s after a {s['ramp_s']:.0f} s ramp and a "
+          f"{s['pilot_s']:.0f} s pilot; H_m0 {ss.get('hm0_m', float('nan')):.4g} m "
+          f"(realised {ss.get('hm0_realised_m', float('nan')):.4g} m), energy flux "
+          f"{ss.get('energy_flux_W_per_m', float('nan')):.4g} W/m; energy balance error "
+          f"{s['energy_audit']['balance_error_rel']:.1e}; {s['wall_time_s']:.1f} s wall")
+    print("wrote " + ", ".join(str(f) for f in files + [out / "timeseries.png"]))
     return 0

@@ -49,3 +49,71 @@ def resolve_sea_state(args: argparse.Namespace) -> tuple[SeaState, Boat, PaperCa
     sea = SeaState(parse_float("height", args.height), parse_float("frequency", args.frequency),
                    heading)
     return sea, Boat(), None
+
+
+def add_spectrum_arguments(p: argparse.ArgumentParser, duration: bool = False) -> None:
+    """``--spectrum jonswap|pm --hs M (--tp S | --te S) [--gamma G] [--seed N]
+    [--components N]`` (and ``--duration S`` where the command has none of its own)."""
+    g = p.add_argument_group("irregular sea (instead of --case / --height --frequency)")
+    g.add_argument("--spectrum", help="jonswap or pm (Pierson-Moskowitz)")
+    g.add_argument("--hs", help="significant wave height H_m0, m")
+    g.add_argument("--tp", help="peak period T_p, s")
+    g.add_argument("--te", help="energy period T_e, s (instead of --tp)")
+    g.add_argument("--gamma", help="JONSWAP peak enhancement (default: IEC TS 62600-2 rule)")
+    g.add_argument("--seed", help="seed of the random phases (default 0)")
+    g.add_argument("--components", help="number of components (default: bins of 1/duration)")
+    if duration:
+        g.add_argument("--duration", help="record duration and repeat period, s (default 1200)")
+
+
+def _int(field: str, value: object, lo: int, hi: int) -> int:
+    try:
+        v = int(str(value))
+    except ValueError:
+        raise InputError(field, f"an integer in [{lo}, {hi}]", value) from None
+    if not lo <= v <= hi:
+        raise InputError(field, f"an integer in [{lo}, {hi}]", value)
+    return v
+
+
+def resolve_spectral_sea(args: argparse.Namespace, default_duration: float = 1200.0):
+    """The :class:`SpectralSea` of ``--spectrum ...``, or None when no spectrum is given."""
+    from wave_actuator_ocp.models.spectra import MAX_COMPONENTS, SPECTRA, SpectralSea
+    keys = ("hs", "tp", "te", "gamma", "seed", "components")
+    if getattr(args, "spectrum", None) is None:
+        given = [k for k in keys if getattr(args, k, None) is not None]
+        if given:
+            raise InputError(given[0], "given together with --spectrum jonswap|pm")
+        return None
+    if args.spectrum not in SPECTRA:
+        raise InputError("spectrum", f"one of {', '.join(SPECTRA)}", args.spectrum)
+    for k in ("case", "height", "frequency"):
+        if getattr(args, k, None) is not None:
+            raise InputError(k, "not given with --spectrum (an irregular sea)")
+    if args.hs is None:
+        raise InputError("hs", "given with --spectrum (significant wave height, m)")
+    if (args.tp is None) == (args.te is None):
+        raise InputError("tp", "given, or --te instead (exactly one of them)")
+    hs = parse_float("hs", args.hs)
+    gamma = None if args.gamma is None else parse_float("gamma", args.gamma)
+    seed = 0 if args.seed is None else _int("seed", args.seed, 0, 2**63 - 1)
+    comps = None if args.components is None else _int("components", args.components, 1,
+                                                      MAX_COMPONENTS)
+    dur = getattr(args, "duration", None)
+    duration = default_duration if dur is None else parse_float("duration", dur)
+    if not 0 < duration <= 36000:
+        raise InputError("duration", "in (0, 36000] s", dur)
+    heading = 180.0 if getattr(args, "heading", None) is None else \
+        parse_float("heading", args.heading)
+    kw = dict(heading_deg=heading, seed=seed, duration_s=duration, components_n=comps)
+    if args.te is not None:
+        return SpectralSea.from_energy_period(args.spectrum, hs, parse_float("te", args.te),
+                                              gamma, **kw)
+    return SpectralSea(args.spectrum, hs, parse_float("tp", args.tp), gamma, **kw)
+
+
+def add_policy_arguments(p: argparse.ArgumentParser) -> None:
+    """``--policy NAME`` and ``--policy-file policy.json``."""
+    from wave_actuator_ocp.simulation.laws import POLICIES
+    p.add_argument("--policy", help=f"valve law: {' | '.join(POLICIES)}")
+    p.add_argument("--policy-file", help="a policy.json with tuned parameters")
