@@ -83,12 +83,16 @@ class ConsistentModel:
     ``rhs`` with the sea given as ``forcing`` = [zeta, zeta', zeta'', z, z', z''] (m, m/s,
     m/s^2) at the boat, x = [z_t, U], xdot = [z_t', U']: the irregular-sea simulator supplies
     the wave and the hull heave by superposition, the tank and valves are these equations.
+
+    ``forced_smooth(x, w, U, u, forcing, design, eps) -> (xdot, residual, y)``: ``smooth`` with
+    the sea given as ``forcing`` (x = [z_t]), for the OCP over an irregular sea.
     """
 
     boat: Boat
     rhs: ca.Function
     smooth: ca.Function
     forced: ca.Function
+    forced_smooth: ca.Function
 
     def output_index(self, name: str) -> int:
         """Row of output ``name`` in y."""
@@ -216,7 +220,17 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     forced = ca.Function("consistent_forced", [xf, u, forcing, design, blocked, surge],
                          [ca.vertcat(xdot_f[2], u_dot_f), yfv],
                          ["x", "u", "forcing", "design", "blocked", "surge"], ["xdot", "y"])
-    return ConsistentModel(boat, rhs, smooth, forced)
+    x1 = ca.SX.sym("x", 1)
+    xdot_fs, yfs, f_net_fs, dsg_fs = _consistent_terms(
+        boat, ca.vertcat(forcing[3], forcing[4], x1[0]), ws, 0.0, us, u, None, design, pos,
+        absw, 0.0, wave=(forcing[0], forcing[1], forcing[2], forcing[5]))
+    resid_fs = tank_eqs.consistent_residual(dsg_fs, plate_area, water.density, f_net_fs, ws,
+                                            u[0], u[1], pos, absw)
+    forced_smooth = ca.Function(
+        "consistent_forced_smooth", [x1, ws, us, u, forcing, design, eps],
+        [xdot_fs[2], resid_fs, ca.vertcat(*[yfs[n] for n in CONSISTENT_OUTPUTS])],
+        ["x", "w", "U", "u", "forcing", "design", "eps"], ["xdot", "residual", "y"])
+    return ConsistentModel(boat, rhs, smooth, forced, forced_smooth)
 
 
 def consistent_model(boat: Boat) -> ConsistentModel:

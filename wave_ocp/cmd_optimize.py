@@ -6,8 +6,8 @@ import argparse
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.ocp.config import OBJECTIVES, SCHEMES, OcpConfig
 
-from .common import add_model_argument, add_sea_state_arguments, parse_float, parse_model, \
-    resolve_sea_state
+from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
+                     add_spectrum_arguments, parse_float, parse_model, resolve_sea_state)
 
 NAME = "optimize"
 HELP = ("optimise the valve timing, c_t (and the nozzle) over one encounter period; writes "
@@ -30,6 +30,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
     p.add_argument("--max-iter", default="500", help="IPOPT iteration limit per solve")
     p.add_argument("--out", required=True, help="output directory")
+    add_spectrum_arguments(p, duration=True)
+    add_policy_arguments(p)
+    p.add_argument("--realisations", default=None,
+                   help="realisations the causal law is tuned on (default 2)")
+    p.add_argument("--tune-duration", default=None,
+                   help="record of each tuning realisation, s (default 300)")
+    p.add_argument("--max-evals", default=None, help="simulations the tuning may spend "
+                   "(default 30)")
 
 
 def _int(field: str, value: str) -> int:
@@ -42,6 +50,9 @@ def _int(field: str, value: str) -> int:
 def run(args: argparse.Namespace) -> int:
     """Optimise, write the files; exit 1 (and no schedule) unless IPOPT converged."""
     from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
+    from .irregular_cli import is_irregular, optimize_irregular
+    if is_irregular(args):
+        return optimize_irregular(args)
     sea, boat, case = resolve_sea_state(args)
     variant = parse_model(args.model)
     speed = None if args.speed is None else parse_float("speed", args.speed)

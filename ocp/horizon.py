@@ -1,0 +1,202 @@
+"""The optimum with perfect wave knowledge (non-causal) over a realisation of an irregular sea.
+
+At a fixed speed U the boat meets every component at its encounter frequency, so the forcing
+at the boat over the horizon [0, T] is known in advance (superposition, as in
+:mod:`simulation.irregular`; the hull is on its steady response throughout, so no ramp is
+needed). The valve openings u_out(t), u_in(t) in [0, 1] are free, piecewise constant on N
+intervals of equal length h = T / N (relaxed; the optimum is bang-bang where it matters); the
+plate z_t follows the model's smooth forced form (:mod:`models.dynamics`) by Radau collocation
+of degree d with the orifice velocity w algebraic at the collocation points; 0 <= z_t <= H_t;
+the stored volume is balanced, z_t(T) = z_t(0). The objective is the mean thrust over the
+horizon. Each interval couples only to its neighbours (and the last to the first through the
+volume balance), so the KKT matrix is banded: IPOPT's sparse factorisation costs O(N).
+
+The non-causal mean speed is the U at which this optimal mean thrust equals R(U) (Brent's
+method on the optimal net thrust); the surge fluctuations are not fed back into the problem,
+which the re-simulation of the exported time-series schedule with surge checks.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, consistent_model, design_vector
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.resistance import resistance
+from wave_actuator_ocp.models.waves import Sea
+
+from .collocation import collocation
+
+THRUST_SCALE = 1e-2  #: objective scaling, 1/N
+RESID_SCALE = 1e-3  #: force-balance row scaling, 1/N
+EPS = 1e-3  #: smoothing width of max(w, 0) and |w|, m/s
+
+
+@dataclass
+class HorizonSolution:
+    """One solve at fixed speed: the openings per interval and the figures."""
+
+    speed: float  #: m/s
+    horizon_s: float
+    intervals: int
+    degree: int
+    mean_thrust_N: float
+    status: str
+    success: bool
+    iterations: int
+    solve_time_s: float
+    build_time_s: float
+    variables: int
+    time_s: np.ndarray  #: interval starts, s
+    outlet: np.ndarray
+    inlet: np.ndarray
+    zt: np.ndarray  #: z_t at the interval starts (and the end), m
+    extra: dict = field(default_factory=dict)
+
+
+def _forcing(boat: Boat, sea: Sea, speed: float, t: np.ndarray) -> np.ndarray:
+    from wave_actuator_ocp.simulation.irregular import _Forcing
+    f = _Forcing(boat, sea.components)
+    f.set_speed(speed)
+    out = np.empty((6, t.size))
+    for sl in np.array_split(np.arange(t.size), max(1, t.size // 2000)):
+        out[:, sl] = f(t[sl], speed * t[sl], np.full(sl.size, speed))
+    return out
+
+
+def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, intervals: int,
+                  degree: int = 3, max_iter: int = 500, tol: float = 1e-8,
+                  guess: HorizonSolution | None = None, print_level: int = 0
+                  ) -> HorizonSolution:
+    """Maximise the mean thrust over [0, horizon_s] at fixed ``speed`` (m/s)."""
+    if intervals < 2:
+        raise InputError("intervals", ">= 2", intervals)
+    if not horizon_s > 0:
+        raise InputError("horizon", "> 0 s", horizon_s)
+    t0 = time.perf_counter()
+    model = consistent_model(boat)
+    col = collocation(degree, "radau")
+    d, n = degree, intervals
+    h = horizon_s / n
+    tau = col.tau[1:]
+    tc = ((np.arange(n)[:, None] + tau[None, :]) * h).ravel()  # collocation times
+    F = _forcing(boat, sea, speed, tc).reshape(6, n, d)
+    design = design_vector(boat.tank)
+    stroke, a1 = boat.tank.stroke, boat.tank.plate_area
+    it = CONSISTENT_OUTPUTS.index("thrust")
+
+    # one interval: z0, zc[d], wc[d], u[2], forcing[6 x d] -> (rows[2d], z_end, thrust integral / h)
+    z0 = ca.SX.sym("z0")
+    zc = ca.SX.sym("zc", d)
+    wc = ca.SX.sym("wc", d)
+    uk = ca.SX.sym("u", 2)
+    fk = ca.SX.sym("f", 6, d)
+    zs = ca.vertcat(z0, zc)
+    rows, thrust = [], 0
+    for j in range(1, d + 1):
+        dz = sum(col.C[r, j] * zs[r] for r in range(d + 1))
+        xdot, res, y = model.forced_smooth(zc[j - 1], wc[j - 1], speed, uk, fk[:, j - 1],
+                                           design, EPS)
+        rows += [(dz - h * xdot) / (h * 1e-2), RESID_SCALE * res]
+        thrust += col.B[j] * y[it]
+    z_end = sum(col.D[r] * zs[r] for r in range(d + 1))
+    interval = ca.Function("interval", [z0, zc, wc, uk, fk],
+                           [ca.vertcat(*rows), z_end, thrust])
+    mapped = interval.map(n)
+
+    nv = 1 + 2 * d + 2  # per interval: z0, zc, wc, u
+    V = ca.MX.sym("V", nv * n)
+    Vm = ca.reshape(V, nv, n)
+    Z0 = Vm[0, :]
+    ZC = Vm[1:1 + d, :]
+    WC = Vm[1 + d:1 + 2 * d, :]
+    UU = Vm[1 + 2 * d:, :]
+    fflat = ca.DM(F.reshape(6, n * d))  # [f_0 (6 x d), f_1, ...]: interval-major columns
+    g_rows, z_end, thr = mapped(Z0, ZC, WC, UU, fflat)
+    cont = ca.horzcat(Z0[1:], Z0[0]) - z_end  # continuity; the last closes the volume balance
+    g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)))
+    mean_thrust = ca.sum2(thr) / n
+    f_obj = -THRUST_SCALE * mean_thrust
+    lbx = np.tile(np.concatenate([[0.0], np.zeros(d), -50.0 * np.ones(d), [0.0, 0.0]]), n)
+    ubx = np.tile(np.concatenate([[stroke], stroke * np.ones(d), 50.0 * np.ones(d),
+                                  [1.0, 1.0]]), n)
+    solver = ca.nlpsol("horizon", "ipopt", {"x": V, "f": f_obj, "g": g},
+                       {"expand": True, "print_time": False, "error_on_fail": False,
+                        "ipopt.print_level": print_level, "ipopt.sb": "yes",
+                        "ipopt.max_iter": max_iter, "ipopt.tol": tol,
+                        "ipopt.mu_strategy": "adaptive"})
+    build = time.perf_counter() - t0
+
+    # initial guess: check valves (outlet while the plate force pushes, inlet while it pulls)
+    fw = boat.hull.mass * F[5]  # n x d
+    push = (fw.mean(axis=1) > 0).astype(float)
+    w0 = np.sign(fw) * np.sqrt(2.0 * np.abs(fw) / (boat.water.density * a1))
+    x0 = np.empty((nv, n))
+    x0[0] = 0.5 * stroke
+    x0[1:1 + d] = 0.5 * stroke
+    x0[1 + d:1 + 2 * d] = w0.T
+    x0[1 + 2 * d] = push
+    x0[2 + 2 * d] = 1.0 - push
+    if guess is not None and guess.intervals == n:
+        x0[0] = guess.zt[:-1]
+        x0[1 + 2 * d], x0[2 + 2 * d] = guess.outlet, guess.inlet
+    ng = g.size1()
+    t1 = time.perf_counter()
+    sol = solver(x0=x0.ravel(order="F"), lbx=lbx, ubx=ubx, lbg=np.zeros(ng), ubg=np.zeros(ng))
+    solve_s = time.perf_counter() - t1
+    stats = solver.stats()
+    x = np.asarray(sol["x"]).ravel().reshape((nv, n), order="F")
+    status = str(stats.get("return_status"))
+    success = bool(stats.get("success")) and status in ("Solve_Succeeded",
+                                                         "Solved_To_Acceptable_Level")
+    zt = np.append(x[0], x[0, 0])
+    return HorizonSolution(speed, horizon_s, n, d, float(-sol["f"]) / THRUST_SCALE, status,
+                           success, int(stats.get("iter_count", -1)), solve_s, build,
+                           nv * n, np.arange(n) * h, np.clip(x[1 + 2 * d], 0, 1),
+                           np.clip(x[2 + 2 * d], 0, 1), zt)
+
+
+@dataclass
+class HorizonCruise:
+    """The non-causal mean speed: the U where the optimal mean thrust equals R(U)."""
+
+    speed: float
+    solution: HorizonSolution
+    solves: list[HorizonSolution]
+    success: bool
+
+
+def horizon_cruise_speed(boat: Boat, sea: Sea, horizon_s: float, intervals: int,
+                         degree: int = 3, bracket: tuple[float, float] = (0.3, 3.0),
+                         xtol: float = 1e-3, **kw) -> HorizonCruise:
+    """Brent's method on sgn(T) sqrt|T| - sqrt(R) over ``bracket`` (m/s)."""
+    solves: list[HorizonSolution] = []
+    cache: dict[float, HorizonSolution] = {}
+
+    def fn(u: float) -> float:
+        if u not in cache:
+            prev = solves[-1] if solves else None
+            cache[u] = solve_horizon(boat, sea, u, horizon_s, intervals, degree, guess=prev, **kw)
+            solves.append(cache[u])
+        s = cache[u]
+        if not s.success:
+            raise RuntimeError(f"horizon OCP not converged at U = {u:.4g} m/s: {s.status}")
+        t, r = s.mean_thrust_N, float(resistance(boat, u))
+        return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(max(r, 0.0))
+
+    lo, hi = bracket
+    if fn(lo) <= 0:
+        return HorizonCruise(0.0, cache[lo], solves, False)
+    while fn(hi) > 0:
+        lo, hi = hi, 1.5 * hi
+        if hi > 20:
+            raise RuntimeError("no non-causal cruise speed below 20 m/s")
+    u = float(brentq(fn, lo, hi, xtol=xtol))
+    best = cache.get(u) or cache[min(cache, key=lambda v: abs(v - u))]
+    return HorizonCruise(u, best, solves, all(s.success for s in solves))

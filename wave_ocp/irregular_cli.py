@@ -1,0 +1,68 @@
+"""The irregular-sea and causal-law parts of ``wave-ocp optimize`` (kept apart from the
+periodic OCP's command code)."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from wave_actuator_ocp.models.errors import InputError
+
+from .common import _int, parse_float, resolve_sea_state, resolve_spectral_sea
+
+
+def is_irregular(args: argparse.Namespace) -> bool:
+    """True for ``--spectrum`` or a causal ``--policy`` (the periodic OCP handles the rest)."""
+    return getattr(args, "spectrum", None) is not None or \
+        getattr(args, "policy", None) not in (None, "schedule") or \
+        getattr(args, "policy_file", None) is not None
+
+
+def optimize_irregular(args: argparse.Namespace) -> int:
+    """``optimize --policy LAW``: tune a causal law; ``--policy schedule`` (default) over an
+    irregular sea: the non-causal optimum (see :mod:`ocp.horizon`)."""
+    from wave_actuator_ocp.models import Boat
+    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    from wave_actuator_ocp.simulation.irregular_io import write_irregular_outputs, write_json
+    from wave_actuator_ocp.simulation.laws import POLICIES, law, read_policy
+    from wave_actuator_ocp.simulation.tuning import tune_policy
+    spectral = resolve_spectral_sea(args)
+    if spectral is not None:
+        sea, boat = spectral, Boat()
+    else:
+        sea, boat, _ = resolve_sea_state(args)
+    name = args.policy or "schedule"
+    if name not in POLICIES:
+        raise InputError("policy", f"one of {', '.join(POLICIES)}", name)
+    out = Path(args.out)
+    if name == "schedule":
+        from .horizon_cli import optimize_horizon
+        return optimize_horizon(args, sea, boat, out)
+    start = read_policy(args.policy_file).as_dict()["parameters"] if args.policy_file else None
+    count = 2 if args.realisations is None else _int("realisations", args.realisations, 1, 50)
+    tdur = 300.0 if args.tune_duration is None else parse_float("tune-duration",
+                                                                 args.tune_duration)
+    if not 10.0 <= tdur <= 36000.0:
+        raise InputError("tune-duration", "in [10, 36000] s", tdur)
+    evals = 30 if args.max_evals is None else _int("max-evals", args.max_evals, 1, 10000)
+    if not law(name).parameters:
+        raise InputError("policy", "a law with parameters (check-valve, pressure-lead)", name)
+    tuned = tune_policy(boat, sea, name, count=count, duration_s=tdur, max_evals=evals,
+                        start=start)
+    # the tuned law in the sea as given (its own seed and duration), with its default beside
+    res = simulate_irregular(boat, sea, tuned.policy)
+    files = write_irregular_outputs(res, sea.components, out)
+    data = {**tuned.as_dict(), "sea_state": res.summary["sea_state"],
+            "mean_speed_m_s": res.summary["mean_speed_m_s"],
+            "mean_speed_stderr_m_s": res.summary["mean_speed_stderr_m_s"]}
+    write_json(out / "policy.json", data)
+    files.append(out / "policy.json")
+    print(f"tuned {name}: {tuned.policy.as_dict()['parameters']} after {tuned.evaluations} "
+          f"simulations ({tuned.wall_time_s:.1f} s); mean speed over {count} tuning "
+          f"realisations {tuned.mean_speed_m_s:.4f} +- {tuned.stderr_m_s:.4f} m/s (default "
+          f"parameters {tuned.default_speed_m_s:.4f} m/s)")
+    print(f"in the given realisation: {res.summary['mean_speed_m_s']:.4f} +- "
+          f"{res.summary['mean_speed_stderr_m_s']:.4f} m/s")
+    print("wrote " + ", ".join(str(f) for f in files))
+    return 0
+
+
