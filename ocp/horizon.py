@@ -25,7 +25,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, consistent_model, design_vector
+from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, consistent_model, tank_vector
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.resistance import resistance
@@ -87,7 +87,7 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     tau = col.tau[1:]
     tc = ((np.arange(n)[:, None] + tau[None, :]) * h).ravel()  # collocation times
     F = _forcing(boat, sea, speed, tc).reshape(6, n, d)
-    design = design_vector(boat.tank)
+    design = tank_vector(boat.tank)
     stroke, a1 = boat.tank.stroke, boat.tank.plate_area
     it = CONSISTENT_OUTPUTS.index("thrust")
 

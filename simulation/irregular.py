@@ -44,7 +44,7 @@ from threadpoolctl import threadpool_limits
 
 from wave_actuator_ocp.models import metrics
 from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel,
-                                               consistent_model, design_vector)
+                                               consistent_model, tank_vector)
 from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import heave_transfer
 from wave_actuator_ocp.models.parameters import Boat
@@ -323,7 +323,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     prm = np.zeros(MAX_PARAMS) if is_schedule else np.asarray(policy.padded())
     run = _chunk(model, name, CHUNK_STEPS)
     forcing = _Forcing(boat, comps)
-    design = design_vector(boat.tank)
+    design = tank_vector(boat.tank)
     stroke = boat.tank.stroke
     zt0 = 0.5 * stroke if zt0 is None else float(zt0)
     if not 0.0 <= zt0 <= stroke:
