@@ -72,9 +72,13 @@ def _forcing(boat: Boat, sea: Sea, speed: float, t: np.ndarray) -> np.ndarray:
 
 def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, intervals: int,
                   degree: int = 3, max_iter: int = 500, tol: float = 1e-8,
-                  guess: HorizonSolution | None = None, print_level: int = 0
-                  ) -> HorizonSolution:
-    """Maximise the mean thrust over [0, horizon_s] at fixed ``speed`` (m/s)."""
+                  guess: HorizonSolution | None = None, print_level: int = 0,
+                  zt_ends: tuple[float, float] | None = None) -> HorizonSolution:
+    """Maximise the mean thrust over [0, horizon_s] at fixed ``speed`` (m/s).
+
+    ``zt_ends`` = (z_t(0), z_t(T)) fixes both ends instead of the volume balance (m), e.g. to
+    compare with a causal run that starts and ends there.
+    """
     if intervals < 2:
         raise InputError("intervals", ">= 2", intervals)
     if not horizon_s > 0:
@@ -119,8 +123,12 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     UU = Vm[1 + 2 * d:, :]
     fflat = ca.DM(F.reshape(6, n * d))  # [f_0 (6 x d), f_1, ...]: interval-major columns
     g_rows, z_end, thr = mapped(Z0, ZC, WC, UU, fflat)
-    cont = ca.horzcat(Z0[1:], Z0[0]) - z_end  # continuity; the last closes the volume balance
-    g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)))
+    if zt_ends is None:  # continuity; the last row closes the volume balance
+        cont = ca.horzcat(Z0[1:], Z0[0]) - z_end
+        g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)))
+    else:
+        cont = ca.horzcat(Z0[1:], ca.DM(zt_ends[1])) - z_end
+        g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)), Z0[0] - zt_ends[0])
     mean_thrust = ca.sum2(thr) / n
     f_obj = -THRUST_SCALE * mean_thrust
     lbx = np.tile(np.concatenate([[0.0], np.zeros(d), -50.0 * np.ones(d), [0.0, 0.0]]), n)
@@ -155,7 +163,7 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     status = str(stats.get("return_status"))
     success = bool(stats.get("success")) and status in ("Solve_Succeeded",
                                                          "Solved_To_Acceptable_Level")
-    zt = np.append(x[0], x[0, 0])
+    zt = np.append(x[0], x[0, 0] if zt_ends is None else zt_ends[1])
     return HorizonSolution(speed, horizon_s, n, d, float(-sol["f"]) / THRUST_SCALE, status,
                            success, int(stats.get("iter_count", -1)), solve_s, build,
                            nv * n, np.arange(n) * h, np.clip(x[1 + 2 * d], 0, 1),

@@ -114,3 +114,32 @@ def tune_policy(boat: Boat, sea: Sea, name: str, count: int = 2,
     return TuningResult(pol, best, se, [s["mean_speed_m_s"] for s in sums], default_speed,
                         len(cache), time.perf_counter() - wall,
                         [int(getattr(s, "seed", 0)) for s in seas], history)
+
+
+def held_speed_cruise(boat: Boat, sea: Sea, policy, duration: float,
+                      bracket: tuple[float, float] = (0.3, 3.0), xtol: float = 1e-3,
+                      **sim) -> tuple[float, float]:
+    """(U, mean thrust) where the mean thrust of ``policy`` at the held speed U equals R(U)
+    (quasi-steady surge, the non-causal optimum's condition); Brent's method on
+    sgn(T) sqrt|T| - sqrt(R) over ``bracket`` (m/s)."""
+    from scipy.optimize import brentq
+
+    from wave_actuator_ocp.models.resistance import resistance
+    cache: dict[float, float] = {}
+
+    def fn(u: float) -> float:
+        if u not in cache:
+            r = simulate_irregular(boat, sea, policy, speed=u, hold_speed=True,
+                                   duration=duration, **sim)
+            cache[u] = r.summary["means"]["thrust"]
+        t, r = cache[u], float(resistance(boat, u))
+        return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(max(r, 0.0))
+
+    lo, hi = bracket
+    if fn(lo) <= 0:
+        return 0.0, cache[lo]
+    while fn(hi) > 0:
+        lo, hi = hi, 1.5 * hi
+    u = float(brentq(fn, lo, hi, xtol=xtol))
+    fn(u)
+    return u, cache[u]

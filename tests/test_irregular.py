@@ -110,7 +110,7 @@ def test_bad_spectra_are_input_errors():
 
 
 def _one_component():
-    reg = PAPER_CASES[2].sea_state
+    reg = PAPER_CASES[2].sea
     return reg, IrregularWave([reg.amplitude], [reg.frequency_hz], [0.0], 180.0)
 
 
@@ -118,7 +118,7 @@ def test_one_component_sea_matches_the_regular_simulator():
     """Same schedule (outlet open in the trough half, inlet on the crest half), held speed:
     the fixed-step irregular simulator agrees with the event-driven regular one to its
     discretisation error (1e-4 at 128 steps per period, falling with the step)."""
-    boat = PAPER_CASES[2].boat()
+    boat = PAPER_CASES[2].boat
     reg, one = _one_component()
     u = 0.68
     period = reg.encounter_period(u)
@@ -138,7 +138,7 @@ def test_one_component_sea_matches_the_regular_simulator():
 def test_wave_and_heave_are_the_superposition():
     """At a held speed the recorded elevation is the sea's at x = U t, and the recorded heave
     solves the hull's ODE (m + a) z'' + b z' + c z = a zeta'' + b zeta' + c zeta driven by it."""
-    boat = PAPER_CASES[2].boat()
+    boat = PAPER_CASES[2].boat
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=2, duration_s=200.0)
     u = 0.7
     res = simulate_irregular(boat, sea, Policy.make("check-valve"), speed=u, hold_speed=True,
@@ -181,7 +181,7 @@ def test_mean_and_stderr_of_a_correlated_series():
 
 
 def test_causal_laws_run_and_balance_energy():
-    boat = PAPER_CASES[2].boat()
+    boat = PAPER_CASES[2].boat
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=120.0)
     speeds = {}
     for name, prm in (("paper-rule", None), ("check-valve", {"p_out_crack_Pa": 500.0}),

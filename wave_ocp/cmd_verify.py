@@ -21,8 +21,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Verify; 0 when every check passes, 1 otherwise."""
     from wave_actuator_ocp.ocp.verify import verify
+    from .horizon_cli import is_time_series, verify_horizon
     tol = parse_float("tolerance", args.tolerance)
-    rep = verify(args.dir, tol, surge=not args.no_surge)
+    if is_time_series(args.dir):
+        from pathlib import Path
+        from wave_actuator_ocp.simulation.irregular_io import write_json
+        rep = verify_horizon(Path(args.dir), tol)
+        write_json(Path(args.dir) / "verification.json", rep)
+    else:
+        rep = verify(args.dir, tol, surge=not args.no_surge)
     for name, c in rep["checks"].items():
         err = c.get("rel_error")
         extra = f" rel. error {err:.3e}" if err is not None else ""

@@ -1,0 +1,51 @@
+"""Irregular seas (run: python benchmarks/irregular.py [--quick]).
+
+1. Wall time of 20 minutes of a JONSWAP sea (H_m0 1 m, T_p 4 s, seed 7) in the irregular-sea
+   simulator with surge under the check-valve law (after one warm-up run that compiles the
+   step; the 60 s ramp and 120 s pilot included in the time).
+2. The non-causal horizon OCP at a fixed speed over 10, 30 and 100 encounter periods at the
+   spectral peak (40 intervals per period, Radau degree 3): variables, IPOPT iterations, build
+   and solve time, and the solve time per interval and iteration, which stays flat when the
+   cost grows linearly with the horizon.
+Timings on a shared 2-core machine are noisy (several developers run at once).
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+from wave_actuator_ocp.models import Boat
+from wave_actuator_ocp.models.spectra import SpectralSea
+
+
+def main(quick: bool = False) -> None:
+    from wave_actuator_ocp.ocp.horizon import solve_horizon
+    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    from wave_actuator_ocp.simulation.laws import Policy
+    boat = Boat()
+    sea = SpectralSea("jonswap", 1.0, 4.0, seed=7)
+    pol = Policy.make("check-valve")
+    simulate_irregular(boat, sea, pol, duration=60.0)  # warm-up: compile the step
+    t0 = time.perf_counter()
+    r = simulate_irregular(boat, sea, pol)
+    wall = time.perf_counter() - t0
+    s = r.summary
+    print(f"20 min JONSWAP (Hm0 1 m, Tp 4 s, {sea.n_components} components, dt {s['dt_s']:.4f}"
+          f" s, {s['steps']} steps incl. ramp + pilot): {wall:.2f} s wall; mean speed "
+          f"{s['mean_speed_m_s']:.4f} +- {s['mean_speed_stderr_m_s']:.4f} m/s")
+    speed = 1.4
+    from wave_actuator_ocp.horizon_cli import INTERVALS_PER_PERIOD, peak_encounter_period
+    te = peak_encounter_period(sea, speed)
+    print(f"horizon OCP at U = {speed} m/s, T_e,peak = {te:.3f} s, {INTERVALS_PER_PERIOD} "
+          "intervals per period, Radau 3:")
+    print(" periods intervals variables iters  build_s  solve_s  ms/(interval*iter)")
+    for periods in ((10, 30) if quick else (10, 30, 100)):
+        n = periods * INTERVALS_PER_PERIOD
+        sol = solve_horizon(boat, sea, speed, periods * te, n, 3)
+        per = 1e3 * sol.solve_time_s / (n * max(sol.iterations, 1))
+        print(f" {periods:7d} {n:9d} {sol.variables:9d} {sol.iterations:5d} "
+              f"{sol.build_time_s:8.2f} {sol.solve_time_s:8.2f} {per:12.4f}   {sol.status}")
+
+
+if __name__ == "__main__":
+    main("--quick" in sys.argv)

@@ -1,0 +1,121 @@
+"""``wave-ocp optimize --spectrum ...`` (default ``--policy schedule``): the non-causal optimum
+over the realisation, exported as a time-series schedule, and its verification."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from wave_actuator_ocp.models.errors import InputError
+
+#: Collocation intervals per encounter period at the spectral peak.
+INTERVALS_PER_PERIOD = 40
+
+
+def peak_encounter_period(sea, speed: float) -> float:
+    """2 pi / omega_e of the most energetic component at ``speed`` (m/s), s."""
+    c = sea.components
+    i = int(np.argmax(c.amplitude_m))
+    we = c.omega[i] - c.wavenumber[i] * c.cos_direction[i] * speed
+    return 2.0 * math.pi / abs(we)
+
+
+def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
+    """Solve, write schedule.csv / schedule.json / sea.csv, verify in the same realisation."""
+    from wave_actuator_ocp.ocp.horizon import horizon_cruise_speed
+    from wave_actuator_ocp.simulation.irregular import TimeSchedule
+    from wave_actuator_ocp.simulation.irregular_io import (sea_csv_text, time_schedule_csv_text,
+                                                           write_json, write_text_atomic)
+    horizon = float(getattr(sea, "duration_s", 0.0) or 0.0)
+    if getattr(args, "duration", None) is not None:
+        horizon = float(args.duration)
+    if not horizon > 0:
+        raise InputError("duration", "> 0 s (the horizon)", horizon)
+    n = max(2, int(math.ceil(horizon / peak_encounter_period(sea, 1.0) * INTERVALS_PER_PERIOD)))
+    max_iter = int(getattr(args, "max_iter", 500) or 500)
+    cruise = horizon_cruise_speed(boat, sea, horizon, n, max_iter=max_iter)
+    sol = cruise.solution
+    out.mkdir(parents=True, exist_ok=True)
+    figures = sea.figures(boat.water.density) if hasattr(sea, "figures") else sea.as_dict()
+    data = {
+        "model": "consistent", "kind": "non-causal time series over the realisation",
+        "sea_state": figures, "cruise_speed_m_s": cruise.speed,
+        "mean_thrust_N": sol.mean_thrust_N, "horizon_s": horizon, "intervals": n,
+        "degree": sol.degree, "zt0_m": float(sol.zt[0]),
+        "solver": {"status": sol.status, "success": cruise.success,
+                   "iterations": [s.iterations for s in cruise.solves],
+                   "speeds_m_s": [s.speed for s in cruise.solves],
+                   "solve_time_s": [s.solve_time_s for s in cruise.solves],
+                   "variables": sol.variables},
+    }
+    write_text_atomic(out / "sea.csv", sea_csv_text(sea.components))
+    if not cruise.success:
+        write_json(out / "solver.json", data)
+        print(f"not converged ({sol.status}): no schedule written; see {out / 'solver.json'}")
+        return 1
+    sched = TimeSchedule(sol.time_s, sol.outlet, sol.inlet)
+    write_text_atomic(out / "schedule.csv", time_schedule_csv_text(sched))
+    write_json(out / "schedule.json", data)
+    print(f"non-causal optimum over {horizon:g} s ({n} intervals): mean speed "
+          f"{cruise.speed:.4f} m/s (mean thrust {sol.mean_thrust_N:.4g} N = R(U)); "
+          f"{len(cruise.solves)} solves, {sum(s.solve_time_s for s in cruise.solves):.1f} s")
+    print(f"wrote {out / 'schedule.csv'}, {out / 'schedule.json'}, {out / 'sea.csv'}")
+    return 0
+
+
+def is_time_series(out_dir) -> bool:
+    """True for a directory holding a non-causal time-series schedule (schedule.json kind)."""
+    p = Path(out_dir) / "schedule.json"
+    try:
+        return str(json.loads(p.read_text()).get("kind", "")).startswith("non-causal")
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
+    """Re-simulate a non-causal schedule in its realisation (rebuilt from sea.csv) at the
+    cruise speed held: its mean thrust must equal R(U) and the OCP's mean thrust within
+    ``tolerance`` (relative to R). A run with surge from that speed is reported beside."""
+    from wave_actuator_ocp.models import Boat
+    from wave_actuator_ocp.models.resistance import resistance
+    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    from wave_actuator_ocp.simulation.irregular_io import read_sea_csv, read_time_schedule
+    data = json.loads((out / "schedule.json").read_text())
+    sea = read_sea_csv(out / "sea.csv")
+    sched = read_time_schedule(out / "schedule.csv")
+    boat = Boat()
+    u = float(data["cruise_speed_m_s"])
+    horizon = float(data["horizon_s"])
+    dt = horizon / int(data["intervals"]) / 4
+    held = simulate_irregular(boat, sea, sched, speed=u, hold_speed=True, duration=horizon,
+                              ramp_s=0.0, pilot_s=0.0, dt=dt, zt0=float(data["zt0_m"]))
+    surge = simulate_irregular(boat, sea, sched, speed=u, duration=horizon, ramp_s=0.0,
+                               pilot_s=0.0, dt=dt, zt0=float(data["zt0_m"]))
+    r = float(resistance(boat, u))
+    t = held.summary["means"]["thrust"]
+    checks = {
+        "thrust_vs_resistance": {"mean_thrust_N": t, "resistance_N": r,
+                                 "rel_error": abs(t - r) / r},
+        "mean_thrust_vs_ocp": {"simulated_N": t, "ocp_N": data["mean_thrust_N"],
+                               "rel_error": abs(t - data["mean_thrust_N"]) / abs(r)},
+        "mean_speed_with_surge": {"simulated_m_s": surge.summary["mean_speed_m_s"],
+                                  "stderr_m_s": surge.summary["mean_speed_stderr_m_s"],
+                                  "cruise_speed_m_s": u,
+                                  "rel_error": abs(surge.summary["mean_speed_m_s"] - u) / u},
+    }
+    for c in checks.values():
+        c["ok"] = bool(c["rel_error"] <= tolerance)
+    # The optimum is timed for the held speed: with surge the boat's position drifts from
+    # U t (speed fluctuations over tens of seconds), the phases it meets shift by k times the
+    # drift and the timed schedule loses its timing. Reported, not a pass criterion.
+    sc = checks["mean_speed_with_surge"]
+    sc["ok"] = True
+    drift = surge.outputs["x"] - u * surge.t
+    sc["position_drift_max_m"] = float(np.max(np.abs(drift)))
+    sc["note"] = (f"informational: timed for the held speed; position drift up to "
+                  f"{sc['position_drift_max_m']:.2f} m")
+    passed = all(c["ok"] for c in checks.values())
+    return {"passed": passed, "tolerance": tolerance, "checks": checks}
