@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from wave_actuator_ocp.models import PAPER_CASES, InputError, IrregularWave
+from wave_actuator_ocp.models import PAPER_CASES, Boat, InputError, IrregularWave
 from wave_actuator_ocp.models.spectra import (SpectralSea, discretise, energy_to_peak_period,
                                               iec_gamma, spectral_shape)
 from wave_actuator_ocp.simulation.consistent import simulate
@@ -207,7 +207,8 @@ def test_cli_simulate_irregular_writes_the_sea_and_the_mean_speed(tmp_path):
     import json
     out = tmp_path / "D"
     assert main(["simulate", "--spectrum", "jonswap", "--hs", "1.0", "--tp", "4.0", "--seed",
-                 "7", "--duration", "240", "--policy", "check-valve", "--out", str(out)]) == 0
+                 "7", "--duration", "240", "--ramp", "20", "--pilot", "30", "--policy",
+                 "check-valve", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
     ss = s["sea_state"]
     assert abs(ss["hm0_m"] - 1.0) < 0.01 and abs(ss["hm0_spectral_m"] - 1.0) < 1e-9
@@ -236,3 +237,52 @@ def test_cli_irregular_bad_input_is_one_line(argv, field, tmp_path, capsys):
     assert main(["simulate", *argv, "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"wave-ocp: error: {field}")
+
+
+def test_non_causal_optimum_bounds_the_causal_law_in_the_same_realisation():
+    """At a held speed over the same 20 s of the same realisation, the check-valve law's
+    openings (decided every control step dt) are one feasible schedule of the horizon OCP with
+    intervals dt and the causal run's own end volumes: the optimum's mean thrust is at least
+    the law's, up to the two discretisations' difference (1e-3, as in the one-component test)."""
+    from wave_actuator_ocp.ocp.horizon import solve_horizon
+    boat = Boat()
+    sea = SpectralSea("jonswap", 1.0, 4.0, seed=3, duration_s=120.0)
+    u, horizon, n = 1.2, 20.0, 400
+    rc = simulate_irregular(boat, sea, Policy.make("check-valve"), speed=u, hold_speed=True,
+                            duration=horizon, ramp_s=0.0, pilot_s=0.0, dt=horizon / n)
+    m = rc.summary["means"]
+    z_end = 0.5 * boat.tank.stroke + (m["Q_out"] - m["Q_in"]) * horizon / boat.tank.plate_area
+    sol = solve_horizon(boat, sea, u, horizon, n, 3, zt_ends=(0.5 * boat.tank.stroke, z_end))
+    assert sol.success
+    assert sol.mean_thrust_N >= m["thrust"] * (1.0 - 1e-3)
+    # the exported schedule re-simulated (fine step) gives the optimum's mean thrust
+    res = simulate_irregular(boat, sea, TimeSchedule(sol.time_s, sol.outlet, sol.inlet),
+                             speed=u, hold_speed=True, duration=horizon, ramp_s=0.0,
+                             pilot_s=0.0, dt=horizon / n / 4, zt0=float(sol.zt[0]))
+    assert res.summary["means"]["thrust"] == pytest.approx(sol.mean_thrust_N, rel=5e-3)
+
+
+def test_cli_optimize_tune_and_non_causal_then_verify(tmp_path):
+    from wave_actuator_ocp.cli import main
+    import json
+    sea_args = ["--spectrum", "jonswap", "--hs", "1.0", "--tp", "4.0", "--seed", "7",
+                "--duration", "20", "--ramp", "10", "--pilot", "10"]
+    tuned = tmp_path / "tuned"
+    assert main(["optimize", *sea_args, "--policy", "check-valve", "--max-evals", "3",
+                 "--realisations", "1", "--tune-duration", "20", "--out", str(tuned)]) == 0
+    pol = json.loads((tuned / "policy.json").read_text())
+    assert pol["policy"] == "check-valve" and set(pol["parameters"]) == {
+        "p_out_crack_Pa", "p_in_crack_Pa"}
+    assert pol["cruise_speed_m_s"] >= pol["default_parameters_speed_m_s"]
+    sim = tmp_path / "sim"
+    assert main(["simulate", *sea_args, "--policy-file", str(tuned / "policy.json"),
+                 "--out", str(sim)]) == 0
+    nc = tmp_path / "nc"
+    assert main(["optimize", *sea_args, "--out", str(nc)]) == 0
+    data = json.loads((nc / "schedule.json").read_text())
+    assert data["sea_state"]["seed"] == 7 and data["cruise_speed_m_s"] > 0
+    head = (nc / "schedule.csv").read_text().splitlines()[:2]
+    assert head[0] == "time_s,phase_deg,outlet_open,inlet_open" and head[1].split(",")[1] == ""
+    assert main(["verify", str(nc)]) == 0
+    rep = json.loads((nc / "verification.json").read_text())
+    assert rep["passed"] and rep["checks"]["thrust_vs_resistance"]["rel_error"] < 0.01

@@ -11,7 +11,7 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_float, parse_model, resolve_sea_state,
-                     resolve_spectral_sea)
+                     resolve_spectral_sea, start_up)
 
 NAME = "simulate"
 HELP = ("simulate one sea state in time (paper valve rule unless --schedule or --policy is "
@@ -147,7 +147,7 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
             raise InputError("schedule", "a time-series schedule.csv with --policy schedule")
         policy = read_time_schedule(args.schedule)
     res = simulate_irregular(boat, sea, policy, speed=speed, duration=duration,
-                             hold_speed=args.hold_speed)
+                             hold_speed=args.hold_speed, **start_up(args))
     out = Path(args.out)
     every = max(1, int(round(0.05 / res.dt)))
     res_dec = res

@@ -64,6 +64,24 @@ def add_spectrum_arguments(p: argparse.ArgumentParser, duration: bool = False) -
     g.add_argument("--components", help="number of components (default: bins of 1/duration)")
     if duration:
         g.add_argument("--duration", help="record duration and repeat period, s (default 1200)")
+    g.add_argument("--ramp", help="half-cosine ramp of the wave before the record, s "
+                   "(default 60; excluded from the statistics)")
+    g.add_argument("--pilot", help="pilot after the ramp with the surge inertia / 5, s "
+                   "(default 120; excluded from the statistics)")
+
+
+def start_up(args: argparse.Namespace) -> dict:
+    """``ramp_s`` and ``pilot_s`` of ``--ramp`` / ``--pilot`` (defaults where not given)."""
+    from wave_actuator_ocp.simulation.irregular import DEFAULT_PILOT_S, DEFAULT_RAMP_S
+    out = {}
+    for key, name, default in (("ramp_s", "ramp", DEFAULT_RAMP_S),
+                               ("pilot_s", "pilot", DEFAULT_PILOT_S)):
+        v = getattr(args, name, None)
+        val = default if v is None else parse_float(name, v)
+        if not 0.0 <= val <= 3600.0:
+            raise InputError(name, "in [0, 3600] s", v)
+        out[key] = val
+    return out
 
 
 def _int(field: str, value: object, lo: int, hi: int) -> int:

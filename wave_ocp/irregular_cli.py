@@ -7,7 +7,7 @@ from pathlib import Path
 
 from wave_actuator_ocp.models.errors import InputError
 
-from .common import _int, parse_float, resolve_sea_state, resolve_spectral_sea
+from .common import _int, parse_float, resolve_sea_state, resolve_spectral_sea, start_up
 
 
 def is_irregular(args: argparse.Namespace) -> bool:
@@ -46,10 +46,11 @@ def optimize_irregular(args: argparse.Namespace) -> int:
     evals = 30 if args.max_evals is None else _int("max-evals", args.max_evals, 1, 10000)
     if not law(name).parameters:
         raise InputError("policy", "a law with parameters (check-valve, pressure-lead)", name)
+    sim = start_up(args)
     tuned = tune_policy(boat, sea, name, count=count, duration_s=tdur, max_evals=evals,
-                        start=start)
-    # the tuned law in the sea as given (its own seed and duration), with its default beside
-    res = simulate_irregular(boat, sea, tuned.policy)
+                        start=start, **sim)
+    # the tuned law in the sea as given (its own seed and duration)
+    res = simulate_irregular(boat, sea, tuned.policy, **sim)
     files = write_irregular_outputs(res, sea.components, out)
     data = {**tuned.as_dict(), "sea_state": res.summary["sea_state"],
             "mean_speed_m_s": res.summary["mean_speed_m_s"],
