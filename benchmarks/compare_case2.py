@@ -30,7 +30,7 @@ def main() -> None:
     boat = Boat()
     t0 = time.perf_counter()
     reg = optimize(case.boat, case.sea, OcpConfig())
-    print(f"regular Case 2 periodic optimum: {reg.cruise_speed:.4f} m/s ({reg.status})")
+    print(f"regular Case 2 periodic optimum: {reg.cruise_speed_m_s:.4f} m/s ({reg.status})")
     hm0, te = 2**0.5 * case.height_m, 1.0 / case.frequency_hz
     sea20 = SpectralSea.from_energy_period("jonswap", hm0, te, seed=7, duration_s=1200.0)
     sea5 = SpectralSea.from_energy_period("jonswap", hm0, te, seed=7, duration_s=300.0)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import casadi as ca
 import numpy as np
@@ -70,6 +71,53 @@ def _forcing(boat: Boat, sea: Sea, speed: float, t: np.ndarray) -> np.ndarray:
     return out
 
 
+@lru_cache(maxsize=4)
+def _solver(model, tank: tuple, stroke: float, n: int, d: int, h: float, fixed_ends: bool,
+            max_iter: int, tol: float, print_level: int) -> ca.Function:
+    """The NLP of one structure; parameters p = [U, forcing (6 x n d), z_t(0), z_t(T)]."""
+    col = collocation(d, "radau")
+    it = CONSISTENT_OUTPUTS.index("thrust")
+    design = ca.DM(list(tank))
+    # one interval: z0, zc[d], wc[d], u[2], forcing[6 x d], U -> (rows[2d], z_end, thrust)
+    z0 = ca.SX.sym("z0")
+    zc = ca.SX.sym("zc", d)
+    wc = ca.SX.sym("wc", d)
+    uk = ca.SX.sym("u", 2)
+    fk = ca.SX.sym("f", 6, d)
+    us = ca.SX.sym("U")
+    zs = ca.vertcat(z0, zc)
+    rows, thrust = [], 0
+    for j in range(1, d + 1):
+        dz = sum(col.C[r, j] * zs[r] for r in range(d + 1))
+        xdot, res, y = model.forced_smooth(zc[j - 1], wc[j - 1], us, uk, fk[:, j - 1],
+                                           design, EPS)
+        rows += [(dz - h * xdot) / (h * 1e-2), RESID_SCALE * res]
+        thrust += col.B[j] * y[it]
+    z_end = sum(col.D[r] * zs[r] for r in range(d + 1))
+    interval = ca.Function("interval", [z0, zc, wc, uk, fk, us],
+                           [ca.vertcat(*rows), z_end, thrust])
+    mapped = interval.map(n)
+    nv = 1 + 2 * d + 2  # per interval: z0, zc, wc, u
+    V = ca.MX.sym("V", nv * n)
+    P = ca.MX.sym("P", 1 + 6 * n * d + 2)
+    Vm = ca.reshape(V, nv, n)
+    Z0, ZC, WC, UU = Vm[0, :], Vm[1:1 + d, :], Vm[1 + d:1 + 2 * d, :], Vm[1 + 2 * d:, :]
+    Fp = ca.reshape(P[1:1 + 6 * n * d], 6, n * d)  # [f_0 (6 x d), f_1, ...]
+    g_rows, z_end_all, thr = mapped(Z0, ZC, WC, UU, Fp, ca.repmat(P[0], 1, n))
+    if not fixed_ends:  # continuity; the last row closes the volume balance
+        cont = ca.horzcat(Z0[1:], Z0[0]) - z_end_all
+        g = ca.vec(ca.vertcat(g_rows, cont))
+    else:
+        cont = ca.horzcat(Z0[1:], P[-1]) - z_end_all
+        g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)), Z0[0] - P[-2])
+    f_obj = -THRUST_SCALE * ca.sum2(thr) / n
+    return ca.nlpsol("horizon", "ipopt", {"x": V, "p": P, "f": f_obj, "g": g},
+                     {"expand": True, "print_time": False, "error_on_fail": False,
+                      "ipopt.print_level": print_level, "ipopt.sb": "yes",
+                      "ipopt.max_iter": max_iter, "ipopt.tol": tol,
+                      "ipopt.mu_strategy": "adaptive"})
+
+
 def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, intervals: int,
                   degree: int = 3, max_iter: int = 500, tol: float = 1e-8,
                   guess: HorizonSolution | None = None, print_level: int = 0,
@@ -84,61 +132,20 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     if not horizon_s > 0:
         raise InputError("horizon", "> 0 s", horizon_s)
     t0 = time.perf_counter()
-    model = consistent_model(boat)
     col = collocation(degree, "radau")
     d, n = degree, intervals
     h = horizon_s / n
-    tau = col.tau[1:]
-    tc = ((np.arange(n)[:, None] + tau[None, :]) * h).ravel()  # collocation times
+    tc = ((np.arange(n)[:, None] + col.tau[1:][None, :]) * h).ravel()  # collocation times
     F = _forcing(boat, sea, speed, tc).reshape(6, n, d)
-    design = tank_vector(boat.tank)
     stroke, a1 = boat.tank.stroke, boat.tank.plate_area
-    it = CONSISTENT_OUTPUTS.index("thrust")
-
-    # one interval: z0, zc[d], wc[d], u[2], forcing[6 x d] -> (rows[2d], z_end, thrust integral / h)
-    z0 = ca.SX.sym("z0")
-    zc = ca.SX.sym("zc", d)
-    wc = ca.SX.sym("wc", d)
-    uk = ca.SX.sym("u", 2)
-    fk = ca.SX.sym("f", 6, d)
-    zs = ca.vertcat(z0, zc)
-    rows, thrust = [], 0
-    for j in range(1, d + 1):
-        dz = sum(col.C[r, j] * zs[r] for r in range(d + 1))
-        xdot, res, y = model.forced_smooth(zc[j - 1], wc[j - 1], speed, uk, fk[:, j - 1],
-                                           design, EPS)
-        rows += [(dz - h * xdot) / (h * 1e-2), RESID_SCALE * res]
-        thrust += col.B[j] * y[it]
-    z_end = sum(col.D[r] * zs[r] for r in range(d + 1))
-    interval = ca.Function("interval", [z0, zc, wc, uk, fk],
-                           [ca.vertcat(*rows), z_end, thrust])
-    mapped = interval.map(n)
-
-    nv = 1 + 2 * d + 2  # per interval: z0, zc, wc, u
-    V = ca.MX.sym("V", nv * n)
-    Vm = ca.reshape(V, nv, n)
-    Z0 = Vm[0, :]
-    ZC = Vm[1:1 + d, :]
-    WC = Vm[1 + d:1 + 2 * d, :]
-    UU = Vm[1 + 2 * d:, :]
-    fflat = ca.DM(F.reshape(6, n * d))  # [f_0 (6 x d), f_1, ...]: interval-major columns
-    g_rows, z_end, thr = mapped(Z0, ZC, WC, UU, fflat)
-    if zt_ends is None:  # continuity; the last row closes the volume balance
-        cont = ca.horzcat(Z0[1:], Z0[0]) - z_end
-        g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)))
-    else:
-        cont = ca.horzcat(Z0[1:], ca.DM(zt_ends[1])) - z_end
-        g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)), Z0[0] - zt_ends[0])
-    mean_thrust = ca.sum2(thr) / n
-    f_obj = -THRUST_SCALE * mean_thrust
+    solver = _solver(consistent_model(boat), tuple(tank_vector(boat.tank)), stroke, n, d, h,
+                     zt_ends is not None, max_iter, tol, print_level)
+    nv = 1 + 2 * d + 2
+    ends = (0.0, 0.0) if zt_ends is None else zt_ends
+    prm = np.concatenate([[speed], F.reshape(6, n * d).ravel(order="F"), ends])
     lbx = np.tile(np.concatenate([[0.0], np.zeros(d), -50.0 * np.ones(d), [0.0, 0.0]]), n)
     ubx = np.tile(np.concatenate([[stroke], stroke * np.ones(d), 50.0 * np.ones(d),
                                   [1.0, 1.0]]), n)
-    solver = ca.nlpsol("horizon", "ipopt", {"x": V, "f": f_obj, "g": g},
-                       {"expand": True, "print_time": False, "error_on_fail": False,
-                        "ipopt.print_level": print_level, "ipopt.sb": "yes",
-                        "ipopt.max_iter": max_iter, "ipopt.tol": tol,
-                        "ipopt.mu_strategy": "adaptive"})
     build = time.perf_counter() - t0
 
     # initial guess: check valves (outlet while the plate force pushes, inlet while it pulls)
@@ -154,9 +161,10 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     if guess is not None and guess.intervals == n:
         x0[0] = guess.zt[:-1]
         x0[1 + 2 * d], x0[2 + 2 * d] = guess.outlet, guess.inlet
-    ng = g.size1()
+    ng = solver.size1_out("g")
     t1 = time.perf_counter()
-    sol = solver(x0=x0.ravel(order="F"), lbx=lbx, ubx=ubx, lbg=np.zeros(ng), ubg=np.zeros(ng))
+    sol = solver(x0=x0.ravel(order="F"), p=prm, lbx=lbx, ubx=ubx, lbg=np.zeros(ng),
+                 ubg=np.zeros(ng))
     solve_s = time.perf_counter() - t1
     stats = solver.stats()
     x = np.asarray(sol["x"]).ravel().reshape((nv, n), order="F")
