@@ -22,11 +22,14 @@ is held there (no flow) for the step; a step that overshoots a stop ends on it. 
 phases depend on x(t), the forcing of a chunk is computed on a predicted path and the chunk
 re-integrated on the path it produced until x changes by less than ``X_TOL`` m.
 
-Start-up: the wave amplitudes rise with a half-cosine ramp over ``ramp_s``; with surge, a pilot
-of ``pilot_s`` seconds follows in which the surge inertia is divided by ``PILOT_GAIN`` so the
-speed settles on its mean quickly (the mean speed, where mean thrust = mean resistance, does not
-depend on the inertia); the record then runs for ``duration`` s with the true inertia. Ramp and
-pilot are excluded from every statistic. The mean speed is the distance run over the record
+Start-up: the wave amplitudes rise with a half-cosine ramp over ``ramp_s``; a pilot of
+``pilot_s`` seconds follows in which the surge inertia is divided by ``PILOT_GAIN`` and the
+plate's volume rate multiplied by ``PILOT_PLATE_GAIN``, so that the speed and the stored volume
+settle on their statistical equilibrium quickly (a law that lets out more than it takes in
+drains the tank's 5 m^3 over tens of minutes; where the mean thrust equals the mean resistance
+and where the plate's flows balance do not depend on either factor). The record then runs for
+``duration`` s with the true dynamics. Ramp and pilot are excluded from every statistic; the
+stored volume change over the record is reported (``stored_volume_change_m3``). The mean speed is the distance run over the record
 divided by its duration; its standard error comes from the integrated autocorrelation time of
 the speed samples (:func:`mean_and_stderr`).
 """
@@ -64,6 +67,7 @@ X_TOL = 1e-4  #: m, convergence of a chunk's path (phase error <= k_max X_TOL)
 PHASE_TOL = 3e-2  #: rad, largest phase shift the first-order path correction may carry
 MAX_PASSES = 6
 PILOT_GAIN = 5.0
+PILOT_PLATE_GAIN = 20.0
 DEFAULT_RAMP_S = 60.0
 DEFAULT_PILOT_S = 120.0
 
@@ -100,7 +104,8 @@ class TimeSchedule:
 
 # --------------------------------------------------------------------------- compiled step
 def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
-    """One RK4 step with the valve law: (X, F[18], sched[2], prm, dt, surge, design) -> (X+, r)."""
+    """One RK4 step with the valve law: (X, F[18], sched[2], prm, dt, gain[2], tank) -> (X+, r);
+    gain = [surge gain (0 holds the speed), plate gain (speeds the plate up in the pilot)]."""
     from .laws import law as get_law
     boat = model.boat
     nq = len(QUADRATURES)
@@ -109,7 +114,8 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
     F = ca.SX.sym("F", 18)
     sched = ca.SX.sym("sched", 2)
     prm = ca.SX.sym("prm", MAX_PARAMS)
-    dt, surge = ca.SX.sym("dt"), ca.SX.sym("surge")
+    dt, gain = ca.SX.sym("dt"), ca.SX.sym("gain", 2)
+    surge = gain[0]
     design = ca.SX.sym("design", 5)
     zt, speed, u_prev, p_prev = X[0], X[1], X[3:5], X[5]
     stroke, mass = boat.tank.stroke, boat.hull.mass
@@ -136,7 +142,7 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
 
     def g(s, forcing):
         xdot, y = model.forced(s[0:2], u, forcing, design, blk, surge)
-        return ca.vertcat(xdot[0], xdot[1], s[1], y[qidx]), y
+        return ca.vertcat(gain[1] * xdot[0], xdot[1], s[1], y[qidx]), y
 
     s0 = ca.vertcat(zt, speed, X[2], X[6:])
     k1, y0 = g(s0, f0)
@@ -145,10 +151,15 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
     k4, _ = g(s0 + dt * k3, F[12:18])
     s1 = s0 + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     zt1 = ca.fmin(ca.fmax(s1[0], 0.0), stroke)
-    x_next = ca.vertcat(zt1, s1[1], s1[2], u, p0, s1[3:])
+    # a step that overshoots a stop: the flows stop at the contact, so the quadratures keep the
+    # part of the step before it (linear in the plate's travel)
+    travel = s1[0] - zt
+    frac = ca.if_else(ca.fabs(travel) > 0, (zt1 - zt) / (travel + 1e-300), 1.0)
+    q1 = X[6:] + frac * (s1[3:] - X[6:])
+    x_next = ca.vertcat(zt1, s1[1], s1[2], u, p0, q1)
     rec = ca.vertcat(f0[0], f0[3], f0[4], mass * f0[5], y0[ip("p")], y0[ip("Q_out")],
                      y0[ip("Q_in")], y0[ip("thrust")], y0[ip("resistance")], u, blk)
-    return ca.Function("irregular_step", [X, F, sched, prm, dt, surge, design], [x_next, rec])
+    return ca.Function("irregular_step", [X, F, sched, prm, dt, gain, design], [x_next, rec])
 
 
 @lru_cache(maxsize=16)
@@ -162,12 +173,12 @@ def _chunk(model: ConsistentModel, law_name: str, m: int) -> Callable[..., np.nd
     F = ca.MX.sym("F", 18, m)
     sched = ca.MX.sym("sched", 2, m)
     prm = ca.MX.sym("prm", MAX_PARAMS)
-    dt, surge = ca.MX.sym("dt"), ca.MX.sym("surge")
+    dt, gain = ca.MX.sym("dt"), ca.MX.sym("gain", 2)
     design = ca.MX.sym("design", 5)
     xs, rs = acc(X0, F, sched, ca.repmat(prm, 1, m), ca.repmat(dt, 1, m),
-                 ca.repmat(surge, 1, m), ca.repmat(design, 1, m))
+                 ca.repmat(gain, 1, m), ca.repmat(design, 1, m))
     f = ca.Function(f"irregular_chunk_{law_name.replace('-', '_')}_{m}",
-                    [X0, F, sched, prm, dt, surge, design], [ca.vertcat(xs, rs)])
+                    [X0, F, sched, prm, dt, gain, design], [ca.vertcat(xs, rs)])
     return compile_function(f)
 
 
@@ -315,8 +326,6 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     if not ramp_s >= 0 or not pilot_s >= 0:
         raise InputError("ramp", ">= 0 s", ramp_s)
     dt = default_step(comps) if dt is None else require_positive("dt", dt)
-    if hold_speed:
-        pilot_s = 0.0
     model = consistent_model(boat)
     is_schedule = isinstance(policy, TimeSchedule)
     name = "schedule" if is_schedule else policy.name
@@ -331,6 +340,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
 
     t_start = ramp_s + pilot_s
     n_pre = int(round(t_start / dt))
+    n_ramp = int(round(ramp_s / dt))
     n_rec = int(round(duration / dt))
     t_start = n_pre * dt
     n_total = n_pre + n_rec
@@ -347,7 +357,9 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     j = np.arange(2 * m + 1)
     while k < n_total:
         t0 = k * dt
-        gain = 0.0 if hold_speed else (PILOT_GAIN if k < n_pre else 1.0)
+        pilot = n_ramp <= k < n_pre
+        gain = np.array([0.0 if hold_speed else (PILOT_GAIN if k < n_pre else 1.0),
+                         PILOT_PLATE_GAIN if pilot else 1.0])
         forcing.set_speed(X[1])
         tt = t0 + 0.5 * dt * j
         tau = tt - t0
@@ -382,7 +394,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
                 break
         else:
             unconverged += 1
-        take = min(m, n_total - k)
+        take = min(m, n_total - k, *[e - k for e in (n_ramp, n_pre) if e > k])
         states[:, k + 1:k + 1 + take] = xs[:, :take]
         records[:, k:k + take] = out[nx:, :take]
         acc = float((xs[1, take - 1] - X[1]) / (take * dt))  # the chunk's mean acceleration
@@ -403,8 +415,11 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
             {"policy": "schedule"} if is_schedule else policy.as_dict()),
         "sea_state": _sea_figures(sea, boat),
         "initial_speed_m_s": speed, "hold_speed": hold_speed, "duration_s": n_rec * dt,
-        "ramp_s": ramp_s, "pilot_s": pilot_s if not hold_speed else 0.0,
-        "pilot_inertia_divisor": PILOT_GAIN, "record_start_s": t_start, "dt_s": dt,
+        "ramp_s": ramp_s, "pilot_s": pilot_s,
+        "pilot_inertia_divisor": PILOT_GAIN, "pilot_plate_gain": PILOT_PLATE_GAIN,
+        "record_start_s": t_start, "dt_s": dt,
+        "zt_record_start_m": float(states[0, a]), "zt_record_end_m": float(states[0, b]),
+        "stored_volume_change_m3": float((states[0, a] - states[0, b]) * boat.tank.plate_area),
         "steps": n_total, "mean_speed_m_s": mean_u, "mean_speed_stderr_m_s": se,
         "speed_autocorrelation_time_s": tau * dt,
         "speed_std_m_s": float(np.std(speeds)),
