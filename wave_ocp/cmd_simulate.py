@@ -35,7 +35,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_model_argument(p, "consistent")
     p.add_argument("--duration", default=None, help="simulated time, s (default 30; an "
                    "irregular sea: its record, 1200, after the ramp and pilot)")
-    p.add_argument("--schedule", help="a schedule.csv (spec section 7) instead of the paper rule")
+    p.add_argument("--schedule",
+                   help="a schedule.csv (docs/model.md §7) instead of the paper rule")
     add_policy_arguments(p)
     p.add_argument("--out", required=True, help="output directory")
 
@@ -43,7 +44,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _schedule(path: str | None) -> PhaseSchedule:
     if path is None:
         return PhaseSchedule.paper_rule()
-    from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv  # the spec section 7 reader
+    from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv  # docs/model.md §7
     return read_schedule_csv(Path(path))
 
 
