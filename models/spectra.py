@@ -164,6 +164,7 @@ class SpectralSea(Sea):
     components_n: int | None = None
     gravity: float = GRAVITY
     te_requested_s: float | None = field(default=None, compare=False)
+    f_max_factor: float = F_MAX_FACTOR  #: upper cut-off, multiples of 1 / T_p
 
     def __post_init__(self) -> None:
         if self.spectrum not in SPECTRA:
@@ -172,6 +173,7 @@ class SpectralSea(Sea):
         require_positive("tp", self.tp_s)
         require_range("heading", self.heading_deg, -360.0, 360.0)
         require_positive("duration", self.duration_s)
+        require_range("f_max_factor", self.f_max_factor, 1.5, 10.0)
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool) \
                 or self.seed < 0:
             raise InputError("seed", "an integer >= 0", self.seed)
@@ -206,22 +208,24 @@ class SpectralSea(Sea):
         """
         require_positive("te", te_s)
         require_positive("hs", hm0_m)
+        band = (F_MIN_FACTOR, float(kw.get("f_max_factor", F_MAX_FACTOR)))
         if spectrum == "pm":
-            return cls(spectrum, hm0_m, te_s / energy_to_peak_period(1.0), gamma,
+            return cls(spectrum, hm0_m, te_s / energy_to_peak_period(1.0, band), gamma,
                        te_requested_s=te_s, **kw)
         if gamma is not None:
-            return cls(spectrum, hm0_m, te_s / energy_to_peak_period(gamma), gamma,
+            return cls(spectrum, hm0_m, te_s / energy_to_peak_period(gamma, band), gamma,
                        te_requested_s=te_s, **kw)
 
         def resid(tp: float) -> float:
-            return tp * energy_to_peak_period(iec_gamma(hm0_m, tp)) - te_s
+            return tp * energy_to_peak_period(iec_gamma(hm0_m, tp), band) - te_s
         tp = brentq(resid, te_s, 1.3 * te_s, xtol=1e-12, rtol=1e-12)
         return cls(spectrum, hm0_m, tp, None, te_requested_s=te_s, **kw)
 
     @cached_property
     def discretisation(self) -> Discretisation:
         rep = None if self.components_n is not None else self.duration_s
-        return discretise(self.hm0_m, self.tp_s, float(self.gamma), rep, self.components_n)
+        return discretise(self.hm0_m, self.tp_s, float(self.gamma), rep, self.components_n,
+                          f_max_factor=self.f_max_factor)
 
     @cached_property
     def realisation(self) -> IrregularWave:
@@ -268,7 +272,8 @@ class SpectralSea(Sea):
         return {"spectrum": self.spectrum, "hm0_m": self.hm0_m, "tp_s": self.tp_s,
                 "gamma": float(self.gamma), "heading_deg": self.heading_deg, "seed": int(self.seed),
                 "components": int(self.discretisation.frequency_hz.size),
-                "components_requested": self.components_n, "duration_s": self.duration_s}
+                "components_requested": self.components_n, "duration_s": self.duration_s,
+                "f_max_factor": self.f_max_factor}
 
     def figures(self, density: float = 1025.0, hm0_realised: bool = True) -> dict:
         """IEC figures: hm0_m, tp_s, te_s, energy_flux_W_per_m, hm0_realised_m, and the
@@ -296,7 +301,8 @@ def sea_from_dict(d: dict) -> SpectralSea:
                            float(d["gamma"]), float(d.get("heading_deg", 180.0)),
                            int(d["seed"]), float(d["duration_s"]),
                            None if d.get("components_requested") is None
-                           else int(d["components_requested"]))
+                           else int(d["components_requested"]),
+                           f_max_factor=float(d.get("f_max_factor", F_MAX_FACTOR)))
     except KeyError as e:
         raise InputError(f"sea_state.{e.args[0]}", "present for an irregular sea") from None
     except (TypeError, ValueError):
