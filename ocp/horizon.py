@@ -121,8 +121,10 @@ def _solver(model, tank: tuple, stroke: float, n: int, d: int, h: float, fixed_e
 def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, intervals: int,
                   degree: int = 3, max_iter: int = 500, tol: float = 1e-8,
                   guess: HorizonSolution | None = None, print_level: int = 0,
-                  zt_ends: tuple[float, float] | None = None) -> HorizonSolution:
-    """Maximise the mean thrust over [0, horizon_s] at fixed ``speed`` (m/s).
+                  zt_ends: tuple[float, float] | None = None, t0_s: float = 0.0
+                  ) -> HorizonSolution:
+    """Maximise the mean thrust over [t0, t0 + horizon_s] at fixed ``speed`` (m/s), the boat
+    at x = U t (``t0_s`` > 0 takes the window a simulation's record covers after its start-up).
 
     ``zt_ends`` = (z_t(0), z_t(T)) fixes both ends instead of the volume balance (m), e.g. to
     compare with a causal run that starts and ends there.
@@ -136,7 +138,7 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     d, n = degree, intervals
     h = horizon_s / n
     tc = ((np.arange(n)[:, None] + col.tau[1:][None, :]) * h).ravel()  # collocation times
-    F = _forcing(boat, sea, speed, tc).reshape(6, n, d)
+    F = _forcing(boat, sea, speed, t0_s + tc).reshape(6, n, d)
     stroke, a1 = boat.tank.stroke, boat.tank.plate_area
     solver = _solver(consistent_model(boat), tuple(tank_vector(boat.tank)), stroke, n, d, h,
                      zt_ends is not None, max_iter, tol, print_level)
@@ -191,6 +193,7 @@ class HorizonCruise:
 def horizon_cruise_speed(boat: Boat, sea: Sea, horizon_s: float, intervals: int,
                          degree: int = 3, bracket: tuple[float, float] = (0.3, 3.0),
                          xtol: float = 1e-3, **kw) -> HorizonCruise:
+    """Keyword arguments go to :func:`solve_horizon` (``t0_s``, ``zt_ends``, ...)."""
     """Brent's method on sgn(T) sqrt|T| - sqrt(R) over ``bracket`` (m/s)."""
     solves: list[HorizonSolution] = []
     cache: dict[float, HorizonSolution] = {}

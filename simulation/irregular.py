@@ -410,6 +410,17 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     quad = {nm: float((states[6 + i, b] - states[6 + i, a]) / (t[b] - t[a]))
             for i, nm in enumerate(QUADRATURES)}
     spring = 0.5 * boat.tank.stiffness * (states[0, b]**2 - states[0, a]**2) / (t[b] - t[a])
+    # thrust bought from the stored volume: the net outflow over the record at the mean jet
+    # velocity (jet momentum = thrust + intake drag); removing it gives the volume-balanced
+    # figure to first order (R ~ U^2: the speed scales with the square root of the thrust)
+    rho = boat.water.density
+    q_net = quad["Q_out"] - quad["Q_in"]
+    mean_u_in = float(np.mean(speeds))
+    jet_momentum = quad["thrust"] + rho * mean_u_in * quad["Q_in"]
+    v_jet = jet_momentum / (rho * quad["Q_out"]) if quad["Q_out"] > 0 else 0.0
+    volume_thrust = rho * v_jet * q_net
+    t_mean = quad["thrust"]
+    corr = math.sqrt(max(t_mean - volume_thrust, 0.0) / t_mean) if t_mean > 0 else math.nan
     summary = {
         "model": "consistent", "sea": "irregular", "policy": (
             {"policy": "schedule"} if is_schedule else policy.as_dict()),
@@ -420,6 +431,8 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
         "record_start_s": t_start, "dt_s": dt,
         "zt_record_start_m": float(states[0, a]), "zt_record_end_m": float(states[0, b]),
         "stored_volume_change_m3": float((states[0, a] - states[0, b]) * boat.tank.plate_area),
+        "stored_volume_thrust_N": volume_thrust,
+        "mean_speed_volume_balanced_m_s": mean_u * corr if not hold_speed else math.nan,
         "steps": n_total, "mean_speed_m_s": mean_u, "mean_speed_stderr_m_s": se,
         "speed_autocorrelation_time_s": tau * dt,
         "speed_std_m_s": float(np.std(speeds)),

@@ -1,6 +1,8 @@
 """Tuning a causal valve law's parameters for the mean speed in one sea state.
 
-The objective is the mean speed averaged over a set of realisations of the sea state (seeds
+The objective is the mean speed, with the thrust bought from the stored volume removed
+(``mean_speed_volume_balanced_m_s`` of :mod:`simulation.irregular`), averaged over a set of
+realisations of the sea state (seeds
 ``seed, seed + 1, ...``, the same ones at every evaluation: common random numbers make the
 objective a deterministic function of the parameters). It is searched by Nelder-Mead on the
 parameters scaled to [0, 1] within each law's ranges (:mod:`simulation.laws`).
@@ -28,13 +30,17 @@ from wave_actuator_ocp.models.waves import Sea
 from .irregular import simulate_irregular
 from .laws import Policy, law
 
+#: The tuned figure: the mean speed with the thrust bought from the stored volume removed
+#: (a law that drains the tank's 5 m^3 over a record is not faster for long).
+OBJECTIVE = "mean_speed_volume_balanced_m_s"
+
 
 @dataclass
 class TuningResult:
     """Best parameters, the mean speed over the tuning realisations and the search record."""
 
     policy: Policy
-    mean_speed_m_s: float  #: mean over the realisations of their mean speeds
+    mean_speed_m_s: float  #: mean over the realisations of their volume-balanced mean speeds
     stderr_m_s: float  #: standard error of that mean (from the realisations' own errors)
     speeds_m_s: list[float]
     default_speed_m_s: float  #: the law's default parameters, same realisations
@@ -93,7 +99,7 @@ def tune_policy(boat: Boat, sea: Sea, name: str, count: int = 2,
         key = pol.values
         if key not in cache:
             sums = evaluate(boat, seas, pol, speed, **sim)
-            cache[key] = (float(np.mean([s["mean_speed_m_s"] for s in sums])), sums)
+            cache[key] = (float(np.mean([s[OBJECTIVE] for s in sums])), sums)
             history.append((list(pol.values), cache[key][0]))
         return cache[key]
 
@@ -111,16 +117,18 @@ def tune_policy(boat: Boat, sea: Sea, name: str, count: int = 2,
     errs = [s["mean_speed_stderr_m_s"] for s in sums]
     se = math.sqrt(sum(e * e for e in errs if math.isfinite(e))) / len(errs)
     pol = Policy(name, best_key)
-    return TuningResult(pol, best, se, [s["mean_speed_m_s"] for s in sums], default_speed,
+    return TuningResult(pol, best, se, [s[OBJECTIVE] for s in sums], default_speed,
                         len(cache), time.perf_counter() - wall,
                         [int(getattr(s, "seed", 0)) for s in seas], history)
 
 
 def held_speed_cruise(boat: Boat, sea: Sea, policy, duration: float,
                       bracket: tuple[float, float] = (0.3, 3.0), xtol: float = 1e-3,
-                      **sim) -> tuple[float, float]:
+                      volume_balanced: bool = True, **sim) -> tuple[float, float]:
     """(U, mean thrust) where the mean thrust of ``policy`` at the held speed U equals R(U)
-    (quasi-steady surge, the non-causal optimum's condition); Brent's method on
+    (quasi-steady surge, the non-causal optimum's condition; with ``volume_balanced`` the
+    thrust bought from the stored volume is removed, as the optimum balances it); Brent's
+    method on
     sgn(T) sqrt|T| - sqrt(R) over ``bracket`` (m/s)."""
     from scipy.optimize import brentq
 
@@ -131,7 +139,8 @@ def held_speed_cruise(boat: Boat, sea: Sea, policy, duration: float,
         if u not in cache:
             r = simulate_irregular(boat, sea, policy, speed=u, hold_speed=True,
                                    duration=duration, **sim)
-            cache[u] = r.summary["means"]["thrust"]
+            cache[u] = r.summary["means"]["thrust"] - (
+                r.summary["stored_volume_thrust_N"] if volume_balanced else 0.0)
         t, r = cache[u], float(resistance(boat, u))
         return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(max(r, 0.0))
 

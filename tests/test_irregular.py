@@ -278,7 +278,7 @@ def test_cli_optimize_tune_and_non_causal_then_verify(tmp_path):
     assert main(["simulate", *sea_args, "--policy-file", str(tuned / "policy.json"),
                  "--out", str(sim)]) == 0
     nc = tmp_path / "nc"
-    assert main(["optimize", *sea_args, "--out", str(nc)]) == 0
+    assert main(["optimize", *sea_args[:-6], "--duration", "10", "--out", str(nc)]) == 0
     data = json.loads((nc / "schedule.json").read_text())
     assert data["sea_state"]["seed"] == 7 and data["cruise_speed_m_s"] > 0
     head = (nc / "schedule.csv").read_text().splitlines()[:2]

@@ -173,5 +173,8 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
           f"(realised {ss.get('hm0_realised_m', float('nan')):.4g} m), energy flux "
           f"{ss.get('energy_flux_W_per_m', float('nan')):.4g} W/m; energy balance error "
           f"{s['energy_audit']['balance_error_rel']:.1e}; {s['wall_time_s']:.1f} s wall")
+    print(f"stored volume change {s['stored_volume_change_m3']:.4f} m^3 over the record "
+          f"({s['stored_volume_thrust_N']:.3g} N of the mean thrust); volume-balanced mean "
+          f"speed {s['mean_speed_volume_balanced_m_s']:.4f} m/s")
     print("wrote " + ", ".join(str(f) for f in files + [out / "timeseries.png"]))
     return 0

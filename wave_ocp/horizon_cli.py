@@ -11,7 +11,7 @@ import numpy as np
 
 from wave_actuator_ocp.models.errors import InputError
 
-#: Collocation intervals per encounter period at the spectral peak.
+#: Collocation intervals per encounter period at the spectral peak (the scaling benchmark).
 INTERVALS_PER_PERIOD = 40
 
 
@@ -34,7 +34,10 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
         horizon = float(args.duration)
     if not horizon > 0:
         raise InputError("duration", "> 0 s (the horizon)", horizon)
-    n = max(2, int(math.ceil(horizon / peak_encounter_period(sea, 1.0) * INTERVALS_PER_PERIOD)))
+    from wave_actuator_ocp.simulation.irregular import default_step
+    # intervals of the simulator's control step: the optimum can switch wherever a causal law
+    # sampled by the simulator can
+    n = max(2, int(math.ceil(horizon / default_step(sea.components))))
     max_iter = int(getattr(args, "max_iter", 500) or 500)
     cruise = horizon_cruise_speed(boat, sea, horizon, n, max_iter=max_iter)
     sol = cruise.solution
