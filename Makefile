@@ -24,6 +24,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/simulate.py
 	$(BIN)/python benchmarks/ocp.py
 	$(BIN)/python benchmarks/sweep.py
+	$(BIN)/python benchmarks/irregular.py
 
 clean:
 	rm -rf $(VENV) results

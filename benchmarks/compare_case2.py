@@ -7,8 +7,9 @@ a repeat period of 300 s. Printed side by side:
 * the regular-wave periodic optimum of Case 2 (the OCP; mean speed = cruise speed);
 * in the irregular sea, the mean speed with surge (20-min record after ramp and pilot) of the
   paper rule and of the check-valve and pressure-lead laws, tuned on two realisations;
-* the quasi-steady mean speed (mean thrust at the held speed = R(U)) of the same laws and of
-  the non-causal optimum over the 300 s realisation: the like-for-like comparison.
+* the quasi-steady mean speed (volume-balanced mean thrust at the held speed = R(U)) of the
+  same laws and of the non-causal optimum over the same 300 s of the same realisation, at the
+  simulator's control step: the like-for-like comparison.
 """
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ from wave_actuator_ocp.models.spectra import SpectralSea
 
 
 def main() -> None:
-    from wave_actuator_ocp.horizon_cli import INTERVALS_PER_PERIOD, peak_encounter_period
+    from wave_actuator_ocp.simulation.irregular import (DEFAULT_PILOT_S, DEFAULT_RAMP_S,
+                                                        default_step)
     from wave_actuator_ocp.ocp.config import OcpConfig
     from wave_actuator_ocp.ocp.horizon import horizon_cruise_speed
     from wave_actuator_ocp.ocp.optimize import optimize
@@ -46,10 +48,16 @@ def main() -> None:
         s = simulate_irregular(boat, sea20, pol).summary
         u, _ = held_speed_cruise(boat, sea5, pol, 300.0)
         print(f"{name:14s} surge mean speed {s['mean_speed_m_s']:.4f} +- "
-              f"{s['mean_speed_stderr_m_s']:.4f} m/s; quasi-steady over the 300 s "
+              f"{s['mean_speed_stderr_m_s']:.4f} m/s (volume-balanced "
+              f"{s['mean_speed_volume_balanced_m_s']:.4f}, stored volume change "
+              f"{s['stored_volume_change_m3']:.3f} m^3); quasi-steady over the 300 s "
               f"realisation {u:.4f} m/s")
-    n = int(300.0 / peak_encounter_period(sea5, 1.0) * INTERVALS_PER_PERIOD)
-    nc = horizon_cruise_speed(boat, sea5, 300.0, n)
+    # the same waves as the quasi-steady records (after the 60 s ramp and 120 s pilot), with
+    # intervals of the simulator's control step
+    dt = default_step(sea5.components)
+    n = int(round(300.0 / dt))
+    nc = horizon_cruise_speed(boat, sea5, 300.0, n, t0_s=DEFAULT_RAMP_S + DEFAULT_PILOT_S,
+                              bracket=(1.5, 3.0))
     print(f"non-causal optimum over the 300 s realisation ({n} intervals): {nc.speed:.4f} m/s "
           f"({nc.solution.status}, {len(nc.solves)} solves, "
           f"{sum(s.solve_time_s for s in nc.solves):.0f} s)")
