@@ -306,7 +306,8 @@ def simulate_irregular(boat: Boat, sea: Sea, policy: Policy | TimeSchedule,
                        zt0: float | None = None, record_every: int = 1) -> IrregularResult:
     """Simulate ``duration`` s (default: the sea's ``duration_s``, else 1200 s) after the ramp
     (and, with surge, the pilot), from speed ``speed`` (m/s), under a causal ``policy`` or a
-    time-series schedule (its time axis starts at the beginning of the record).
+    time-series schedule (on the realisation's clock: t = 0 at the start of the simulation,
+    ramp included; the non-causal optimum's is replayed with ``ramp_s = pilot_s = 0``).
 
     Returns records of the states and :data:`RECORD_NAMES`, and a summary with
     ``mean_speed_m_s``, ``mean_speed_stderr_m_s``, exact window means of the energy terms, the
@@ -366,7 +367,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
         xp = X[2] + X[1] * tau + 0.5 * acc * tau**2
         up = X[1] + acc * tau
         if is_schedule:
-            so, si = policy.at(t0 - t_start + dt * np.arange(m))
+            so, si = policy.at(t0 + dt * np.arange(m))  # the realisation's clock
             sched = np.vstack([so, si])
         else:
             sched = np.zeros((2, m))
@@ -421,10 +422,11 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     volume_thrust = rho * v_jet * q_net
     t_mean = quad["thrust"]
     corr = math.sqrt(max(t_mean - volume_thrust, 0.0) / t_mean) if t_mean > 0 else math.nan
+    sea_fig = _sea_figures(sea, boat)
     summary = {
         "model": "consistent", "sea": "irregular", "policy": (
             {"policy": "schedule"} if is_schedule else policy.as_dict()),
-        "sea_state": _sea_figures(sea, boat),
+        "sea_state": sea_fig,
         "initial_speed_m_s": speed, "hold_speed": hold_speed, "duration_s": n_rec * dt,
         "ramp_s": ramp_s, "pilot_s": pilot_s,
         "pilot_inertia_divisor": PILOT_GAIN, "pilot_plate_gain": PILOT_PLATE_GAIN,
@@ -439,6 +441,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
         "final_speed_m_s": float(states[1, b]),
         "means": quad,
         "energy_audit": metrics.consistent_energy_audit(quad, spring),
+        **_capture_width(quad["plate_power"], sea_fig, boat),
         "zt_range_m": [float(states[0, a:].min()), float(states[0, a:].max())],
         "valve_switches": int(np.sum(np.abs(np.diff(records[9, a:])) > 0.5)
                               + np.sum(np.abs(np.diff(records[10, a:])) > 0.5)),
@@ -465,3 +468,12 @@ def _sea_figures(sea: Sea, boat: Boat) -> dict:
                energy_flux_W_per_m=float(boat.water.density * c.gravity
                                          * np.sum(cg * c.amplitude_m**2 / 2.0)))
     return out
+
+
+def _capture_width(absorbed_W: float, sea_fig: dict, boat: Boat) -> dict:
+    """IEC TS 62600-100 / MHKiT names: capture width P / J (m) and its ratio to the hull's
+    beam (the characteristic width), from the mean power the plate absorbs (W)."""
+    j = float(sea_fig.get("energy_flux_W_per_m", math.nan))
+    cw = absorbed_W / j if j > 0 else math.nan
+    return {"absorbed_power_W": absorbed_W, "capture_width_m": cw,
+            "capture_width_ratio": cw / boat.hull.beam, "characteristic_width_m": boat.hull.beam}

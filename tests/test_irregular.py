@@ -215,6 +215,9 @@ def test_cli_simulate_irregular_writes_the_sea_and_the_mean_speed(tmp_path):
     closed = RHO * G**2 * ss["hm0_m"] ** 2 * ss["te_s"] / (64.0 * math.pi)
     assert ss["energy_flux_W_per_m"] == pytest.approx(closed, rel=1e-12)
     assert s["mean_speed_m_s"] > 0 and s["mean_speed_stderr_m_s"] > 0
+    assert s["capture_width_m"] == pytest.approx(
+        s["means"]["plate_power"] / ss["energy_flux_W_per_m"], rel=1e-12)
+    assert s["capture_width_ratio"] == pytest.approx(s["capture_width_m"] / 2.26, rel=1e-12)
     assert (out / "policy.json").exists() and (out / "convergence.png").exists()
     # sea.csv rebuilds the realisation without this package's spectra
     rebuilt = read_sea_csv(out / "sea.csv")
