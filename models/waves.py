@@ -25,12 +25,24 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
-from .errors import InputError, require_finite, require_positive, require_range
+from .errors import InputError, require_finite, require_number, require_range
 
 #: Breaking limit of deep-water regular waves, H / lambda (section 2.2).
 BREAKING_STEEPNESS = 0.1412
 #: g of the sea-state classes, m/s^2 (the paper's wavelengths follow from 9.81).
 GRAVITY = 9.81
+
+#: Accepted ranges of a regular sea state and a boat speed (every entry point checks these).
+HEIGHT_RANGE = (1e-3, 30.0)  #: wave height H, m
+FREQUENCY_RANGE = (0.01, 5.0)  #: wave frequency f, Hz (periods 0.2-100 s)
+HEADING_RANGE = (-360.0, 360.0)  #: deg
+SPEED_RANGE = (0.0, 30.0)  #: boat speed U, m/s (ahead; 0 = rest)
+GRAVITY_RANGE = (1.0, 30.0)  #: m/s^2
+
+
+def check_speed(field: str, value: object) -> float:
+    """A boat speed in :data:`SPEED_RANGE` (m/s)."""
+    return require_range(field, value, *SPEED_RANGE, unit="m/s")
 
 
 def deep_water_wavelength(frequency_hz: float, gravity: float = GRAVITY) -> float:
@@ -121,7 +133,8 @@ class Sea(ABC):
 class RegularWave(Sea):
     """A regular deep-water wave: height H (m), frequency f (Hz), heading (deg, 180 = head seas).
 
-    Validated on construction: H > 0, f > 0, H / lambda < 0.1412. ``phase_rad`` phi is the
+    Validated on construction: H in [1e-3, 30] m, f in [0.01, 5] Hz, heading in
+    [-360, 360] deg, H / lambda < 0.1412. ``phase_rad`` phi is the
     wave phase at t = 0, x = 0 (0: zeta = A0 sin(omega_e t) at the boat).
     """
 
@@ -132,10 +145,13 @@ class RegularWave(Sea):
     phase_rad: float = 0.0  #: wave phase at t = 0, rad
 
     def __post_init__(self) -> None:
-        require_positive("height", self.height_m)
-        require_positive("frequency", self.frequency_hz)
-        require_range("heading", self.heading_deg, -360.0, 360.0)
-        require_finite("phase", self.phase_rad)
+        for name, attr, rng, unit in (("height", "height_m", HEIGHT_RANGE, "m"),
+                                      ("frequency", "frequency_hz", FREQUENCY_RANGE, "Hz"),
+                                      ("heading", "heading_deg", HEADING_RANGE, "deg"),
+                                      ("gravity", "gravity", GRAVITY_RANGE, "m/s^2")):
+            x = require_number(name, getattr(self, attr), *rng, unit=unit)
+            object.__setattr__(self, attr, x)
+        object.__setattr__(self, "phase_rad", require_finite("phase", self.phase_rad))
         steep = self.steepness
         if steep >= BREAKING_STEEPNESS:
             raise InputError(
@@ -189,6 +205,7 @@ class RegularWave(Sea):
 
     def encounter_frequency(self, speed: float) -> float:
         """omega_e = omega - k U cos(phi), rad/s (Eq. 11); raises if omega_e <= 0."""
+        speed = check_speed("speed", speed)
         we = self.omega - self.wavenumber * speed * self.cos_heading
         if not we > 0.0:
             raise InputError(
@@ -265,11 +282,15 @@ class IrregularWave(Sea):
         head = _as_tuple("heading_deg", self.heading_deg, n)
         if min(amp) < 0.0:
             raise InputError("amplitudes_m", ">= 0", min(amp))
-        if min(freq) <= 0.0:
-            raise InputError("frequencies_hz", "> 0", min(freq))
+        bad = [f for f in freq if not FREQUENCY_RANGE[0] <= f <= FREQUENCY_RANGE[1]]
+        if bad:
+            raise InputError("frequencies_hz", f"in [{FREQUENCY_RANGE[0]:g}, "
+                             f"{FREQUENCY_RANGE[1]:g}] Hz", bad[0])
+        if max(amp) > HEIGHT_RANGE[1]:
+            raise InputError("amplitudes_m", f"<= {HEIGHT_RANGE[1]:g} m", max(amp))
         if max(abs(h) for h in head) > 360.0:
             raise InputError("heading_deg", "in [-360, 360]", head)
-        require_positive("gravity", self.gravity)
+        require_range("gravity", self.gravity, *GRAVITY_RANGE, unit="m/s^2")
         object.__setattr__(self, "amplitudes_m", amp)
         object.__setattr__(self, "frequencies_hz", freq)
         object.__setattr__(self, "phases_rad", phase)

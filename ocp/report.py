@@ -16,11 +16,27 @@ CONSISTENT_COLUMNS = ("time_s", "phase_deg", "z", "z_dot", "zt", "u_out", "u_in"
 PAPER_COLUMNS = ("time_s", "phase_deg", "z", "z_dot", "gate", "Fw", "F_net", "F_r", "V_drag")
 
 
+#: Units of the trajectory's states and controls (outputs: models.dynamics.OUTPUT_UNITS).
+STATE_UNITS = {"z": "m", "z_dot": "m/s", "zt": "m", "u_out": "-", "u_in": "-", "gate": "-"}
+
+
+def column_header(name: str) -> str:
+    """``zt`` -> ``zt_m``: a solution.csv column with its unit in the name."""
+    from wave_actuator_ocp.models.dynamics import OUTPUT_UNITS
+    if name in ("time_s", "phase_deg"):
+        return name
+    if name in ("u_out", "u_in", "gate"):
+        return {"u_out": "outlet_open", "u_in": "inlet_open", "gate": "outlet_open"}[name]
+    unit = STATE_UNITS.get(name) or OUTPUT_UNITS.get(name, "")
+    suffix = unit.replace("^", "").replace("/", "_").replace(" ", "_")
+    return f"{name}_{suffix}" if suffix else name
+
+
 def write_solution_csv(path: Path, traj: dict, columns: tuple[str, ...]) -> None:
-    """One row per collocation point over the period."""
+    """One row per collocation point over the period; headers carry units (``zt_m``)."""
     with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(columns)
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow([column_header(c) for c in columns])
         for i in range(len(traj["time_s"])):
             w.writerow([f"{float(traj[c][i]):.10g}" for c in columns])
 
@@ -35,19 +51,26 @@ def write_solution_png(path: Path, result) -> Path:
 
 def write_result_files(result, out_dir: Path, plot: bool = True) -> list[Path]:
     """Everything for a converged result (``solution.png`` only with ``plot``);
-    ``failed.json`` alone otherwise."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    ``failed.json`` alone otherwise. The directory is written as one run
+    (:func:`wave_actuator_ocp.result_dir.staged_run`): no file of an earlier run survives."""
+    from wave_actuator_ocp.result_dir import staged_run
+    with staged_run(out_dir, "optimize") as tmp:
+        names = _write_into(result, tmp, plot)
+    return [Path(out_dir) / n for n in names]
+
+
+def _write_into(result, out_dir: Path, plot: bool) -> list[str]:
     if not result.success or result.schedule is None:
         p = out_dir / "failed.json"
         p.write_text(json.dumps(result.to_json_dict(), indent=2, default=json_default) + "\n")
-        return [p]
+        return [p.name]
     data = schedule_json(result)
     pc, pj = write_schedule(out_dir, result.schedule, data, samples=result.config.intervals)
     ps = out_dir / "solution.csv"
     cols = CONSISTENT_COLUMNS if result.variant == "consistent" else PAPER_COLUMNS
     write_solution_csv(ps, result.trajectory, cols)
     if not plot:
-        return [pc, pj, ps]
+        return [pc.name, pj.name, ps.name]
     pp = out_dir / "solution.png"
     write_solution_png(pp, result)
-    return [pc, pj, ps, pp]
+    return [pc.name, pj.name, ps.name, pp.name]

@@ -17,12 +17,12 @@ import numpy as np
 
 from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models import SeaState
-from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
+from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.models.resistance import resistance
 
 from .schedule_io import SchedulePair, read_schedule, schedule_json, schedule_rows
 
-DEFAULT_INITIAL_SPEED = PAPER_INITIAL_SPEED_M_S  #: 4 kn, m/s (a pair without initial_speed_m_s)
+DEFAULT_INITIAL_SPEED = 0.0  #: start of the surge when schedule.json names none: rest, m/s
 SETTLE_TOL = 1e-3  #: relative speed change over the last 10 % of the surge run, -
 
 
@@ -110,6 +110,8 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         "energy_balance": {"rel_error": st.audit["balance_error_rel"],
                            "ok": bool(st.audit["balance_error_rel"] < 1e-3)},
     }
+    if objective != "speed":  # fixed speed: T need not equal R, so thrust is compared only
+        checks["mean_thrust"]["note"] = "at the fixed speed (not a cruise speed)"
     for k in ("mean_thrust", "absorbed_power"):
         checks[k]["ok"] = bool(checks[k]["rel_error"] <= tolerance)
     out = {"speed_m_s": u, "resistance_N": drag, "checks": checks}
@@ -121,16 +123,27 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         ce = _rel(us, u)
         checks["cruise_speed"] = {"simulated_m_s": us, "predicted_m_s": u, "method": how,
                                   "rel_error": ce, "ok": bool(ce <= tolerance)}
+    u0 = check_speed("initial_speed_m_s", d.get("initial_speed_m_s", DEFAULT_INITIAL_SPEED))
+    if objective == "speed":
+        from .reach import assess_reach
+        target = checks["cruise_speed"]["simulated_m_s"]
+        rc = assess_reach(pair.boat, pair.sea, pair.schedule, target, u0)
+        checks["reach"] = {**rc.as_dict(), "rel_error": _rel(rc.reached_speed_m_s, target),
+                           "ok": bool(rc.reachable),
+                           "note": "cruise speed: stable and reached from the start" if
+                           rc.reachable else rc.describe()}
     if surge:
-        u0 = float(d.get("initial_speed_m_s", DEFAULT_INITIAL_SPEED))
         target = checks.get("cruise_speed", {}).get("simulated_m_s", u)
         sg = _surge(pair, u0, target)
         se = _rel(sg["final_speed_m_s"], target)
         checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}
-        checks["surge"].update(cruise_speed_m_s=target, rel_error=se,
-                               ok=bool(se <= tolerance) if sg["settled"] else True,
-                               note=None if sg["settled"] else
-                               "not settled within the run; not counted")
+        counts = bool(sg["settled"]) and objective == "speed"
+        checks["surge"].update(cruise_speed_m_s=target, rel_error=se, counted=counts,
+                               ok=bool(se <= tolerance) if counts else None,
+                               note=None if counts else
+                               "the speed was still changing at the end of the run"
+                               if objective == "speed" else
+                               "a fixed-speed objective: the boat need not hold this speed")
         out["_surge_series"] = (sg["t"], sg["speed"])
     out["_period"] = (st.t, st.outputs)
     return out
@@ -165,8 +178,18 @@ def _paper_simulation(pair: SchedulePair, area: float, tolerance: float) -> dict
     err = _rel(last.mean_V_drag_m_s, pair.speed)
     return {"simulated_m_s": last.mean_V_drag_m_s, "predicted_m_s": pair.speed,
             "crest": last.cycle, "plate_on_stop": bool(on_stop), "rel_error": err,
-            "ok": bool(err <= tolerance) if on_stop else True,
-            "note": None if on_stop else "plate not on its stop; not counted"}
+            "counted": bool(on_stop), "ok": bool(err <= tolerance) if on_stop else None,
+            "note": None if on_stop else "the plate is not on its stop at the last crest"}
+
+
+SWEEP_ROW = "row.json"  #: marks a sweep's sea-state folder (studies/store.py)
+RERUN_NAME = "verification_rerun"  #: report name of a re-verification inside a sweep folder
+
+
+def counted(check: dict) -> bool:
+    """Whether a check counts towards ``passed`` (a check that could not be decided, such as
+    a surge run that had not settled, is reported but does not count)."""
+    return bool(check.get("counted", True))
 
 
 @dataclass
@@ -174,9 +197,12 @@ class Verification:
     """Outcome of :func:`verify_pair`: every check's figures and whether all passed.
 
     ``checks`` maps a check's name to its figures (``simulated_*``, ``predicted_*``,
-    ``rel_error``, ``ok``); ``period`` is the simulated periodic state (t s, outputs) and
-    ``surge`` the surge run (t s, speed m/s) of the consistent variant (None otherwise);
-    ``predicted`` the collocated trajectory (phase_deg, thrust, zt) when known.
+    ``rel_error``, ``ok``, ``counted``: a check that could not be decided, such as a surge run
+    still changing at its end, is reported with ``counted`` false and does not enter
+    ``passed``); ``status`` is the schedule's own status (``optimal``, ``unreachable``, ...);
+    ``period`` is the simulated periodic state (t s, outputs) and ``surge`` the surge run
+    (t s, speed m/s) of the consistent variant (None otherwise); ``predicted`` the collocated
+    trajectory (phase_deg, thrust, zt) when known.
     """
 
     model: str
@@ -186,12 +212,13 @@ class Verification:
     passed: bool
     sea: SeaState
     resistance_N: float | None = None
+    status: str = "optimal"
     period: tuple | None = field(default=None, repr=False)
     surge: tuple | None = field(default=None, repr=False)
     predicted: dict | None = field(default=None, repr=False)
 
     def __repr__(self) -> str:
-        failed = [k for k, c in self.checks.items() if not c.get("ok", True)]
+        failed = [k for k, c in self.checks.items() if counted(c) and not c.get("ok", True)]
         return (f"Verification({self.model}, {'passed' if self.passed else 'FAILED'}, "
                 f"tolerance {self.tolerance:g}, {len(self.checks)} checks"
                 + (f", failed: {', '.join(failed)})" if failed else ")"))
@@ -202,24 +229,33 @@ class Verification:
         if self.resistance_N is not None:
             out["resistance_N"] = self.resistance_N
         out.update(checks=self.checks, model=self.model, tolerance=self.tolerance,
-                   sea_state=self.sea.as_dict(), passed=self.passed)
+                   sea_state=self.sea.as_dict(), passed=self.passed, status=self.status)
         return out
 
     def write(self, out_dir: str | Path, plot: bool = True) -> list[Path]:
-        """verification.json and (with ``plot``) verification.png in ``out_dir``."""
+        """verification.json and (with ``plot``) verification.png in ``out_dir``, added to the
+        directory's run (:mod:`wave_actuator_ocp.result_dir`). In a sweep's sea-state folder
+        the sweep's own verification.json (which matrix.csv summarises) is left alone: the
+        files are ``verification_rerun.json`` / ``.png``."""
+        from wave_actuator_ocp.result_dir import add_to_run
         d = Path(out_dir)
         d.mkdir(parents=True, exist_ok=True)
-        pj = d / "verification.json"
-        pj.write_text(json.dumps(self.as_dict(), indent=2, default=json_default) + "\n")
-        if not plot:
-            return [pj]
-        return [pj, _write_png(d / "verification.png", self)]
+        name = report_name(d)
+        files = {f"{name}.json": (json.dumps(self.as_dict(), indent=2, default=json_default)
+                                  + "\n").encode()}
+        if plot:
+            files[f"{name}.png"] = _png_bytes(self)
+        return add_to_run(d, files)
+
+
+def report_name(d: Path) -> str:
+    """``verification``, or ``verification_rerun`` in a sweep's sea-state folder."""
+    return RERUN_NAME if (Path(d) / SWEEP_ROW).is_file() else "verification"
 
 
 def _check_tolerance(tolerance: float) -> None:
-    if not (tolerance > 0.0 and math.isfinite(tolerance)):
-        from wave_actuator_ocp.models.errors import InputError
-        raise InputError("tolerance", "> 0", tolerance)
+    from wave_actuator_ocp.models.errors import require_range
+    require_range("tolerance", tolerance, 0.0, 1.0, True)
 
 
 def verify_pair(pair: SchedulePair, tolerance: float = 0.01, surge: bool = True,
@@ -228,10 +264,16 @@ def verify_pair(pair: SchedulePair, tolerance: float = 0.01, surge: bool = True,
     _check_tolerance(tolerance)
     rep = verify_consistent(pair, tolerance, surge) if pair.model == "consistent" \
         else verify_paper(pair, tolerance)
+    for c in rep["checks"].values():
+        c.setdefault("counted", True)
+        if c["counted"]:
+            c["ok"] = bool(c.get("ok", True))
     return Verification(
         model=pair.model, tolerance=tolerance, speed_m_s=rep["speed_m_s"],
-        checks=rep["checks"], passed=all(c.get("ok", True) for c in rep["checks"].values()),
-        sea=pair.sea, resistance_N=rep.get("resistance_N"), period=rep.get("_period"),
+        checks=rep["checks"],
+        passed=all(c["ok"] for c in rep["checks"].values() if counted(c)),
+        sea=pair.sea, resistance_N=rep.get("resistance_N"),
+        status=str(pair.data.get("status", "optimal")), period=rep.get("_period"),
         surge=rep.get("_surge_series"), predicted=predicted)
 
 
@@ -251,22 +293,38 @@ def pair_from_result(result) -> SchedulePair:
 def verify(out_dir: str | Path, tolerance: float = 0.01, surge: bool = True,
            plot: bool = True) -> dict:
     """Verify the pair in ``out_dir``; writes verification.json and (with ``plot``)
-    verification.png; returns the JSON content."""
+    verification.png (``verification_rerun.*`` in a sweep's folder, :meth:`Verification.write`);
+    returns the JSON content plus ``file``, the report's path."""
+    from wave_actuator_ocp.models.errors import InputError
+    from wave_actuator_ocp.result_dir import is_incomplete
     _check_tolerance(tolerance)
     d = Path(out_dir)
+    if not d.is_dir():
+        raise InputError("dir", "an existing directory written by `wave-ocp optimize`", str(d))
+    if is_incomplete(d):
+        raise InputError("dir", "a complete result directory (an interrupted write left it "
+                         "incomplete; run `wave-ocp optimize` again)", str(d))
+    if (d / "failed.json").is_file() and not (d / "schedule.json").is_file():
+        raise InputError("dir", "a directory with a schedule (its optimisation failed: see "
+                         "failed.json)", str(d))
     v = verify_pair(read_schedule(d), tolerance, surge, solution_csv(d / "solution.csv"))
     v.write(d, plot=plot)
-    return v.as_dict()
+    return {**v.as_dict(), "file": str(d / f"{report_name(d)}.json")}
 
 
-def _write_png(path: Path, v: Verification) -> Path:
-    from wave_actuator_ocp.simulation.plots import file_axes, save_figure
+def _png_bytes(v: Verification) -> bytes:
+    import io
+
+    from wave_actuator_ocp.simulation.plots import file_axes
 
     from .plots import plot_verification
     n = 1 if v.period is None else (3 if v.surge is not None else 2)
-    fig, axs = file_axes(n, (6, 3) if n == 1 else (8, 2.6 * n), sharex=False)
+    fig, axs = file_axes(n, (6, 3.4) if n == 1 else (8, 2.7 * n), sharex=False)
     plot_verification(v, axs)
-    return save_figure(fig, path, dpi=100)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    return buf.getvalue()
 
 
 def solution_csv(path: Path) -> dict | None:
@@ -276,6 +334,10 @@ def solution_csv(path: Path) -> dict | None:
     import csv
     with path.open() as fh:
         rows = list(csv.DictReader(fh))
-    if not rows or "thrust" not in rows[0]:
+    want = {"phase_deg": "phase_deg", "thrust": "thrust_N", "zt": "zt_m"}
+    if not rows or any(v not in rows[0] for v in want.values()):
         return None
-    return {k: np.array([float(r[k]) for r in rows]) for k in ("phase_deg", "thrust", "zt")}
+    try:
+        return {k: np.array([float(r[v]) for r in rows]) for k, v in want.items()}
+    except (TypeError, ValueError):
+        return None

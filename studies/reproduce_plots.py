@@ -38,18 +38,20 @@ def plot_timeseries(run: CaseRun, path: Path) -> None:
     r = run.result
     t, o = r.t, r.outputs
     fig, axes = file_axes(3, (8.0, 7.0))
-    axes[0].plot(t, o["zeta"], color="tab:orange", label="wave zeta")
-    axes[0].plot(t, o["z"], color="tab:blue", label="hull z")
-    axes[0].set_ylabel("m")
-    axes[0].legend(loc="upper right")
-    axes[1].plot(t, o["Fw"] * 1e-3, label="F_w")
-    axes[1].plot(t, o["F_r"] * 1e-3, label="F_r")
-    axes[1].set_ylabel("kN")
-    axes[1].legend(loc="upper right")
-    axes[2].plot(t, o["zt"], color="tab:green")
-    axes[2].set_ylabel("z_t, m")
-    axes[2].set_xlabel("t, s")
+    axes[0].plot(t, o["zeta"], color="tab:orange", label="wave elevation zeta")
+    axes[0].plot(t, o["z"], color="tab:blue", label="hull heave z")
+    axes[0].set_ylabel("elevation (m)")
+    axes[1].plot(t, o["Fw"] * 1e-3, label="plate force F_w")
+    axes[1].plot(t, o["F_r"] * 1e-3, label="jet force F_r (Eq. 22)")
+    axes[1].set_ylabel("force (kN)")
+    axes[2].plot(t, o["zt"], color="tab:green", label="plate position z_t")
+    axes[2].set_ylabel("plate position z_t (m)")
+    axes[2].set_xlabel("time t (s)")
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.suptitle(case_label(run.case), fontsize=9)
+        # legends above the axes, never over the curves
+        ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, fontsize=7,
+                  frameon=False, borderaxespad=0.1)
+    fig.suptitle(f"paper variant (best reading, C calibrated on Case 2): "
+                 f"{case_label(run.case)}", fontsize=9)
     save_figure(fig, path, dpi=110)

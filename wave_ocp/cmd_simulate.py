@@ -5,13 +5,14 @@ import argparse
 import json
 from pathlib import Path
 
-from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.errors import InputError, require_range
+from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
-                     add_spectrum_arguments, parse_float, parse_model, resolve_sea_state,
-                     resolve_spectral_sea, start_up)
+                     add_spectrum_arguments, parse_float, parse_model, parse_speed,
+                     resolve_sea_state, resolve_spectral_sea, start_up)
 
 NAME = "simulate"
 HELP = ("simulate one sea state in time (paper valve rule unless --schedule or --policy is "
@@ -29,27 +30,47 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """CLI arguments (see the README)."""
     add_sea_state_arguments(p)
     add_spectrum_arguments(p)
-    p.add_argument("--speed", help="initial speed U0, m/s (default: the case's, else 1.0; "
-                   "0.5 in an irregular sea)")
+    p.add_argument("--speed", help="initial speed U0, m/s, in [0, 30] (default: the "
+                   "schedule's start, else the case's, else 1.0; 0.5 in an irregular sea)")
     p.add_argument("--hold-speed", action="store_true", help="keep the speed constant")
     add_model_argument(p, "consistent")
     p.add_argument("--duration", default=None, help="simulated time, s (default 30; an "
                    "irregular sea: its record, 1200, after the ramp and pilot)")
-    p.add_argument("--schedule",
-                   help="a schedule.csv (docs/model.md §7) instead of the paper rule")
+    p.add_argument("--schedule", help="a schedule.csv (with its schedule.json beside it, for "
+                   "this sea state) instead of the paper rule; with --policy schedule a "
+                   "time-series schedule.csv")
     add_policy_arguments(p)
     p.add_argument("--out", required=True, help="output directory")
 
 
-def _schedule(path: str | None) -> PhaseSchedule:
+def _schedule(path: str | None, sea) -> tuple[PhaseSchedule, float | None]:
+    """The schedule and its stated start speed (m/s; None for the paper rule). A
+    ``schedule.csv`` must have its ``schedule.json`` beside it, made for this sea state."""
     if path is None:
-        return PhaseSchedule.paper_rule()
-    from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv  # docs/model.md §7
-    return read_schedule_csv(Path(path))
+        return PhaseSchedule.paper_rule(), None
+    from wave_actuator_ocp.ocp.schedule_io import JSON_NAME, read_schedule
+    p = Path(path)
+    if p.is_dir():
+        p = p / "schedule.csv"
+    if p.name != "schedule.csv" or not (p.parent / JSON_NAME).is_file():
+        raise InputError("schedule", "a schedule.csv with its schedule.json beside it (as "
+                         "`wave-ocp optimize` writes them; the JSON names the sea state)", path)
+    pair = read_schedule(p.parent)
+    mine, theirs = sea.as_dict(), pair.sea.as_dict()
+    keys = ("height_m", "frequency_hz", "heading_deg")
+    if any(abs(mine[k] - theirs[k]) > 1e-9 * max(1.0, abs(theirs[k])) for k in keys):
+        raise InputError("schedule", "a schedule made for this sea state (it is for H = "
+                         f"{pair.sea.height:g} m, f = {pair.sea.frequency_hz:g} Hz, heading "
+                         f"{pair.sea.heading_deg:g} deg)", path)
+    if pair.model != "consistent":
+        raise InputError("schedule", "a consistent-variant schedule", pair.model)
+    start = pair.data.get("initial_speed_m_s", pair.speed)
+    return pair.schedule, check_speed("schedule.json initial_speed_m_s", start)
 
 
 def run(args: argparse.Namespace) -> int:
     """Simulate and write timeseries.csv, summary.json and timeseries.png."""
+    from wave_actuator_ocp.result_dir import prepare_out, staged_run
     model = parse_model(args.model)
     spectral = resolve_spectral_sea(args)
     policy = _policy(args)
@@ -58,22 +79,29 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("model", "consistent for an irregular sea or a valve law")
         return _run_irregular(args, spectral, policy)
     sea, boat, case = resolve_sea_state(args)
-    speed = case.initial_speed if (case and args.speed is None) else \
-        parse_float("speed", 1.0 if args.speed is None else args.speed)
-    duration = parse_float("duration", "30" if args.duration is None else args.duration)
-    if not 0 < duration <= 36000:
-        raise InputError("duration", "in (0, 36000] s", args.duration)
+    if args.schedule is not None and model != "consistent":
+        raise InputError("schedule", "only with --model consistent (the paper variant "
+                         "uses the paper's own valve rule)", args.schedule)
+    schedule, sched_speed = _schedule(args.schedule, sea) if model == "consistent" \
+        else (None, None)
+    if args.speed is not None:
+        speed = parse_speed("speed", args.speed)
+    elif sched_speed is not None:
+        speed = sched_speed
+    elif case is not None:
+        speed = case.initial_speed
+    else:
+        speed = 1.0
+    duration = require_range("duration", "30" if args.duration is None else args.duration,
+                             0.0, 36000.0, True, "s")
     sea.encounter_frequency(speed)
-    out = Path(args.out)
+    out = prepare_out(args.out, command="simulate")
     if model == "consistent":
         from wave_actuator_ocp.simulation.consistent import simulate
-        res = simulate(boat, sea, _schedule(args.schedule), speed=speed,
+        res = simulate(boat, sea, schedule, speed=speed,
                        hold_speed=args.hold_speed, duration=duration)
         cols = COLUMNS + CONSISTENT_EXTRA
     else:
-        if args.schedule is not None:
-            raise InputError("schedule", "only with --model consistent (the paper variant "
-                             "uses the paper's own valve rule)")
         from wave_actuator_ocp.simulation.paper import simulate_paper_cli
         res = simulate_paper_cli(boat, sea, speed, duration,
                                  counted_cycles=case.counted_cycles if case else None)
@@ -82,11 +110,11 @@ def run(args: argparse.Namespace) -> int:
         res.outputs.setdefault("u_out", res.outputs.get("gate", 0 * res.t))
         res.outputs.setdefault("u_in", 1.0 - res.outputs["u_out"])
         cols = COLUMNS + PAPER_EXTRA
-    out.mkdir(parents=True, exist_ok=True)
-    res.write_csv(out / "timeseries.csv", cols)
-    (out / "summary.json").write_text(json.dumps(res.summary, indent=2, default=float))
     label = f"case {case.number}" if case else f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
-    plot_timeseries(res, out / "timeseries.png", f"{model} variant, {label}")
+    with staged_run(out, "simulate") as tmp:
+        res.write_csv(tmp / "timeseries.csv", cols)
+        (tmp / "summary.json").write_text(json.dumps(res.summary, indent=2, default=float))
+        plot_timeseries(res, tmp / "timeseries.png", f"{model} variant, {label}")
     s = res.summary
     if model == "consistent":
         print(f"final speed {s['final_speed_m_s']:.4f} m/s, mean thrust "
@@ -147,24 +175,27 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
         if args.schedule is None:
             raise InputError("schedule", "a time-series schedule.csv with --policy schedule")
         policy = read_time_schedule(args.schedule)
+    from wave_actuator_ocp.result_dir import prepare_out, staged_run
+    out = prepare_out(args.out, command="simulate")
     res = simulate_irregular(boat, sea, policy, speed=speed, duration=duration,
                              hold_speed=args.hold_speed, **start_up(args))
-    out = Path(args.out)
     every = max(1, int(round(0.05 / res.dt)))
     res_dec = res
     if every > 1:
         from dataclasses import replace
         res_dec = replace(res, t=res.t[::every],
                           outputs={k: v[::every] for k, v in res.outputs.items()})
-    files = write_irregular_outputs(res_dec, sea.components, out)
-    if isinstance(policy, Policy):
-        from wave_actuator_ocp.simulation.irregular_io import write_json
-        write_json(out / "policy.json", {**policy.as_dict(), "sea_state": res.summary["sea_state"],
-                                         "mean_speed_m_s": res.summary["mean_speed_m_s"],
-                                         "mean_speed_stderr_m_s":
-                                             res.summary["mean_speed_stderr_m_s"]})
-        files.append(out / "policy.json")
-    plot_timeseries(res_dec, out / "timeseries.png", f"consistent variant, {label}")
+    with staged_run(out, "simulate") as tmp:
+        names = [f.name for f in write_irregular_outputs(res_dec, sea.components, tmp)]
+        if isinstance(policy, Policy):
+            from wave_actuator_ocp.simulation.irregular_io import write_json
+            write_json(tmp / "policy.json", {
+                **policy.as_dict(), "sea_state": res.summary["sea_state"],
+                "mean_speed_m_s": res.summary["mean_speed_m_s"],
+                "mean_speed_stderr_m_s": res.summary["mean_speed_stderr_m_s"]})
+            names.append("policy.json")
+        plot_timeseries(res_dec, tmp / "timeseries.png", f"consistent variant, {label}")
+    files = [out / n for n in names]
     s = res.summary
     ss = s["sea_state"]
     print(f"mean speed {s['mean_speed_m_s']:.4f} +- {s['mean_speed_stderr_m_s']:.4f} m/s "

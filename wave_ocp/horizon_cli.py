@@ -41,7 +41,6 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
     max_iter = int(getattr(args, "max_iter", 500) or 500)
     cruise = horizon_cruise_speed(boat, sea, horizon, n, max_iter=max_iter)
     sol = cruise.solution
-    out.mkdir(parents=True, exist_ok=True)
     figures = sea.figures(boat.water.density) if hasattr(sea, "figures") else sea.as_dict()
     data = {
         "model": "consistent", "kind": "non-causal time series over the realisation",
@@ -54,14 +53,18 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
                    "solve_time_s": [s.solve_time_s for s in cruise.solves],
                    "variables": sol.variables},
     }
-    write_text_atomic(out / "sea.csv", sea_csv_text(sea.components))
+    from wave_actuator_ocp.result_dir import staged_run
     if not cruise.success:
-        write_json(out / "solver.json", data)
-        print(f"not converged ({sol.status}): no schedule written; see {out / 'solver.json'}")
+        with staged_run(out, "optimize") as tmp:
+            write_text_atomic(tmp / "sea.csv", sea_csv_text(sea.components))
+            write_json(tmp / "failed.json", data)
+        print(f"not converged ({sol.status}): no schedule written; see {out / 'failed.json'}")
         return 1
     sched = TimeSchedule(sol.time_s, sol.outlet, sol.inlet)
-    write_text_atomic(out / "schedule.csv", time_schedule_csv_text(sched))
-    write_json(out / "schedule.json", data)
+    with staged_run(out, "optimize") as tmp:
+        write_text_atomic(tmp / "sea.csv", sea_csv_text(sea.components))
+        write_text_atomic(tmp / "schedule.csv", time_schedule_csv_text(sched))
+        write_json(tmp / "schedule.json", data)
     print(f"non-causal optimum over {horizon:g} s ({n} intervals): mean speed "
           f"{cruise.speed:.4f} m/s (mean thrust {sol.mean_thrust_N:.4g} N = R(U)); "
           f"{len(cruise.solves)} solves, {sum(s.solve_time_s for s in cruise.solves):.1f} s")

@@ -33,7 +33,8 @@ def optimize_irregular(args: argparse.Namespace) -> int:
     name = args.policy or "schedule"
     if name not in POLICIES:
         raise InputError("policy", f"one of {', '.join(POLICIES)}", name)
-    out = Path(args.out)
+    from wave_actuator_ocp.result_dir import prepare_out, staged_run
+    out = prepare_out(args.out, command="optimize")
     if name == "schedule":
         from .horizon_cli import optimize_horizon
         return optimize_horizon(args, sea, boat, out)
@@ -51,12 +52,14 @@ def optimize_irregular(args: argparse.Namespace) -> int:
                         start=start, **sim)
     # the tuned law in the sea as given (its own seed and duration)
     res = simulate_irregular(boat, sea, tuned.policy, **sim)
-    files = write_irregular_outputs(res, sea.components, out)
     data = {**tuned.as_dict(), "sea_state": res.summary["sea_state"],
             "mean_speed_m_s": res.summary["mean_speed_m_s"],
-            "mean_speed_stderr_m_s": res.summary["mean_speed_stderr_m_s"]}
-    write_json(out / "policy.json", data)
-    files.append(out / "policy.json")
+            "mean_speed_stderr_m_s": res.summary["mean_speed_stderr_m_s"],
+            "mean_speed_volume_balanced_m_s": res.summary["mean_speed_volume_balanced_m_s"]}
+    with staged_run(out, "optimize") as tmp:
+        names = [f.name for f in write_irregular_outputs(res, sea.components, tmp)]
+        write_json(tmp / "policy.json", data)
+    files = [out / n for n in names + ["policy.json"]]
     print(f"tuned {name}: {tuned.policy.as_dict()['parameters']} after {tuned.evaluations} "
           f"simulations ({tuned.wall_time_s:.1f} s); mean speed over {count} tuning "
           f"realisations {tuned.mean_speed_m_s:.4f} +- {tuned.stderr_m_s:.4f} m/s (default "
