@@ -20,6 +20,7 @@ import numpy as np
 from . import hull as hull_eqs
 from . import resistance as res_eqs
 from . import tank as tank_eqs
+from .errors import InputError
 from .parameters import Boat, Tank
 from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 
@@ -81,9 +82,10 @@ class ConsistentModel:
     and max(., 0) smoothed with width ``eps`` (m/s); ``residual`` = 0 is the force balance.
 
     ``forced(x, u, forcing, tank, blocked, surge) -> (xdot, y)``: the tank and surge of
-    ``rhs`` with the sea given as ``forcing`` = [zeta, zeta', zeta'', z, z', z''] (m, m/s,
-    m/s^2) at the boat, x = [z_t, U], xdot = [z_t', U']: the irregular-sea simulator supplies
-    the wave and the hull heave by superposition, the tank and valves are these equations.
+    ``rhs`` with the sea given as ``forcing`` = [zeta, zeta', zeta'', z, z', z'', F_w] (m, m/s,
+    m/s^2, N) at the boat, x = [z_t, U], xdot = [z_t', U']: the irregular-sea simulator supplies
+    the wave, the hull heave and the plate force by superposition of the hull's transfers
+    (models/hull.py), the tank and valves are these equations.
 
     ``forced_smooth(x, w, U, u, forcing, tank, eps) -> (xdot, residual, y)``: ``smooth`` with
     the sea given as ``forcing`` (x = [z_t]), for the OCP over an irregular sea.
@@ -120,29 +122,37 @@ class PaperModel:
         return PAPER_OUTPUTS.index(name)
 
 
-def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, amplitude):
-    zeta, zeta_d, zeta_dd = wave_kinematics(theta, amplitude, omega_e)
-    z_dd = hull_eqs.heave_acceleration(boat.hull, z, z_dot, zeta, zeta_d, zeta_dd)
-    return zeta, zeta_d, zeta_dd, z_dd
+def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, sea):
+    """(zeta, zeta', zeta'', z'', F_w): the wave at the boat, the hull's heave acceleration and
+    the force that drives the tank plate (``boat.hull.plate_force``), from the hull's
+    hydrodynamics (models/hull.py). ``sea`` = [A0, omega, k, cos(phi)]."""
+    zeta, zeta_d, zeta_dd = wave_kinematics(theta, sea[0], omega_e)
+    hull = boat.hull
+    omega, cos_heading = sea[1], sea[3]  # the same objects for both: shared spline calls
+    z_dd = hull_eqs.heave_acceleration(hull, z, z_dot, zeta, zeta_d, zeta_dd, omega_e,
+                                       omega, cos_heading)
+    fw = hull_eqs.plate_force(hull, None, z, z_dot, z_dd, zeta, zeta_d, omega_e, omega,
+                              cos_heading, boat.tank.length, boat.tank.beam, boat.water)
+    return zeta, zeta_d, zeta_dd, z_dd, fw
 
 
 def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, pos, absw, blocked,
                       wave=None):
     """Shared algebra of the exact, smooth and forced consistent forms.
 
-    ``wave`` = (zeta, zeta', zeta'', z'') given from outside (the irregular-sea forcing) replaces
-    the regular wave of phase ``theta`` and its hull ODE; ``omega_e`` is then reported as 0.
+    ``wave`` = (zeta, zeta', zeta'', z'', F_w) given from outside (the irregular-sea forcing)
+    replaces the regular wave of phase ``theta`` and its hull; ``omega_e`` is then reported as
+    0.
     """
     rho, a1 = boat.water.density, boat.tank.plate_area
     dsg = tank_coefficients(tank)
     z, z_dot, zt = x3[0], x3[1], x3[2]
     if wave is None:
         omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
-        zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+        zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     else:
         omega_e = 0.0
-        zeta, zeta_d, zeta_dd, z_dd = wave
-    fw = boat.hull.mass * z_dd  # = a(zeta''-z'') + b(zeta'-z') + c(zeta-z), Eq. 12
+        zeta, zeta_d, zeta_dd, z_dd, fw = wave
     f_net = fw - dsg.stiffness * zt
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
     free = 1.0 - blocked
@@ -178,8 +188,7 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     surge = ca.SX.sym("surge")
     speed, theta = x[4], x[3]
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
-    f_net = boat.hull.mass * _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea[0])[3] \
-        - tank[1] * x[2]
+    f_net = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)[4] - tank[1] * x[2]
     w = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area,
                                              water.density, f_net, u[0], u[1])
     xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank,
@@ -208,14 +217,15 @@ def _consistent_model(key: tuple) -> ConsistentModel:
                          ["x", "w", "theta", "U", "u", "sea", "tank", "eps"],
                          ["xdot", "residual", "y"])
     xf = ca.SX.sym("x", 2)
-    forcing = ca.SX.sym("forcing", 6)
-    f_net_f = boat.hull.mass * forcing[5] - tank[1] * xf[0]
+    forcing = ca.SX.sym("forcing", 7)
+    f_net_f = forcing[6] - tank[1] * xf[0]
     w_f = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area, water.density,
                                                f_net_f, u[0], u[1])
     x3f = ca.vertcat(forcing[3], forcing[4], xf[0])
     xdot_f, yf, _, _ = _consistent_terms(boat, x3f, w_f, 0.0, xf[1], u, None, tank, None,
                                          ca.fabs, blocked, wave=(forcing[0], forcing[1],
-                                                                 forcing[2], forcing[5]))
+                                                                 forcing[2], forcing[5],
+                                                                 forcing[6]))
     u_dot_f = surge * (yf["thrust"] - yf["resistance"]) / surge_mass
     yfv = ca.vertcat(*[yf[n] for n in CONSISTENT_OUTPUTS])
     forced = ca.Function("consistent_forced", [xf, u, forcing, tank, blocked, surge],
@@ -224,7 +234,7 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     x1 = ca.SX.sym("x", 1)
     xdot_fs, yfs, f_net_fs, dsg_fs = _consistent_terms(
         boat, ca.vertcat(forcing[3], forcing[4], x1[0]), ws, 0.0, us, u, None, tank, pos,
-        absw, 0.0, wave=(forcing[0], forcing[1], forcing[2], forcing[5]))
+        absw, 0.0, wave=(forcing[0], forcing[1], forcing[2], forcing[5], forcing[6]))
     resid_fs = tank_eqs.consistent_residual(dsg_fs, plate_area, water.density, f_net_fs, ws,
                                             u[0], u[1], pos, absw)
     forced_smooth = ca.Function(
@@ -237,6 +247,13 @@ def _consistent_model(key: tuple) -> ConsistentModel:
 def consistent_model(boat: Boat) -> ConsistentModel:
     """The consistent-variant Functions for ``boat`` (built once per hull/water/plate)."""
     return _consistent_model(_boat_key(boat))
+
+
+def _require_paper_hull(boat: Boat) -> None:
+    if isinstance(boat.hull, hull_eqs.BemHull) or boat.hull.plate_force != "hull":
+        raise InputError("hydrodynamics", "paper with plate_force hull for the paper variant "
+                         "(the published model)",
+                         f"{hull_eqs.hydrodynamics_name(boat.hull)}/{boat.hull.plate_force}")
 
 
 @lru_cache(maxsize=16)
@@ -253,7 +270,7 @@ def _paper_model(key: tuple) -> PaperModel:
     dsg = tank_coefficients(tank)
     omega_e = encounter_frequency(sea[1], sea[2], speed0, sea[3])
     z, z_dot, zt, theta = x[0], x[1], x[2], x[3]
-    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+    zeta, zeta_d, zeta_dd, z_dd, _ = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     fw_rel = hull.mass * (zeta_dd - z_dd)  # Eq. 27's integrand m d2(zeta - z)/dt2
     fw_hyd = hull.added_mass * (zeta_dd - z_dd) + hull.damping * (zeta_d - z_dot) \
         + hull.stiffness * (zeta - z)  # Eq. 12
@@ -283,5 +300,9 @@ def _paper_model(key: tuple) -> PaperModel:
 
 
 def paper_model(boat: Boat) -> PaperModel:
-    """The paper-variant Functions for ``boat`` (built once per hull/water/plate)."""
+    """The paper-variant Functions for ``boat`` (built once per hull/water/plate).
+
+    The paper variant is the published model: it needs the paper's hydrodynamics with the
+    plate driven by the hull's force (:class:`InputError` otherwise)."""
+    _require_paper_hull(boat)
     return _paper_model(_boat_key(boat))

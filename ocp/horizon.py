@@ -65,7 +65,7 @@ def _forcing(boat: Boat, sea: Sea, speed: float, t: np.ndarray) -> np.ndarray:
     from wave_actuator_ocp.simulation.irregular import _Forcing
     f = _Forcing(boat, sea.components)
     f.set_speed(speed)
-    out = np.empty((6, t.size))
+    out = np.empty((7, t.size))
     for sl in np.array_split(np.arange(t.size), max(1, t.size // 2000)):
         out[:, sl] = f(t[sl], speed * t[sl], np.full(sl.size, speed))
     return out
@@ -74,16 +74,16 @@ def _forcing(boat: Boat, sea: Sea, speed: float, t: np.ndarray) -> np.ndarray:
 @lru_cache(maxsize=4)
 def _solver(model, tank: tuple, stroke: float, n: int, d: int, h: float, fixed_ends: bool,
             max_iter: int, tol: float, print_level: int) -> ca.Function:
-    """The NLP of one structure; parameters p = [U, forcing (6 x n d), z_t(0), z_t(T)]."""
+    """The NLP of one structure; parameters p = [U, forcing (7 x n d), z_t(0), z_t(T)]."""
     col = collocation(d, "radau")
     it = CONSISTENT_OUTPUTS.index("thrust")
     design = ca.DM(list(tank))
-    # one interval: z0, zc[d], wc[d], u[2], forcing[6 x d], U -> (rows[2d], z_end, thrust)
+    # one interval: z0, zc[d], wc[d], u[2], forcing[7 x d], U -> (rows[2d], z_end, thrust)
     z0 = ca.SX.sym("z0")
     zc = ca.SX.sym("zc", d)
     wc = ca.SX.sym("wc", d)
     uk = ca.SX.sym("u", 2)
-    fk = ca.SX.sym("f", 6, d)
+    fk = ca.SX.sym("f", 7, d)
     us = ca.SX.sym("U")
     zs = ca.vertcat(z0, zc)
     rows, thrust = [], 0
@@ -99,10 +99,10 @@ def _solver(model, tank: tuple, stroke: float, n: int, d: int, h: float, fixed_e
     mapped = interval.map(n)
     nv = 1 + 2 * d + 2  # per interval: z0, zc, wc, u
     V = ca.MX.sym("V", nv * n)
-    P = ca.MX.sym("P", 1 + 6 * n * d + 2)
+    P = ca.MX.sym("P", 1 + 7 * n * d + 2)
     Vm = ca.reshape(V, nv, n)
     Z0, ZC, WC, UU = Vm[0, :], Vm[1:1 + d, :], Vm[1 + d:1 + 2 * d, :], Vm[1 + 2 * d:, :]
-    Fp = ca.reshape(P[1:1 + 6 * n * d], 6, n * d)  # [f_0 (6 x d), f_1, ...]
+    Fp = ca.reshape(P[1:1 + 7 * n * d], 7, n * d)  # [f_0 (7 x d), f_1, ...]
     g_rows, z_end_all, thr = mapped(Z0, ZC, WC, UU, Fp, ca.repmat(P[0], 1, n))
     if not fixed_ends:  # continuity; the last row closes the volume balance
         cont = ca.horzcat(Z0[1:], Z0[0]) - z_end_all
@@ -138,20 +138,20 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     d, n = degree, intervals
     h = horizon_s / n
     tc = ((np.arange(n)[:, None] + col.tau[1:][None, :]) * h).ravel()  # collocation times
-    F = _forcing(boat, sea, speed, t0_s + tc).reshape(6, n, d)
+    F = _forcing(boat, sea, speed, t0_s + tc).reshape(7, n, d)
     stroke, a1 = boat.tank.stroke, boat.tank.plate_area
     solver = _solver(consistent_model(boat), tuple(tank_vector(boat.tank)), stroke, n, d, h,
                      zt_ends is not None, max_iter, tol, print_level)
     nv = 1 + 2 * d + 2
     ends = (0.0, 0.0) if zt_ends is None else zt_ends
-    prm = np.concatenate([[speed], F.reshape(6, n * d).ravel(order="F"), ends])
+    prm = np.concatenate([[speed], F.reshape(7, n * d).ravel(order="F"), ends])
     lbx = np.tile(np.concatenate([[0.0], np.zeros(d), -50.0 * np.ones(d), [0.0, 0.0]]), n)
     ubx = np.tile(np.concatenate([[stroke], stroke * np.ones(d), 50.0 * np.ones(d),
                                   [1.0, 1.0]]), n)
     build = time.perf_counter() - t0
 
     # initial guess: check valves (outlet while the plate force pushes, inlet while it pulls)
-    fw = boat.hull.mass * F[5]  # n x d
+    fw = F[6]  # plate force, n x d
     push = (fw.mean(axis=1) > 0).astype(float)
     w0 = np.sign(fw) * np.sqrt(2.0 * np.abs(fw) / (boat.water.density * a1))
     x0 = np.empty((nv, n))

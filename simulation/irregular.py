@@ -49,7 +49,7 @@ from wave_actuator_ocp.models import metrics
 from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel,
                                                consistent_model, tank_vector)
 from wave_actuator_ocp.models.errors import InputError, require_positive
-from wave_actuator_ocp.models.hull import heave_transfer
+from wave_actuator_ocp.models.hull import heave_transfer, plate_force, plate_transfer
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, WaveComponents
 
@@ -104,14 +104,14 @@ class TimeSchedule:
 
 # --------------------------------------------------------------------------- compiled step
 def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
-    """One RK4 step with the valve law: (X, F[18], sched[2], prm, dt, gain[2], tank) -> (X+, r);
+    """One RK4 step with the valve law: (X, F[21], sched[2], prm, dt, gain[2], tank) -> (X+, r);
     gain = [surge gain (0 holds the speed), plate gain (speeds the plate up in the pilot)]."""
     from .laws import law as get_law
     boat = model.boat
     nq = len(QUADRATURES)
     nx = 6 + nq
     X = ca.SX.sym("X", nx)
-    F = ca.SX.sym("F", 18)
+    F = ca.SX.sym("F", 21)
     sched = ca.SX.sym("sched", 2)
     prm = ca.SX.sym("prm", MAX_PARAMS)
     dt, gain = ca.SX.sym("dt"), ca.SX.sym("gain", 2)
@@ -123,12 +123,12 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
     qidx = [ip(n) for n in QUADRATURES]
 
     def blocked_for(u, forcing, z_t):
-        fnet = mass * forcing[5] - design[1] * z_t
+        fnet = forcing[6] - design[1] * z_t
         top = ca.logic_and(ca.logic_and(z_t >= stroke * (1.0 - 1e-12), fnet > 0), u[0] > 0)
         bottom = ca.logic_and(ca.logic_and(z_t <= stroke * 1e-12, fnet < 0), u[1] > 0)
         return ca.if_else(ca.logic_or(top, bottom), 1.0, 0.0)
 
-    f0 = F[0:6]
+    f0 = F[0:7]
     _, y_prev = model.forced(ca.vertcat(zt, speed), u_prev, f0, design,
                              blocked_for(u_prev, f0, zt), surge)
     p0 = y_prev[ip("p")]
@@ -146,9 +146,9 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
 
     s0 = ca.vertcat(zt, speed, X[2], X[6:])
     k1, y0 = g(s0, f0)
-    k2, _ = g(s0 + 0.5 * dt * k1, F[6:12])
-    k3, _ = g(s0 + 0.5 * dt * k2, F[6:12])
-    k4, _ = g(s0 + dt * k3, F[12:18])
+    k2, _ = g(s0 + 0.5 * dt * k1, F[7:14])
+    k3, _ = g(s0 + 0.5 * dt * k2, F[7:14])
+    k4, _ = g(s0 + dt * k3, F[14:21])
     s1 = s0 + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     zt1 = ca.fmin(ca.fmax(s1[0], 0.0), stroke)
     # a step that overshoots a stop: the flows stop at the contact, so the quadratures keep the
@@ -157,20 +157,20 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
     frac = ca.if_else(ca.fabs(travel) > 0, (zt1 - zt) / (travel + 1e-300), 1.0)
     q1 = X[6:] + frac * (s1[3:] - X[6:])
     x_next = ca.vertcat(zt1, s1[1], s1[2], u, p0, q1)
-    rec = ca.vertcat(f0[0], f0[3], f0[4], mass * f0[5], y0[ip("p")], y0[ip("Q_out")],
+    rec = ca.vertcat(f0[0], f0[3], f0[4], f0[6], y0[ip("p")], y0[ip("Q_out")],
                      y0[ip("Q_in")], y0[ip("thrust")], y0[ip("resistance")], u, blk)
     return ca.Function("irregular_step", [X, F, sched, prm, dt, gain, design], [x_next, rec])
 
 
 @lru_cache(maxsize=16)
 def _chunk(model: ConsistentModel, law_name: str, m: int) -> Callable[..., np.ndarray]:
-    """Compiled m steps: (X0, F[18 x m], sched[2 x m], prm, dt, surge, design) ->
+    """Compiled m steps: (X0, F[21 x m], sched[2 x m], prm, dt, gain, tank) ->
     [X_1..X_m ; r_0..r_{m-1}] ((nx + nr) x m, column-major)."""
     step = _step_function(model, law_name)
     acc = step.mapaccum("irregular_acc", m)
     nx = step.size1_in(0)
     X0 = ca.MX.sym("X0", nx)
-    F = ca.MX.sym("F", 18, m)
+    F = ca.MX.sym("F", 21, m)
     sched = ca.MX.sym("sched", 2, m)
     prm = ca.MX.sym("prm", MAX_PARAMS)
     dt, gain = ca.MX.sym("dt"), ca.MX.sym("gain", 2)
@@ -184,7 +184,7 @@ def _chunk(model: ConsistentModel, law_name: str, m: int) -> Callable[..., np.nd
 
 # --------------------------------------------------------------------------- forcing
 class _Forcing:
-    """zeta, zeta', zeta'', z, z', z'' at the boat by superposition (see the module text).
+    """zeta, zeta', zeta'', z, z', z'', F_w at the boat by superposition (module text).
 
     :meth:`prepare` evaluates the components' sines and cosines on a path x(t) (the costly
     part, N x len(t)); :meth:`evaluate` gives the forcing on a nearby path x + delta to first
@@ -198,18 +198,24 @@ class _Forcing:
         self.w = comps.omega[keep]
         self.kc = (comps.wavenumber * comps.cos_direction)[keep]
         self.phi = comps.phase_rad[keep]
+        self.cos = comps.cos_direction[keep]
+        self.plate = (boat.tank.length, boat.tank.beam)
+        self.water = boat.water
         self.max_kc = float(np.max(np.abs(self.kc))) if self.kc.size else 0.0
         self.hull = boat.hull
         self.set_speed(0.0)
 
     def set_speed(self, speed: float) -> None:
         """Evaluate the heave transfer at the encounter frequencies at ``speed`` (m/s)."""
-        h = heave_transfer(self.hull, self.w - self.kc * speed)
+        we = self.w - self.kc * speed
+        h = heave_transfer(self.hull, we, self.w, self.cos)
+        pt = self._plate(we)
         a, w, kc, hr, hi = self.a, self.w, self.kc, h.real, h.imag
         ws = np.vstack([a, a * w**2, a * w * kc, a * kc**2, a * hr, a * w * hi,
-                        a * kc * hi, a * w**2 * hr, a * w * kc * hr, a * kc**2 * hr])
+                        a * kc * hi, a * w**2 * hr, a * w * kc * hr, a * kc**2 * hr,
+                        a * pt.real])
         wc = np.vstack([a * w, a * kc, a * hi, a * w * hr, a * kc * hr, a * w**2 * hi,
-                        a * w * kc * hi, a * kc**2 * hi])
+                        a * w * kc * hi, a * kc**2 * hi, a * pt.imag])
         # rows multiplying sin(theta) and cos(theta); d/dx sin = -kc cos, d/dx cos = kc sin
         self.w_sin = np.vstack([ws, wc * kc])
         self.w_cos = np.vstack([wc, -ws * kc])
@@ -230,7 +236,7 @@ class _Forcing:
         self.x0 = x.copy()
 
     def evaluate(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """(6, len(t)) forcing on the path ``x`` (m, near the prepared one) at speeds u (m/s)."""
+        """(7, len(t)) forcing on the path ``x`` (m, near the prepared one) at speeds u (m/s)."""
         d = x - self.x0
         s = self.s0 + self.ds * d
         c = self.c0 + self.dc * d
@@ -240,10 +246,26 @@ class _Forcing:
         z = s[4] + c[2]
         z_d = (c[3] - s[5]) - u * (c[4] - s[6])
         z_dd = -((s[7] + c[5]) - 2.0 * u * (s[8] + c[6]) + u**2 * (s[9] + c[7]))
-        return np.vstack([zeta, zeta_d, zeta_dd, z, z_d, z_dd])
+        fw = s[10] + c[8]
+        return np.vstack([zeta, zeta_d, zeta_dd, z, z_d, z_dd, fw])
+
+    def _plate(self, we: np.ndarray) -> np.ndarray:
+        """Plate force per unit amplitude (complex, N/m) at the encounter frequencies: the
+        linear :func:`models.hull.plate_force` on the heave phasors (as ``plate_transfer``)."""
+        h = heave_transfer(self.hull, we, self.w, self.cos)
+        try:
+            g = plate_force(self.hull, None, h, 1j * we * h, -(we**2) * h, np.ones_like(we),
+                            1j * we, we, self.w, self.cos, self.plate[0], self.plate[1],
+                            self.water)
+            g = np.broadcast_to(np.asarray(g, dtype=complex), we.shape)
+        except (TypeError, ValueError):  # a hull whose plate force takes scalars only
+            g = np.array([plate_transfer(self.hull, None, float(e), float(o), float(c),
+                                         self.plate[0], self.plate[1], self.water)
+                          for e, o, c in zip(we, self.w, self.cos)])
+        return g
 
     def __call__(self, t: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """(6, len(t)) forcing at times t (s), distances x (m), speeds u (m/s)."""
+        """(7, len(t)) forcing at times t (s), distances x (m), speeds u (m/s)."""
         self.prepare(t, x)
         return self.evaluate(x, u)
 

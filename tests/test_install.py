@@ -37,7 +37,8 @@ res.write("out"); assert wao.verify("out").passed
 out, inl = res.schedule.sample(phase_deg=np.linspace(0, 360, 721))
 import json, sys
 from wave_actuator_ocp.cli import main  # the installed command, in the same interpreter
-assert main(["optimize", "--case", "2", "--out", "cli"]) == 0
+assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
+             "--out", "cli"]) == 0
 print(json.dumps({"file": wao.__file__, "n": int(out.size),
                   "models": sys.modules["wave_actuator_ocp.models"].__file__}))
 """

@@ -10,6 +10,7 @@ from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
+from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_float, parse_model, parse_speed,
                      resolve_sea_state, resolve_spectral_sea, start_up)
@@ -34,6 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "schedule's start, else the case's, else 1.0; 0.5 in an irregular sea)")
     p.add_argument("--hold-speed", action="store_true", help="keep the speed constant")
     add_model_argument(p, "consistent")
+    add_hydro_arguments(p)
     p.add_argument("--duration", default=None, help="simulated time, s (default 30; an "
                    "irregular sea: its record, 1200, after the ramp and pilot)")
     p.add_argument("--schedule", help="a schedule.csv (with its schedule.json beside it, for "
@@ -79,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("model", "consistent for an irregular sea or a valve law")
         return _run_irregular(args, spectral, policy)
     sea, boat, case = resolve_sea_state(args)
+    boat = boat_with_hydro(boat, hydro_choice(args, model))
     if args.schedule is not None and model != "consistent":
         raise InputError("schedule", "only with --model consistent (the paper variant "
                          "uses the paper's own valve rule)", args.schedule)
@@ -156,11 +159,13 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     from wave_actuator_ocp.simulation.laws import Policy
     if spectral is not None:
         sea, boat = spectral, Boat()
+        boat = boat_with_hydro(boat, hydro_choice(args, "consistent"))
         duration = sea.duration_s
         label = (f"{sea.spectrum} H_m0 = {sea.hm0_m:g} m, T_p = {sea.tp_s:.4g} s, "
                  f"seed {sea.seed}")
     else:
         sea, boat, case = resolve_sea_state(args)
+        boat = boat_with_hydro(boat, hydro_choice(args, "consistent"))
         duration = parse_float("duration", "1200" if args.duration is None else args.duration)
         label = f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
     if not 0 < duration <= 36000:

@@ -8,6 +8,8 @@ from wave_actuator_ocp.models.errors import InputError, require_int, require_ran
 from wave_actuator_ocp.models.parameters import FREQUENCY_RANGE, HEADING_RANGE, HEIGHT_RANGE, \
     check_speed
 
+from .hydro_args import add_hydro_arguments
+
 NAME = "sweep"
 HELP = ("optimise every sea state of a study (STUDY.toml or --heights/--frequencies) into "
         "DIR: one folder per sea state, DIR/matrix.csv, heat maps, DIR/report.md; rerun "
@@ -23,6 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--heading", default="180", help="wave heading with --heights, deg")
     p.add_argument("--model", help="variant: consistent or paper (overrides the study)")
     p.add_argument("--objective", help="speed, thrust or power (overrides the study)")
+    add_hydro_arguments(p)
     p.add_argument("--speed", help="fixed speed of the thrust/power objectives, m/s")
     p.add_argument("--intervals", help="collocation intervals per period (even)")
     p.add_argument("--degree", help="collocation degree")
@@ -73,7 +76,9 @@ def build_study(args: argparse.Namespace):
     study = study.with_overrides(model=args.model, objective=args.objective, speed_m_s=speed,
                                  intervals=_int("intervals", args.intervals, 4, 2000),
                                  degree=_int("degree", args.degree, 1, 9),
-                                 optimize_nozzle=True if args.optimize_nozzle else None)
+                                 optimize_nozzle=True if args.optimize_nozzle else None,
+                                 hydrodynamics=args.hydrodynamics,
+                                 plate_force=args.plate_force, hull=args.hull)
     if speed is not None and study.objective == "speed" and study.model == "consistent":
         raise InputError("speed", "given only with --objective thrust|power (the speed "
                          "objective optimises the speed)", args.speed)

@@ -30,6 +30,9 @@ def optimize_irregular(args: argparse.Namespace) -> int:
         sea, boat = spectral, Boat()
     else:
         sea, boat, _ = resolve_sea_state(args)
+    if hasattr(args, "hydrodynamics") or hasattr(args, "hydro"):
+        from .hydro_args import boat_with_hydro, hydro_choice
+        boat = boat_with_hydro(boat, hydro_choice(args, "consistent"))
     name = args.policy or "schedule"
     if name not in POLICIES:
         raise InputError("policy", f"one of {', '.join(POLICIES)}", name)
