@@ -210,8 +210,10 @@ def horizon_cruise_speed(boat: Boat, sea: Sea, horizon_s: float, intervals: int,
         return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(max(r, 0.0))
 
     lo, hi = bracket
-    if fn(lo) <= 0:
-        return HorizonCruise(0.0, cache[lo], solves, False)
+    while fn(lo) <= 0:  # slower than the bracket: search down, then report no speed
+        if lo < 0.02:
+            return HorizonCruise(0.0, cache[lo], solves, all(s.success for s in solves))
+        lo, hi = 0.25 * lo, lo
     while fn(hi) > 0:
         lo, hi = hi, 1.5 * hi
         if hi > 20:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -42,8 +43,10 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
     cruise = horizon_cruise_speed(boat, sea, horizon, n, max_iter=max_iter)
     sol = cruise.solution
     figures = sea.figures(boat.water.density) if hasattr(sea, "figures") else sea.as_dict()
+    from wave_actuator_ocp.models.hull import hydrodynamics_record
     data = {
         "model": "consistent", "kind": "non-causal time series over the realisation",
+        "hydrodynamics": hydrodynamics_record(boat.hull),
         "sea_state": figures, "cruise_speed_m_s": cruise.speed,
         "mean_thrust_N": sol.mean_thrust_N, "horizon_s": horizon, "intervals": n,
         "degree": sol.degree, "zt0_m": float(sol.zt[0]),
@@ -93,6 +96,12 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     sea = read_sea_csv(out / "sea.csv")
     sched = read_time_schedule(out / "schedule.csv")
     boat = Boat()
+    rec = data.get("hydrodynamics")
+    if isinstance(rec, dict):  # the hull the optimum was computed for
+        from wave_actuator_ocp.models.hull import hull_for
+        hull = "default" if rec.get("hull") in (None, "paper") else str(rec["hull"])
+        boat = replace(boat, hull=hull_for(str(rec["hydrodynamics"]), str(rec["plate_force"]),
+                                           hull, boat.hull, boat.water))
     u = float(data["cruise_speed_m_s"])
     horizon = float(data["horizon_s"])
     dt = horizon / int(data["intervals"]) / 4
