@@ -10,8 +10,8 @@ from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 from wave_actuator_ocp.ocp.objectives import get_objective
 
 from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
-from .common import add_model_argument, add_sea_state_arguments, parse_model, parse_speed, \
-    resolve_sea_state
+from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
+                     add_spectrum_arguments, parse_model, parse_speed, resolve_sea_state)
 
 NAME = "optimize"
 HELP = ("optimise the valve timing, c_t (and the nozzle) over one encounter period; writes "
@@ -42,6 +42,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
     p.add_argument("--max-iter", default="500", help="IPOPT iteration limit per solve")
     p.add_argument("--out", required=True, help="output directory")
+    add_spectrum_arguments(p, duration=True)
+    add_policy_arguments(p)
+    p.add_argument("--realisations", default=None,
+                   help="realisations the causal law is tuned on (default 2)")
+    p.add_argument("--tune-duration", default=None,
+                   help="record of each tuning realisation, s (default 300)")
+    p.add_argument("--max-evals", default=None, help="simulations the tuning may spend "
+                   "(default 30)")
 
 
 def _int(field: str, value: str, lo: int, hi: int) -> int:
@@ -75,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
     from wave_actuator_ocp.ocp.reach import judge_result, outcome_status
     from wave_actuator_ocp.result_dir import prepare_out
+    from .irregular_cli import is_irregular, optimize_irregular
+    if is_irregular(args):
+        return optimize_irregular(args)
     sea, boat, case = resolve_sea_state(args)
     variant = parse_model(args.model)
     if args.objective not in OBJECTIVES:
