@@ -76,7 +76,9 @@ def test_wheel_has_one_top_level_package_and_the_studies(wheel: Path) -> None:
     for sub in ("models", "ocp", "simulation", "studies"):
         assert f"wave_actuator_ocp/{sub}/__init__.py" in names
     assert {"wave_actuator_ocp/studies/paper_cases.toml",
-            "wave_actuator_ocp/studies/regular_grid.toml"} <= set(names)
+            "wave_actuator_ocp/studies/regular_grid.toml",
+            "wave_actuator_ocp/models/data/box.nc",
+            "wave_actuator_ocp/models/data/default.nc"} <= set(names)
     (ep,) = [n for n in names if n.endswith("entry_points.txt")]
     assert "wave-ocp = wave_actuator_ocp.cli:main" in zipfile.ZipFile(wheel).read(ep).decode()
 
