@@ -80,11 +80,22 @@ class ConsistentModel:
     ``smooth(x, w, theta, U, u, sea, tank, eps) -> (xdot, residual, y)``: the form the OCP
     collocates, x = [z, z', z_t] with the signed orifice velocity w as an algebraic variable
     and max(., 0) smoothed with width ``eps`` (m/s); ``residual`` = 0 is the force balance.
+
+    ``forced(x, u, forcing, tank, blocked, surge) -> (xdot, y)``: the tank and surge of
+    ``rhs`` with the sea given as ``forcing`` = [zeta, zeta', zeta'', z, z', z'', F_w] (m, m/s,
+    m/s^2, N) at the boat, x = [z_t, U], xdot = [z_t', U']: the irregular-sea simulator supplies
+    the wave, the hull heave and the plate force by superposition of the hull's transfers
+    (models/hull.py), the tank and valves are these equations.
+
+    ``forced_smooth(x, w, U, u, forcing, tank, eps) -> (xdot, residual, y)``: ``smooth`` with
+    the sea given as ``forcing`` (x = [z_t]), for the OCP over an irregular sea.
     """
 
     boat: Boat
     rhs: ca.Function
     smooth: ca.Function
+    forced: ca.Function
+    forced_smooth: ca.Function
 
     def output_index(self, name: str) -> int:
         """Row of output ``name`` in y."""
@@ -125,13 +136,23 @@ def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, sea):
     return zeta, zeta_d, zeta_dd, z_dd, fw
 
 
-def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, pos, absw, blocked):
-    """Shared algebra of the exact and smooth consistent forms."""
+def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, pos, absw, blocked,
+                      wave=None):
+    """Shared algebra of the exact, smooth and forced consistent forms.
+
+    ``wave`` = (zeta, zeta', zeta'', z'', F_w) given from outside (the irregular-sea forcing)
+    replaces the regular wave of phase ``theta`` and its hull; ``omega_e`` is then reported as
+    0.
+    """
     rho, a1 = boat.water.density, boat.tank.plate_area
     dsg = tank_coefficients(tank)
-    omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
     z, z_dot, zt = x3[0], x3[1], x3[2]
-    zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
+    if wave is None:
+        omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+        zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
+    else:
+        omega_e = 0.0
+        zeta, zeta_d, zeta_dd, z_dd, fw = wave
     f_net = fw - dsg.stiffness * zt
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
     free = 1.0 - blocked
@@ -195,7 +216,32 @@ def _consistent_model(key: tuple) -> ConsistentModel:
                          [xdot_s, resid, ysv],
                          ["x", "w", "theta", "U", "u", "sea", "tank", "eps"],
                          ["xdot", "residual", "y"])
-    return ConsistentModel(boat, rhs, smooth)
+    xf = ca.SX.sym("x", 2)
+    forcing = ca.SX.sym("forcing", 7)
+    f_net_f = forcing[6] - tank[1] * xf[0]
+    w_f = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area, water.density,
+                                               f_net_f, u[0], u[1])
+    x3f = ca.vertcat(forcing[3], forcing[4], xf[0])
+    xdot_f, yf, _, _ = _consistent_terms(boat, x3f, w_f, 0.0, xf[1], u, None, tank, None,
+                                         ca.fabs, blocked, wave=(forcing[0], forcing[1],
+                                                                 forcing[2], forcing[5],
+                                                                 forcing[6]))
+    u_dot_f = surge * (yf["thrust"] - yf["resistance"]) / surge_mass
+    yfv = ca.vertcat(*[yf[n] for n in CONSISTENT_OUTPUTS])
+    forced = ca.Function("consistent_forced", [xf, u, forcing, tank, blocked, surge],
+                         [ca.vertcat(xdot_f[2], u_dot_f), yfv],
+                         ["x", "u", "forcing", "tank", "blocked", "surge"], ["xdot", "y"])
+    x1 = ca.SX.sym("x", 1)
+    xdot_fs, yfs, f_net_fs, dsg_fs = _consistent_terms(
+        boat, ca.vertcat(forcing[3], forcing[4], x1[0]), ws, 0.0, us, u, None, tank, pos,
+        absw, 0.0, wave=(forcing[0], forcing[1], forcing[2], forcing[5], forcing[6]))
+    resid_fs = tank_eqs.consistent_residual(dsg_fs, plate_area, water.density, f_net_fs, ws,
+                                            u[0], u[1], pos, absw)
+    forced_smooth = ca.Function(
+        "consistent_forced_smooth", [x1, ws, us, u, forcing, tank, eps],
+        [xdot_fs[2], resid_fs, ca.vertcat(*[yfs[n] for n in CONSISTENT_OUTPUTS])],
+        ["x", "w", "U", "u", "forcing", "tank", "eps"], ["xdot", "residual", "y"])
+    return ConsistentModel(boat, rhs, smooth, forced, forced_smooth)
 
 
 def consistent_model(boat: Boat) -> ConsistentModel:

@@ -178,6 +178,7 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
     print("\n".join(headline(rows)))
     print("the same under the paper's hydrodynamics (hull force):")
     print("\n".join(headline(paper_rows)))
+    print(f"side by side: {out / 'hydrodynamics.md'}")
     print("all cases optimal and verified" if ok else
           "NOT all cases optimal and verified: see results/paper_cases*/report.md")
     return 0 if ok else 1

@@ -38,10 +38,15 @@ res.write("out"); assert wao.verify("out").passed
 out, inl = res.schedule.sample(phase_deg=np.linspace(0, 360, 721))
 import json, sys
 from wave_actuator_ocp.cli import main  # the installed command, in the same interpreter
+# the library call passes the case's boat (the paper's hydrodynamics, hull force); the
+# command's default is BEM + plate pressure, so the configuration is pinned
 assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
              "--out", "cli"]) == 0
+from wave_actuator_ocp.models.hydro_database import shipped_path
+bem = wao.hull_for("bem", "pressure")  # the shipped database comes with the wheel
 print(json.dumps({"file": wao.__file__, "n": int(out.size),
-                  "models": sys.modules["wave_actuator_ocp.models"].__file__}))
+                  "models": sys.modules["wave_actuator_ocp.models"].__file__,
+                  "database": str(shipped_path("default")), "mass": bem.mass}))
 """
 
 
@@ -72,9 +77,11 @@ def test_wheel_has_one_top_level_package_and_the_studies(wheel: Path) -> None:
     for sub in ("models", "ocp", "simulation", "studies"):
         assert f"wave_actuator_ocp/{sub}/__init__.py" in names
     assert {"wave_actuator_ocp/studies/paper_cases.toml",
-            "wave_actuator_ocp/studies/regular_grid.toml"} <= set(names)
+            "wave_actuator_ocp/studies/regular_grid.toml",
+            "wave_actuator_ocp/models/data/box.nc",
+            "wave_actuator_ocp/models/data/default.nc"} <= set(names)
     shipped = {f"wave_actuator_ocp/models/data/{p.name}" for p in (ROOT / "models" / "data")
-               .glob("*.nc")}  # the BEM databases the default hulls read
+               .glob("*.nc")}  # every BEM database the hulls may read
     assert shipped <= set(names)
     (ep,) = [n for n in names if n.endswith("entry_points.txt")]
     assert "wave-ocp = wave_actuator_ocp.cli:main" in zipfile.ZipFile(wheel).read(ep).decode()
@@ -97,6 +104,7 @@ def test_decoy_packages_change_nothing_and_api_equals_cli(wheel: Path, tmp_path)
     info = json.loads(run.stdout.strip().splitlines()[-1])
     assert Path(info["file"]).is_relative_to(site_dir)
     assert Path(info["models"]).is_relative_to(site_dir) and info["n"] == 721
+    assert Path(info["database"]).is_relative_to(site_dir) and info["mass"] > 4000
     api = json.loads((work / "out" / "schedule.json").read_text())
     cli = json.loads((work / "cli" / "schedule.json").read_text())
     for key in ("cruise_speed_m_s", "period_s"):

@@ -353,7 +353,11 @@ def test_parameter_constructors(cls, data):
     else:
         for f in fields(obj):
             v = getattr(obj, f.name)
-            assert v is None or isinstance(v, str) or math.isfinite(v)
+            if f.name == "plate_force":  # the one categorical field (Hull): a valid choice
+                from wave_actuator_ocp.models.parameters import PLATE_FORCES
+                assert v in PLATE_FORCES
+                continue
+            assert v is None or math.isfinite(v)
 
 
 @FEW

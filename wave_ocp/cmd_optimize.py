@@ -10,8 +10,8 @@ from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 from wave_actuator_ocp.ocp.objectives import get_objective
 
 from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
-from .common import add_model_argument, add_sea_state_arguments, parse_model, parse_speed, \
-    resolve_sea_state
+from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
+                     add_spectrum_arguments, parse_model, parse_speed, resolve_sea_state)
 
 NAME = "optimize"
 HELP = ("optimise the valve timing, c_t (and the nozzle) over one encounter period; writes "
@@ -31,6 +31,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--initial-speed", default=None,
                    help="start of the surge from which the cruise speed must be reached, m/s "
                         "(default: the case's initial speed, else 0 = rest)")
+    p.add_argument("--no-cap-search", action="store_true",
+                   help="when the periodic optimum is not reached from the start, report it "
+                        "(status unreachable, exit 1) without searching for the best cruise "
+                        "speed below it")
     p.add_argument("--optimize-nozzle", action="store_true",
                    help="also optimise the nozzle radius (bounds 0.05-0.5 m)")
     p.add_argument("--intervals", default="100", help="collocation intervals (even)")
@@ -38,6 +42,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
     p.add_argument("--max-iter", default="500", help="IPOPT iteration limit per solve")
     p.add_argument("--out", required=True, help="output directory")
+    add_spectrum_arguments(p, duration=True)
+    add_policy_arguments(p)
+    p.add_argument("--realisations", default=None,
+                   help="realisations the causal law is tuned on (default 2)")
+    p.add_argument("--tune-duration", default=None,
+                   help="record of each tuning realisation, s (default 300)")
+    p.add_argument("--max-evals", default=None, help="simulations the tuning may spend "
+                   "(default 30)")
 
 
 def _int(field: str, value: str, lo: int, hi: int) -> int:
@@ -71,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
     from wave_actuator_ocp.ocp.reach import judge_result, outcome_status
     from wave_actuator_ocp.result_dir import prepare_out
+    from .irregular_cli import is_irregular, optimize_irregular
+    if is_irregular(args):
+        return optimize_irregular(args)
     sea, boat, case = resolve_sea_state(args)
     variant = parse_model(args.model)
     if args.objective not in OBJECTIVES:
@@ -95,6 +110,17 @@ def run(args: argparse.Namespace) -> int:
     res.initial_speed = start if not fixed else (case.initial_speed if case else None)
     reach = judge_result(res, start) if not fixed else None
     status = outcome_status(res)
+    if reach is not None and not reach.reachable:
+        print(f"status: {status}: the periodic optimum {res.cruise_speed_m_s:.6g} m/s "
+              f"(T = R there) is not a cruise speed: {reach.describe()}")
+        if not args.no_cap_search:
+            from wave_actuator_ocp.ocp.reach import CAP_STEPS, search_reachable
+            print(f"searching below it: bisection on the speed bound ({CAP_STEPS} solves)")
+            capped = search_reachable(optimize, boat, sea, cfg, res, start)
+            if capped is None:
+                print("no cruise speed found below it")
+            else:
+                res, reach, status = capped, judge_result(capped, start), "capped"
     files = write_outputs(res, out)
     unit = get_objective(cfg.objective).units
     print(f"solver: {res.status} ({res.iterations} iterations, {res.solve_time_s:.3f} s, "
@@ -107,9 +133,14 @@ def run(args: argparse.Namespace) -> int:
               f"{speed if speed is not None else res.initial_speed:.6g} m/s (paper rule: "
               f"{res.baseline_speed_m_s:.6g} m/s)")
     elif cfg.objective == "speed":
-        if reach is not None and not reach.reachable:
-            print(f"status: {status}: the periodic optimum {res.cruise_speed_m_s:.6g} m/s "
-                  f"(T = R there) is not a cruise speed: {reach.describe()}")
+        if status == "capped":
+            cap = res.metrics["speed_cap"]
+            print(f"status: capped; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
+                  f"{reach.describe()}, with the speed bound lowered to {cap['cap_m_s']:.4g} "
+                  f"m/s (the best found; the uncapped periodic optimum "
+                  f"{cap['uncapped_periodic_speed_m_s']:.6g} m/s is not a cruise speed)")
+        elif reach is not None and not reach.reachable:
+            pass  # said above
         else:
             print(f"status: optimal; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
                   f"{reach.describe() if reach else ''} (paper rule: "
@@ -135,4 +166,4 @@ def run(args: argparse.Namespace) -> int:
             and res.cruise_speed_m_s >= cfg.speed_bounds[1] * (1 - 1e-6):
         print(f"warning: the speed sits on its upper bound {cfg.speed_bounds[1]:g} m/s")
     print("wrote " + ", ".join(str(f) for f in files))
-    return 0 if status == "optimal" else 1
+    return 0 if status in ("optimal", "capped") else 1

@@ -22,7 +22,10 @@ def run(args: argparse.Namespace) -> int:
     """Verify; 0 when every counted check passes, 1 otherwise. Each line says whether its
     check counted: ``ok``/``FAIL`` (counted) or ``--`` (reported, not counted, and why)."""
     from wave_actuator_ocp.ocp.verify import counted, verify
+    from .horizon_cli import is_time_series, verify_horizon
     tol = require_range("tolerance", args.tolerance, 0.0, 1.0, True)
+    if is_time_series(args.dir):
+        return verify_horizon_cli(args.dir, tol)
     rep = verify(args.dir, tol, surge=not args.no_surge)
     for name, c in rep["checks"].items():
         err = c.get("rel_error")
@@ -37,4 +40,26 @@ def run(args: argparse.Namespace) -> int:
           f"schedule status: {status}; wrote {rep['file']}")
     if rep["file"].endswith("verification_rerun.json"):
         print("this is a sweep's folder: its verification.json and matrix.csv are unchanged")
+    return 0 if rep["passed"] else 1
+
+
+def verify_horizon_cli(d: str, tol: float) -> int:
+    """``verify`` of a non-causal time-series schedule (see :mod:`wave_ocp.horizon_cli`)."""
+    import json
+    from pathlib import Path
+
+    from wave_actuator_ocp.ocp.verify import counted
+    from wave_actuator_ocp.result_dir import add_to_run
+    from .horizon_cli import verify_horizon
+    rep = verify_horizon(Path(d), tol)
+    files = add_to_run(Path(d), {"verification.json": json.dumps(rep, indent=2).encode()})
+    for name, c in rep["checks"].items():
+        note = f"; {c['note']}" if c.get("note") else ""
+        if counted(c):
+            print(f"{'ok  ' if c['ok'] else 'FAIL'} {name} rel. error {c['rel_error']:.3e} "
+                  f"(counted{note})")
+        else:
+            print(f"--   {name} rel. error {c['rel_error']:.3e} (not counted{note})")
+    print(f"verification {'passed' if rep['passed'] else 'FAILED'} (tolerance {tol:g}); "
+          f"wrote {files[0]}")
     return 0 if rep["passed"] else 1

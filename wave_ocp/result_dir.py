@@ -30,8 +30,12 @@ MANIFEST = "run.json"
 #: The file names each command writes into its output directory.
 COMMAND_NAMES = {
     "optimize": frozenset({"schedule.csv", "schedule.json", "solution.csv", "solution.png",
-                           "failed.json", "verification.json", "verification.png"}),
-    "simulate": frozenset({"timeseries.csv", "summary.json", "timeseries.png"}),
+                           "failed.json", "verification.json", "verification.png",
+                           # irregular seas: a tuned causal law or the non-causal optimum
+                           "sea.csv", "policy.json", "summary.json", "timeseries.csv",
+                           "timeseries.png", "convergence.png"}),
+    "simulate": frozenset({"timeseries.csv", "summary.json", "timeseries.png",
+                           "sea.csv", "policy.json", "convergence.png"}),
     "reproduce": frozenset({"table7.csv", "report.md", "reproduce.json",
                             *(f"{stem}{n}.{ext}" for n in (1, 2, 3, 4)
                               for stem, ext in (("cycles_case", "csv"), ("cycles_case", "png"),
