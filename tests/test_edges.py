@@ -259,3 +259,19 @@ def test_code_fingerprint_covers_the_library_versions(monkeypatch):
     monkeypatch.setattr(fingerprint, "LIBRARIES", ("numpy", "a-library-that-is-absent"))
     assert fingerprint.code_fingerprint() != a
     fingerprint.code_fingerprint.cache_clear()
+
+
+def test_eta_does_not_count_breaking_states(monkeypatch):
+    """Breaking states finish instantly: the ETA's rate is over solved sea states only."""
+    import io
+
+    from wave_actuator_ocp.studies import progress
+    clock = [0.0]
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock[0])
+    p = progress.Progress(12, 0, io.StringIO(), tty=False)
+    for k in range(10):
+        p.update(f"b{k}", "breaking")
+    assert p.eta() == float("inf")
+    clock[0] = 60.0
+    p.update("s1", "optimal")  # one solve took 60 s, one sea state is left
+    assert p.eta() == pytest.approx(60.0)
