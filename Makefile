@@ -25,6 +25,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/ocp.py
 	$(BIN)/python benchmarks/sweep.py
 	$(BIN)/python benchmarks/hydro.py
+	$(BIN)/python benchmarks/irregular.py
 
 clean:
 	rm -rf $(VENV) results
