@@ -35,14 +35,16 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from .errors import InputError, require_positive, require_range
-from .waves import GRAVITY, IrregularWave, Sea, WaveComponents
+from .errors import InputError, require_range
+from .waves import FREQUENCY_RANGE, GRAVITY, GRAVITY_RANGE, HEIGHT_RANGE, IrregularWave, Sea, \
+    WaveComponents
 
 SPECTRA = ("jonswap", "pm")
 #: Default cut-offs, multiples of the peak frequency 1 / T_p.
 F_MIN_FACTOR, F_MAX_FACTOR = 0.5, 3.0
 #: Default record (and repeat) duration: 20 minutes of sea state (IEC TS 62600-100).
 DEFAULT_DURATION_S = 1200.0
+MAX_DURATION_S = 1.0e6  #: longest record, s
 MAX_COMPONENTS = 20000
 
 
@@ -169,10 +171,13 @@ class SpectralSea(Sea):
     def __post_init__(self) -> None:
         if self.spectrum not in SPECTRA:
             raise InputError("spectrum", f"one of {', '.join(SPECTRA)}", self.spectrum)
-        require_positive("hs", self.hm0_m)
-        require_positive("tp", self.tp_s)
+        # the regular wave's ranges (models.waves): H in [1e-3, 30] m, periods 0.2-100 s
+        require_range("hs", self.hm0_m, *HEIGHT_RANGE, unit="m")
+        require_range("tp", self.tp_s, 1.0 / FREQUENCY_RANGE[1], 1.0 / FREQUENCY_RANGE[0],
+                      unit="s")
         require_range("heading", self.heading_deg, -360.0, 360.0)
-        require_positive("duration", self.duration_s)
+        require_range("duration", self.duration_s, 0.0, MAX_DURATION_S, True, "s")
+        require_range("gravity", self.gravity, *GRAVITY_RANGE, unit="m/s^2")
         require_range("f_max_factor", self.f_max_factor, 1.5, 10.0)
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool) \
                 or self.seed < 0:
@@ -206,8 +211,8 @@ class SpectralSea(Sea):
         solved by Brent's method. The discretised T_e differs from ``te_s`` by the bins and
         cut-offs (reported as ``te_s`` of :meth:`figures`, ``te_requested_s`` beside it).
         """
-        require_positive("te", te_s)
-        require_positive("hs", hm0_m)
+        require_range("te", te_s, 1.0 / FREQUENCY_RANGE[1], 1.0 / FREQUENCY_RANGE[0], unit="s")
+        require_range("hs", hm0_m, *HEIGHT_RANGE, unit="m")
         band = (F_MIN_FACTOR, float(kw.get("f_max_factor", F_MAX_FACTOR)))
         if spectrum == "pm":
             return cls(spectrum, hm0_m, te_s / energy_to_peak_period(1.0, band), gamma,

@@ -385,3 +385,61 @@ def test_irregular_wave_constructor(amps, freqs, phases, heading):
         assert exc.field and exc.allowed
     else:
         assert all(math.isfinite(a) for a in sea.amplitudes_m)
+
+
+# ------------------------------------------------------------------------------ irregular seas,
+# valve laws and hydrodynamics (the options added with them)
+@pytest.fixture
+def heavy_stubs(stubs, monkeypatch):
+    import wave_actuator_ocp.models.bem_solver as bem
+    import wave_actuator_ocp.ocp.horizon as hor
+    import wave_actuator_ocp.simulation.irregular as irr
+    import wave_actuator_ocp.simulation.tuning as tun
+    monkeypatch.setattr(irr, "simulate_irregular", _stub)
+    monkeypatch.setattr(tun, "tune_policy", _stub)
+    monkeypatch.setattr(hor, "horizon_cruise_speed", _stub)
+    monkeypatch.setattr(bem, "compute_database", _stub)
+
+
+@FEW
+@given(spectrum=st.sampled_from(["jonswap", "pm", "x", ""]), hs=typed(0.2, 2.0),
+       tp=typed(3.0, 10.0), gamma=typed(1.0, 5.0), seed=typed(0, 100).map(lambda t: t[:3]),
+       comps=typed(5, 50).map(lambda t: t.split(".")[0]), dur=typed(10, 200),
+       ramp=typed(0, 20), pilot=typed(0, 20))
+def test_irregular_simulate_numbers(spectrum, hs, tp, gamma, seed, comps, dur, ramp, pilot,
+                                    heavy_stubs, monkeypatch, capsys):
+    _run_cli(lambda out: ["simulate", "--spectrum", spectrum, "--hs", hs, "--tp", tp,
+                          "--gamma", gamma, "--seed", seed, "--components", comps,
+                          "--duration", dur, "--ramp", ramp, "--pilot", pilot, "--out", out],
+             monkeypatch, capsys)
+
+
+@FEW
+@given(policy=st.sampled_from(["schedule", "threshold", "x", ""]), hs=typed(0.2, 2.0),
+       tp=typed(3.0, 10.0), real=typed(1, 4).map(lambda t: t.split(".")[0]),
+       tune=typed(10, 200), evals=typed(1, 50).map(lambda t: t.split(".")[0]))
+def test_irregular_optimize_numbers(policy, hs, tp, real, tune, evals, heavy_stubs,
+                                    monkeypatch, capsys):
+    _run_cli(lambda out: ["optimize", "--spectrum", "jonswap", "--hs", hs, "--tp", tp,
+                          "--policy", policy, "--realisations", real, "--tune-duration", tune,
+                          "--max-evals", evals, "--out", out], monkeypatch, capsys)
+
+
+@FEW
+@given(panels=typed(8, 400), freqs=st.one_of(
+    st.tuples(typed(0.1, 1.0), typed(1.0, 10.0), typed(2, 40).map(lambda t: t.split(".")[0]))
+    .map(",".join), LIST_TEXT), hull=st.sampled_from(["box", "default", "x", ""]))
+def test_hydro_numbers(panels, freqs, hull, heavy_stubs, monkeypatch, capsys):
+    _run_cli(lambda out: ["hydro", "--hull", hull, "--panels", panels, "--frequencies", freqs,
+                          "--out", out], monkeypatch, capsys)
+
+
+@FEW
+@given(hydro=st.sampled_from(["bem", "paper", "x", ""]),
+       plate=st.sampled_from(["pressure", "hull", "x"]),
+       hull=st.sampled_from(["default", "box", "x", "missing.nc"]),
+       model=st.sampled_from(["consistent", "paper"]))
+def test_hydrodynamics_options(hydro, plate, hull, model, heavy_stubs, monkeypatch, capsys):
+    _run_cli(lambda out: ["simulate", "--case", "2", "--model", model, "--hydrodynamics", hydro,
+                          "--plate-force", plate, "--hull", hull, "--out", out],
+             monkeypatch, capsys)
