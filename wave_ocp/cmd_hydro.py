@@ -33,6 +33,19 @@ def _frequencies(text: str) -> tuple[float, float, int]:
     return lo, hi, int(n)
 
 
+def _out_file(text: str):
+    """``--out`` as a Path: a file (not a directory) whose folder can be created and written."""
+    from pathlib import Path
+
+    from wave_actuator_ocp.models.errors import InputError
+    from wave_actuator_ocp.result_dir import prepare_out
+    p = Path(text)
+    if str(text).strip() == "" or p.is_dir():
+        raise InputError("out", "a file name for the NetCDF database (not a directory)", text)
+    prepare_out(p.parent if str(p.parent) else ".")
+    return p
+
+
 def run(args: argparse.Namespace) -> int:
     """Solve and write; prints the headline figures."""
     from wave_actuator_ocp.models.bem_solver import (compute_database, resonance_estimate,
@@ -40,12 +53,13 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.models.errors import InputError
     from wave_actuator_ocp.models.hull_shapes import hull_shape
     shape = hull_shape(args.hull)
+    out = _out_file(args.out)  # before the solve: a bad --out fails at once
     panels = parse_float("panels", args.panels)
     if panels != int(panels):
         raise InputError("panels", "an integer in [8, 20000]", args.panels)
     ds = compute_database(shape, panels=int(panels), frequencies=_frequencies(args.frequencies),
                           convergence=not args.no_convergence)
-    write_database(ds, args.out)
+    write_database(ds, out)
     sel = {"influenced_dof": "Heave", "radiating_dof": "Heave"}
     a = ds["added_mass"].sel(sel).interp(omega=1.885)
     b = ds["radiation_damping"].sel(sel).interp(omega=1.885)
