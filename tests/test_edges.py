@@ -28,13 +28,31 @@ def test_reach_agrees_with_the_lowest_root_from_rest(case2, trough_rule):
     from wave_actuator_ocp.simulation.consistent import cruise_speed
     boat, sea = case2.boat, case2.sea
     u = cruise_speed(boat, sea, trough_rule, samples=0).speed
-    r = assess_reach(boat, sea, trough_rule, u, 0.0)
+    r = assess_reach(boat, sea, trough_rule, u, 0.0, points=12)
     assert r.stable and r.reachable and r.status == "cruise"
     assert r.reached_speed_m_s == pytest.approx(u, rel=1e-4)
     # from above it decelerates onto the same root
-    assert assess_reach(boat, sea, trough_rule, u, 3.0 * u).reachable
-    fake = assess_reach(boat, sea, trough_rule, 2.0 * u, 0.0)
+    assert assess_reach(boat, sea, trough_rule, u, 3.0 * u, points=12).reachable
+    fake = assess_reach(boat, sea, trough_rule, 2.0 * u, 0.0, points=12)
     assert not fake.reachable and fake.reached_speed_m_s == pytest.approx(u, rel=1e-4)
+
+
+def test_a_cruise_speed_is_found_below_an_unreachable_optimum():
+    """H 0.55 m, f 0.5 Hz: the periodic optimum (heave-resonance band) is unreachable; one
+    bisection step on the speed bound finds a cruise speed that a surge from rest reaches."""
+    import wave_actuator_ocp as wao
+    from wave_actuator_ocp.ocp.reach import search_reachable
+    sea = wao.SeaState(0.55, 0.5)
+    first = wao.optimize(sea, intervals=40)
+    assert first.outcome == "unreachable" and first.cruise_speed_m_s > 2.5
+    assert "unreachable: reached" in repr(first) and len(repr(first)) < 400
+    from wave_actuator_ocp.ocp.optimize import optimize
+    best = search_reachable(optimize, wao.Boat(), sea, first.config, first, 0.0, steps=1)
+    assert best is not None and best.outcome == "capped"
+    reach = best.metrics["reach"]
+    assert reach["reachable"] and reach["start_speed_m_s"] == 0.0
+    assert reach["reached_speed_m_s"] == pytest.approx(best.cruise_speed_m_s, rel=1e-3)
+    assert best.cruise_speed_m_s > 5 * first.metrics["reach"]["reached_speed_m_s"]
 
 
 @pytest.fixture(scope="module")
