@@ -289,3 +289,24 @@ def test_cli_optimize_tune_and_non_causal_then_verify(tmp_path):
     assert main(["verify", str(nc)]) == 0
     rep = json.loads((nc / "verification.json").read_text())
     assert rep["passed"] and rep["checks"]["thrust_vs_resistance"]["rel_error"] < 0.01
+
+
+@pytest.mark.parametrize("hydro, plate", [("paper", "hull"), ("paper", "pressure"),
+                                          ("bem", "pressure"), ("bem", "hull")])
+def test_superposed_plate_force_is_the_hulls_plate_transfer(hydro, plate):
+    """The irregular forcing's plate force per component (vectorised) is models.hull's
+    plate_transfer component by component, for every hydrodynamics choice."""
+    from dataclasses import replace
+    from wave_actuator_ocp.models.hull import hull_for, plate_transfer
+    from wave_actuator_ocp.simulation.irregular import _Forcing
+    boat = Boat()
+    boat = replace(boat, hull=hull_for(hydro, plate, "default", boat.hull, boat.water))
+    sea = IrregularWave([0.2, 0.3, 0.1, 0.05], [0.18, 0.26, 0.41, 0.6], [0.0, 1.0, 2.0, 3.0],
+                        [180.0, 170.0, 150.0, 180.0])
+    f = _Forcing(boat, sea.components)
+    u = 1.3
+    we = f.w - f.kc * u
+    got = f._plate(we)
+    ref = [plate_transfer(boat.hull, None, float(e), float(o), float(c), boat.tank.length,
+                          boat.tank.beam, boat.water) for e, o, c in zip(we, f.w, f.cos)]
+    assert np.allclose(got, ref, rtol=1e-12, atol=1e-9 * np.max(np.abs(ref)))
