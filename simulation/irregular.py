@@ -49,7 +49,8 @@ from wave_actuator_ocp.models import metrics
 from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel,
                                                consistent_model, tank_vector)
 from wave_actuator_ocp.models.errors import InputError, require_positive
-from wave_actuator_ocp.models.hull import heave_transfer, plate_force, plate_transfer
+from wave_actuator_ocp.models.hull import (heave_transfer, hydrodynamics_record, plate_force,
+                                           plate_transfer)
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, WaveComponents
 
@@ -449,6 +450,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
         "model": "consistent", "sea": "irregular", "policy": (
             {"policy": "schedule"} if is_schedule else policy.as_dict()),
         "sea_state": sea_fig,
+        "hydrodynamics": hydrodynamics_record(boat.hull),
         "initial_speed_m_s": speed, "hold_speed": hold_speed, "duration_s": n_rec * dt,
         "ramp_s": ramp_s, "pilot_s": pilot_s,
         "pilot_inertia_divisor": PILOT_GAIN, "pilot_plate_gain": PILOT_PLATE_GAIN,

@@ -277,6 +277,7 @@ def test_cli_optimize_tune_and_non_causal_then_verify(tmp_path):
     assert pol["policy"] == "check-valve" and set(pol["parameters"]) == {
         "p_out_crack_Pa", "p_in_crack_Pa"}
     assert pol["cruise_speed_m_s"] >= pol["default_parameters_speed_m_s"]
+    assert main(["verify", str(tuned)]) == 0  # the law re-simulated from its files
     sim = tmp_path / "sim"
     assert main(["simulate", *sea_args, "--policy-file", str(tuned / "policy.json"),
                  "--out", str(sim)]) == 0

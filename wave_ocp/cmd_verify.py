@@ -26,6 +26,9 @@ def run(args: argparse.Namespace) -> int:
     tol = require_range("tolerance", args.tolerance, 0.0, 1.0, True)
     if is_time_series(args.dir):
         return verify_horizon_cli(args.dir, tol)
+    from .horizon_cli import is_policy_dir
+    if is_policy_dir(args.dir):
+        return verify_horizon_cli(args.dir, tol, policy=True)
     rep = verify(args.dir, tol, surge=not args.no_surge)
     for name, c in rep["checks"].items():
         err = c.get("rel_error")
@@ -43,15 +46,16 @@ def run(args: argparse.Namespace) -> int:
     return 0 if rep["passed"] else 1
 
 
-def verify_horizon_cli(d: str, tol: float) -> int:
-    """``verify`` of a non-causal time-series schedule (see :mod:`wave_ocp.horizon_cli`)."""
+def verify_horizon_cli(d: str, tol: float, policy: bool = False) -> int:
+    """``verify`` of a non-causal time-series schedule, or (``policy``) of a causal law's
+    record (see :mod:`wave_ocp.horizon_cli`)."""
     import json
     from pathlib import Path
 
     from wave_actuator_ocp.ocp.verify import counted
     from wave_actuator_ocp.result_dir import add_to_run
-    from .horizon_cli import verify_horizon
-    rep = verify_horizon(Path(d), tol)
+    from .horizon_cli import verify_horizon, verify_policy
+    rep = verify_policy(Path(d), tol) if policy else verify_horizon(Path(d), tol)
     files = add_to_run(Path(d), {"verification.json": json.dumps(rep, indent=2).encode()})
     for name, c in rep["checks"].items():
         note = f"; {c['note']}" if c.get("note") else ""

@@ -75,6 +75,47 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
     return 0
 
 
+def boat_of_record(rec) -> "Boat":
+    """The default boat with the hull a result file records (``hydrodynamics`` block)."""
+    from wave_actuator_ocp.models import Boat
+    boat = Boat()
+    if isinstance(rec, dict):
+        from wave_actuator_ocp.models.hull import hull_for
+        hull = "default" if rec.get("hull") in (None, "paper") else str(rec["hull"])
+        boat = replace(boat, hull=hull_for(str(rec["hydrodynamics"]), str(rec["plate_force"]),
+                                           hull, boat.hull, boat.water))
+    return boat
+
+
+def is_policy_dir(out_dir) -> bool:
+    """True for a directory holding a causal law's policy.json with its sea.csv."""
+    d = Path(out_dir)
+    return (d / "policy.json").is_file() and (d / "sea.csv").is_file() and \
+        (d / "summary.json").is_file()
+
+
+def verify_policy(out: Path, tolerance: float = 0.01) -> dict:
+    """Re-simulate a causal law (policy.json) in its realisation rebuilt from sea.csv, with the
+    record's settings (summary.json): the mean speed must be the recorded one."""
+    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    from wave_actuator_ocp.simulation.irregular_io import read_sea_csv
+    from wave_actuator_ocp.simulation.laws import read_policy
+    summ = json.loads((out / "summary.json").read_text())
+    pol = read_policy(out / "policy.json")
+    sea = read_sea_csv(out / "sea.csv")
+    boat = boat_of_record(summ.get("hydrodynamics"))
+    res = simulate_irregular(boat, sea, pol, speed=float(summ["initial_speed_m_s"]),
+                             duration=float(summ["duration_s"]),
+                             hold_speed=bool(summ["hold_speed"]), ramp_s=float(summ["ramp_s"]),
+                             pilot_s=float(summ["pilot_s"]), dt=float(summ["dt_s"]))
+    u, ref = res.summary["mean_speed_m_s"], float(summ["mean_speed_m_s"])
+    err = abs(u - ref) / max(abs(ref), 1e-9)
+    checks = {"mean_speed": {"simulated_m_s": u, "recorded_m_s": ref, "rel_error": err,
+                             "stderr_m_s": res.summary["mean_speed_stderr_m_s"],
+                             "ok": bool(err <= tolerance)}}
+    return {"passed": checks["mean_speed"]["ok"], "tolerance": tolerance, "checks": checks}
+
+
 def is_time_series(out_dir) -> bool:
     """True for a directory holding a non-causal time-series schedule (schedule.json kind)."""
     p = Path(out_dir) / "schedule.json"
@@ -96,12 +137,7 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     sea = read_sea_csv(out / "sea.csv")
     sched = read_time_schedule(out / "schedule.csv")
     boat = Boat()
-    rec = data.get("hydrodynamics")
-    if isinstance(rec, dict):  # the hull the optimum was computed for
-        from wave_actuator_ocp.models.hull import hull_for
-        hull = "default" if rec.get("hull") in (None, "paper") else str(rec["hull"])
-        boat = replace(boat, hull=hull_for(str(rec["hydrodynamics"]), str(rec["plate_force"]),
-                                           hull, boat.hull, boat.water))
+    boat = boat_of_record(data.get("hydrodynamics"))
     u = float(data["cruise_speed_m_s"])
     horizon = float(data["horizon_s"])
     dt = horizon / int(data["intervals"]) / 4
