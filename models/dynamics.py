@@ -5,6 +5,8 @@ per sea state or design:
 
 * ``sea``    = [A0 (m), omega (rad/s), k (rad/m), cos(phi) (-)]        -> :func:`sea_vector`
 * ``design`` = [b_t (N s/m), c_t (N/m), A2 (m^2), A_in (m^2), C_dis (-)] -> :func:`design_vector`
+* ``hyd``    = [L_out (m), L_in (m), m_p (kg), tank-water inertia (0/1), z_n (m)]
+  -> :func:`hydraulic_vector` (consistent variant)
 
 Hull, water, plate area, stroke and resistance are fixed per :class:`Boat` and baked in; the
 Functions are cached per boat (:func:`consistent_model`, :func:`paper_model`).
@@ -25,12 +27,17 @@ from .waves import encounter_frequency, wave_kinematics
 
 SEA_NAMES = ("A0", "omega", "k", "cos_phi")
 DESIGN_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
+#: The ``hyd`` input: water-column lengths, plate mass, tank-water inertia switch, spring
+#: neutral position -> :func:`hydraulic_vector`.
+HYDRAULIC_NAMES = ("L_out", "L_in", "m_p", "water_inertia", "z_n")
 
 #: Outputs of the consistent variant, in order (units in :data:`OUTPUT_UNITS`).
 CONSISTENT_OUTPUTS = (
     "zeta", "zeta_dot", "zeta_ddot", "z_ddot", "Fw", "F_net", "p", "w", "Q_out", "Q_in",
     "V_j", "zt_dot", "thrust", "resistance", "omega_e", "plate_power", "hydraulic_power",
     "jet_power", "damper_loss", "outlet_loss", "inlet_loss", "spring_power", "thrust_power",
+    "V_out", "V_in", "F_inertial", "inertia_power", "kinetic_energy", "spring_energy",
+    "plate_kinetic_power", "column_kinetic_power", "impact_loss",
 )
 #: Outputs of the paper variant, in order.
 PAPER_OUTPUTS = (
@@ -41,7 +48,9 @@ OUTPUT_UNITS = {
     "zeta": "m", "zeta_dot": "m/s", "zeta_ddot": "m/s^2", "z_ddot": "m/s^2", "Fw": "N",
     "F_net": "N", "p": "Pa", "w": "m/s", "Q_out": "m^3/s", "Q_in": "m^3/s", "V_j": "m/s",
     "zt_dot": "m/s", "thrust": "N", "resistance": "N", "omega_e": "rad/s", "F_r": "N",
-    "V_r": "m/s", "V_drag": "m/s", "Fw_zeta": "N m", "Fr_zt": "N m",
+    "V_r": "m/s", "V_drag": "m/s", "Fw_zeta": "N m", "Fr_zt": "N m", "V_out": "m/s",
+    "V_in": "m/s", "F_inertial": "N", "kinetic_energy": "J", "spring_energy": "J",
+    "inertia_power": "W", "plate_kinetic_power": "W", "column_kinetic_power": "W", "impact_loss": "W",
     **{k: "W" for k in ("plate_power", "hydraulic_power", "jet_power", "damper_loss",
                         "outlet_loss", "inlet_loss", "spring_power", "thrust_power")},
 }
@@ -56,6 +65,18 @@ def design_vector(tank: Tank) -> np.ndarray:
     """The ``design`` input of the model Functions."""
     return np.array([tank.damping, tank.stiffness, tank.nozzle_area, tank.inlet_area_m2,
                      tank.discharge_coefficient])
+
+
+#: Regularisation of the jet speed V / u at u = 0 in the simulator's water-column form, -.
+JET_FLOOR = 1e-12
+
+
+def hydraulic_vector(tank: Tank) -> np.ndarray:
+    """The ``hyd`` input of the consistent Functions: [L_out (m), L_in (m), m_p (kg),
+    tank-water inertia (0/1), z_n (m)]."""
+    h = tank.hydraulics()
+    return np.array([h["nozzle_length_m"], h["inlet_length_m"], h["plate_mass_kg"],
+                     1.0 if h["tank_water_inertia"] else 0.0, h["spring_neutral_m"]])
 
 
 def _design(d) -> tank_eqs.TankDesign:
@@ -82,6 +103,8 @@ class ConsistentModel:
     boat: Boat
     rhs: ca.Function
     smooth: ca.Function
+    inertial_rhs: ca.Function
+    inertial_smooth: ca.Function
 
     def output_index(self, name: str) -> int:
         """Row of output ``name`` in y."""
@@ -114,15 +137,17 @@ def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, amplitude):
     return zeta, zeta_d, zeta_dd, z_dd
 
 
-def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, pos, absw, blocked):
-    """Shared algebra of the exact and smooth consistent forms."""
-    rho, a1 = boat.water.density, boat.tank.plate_area
+def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, hyd, pos, absw,
+                      blocked):
+    """Shared algebra of the exact and smooth quasi-steady consistent forms."""
+    rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
     dsg = _design(design)
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
     z, z_dot, zt = x3[0], x3[1], x3[2]
     zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
     fw = boat.hull.mass * z_dd  # = a(zeta''-z'') + b(zeta'-z') + c(zeta-z), Eq. 12
-    f_net = fw - dsg.stiffness * zt
+    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, hyd[3])
+    f_net = fw - f_i - dsg.stiffness * (zt - hyd[4])
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
     free = 1.0 - blocked
     q_out, q_in = free * q_out, free * q_in
@@ -137,11 +162,81 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, pos, absw
         "zt_dot": zt_dot, "thrust": thrust, "resistance": drag, "omega_e": omega_e,
         "plate_power": fw * zt_dot, "hydraulic_power": p * (q_out - q_in), "jet_power": jet,
         "damper_loss": dsg.damping * zt_dot**2, "outlet_loss": p * q_out - jet,
-        "inlet_loss": -p * q_in, "spring_power": dsg.stiffness * zt * zt_dot,
+        "inlet_loss": -p * q_in, "spring_power": dsg.stiffness * (zt - hyd[4]) * zt_dot,
         "thrust_power": thrust * speed,
+        "V_out": q_out / dsg.nozzle_area, "V_in": q_in / dsg.inlet_area,
+        "F_inertial": f_i, "inertia_power": -f_i * zt_dot, "kinetic_energy": 0.0 * zt,
+        "spring_energy": 0.5 * dsg.stiffness * (zt - hyd[4])**2,
     }
     xdot = ca.vertcat(z_dot, z_dd, zt_dot)
     return xdot, y, f_net, dsg
+
+
+def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, design, hyd,
+                    blocked, jet_floor):
+    """Shared algebra of the water-column forms: x5 = [z, z', z_t, V_out, V_in], tank pressure
+    ``p`` and column accelerations given (solved in :func:`_inertial_solve` for the simulator,
+    algebraic variables in the OCP). ``jet_floor`` regularises V / u at u -> 0."""
+    rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
+    dsg = _design(design)
+    l_out, l_in, m_p, water_on, z_n = hyd[0], hyd[1], hyd[2], hyd[3], hyd[4]
+    omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+    z, z_dot, zt, v_out, v_in = x5[0], x5[1], x5[2], x5[3], x5[4]
+    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+    fw = boat.hull.mass * z_dd
+    f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on)
+    free = 1.0 - blocked
+    q_out = free * dsg.nozzle_area * v_out
+    q_in = free * dsg.inlet_area * v_in
+    zt_dot = (q_out - q_in) / a1
+    zt_ddot = free * (dsg.nozzle_area * a_out - dsg.inlet_area * a_in) / a1
+    cd = dsg.discharge_coefficient
+    uo, ui = u[0], u[1]
+    v_j = v_out * uo / (uo * uo + jet_floor**2)  # jet speed V_out / u_out
+    v_ji = v_in * ui / (ui * ui + jet_floor**2)  # inflow speed through the inlet opening
+    jet = 0.5 * rho * q_out * v_j**2
+    k = rho / (2.0 * cd * cd)
+    spring_dev = zt - z_n
+    drive = fw - f_i - dsg.stiffness * spring_dev - dsg.damping * zt_dot
+    thrust = rho * q_out * v_j - rho * q_in * speed
+    drag = res_eqs.resistance(boat, speed)
+    ke_cols = 0.5 * rho * (l_out * dsg.nozzle_area * v_out**2 + l_in * dsg.inlet_area * v_in**2)
+    y = {
+        "zeta": zeta, "zeta_dot": zeta_d, "zeta_ddot": zeta_dd, "z_ddot": z_dd, "Fw": fw,
+        "F_net": drive, "p": free * p, "w": (v_j - v_ji) / cd, "Q_out": q_out, "Q_in": q_in,
+        "V_j": v_j, "zt_dot": zt_dot, "thrust": thrust, "resistance": drag,
+        "omega_e": omega_e, "plate_power": fw * zt_dot,
+        "hydraulic_power": free * p * (q_out - q_in), "jet_power": jet,
+        "damper_loss": dsg.damping * zt_dot**2, "outlet_loss": k * q_out * v_j**2 - jet,
+        "inlet_loss": k * q_in * v_ji**2,
+        "spring_power": dsg.stiffness * spring_dev * zt_dot, "thrust_power": thrust * speed,
+        "V_out": v_out, "V_in": v_in, "F_inertial": f_i, "inertia_power": -f_i * zt_dot,
+        "kinetic_energy": 0.5 * m_p * zt_dot**2 + ke_cols,
+        "spring_energy": 0.5 * dsg.stiffness * spring_dev**2,
+        "plate_kinetic_power": m_p * zt_ddot * zt_dot,
+        "column_kinetic_power": free * rho * (l_out * q_out * a_out + l_in * q_in * a_in),
+        "impact_loss": 0.0 * zt,  # booked by the simulator at stop impacts (events)
+    }
+    xdot = ca.vertcat(z_dot, z_dd, zt_dot, free * a_out, free * a_in)
+    return xdot, y, drive, dsg
+
+
+def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, design, hyd):
+    """(p, V_out', V_in') of the exact water-column dynamics; a valve with u = 0 is shut."""
+    rho, a1 = boat.water.density, boat.tank.plate_area
+    dsg = _design(design)
+    cd = dsg.discharge_coefficient
+    _, y, drive, _ = _inertial_terms(boat, x5, 0.0, 0.0, 0.0, theta, speed, u, sea, design,
+                                     hyd, 0.0, JET_FLOOR)
+    open_out = ca.if_else(u[0] > 0, 1.0, 0.0)
+    open_in = ca.if_else(u[1] > 0, 1.0, 0.0)
+    loss_out = open_out * tank_eqs.orifice_head_loss(rho, cd, x5[3], u[0])
+    loss_in = open_in * tank_eqs.orifice_head_loss(rho, cd, x5[4], u[1])
+    p = tank_eqs.inertial_pressure(dsg, a1, rho, drive, hyd[2], hyd[0], hyd[1], loss_out,
+                                   loss_in, open_out, open_in)
+    a_out, a_in = tank_eqs.column_accelerations(rho, p, hyd[0], hyd[1], loss_out, loss_in,
+                                                open_out, open_in)
+    return p, a_out, a_in
 
 
 @lru_cache(maxsize=16)
@@ -153,22 +248,24 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     u = ca.SX.sym("u", 2)
     sea = ca.SX.sym("sea", 4)
     design = ca.SX.sym("design", 5)
+    hyd = ca.SX.sym("hyd", len(HYDRAULIC_NAMES))
     blocked = ca.SX.sym("blocked")
     surge = ca.SX.sym("surge")
     speed, theta = x[4], x[3]
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
-    f_net = boat.hull.mass * _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea[0])[3] \
-        - design[1] * x[2]
+    z_dd = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea[0])[3]
+    f_i = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, x[2], z_dd, hyd[3])
+    f_net = boat.hull.mass * z_dd - f_i - design[1] * (x[2] - hyd[4])
     w = tank_eqs.consistent_orifice_velocity(_design(design), plate_area, water.density,
                                              f_net, u[0], u[1])
-    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, design,
+    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, design, hyd,
                                        None, ca.fabs, blocked)
     surge_mass = hull.mass * (1.0 + resistance.surge_added_mass_fraction)
     u_dot = surge * (y["thrust"] - y["resistance"]) / surge_mass
     xdot = ca.vertcat(xdot3, omega_e, u_dot)
-    yv = ca.vertcat(*[y[n] for n in CONSISTENT_OUTPUTS])
-    rhs = ca.Function("consistent_rhs", [x, u, sea, design, blocked, surge], [xdot, yv],
-                      ["x", "u", "sea", "design", "blocked", "surge"], ["xdot", "y"])
+    yv = ca.vertcat(*[y.get(n, 0.0 * x[0]) for n in CONSISTENT_OUTPUTS])
+    rhs = ca.Function("consistent_rhs", [x, u, sea, design, hyd, blocked, surge], [xdot, yv],
+                      ["x", "u", "sea", "design", "hyd", "blocked", "surge"], ["xdot", "y"])
 
     x3 = ca.SX.sym("x", 3)
     ws = ca.SX.sym("w")
@@ -177,16 +274,44 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     eps = ca.SX.sym("eps")
     pos = lambda v: tank_eqs.smooth_pos(v, eps)  # noqa: E731
     absw = lambda v: ca.sqrt(v * v + eps * eps)  # noqa: E731
-    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, design, pos,
+    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, design, hyd, pos,
                                                  absw, 0.0)
     resid = tank_eqs.consistent_residual(dsg, plate_area, water.density, f_net_s, ws, u[0],
                                          u[1], pos, absw)
-    ysv = ca.vertcat(*[ys[n] for n in CONSISTENT_OUTPUTS])
-    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, design, eps],
+    ysv = ca.vertcat(*[ys.get(n, 0.0 * x3[0]) for n in CONSISTENT_OUTPUTS])
+    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, design, hyd, eps],
                          [xdot_s, resid, ysv],
-                         ["x", "w", "theta", "U", "u", "sea", "design", "eps"],
+                         ["x", "w", "theta", "U", "u", "sea", "design", "hyd", "eps"],
                          ["xdot", "residual", "y"])
-    return ConsistentModel(boat, rhs, smooth)
+
+    # water-column states: x = [z, z', z_t, theta, U, V_out, V_in]
+    xi = ca.SX.sym("x", 7)
+    x5 = ca.vertcat(xi[0], xi[1], xi[2], xi[5], xi[6])
+    p_i, a_o, a_n = _inertial_solve(boat, x5, xi[3], xi[4], u, sea, design, hyd)
+    xdot5, yi, _, _ = _inertial_terms(boat, x5, p_i, a_o, a_n, xi[3], xi[4], u, sea, design,
+                                      hyd, blocked, JET_FLOOR)
+    u_dot_i = surge * (yi["thrust"] - yi["resistance"]) / surge_mass
+    omega_e_i = encounter_frequency(sea[1], sea[2], xi[4], sea[3])
+    xdot_i = ca.vertcat(xdot5[0], xdot5[1], xdot5[2], omega_e_i, u_dot_i, xdot5[3], xdot5[4])
+    yiv = ca.vertcat(*[yi[n] for n in CONSISTENT_OUTPUTS])
+    inertial_rhs = ca.Function(
+        "inertial_rhs", [xi, u, sea, design, hyd, blocked, surge], [xdot_i, yiv],
+        ["x", "u", "sea", "design", "hyd", "blocked", "surge"], ["xdot", "y"])
+
+    xs5 = ca.SX.sym("x", 5)
+    zs = ca.SX.sym("z", 3)  # p (Pa), V_out' and V_in' (m/s^2)
+    xdot_c, yc, drive_c, dsg_c = _inertial_terms(boat, xs5, zs[0], zs[1], zs[2], th, us, u, sea,
+                                                 design, hyd, 0.0, eps)
+    r_o, r_i, r_p = tank_eqs.column_residuals(dsg_c, plate_area, water.density, drive_c, hyd[2],
+                                             hyd[0], hyd[1], xs5[3], xs5[4], zs[1], zs[2],
+                                             zs[0], u[0], u[1])
+    ycv = ca.vertcat(*[yc[n] for n in CONSISTENT_OUTPUTS])
+    inertial_smooth = ca.Function(
+        "inertial_smooth", [xs5, zs, th, us, u, sea, design, hyd, eps],
+        [xdot_c, ca.vertcat(r_o, r_i, r_p), ycv],
+        ["x", "z", "theta", "U", "u", "sea", "design", "hyd", "eps"],
+        ["xdot", "residual", "y"])
+    return ConsistentModel(boat, rhs, smooth, inertial_rhs, inertial_smooth)
 
 
 def consistent_model(boat: Boat) -> ConsistentModel:

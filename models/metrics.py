@@ -32,26 +32,32 @@ def period_mean(t: np.ndarray, values: np.ndarray) -> float:
     return float(np.trapezoid(v, t) / (t[-1] - t[0]))
 
 
-#: Terms of the consistent audit: plate power = spring + damper + hydraulic;
-#: hydraulic = jet + outlet orifice loss + inlet loss.
-AUDIT_TERMS = ("plate_power", "spring_power", "damper_loss", "hydraulic_power", "jet_power",
-               "outlet_loss", "inlet_loss", "thrust_power")
+#: Terms of the consistent audit: plate power + inertia power (the hull-frame inertial force
+#: on plate and tank water) = spring + damper + hydraulic (+ plate kinetic energy change);
+#: hydraulic = jet + outlet orifice loss + inlet loss (+ column kinetic energy change).
+AUDIT_TERMS = ("plate_power", "inertia_power", "spring_power", "damper_loss",
+               "hydraulic_power", "jet_power", "outlet_loss", "inlet_loss", "impact_loss",
+               "thrust_power")
 
 
-def consistent_energy_audit(means: dict[str, float], spring_energy_change_W: float = 0.0
+def consistent_energy_audit(means: dict[str, float], stored_energy_change_W: float = 0.0
                             ) -> dict[str, float]:
     """Energy balance of the consistent variant from period-mean powers (W).
 
-    ``spring_energy_change_W`` is the change of spring energy over the window divided by its
-    length (zero over an exact period). Returns the terms and ``balance_error_rel``: the relative
-    residual of plate power = damper + jet + orifice losses + spring storage.
+    ``stored_energy_change_W`` is the change of spring and kinetic energy (plate and water
+    columns) over the window divided by its length (zero over an exact period). Returns the
+    terms and ``balance_error_rel``: the relative residual of plate power + inertia power =
+    damper + jet + orifice losses + impact losses + storage, relative to the larger side's
+    scale.
     """
-    out = {k: float(means[k]) for k in AUDIT_TERMS}
+    out = {k: float(means.get(k, 0.0)) for k in AUDIT_TERMS}
     sinks = (out["damper_loss"] + out["jet_power"] + out["outlet_loss"] + out["inlet_loss"]
-             + spring_energy_change_W)
-    scale = max(abs(out["plate_power"]), 1e-300)
+             + out["impact_loss"] + stored_energy_change_W)
+    source = out["plate_power"] + out["inertia_power"]
+    scale = max(abs(out["plate_power"]), abs(out["inertia_power"]), abs(source), 1e-300)
+    out["stored_energy_change_W"] = float(stored_energy_change_W)
     out["dissipated_and_jet_W"] = sinks
-    out["balance_error_rel"] = abs(out["plate_power"] - sinks) / scale
+    out["balance_error_rel"] = abs(source - sinks) / scale
     return out
 
 

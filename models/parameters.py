@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, replace
 
-from .errors import InputError, require_positive, require_range
+from .errors import InputError, require_finite, require_positive, require_range
 
 KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
 
@@ -53,6 +53,21 @@ class Hull:
         return 1.7 * self.length * self.draft + self.displaced_volume(water) / self.draft
 
 
+#: Length of the thrust nozzle pipe of the default design, m (a short pipe through the hull).
+NOZZLE_PIPE_LENGTH = 0.5
+#: End correction of a pipe end opening into a large volume (flanged), in radii: the tank end
+#: of the nozzle. The jet end has none (a free jet carries no radiation mass).
+FLANGED_END_CORRECTION = 0.85
+#: Default plate mass, kg: a 5 m x 2 m stiffened aluminium plate (10 mm skin, ~270 kg, plus
+#: stiffeners).
+DEFAULT_PLATE_MASS = 300.0
+
+#: The tank of the quasi-steady model (water columns, plate mass and tank-water inertia off,
+#: spring neutral at z_t = 0): the configuration before the hydraulic states were added.
+QUASI_STEADY = {"nozzle_length_m": 0.0, "inlet_length_m": 0.0, "plate_mass_kg": 0.0,
+                "tank_water_inertia": False, "spring_neutral_m": 0.0}
+
+
 @dataclass(frozen=True)
 class Tank:
     """The wave actuator: plate, stroke, springs, damper, nozzle and inlet (Table 1, section 4)."""
@@ -65,16 +80,45 @@ class Tank:
     stiffness: float = 20.0  #: c_t, N/m
     discharge_coefficient: float = 0.97  #: C_dis (section 2.4 gives 0.95-0.99)
     inlet_area: float | None = None  #: A_in, m^2; None means equal to the nozzle area
+    #: L_out, m: effective length of the water column in the thrust nozzle, end correction
+    #: included; None = the geometric default (:data:`NOZZLE_PIPE_LENGTH` + 0.85 r), 0 = the
+    #: quasi-steady orifice law (no nozzle inertia).
+    nozzle_length_m: float | None = None
+    #: L_in, m: effective water-column length of the inlet; None = the geometric default
+    #: (a bare orifice in the hull bottom, Rayleigh's pi r_in / 2), 0 = quasi-steady.
+    inlet_length_m: float | None = None
+    plate_mass_kg: float = DEFAULT_PLATE_MASS  #: m_p, kg (needs the water-column states)
+    tank_water_inertia: bool = True  #: the water above the plate rides with the hull, rho h z''
+    #: z_n, m: the spring's neutral plate position; None = mid-stroke H_t / 2.
+    spring_neutral_m: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("length", "beam", "stroke", "nozzle_radius"):
             require_positive(f"tank.{name}", getattr(self, name))
         for name in ("damping", "stiffness"):
-            if not getattr(self, name) >= 0.0:
+            if not require_finite(f"tank.{name}", getattr(self, name)) >= 0.0:
                 raise InputError(f"tank.{name}", ">= 0", getattr(self, name))
         require_range("tank.discharge_coefficient", self.discharge_coefficient, 1e-3, 1.0)
         if self.inlet_area is not None:
             require_positive("tank.inlet_area", self.inlet_area)
+        for name in ("nozzle_length_m", "inlet_length_m"):
+            if getattr(self, name) is not None:
+                require_range(name, getattr(self, name), 0.0, 100.0)
+        require_range("plate_mass_kg", self.plate_mass_kg, 0.0, 1e6)
+        if not isinstance(self.tank_water_inertia, bool):
+            raise InputError("tank_water_inertia", "true or false (on/off)",
+                             self.tank_water_inertia)
+        if self.spring_neutral_m is not None:
+            require_range("spring_neutral_m", self.spring_neutral_m, 0.0, self.stroke)
+        lo, li = self.nozzle_column_length, self.inlet_column_length
+        if (lo > 0.0) != (li > 0.0):
+            raise InputError("inlet_length_m", "0 together with nozzle_length_m (quasi-steady "
+                             "flows) or > 0 together with it (water-column states); here "
+                             f"nozzle_length_m = {lo:g}", li)
+        if lo == 0.0 and self.plate_mass_kg > 0.0:
+            raise InputError("plate_mass_kg", "0 when nozzle_length_m = inlet_length_m = 0 "
+                             "(the plate mass needs the water-column states)",
+                             self.plate_mass_kg)
 
     @property
     def plate_area(self) -> float:
@@ -90,6 +134,39 @@ class Tank:
     def inlet_area_m2(self) -> float:
         """A_in, m^2 (the nozzle area unless set)."""
         return self.nozzle_area if self.inlet_area is None else self.inlet_area
+
+    @property
+    def nozzle_column_length(self) -> float:
+        """L_out, m: the set nozzle length or its geometric default (pipe + 0.85 r)."""
+        if self.nozzle_length_m is not None:
+            return float(self.nozzle_length_m)
+        return NOZZLE_PIPE_LENGTH + FLANGED_END_CORRECTION * self.nozzle_radius
+
+    @property
+    def inlet_column_length(self) -> float:
+        """L_in, m: the set inlet length or its default, a hole in a thin plate (pi r_in / 2)."""
+        if self.inlet_length_m is not None:
+            return float(self.inlet_length_m)
+        return 0.5 * math.pi * math.sqrt(self.inlet_area_m2 / math.pi)
+
+    @property
+    def inertial(self) -> bool:
+        """True when the flows are states with inertance (L_out, L_in > 0)."""
+        return self.nozzle_column_length > 0.0
+
+    @property
+    def spring_neutral(self) -> float:
+        """z_n, m: neutral plate position of the spring (mid-stroke unless set)."""
+        return 0.5 * self.stroke if self.spring_neutral_m is None else \
+            float(self.spring_neutral_m)
+
+    def hydraulics(self) -> dict:
+        """The resolved water-column, plate-mass and spring-neutral parameters (JSON form)."""
+        return {"nozzle_length_m": self.nozzle_column_length,
+                "inlet_length_m": self.inlet_column_length,
+                "plate_mass_kg": float(self.plate_mass_kg),
+                "tank_water_inertia": bool(self.tank_water_inertia),
+                "spring_neutral_m": self.spring_neutral}
 
 
 @dataclass(frozen=True)
@@ -114,6 +191,10 @@ class Boat:
     def with_tank(self, **changes: float | None) -> "Boat":
         """A copy with some tank fields replaced (e.g. ``stiffness=40.0``)."""
         return replace(self, tank=replace(self.tank, **changes))
+
+    def quasi_steady(self) -> "Boat":
+        """A copy with the quasi-steady tank (:data:`QUASI_STEADY`)."""
+        return self.with_tank(**QUASI_STEADY)
 
     def as_dict(self) -> dict:
         """Nested plain dict of every parameter (for JSON output)."""

@@ -84,3 +84,63 @@ def paper_jet_force(design: TankDesign, plate_area: float, density: float, plate
     """F_r = rho A2 V_r^2 / 2 with V_r = A1 z_t' / A2 (Eqs. 20-21), N."""
     v_r = plate_area * plate_velocity / design.nozzle_area
     return 0.5 * density * design.nozzle_area * v_r**2
+
+
+# -- water columns with inertance (consistent variant, flows as states) ---------------------
+#
+# Plate velocity from continuity, A1 z_t' = A2 V_out - A_in V_in (V: column velocities, m/s).
+# Each valve opening u scales its orifice area, so the orifice loss is rho V^2 / (2 C_dis^2 u^2)
+# and the jet leaves at V / u. While a valve is open:
+#     rho L_out V_out' = p - rho V_out^2 / (2 C_dis^2 u_out^2)          (outlet, V_out >= 0)
+#     rho L_in  V_in'  = -p - rho V_in^2 / (2 C_dis^2 u_in^2)           (inlet, sea at 0 gauge)
+# and the plate (mass m_p, in the hull's frame, which accelerates at z''):
+#     m_p z_t'' = F_w - F_i - p A1 - b_t z_t' - c_t (z_t - z_n),  F_i = (m_p + rho A1 h) z''
+# with h = H_t - z_t the water height above the plate (F_i's water part switchable). Since
+# z_t'' = (A2 V_out' - A_in V_in') / A1, p follows from one linear equation
+# (:func:`inertial_pressure`). L -> 0 returns the quasi-steady orifice law.
+
+
+def hull_frame_force(plate_mass, density: float, plate_area: float, stroke: float, zt,
+                     z_ddot, water_on):
+    """F_i = (m_p + on rho A1 (H_t - z_t)) z'' (N): the inertial force of the plate and of the
+    tank water above it, both carried with the hull's heave acceleration ``z_ddot``."""
+    return (plate_mass + water_on * density * plate_area * (stroke - zt)) * z_ddot
+
+
+def orifice_head_loss(density: float, cd, velocity, opening, floor: float = 1e-9):
+    """rho V|V| / (2 C_dis^2 u^2) (Pa) of a column velocity V through an opening u (> 0)."""
+    u = ca.fmax(opening, floor)
+    return density * velocity * ca.fabs(velocity) / (2.0 * cd * cd * u * u)
+
+
+def inertial_pressure(design: TankDesign, plate_area: float, density: float, drive, plate_mass,
+                      l_out, l_in, loss_out, loss_in, open_out, open_in):
+    """Tank gauge pressure p (Pa) with both columns and the plate accelerating together.
+
+    ``drive`` = F_w - F_i - b_t z_t' - c_t (z_t - z_n) (N); ``loss_*`` the orifice head losses
+    (Pa); ``open_*`` 1 for a flowing valve, 0 for a shut one (its column at rest).
+    """
+    g_out = open_out * design.nozzle_area / (density * l_out)
+    g_in = open_in * design.inlet_area / (density * l_in)
+    mr = plate_mass / plate_area
+    return (drive + mr * (g_out * loss_out - g_in * loss_in)) / (plate_area + mr * (g_out + g_in))
+
+
+def column_accelerations(density: float, pressure, l_out, l_in, loss_out, loss_in, open_out,
+                         open_in):
+    """(V_out', V_in') in m/s^2 of the two columns at tank pressure ``pressure`` (Pa)."""
+    return (open_out * (pressure - loss_out) / (density * l_out),
+            open_in * (-pressure - loss_in) / (density * l_in))
+
+
+def column_residuals(design: TankDesign, plate_area: float, density: float, drive, plate_mass,
+                     l_out, l_in, v_out, v_in, a_out, a_in, pressure, u_out, u_in):
+    """Implicit form the OCP collocates (u^2-weighted, so that a shut valve gives V = 0):
+    (outlet Pa, inlet Pa, plate N) residuals, zero at the solution."""
+    cd = design.discharge_coefficient
+    k = density / (2.0 * cd * cd)
+    r_out = u_out * u_out * (density * l_out * a_out - pressure) + k * v_out * v_out
+    r_in = u_in * u_in * (density * l_in * a_in + pressure) + k * v_in * v_in
+    r_plate = plate_mass * (design.nozzle_area * a_out - design.inlet_area * a_in) / plate_area \
+        + pressure * plate_area - drive
+    return r_out, r_in, r_plate

@@ -19,35 +19,60 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable
 
+import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from wave_actuator_ocp.models import metrics
-from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel, consistent_model,
-                             design_vector, sea_vector)
+from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel,
+                                               consistent_model, design_vector,
+                                               hydraulic_vector, sea_vector)
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import steady_heave
 from wave_actuator_ocp.models.parameters import Boat, SeaState
 
-from .compiled import augmented_rhs
+from .compiled import augmented_rhs, compile_function
 from .result import SimulationResult
 from .valves import TWO_PI, PhaseSchedule
 
 #: Outputs integrated exactly over time (quadrature states), one per energy term + thrust.
 QUADRATURES = ("plate_power", "spring_power", "damper_loss", "hydraulic_power", "jet_power",
                "outlet_loss", "inlet_loss", "thrust", "resistance", "thrust_power",
-               "Q_out", "Q_in")
+               "Q_out", "Q_in", "inertia_power")
 STATE_NAMES = ("z", "z_dot", "zt", "theta", "speed")
+#: States of the water-column (inertial) form: the column velocities V_out, V_in (m/s) added.
+INERTIAL_STATE_NAMES = STATE_NAMES + ("V_out", "V_in")
+#: Quadratures of the inertial form: + the kinetic energy destroyed at stop impacts (J, booked
+#: at the events; its rate is zero between them).
+INERTIAL_QUADRATURES = QUADRATURES + ("impact_loss",)
+N_PARAMS = 18  #: packed parameters: u(2), sea(4), design(5), hyd(5), blocked, surge
 RTOL, ATOL = 1e-9, 1e-12
 
 
 @lru_cache(maxsize=16)
 def _compiled(model: ConsistentModel) -> tuple[Callable, Callable]:
     """Compiled (augmented rhs, net plate force) of (xa, packed params), params =
-    [u(2), sea(4), design(5), blocked, surge]."""
-    return augmented_rhs("consistent", 5, 13, lambda x, p: model.rhs(
-        x, p[0:2], p[2:6], p[6:11], p[11], p[12]), CONSISTENT_OUTPUTS, QUADRATURES)
+    [u(2), sea(4), design(5), hyd(5), blocked, surge]."""
+    return augmented_rhs("consistent", 5, N_PARAMS, lambda x, p: model.rhs(
+        x, p[0:2], p[2:6], p[6:11], p[11:16], p[16], p[17]), CONSISTENT_OUTPUTS, QUADRATURES)
+
+
+@lru_cache(maxsize=16)
+def _compiled_inertial(model: ConsistentModel) -> tuple[Callable, Callable, Callable]:
+    """Compiled (augmented rhs, plate drive force, [p, V_out', V_in', kinetic + spring energy])
+    of the water-column form (same packed parameters as :func:`_compiled`)."""
+    f, fnet = augmented_rhs("inertial", 7, N_PARAMS, lambda x, p: model.inertial_rhs(
+        x, p[0:2], p[2:6], p[6:11], p[11:16], p[16], p[17]), CONSISTENT_OUTPUTS,
+        INERTIAL_QUADRATURES)
+    xa = ca.SX.sym("xa", 7 + len(INERTIAL_QUADRATURES))
+    prm = ca.SX.sym("prm", N_PARAMS)
+    xdot, y = model.inertial_rhs(xa[:7], prm[0:2], prm[2:6], prm[6:11], prm[11:16], prm[16],
+                                 prm[17])
+    ix = CONSISTENT_OUTPUTS.index
+    aux = ca.Function("inertial_aux", [xa, prm], [ca.vertcat(
+        y[ix("p")], xdot[5], xdot[6], y[ix("kinetic_energy")] + y[ix("spring_energy")])])
+    return f, fnet, compile_function(aux)
 
 
 @dataclass
@@ -56,6 +81,7 @@ class _Segment:
     t1: float
     u: tuple[float, float]
     blocked: float
+    ue: tuple[float, float] = (0.0, 0.0)  #: effective openings (water-column form)
 
 
 class _Integrator:
@@ -69,13 +95,19 @@ class _Integrator:
         self.f, self.fnet = _compiled(self.model)
         self.sea_v = sea_vector(sea)
         self.design_v = design_vector(boat.tank)
+        self.hyd_v = hydraulic_vector(boat.tank)
         self.surge = 1.0 if surge else 0.0
         self.stroke = boat.tank.stroke
         self.segments: list[_Segment] = []
         self.events: list[tuple[float, str]] = []
 
+    n_state = 5
+    state_names = STATE_NAMES
+    quadratures = QUADRATURES
+
     def _prm(self, u: tuple[float, float], blocked: float) -> np.ndarray:
-        return np.concatenate([u, self.sea_v, self.design_v, [blocked, self.surge]])
+        return np.concatenate([u, self.sea_v, self.design_v, self.hyd_v,
+                               [blocked, self.surge]])
 
     def _mode(self, xa: np.ndarray, u: tuple[float, float], hint: int = 0
               ) -> tuple[str, int]:
@@ -183,17 +215,203 @@ class _Integrator:
         return uo, ui, bl
 
 
-def _outputs(integ: _Integrator, t: np.ndarray, xa: np.ndarray) -> dict[str, np.ndarray]:
+#: A column velocity below this (m/s) counts as at rest when a segment starts.
+V_REST = 1e-12
+
+
+class _InertialIntegrator(_Integrator):
+    """Event-driven integration of the water-column form (x = [z, z', z_t, theta, U, V_out,
+    V_in]).
+
+    Each valve is a commanded gate in series with a check valve. An open gate lets its column
+    flow while the pressure difference drives it (or while it still moves); the check valve
+    shuts at zero flow (event V = 0) and reopens when the pressure difference turns in favour
+    (event p = 0). A commanded closure takes effect when the column has stopped: until then
+    the valve keeps its last opening (no water hammer, no energy destroyed). A plate reaching
+    a stroke stop stops the columns with it; their kinetic energy is booked as
+    ``impact_loss``.
+    """
+
+    n_state = 7
+    state_names = INERTIAL_STATE_NAMES
+    quadratures = INERTIAL_QUADRATURES
+
+    def __init__(self, boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool,
+                 rtol: float = RTOL) -> None:
+        super().__init__(boat, sea, schedule, surge, rtol)
+        self.f, self.fnet, self.aux = _compiled_inertial(self.model)
+        self.last_open = [1.0, 1.0]
+        self.i_impact = 7 + INERTIAL_QUADRATURES.index("impact_loss")
+
+    def effective_openings_at(self, t: np.ndarray) -> np.ndarray:
+        """Effective openings (2, n) at sample times ``t`` (0 where a check valve holds)."""
+        ue = np.zeros((2, t.size))
+        for s in self.segments:
+            m = (t >= s.t0) & (t <= s.t1)
+            ue[0, m], ue[1, m] = s.ue
+        return ue
+
+    def _pressure(self, xa: np.ndarray, ue: tuple[float, float]) -> float:
+        return float(self.aux(xa, self._prm(ue, 0.0))[0])
+
+    def _effective(self, xa: np.ndarray, u: tuple[float, float], force: int = -1
+                   ) -> tuple[tuple[float, float], list[str]]:
+        """Effective openings and per-valve state ('flow', 'closing', 'held', 'shut')."""
+        ue, state = [0.0, 0.0], ["shut", "shut"]
+        for j in (0, 1):
+            if u[j] > 0:
+                self.last_open[j] = u[j]
+            if xa[5 + j] > V_REST:
+                ue[j] = u[j] if u[j] > 0 else self.last_open[j]
+                state[j] = "flow" if u[j] > 0 else "closing"
+        waiting = [j for j in (0, 1) if state[j] == "shut" and u[j] > 0]
+        if waiting:
+            p = self._pressure(xa, (ue[0], ue[1]))
+            for j in waiting:
+                favour = p > 0 if j == 0 else p < 0
+                if favour or force == j:
+                    ue[j], state[j] = u[j], "flow"
+                else:
+                    state[j] = "held"
+        return (ue[0], ue[1]), state
+
+    def run(self, xa0: np.ndarray, t0: float, t_end: float,
+            t_eval: np.ndarray | None = None, on_period=None) -> tuple[np.ndarray, list]:
+        """As :meth:`_Integrator.run`, with the check-valve and impact events."""
+        xa, t = np.array(xa0, dtype=float), float(t0)
+        theta_break = self.schedule.next_break(xa[3] + 1e-12 * max(1.0, abs(xa[3])))
+        u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
+        samples: list[tuple[np.ndarray, np.ndarray]] = []
+        stop_requested = False
+        hint, force, stalls = 0, -1, 0
+        while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
+            mode, sign = self._mode(xa, u, hint)
+            hint = 0
+            if mode == "blocked":
+                xa[5:7] = 0.0
+                ue, vstate, blocked = (0.0, 0.0), ["shut", "shut"], 1.0
+            else:
+                (ue, vstate), blocked = self._effective(xa, u, force), 0.0
+            force = -1
+            prm = self._prm(ue, blocked)
+            f, fnet, aux = self.f, self.fnet, self.aux
+
+            def ev_break(_t, x, tb=theta_break):
+                return x[3] - tb
+            ev_break.terminal, ev_break.direction = True, 1
+            evs, kinds = [ev_break], ["break"]
+            if mode == "blocked":
+                def ev_force(_t, x):
+                    return float(fnet(x, prm)[0])
+                ev_force.terminal = True
+                ev_force.direction = -sign if sign else 0
+                evs.append(ev_force)
+                kinds.append("release")
+            else:
+                def ev_top(_t, x):
+                    return x[2] - self.stroke
+                ev_top.terminal, ev_top.direction = True, 1
+
+                def ev_bottom(_t, x):
+                    return x[2]
+                ev_bottom.terminal, ev_bottom.direction = True, -1
+                tol = 1e-12 * self.stroke
+                if xa[2] < self.stroke - tol:  # on a stop the plate can only leave it
+                    evs.append(ev_top)
+                    kinds.append("stop_top")
+                if xa[2] > tol:
+                    evs.append(ev_bottom)
+                    kinds.append("stop_bottom")
+                for j in (0, 1):
+                    if vstate[j] in ("flow", "closing"):
+                        def ev_zero(_t, x, j=j):
+                            return x[5 + j]
+                        ev_zero.terminal, ev_zero.direction = True, -1
+                        evs.append(ev_zero)
+                        kinds.append(f"check_close{j}")
+                    elif vstate[j] == "held":
+                        def ev_open(_t, x, j=j):
+                            pr = float(aux(x, prm)[0])
+                            return pr if j == 0 else -pr
+                        ev_open.terminal, ev_open.direction = True, 1
+                        evs.append(ev_open)
+                        kinds.append(f"check_open{j}")
+            sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_end), xa, method="DOP853",
+                            rtol=self.rtol, atol=ATOL, events=evs,
+                            dense_output=t_eval is not None)
+            if sol.status == -1:
+                raise RuntimeError(f"integration failed at t = {t:.6g} s: {sol.message}")
+            hit = [i for i, e in enumerate(sol.t_events) if e.size] if sol.status == 1 else []
+            if hit:  # the earliest event (several may fall in the last step)
+                kidx = min(hit, key=lambda i: sol.t_events[i][0])
+                t_new, xa_new = float(sol.t_events[kidx][0]), sol.y_events[kidx][0].copy()
+                kind = kinds[kidx]
+            else:
+                t_new, xa_new, kind = float(sol.t[-1]), sol.y[:, -1].copy(), ""
+            if t_eval is not None:
+                te = t_eval[(t_eval >= t) & (t_eval <= t_new)]
+                if te.size:
+                    samples.append((te, sol.sol(te)))
+            self.segments.append(_Segment(t, t_new, u, blocked, ue))
+            if kind == "break":
+                xa_new[3] = theta_break
+                on_mark = abs(math.remainder(theta_break, TWO_PI)) < 1e-9
+                theta_break = self.schedule.next_break(theta_break + 1e-9)
+                u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
+                self.events.append((t_new, "valve"))
+                if on_mark and on_period is not None:
+                    stop_requested = bool(on_period(t_new, xa_new))
+            elif kind == "release":
+                self.events.append((t_new, "release"))
+                hint = -sign if sign else 0
+            elif kind.startswith("stop"):
+                top = kind == "stop_top"
+                xa_new[2] = self.stroke if top else 0.0
+                ke = float(aux(xa_new, self._prm(ue, 0.0))[3]) \
+                    - 0.5 * self.boat.tank.stiffness * (xa_new[2] - self.hyd_v[4])**2
+                xa_new[self.i_impact] += max(ke, 0.0)  # the columns stop with the plate
+                xa_new[5:7] = 0.0
+                self.events.append((t_new, kind))
+            elif kind.startswith("check_close"):
+                xa_new[5 + int(kind[-1])] = 0.0
+                self.events.append((t_new, "check_close"))
+            elif kind.startswith("check_open"):
+                force = int(kind[-1])
+                self.events.append((t_new, "check_open"))
+            stalls = stalls + 1 if t_new <= t else 0
+            if stalls > 8:
+                raise RuntimeError(f"event chattering at t = {t:.6g} s")
+            t, xa = t_new, xa_new
+        return xa, samples
+
+
+def _integrator(boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool,
+                rtol: float = RTOL) -> _Integrator:
+    """The integrator of the boat's tank model (quasi-steady or water-column states)."""
+    cls = _InertialIntegrator if boat.tank.inertial else _Integrator
+    return cls(boat, sea, schedule, surge, rtol)
+
+
+def _energies(integ: _Integrator, xa: np.ndarray) -> float:
+    """Kinetic (plate + columns) plus spring energy (J) at augmented state ``xa``."""
+    if integ.n_state == 7:
+        return float(integ.aux(xa, integ._prm((1.0, 1.0), 0.0))[3])
+    return 0.5 * integ.boat.tank.stiffness * (xa[2] - integ.hyd_v[4])**2
+
+
+def _outputs(integ: "_Integrator", t: np.ndarray, xa: np.ndarray) -> dict[str, np.ndarray]:
     """Every output at the samples (states + CONSISTENT_OUTPUTS + openings)."""
     uo, ui, bl = integ.openings_at(t)
     n = t.size
-    fmap = integ.model.rhs.map(n)
-    _, y = fmap(xa[:5], np.vstack([uo, ui]), np.tile(integ.sea_v[:, None], n),
-                np.tile(integ.design_v[:, None], n), bl[None, :],
-                np.full((1, n), integ.surge))
+    ns = integ.n_state
+    fn = integ.model.inertial_rhs if ns == 7 else integ.model.rhs
+    ue = integ.effective_openings_at(t) if ns == 7 else np.vstack([uo, ui])
+    _, y = fn.map(n)(xa[:ns], ue, np.tile(integ.sea_v[:, None], n),
+                     np.tile(integ.design_v[:, None], n), np.tile(integ.hyd_v[:, None], n),
+                     bl[None, :], np.full((1, n), integ.surge))
     y = np.asarray(y)
     out = {name: y[i] for i, name in enumerate(CONSISTENT_OUTPUTS)}
-    out.update({name: xa[i] for i, name in enumerate(STATE_NAMES)})
+    out.update({name: xa[i] for i, name in enumerate(integ.state_names)})
     out.update(u_out=uo, u_in=ui, blocked=bl)
     return out
 
@@ -211,7 +429,7 @@ def _sampled_run(integ: _Integrator, xa0: np.ndarray, t_end: float, t_eval: np.n
 def initial_state(boat: Boat, sea: SeaState, speed: float, zt0: float | None = None,
                   initial: str = "steady", theta0: float = 0.0) -> np.ndarray:
     """Augmented initial state: hull on its closed-form steady orbit (or at rest), z_t0
-    (default H_t / 2), quadratures zero."""
+    (default H_t / 2), water columns at rest (water-column form), quadratures zero."""
     if initial not in ("steady", "rest"):
         raise InputError("initial", "'steady' or 'rest'", initial)
     zt0 = 0.5 * boat.tank.stroke if zt0 is None else float(zt0)
@@ -221,18 +439,24 @@ def initial_state(boat: Boat, sea: SeaState, speed: float, zt0: float | None = N
     if initial == "steady":
         we = sea.encounter_frequency(speed)
         z, zd, _ = (float(v) for v in steady_heave(boat.hull, sea.amplitude, we, theta0))
+    if boat.tank.inertial:
+        return np.concatenate([[z, zd, zt0, theta0, speed, 0.0, 0.0],
+                               np.zeros(len(INERTIAL_QUADRATURES))])
     return np.concatenate([[z, zd, zt0, theta0, speed], np.zeros(len(QUADRATURES))])
 
 
 def _quadrature_means(xa0: np.ndarray, xa1: np.ndarray, duration: float) -> dict[str, float]:
-    d = (xa1[5:] - xa0[5:]) / duration
-    return {name: float(d[i]) for i, name in enumerate(QUADRATURES)}
+    ns = 7 if xa0.size == 7 + len(INERTIAL_QUADRATURES) else 5
+    names = INERTIAL_QUADRATURES if ns == 7 else QUADRATURES
+    d = (xa1[ns:] - xa0[ns:]) / duration
+    return {name: float(d[i]) for i, name in enumerate(names)}
 
 
-def _audit(boat: Boat, means: dict[str, float], zt_start: float, zt_end: float,
-           duration: float) -> dict[str, float]:
-    spring = 0.5 * boat.tank.stiffness * (zt_end**2 - zt_start**2) / duration
-    return metrics.consistent_energy_audit(means, spring)
+def _audit(integ: _Integrator, means: dict[str, float], xa_start: np.ndarray,
+           xa_end: np.ndarray, duration: float) -> dict[str, float]:
+    """Energy audit of a window: storage change (spring + kinetic) from its end states."""
+    stored = (_energies(integ, xa_end) - _energies(integ, xa_start)) / duration
+    return metrics.consistent_energy_audit(means, stored)
 
 
 @dataclass
@@ -241,7 +465,8 @@ class PeriodicState:
 
     ``t`` starts at theta = 0; ``outputs`` as :func:`simulate`; ``means`` are exact period means
     of the quadrature outputs (W, N, m^3/s); ``audit`` the energy balance;
-    ``periodicity_residual`` = max(|dz|/A0, |dz'|/(w_e A0), |dz_t|/H_t) over the last period.
+    ``periodicity_residual`` = max(|dz|/A0, |dz'|/(w_e A0), |dz_t|/H_t) over the last period
+    (and |dV|/(w_e A0) of the water columns).
     """
 
     speed: float
@@ -259,7 +484,10 @@ class PeriodicState:
 def _residual(sea: SeaState, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) -> float:
     we = sea.encounter_frequency(speed)
     sc = np.array([sea.amplitude, we * sea.amplitude, boat.tank.stroke])
-    return float(np.max(np.abs(b[:3] - a[:3]) / sc))
+    res = float(np.max(np.abs(b[:3] - a[:3]) / sc))
+    if boat.tank.inertial:
+        res = max(res, float(np.max(np.abs(b[5:7] - a[5:7]))) / (we * sea.amplitude))
+    return res
 
 
 def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
@@ -273,10 +501,12 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
     it onto a stop. The period map z_t(0) -> z_t(T_e) is solved for its fixed point with Brent's
     method over [0, H_t]; when the drift has one sign over the whole stroke the orbit rests on
     that stop, and plain period-by-period iteration from the stop converges in a few periods.
+    With water-column states the fixed point of (z_t, V_out, V_in) -> one period later is
+    found by a quasi-Newton root (scipy ``hybr``) after a few plain periods.
     """
     schedule = schedule or PhaseSchedule.paper_rule()
     period = sea.encounter_period(speed)
-    integ = _Integrator(boat, sea, schedule, surge=False, rtol=rtol)
+    integ = _integrator(boat, sea, schedule, surge=False, rtol=rtol)
     stroke = boat.tank.stroke
     used = [0]
 
@@ -297,26 +527,30 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
             res = _residual(sea, boat, speed, x, x_end)
             if res < tol or i == n - 1:
                 break
-            x = x_end.copy()
-            x[3], x[5:] = 0.0, 0.0
+            x = _restart(x_end)
             x_end = period_map(x)
         return x, x_end, res
 
-    z0 = 0.5 * stroke if zt0 is None else float(zt0)
-    xa, x_end, res = iterate(initial_state(boat, sea, speed, z0), 1)
-    if res >= tol and abs(x_end[2] - z0) / stroke >= tol:
-        d0 = x_end[2] - z0
-        edge = stroke if d0 > 0 else 0.0
-        xa, x_end, res = iterate(initial_state(boat, sea, speed, edge), 6)
-        if res >= tol:  # the orbit does not touch the stop: an interior fixed point
-            d_edge = drift(edge)
-            if d_edge * d0 < 0:
-                lo, hi = sorted((z0, edge))
-                z0 = brentq(drift, lo, hi, xtol=tol * stroke * 1e-2, rtol=1e-12)
-                xa, x_end, res = iterate(initial_state(boat, sea, speed, z0), 1)
-    if res >= tol:
-        xa, x_end, res = iterate(xa if res == math.inf else _restart(x_end),
-                                 max(max_periods - used[0], 1))
+    z0 = (min(max(boat.tank.spring_neutral, 0.05 * stroke), 0.95 * stroke)
+          if boat.tank.inertial else 0.5 * stroke) if zt0 is None else float(zt0)
+    if boat.tank.inertial:
+        xa, x_end, res = _inertial_fixed_point(boat, sea, speed, z0, period_map, iterate, tol,
+                                               max_periods, used)
+    else:
+        xa, x_end, res = iterate(initial_state(boat, sea, speed, z0), 1)
+        if res >= tol and abs(x_end[2] - z0) / stroke >= tol:
+            d0 = x_end[2] - z0
+            edge = stroke if d0 > 0 else 0.0
+            xa, x_end, res = iterate(initial_state(boat, sea, speed, edge), 6)
+            if res >= tol:  # the orbit does not touch the stop: an interior fixed point
+                d_edge = drift(edge)
+                if d_edge * d0 < 0:
+                    lo, hi = sorted((z0, edge))
+                    z0 = brentq(drift, lo, hi, xtol=tol * stroke * 1e-2, rtol=1e-12)
+                    xa, x_end, res = iterate(initial_state(boat, sea, speed, z0), 1)
+        if res >= tol:
+            xa, x_end, res = iterate(xa if res == math.inf else _restart(x_end),
+                                     max(max_periods - used[0], 1))
     out: dict[str, np.ndarray] = {}
     ts = np.zeros(0)
     if samples > 0:  # the converged period once more, sampled (same start, same orbit)
@@ -325,15 +559,58 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
         x_end[3] = TWO_PI
         res = _residual(sea, boat, speed, xa, x_end)
     means = _quadrature_means(xa, x_end, period)
-    audit = _audit(boat, means, xa[2], x_end[2], period)
+    audit = _audit(integ, means, xa, x_end, period)
     return PeriodicState(speed, period, ts, out, means, audit, bool(res < tol), res,
                          used[0] + (samples > 0), x_end)
+
+
+def _inertial_fixed_point(boat: Boat, sea: SeaState, speed: float, z0: float, period_map,
+                          iterate, tol: float, max_periods: int, used: list[int]):
+    """Periodic orbit of the water-column form: plain periods, then a root of the period map
+    on (z_t, V_out, V_in), then plain periods again if the root did not converge."""
+    from scipy.optimize import root
+    x0 = initial_state(boat, sea, speed, z0)
+    xa, x_end, res = iterate(x0, 4)
+    if res < tol:
+        return xa, x_end, res
+    d0 = x_end[2] - xa[2]
+    if abs(d0) > 1e-3 * boat.tank.stroke:  # drifting: try the orbit on the stop it heads to
+        xe, xe_end, res_e = iterate(initial_state(boat, sea, speed,
+                                                  boat.tank.stroke if d0 > 0 else 0.0), 6)
+        if res_e < tol:
+            return xe, xe_end, res_e
+    base = _restart(x_end)
+    stroke = boat.tank.stroke
+    vs = sea.encounter_frequency(speed) * sea.amplitude
+
+    def start(s: np.ndarray) -> np.ndarray:
+        x = base.copy()
+        x[2] = min(max(s[0] * stroke, 0.0), stroke)
+        x[5:7] = np.maximum(s[1:3] * vs, 0.0)
+        return x
+
+    def fun(s: np.ndarray) -> np.ndarray:
+        x = start(s)
+        xe = period_map(x)
+        return np.array([(xe[2] - x[2]) / stroke, (xe[5] - x[5]) / vs, (xe[6] - x[6]) / vs])
+
+    s0 = np.array([base[2] / stroke, base[5] / vs, base[6] / vs])
+    try:
+        sol = root(fun, s0, method="hybr", options={"xtol": 1e-3 * tol, "maxfev": 60})
+        xs = start(sol.x)
+    except RuntimeError:
+        xs = base
+    xa, x_end, res = iterate(xs, 2)
+    if res >= tol:
+        xa, x_end, res = iterate(_restart(x_end), max(max_periods - used[0], 1))
+    return xa, x_end, res
 
 
 def _restart(x_end: np.ndarray) -> np.ndarray:
     """A period's end state as the next period's start (phase and quadratures reset)."""
     x = x_end.copy()
-    x[3], x[5:] = 0.0, 0.0
+    ns = 7 if x.size == 7 + len(INERTIAL_QUADRATURES) else 5
+    x[3], x[ns:] = 0.0, 0.0
     return x
 
 
@@ -407,7 +684,7 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
     if not 0 < sample_dt <= duration:
         raise InputError("sample_dt", f"in (0, {duration:g}] s", sample_dt)
     sea.encounter_frequency(speed)  # rejects omega_e <= 0
-    integ = _Integrator(boat, sea, schedule, surge=not hold_speed, rtol=rtol)
+    integ = _integrator(boat, sea, schedule, surge=not hold_speed, rtol=rtol)
     xa0 = initial_state(boat, sea, speed, zt0, initial)
     marks: list[tuple[float, np.ndarray]] = []
     periodic_at: list[float] = []
@@ -430,11 +707,12 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
         "encounter_period_initial_s": sea.encounter_period(speed),
         "final_speed_m_s": float(x_end[4]),
         "means": means,
-        "energy_audit": _audit(boat, means, xa0[2], x_end[2], duration),
+        "energy_audit": _audit(integ, means, xa0, x_end, duration),
         "wave_power": metrics.wave_power_figures(boat, sea),
         "zt_range_m": [float(out["zt"].min()), float(out["zt"].max())],
         "events": {k: sum(1 for _, e in integ.events if e == k)
-                   for k in ("valve", "stop_top", "stop_bottom", "release", "turn")},
+                   for k in ("valve", "stop_top", "stop_bottom", "release", "turn",
+                             "check_close", "check_open")},
         "periodic_steady_state": {"reached": bool(periodic_at),
                                   "from_time_s": periodic_at[0] if periodic_at else None,
                                   "tolerance": periodic_tol},
