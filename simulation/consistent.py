@@ -202,7 +202,7 @@ class _Integrator:
                 self.events.append((t_new, "stop_top" if top else "stop_bottom"))
             stalls = stalls + 1 if t_new <= t else 0
             if stalls > 8:
-                raise RuntimeError(f"event chattering at t = {t:.6g} s")
+                raise RuntimeError(f"event chattering at t = {t:.6g} s: {self.events[-3:]}")
             t, xa = t_new, xa_new
         return xa, samples
 
@@ -241,6 +241,8 @@ class _InertialIntegrator(_Integrator):
         super().__init__(boat, sea, schedule, surge, rtol)
         self.f, self.fnet, self.aux = _compiled_inertial(self.model)
         self.last_open = [1.0, 1.0]
+        #: |p| (Pa) below which the pressure counts as at its zero crossing
+        self.p_tol = 1e-6 * boat.hull.mass * boat.water.gravity / boat.tank.plate_area
         self.i_impact = 7 + INERTIAL_QUADRATURES.index("impact_loss")
 
     def effective_openings_at(self, t: np.ndarray) -> np.ndarray:
@@ -254,9 +256,13 @@ class _InertialIntegrator(_Integrator):
     def _pressure(self, xa: np.ndarray, ue: tuple[float, float]) -> float:
         return float(self.aux(xa, self._prm(ue, 0.0))[0])
 
-    def _effective(self, xa: np.ndarray, u: tuple[float, float], force: int = -1
-                   ) -> tuple[tuple[float, float], list[str]]:
-        """Effective openings and per-valve state ('flow', 'closing', 'held', 'shut')."""
+    def _effective(self, xa: np.ndarray, u: tuple[float, float], force: int = -1,
+                   hint: int = 0) -> tuple[tuple[float, float], list[str]]:
+        """Effective openings and per-valve state ('flow', 'closing', 'held', 'shut').
+
+        A valve at rest opens when the pressure difference across it favours the flow; ``hint``
+        is the sign of the plate force just after it crossed zero (the pressure is ~0 there),
+        ``force`` a valve whose check-open event has just fired."""
         ue, state = [0.0, 0.0], ["shut", "shut"]
         for j in (0, 1):
             if u[j] > 0:
@@ -266,7 +272,11 @@ class _InertialIntegrator(_Integrator):
                 state[j] = "flow" if u[j] > 0 else "closing"
         waiting = [j for j in (0, 1) if state[j] == "shut" and u[j] > 0]
         if waiting:
-            p = self._pressure(xa, (ue[0], ue[1]))
+            p = float(hint) if hint else self._pressure(xa, (ue[0], ue[1]))
+            if not hint and abs(p) < self.p_tol:  # at a zero of p: where is it heading?
+                prm = self._prm((ue[0], ue[1]), 0.0)
+                dt = 1e-7 * self.sea.encounter_period(max(xa[4], 0.0))
+                p = self._pressure(xa + dt * self.f(xa, prm), (ue[0], ue[1]))
             for j in waiting:
                 favour = p > 0 if j == 0 else p < 0
                 if favour or force == j:
@@ -286,12 +296,12 @@ class _InertialIntegrator(_Integrator):
         hint, force, stalls = 0, -1, 0
         while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
             mode, sign = self._mode(xa, u, hint)
-            hint = 0
             if mode == "blocked":
                 xa[5:7] = 0.0
                 ue, vstate, blocked = (0.0, 0.0), ["shut", "shut"], 1.0
             else:
-                (ue, vstate), blocked = self._effective(xa, u, force), 0.0
+                (ue, vstate), blocked = self._effective(xa, u, force, hint), 0.0
+            hint = 0
             force = -1
             prm = self._prm(ue, blocked)
             f, fnet, aux = self.f, self.fnet, self.aux
@@ -308,24 +318,21 @@ class _InertialIntegrator(_Integrator):
                 evs.append(ev_force)
                 kinds.append("release")
             else:
+                off = 1e-13 * self.stroke  # a plate starting on a stop is not a crossing
+
                 def ev_top(_t, x):
-                    return x[2] - self.stroke
+                    return x[2] - self.stroke - off
                 ev_top.terminal, ev_top.direction = True, 1
 
                 def ev_bottom(_t, x):
-                    return x[2]
+                    return x[2] + off
                 ev_bottom.terminal, ev_bottom.direction = True, -1
-                tol = 1e-12 * self.stroke
-                if xa[2] < self.stroke - tol:  # on a stop the plate can only leave it
-                    evs.append(ev_top)
-                    kinds.append("stop_top")
-                if xa[2] > tol:
-                    evs.append(ev_bottom)
-                    kinds.append("stop_bottom")
+                evs += [ev_top, ev_bottom]
+                kinds += ["stop_top", "stop_bottom"]
                 for j in (0, 1):
                     if vstate[j] in ("flow", "closing"):
-                        def ev_zero(_t, x, j=j):
-                            return x[5 + j]
+                        def ev_zero(_t, x, j=j):  # offset: a column starting from rest
+                            return x[5 + j] + 1e-14   # is not a crossing at its first step
                         ev_zero.terminal, ev_zero.direction = True, -1
                         evs.append(ev_zero)
                         kinds.append(f"check_close{j}")
@@ -377,10 +384,11 @@ class _InertialIntegrator(_Integrator):
                 self.events.append((t_new, "check_close"))
             elif kind.startswith("check_open"):
                 force = int(kind[-1])
+                hint = 1 if force == 0 else -1  # the plate force's sign just after
                 self.events.append((t_new, "check_open"))
             stalls = stalls + 1 if t_new <= t else 0
             if stalls > 8:
-                raise RuntimeError(f"event chattering at t = {t:.6g} s")
+                raise RuntimeError(f"event chattering at t = {t:.6g} s: {self.events[-3:]}")
             t, xa = t_new, xa_new
         return xa, samples
 
