@@ -181,7 +181,8 @@ class _Integrator:
             else:
                 t_new, xa_new = float(sol.t[-1]), sol.y[:, -1].copy()
             if t_eval is not None:
-                te = t_eval[(t_eval >= t) & (t_eval <= t_new)]
+                hi = t_end if t_new >= t_end * (1 - 1e-12) else t_new  # last sample kept
+                te = t_eval[(t_eval >= t) & (t_eval <= hi)]
                 if te.size:
                     samples.append((te, sol.sol(te)))
             self.segments.append(_Segment(t, t_new, u, blocked))
@@ -356,7 +357,8 @@ class _InertialIntegrator(_Integrator):
             else:
                 t_new, xa_new, kind = float(sol.t[-1]), sol.y[:, -1].copy(), ""
             if t_eval is not None:
-                te = t_eval[(t_eval >= t) & (t_eval <= t_new)]
+                hi = t_end if t_new >= t_end * (1 - 1e-12) else t_new  # last sample kept
+                te = t_eval[(t_eval >= t) & (t_eval <= hi)]
                 if te.size:
                     samples.append((te, sol.sol(te)))
             self.segments.append(_Segment(t, t_new, u, blocked, ue))

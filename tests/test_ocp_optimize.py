@@ -20,7 +20,7 @@ def solved(n: int, tmp_factory, **cfg):
     key = (n, tuple(sorted(cfg.items())))
     if key not in _CACHE:
         case = PAPER_CASES[n]
-        res = optimize(case.boat(), case.sea_state, OcpConfig(**cfg))
+        res = optimize(case.boat().quasi_steady(), case.sea_state, OcpConfig(**cfg))
         res.initial_speed = case.initial_speed
         d = tmp_factory.mktemp(f"case{n}")
         write_outputs(res, d)
@@ -85,8 +85,8 @@ def test_warm_resolve(tmp_path_factory):
     rad, _ = solved(2, tmp_path_factory)
     case = PAPER_CASES[2]
     sea = type(case.sea_state)(case.sea_state.height, 0.303, 180.0)
-    cold = optimize(case.boat(), sea, OcpConfig())
-    warm = optimize(case.boat(), sea, OcpConfig(), warm_start=rad)
+    cold = optimize(case.boat().quasi_steady(), sea, OcpConfig())
+    warm = optimize(case.boat().quasi_steady(), sea, OcpConfig(), warm_start=rad)
     assert warm.success and cold.success
     assert warm.cruise_speed == pytest.approx(cold.cruise_speed, rel=1e-6)
     assert warm.solver["stages"][0]["iterations"] < cold.solver["stages"][0]["iterations"]
@@ -146,7 +146,7 @@ def test_nozzle_optimisation_helps(tmp_path_factory):
 
 def test_paper_variant(tmp_path):
     case = PAPER_CASES[2]
-    res = optimize(case.boat(), case.sea_state,
+    res = optimize(case.boat().quasi_steady(), case.sea_state,
                    OcpConfig(variant="paper", speed=case.initial_speed))
     assert res.success
     assert res.bangbang_objective >= res.baseline_objective
