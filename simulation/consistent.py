@@ -30,7 +30,8 @@ from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentMod
                                                hydraulic_vector, sea_vector)
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import steady_heave
-from wave_actuator_ocp.models.parameters import Boat, SeaState
+from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.waves import Sea, regular_wave
 
 from .compiled import augmented_rhs, compile_function
 from .result import SimulationResult
@@ -87,7 +88,7 @@ class _Segment:
 class _Integrator:
     """Event-driven integration of one configuration (boat, sea, schedule, speed mode)."""
 
-    def __init__(self, boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool,
+    def __init__(self, boat: Boat, sea: Sea, schedule: PhaseSchedule, surge: bool,
                  rtol: float = RTOL) -> None:
         self.boat, self.sea, self.schedule = boat, sea, schedule
         self.rtol = rtol
@@ -237,7 +238,7 @@ class _InertialIntegrator(_Integrator):
     state_names = INERTIAL_STATE_NAMES
     quadratures = INERTIAL_QUADRATURES
 
-    def __init__(self, boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool,
+    def __init__(self, boat: Boat, sea: Sea, schedule: PhaseSchedule, surge: bool,
                  rtol: float = RTOL) -> None:
         super().__init__(boat, sea, schedule, surge, rtol)
         self.f, self.fnet, self.aux = _compiled_inertial(self.model)
@@ -395,7 +396,7 @@ class _InertialIntegrator(_Integrator):
         return xa, samples
 
 
-def _integrator(boat: Boat, sea: SeaState, schedule: PhaseSchedule, surge: bool,
+def _integrator(boat: Boat, sea: Sea, schedule: PhaseSchedule, surge: bool,
                 rtol: float = RTOL) -> _Integrator:
     """The integrator of the boat's tank model (quasi-steady or water-column states)."""
     cls = _InertialIntegrator if boat.tank.inertial else _Integrator
@@ -436,10 +437,11 @@ def _sampled_run(integ: _Integrator, xa0: np.ndarray, t_end: float, t_eval: np.n
     return x_end, ts, _outputs(integ, ts, xs[:, idx])
 
 
-def initial_state(boat: Boat, sea: SeaState, speed: float, zt0: float | None = None,
+def initial_state(boat: Boat, sea: Sea, speed: float, zt0: float | None = None,
                   initial: str = "steady", theta0: float = 0.0) -> np.ndarray:
     """Augmented initial state: hull on its closed-form steady orbit (or at rest), z_t0
     (default H_t / 2), water columns at rest (water-column form), quadratures zero."""
+    sea = regular_wave(sea)
     if initial not in ("steady", "rest"):
         raise InputError("initial", "'steady' or 'rest'", initial)
     zt0 = 0.5 * boat.tank.stroke if zt0 is None else float(zt0)
@@ -491,7 +493,7 @@ class PeriodicState:
     final_state: np.ndarray
 
 
-def _residual(sea: SeaState, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) -> float:
+def _residual(sea: Sea, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) -> float:
     we = sea.encounter_frequency(speed)
     sc = np.array([sea.amplitude, we * sea.amplitude, boat.tank.stroke])
     res = float(np.max(np.abs(b[:3] - a[:3]) / sc))
@@ -500,7 +502,7 @@ def _residual(sea: SeaState, boat: Boat, speed: float, a: np.ndarray, b: np.ndar
     return res
 
 
-def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
+def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
                           schedule: PhaseSchedule | None = None, zt0: float | None = None,
                           tol: float = 1e-6, max_periods: int = 400, samples: int = 400,
                           rtol: float = RTOL) -> PeriodicState:
@@ -514,6 +516,7 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
     With water-column states the fixed point of (z_t, V_out, V_in) -> one period later is
     found by a quasi-Newton root (scipy ``hybr``) after a few plain periods.
     """
+    sea = regular_wave(sea)
     schedule = schedule or PhaseSchedule.paper_rule()
     period = sea.encounter_period(speed)
     integ = _integrator(boat, sea, schedule, surge=False, rtol=rtol)
@@ -574,7 +577,7 @@ def periodic_steady_state(boat: Boat, sea: SeaState, speed: float,
                          used[0] + (samples > 0), x_end)
 
 
-def _inertial_fixed_point(boat: Boat, sea: SeaState, speed: float, z0: float, period_map,
+def _inertial_fixed_point(boat: Boat, sea: Sea, speed: float, z0: float, period_map,
                           iterate, tol: float, max_periods: int, used: list[int]):
     """Periodic orbit of the water-column form: plain periods, then a root of the period map
     on (z_t, V_out, V_in), then plain periods again if the root did not converge."""
@@ -635,7 +638,7 @@ class CruiseResult:
     evaluations: int
 
 
-def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
+def cruise_speed(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
                  zt0: float | None = None, xtol: float = 1e-6, max_speed: float = 30.0,
                  samples: int = 400) -> CruiseResult:
     """Solve mean T(U) = R(U) for U (m/s) with omega_e evaluated at U.
@@ -646,6 +649,7 @@ def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = Non
     few periodic states. Returns speed 0 if the schedule gives no positive net thrust even at
     rest. ``samples`` is passed to :func:`periodic_steady_state` (0: means only).
     """
+    sea = regular_wave(sea)
     schedule = schedule or PhaseSchedule.paper_rule()
     cache: dict[float, PeriodicState] = {}
 
@@ -677,7 +681,7 @@ def cruise_speed(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = Non
     return CruiseResult(u, st.means["thrust"], st.means["resistance"], st, len(cache))
 
 
-def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
+def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
              speed: float = 1.0, hold_speed: bool = False, duration: float = 30.0,
              zt0: float | None = None, sample_dt: float = 0.02, initial: str = "steady",
              periodic_tol: float = 1e-6, rtol: float = RTOL) -> SimulationResult:
@@ -688,6 +692,7 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
     ``periodic_tol``) and, with surge, the final and last-period speeds. ``rtol`` is the
     integrator's relative tolerance.
     """
+    sea = regular_wave(sea)
     schedule = schedule or PhaseSchedule.paper_rule()
     if not duration > 0:
         raise InputError("duration", "> 0 s", duration)
@@ -695,7 +700,7 @@ def simulate(boat: Boat, sea: SeaState, schedule: PhaseSchedule | None = None,
         raise InputError("sample_dt", f"in (0, {duration:g}] s", sample_dt)
     sea.encounter_frequency(speed)  # rejects omega_e <= 0
     integ = _integrator(boat, sea, schedule, surge=not hold_speed, rtol=rtol)
-    xa0 = initial_state(boat, sea, speed, zt0, initial)
+    xa0 = initial_state(boat, sea, speed, zt0, initial, theta0=sea.phase_rad)
     marks: list[tuple[float, np.ndarray]] = []
     periodic_at: list[float] = []
 
