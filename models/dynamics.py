@@ -37,7 +37,7 @@ CONSISTENT_OUTPUTS = (
     "V_j", "zt_dot", "thrust", "resistance", "omega_e", "plate_power", "hydraulic_power",
     "jet_power", "damper_loss", "outlet_loss", "inlet_loss", "spring_power", "thrust_power",
     "V_out", "V_in", "F_inertial", "inertia_power", "kinetic_energy", "spring_energy",
-    "plate_kinetic_power", "column_kinetic_power", "impact_loss",
+    "plate_kinetic_power", "column_kinetic_power", "impact_loss", "a_out", "a_in",
 )
 #: Outputs of the paper variant, in order.
 PAPER_OUTPUTS = (
@@ -51,6 +51,7 @@ OUTPUT_UNITS = {
     "V_r": "m/s", "V_drag": "m/s", "Fw_zeta": "N m", "Fr_zt": "N m", "V_out": "m/s",
     "V_in": "m/s", "F_inertial": "N", "kinetic_energy": "J", "spring_energy": "J",
     "inertia_power": "W", "plate_kinetic_power": "W", "column_kinetic_power": "W", "impact_loss": "W",
+    "a_out": "m/s^2", "a_in": "m/s^2",
     **{k: "W" for k in ("plate_power", "hydraulic_power", "jet_power", "damper_loss",
                         "outlet_loss", "inlet_loss", "spring_power", "thrust_power")},
 }
@@ -217,6 +218,7 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, design
         "plate_kinetic_power": m_p * zt_ddot * zt_dot,
         "column_kinetic_power": free * rho * (l_out * q_out * a_out + l_in * q_in * a_in),
         "impact_loss": 0.0 * zt,  # booked by the simulator at stop impacts (events)
+        "a_out": free * a_out, "a_in": free * a_in,
     }
     xdot = ca.vertcat(z_dot, z_dd, zt_dot, free * a_out, free * a_in)
     return xdot, y, drive, dsg
@@ -305,7 +307,7 @@ def _consistent_model(key: tuple) -> ConsistentModel:
                                                  design, hyd, 0.0, eps)
     r_o, r_i, r_p = tank_eqs.column_residuals(dsg_c, plate_area, water.density, drive_c, hyd[2],
                                              hyd[0], hyd[1], xs5[3], xs5[4], zs[1], zs[2],
-                                             zs[0], u[0], u[1])
+                                             zs[0], u[0], u[1], eps)
     ycv = ca.vertcat(*[yc[n] for n in CONSISTENT_OUTPUTS])
     inertial_smooth = ca.Function(
         "inertial_smooth", [xs5, zs, th, us, u, sea, design, hyd, eps],

@@ -133,14 +133,23 @@ def column_accelerations(density: float, pressure, l_out, l_in, loss_out, loss_i
             open_in * (-pressure - loss_in) / (density * l_in))
 
 
+#: Velocity scale (m/s) of the linear resistance rho c0 (1 - u) V that the OCP adds for a
+#: partly shut valve: it vanishes at u = 1, keeps V = 0 well conditioned at u = 0.
+CLOSED_VALVE_SPEED = 10.0
+
+
 def column_residuals(design: TankDesign, plate_area: float, density: float, drive, plate_mass,
-                     l_out, l_in, v_out, v_in, a_out, a_in, pressure, u_out, u_in):
+                     l_out, l_in, v_out, v_in, a_out, a_in, pressure, u_out, u_in, eps):
     """Implicit form the OCP collocates (u^2-weighted, so that a shut valve gives V = 0):
-    (outlet Pa, inlet Pa, plate N) residuals, zero at the solution."""
+    (outlet Pa, inlet Pa, plate N) residuals, zero at the solution. Exact for u in {0, 1};
+    ``eps`` (m/s) smooths |V|."""
     cd = design.discharge_coefficient
     k = density / (2.0 * cd * cd)
-    r_out = u_out * u_out * (density * l_out * a_out - pressure) + k * v_out * v_out
-    r_in = u_in * u_in * (density * l_in * a_in + pressure) + k * v_in * v_in
+    rc = density * CLOSED_VALVE_SPEED
+    r_out = u_out * u_out * (density * l_out * a_out - pressure) \
+        + k * v_out * ca.sqrt(v_out * v_out + eps * eps) + rc * (1.0 - u_out) * v_out
+    r_in = u_in * u_in * (density * l_in * a_in + pressure) \
+        + k * v_in * ca.sqrt(v_in * v_in + eps * eps) + rc * (1.0 - u_in) * v_in
     r_plate = plate_mass * (design.nozzle_area * a_out - design.inlet_area * a_in) / plate_area \
         + pressure * plate_area - drive
     return r_out, r_in, r_plate

@@ -24,7 +24,7 @@ class OcpConfig:
     degree: int = 3  #: collocation polynomial degree
     scheme: str = "radau"
     optimize_nozzle: bool = False
-    c_t_bounds: tuple[float, float] = (0.0, 5000.0)  #: N/m
+    c_t_bounds: tuple[float, float] = (0.0, 5.0e7)  #: N/m (wide enough to tune the columns)
     nozzle_bounds: tuple[float, float] = (0.05, 0.5)  #: nozzle radius, m
     speed: float | None = None  #: m/s
     speed_bounds: tuple[float, float] = (0.0, 6.0)  #: m/s (objective ``speed``)

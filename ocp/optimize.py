@@ -18,7 +18,7 @@ from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 from . import bangbang as bb
 from .config import OcpConfig
-from .points import point_model
+from .points import PRESSURE_UNIT, point_model
 from .solve import Design, GuessFn, analytic_guess, bounds_and_guess, max_head_speed, \
     nlp_parameters, run
 from .transcription import CT_UNIT, PeriodicNlp, Solution, get_nlp, get_polish_nlp
@@ -120,10 +120,13 @@ def _periodic_interp(tau_pts: np.ndarray, values: np.ndarray) -> callable:
     return lambda tau: np.interp(np.mod(tau, 1.0), tp, vp, period=1.0)
 
 
-def _guess_from_eval(ev: dict, names: tuple[str, ...], has_w: bool) -> GuessFn:
+def _guess_from_eval(ev: dict, names: tuple[str, ...], has_w: bool,
+                     alg_names: tuple[str, ...] = ("w",)) -> GuessFn:
     fns = {k: _periodic_interp(ev["tau"], ev["x"][i]) for i, k in enumerate(names)}
     if has_w:
-        fns["w"] = _periodic_interp(ev["tau"], ev["z"][0])
+        for i, k in enumerate(alg_names):
+            unit = PRESSURE_UNIT if k == "p" else 1.0  # the NLP holds p in kPa
+            fns[k] = _periodic_interp(ev["tau"], ev["z"][i] * unit)
 
     def fn(tau):
         return {k: f(tau) for k, f in fns.items()}
@@ -132,7 +135,8 @@ def _guess_from_eval(ev: dict, names: tuple[str, ...], has_w: bool) -> GuessFn:
 
 def _guess_from_state(state, schedule: PhaseSchedule) -> GuessFn:
     tau = state.t / state.period_s
-    fns = {k: _periodic_interp(tau, state.outputs[k]) for k in ("z", "z_dot", "zt", "w")}
+    fns = {k: _periodic_interp(tau, state.outputs[k]) for k in
+           ("z", "z_dot", "zt", "w", "p", "V_out", "V_in", "a_out", "a_in")}
 
     def fn(t):
         out = {k: f(t) for k, f in fns.items()}
@@ -379,7 +383,15 @@ def optimize(boat: Boat, sea: Sea, config: OcpConfig,
     p = nlp_parameters(boat, sea, config, OBJ_SCALE[("consistent", config.objective)])
     thrust_lb = 0.0 if config.objective == "speed" else -np.inf
     rule = PhaseSchedule.paper_rule()
-    guess = _guess_from_state(base_state, rule) if base_state is not None else \
+    guess_state = base_state
+    if model.inertial and warm is None:  # the trough rule with a tuned spring
+        from .columns_guess import column_guess_state, trough_rule
+        fixed_ct = design.c_t_bounds[0] == design.c_t_bounds[1]
+        ct0, st0 = column_guess_state(boat, sea, speed0, design.c_t_bounds,
+                                      design.c_t_bounds[0] if fixed_ct else None)
+        if st0 is not None:
+            guess_state, rule, design.c_t = st0, trough_rule(), ct0
+    guess = _guess_from_state(guess_state, rule) if guess_state is not None else \
         analytic_guess(boat, sea, speed0, boat.tank.stiffness, boat.tank.nozzle_radius, rule)
     bnds = bounds_and_guess(nlp, design, guess)
     sol = run(nlp, p, bnds, config, thrust_lb, warm)
@@ -394,7 +406,7 @@ def optimize(boat: Boat, sea: Sea, config: OcpConfig,
         stages, durs = bb.stages_from_timing(timing, config.intervals)
         pnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
         stages = pnlp.stages  # a cached mesh of the same stage sequence may be reused
-        gfn = _guess_from_eval(ev, model.state_names, True)
+        gfn = _guess_from_eval(ev, model.state_names, True, model.alg_names)
         x_sp = sol.x[[nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
         pdesign = Design(float(x_sp[0]), float(x_sp[1] * CT_UNIT), float(x_sp[2]),
                          design.speed_bounds, design.c_t_bounds, design.radius_bounds)
@@ -412,7 +424,7 @@ def optimize(boat: Boat, sea: Sea, config: OcpConfig,
                 break
             # a switch hit the edge of its window: re-centre there and solve again
             durs, duals = new, psol
-            gfn = _guess_from_eval(pev, model.state_names, True)
+            gfn = _guess_from_eval(pev, model.state_names, True, model.alg_names)
             xs_ = psol.x[[pnlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
             pdesign = Design(float(xs_[0]), float(xs_[1] * CT_UNIT), float(xs_[2]),
                              design.speed_bounds, design.c_t_bounds, design.radius_bounds)

@@ -17,11 +17,16 @@ from wave_actuator_ocp.models.waves import encounter_frequency
 
 #: NLP parameters: sea state, fixed tank data, smoothing width, objective scaling, penalties.
 PARAM_NAMES = ("A0", "omega", "k", "cos_phi", "b_t", "C_dis", "A_in_fixed", "inlet_tied",
-               "eps", "obj_scale", "u_reg", "zt_reg", "drag_area")
+               "eps", "obj_scale", "u_reg", "zt_reg", "drag_area",
+               "L_out", "L_in", "m_p", "water_inertia", "z_n")
 PI = PARAM_NAMES.index
 
 #: Residuals of the force balance are scaled by this (1/N), so that they read in ~10 kPa.
 RESIDUAL_SCALE = 1e-4
+#: Unit of the algebraic tank pressure of the water-column form, Pa.
+PRESSURE_UNIT = 1e3
+#: Scaling of the water-column residuals (outlet, inlet in Pa; plate in N).
+COLUMN_RESIDUAL_SCALE = (1e-3, 1e-3, 1e-4)
 
 PAPER_OUTPUTS = ("Fw", "F_net", "F_r", "V_drag")
 
@@ -29,6 +34,11 @@ PAPER_OUTPUTS = ("Fw", "F_net", "F_r", "V_drag")
 def sea_of(p):
     """The ``sea`` input of the model Functions from the NLP parameters."""
     return ca.vertcat(p[PI("A0")], p[PI("omega")], p[PI("k")], p[PI("cos_phi")])
+
+
+def hyd_of(p):
+    """The ``hyd`` input of the consistent Functions from the NLP parameters."""
+    return ca.vertcat(*[p[PI(n)] for n in ("L_out", "L_in", "m_p", "water_inertia", "z_n")])
 
 
 def omega_e_of(p, speed):
@@ -49,9 +59,14 @@ class PointModel:
     stroke: float  #: H_t, m
     boat: Boat
     thrust_output: str = "thrust"  #: output whose period mean the thrust constraint takes
+    #: water-column states V_out, V_in and algebraic (p, V_out', V_in') instead of w
+    inertial: bool = False
+    alg_names: tuple[str, ...] = ("w",)
 
     def evaluate(self, x, z, theta, speed, u, c_t, radius, p):
         """(xdot, residual, y) at one point; c_t in N/m, radius in m."""
+        if self.variant == "consistent" and self.inertial:
+            return _inertial_point(self.boat, x, z, theta, speed, u, c_t, radius, p)
         if self.variant == "consistent":
             return _consistent_point(self.boat, x, z, theta, speed, u, c_t, radius, p)
         return _paper_point(self.boat, x, theta, speed, u, c_t, radius, p, self.stroke)
@@ -59,6 +74,10 @@ class PointModel:
 
 def point_model(boat: Boat, variant: str) -> PointModel:
     """The point model of ``variant`` for ``boat``."""
+    if variant == "consistent" and boat.tank.inertial:
+        return PointModel("consistent", 5, 3, 2, CONSISTENT_OUTPUTS,
+                          ("z", "z_dot", "zt", "V_out", "V_in"), boat.tank.stroke, boat,
+                          inertial=True, alg_names=("p", "a_out", "a_in"))
     if variant == "consistent":
         return PointModel("consistent", 3, 1, 2, CONSISTENT_OUTPUTS, ("z", "z_dot", "zt"),
                           boat.tank.stroke, boat)
@@ -77,8 +96,17 @@ def design_of(c_t, radius, p):
 def _consistent_point(boat, x, z, theta, speed, u, c_t, radius, p):
     model = consistent_model(boat)
     xdot, res, y = model.smooth(x, z[0], theta, speed, u, sea_of(p), design_of(c_t, radius, p),
-                                p[PI("eps")])
+                                hyd_of(p), p[PI("eps")])
     return xdot, res * RESIDUAL_SCALE, y
+
+
+def _inertial_point(boat, x, z, theta, speed, u, c_t, radius, p):
+    """Water-column form: x = [z, z', z_t, V_out, V_in], z = [p (kPa), V_out', V_in']."""
+    model = consistent_model(boat)
+    zs = ca.vertcat(z[0] * PRESSURE_UNIT, z[1], z[2])
+    xdot, res, y = model.inertial_smooth(x, zs, theta, speed, u, sea_of(p),
+                                         design_of(c_t, radius, p), hyd_of(p), p[PI("eps")])
+    return xdot, res * ca.DM(COLUMN_RESIDUAL_SCALE), y
 
 
 def _paper_point(boat, x, theta, speed, u, c_t, radius, p, stroke):

@@ -7,11 +7,11 @@ from typing import Callable
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, SeaState
-from wave_actuator_ocp.models.dynamics import consistent_model, sea_vector
+from wave_actuator_ocp.models.dynamics import consistent_model, hydraulic_vector, sea_vector
 from wave_actuator_ocp.models.hull import steady_heave
 
 from .config import OcpConfig
-from .points import PARAM_NAMES
+from .points import PARAM_NAMES, PRESSURE_UNIT
 from .transcription import CT_UNIT, PeriodicNlp, Solution
 
 #: Weight of the mid-stroke preference of z_t (a tie-breaker where c_t z_t has no effect), -.
@@ -28,6 +28,8 @@ def nlp_parameters(boat: Boat, sea: SeaState, config: OcpConfig, obj_scale: floa
             "A_in_fixed": t.inlet_area_m2, "inlet_tied": 1.0 if t.inlet_area is None else 0.0,
             "eps": config.eps, "obj_scale": obj_scale, "u_reg": config.u_reg,
             "zt_reg": ZT_REG, "drag_area": drag_area}
+    vals.update(dict(zip(("L_out", "L_in", "m_p", "water_inertia", "z_n"),
+                         hydraulic_vector(t))))
     sv = sea_vector(sea)
     vals.update(dict(zip(("A0", "omega", "k", "cos_phi"), sv)))
     return np.array([float(vals[n]) for n in PARAM_NAMES])
@@ -81,8 +83,8 @@ def bounds_and_guess(nlp: PeriodicNlp, design: Design, guess: GuessFn,
     lbx, ubx, x0 = np.full(n, -np.inf), np.full(n, np.inf), np.zeros(n)
     m = nlp.model
     names = m.state_names
-    st_lo = {"z": -20.0, "z_dot": -50.0, "zt": 0.0}
-    st_hi = {"z": 20.0, "z_dot": 50.0, "zt": m.stroke}
+    st_lo = {"z": -20.0, "z_dot": -50.0, "zt": 0.0, "V_out": 0.0, "V_in": 0.0}
+    st_hi = {"z": 20.0, "z_dot": 50.0, "zt": m.stroke, "V_out": 50.0, "V_in": 50.0}
     lo = np.array([st_lo[k] for k in names])
     hi = np.array([st_hi[k] for k in names])
     starts, cols = grid_tau(nlp, durations)
@@ -96,8 +98,13 @@ def bounds_and_guess(nlp: PeriodicNlp, design: Design, guess: GuessFn,
         x0[ixc[:, r]] = gc[k]
     if m.n_z:
         iz = nlp.index("Z")
-        lbx[iz[:, 0]], ubx[iz[:, 0]] = -100.0, 100.0
-        x0[iz[:, 0]] = gc["w"]
+        alg_hi = {"w": 100.0, "p": 1e3, "a_out": 1e4, "a_in": 1e4}
+        alg_unit = {"p": PRESSURE_UNIT}
+        for r, k in enumerate(m.alg_names):
+            lbx[iz[:, r]], ubx[iz[:, r]] = -alg_hi[k], alg_hi[k]
+            x0[iz[:, r]] = gc[k] / alg_unit.get(k, 1.0)
+    if m.inertial:
+        _close_at_rest(nlp, lbx, ubx, x0)
     iu = nlp.index("U")
     if iu.size:
         ist = [s for s, (nn, _) in enumerate(nlp.stages) for _ in range(nn)]
@@ -125,6 +132,25 @@ def bounds_and_guess(nlp: PeriodicNlp, design: Design, guess: GuessFn,
     return lbx, ubx, x0
 
 
+def _close_at_rest(nlp: PeriodicNlp, lbx: np.ndarray, ubx: np.ndarray, x0: np.ndarray
+                   ) -> None:
+    """A fixed-opening stage that shuts a valve starts with that valve's column at rest: a
+    commanded closure only takes effect at zero flow (the simulator's rule), so the polish
+    closes each valve where its flow has stopped."""
+    ix = nlp.index("X")
+    names = nlp.model.state_names
+    k = 0
+    prev = nlp.stages[-1][1]
+    for n_int, fixed in nlp.stages:
+        if fixed is not None:
+            for j, name in enumerate(("V_out", "V_in")):
+                if fixed[j] == 0.0 and (prev is None or prev[j] != 0.0):
+                    col = ix[k, names.index(name)]
+                    lbx[col] = ubx[col] = x0[col] = 0.0
+        prev = fixed
+        k += n_int
+
+
 def fill_running_sum(nlp: PeriodicNlp, x0: np.ndarray, p: np.ndarray) -> np.ndarray:
     """x0 with the running thrust integrals S consistent with the rest of the guess."""
     ev = nlp.evaluate(x0, p)
@@ -146,6 +172,7 @@ def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: 
     b2 = boat.with_tank(stiffness=c_t, nozzle_radius=radius)
     from wave_actuator_ocp.models.dynamics import design_vector  # local: keeps the module import light
     dv = design_vector(b2.tank)
+    hv = hydraulic_vector(b2.tank)
     sv = sea_vector(sea)
 
     def fn(tau: np.ndarray) -> dict[str, np.ndarray]:
@@ -154,10 +181,12 @@ def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: 
         uo, ui = schedule.sample(th)
         x = np.vstack([z, zd, np.full_like(z, zt0), th, np.full_like(z, speed)])
         u = np.vstack([uo, ui])
-        _, y = model.rhs.map(len(th))(x, u, sv, dv, 0.0, 0.0)
-        w = np.asarray(y)[model.output_index("w")]
-        return {"z": z, "z_dot": zd, "zt": np.full_like(z, zt0), "w": w, "u_out": uo,
-                "u_in": ui, "gate": uo}
+        _, y = model.rhs.map(len(th))(x, u, sv, dv, hv, 0.0, 0.0)
+        y = np.asarray(y)
+        out = {k: y[model.output_index(k)] for k in ("w", "p", "V_out", "V_in")}
+        out.update({"z": z, "z_dot": zd, "zt": np.full_like(z, zt0), "u_out": uo,
+                    "u_in": ui, "gate": uo, "a_out": 0.0 * z, "a_in": 0.0 * z})
+        return out
 
     return fn
 

@@ -33,7 +33,7 @@ from .collocation import collocation
 from .points import PARAM_NAMES, PI, PointModel, omega_e_of
 
 THRUST_SCALE = 1e-2  #: scaling of the mean-thrust constraint, 1/N
-CT_UNIT = 1e3  #: c_t decision variable unit, N/m
+CT_UNIT = 1e7  #: c_t decision variable unit, N/m (the default bounds [0, 5e7] read [0, 5])
 
 #: One stage: (number of intervals, fixed openings or None for free per-interval openings).
 Stage = tuple[int, tuple[float, ...] | None]
@@ -304,7 +304,8 @@ MESH_REUSE_FRACTION = 0.2
 
 def _key(model: PointModel, stages, degree, scheme, objective, free_durations) -> tuple:
     b = model.boat
-    return (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, model.variant,
+    variant = model.variant + ("/columns" if model.inertial else "")
+    return (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, variant,
             stages, degree, scheme, objective, free_durations)
 
 
