@@ -48,3 +48,29 @@ def column_guess_state(boat: Boat, sea: Sea, speed: float, c_t_bounds: tuple[flo
     except RuntimeError:
         return c_t, None
     return c_t, st
+
+
+#: Samples per period of the orbit from which the effective timing is read.
+EFFECTIVE_SAMPLES = 2000
+
+
+def effective_timing(boat: Boat, sea: Sea, speed: float, schedule: PhaseSchedule):
+    """(timing, periodic state) actually in effect for ``schedule`` at ``speed``: with water
+    columns a commanded closure waits for the flow to stop and a check valve holds an open
+    valve shut against an adverse pressure. The polish starts from that timing and orbit,
+    where every closure is at rest (None if the simulation fails)."""
+    import numpy as np
+
+    from wave_actuator_ocp.simulation.consistent import periodic_steady_state
+
+    from . import bangbang as bb
+    try:
+        st = periodic_steady_state(boat, sea, speed, schedule, samples=EFFECTIVE_SAMPLES)
+    except RuntimeError:
+        return None
+    tau = st.t / st.period_s
+    grid = (np.arange(EFFECTIVE_SAMPLES) + 0.5) / EFFECTIVE_SAMPLES
+    ctrl = np.column_stack([np.interp(grid, tau, st.outputs[k]) for k in
+                            ("u_out_eff", "u_in_eff")])
+    ctrl = (ctrl >= 0.5).astype(float)
+    return bb.timing_from_relaxed(ctrl), st

@@ -138,9 +138,14 @@ def _guess_from_state(state, schedule: PhaseSchedule) -> GuessFn:
     fns = {k: _periodic_interp(tau, state.outputs[k]) for k in
            ("z", "z_dot", "zt", "w", "p", "V_out", "V_in", "a_out", "a_in")}
 
+    eff = {k: _periodic_interp(tau, state.outputs[k + "_eff"]) for k in ("u_out", "u_in")
+           if k + "_eff" in state.outputs}
+
     def fn(t):
         out = {k: f(t) for k, f in fns.items()}
         out["u_out"], out["u_in"] = schedule.sample(TWO_PI * np.asarray(t))
+        for k, f in eff.items():  # where a closing valve still flows, it is open
+            out[k] = np.maximum(out[k], np.round(f(t)))
         out["gate"] = out["u_out"]
         return out
     return fn
@@ -403,11 +408,20 @@ def optimize(boat: Boat, sea: Sea, config: OcpConfig,
     warm_out = {"relaxed_nlp": nlp, "relaxed": sol}
     if sol.success and config.bangbang:
         timing = bb.timing_from_relaxed(ev["start_u"].T)
+        x_sp = sol.x[[nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
+        gfn = _guess_from_eval(ev, model.state_names, True, model.alg_names)
+        if model.inertial:  # the timing in effect once closures wait for the flow to stop
+            from .columns_guess import effective_timing
+            eff = effective_timing(boat.with_tank(stiffness=float(x_sp[1] * CT_UNIT),
+                                                  nozzle_radius=float(x_sp[2])),
+                                   sea, float(x_sp[0]),
+                                   _schedule_from_timing(timing, 2))
+            if eff is not None:
+                timing, est = eff
+                gfn = _guess_from_state(est, _schedule_from_timing(timing, 2))
         stages, durs = bb.stages_from_timing(timing, config.intervals)
         pnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
         stages = pnlp.stages  # a cached mesh of the same stage sequence may be reused
-        gfn = _guess_from_eval(ev, model.state_names, True, model.alg_names)
-        x_sp = sol.x[[nlp.index(g)[0, 0] for g in ("speed", "ct", "radius")]]
         pdesign = Design(float(x_sp[0]), float(x_sp[1] * CT_UNIT), float(x_sp[2]),
                          design.speed_bounds, design.c_t_bounds, design.radius_bounds)
         # the relaxed optimum's own multipliers, carried onto the polish mesh (fewer

@@ -33,6 +33,8 @@ from .collocation import collocation
 from .points import PARAM_NAMES, PI, PointModel, omega_e_of
 
 THRUST_SCALE = 1e-2  #: scaling of the mean-thrust constraint, 1/N
+#: Column speed (m/s) per unit opening allowed at an interval start of the relaxed problem.
+COLUMN_SPEED_MAX = 10.0
 CT_UNIT = 1e7  #: c_t decision variable unit, N/m (the default bounds [0, 5e7] read [0, 5])
 
 #: One stage: (number of intervals, fixed openings or None for free per-interval openings).
@@ -100,6 +102,14 @@ class PeriodicNlp:
                     lbg += [0.0] * nx
                     ubg += [0.0] * nx
                 uk = self._add("U", model.n_u) if fixed_u is None else ca.DM(fixed_u)
+                if fixed_u is None and model.inertial:
+                    # a valve closes only once its column has stopped: V <= V_max u at the
+                    # start of every interval (u = 0 forces the flow to have stopped)
+                    iv = [model.state_names.index(n) for n in ("V_out", "V_in")]
+                    g.append(ca.vertcat(*[xk[i] for i in iv]) - COLUMN_SPEED_MAX * uk)
+                    self._grow("rest", len(lbg), 2)
+                    lbg += [-np.inf] * 2
+                    ubg += [0.0] * 2
                 tau_k = tau0 + i * h
                 starts_tau.append(tau_k)
                 starts_u.append(uk)

@@ -424,6 +424,8 @@ def _outputs(integ: "_Integrator", t: np.ndarray, xa: np.ndarray) -> dict[str, n
     out = {name: y[i] for i, name in enumerate(CONSISTENT_OUTPUTS)}
     out.update({name: xa[i] for i, name in enumerate(integ.state_names)})
     out.update(u_out=uo, u_in=ui, blocked=bl)
+    if ns == 7:  # openings in effect: a closing valve stays open until its flow stops
+        out.update(u_out_eff=ue[0], u_in_eff=ue[1])
     return out
 
 
