@@ -12,7 +12,8 @@ from wave_actuator_ocp.simulation.valves import TWO_PI
 from .schedule_io import _json_default, schedule_json, write_schedule
 
 CONSISTENT_COLUMNS = ("time_s", "phase_deg", "z", "z_dot", "zt", "u_out", "u_in", "p", "w",
-                      "Q_out", "Q_in", "V_j", "zt_dot", "Fw", "thrust", "plate_power")
+                      "Q_out", "Q_in", "V_j", "zt_dot", "Fw", "thrust", "plate_power",
+                      "V_out", "V_in")
 PAPER_COLUMNS = ("time_s", "phase_deg", "z", "z_dot", "gate", "Fw", "F_net", "F_r", "V_drag")
 
 

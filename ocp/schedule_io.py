@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wave_actuator_ocp.models.parameters import QUASI_STEADY
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
 from wave_actuator_ocp.models.errors import InputError, require_finite
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
@@ -54,7 +55,7 @@ def boat_parameters(boat: Boat) -> dict:
             "plate_beam_m": t.beam, "stroke_m": t.stroke, "form_factor": r.form_factor,
             "residuary_coefficient": r.residuary_coefficient,
             "surge_added_mass_fraction": r.surge_added_mass_fraction,
-            "min_reynolds": r.min_reynolds}
+            "min_reynolds": r.min_reynolds, **t.hydraulics()}
 
 
 def schedule_rows(schedule: PhaseSchedule, period_s: float, samples: int) -> np.ndarray:
@@ -147,7 +148,17 @@ def _boat(data: dict) -> Boat:
     if vals["c_t"] < 0 or vals["b_t"] < 0:
         raise InputError("parameters.c_t/b_t", ">= 0")
     boat = Boat(water=water, hull=hull, resistance=res)
-    return boat.with_tank(length=vals["plate_area_m2"] / beam, beam=beam,
+    # files written before the water-column states hold none of these: quasi-steady tank
+    hyd = {}
+    for k, old in QUASI_STEADY.items():
+        v = prm.get(k, old)
+        if k == "tank_water_inertia":
+            if not isinstance(v, bool):
+                raise InputError(f"parameters.{k}", "true or false", v)
+            hyd[k] = v
+        else:
+            hyd[k] = require_finite(f"parameters.{k}", v)
+    return boat.with_tank(**hyd, length=vals["plate_area_m2"] / beam, beam=beam,
                           stroke=vals["stroke_m"], nozzle_radius=r, damping=vals["b_t"],
                           stiffness=vals["c_t"],
                           discharge_coefficient=vals["discharge_coefficient"],
