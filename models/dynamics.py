@@ -1,10 +1,10 @@
 """The symbolic model, assembled once into CasADi Functions that the simulator and the OCP share.
 
 Inputs that change between studies are Function inputs, not constants, so nothing is rebuilt
-per sea state or design:
+per sea state or tank setting:
 
 * ``sea``    = [A0 (m), omega (rad/s), k (rad/m), cos(phi) (-)]        -> :func:`sea_vector`
-* ``design`` = [b_t (N s/m), c_t (N/m), A2 (m^2), A_in (m^2), C_dis (-)] -> :func:`design_vector`
+* ``tank`` = [b_t (N s/m), c_t (N/m), A2 (m^2), A_in (m^2), C_dis (-)] -> :func:`tank_vector`
 * ``hyd``    = [L_out (m), L_in (m), m_p (kg), tank-water inertia (0/1), z_n (m)]
   -> :func:`hydraulic_vector` (consistent variant)
 
@@ -22,11 +22,12 @@ import numpy as np
 from . import hull as hull_eqs
 from . import resistance as res_eqs
 from . import tank as tank_eqs
+from .errors import InputError
 from .parameters import Boat, Tank
 from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 
 SEA_NAMES = ("A0", "omega", "k", "cos_phi")
-DESIGN_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
+TANK_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
 #: The ``hyd`` input: water-column lengths, plate mass, tank-water inertia switch, spring
 #: neutral position -> :func:`hydraulic_vector`.
 HYDRAULIC_NAMES = ("L_out", "L_in", "m_p", "water_inertia", "z_n")
@@ -63,8 +64,8 @@ def sea_vector(sea: Sea) -> np.ndarray:
     return np.array([sea.amplitude, sea.omega, sea.wavenumber, sea.cos_heading])
 
 
-def design_vector(tank: Tank) -> np.ndarray:
-    """The ``design`` input of the model Functions."""
+def tank_vector(tank: Tank) -> np.ndarray:
+    """The ``tank`` input of the model Functions."""
     return np.array([tank.damping, tank.stiffness, tank.nozzle_area, tank.inlet_area_m2,
                      tank.discharge_coefficient])
 
@@ -81,8 +82,9 @@ def hydraulic_vector(tank: Tank) -> np.ndarray:
                      1.0 if h["tank_water_inertia"] else 0.0, h["spring_neutral_m"]])
 
 
-def _design(d) -> tank_eqs.TankDesign:
-    return tank_eqs.TankDesign(d[0], d[1], d[2], d[3], d[4])
+def tank_coefficients(d) -> tank_eqs.TankCoefficients:
+    """The ``tank`` input (vector or symbols) as named tank coefficients."""
+    return tank_eqs.TankCoefficients(d[0], d[1], d[2], d[3], d[4])
 
 
 def _boat_key(boat: Boat) -> tuple:
@@ -93,11 +95,11 @@ def _boat_key(boat: Boat) -> tuple:
 class ConsistentModel:
     """CasADi Functions of the ``consistent`` variant for one boat.
 
-    ``rhs(x, u, sea, design, blocked, surge) -> (xdot, y)``: exact closed-form orifice law,
+    ``rhs(x, u, sea, tank, blocked, surge) -> (xdot, y)``: exact closed-form orifice law,
     x = [z, z', z_t, theta, U]; ``blocked`` = 1 while the plate rests on a stop that stops the
     flow; ``surge`` = 0 holds the speed. y follows :data:`CONSISTENT_OUTPUTS`.
 
-    ``smooth(x, w, theta, U, u, sea, design, eps) -> (xdot, residual, y)``: the form the OCP
+    ``smooth(x, w, theta, U, u, sea, tank, eps) -> (xdot, residual, y)``: the form the OCP
     collocates, x = [z, z', z_t] with the signed orifice velocity w as an algebraic variable
     and max(., 0) smoothed with width ``eps`` (m/s); ``residual`` = 0 is the force balance.
     """
@@ -117,7 +119,7 @@ class ConsistentModel:
 class PaperModel:
     """CasADi Functions of the ``paper`` variant for one boat.
 
-    ``rhs(x, gate, stop, fw_override, use_override, sea, design, speed0, hydro_force,
+    ``rhs(x, gate, stop, fw_override, use_override, sea, tank, speed0, hydro_force,
     keep_stop_force, drag_area) -> (xdot, y)`` with x = [z, z', z_t, theta]; the wave is met at
     the fixed speed ``speed0``. ``gate`` = 1 while the outlet is open, ``stop`` = 1 while the
     plate rests at H_t; ``hydro_force`` = 1 takes Eq. 12's F_w instead of m(zeta'' - z'');
@@ -133,21 +135,28 @@ class PaperModel:
         return PAPER_OUTPUTS.index(name)
 
 
-def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, amplitude):
-    zeta, zeta_d, zeta_dd = wave_kinematics(theta, amplitude, omega_e)
-    z_dd = hull_eqs.heave_acceleration(boat.hull, z, z_dot, zeta, zeta_d, zeta_dd)
-    return zeta, zeta_d, zeta_dd, z_dd
+def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, sea):
+    """(zeta, zeta', zeta'', z'', F_w): the wave at the boat, the hull's heave acceleration and
+    the force that drives the tank plate (``boat.hull.plate_force``), from the hull's
+    hydrodynamics (models/hull.py). ``sea`` = [A0, omega, k, cos(phi)]."""
+    zeta, zeta_d, zeta_dd = wave_kinematics(theta, sea[0], omega_e)
+    hull = boat.hull
+    omega, cos_heading = sea[1], sea[3]  # the same objects for both: shared spline calls
+    z_dd = hull_eqs.heave_acceleration(hull, z, z_dot, zeta, zeta_d, zeta_dd, omega_e,
+                                       omega, cos_heading)
+    fw = hull_eqs.plate_force(hull, None, z, z_dot, z_dd, zeta, zeta_d, omega_e, omega,
+                              cos_heading, boat.tank.length, boat.tank.beam, boat.water)
+    return zeta, zeta_d, zeta_dd, z_dd, fw
 
 
-def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, hyd, pos, absw,
+def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, absw,
                       blocked):
     """Shared algebra of the exact and smooth quasi-steady consistent forms."""
     rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
-    dsg = _design(design)
+    dsg = tank_coefficients(tank)
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
     z, z_dot, zt = x3[0], x3[1], x3[2]
-    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
-    fw = boat.hull.mass * z_dd  # = a(zeta''-z'') + b(zeta'-z') + c(zeta-z), Eq. 12
+    zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, hyd[3])
     f_net = fw - f_i - dsg.stiffness * (zt - hyd[4])
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
@@ -174,18 +183,17 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, design, hyd, pos,
     return xdot, y, f_net, dsg
 
 
-def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, design, hyd,
+def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, hyd,
                     blocked, jet_floor):
     """Shared algebra of the water-column forms: x5 = [z, z', z_t, V_out, V_in], tank pressure
     ``p`` and column accelerations given (solved in :func:`_inertial_solve` for the simulator,
     algebraic variables in the OCP). ``jet_floor`` regularises V / u at u -> 0."""
     rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
-    dsg = _design(design)
+    dsg = tank_coefficients(tank)
     l_out, l_in, m_p, water_on, z_n = hyd[0], hyd[1], hyd[2], hyd[3], hyd[4]
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
     z, z_dot, zt, v_out, v_in = x5[0], x5[1], x5[2], x5[3], x5[4]
-    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
-    fw = boat.hull.mass * z_dd
+    zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on)
     free = 1.0 - blocked
     q_out = free * dsg.nozzle_area * v_out
@@ -224,12 +232,12 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, design
     return xdot, y, drive, dsg
 
 
-def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, design, hyd):
+def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd):
     """(p, V_out', V_in') of the exact water-column dynamics; a valve with u = 0 is shut."""
     rho, a1 = boat.water.density, boat.tank.plate_area
-    dsg = _design(design)
+    dsg = tank_coefficients(tank)
     cd = dsg.discharge_coefficient
-    _, y, drive, _ = _inertial_terms(boat, x5, 0.0, 0.0, 0.0, theta, speed, u, sea, design,
+    _, y, drive, _ = _inertial_terms(boat, x5, 0.0, 0.0, 0.0, theta, speed, u, sea, tank,
                                      hyd, 0.0, JET_FLOOR)
     open_out = ca.if_else(u[0] > 0, 1.0, 0.0)
     open_in = ca.if_else(u[1] > 0, 1.0, 0.0)
@@ -250,25 +258,26 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     x = ca.SX.sym("x", 5)
     u = ca.SX.sym("u", 2)
     sea = ca.SX.sym("sea", 4)
-    design = ca.SX.sym("design", 5)
+    tank = ca.SX.sym("tank", 5)
     hyd = ca.SX.sym("hyd", len(HYDRAULIC_NAMES))
     blocked = ca.SX.sym("blocked")
     surge = ca.SX.sym("surge")
     speed, theta = x[4], x[3]
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
-    z_dd = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea[0])[3]
+    hw = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)
+    z_dd, fw0 = hw[3], hw[4]
     f_i = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, x[2], z_dd, hyd[3])
-    f_net = boat.hull.mass * z_dd - f_i - design[1] * (x[2] - hyd[4])
-    w = tank_eqs.consistent_orifice_velocity(_design(design), plate_area, water.density,
+    f_net = fw0 - f_i - tank[1] * (x[2] - hyd[4])
+    w = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area, water.density,
                                              f_net, u[0], u[1])
-    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, design, hyd,
+    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank, hyd,
                                        None, ca.fabs, blocked)
     surge_mass = hull.mass * (1.0 + resistance.surge_added_mass_fraction)
     u_dot = surge * (y["thrust"] - y["resistance"]) / surge_mass
     xdot = ca.vertcat(xdot3, omega_e, u_dot)
     yv = ca.vertcat(*[y.get(n, 0.0 * x[0]) for n in CONSISTENT_OUTPUTS])
-    rhs = ca.Function("consistent_rhs", [x, u, sea, design, hyd, blocked, surge], [xdot, yv],
-                      ["x", "u", "sea", "design", "hyd", "blocked", "surge"], ["xdot", "y"])
+    rhs = ca.Function("consistent_rhs", [x, u, sea, tank, hyd, blocked, surge], [xdot, yv],
+                      ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
 
     x3 = ca.SX.sym("x", 3)
     ws = ca.SX.sym("w")
@@ -277,42 +286,42 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     eps = ca.SX.sym("eps")
     pos = lambda v: tank_eqs.smooth_pos(v, eps)  # noqa: E731
     absw = lambda v: ca.sqrt(v * v + eps * eps)  # noqa: E731
-    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, design, hyd, pos,
+    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, tank, hyd, pos,
                                                  absw, 0.0)
     resid = tank_eqs.consistent_residual(dsg, plate_area, water.density, f_net_s, ws, u[0],
                                          u[1], pos, absw)
     ysv = ca.vertcat(*[ys.get(n, 0.0 * x3[0]) for n in CONSISTENT_OUTPUTS])
-    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, design, hyd, eps],
+    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, tank, hyd, eps],
                          [xdot_s, resid, ysv],
-                         ["x", "w", "theta", "U", "u", "sea", "design", "hyd", "eps"],
+                         ["x", "w", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
                          ["xdot", "residual", "y"])
 
     # water-column states: x = [z, z', z_t, theta, U, V_out, V_in]
     xi = ca.SX.sym("x", 7)
     x5 = ca.vertcat(xi[0], xi[1], xi[2], xi[5], xi[6])
-    p_i, a_o, a_n = _inertial_solve(boat, x5, xi[3], xi[4], u, sea, design, hyd)
-    xdot5, yi, _, _ = _inertial_terms(boat, x5, p_i, a_o, a_n, xi[3], xi[4], u, sea, design,
+    p_i, a_o, a_n = _inertial_solve(boat, x5, xi[3], xi[4], u, sea, tank, hyd)
+    xdot5, yi, _, _ = _inertial_terms(boat, x5, p_i, a_o, a_n, xi[3], xi[4], u, sea, tank,
                                       hyd, blocked, JET_FLOOR)
     u_dot_i = surge * (yi["thrust"] - yi["resistance"]) / surge_mass
     omega_e_i = encounter_frequency(sea[1], sea[2], xi[4], sea[3])
     xdot_i = ca.vertcat(xdot5[0], xdot5[1], xdot5[2], omega_e_i, u_dot_i, xdot5[3], xdot5[4])
     yiv = ca.vertcat(*[yi[n] for n in CONSISTENT_OUTPUTS])
     inertial_rhs = ca.Function(
-        "inertial_rhs", [xi, u, sea, design, hyd, blocked, surge], [xdot_i, yiv],
-        ["x", "u", "sea", "design", "hyd", "blocked", "surge"], ["xdot", "y"])
+        "inertial_rhs", [xi, u, sea, tank, hyd, blocked, surge], [xdot_i, yiv],
+        ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
 
     xs5 = ca.SX.sym("x", 5)
     zs = ca.SX.sym("z", 3)  # p (Pa), V_out' and V_in' (m/s^2)
     xdot_c, yc, drive_c, dsg_c = _inertial_terms(boat, xs5, zs[0], zs[1], zs[2], th, us, u, sea,
-                                                 design, hyd, 0.0, eps)
+                                                 tank, hyd, 0.0, eps)
     r_o, r_i, r_p = tank_eqs.column_residuals(dsg_c, plate_area, water.density, drive_c, hyd[2],
                                              hyd[0], hyd[1], xs5[3], xs5[4], zs[1], zs[2],
                                              zs[0], u[0], u[1], eps)
     ycv = ca.vertcat(*[yc[n] for n in CONSISTENT_OUTPUTS])
     inertial_smooth = ca.Function(
-        "inertial_smooth", [xs5, zs, th, us, u, sea, design, hyd, eps],
+        "inertial_smooth", [xs5, zs, th, us, u, sea, tank, hyd, eps],
         [xdot_c, ca.vertcat(r_o, r_i, r_p), ycv],
-        ["x", "z", "theta", "U", "u", "sea", "design", "hyd", "eps"],
+        ["x", "z", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
         ["xdot", "residual", "y"])
     return ConsistentModel(boat, rhs, smooth, inertial_rhs, inertial_smooth)
 
@@ -320,6 +329,13 @@ def _consistent_model(key: tuple) -> ConsistentModel:
 def consistent_model(boat: Boat) -> ConsistentModel:
     """The consistent-variant Functions for ``boat`` (built once per hull/water/plate)."""
     return _consistent_model(_boat_key(boat))
+
+
+def _require_paper_hull(boat: Boat) -> None:
+    if isinstance(boat.hull, hull_eqs.BemHull) or boat.hull.plate_force != "hull":
+        raise InputError("hydrodynamics", "paper with plate_force hull for the paper variant "
+                         "(the published model)",
+                         f"{hull_eqs.hydrodynamics_name(boat.hull)}/{boat.hull.plate_force}")
 
 
 @lru_cache(maxsize=16)
@@ -330,13 +346,13 @@ def _paper_model(key: tuple) -> PaperModel:
     x = ca.SX.sym("x", 4)
     gate, stop = ca.SX.sym("gate"), ca.SX.sym("stop")
     fw_over, use_over = ca.SX.sym("fw_override"), ca.SX.sym("use_override")
-    sea, design = ca.SX.sym("sea", 4), ca.SX.sym("design", 5)
+    sea, tank = ca.SX.sym("sea", 4), ca.SX.sym("tank", 5)
     speed0, hydro, keep = ca.SX.sym("speed0"), ca.SX.sym("hydro_force"), ca.SX.sym("keep")
     drag_area = ca.SX.sym("drag_area")
-    dsg = _design(design)
+    dsg = tank_coefficients(tank)
     omega_e = encounter_frequency(sea[1], sea[2], speed0, sea[3])
     z, z_dot, zt, theta = x[0], x[1], x[2], x[3]
-    zeta, zeta_d, zeta_dd, z_dd = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea[0])
+    zeta, zeta_d, zeta_dd, z_dd, _ = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     fw_rel = hull.mass * (zeta_dd - z_dd)  # Eq. 27's integrand m d2(zeta - z)/dt2
     fw_hyd = hull.added_mass * (zeta_dd - z_dd) + hull.damping * (zeta_d - z_dot) \
         + hull.stiffness * (zeta - z)  # Eq. 12
@@ -357,14 +373,18 @@ def _paper_model(key: tuple) -> PaperModel:
     xdot = ca.vertcat(z_dot, z_dd, zt_dot, omega_e)
     yv = ca.vertcat(*[y[n] for n in PAPER_OUTPUTS])
     rhs = ca.Function("paper_rhs",
-                      [x, gate, stop, fw_over, use_over, sea, design, speed0, hydro, keep,
+                      [x, gate, stop, fw_over, use_over, sea, tank, speed0, hydro, keep,
                        drag_area], [xdot, yv],
-                      ["x", "gate", "stop", "fw_override", "use_override", "sea", "design",
+                      ["x", "gate", "stop", "fw_override", "use_override", "sea", "tank",
                        "speed0", "hydro_force", "keep_stop_force", "drag_area"],
                       ["xdot", "y"])
     return PaperModel(boat, rhs)
 
 
 def paper_model(boat: Boat) -> PaperModel:
-    """The paper-variant Functions for ``boat`` (built once per hull/water/plate)."""
+    """The paper-variant Functions for ``boat`` (built once per hull/water/plate).
+
+    The paper variant is the published model: it needs the paper's hydrodynamics with the
+    plate driven by the hull's force (:class:`InputError` otherwise)."""
+    _require_paper_hull(boat)
     return _paper_model(_boat_key(boat))

@@ -3,24 +3,36 @@
 The sea state is not a boat parameter: its classes live in :mod:`models.waves`
 (``SeaState`` here is :class:`models.waves.RegularWave` under its former name).
 
-Values are the paper's Table 1 (hull, tank) and the spec's defaults for the parts the paper
-leaves open (discharge coefficient, form factor, ...). Knots and degrees are converted at the
-edge: :func:`knots_to_m_s` is the one place a knot becomes a metre per second.
+Values are the paper's Table 1 (hull, tank) and this project's defaults for the parts the paper
+leaves open (discharge coefficient, form factor, ...), with their sources in docs/model.md §9.
+Knots and degrees are converted at the edge: :func:`knots_to_m_s` is the one place a knot
+becomes a metre per second.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field, replace
 
-from .errors import InputError, require_finite, require_positive, require_range
-from .waves import BREAKING_STEEPNESS, RegularWave, deep_water_wavelength  # noqa: F401 (re-exported)
+from .errors import InputError, require_number
+from .waves import (BREAKING_STEEPNESS, FREQUENCY_RANGE, HEADING_RANGE,  # noqa: F401 (re-exported)
+                    HEIGHT_RANGE, SPEED_RANGE, RegularWave, check_speed, deep_water_wavelength)
 
 KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
+#: Plate-force models of :class:`Hull` (models/hull.py).
+PLATE_FORCES = ("pressure", "hull")
 
 
 def knots_to_m_s(knots: float) -> float:
     """Convert a speed in knots to m/s."""
     return knots * KNOT_M_S
+
+
+def _check(obj, where: str, ranges: dict) -> None:
+    """Validate the fields of a parameter dataclass: finite, inside its range (SI units)."""
+    for name, (lo, hi, lo_open, unit) in ranges.items():
+        value = getattr(obj, name)
+        require_number(f"{where}.{name}", value, lo, hi, lo_open, unit)
+        object.__setattr__(obj, name, float(value))
 
 
 @dataclass(frozen=True)
@@ -30,6 +42,11 @@ class Water:
     density: float = 1025.0  #: rho, kg/m^3
     gravity: float = 9.81  #: g, m/s^2 (the paper's wavelengths follow from 9.81)
     kinematic_viscosity: float = 1.19e-6  #: nu, m^2/s
+
+    def __post_init__(self) -> None:
+        _check(self, "water", {"density": (500.0, 2000.0, False, "kg/m^3"),
+                               "gravity": (1.0, 30.0, False, "m/s^2"),
+                               "kinematic_viscosity": (1e-8, 1e-2, False, "m^2/s")})
 
 
 @dataclass(frozen=True)
@@ -43,6 +60,20 @@ class Hull:
     length: float = 7.13  #: L, m (waterline length)
     beam: float = 2.26  #: B, m (waterline beam)
     draft: float = 0.5  #: d, m
+    #: which force drives the tank plate: ``hull`` (the whole hull's wave force F_w = m z'',
+    #: the original model) or ``pressure`` (the pressure integrated over the plate);
+    #: see models/hull.py and docs/model.md
+    plate_force: str = "hull"
+
+    def __post_init__(self) -> None:
+        if self.plate_force not in PLATE_FORCES:
+            raise InputError("hull.plate_force", f"one of {', '.join(PLATE_FORCES)}",
+                             self.plate_force)
+        _check(self, "hull", {"mass": (0.0, 1e8, True, "kg"), "added_mass": (0.0, 1e8, False, "kg"),
+                              "damping": (0.0, 1e9, False, "N s/m"),
+                              "stiffness": (0.0, 1e10, True, "N/m"),
+                              "length": (0.0, 500.0, True, "m"), "beam": (0.0, 100.0, True, "m"),
+                              "draft": (0.0, 50.0, True, "m")})
 
     def waterplane_area(self, water: Water) -> float:
         """A_wl = c / (rho g), m^2."""
@@ -97,23 +128,24 @@ class Tank:
     spring_neutral_m: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("length", "beam", "stroke", "nozzle_radius"):
-            require_positive(f"tank.{name}", getattr(self, name))
-        for name in ("damping", "stiffness"):
-            if not require_finite(f"tank.{name}", getattr(self, name)) >= 0.0:
-                raise InputError(f"tank.{name}", ">= 0", getattr(self, name))
-        require_range("tank.discharge_coefficient", self.discharge_coefficient, 1e-3, 1.0)
+        _check(self, "tank", {"length": (0.0, 100.0, True, "m"), "beam": (0.0, 100.0, True, "m"),
+                              "stroke": (0.0, 10.0, True, "m"),
+                              "nozzle_radius": (0.0, 5.0, True, "m"),
+                              "damping": (0.0, 1e9, False, "N s/m"),
+                              "stiffness": (0.0, 1e9, False, "N/m"),
+                              "discharge_coefficient": (1e-3, 1.0, False, "-"),
+                              "plate_mass_kg": (0.0, 1e6, False, "kg")})
         if self.inlet_area is not None:
-            require_positive("tank.inlet_area", self.inlet_area)
+            require_number("tank.inlet_area", self.inlet_area, 0.0, 100.0, True, "m^2")
         for name in ("nozzle_length_m", "inlet_length_m"):
             if getattr(self, name) is not None:
-                require_range(name, getattr(self, name), 0.0, 100.0)
-        require_range("plate_mass_kg", self.plate_mass_kg, 0.0, 1e6)
+                require_number(name, getattr(self, name), 0.0, 100.0, False, "m")
         if not isinstance(self.tank_water_inertia, bool):
             raise InputError("tank_water_inertia", "true or false (on/off)",
                              self.tank_water_inertia)
         if self.spring_neutral_m is not None:
-            require_range("spring_neutral_m", self.spring_neutral_m, 0.0, self.stroke)
+            require_number("spring_neutral_m", self.spring_neutral_m, 0.0, self.stroke, False,
+                           "m")
         lo, li = self.nozzle_column_length, self.inlet_column_length
         if (lo > 0.0) != (li > 0.0):
             raise InputError("inlet_length_m", "0 together with nozzle_length_m (quasi-steady "
@@ -175,12 +207,18 @@ class Tank:
 
 @dataclass(frozen=True)
 class Resistance:
-    """Calm-water resistance and surge inertia of the consistent variant (spec section 4b)."""
+    """Calm-water resistance and surge inertia of the consistent variant (docs/model.md §4b)."""
 
     form_factor: float = 0.1  #: k_f, -
     residuary_coefficient: float = 0.0  #: C_R, - (on the waterplane area)
     surge_added_mass_fraction: float = 0.05  #: a_11 / m, -
     min_reynolds: float = 1.0e5  #: the ITTC-57 line is evaluated at Re >= this, -
+
+    def __post_init__(self) -> None:
+        _check(self, "resistance", {"form_factor": (0.0, 5.0, False, "-"),
+                                    "residuary_coefficient": (0.0, 1.0, False, "-"),
+                                    "surge_added_mass_fraction": (0.0, 5.0, False, "-"),
+                                    "min_reynolds": (1.0, 1e9, False, "-")})
 
 
 @dataclass(frozen=True)

@@ -26,10 +26,10 @@ from scipy.optimize import brentq
 
 from wave_actuator_ocp.models import metrics
 from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel,
-                                               consistent_model, design_vector,
-                                               hydraulic_vector, sea_vector)
+                                               consistent_model, hydraulic_vector,
+                                               sea_vector, tank_vector)
 from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.models.hull import steady_heave
+from wave_actuator_ocp.models.hull import hydrodynamics_record, steady_heave
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, regular_wave
 
@@ -54,7 +54,7 @@ RTOL, ATOL = 1e-9, 1e-12
 @lru_cache(maxsize=16)
 def _compiled(model: ConsistentModel) -> tuple[Callable, Callable]:
     """Compiled (augmented rhs, net plate force) of (xa, packed params), params =
-    [u(2), sea(4), design(5), hyd(5), blocked, surge]."""
+    [u(2), sea(4), tank(5), hyd(5), blocked, surge]."""
     return augmented_rhs("consistent", 5, N_PARAMS, lambda x, p: model.rhs(
         x, p[0:2], p[2:6], p[6:11], p[11:16], p[16], p[17]), CONSISTENT_OUTPUTS, QUADRATURES)
 
@@ -95,7 +95,7 @@ class _Integrator:
         self.model = consistent_model(boat)
         self.f, self.fnet = _compiled(self.model)
         self.sea_v = sea_vector(sea)
-        self.design_v = design_vector(boat.tank)
+        self.tank_v = tank_vector(boat.tank)
         self.hyd_v = hydraulic_vector(boat.tank)
         self.surge = 1.0 if surge else 0.0
         self.stroke = boat.tank.stroke
@@ -107,7 +107,7 @@ class _Integrator:
     quadratures = QUADRATURES
 
     def _prm(self, u: tuple[float, float], blocked: float) -> np.ndarray:
-        return np.concatenate([u, self.sea_v, self.design_v, self.hyd_v,
+        return np.concatenate([u, self.sea_v, self.tank_v, self.hyd_v,
                                [blocked, self.surge]])
 
     def _mode(self, xa: np.ndarray, u: tuple[float, float], hint: int = 0
@@ -418,7 +418,7 @@ def _outputs(integ: "_Integrator", t: np.ndarray, xa: np.ndarray) -> dict[str, n
     fn = integ.model.inertial_rhs if ns == 7 else integ.model.rhs
     ue = integ.effective_openings_at(t) if ns == 7 else np.vstack([uo, ui])
     _, y = fn.map(n)(xa[:ns], ue, np.tile(integ.sea_v[:, None], n),
-                     np.tile(integ.design_v[:, None], n), np.tile(integ.hyd_v[:, None], n),
+                     np.tile(integ.tank_v[:, None], n), np.tile(integ.hyd_v[:, None], n),
                      bl[None, :], np.full((1, n), integ.surge))
     y = np.asarray(y)
     out = {name: y[i] for i, name in enumerate(CONSISTENT_OUTPUTS)}
@@ -452,7 +452,8 @@ def initial_state(boat: Boat, sea: Sea, speed: float, zt0: float | None = None,
     z = zd = 0.0
     if initial == "steady":
         we = sea.encounter_frequency(speed)
-        z, zd, _ = (float(v) for v in steady_heave(boat.hull, sea.amplitude, we, theta0))
+        z, zd, _ = (float(v) for v in steady_heave(boat.hull, sea.amplitude, we, theta0,
+                                                   sea.omega, sea.cos_heading))
     if boat.tank.inertial:
         return np.concatenate([[z, zd, zt0, theta0, speed, 0.0, 0.0],
                                np.zeros(len(INERTIAL_QUADRATURES))])
@@ -720,6 +721,7 @@ def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
     means = _quadrature_means(xa0, x_end, duration)
     summary = {
         "model": "consistent", "sea_state": sea.as_dict(), "initial_speed_m_s": speed,
+        **hydrodynamics_record(boat.hull),
         "hold_speed": hold_speed, "duration_s": duration,
         "encounter_period_initial_s": sea.encounter_period(speed),
         "final_speed_m_s": float(x_end[4]),

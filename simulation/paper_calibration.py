@@ -1,4 +1,5 @@
-"""Calibration of the paper's drag area on Case 2 and prediction of Cases 1, 3, 4 (spec 4a).
+"""Calibration of the paper's drag area on Case 2 and prediction of Cases 1, 3, 4
+(docs/model.md §4a).
 
 C = c_d A_wl + c_f A_wt (m^2) enters only V_drag = sqrt(2 F_r / (rho C)) (Eq. 26), so the
 cruise speed scales as C^(-1/2) and the calibration is closed-form: one run at C = 1 m^2 gives
@@ -6,6 +7,8 @@ C_2 = (U_unit / 6.098)^2. c_f is the ITTC-57 line at each case's forcing speed a
 Mumford wetted surface, so c_d is the one calibrated number. Nothing else is fitted.
 """
 from __future__ import annotations
+
+import math
 
 import sys
 from dataclasses import dataclass, field
@@ -55,7 +58,7 @@ def _forcing_speed(case: PaperCase, reading: PaperReading) -> float:
 def _run(case: PaperCase, reading: PaperReading, speed0: float, area: float) -> PaperResult:
     """One run; a non-positive C (c_d calibrated below -c_f A_wt / A_wl) runs at C = 1 m^2
     (only V_drag depends on C) and the caller reports no cruise speed."""
-    return simulate_paper(case.boat(), case.sea_state, reading, speed0,
+    return simulate_paper(case.boat, case.sea, reading, speed0,
                           drag_area=area if area > 0.0 else 1.0,
                           counted_cycles=case.counted_cycles)
 
@@ -66,7 +69,7 @@ def calibrate(reading: PaperReading = PaperReading()) -> Calibration:
     case = PAPER_CASES[CALIBRATION_CASE]
     u0 = _forcing_speed(case, reading)
     unit = _run(case, reading, u0, 1.0).cruise_speed
-    boat = case.boat()
+    boat = case.boat
     c2 = (unit / case.cruise_speed_m_s) ** 2
     fa = friction_area(boat, case.initial_speed)
     c_d = (c2 - fa) / boat.hull.waterplane_area(boat.water)
@@ -113,7 +116,7 @@ class CaseRun:
 
 def run_case(case: PaperCase, reading: PaperReading, cal: Calibration) -> CaseRun:
     """Predict one case; under ``forcing = cruise`` solve U = cruise(U) for the forcing speed."""
-    boat = case.boat()
+    boat = case.boat
     area = drag_area(boat, cal.c_d, case.initial_speed)  # c_f at the case's initial speed
     u = _forcing_speed(case, reading)
     res = _run(case, reading, u, area)
@@ -165,14 +168,19 @@ def reproduce(reading: PaperReading = PaperReading(), progress: bool = False,
               label: str = "") -> Reproduction:
     """Calibrate on Case 2 and run Cases 1-4 under ``reading``."""
     if progress:
-        print(f"reproduce: reading {label or 'best'}: calibrating on Case 2", file=sys.stderr)
+        print(f"reproduce: paper variant, reading '{label or 'best'}': calibrating the drag "
+              "area C on Case 2", file=sys.stderr)
     cal = calibrate(reading)
     runs = {}
     for n, case in PAPER_CASES.items():
         runs[n] = run_case(case, reading, cal)
         if progress:
             r = runs[n]
-            print(f"reproduce:   case {n}: cruise {r.cruise_speed:.3f} m/s "
-                  f"({r.cruise_error_pct:+.1f} %), eta {100 * r.result.eta:.1f} %",
-                  file=sys.stderr)
+            if math.isfinite(r.cruise_speed):
+                what = (f"cruise speed {r.cruise_speed:.3f} m/s against the paper's "
+                        f"{case.cruise_speed_m_s:g} m/s ({r.cruise_error_pct:+.1f} %), "
+                        f"eta {100 * r.result.eta:.1f} %")
+            else:
+                what = "no cruise speed under this reading (no crest with a jet)"
+            print(f"reproduce:   case {n} ('{label or 'best'}'): {what}", file=sys.stderr)
     return Reproduction(reading, cal, runs)

@@ -1,9 +1,10 @@
 r"""Convex upper bound on the OCP's optimum (consistent variant), solved as an LP with cvxpy.
 
-Derivation (spec §4b; every step only *enlarges* the feasible set or the objective):
+Derivation (docs/model.md §4b; every step only *enlarges* the feasible set or the objective):
 
 1. The hull is driven by the wave alone (one-way coupling), so at speed U the plate force
-   F_w(θ) = m z''(θ) = B sin(θ + ψ) is known in closed form (steady heave, Ĥ of spec §3),
+   F_w(θ) = B sin(θ + ψ) (``hull``: m z''; ``pressure``: the plate's pressure integral, both
+   linear in the wave; models/hull.py ``plate_transfer``) is known in closed form,
    independent of the valves, the spring and the nozzle.
 2. Force balance p A1 = F_w − c_t z_t − b_t z_t'. While fluid leaves (Q_out > 0, p > 0):
    z_t' ≥ 0, c_t ≥ 0, z_t ≥ 0, hence **p ≤ F_w⁺ / A1**. While fluid enters (p < 0):
@@ -44,7 +45,7 @@ from functools import lru_cache
 import cvxpy as cp
 import numpy as np
 
-from wave_actuator_ocp.models.hull import heave_phasor
+from wave_actuator_ocp.models.hull import plate_transfer
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, regular_wave
 from wave_actuator_ocp.models.resistance import resistance
@@ -81,7 +82,7 @@ class BoundSettings:
     speed_bounds: tuple[float, float] = (0.0, 6.0)  #: m/s
 
 
-def _sin_extrema(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def sin_extrema(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(max, min) of sin over each interval [a, b] (rad), exactly."""
     hi = np.maximum(np.sin(a), np.sin(b))
     lo = np.minimum(np.sin(a), np.sin(b))
@@ -95,10 +96,11 @@ def plate_force_extrema(boat: Boat, sea: Sea, speed: float, n: int = N_CELLS
     """(max F_w, min F_w) per phase cell (N) and the encounter period (s) at ``speed`` (m/s)."""
     sea = regular_wave(sea)
     we = sea.encounter_frequency(speed)
-    c = -boat.hull.mass * we**2 * heave_phasor(boat.hull, sea.amplitude, we)  # m z''
+    c = sea.amplitude * plate_transfer(boat.hull, None, we, sea.omega, sea.cos_heading,
+                                       boat.tank.length, boat.tank.beam, boat.water)
     amp, psi = abs(c), math.atan2(c.imag, c.real)
     edges = 2 * math.pi * np.arange(n + 1) / n + psi
-    hi, lo = _sin_extrema(edges[:-1], edges[1:])
+    hi, lo = sin_extrema(edges[:-1], edges[1:])
     return amp * hi, amp * lo, 2 * math.pi / we
 
 
@@ -212,8 +214,12 @@ def speed_bound(boat: Boat, sea: Sea, st: BoundSettings, n: int = N_CELLS,
                 k: int = N_SPEEDS) -> BoundResult:
     """Upper bound of the cruise speed (m/s): the last U with T̄_ub(U) >= R(U).
 
-    Also the end of the first interval of such U from the lower speed bound
-    (``branch_speed_m_s``): no speed above it can be reached by accelerating from rest.
+    Also the bound on the speed reached from rest (``branch_speed_m_s``), by the rule that
+    defines a cruise speed (:mod:`ocp.reach`): the period-averaged surge from rest ends at the
+    first U where T(U) <= R(U); since T <= T̄_ub, it ends at or below the end of the first
+    interval of U with T̄_ub(U) >= R(U) from the lower speed bound (rest). 0 if that interval is
+    empty at rest (the boat cannot move); NaN if the lower speed bound, above rest, is already
+    out of reach.
     """
     lo, hi = st.speed_bounds
     grid = np.linspace(lo, hi, k)
@@ -247,7 +253,7 @@ def speed_bound(boat: Boat, sea: Sea, st: BoundSettings, n: int = N_CELLS,
         u_g, t_g, s_g = refine(grid[last], grid[last + 1], True)
     bad = np.nonzero(~ok)[0]
     if not ok[0]:
-        u_b = math.nan  # the lower speed bound itself is out of reach
+        u_b = 0.0 if lo == 0.0 else math.nan  # at rest: stays there; above: out of reach
     elif not bad.size:
         u_b = float(grid[-1])
     elif int(bad[0]) == last + 1:

@@ -4,10 +4,18 @@
    (:func:`studies.reproduce.run` -> ``results/reproduce/``);
 2. the optimum per paper case in the ``consistent`` variant, each schedule verified by forward
    simulation and bounded by the convex relaxation (sweep of ``studies/paper_cases.toml`` ->
-   ``results/paper_cases/``, resumable);
+   ``results/paper_cases/``, resumable; BEM hydrodynamics and plate pressure), and the same
+   under the paper's hydrodynamics (``results/paper_cases_paper_hydrodynamics/``), compared in
+   ``results/hydrodynamics.md``;
 3. the study report (``results/paper_cases/report.md``) and an index ``results/report.md``.
 
 Embedded settings only (no server); a few minutes at most on two cores.
+
+Results are reused only while their inputs and the code are unchanged: each part has a
+fingerprint (SHA-256 of every source file of the package, the study file, the versions of the
+numerical libraries) in ``results/fingerprints.json``; a part whose fingerprint changed is
+recomputed from scratch (its directory replaced), one whose fingerprint matches is kept. The
+last lines printed are the headline numbers: each case's optimum and whether it was verified.
 """
 from __future__ import annotations
 
@@ -17,7 +25,12 @@ import sys
 import time
 from pathlib import Path
 
-from .matrix import SOLVED, atomic_write, read_matrix
+import hashlib
+import json
+import shutil
+
+from .fingerprint import code_fingerprint
+from .matrix import atomic_write, read_matrix
 from .report import write_report
 from .study import load_study
 from .sweep import run_sweep
@@ -27,8 +40,12 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
     lines = ["# Main job: the paper's four cases", "",
              "- [Reproduction of Tables 3-7 (`paper` variant)](reproduce/report.md)",
-             "- [Optimal valve timing per case (`consistent` variant), verified and bounded]"
-             "(paper_cases/report.md), data in `paper_cases/matrix.csv`", "",
+             "- [Optimal valve timing per case (`consistent` variant, BEM hydrodynamics and "
+             "plate pressure), verified and bounded](paper_cases/report.md), data in "
+             "`paper_cases/matrix.csv`",
+             "- [The same under the paper's hydrodynamics](paper_cases_paper_hydrodynamics/"
+             "report.md) and [both side by side, with A33, B33, |X3| and the RAO against "
+             "frequency](hydrodynamics.md)", "",
              "| case | paper Table 7 U (m/s) | paper rule, consistent (m/s) | optimum U* (m/s) "
              "| bound (m/s) | gap (%) | verified |", "|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -48,27 +65,121 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
     return path
 
 
+FINGERPRINTS = "fingerprints.json"
+
+
+def _fingerprints(out: Path) -> dict:
+    try:
+        d = json.loads((out / FINGERPRINTS).read_text())
+    except (OSError, ValueError):
+        return {}
+    return d if isinstance(d, dict) else {}
+
+
+def _fresh(out: Path, part: str, fp: str, marker: str) -> bool:
+    """True if ``out/part`` holds a finished result of this fingerprint; otherwise the old
+    directory (if any) is removed so the part is recomputed from scratch."""
+    d = out / part
+    if _fingerprints(out).get(part) == fp and (d / marker).is_file():
+        return True
+    if d.is_dir() and ((d / "study.json").is_file() or (d / "run.json").is_file()
+                       or (d / "reproduce.json").is_file()):
+        shutil.rmtree(d)
+    return False
+
+
+def _record(out: Path, part: str, fp: str) -> None:
+    d = _fingerprints(out)
+    d[part] = fp
+    atomic_write(out / FINGERPRINTS, json.dumps(d, indent=1) + "\n")
+
+
+def headline(rows: list[dict]) -> list[str]:
+    """One line per paper case: the optimum, its status and whether it was verified."""
+    out = []
+    for r in rows:
+        u = r.get("cruise_speed_m_s")
+        per = r.get("periodic_speed_m_s")
+        if isinstance(u, float) and math.isfinite(u):
+            what = f"optimum U* = {u:.4f} m/s"
+        elif isinstance(per, float) and math.isfinite(per):
+            what = (f"periodic optimum {per:.4f} m/s, not a cruise speed (reached from rest: "
+                    f"{r.get('reached_speed_m_s', math.nan):.4f} m/s)")
+        else:
+            what = "no optimum"
+        ver = "verified" if r.get("verified") else "NOT verified"
+        out.append(f"  {r.get('label') or r['key']}: {what}; {r['status']}, {ver}")
+    return out
+
+
 def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool = True,
                  reproduction: bool = True) -> int:
     """Run the main job into ``out``; returns 0 when every case is solved and verified."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    from wave_actuator_ocp.result_dir import prepare_out
+    out = prepare_out(out)
     timings: dict[str, float] = {}
+    code = code_fingerprint()
+    notes = []
     if reproduction:
-        from .reproduce import run as reproduce
-        t0 = time.perf_counter()
-        reproduce(out / "reproduce", progress=progress)
-        timings["reproduction"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
+        fp = hashlib.sha256(f"reproduce:{code}".encode()).hexdigest()[:16]
+        if _fresh(out, "reproduce", fp, "reproduce.json"):
+            notes.append(f"reproduction reused (code and inputs unchanged, fingerprint {fp})")
+        else:
+            from wave_actuator_ocp.result_dir import staged_run
+
+            from .reproduce import run as reproduce
+            t0 = time.perf_counter()
+            with staged_run(out / "reproduce", "reproduce") as tmp:
+                reproduce(tmp, progress=progress)
+            timings["reproduction"] = time.perf_counter() - t0
+            _record(out, "reproduce", fp)
+            notes.append(f"reproduction recomputed (fingerprint {fp})")
     study = load_study("paper_cases")
-    run_sweep(study, out / "paper_cases", workers=workers, progress=progress)
-    write_report(out / "paper_cases", study)
+    fp = hashlib.sha256(f"paper_cases:{code}:{study.fingerprint()}:"
+                        f"{json.dumps([p.key for p in study.sea_points])}".encode()
+                        ).hexdigest()[:16]
+    t0 = time.perf_counter()
+    if _fresh(out, "paper_cases", fp, "report.md"):
+        notes.append(f"optimisation study reused (fingerprint {fp})")
+    else:
+        run_sweep(study, out / "paper_cases", workers=workers, progress=progress)
+        write_report(out / "paper_cases", study)
+        _record(out, "paper_cases", fp)
+        notes.append(f"optimisation study recomputed (fingerprint {fp})")
     timings["optimisation study"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    paper_hydro = study.with_overrides(name=f"{study.name}_paper_hydrodynamics",
+                                       hydrodynamics="paper", plate_force="hull")
+    part = "paper_cases_paper_hydrodynamics"
+    paper_dir = out / part
+    fp = hashlib.sha256(f"{part}:{code}:{paper_hydro.fingerprint()}:"
+                        f"{json.dumps([p.key for p in paper_hydro.sea_points])}".encode()
+                        ).hexdigest()[:16]
+    if _fresh(out, part, fp, "report.md"):
+        notes.append(f"paper-hydrodynamics study reused (fingerprint {fp})")
+    else:
+        run_sweep(paper_hydro, paper_dir, workers=workers, progress=progress)
+        write_report(paper_dir, paper_hydro)
+        _record(out, part, fp)
+        notes.append(f"paper-hydrodynamics study recomputed (fingerprint {fp})")
+    from wave_actuator_ocp.models.parameters import Boat
+    from .hydro_compare import write_comparison
+    write_comparison(out, {"paper": (paper_dir, Boat(hull=paper_hydro.hull_model())),
+                           "bem": (out / "paper_cases", Boat(hull=study.hull_model()))})
+    timings["paper-hydrodynamics study and comparison"] = time.perf_counter() - t0
     rows = read_matrix(out / "paper_cases" / "matrix.csv")
+    paper_rows = read_matrix(paper_dir / "matrix.csv")
     index = _index(out, rows, timings)
-    ok = all(r["status"] in SOLVED and r["verified"] for r in rows)
-    print(f"main job: {index} ({'all cases optimal and verified' if ok else 'see failures'})",
-          file=sys.stderr)
+    ok = all(r["status"] == "optimal" and r["verified"] for r in rows + paper_rows)
+    print("; ".join(notes), file=sys.stderr)
+    print(f"main job: {index}")
+    print("headline (consistent variant, optimal valve timing per paper case, BEM "
+          "hydrodynamics and plate pressure):")
+    print("\n".join(headline(rows)))
+    print("the same under the paper's hydrodynamics (hull force):")
+    print("\n".join(headline(paper_rows)))
+    print("all cases optimal and verified" if ok else
+          "NOT all cases optimal and verified: see results/paper_cases*/report.md")
     return 0 if ok else 1
 
 

@@ -23,54 +23,19 @@ import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 
 from .executors import open_executor
 from .matrix import SOLVED
 from .progress import Progress
 from .store import ResultStore
 from .study import SeaPoint, Study
+from .tasks import Outcome, SolveOne, Task, base_row, breaking_row
 
 WARM_RADIUS = 2.5  #: largest grid distance (steps) a warm start is taken from
 TASK_TIMEOUT_S = 600.0  #: default wall-time limit per sea state, s
-
-
-@dataclass(frozen=True)
-class Task:
-    """One sea state to solve, with the study settings and an optional warm start."""
-
-    point: SeaPoint
-    study: Study
-    warm_start: Any = None
-    warm_from: str = ""
-    timeout_s: float | None = None  #: wall-time limit of the solve (None: no limit), s
-
-
-@dataclass
-class Outcome:
-    """What a worker returns: the matrix row, files for the folder, warm-start data."""
-
-    row: dict
-    files: dict[str, bytes] = field(default_factory=dict)
-    warm_start: Any = None
-
-
-SolveOne = Callable[[Task], Outcome]
-
-
-def base_row(p: SeaPoint) -> dict:
-    """The sea-state columns of a row (H, f, T, heading, lambda, steepness, ...)."""
-    return {"key": p.key, "label": p.label, "case": p.case, "H_m": p.height_m,
-            "f_hz": p.frequency_hz, "T_s": p.period_s, "heading_deg": p.heading_deg,
-            "wavelength_m": p.wavelength_m, "steepness": p.height_m / p.wavelength_m}
-
-
-def breaking_row(p: SeaPoint) -> dict:
-    """Row of a sea state beyond the breaking limit."""
-    return {**base_row(p), "status": "breaking", "verified": False,
-            "message": f"H/lambda = {p.height_m / p.wavelength_m:.4f} >= 0.1412"}
 
 
 class TaskTimeout(Exception):
@@ -207,6 +172,25 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
                         counts, time.perf_counter() - t0, Path(out_dir))
 
 
+def _speed(row: dict, key: str) -> float:
+    v = row.get(key)
+    return float(v) if isinstance(v, (int, float)) and math.isfinite(v) else math.nan
+
+
+def _detail(row: dict) -> str:
+    """Progress detail: the cruise speed, or what the boat reaches instead, or the fixed
+    speed (thrust/power objectives)."""
+    u, per = _speed(row, "cruise_speed_m_s"), _speed(row, "periodic_speed_m_s")
+    fixed, reached = _speed(row, "fixed_speed_m_s"), _speed(row, "reached_speed_m_s")
+    if math.isfinite(u):
+        return f"U={u:.4g} m/s"
+    if math.isfinite(per):
+        return f"periodic U={per:.4g} m/s, reached from rest {reached:.4g} m/s"
+    if math.isfinite(fixed):
+        return f"fixed U={fixed:.4g} m/s, T={_speed(row, 'mean_thrust_N'):.4g} N"
+    return ""
+
+
 def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, slots: int,
            pending: list[SeaPoint], retry: list[tuple[SeaPoint, str]],
            prog: Progress | None, timeout_s: float | None) -> None:
@@ -269,8 +253,7 @@ def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, 
             elif again:
                 retry.append((p, out.row["retry_pending"]))
             if prog and not again:
-                u = out.row.get("cruise_speed_m_s")
-                detail = f"U={u:.4g} m/s" if isinstance(u, float) and math.isfinite(u) else ""
+                detail = _detail(out.row)
                 if p.key in retried:
                     detail = (detail + " (retried)").strip()
                 prog.update(p.key, str(status), detail)

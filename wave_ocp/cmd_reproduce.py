@@ -13,7 +13,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """``--out DIR [--no-alternatives] [--no-consistent] [--quiet]``."""
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--no-alternatives", action="store_true",
-                   help="skip re-running each alternative reading of spec section 4a")
+                   help="skip re-running each alternative reading of docs/model.md §4a")
     p.add_argument("--no-consistent", action="store_true",
                    help="skip the consistent variant's cruise speeds")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
@@ -21,8 +21,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the reproduction to ``args.out``; 0 on success."""
+    from wave_actuator_ocp.result_dir import staged_run
     from wave_actuator_ocp.studies.reproduce import run as reproduce  # lazy: keeps ``wave-ocp --help`` fast
 
-    reproduce(Path(args.out), with_alternatives=not args.no_alternatives,
-              with_consistent=not args.no_consistent, progress=not args.quiet)
+    from wave_actuator_ocp.result_dir import prepare_out
+    prepare_out(args.out, command="reproduce")
+    with staged_run(Path(args.out), "reproduce") as tmp:
+        reproduce(tmp, with_alternatives=not args.no_alternatives,
+                  with_consistent=not args.no_consistent, progress=not args.quiet)
+    print(f"wrote {args.out}/report.md, table7.csv, cycles_case1-4.csv/.png, "
+          "timeseries_case1-4.png, reproduce.json")
     return 0

@@ -6,6 +6,7 @@ import argparse
 from wave_actuator_ocp.models import VARIANTS, Boat, SeaState, paper_case
 from wave_actuator_ocp.models.errors import InputError, require_finite
 from wave_actuator_ocp.models.paper_cases import PaperCase
+from wave_actuator_ocp.models.parameters import check_speed
 
 
 def add_sea_state_arguments(p: argparse.ArgumentParser) -> None:
@@ -33,16 +34,21 @@ def parse_float(field: str, value: object) -> float:
     return require_finite(field, value)
 
 
+def parse_speed(field: str, value: object) -> float:
+    """A boat speed, m/s, in :data:`models.parameters.SPEED_RANGE` (ahead; 0 = rest)."""
+    return check_speed(field, value)
+
+
 def resolve_sea_state(args: argparse.Namespace) -> tuple[SeaState, Boat, PaperCase | None]:
     """Sea state and boat from ``--case`` or ``--height/--frequency/--heading``."""
     if args.case is not None:
         if args.height is not None or args.frequency is not None:
             raise InputError("case", "given alone, without --height/--frequency")
         case = paper_case(args.case)
-        sea = case.sea_state
+        sea = case.sea
         if args.heading is not None:
             sea = SeaState(sea.height, sea.frequency_hz, parse_float("heading", args.heading))
-        return sea, case.boat(), case
+        return sea, case.boat, case
     if args.height is None or args.frequency is None:
         raise InputError("height", "given together with --frequency (or use --case 1-4)")
     heading = 180.0 if args.heading is None else parse_float("heading", args.heading)
