@@ -137,10 +137,9 @@ class PeriodicNlp:
                     # a valve closes only once its column has stopped: V <= V_max u at the
                     # start of every interval (u = 0 forces the flow to have stopped)
                     iv = [model.state_names.index(n) for n in ("V_out", "V_in")]
-                    g.append(ca.vertcat(*[xk[i] for i in iv]) - COLUMN_SPEED_MAX * uk)
-                    self._grow("rest", len(lbg), 2)
-                    lbg += [-np.inf] * 2
-                    ubg += [0.0] * 2
+                    self._grow("rest", len(self._lbg_rows), 2)
+                    self._rows(ca.vertcat(*[xk[i] for i in iv]) - COLUMN_SPEED_MAX * uk, 2,
+                               -np.inf, 0.0)
                 tau_k = tau0 + i * h
                 pts.starts_tau.append(tau_k)
                 pts.starts_u.append(uk)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from wave_actuator_ocp.models import Boat, InputError, SeaState
-from wave_actuator_ocp.models.dynamics import (consistent_model, design_vector,
+from wave_actuator_ocp.models.dynamics import (consistent_model, tank_vector,
                                                hydraulic_vector)
 from wave_actuator_ocp.simulation.consistent import periodic_steady_state, simulate
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
@@ -20,7 +20,7 @@ def _linear_tank(boat: Boat):
     model = consistent_model(boat)
     x = ca.SX.sym("x", 7)
     xdot, _ = model.inertial_rhs(x, ca.DM([1.0, 1.0]), ca.DM([0.0, 1.0, 0.1, -1.0]),
-                                 design_vector(boat.tank), hydraulic_vector(boat.tank), 0.0, 0.0)
+                                 tank_vector(boat.tank), hydraulic_vector(boat.tank), 0.0, 0.0)
     idx = [2, 5, 6]
     f = ca.Function("lin", [x], [ca.jacobian(xdot[idx], x)])
     x0 = np.zeros(7)
