@@ -35,7 +35,8 @@ def boat_for(point: SeaPoint, study: Study) -> Boat:
     initial c_t."""
     return Boat(hull=study.hull_model()).with_tank(damping=point.damping,
                                                    stiffness=point.stiffness,
-                                                   nozzle_radius=study.nozzle_radius_m)
+                                                   nozzle_radius=study.nozzle_radius_m,
+                                                   **study.tank_changes())
 
 
 def config_for(study: Study):

@@ -137,6 +137,13 @@ class Study:
     #: force on the tank plate ``pressure`` | ``hull``; None: ``pressure`` / ``hull`` likewise
     plate_force: str | None = None
     hull: str = "default"  #: BEM hull: ``default``, ``box`` or a database file
+    #: tank field changes of the water-column model ((name, value) pairs: nozzle_length_m,
+    #: inlet_length_m, plate_mass_kg, tank_water_inertia, spring_neutral_m); () = defaults
+    hydraulics: tuple = ()
+
+    def tank_changes(self) -> dict[str, Any]:
+        """The hydraulic tank changes as a dict (validated by :class:`models.Tank`)."""
+        return dict(self.hydraulics)
 
     def hydro_choice(self) -> dict[str, str]:
         """The effective hydrodynamics (the variant's defaults where unset)."""
@@ -171,7 +178,7 @@ class Study:
                 "c_t_bounds": list(c.c_t_bounds), "nozzle_bounds": list(c.nozzle_bounds),
                 "speed_bounds": list(c.speed_bounds), "optimize_nozzle": c.optimize_nozzle,
                 "nozzle_radius_m": self.nozzle_radius_m, "tolerance": self.tolerance,
-                **_hydro_settings(self)}
+                **_hydro_settings(self), **_hydraulic_settings(self)}
 
     def fingerprint(self) -> str:
         """Short hash of :meth:`settings`."""
@@ -237,6 +244,12 @@ F_RANGE = (FREQUENCY_RANGE[0] * (1 - 1e-12), FREQUENCY_RANGE[1])  #: wave freque
 HEADING_RANGE = (-360.0, 360.0)  #: deg
 
 
+def _hydraulic_settings(s: "Study") -> dict[str, Any]:
+    """The resolved water-column, plate-mass, tank-water and spring-neutral settings."""
+    from wave_actuator_ocp.models.parameters import Tank  # noqa: PLC0415
+    return Tank(nozzle_radius=s.nozzle_radius_m, **s.tank_changes()).hydraulics()
+
+
 def _hydro_settings(s: "Study") -> dict[str, str]:
     """Effective hydrodynamics plus the database's hash (a changed database is a changed
     study: a sweep does not resume on it)."""
@@ -259,6 +272,10 @@ def _check_settings(s: Study) -> None:
         raise InputError("study.plate_force", f"one of {', '.join(PLATE_FORCES)}",
                          s.plate_force)
     _str("study.hull", s.hull)
+    try:  # the water-column settings, validated by the tank they go into
+        _hydraulic_settings(s)
+    except InputError as exc:
+        raise InputError(f"tank.{exc.field.split('.')[-1]}", exc.allowed, exc.value) from None
     c = s.hydro_choice()
     if s.config.variant == "paper" and (c["hydrodynamics"], c["plate_force"]) != ("paper",
                                                                                  "hull"):
@@ -277,7 +294,10 @@ _STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s", "hydrod
                "plate_force", "hull")
 _OCP_KEYS = ("intervals", "degree", "collocation", "c_t_bounds_N_m", "nozzle_radius_bounds_m",
              "optimize_nozzle", "speed_bounds_m_s")
-_TANK_KEYS = ("damping_N_s_m", "stiffness_N_m", "nozzle_radius_m")
+_TANK_KEYS = ("damping_N_s_m", "stiffness_N_m", "nozzle_radius_m", "nozzle_length_m",
+              "inlet_length_m", "plate_mass_kg", "tank_water_inertia", "spring_neutral_m")
+#: [tank] keys of the water-column model, passed to models.Tank as they are
+HYDRAULIC_KEYS = _TANK_KEYS[3:]
 _GRID_KEYS = ("heights_m", "frequencies_hz", "heading_deg")
 _SEA_KEYS = ("label", "case", "height_m", "frequency_hz", "heading_deg")
 
@@ -359,7 +379,7 @@ def parse_study(doc: dict, source: str = "") -> Study:
                     "speed_bounds": oc.get("speed_bounds_m_s", [0.0, 6.0]),
                     "degree": oc.get("degree", 3),
                     "collocation": oc.get("collocation", "radau"),
-                    "c_t_bounds": oc.get("c_t_bounds_N_m", [0.0, 5000.0]),
+                    "c_t_bounds": oc.get("c_t_bounds_N_m", [0.0, 5.0e7]),
                     "nozzle_bounds": oc.get("nozzle_radius_bounds_m", [0.05, 0.5]),
                     "optimize_nozzle": oc.get("optimize_nozzle", False)}
     study = Study(
@@ -372,6 +392,7 @@ def parse_study(doc: dict, source: str = "") -> Study:
         source=source,
         hydrodynamics=st.get("hydrodynamics"), plate_force=st.get("plate_force"),
         hull=st.get("hull", "default"),
+        hydraulics=tuple((k, tk[k]) for k in HYDRAULIC_KEYS if k in tk),
     )
     _check_settings(study)
     return study

@@ -9,6 +9,7 @@ from wave_actuator_ocp.ocp.collocation import SCHEMES
 from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 from wave_actuator_ocp.ocp.objectives import get_objective
 
+from .common import add_hydraulics_arguments, apply_hydraulics, c_t_bounds
 from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
 from .common import add_model_argument, add_sea_state_arguments, parse_model, parse_speed, \
     resolve_sea_state
@@ -37,6 +38,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--degree", default="3", help="collocation degree")
     p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
     p.add_argument("--max-iter", default="500", help="IPOPT iteration limit per solve")
+    add_hydraulics_arguments(p, optimise=True)
     p.add_argument("--out", required=True, help="output directory")
 
 
@@ -77,6 +79,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("objective", f"one of {', '.join(OBJECTIVES)}", args.objective)
     _check_applicable(args, variant)
     boat = boat_with_hydro(boat, hydro_choice(args, variant))
+    boat = apply_hydraulics(args, boat)
+    ct_bounds = c_t_bounds(args, OcpConfig.c_t_bounds)
     speed = None if args.speed is None else parse_speed("speed", args.speed)
     fixed = variant == "paper" or args.objective != "speed"
     if fixed and speed is None and case is not None:
@@ -87,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
                     intervals=_int("intervals", args.intervals, 2, 2000),
                     degree=_int("degree", args.degree, 1, 9), scheme=args.scheme,
                     optimize_nozzle=bool(args.optimize_nozzle), speed=speed,
-                    max_iter=_int("max-iter", args.max_iter, 1, 100000))
+                    max_iter=_int("max-iter", args.max_iter, 1, 100000), c_t_bounds=ct_bounds)
     if speed is not None:
         sea.encounter_frequency(speed)  # rejects omega_e <= 0
     out = prepare_out(args.out, command="optimize")  # before the solve: a bad --out fails at once

@@ -10,6 +10,7 @@ from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
+from .common import add_hydraulics_arguments, apply_hydraulics
 from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
 from .common import add_model_argument, add_sea_state_arguments, parse_model, parse_speed, \
     resolve_sea_state
@@ -33,6 +34,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--hold-speed", action="store_true", help="keep the speed constant")
     add_model_argument(p, "consistent")
     add_hydro_arguments(p)
+    add_hydraulics_arguments(p, optimise=False)
     p.add_argument("--duration", default="30", help="simulated time, s (default 30)")
     p.add_argument("--schedule", help="a schedule.csv (with its schedule.json beside it, for "
                    "this sea state) instead of the paper rule")
@@ -70,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
     model = parse_model(args.model)
     sea, boat, case = resolve_sea_state(args)
     boat = boat_with_hydro(boat, hydro_choice(args, model))
+    boat = apply_hydraulics(args, boat)
     if args.schedule is not None and model != "consistent":
         raise InputError("schedule", "only with --model consistent (the paper variant "
                          "uses the paper's own valve rule)", args.schedule)

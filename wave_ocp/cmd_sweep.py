@@ -8,6 +8,7 @@ from wave_actuator_ocp.models.errors import InputError, require_int, require_ran
 from wave_actuator_ocp.models.parameters import FREQUENCY_RANGE, HEADING_RANGE, HEIGHT_RANGE, \
     check_speed
 
+from .common import add_hydraulics_arguments, c_t_bounds, hydraulic_changes
 from .hydro_args import add_hydro_arguments
 
 NAME = "sweep"
@@ -26,6 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--model", help="variant: consistent or paper (overrides the study)")
     p.add_argument("--objective", help="speed, thrust or power (overrides the study)")
     add_hydro_arguments(p)
+    add_hydraulics_arguments(p, optimise=True)
     p.add_argument("--speed", help="fixed speed of the thrust/power objectives, m/s")
     p.add_argument("--intervals", help="collocation intervals per period (even)")
     p.add_argument("--degree", help="collocation degree")
@@ -79,6 +81,13 @@ def build_study(args: argparse.Namespace):
                                  optimize_nozzle=True if args.optimize_nozzle else None,
                                  hydrodynamics=args.hydrodynamics,
                                  plate_force=args.plate_force, hull=args.hull)
+    changes = hydraulic_changes(args.nozzle_length, args.inlet_length, args.plate_mass,
+                                args.tank_water_inertia, args.spring_neutral)
+    if changes:
+        study = study.with_overrides(hydraulics=tuple({**study.tank_changes(),
+                                                        **changes}.items()))
+    if args.spring_stiffness is not None or args.c_t_bounds is not None:
+        study = study.with_overrides(c_t_bounds=c_t_bounds(args, study.config.c_t_bounds))
     if speed is not None and study.objective == "speed" and study.model == "consistent":
         raise InputError("speed", "given only with --objective thrust|power (the speed "
                          "objective optimises the speed)", args.speed)
