@@ -17,7 +17,10 @@ import wave_actuator_ocp as wao
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "example_output/case2")
 
 case = wao.paper_case(2)
-res = wao.optimize(case.sea, boat=case.boat)          # OcpConfig() defaults: cruise speed
+# water columns in a 0.5 m nozzle, tank-water inertia and plate mass off: the spring tunes the
+# columns (c_t* of a few 1e6 N/m)
+boat = case.boat.with_tank(nozzle_length_m=0.5, tank_water_inertia=False, plate_mass_kg=0.0)
+res = wao.optimize(case.sea, boat=boat)               # OcpConfig() defaults: cruise speed
 print(res)
 if res.status != "Solve_Succeeded":
     sys.exit(f"not converged: {res.status}")

@@ -25,7 +25,8 @@ class OptimizationResult:
     --------
     >>> import numpy as np
     >>> import wave_actuator_ocp as wao
-    >>> res = wao.optimize(wao.paper_case(2), intervals=20)
+    >>> case = wao.paper_case(2)  # the quasi-steady tank (no water columns)
+    >>> res = wao.optimize(case, case.boat.quasi_steady(), intervals=20)
     >>> res  # doctest: +ELLIPSIS
     OptimizationResult(consistent, objective speed = 0.67... m/s, U = 0.67... m/s, ...)
     >>> zt = res.sample("zt", phase_deg=np.linspace(0.0, 360.0, 7))

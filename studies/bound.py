@@ -277,3 +277,21 @@ def diagnose(result: BoundResult) -> str:
     if result.stroke_use >= 0.999:
         return "stroke volume binds (A1 H_t per period)"
     return "orifice/pressure caps bind (stroke not full)"
+
+
+def bound_applies(boat: Boat) -> tuple[bool, str]:
+    """(True, "") if the relaxation above is a bound for ``boat``'s tank model, else (False,
+    why). It rests on the quasi-steady force balance p A1 = F_w - c_t z_t - b_t z_t' with a
+    spring neutral at z_t = 0 (step 2). Water columns (and a plate mass) store kinetic energy
+    and, tuned by the spring, resonate: p then exceeds F_w+/A1 and the flows exceed step 3's
+    caps; the tank water's inertia makes the plate force depend on z_t; a spring neutral above
+    z_t = 0 pushes the plate out (c_t (z_t - z_n) < 0). None of these is inside the LP."""
+    t = boat.tank
+    why = []
+    if t.inertial:
+        why.append("water-column inertia (resonance with the spring)")
+    if t.tank_water_inertia:
+        why.append("tank-water inertia (plate force depends on z_t)")
+    if t.spring_neutral > 0.0:
+        why.append("spring neutral above z_t = 0")
+    return (not why), "; ".join(why)

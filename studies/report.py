@@ -108,6 +108,13 @@ def write_report(out_dir: str | Path, study: Study | None = None) -> Path:
               "(U bound − U*)/U bound. Absorbed power is the mean plate power F_w z_t'.", ""]
     lines += _table(rows) + [""]
     notes = _notes(rows)
+    if study is not None and study.model == "consistent":
+        from .bound import bound_applies
+        from .solver import boat_for
+        ok, why = bound_applies(boat_for(study.sea_points[0], study))
+        if not ok:
+            notes.append(f"- No upper bound is reported: the convex relaxation of "
+                         f"studies/bound.py is not a bound for this tank model ({why}).")
     if notes:
         lines += ["## Notes", ""] + notes + [""]
     lines += ["Files: `matrix.csv` (long form, one row per sea state), one folder per sea "

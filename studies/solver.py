@@ -94,6 +94,9 @@ def _bound(boat: Boat, sea: SeaState, study: Study, achieved_speed: float) -> di
     config = study.config
     if config.variant != "consistent":
         return out
+    from .bound import bound_applies
+    if not bound_applies(boat)[0]:  # not a bound for this tank model: none is reported
+        return out
     r_max = config.nozzle_bounds[1] if config.optimize_nozzle else study.nozzle_radius_m
     st = BoundSettings(config.c_t_bounds[1], r_max, config.speed_bounds)
     objective = get_objective(config.objective)

@@ -18,7 +18,7 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 @pytest.fixture(scope="module")
 def bem_boat():
-    return replace(PAPER_CASES[2].boat, hull=bem_hull("default"))
+    return replace(PAPER_CASES[2].boat.quasi_steady(), hull=bem_hull("default"))
 
 
 def _project(theta, signal):

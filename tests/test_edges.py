@@ -26,7 +26,7 @@ def test_reach_agrees_with_the_lowest_root_from_rest(case2, trough_rule):
     finds by bracketing from rest): that root is stable and reached; twice it is neither an
     equilibrium nor reached."""
     from wave_actuator_ocp.simulation.consistent import cruise_speed
-    boat, sea = case2.boat, case2.sea
+    boat, sea = case2.boat.quasi_steady(), case2.sea
     u = cruise_speed(boat, sea, trough_rule, samples=0).speed
     r = assess_reach(boat, sea, trough_rule, u, 0.0)
     assert r.stable and r.reachable and r.status == "cruise"
@@ -45,6 +45,7 @@ def unreachable_sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("sw") / "Y"
     assert main(["sweep", "--heights", "0.55", "--frequencies", "0.5", "--workers", "1",
                  "--hydrodynamics", "paper", "--plate-force", "hull",
+                 "--nozzle-length", "0", "--tank-water-inertia", "off", "--spring-neutral", "0",
                  "--no-report", "--out", str(out)]) == 0
     return out
 

@@ -86,7 +86,7 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     >>> import wave_actuator_ocp as wao
     >>> sim = wao.simulate(wao.paper_case(2), duration_s=5.0)
     >>> float(sim.t[-1]), sorted(sim.outputs)[:3]
-    (5.0, ['F_net', 'Fw', 'Q_in'])
+    (5.0, ['F_inertial', 'F_net', 'Fw'])
     """
     sea, boat, case = _sea_and_boat(sea, boat)
     if speed_m_s is None:
@@ -141,7 +141,8 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
     Examples
     --------
     >>> import wave_actuator_ocp as wao
-    >>> res = wao.optimize(wao.paper_case(2), intervals=20)
+    >>> case = wao.paper_case(2)  # the quasi-steady tank (no water columns)
+    >>> res = wao.optimize(case, case.boat.quasi_steady(), intervals=20)
     >>> res.status, round(res.cruise_speed_m_s, 2)
     ('Solve_Succeeded', 0.68)
     """

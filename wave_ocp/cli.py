@@ -13,7 +13,7 @@ import sys
 
 from wave_actuator_ocp.models.errors import InputError
 
-COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep", "hydro")
+COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep", "hydro", "ablate")
 
 
 class _Parser(argparse.ArgumentParser):

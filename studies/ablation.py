@@ -1,0 +1,148 @@
+"""What each hydraulic effect does: the optimum with each effect off and on.
+
+Configurations (each with c_t fixed at 0 and with c_t optimised within the OCP's bounds):
+
+* ``quasi-steady``   every effect off (the model before the water-column states);
+* ``columns``        nozzle and inlet water columns (default lengths), nothing else;
+* ``tank water``     the tank water riding with the hull, quasi-steady flows;
+* ``columns + plate`` water columns and the plate mass (a plate mass needs the columns);
+* ``all``            every effect on (the default tank).
+
+Writes ``ablation.csv`` (one row per configuration and c_t mode), ``ablation.png`` (bars) and
+``report.md``. The OCP is solved with a coarse mesh and a capped iteration count (it is a
+comparison of effects; a solve that does not converge is reported as such, not as a speed).
+"""
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from wave_actuator_ocp.models import Boat
+from wave_actuator_ocp.models.parameters import QUASI_STEADY
+from wave_actuator_ocp.models.waves import Sea
+
+#: (label, tank changes applied to the quasi-steady tank)
+CONFIGURATIONS: tuple[tuple[str, dict], ...] = (
+    ("quasi-steady", {}),
+    ("columns", {"nozzle_length_m": None, "inlet_length_m": None}),
+    ("tank water", {"tank_water_inertia": True}),
+    ("columns + plate", {"nozzle_length_m": None, "inlet_length_m": None,
+                         "plate_mass_kg": None}),
+    ("all", {"nozzle_length_m": None, "inlet_length_m": None, "plate_mass_kg": None,
+             "tank_water_inertia": True, "spring_neutral_m": None}),
+)
+COLUMNS = ("configuration", "c_t_mode", "status", "cruise_speed_m_s", "c_t_N_m",
+           "stroke_used_m", "absorbed_power_W", "iterations", "wall_time_s")
+
+
+@dataclass(frozen=True)
+class AblationSettings:
+    """Mesh and iteration cap of the ablation's solves."""
+
+    intervals: int = 60
+    max_iter: int = 200
+    c_t_max: float = 5.0e7  #: N/m
+
+
+def configured_boat(boat: Boat, changes: dict) -> Boat:
+    """``boat`` with the quasi-steady tank plus ``changes`` (None = the field's default)."""
+    from wave_actuator_ocp.models.parameters import DEFAULT_PLATE_MASS
+    defaults = {"nozzle_length_m": None, "inlet_length_m": None,
+                "plate_mass_kg": DEFAULT_PLATE_MASS, "spring_neutral_m": None}
+    tank = dict(QUASI_STEADY)
+    if changes.get("spring_neutral_m", 0.0) is None or "nozzle_length_m" in changes:
+        tank["spring_neutral_m"] = None  # a stiff spring centres the plate (mid-stroke)
+    for k, v in changes.items():
+        tank[k] = defaults[k] if v is None else v
+    return boat.with_tank(**tank)
+
+
+def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
+                 settings: AblationSettings = AblationSettings()) -> list[dict]:
+    """Solve every configuration and c_t mode; write the files; return the rows."""
+    from wave_actuator_ocp.ocp.config import OcpConfig
+    from wave_actuator_ocp.ocp.optimize import optimize
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for label, changes in CONFIGURATIONS:
+        b = configured_boat(boat, changes)
+        for mode, bounds in (("0", (0.0, 0.0)), ("optimised", (0.0, settings.c_t_max))):
+            cfg = OcpConfig(intervals=settings.intervals, max_iter=settings.max_iter,
+                            c_t_bounds=bounds)
+            t0 = time.perf_counter()
+            try:
+                res = optimize(b.with_tank(stiffness=bounds[0]), sea, cfg)
+                ok = res.success
+                traj = res.trajectory
+                row = {"status": "optimal" if ok else res.status,
+                       "cruise_speed_m_s": res.cruise_speed_m_s if ok else math.nan,
+                       "c_t_N_m": res.c_t if ok else math.nan,
+                       "stroke_used_m": float(traj["zt"].max() - traj["zt"].min())
+                       if ok else math.nan,
+                       "absorbed_power_W": res.absorbed_power_W if ok else math.nan,
+                       "iterations": res.iterations}
+            except RuntimeError as exc:  # a failed simulation inside the guess
+                row = {"status": f"error: {exc}"[:60], "cruise_speed_m_s": math.nan,
+                       "c_t_N_m": math.nan, "stroke_used_m": math.nan,
+                       "absorbed_power_W": math.nan, "iterations": 0}
+            row.update(configuration=label, c_t_mode=mode,
+                       wall_time_s=time.perf_counter() - t0)
+            rows.append(row)
+    _write_csv(out / "ablation.csv", rows)
+    _plot(out / "ablation.png", rows)
+    _report(out / "report.md", rows, sea)
+    return rows
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    tmp = path.with_suffix(".csv.tmp")
+    with tmp.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(COLUMNS)
+        for r in rows:
+            w.writerow([f"{r[c]:.6g}" if isinstance(r[c], float) else r[c] for c in COLUMNS])
+    tmp.replace(path)
+
+
+def _plot(path: Path, rows: list[dict]) -> None:
+    from matplotlib.figure import Figure
+    labels = [c for c, _ in CONFIGURATIONS]
+    fig = Figure(figsize=(7.0, 3.6))
+    ax = fig.add_subplot()
+    width = 0.38
+    for k, (mode, name) in enumerate((("0", "c_t = 0"), ("optimised", "c_t optimised"))):
+        vals = [next(r["cruise_speed_m_s"] for r in rows if r["configuration"] == c
+                     and r["c_t_mode"] == mode) for c in labels]
+        ax.bar([i + (k - 0.5) * width for i in range(len(labels))],
+               [0.0 if math.isnan(v) else v for v in vals], width, label=name)
+    ax.set_xticks(range(len(labels)), labels, rotation=15)
+    ax.set_ylabel("cruise speed (m/s)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def _fmt(v) -> str:
+    return "—" if isinstance(v, float) and math.isnan(v) else (f"{v:.4g}" if isinstance(
+        v, float) else str(v))
+
+
+def _report(path: Path, rows: list[dict], sea: Sea) -> None:
+    lines = ["# Ablation of the hydraulic effects", "",
+             f"Sea state: H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz. Each row is the "
+             "periodic optimum (relaxed + bang-bang polish) with the effect on; `—` = the "
+             "solve did not converge (no speed is claimed).", "",
+             "| configuration | c_t | status | U* (m/s) | c_t* (N/m) | stroke used (m) | "
+             "P_abs (W) |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['configuration']} | {r['c_t_mode']} | {r['status']} | "
+                     f"{_fmt(r['cruise_speed_m_s'])} | {_fmt(r['c_t_N_m'])} | "
+                     f"{_fmt(r['stroke_used_m'])} | {_fmt(r['absorbed_power_W'])} |")
+    lines += ["", "![cruise speed per configuration](ablation.png)", ""]
+    tmp = path.with_suffix(".md.tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    tmp.replace(path)
