@@ -45,7 +45,10 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
              "`paper_cases/matrix.csv`",
              "- [The same under the paper's hydrodynamics](paper_cases_paper_hydrodynamics/"
              "report.md) and [both side by side, with A33, B33, |X3| and the RAO against "
-             "frequency](hydrodynamics.md)", "",
+             "frequency](hydrodynamics.md)",
+             "- What each hydraulic effect (water columns, plate mass, tank-water inertia) does "
+             "to the optimum, with c_t = 0 and optimised: " + ", ".join(
+                 f"[Case {n}](ablation/case{n}/report.md)" for n in ABLATION_CASES), "",
              "| case | paper Table 7 U (m/s) | paper rule, consistent (m/s) | optimum U* (m/s) "
              "| bound (m/s) | gap (%) | verified |", "|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -63,6 +66,31 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
     path = out / "report.md"
     atomic_write(path, "\n".join(lines))
     return path
+
+
+#: Paper cases whose hydraulic effects are ablated (each is 10 coarse solves): Case 2, the
+#: calibration case, keeps ``make run`` within minutes.
+ABLATION_CASES = (2,)
+
+
+def _ablations(out: Path, code: str, notes: list[str]) -> None:
+    """``out/ablation/case{N}/`` (studies/ablation.py) under the paper's hydrodynamics."""
+    from wave_actuator_ocp.models.hull import hull_for
+    from wave_actuator_ocp.models.paper_cases import PAPER_CASES
+    from .ablation import AblationSettings, run_ablation
+    for n in ABLATION_CASES:
+        part = f"ablation/case{n}"
+        fp = hashlib.sha256(f"{part}:{code}:{AblationSettings()}".encode()).hexdigest()[:16]
+        if _fresh(out, part, fp, "report.md"):
+            notes.append(f"ablation case {n} reused (fingerprint {fp})")
+            continue
+        case = PAPER_CASES[n]
+        boat = case.boat
+        boat = type(boat)(water=boat.water, hull=hull_for("paper", "hull"), tank=boat.tank,
+                          resistance=boat.resistance)
+        run_ablation(boat, case.sea, out / part)
+        _record(out, part, fp)
+        notes.append(f"ablation case {n} recomputed (fingerprint {fp})")
 
 
 FINGERPRINTS = "fingerprints.json"
@@ -167,6 +195,9 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
     write_comparison(out, {"paper": (paper_dir, Boat(hull=paper_hydro.hull_model())),
                            "bem": (out / "paper_cases", Boat(hull=study.hull_model()))})
     timings["paper-hydrodynamics study and comparison"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    _ablations(out, code, notes)
+    timings["ablation of the hydraulic effects"] = time.perf_counter() - t0
     rows = read_matrix(out / "paper_cases" / "matrix.csv")
     paper_rows = read_matrix(paper_dir / "matrix.csv")
     index = _index(out, rows, timings)

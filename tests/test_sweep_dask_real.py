@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from wave_actuator_ocp.studies.matrix import read_matrix
+from wave_actuator_ocp.models.parameters import QUASI_STEADY
 from wave_actuator_ocp.studies.study import study_from_grid
 from wave_actuator_ocp.studies.sweep import run_sweep
 
@@ -14,7 +15,8 @@ COMPARED = ("status", "cruise_speed_m_s", "c_t_N_m", "baseline_speed_m_s",
 
 def test_real_sweep_on_dask_matches_serial(tmp_path) -> None:
     pytest.importorskip("distributed")
-    study = study_from_grid([0.75, 1.25], [0.3], name="dask-real")
+    study = study_from_grid([0.75, 1.25], [0.3], name="dask-real").with_overrides(
+        hydraulics=tuple(QUASI_STEADY.items()))  # the quasi-steady tank it was written for
     run_sweep(study, tmp_path / "serial", progress=False)
     run_sweep(study, tmp_path / "dask", progress=False, workers=1, dask="local",
               dask_processes=False)
