@@ -18,6 +18,10 @@ from .transcription import CT_UNIT, PeriodicNlp, Solution
 #: Weight of the mid-stroke preference of z_t (a tie-breaker where c_t z_t has no effect), -.
 ZT_REG = 1e-6
 
+#: (the default c_t bounds, the paper variant's bounds in their place), N/m: the wide range
+#: that tunes water columns is not the paper's (its plate has no columns to tune).
+PAPER_C_T_DEFAULT = ((0.0, 5.0e7), (0.0, 5000.0))
+
 GuessFn = Callable[[np.ndarray], dict[str, np.ndarray]]
 
 
@@ -87,7 +91,10 @@ def scalar_decisions(boat: Boat, sea: SeaState, config: OcpConfig, speed: float,
         sb = (speed, speed)
     else:
         sb = (config.speed_bounds[0], min(config.speed_bounds[1], max_head_speed(sea)))
-    return ScalarDecisions(speed, boat.tank.stiffness, r, sb, config.c_t_bounds, rb)
+    ctb = config.c_t_bounds
+    if config.variant == "paper" and ctb == PAPER_C_T_DEFAULT[0]:
+        ctb = PAPER_C_T_DEFAULT[1]  # the paper's massless plate: its own c_t range
+    return ScalarDecisions(speed, boat.tank.stiffness, r, sb, ctb, rb)
 
 
 def bounds_and_guess(nlp: PeriodicNlp, decisions: ScalarDecisions, guess: GuessFn,

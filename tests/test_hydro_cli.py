@@ -111,7 +111,9 @@ def test_schedule_with_another_database_is_rejected(tmp_path, capsys):
 
 def test_optimize_uses_bem_and_pressure_by_default_and_verifies(tmp_path):
     out = tmp_path / "opt"
-    assert main(["optimize", "--case", "2", "--intervals", "50", "--out", str(out)]) == 0
+    assert main(["optimize", "--case", "2", "--intervals", "50", "--nozzle-length", "0",
+                 "--tank-water-inertia", "off", "--spring-neutral", "0",
+                 "--out", str(out)]) == 0
     data = json.loads((out / "schedule.json").read_text())
     prm = data["parameters"]
     assert (prm["hydrodynamics"], prm["plate_force"], prm["hull"]) == ("bem", "pressure",

@@ -32,12 +32,13 @@ SNIPPET = """
 import numpy as np
 import wave_actuator_ocp as wao
 case = wao.paper_case(2)
-res = wao.optimize(case.sea, boat=case.boat)
+res = wao.optimize(case.sea, boat=case.boat.quasi_steady())
 res.write("out"); assert wao.verify("out").passed
 out, inl = res.schedule.sample(phase_deg=np.linspace(0, 360, 721))
 import json, sys
 from wave_actuator_ocp.cli import main  # the installed command, in the same interpreter
 assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
+             "--nozzle-length", "0", "--tank-water-inertia", "off", "--spring-neutral", "0",
              "--out", "cli"]) == 0
 print(json.dumps({"file": wao.__file__, "n": int(out.size),
                   "models": sys.modules["wave_actuator_ocp.models"].__file__}))

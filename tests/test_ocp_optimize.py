@@ -13,7 +13,10 @@ from wave_actuator_ocp.ocp.verify import verify
 from wave_actuator_ocp.cli import main
 
 #: the configuration these tests were written for (the CLI default is BEM + plate pressure)
-PAPER_HYDRO = ("--hydrodynamics", "paper", "--plate-force", "hull")
+PAPER_HYDRO = ("--hydrodynamics", "paper", "--plate-force", "hull",
+               # the quasi-steady tank these tests were written for (no water columns)
+               "--nozzle-length", "0", "--tank-water-inertia", "off", "--spring-neutral", "0",
+               "--c-t-bounds", "0,5000")
 
 _CACHE: dict = {}
 

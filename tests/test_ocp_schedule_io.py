@@ -33,7 +33,9 @@ def test_round_trip(pair_dir):
     pair = read_schedule(pair_dir)
     assert pair.schedule.start == pytest.approx((0.0, 1.0, 4.0), abs=1e-9)
     assert pair.schedule.outlet == (0.0, 1.0, 0.0)
-    assert pair.boat.tank == Boat().tank
+    from dataclasses import replace
+    tank = Boat().tank  # the file holds the resolved water-column values
+    assert pair.boat.tank == replace(tank, **tank.hydraulics())
     assert pair.period_s == pytest.approx(SEA.encounter_period(SPEED))
 
 
