@@ -77,8 +77,11 @@ def guess_from_state(state, schedule: PhaseSchedule) -> GuessFn:
 
 def schedule_from_timing(timing: bb.Timing, n_valves: int) -> PhaseSchedule:
     """The phase schedule of a bang-bang timing (one valve: the inlet is its complement)."""
-    cuts = sorted({0.0, *[t for ev in timing.events for t, _ in ev]})
-    cuts = [c for c in cuts if c < 1.0 - 1e-12]
+    raw = sorted({0.0, *[t % 1.0 for ev in timing.events for t, _ in ev]})
+    cuts: list[float] = []
+    for c in raw:  # switches closer than rounding are one switch
+        if c < 1.0 - 1e-12 and (not cuts or c - cuts[-1] > 1e-12):
+            cuts.append(c)
     states = [timing.state_at(c) for c in cuts]
     outlet = [float(s[0]) for s in states]
     inlet = [float(s[1]) if n_valves > 1 else 1.0 - float(s[0] > 0.5) for s in states]

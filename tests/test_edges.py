@@ -46,7 +46,7 @@ def unreachable_sweep(tmp_path_factory):
     assert main(["sweep", "--heights", "0.55", "--frequencies", "0.5", "--workers", "1",
                  "--hydrodynamics", "paper", "--plate-force", "hull",
                  "--nozzle-length", "0", "--tank-water-inertia", "off", "--spring-neutral", "0",
-                 "--no-report", "--out", str(out)]) == 0
+                 "--c-t-bounds", "0,5000", "--no-report", "--out", str(out)]) == 0
     return out
 
 

@@ -29,10 +29,14 @@ BEFORE = {
 def test_paper_case_cruise_speeds_bit_for_bit(n):
     case = PAPER_CASES[n]
     rule, opt, paper = (float.fromhex(h) for h in BEFORE[n])
-    assert cruise_speed(case.boat, case.sea, samples=0).speed == rule
-    res = optimize(case.boat, case.sea, OcpConfig())
+    # the quasi-steady tank and c_t range these figures were recorded with; the compiled
+    # right-hand side now carries the (zero) water-column terms and c_t is scaled by 1e7 N/m,
+    # which moves the last bits: integrator and IPOPT tolerances instead of bit equality
+    boat = case.boat.quasi_steady()
+    assert cruise_speed(boat, case.sea, samples=0).speed == pytest.approx(rule, rel=1e-8)
+    res = optimize(boat, case.sea, OcpConfig(c_t_bounds=(0.0, 5000.0)))
     assert res.status == "Solve_Succeeded"
-    assert float(res.cruise_speed_m_s) == opt
+    assert float(res.cruise_speed_m_s) == pytest.approx(opt, rel=1e-6)
     sim = simulate_paper(case.boat, case.sea, speed0=case.initial_speed,
                          counted_cycles=case.counted_cycles)
     assert float(sim.cruise_speed) == paper

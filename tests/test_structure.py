@@ -96,9 +96,9 @@ def test_one_list_of_objectives_and_schemes() -> None:
 
 def test_study_and_config_share_one_validation() -> None:
     with pytest.raises(InputError) as cfg:
-        OcpConfig(c_t_bounds=(0.0, 2e7))
+        OcpConfig(c_t_bounds=(0.0, 2e9))
     with pytest.raises(InputError) as toml:
-        parse_study({"ocp": {"c_t_bounds_N_m": [0.0, 2e7]}, "sea_states": [{"case": 2}]})
+        parse_study({"ocp": {"c_t_bounds_N_m": [0.0, 2e9]}, "sea_states": [{"case": 2}]})
     assert cfg.value.field == "c_t_bounds[1]" and toml.value.field == "ocp.c_t_bounds_N_m[1]"
     assert cfg.value.allowed == toml.value.allowed
     study = parse_study({"ocp": {"intervals": 40, "collocation": "legendre"},
