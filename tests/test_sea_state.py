@@ -33,7 +33,7 @@ def test_paper_case_cruise_speeds_bit_for_bit(n):
     # right-hand side now carries the (zero) water-column terms and c_t is scaled by 1e7 N/m,
     # which moves the last bits: integrator and IPOPT tolerances instead of bit equality
     boat = case.boat.quasi_steady()
-    assert cruise_speed(boat, case.sea, samples=0).speed == pytest.approx(rule, rel=1e-8)
+    assert cruise_speed(boat, case.sea, samples=0).speed == pytest.approx(rule, abs=1e-6)  # xtol
     res = optimize(boat, case.sea, OcpConfig(c_t_bounds=(0.0, 5000.0)))
     assert res.status == "Solve_Succeeded"
     assert float(res.cruise_speed_m_s) == pytest.approx(opt, rel=1e-5)
