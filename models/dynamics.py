@@ -5,6 +5,8 @@ per sea state or tank setting:
 
 * ``sea``    = [A0 (m), omega (rad/s), k (rad/m), cos(phi) (-)]        -> :func:`sea_vector`
 * ``tank`` = [b_t (N s/m), c_t (N/m), A2 (m^2), A_in (m^2), C_dis (-)] -> :func:`tank_vector`
+* ``hyd``    = [L_out (m), L_in (m), m_p (kg), tank-water inertia (0/1), z_n (m)]
+  -> :func:`hydraulic_vector` (consistent variant)
 
 Hull, water, plate area, stroke and resistance are fixed per :class:`Boat` and baked in; the
 Functions are cached per boat (:func:`consistent_model`, :func:`paper_model`).
@@ -26,12 +28,17 @@ from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 
 SEA_NAMES = ("A0", "omega", "k", "cos_phi")
 TANK_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
+#: The ``hyd`` input: water-column lengths, plate mass, tank-water inertia switch, spring
+#: neutral position -> :func:`hydraulic_vector`.
+HYDRAULIC_NAMES = ("L_out", "L_in", "m_p", "water_inertia", "z_n")
 
 #: Outputs of the consistent variant, in order (units in :data:`OUTPUT_UNITS`).
 CONSISTENT_OUTPUTS = (
     "zeta", "zeta_dot", "zeta_ddot", "z_ddot", "Fw", "F_net", "p", "w", "Q_out", "Q_in",
     "V_j", "zt_dot", "thrust", "resistance", "omega_e", "plate_power", "hydraulic_power",
     "jet_power", "damper_loss", "outlet_loss", "inlet_loss", "spring_power", "thrust_power",
+    "V_out", "V_in", "F_inertial", "inertia_power", "kinetic_energy", "spring_energy",
+    "plate_kinetic_power", "column_kinetic_power", "impact_loss", "a_out", "a_in",
 )
 #: Outputs of the paper variant, in order.
 PAPER_OUTPUTS = (
@@ -42,7 +49,10 @@ OUTPUT_UNITS = {
     "zeta": "m", "zeta_dot": "m/s", "zeta_ddot": "m/s^2", "z_ddot": "m/s^2", "Fw": "N",
     "F_net": "N", "p": "Pa", "w": "m/s", "Q_out": "m^3/s", "Q_in": "m^3/s", "V_j": "m/s",
     "zt_dot": "m/s", "thrust": "N", "resistance": "N", "omega_e": "rad/s", "F_r": "N",
-    "V_r": "m/s", "V_drag": "m/s", "Fw_zeta": "N m", "Fr_zt": "N m",
+    "V_r": "m/s", "V_drag": "m/s", "Fw_zeta": "N m", "Fr_zt": "N m", "V_out": "m/s",
+    "V_in": "m/s", "F_inertial": "N", "kinetic_energy": "J", "spring_energy": "J",
+    "inertia_power": "W", "plate_kinetic_power": "W", "column_kinetic_power": "W", "impact_loss": "W",
+    "a_out": "m/s^2", "a_in": "m/s^2",
     **{k: "W" for k in ("plate_power", "hydraulic_power", "jet_power", "damper_loss",
                         "outlet_loss", "inlet_loss", "spring_power", "thrust_power")},
 }
@@ -58,6 +68,34 @@ def tank_vector(tank: Tank) -> np.ndarray:
     """The ``tank`` input of the model Functions."""
     return np.array([tank.damping, tank.stiffness, tank.nozzle_area, tank.inlet_area_m2,
                      tank.discharge_coefficient])
+
+
+#: Regularisation of the jet speed V / u at u = 0 in the simulator's water-column form, -.
+JET_FLOOR = 1e-12
+
+
+def hydraulic_vector(tank: Tank) -> np.ndarray:
+    """The ``hyd`` input of the consistent Functions: [L_out (m), L_in (m), m_p (kg),
+    tank-water inertia (0/1), z_n (m)]."""
+    h = tank.hydraulics()
+    return np.array([h["nozzle_length_m"], h["inlet_length_m"], h["plate_mass_kg"],
+                     1.0 if h["tank_water_inertia"] else 0.0, h["spring_neutral_m"]])
+
+
+#: The ``hyd`` input of the quasi-steady tank (:data:`models.parameters.QUASI_STEADY`).
+QUASI_STEADY_HYD = np.zeros(len(HYDRAULIC_NAMES))
+
+
+def require_quasi_steady_tank(tank: Tank, where: str) -> None:
+    """Raise :class:`InputError` unless ``tank`` is the quasi-steady tank (no water columns,
+    plate mass, tank-water inertia; spring neutral at z_t = 0): the irregular-sea simulator and
+    horizon OCP (``where``) have no water-column states yet."""
+    from .parameters import QUASI_STEADY
+    have = tank.hydraulics()
+    for key, want in QUASI_STEADY.items():
+        if have[key] != want:
+            raise InputError(f"tank.{key}", f"{want} for {where} (the quasi-steady tank: "
+                             "water-column states are for regular waves only)", have[key])
 
 
 def tank_coefficients(d) -> tank_eqs.TankCoefficients:
@@ -81,19 +119,22 @@ class ConsistentModel:
     collocates, x = [z, z', z_t] with the signed orifice velocity w as an algebraic variable
     and max(., 0) smoothed with width ``eps`` (m/s); ``residual`` = 0 is the force balance.
 
-    ``forced(x, u, forcing, tank, blocked, surge) -> (xdot, y)``: the tank and surge of
-    ``rhs`` with the sea given as ``forcing`` = [zeta, zeta', zeta'', z, z', z'', F_w] (m, m/s,
-    m/s^2, N) at the boat, x = [z_t, U], xdot = [z_t', U']: the irregular-sea simulator supplies
-    the wave, the hull heave and the plate force by superposition of the hull's transfers
-    (models/hull.py), the tank and valves are these equations.
+    ``forced(x, u, forcing, tank, hyd, blocked, surge) -> (xdot, y)``: the quasi-steady tank
+    and surge of ``rhs`` with the sea given as ``forcing`` = [zeta, zeta', zeta'', z, z', z'',
+    F_w] (m, m/s, m/s^2, N) at the boat, x = [z_t, U], xdot = [z_t', U']: the irregular-sea
+    simulator supplies the wave, the hull heave and the plate force by superposition of the
+    hull's transfers (models/hull.py), the tank and valves are these equations (no water-column
+    states: an irregular sea takes a quasi-steady tank).
 
-    ``forced_smooth(x, w, U, u, forcing, tank, eps) -> (xdot, residual, y)``: ``smooth`` with
-    the sea given as ``forcing`` (x = [z_t]), for the OCP over an irregular sea.
+    ``forced_smooth(x, w, U, u, forcing, tank, hyd, eps) -> (xdot, residual, y)``: ``smooth``
+    with the sea given as ``forcing`` (x = [z_t]), for the OCP over an irregular sea.
     """
 
     boat: Boat
     rhs: ca.Function
     smooth: ca.Function
+    inertial_rhs: ca.Function
+    inertial_smooth: ca.Function
     forced: ca.Function
     forced_smooth: ca.Function
 
@@ -136,24 +177,25 @@ def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, sea):
     return zeta, zeta_d, zeta_dd, z_dd, fw
 
 
-def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, pos, absw, blocked,
-                      wave=None):
-    """Shared algebra of the exact, smooth and forced consistent forms.
+def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, absw,
+                      blocked, wave=None):
+    """Shared algebra of the exact, smooth and forced quasi-steady consistent forms.
 
     ``wave`` = (zeta, zeta', zeta'', z'', F_w) given from outside (the irregular-sea forcing)
     replaces the regular wave of phase ``theta`` and its hull; ``omega_e`` is then reported as
     0.
     """
-    rho, a1 = boat.water.density, boat.tank.plate_area
+    rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
     dsg = tank_coefficients(tank)
     z, z_dot, zt = x3[0], x3[1], x3[2]
     if wave is None:
         omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
         zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     else:
-        omega_e = 0.0
+        omega_e = 0.0 * zt
         zeta, zeta_d, zeta_dd, z_dd, fw = wave
-    f_net = fw - dsg.stiffness * zt
+    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, hyd[3])
+    f_net = fw - f_i - dsg.stiffness * (zt - hyd[4])
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
     free = 1.0 - blocked
     q_out, q_in = free * q_out, free * q_in
@@ -168,11 +210,81 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, pos, absw, 
         "zt_dot": zt_dot, "thrust": thrust, "resistance": drag, "omega_e": omega_e,
         "plate_power": fw * zt_dot, "hydraulic_power": p * (q_out - q_in), "jet_power": jet,
         "damper_loss": dsg.damping * zt_dot**2, "outlet_loss": p * q_out - jet,
-        "inlet_loss": -p * q_in, "spring_power": dsg.stiffness * zt * zt_dot,
+        "inlet_loss": -p * q_in, "spring_power": dsg.stiffness * (zt - hyd[4]) * zt_dot,
         "thrust_power": thrust * speed,
+        "V_out": q_out / dsg.nozzle_area, "V_in": q_in / dsg.inlet_area,
+        "F_inertial": f_i, "inertia_power": -f_i * zt_dot, "kinetic_energy": 0.0 * zt,
+        "spring_energy": 0.5 * dsg.stiffness * (zt - hyd[4])**2,
     }
     xdot = ca.vertcat(z_dot, z_dd, zt_dot)
     return xdot, y, f_net, dsg
+
+
+def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, hyd,
+                    blocked, jet_floor):
+    """Shared algebra of the water-column forms: x5 = [z, z', z_t, V_out, V_in], tank pressure
+    ``p`` and column accelerations given (solved in :func:`_inertial_solve` for the simulator,
+    algebraic variables in the OCP). ``jet_floor`` regularises V / u at u -> 0."""
+    rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
+    dsg = tank_coefficients(tank)
+    l_out, l_in, m_p, water_on, z_n = hyd[0], hyd[1], hyd[2], hyd[3], hyd[4]
+    omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+    z, z_dot, zt, v_out, v_in = x5[0], x5[1], x5[2], x5[3], x5[4]
+    zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
+    f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on)
+    free = 1.0 - blocked
+    q_out = free * dsg.nozzle_area * v_out
+    q_in = free * dsg.inlet_area * v_in
+    zt_dot = (q_out - q_in) / a1
+    zt_ddot = free * (dsg.nozzle_area * a_out - dsg.inlet_area * a_in) / a1
+    cd = dsg.discharge_coefficient
+    uo, ui = u[0], u[1]
+    v_j = v_out * uo / (uo * uo + jet_floor**2)  # jet speed V_out / u_out
+    v_ji = v_in * ui / (ui * ui + jet_floor**2)  # inflow speed through the inlet opening
+    jet = 0.5 * rho * q_out * v_j**2
+    k = rho / (2.0 * cd * cd)
+    spring_dev = zt - z_n
+    drive = fw - f_i - dsg.stiffness * spring_dev - dsg.damping * zt_dot
+    thrust = rho * q_out * v_j - rho * q_in * speed
+    drag = res_eqs.resistance(boat, speed)
+    ke_cols = 0.5 * rho * (l_out * dsg.nozzle_area * v_out**2 + l_in * dsg.inlet_area * v_in**2)
+    y = {
+        "zeta": zeta, "zeta_dot": zeta_d, "zeta_ddot": zeta_dd, "z_ddot": z_dd, "Fw": fw,
+        "F_net": drive, "p": free * p, "w": (v_j - v_ji) / cd, "Q_out": q_out, "Q_in": q_in,
+        "V_j": v_j, "zt_dot": zt_dot, "thrust": thrust, "resistance": drag,
+        "omega_e": omega_e, "plate_power": fw * zt_dot,
+        "hydraulic_power": free * p * (q_out - q_in), "jet_power": jet,
+        "damper_loss": dsg.damping * zt_dot**2, "outlet_loss": k * q_out * v_j**2 - jet,
+        "inlet_loss": k * q_in * v_ji**2,
+        "spring_power": dsg.stiffness * spring_dev * zt_dot, "thrust_power": thrust * speed,
+        "V_out": v_out, "V_in": v_in, "F_inertial": f_i, "inertia_power": -f_i * zt_dot,
+        "kinetic_energy": 0.5 * m_p * zt_dot**2 + ke_cols,
+        "spring_energy": 0.5 * dsg.stiffness * spring_dev**2,
+        "plate_kinetic_power": m_p * zt_ddot * zt_dot,
+        "column_kinetic_power": free * rho * (l_out * q_out * a_out + l_in * q_in * a_in),
+        "impact_loss": 0.0 * zt,  # booked by the simulator at stop impacts (events)
+        "a_out": free * a_out, "a_in": free * a_in,
+    }
+    xdot = ca.vertcat(z_dot, z_dd, zt_dot, free * a_out, free * a_in)
+    return xdot, y, drive, dsg
+
+
+def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd):
+    """(p, V_out', V_in') of the exact water-column dynamics; a valve with u = 0 is shut."""
+    rho, a1 = boat.water.density, boat.tank.plate_area
+    dsg = tank_coefficients(tank)
+    cd = dsg.discharge_coefficient
+    _, y, drive, _ = _inertial_terms(boat, x5, 0.0, 0.0, 0.0, theta, speed, u, sea, tank,
+                                     hyd, 0.0, JET_FLOOR)
+    open_out = ca.if_else(u[0] > 0, 1.0, 0.0)
+    open_in = ca.if_else(u[1] > 0, 1.0, 0.0)
+    loss_out = open_out * tank_eqs.orifice_head_loss(rho, cd, x5[3], u[0])
+    loss_in = open_in * tank_eqs.orifice_head_loss(rho, cd, x5[4], u[1])
+    p = tank_eqs.inertial_pressure(dsg, a1, rho, drive, hyd[2], hyd[0], hyd[1], loss_out,
+                                   loss_in, open_out, open_in)
+    a_out, a_in = tank_eqs.column_accelerations(rho, p, hyd[0], hyd[1], loss_out, loss_in,
+                                                open_out, open_in)
+    return p, a_out, a_in
 
 
 @lru_cache(maxsize=16)
@@ -184,21 +296,25 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     u = ca.SX.sym("u", 2)
     sea = ca.SX.sym("sea", 4)
     tank = ca.SX.sym("tank", 5)
+    hyd = ca.SX.sym("hyd", len(HYDRAULIC_NAMES))
     blocked = ca.SX.sym("blocked")
     surge = ca.SX.sym("surge")
     speed, theta = x[4], x[3]
     omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
-    f_net = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)[4] - tank[1] * x[2]
-    w = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area,
-                                             water.density, f_net, u[0], u[1])
-    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank,
+    hw = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)
+    z_dd, fw0 = hw[3], hw[4]
+    f_i = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, x[2], z_dd, hyd[3])
+    f_net = fw0 - f_i - tank[1] * (x[2] - hyd[4])
+    w = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area, water.density,
+                                             f_net, u[0], u[1])
+    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank, hyd,
                                        None, ca.fabs, blocked)
     surge_mass = hull.mass * (1.0 + resistance.surge_added_mass_fraction)
     u_dot = surge * (y["thrust"] - y["resistance"]) / surge_mass
     xdot = ca.vertcat(xdot3, omega_e, u_dot)
-    yv = ca.vertcat(*[y[n] for n in CONSISTENT_OUTPUTS])
-    rhs = ca.Function("consistent_rhs", [x, u, sea, tank, blocked, surge], [xdot, yv],
-                      ["x", "u", "sea", "tank", "blocked", "surge"], ["xdot", "y"])
+    yv = ca.vertcat(*[y.get(n, 0.0 * x[0]) for n in CONSISTENT_OUTPUTS])
+    rhs = ca.Function("consistent_rhs", [x, u, sea, tank, hyd, blocked, surge], [xdot, yv],
+                      ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
 
     x3 = ca.SX.sym("x", 3)
     ws = ca.SX.sym("w")
@@ -207,41 +323,74 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     eps = ca.SX.sym("eps")
     pos = lambda v: tank_eqs.smooth_pos(v, eps)  # noqa: E731
     absw = lambda v: ca.sqrt(v * v + eps * eps)  # noqa: E731
-    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, tank, pos,
+    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, tank, hyd, pos,
                                                  absw, 0.0)
     resid = tank_eqs.consistent_residual(dsg, plate_area, water.density, f_net_s, ws, u[0],
                                          u[1], pos, absw)
-    ysv = ca.vertcat(*[ys[n] for n in CONSISTENT_OUTPUTS])
-    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, tank, eps],
+    ysv = ca.vertcat(*[ys.get(n, 0.0 * x3[0]) for n in CONSISTENT_OUTPUTS])
+    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, tank, hyd, eps],
                          [xdot_s, resid, ysv],
-                         ["x", "w", "theta", "U", "u", "sea", "tank", "eps"],
+                         ["x", "w", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
                          ["xdot", "residual", "y"])
+
+    # water-column states: x = [z, z', z_t, theta, U, V_out, V_in]
+    xi = ca.SX.sym("x", 7)
+    x5 = ca.vertcat(xi[0], xi[1], xi[2], xi[5], xi[6])
+    p_i, a_o, a_n = _inertial_solve(boat, x5, xi[3], xi[4], u, sea, tank, hyd)
+    xdot5, yi, _, _ = _inertial_terms(boat, x5, p_i, a_o, a_n, xi[3], xi[4], u, sea, tank,
+                                      hyd, blocked, JET_FLOOR)
+    u_dot_i = surge * (yi["thrust"] - yi["resistance"]) / surge_mass
+    omega_e_i = encounter_frequency(sea[1], sea[2], xi[4], sea[3])
+    xdot_i = ca.vertcat(xdot5[0], xdot5[1], xdot5[2], omega_e_i, u_dot_i, xdot5[3], xdot5[4])
+    yiv = ca.vertcat(*[yi[n] for n in CONSISTENT_OUTPUTS])
+    inertial_rhs = ca.Function(
+        "inertial_rhs", [xi, u, sea, tank, hyd, blocked, surge], [xdot_i, yiv],
+        ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
+
+    xs5 = ca.SX.sym("x", 5)
+    zs = ca.SX.sym("z", 3)  # p (Pa), V_out' and V_in' (m/s^2)
+    xdot_c, yc, drive_c, dsg_c = _inertial_terms(boat, xs5, zs[0], zs[1], zs[2], th, us, u, sea,
+                                                 tank, hyd, 0.0, eps)
+    r_o, r_i, r_p = tank_eqs.column_residuals(dsg_c, plate_area, water.density, drive_c, hyd[2],
+                                             hyd[0], hyd[1], xs5[3], xs5[4], zs[1], zs[2],
+                                             zs[0], u[0], u[1], eps)
+    ycv = ca.vertcat(*[yc[n] for n in CONSISTENT_OUTPUTS])
+    inertial_smooth = ca.Function(
+        "inertial_smooth", [xs5, zs, th, us, u, sea, tank, hyd, eps],
+        [xdot_c, ca.vertcat(r_o, r_i, r_p), ycv],
+        ["x", "z", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
+        ["xdot", "residual", "y"])
+
+    # the sea given from outside (irregular seas): x = [z_t, U], quasi-steady tank
     xf = ca.SX.sym("x", 2)
     forcing = ca.SX.sym("forcing", 7)
-    f_net_f = forcing[6] - tank[1] * xf[0]
-    w_f = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area, water.density,
-                                               f_net_f, u[0], u[1])
+    f_i_f = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, xf[0],
+                                      forcing[5], hyd[3])
+    f_net_f = forcing[6] - f_i_f - tank[1] * (xf[0] - hyd[4])
+    w_f = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area,
+                                               water.density, f_net_f, u[0], u[1])
+    wave_f = (forcing[0], forcing[1], forcing[2], forcing[5], forcing[6])
     x3f = ca.vertcat(forcing[3], forcing[4], xf[0])
-    xdot_f, yf, _, _ = _consistent_terms(boat, x3f, w_f, 0.0, xf[1], u, None, tank, None,
-                                         ca.fabs, blocked, wave=(forcing[0], forcing[1],
-                                                                 forcing[2], forcing[5],
-                                                                 forcing[6]))
+    xdot_f, yf, _, _ = _consistent_terms(boat, x3f, w_f, 0.0, xf[1], u, None, tank, hyd, None,
+                                         ca.fabs, blocked, wave=wave_f)
     u_dot_f = surge * (yf["thrust"] - yf["resistance"]) / surge_mass
-    yfv = ca.vertcat(*[yf[n] for n in CONSISTENT_OUTPUTS])
-    forced = ca.Function("consistent_forced", [xf, u, forcing, tank, blocked, surge],
+    yfv = ca.vertcat(*[yf.get(n, 0.0 * xf[0]) for n in CONSISTENT_OUTPUTS])
+    forced = ca.Function("consistent_forced", [xf, u, forcing, tank, hyd, blocked, surge],
                          [ca.vertcat(xdot_f[2], u_dot_f), yfv],
-                         ["x", "u", "forcing", "tank", "blocked", "surge"], ["xdot", "y"])
+                         ["x", "u", "forcing", "tank", "hyd", "blocked", "surge"],
+                         ["xdot", "y"])
     x1 = ca.SX.sym("x", 1)
     xdot_fs, yfs, f_net_fs, dsg_fs = _consistent_terms(
-        boat, ca.vertcat(forcing[3], forcing[4], x1[0]), ws, 0.0, us, u, None, tank, pos,
-        absw, 0.0, wave=(forcing[0], forcing[1], forcing[2], forcing[5], forcing[6]))
+        boat, ca.vertcat(forcing[3], forcing[4], x1[0]), ws, 0.0, us, u, None, tank, hyd, pos,
+        absw, 0.0, wave=wave_f)
     resid_fs = tank_eqs.consistent_residual(dsg_fs, plate_area, water.density, f_net_fs, ws,
                                             u[0], u[1], pos, absw)
     forced_smooth = ca.Function(
-        "consistent_forced_smooth", [x1, ws, us, u, forcing, tank, eps],
-        [xdot_fs[2], resid_fs, ca.vertcat(*[yfs[n] for n in CONSISTENT_OUTPUTS])],
-        ["x", "w", "U", "u", "forcing", "tank", "eps"], ["xdot", "residual", "y"])
-    return ConsistentModel(boat, rhs, smooth, forced, forced_smooth)
+        "consistent_forced_smooth", [x1, ws, us, u, forcing, tank, hyd, eps],
+        [xdot_fs[2], resid_fs, ca.vertcat(*[yfs.get(n, 0.0 * x1[0]) for n in CONSISTENT_OUTPUTS])],
+        ["x", "w", "U", "u", "forcing", "tank", "hyd", "eps"], ["xdot", "residual", "y"])
+    return ConsistentModel(boat, rhs, smooth, inertial_rhs, inertial_smooth, forced,
+                           forced_smooth)
 
 
 def consistent_model(boat: Boat) -> ConsistentModel:

@@ -18,7 +18,7 @@ from .objectives import OBJECTIVE_NAMES
 
 OBJECTIVES = OBJECTIVE_NAMES  #: names of the objectives (:mod:`ocp.objectives`)
 MAX_SPEED_M_S = 30.0  #: largest fixed speed and speed bound accepted, m/s
-MAX_C_T = 1e7  #: largest c_t bound accepted, N/m
+MAX_C_T = 1e9  #: largest c_t bound accepted, N/m (the tank.stiffness range)
 MAX_NOZZLE_RADIUS_M = 1.0  #: largest nozzle radius bound accepted, m
 
 
@@ -47,7 +47,7 @@ class OcpConfig:
     degree: int = 3  #: collocation polynomial degree
     scheme: str = "radau"
     optimize_nozzle: bool = False
-    c_t_bounds: tuple[float, float] = (0.0, 5000.0)  #: N/m
+    c_t_bounds: tuple[float, float] = (0.0, 5.0e7)  #: N/m (wide enough to tune the columns)
     nozzle_bounds: tuple[float, float] = (0.05, 0.5)  #: nozzle radius, m
     speed: float | None = None  #: m/s
     speed_bounds: tuple[float, float] = (0.0, 6.0)  #: m/s (objective ``speed``)

@@ -26,7 +26,8 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, consistent_model, tank_vector
+from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, QUASI_STEADY_HYD, \
+    consistent_model, require_quasi_steady_tank, tank_vector
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.resistance import resistance
@@ -90,7 +91,7 @@ def _solver(model, tank: tuple, stroke: float, n: int, d: int, h: float, fixed_e
     for j in range(1, d + 1):
         dz = sum(col.C[r, j] * zs[r] for r in range(d + 1))
         xdot, res, y = model.forced_smooth(zc[j - 1], wc[j - 1], us, uk, fk[:, j - 1],
-                                           design, EPS)
+                                           design, QUASI_STEADY_HYD, EPS)
         rows += [(dz - h * xdot) / (h * 1e-2), RESID_SCALE * res]
         thrust += col.B[j] * y[it]
     z_end = sum(col.D[r] * zs[r] for r in range(d + 1))
@@ -129,6 +130,7 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     ``zt_ends`` = (z_t(0), z_t(T)) fixes both ends instead of the volume balance (m), e.g. to
     compare with a causal run that starts and ends there.
     """
+    require_quasi_steady_tank(boat.tank, "the horizon OCP")
     if intervals < 2:
         raise InputError("intervals", ">= 2", intervals)
     if not horizon_s > 0:

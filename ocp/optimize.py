@@ -56,13 +56,20 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
     p = nlp_parameters(boat, sea, config)
     thrust_lb = -np.inf if objective.fixed_speed else 0.0
     rule = PhaseSchedule.paper_rule()
-    guess = guess_from_state(base.state, rule) if base.state is not None else \
+    guess_state = base.state
+    if model.inertial and warm is None:  # water columns: the trough rule, a tuned spring
+        from .columns_guess import column_guess_state, trough_rule
+        lo, hi = decisions.c_t_bounds
+        ct0, st0 = column_guess_state(boat, sea, speed0, (lo, hi), lo if lo == hi else None)
+        if st0 is not None:
+            guess_state, rule, decisions.c_t = st0, trough_rule(), ct0
+    guess = guess_from_state(guess_state, rule) if guess_state is not None else \
         analytic_guess(boat, sea, speed0, boat.tank.stiffness, boat.tank.nozzle_radius, rule)
     sol = run(nlp, p, bounds_and_guess(nlp, decisions, guess), config, thrust_lb, warm)
     ev = nlp.evaluate(sol.x, p)
     warm_out = {"relaxed_nlp": nlp, "relaxed": sol}
     if sol.success and config.bangbang:
-        final = polish(model, nlp, sol, ev, p, decisions, config, thrust_lb)
+        final = polish(model, nlp, sol, ev, p, decisions, config, thrust_lb, sea)
         final.sols.insert(0, sol)
         warm_out.update(polish_nlp=final.nlp, polish=final.sol)
     else:

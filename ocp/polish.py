@@ -11,7 +11,7 @@ from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 from . import bangbang as bb
 from .config import OcpConfig
-from .points import PointModel
+from .points import PRESSURE_UNIT, PointModel
 from .solve import GuessFn, ScalarDecisions, bounds_and_guess, grid_tau, run
 from .transcription import CT_UNIT, PeriodicNlp, Solution, get_polish_nlp
 
@@ -42,11 +42,15 @@ def periodic_interp(tau_pts: np.ndarray, values: np.ndarray):
     return lambda tau: np.interp(np.mod(tau, 1.0), tp, vp, period=1.0)
 
 
-def guess_from_eval(ev: dict, names: tuple[str, ...], has_w: bool) -> GuessFn:
-    """A guess function from an NLP evaluation (states and, with ``has_w``, w)."""
+def guess_from_eval(ev: dict, names: tuple[str, ...], has_w: bool,
+                    alg_names: tuple[str, ...] = ("w",)) -> GuessFn:
+    """A guess function from an NLP evaluation (states and, with ``has_w``, the algebraic
+    variables ``alg_names``)."""
     fns = {k: periodic_interp(ev["tau"], ev["x"][i]) for i, k in enumerate(names)}
     if has_w:
-        fns["w"] = periodic_interp(ev["tau"], ev["z"][0])
+        for i, k in enumerate(alg_names):
+            unit = PRESSURE_UNIT if k == "p" else 1.0  # the NLP holds p in kPa
+            fns[k] = periodic_interp(ev["tau"], ev["z"][i] * unit)
 
     def fn(tau):
         return {k: f(tau) for k, f in fns.items()}
@@ -56,11 +60,16 @@ def guess_from_eval(ev: dict, names: tuple[str, ...], has_w: bool) -> GuessFn:
 def guess_from_state(state, schedule: PhaseSchedule) -> GuessFn:
     """A guess function from a simulated periodic steady state under ``schedule``."""
     tau = state.t / state.period_s
-    fns = {k: periodic_interp(tau, state.outputs[k]) for k in ("z", "z_dot", "zt", "w")}
+    fns = {k: periodic_interp(tau, state.outputs[k]) for k in
+           ("z", "z_dot", "zt", "w", "p", "V_out", "V_in", "a_out", "a_in")}
+    eff = {k: periodic_interp(tau, state.outputs[k + "_eff"]) for k in ("u_out", "u_in")
+           if k + "_eff" in state.outputs}
 
     def fn(t):
         out = {k: f(t) for k, f in fns.items()}
         out["u_out"], out["u_in"] = schedule.sample(TWO_PI * np.asarray(t))
+        for k, f in eff.items():  # where a closing valve still flows, it is open
+            out[k] = np.maximum(out[k], np.round(f(t)))
         out["gate"] = out["u_out"]
         return out
     return fn
@@ -68,8 +77,11 @@ def guess_from_state(state, schedule: PhaseSchedule) -> GuessFn:
 
 def schedule_from_timing(timing: bb.Timing, n_valves: int) -> PhaseSchedule:
     """The phase schedule of a bang-bang timing (one valve: the inlet is its complement)."""
-    cuts = sorted({0.0, *[t for ev in timing.events for t, _ in ev]})
-    cuts = [c for c in cuts if c < 1.0 - 1e-12]
+    raw = sorted({0.0, *[t % 1.0 for ev in timing.events for t, _ in ev]})
+    cuts: list[float] = []
+    for c in raw:  # switches closer than rounding are one switch
+        if c < 1.0 - 1e-12 and (not cuts or c - cuts[-1] > 1e-12):
+            cuts.append(c)
     states = [timing.state_at(c) for c in cuts]
     outlet = [float(s[0]) for s in states]
     inlet = [float(s[1]) if n_valves > 1 else 1.0 - float(s[0] > 0.5) for s in states]
@@ -148,16 +160,26 @@ def _decisions_at(nlp: PeriodicNlp, x: np.ndarray, like: ScalarDecisions) -> Sca
 
 
 def polish(model: PointModel, nlp: PeriodicNlp, sol: Solution, ev: dict, p: np.ndarray,
-           decisions: ScalarDecisions, config: OcpConfig, thrust_lb: float) -> Polished:
+           decisions: ScalarDecisions, config: OcpConfig, thrust_lb: float,
+           sea=None) -> Polished:
     """Bang-bang timing of the relaxed optimum ``sol``, polished by the switching-time NLP:
     up to :data:`POLISH_ROUNDS` solves, each switch free within :data:`POLISH_WINDOW` relaxed
     intervals of the previous round's."""
     timing = bb.timing_from_relaxed(ev["start_u"].T)
+    gfn = guess_from_eval(ev, model.state_names, True, model.alg_names)
+    pdec = _decisions_at(nlp, sol.x, decisions)
+    if model.inertial and sea is not None:  # the timing in effect once closures wait for the flow to stop
+        from .columns_guess import effective_timing
+        eff = effective_timing(model.boat.with_tank(stiffness=pdec.c_t,
+                                                    nozzle_radius=pdec.radius),
+                               sea, pdec.speed,
+                               schedule_from_timing(timing, 2))
+        if eff is not None:
+            timing, est = eff
+            gfn = guess_from_state(est, schedule_from_timing(timing, 2))
     stages, durs = bb.stages_from_timing(timing, config.intervals)
     pnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
     stages = pnlp.stages  # a cached mesh of the same stage sequence may be reused
-    gfn = guess_from_eval(ev, model.state_names, True)
-    pdec = _decisions_at(nlp, sol.x, decisions)
     # the relaxed optimum's own multipliers, carried onto the polish mesh (fewer
     # iterations than a neighbour's polish multipliers, and available for every NLP)
     duals = mapped_duals(nlp, sol, pnlp, durs)
@@ -174,7 +196,7 @@ def polish(model: PointModel, nlp: PeriodicNlp, sol: Solution, ev: dict, p: np.n
             break
         # a switch hit the edge of its window: re-centre there and solve again
         durs, duals = new, psol
-        gfn = guess_from_eval(pev, model.state_names, True)
+        gfn = guess_from_eval(pev, model.state_names, True, model.alg_names)
         pdec = _decisions_at(pnlp, psol.x, decisions)
     return Polished(pnlp, psol, pev, sols, discarded,
                     bb.timing_from_stages(stages, pev["durations"]))

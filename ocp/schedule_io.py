@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wave_actuator_ocp.models.parameters import QUASI_STEADY
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
 from wave_actuator_ocp.models.hull import bem_hull, hydrodynamics_record
 from wave_actuator_ocp.jsonio import json_default
@@ -57,7 +58,8 @@ def boat_parameters(boat: Boat) -> dict:
             "plate_beam_m": t.beam, "stroke_m": t.stroke, "form_factor": r.form_factor,
             "residuary_coefficient": r.residuary_coefficient,
             "surge_added_mass_fraction": r.surge_added_mass_fraction,
-            "min_reynolds": r.min_reynolds, **hydrodynamics_record(boat.hull)}
+            "min_reynolds": r.min_reynolds, **hydrodynamics_record(boat.hull),
+            **t.hydraulics()}
 
 
 def schedule_rows(schedule: PhaseSchedule, period_s: float, samples: int) -> np.ndarray:
@@ -181,6 +183,15 @@ def _boat(data: dict) -> Boat:
             "nozzle_radius": r, "damping": vals["b_t"], "stiffness": vals["c_t"],
             "discharge_coefficient": vals["discharge_coefficient"],
             "inlet_area": None if tied else vals["inlet_area_m2"]}
+    # files written before the water-column states hold none of these: quasi-steady tank
+    for k, old in QUASI_STEADY.items():
+        v = prm.get(k, old)
+        if k == "tank_water_inertia":
+            if not isinstance(v, bool):
+                raise InputError(f"parameters.{k}", "true or false", v)
+            tank[k] = v
+        else:
+            tank[k] = require_finite(f"parameters.{k}", v)
     names = {"length": "plate_area_m2", "stroke": "stroke_m", "nozzle_radius": "nozzle_radius_m",
              "damping": "b_t", "stiffness": "c_t", "inlet_area": "inlet_area_m2"}
     try:

@@ -7,16 +7,20 @@ from typing import Callable
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, SeaState
-from wave_actuator_ocp.models.dynamics import consistent_model, sea_vector
+from wave_actuator_ocp.models.dynamics import consistent_model, hydraulic_vector, sea_vector
 from wave_actuator_ocp.models.hull import steady_heave
 
 from .config import OcpConfig
 from .objectives import get_objective
-from .points import PARAM_NAMES
+from .points import PARAM_NAMES, PRESSURE_UNIT
 from .transcription import CT_UNIT, PeriodicNlp, Solution
 
 #: Weight of the mid-stroke preference of z_t (a tie-breaker where c_t z_t has no effect), -.
 ZT_REG = 1e-6
+
+#: (the default c_t bounds, the paper variant's bounds in their place), N/m: the wide range
+#: that tunes water columns is not the paper's (its plate has no columns to tune).
+PAPER_C_T_DEFAULT = ((0.0, 5.0e7), (0.0, 5000.0))
 
 GuessFn = Callable[[np.ndarray], dict[str, np.ndarray]]
 
@@ -31,6 +35,8 @@ def nlp_parameters(boat: Boat, sea: SeaState, config: OcpConfig, drag_area: floa
             "A_in_fixed": t.inlet_area_m2, "inlet_tied": 1.0 if t.inlet_area is None else 0.0,
             "eps": config.eps, "obj_scale": obj_scale, "u_reg": config.u_reg,
             "zt_reg": ZT_REG, "drag_area": drag_area}
+    vals.update(dict(zip(("L_out", "L_in", "m_p", "water_inertia", "z_n"),
+                         hydraulic_vector(t))))
     sv = sea_vector(sea)
     vals.update(dict(zip(("A0", "omega", "k", "cos_phi"), sv)))
     return np.array([float(vals[n]) for n in PARAM_NAMES])
@@ -85,7 +91,10 @@ def scalar_decisions(boat: Boat, sea: SeaState, config: OcpConfig, speed: float,
         sb = (speed, speed)
     else:
         sb = (config.speed_bounds[0], min(config.speed_bounds[1], max_head_speed(sea)))
-    return ScalarDecisions(speed, boat.tank.stiffness, r, sb, config.c_t_bounds, rb)
+    ctb = config.c_t_bounds
+    if config.variant == "paper" and ctb == PAPER_C_T_DEFAULT[0]:
+        ctb = PAPER_C_T_DEFAULT[1]  # the paper's massless plate: its own c_t range
+    return ScalarDecisions(speed, boat.tank.stiffness, r, sb, ctb, rb)
 
 
 def bounds_and_guess(nlp: PeriodicNlp, decisions: ScalarDecisions, guess: GuessFn,
@@ -100,8 +109,8 @@ def bounds_and_guess(nlp: PeriodicNlp, decisions: ScalarDecisions, guess: GuessF
     lbx, ubx, x0 = np.full(n, -np.inf), np.full(n, np.inf), np.zeros(n)
     m = nlp.model
     names = m.state_names
-    st_lo = {"z": -20.0, "z_dot": -50.0, "zt": 0.0}
-    st_hi = {"z": 20.0, "z_dot": 50.0, "zt": m.stroke}
+    st_lo = {"z": -20.0, "z_dot": -50.0, "zt": 0.0, "V_out": 0.0, "V_in": 0.0}
+    st_hi = {"z": 20.0, "z_dot": 50.0, "zt": m.stroke, "V_out": 50.0, "V_in": 50.0}
     lo = np.array([st_lo[k] for k in names])
     hi = np.array([st_hi[k] for k in names])
     starts, cols = grid_tau(nlp, durations)
@@ -115,8 +124,13 @@ def bounds_and_guess(nlp: PeriodicNlp, decisions: ScalarDecisions, guess: GuessF
         x0[ixc[:, r]] = gc[k]
     if m.n_z:
         iz = nlp.index("Z")
-        lbx[iz[:, 0]], ubx[iz[:, 0]] = -100.0, 100.0
-        x0[iz[:, 0]] = gc["w"]
+        alg_hi = {"w": 100.0, "p": 1e3, "a_out": 1e4, "a_in": 1e4}
+        alg_unit = {"p": PRESSURE_UNIT}
+        for r, k in enumerate(m.alg_names):
+            lbx[iz[:, r]], ubx[iz[:, r]] = -alg_hi[k], alg_hi[k]
+            x0[iz[:, r]] = gc[k] / alg_unit.get(k, 1.0)
+    if m.inertial:
+        _close_at_rest(nlp, lbx, ubx, x0)
     iu = nlp.index("U")
     if iu.size:
         ist = [s for s, (nn, _) in enumerate(nlp.stages) for _ in range(nn)]
@@ -144,6 +158,25 @@ def bounds_and_guess(nlp: PeriodicNlp, decisions: ScalarDecisions, guess: GuessF
     return lbx, ubx, x0
 
 
+def _close_at_rest(nlp: PeriodicNlp, lbx: np.ndarray, ubx: np.ndarray, x0: np.ndarray
+                   ) -> None:
+    """A fixed-opening stage that shuts a valve starts with that valve's column at rest: a
+    commanded closure only takes effect at zero flow (the simulator's rule), so the polish
+    closes each valve where its flow has stopped."""
+    ix = nlp.index("X")
+    names = nlp.model.state_names
+    k = 0
+    prev = nlp.stages[-1][1]
+    for n_int, fixed in nlp.stages:
+        if fixed is not None:
+            for j, name in enumerate(("V_out", "V_in")):
+                if fixed[j] == 0.0 and (prev is None or prev[j] != 0.0):
+                    col = ix[k, names.index(name)]
+                    lbx[col] = ubx[col] = x0[col] = 0.0
+        prev = fixed
+        k += n_int
+
+
 def fill_running_sum(nlp: PeriodicNlp, x0: np.ndarray, p: np.ndarray) -> np.ndarray:
     """x0 with the running thrust integrals S consistent with the rest of the guess."""
     ev = nlp.evaluate(x0, p)
@@ -165,6 +198,7 @@ def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: 
     b2 = boat.with_tank(stiffness=c_t, nozzle_radius=radius)
     from wave_actuator_ocp.models.dynamics import tank_vector  # local: a light module import
     dv = tank_vector(b2.tank)
+    hv = hydraulic_vector(b2.tank)
     sv = sea_vector(sea)
 
     def fn(tau: np.ndarray) -> dict[str, np.ndarray]:
@@ -173,10 +207,12 @@ def analytic_guess(boat: Boat, sea: SeaState, speed: float, c_t: float, radius: 
         uo, ui = schedule.sample(th)
         x = np.vstack([z, zd, np.full_like(z, zt0), th, np.full_like(z, speed)])
         u = np.vstack([uo, ui])
-        _, y = model.rhs.map(len(th))(x, u, sv, dv, 0.0, 0.0)
-        w = np.asarray(y)[model.output_index("w")]
-        return {"z": z, "z_dot": zd, "zt": np.full_like(z, zt0), "w": w, "u_out": uo,
-                "u_in": ui, "gate": uo}
+        _, y = model.rhs.map(len(th))(x, u, sv, dv, hv, 0.0, 0.0)
+        y = np.asarray(y)
+        out = {k: y[model.output_index(k)] for k in ("w", "p", "V_out", "V_in")}
+        out.update({"z": z, "z_dot": zd, "zt": np.full_like(z, zt0), "u_out": uo,
+                    "u_in": ui, "gate": uo, "a_out": 0.0 * z, "a_in": 0.0 * z})
+        return out
 
     return fn
 

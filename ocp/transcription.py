@@ -34,7 +34,9 @@ from .objectives import get_objective
 from .points import PARAM_NAMES, PointModel, omega_e_of, param_index
 
 THRUST_SCALE = 1e-2  #: scaling of the mean-thrust constraint, 1/N
-CT_UNIT = 1e3  #: c_t decision variable unit, N/m
+#: Column speed (m/s) per unit opening allowed at an interval start of the relaxed problem.
+COLUMN_SPEED_MAX = 10.0
+CT_UNIT = 1e7  #: c_t decision variable unit, N/m (the default bounds [0, 5e7] read [0, 5])
 
 #: One stage: (number of intervals, fixed openings or None for free per-interval openings).
 Stage = tuple[int, tuple[float, ...] | None]
@@ -131,6 +133,13 @@ class PeriodicNlp:
                     self._grow("cont", len(self._lbg_rows), nx)
                     self._rows(x_prev_end - xk, nx)
                 uk = self._add("U", model.n_u) if fixed_u is None else ca.DM(fixed_u)
+                if fixed_u is None and model.inertial:
+                    # a valve closes only once its column has stopped: V <= V_max u at the
+                    # start of every interval (u = 0 forces the flow to have stopped)
+                    iv = [model.state_names.index(n) for n in ("V_out", "V_in")]
+                    self._grow("rest", len(self._lbg_rows), 2)
+                    self._rows(ca.vertcat(*[xk[i] for i in iv]) - COLUMN_SPEED_MAX * uk, 2,
+                               -np.inf, 0.0)
                 tau_k = tau0 + i * h
                 pts.starts_tau.append(tau_k)
                 pts.starts_u.append(uk)
@@ -374,7 +383,8 @@ MESH_REUSE_FRACTION = 0.2
 
 def _key(model: PointModel, stages, degree, scheme, objective, free_durations) -> tuple:
     b = model.boat
-    return (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, model.variant,
+    variant = model.variant + ("/columns" if model.inertial else "")
+    return (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, variant,
             stages, degree, scheme, objective, free_durations)
 
 

@@ -46,7 +46,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from wave_actuator_ocp.models import metrics
-from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentModel,
+from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, QUASI_STEADY_HYD,
+                                               ConsistentModel, require_quasi_steady_tank,
                                                consistent_model, tank_vector)
 from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import (heave_transfer, hydrodynamics_record, plate_force,
@@ -130,7 +131,7 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
         return ca.if_else(ca.logic_or(top, bottom), 1.0, 0.0)
 
     f0 = F[0:7]
-    _, y_prev = model.forced(ca.vertcat(zt, speed), u_prev, f0, design,
+    _, y_prev = model.forced(ca.vertcat(zt, speed), u_prev, f0, design, QUASI_STEADY_HYD,
                              blocked_for(u_prev, f0, zt), surge)
     p0 = y_prev[ip("p")]
     meas = ca.vertcat(p0, (p0 - p_prev) / dt, f0[0], f0[4])
@@ -142,7 +143,7 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
     blk = blocked_for(u, f0, zt)
 
     def g(s, forcing):
-        xdot, y = model.forced(s[0:2], u, forcing, design, blk, surge)
+        xdot, y = model.forced(s[0:2], u, forcing, design, QUASI_STEADY_HYD, blk, surge)
         return ca.vertcat(gain[1] * xdot[0], xdot[1], s[1], y[qidx]), y
 
     s0 = ca.vertcat(zt, speed, X[2], X[6:])
@@ -336,6 +337,7 @@ def simulate_irregular(boat: Boat, sea: Sea, policy: Policy | TimeSchedule,
     ``mean_speed_m_s``, ``mean_speed_stderr_m_s``, exact window means of the energy terms, the
     energy audit, the sea's figures and the timing.
     """
+    require_quasi_steady_tank(boat.tank, "an irregular-sea simulation")
     with threadpool_limits(1, user_api="blas"):  # small products: threads only contend
         return _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, dt,
                          zt0, record_every)

@@ -35,7 +35,8 @@ def boat_for(point: SeaPoint, study: Study) -> Boat:
     initial c_t."""
     return Boat(hull=study.hull_model()).with_tank(damping=point.damping,
                                                    stiffness=point.stiffness,
-                                                   nozzle_radius=study.nozzle_radius_m)
+                                                   nozzle_radius=study.nozzle_radius_m,
+                                                   **study.tank_changes())
 
 
 def config_for(study: Study):
@@ -92,6 +93,9 @@ def _bound(boat: Boat, sea: SeaState, study: Study, achieved_speed: float) -> di
            "upper_bound_thrust_N": nan, "bound_stroke_use": nan}
     config = study.config
     if config.variant != "consistent":
+        return out
+    from .bound import bound_applies
+    if not bound_applies(boat)[0]:  # not a bound for this tank model: none is reported
         return out
     r_max = config.nozzle_bounds[1] if config.optimize_nozzle else study.nozzle_radius_m
     st = BoundSettings(config.c_t_bounds[1], r_max, config.speed_bounds)

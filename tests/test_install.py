@@ -33,7 +33,7 @@ SNIPPET = """
 import numpy as np
 import wave_actuator_ocp as wao
 case = wao.paper_case(2)
-res = wao.optimize(case.sea, boat=case.boat)
+res = wao.optimize(case.sea, boat=case.boat.quasi_steady())
 res.write("out"); assert wao.verify("out").passed
 out, inl = res.schedule.sample(phase_deg=np.linspace(0, 360, 721))
 import json, sys
@@ -41,6 +41,7 @@ from wave_actuator_ocp.cli import main  # the installed command, in the same int
 # the library call passes the case's boat (the paper's hydrodynamics, hull force); the
 # command's default is BEM + plate pressure, so the configuration is pinned
 assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
+             "--nozzle-length", "0", "--tank-water-inertia", "off", "--spring-neutral", "0",
              "--out", "cli"]) == 0
 from wave_actuator_ocp.models.hydro_database import shipped_path
 bem = wao.hull_for("bem", "pressure")  # the shipped database comes with the wheel
