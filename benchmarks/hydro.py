@@ -1,4 +1,4 @@
-"""Benchmark of the hydrodynamics (issue 9): `python benchmarks/hydro.py`.
+"""Benchmark of the hydrodynamics: `python benchmarks/hydro.py`.
 
 Database load and interpolant build, a numeric RAO evaluation, the model build and the
 optimum of every paper case under the paper's and the BEM hydrodynamics (wall time of

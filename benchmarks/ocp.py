@@ -1,4 +1,4 @@
-"""Benchmark of the periodic OCP (issue 3, item 9): `python benchmarks/ocp.py [--quick]`.
+"""Benchmark of the periodic OCP: `python benchmarks/ocp.py [--quick]`.
 
 Case 2, consistent variant, 100 intervals, degree 3 (Radau): NLP build, solver creation, cold
 solve, warm re-solve (the same problem, and a sea state 1 % away), iterations. Without
