@@ -97,3 +97,18 @@ def test_library_code_never_chooses_a_backend() -> None:
                                                "wave_ocp")
             for p in (ROOT / d).glob("*.py") if pattern.search(p.read_text())]
     assert hits == ["wave_ocp/cli.py"]
+
+
+def test_bem_boat_in_python_is_the_command_lines_default(tmp_path):
+    """``Boat(hull=hull_for("bem", "pressure"), tank=case.boat.tank)`` is what
+    ``wave-ocp optimize --case 2`` solves by default (to 1e-9)."""
+    import json
+
+    import wave_actuator_ocp as wao
+    from wave_actuator_ocp.cli import main
+    case = wao.paper_case(2)
+    res = wao.optimize(case.sea, boat=wao.Boat(hull=wao.hull_for("bem", "pressure"),
+                                               tank=case.boat.tank))
+    assert main(["optimize", "--case", "2", "--out", str(tmp_path / "cli")]) == 0
+    cli = json.loads((tmp_path / "cli" / "schedule.json").read_text())
+    assert res.cruise_speed_m_s == pytest.approx(cli["cruise_speed_m_s"], rel=1e-9, abs=0.0)
