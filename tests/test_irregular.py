@@ -311,3 +311,15 @@ def test_superposed_plate_force_is_the_hulls_plate_transfer(hydro, plate):
     ref = [plate_transfer(boat.hull, None, float(e), float(o), float(c), boat.tank.length,
                           boat.tank.beam, boat.water) for e, o, c in zip(we, f.w, f.cos)]
     assert np.allclose(got, ref, rtol=1e-12, atol=1e-9 * np.max(np.abs(ref)))
+
+
+@pytest.mark.parametrize("command", ["simulate", "optimize"])
+def test_irregular_sea_refuses_water_columns_before_writing(command, tmp_path, capsys):
+    """The irregular-sea paths take the quasi-steady tank: a nozzle column is one line and
+    exit 2, and --out is not created."""
+    from wave_actuator_ocp.cli import main
+    out = tmp_path / "out"
+    rc = main([command, "--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--duration", "60",
+               "--nozzle-length", "0.5", "--out", str(out)])
+    assert rc == 2 and not out.exists()
+    assert "tank.nozzle_length_m" in capsys.readouterr().err

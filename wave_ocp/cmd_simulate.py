@@ -173,6 +173,8 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
         label = f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
     if not 0 < duration <= 36000:
         raise InputError("duration", "in (0, 36000] s", duration)
+    from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
+    require_quasi_steady_tank(boat.tank, "an irregular-sea simulation")  # before --out is made
     speed = parse_float("speed", 0.5 if args.speed is None else args.speed)
     if policy is None:
         if args.schedule is not None:
