@@ -43,13 +43,14 @@ def _cell(v: Any) -> str:
     return str(v).replace("\n", " ")
 
 
-def to_csv(rows: Iterable[dict]) -> str:
-    """CSV text of ``rows`` (dicts keyed by :data:`COLUMNS`; unknown keys are ignored)."""
+def to_csv(rows: Iterable[dict], columns: tuple[str, ...] = COLUMNS) -> str:
+    """CSV text of ``rows`` (dicts keyed by ``columns``, default :data:`COLUMNS`; unknown
+    keys are ignored)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(COLUMNS)
+    w.writerow(columns)
     for r in rows:
-        w.writerow([_cell(r.get(c)) for c in COLUMNS])
+        w.writerow([_cell(r.get(c)) for c in columns])
     return buf.getvalue()
 
 

@@ -40,6 +40,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="redo sea states whose solve failed (finished ones are always kept)")
     p.add_argument("--timeout", default="600", help="wall-time limit per sea state, s "
                    "(local runs; 0 = none); a sea state past it is a 'timeout' row")
+    g = p.add_argument_group("spectral sea states (a causal law simulated in each)")
+    g.add_argument("--spectrum", help="jonswap or pm: sweep irregular seas over --hs x --te")
+    g.add_argument("--hs", help="comma-separated significant wave heights H_m0, m")
+    g.add_argument("--te", help="comma-separated energy periods T_e, s")
+    g.add_argument("--tp", help="comma-separated peak periods T_p, s (instead of --te)")
+    g.add_argument("--gamma", help="JONSWAP peak enhancement (default: IEC TS 62600-2)")
+    g.add_argument("--seeds", help="comma-separated phase seeds, one realisation each "
+                   "(default 0)")
+    g.add_argument("--components", help="number of wave components")
+    g.add_argument("--duration", help="record per realisation, s (default 300)")
+    g.add_argument("--policy", help="causal valve law (default check-valve)")
+    g.add_argument("--tune-evals", help="tune the law per sea state with this many "
+                   "simulations (default 0: the law's default parameters)")
     p.add_argument("--no-report", action="store_true", help="skip heat maps and report.md")
     p.add_argument("--out", required=True, help="output directory DIR")
 
@@ -97,8 +110,80 @@ def build_study(args: argparse.Namespace):
     return study
 
 
+_SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", "policy",
+                  "tune_evals")
+_REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
+                 "degree", "dask", "workers")
+
+
+def build_spectral_study(args: argparse.Namespace):
+    """The spectral study of ``--spectrum ...`` (or of a STUDY.toml with ``[sea]``)."""
+    from wave_actuator_ocp.studies.spectral import spectral_study
+    for k in _REGULAR_ONLY:
+        if getattr(args, k, None) not in (None, False):
+            raise InputError(k.replace("_", "-"), "absent in a spectral sweep", getattr(args, k))
+    if args.optimize_nozzle:
+        raise InputError("optimize-nozzle", "absent in a spectral sweep", "given")
+    if args.study:
+        raise InputError("study", "given alone, without --spectrum", args.study)
+    if args.hs is None:
+        raise InputError("hs", "given with --spectrum (significant wave heights, m)")
+    if (args.te is None) == (args.tp is None):
+        raise InputError("te", "given, or --tp instead (exactly one of them)")
+    kind = "te" if args.te is not None else "tp"
+    settings = {}
+    if args.seeds is not None:
+        settings["seeds"] = [_int(f"seeds item {i}", t, 0, 2**63 - 1)
+                             for i, t in enumerate(args.seeds.split(","), start=1)]
+    if args.components is not None:
+        settings["components"] = _int("components", args.components, 1, 100000)
+    if args.duration is not None:
+        settings["duration_s"] = require_range("duration", args.duration, 0.0, 36000.0, True,
+                                               "s")
+    if args.policy is not None:
+        settings["policy"] = args.policy
+    if args.tune_evals is not None:
+        settings["tune_evals"] = _int("tune-evals", args.tune_evals, 0, 10000)
+    gamma = None if args.gamma is None else require_range("gamma", args.gamma, 1.0, 20.0)
+    return spectral_study(args.spectrum, _floats("hs", args.hs, 0.0, HEIGHT_RANGE[1], "m"),
+                          _floats(kind, getattr(args, kind), 0.0, 100.0, "s"), kind, gamma,
+                          require_range("heading", args.heading, *HEADING_RANGE, unit="deg"),
+                          name="spectral", **settings)
+
+
+def run_spectral(args: argparse.Namespace, study) -> int:
+    """The spectral sweep: every sea state simulated, resumably; heat maps and report.md."""
+    from wave_actuator_ocp.result_dir import prepare_out
+    from wave_actuator_ocp.studies.spectral import run_spectral_sweep, write_spectral_report
+    prepare_out(args.out)
+    summary = run_spectral_sweep(study, args.out, retry_failed=args.retry_failed)
+    if not args.no_report:
+        print(f"report: {write_spectral_report(args.out, study)}")
+    counts = ", ".join(f"{k}: {v}" for k, v in sorted(summary.statuses.items()))
+    print(f"{summary.total} sea states ({summary.reused} kept from before, {summary.solved} "
+          f"run now) in {summary.wall_time_s:.1f} s; {counts}; matrix: "
+          f"{summary.out_dir / 'matrix.csv'}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the sweep; exit 0 when every sea state has a row (failed solves included)."""
+    from wave_actuator_ocp.studies.spectral import SpectralStudy
+    if args.spectrum is not None:
+        return run_spectral(args, build_spectral_study(args))
+    for k in _SPECTRAL_ONLY:
+        if getattr(args, k, None) is not None:
+            raise InputError(k.replace("_", "-"), "given together with --spectrum jonswap|pm "
+                             "(or in a study's [sea] table)", getattr(args, k))
+    if args.study and not (args.heights or args.frequencies):
+        from wave_actuator_ocp.studies.study import load_study
+        loaded = load_study(args.study)
+        if isinstance(loaded, SpectralStudy):
+            for k in _REGULAR_ONLY:
+                if getattr(args, k, None) not in (None, False):
+                    raise InputError(k, "absent with a spectral study (one with [sea])",
+                                     getattr(args, k))
+            return run_spectral(args, loaded)
     from wave_actuator_ocp.studies.report import write_report
     from wave_actuator_ocp.studies.sweep import run_sweep
     study = build_study(args)
