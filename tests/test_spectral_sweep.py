@@ -1,0 +1,234 @@
+"""Sweeps over spectral sea states (studies/spectral.py, ``wave-ocp sweep --spectrum``)."""
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from wave_actuator_ocp.cli import main
+from wave_actuator_ocp.models import Boat
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.studies.spectral import SPECTRAL_COLUMNS, SpectralStore, \
+    parse_spectral_study, run_spectral_sweep, simulate_state, spectral_study
+from wave_actuator_ocp.studies.study import load_study, parse_study
+
+TINY = """
+[study]
+name = "tiny"
+[sea]
+spectrum = "jonswap"
+hm0_m = [0.5, 1.0]
+te_s = [3.5, 4.5]
+seeds = [1, 2]
+components = 12
+duration_s = 30.0
+ramp_s = 5.0
+pilot_s = 5.0
+"""
+SETTINGS = dict(seeds=[1, 2], components=12, duration_s=30.0, ramp_s=5.0, pilot_s=5.0)
+
+
+def _tiny():
+    return spectral_study("jonswap", [0.5, 1.0], [3.5, 4.5], "te", name="tiny", **SETTINGS)
+
+
+def _rows(path):
+    import csv
+    with open(path / "matrix.csv", newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_toml_sweep_2x2_rows_report_and_capture_width(tmp_path, capsys) -> None:
+    f = tmp_path / "s.toml"
+    f.write_text(TINY)
+    out = tmp_path / "out"
+    assert main(["sweep", str(f), "--out", str(out)]) == 0
+    rows = _rows(out)
+    assert list(rows[0]) == list(SPECTRAL_COLUMNS)
+    assert [r["key"] for r in rows] == ["Hs0.500_Te3.500", "Hs1.000_Te3.500",
+                                        "Hs0.500_Te4.500", "Hs1.000_Te4.500"]
+    beam = Boat().hull.beam
+    csv_rel = 2e-9  # matrix.csv holds 10 significant digits: 5e-10 per cell, two cells
+    for r in rows:
+        assert r["status"] == "simulated" and r["realisations"] == "2"
+        speed, se = float(r["mean_speed_m_s"]), float(r["mean_speed_stderr_m_s"])
+        assert speed > 0 and 0 < se < speed
+        p, j = float(r["absorbed_power_W"]), float(r["energy_flux_W_per_m"])
+        cw = float(r["capture_width_m"])
+        assert cw == pytest.approx(p / j, rel=csv_rel)
+        assert float(r["capture_width_ratio"]) == pytest.approx(cw / beam, rel=csv_rel)
+        # the discretised spectrum's T_e near the requested one; J of the same spectrum
+        assert float(r["te_s"]) == pytest.approx(float(r["T_s"]), rel=0.03)
+        detail = json.loads((out / r["key"] / "summary.json").read_text())
+        real = detail["realisations"]
+        assert len(real) == 2 and real[0]["sea_state"]["seed"] == 1
+        assert p == pytest.approx(sum(x["absorbed_power_W"] for x in real) / 2, rel=csv_rel)
+        assert float(r["mean_speed_m_s"]) == pytest.approx(
+            sum(x["mean_speed_m_s"] for x in real) / 2, rel=csv_rel)
+        assert j == pytest.approx(real[1]["sea_state"]["energy_flux_W_per_m"], rel=csv_rel)
+        assert (out / r["key"] / "sea_seed2.csv").is_file()
+    # deep-water J grows as H_m0^2: same T_e, twice the height -> about four times J
+    j = {r["key"]: float(r["energy_flux_W_per_m"]) for r in rows}
+    assert j["Hs1.000_Te4.500"] / j["Hs0.500_Te4.500"] == pytest.approx(4.0, rel=0.02)
+    report = (out / "report.md").read_text()
+    assert "Capture-width matrix" in report and "| 0.500 |" in report
+    for col in ("mean_speed_m_s", "capture_width_m", "capture_width_ratio"):
+        assert (out / f"heat_{col}.png").stat().st_size > 1000
+    capsys.readouterr()
+    assert main(["sweep", str(f), "--out", str(out), "--no-report"]) == 0
+    assert "4 kept from before, 0 run now" in capsys.readouterr().out
+
+
+def test_cli_spectrum_grid_equals_study(tmp_path) -> None:
+    out = tmp_path / "cli"
+    assert main(["sweep", "--spectrum", "pm", "--hs", "0.5,1", "--tp", "4", "--seeds", "3",
+                 "--components", "10", "--duration", "20", "--policy", "paper-rule",
+                 "--no-report", "--out", str(out)]) == 0
+    rows = _rows(out)
+    assert [r["key"] for r in rows] == ["Hs0.500_Tp4.000", "Hs1.000_Tp4.000"]
+    assert all(r["status"] == "simulated" and r["policy"] == "paper-rule" for r in rows)
+    assert all(float(r["tp_s"]) == pytest.approx(4.0) and r["gamma"] == "1" for r in rows)
+
+
+def test_breaking_state_is_a_row(tmp_path) -> None:
+    s = spectral_study("jonswap", [0.5, 2.5], [3.0], "te", **SETTINGS)
+    run_spectral_sweep(s, tmp_path, progress=False)
+    st = {r["key"]: r["status"] for r in _rows(tmp_path)}
+    assert st == {"Hs0.500_Te3.000": "simulated", "Hs2.500_Te3.000": "breaking"}
+
+
+class _Crash(SpectralStore):
+    count = 0
+
+    def _before_matrix(self) -> None:
+        type(self).count += 1
+        if type(self).count == 2:
+            raise KeyboardInterrupt("simulated kill between rename and matrix rewrite")
+
+
+class _CrashBeforeRename(SpectralStore):
+    count = 0
+
+    def _before_rename(self, tmp) -> None:
+        type(self).count += 1
+        if type(self).count == 3:
+            raise KeyboardInterrupt("simulated kill between folder write and rename")
+
+
+@pytest.mark.parametrize("store_cls", [_Crash, _CrashBeforeRename])
+def test_resume_after_simulated_crash(tmp_path, store_cls) -> None:
+    s = _tiny()
+    calls: list[str] = []
+
+    def counted(p, study):
+        calls.append(p.key)
+        return simulate_state(p, study)
+    with pytest.raises(KeyboardInterrupt):
+        run_spectral_sweep(s, tmp_path, simulate=counted, store_cls=store_cls,
+                           progress=False)
+    committed = {p.name for p in tmp_path.iterdir()
+                 if (p / "row.json").exists() and not p.name.startswith(".")}
+    assert len(committed) == 2
+    calls.clear()
+    summary = run_spectral_sweep(s, tmp_path, simulate=counted, progress=False)
+    assert summary.reused == 2 and summary.solved == 2
+    assert not set(calls) & committed
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+    rows = _rows(tmp_path)
+    assert [r["key"] for r in rows] == [p.key for p in s.sea_points]
+    fresh = tmp_path.parent / f"{tmp_path.name}-fresh"
+    run_spectral_sweep(s, fresh, progress=False)
+    drop = ("wall_time_s",)
+    assert [{k: v for k, v in r.items() if k not in drop} for r in rows] == \
+        [{k: v for k, v in r.items() if k not in drop} for r in _rows(fresh)]
+
+
+def test_error_rows_kept_then_retried(tmp_path) -> None:
+    s = spectral_study("pm", [0.5], [4.0], "te", **SETTINGS)
+
+    def broken(p, study):
+        raise RuntimeError("boom")
+    run_spectral_sweep(s, tmp_path, simulate=broken, progress=False)
+    assert _rows(tmp_path)[0]["status"] == "error" and "boom" in _rows(tmp_path)[0]["message"]
+    assert run_spectral_sweep(s, tmp_path, progress=False).solved == 0
+    run_spectral_sweep(s, tmp_path, retry_failed=True, progress=False)
+    assert _rows(tmp_path)[0]["status"] == "simulated"
+
+
+def test_changed_settings_rejected(tmp_path) -> None:
+    run_spectral_sweep(spectral_study("pm", [0.5], [4.0], "te", **SETTINGS), tmp_path,
+                       progress=False)
+    other = spectral_study("pm", [0.5], [4.0], "te", **{**SETTINGS, "duration_s": 40.0})
+    with pytest.raises(InputError, match="duration_s"):
+        run_spectral_sweep(other, tmp_path, progress=False)
+
+
+def _doc(**sea):
+    base = {"spectrum": "jonswap", "hm0_m": [1.0], "te_s": [4.0]}
+    return {"sea": {**base, **sea}}
+
+
+@pytest.mark.parametrize("doc, field", [
+    (_doc(seedz=[1]), "sea.seedz"),
+    (_doc(tp_s=[4.0]), "sea.te_s"),
+    ({"sea": {"spectrum": "pm", "te_s": [4.0]}}, "sea.hm0_m"),
+    (_doc(spectrum="bretschneider"), "sea.spectrum"),
+    (_doc(hm0_m=[1.0, -1.0]), "sea.hm0_m[1]"),
+    (_doc(te_s=[4.0, 4.0]), "sea.te_s"),
+    (_doc(te_s=[4.0, "x"]), "sea.te_s[1]"),
+    (_doc(spectrum="pm", gamma=3.3), "sea.gamma"),
+    (_doc(policy="schedule"), "sea.policy"),
+    (_doc(seeds=[1], realisations=2), "sea.realisations"),
+    (_doc(seeds=[1, -2]), "sea.seeds[1]"),
+    (_doc(components=0), "sea.components"),
+    (_doc(duration_s=0.0), "sea.duration_s"),
+    (_doc(policy="paper-rule", tune_evals=3), "sea.tune_evals"),
+    ({**_doc(), "grid": {"heights_m": [1.0]}}, "grid"),
+    ({**_doc(), "study": {"model": "paper"}}, "study.model"),
+])
+def test_bad_toml_keys_name_the_key(doc, field) -> None:
+    with pytest.raises(InputError) as exc:
+        parse_study(doc, "x.toml")
+    assert exc.value.field == field
+
+
+def test_toml_realisations_and_dispatch(tmp_path) -> None:
+    f = tmp_path / "r.toml"
+    f.write_text('[sea]\nspectrum = "pm"\nhm0_m = 1.0\ntp_s = [4.0, 5.0]\nrealisations = 3\n')
+    s = load_study(f)
+    assert s.seeds == (0, 1, 2) and s.name == "r" and s.policy == "check-valve"
+    assert [p.key for p in s.sea_points] == ["Hs1.000_Tp4.000", "Hs1.000_Tp5.000"]
+    assert parse_spectral_study({"sea": {"spectrum": "pm", "hm0_m": [1.0],
+                                         "te_s": [4.0]}}).seeds == (0,)
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["sweep", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--tp", "4", "--out", "X"],
+     "te"),
+    (["sweep", "--spectrum", "jonswap", "--te", "4", "--out", "X"], "hs"),
+    (["sweep", "--spectrum", "jonswap", "--hs", "1,x", "--te", "4", "--out", "X"], "hs"),
+    (["sweep", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--heights", "1",
+      "--out", "X"], "heights"),
+    (["sweep", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--policy", "fast",
+      "--out", "X"], "sea.policy"),
+    (["sweep", "--spectrum", "swell", "--hs", "1", "--te", "4", "--out", "X"], "sea.spectrum"),
+    (["sweep", "--heights", "1", "--frequencies", "0.2", "--hs", "1", "--out", "X"], "hs"),
+])
+def test_spectral_cli_errors(argv, word, capsys, tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"wave-ocp: error: {word}")
+    assert not (tmp_path / "X").exists()
+
+
+def test_stderr_of_the_mean_over_realisations(tmp_path) -> None:
+    s = spectral_study("jonswap", [1.0], [4.0], "te", **SETTINGS)
+    row, _ = simulate_state(s.sea_points[0], s)
+    one = [simulate_state(s.sea_points[0], spectral_study(
+        "jonswap", [1.0], [4.0], "te", **{**SETTINGS, "seeds": [k]}))[0] for k in (1, 2)]
+    se = math.sqrt(sum(r["mean_speed_stderr_m_s"] ** 2 for r in one)) / 2
+    assert row["mean_speed_stderr_m_s"] == pytest.approx(se, rel=1e-12)
+    assert row["mean_speed_m_s"] == pytest.approx(
+        (one[0]["mean_speed_m_s"] + one[1]["mean_speed_m_s"]) / 2, rel=1e-12)
