@@ -20,7 +20,7 @@ Schema (all sections but one source of sea states optional)::
     [grid]       heights_m, frequencies_hz (list, or {start, stop, num}), heading_deg
     [[sea_states]] label, case (1-4)  |  label, height_m, frequency_hz, heading_deg
 
-A ``[sea]`` table instead makes a spectral study over (H_m0, T_e) (:mod:`studies.spectral`).
+A ``[sea]`` table instead makes a spectral study over (H_m0, T_e) (:mod:`studies.spectral_study`, run by :mod:`studies.spectral`).
 
 Sea states are *not* checked for breaking here: a breaking one stays in the study and becomes a
 ``breaking`` row of the sweep.
@@ -339,9 +339,9 @@ def grid_points(heights: list[float], frequencies: list[float], heading: float =
 
 def parse_study(doc: dict, source: str = "") -> Study:
     """Validate a parsed TOML document into a :class:`Study` (a document with a ``[sea]``
-    table is a spectral study: :class:`studies.spectral.SpectralStudy`)."""
+    table is a spectral study: :class:`studies.spectral_study.SpectralStudy`)."""
     if "sea" in doc:
-        from .spectral import parse_spectral_study  # noqa: PLC0415
+        from .spectral_study import parse_spectral_study  # noqa: PLC0415
         return parse_spectral_study(doc, source)
     _unknown("", doc, _SECTIONS)
     st, oc, tk = _table(doc, "study"), _table(doc, "ocp"), _table(doc, "tank")

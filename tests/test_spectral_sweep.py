@@ -74,7 +74,7 @@ def test_toml_sweep_2x2_rows_report_and_capture_width(tmp_path, capsys) -> None:
     report = (out / "report.md").read_text()
     assert "Capture-width matrix" in report and "| 0.500 |" in report
     for col in ("mean_speed_m_s", "capture_width_m", "capture_width_ratio"):
-        assert (out / f"heat_{col}.png").stat().st_size > 1000
+        assert (out / f"{col}.png").stat().st_size > 1000
     capsys.readouterr()
     assert main(["sweep", str(f), "--out", str(out), "--no-report"]) == 0
     assert "4 kept from before, 0 run now" in capsys.readouterr().out
@@ -186,11 +186,19 @@ def _doc(**sea):
     (_doc(policy="paper-rule", tune_evals=3), "sea.tune_evals"),
     ({**_doc(), "grid": {"heights_m": [1.0]}}, "grid"),
     ({**_doc(), "study": {"model": "paper"}}, "study.model"),
+    ({**_doc(), "study": {"hydrodynamics": "cfd"}}, "study.hydrodynamics"),
 ])
 def test_bad_toml_keys_name_the_key(doc, field) -> None:
     with pytest.raises(InputError) as exc:
         parse_study(doc, "x.toml")
     assert exc.value.field == field
+
+
+def test_python_api_runs_a_spectral_study(tmp_path) -> None:
+    import wave_actuator_ocp as wao
+    s = wao.spectral_study("pm", [0.5], [4.0], "te", **SETTINGS)
+    summary = wao.sweep(s, tmp_path, progress=False)
+    assert summary.statuses == {"simulated": 1} and (tmp_path / "report.md").is_file()
 
 
 def test_toml_realisations_and_dispatch(tmp_path) -> None:
@@ -214,6 +222,10 @@ def test_toml_realisations_and_dispatch(tmp_path) -> None:
       "--out", "X"], "sea.policy"),
     (["sweep", "--spectrum", "swell", "--hs", "1", "--te", "4", "--out", "X"], "sea.spectrum"),
     (["sweep", "--heights", "1", "--frequencies", "0.2", "--hs", "1", "--out", "X"], "hs"),
+    (["sweep", "--spectrum", "pm", "--hs", "1", "--te", "4", "--hull", "nope.nc",
+      "--out", "X"], "study.hull"),
+    (["sweep", "--spectrum", "pm", "--hs", "1", "--te", "4", "--plate-mass", "10",
+      "--out", "X"], "plate-mass"),
 ])
 def test_spectral_cli_errors(argv, word, capsys, tmp_path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
@@ -232,3 +244,25 @@ def test_stderr_of_the_mean_over_realisations(tmp_path) -> None:
     assert row["mean_speed_stderr_m_s"] == pytest.approx(se, rel=1e-12)
     assert row["mean_speed_m_s"] == pytest.approx(
         (one[0]["mean_speed_m_s"] + one[1]["mean_speed_m_s"]) / 2, rel=1e-12)
+
+
+def test_row_equals_wave_ocp_simulate_in_the_same_realisation(tmp_path) -> None:
+    """The sweep runs what ``wave-ocp simulate`` runs (same default hydrodynamics, law, sea)."""
+    sim = tmp_path / "sim"
+    assert main(["simulate", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--seed", "1",
+                 "--components", "12", "--duration", "30", "--policy", "check-valve",
+                 "--out", str(sim)]) == 0  # the simulator's default ramp and pilot
+    ref = json.loads((sim / "summary.json").read_text())
+    one = {"seeds": [1], "components": 12, "duration_s": 30.0}
+    s = spectral_study("jonswap", [1.0], [4.0], "te", **one)
+    row, _ = simulate_state(s.sea_points[0], s)
+    for k in ("mean_speed_m_s", "mean_speed_stderr_m_s", "absorbed_power_W",
+              "capture_width_m", "capture_width_ratio"):
+        assert row[k] == pytest.approx(ref[k], rel=1e-12), k
+    assert row["energy_flux_W_per_m"] == pytest.approx(
+        ref["sea_state"]["energy_flux_W_per_m"], rel=1e-12)
+    paper = spectral_study("jonswap", [1.0], [4.0], "te", hydrodynamics="paper",
+                           plate_force="hull", **one)
+    assert paper.fingerprint() != s.fingerprint()
+    assert simulate_state(paper.sea_points[0], paper)[0]["mean_speed_m_s"] != \
+        pytest.approx(row["mean_speed_m_s"], rel=1e-6)

@@ -36,6 +36,7 @@ from .simulation.result import SimulationResult
 from .simulation.valves import PhaseSchedule
 from .studies.matrix import read_matrix
 from .studies.plots import plot_heat_map
+from .studies.spectral import SpectralStudy, spectral_study
 from .studies.study import Study, load_study, study_from_grid
 from .studies.sweep import SweepSummary
 
@@ -53,6 +54,7 @@ __all__ = [
     "SchedulePair",
     # many sea states
     "sweep", "Study", "load_study", "study_from_grid", "SweepSummary", "read_matrix",
+    "SpectralStudy", "spectral_study",
     # figures (drawn into given Axes)
     "plot_solution", "plot_verification", "plot_heat_map", "plot_timeseries",
     # errors

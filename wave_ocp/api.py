@@ -255,8 +255,10 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
 
     Parameters
     ----------
-    study : Study, str or Path
-        A :class:`studies.study.Study` (e.g. from :func:`study_from_grid`), a study TOML file
+    study : Study, SpectralStudy, str or Path
+        A :class:`studies.study.Study` (e.g. from :func:`study_from_grid`), a
+        :class:`studies.spectral.SpectralStudy` (from :func:`spectral_study`, or a TOML file
+        with a ``[sea]`` table: a causal law simulated in irregular seas), a study TOML file
         or the name of one shipped with the package (``"paper_cases"``, ``"regular_grid"``).
     out_dir : str or Path
         One folder per sea state, ``matrix.csv`` (one row each) and, with ``report``, heat
@@ -265,11 +267,12 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
         Write the heat maps and ``report.md`` afterwards.
     **options
         Passed on to :func:`studies.sweep.run_sweep` (``workers``, default 1: this process;
-        ``dask``, ``retry_failed``, ``progress``, ``timeout_s``).
+        ``dask``, ``retry_failed``, ``progress``, ``timeout_s``), or for a spectral study to
+        :func:`studies.spectral.run_spectral_sweep` (``retry_failed``, ``progress``).
 
     Returns
     -------
-    SweepSummary
+    SweepSummary or SpectralSummary
         Counts of sea states (total, kept from before, solved now), statuses, wall time.
 
     Examples
@@ -280,9 +283,17 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
         summary = wao.sweep(study, "grid")
         wao.plot_heat_map("grid", "cruise_speed_m_s")
     """
+    from wave_actuator_ocp.studies.spectral import SpectralStudy
     from wave_actuator_ocp.studies.study import Study, load_study
     from wave_actuator_ocp.studies.sweep import run_sweep
-    st = study if isinstance(study, Study) else load_study(study)
+    st = study if isinstance(study, (Study, SpectralStudy)) else load_study(study)
+    if isinstance(st, SpectralStudy):
+        from wave_actuator_ocp.studies.spectral import run_spectral_sweep, \
+            write_spectral_report
+        summary = run_spectral_sweep(st, out_dir, **options)
+        if report:
+            write_spectral_report(out_dir, st)
+        return summary
     options.setdefault("workers", 1)
     summary = run_sweep(st, out_dir, **options)
     if report:

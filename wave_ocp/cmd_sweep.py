@@ -113,7 +113,9 @@ def build_study(args: argparse.Namespace):
 _SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", "policy",
                   "tune_evals")
 _REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
-                 "degree", "dask", "workers")
+                 "degree", "dask", "workers", "nozzle_length", "inlet_length", "plate_mass",
+                 "tank_water_inertia", "spring_neutral", "spring_stiffness", "c_t_bounds")
+_HYDRO = ("hydrodynamics", "plate_force", "hull")
 
 
 def build_spectral_study(args: argparse.Namespace):
@@ -144,6 +146,7 @@ def build_spectral_study(args: argparse.Namespace):
         settings["policy"] = args.policy
     if args.tune_evals is not None:
         settings["tune_evals"] = _int("tune-evals", args.tune_evals, 0, 10000)
+    settings.update({k: getattr(args, k) for k in _HYDRO if getattr(args, k) is not None})
     gamma = None if args.gamma is None else require_range("gamma", args.gamma, 1.0, 20.0)
     return spectral_study(args.spectrum, _floats("hs", args.hs, 0.0, HEIGHT_RANGE[1], "m"),
                           _floats(kind, getattr(args, kind), 0.0, 100.0, "s"), kind, gamma,
@@ -181,8 +184,15 @@ def run(args: argparse.Namespace) -> int:
         if isinstance(loaded, SpectralStudy):
             for k in _REGULAR_ONLY:
                 if getattr(args, k, None) not in (None, False):
-                    raise InputError(k, "absent with a spectral study (one with [sea])",
-                                     getattr(args, k))
+                    raise InputError(k.replace("_", "-"), "absent with a spectral study (one "
+                                     "with [sea])", getattr(args, k))
+            if args.optimize_nozzle:
+                raise InputError("optimize-nozzle", "absent in a spectral sweep", "given")
+            hydro = {k: getattr(args, k) for k in _HYDRO if getattr(args, k) is not None}
+            if hydro:
+                from dataclasses import replace
+                from wave_actuator_ocp.studies.spectral_study import check_boat
+                loaded = check_boat(replace(loaded, **hydro))
             return run_spectral(args, loaded)
     from wave_actuator_ocp.studies.report import write_report
     from wave_actuator_ocp.studies.sweep import run_sweep
