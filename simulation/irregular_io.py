@@ -105,18 +105,23 @@ def plot_mean_convergence(res: IrregularResult, ax=None):
 
 
 def _plain(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
+    """Nested JSON values with numpy scalars/arrays as Python ones and NaN/inf as None."""
+    if isinstance(o, dict):
+        return {str(k): _plain(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_plain(v) for v in o]
     if isinstance(o, np.ndarray):
-        return o.tolist()
+        return _plain(o.tolist())
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        o = o.item()
     if isinstance(o, float) and not math.isfinite(o):
         return None
-    raise TypeError(type(o).__name__)
+    return o
 
 
 def write_json(path: Path, data: dict) -> None:
     """Atomic JSON (NaN written as null)."""
-    write_text_atomic(path, json.dumps(data, indent=2, default=_plain, allow_nan=False))
+    write_text_atomic(path, json.dumps(_plain(data), indent=2, allow_nan=False))
 
 
 def write_irregular_outputs(res: IrregularResult, comps: WaveComponents, out: Path,

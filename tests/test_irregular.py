@@ -323,3 +323,18 @@ def test_irregular_sea_refuses_water_columns_before_writing(command, tmp_path, c
                "--nozzle-length", "0.5", "--out", str(out)])
     assert rc == 2 and not out.exists()
     assert "tank.nozzle_length_m" in capsys.readouterr().err
+
+
+def test_nan_figures_are_written_as_null(tmp_path):
+    """A record whose volume-balanced speed is undefined (NaN) still writes summary.json, with
+    null for that figure (no traceback)."""
+    import json
+
+    from wave_actuator_ocp.cli import main
+    out = tmp_path / "out"
+    assert main(["simulate", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--seed", "1",
+                 "--components", "12", "--duration", "30", "--ramp", "5", "--pilot", "5",
+                 "--policy", "check-valve", "--out", str(out)]) == 0
+    text = (out / "summary.json").read_text()
+    assert "NaN" not in text
+    assert json.loads(text)["mean_speed_volume_balanced_m_s"] is None
