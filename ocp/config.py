@@ -52,7 +52,7 @@ class OcpConfig:
     speed: float | None = None  #: m/s
     speed_bounds: tuple[float, float] = (0.0, 6.0)  #: m/s (objective ``speed``)
     eps: float = 1e-3  #: smoothing width of max(w, 0) and |w|, m/s
-    max_iter: int = 500
+    max_iter: int = 1000  #: per solve (Case 2, every water-column effect: ~520 relaxed)
     tol: float = 1e-8
     bangbang: bool = True  #: convert the relaxed optimum to a polished bang-bang timing
     u_reg: float = 1e-5  #: weight of the opening penalty (picks closed valves where idle), -

@@ -43,7 +43,7 @@ class AblationSettings:
     """Mesh and iteration cap of the ablation's solves."""
 
     intervals: int = 60
-    max_iter: int = 200
+    max_iter: int = 1000  #: the c_t-optimised "all" row at 40 intervals takes ~210
     c_t_max: float = 5.0e7  #: N/m
 
 

@@ -41,7 +41,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--intervals", default="100", help="collocation intervals (even)")
     p.add_argument("--degree", default="3", help="collocation degree")
     p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
-    p.add_argument("--max-iter", default="500", help="IPOPT iteration limit per solve")
+    p.add_argument("--max-iter", default="1000", help="IPOPT iteration limit per solve")
     add_hydraulics_arguments(p, optimise=True)
     p.add_argument("--out", required=True, help="output directory")
     add_spectrum_arguments(p, duration=True)
