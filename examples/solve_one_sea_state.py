@@ -17,6 +17,8 @@ import wave_actuator_ocp as wao
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "example_output/case2")
 
 case = wao.paper_case(2)
+# case.boat: the paper's hull constants (a, b, c) with the plate driven by the hull's force;
+# wao.Boat(hull=wao.hull_for("bem", "pressure")) is the BEM hull, the command line's default
 res = wao.optimize(case.sea, boat=case.boat)          # OcpConfig() defaults: cruise speed
 print(res)
 if res.status != "Solve_Succeeded":
