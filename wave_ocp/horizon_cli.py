@@ -163,10 +163,10 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     # U t (speed fluctuations over tens of seconds), the phases it meets shift by k times the
     # drift and the timed schedule loses its timing. Reported, not a pass criterion.
     sc = checks["mean_speed_with_surge"]
-    sc["ok"] = True
+    sc["counted"] = False
     drift = surge.outputs["x"] - u * surge.t
     sc["position_drift_max_m"] = float(np.max(np.abs(drift)))
-    sc["note"] = (f"informational: timed for the held speed; position drift up to "
+    sc["note"] = (f"timed for the held speed; position drift up to "
                   f"{sc['position_drift_max_m']:.2f} m")
-    passed = all(c["ok"] for c in checks.values())
+    passed = all(c["ok"] for c in checks.values() if c.get("counted", True))
     return {"passed": passed, "tolerance": tolerance, "checks": checks}
