@@ -13,9 +13,10 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
 from pathlib import Path
 from typing import Any, Iterable
+
+from wave_actuator_ocp.result_dir import atomic_write  # noqa: F401 (the one atomic write)
 
 #: Columns of matrix.csv, in order.
 COLUMNS = (
@@ -54,17 +55,6 @@ def to_csv(rows: Iterable[dict], columns: tuple[str, ...] = COLUMNS) -> str:
     return buf.getvalue()
 
 
-def atomic_write(path: Path, data: bytes | str, fsync: bool = True) -> None:
-    """Write ``path`` via a temporary sibling and ``os.replace`` (never half-written)."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    raw = data.encode() if isinstance(data, str) else data
-    with open(tmp, "wb") as fh:
-        fh.write(raw)
-        if fsync:
-            fh.flush()
-            os.fsync(fh.fileno())
-    os.replace(tmp, path)
 
 
 def write_matrix(path: Path, rows: Iterable[dict]) -> None:
