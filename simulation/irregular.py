@@ -373,59 +373,9 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     nx = len(STATE_NAMES)
     X = np.zeros(nx)
     X[0], X[1] = zt0, speed
-    states = np.empty((nx, n_total + 1))
-    records = np.empty((len(RECORD_NAMES), n_total))
-    states[:, 0] = X
-    m = CHUNK_STEPS
-    acc = 0.0
-    passes_total, unconverged = 0, 0
-    k = 0
-    j = np.arange(2 * m + 1)
-    while k < n_total:
-        t0 = k * dt
-        pilot = n_ramp <= k < n_pre
-        gain = np.array([0.0 if hold_speed else (PILOT_GAIN if k < n_pre else 1.0),
-                         PILOT_PLATE_GAIN if pilot else 1.0])
-        forcing.set_speed(X[1])
-        tt = t0 + 0.5 * dt * j
-        tau = tt - t0
-        xp = X[2] + X[1] * tau + 0.5 * acc * tau**2
-        up = X[1] + acc * tau
-        if is_schedule:
-            so, si = policy.at(t0 + dt * np.arange(m))  # the realisation's clock
-            sched = np.vstack([so, si])
-        else:
-            sched = np.zeros((2, m))
-        ramp = _ramp(tt, ramp_s)
-        forcing.prepare(tt, xp)
-        for npass in range(MAX_PASSES):
-            if forcing.max_kc * float(np.max(np.abs(xp - forcing.x0))) > PHASE_TOL:
-                forcing.prepare(tt, xp)
-            fr = forcing.evaluate(xp, up) * ramp
-            Fm = np.vstack([fr[:, 0:-1:2], fr[:, 1::2], fr[:, 2::2]])
-            out = run(X, Fm.ravel(order="F"), sched.ravel(order="F"), prm, dt, gain, design)
-            out = out.reshape((nx + len(RECORD_NAMES), m), order="F")
-            xs = out[:nx]
-            x_full = np.concatenate([[X[2]], xs[2]])
-            u_full = np.concatenate([[X[1]], xs[1]])
-            x_new = np.empty(2 * m + 1)
-            u_new = np.empty(2 * m + 1)
-            x_new[0::2], u_new[0::2] = x_full, u_full
-            x_new[1::2] = 0.5 * (x_full[:-1] + x_full[1:]) + dt / 8.0 * (u_full[:-1] - u_full[1:])
-            u_new[1::2] = 0.5 * (u_full[:-1] + u_full[1:])
-            change = float(np.max(np.abs(x_new - xp)))
-            xp, up = x_new, u_new
-            passes_total += 1
-            if change < X_TOL:
-                break
-        else:
-            unconverged += 1
-        take = min(m, n_total - k, *[e - k for e in (n_ramp, n_pre) if e > k])
-        states[:, k + 1:k + 1 + take] = xs[:, :take]
-        records[:, k:k + take] = out[nx:, :take]
-        acc = float((xs[1, take - 1] - X[1]) / (take * dt))  # the chunk's mean acceleration
-        X = xs[:, take - 1].copy()
-        k += take
+    stepper = _Stepper(run, forcing, prm, policy if is_schedule else None, dt, ramp_s, n_ramp,
+                       n_pre, hold_speed, design)
+    states, records, _, passes_total, unconverged = stepper.advance(X, 0, n_total, 0.0)
     wall = _time.perf_counter() - wall
 
     t = np.arange(n_total + 1) * dt
@@ -471,7 +421,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
         "zt_range_m": [float(states[0, a:].min()), float(states[0, a:].max())],
         "valve_switches": int(np.sum(np.abs(np.diff(records[9, a:])) > 0.5)
                               + np.sum(np.abs(np.diff(records[10, a:])) > 0.5)),
-        "chunk_passes_mean": passes_total / max(1, math.ceil(n_total / m)),
+        "chunk_passes_mean": passes_total / max(1, math.ceil(n_total / CHUNK_STEPS)),
         "chunks_not_converged": unconverged,
         "wall_time_s": wall,
     }
@@ -480,6 +430,139 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     outputs.update({nm: records[i, idx] for i, nm in enumerate(RECORD_NAMES)})
     return IrregularResult("consistent", t[idx], outputs, [], summary, (t[a], t[b]),
                            speeds, dt)
+
+
+@dataclass
+class _Stepper:
+    """The chunked RK4 loop of :func:`simulate_irregular` (module text), restartable from any
+    step k with the full state X and the previous chunk's mean acceleration (the path
+    predictor): a run continued from a state it passed through repeats it exactly when the
+    restart falls on a chunk boundary (multiples of ``CHUNK_STEPS`` after the ramp and pilot)."""
+
+    run: Callable[..., np.ndarray]
+    forcing: "_Forcing"
+    prm: np.ndarray
+    schedule: "TimeSchedule | None"
+    dt: float
+    ramp_s: float
+    n_ramp: int
+    n_pre: int
+    hold_speed: bool
+    design: np.ndarray
+
+    def advance(self, X: np.ndarray, k0: int, k1: int, acc: float
+                ) -> tuple[np.ndarray, np.ndarray, float, int, int]:
+        """Steps k0..k1-1 from X at step k0: (states (nx, k1-k0+1), records (nr, k1-k0),
+        mean acceleration of the last chunk (m/s^2), chunk passes, chunks not converged)."""
+        dt, m, forcing = self.dt, CHUNK_STEPS, self.forcing
+        nx = len(STATE_NAMES)
+        X = np.array(X, dtype=float)
+        states = np.empty((nx, k1 - k0 + 1))
+        records = np.empty((len(RECORD_NAMES), k1 - k0))
+        states[:, 0] = X
+        passes_total, unconverged = 0, 0
+        j = np.arange(2 * m + 1)
+        k = k0
+        while k < k1:
+            t0 = k * dt
+            pilot = self.n_ramp <= k < self.n_pre
+            gain = np.array([0.0 if self.hold_speed else (PILOT_GAIN if k < self.n_pre else 1.0),
+                             PILOT_PLATE_GAIN if pilot else 1.0])
+            forcing.set_speed(X[1])
+            tt = t0 + 0.5 * dt * j
+            tau = tt - t0
+            xp = X[2] + X[1] * tau + 0.5 * acc * tau**2
+            up = X[1] + acc * tau
+            if self.schedule is not None:
+                so, si = self.schedule.at(t0 + dt * np.arange(m))  # the realisation's clock
+                sched = np.vstack([so, si])
+            else:
+                sched = np.zeros((2, m))
+            ramp = _ramp(tt, self.ramp_s)
+            forcing.prepare(tt, xp)
+            for npass in range(MAX_PASSES):
+                if forcing.max_kc * float(np.max(np.abs(xp - forcing.x0))) > PHASE_TOL:
+                    forcing.prepare(tt, xp)
+                fr = forcing.evaluate(xp, up) * ramp
+                Fm = np.vstack([fr[:, 0:-1:2], fr[:, 1::2], fr[:, 2::2]])
+                out = self.run(X, Fm.ravel(order="F"), sched.ravel(order="F"), self.prm, dt,
+                               gain, self.design)
+                out = out.reshape((nx + len(RECORD_NAMES), m), order="F")
+                xs = out[:nx]
+                x_full = np.concatenate([[X[2]], xs[2]])
+                u_full = np.concatenate([[X[1]], xs[1]])
+                x_new = np.empty(2 * m + 1)
+                u_new = np.empty(2 * m + 1)
+                x_new[0::2], u_new[0::2] = x_full, u_full
+                x_new[1::2] = 0.5 * (x_full[:-1] + x_full[1:]) \
+                    + dt / 8.0 * (u_full[:-1] - u_full[1:])
+                u_new[1::2] = 0.5 * (u_full[:-1] + u_full[1:])
+                change = float(np.max(np.abs(x_new - xp)))
+                xp, up = x_new, u_new
+                passes_total += 1
+                if change < X_TOL:
+                    break
+            else:
+                unconverged += 1
+            take = min(m, k1 - k, *[e - k for e in (self.n_ramp, self.n_pre) if e > k])
+            states[:, k - k0 + 1:k - k0 + 1 + take] = xs[:, :take]
+            records[:, k - k0:k - k0 + take] = out[nx:, :take]
+            acc = float((xs[1, take - 1] - X[1]) / (take * dt))  # the chunk's mean acceleration
+            X = xs[:, take - 1].copy()
+            k += take
+        return states, records, acc, passes_total, unconverged
+
+
+@dataclass
+class Segment:
+    """A stretch of a run from step ``k0``: states at steps k0..k1 (``STATE_NAMES`` rows),
+    records of steps k0..k1-1 (``RECORD_NAMES`` rows) and the path predictor at k1."""
+
+    k0: int
+    states: np.ndarray
+    records: np.ndarray
+    acc: float
+    dt: float
+
+    @property
+    def end_state(self) -> np.ndarray:
+        return self.states[:, -1].copy()
+
+
+class SegmentSimulator:
+    """Continue a run of :func:`simulate_irregular` from a state it passed through (the
+    record's true dynamics, no ramp or pilot after ``ramp_s + pilot_s``): what the non-causal
+    optimiser uses to try a window's schedule. Same settings as the run it continues."""
+
+    def __init__(self, boat: Boat, sea: Sea, dt: float, ramp_s: float, pilot_s: float) -> None:
+        require_quasi_steady_tank(boat.tank, "an irregular-sea simulation")
+        self.boat, self.sea, self.dt, self.ramp_s = boat, sea, float(dt), float(ramp_s)
+        self.n_ramp = int(round(ramp_s / dt))
+        self.n_pre = int(round((ramp_s + pilot_s) / dt))
+        self.model = consistent_model(boat)
+        self.forcing = _Forcing(boat, sea.components)
+        self.design = tank_vector(boat.tank)
+
+    def initial_state(self, speed: float, zt0: float | None = None) -> np.ndarray:
+        """The state a run starts from (speed m/s, plate at ``zt0`` m, default mid-stroke)."""
+        X = np.zeros(len(STATE_NAMES))
+        X[0] = 0.5 * self.boat.tank.stroke if zt0 is None else float(zt0)
+        X[1] = speed
+        return X
+
+    def run(self, policy: "Policy | TimeSchedule", state: np.ndarray, k0: int, steps: int,
+            acc: float) -> Segment:
+        """``steps`` steps from ``state`` at step ``k0`` under ``policy`` (a time schedule is
+        on the realisation's clock)."""
+        is_schedule = isinstance(policy, TimeSchedule)
+        name = "schedule" if is_schedule else policy.name
+        prm = np.zeros(MAX_PARAMS) if is_schedule else np.asarray(policy.padded())
+        st = _Stepper(_chunk(self.model, name, CHUNK_STEPS), self.forcing, prm,
+                      policy if is_schedule else None, self.dt, self.ramp_s, self.n_ramp,
+                      self.n_pre, False, self.design)
+        with threadpool_limits(1, user_api="blas"):
+            s, r, acc, _, _ = st.advance(state, k0, k0 + steps, acc)
+        return Segment(k0, s, r, acc, self.dt)
 
 
 def _sea_figures(sea: Sea, boat: Boat) -> dict:

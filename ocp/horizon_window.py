@@ -1,0 +1,215 @@
+"""One window of the non-causal optimum: the horizon OCP along a given path of the boat.
+
+The boat's path x(t) and speed U(t) over the window [t_a, t_a + n h] are given (time series:
+the path the boat ran under the current schedule, with surge). The forcing at the boat along
+that path is the superposition of the components at the encounter phases the path gives
+(:class:`simulation.irregular._Forcing`, the transfer re-evaluated at the path's speed every
+``CHUNK_STEPS`` steps, exactly as the simulator does), and the thrust is the model's
+rho Q V_j - rho Q_in U(t) at the path's speed. The openings u_out, u_in in [0, 1] are free and
+piecewise constant on n intervals of length h (the simulator's control step); the plate z_t
+follows the model's ``forced_smooth`` form by Radau collocation of degree d with the orifice
+velocity w algebraic; 0 <= z_t <= H_t; z_t(t_a) is the state the window starts from; and
+z_t is capped at given interval boundaries (``caps``: the plate no lower than a reference's,
+i.e. the stored volume A1 (H_t - z_t) at least the reference's there). The objective is the
+mean thrust over the window (with U(t) given, R(U(t)) is fixed, so the mean of thrust - R is
+the same problem). Each interval couples to its neighbours only; a cap is one more row on one
+variable: the KKT matrix stays banded and IPOPT's sparse factorisation costs O(n).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, QUASI_STEADY_HYD, \
+    consistent_model, require_quasi_steady_tank, tank_vector
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.waves import Sea
+
+from .collocation import collocation
+from .horizon import EPS, RESID_SCALE, THRUST_SCALE
+
+
+@dataclass
+class WindowSolution:
+    """One window's optimum: openings per interval, z_t at the interval boundaries, figures."""
+
+    t0_s: float
+    h_s: float
+    intervals: int
+    degree: int
+    mean_thrust_N: float
+    status: str
+    success: bool
+    iterations: int
+    solve_time_s: float
+    build_time_s: float
+    variables: int
+    outlet: np.ndarray
+    inlet: np.ndarray
+    zt: np.ndarray  #: n + 1 values, m
+    extra: dict = field(default_factory=dict)
+
+
+@lru_cache(maxsize=6)
+def _window_solver(model, tank: tuple, stroke: float, n: int, d: int, h: float,
+                   caps: tuple[int, ...], max_iter: int, tol: float) -> tuple[ca.Function, float]:
+    """(NLP solver, build time s); p = [U (d x n), forcing (7 x d n), z_t(0), cap values]."""
+    t0 = time.perf_counter()
+    col = collocation(d, "radau")
+    it = CONSISTENT_OUTPUTS.index("thrust")
+    design = ca.DM(list(tank))
+    z0 = ca.SX.sym("z0")
+    zc = ca.SX.sym("zc", d)
+    wc = ca.SX.sym("wc", d)
+    uk = ca.SX.sym("u", 2)
+    fk = ca.SX.sym("f", 7, d)
+    us = ca.SX.sym("U", d)
+    zs = ca.vertcat(z0, zc)
+    rows, thrust = [], 0
+    for j in range(1, d + 1):
+        dz = sum(col.C[r, j] * zs[r] for r in range(d + 1))
+        xdot, res, y = model.forced_smooth(zc[j - 1], wc[j - 1], us[j - 1], uk, fk[:, j - 1],
+                                           design, QUASI_STEADY_HYD, EPS)
+        rows += [(dz - h * xdot) / (h * 1e-2), RESID_SCALE * res]
+        thrust += col.B[j] * y[it]
+    z_end = sum(col.D[r] * zs[r] for r in range(d + 1))
+    interval = ca.Function("window_interval", [z0, zc, wc, uk, fk, us],
+                           [ca.vertcat(*rows), z_end, thrust])
+    mapped = interval.map(n)
+    nv = 1 + 2 * d + 2
+    V = ca.MX.sym("V", nv * n)
+    P = ca.MX.sym("P", d * n + 7 * n * d + 1 + len(caps))
+    Vm = ca.reshape(V, nv, n)
+    Z0, ZC, WC, UU = Vm[0, :], Vm[1:1 + d, :], Vm[1 + d:1 + 2 * d, :], Vm[1 + 2 * d:, :]
+    Us = ca.reshape(P[:d * n], d, n)
+    Fp = ca.reshape(P[d * n:d * n + 7 * n * d], 7, n * d)
+    g_rows, z_end_all, thr = mapped(Z0, ZC, WC, UU, Fp, Us)
+    cont = Z0[1:] - z_end_all[:n - 1]  # continuity; z_t(T) is the last interval's end
+    zb = ca.horzcat(Z0, z_end_all[n - 1])  # z_t at the n + 1 boundaries
+    cap_rows = [zb[c] - P[d * n + 7 * n * d + 1 + i] for i, c in enumerate(caps)]
+    g = ca.vertcat(ca.vec(g_rows), ca.vec(cont), z_end_all[n - 1], Z0[0] - P[d * n + 7 * n * d],
+                   *cap_rows)
+    f_obj = -THRUST_SCALE * ca.sum2(thr) / n
+    solver = ca.nlpsol("window", "ipopt", {"x": V, "p": P, "f": f_obj, "g": g},
+                       {"expand": True, "print_time": False, "error_on_fail": False,
+                        "ipopt.print_level": 0, "ipopt.sb": "yes",
+                        "ipopt.max_iter": max_iter, "ipopt.tol": tol,
+                        "ipopt.mu_strategy": "adaptive"})
+    return solver, time.perf_counter() - t0
+
+
+def solve_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: float, zt0: float,
+                 caps: dict[int, float] | None = None, t0_s: float = 0.0, degree: int = 3,
+                 guess_openings: np.ndarray | None = None, guess_zt: np.ndarray | None = None,
+                 max_iter: int = 500, tol: float = 1e-8) -> WindowSolution:
+    """Maximise the mean thrust over one window (module text).
+
+    Parameters
+    ----------
+    forcing : (7, n, d) array
+        zeta, zeta', zeta'', z, z', z'', F_w at the collocation points (m, m/s, m/s^2, N).
+    speeds : (n, d) array
+        The boat's speed at the collocation points, m/s.
+    h : float
+        Interval length, s.
+    zt0 : float
+        z_t at the window's start, m.
+    caps : dict
+        boundary index (0..n) -> upper bound on z_t there, m.
+    guess_openings : (n, 2) array, optional
+        Start point of the openings (e.g. the reference run's); ``guess_zt`` (n + 1) its z_t.
+    """
+    require_quasi_steady_tank(boat.tank, "the horizon OCP")
+    F = np.asarray(forcing, dtype=float)
+    if F.ndim != 3 or F.shape[0] != 7 or F.shape[2] != degree:
+        raise InputError("forcing", f"an array (7, n, {degree})", F.shape)
+    n, d = F.shape[1], degree
+    if n < 1:
+        raise InputError("intervals", ">= 1", n)
+    caps = dict(caps or {})
+    keys = tuple(sorted(caps))
+    if any(not 0 <= c <= n for c in keys):
+        raise InputError("caps", f"boundary indices in [0, {n}]", keys)
+    stroke, a1 = boat.tank.stroke, boat.tank.plate_area
+    solver, build = _window_solver(consistent_model(boat), tuple(tank_vector(boat.tank)),
+                                   stroke, n, d, float(h), keys, max_iter, tol)
+    U = np.asarray(speeds, dtype=float).reshape(n, d)
+    prm = np.concatenate([U.ravel(), F.reshape(7, n * d).ravel(order="F"), [zt0],
+                          [caps[c] for c in keys]])
+    nv = 1 + 2 * d + 2
+    lbx = np.tile(np.concatenate([[0.0], np.zeros(d), -50.0 * np.ones(d), [0.0, 0.0]]), n)
+    ubx = np.tile(np.concatenate([[stroke], stroke * np.ones(d), 50.0 * np.ones(d),
+                                  [1.0, 1.0]]), n)
+    fw = F[6]
+    w0 = np.sign(fw) * np.sqrt(2.0 * np.abs(fw) / (boat.water.density * a1))
+    x0 = np.empty((nv, n))
+    if guess_zt is not None:
+        zg = np.clip(np.asarray(guess_zt, dtype=float), 0.0, stroke)
+        x0[0] = zg[:-1]
+        col = collocation(d, "radau")
+        x0[1:1 + d] = zg[:-1] + np.outer(col.tau[1:], np.diff(zg))
+    else:
+        x0[0] = zt0
+        x0[1:1 + d] = zt0
+    x0[1 + d:1 + 2 * d] = w0.T
+    if guess_openings is not None:
+        g = np.asarray(guess_openings, dtype=float).reshape(n, 2)
+        x0[1 + 2 * d], x0[2 + 2 * d] = g[:, 0], g[:, 1]
+    else:
+        push = (fw.mean(axis=1) > 0).astype(float)
+        x0[1 + 2 * d], x0[2 + 2 * d] = push, 1.0 - push
+    ng = solver.size1_out("g")
+    lbg, ubg = np.zeros(ng), np.zeros(ng)
+    ie = ng - 2 - len(keys)  # the row of z_t(T): within the stroke
+    lbg[ie], ubg[ie] = 0.0, stroke
+    lbg[ng - len(keys):] = -np.inf
+    t1 = time.perf_counter()
+    sol = solver(x0=x0.ravel(order="F"), p=prm, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    solve_s = time.perf_counter() - t1
+    stats = solver.stats()
+    x = np.asarray(sol["x"]).ravel().reshape((nv, n), order="F")
+    gv = np.asarray(sol["g"]).ravel()
+    status = str(stats.get("return_status"))
+    success = bool(stats.get("success")) and status in ("Solve_Succeeded",
+                                                         "Solved_To_Acceptable_Level")
+    zt = np.append(x[0], gv[ie])
+    return WindowSolution(t0_s, float(h), n, d, float(-sol["f"]) / THRUST_SCALE, status,
+                          success, int(stats.get("iter_count", -1)), solve_s, build, nv * n,
+                          np.clip(x[1 + 2 * d], 0, 1), np.clip(x[2 + 2 * d], 0, 1), zt)
+
+
+def forcing_on_path(boat: Boat, sea: Sea, t_steps: np.ndarray, x_steps: np.ndarray,
+                    u_steps: np.ndarray, degree: int = 3, block_steps: int | None = None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """(forcing (7, n, d), speeds (n, d)) at the Radau points of the n = len(t_steps) - 1
+    steps of a path given at the step boundaries (t s, x m, U m/s): x between them by cubic
+    Hermite interpolation on (x, U), U linearly; the heave transfer at the path's speed at
+    the start of each block of ``block_steps`` steps (the simulator's chunks)."""
+    from wave_actuator_ocp.simulation.irregular import CHUNK_STEPS, _Forcing
+    block = CHUNK_STEPS if block_steps is None else int(block_steps)
+    t = np.asarray(t_steps, dtype=float)
+    x = np.asarray(x_steps, dtype=float)
+    u = np.asarray(u_steps, dtype=float)
+    n = t.size - 1
+    tau = collocation(degree, "radau").tau[1:]
+    h = np.diff(t)
+    s = tau[None, :]
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    hh = h[:, None]
+    xc = h00 * x[:-1, None] + h10 * hh * u[:-1, None] + h01 * x[1:, None] + h11 * hh * u[1:, None]
+    uc = u[:-1, None] + s * (u[1:, None] - u[:-1, None])
+    tc = t[:-1, None] + s * hh
+    f = _Forcing(boat, sea.components)
+    out = np.empty((7, n, degree))
+    for b0 in range(0, n, block):
+        b1 = min(n, b0 + block)
+        f.set_speed(float(u[b0]))
+        out[:, b0:b1, :] = f(tc[b0:b1].ravel(), xc[b0:b1].ravel(),
+                             uc[b0:b1].ravel()).reshape(7, b1 - b0, degree)
+    return out, uc
