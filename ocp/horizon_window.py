@@ -106,7 +106,8 @@ def _window_solver(model, tank: tuple, stroke: float, n: int, d: int, h: float,
 def solve_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: float, zt0: float,
                  caps: dict[int, float] | None = None, t0_s: float = 0.0, degree: int = 3,
                  guess_openings: np.ndarray | None = None, guess_zt: np.ndarray | None = None,
-                 max_iter: int = 500, tol: float = 1e-8) -> WindowSolution:
+                 max_iter: int = 500, tol: float = 1e-8, fixed_openings: np.ndarray | None = None
+                 ) -> WindowSolution:
     """Maximise the mean thrust over one window (module text).
 
     Parameters
@@ -123,6 +124,9 @@ def solve_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: float, 
         boundary index (0..n) -> upper bound on z_t there, m.
     guess_openings : (n, 2) array, optional
         Start point of the openings (e.g. the reference run's); ``guess_zt`` (n + 1) its z_t.
+    fixed_openings : (n, 2) array, optional
+        Openings imposed (the model's response to a given schedule: a check of the
+        transcription against the simulator).
     """
     require_quasi_steady_tank(boat.tank, "the horizon OCP")
     F = np.asarray(forcing, dtype=float)
@@ -145,6 +149,13 @@ def solve_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: float, 
     lbx = np.tile(np.concatenate([[0.0], np.zeros(d), -50.0 * np.ones(d), [0.0, 0.0]]), n)
     ubx = np.tile(np.concatenate([[stroke], stroke * np.ones(d), 50.0 * np.ones(d),
                                   [1.0, 1.0]]), n)
+    if fixed_openings is not None:
+        fo = np.asarray(fixed_openings, dtype=float).reshape(n, 2)
+        lbx = lbx.reshape(n, nv)
+        ubx = ubx.reshape(n, nv)
+        lbx[:, 1 + 2 * d:], ubx[:, 1 + 2 * d:] = fo, fo
+        lbx, ubx = lbx.ravel(), ubx.ravel()
+        guess_openings = fo
     fw = F[6]
     w0 = np.sign(fw) * np.sqrt(2.0 * np.abs(fw) / (boat.water.density * a1))
     x0 = np.empty((nv, n))

@@ -479,9 +479,15 @@ class _Stepper:
             else:
                 sched = np.zeros((2, m))
             ramp = _ramp(tt, self.ramp_s)
+            # steps kept from this chunk; the path iteration converges on them only (what the
+            # chunk computes beyond does not change them), so a run cut at a boundary repeats
+            # the uncut one
+            take = min(m, k1 - k, *[e - k for e in (self.n_ramp, self.n_pre) if e > k])
+            used = slice(0, 2 * take + 1)
             forcing.prepare(tt, xp)
             for npass in range(MAX_PASSES):
-                if forcing.max_kc * float(np.max(np.abs(xp - forcing.x0))) > PHASE_TOL:
+                if forcing.max_kc * float(np.max(np.abs(xp[used] - forcing.x0[used]))) \
+                        > PHASE_TOL:
                     forcing.prepare(tt, xp)
                 fr = forcing.evaluate(xp, up) * ramp
                 Fm = np.vstack([fr[:, 0:-1:2], fr[:, 1::2], fr[:, 2::2]])
@@ -497,14 +503,13 @@ class _Stepper:
                 x_new[1::2] = 0.5 * (x_full[:-1] + x_full[1:]) \
                     + dt / 8.0 * (u_full[:-1] - u_full[1:])
                 u_new[1::2] = 0.5 * (u_full[:-1] + u_full[1:])
-                change = float(np.max(np.abs(x_new - xp)))
+                change = float(np.max(np.abs(x_new[used] - xp[used])))
                 xp, up = x_new, u_new
                 passes_total += 1
                 if change < X_TOL:
                     break
             else:
                 unconverged += 1
-            take = min(m, k1 - k, *[e - k for e in (self.n_ramp, self.n_pre) if e > k])
             states[:, k - k0 + 1:k - k0 + 1 + take] = xs[:, :take]
             records[:, k - k0:k - k0 + take] = out[nx:, :take]
             acc = float((xs[1, take - 1] - X[1]) / (take * dt))  # the chunk's mean acceleration

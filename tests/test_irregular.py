@@ -282,14 +282,21 @@ def test_cli_optimize_tune_and_non_causal_then_verify(tmp_path):
     assert main(["simulate", *sea_args, "--policy-file", str(tuned / "policy.json"),
                  "--out", str(sim)]) == 0
     nc = tmp_path / "nc"
-    assert main(["optimize", *sea_args[:-6], "--duration", "10", "--out", str(nc)]) == 0
+    assert main(["optimize", *sea_args, "--policy-file", str(tuned / "policy.json"),
+                 "--window", "10", "--overlap", "2", "--out", str(nc)]) == 0
     data = json.loads((nc / "schedule.json").read_text())
-    assert data["sea_state"]["seed"] == 7 and data["cruise_speed_m_s"] > 0
+    assert data["sea_state"]["seed"] == 7 and data["sea_state"]["duration_s"] == 20.0
+    assert data["status"] == "optimal" and data["solver"]["windows"] == 2
+    # the cruise speed is the re-simulated mean speed with surge, as simulate reports it
+    summ = json.loads((nc / "summary.json").read_text())
+    assert data["cruise_speed_m_s"] == summ["mean_speed_m_s"]
+    assert data["cruise_speed_stderr_m_s"] == summ["mean_speed_stderr_m_s"]
+    assert data["cruise_speed_m_s"] >= data["start_policy"]["mean_speed_m_s"]
     head = (nc / "schedule.csv").read_text().splitlines()[:2]
     assert head[0] == "time_s,phase_deg,outlet_open,inlet_open" and head[1].split(",")[1] == ""
     assert main(["verify", str(nc)]) == 0
     rep = json.loads((nc / "verification.json").read_text())
-    assert rep["passed"] and rep["checks"]["thrust_vs_resistance"]["rel_error"] < 0.01
+    assert rep["passed"] and rep["checks"]["mean_speed_with_surge"]["rel_error"] < 1e-9
 
 
 @pytest.mark.parametrize("hydro, plate", [("paper", "hull"), ("paper", "pressure"),

@@ -52,6 +52,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="record of each tuning realisation, s (default 300)")
     p.add_argument("--max-evals", default=None, help="simulations the tuning may spend "
                    "(default 30)")
+    p.add_argument("--start-policy", default=None, help="non-causal optimum: the causal law "
+                   "it starts from, tuned first unless --policy-file (default check-valve)")
+    p.add_argument("--window", default=None, help="non-causal optimum: window kept per NLP, "
+                   "s (default 40, whole simulator chunks)")
+    p.add_argument("--overlap", default=None, help="non-causal optimum: planned beyond each "
+                   "window, s (default 5)")
+    p.add_argument("--fixed-point-iterations", default=None, help="non-causal optimum: most "
+                   "path iterations per window (default 3)")
 
 
 def _int(field: str, value: str, lo: int, hi: int) -> int:

@@ -25,54 +25,93 @@ def peak_encounter_period(sea, speed: float) -> float:
 
 
 def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
-    """Solve, write schedule.csv / schedule.json / sea.csv, verify in the same realisation."""
-    from wave_actuator_ocp.ocp.horizon import horizon_cruise_speed
-    from wave_actuator_ocp.simulation.irregular import TimeSchedule
-    from wave_actuator_ocp.simulation.irregular_io import (sea_csv_text, time_schedule_csv_text,
-                                                           write_json, write_text_atomic)
+    """The non-causal optimum with surge (:mod:`ocp.noncausal`) from a tuned causal law;
+    writes schedule.csv / schedule.json / sea.csv / summary.json (the re-simulation) when
+    every window's NLP converged, failed.json (exit 1) otherwise."""
+    from wave_actuator_ocp.ocp.noncausal import ITERATIONS, OVERLAP_S, WINDOW_S, \
+        non_causal_optimum
+    from wave_actuator_ocp.simulation.irregular_io import (time_schedule_csv_text,
+                                                           write_irregular_outputs, write_json,
+                                                           write_text_atomic, sea_csv_text)
+    from wave_actuator_ocp.simulation.laws import law, read_policy
+
+    from .common import start_up
+    from .irregular_cli import tune_from_args
     horizon = float(getattr(sea, "duration_s", 0.0) or 0.0)
-    if getattr(args, "duration", None) is not None:
-        horizon = float(args.duration)
     if not horizon > 0:
         raise InputError("duration", "> 0 s (the horizon)", horizon)
-    from wave_actuator_ocp.simulation.irregular import default_step
-    # intervals of the simulator's control step: the optimum can switch wherever a causal law
-    # sampled by the simulator can
-    n = max(2, int(math.ceil(horizon / default_step(sea.components))))
+    sim = start_up(args)
+    window = _opt_float(args, "window", WINDOW_S, 1.0, 3600.0)
+    overlap = _opt_float(args, "overlap", OVERLAP_S, 0.0, 600.0)
+    iters = int(_opt_float(args, "fixed_point_iterations", ITERATIONS, 1, 50))
     max_iter = int(getattr(args, "max_iter", 500) or 500)
-    cruise = horizon_cruise_speed(boat, sea, horizon, n, max_iter=max_iter)
-    sol = cruise.solution
-    figures = sea.figures(boat.water.density) if hasattr(sea, "figures") else sea.as_dict()
+    start_name = getattr(args, "start_policy", None) or "check-valve"
+    law(start_name)
+    if getattr(args, "policy_file", None):
+        start, how = read_policy(args.policy_file), f"from {args.policy_file}"
+    else:
+        tuned = tune_from_args(args, boat, sea, start_name, sim)
+        start, how = tuned.policy, (f"tuned ({tuned.evaluations} simulations, "
+                                    f"{tuned.wall_time_s:.0f} s)")
+    print(f"start law {start.name} {start.as_dict()['parameters']} {how}")
+
+    def progress(i, n, rep):
+        if i == 1 or i == n or i % 10 == 0:
+            print(f"  window {i}/{n} at {rep.start_s:.1f} s: {len(rep.tries)} tries, kept "
+                  f"{'the start law' if rep.accepted == 0 else 'try %d' % rep.accepted}",
+                  flush=True)
+    nc = non_causal_optimum(boat, sea, start, duration=horizon, window_s=window,
+                            overlap_s=overlap, iterations=iters, max_iter=max_iter,
+                            progress=progress, **sim)
+    res, causal = nc.result.summary, nc.causal.summary
     from wave_actuator_ocp.models.hull import hydrodynamics_record
     data = {
         "model": "consistent", "kind": "non-causal time series over the realisation",
         "hydrodynamics": hydrodynamics_record(boat.hull),
-        "sea_state": figures, "cruise_speed_m_s": cruise.speed,
-        "mean_thrust_N": sol.mean_thrust_N, "horizon_s": horizon, "intervals": n,
-        "degree": sol.degree, "zt0_m": float(sol.zt[0]),
-        "solver": {"status": sol.status, "success": cruise.success,
-                   "iterations": [s.iterations for s in cruise.solves],
-                   "speeds_m_s": [s.speed for s in cruise.solves],
-                   "solve_time_s": [s.solve_time_s for s in cruise.solves],
-                   "variables": sol.variables},
+        "sea_state": res["sea_state"],
+        "cruise_speed_m_s": res["mean_speed_m_s"],
+        "cruise_speed_stderr_m_s": res["mean_speed_stderr_m_s"],
+        "status": nc.status,
+        "start_policy": {**start.as_dict(), "mean_speed_m_s": causal["mean_speed_m_s"],
+                         "mean_speed_stderr_m_s": causal["mean_speed_stderr_m_s"],
+                         "stored_volume_change_m3": causal["stored_volume_change_m3"]},
+        "stored_volume_change_m3": res["stored_volume_change_m3"],
+        "initial_speed_m_s": res["initial_speed_m_s"], "duration_s": horizon,
+        "record_s": res["duration_s"], "ramp_s": res["ramp_s"], "pilot_s": res["pilot_s"],
+        "dt_s": res["dt_s"], "degree": 3, "solver": nc.as_dict(),
     }
     from wave_actuator_ocp.result_dir import staged_run
-    if not cruise.success:
+    summary_line = (f"mean speed with surge {res['mean_speed_m_s']:.4f} +- "
+                    f"{res['mean_speed_stderr_m_s']:.4f} m/s (start law "
+                    f"{causal['mean_speed_m_s']:.4f} +- {causal['mean_speed_stderr_m_s']:.4f} "
+                    f"m/s, same realisation and record); {len(nc.windows)} windows of "
+                    f"{nc.window_steps * nc.dt:.1f} s + {nc.overlap_steps * nc.dt:.1f} s, "
+                    f"{data['solver']['solves']} NLP solves ({nc.solve_time_s:.0f} s, build "
+                    f"{nc.build_time_s:.0f} s), {nc.wall_time_s:.0f} s in all")
+    if not nc.success:
         with staged_run(out, "optimize") as tmp:
             write_text_atomic(tmp / "sea.csv", sea_csv_text(sea.components))
             write_json(tmp / "failed.json", data)
-        print(f"not converged ({sol.status}): no schedule written; see {out / 'failed.json'}")
+        print(f"{nc.status}: no schedule written; see {out / 'failed.json'}")
+        print(summary_line)
         return 1
-    sched = TimeSchedule(sol.time_s, sol.outlet, sol.inlet)
     with staged_run(out, "optimize") as tmp:
-        write_text_atomic(tmp / "sea.csv", sea_csv_text(sea.components))
-        write_text_atomic(tmp / "schedule.csv", time_schedule_csv_text(sched))
+        write_irregular_outputs(nc.result, sea.components, tmp)
+        write_text_atomic(tmp / "schedule.csv", time_schedule_csv_text(nc.schedule))
         write_json(tmp / "schedule.json", data)
-    print(f"non-causal optimum over {horizon:g} s ({n} intervals): mean speed "
-          f"{cruise.speed:.4f} m/s (mean thrust {sol.mean_thrust_N:.4g} N = R(U)); "
-          f"{len(cruise.solves)} solves, {sum(s.solve_time_s for s in cruise.solves):.1f} s")
-    print(f"wrote {out / 'schedule.csv'}, {out / 'schedule.json'}, {out / 'sea.csv'}")
+    print(f"non-causal optimum over {horizon:g} s: {summary_line}")
+    print(f"wrote {out / 'schedule.csv'}, {out / 'schedule.json'}, {out / 'sea.csv'}, "
+          f"{out / 'summary.json'}")
     return 0
+
+
+def _opt_float(args, name: str, default: float, lo: float, hi: float) -> float:
+    from .common import parse_float
+    v = getattr(args, name, None)
+    val = default if v is None else parse_float(name.replace("_", "-"), v)
+    if not lo <= val <= hi:
+        raise InputError(name.replace("_", "-"), f"in [{lo:g}, {hi:g}]", v)
+    return float(val)
 
 
 def boat_of_record(rec) -> "Boat":
@@ -126,47 +165,44 @@ def is_time_series(out_dir) -> bool:
 
 
 def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
-    """Re-simulate a non-causal schedule in its realisation (rebuilt from sea.csv) at the
-    cruise speed held: its mean thrust must equal R(U) and the OCP's mean thrust within
-    ``tolerance`` (relative to R). A run with surge from that speed is reported beside."""
-    from wave_actuator_ocp.models import Boat
-    from wave_actuator_ocp.models.resistance import resistance
+    """Re-simulate a non-causal schedule with surge in its realisation (rebuilt from sea.csv)
+    with the record's settings and hull: the mean speed must be the recorded cruise speed
+    within ``tolerance`` (relative), and the stored volume change the recorded one (within
+    ``tolerance`` of the tank's volume A1 H_t). The start law is re-simulated beside it
+    (reported: the optimum is at least as fast)."""
     from wave_actuator_ocp.simulation.irregular import simulate_irregular
     from wave_actuator_ocp.simulation.irregular_io import read_sea_csv, read_time_schedule
+    from wave_actuator_ocp.simulation.laws import Policy
     data = json.loads((out / "schedule.json").read_text())
     sea = read_sea_csv(out / "sea.csv")
     sched = read_time_schedule(out / "schedule.csv")
-    boat = Boat()
     boat = boat_of_record(data.get("hydrodynamics"))
-    u = float(data["cruise_speed_m_s"])
-    horizon = float(data["horizon_s"])
-    dt = horizon / int(data["intervals"]) / 4
-    held = simulate_irregular(boat, sea, sched, speed=u, hold_speed=True, duration=horizon,
-                              ramp_s=0.0, pilot_s=0.0, dt=dt, zt0=float(data["zt0_m"]))
-    surge = simulate_irregular(boat, sea, sched, speed=u, duration=horizon, ramp_s=0.0,
-                               pilot_s=0.0, dt=dt, zt0=float(data["zt0_m"]))
-    r = float(resistance(boat, u))
-    t = held.summary["means"]["thrust"]
+    sim = dict(speed=float(data["initial_speed_m_s"]), duration=float(data["record_s"]),
+               ramp_s=float(data["ramp_s"]), pilot_s=float(data["pilot_s"]),
+               dt=float(data["dt_s"]))
+    s = simulate_irregular(boat, sea, sched, **sim).summary
+    u, ref = s["mean_speed_m_s"], float(data["cruise_speed_m_s"])
+    vol = boat.tank.plate_area * boat.tank.stroke
+    dv = abs(s["stored_volume_change_m3"] - float(data["stored_volume_change_m3"]))
     checks = {
-        "thrust_vs_resistance": {"mean_thrust_N": t, "resistance_N": r,
-                                 "rel_error": abs(t - r) / r},
-        "mean_thrust_vs_ocp": {"simulated_N": t, "ocp_N": data["mean_thrust_N"],
-                               "rel_error": abs(t - data["mean_thrust_N"]) / abs(r)},
-        "mean_speed_with_surge": {"simulated_m_s": surge.summary["mean_speed_m_s"],
-                                  "stderr_m_s": surge.summary["mean_speed_stderr_m_s"],
-                                  "cruise_speed_m_s": u,
-                                  "rel_error": abs(surge.summary["mean_speed_m_s"] - u) / u},
+        "mean_speed_with_surge": {"simulated_m_s": u, "recorded_m_s": ref,
+                                  "stderr_m_s": s["mean_speed_stderr_m_s"],
+                                  "rel_error": abs(u - ref) / max(abs(ref), 1e-9)},
+        "stored_volume_change": {"simulated_m3": s["stored_volume_change_m3"],
+                                 "recorded_m3": data["stored_volume_change_m3"],
+                                 "rel_error": dv / vol},
     }
     for c in checks.values():
         c["ok"] = bool(c["rel_error"] <= tolerance)
-    # The optimum is timed for the held speed: with surge the boat's position drifts from
-    # U t (speed fluctuations over tens of seconds), the phases it meets shift by k times the
-    # drift and the timed schedule loses its timing. Reported, not a pass criterion.
-    sc = checks["mean_speed_with_surge"]
-    sc["counted"] = False
-    drift = surge.outputs["x"] - u * surge.t
-    sc["position_drift_max_m"] = float(np.max(np.abs(drift)))
-    sc["note"] = (f"timed for the held speed; position drift up to "
-                  f"{sc['position_drift_max_m']:.2f} m")
+    sp = data.get("start_policy") or {}
+    if sp.get("policy"):
+        c = simulate_irregular(boat, sea, Policy.make(sp["policy"], sp.get("parameters")),
+                               **sim).summary
+        gain = u - c["mean_speed_m_s"]
+        checks["not_slower_than_start_law"] = {
+            "start_law_m_s": c["mean_speed_m_s"], "gain_m_s": gain,
+            "rel_error": max(0.0, -gain) / max(abs(u), 1e-9), "counted": False,
+            "ok": bool(gain >= 0),
+            "note": f"{sp['policy']} {c['mean_speed_m_s']:.4f} m/s in the same record"}
     passed = all(c["ok"] for c in checks.values() if c.get("counted", True))
     return {"passed": passed, "tolerance": tolerance, "checks": checks}

@@ -17,14 +17,31 @@ def is_irregular(args: argparse.Namespace) -> bool:
         getattr(args, "policy_file", None) is not None
 
 
+def tune_from_args(args: argparse.Namespace, boat, sea, name: str, sim: dict):
+    """Tune law ``name`` with ``--realisations``, ``--tune-duration``, ``--max-evals`` and
+    ``--policy-file`` (start point) as ``optimize --policy LAW`` does."""
+    from wave_actuator_ocp.simulation.laws import law, read_policy
+    from wave_actuator_ocp.simulation.tuning import tune_policy
+    start = read_policy(args.policy_file).as_dict()["parameters"] if args.policy_file else None
+    count = 2 if args.realisations is None else _int("realisations", args.realisations, 1, 50)
+    tdur = 300.0 if args.tune_duration is None else parse_float("tune-duration",
+                                                                 args.tune_duration)
+    if not 10.0 <= tdur <= 36000.0:
+        raise InputError("tune-duration", "in [10, 36000] s", tdur)
+    evals = 30 if args.max_evals is None else _int("max-evals", args.max_evals, 1, 10000)
+    if not law(name).parameters:
+        raise InputError("policy", "a law with parameters (check-valve, pressure-lead)", name)
+    return tune_policy(boat, sea, name, count=count, duration_s=tdur, max_evals=evals,
+                       start=start, **sim)
+
+
 def optimize_irregular(args: argparse.Namespace) -> int:
     """``optimize --policy LAW``: tune a causal law; ``--policy schedule`` (default) over an
     irregular sea: the non-causal optimum (see :mod:`ocp.horizon`)."""
     from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.simulation.irregular import simulate_irregular
     from wave_actuator_ocp.simulation.irregular_io import write_irregular_outputs, write_json
-    from wave_actuator_ocp.simulation.laws import POLICIES, law, read_policy
-    from wave_actuator_ocp.simulation.tuning import tune_policy
+    from wave_actuator_ocp.simulation.laws import POLICIES
     spectral = resolve_spectral_sea(args)
     if spectral is not None:
         sea, boat = spectral, Boat()
@@ -46,18 +63,8 @@ def optimize_irregular(args: argparse.Namespace) -> int:
     if name == "schedule":
         from .horizon_cli import optimize_horizon
         return optimize_horizon(args, sea, boat, out)
-    start = read_policy(args.policy_file).as_dict()["parameters"] if args.policy_file else None
-    count = 2 if args.realisations is None else _int("realisations", args.realisations, 1, 50)
-    tdur = 300.0 if args.tune_duration is None else parse_float("tune-duration",
-                                                                 args.tune_duration)
-    if not 10.0 <= tdur <= 36000.0:
-        raise InputError("tune-duration", "in [10, 36000] s", tdur)
-    evals = 30 if args.max_evals is None else _int("max-evals", args.max_evals, 1, 10000)
-    if not law(name).parameters:
-        raise InputError("policy", "a law with parameters (check-valve, pressure-lead)", name)
     sim = start_up(args)
-    tuned = tune_policy(boat, sea, name, count=count, duration_s=tdur, max_evals=evals,
-                        start=start, **sim)
+    tuned = tune_from_args(args, boat, sea, name, sim)
     # the tuned law in the sea as given (its own seed and duration)
     res = simulate_irregular(boat, sea, tuned.policy, **sim)
     data = {**tuned.as_dict(), "sea_state": res.summary["sea_state"],
@@ -69,7 +76,7 @@ def optimize_irregular(args: argparse.Namespace) -> int:
         write_json(tmp / "policy.json", data)
     files = [out / n for n in names + ["policy.json"]]
     print(f"tuned {name}: {tuned.policy.as_dict()['parameters']} after {tuned.evaluations} "
-          f"simulations ({tuned.wall_time_s:.1f} s); mean speed over {count} tuning "
+          f"simulations ({tuned.wall_time_s:.1f} s); mean speed over {len(tuned.seeds)} tuning "
           f"realisations {tuned.mean_speed_m_s:.4f} +- {tuned.stderr_m_s:.4f} m/s (default "
           f"parameters {tuned.default_speed_m_s:.4f} m/s)")
     print(f"in the given realisation: {res.summary['mean_speed_m_s']:.4f} +- "

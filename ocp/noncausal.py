@@ -1,0 +1,248 @@
+"""The optimum with perfect wave knowledge (non-causal) over a realisation, with surge.
+
+The figure is the one :func:`simulation.irregular.simulate_irregular` gives a causal law: the
+mean speed with surge over the record (after the same ramp and pilot, same control step), the
+schedule re-simulated from the start. The schedule is built window by window along the
+record, each window's start state the end of the previous one (stored volume, speed,
+position and the path predictor handed over exactly):
+
+1. **Reference**: the start law (a tuned causal law) continued from the window's start state
+   over the window and an overlap: a path x(t), U(t) and openings.
+2. **Fixed point on the path**: the horizon OCP of :mod:`ocp.horizon_window` along the path
+   (forcing at the encounter phases the path gives, U(t) given), started from the path's
+   openings, with the stored volume at the window's end and at the overlap's end at least
+   the reference's (z_t capped there); its openings re-simulated with surge from the same
+   state give a new path; repeat while the window's value rises (at most ``iterations``).
+   The value is the distance run by the window's end plus what the speed there will still
+   carry the boat, x + tau U, tau = M / R'(U) the surge time constant (a window that ends
+   faster is worth that much more to the rest of the record).
+3. **Accept** the best of the reference and the tries (the stored volume at the window's end
+   not below the reference's by more than ``ZT_TOL`` of plate travel); keep the window (not
+   the overlap); move on.
+
+The reference is always a candidate, so the schedule is never worse than the start law in
+any window by that value; the causal law's openings on its own path are a feasible point of
+each window's OCP. Windows are whole multiples of the simulator's chunk, so the final
+re-simulation of the stitched schedule repeats the windows' runs exactly (the start law's
+openings are replayed as a schedule there too: the simulator's path iteration converges to
+``X_TOL`` from where it starts, so a law and the replay of its openings differ by ~1e-4 m). Each window's NLP
+has the same size and is banded: the cost is linear in the record length.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.resistance import resistance
+from wave_actuator_ocp.models.waves import Sea
+
+WINDOW_S = 40.0  #: kept part of a window (rounded to whole simulator chunks), s
+OVERLAP_S = 5.0  #: planned beyond the kept part, s
+ITERATIONS = 3  #: most fixed-point tries per window
+ZT_TOL = 1e-4  #: m of plate travel the re-simulated volume may fall short of the cap by
+
+
+@dataclass
+class WindowReport:
+    """One window: its start, steps, the tries and which was kept (0 = the start law)."""
+
+    start_s: float
+    steps: int
+    tries: list[dict] = field(default_factory=list)
+    accepted: int = 0
+    value_gain_m: float = 0.0
+    start_state: np.ndarray | None = None  #: the simulator's state at the window's start
+    reference_mean_thrust_N: float = math.nan  #: the start law's, window and overlap
+
+    def as_dict(self) -> dict:
+        return {"start_s": self.start_s, "steps": self.steps, "accepted": self.accepted,
+                "reference_mean_thrust_N": self.reference_mean_thrust_N,
+                "value_gain_m": self.value_gain_m, "tries": self.tries}
+
+
+@dataclass
+class NonCausalResult:
+    """The stitched schedule, its re-simulation with surge and the start law's run."""
+
+    schedule: object  #: TimeSchedule over the whole run (ramp and pilot included)
+    result: object  #: IrregularResult of the schedule
+    causal: object  #: IrregularResult of the start law, same settings
+    windows: list[WindowReport]
+    success: bool
+    status: str
+    window_steps: int
+    overlap_steps: int
+    dt: float
+    wall_time_s: float
+    build_time_s: float
+    solve_time_s: float
+    chain_mean_speed_m_s: float  #: the windows' runs, before the final re-simulation
+
+    def as_dict(self) -> dict:
+        tries = [t for w in self.windows for t in w.tries]
+        return {"status": self.status, "success": self.success,
+                "windows": len(self.windows), "window_s": self.window_steps * self.dt,
+                "overlap_s": self.overlap_steps * self.dt, "dt_s": self.dt,
+                "solves": len(tries),
+                "windows_improved": sum(w.accepted > 0 for w in self.windows),
+                "tries_per_window": [len(w.tries) for w in self.windows],
+                "ipopt_iterations": [t["iterations"] for t in tries],
+                "solve_time_s": self.solve_time_s, "build_time_s": self.build_time_s,
+                "wall_time_s": self.wall_time_s,
+                "chain_mean_speed_m_s": self.chain_mean_speed_m_s,
+                "window_reports": [w.as_dict() for w in self.windows]}
+
+
+def window_count(steps: int, window_steps: int) -> int:
+    """Windows a record of ``steps`` is cut into (a remainder under 1.5 windows is the last)."""
+    n, left = 1, steps
+    while left >= window_steps + window_steps // 2:
+        n, left = n + 1, left - window_steps
+    return n
+
+
+def surge_time_constant(boat: Boat, speed: float) -> float:
+    """tau = M / R'(U) (s): M the surge mass, R' the resistance slope at ``speed`` (m/s)."""
+    m = boat.hull.mass * (1.0 + boat.resistance.surge_added_mass_fraction)
+    e = 1e-3 * max(speed, 0.1)
+    slope = (float(resistance(boat, speed + e)) - float(resistance(boat, max(speed - e, 0.0))))
+    slope /= (speed + e) - max(speed - e, 0.0)
+    return m / slope if slope > 0 else 0.0
+
+
+def _window_schedule(t: np.ndarray, outlet: np.ndarray, inlet: np.ndarray):
+    from wave_actuator_ocp.simulation.irregular import TimeSchedule
+    if t[0] > 0:
+        t, outlet, inlet = np.append(0.0, t), np.append(0.0, outlet), np.append(0.0, inlet)
+    return TimeSchedule(t, outlet, inlet)
+
+
+def compress(t: np.ndarray, outlet: np.ndarray, inlet: np.ndarray):
+    """The TimeSchedule of per-step openings, consecutive equal rows merged (same ``at``)."""
+    from wave_actuator_ocp.simulation.irregular import TimeSchedule
+    keep = np.ones(t.size, dtype=bool)
+    keep[1:] = (np.diff(outlet) != 0) | (np.diff(inlet) != 0)
+    return TimeSchedule(t[keep], outlet[keep], inlet[keep])
+
+
+def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
+                       duration: float | None = None, ramp_s: float | None = None,
+                       pilot_s: float | None = None, dt: float | None = None,
+                       window_s: float = WINDOW_S, overlap_s: float = OVERLAP_S,
+                       iterations: int = ITERATIONS, degree: int = 3, max_iter: int = 500,
+                       progress=None) -> NonCausalResult:
+    """The non-causal optimum with surge (module text), from the causal law ``start``.
+
+    ``speed`` (m/s), ``duration``, ``ramp_s``, ``pilot_s``, ``dt`` (s) as for
+    :func:`simulation.irregular.simulate_irregular`; ``progress(i, n, report)`` is called
+    after each window.
+    """
+    from wave_actuator_ocp.simulation.irregular import (CHUNK_STEPS, DEFAULT_PILOT_S,
+                                                        DEFAULT_RAMP_S, SegmentSimulator,
+                                                        default_step, simulate_irregular)
+
+    from .horizon_window import forcing_on_path, solve_window
+    wall = time.perf_counter()
+    ramp_s = DEFAULT_RAMP_S if ramp_s is None else float(ramp_s)
+    pilot_s = DEFAULT_PILOT_S if pilot_s is None else float(pilot_s)
+    duration = float(getattr(sea, "duration_s", 1200.0) if duration is None else duration)
+    dt = default_step(sea.components) if dt is None else float(dt)
+    if not window_s > 0 or not overlap_s >= 0:
+        raise InputError("window", "> 0 s (overlap >= 0 s)", window_s)
+    if iterations < 1:
+        raise InputError("iterations", ">= 1", iterations)
+    sim = dict(speed=speed, duration=duration, ramp_s=ramp_s, pilot_s=pilot_s, dt=dt)
+    causal = simulate_irregular(boat, sea, start, **sim)
+    seg = SegmentSimulator(boat, sea, dt, ramp_s, pilot_s)
+    n_pre, n_rec = seg.n_pre, int(round(duration / dt))
+    n_total = n_pre + n_rec
+    pre = seg.run(start, seg.initial_state(speed), 0, n_pre, 0.0)
+    opening = np.zeros((2, n_total))
+    opening[:, :n_pre] = pre.records[9:11]
+    if n_pre:  # the law's openings replayed (as the final run will: module text)
+        pre = seg.run(compress(np.arange(n_pre) * dt, *pre.records[9:11]),
+                      seg.initial_state(speed), 0, n_pre, 0.0)
+    X, acc = pre.end_state, pre.acc
+    x_start = X[2]
+    wn = max(1, int(round(window_s / (CHUNK_STEPS * dt)))) * CHUNK_STEPS
+    on = int(round(overlap_s / dt))
+    tau = surge_time_constant(boat, causal.summary["mean_speed_m_s"])
+    windows: list[WindowReport] = []
+    ok, build, solve = True, 0.0, 0.0
+    seen_builds: set = set()
+
+    def run_two(policy, X, k, keep):
+        a = seg.run(policy, X, k, keep, acc)
+        b = seg.run(policy, a.end_state, k + keep, on, a.acc) if on else None
+        states = a.states if b is None else np.hstack([a.states, b.states[:, 1:]])
+        records = a.records if b is None else np.hstack([a.records, b.records])
+        return a, states, records
+
+    k = n_pre
+    while k < n_total:
+        left = n_total - k
+        keep = wn if left >= wn + wn // 2 else left  # a short remainder joins the last window
+        steps = keep + on
+        rep = WindowReport(k * dt, keep, start_state=X.copy())
+        t = (k + np.arange(steps + 1)) * dt
+        _, _, r_law = run_two(start, X, k, keep)
+        # the law's openings replayed as a schedule: the path iteration of the simulator
+        # (to X_TOL) then runs as in the final re-simulation of the stitched schedule
+        a_ref, s_ref, r_ref = run_two(_window_schedule(t[:-1], *r_law[9:11]), X, k, keep)
+        v_ref = s_ref[2, keep] + tau * s_ref[1, keep]
+        best = (v_ref, a_ref, r_ref[9:11, :keep])
+        rep.reference_mean_thrust_N = float(np.mean(r_ref[7, :steps]))
+        caps = {keep: float(s_ref[0, keep]), steps: float(s_ref[0, steps])}
+        path_s, path_r = s_ref, r_ref
+        for it in range(1, iterations + 1):
+            F, U = forcing_on_path(boat, sea, t, path_s[2], path_s[1], degree)
+            sol = solve_window(boat, F, U, dt, float(X[0]), caps, t0_s=k * dt, degree=degree,
+                               guess_openings=path_r[9:11].T, guess_zt=path_s[0],
+                               max_iter=max_iter)
+            if not sol.success:  # once more from the check-valve guess of the forcing
+                sol = solve_window(boat, F, U, dt, float(X[0]), caps, t0_s=k * dt,
+                                   degree=degree, max_iter=2 * max_iter)
+            key = (steps, len(caps))
+            if key not in seen_builds:
+                seen_builds.add(key)
+                build += sol.build_time_s
+            solve += sol.solve_time_s
+            tr = {"try": it, "status": sol.status, "success": sol.success,
+                  "iterations": sol.iterations, "solve_time_s": sol.solve_time_s,
+                  "ocp_mean_thrust_N": sol.mean_thrust_N, "variables": sol.variables}
+            rep.tries.append(tr)
+            if not sol.success:
+                ok = False
+                break
+            sched = _window_schedule(t[:-1], sol.outlet, sol.inlet)
+            a_c, s_c, r_c = run_two(sched, X, k, keep)
+            v = s_c[2, keep] + tau * s_c[1, keep]
+            vol_ok = bool(s_c[0, keep] <= caps[keep] + ZT_TOL)
+            tr.update(value_gain_m=float(v - v_ref), volume_ok=vol_ok,
+                      resim_mean_thrust_N=float(np.mean(r_c[7, :steps])))
+            if not (vol_ok and v > best[0]):
+                break  # the value no longer rises: the fixed point is reached
+            best = (v, a_c, r_c[9:11, :keep])
+            rep.accepted = it
+            path_s, path_r = s_c, r_c
+        rep.value_gain_m = float(best[0] - v_ref)
+        opening[:, k:k + keep] = best[2]
+        X, acc = best[1].end_state, best[1].acc
+        k += keep
+        windows.append(rep)
+        if progress is not None:
+            progress(len(windows), window_count(n_rec, wn), rep)
+    chain_speed = float((X[2] - x_start) / (n_rec * dt))
+    schedule = compress(np.arange(n_total) * dt, opening[0], opening[1])
+    result = simulate_irregular(boat, sea, schedule, **sim)
+    bad = [i for i, w in enumerate(windows) if any(not t["success"] for t in w.tries)]
+    status = "optimal" if ok else (f"not converged: the window NLP failed in {len(bad)} of "
+                                   f"{len(windows)} windows (first at {windows[bad[0]].start_s:g}"
+                                   " s); those windows keep the start law")
+    return NonCausalResult(schedule, result, causal, windows, ok, status, wn, on, dt,
+                           time.perf_counter() - wall, build, solve, chain_speed)
