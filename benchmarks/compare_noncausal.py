@@ -1,57 +1,82 @@
-"""The non-causal optimum against a causal law on exactly the same waves (run: python
-benchmarks/compare_noncausal.py [LAW PARAM=VALUE ...]).
+"""What prediction is worth: paper rule, tuned check valves, tuned feedback law and the
+non-causal optimum at the energy of paper Case 2, all as the same figure (run: python
+benchmarks/compare_noncausal.py [--hull bem|paper] [--quick]).
 
-The causal law's quasi-steady speed U_c (held-speed record of 300 s after the 60 s ramp and the
-120 s pilot, mean thrust = R(U_c)) and, at U_c, the horizon OCP over the same window of the same
-realisation (the boat at x = U t, t from 180 s to 480 s), with intervals of the simulator's
-control step and the causal run's start and end volumes: its mean thrust is the most any
-schedule can get there, so it must be at least R(U_c). With ``--speed`` also the non-causal
-speed (volume balanced, same window and resolution).
+Sea: JONSWAP with H_m0 = sqrt(2) * 1.25 = 1.768 m and T_e = 1/0.3 = 3.333 s (Case 2's energy
+flux), gamma by the IEC rule, seed 7, 1200 s record after the 60 s ramp and 120 s pilot. Every
+figure is the mean speed with surge over that record as ``wave-ocp simulate`` reports it
+(± 1 s.e.), with the stored volume change over the record. The laws are tuned as
+``wave-ocp optimize --policy LAW`` tunes them (two 300 s realisations, seeds 7 and 8, 30
+simulations); the non-causal optimum starts from the faster of the two tuned laws
+(``wave-ocp optimize --policy-file``, :mod:`ocp.noncausal`). Hulls: ``bem`` = the command line's default
+(BEM coefficients, plate pressure), ``paper`` = ``--hydrodynamics paper --plate-force hull``.
+``--quick``: 300 s record, 10 tuning simulations (a smoke run, not the README's figures).
+Timings on a shared 2-core machine are noisy.
 """
 from __future__ import annotations
 
 import sys
 import time
-
-from wave_actuator_ocp.models import PAPER_CASES, Boat
-from wave_actuator_ocp.models.resistance import resistance
-from wave_actuator_ocp.models.spectra import SpectralSea
+from dataclasses import replace
 
 
-def main(argv: list[str]) -> None:
-    from wave_actuator_ocp.ocp.horizon import horizon_cruise_speed, solve_horizon
-    from wave_actuator_ocp.simulation.irregular import (DEFAULT_PILOT_S, DEFAULT_RAMP_S,
-                                                        simulate_irregular)
-    from wave_actuator_ocp.simulation.laws import Policy
-    from wave_actuator_ocp.simulation.tuning import held_speed_cruise
-    name = argv[0] if argv else "check-valve"
-    prm = {k: float(v) for k, v in (a.split("=") for a in argv[1:])} or \
-        ({"p_out_crack_Pa": 2015.625} if name == "check-valve" else {})
-    case = PAPER_CASES[2]
+def boat_for(hull: str):
+    from wave_actuator_ocp.models import Boat
+    from wave_actuator_ocp.models.hull import hull_for
     boat = Boat()
+    hydro, plate = ("bem", "pressure") if hull == "bem" else ("paper", "hull")
+    return replace(boat, hull=hull_for(hydro, plate, "default", boat.hull, boat.water))
+
+
+def main(hull: str = "bem", quick: bool = False) -> None:
+    from wave_actuator_ocp.models import PAPER_CASES
+    from wave_actuator_ocp.models.spectra import SpectralSea
+    from wave_actuator_ocp.ocp.noncausal import non_causal_optimum
+    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    from wave_actuator_ocp.simulation.laws import Policy
+    from wave_actuator_ocp.simulation.tuning import tune_policy
+    case = PAPER_CASES[2]
+    duration = 300.0 if quick else 1200.0
+    evals = 10 if quick else 30
+    boat = boat_for(hull)
     sea = SpectralSea.from_energy_period("jonswap", 2**0.5 * case.height_m,
-                                         1.0 / case.frequency_hz, seed=7, duration_s=300.0)
-    pol = Policy.make(name, prm)
-    t0 = time.perf_counter()
-    u_c, thrust = held_speed_cruise(boat, sea, pol, 300.0, volume_balanced=False)
-    r = simulate_irregular(boat, sea, pol, speed=u_c, hold_speed=True, duration=300.0)
-    s = r.summary
-    dt, start = s["dt_s"], DEFAULT_RAMP_S + DEFAULT_PILOT_S
-    n = int(round(300.0 / dt))
-    print(f"{name} {prm}: quasi-steady U_c = {u_c:.4f} m/s, mean thrust {thrust:.3f} N, "
-          f"R(U_c) = {float(resistance(boat, u_c)):.3f} N, stored volume change "
-          f"{s['stored_volume_change_m3']:.4f} m^3 ({time.perf_counter() - t0:.0f} s)")
-    ocp = solve_horizon(boat, sea, u_c, 300.0, n, 3, t0_s=start,
-                        zt_ends=(s["zt_record_start_m"], s["zt_record_end_m"]))
-    print(f"OCP at U_c over the same window, {n} intervals of {dt:.4f} s, the law's end "
-          f"volumes: mean thrust {ocp.mean_thrust_N:.3f} N ({ocp.status}, {ocp.iterations} "
-          f"iterations, build {ocp.build_time_s:.0f} s, solve {ocp.solve_time_s:.0f} s)")
-    if "--speed" in sys.argv:
-        nc = horizon_cruise_speed(boat, sea, 300.0, n, t0_s=start,
-                                  bracket=(0.9 * u_c, 1.3 * u_c))
-        print(f"non-causal optimum (volume balanced), same window and intervals: "
-              f"{nc.speed:.4f} m/s ({nc.solution.status}, {len(nc.solves)} solves)")
+                                         1.0 / case.frequency_hz, seed=7, duration_s=duration)
+    fig = sea.figures(boat.water.density)
+    print(f"hull {hull}; JONSWAP H_m0 {fig['hm0_m']:.3f} m, T_e {fig['te_s']:.3f} s, "
+          f"T_p {fig['tp_s']:.3f} s, gamma {fig['gamma']:.2f}, seed 7, {duration:g} s record, "
+          f"J = {fig['energy_flux_W_per_m']:.0f} W/m")
+    rows = []
+
+    def row(name, s, extra=""):
+        rows.append((name, s["mean_speed_m_s"], s["mean_speed_stderr_m_s"],
+                     s["stored_volume_change_m3"], extra))
+        print(f"  {name:<34} {s['mean_speed_m_s']:.4f} +- {s['mean_speed_stderr_m_s']:.4f} m/s"
+              f"  stored volume change {s['stored_volume_change_m3']:+.3f} m^3  {extra}",
+              flush=True)
+
+    row("paper rule", simulate_irregular(boat, sea, Policy.make("paper-rule")).summary)
+    tuned = {}
+    for name in ("check-valve", "pressure-lead"):
+        t0 = time.perf_counter()
+        tr = tune_policy(boat, sea, name, count=2, duration_s=300.0, max_evals=evals)
+        tuned[name] = tr.policy
+        prm = ", ".join(f"{k} {v:g}" for k, v in tr.policy.as_dict()["parameters"].items())
+        row(f"{name}, tuned", simulate_irregular(boat, sea, tr.policy).summary,
+            f"({prm}; {tr.evaluations} simulations, {time.perf_counter() - t0:.0f} s)")
+    best = max(("check-valve", "pressure-lead"),
+               key=lambda n: [r[1] for r in rows if r[0].startswith(n)][0])
+    nc = non_causal_optimum(boat, sea, tuned[best])
+    d = nc.as_dict()
+    row(f"non-causal optimum (from {best})", nc.result.summary,
+        f"({nc.status}; {d['windows']} windows of {d['window_s']:.1f} + {d['overlap_s']:.1f} s,"
+        f" {d['windows_improved']} improved, {d['solves']} NLP solves, IPOPT iterations "
+        f"{min(d['ipopt_iterations'])}-{max(d['ipopt_iterations'])}, solve {nc.solve_time_s:.0f}"
+        f" s, build {nc.build_time_s:.0f} s, {nc.wall_time_s:.0f} s in all)")
+    base = max(rows[1][1], rows[2][1])
+    print("  gain of the non-causal optimum over the faster tuned law: "
+          f"{rows[-1][1] - base:+.4f} m/s ({100 * (rows[-1][1] / base - 1):+.2f} %)")
 
 
 if __name__ == "__main__":
-    main([a for a in sys.argv[1:] if a != "--speed"])
+    hull = sys.argv[sys.argv.index("--hull") + 1] if "--hull" in sys.argv else "bem"
+    main(hull, "--quick" in sys.argv)

@@ -6,7 +6,12 @@
 2. The non-causal horizon OCP at a fixed speed over 10, 30 and 100 encounter periods at the
    spectral peak (40 intervals per period, Radau degree 3): variables, IPOPT iterations, build
    and solve time, and the solve time per interval and iteration, which stays flat when the
-   cost grows linearly with the horizon.
+   cost grows linearly with the horizon; and the same horizons solved in windows of 10
+   periods planned 1 period further (``ocp.horizon_window.solve_windowed``, what the
+   non-causal optimum with surge does along the boat's path): windows, total solve time and
+   solve time per window, flat when the cost is linear.
+The 1200 s non-causal optimum itself: ``wave-ocp optimize --spectrum jonswap --hs 1.0 --tp 4.0
+--seed 7 --duration 1200 --out N`` prints its windows, NLP solves and times.
 Timings on a shared 2-core machine are noisy (several developers run at once).
 """
 from __future__ import annotations
@@ -20,6 +25,7 @@ from wave_actuator_ocp.models.spectra import SpectralSea
 
 def main(quick: bool = False) -> None:
     from wave_actuator_ocp.ocp.horizon import solve_horizon
+    from wave_actuator_ocp.ocp.horizon_window import solve_windowed
     from wave_actuator_ocp.simulation.irregular import simulate_irregular
     from wave_actuator_ocp.simulation.laws import Policy
     boat = Boat()
@@ -45,6 +51,18 @@ def main(quick: bool = False) -> None:
         per = 1e3 * sol.solve_time_s / (n * max(sol.iterations, 1))
         print(f" {periods:7d} {n:9d} {sol.variables:9d} {sol.iterations:5d} "
               f"{sol.build_time_s:8.2f} {sol.solve_time_s:8.2f} {per:12.4f}   {sol.status}")
+    win = 10 * INTERVALS_PER_PERIOD
+    print(f"windows of 10 periods ({win} intervals) + 1 period overlap, same resolution:")
+    print(" periods windows iterations  solve_s  s/window  wall_s")
+    for periods in ((10, 30) if quick else (10, 30, 100)):
+        n = periods * INTERVALS_PER_PERIOD
+        t0 = time.perf_counter()
+        ws = solve_windowed(boat, sea, speed, periods * te, n, win, INTERVALS_PER_PERIOD)
+        wall = time.perf_counter() - t0
+        it = ws.iterations
+        print(f" {periods:7d} {len(ws.windows):7d} {min(it):4d}-{max(it):<5d} "
+              f"{ws.solve_time_s:8.2f} {ws.solve_time_s / len(ws.windows):9.3f} {wall:7.2f}"
+              f"   {'ok' if ws.success else 'NOT CONVERGED'}")
 
 
 if __name__ == "__main__":

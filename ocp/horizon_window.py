@@ -224,3 +224,54 @@ def forcing_on_path(boat: Boat, sea: Sea, t_steps: np.ndarray, x_steps: np.ndarr
         out[:, b0:b1, :] = f(tc[b0:b1].ravel(), xc[b0:b1].ravel(),
                              uc[b0:b1].ravel()).reshape(7, b1 - b0, degree)
     return out, uc
+
+
+@dataclass
+class WindowedSolution:
+    """The windows of :func:`solve_windowed` stitched: openings per interval, z_t."""
+
+    outlet: np.ndarray
+    inlet: np.ndarray
+    zt: np.ndarray
+    windows: list[WindowSolution]
+    success: bool
+
+    @property
+    def solve_time_s(self) -> float:
+        return sum(w.solve_time_s for w in self.windows)
+
+    @property
+    def iterations(self) -> list[int]:
+        return [w.iterations for w in self.windows]
+
+
+def solve_windowed(boat: Boat, sea: Sea, speed: float, horizon_s: float, intervals: int,
+                   window: int, overlap: int = 0, zt0: float | None = None, degree: int = 3,
+                   max_iter: int = 500) -> WindowedSolution:
+    """The horizon OCP at a held ``speed`` (m/s, x = U t) over [0, horizon_s] in overlapping
+    windows of ``window`` intervals planned ``overlap`` intervals further: each window starts
+    from the previous one's z_t at its kept end, and the stored volume at its kept end and at
+    its overlap's end is at least the start's (z_t <= z_t(0)). One window covering the horizon
+    is :func:`ocp.horizon.solve_horizon` with z_t(T) <= z_t(0) (= where the cap is active)."""
+    if intervals < 1 or window < 1 or overlap < 0:
+        raise InputError("window", "intervals >= 1, window >= 1, overlap >= 0",
+                         (intervals, window, overlap))
+    h = horizon_s / intervals
+    z0 = 0.5 * boat.tank.stroke if zt0 is None else float(zt0)
+    out, inl, zt = np.empty(intervals), np.empty(intervals), np.empty(intervals + 1)
+    zt[0] = z0
+    sols: list[WindowSolution] = []
+    i = 0
+    while i < intervals:
+        keep = min(window, intervals - i)
+        n = keep + overlap
+        t = (i + np.arange(n + 1)) * h
+        F, U = forcing_on_path(boat, sea, t, speed * t, np.full(n + 1, speed), degree)
+        caps = {keep: z0} if keep == n else {keep: z0, n: z0}
+        sol = solve_window(boat, F, U, h, float(zt[i]), caps, t0_s=t[0], degree=degree,
+                           max_iter=max_iter)
+        sols.append(sol)
+        out[i:i + keep], inl[i:i + keep] = sol.outlet[:keep], sol.inlet[:keep]
+        zt[i + 1:i + keep + 1] = sol.zt[1:keep + 1]
+        i += keep
+    return WindowedSolution(out, inl, zt, sols, all(s.success for s in sols))

@@ -1,0 +1,51 @@
+"""The non-causal optimum with surge (ocp.noncausal) and its windows (ocp.horizon_window)."""
+import numpy as np
+import pytest
+
+from wave_actuator_ocp.models import Boat
+from wave_actuator_ocp.models.spectra import SpectralSea
+from wave_actuator_ocp.simulation.laws import Policy
+
+
+def test_one_window_is_the_single_horizon_solve():
+    """The window NLP (path given, z_t capped) over the whole horizon at a held speed is the
+    single-horizon OCP of ocp.horizon with the volume balanced (the cap is active: a window
+    that may drain the tank does): same optimal mean thrust to IPOPT's tolerance."""
+    from wave_actuator_ocp.ocp.horizon import solve_horizon
+    from wave_actuator_ocp.ocp.horizon_window import solve_windowed
+    boat = Boat()
+    sea = SpectralSea("jonswap", 1.0, 4.0, seed=3, duration_s=120.0)
+    u, horizon, n, z0 = 1.2, 8.0, 160, 0.25
+    ref = solve_horizon(boat, sea, u, horizon, n, 3, zt_ends=(z0, z0))
+    win = solve_windowed(boat, sea, u, horizon, n, window=n, zt0=z0)
+    assert ref.success and win.success and len(win.windows) == 1
+    assert win.zt[-1] == pytest.approx(z0, abs=1e-6)  # the cap is active
+    assert win.windows[0].mean_thrust_N == pytest.approx(ref.mean_thrust_N, rel=1e-5)
+    # two windows with an overlap: each one's start is the previous one's kept end
+    two = solve_windowed(boat, sea, u, horizon, n, window=n // 2, overlap=20, zt0=z0)
+    assert two.success and len(two.windows) == 2
+    assert two.windows[1].zt[0] == pytest.approx(two.windows[0].zt[n // 2], abs=1e-9)
+
+
+def test_non_causal_with_surge_is_at_least_the_causal_law_in_the_same_realisation():
+    """Same realisation, same ramp, pilot and record, mean speed with surge as simulate gives
+    it: the stitched non-causal schedule is at least the start law (every window keeps the
+    better of the law and the fixed-point tries by the window's value), the final
+    re-simulation repeats the windows' runs exactly, and no kept try lowers the value."""
+    from wave_actuator_ocp.ocp.noncausal import non_causal_optimum
+    boat = Boat()
+    sea = SpectralSea("jonswap", 1.0, 4.0, seed=5, duration_s=30.0)
+    nc = non_causal_optimum(boat, sea, Policy.make("check-valve", {"p_out_crack_Pa": 500.0}),
+                            duration=30.0, ramp_s=5.0, pilot_s=10.0, window_s=10.0,
+                            overlap_s=2.0, iterations=2)
+    assert nc.success, nc.status
+    u_nc = nc.result.summary["mean_speed_m_s"]
+    u_c = nc.causal.summary["mean_speed_m_s"]
+    assert u_nc >= u_c
+    assert u_nc == pytest.approx(nc.chain_mean_speed_m_s, rel=1e-12)
+    for w in nc.windows:
+        assert w.value_gain_m >= 0.0
+        if w.accepted:
+            assert w.tries[w.accepted - 1]["value_gain_m"] == pytest.approx(w.value_gain_m)
+            assert all(t["value_gain_m"] <= w.value_gain_m for t in w.tries if "value_gain_m" in t)
+    assert len(nc.windows) == 3 and sum(len(w.tries) for w in nc.windows) >= 3
