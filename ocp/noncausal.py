@@ -17,8 +17,10 @@ position and the path predictor handed over exactly):
    carry the boat, x + tau U, tau = M / R'(U) the surge time constant (a window that ends
    faster is worth that much more to the rest of the record).
 3. **Accept** the best of the reference and the tries (the stored volume at the window's end
-   not below the reference's by more than ``ZT_TOL`` of plate travel); keep the window (not
-   the overlap); move on.
+   not below the reference's by more than ``ZT_TOL`` of plate travel; at the record's end not
+   below what the start law's own run ends the record with either); keep the window (not the
+   overlap); move on. Where only the reference remains in the last window and it ends the
+   record emptier than the start law's run, ``end_volume_short_m3`` says by how much.
 
 The reference is always a candidate, so the schedule is never worse than the start law in
 any window by that value; the causal law's openings on its own path are a feasible point of
@@ -82,6 +84,8 @@ class NonCausalResult:
     build_time_s: float
     solve_time_s: float
     chain_mean_speed_m_s: float  #: the windows' runs, before the final re-simulation
+    #: stored volume the record ends with below the start law's record (0 when it holds), m^3
+    end_volume_short_m3: float = 0.0
 
     def as_dict(self) -> dict:
         tries = [t for w in self.windows for t in w.tries]
@@ -95,6 +99,7 @@ class NonCausalResult:
                 "solve_time_s": self.solve_time_s, "build_time_s": self.build_time_s,
                 "wall_time_s": self.wall_time_s,
                 "chain_mean_speed_m_s": self.chain_mean_speed_m_s,
+                "end_volume_short_m3": self.end_volume_short_m3,
                 "window_reports": [w.as_dict() for w in self.windows]}
 
 
@@ -172,6 +177,7 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
     wn = max(1, int(round(window_s / (CHUNK_STEPS * dt)))) * CHUNK_STEPS
     on = int(round(overlap_s / dt))
     tau = surge_time_constant(boat, causal.summary["mean_speed_m_s"])
+    z_causal_end = float(causal.summary["zt_record_end_m"])
     windows: list[WindowReport] = []
     ok, build, solve = True, 0.0, 0.0
     seen_builds: set = set()
@@ -198,6 +204,8 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
         best = (v_ref, a_ref, r_ref[9:11, :keep])
         rep.reference_mean_thrust_N = float(np.mean(r_ref[7, :steps]))
         caps = {keep: float(s_ref[0, keep]), steps: float(s_ref[0, steps])}
+        if k + keep == n_total:  # the record ends no emptier than the start law's record
+            caps[keep] = min(caps[keep], z_causal_end)
         path_s, path_r = s_ref, r_ref
         for it in range(1, iterations + 1):
             F, U = forcing_on_path(boat, sea, t, path_s[2], path_s[1], degree)
@@ -238,6 +246,7 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
         if progress is not None:
             progress(len(windows), window_count(n_rec, wn), rep)
     chain_speed = float((X[2] - x_start) / (n_rec * dt))
+    short = max(0.0, float(X[0]) - z_causal_end) * boat.tank.plate_area
     schedule = compress(np.arange(n_total) * dt, opening[0], opening[1])
     result = simulate_irregular(boat, sea, schedule, **sim)
     bad = [i for i, w in enumerate(windows) if any(not t["success"] for t in w.tries)]
@@ -245,4 +254,4 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
                                    f"{len(windows)} windows (first at {windows[bad[0]].start_s:g}"
                                    " s); those windows keep the start law")
     return NonCausalResult(schedule, result, causal, windows, ok, status, wn, on, dt,
-                           time.perf_counter() - wall, build, solve, chain_speed)
+                           time.perf_counter() - wall, build, solve, chain_speed, short)

@@ -24,8 +24,10 @@ def peak_encounter_period(sea, speed: float) -> float:
     return 2.0 * math.pi / abs(we)
 
 
-def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
-    """The non-causal optimum with surge (:mod:`ocp.noncausal`) from a tuned causal law;
+def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) -> int:
+    """The non-causal optimum with surge (:mod:`ocp.noncausal`) from the causal law
+    ``get_start()`` returns (a :class:`simulation.laws.Policy` and where it comes from, called
+    once the options are validated);
     writes schedule.csv / schedule.json / sea.csv / summary.json (the re-simulation) when
     every window's NLP converged, failed.json (exit 1) otherwise."""
     from wave_actuator_ocp.ocp.noncausal import ITERATIONS, OVERLAP_S, WINDOW_S, \
@@ -33,10 +35,8 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
     from wave_actuator_ocp.simulation.irregular_io import (time_schedule_csv_text,
                                                            write_irregular_outputs, write_json,
                                                            write_text_atomic, sea_csv_text)
-    from wave_actuator_ocp.simulation.laws import law, read_policy
 
-    from .common import start_up
-    from .irregular_cli import tune_from_args
+    from .common import _int, start_up
     horizon = float(getattr(sea, "duration_s", 0.0) or 0.0)
     if not horizon > 0:
         raise InputError("duration", "> 0 s (the horizon)", horizon)
@@ -44,15 +44,9 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path) -> int:
     window = _opt_float(args, "window", WINDOW_S, 1.0, 3600.0)
     overlap = _opt_float(args, "overlap", OVERLAP_S, 0.0, 600.0)
     iters = int(_opt_float(args, "fixed_point_iterations", ITERATIONS, 1, 50))
-    max_iter = int(getattr(args, "max_iter", 500) or 500)
-    start_name = getattr(args, "start_policy", None) or "check-valve"
-    law(start_name)
-    if getattr(args, "policy_file", None):
-        start, how = read_policy(args.policy_file), f"from {args.policy_file}"
-    else:
-        tuned = tune_from_args(args, boat, sea, start_name, sim)
-        start, how = tuned.policy, (f"tuned ({tuned.evaluations} simulations, "
-                                    f"{tuned.wall_time_s:.0f} s)")
+    mi = getattr(args, "max_iter", None)
+    max_iter = 500 if mi is None else _int("max-iter", mi, 1, 100000)
+    start, how = get_start()
     print(f"start law {start.name} {start.as_dict()['parameters']} {how}")
 
     def progress(i, n, rep):

@@ -60,10 +60,24 @@ def optimize_irregular(args: argparse.Namespace) -> int:
         raise InputError("policy", f"one of {', '.join(POLICIES)}", name)
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
     out = prepare_out(args.out, command="optimize")
-    if name == "schedule":
-        from .horizon_cli import optimize_horizon
-        return optimize_horizon(args, sea, boat, out)
     sim = start_up(args)
+    if name == "schedule":
+        from wave_actuator_ocp.simulation.laws import law, read_policy
+
+        from .horizon_cli import optimize_horizon
+        start_name = getattr(args, "start_policy", None) or "check-valve"
+        law(start_name)
+        if getattr(args, "policy_file", None):
+            given = read_policy(args.policy_file)
+
+            def get_start():
+                return given, f"from {args.policy_file}"
+        else:
+            def get_start():
+                tuned = tune_from_args(args, boat, sea, start_name, sim)
+                return tuned.policy, (f"tuned ({tuned.evaluations} simulations, "
+                                      f"{tuned.wall_time_s:.0f} s)")
+        return optimize_horizon(args, sea, boat, out, get_start)
     tuned = tune_from_args(args, boat, sea, name, sim)
     # the tuned law in the sea as given (its own seed and duration)
     res = simulate_irregular(boat, sea, tuned.policy, **sim)
