@@ -32,6 +32,10 @@ and where the plate's flows balance do not depend on either factor). The record 
 stored volume change over the record is reported (``stored_volume_change_m3``). The mean speed is the distance run over the record
 divided by its duration; its standard error comes from the integrated autocorrelation time of
 the speed samples (:func:`mean_and_stderr`).
+
+:class:`SegmentSimulator` continues a run from any state it passed through (the non-causal
+optimiser tries a window's schedule that way); cut at a chunk boundary, a run repeats the
+uncut one exactly (the path iteration of a chunk converges on the steps it keeps).
 """
 from __future__ import annotations
 

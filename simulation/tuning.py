@@ -126,9 +126,10 @@ def held_speed_cruise(boat: Boat, sea: Sea, policy, duration: float,
                       bracket: tuple[float, float] = (0.3, 3.0), xtol: float = 1e-3,
                       volume_balanced: bool = True, **sim) -> tuple[float, float]:
     """(U, mean thrust) where the mean thrust of ``policy`` at the held speed U equals R(U)
-    (quasi-steady surge, the non-causal optimum's condition; with ``volume_balanced`` the
-    thrust bought from the stored volume is removed, as the optimum balances it); Brent's
-    method on
+    (quasi-steady surge, the picture of :func:`ocp.horizon.horizon_cruise_speed`; with
+    ``volume_balanced`` the thrust bought from the stored volume is removed to first order,
+    which over-credits a law that drains the tank: not a figure to compare laws by, which is
+    the mean speed with surge of :func:`simulate_irregular`); Brent's method on
     sgn(T) sqrt|T| - sqrt(R) over ``bracket`` (m/s)."""
     from scipy.optimize import brentq
 
