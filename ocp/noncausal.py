@@ -19,8 +19,9 @@ position and the path predictor handed over exactly):
 3. **Accept** the best of the reference and the tries (the stored volume at the window's end
    not below the reference's by more than ``ZT_TOL`` of plate travel; at the record's end not
    below what the start law's own run ends the record with either); keep the window (not the
-   overlap); move on. Where only the reference remains in the last window and it ends the
-   record emptier than the start law's run, ``end_volume_short_m3`` says by how much.
+   overlap); move on. In the last window a try that meets the record's end volume is kept
+   over a reference that does not, even at a lower value; where no try does,
+   ``end_volume_short_m3`` says by how much the record ends emptier.
 
 The reference is always a candidate, so the schedule is never worse than the start law in
 any window by that value; the causal law's openings on its own path are a feasible point of
@@ -60,10 +61,13 @@ class WindowReport:
     value_gain_m: float = 0.0
     start_state: np.ndarray | None = None  #: the simulator's state at the window's start
     reference_mean_thrust_N: float = math.nan  #: the start law's, window and overlap
+    #: False where the start law misses the window's volume cap (only the record's end can)
+    reference_volume_ok: bool = True
 
     def as_dict(self) -> dict:
         return {"start_s": self.start_s, "steps": self.steps, "accepted": self.accepted,
                 "reference_mean_thrust_N": self.reference_mean_thrust_N,
+                "reference_volume_ok": self.reference_volume_ok,
                 "value_gain_m": self.value_gain_m, "tries": self.tries}
 
 
@@ -206,6 +210,9 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
         caps = {keep: float(s_ref[0, keep]), steps: float(s_ref[0, steps])}
         if k + keep == n_total:  # the record ends no emptier than the start law's record
             caps[keep] = min(caps[keep], z_causal_end)
+        rep.reference_volume_ok = bool(s_ref[0, keep] <= caps[keep] + ZT_TOL)
+        if not rep.reference_volume_ok:  # the last window's cap: the law is a fallback only
+            best = (-math.inf, a_ref, r_ref[9:11, :keep])
         path_s, path_r = s_ref, r_ref
         for it in range(1, iterations + 1):
             F, U = forcing_on_path(boat, sea, t, path_s[2], path_s[1], degree)
@@ -238,7 +245,7 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
             best = (v, a_c, r_c[9:11, :keep])
             rep.accepted = it
             path_s, path_r = s_c, r_c
-        rep.value_gain_m = float(best[0] - v_ref)
+        rep.value_gain_m = float(best[0] - v_ref) if rep.accepted else 0.0
         opening[:, k:k + keep] = best[2]
         X, acc = best[1].end_state, best[1].acc
         k += keep

@@ -44,10 +44,10 @@ def test_non_causal_with_surge_is_at_least_the_causal_law_in_the_same_realisatio
     assert u_nc >= u_c
     assert u_nc == pytest.approx(nc.chain_mean_speed_m_s, rel=1e-12)
     for w in nc.windows:
-        assert w.value_gain_m >= 0.0
+        assert w.value_gain_m >= 0.0 or not w.reference_volume_ok
         if w.accepted:
             assert w.tries[w.accepted - 1]["value_gain_m"] == pytest.approx(w.value_gain_m)
-            assert all(t["value_gain_m"] <= w.value_gain_m for t in w.tries if "value_gain_m" in t)
+            assert all(t["value_gain_m"] <= w.value_gain_m for t in w.tries if t.get("volume_ok"))
     # and it ends the record with at least the start law's stored volume (z_t no higher)
     assert nc.end_volume_short_m3 == 0.0
     assert nc.result.summary["zt_record_end_m"] <= nc.causal.summary["zt_record_end_m"] + 1e-4
