@@ -8,8 +8,9 @@ figure is the mean speed with surge over that record as ``wave-ocp simulate`` re
 (± 1 s.e.), with the stored volume change over the record. The laws are tuned as
 ``wave-ocp optimize --policy LAW`` tunes them (two 300 s realisations, seeds 7 and 8, 30
 simulations); the non-causal optimum starts from the faster of the two tuned laws
-(``wave-ocp optimize --policy-file``, :mod:`ocp.noncausal`). Hulls: ``bem`` = the command line's default
-(BEM coefficients, plate pressure), ``paper`` = ``--hydrodynamics paper --plate-force hull``.
+(``wave-ocp optimize --policy-file``, :mod:`ocp.noncausal`). Hulls: ``bem`` = the command
+line's default (BEM coefficients, plate pressure), ``paper`` = ``--hydrodynamics paper
+--plate-force hull``.
 ``--quick``: 300 s record, 10 tuning simulations (a smoke run, not the README's figures).
 Timings on a shared 2-core machine are noisy.
 """

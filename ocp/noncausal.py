@@ -28,8 +28,8 @@ any window by that value; the causal law's openings on its own path are a feasib
 each window's OCP. Windows are whole multiples of the simulator's chunk, so the final
 re-simulation of the stitched schedule repeats the windows' runs exactly (the start law's
 openings are replayed as a schedule there too: the simulator's path iteration converges to
-``X_TOL`` from where it starts, so a law and the replay of its openings differ by ~1e-4 m). Each window's NLP
-has the same size and is banded: the cost is linear in the record length.
+``X_TOL`` from where it starts, so a law and the replay of its openings differ by ~1e-4 m).
+Each window's NLP has the same size and is banded: the cost is linear in the record length.
 """
 from __future__ import annotations
 
