@@ -52,3 +52,14 @@ def test_non_causal_with_surge_is_at_least_the_causal_law_in_the_same_realisatio
     assert nc.end_volume_short_m3 == 0.0
     assert nc.result.summary["zt_record_end_m"] <= nc.causal.summary["zt_record_end_m"] + 1e-4
     assert len(nc.windows) == 3 and sum(len(w.tries) for w in nc.windows) >= 3
+
+
+@pytest.mark.parametrize("option, value", [("--window", "-3"), ("--overlap", "x"),
+                                           ("--fixed-point-iterations", "0"),
+                                           ("--start-policy", "valve")])
+def test_non_causal_options_are_validated_before_any_work(option, value, tmp_path, capsys):
+    from wave_actuator_ocp.cli import main
+    rc = main(["optimize", "--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--duration", "60",
+               option, value, "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and option.lstrip("-").split("-")[0] in err[0]

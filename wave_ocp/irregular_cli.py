@@ -65,13 +65,16 @@ def optimize_irregular(args: argparse.Namespace) -> int:
         from wave_actuator_ocp.simulation.laws import law, read_policy
 
         from .horizon_cli import optimize_horizon
+        from wave_actuator_ocp.simulation.laws import LAWS, Policy
         start_name = getattr(args, "start_policy", None) or "check-valve"
-        law(start_name)
-        if getattr(args, "policy_file", None):
-            given = read_policy(args.policy_file)
+        if start_name not in LAWS:
+            raise InputError("start-policy", f"one of {', '.join(LAWS)}", start_name)
+        if getattr(args, "policy_file", None) or not law(start_name).parameters:
+            given = read_policy(args.policy_file) if getattr(args, "policy_file", None) \
+                else Policy.make(start_name)
 
             def get_start():
-                return given, f"from {args.policy_file}"
+                return given, (f"from {args.policy_file}" if args.policy_file else "")
         else:
             def get_start():
                 tuned = tune_from_args(args, boat, sea, start_name, sim)
