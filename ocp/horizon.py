@@ -1,4 +1,6 @@
-"""The optimum with perfect wave knowledge (non-causal) over a realisation of an irregular sea.
+"""The horizon OCP at a held speed over a realisation of an irregular sea (the quasi-steady
+picture; the non-causal optimum with surge, the reported figure, is :mod:`ocp.noncausal`,
+which solves :mod:`ocp.horizon_window` along the boat's path).
 
 At a fixed speed U the boat meets every component at its encounter frequency, so the forcing
 at the boat over the horizon [0, T] is known in advance (superposition, as in
@@ -11,9 +13,10 @@ the stored volume is balanced, z_t(T) = z_t(0). The objective is the mean thrust
 horizon. Each interval couples only to its neighbours (and the last to the first through the
 volume balance), so the KKT matrix is banded: IPOPT's sparse factorisation costs O(N).
 
-The non-causal mean speed is the U at which this optimal mean thrust equals R(U) (Brent's
-method on the optimal net thrust); the surge fluctuations are not fed back into the problem,
-which the re-simulation of the exported time-series schedule with surge checks.
+:func:`horizon_cruise_speed` is the U at which this optimal mean thrust equals R(U) (Brent's
+method on the optimal net thrust): surge fluctuations are not in it, and its schedule, timed
+for x = U t, loses its timing when re-simulated with surge; it is kept for the scaling
+benchmark and as the reference the window NLP is tested against.
 """
 from __future__ import annotations
 
