@@ -73,6 +73,12 @@ def main(hull: str = "bem", quick: bool = False) -> None:
         f" {d['windows_improved']} improved, {d['solves']} NLP solves, IPOPT iterations "
         f"{min(d['ipopt_iterations'])}-{max(d['ipopt_iterations'])}, solve {nc.solve_time_s:.0f}"
         f" s, build {nc.build_time_s:.0f} s, {nc.wall_time_s:.0f} s in all)")
+    from wave_actuator_ocp.simulation.irregular import mean_and_stderr
+    r, c = nc.result, nc.causal
+    rec = r.t >= r.summary["record_start_s"] - 1e-9
+    diff, se, _ = mean_and_stderr(r.outputs["speed"][rec] - c.outputs["speed"][rec])
+    print(f"  paired (same waves, sample by sample) non-causal minus {best}: {diff:+.5f} +- "
+          f"{se:.5f} m/s")
     base = max(rows[1][1], rows[2][1])
     print("  gain of the non-causal optimum over the faster tuned law: "
           f"{rows[-1][1] - base:+.4f} m/s ({100 * (rows[-1][1] / base - 1):+.2f} %)")
