@@ -131,3 +131,36 @@ def open_intervals(timing: Timing, valve: int) -> list[tuple[float, float]]:
         later = [c for c in closes if c > o]
         out.append((o, later[0] if later else closes[0]))
     return out
+
+
+def without_vanished_stages(stages, durations: np.ndarray, tol: float):
+    """The stage sequence (openings, duration) with every stage shorter than ``tol`` (tau)
+    removed and equal neighbours merged, or None if no stage is that short.
+
+    A vanished stage at either end of the period means that a switch wants to cross tau = 0,
+    which a sequence starting at tau = 0 cannot express: a zero-length copy of the stage on
+    the other side of tau = 0 is put at the opposite end, so that the switch can move on.
+    """
+    seq = [(tuple(u), float(d)) for (_, u), d in zip(stages, durations)]
+    gone = {i for i, (_, d) in enumerate(seq) if d < tol}
+    if not gone or len(seq) - len(gone) < 2:
+        return None
+    keep = [s for i, s in enumerate(seq) if i not in gone]
+    if len(seq) - 1 in gone:  # the switch into the last stage has passed tau = 1
+        keep.insert(0, (keep[-1][0], 0.0))
+    elif 0 in gone:  # the switch out of the first stage has passed tau = 0 backwards
+        keep.append((keep[0][0], 0.0))
+    out: list[tuple[tuple[float, ...], float]] = []
+    for u, d in keep:
+        if out and out[-1][0] == u:
+            out[-1] = (u, out[-1][1] + d)
+        else:
+            out.append((u, d))
+    return out
+
+
+def stages_from_sequence(seq, intervals: int, min_intervals: int = 2):
+    """Stages (intervals, openings) and durations (tau) of a sequence (openings, duration),
+    intervals shared out in proportion to the durations."""
+    stages = tuple((max(min_intervals, int(round(intervals * d))), u) for u, d in seq)
+    return stages, np.array([d for _, d in seq])

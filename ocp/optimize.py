@@ -22,7 +22,8 @@ from .config import OcpConfig
 from .objectives import get_objective
 from .paper_ocp import optimize_paper
 from .points import point_model
-from .polish import Polished, guess_from_state, polish, scalar_values, schedule_from_timing
+from .polish import Polished, follow_stiffness, guess_from_state, polish, scalar_values, \
+    schedule_from_timing
 from .result import OptimizationResult, open_arcs, solver_summary, timing_dicts
 from .solve import analytic_guess, bounds_and_guess, nlp_parameters, run, scalar_decisions
 from .transcription import CT_UNIT, PeriodicNlp, Solution, get_nlp
@@ -57,6 +58,7 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
     thrust_lb = -np.inf if objective.fixed_speed else 0.0
     rule = PhaseSchedule.paper_rule()
     guess_state = base.state
+    fixed_c_t = _continued_stiffness(model, config, decisions, warm)
     if model.inertial and warm is None:  # water columns: the trough rule, a tuned spring
         from .columns_guess import column_guess_state, trough_rule
         lo, hi = decisions.c_t_bounds
@@ -71,12 +73,30 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
     if sol.success and config.bangbang:
         final = polish(model, nlp, sol, ev, p, decisions, config, thrust_lb, sea)
         final.sols.insert(0, sol)
+        if fixed_c_t is not None and final.sol.success:
+            final = follow_stiffness(model, final, p, decisions, config, thrust_lb, fixed_c_t)
         warm_out.update(polish_nlp=final.nlp, polish=final.sol)
     else:
         final = Polished(nlp, sol, ev, [sol], [],
                          bb.timing_from_relaxed(ev["start_u"].T) if sol.success else None)
+    if fixed_c_t is not None:
+        decisions.c_t_bounds = (fixed_c_t, fixed_c_t)
     return _consistent_result(boat, sea, config, decisions, base, nlp, ev["objective"], final,
                               warm_out)
+
+
+def _continued_stiffness(model, config: OcpConfig, decisions, warm) -> float | None:
+    """With water columns and a fixed c_t, the fixed value (N/m), after freeing c_t in
+    ``decisions`` over the default bounds: the relaxed problem and the first polish are then
+    solved with c_t free, and the polish follows c_t to the fixed value
+    (:func:`ocp.polish.follow_stiffness`). A polish straight at a soft spring does not
+    converge (ocp/README.md). None otherwise."""
+    lo, hi = decisions.c_t_bounds
+    if not (model.inertial and config.bangbang and lo == hi and warm is None):
+        return None
+    free_lo, free_hi = OcpConfig().c_t_bounds
+    decisions.c_t_bounds = (min(free_lo, lo), max(free_hi, lo))
+    return lo
 
 
 def _warm_relaxed(warm_start: OptimizationResult | None, nlp: PeriodicNlp) -> Solution | None:
@@ -132,6 +152,8 @@ def _consistent_result(boat: Boat, sea: Sea, config: OcpConfig, decisions, base:
                        warm_out: dict) -> OptimizationResult:
     """The result from the final (polished or relaxed) solve."""
     solver = solver_summary(final.sols, final.discarded)
+    if final.continued_from_c_t is not None:  # the relaxed problem had c_t free
+        solver["c_t_continued_from_N_per_m"] = final.continued_from_c_t
     success = all(s.success for s in final.sols)
     res_nlp, res_ev = final.nlp, final.ev
     xs = scalar_values(res_nlp, final.sol.x)

@@ -20,6 +20,13 @@ POLISH_ROUNDS = 4
 #: Iteration limit of a polish solve warm-started with another solve's multipliers; beyond
 #: it the attempt is given up and the polish is solved cold (the attempt still counts).
 WARM_POLISH_MAX_ITER = 40
+#: Continuation in c_t (a fixed spring with water columns): steps from the free-c_t polish,
+#: how often a failed step is halved, the iteration limit of one step, and the duration (tau)
+#: below which a stage counts as vanished and is removed from the sequence.
+CT_STEPS = 4
+CT_HALVINGS = 3
+CT_STEP_MAX_ITER = 150
+VANISHED_STAGE = 1e-3
 
 
 @dataclass
@@ -33,6 +40,7 @@ class Polished:
     sols: list[Solution] = field(default_factory=list)
     discarded: list[Solution] = field(default_factory=list)
     timing: bb.Timing | None = None
+    continued_from_c_t: float | None = None  #: N/m, the free-c_t polish a continuation left
 
 
 def periodic_interp(tau_pts: np.ndarray, values: np.ndarray):
@@ -159,6 +167,69 @@ def _decisions_at(nlp: PeriodicNlp, x: np.ndarray, like: ScalarDecisions) -> Sca
                            like.speed_bounds, like.c_t_bounds, like.radius_bounds)
 
 
+def _continuation_solve(pnlp: PeriodicNlp, p: np.ndarray, pdec: ScalarDecisions, gfn: GuessFn,
+                        durs: np.ndarray, config: OcpConfig, thrust_lb: float,
+                        seed: Solution | None) -> tuple[Solution, dict]:
+    """One continuation step: durations free over the whole period, warm from ``seed`` (same
+    NLP) or cold from the guess, at most :data:`CT_STEP_MAX_ITER` iterations."""
+    pb = bounds_and_guess(pnlp, pdec, gfn, durs, duration_window=1.0)
+    cfg = config.with_(max_iter=min(CT_STEP_MAX_ITER, config.max_iter))
+    if seed is not None:
+        sol = run(pnlp, p, pb, cfg, thrust_lb, replace(seed, x=pb[2], extra={}), fill=False)
+    else:
+        sol = run(pnlp, p, pb, cfg, thrust_lb, None, fill=False)
+    return sol, pnlp.evaluate(sol.x, p)
+
+
+def follow_stiffness(model: PointModel, start: Polished, p: np.ndarray,
+                     decisions: ScalarDecisions, config: OcpConfig, thrust_lb: float,
+                     target: float) -> Polished:
+    """The polish at a fixed c_t = ``target`` (N/m), reached from the converged free-c_t
+    polish ``start`` by continuation: :data:`CT_STEPS` equal steps in c_t, each warm from the
+    previous step. A stage that vanishes on the way (shorter than :data:`VANISHED_STAGE`) is
+    removed and the sequence re-solved without it (a switch may so cross tau = 0,
+    :func:`bangbang.without_vanished_stages`); a step that fails is halved, up to
+    :data:`CT_HALVINGS` times. Failed steps are kept in ``discarded`` (counted in the
+    iteration totals); the result fails if the last step does."""
+    nlp, sol, ev = start.nlp, start.sol, start.ev
+    sols, discarded = list(start.sols), list(start.discarded)
+    c_last = c_free = _decisions_at(nlp, sol.x, decisions).c_t
+    path = list(np.linspace(c_last, target, CT_STEPS + 1)[1:])
+    halvings = 0
+    while path:
+        c = float(path[0])
+        pdec = replace(_decisions_at(nlp, sol.x, decisions), c_t=c, c_t_bounds=(c, c))
+        gfn = guess_from_eval(ev, model.state_names, True, model.alg_names)
+        trial, tev = _continuation_solve(nlp, p, pdec, gfn, ev["durations"], config, thrust_lb,
+                                         sol)
+        seq = bb.without_vanished_stages(nlp.stages, tev["durations"], VANISHED_STAGE)
+        if seq is not None:  # re-solve without the vanished stage, from the best orbit known
+            stages, durs = bb.stages_from_sequence(seq, config.intervals)
+            rnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
+            src = tev if trial.success else ev
+            rgfn = guess_from_eval(src, model.state_names, True, model.alg_names)
+            rsol, rev = _continuation_solve(rnlp, p, pdec, rgfn, durs, config, thrust_lb, None)
+            if rsol.success:
+                (sols if trial.success else discarded).append(trial)
+                trial, tev, nlp = rsol, rev, rnlp
+            else:
+                discarded.append(rsol)
+        if trial.success:
+            sols.append(trial)
+            sol, ev, c_last = trial, tev, c
+            path.pop(0)
+            continue
+        discarded.append(trial)
+        if halvings >= CT_HALVINGS:
+            sols.append(trial)  # the step that could not be made: the result fails
+            return Polished(nlp, trial, tev, sols, discarded,
+                            bb.timing_from_stages(nlp.stages, tev["durations"]), c_free)
+        halvings += 1
+        path.insert(0, 0.5 * (c_last + c))
+    return Polished(nlp, sol, ev, sols, discarded,
+                    bb.timing_from_stages(nlp.stages, ev["durations"]), c_free)
+
+
 def polish(model: PointModel, nlp: PeriodicNlp, sol: Solution, ev: dict, p: np.ndarray,
            decisions: ScalarDecisions, config: OcpConfig, thrust_lb: float,
            sea=None) -> Polished:
@@ -178,6 +249,10 @@ def polish(model: PointModel, nlp: PeriodicNlp, sol: Solution, ev: dict, p: np.n
             timing, est = eff
             gfn = guess_from_state(est, schedule_from_timing(timing, 2))
     stages, durs = bb.stages_from_timing(timing, config.intervals)
+    if model.inertial:  # stages under one relaxed interval: removed (the polish may regrow them)
+        seq = bb.without_vanished_stages(stages, durs, 1.0 / config.intervals)
+        if seq is not None:
+            stages, durs = bb.stages_from_sequence(seq, config.intervals)
     pnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
     stages = pnlp.stages  # a cached mesh of the same stage sequence may be reused
     # the relaxed optimum's own multipliers, carried onto the polish mesh (fewer

@@ -61,3 +61,40 @@ def test_stages_round_trip():
     back = bb.timing_from_stages(stages, durs)
     for a, b in zip(back.events, t.events):
         assert [x for x, _ in a] == pytest.approx([x for x, _ in b])
+
+
+BOTH, OUT, IN, SHUT = (1.0, 1.0), (1.0, 0.0), (0.0, 1.0), (0.0, 0.0)
+
+
+def _timing(seq):
+    stages, durs = bb.stages_from_sequence(seq, 100)
+    return bb.timing_from_stages(stages, durs)
+
+
+def test_vanished_interior_stage_is_removed_and_neighbours_merge():
+    seq = [(BOTH, 0.2), (IN, 0.3), (SHUT, 1e-5), (IN, 0.2), (OUT, 0.3)]
+    stages, durs = bb.stages_from_sequence(seq, 100)
+    out = bb.without_vanished_stages(stages, durs, 1e-3)
+    assert [u for u, _ in out] == [BOTH, IN, OUT]
+    assert [d for _, d in out] == pytest.approx([0.2, 0.5, 0.3], abs=1e-5)
+    assert bb.without_vanished_stages(stages, durs, 1e-6) is None  # nothing that short
+
+
+def test_vanished_end_stage_lets_a_switch_cross_zero():
+    """The last stage vanishing means the switch into it passed tau = 1: the sequence then
+    starts with a zero-length copy of the new last stage, the timing unchanged but for the
+    vanished stage, and that switch can move on past tau = 0."""
+    seq = [(BOTH, 0.2), (IN, 0.35), (OUT, 0.45 - 1e-6), (BOTH, 1e-6)]
+    stages, durs = bb.stages_from_sequence(seq, 100)
+    out = bb.without_vanished_stages(stages, durs, 1e-4)
+    assert [u for u, _ in out] == [OUT, BOTH, IN, OUT]
+    assert out[0][1] == 0.0 and sum(d for _, d in out) == pytest.approx(1.0)
+    before, after = _timing(seq), _timing(out)
+    for tau in np.linspace(0.01, 0.99, 50):
+        assert before.state_at(tau) == after.state_at(tau)
+    # and the mirror case: the first stage vanishing appends a copy of the new first one
+    seq = [(BOTH, 1e-6), (IN, 0.35), (OUT, 0.45), (BOTH, 0.2 - 1e-6)]
+    stages, durs = bb.stages_from_sequence(seq, 100)
+    out = bb.without_vanished_stages(stages, durs, 1e-4)
+    assert [u for u, _ in out] == [IN, OUT, BOTH, IN]
+    assert out[-1][1] == 0.0

@@ -156,7 +156,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"fixed speed {res.cruise_speed_m_s:.6g} m/s (not a cruise speed: {held}); best "
               f"mean thrust {res.mean_thrust_N:.6g} N against R(U) {res.resistance_N:.6g} N, "
               f"absorbed power {res.absorbed_power_W:.6g} W")
-    print(f"objective {cfg.objective}: relaxed {res.relaxed_objective:.6g} {unit}, bang-bang "
+    cont = res.solver.get("c_t_continued_from_N_per_m")
+    free = "" if cont is None else f" (c_t free, then followed from {cont:.4g} N/m)"
+    print(f"objective {cfg.objective}: relaxed{free} {res.relaxed_objective:.6g} {unit}, bang-bang "
           f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
     hyd = res.boat.hull
     print(f"hydrodynamics {hydrodynamics_name(hyd)}, plate force {hyd.plate_force}"
