@@ -63,3 +63,19 @@ def test_non_causal_options_are_validated_before_any_work(option, value, tmp_pat
                option, value, "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and option.lstrip("-").split("-")[0] in err[0]
+
+
+def test_a_window_that_did_not_converge_is_never_exported(tmp_path, capsys):
+    """IPOPT stopped after one iteration (and two on the retry): exit 1, failed.json with the
+    status, no schedule.csv."""
+    import json
+
+    from wave_actuator_ocp.cli import main
+    out = tmp_path / "nc"
+    rc = main(["optimize", "--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--seed", "2",
+               "--duration", "10", "--ramp", "5", "--pilot", "5", "--start-policy",
+               "paper-rule", "--max-iter", "1", "--out", str(out)])
+    assert rc == 1 and not (out / "schedule.csv").exists()
+    data = json.loads((out / "failed.json").read_text())
+    assert not data["solver"]["success"] and data["status"].startswith("not converged")
+    assert "not converged" in capsys.readouterr().out
