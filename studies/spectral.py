@@ -6,7 +6,8 @@ its row holds the mean speed over the realisations with its standard error, the 
 (``hm0_m``, ``te_s``, ``tp_s``, ``energy_flux_W_per_m``), the mean absorbed power and the
 capture width ``capture_width_m`` = P / J with ``capture_width_ratio`` = P / (J B). Statuses:
 ``simulated`` (every realisation ran), ``breaking`` (H_m0 / lambda_p >= 0.1, not simulated),
-``error`` (exception, see ``message``). Results go through :class:`studies.store.ResultStore`:
+``error`` (exception, see ``message``), ``timeout`` (past the wall-time limit). Sea states
+run on local processes or Dask as regular sweeps do. Results go through :class:`studies.store.ResultStore`:
 atomic per-state folders, kill-safe resume.
 """
 from __future__ import annotations
@@ -122,43 +123,76 @@ class SpectralStore(ResultStore):
         atomic_write(self.dir / "matrix.csv", to_csv(rows, SPECTRAL_COLUMNS))
 
 
+def spectral_task(simulate: Callable, p: SpectralPoint, study: SpectralStudy,
+                  timeout_s: float | None = None) -> tuple[dict, dict[str, bytes]]:
+    """Worker entry: (row, files) of one sea state; an exception is an ``error`` row, a run
+    past ``timeout_s`` (s; local runs) a ``timeout`` row."""
+    from .sweep import TaskTimeout, time_limit
+    t = time.perf_counter()
+    try:
+        with time_limit(timeout_s):
+            row, files = simulate(p, study)
+    except TaskTimeout as exc:
+        row, files = {**base_row(p), "status": "timeout", "message": str(exc)}, {}
+    except Exception as exc:  # noqa: BLE001 - a failed sea state is a row, not a crash
+        msg = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        row, files = {**base_row(p), "status": "error", "message": msg[:300]}, {}
+    row["key"] = p.key
+    row["wall_time_s"] = time.perf_counter() - t
+    return row, files
+
+
 def run_spectral_sweep(study: SpectralStudy, out_dir: str | Path, retry_failed: bool = False,
                        simulate: Callable = simulate_state,
                        store_cls: type[SpectralStore] = SpectralStore,
-                       progress: bool = True) -> SpectralSummary:
+                       progress: bool = True, workers: int | None = 1, dask: str | None = None,
+                       timeout_s: float | None = None) -> SpectralSummary:
     """Simulate every sea state of ``study`` into ``out_dir`` (resumable).
 
-    Finished sea states are kept (``error`` rows too, unless ``retry_failed``); each new one
-    is committed atomically as soon as it is done. ``simulate(point, study) -> (row, files)``
-    does the work; ``store_cls`` is the result store (crash tests subclass it).
+    Finished sea states are kept (``error`` and ``timeout`` rows too, unless
+    ``retry_failed``); each new one is committed atomically as soon as it is done.
+    ``simulate(point, study) -> (row, files)`` does the work (a module-level function when
+    ``workers`` > 1 or with ``dask``: it runs in other processes); ``store_cls`` is the result
+    store (crash tests subclass it). ``workers``/``dask`` choose the executor as for regular
+    sweeps (:func:`studies.executors.open_executor`); ``timeout_s`` limits each sea state.
     """
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    from .executors import open_executor
     t0 = time.perf_counter()
     store = store_cls(out_dir, study)
     done = store.open()
-    keep = {k for k, r in done.items() if not (retry_failed and r.get("status") == "error")}
-    reused = solved = 0
-    for i, p in enumerate(study.sea_points, start=1):
-        if p.key in keep:
-            reused += 1
-            continue
-        t = time.perf_counter()
-        try:
-            row, files = simulate(p, study)
-        except Exception as exc:  # noqa: BLE001 - a failed sea state is a row, not a crash
-            msg = traceback.format_exception_only(type(exc), exc)[-1].strip()
-            row, files = {**base_row(p), "status": "error", "message": msg[:300]}, {}
-        row["key"] = p.key
-        row["wall_time_s"] = time.perf_counter() - t
-        store.commit(p.key, row, files)
-        solved += 1
-        if progress:
-            sp = row.get("mean_speed_m_s")
-            extra = f" {sp:.4f} m/s" if isinstance(sp, float) else ""
-            print(f"[{i}/{len(study.sea_points)}] {p.key}: {row['status']}{extra}", flush=True)
+    keep = {k for k, r in done.items()
+            if not (retry_failed and r.get("status") in ("error", "timeout"))}
+    todo = [p for p in study.sea_points if p.key not in keep]
+    reused, solved, total = len(study.sea_points) - len(todo), 0, len(study.sea_points)
+    if todo:
+        with open_executor(workers, dask) as (ex, slots):
+            queue, running = list(todo), {}
+            while queue or running:
+                while queue and len(running) < slots:
+                    p = queue.pop(0)
+                    running[ex.submit(spectral_task, simulate, p, study, timeout_s)] = p
+                finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    p = running.pop(fut)
+                    try:
+                        row, files = fut.result()
+                    except Exception as exc:  # noqa: BLE001 - worker lost, pickling, ...
+                        row = {**base_row(p), "key": p.key, "status": "error",
+                               "message": f"{type(exc).__name__}: {exc}"[:300]}
+                        files = {}
+                    store.commit(p.key, row, files)
+                    solved += 1
+                    if progress:
+                        sp = row.get("mean_speed_m_s")
+                        extra = f" {sp:.4f} m/s" if isinstance(sp, float) else ""
+                        print(f"[{reused + solved}/{total}] {p.key}: {row['status']}{extra}",
+                              flush=True)
     statuses: dict[str, int] = {}
     for r in store.rows.values():
         statuses[str(r.get("status"))] = statuses.get(str(r.get("status")), 0) + 1
-    return SpectralSummary(Path(out_dir), len(study.sea_points), reused, solved, statuses,
+    return SpectralSummary(Path(out_dir), total, reused, solved, statuses,
                            time.perf_counter() - t0)
 
 

@@ -43,7 +43,7 @@ class TaskTimeout(Exception):
 
 
 @contextmanager
-def _time_limit(seconds: float | None) -> Iterator[None]:
+def time_limit(seconds: float | None) -> Iterator[None]:
     """Raise :class:`TaskTimeout` after ``seconds`` (SIGALRM; main thread only, else no-op)."""
     usable = (seconds is not None and seconds > 0 and hasattr(signal, "setitimer")
               and threading.current_thread() is threading.main_thread())
@@ -70,7 +70,7 @@ def run_task(solve_one: SolveOne, task: Task) -> Outcome:
         if task.point.breaking:
             out = Outcome(breaking_row(task.point))
         else:
-            with _time_limit(task.timeout_s):
+            with time_limit(task.timeout_s):
                 out = solve_one(task)
     except TaskTimeout as exc:
         out = Outcome({**base_row(task.point), "status": "timeout", "verified": False,

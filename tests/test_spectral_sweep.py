@@ -43,8 +43,14 @@ def test_toml_sweep_2x2_rows_report_and_capture_width(tmp_path, capsys) -> None:
     f = tmp_path / "s.toml"
     f.write_text(TINY)
     out = tmp_path / "out"
-    assert main(["sweep", str(f), "--out", str(out)]) == 0
+    assert main(["sweep", str(f), "--out", str(out), "--workers", "2"]) == 0
     rows = _rows(out)
+    inline = tmp_path / "inline"  # the same sea states in this process: the same rows
+    run_spectral_sweep(load_study(f), inline,
+                       progress=False, workers=1)
+    drop = ("wall_time_s",)
+    assert [{k: v for k, v in r.items() if k not in drop} for r in rows] == \
+        [{k: v for k, v in r.items() if k not in drop} for r in _rows(inline)]
     assert list(rows[0]) == list(SPECTRAL_COLUMNS)
     assert [r["key"] for r in rows] == ["Hs0.500_Te3.500", "Hs1.000_Te3.500",
                                         "Hs0.500_Te4.500", "Hs1.000_Te4.500"]
@@ -151,6 +157,24 @@ def test_error_rows_kept_then_retried(tmp_path) -> None:
         raise RuntimeError("boom")
     run_spectral_sweep(s, tmp_path, simulate=broken, progress=False)
     assert _rows(tmp_path)[0]["status"] == "error" and "boom" in _rows(tmp_path)[0]["message"]
+    assert run_spectral_sweep(s, tmp_path, progress=False).solved == 0
+    run_spectral_sweep(s, tmp_path, retry_failed=True, progress=False)
+    assert _rows(tmp_path)[0]["status"] == "simulated"
+
+
+def _slow(p, study):
+    import time
+    time.sleep(5.0)
+    return simulate_state(p, study)
+
+
+def test_timeout_rows_kept_then_retried(tmp_path) -> None:
+    """A sea state past the wall-time limit is a ``timeout`` row, not a hang; a resumed run
+    keeps it, ``retry_failed`` runs it again."""
+    s = spectral_study("pm", [0.5], [4.0], "te", **SETTINGS)
+    run_spectral_sweep(s, tmp_path, simulate=_slow, progress=False, timeout_s=0.2)
+    row = _rows(tmp_path)[0]
+    assert row["status"] == "timeout" and "0.2 s" in row["message"]
     assert run_spectral_sweep(s, tmp_path, progress=False).solved == 0
     run_spectral_sweep(s, tmp_path, retry_failed=True, progress=False)
     assert _rows(tmp_path)[0]["status"] == "simulated"

@@ -268,7 +268,8 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
     **options
         Passed on to :func:`studies.sweep.run_sweep` (``workers``, default 1: this process;
         ``dask``, ``retry_failed``, ``progress``, ``timeout_s``), or for a spectral study to
-        :func:`studies.spectral.run_spectral_sweep` (``retry_failed``, ``progress``).
+        :func:`studies.spectral.run_spectral_sweep` (``workers``, ``dask``, ``retry_failed``,
+        ``progress``, ``timeout_s``).
 
     Returns
     -------

@@ -113,7 +113,7 @@ def build_study(args: argparse.Namespace):
 _SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", "policy",
                   "tune_evals")
 _REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
-                 "degree", "dask", "workers", "nozzle_length", "inlet_length", "plate_mass",
+                 "degree", "nozzle_length", "inlet_length", "plate_mass",
                  "tank_water_inertia", "spring_neutral", "spring_stiffness", "c_t_bounds")
 _HYDRO = ("hydrodynamics", "plate_force", "hull")
 
@@ -158,8 +158,14 @@ def run_spectral(args: argparse.Namespace, study) -> int:
     """The spectral sweep: every sea state simulated, resumably; heat maps and report.md."""
     from wave_actuator_ocp.result_dir import prepare_out
     from wave_actuator_ocp.studies.spectral import run_spectral_sweep, write_spectral_report
+    workers = _int("workers", args.workers, 1, 512)
+    timeout = require_range("timeout", args.timeout, 0.0, 1e7, unit="s")
+    if args.dask is not None:
+        from wave_actuator_ocp.studies.executors import check_dask_address
+        check_dask_address(args.dask)
     prepare_out(args.out)
-    summary = run_spectral_sweep(study, args.out, retry_failed=args.retry_failed)
+    summary = run_spectral_sweep(study, args.out, retry_failed=args.retry_failed,
+                                 workers=workers, dask=args.dask, timeout_s=timeout or None)
     if not args.no_report:
         print(f"report: {write_spectral_report(args.out, study)}")
     counts = ", ".join(f"{k}: {v}" for k, v in sorted(summary.statuses.items()))
