@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_sea_state_arguments, resolve_sea_state
+from .common import add_policy_arguments, add_sea_state_arguments, add_spectrum_arguments, \
+    resolve_sea_state
 from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
 
 NAME = "ablate"
@@ -17,12 +18,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_hydro_arguments(p)
     p.add_argument("--intervals", default="60", help="collocation intervals (even)")
     p.add_argument("--out", required=True, help="output directory")
+    add_spectrum_arguments(p, duration=True)
+    add_policy_arguments(p)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the ablation; 0 when every solve converged, 1 otherwise (rows say which)."""
     from wave_actuator_ocp.models.errors import require_int
     from wave_actuator_ocp.studies.ablation import AblationSettings, run_ablation
+    from .common import resolve_spectral_sea
+    spectral = resolve_spectral_sea(args)
+    if spectral is not None:
+        return _run_spectral(args, spectral)
+    for k in ("policy", "policy_file"):
+        if getattr(args, k) is not None:
+            from wave_actuator_ocp.models.errors import InputError
+            raise InputError(k.replace("_", "-"), "given only with --spectrum (the regular-wave "
+                             "ablation optimises the schedule)", getattr(args, k))
     sea, boat, _ = resolve_sea_state(args)
     boat = boat_with_hydro(boat, hydro_choice(args, "consistent"))
     n = require_int("intervals", args.intervals, 4, 2000)
@@ -35,3 +47,37 @@ def run(args: argparse.Namespace) -> int:
               f"U* {r['cruise_speed_m_s']:.4f} m/s  c_t* {r['c_t_N_m']:.3g} N/m")
     print(f"wrote {args.out}/ablation.csv, ablation.png, report.md")
     return 0 if all(r["status"] == "optimal" for r in rows) else 1
+
+
+def _run_spectral(args: argparse.Namespace, sea) -> int:
+    """``ablate --spectrum ...``: a causal law under each hull model (studies.spectral_ablation);
+    0 when every configuration ran."""
+    from wave_actuator_ocp.models import Boat
+    from wave_actuator_ocp.models.errors import InputError
+    from wave_actuator_ocp.result_dir import prepare_out
+    from wave_actuator_ocp.studies.spectral_ablation import (SpectralAblationSettings,
+                                                             run_spectral_ablation)
+    from .cmd_simulate import causal_policy
+    from .common import start_up
+    for k in ("hydrodynamics", "plate_force", "case", "height", "frequency"):
+        if getattr(args, k, None) is not None:
+            raise InputError(k.replace("_", "-"), "absent with --spectrum (the spectral "
+                             "ablation runs every hull model itself)", getattr(args, k))
+    args.schedule = None
+    policy = causal_policy(args)
+    if policy is None or policy == "schedule":
+        from wave_actuator_ocp.simulation.laws import Policy
+        if args.policy == "schedule":
+            raise InputError("policy", "a causal law (check-valve, pressure-lead, paper-rule)",
+                             "schedule")
+        policy = Policy.make("check-valve")
+    sim = start_up(args)
+    settings = SpectralAblationSettings(sim["ramp_s"], sim["pilot_s"], args.hull or "default")
+    out = prepare_out(args.out)
+    rows = run_spectral_ablation(Boat(), sea, policy, out, settings)
+    for r in rows:
+        what = (f"{r['mean_speed_m_s']:.4f} +- {r['mean_speed_stderr_m_s']:.4f} m/s"
+                if r["status"] == "simulated" else r["message"])
+        print(f"{r['configuration']:28s} {r['status']:9s} {what}")
+    print(f"wrote {out}/ablation.csv, ablation.png, report.md")
+    return 0 if all(r["status"] == "simulated" for r in rows) else 1

@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
     model = parse_model(args.model)
     spectral = resolve_spectral_sea(args)
-    policy = _policy(args)
+    policy = causal_policy(args)
     if spectral is not None or policy is not None:
         if model != "consistent":
             raise InputError("model", "consistent for an irregular sea or a valve law")
@@ -135,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _policy(args: argparse.Namespace):
+def causal_policy(args: argparse.Namespace):
     """The causal policy of ``--policy`` / ``--policy-file`` (None: the schedule path)."""
     from wave_actuator_ocp.simulation.laws import POLICIES, Policy, read_policy
     name = args.policy
