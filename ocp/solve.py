@@ -78,6 +78,14 @@ class ScalarDecisions:
     c_t_bounds: tuple[float, float]
     radius_bounds: tuple[float, float]
 
+    def __post_init__(self) -> None:
+        # start values inside their bounds: a solution read back from IPOPT may lie up to its
+        # bound relaxation (1e-8 relative) outside, e.g. c_t = -0.1 N/m at a lower bound of 0,
+        # which a Tank (c_t >= 0) rejects
+        for name in ("speed", "c_t", "radius"):
+            lo, hi = getattr(self, name + "_bounds")
+            setattr(self, name, float(min(max(getattr(self, name), lo), hi)))
+
 
 def scalar_decisions(boat: Boat, sea: SeaState, config: OcpConfig, speed: float,
                      fixed_speed: bool) -> ScalarDecisions:

@@ -33,6 +33,69 @@ def test_spring_tunes_the_columns(columns_optimum):
 
 def test_verify_resimulates_the_optimum(columns_optimum):
     """The event-driven simulator with the same water-column states reproduces the
-    collocated optimum (cruise speed within 1 %)."""
+    collocated optimum (cruise speed within 1 %). Not vacuously: the periodic state, the mean
+    thrust, the energy balance, the simulated cruise speed and its reach are counted checks."""
     check = wao.verify(columns_optimum, surge=False)
     assert check.passed, check
+    for name in ("periodic_steady_state", "mean_thrust", "energy_balance", "cruise_speed",
+                 "reach"):
+        assert check.checks[name].get("counted", True) and check.checks[name]["ok"], name
+    assert check.checks["cruise_speed"]["rel_error"] <= 0.01
+
+
+def _limit_boat(length: float):
+    """Case 2's boat (paper hydrodynamics, hull force) with the quasi-steady tank, plus nozzle
+    and inlet columns of ``length`` (m): tank-water inertia and plate mass off, spring neutral
+    at z_t = 0, so that ``length`` -> 0 is exactly the quasi-steady model."""
+    boat = wao.paper_case(2).boat.quasi_steady()
+    return boat if length == 0.0 else boat.with_tank(nozzle_length_m=length,
+                                                     inlet_length_m=length)
+
+
+def test_short_columns_tend_to_the_quasi_steady_optimum():
+    """The optimised cruise speed (c_t free, 40 intervals) with columns of length L tends to
+    the quasi-steady optimum (0.6802 m/s) linearly in L (docs/model.md 4c).
+
+    Measured (40 intervals; 80 intervals agree to 3e-7): U(0.32, 0.16, 0.08, 0.04 m) =
+    0.58979, 0.64280, 0.66405, 0.67236 m/s, errors 0.0904, 0.0374, 0.0161, 0.0078: local
+    orders 1.27, 1.21, 1.04, approaching 1 from above (an O(L^2) remainder). So the order
+    observed between L = 0.08 and 0.04 m must be 1 within 0.25, and the first-order
+    (Richardson) extrapolation 2 U(L/2) - U(L) must then meet the quasi-steady optimum within
+    |2 - 2^p| e(L/2) <= 0.4 e(L/2) for p in [0.75, 1.25]."""
+    case = wao.paper_case(2)
+    u = {}
+    for length in (0.0, 0.08, 0.04):
+        res = wao.optimize(case, _limit_boat(length), intervals=40)
+        assert res.success and res.outcome == "optimal", (length, res.status)
+        u[length] = res.cruise_speed_m_s
+    assert u[0.0] == pytest.approx(0.6802, abs=5e-5)  # the quasi-steady optimum, as stated
+    e1, e2 = u[0.0] - u[0.08], u[0.0] - u[0.04]
+    assert e1 > e2 > 0.0  # the columns cost speed, less for shorter ones
+    order = np.log2(e1 / e2)
+    assert abs(order - 1.0) <= 0.25, order
+    assert abs(2.0 * u[0.04] - u[0.08] - u[0.0]) <= 0.4 * e2
+
+
+def test_mesh_convergence_with_column_states():
+    """Case 2, 0.5 m nozzle column, c_t fixed at 6e6 N/m (the tuned order; a fixed c_t has one
+    local optimum across meshes, the free one switches between 4.5e6 and 3.8e6 N/m at some
+    meshes): the polished cruise speed converges with the interval count N at the order of
+    Radau IIA with 3 points, 2 * 3 - 1 = 5 (the switches are free, so every stage is smooth).
+    Measured: U(20, 40, 80, 160) = 0.626867720, 0.626862762, 0.626862596, 0.626862593 m/s,
+    differences 5.0e-6, 1.7e-7, 3.2e-9 (orders 4.9, 5.7). The order observed from
+    N = 20, 40, 80 must be at least 4 (a first-order error in the switch placement would give
+    1), and the Richardson estimate of the error left at N = 80 below 1e-7 m/s."""
+    case = wao.paper_case(2)
+    boat = case.boat.with_tank(nozzle_length_m=0.5, tank_water_inertia=False,
+                               plate_mass_kg=0.0, stiffness=6e6)
+    u, structure = {}, {}
+    for n in (20, 40, 80):  # a factor 2 apart: no polish mesh is reused across them
+        res = wao.optimize(case, boat, intervals=n, c_t_bounds=(6e6, 6e6))
+        assert res.success and res.outcome == "optimal", (n, res.status)
+        u[n] = res.cruise_speed_m_s
+        structure[n] = [t["valve"] for t in res.timing]  # the open arcs per valve
+    assert structure[20] == structure[40] == structure[80]  # one switching structure
+    d1, d2 = abs(u[20] - u[40]), abs(u[40] - u[80])
+    order = np.log2(d1 / d2)
+    assert order >= 4.0, (order, u)
+    assert d2 / (2.0**order - 1.0) < 1e-7
