@@ -34,7 +34,8 @@ CONFIGURATIONS: tuple[tuple[str, dict], ...] = (
     ("all", {"nozzle_length_m": None, "inlet_length_m": None, "plate_mass_kg": None,
              "tank_water_inertia": True, "spring_neutral_m": None}),
 )
-COLUMNS = ("configuration", "c_t_mode", "status", "cruise_speed_m_s", "c_t_N_m",
+COLUMNS = ("configuration", "c_t_mode", "status", "cruise_speed_m_s", "periodic_speed_m_s",
+           "c_t_N_m",
            "stroke_used_m", "absorbed_power_W", "iterations", "wall_time_s")
 
 
@@ -61,8 +62,14 @@ def configured_boat(boat: Boat, changes: dict) -> Boat:
 
 
 def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
-                 settings: AblationSettings = AblationSettings()) -> list[dict]:
-    """Solve every configuration and c_t mode; write the files; return the rows."""
+                 settings: AblationSettings = AblationSettings(),
+                 start_speed: float = 0.0) -> list[dict]:
+    """Solve every configuration and c_t mode; write the files; return the rows.
+
+    A row's speed, c_t*, stroke and power are given only when IPOPT converged and the periodic
+    optimum is a cruise speed reached from ``start_speed`` (m/s; :mod:`ocp.reach`); otherwise
+    its status says why (IPOPT's status, ``unreachable``, ``unstable``) and the figures are NaN.
+    """
     from wave_actuator_ocp.ocp.config import OcpConfig
     from wave_actuator_ocp.ocp.optimize import optimize
     out = Path(out_dir)
@@ -75,27 +82,40 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
                             c_t_bounds=bounds)
             t0 = time.perf_counter()
             try:
-                res = optimize(b.with_tank(stiffness=bounds[0]), sea, cfg)
-                ok = res.success
-                traj = res.trajectory
-                row = {"status": "optimal" if ok else res.status,
-                       "cruise_speed_m_s": res.cruise_speed_m_s if ok else math.nan,
-                       "c_t_N_m": res.c_t if ok else math.nan,
-                       "stroke_used_m": float(traj["zt"].max() - traj["zt"].min())
-                       if ok else math.nan,
-                       "absorbed_power_W": res.absorbed_power_W if ok else math.nan,
-                       "iterations": res.iterations}
+                row = result_row(optimize(b.with_tank(stiffness=bounds[0]), sea, cfg),
+                                 start_speed)
             except RuntimeError as exc:  # a failed simulation inside the guess
                 row = {"status": f"error: {exc}"[:60], "cruise_speed_m_s": math.nan,
-                       "c_t_N_m": math.nan, "stroke_used_m": math.nan,
-                       "absorbed_power_W": math.nan, "iterations": 0}
+                       "periodic_speed_m_s": math.nan, "c_t_N_m": math.nan,
+                       "stroke_used_m": math.nan, "absorbed_power_W": math.nan,
+                       "iterations": 0}
             row.update(configuration=label, c_t_mode=mode,
                        wall_time_s=time.perf_counter() - t0)
             rows.append(row)
     _write_csv(out / "ablation.csv", rows)
     _plot(out / "ablation.png", rows)
-    _report(out / "report.md", rows, sea)
+    _report(out / "report.md", rows, sea, settings)
     return rows
+
+
+def result_row(res, start_speed: float = 0.0) -> dict:
+    """The figures of one ablation solve (an :class:`ocp.optimize.OptimizationResult`): the
+    cruise speed and the rest only for an ``optimal`` outcome (converged, and a cruise speed
+    reached from ``start_speed``); ``periodic_speed_m_s`` is the converged periodic optimum
+    (T = R) whether or not the boat reaches it, NaN when IPOPT did not converge."""
+    from wave_actuator_ocp.ocp.reach import judge_result, outcome_status
+    judge_result(res, start_speed)
+    status = outcome_status(res)
+    ok = status == "optimal"
+    converged = bool(res.success and res.schedule is not None)
+    traj = res.trajectory
+    return {"status": status,
+            "cruise_speed_m_s": res.cruise_speed_m_s if ok else math.nan,
+            "periodic_speed_m_s": res.cruise_speed_m_s if converged else math.nan,
+            "c_t_N_m": res.c_t if ok else math.nan,
+            "stroke_used_m": float(traj["zt"].max() - traj["zt"].min()) if ok else math.nan,
+            "absorbed_power_W": res.absorbed_power_W if ok else math.nan,
+            "iterations": res.iterations}
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
@@ -131,17 +151,48 @@ def _fmt(v) -> str:
         v, float) else str(v))
 
 
-def _report(path: Path, rows: list[dict], sea: Sea) -> None:
+#: What a status other than ``optimal`` means, for the report.
+STATUS_NOTES = {
+    "unreachable": "IPOPT converged, but the boat does not reach the periodic optimum from "
+                   "the start speed (T < R somewhere on the way): not a cruise speed",
+    "unstable": "IPOPT converged, but the periodic optimum is an unstable equilibrium "
+                "(dT/dU >= dR/dU): not a cruise speed",
+    "Maximum_Iterations_Exceeded": "IPOPT stopped at the iteration limit",
+    "Infeasible_Problem_Detected": "IPOPT found no feasible point (in the relaxed problem or "
+                                   "the bang-bang polish)",
+}
+
+
+def _report(path: Path, rows: list[dict], sea: Sea,
+            settings: AblationSettings = AblationSettings()) -> None:
     lines = ["# Ablation of the hydraulic effects", "",
-             f"Sea state: H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz. Each row is the "
-             "periodic optimum (relaxed + bang-bang polish) with the effect on; `—` = the "
-             "solve did not converge (no speed is claimed).", "",
-             "| configuration | c_t | status | U* (m/s) | c_t* (N/m) | stroke used (m) | "
-             "P_abs (W) |", "|---|---|---|---|---|---|---|"]
+             f"Sea state: H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz; "
+             f"{settings.intervals} collocation intervals, at most {settings.max_iter} IPOPT "
+             "iterations per solve. Each row is the periodic optimum (relaxed + bang-bang "
+             "polish) with the effect on. U*, c_t*, stroke and P_abs are given only for status "
+             "`optimal` (converged and a cruise speed reached from the start); `—` = no figure "
+             "is claimed, the status says why. `periodic U` is a converged periodic optimum "
+             "(T = R) whether or not the boat reaches it.", "",
+             "| configuration | c_t | status | U* (m/s) | periodic U (m/s) | c_t* (N/m) | "
+             "stroke used (m) | P_abs (W) |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['configuration']} | {r['c_t_mode']} | {r['status']} | "
-                     f"{_fmt(r['cruise_speed_m_s'])} | {_fmt(r['c_t_N_m'])} | "
-                     f"{_fmt(r['stroke_used_m'])} | {_fmt(r['absorbed_power_W'])} |")
+                     f"{_fmt(r['cruise_speed_m_s'])} | {_fmt(r['periodic_speed_m_s'])} | "
+                     f"{_fmt(r['c_t_N_m'])} | {_fmt(r['stroke_used_m'])} | "
+                     f"{_fmt(r['absorbed_power_W'])} |")
+    bad = sorted({r["status"] for r in rows if r["status"] != "optimal"})
+    if bad:
+        n_bad = sum(r["status"] != "optimal" for r in rows)
+        lines += ["", f"{n_bad} of {len(rows)} rows are not optimal figures:"]
+        for st in bad:
+            which = ", ".join(f"{r['configuration']} (c_t {r['c_t_mode']})" for r in rows
+                              if r["status"] == st)
+            note = STATUS_NOTES.get(st, "the solve failed" if st.startswith("error")
+                                    else "IPOPT did not converge")
+            lines.append(f"- `{st}`: {which}. {note}.")
+        lines += ["", "The water-column OCP does not yet converge in every configuration "
+                  "(ocp/README.md, \"Water columns: where the OCP stands\"); those rows are "
+                  "left empty rather than filled with a speed the solver did not establish."]
     lines += ["", "![cruise speed per configuration](ablation.png)", ""]
     tmp = path.with_suffix(".md.tmp")
     tmp.write_text("\n".join(lines) + "\n")

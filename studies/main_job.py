@@ -32,6 +32,7 @@ import shutil
 from .fingerprint import code_fingerprint
 from .matrix import atomic_write, read_matrix
 from .report import write_report
+from .ablation import AblationSettings
 from .study import load_study
 from .sweep import run_sweep
 
@@ -68,19 +69,22 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
     return path
 
 
-#: Paper cases whose hydraulic effects are ablated (each is 10 coarse solves): Case 2, the
-#: calibration case, keeps ``make run`` within minutes.
-ABLATION_CASES = (2,)
+#: Paper cases whose hydraulic effects are ablated (each is 10 coarse solves).
+ABLATION_CASES = (1, 2, 3, 4)
+#: The ablation's mesh in the main job: a comparison of effects, not a converged figure
+#: (Case 2's polished optimum with the nozzle column agrees to 1e-6 m/s between 30 and 120
+#: intervals, tests/test_hydraulics_ocp.py), so the coarse mesh keeps ``make run`` short.
+ABLATION_SETTINGS = AblationSettings(intervals=40)
 
 
 def _ablations(out: Path, code: str, notes: list[str]) -> None:
     """``out/ablation/case{N}/`` (studies/ablation.py) under the paper's hydrodynamics."""
     from wave_actuator_ocp.models.hull import hull_for
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
-    from .ablation import AblationSettings, run_ablation
+    from .ablation import run_ablation
     for n in ABLATION_CASES:
         part = f"ablation/case{n}"
-        fp = hashlib.sha256(f"{part}:{code}:{AblationSettings()}".encode()).hexdigest()[:16]
+        fp = hashlib.sha256(f"{part}:{code}:{ABLATION_SETTINGS}".encode()).hexdigest()[:16]
         if _fresh(out, part, fp, "report.md"):
             notes.append(f"ablation case {n} reused (fingerprint {fp})")
             continue
@@ -88,7 +92,7 @@ def _ablations(out: Path, code: str, notes: list[str]) -> None:
         boat = case.boat
         boat = type(boat)(water=boat.water, hull=hull_for("paper", "hull"), tank=boat.tank,
                           resistance=boat.resistance)
-        run_ablation(boat, case.sea, out / part)
+        run_ablation(boat, case.sea, out / part, ABLATION_SETTINGS, case.initial_speed)
         _record(out, part, fp)
         notes.append(f"ablation case {n} recomputed (fingerprint {fp})")
 
