@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	touch $(STAMP)
 
 run: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m wave_actuator_ocp.studies.main_job --out results
+	MPLBACKEND=Agg $(BIN)/python -m wave_actuator_ocp.studies.main_job --out results --workers 2
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q

@@ -3,7 +3,12 @@
 Case 2, consistent variant, 100 intervals, degree 3 (Radau): NLP build, solver creation, cold
 solve, warm re-solve (the same problem, and a sea state 1 % away), iterations. Without
 ``--quick`` also: every paper case (cruise speed, paper rule, relaxed vs bang-bang vs the
-forward simulation) and the cruise speed at 50 / 100 / 200 intervals.
+forward simulation) and the cruise speed at 50 / 100 / 200 intervals. ``--columns`` instead
+times the OCP with the water-column states (Case 2, 0.5 m nozzle column, tank-water inertia
+off, plate mass 0, paper hydrodynamics and hull force, c_t free; and every effect on):
+``optimize`` cold (first call, NLP built), cold again (NLP cached), warm (f + 1 %),
+iterations, per-iteration time, and where the time goes (:mod:`timers`); then ``verify``.
+Usage: ``python benchmarks/ocp.py [--quick] [--columns]``.
 """
 from __future__ import annotations
 
@@ -94,7 +99,59 @@ def case_figures() -> None:
               f"({res.iterations} iterations, {res.solve_time_s:.3f} s)")
 
 
+def _solve_line(name: str, res, wall: float) -> None:
+    stages = ", ".join(f"{st['iterations']}{' (given up)' if st.get('discarded') else ''}"
+                       for st in res.solver["stages"])
+    print(f"  {name:30s} wall {wall:7.2f} s, IPOPT {res.solve_time_s:7.3f} s, "
+          f"{res.iterations:4d} iterations ({stages}), "
+          f"{res.solve_time_s / max(res.iterations, 1) * 1e3:6.2f} ms per iteration; "
+          f"U = {res.cruise_speed_m_s:.6f} m/s, c_t = {res.c_t:.4g} N/m, {res.status}")
+
+
+def columns_figures(intervals: int = 100) -> None:
+    """The OCP with the water-column states: cold, cold with the NLP cached, warm; parts."""
+    import wave_actuator_ocp as wao
+    from timers import SEA_STATE_PARTS, print_parts, timed_parts
+    case = PAPER_CASES[2]
+    parts = [p for p in SEA_STATE_PARTS if p[0].startswith("    ")]
+    configs = (("0.5 m nozzle, c_t free", case.boat.with_tank(
+        nozzle_length_m=0.5, tank_water_inertia=False, plate_mass_kg=0.0)),
+        ("every effect on", case.boat.with_water_columns()))
+    sea2 = SeaState(case.sea.height, case.sea.frequency_hz * 1.01, case.sea.heading_deg)
+    for label, boat in configs:
+        print(f"\nCase 2 with water columns ({label}; paper hydrodynamics, hull force), "
+              f"{intervals} intervals, degree 3:")
+        cfg = OcpConfig(intervals=intervals)
+        with timed_parts(parts) as tot:
+            t0 = time.perf_counter()
+            cold = optimize(boat, case.sea, cfg)
+            t_cold = time.perf_counter() - t0
+        _solve_line("cold (NLP built)", cold, t_cold)
+        print_parts(tot, t_cold, 1, parts)
+        print(f"    {'NLP build (relaxed + polish)':40s} {cold.build_time_s:8.2f} s")
+        with timed_parts(parts) as tot:
+            t0 = time.perf_counter()
+            again = optimize(boat, case.sea, cfg)
+            t_again = time.perf_counter() - t0
+        _solve_line("cold (NLP cached)", again, t_again)
+        print_parts(tot, t_again, 1, parts)
+        if cold.success:
+            with timed_parts(parts) as tot:
+                t0 = time.perf_counter()
+                warm = optimize(boat, sea2, cfg, warm_start=cold)
+                t_warm = time.perf_counter() - t0
+            _solve_line("warm, f + 1 %", warm, t_warm)
+            print_parts(tot, t_warm, 1, parts)
+            t0 = time.perf_counter()
+            check = wao.verify(cold, surge=False)
+            print(f"  verify (no surge run): {time.perf_counter() - t0:.2f} s, "
+                  f"{'passed' if check.passed else 'FAILED'}")
+
+
 if __name__ == "__main__":
-    timing_figures()
-    if "--quick" not in sys.argv:
-        case_figures()
+    if "--columns" in sys.argv:
+        columns_figures()
+    else:
+        timing_figures()
+        if "--quick" not in sys.argv:
+            case_figures()

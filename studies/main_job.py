@@ -7,7 +7,10 @@
    ``results/paper_cases/``, resumable; BEM hydrodynamics and plate pressure), and the same
    under the paper's hydrodynamics (``results/paper_cases_paper_hydrodynamics/``), compared in
    ``results/hydrodynamics.md``;
-3. the study report (``results/paper_cases/report.md``) and an index ``results/report.md``.
+3. what each hydraulic effect does (water columns, plate mass, tank-water inertia; c_t = 0
+   and optimised) per paper case under the paper's hydrodynamics
+   (:mod:`studies.ablation` -> ``results/ablation/case{N}/``);
+4. the study report (``results/paper_cases/report.md``) and an index ``results/report.md``.
 
 Embedded settings only (no server); a few minutes at most on two cores.
 
@@ -77,24 +80,47 @@ ABLATION_CASES = (1, 2, 3, 4)
 ABLATION_SETTINGS = AblationSettings(intervals=40)
 
 
-def _ablations(out: Path, code: str, notes: list[str]) -> None:
-    """``out/ablation/case{N}/`` (studies/ablation.py) under the paper's hydrodynamics."""
+def _ablation_boat(n: int):
+    """Paper case ``n``'s boat under the paper's hydrodynamics (hull force)."""
     from wave_actuator_ocp.models.hull import hull_for
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
+    boat = PAPER_CASES[n].boat
+    return type(boat)(water=boat.water, hull=hull_for("paper", "hull"), tank=boat.tank,
+                      resistance=boat.resistance)
+
+
+def ablate_case(n: int, out_dir: str) -> int:
+    """One paper case's ablation into ``out_dir`` (a process-pool task); returns ``n``."""
+    from wave_actuator_ocp.models.paper_cases import PAPER_CASES
     from .ablation import run_ablation
+    case = PAPER_CASES[n]
+    run_ablation(_ablation_boat(n), case.sea, out_dir, ABLATION_SETTINGS, case.initial_speed)
+    return n
+
+
+def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None:
+    """``out/ablation/case{N}/`` (studies/ablation.py) under the paper's hydrodynamics; the
+    cases whose fingerprint changed are recomputed, ``workers`` at a time (processes)."""
+    todo: dict[int, str] = {}
     for n in ABLATION_CASES:
         part = f"ablation/case{n}"
         fp = hashlib.sha256(f"{part}:{code}:{ABLATION_SETTINGS}".encode()).hexdigest()[:16]
         if _fresh(out, part, fp, "report.md"):
             notes.append(f"ablation case {n} reused (fingerprint {fp})")
-            continue
-        case = PAPER_CASES[n]
-        boat = case.boat
-        boat = type(boat)(water=boat.water, hull=hull_for("paper", "hull"), tank=boat.tank,
-                          resistance=boat.resistance)
-        run_ablation(boat, case.sea, out / part, ABLATION_SETTINGS, case.initial_speed)
-        _record(out, part, fp)
-        notes.append(f"ablation case {n} recomputed (fingerprint {fp})")
+        else:
+            todo[n] = fp
+    if workers > 1 and len(todo) > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+        with ProcessPoolExecutor(max_workers=min(workers, len(todo)),
+                                 mp_context=multiprocessing.get_context("spawn")) as ex:
+            done = [ex.submit(ablate_case, n, str(out / f"ablation/case{n}")) for n in todo]
+            finished = [f.result() for f in done]
+    else:
+        finished = [ablate_case(n, str(out / f"ablation/case{n}")) for n in todo]
+    for n in finished:
+        _record(out, f"ablation/case{n}", todo[n])
+        notes.append(f"ablation case {n} recomputed (fingerprint {todo[n]})")
 
 
 FINGERPRINTS = "fingerprints.json"
@@ -200,7 +226,7 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
                            "bem": (out / "paper_cases", Boat(hull=study.hull_model()))})
     timings["paper-hydrodynamics study and comparison"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    _ablations(out, code, notes)
+    _ablations(out, code, notes, workers)
     timings["ablation of the hydraulic effects"] = time.perf_counter() - t0
     rows = read_matrix(out / "paper_cases" / "matrix.csv")
     paper_rows = read_matrix(paper_dir / "matrix.csv")

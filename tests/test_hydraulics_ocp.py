@@ -43,6 +43,15 @@ def test_verify_resimulates_the_optimum(columns_optimum):
     assert check.checks["cruise_speed"]["rel_error"] <= 0.01
 
 
+def test_scalar_decisions_start_inside_their_bounds():
+    """A solution read back from IPOPT may sit its bound relaxation outside a bound (c_t =
+    -0.1 N/m at 0 once broke the polish: a Tank rejects c_t < 0); decisions are clipped."""
+    from wave_actuator_ocp.ocp.solve import ScalarDecisions
+    d = ScalarDecisions(6.5, -0.1, 0.049, (0.0, 6.0), (0.0, 5e7), (0.05, 0.5))
+    assert (d.speed, d.c_t, d.radius) == (6.0, 0.0, 0.05)
+    assert ScalarDecisions(0.3, 4e6, 0.1, (0.0, 6.0), (0.0, 5e7), (0.1, 0.1)).c_t == 4e6
+
+
 def _limit_boat(length: float):
     """Case 2's boat (paper hydrodynamics, hull force) with the quasi-steady tank, plus nozzle
     and inlet columns of ``length`` (m): tank-water inertia and plate mass off, spring neutral
