@@ -98,16 +98,27 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
     return rows
 
 
+def verdict(res, start_speed: float = 0.0) -> dict:
+    """The sweep's verdict (:func:`studies.solver._verdict`) on a converged result: ``verify``
+    re-simulates the schedule (no surge run) and judges its reach from ``start_speed`` (m/s);
+    ``status`` is ``optimal``, ``unverified`` (the simulator does not reproduce the optimum)
+    or the reach status (``unreachable``, ``unstable``)."""
+    from wave_actuator_ocp.ocp.verify import pair_from_result, verify_pair
+    from .solver import _verdict
+    res.initial_speed = start_speed
+    check = verify_pair(pair_from_result(res), surge=False)
+    return _verdict({"checks": check.checks})
+
+
 def result_row(res, start_speed: float = 0.0) -> dict:
     """The figures of one ablation solve (an :class:`ocp.optimize.OptimizationResult`): the
-    cruise speed and the rest only for an ``optimal`` outcome (converged, and a cruise speed
-    reached from ``start_speed``); ``periodic_speed_m_s`` is the converged periodic optimum
-    (T = R) whether or not the boat reaches it, NaN when IPOPT did not converge."""
-    from wave_actuator_ocp.ocp.reach import judge_result, outcome_status
-    judge_result(res, start_speed)
-    status = outcome_status(res)
-    ok = status == "optimal"
+    cruise speed and the rest only for an ``optimal`` verdict (converged, reproduced by the
+    simulator and a cruise speed reached from ``start_speed``, :func:`verdict`);
+    ``periodic_speed_m_s`` is the converged periodic optimum (T = R) whatever the verdict,
+    NaN when IPOPT did not converge."""
     converged = bool(res.success and res.schedule is not None)
+    status = verdict(res, start_speed)["status"] if converged else str(res.status)
+    ok = status == "optimal"
     traj = res.trajectory
     return {"status": status,
             "cruise_speed_m_s": res.cruise_speed_m_s if ok else math.nan,
@@ -157,6 +168,8 @@ STATUS_NOTES = {
                    "the start speed (T < R somewhere on the way): not a cruise speed",
     "unstable": "IPOPT converged, but the periodic optimum is an unstable equilibrium "
                 "(dT/dU >= dR/dU): not a cruise speed",
+    "unverified": "IPOPT converged, but the event-driven simulator does not reproduce the "
+                  "optimum within 1 % (`wave-ocp verify`): no figure is claimed",
     "Maximum_Iterations_Exceeded": "IPOPT stopped at the iteration limit",
     "Infeasible_Problem_Detected": "IPOPT found no feasible point (in the relaxed problem or "
                                    "the bang-bang polish)",
@@ -170,7 +183,8 @@ def _report(path: Path, rows: list[dict], sea: Sea,
              f"{settings.intervals} collocation intervals, at most {settings.max_iter} IPOPT "
              "iterations per solve. Each row is the periodic optimum (relaxed + bang-bang "
              "polish) with the effect on. U*, c_t*, stroke and P_abs are given only for status "
-             "`optimal` (converged and a cruise speed reached from the start); `—` = no figure "
+             "`optimal` (converged, re-simulated by `verify` within 1 % and a cruise speed "
+             "reached from the start); `—` = no figure "
              "is claimed, the status says why. `periodic U` is a converged periodic optimum "
              "(T = R) whether or not the boat reaches it.", "",
              "| configuration | c_t | status | U* (m/s) | periodic U (m/s) | c_t* (N/m) | "
