@@ -95,28 +95,33 @@ def test_short_columns_tend_to_the_quasi_steady_optimum():
 
 
 def test_mesh_convergence_with_column_states():
-    """Case 2, 0.5 m nozzle column, c_t fixed at 6e6 N/m (the tuned order; a fixed c_t has one
-    local optimum across meshes, the free one switches between 4.5e6 and 3.8e6 N/m at some
-    meshes): the polished cruise speed converges with the interval count N at the order of
-    Radau IIA with 3 points, 2 * 3 - 1 = 5 (the switches are free, so every stage is smooth).
-    Measured: U(20, 40, 80, 160) = 0.626867720, 0.626862762, 0.626862596, 0.626862593 m/s,
-    differences 5.0e-6, 1.7e-7, 3.2e-9 (orders 4.9, 5.7). The order observed from
-    N = 20, 40, 80 must be at least 4 (a first-order error in the switch placement would give
-    1), and the Richardson estimate of the error left at N = 80 below 1e-7 m/s."""
+    """Case 2, 0.5 m nozzle column, c_t held at 6e6 N/m (the tuned order): the polished
+    cruise speed converges with the interval count N at the order of Radau IIA with 3 points,
+    2 * 3 - 1 = 5 (the switches are free, so every stage is smooth).
+
+    c_t is held in a 6 N/m window rather than fixed: a fixed c_t is reached by continuation
+    from the free-c_t polish, and both land on mesh-dependent local optima (free: 0.62952 m/s
+    at 3.80e6 N/m at 40 and 160 intervals, 0.63455 at 4.50e6 at 80; fixed 6e6: 0.59651 at 20
+    and 40, 0.62686 at 80). Held at 6e6 the polish runs directly and stays on one optimum
+    from 40 intervals on (at 20 it polishes to an unstable 0.0549 m/s). Measured: U(40, 80,
+    160) = 0.626862763, 0.626862597, 0.626862593 m/s, differences 1.7e-7 and 3.2e-9 (order
+    5.7; the 1e-9 spread between runs is IPOPT's tolerance). The observed order must be at
+    least 4 (a first-order error in the switch placement would give 1) and the Richardson
+    estimate of the error left at N = 160 below 1e-8 m/s."""
     case = wao.paper_case(2)
     boat = case.boat.with_tank(nozzle_length_m=0.5, tank_water_inertia=False,
                                plate_mass_kg=0.0, stiffness=6e6)
     u, structure = {}, {}
-    for n in (20, 40, 80):  # a factor 2 apart: no polish mesh is reused across them
-        res = wao.optimize(case, boat, intervals=n, c_t_bounds=(6e6, 6e6))
+    for n in (40, 80, 160):  # a factor 2 apart: no polish mesh is reused across them
+        res = wao.optimize(case, boat, intervals=n, c_t_bounds=(6e6, 6e6 + 6.0))
         assert res.success and res.outcome == "optimal", (n, res.status)
         u[n] = res.cruise_speed_m_s
         structure[n] = [t["valve"] for t in res.timing]  # the open arcs per valve
-    assert structure[20] == structure[40] == structure[80]  # one switching structure
-    d1, d2 = abs(u[20] - u[40]), abs(u[40] - u[80])
+    assert structure[40] == structure[80] == structure[160]  # one switching structure
+    d1, d2 = abs(u[40] - u[80]), abs(u[80] - u[160])
     order = np.log2(d1 / d2)
     assert order >= 4.0, (order, u)
-    assert d2 / (2.0**order - 1.0) < 1e-7
+    assert d2 / (2.0**order - 1.0) < 1e-8
 
 
 def test_fixed_soft_spring_by_continuation(columns_optimum, soft_spring_optimum):
