@@ -46,6 +46,9 @@ class AblationSettings:
     intervals: int = 60
     max_iter: int = 1000  #: the c_t-optimised "all" row at 40 intervals takes ~210
     c_t_max: float = 5.0e7  #: N/m
+    #: wall-time limit of one row (solve and verification), s; a row past it is ``timeout``
+    #: (the c_t = 0 "all" row, reached by continuation, took 200-300 s on a shared machine)
+    row_time_limit_s: float | None = 60.0
 
 
 def configured_boat(boat: Boat, changes: dict) -> Boat:
@@ -72,6 +75,7 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
     """
     from wave_actuator_ocp.ocp.config import OcpConfig
     from wave_actuator_ocp.ocp.optimize import optimize
+    from .sweep import TaskTimeout, time_limit
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -81,16 +85,21 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
             cfg = OcpConfig(intervals=settings.intervals, max_iter=settings.max_iter,
                             c_t_bounds=bounds)
             t0 = time.perf_counter()
+            limit = settings.row_time_limit_s
             try:
-                row = result_row(optimize(b.with_tank(stiffness=bounds[0]), sea, cfg),
-                                 start_speed)
-            except RuntimeError as exc:  # a failed simulation inside the guess
-                row = {"status": f"error: {exc}"[:60], "cruise_speed_m_s": math.nan,
+                with time_limit(limit):
+                    row = result_row(optimize(b.with_tank(stiffness=bounds[0]), sea, cfg),
+                                     start_speed)
+            except (RuntimeError, TaskTimeout) as exc:  # a failed simulation, or the limit
+                word = "timeout" if isinstance(exc, TaskTimeout) else f"error: {exc}"[:60]
+                row = {"status": word, "cruise_speed_m_s": math.nan,
                        "periodic_speed_m_s": math.nan, "c_t_N_m": math.nan,
                        "stroke_used_m": math.nan, "absorbed_power_W": math.nan,
                        "iterations": 0}
-            row.update(configuration=label, c_t_mode=mode,
-                       wall_time_s=time.perf_counter() - t0)
+            wall = time.perf_counter() - t0
+            if limit is not None and wall >= limit and row["status"] != "optimal":
+                row["status"] = "timeout"  # the alarm may surface as IPOPT's own failure
+            row.update(configuration=label, c_t_mode=mode, wall_time_s=wall)
             rows.append(row)
     _write_csv(out / "ablation.csv", rows)
     _plot(out / "ablation.png", rows)
@@ -171,9 +180,16 @@ STATUS_NOTES = {
     "unverified": "IPOPT converged, but the event-driven simulator does not reproduce the "
                   "optimum within 1 % (`wave-ocp verify`): no figure is claimed",
     "Maximum_Iterations_Exceeded": "IPOPT stopped at the iteration limit",
+    "timeout": "the row (solve and verification) ran past its wall-time limit "
+               "(`AblationSettings.row_time_limit_s`)",
     "Infeasible_Problem_Detected": "IPOPT found no feasible point (in the relaxed problem or "
                                    "the bang-bang polish)",
 }
+
+
+def _limit_text(settings: AblationSettings) -> str:
+    lim = settings.row_time_limit_s
+    return "no time limit" if lim is None else f"{lim:g} s"
 
 
 def _report(path: Path, rows: list[dict], sea: Sea,
@@ -181,7 +197,7 @@ def _report(path: Path, rows: list[dict], sea: Sea,
     lines = ["# Ablation of the hydraulic effects", "",
              f"Sea state: H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz; "
              f"{settings.intervals} collocation intervals, at most {settings.max_iter} IPOPT "
-             "iterations per solve. Each row is the periodic optimum (relaxed + bang-bang "
+             f"iterations per solve and {_limit_text(settings)} per row. Each row is the periodic optimum (relaxed + bang-bang "
              "polish) with the effect on. U*, c_t*, stroke and P_abs are given only for status "
              "`optimal` (converged, re-simulated by `verify` within 1 % and a cruise speed "
              "reached from the start); `—` = no figure "

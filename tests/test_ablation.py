@@ -61,3 +61,28 @@ def test_non_optimal_rows_claim_no_figures(tmp_path, monkeypatch):
     assert "`Maximum_Iterations_Exceeded`: " in report and "iteration limit" in report
     assert "`unverified`: " in report and "does not reproduce" in report
     assert (tmp_path / "ablation.png").stat().st_size > 0
+
+
+def test_a_row_past_its_time_limit_is_a_timeout(tmp_path, monkeypatch):
+    """A row that runs past ``row_time_limit_s`` is ``timeout`` with no figures; the others
+    are unaffected."""
+    import time
+
+    from wave_actuator_ocp.studies.ablation import AblationSettings
+    calls = itertools.count()
+
+    def fake(boat, sea, cfg, warm_start=None):
+        if next(calls) == 3:
+            time.sleep(2.0)  # interrupted by the limit
+        return SimpleNamespace(success=True, schedule=object(), verdict="optimal",
+                               status="Solve_Succeeded", cruise_speed_m_s=0.5, c_t=1e6,
+                               absorbed_power_W=100.0, iterations=7,
+                               trajectory={"zt": np.array([0.1, 0.3])})
+    monkeypatch.setattr(ocp_optimize, "optimize", fake)
+    monkeypatch.setattr(ablation, "verdict", lambda res, start_speed=0.0: {"status": "optimal"})
+    rows = run_ablation(PAPER_CASES[2].boat, PAPER_CASES[2].sea, tmp_path,
+                        AblationSettings(row_time_limit_s=0.3))
+    assert [r["status"] for r in rows].count("timeout") == 1
+    late = next(r for r in rows if r["status"] == "timeout")
+    assert math.isnan(late["cruise_speed_m_s"]) and late["wall_time_s"] < 1.5
+    assert "`timeout`: " in (tmp_path / "report.md").read_text()
