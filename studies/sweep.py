@@ -44,7 +44,10 @@ class TaskTimeout(Exception):
 
 @contextmanager
 def time_limit(seconds: float | None) -> Iterator[None]:
-    """Raise :class:`TaskTimeout` after ``seconds`` (SIGALRM; main thread only, else no-op)."""
+    """Raise :class:`TaskTimeout` after ``seconds`` (SIGALRM; main thread only, else no-op),
+    and again every second until the block ends: an exception raised while a CasADi callback
+    runs is caught by CasADi (IPOPT then stops with ``NonIpopt_Exception_Thrown``), and the
+    work after it must not run on unlimited."""
     usable = (seconds is not None and seconds > 0 and hasattr(signal, "setitimer")
               and threading.current_thread() is threading.main_thread())
     if not usable:
@@ -54,7 +57,7 @@ def time_limit(seconds: float | None) -> Iterator[None]:
     def _alarm(_sig, _frame):
         raise TaskTimeout(f"no result within {seconds:g} s")
     old = signal.signal(signal.SIGALRM, _alarm)
-    signal.setitimer(signal.ITIMER_REAL, float(seconds))
+    signal.setitimer(signal.ITIMER_REAL, float(seconds), 1.0)
     try:
         yield
     finally:
