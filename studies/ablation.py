@@ -34,7 +34,8 @@ CONFIGURATIONS: tuple[tuple[str, dict], ...] = (
     ("all", {"nozzle_length_m": None, "inlet_length_m": None, "plate_mass_kg": None,
              "tank_water_inertia": True, "spring_neutral_m": None}),
 )
-COLUMNS = ("configuration", "c_t_mode", "status", "cruise_speed_m_s", "c_t_N_m",
+COLUMNS = ("configuration", "c_t_mode", "status", "cruise_speed_m_s", "periodic_speed_m_s",
+           "c_t_N_m",
            "stroke_used_m", "absorbed_power_W", "iterations", "wall_time_s")
 
 
@@ -45,6 +46,9 @@ class AblationSettings:
     intervals: int = 60
     max_iter: int = 1000  #: the c_t-optimised "all" row at 40 intervals takes ~210
     c_t_max: float = 5.0e7  #: N/m
+    #: wall-time limit of one row (solve and verification), s; a row past it is ``timeout``
+    #: (the c_t = 0 "all" row, reached by continuation, took 200-300 s on a shared machine)
+    row_time_limit_s: float | None = 60.0
 
 
 def configured_boat(boat: Boat, changes: dict) -> Boat:
@@ -61,10 +65,17 @@ def configured_boat(boat: Boat, changes: dict) -> Boat:
 
 
 def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
-                 settings: AblationSettings = AblationSettings()) -> list[dict]:
-    """Solve every configuration and c_t mode; write the files; return the rows."""
+                 settings: AblationSettings = AblationSettings(),
+                 start_speed: float = 0.0) -> list[dict]:
+    """Solve every configuration and c_t mode; write the files; return the rows.
+
+    A row's speed, c_t*, stroke and power are given only when IPOPT converged and the periodic
+    optimum is a cruise speed reached from ``start_speed`` (m/s; :mod:`ocp.reach`); otherwise
+    its status says why (IPOPT's status, ``unreachable``, ``unstable``) and the figures are NaN.
+    """
     from wave_actuator_ocp.ocp.config import OcpConfig
     from wave_actuator_ocp.ocp.optimize import optimize
+    from .sweep import TaskTimeout, time_limit
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -74,28 +85,57 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
             cfg = OcpConfig(intervals=settings.intervals, max_iter=settings.max_iter,
                             c_t_bounds=bounds)
             t0 = time.perf_counter()
+            limit = settings.row_time_limit_s
             try:
-                res = optimize(b.with_tank(stiffness=bounds[0]), sea, cfg)
-                ok = res.success
-                traj = res.trajectory
-                row = {"status": "optimal" if ok else res.status,
-                       "cruise_speed_m_s": res.cruise_speed_m_s if ok else math.nan,
-                       "c_t_N_m": res.c_t if ok else math.nan,
-                       "stroke_used_m": float(traj["zt"].max() - traj["zt"].min())
-                       if ok else math.nan,
-                       "absorbed_power_W": res.absorbed_power_W if ok else math.nan,
-                       "iterations": res.iterations}
-            except RuntimeError as exc:  # a failed simulation inside the guess
-                row = {"status": f"error: {exc}"[:60], "cruise_speed_m_s": math.nan,
-                       "c_t_N_m": math.nan, "stroke_used_m": math.nan,
-                       "absorbed_power_W": math.nan, "iterations": 0}
-            row.update(configuration=label, c_t_mode=mode,
-                       wall_time_s=time.perf_counter() - t0)
+                with time_limit(limit):
+                    row = result_row(optimize(b.with_tank(stiffness=bounds[0]), sea, cfg),
+                                     start_speed)
+            except (RuntimeError, TaskTimeout) as exc:  # a failed simulation, or the limit
+                word = "timeout" if isinstance(exc, TaskTimeout) else f"error: {exc}"[:60]
+                row = {"status": word, "cruise_speed_m_s": math.nan,
+                       "periodic_speed_m_s": math.nan, "c_t_N_m": math.nan,
+                       "stroke_used_m": math.nan, "absorbed_power_W": math.nan,
+                       "iterations": 0}
+            wall = time.perf_counter() - t0
+            if limit is not None and wall >= limit and row["status"] != "optimal":
+                row["status"] = "timeout"  # the alarm may surface as IPOPT's own failure
+            row.update(configuration=label, c_t_mode=mode, wall_time_s=wall)
             rows.append(row)
     _write_csv(out / "ablation.csv", rows)
     _plot(out / "ablation.png", rows)
-    _report(out / "report.md", rows, sea)
+    _report(out / "report.md", rows, sea, settings)
     return rows
+
+
+def verdict(res, start_speed: float = 0.0) -> dict:
+    """The sweep's verdict (:func:`studies.solver._verdict`) on a converged result: ``verify``
+    re-simulates the schedule (no surge run) and judges its reach from ``start_speed`` (m/s);
+    ``status`` is ``optimal``, ``unverified`` (the simulator does not reproduce the optimum)
+    or the reach status (``unreachable``, ``unstable``)."""
+    from wave_actuator_ocp.ocp.verify import pair_from_result, verify_pair
+    from .solver import _verdict
+    res.initial_speed = start_speed
+    check = verify_pair(pair_from_result(res), surge=False)
+    return _verdict({"checks": check.checks})
+
+
+def result_row(res, start_speed: float = 0.0) -> dict:
+    """The figures of one ablation solve (an :class:`ocp.optimize.OptimizationResult`): the
+    cruise speed and the rest only for an ``optimal`` verdict (converged, reproduced by the
+    simulator and a cruise speed reached from ``start_speed``, :func:`verdict`);
+    ``periodic_speed_m_s`` is the converged periodic optimum (T = R) whatever the verdict,
+    NaN when IPOPT did not converge."""
+    converged = bool(res.success and res.schedule is not None)
+    status = verdict(res, start_speed)["status"] if converged else str(res.status)
+    ok = status == "optimal"
+    traj = res.trajectory
+    return {"status": status,
+            "cruise_speed_m_s": res.cruise_speed_m_s if ok else math.nan,
+            "periodic_speed_m_s": res.cruise_speed_m_s if converged else math.nan,
+            "c_t_N_m": res.c_t if ok else math.nan,
+            "stroke_used_m": float(traj["zt"].max() - traj["zt"].min()) if ok else math.nan,
+            "absorbed_power_W": res.absorbed_power_W if ok else math.nan,
+            "iterations": res.iterations}
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
@@ -131,17 +171,58 @@ def _fmt(v) -> str:
         v, float) else str(v))
 
 
-def _report(path: Path, rows: list[dict], sea: Sea) -> None:
+#: What a status other than ``optimal`` means, for the report.
+STATUS_NOTES = {
+    "unreachable": "IPOPT converged, but the boat does not reach the periodic optimum from "
+                   "the start speed (T < R somewhere on the way): not a cruise speed",
+    "unstable": "IPOPT converged, but the periodic optimum is an unstable equilibrium "
+                "(dT/dU >= dR/dU): not a cruise speed",
+    "unverified": "IPOPT converged, but the event-driven simulator does not reproduce the "
+                  "optimum within 1 % (`wave-ocp verify`): no figure is claimed",
+    "Maximum_Iterations_Exceeded": "IPOPT stopped at the iteration limit",
+    "timeout": "the row (solve and verification) ran past its wall-time limit "
+               "(`AblationSettings.row_time_limit_s`)",
+    "Infeasible_Problem_Detected": "IPOPT found no feasible point (in the relaxed problem or "
+                                   "the bang-bang polish)",
+}
+
+
+def _limit_text(settings: AblationSettings) -> str:
+    lim = settings.row_time_limit_s
+    return "no time limit" if lim is None else f"{lim:g} s"
+
+
+def _report(path: Path, rows: list[dict], sea: Sea,
+            settings: AblationSettings = AblationSettings()) -> None:
     lines = ["# Ablation of the hydraulic effects", "",
-             f"Sea state: H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz. Each row is the "
-             "periodic optimum (relaxed + bang-bang polish) with the effect on; `—` = the "
-             "solve did not converge (no speed is claimed).", "",
-             "| configuration | c_t | status | U* (m/s) | c_t* (N/m) | stroke used (m) | "
-             "P_abs (W) |", "|---|---|---|---|---|---|---|"]
+             f"Sea state: H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz; "
+             f"{settings.intervals} collocation intervals, at most {settings.max_iter} IPOPT "
+             f"iterations per solve and {_limit_text(settings)} per row. Each row is the periodic optimum (relaxed + bang-bang "
+             "polish) with the effect on. U*, c_t*, stroke and P_abs are given only for status "
+             "`optimal` (converged, re-simulated by `verify` within 1 % and a cruise speed "
+             "reached from the start); `—` = no figure "
+             "is claimed, the status says why. `periodic U` is a converged periodic optimum "
+             "(T = R) whether or not the boat reaches it.", "",
+             "| configuration | c_t | status | U* (m/s) | periodic U (m/s) | c_t* (N/m) | "
+             "stroke used (m) | P_abs (W) |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['configuration']} | {r['c_t_mode']} | {r['status']} | "
-                     f"{_fmt(r['cruise_speed_m_s'])} | {_fmt(r['c_t_N_m'])} | "
-                     f"{_fmt(r['stroke_used_m'])} | {_fmt(r['absorbed_power_W'])} |")
+                     f"{_fmt(r['cruise_speed_m_s'])} | {_fmt(r['periodic_speed_m_s'])} | "
+                     f"{_fmt(r['c_t_N_m'])} | {_fmt(r['stroke_used_m'])} | "
+                     f"{_fmt(r['absorbed_power_W'])} |")
+    bad = sorted({r["status"] for r in rows if r["status"] != "optimal"})
+    if bad:
+        n_bad = sum(r["status"] != "optimal" for r in rows)
+        lines += ["", f"{n_bad} of {len(rows)} rows are not optimal figures:"]
+        for st in bad:
+            which = ", ".join(f"{r['configuration']} (c_t {r['c_t_mode']})" for r in rows
+                              if r["status"] == st)
+            note = STATUS_NOTES.get(st, "the solve failed" if st.startswith("error")
+                                    else "IPOPT did not converge")
+            lines.append(f"- `{st}`: {which}. {note}.")
+        lines += ["", "The water-column OCP does not yet converge in every configuration "
+                  "(ocp/README.md, \"Water columns: where the OCP stands\"); those rows are "
+                  "left empty rather than filled with a speed the solver did not establish."]
     lines += ["", "![cruise speed per configuration](ablation.png)", ""]
     tmp = path.with_suffix(".md.tmp")
     tmp.write_text("\n".join(lines) + "\n")
