@@ -249,8 +249,8 @@ def polish(model: PointModel, nlp: PeriodicNlp, sol: Solution, ev: dict, p: np.n
             timing, est = eff
             gfn = guess_from_state(est, schedule_from_timing(timing, 2))
     stages, durs = bb.stages_from_timing(timing, config.intervals)
-    if model.inertial:  # stages under one relaxed interval: removed (the polish may regrow them)
-        seq = bb.without_vanished_stages(stages, durs, 1.0 / config.intervals)
+    if model.inertial:  # vanished stages removed (a switch may then cross tau = 0)
+        seq = bb.without_vanished_stages(stages, durs, VANISHED_STAGE)
         if seq is not None:
             stages, durs = bb.stages_from_sequence(seq, config.intervals)
     pnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
