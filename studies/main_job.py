@@ -109,18 +109,28 @@ def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None
             notes.append(f"ablation case {n} reused (fingerprint {fp})")
         else:
             todo[n] = fp
-    if workers > 1 and len(todo) > 1:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(max_workers=min(workers, len(todo)),
-                                 mp_context=multiprocessing.get_context("spawn")) as ex:
-            done = [ex.submit(ablate_case, n, str(out / f"ablation/case{n}")) for n in todo]
-            finished = [f.result() for f in done]
-    else:
-        finished = [ablate_case(n, str(out / f"ablation/case{n}")) for n in todo]
-    for n in finished:
+    if not todo:
+        return
+    t0 = time.perf_counter()
+    print(f"ablation: {len(todo)} paper case(s), 10 solves each, {min(workers, len(todo))} at "
+          "a time", flush=True)
+
+    def done(k: int, n: int) -> None:  # recorded as soon as it is finished
         _record(out, f"ablation/case{n}", todo[n])
         notes.append(f"ablation case {n} recomputed (fingerprint {todo[n]})")
+        print(f"[{k}/{len(todo)}] ablation case {n} done ({time.perf_counter() - t0:.0f} s)",
+              flush=True)
+    if workers > 1 and len(todo) > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+        with ProcessPoolExecutor(max_workers=min(workers, len(todo)),
+                                 mp_context=multiprocessing.get_context("spawn")) as ex:
+            futures = [ex.submit(ablate_case, n, str(out / f"ablation/case{n}")) for n in todo]
+            for k, f in enumerate(as_completed(futures), start=1):
+                done(k, f.result())
+    else:
+        for k, n in enumerate(list(todo), start=1):
+            done(k, ablate_case(n, str(out / f"ablation/case{n}")))
 
 
 FINGERPRINTS = "fingerprints.json"
