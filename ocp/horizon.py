@@ -169,20 +169,45 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
         x0[0] = guess.zt[:-1]
         x0[1 + 2 * d], x0[2 + 2 * d] = guess.outlet, guess.inlet
     ng = solver.size1_out("g")
+    out = solve_banded(solver, x0, prm, lbx, ubx, np.zeros(ng), np.zeros(ng), n, d)
+    zt = np.append(out.x[0], out.x[0, 0] if zt_ends is None else zt_ends[1])
+    return HorizonSolution(speed, horizon_s, n, d, out.mean_thrust_N, out.status, out.success,
+                           out.iterations, out.solve_time_s, build, nv * n, np.arange(n) * h,
+                           out.outlet, out.inlet, zt)
+
+
+@dataclass
+class BandedSolve:
+    """What one solve of a horizon or window NLP gives: the variables per interval (rows:
+    z_t, z_t at the collocation points, w at them, the two openings), the constraint values
+    and IPOPT's figures."""
+
+    x: np.ndarray
+    g: np.ndarray
+    mean_thrust_N: float
+    status: str
+    success: bool
+    iterations: int
+    solve_time_s: float
+    outlet: np.ndarray
+    inlet: np.ndarray
+
+
+def solve_banded(solver, x0: np.ndarray, prm, lbx, ubx, lbg, ubg, n: int, d: int
+                 ) -> BandedSolve:
+    """One IPOPT solve of a horizon/window NLP with ``n`` intervals of degree ``d``."""
+    nv = 3 + 2 * d
     t1 = time.perf_counter()
-    sol = solver(x0=x0.ravel(order="F"), p=prm, lbx=lbx, ubx=ubx, lbg=np.zeros(ng),
-                 ubg=np.zeros(ng))
+    sol = solver(x0=x0.ravel(order="F"), p=prm, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
     solve_s = time.perf_counter() - t1
     stats = solver.stats()
     x = np.asarray(sol["x"]).ravel().reshape((nv, n), order="F")
     status = str(stats.get("return_status"))
     success = bool(stats.get("success")) and status in ("Solve_Succeeded",
                                                          "Solved_To_Acceptable_Level")
-    zt = np.append(x[0], x[0, 0] if zt_ends is None else zt_ends[1])
-    return HorizonSolution(speed, horizon_s, n, d, float(-sol["f"]) / THRUST_SCALE, status,
-                           success, int(stats.get("iter_count", -1)), solve_s, build,
-                           nv * n, np.arange(n) * h, np.clip(x[1 + 2 * d], 0, 1),
-                           np.clip(x[2 + 2 * d], 0, 1), zt)
+    return BandedSolve(x, np.asarray(sol["g"]).ravel(), float(-sol["f"]) / THRUST_SCALE,
+                       status, success, int(stats.get("iter_count", -1)), solve_s,
+                       np.clip(x[1 + 2 * d], 0, 1), np.clip(x[2 + 2 * d], 0, 1))
 
 
 @dataclass

@@ -31,7 +31,7 @@ from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea
 
 from .collocation import collocation
-from .horizon import EPS, RESID_SCALE, THRUST_SCALE
+from .horizon import EPS, RESID_SCALE, THRUST_SCALE, solve_banded
 
 
 @dataclass
@@ -179,19 +179,11 @@ def solve_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: float, 
     ie = ng - 2 - len(keys)  # the row of z_t(T): within the stroke
     lbg[ie], ubg[ie] = 0.0, stroke
     lbg[ng - len(keys):] = -np.inf
-    t1 = time.perf_counter()
-    sol = solver(x0=x0.ravel(order="F"), p=prm, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-    solve_s = time.perf_counter() - t1
-    stats = solver.stats()
-    x = np.asarray(sol["x"]).ravel().reshape((nv, n), order="F")
-    gv = np.asarray(sol["g"]).ravel()
-    status = str(stats.get("return_status"))
-    success = bool(stats.get("success")) and status in ("Solve_Succeeded",
-                                                         "Solved_To_Acceptable_Level")
-    zt = np.append(x[0], gv[ie])
-    return WindowSolution(t0_s, float(h), n, d, float(-sol["f"]) / THRUST_SCALE, status,
-                          success, int(stats.get("iter_count", -1)), solve_s, build, nv * n,
-                          np.clip(x[1 + 2 * d], 0, 1), np.clip(x[2 + 2 * d], 0, 1), zt)
+    out = solve_banded(solver, x0, prm, lbx, ubx, lbg, ubg, n, d)
+    zt = np.append(out.x[0], out.g[ie])
+    return WindowSolution(t0_s, float(h), n, d, out.mean_thrust_N, out.status, out.success,
+                          out.iterations, out.solve_time_s, build, nv * n, out.outlet,
+                          out.inlet, zt)
 
 
 def forcing_on_path(boat: Boat, sea: Sea, t_steps: np.ndarray, x_steps: np.ndarray,
