@@ -39,6 +39,7 @@ CONSISTENT_OUTPUTS = (
     "jet_power", "damper_loss", "outlet_loss", "inlet_loss", "spring_power", "thrust_power",
     "V_out", "V_in", "F_inertial", "inertia_power", "kinetic_energy", "spring_energy",
     "plate_kinetic_power", "column_kinetic_power", "impact_loss", "a_out", "a_in",
+    "closure_loss",
 )
 #: Outputs of the paper variant, in order.
 PAPER_OUTPUTS = (
@@ -52,7 +53,7 @@ OUTPUT_UNITS = {
     "V_r": "m/s", "V_drag": "m/s", "Fw_zeta": "N m", "Fr_zt": "N m", "V_out": "m/s",
     "V_in": "m/s", "F_inertial": "N", "kinetic_energy": "J", "spring_energy": "J",
     "inertia_power": "W", "plate_kinetic_power": "W", "column_kinetic_power": "W", "impact_loss": "W",
-    "a_out": "m/s^2", "a_in": "m/s^2",
+    "closure_loss": "W", "a_out": "m/s^2", "a_in": "m/s^2",
     **{k: "W" for k in ("plate_power", "hydraulic_power", "jet_power", "damper_loss",
                         "outlet_loss", "inlet_loss", "spring_power", "thrust_power")},
 }
@@ -264,6 +265,7 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
         "column_kinetic_power": free * rho * (l_out * q_out * a_out + l_in * q_in * a_in),
         "impact_loss": 0.0 * zt,  # booked by the simulator at stop impacts (events)
         "a_out": free * a_out, "a_in": free * a_in,
+        "closure_loss": 0.0 * zt,  # booked by the simulator at instant valve closures
     }
     xdot = ca.vertcat(z_dot, z_dd, zt_dot, free * a_out, free * a_in)
     return xdot, y, drive, dsg

@@ -40,7 +40,7 @@ def period_mean(t: np.ndarray, values: np.ndarray) -> float:
 #: hydraulic = jet + outlet orifice loss + inlet loss (+ column kinetic energy change).
 AUDIT_TERMS = ("plate_power", "inertia_power", "spring_power", "damper_loss",
                "hydraulic_power", "jet_power", "outlet_loss", "inlet_loss", "impact_loss",
-               "thrust_power")
+               "closure_loss", "thrust_power")
 
 
 def consistent_energy_audit(means: dict[str, float], stored_energy_change_W: float = 0.0
@@ -50,12 +50,12 @@ def consistent_energy_audit(means: dict[str, float], stored_energy_change_W: flo
     ``stored_energy_change_W`` is the change of spring and kinetic energy (plate and water
     columns) over the window divided by its length (zero over an exact period). Returns the
     terms and ``balance_error_rel``: the relative residual of plate power + inertia power =
-    damper + jet + orifice losses + impact losses + storage, relative to the larger side's
+    damper + jet + orifice losses + impact and closure losses + storage, relative to the larger side's
     scale.
     """
     out = {k: float(means.get(k, 0.0)) for k in AUDIT_TERMS}
     sinks = (out["damper_loss"] + out["jet_power"] + out["outlet_loss"] + out["inlet_loss"]
-             + out["impact_loss"] + stored_energy_change_W)
+             + out["impact_loss"] + out["closure_loss"] + stored_energy_change_W)
     source = out["plate_power"] + out["inertia_power"]
     scale = max(abs(out["plate_power"]), abs(out["inertia_power"]), abs(source), 1e-300)
     out["stored_energy_change_W"] = float(stored_energy_change_W)

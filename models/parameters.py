@@ -97,6 +97,9 @@ FLANGED_END_CORRECTION = 0.85
 #: stiffeners).
 DEFAULT_PLATE_MASS = 300.0
 
+#: Closure laws of a commanded valve with water columns (:attr:`Tank.valve_closure`).
+VALVE_CLOSURES = ("instant", "at_rest")
+
 #: The tank of the quasi-steady model (water columns, plate mass and tank-water inertia off,
 #: spring neutral at z_t = 0): the configuration before the hydraulic states were added.
 QUASI_STEADY = {"nozzle_length_m": 0.0, "inlet_length_m": 0.0, "plate_mass_kg": 0.0,
@@ -138,6 +141,11 @@ class Tank:
     #: when the nozzle has a water column (a stiff, tuned spring must not pin the plate to a
     #: stop), z_t = 0 for the quasi-steady tank (its spring force c_t z_t).
     spring_neutral_m: float | None = None
+    #: What a commanded closure does to a column that still flows (water columns only):
+    #: ``"instant"`` (the default) stops it at once, its kinetic energy destroyed in the water
+    #: hammer and booked as ``closure_loss``; ``"at_rest"`` holds the valve open until the
+    #: column has stopped (no energy destroyed; docs/model.md section 4c).
+    valve_closure: str = "instant"
 
     def __post_init__(self) -> None:
         _check(self, "tank", {"length": (0.0, 100.0, True, "m"), "beam": (0.0, 100.0, True, "m"),
@@ -155,6 +163,8 @@ class Tank:
         if not isinstance(self.tank_water_inertia, bool):
             raise InputError("tank_water_inertia", "true or false (on/off)",
                              self.tank_water_inertia)
+        if self.valve_closure not in VALVE_CLOSURES:
+            raise InputError("valve_closure", " or ".join(VALVE_CLOSURES), self.valve_closure)
         if self.spring_neutral_m is not None:
             require_number("spring_neutral_m", self.spring_neutral_m, 0.0, self.stroke, False,
                            "m")
@@ -218,7 +228,8 @@ class Tank:
                 "inlet_length_m": self.inlet_column_length,
                 "plate_mass_kg": float(self.plate_mass_kg),
                 "tank_water_inertia": bool(self.tank_water_inertia),
-                "spring_neutral_m": self.spring_neutral}
+                "spring_neutral_m": self.spring_neutral,
+                "valve_closure": self.valve_closure}
 
 
 @dataclass(frozen=True)

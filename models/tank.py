@@ -133,6 +133,28 @@ def column_accelerations(density: float, pressure, l_out, l_in, loss_out, loss_i
             open_in * (-pressure - loss_in) / (density * l_in))
 
 
+def closure_jump(plate_mass, plate_area: float, density: float, l_out, l_in, nozzle_area,
+                 inlet_area, v_out, v_in, close_out: bool, close_in: bool):
+    """(V_out, V_in) in m/s just after an instantaneous commanded closure (water hammer).
+
+    The closing valve stops its column at once. Its impulse acts on that column alone, so the
+    momentum conjugate to the other column's velocity is conserved; the two are coupled only
+    through the plate (z_t' = (A_in V_in - A2 V_out) / A1), which gives
+    V_k+ = V_k - m_p A_j A_k V_j / (A1^2 M_k), M_k = rho L_k A_k + m_p A_k^2 / A1^2
+    (V_k unchanged without plate mass). The kinetic energy lost is the closure loss.
+    """
+    if close_out and close_in:
+        return 0.0 * v_out, 0.0 * v_in
+    a1sq = plate_area * plate_area
+    if close_out:
+        m_in = density * l_in * inlet_area + plate_mass * inlet_area * inlet_area / a1sq
+        return 0.0 * v_out, v_in - plate_mass * nozzle_area * inlet_area * v_out / (a1sq * m_in)
+    if close_in:
+        m_out = density * l_out * nozzle_area + plate_mass * nozzle_area * nozzle_area / a1sq
+        return v_out - plate_mass * nozzle_area * inlet_area * v_in / (a1sq * m_out), 0.0 * v_in
+    return v_out, v_in
+
+
 #: Velocity scale (m/s) of the linear resistance rho c0 (1 - u) V that the OCP adds for a
 #: partly shut valve: it vanishes at u = 1, keeps V = 0 well conditioned at u = 0.
 CLOSED_VALVE_SPEED = 10.0

@@ -56,9 +56,10 @@ EFFECTIVE_SAMPLES = 2000
 
 def effective_timing(boat: Boat, sea: Sea, speed: float, schedule: PhaseSchedule):
     """(timing, periodic state) actually in effect for ``schedule`` at ``speed``: with water
-    columns a commanded closure waits for the flow to stop and a check valve holds an open
-    valve shut against an adverse pressure. The polish starts from that timing and orbit,
-    where every closure is at rest (None if the simulation fails)."""
+    columns a check valve holds an open valve shut against an adverse pressure, and with
+    closures at rest a commanded closure waits for the flow to stop (instant closures take
+    effect at once). The polish starts from that timing and orbit (None if the simulation
+    fails)."""
     import numpy as np
 
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state

@@ -126,7 +126,7 @@ def _consistent_metrics(boat: Boat, sea: Sea, ev: dict, traj: dict) -> dict:
     audit = consistent_energy_audit(means)
     m = {f"{k}_W": means[k] for k in ("plate_power", "hydraulic_power", "jet_power",
                                      "damper_loss", "outlet_loss", "inlet_loss",
-                                     "spring_power", "thrust_power")}
+                                     "closure_loss", "spring_power", "thrust_power")}
     m.update({"mean_thrust_N": means["thrust"], "resistance_N": ev["resistance"],
               "mean_Q_out_m3_s": means["Q_out"], "mean_Q_in_m3_s": means["Q_in"],
               "zt_min_m": float(traj["zt"].min()), "zt_max_m": float(traj["zt"].max()),

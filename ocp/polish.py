@@ -239,7 +239,7 @@ def polish(model: PointModel, nlp: PeriodicNlp, sol: Solution, ev: dict, p: np.n
     timing = bb.timing_from_relaxed(ev["start_u"].T)
     gfn = guess_from_eval(ev, model.state_names, True, model.alg_names)
     pdec = _decisions_at(nlp, sol.x, decisions)
-    if model.inertial and sea is not None:  # the timing in effect once closures wait for the flow to stop
+    if model.inertial and sea is not None:  # the timing in effect (check valves, closures)
         from .columns_guess import effective_timing
         eff = effective_timing(model.boat.with_tank(stiffness=pdec.c_t,
                                                     nozzle_radius=pdec.radius),

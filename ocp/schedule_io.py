@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wave_actuator_ocp.models.parameters import QUASI_STEADY
+from wave_actuator_ocp.models.parameters import QUASI_STEADY, VALVE_CLOSURES
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
 from wave_actuator_ocp.models.hull import bem_hull, hydrodynamics_record
 from wave_actuator_ocp.jsonio import json_default
@@ -192,6 +192,11 @@ def _boat(data: dict) -> Boat:
             tank[k] = v
         else:
             tank[k] = require_finite(f"parameters.{k}", v)
+    # files written before the closure law was a parameter closed valves at rest
+    closure = prm.get("valve_closure", "at_rest")
+    if closure not in VALVE_CLOSURES:
+        raise InputError("parameters.valve_closure", " or ".join(VALVE_CLOSURES), closure)
+    tank["valve_closure"] = closure
     names = {"length": "plate_area_m2", "stroke": "stroke_m", "nozzle_radius": "nozzle_radius_m",
              "damping": "b_t", "stiffness": "c_t", "inlet_area": "inlet_area_m2"}
     try:

@@ -28,10 +28,11 @@ import numpy as np
 
 from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.resistance import resistance
+from wave_actuator_ocp.models.tank import closure_jump
 
 from .collocation import collocation
 from .objectives import get_objective
-from .points import PARAM_NAMES, PointModel, omega_e_of, param_index
+from .points import PARAM_NAMES, PointModel, omega_e_of, param_index, tank_vector_of
 
 THRUST_SCALE = 1e-2  #: scaling of the mean-thrust constraint, 1/N
 #: Column speed (m/s) per unit opening allowed at an interval start of the relaxed problem.
@@ -84,6 +85,7 @@ class PeriodicNlp:
         self._lbg_rows: list[float] = []
         self._ubg_rows: list[float] = []
         p = ca.SX.sym("p", len(PARAM_NAMES))
+        self._p = p
         self.n_p = p.shape[0]
         speed, ct, radius, dur = self._declare_scalars()
         period = 2.0 * math.pi / omega_e_of(p, speed)
@@ -123,6 +125,9 @@ class PeriodicNlp:
         s_prev = 0.0
         i_thrust = model.outputs.index(model.thrust_output)
         tau0 = 0.0
+        instant = model.inertial and model.boat.tank.valve_closure == "instant"
+        self._jump = _ClosureJump(model, radius, p) if instant else None
+        pts.closure_energy = 0.0
         for s, (n_int, fixed_u) in enumerate(self.stages):
             h = dur[s] / n_int
             for i in range(n_int):
@@ -130,10 +135,14 @@ class PeriodicNlp:
                 if pts.x_first is None:
                     pts.x_first = xk
                 else:
+                    x_in = x_prev_end
+                    if instant and i == 0:  # a valve shut by this stage stops its column
+                        x_in, lost = self._jump(x_prev_end, self.stages[s - 1][1], fixed_u)
+                        pts.closure_energy = pts.closure_energy + lost
                     self._grow("cont", len(self._lbg_rows), nx)
-                    self._rows(x_prev_end - xk, nx)
+                    self._rows(x_in - xk, nx)
                 uk = self._add("U", model.n_u) if fixed_u is None else ca.DM(fixed_u)
-                if fixed_u is None and model.inertial:
+                if fixed_u is None and model.inertial and not instant:
                     # a valve closes only once its column has stopped: V <= V_max u at the
                     # start of every interval (u = 0 forces the flow to have stopped)
                     iv = [model.state_names.index(n) for n in ("V_out", "V_in")]
@@ -180,8 +189,12 @@ class PeriodicNlp:
         """Periodicity (the end of the last interval is the first state) and, with free
         durations, their sum = 1."""
         nx = self.model.n_x
+        x_in = pts.x_last
+        if self._jump is not None:  # the closures at tau = 0
+            x_in, lost = self._jump(pts.x_last, self.stages[-1][1], self.stages[0][1])
+            pts.closure_energy = pts.closure_energy + lost
         self._grow("per", len(self._lbg_rows), nx)
-        self._rows(pts.x_last - pts.x_first, nx)
+        self._rows(x_in - pts.x_first, nx)
         if self.free_durations:
             self._rows(ca.sum1(dur) - 1.0, 1)
 
@@ -193,6 +206,9 @@ class PeriodicNlp:
         pts.wq = ca.vertcat(*pts.w)
         pts.means = means = ca.mtimes(pts.y_mat, pts.wq)  # period means of every output
         names = model.outputs
+        if self._jump is not None:  # the kinetic energy the closures destroy, per period
+            k = names.index("closure_loss")
+            means[k] = means[k] + pts.closure_energy * omega_e_of(self._p, speed) / (2 * math.pi)
         drag = resistance(self.boat, speed)
         if model.variant == "consistent":
             mean_thrust = means[names.index("thrust")]
@@ -370,6 +386,7 @@ class _Points:
     y_mat: object = None
     wq: object = None
     means: object = None
+    closure_energy: object = 0.0  #: J per period destroyed by instant closures
 
 
 _CACHE: dict[tuple, PeriodicNlp] = {}
@@ -381,9 +398,43 @@ _CACHE: dict[tuple, PeriodicNlp] = {}
 MESH_REUSE_FRACTION = 0.2
 
 
+class _ClosureJump:
+    """The instantaneous commanded closure at a stage boundary of the water-column OCP
+    (:func:`models.tank.closure_jump`): the state entering a stage whose openings shut a
+    valve the previous stage had open, and the kinetic energy (J) the closure destroys."""
+
+    def __init__(self, model: PointModel, radius, p) -> None:
+        tk, rho = model.boat.tank, model.boat.water.density
+        self.names = model.state_names
+        tv = tank_vector_of(0.0, radius, p)
+        self.a2, self.a_in = tv[2], tv[3]
+        self.m_p, self.l_out, self.l_in = (p[param_index(n)] for n in ("m_p", "L_out", "L_in"))
+        self.a1, self.rho = tk.plate_area, rho
+
+    def energy(self, v_out, v_in):
+        """Kinetic energy (J) of the two columns and the plate."""
+        zt_dot = (self.a_in * v_in - self.a2 * v_out) / self.a1
+        return 0.5 * (self.rho * (self.l_out * self.a2 * v_out**2
+                                  + self.l_in * self.a_in * v_in**2) + self.m_p * zt_dot**2)
+
+    def __call__(self, x_end, before, after):
+        io, ii = self.names.index("V_out"), self.names.index("V_in")
+        if after is None:
+            return x_end, 0.0
+        close = [after[j] == 0.0 and (before is None or before[j] != 0.0) for j in (0, 1)]
+        if not any(close):
+            return x_end, 0.0
+        vo, vi = x_end[io], x_end[ii]
+        vo2, vi2 = closure_jump(self.m_p, self.a1, self.rho, self.l_out, self.l_in, self.a2,
+                                self.a_in, vo, vi, close[0], close[1])
+        x_in = ca.vertcat(*[vo2 if r == io else vi2 if r == ii else x_end[r]
+                            for r in range(x_end.shape[0])])
+        return x_in, self.energy(vo, vi) - self.energy(vo2, vi2)
+
+
 def _key(model: PointModel, stages, degree, scheme, objective, free_durations) -> tuple:
     b = model.boat
-    variant = model.variant + ("/columns" if model.inertial else "")
+    variant = model.variant + ("/columns/" + b.tank.valve_closure if model.inertial else "")
     return (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, variant,
             stages, degree, scheme, objective, free_durations)
 

@@ -31,6 +31,7 @@ from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentMod
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import hydrodynamics_record, steady_heave
 from wave_actuator_ocp.models.parameters import Boat
+from wave_actuator_ocp.models.tank import closure_jump
 from wave_actuator_ocp.models.waves import Sea, regular_wave
 
 from .compiled import augmented_rhs, compile_function
@@ -46,7 +47,7 @@ STATE_NAMES = ("z", "z_dot", "zt", "theta", "speed")
 INERTIAL_STATE_NAMES = STATE_NAMES + ("V_out", "V_in")
 #: Quadratures of the inertial form: + the kinetic energy destroyed at stop impacts (J, booked
 #: at the events; its rate is zero between them).
-INERTIAL_QUADRATURES = QUADRATURES + ("impact_loss",)
+INERTIAL_QUADRATURES = QUADRATURES + ("impact_loss", "closure_loss")
 N_PARAMS = 18  #: packed parameters: u(2), sea(4), design(5), hyd(5), blocked, surge
 RTOL, ATOL = 1e-9, 1e-12
 
@@ -228,10 +229,12 @@ class _InertialIntegrator(_Integrator):
     Each valve is a commanded gate in series with a check valve. An open gate lets its column
     flow while the pressure difference drives it (or while it still moves); the check valve
     shuts at zero flow (event V = 0) and reopens when the pressure difference turns in favour
-    (event p = 0). A commanded closure takes effect when the column has stopped: until then
-    the valve keeps its last opening (no water hammer, no energy destroyed). A plate reaching
-    a stroke stop stops the columns with it; their kinetic energy is booked as
-    ``impact_loss``.
+    (event p = 0). A commanded closure of a flowing column either stops it at once
+    (``valve_closure = "instant"``: the water hammer; the kinetic energy lost is booked as
+    ``closure_loss``, :func:`models.tank.closure_jump`) or takes effect when the column has
+    stopped (``"at_rest"``: until then the valve keeps its last opening, nothing destroyed).
+    A plate reaching a stroke stop stops the columns with it; their kinetic energy is booked
+    as ``impact_loss``.
     """
 
     n_state = 7
@@ -246,6 +249,25 @@ class _InertialIntegrator(_Integrator):
         #: |p| (Pa) below which the pressure counts as at its zero crossing
         self.p_tol = 1e-6 * boat.hull.mass * boat.water.gravity / boat.tank.plate_area
         self.i_impact = 7 + INERTIAL_QUADRATURES.index("impact_loss")
+        self.i_closure = 7 + INERTIAL_QUADRATURES.index("closure_loss")
+        self.instant_closure = boat.tank.valve_closure == "instant"
+
+    def _close_instantly(self, xa: np.ndarray, u: tuple[float, float]) -> bool:
+        """Stop every flowing column whose valve is commanded shut (in place); the kinetic
+        energy lost is added to ``closure_loss``. True if a column was stopped."""
+        closing = [u[j] == 0.0 and xa[5 + j] > V_REST for j in (0, 1)]
+        if not any(closing):
+            return False
+        tk = self.boat.tank
+        e0 = _energies(self, xa)
+        vo, vi = closure_jump(tk.plate_mass_kg, tk.plate_area, self.boat.water.density,
+                              tk.nozzle_column_length, tk.inlet_column_length, tk.nozzle_area,
+                              tk.inlet_area_m2, xa[5], xa[6], closing[0], closing[1])
+        xa[5] = max(float(vo), 0.0) if u[0] > 0 else 0.0  # a check valve takes a reversal
+        xa[6] = max(float(vi), 0.0) if u[1] > 0 else 0.0
+        xa[self.i_closure] += max(e0 - _energies(self, xa), 0.0)
+        self.events.append((0.0, "closure"))
+        return True
 
     def effective_openings_at(self, t: np.ndarray) -> np.ndarray:
         """Effective openings (2, n) at sample times ``t`` (0 where a check valve holds)."""
@@ -297,6 +319,8 @@ class _InertialIntegrator(_Integrator):
         stop_requested = False
         hint, force, stalls = 0, -1, 0
         while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
+            if self.instant_closure and self._close_instantly(xa, u):
+                self.events[-1] = (t, "closure")
             mode, sign = self._mode(xa, u, hint)
             if mode == "blocked":
                 xa[5:7] = 0.0
@@ -731,7 +755,7 @@ def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
         "zt_range_m": [float(out["zt"].min()), float(out["zt"].max())],
         "events": {k: sum(1 for _, e in integ.events if e == k)
                    for k in ("valve", "stop_top", "stop_bottom", "release", "turn",
-                             "check_close", "check_open")},
+                             "check_close", "check_open", "closure")},
         "periodic_steady_state": {"reached": bool(periodic_at),
                                   "from_time_s": periodic_at[0] if periodic_at else None,
                                   "tolerance": periodic_tol},

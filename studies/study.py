@@ -297,7 +297,8 @@ _STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s", "hydrod
 _OCP_KEYS = ("intervals", "degree", "collocation", "c_t_bounds_N_m", "nozzle_radius_bounds_m",
              "optimize_nozzle", "speed_bounds_m_s")
 _TANK_KEYS = ("damping_N_s_m", "stiffness_N_m", "nozzle_radius_m", "nozzle_length_m",
-              "inlet_length_m", "plate_mass_kg", "tank_water_inertia", "spring_neutral_m")
+              "inlet_length_m", "plate_mass_kg", "tank_water_inertia", "spring_neutral_m",
+              "valve_closure")
 #: [tank] keys of the water-column model, passed to models.Tank as they are
 HYDRAULIC_KEYS = _TANK_KEYS[3:]
 _GRID_KEYS = ("heights_m", "frequencies_hz", "heading_deg")

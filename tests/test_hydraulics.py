@@ -59,16 +59,19 @@ def _case2(**tank) -> tuple[Boat, SeaState]:
     return Boat().with_water_columns().with_tank(damping=20.0, **tank), sea
 
 
+@pytest.mark.parametrize("closure", ["instant", "at_rest"])
 @pytest.mark.parametrize("tank", [
     {},  # every effect on, default geometry
     {"stiffness": 6e6, "tank_water_inertia": False, "plate_mass_kg": 0.0,
      "nozzle_length_m": 0.5},
 ])
-def test_energy_audit_with_kinetic_energy(tank, trough_rule):
-    """Plate power + inertial power = damper + jet + orifice losses + storage (spring and
-    kinetic energy of plate and columns) to integrator accuracy, over the periodic orbit
-    and over a transient window (where the storage terms do not vanish)."""
-    boat, sea = _case2(**tank)
+def test_energy_audit_with_kinetic_energy(tank, closure, trough_rule):
+    """Plate power + inertial power = damper + jet + orifice losses + closure losses + storage
+    (spring and kinetic energy of plate and columns) to integrator accuracy, over the periodic
+    orbit and over a transient window (where the storage terms do not vanish). The trough
+    rule shuts each valve while its column flows: with instant closures that energy is
+    destroyed and booked, with closures at rest the check valves stop the columns."""
+    boat, sea = _case2(valve_closure=closure, **tank)
     st = periodic_steady_state(boat, sea, 0.5, trough_rule)
     assert st.converged
     assert st.audit["balance_error_rel"] < 1e-7
@@ -77,7 +80,44 @@ def test_energy_audit_with_kinetic_energy(tank, trough_rule):
     audit = res.summary["energy_audit"]
     assert audit["balance_error_rel"] < 1e-7
     assert abs(audit["stored_energy_change_W"]) > 1e-3 * abs(audit["plate_power"])
-    assert res.summary["events"]["check_close"] > 0
+    if closure == "instant":
+        assert res.summary["events"]["closure"] > 0
+        assert audit["closure_loss"] > 1e-3 * abs(audit["plate_power"])
+    else:
+        assert res.summary["events"]["check_close"] > 0
+        assert res.summary["events"]["closure"] == 0 and audit["closure_loss"] == 0.0
+
+
+@pytest.mark.parametrize("plate_mass", [0.0, 300.0])
+def test_instant_closure_conserves_the_other_columns_momentum(plate_mass):
+    """closure_jump: the closing column stops; the momentum conjugate to the other column's
+    velocity (rho L_k A_k V_k + m_p (dz_t'/dV_k) z_t') is unchanged, and kinetic energy is only
+    lost. Without plate mass the other column does not notice."""
+    from wave_actuator_ocp.models.tank import closure_jump
+    rho, a1, lo, li, a2, ai = 1025.0, 10.0, 0.585, 0.157, 0.0314, 0.0314
+    vo, vi = 1.6, 0.9
+
+    def zt_dot(v_o, v_i):
+        return (ai * v_i - a2 * v_o) / a1
+
+    def energy(v_o, v_i):
+        return 0.5 * (rho * (lo * a2 * v_o**2 + li * ai * v_i**2) + plate_mass * zt_dot(v_o, v_i)**2)
+
+    for close_out in (True, False):
+        vo2, vi2 = closure_jump(plate_mass, a1, rho, lo, li, a2, ai, vo, vi, close_out,
+                                not close_out)
+        if close_out:
+            assert vo2 == 0.0
+            before = rho * li * ai * vi + plate_mass * (ai / a1) * zt_dot(vo, vi)
+            after = rho * li * ai * vi2 + plate_mass * (ai / a1) * zt_dot(vo2, vi2)
+        else:
+            assert vi2 == 0.0
+            before = rho * lo * a2 * vo - plate_mass * (a2 / a1) * zt_dot(vo, vi)
+            after = rho * lo * a2 * vo2 - plate_mass * (a2 / a1) * zt_dot(vo2, vi2)
+        assert after == pytest.approx(before, rel=1e-14)
+        assert energy(vo2, vi2) < energy(vo, vi)
+        if plate_mass == 0.0:
+            assert (vi2 if close_out else vo2) == (vi if close_out else vo)
 
 
 def test_stop_impact_is_booked(trough_rule):
@@ -131,7 +171,11 @@ def test_hydraulic_parameters_are_validated():
         Boat().with_tank(nozzle_length_m=0.0, inlet_length_m=0.0, plate_mass_kg=10.0)
     with pytest.raises(InputError, match="spring_neutral_m"):
         Boat().with_tank(spring_neutral_m=0.6)
-    assert not Boat().tank.inertial and Boat().tank.hydraulics() == QUASI_STEADY  # the default
+    with pytest.raises(InputError, match="valve_closure"):
+        Boat().with_tank(valve_closure="slow")
+    have = Boat().tank.hydraulics()
+    assert not Boat().tank.inertial and {k: have[k] for k in QUASI_STEADY} == QUASI_STEADY
+    assert have["valve_closure"] == "instant"  # the default
     t = Boat().with_water_columns().tank
     assert t.nozzle_column_length == pytest.approx(0.5 + 0.85 * t.nozzle_radius)
     assert t.inlet_column_length == pytest.approx(0.5 * math.pi * t.nozzle_radius)

@@ -95,7 +95,7 @@ def test_short_columns_tend_to_the_quasi_steady_optimum():
 
 
 def test_mesh_convergence_with_column_states():
-    """Case 2, 0.5 m nozzle column, c_t held at 6e6 N/m (the tuned order): the polished
+    """Case 2, 0.5 m nozzle column, closures at rest, c_t held at 6e6 N/m: the polished
     cruise speed converges with the interval count N at the order of Radau IIA with 3 points,
     2 * 3 - 1 = 5 (the switches are free, so every stage is smooth).
 
@@ -110,7 +110,7 @@ def test_mesh_convergence_with_column_states():
     estimate of the error left at N = 160 below 1e-8 m/s."""
     case = wao.paper_case(2)
     boat = case.boat.with_tank(nozzle_length_m=0.5, tank_water_inertia=False,
-                               plate_mass_kg=0.0, stiffness=6e6)
+                               plate_mass_kg=0.0, stiffness=6e6, valve_closure="at_rest")
     u, structure = {}, {}
     for n in (40, 80, 160):  # a factor 2 apart: no polish mesh is reused across them
         res = wao.optimize(case, boat, intervals=n, c_t_bounds=(6e6, 6e6 + 6.0))
@@ -122,6 +122,44 @@ def test_mesh_convergence_with_column_states():
     order = np.log2(d1 / d2)
     assert order >= 4.0, (order, u)
     assert d2 / (2.0**order - 1.0) < 1e-8
+
+
+def test_mesh_convergence_with_instant_closures(columns_optimum):
+    """The default closure law (instant: each stage boundary that shuts a valve stops its
+    column, the jump exact in the NLP), c_t free: one switching structure from 40 intervals
+    on and the cruise speed settled to the solver's resolution. Measured: U(20, 40, 80, 160) =
+    0.6479038, 0.64904852, 0.64904843, 0.64904840 m/s at c_t = 3.98e6 N/m (+-5 N/m between
+    meshes: the optimum is flat in c_t, so IPOPT's tolerance, not the mesh, sets the last
+    digits). The differences must fall and the one left at 80 -> 160 be below 1e-7 m/s (2.2e-8
+    measured; a first-order error in the closure jump would leave ~1e-4)."""
+    case = wao.paper_case(2)
+    u = {40: columns_optimum.cruise_speed_m_s}
+    structure = {40: [t["valve"] for t in columns_optimum.timing]}
+    for n in (80, 160):
+        res = wao.optimize(case, _columns_boat(), intervals=n)
+        assert res.success and res.outcome == "optimal", (n, res.status)
+        u[n] = res.cruise_speed_m_s
+        structure[n] = [t["valve"] for t in res.timing]
+    assert structure[40] == structure[80] == structure[160]
+    d1, d2 = abs(u[40] - u[80]), abs(u[80] - u[160])
+    assert d2 < d1 < 1e-6, (d1, d2, u)
+    assert d2 < 1e-7
+
+
+def test_instant_closure_beats_closure_at_rest(columns_optimum):
+    """Shutting a flowing column costs its kinetic energy, but the at-rest law is a restriction
+    of the instant one (every schedule that shuts only at rest is also instant-feasible, with
+    no energy lost), so the instant optimum is at least as fast; the OCP's period means book
+    the destroyed energy and the audit closes to the collocation error."""
+    res_rest = wao.optimize(wao.paper_case(2).sea,
+                            boat=_columns_boat().with_tank(valve_closure="at_rest"),
+                            intervals=40)
+    assert res_rest.success and res_rest.outcome == "optimal"
+    assert columns_optimum.cruise_speed_m_s > res_rest.cruise_speed_m_s
+    m = columns_optimum.metrics
+    assert m["closure_loss_W"] > 1e-3 * m["plate_power_W"]
+    assert res_rest.metrics["closure_loss_W"] == 0.0
+    assert m["energy_balance_error_rel"] < 1e-4
 
 
 def test_fixed_soft_spring_by_continuation(columns_optimum, soft_spring_optimum):

@@ -95,7 +95,8 @@ def build_study(args: argparse.Namespace):
                                  hydrodynamics=args.hydrodynamics,
                                  plate_force=args.plate_force, hull=args.hull)
     changes = hydraulic_changes(args.nozzle_length, args.inlet_length, args.plate_mass,
-                                args.tank_water_inertia, args.spring_neutral)
+                                args.tank_water_inertia, args.spring_neutral,
+                                valve_closure=args.valve_closure)
     if changes:
         study = study.with_overrides(hydraulics=tuple({**study.tank_changes(),
                                                         **changes}.items()))
@@ -114,7 +115,8 @@ _SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", 
                   "tune_evals")
 _REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
                  "degree", "nozzle_length", "inlet_length", "plate_mass",
-                 "tank_water_inertia", "spring_neutral", "spring_stiffness", "c_t_bounds")
+                 "tank_water_inertia", "spring_neutral", "spring_stiffness", "c_t_bounds",
+                 "valve_closure")
 _HYDRO = ("hydrodynamics", "plate_force", "hull")
 
 

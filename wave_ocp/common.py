@@ -6,7 +6,7 @@ import argparse
 from wave_actuator_ocp.models import VARIANTS, Boat, SeaState, paper_case
 from wave_actuator_ocp.models.errors import InputError, require_finite
 from wave_actuator_ocp.models.paper_cases import PaperCase
-from wave_actuator_ocp.models.parameters import check_speed
+from wave_actuator_ocp.models.parameters import VALVE_CLOSURES, check_speed
 
 
 def add_sea_state_arguments(p: argparse.ArgumentParser) -> None:
@@ -158,6 +158,10 @@ def add_hydraulics_arguments(p: argparse.ArgumentParser, optimise: bool) -> None
     p.add_argument("--spring-neutral", default=None,
                    help="spring neutral plate position z_n, m (default mid-stroke with a nozzle "
                         "column, else 0)")
+    p.add_argument("--valve-closure", default=None,
+                   help="instant|at-rest: a commanded closure stops a flowing column at once "
+                        "(its kinetic energy lost in the water hammer; default) or waits for "
+                        "it to stop")
     p.add_argument("--spring-stiffness", default=None,
                    help="spring stiffness c_t, N/m" + (" (fixes c_t instead of optimising it)"
                                                        if optimise else ""))
@@ -188,8 +192,8 @@ def parse_bounds(field: str, value: str) -> tuple[float, float]:
 
 
 def hydraulic_changes(nozzle_length=None, inlet_length=None, plate_mass=None,
-                      tank_water_inertia=None, spring_neutral=None, spring_stiffness=None
-                      ) -> dict:
+                      tank_water_inertia=None, spring_neutral=None, spring_stiffness=None,
+                      valve_closure=None) -> dict:
     """Tank field changes from the hydraulic options (strings or numbers; None = default).
 
     A nozzle length of 0 (quasi-steady flows) also zeroes the inlet length and the plate mass
@@ -211,13 +215,24 @@ def hydraulic_changes(nozzle_length=None, inlet_length=None, plate_mass=None,
         ch["spring_neutral_m"] = require_finite("spring-neutral", spring_neutral)
     if spring_stiffness is not None:
         ch["stiffness"] = require_finite("spring-stiffness", spring_stiffness)
+    if valve_closure is not None:
+        ch["valve_closure"] = parse_closure("valve-closure", valve_closure)
     return ch
+
+
+def parse_closure(field: str, value: str) -> str:
+    """'instant' or 'at-rest' (also at_rest) as the :attr:`Tank.valve_closure` value."""
+    v = str(value).strip().lower().replace("-", "_")
+    if v not in VALVE_CLOSURES:
+        raise InputError(field, "instant or at-rest", value)
+    return v
 
 
 def apply_hydraulics(args: argparse.Namespace, boat: Boat) -> Boat:
     """``boat`` with the hydraulic CLI options applied (validated by :class:`Tank`)."""
     ch = hydraulic_changes(args.nozzle_length, args.inlet_length, args.plate_mass,
-                           args.tank_water_inertia, args.spring_neutral, args.spring_stiffness)
+                           args.tank_water_inertia, args.spring_neutral, args.spring_stiffness,
+                           args.valve_closure)
     return boat.with_tank(**ch) if ch else boat
 
 
