@@ -74,12 +74,13 @@ def test_short_columns_tend_to_the_quasi_steady_optimum():
     """The optimised cruise speed (c_t free, 40 intervals) with columns of length L tends to
     the quasi-steady optimum (0.6802 m/s) linearly in L (docs/model.md 4c).
 
-    Measured (40 intervals; 80 intervals agree to 3e-7): U(0.32, 0.16, 0.08, 0.04 m) =
-    0.58979, 0.64280, 0.66405, 0.67236 m/s, errors 0.0904, 0.0374, 0.0161, 0.0078: local
-    orders 1.27, 1.21, 1.04, approaching 1 from above (an O(L^2) remainder). So the order
-    observed between L = 0.08 and 0.04 m must be 1 within 0.25, and the first-order
-    (Richardson) extrapolation 2 U(L/2) - U(L) must then meet the quasi-steady optimum within
-    |2 - 2^p| e(L/2) <= 0.4 e(L/2) for p in [0.75, 1.25]."""
+    Measured (40 intervals, instant closures, c_t* = 0 at these lengths): U(0.32, 0.16, 0.08,
+    0.04 m) = 0.58187, 0.64515, 0.66674, 0.67447 m/s, errors 0.0983, 0.0351, 0.0135, 0.0057:
+    local orders 1.49, 1.38, 1.23, approaching 1 from above (an O(L^2) remainder; with
+    closures at rest 1.27, 1.21, 1.04). So the order observed between L = 0.08 and 0.04 m
+    must be 1 within 0.25, and the first-order (Richardson) extrapolation 2 U(L/2) - U(L)
+    must then meet the quasi-steady optimum within |2 - 2^p| e(L/2) <= 0.4 e(L/2) for p in
+    [0.75, 1.25]."""
     case = wao.paper_case(2)
     u = {}
     for length in (0.0, 0.08, 0.04):
