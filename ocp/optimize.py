@@ -147,6 +147,32 @@ def _baseline_trajectory(base: Baseline) -> dict:
             "period_s": st.period_s}
 
 
+#: Relative margin by which the paper rule must beat the polished optimum to call it local.
+BELOW_RULE_RTOL = 1e-6
+
+
+def paper_rule_comparison(config: OcpConfig, c_t_bounds: tuple[float, float], base: Baseline,
+                          boat: Boat, speed: float) -> dict[str, bool]:
+    """Is the optimum (``speed``, m/s; speed objective) slower than the paper rule?
+
+    ``below_paper_rule``: yes, and the paper rule is a point of the NLP's feasible set (its
+    c_t, ``boat.tank.stiffness``, inside ``c_t_bounds`` and its orbit off the stroke stops),
+    so the optimum found is only a local one. ``paper_rule_on_stops``: the paper rule's
+    plate rests on a stroke stop, which the OCP's orbits exclude (then a faster paper rule
+    says nothing about the optimum)."""
+    out = {"below_paper_rule": False, "paper_rule_on_stops": False}
+    if get_objective(config.objective).fixed_speed or base.state is None:
+        return out
+    blocked = base.state.outputs.get("blocked")
+    out["paper_rule_on_stops"] = bool(blocked is not None and np.size(blocked)
+                                      and float(np.max(blocked)) > 0.0)
+    faster = base.speed_m_s > speed * (1.0 + BELOW_RULE_RTOL)
+    lo, hi = c_t_bounds
+    out["below_paper_rule"] = bool(faster and lo <= boat.tank.stiffness <= hi
+                                   and not out["paper_rule_on_stops"])
+    return out
+
+
 def _consistent_result(boat: Boat, sea: Sea, config: OcpConfig, decisions, base: Baseline,
                        relaxed_nlp: PeriodicNlp, relaxed_objective: float, final: Polished,
                        warm_out: dict) -> OptimizationResult:
@@ -166,6 +192,7 @@ def _consistent_result(boat: Boat, sea: Sea, config: OcpConfig, decisions, base:
     period = res_ev["period"]
     metrics = _consistent_metrics(opt_boat, sea, res_ev, traj)
     metrics["gain_over_paper_rule"] = res_ev["objective"] - base.objective  # objective units
+    metrics.update(paper_rule_comparison(config, decisions.c_t_bounds, base, boat, speed))
     build = relaxed_nlp.build_time_s + (res_nlp.build_time_s if res_nlp is not relaxed_nlp
                                         else 0.0)
     return OptimizationResult(

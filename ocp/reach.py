@@ -167,8 +167,10 @@ def judge_result(result, start_speed: float = 0.0) -> Reach | None:
 def outcome_status(result) -> str:
     """The one status word of an optimisation: the solver's status if it failed, else
     ``optimal``, ``unreachable`` / ``unstable`` when the periodic optimum is not a cruise
-    speed (:func:`judge_result`), or ``capped``: a cruise speed found with the speed bound
-    lowered because the uncapped optimum is not one (:func:`search_reachable`)."""
+    speed (:func:`judge_result`), ``capped``: a cruise speed found with the speed bound
+    lowered because the uncapped optimum is not one (:func:`search_reachable`), or ``local``:
+    a cruise speed below the paper rule's, which the NLP could have taken (a local optimum,
+    ``metrics['below_paper_rule']``)."""
     if not result.success or result.schedule is None:
         return str(result.status)
     reach = result.metrics.get("reach")
@@ -176,6 +178,8 @@ def outcome_status(result) -> str:
         return str(reach["status"])
     if result.metrics.get("speed_cap"):
         return "capped"
+    if result.metrics.get("below_paper_rule"):
+        return "local"
     return "optimal"
 
 

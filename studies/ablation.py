@@ -28,6 +28,8 @@ from wave_actuator_ocp.models.waves import Sea
 CONFIGURATIONS: tuple[tuple[str, dict], ...] = (
     ("quasi-steady", {}),
     ("columns", {"nozzle_length_m": None, "inlet_length_m": None}),
+    ("columns, closure at rest", {"nozzle_length_m": None, "inlet_length_m": None,
+                                  "valve_closure": "at_rest"}),
     ("tank water", {"tank_water_inertia": True}),
     ("columns + plate", {"nozzle_length_m": None, "inlet_length_m": None,
                          "plate_mass_kg": None}),
@@ -111,12 +113,12 @@ def verdict(res, start_speed: float = 0.0) -> dict:
     """The sweep's verdict (:func:`studies.solver._verdict`) on a converged result: ``verify``
     re-simulates the schedule (no surge run) and judges its reach from ``start_speed`` (m/s);
     ``status`` is ``optimal``, ``unverified`` (the simulator does not reproduce the optimum)
-    or the reach status (``unreachable``, ``unstable``)."""
+    the reach status (``unreachable``, ``unstable``) or ``local`` (below the paper rule)."""
     from wave_actuator_ocp.ocp.verify import pair_from_result, verify_pair
-    from .solver import _verdict
+    from .solver import _verdict, local_if_below_rule
     res.initial_speed = start_speed
     check = verify_pair(pair_from_result(res), surge=False)
-    return _verdict({"checks": check.checks})
+    return local_if_below_rule(_verdict({"checks": check.checks}), res)
 
 
 def result_row(res, start_speed: float = 0.0) -> dict:
@@ -179,6 +181,8 @@ STATUS_NOTES = {
                 "(dT/dU >= dR/dU): not a cruise speed",
     "unverified": "IPOPT converged, but the event-driven simulator does not reproduce the "
                   "optimum within 1 % (`wave-ocp verify`): no figure is claimed",
+    "local": "IPOPT converged on a cruise speed below the paper rule's, which the NLP could "
+             "have taken: a local optimum, not the optimum",
     "Maximum_Iterations_Exceeded": "IPOPT stopped at the iteration limit",
     "timeout": "the row (solve and verification) ran past its wall-time limit "
                "(`AblationSettings.row_time_limit_s`)",
@@ -202,7 +206,10 @@ def _report(path: Path, rows: list[dict], sea: Sea,
              "`optimal` (converged, re-simulated by `verify` within 1 % and a cruise speed "
              "reached from the start); `—` = no figure "
              "is claimed, the status says why. `periodic U` is a converged periodic optimum "
-             "(T = R) whether or not the boat reaches it.", "",
+             "(T = R) whether or not the boat reaches it. With water columns a commanded "
+             "closure stops a flowing column at once (its kinetic energy lost in the water "
+             "hammer) unless the configuration says `closure at rest` (the valve then waits "
+             "for the column to stop).", "",
              "| configuration | c_t | status | U* (m/s) | periodic U (m/s) | c_t* (N/m) | "
              "stroke used (m) | P_abs (W) |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -221,7 +228,7 @@ def _report(path: Path, rows: list[dict], sea: Sea,
                                     else "IPOPT did not converge")
             lines.append(f"- `{st}`: {which}. {note}.")
         lines += ["", "The water-column OCP does not yet converge in every configuration "
-                  "(ocp/README.md, \"Water columns: where the OCP stands\"); those rows are "
+                  "(ocp/README.md, \"Water columns: what the OCP finds\"); those rows are "
                   "left empty rather than filled with a speed the solver did not establish."]
     lines += ["", "![cruise speed per configuration](ablation.png)", ""]
     tmp = path.with_suffix(".md.tmp")

@@ -31,7 +31,7 @@ COLUMNS = (
 )
 NUMERIC = frozenset(COLUMNS) - {"key", "label", "status", "verified", "warm_started",
                                 "message", "case"}
-SOLVED = ("optimal", "unverified", "unreachable", "unstable", "capped")  #: converged, schedule written
+SOLVED = ("optimal", "unverified", "unreachable", "unstable", "capped", "local")  #: converged, schedule written
 
 
 def _cell(v: Any) -> str:

@@ -157,6 +157,16 @@ def _verdict(rep: dict) -> dict:
     return row
 
 
+def local_if_below_rule(row: dict, result) -> dict:
+    """``row`` (a verdict) with an ``optimal`` status turned ``local`` when the paper rule,
+    which the NLP could have taken, cruises faster (``metrics['below_paper_rule']``)."""
+    if row.get("status") == "optimal" and result.metrics.get("below_paper_rule"):
+        row = {**row, "status": "local",
+               "message": (f"a local optimum: the paper rule cruises at "
+                           f"{result.baseline_speed_m_s:.4g} m/s")}
+    return row
+
+
 def _mark_schedule(d: Path, rep: dict, status: str) -> None:
     """Write the sweep's verdict (status, reach from rest) into the folder's schedule.json."""
     import json
@@ -204,7 +214,7 @@ def solve_one(task: Task) -> Outcome:
             else:  # paper variant: its crest-mean drag speed
                 row["cruise_speed_m_s"] = result.cruise_speed_m_s
             rep = _verify(d, study.tolerance, VERIFY_SURGE)
-            row.update(_verdict(rep))
+            row.update(local_if_below_rule(_verdict(rep), result))
             if speed_obj and row["status"] == "optimal":
                 row["cruise_speed_m_s"] = result.cruise_speed_m_s
             if not row["verified"] and not speed_obj:

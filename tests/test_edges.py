@@ -225,6 +225,10 @@ def test_csv_with_bom_and_crlf_is_read_and_lf_is_written(tmp_path):
     (["sweep", "--heights", "0.5", "--frequencies", "0.3", "--speed", "1"], "speed: must be"),
     (["optimize", "--height", "1e-309", "--frequency", "1e-308"], "height: must be in"),
     (["optimize", "--height", "1", "--frequency", "1e308"], "frequency: must be in"),
+    (["optimize", "--case", "2", "--nozzle-length", "0.5", "--valve-closure", "slow"],
+     "valve-closure: must be instant or at-rest (got 'slow')"),
+    (["sweep", "--heights", "0.5", "--frequencies", "0.3", "--valve-closure", "x"],
+     "valve-closure: must be instant or at-rest"),
 ])
 def test_small_ones_are_one_line(tmp_path, capsys, argv, msg):
     assert main([*argv, "--out", str(tmp_path / "o")]) == 2

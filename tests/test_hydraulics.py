@@ -180,3 +180,14 @@ def test_hydraulic_parameters_are_validated():
     assert t.nozzle_column_length == pytest.approx(0.5 + 0.85 * t.nozzle_radius)
     assert t.inlet_column_length == pytest.approx(0.5 * math.pi * t.nozzle_radius)
     assert t.spring_neutral == pytest.approx(0.5 * t.stroke)
+
+
+def test_study_valve_closure_key():
+    """The [tank] key valve_closure reaches the tank; a bad value names the field."""
+    from wave_actuator_ocp.studies.study import parse_study
+    doc = {"study": {"name": "v"}, "tank": {"nozzle_length_m": 0.5, "valve_closure": "at_rest"},
+           "sea_states": [{"case": 2}]}
+    assert parse_study(doc).tank_changes()["valve_closure"] == "at_rest"
+    doc["tank"]["valve_closure"] = "slow"
+    with pytest.raises(InputError, match=r"tank\.valve_closure: must be instant or at_rest"):
+        parse_study(doc)

@@ -153,6 +153,11 @@ def run(args: argparse.Namespace) -> int:
                   f"{cap['uncapped_periodic_speed_m_s']:.6g} m/s is not a cruise speed)")
         elif reach is not None and not reach.reachable:
             pass  # said above
+        elif status == "local":
+            print(f"status: local; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
+                  f"{reach.describe() if reach else ''}, below the paper rule's "
+                  f"{res.baseline_speed_m_s:.6g} m/s, a schedule the NLP could have taken: a "
+                  "local optimum, not the optimum")
         else:
             print(f"status: optimal; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
                   f"{reach.describe() if reach else ''} (paper rule: "
@@ -179,5 +184,9 @@ def run(args: argparse.Namespace) -> int:
     if variant == "consistent" and cfg.objective == "speed" \
             and res.cruise_speed_m_s >= cfg.speed_bounds[1] * (1 - 1e-6):
         print(f"warning: the speed sits on its upper bound {cfg.speed_bounds[1]:g} m/s")
+    if res.metrics.get("paper_rule_on_stops") and res.success \
+            and res.baseline_speed_m_s > res.cruise_speed_m_s:
+        print("note: the paper rule is faster here because its plate rests on a stroke stop, "
+              "which the OCP's periodic orbits exclude")
     print("wrote " + ", ".join(str(f) for f in files))
     return 0 if status in ("optimal", "capped") else 1
