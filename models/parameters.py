@@ -105,8 +105,8 @@ VALVE_CLOSURES = ("instant", "at_rest")
 QUASI_STEADY = {"nozzle_length_m": 0.0, "inlet_length_m": 0.0, "plate_mass_kg": 0.0,
                 "tank_water_inertia": False, "spring_neutral_m": 0.0}
 
-#: Every hydraulic effect on, with the geometric values (nozzle pipe + end correction, a bare
-#: inlet orifice, a 300 kg plate, the water above the plate riding with the hull, the spring
+#: Every hydraulic effect on, with the geometric values (nozzle pipe + end correction, an
+#: inlet nozzle of the same length, a 300 kg plate, the water above the plate riding with the hull, the spring
 #: centred mid-stroke): :meth:`Boat.with_water_columns`.
 WATER_COLUMNS = {"nozzle_length_m": None, "inlet_length_m": None,
                  "plate_mass_kg": DEFAULT_PLATE_MASS, "tank_water_inertia": True,
@@ -131,9 +131,10 @@ class Tank:
     #: effects are off by default until the OCP converges reliably with them (docs/model.md
     #: section 4c).
     nozzle_length_m: float | None = 0.0
-    #: L_in, m: effective water-column length of the inlet; None = the geometric value (a bare
-    #: orifice in the hull bottom, Rayleigh's pi r_in / 2) when the nozzle has a water column,
-    #: else 0 (quasi-steady).
+    #: L_in, m: effective water-column length of the inlet; None = the nozzle's (the paper's
+    #: device has an inlet and an outlet nozzle of one radius: the inlet is taken as the same
+    #: kind of nozzle, as its area is the nozzle's unless set). A bare hole in the hull bottom
+    #: would be Rayleigh's pi r_in / 2.
     inlet_length_m: float | None = None
     plate_mass_kg: float = 0.0  #: m_p, kg (needs the water-column states; e.g. DEFAULT_PLATE_MASS)
     tank_water_inertia: bool = False  #: the water above the plate rides with the hull, rho h z''
@@ -202,12 +203,11 @@ class Tank:
 
     @property
     def inlet_column_length(self) -> float:
-        """L_in, m: the set inlet length or its default, a hole in a thin plate (pi r_in / 2)."""
+        """L_in, m: the set inlet length or its default, the nozzle's (an inlet nozzle of the
+        same construction; 0 for the quasi-steady tank)."""
         if self.inlet_length_m is not None:
             return float(self.inlet_length_m)
-        if self.nozzle_column_length == 0.0:
-            return 0.0
-        return 0.5 * math.pi * math.sqrt(self.inlet_area_m2 / math.pi)
+        return self.nozzle_column_length
 
     @property
     def inertial(self) -> bool:

@@ -35,7 +35,7 @@ import shutil
 from .fingerprint import code_fingerprint
 from .matrix import atomic_write, read_matrix
 from .report import write_report
-from .ablation import AblationSettings
+from .ablation import CONFIGURATIONS, AblationSettings
 from .study import load_study
 from .sweep import run_sweep
 
@@ -112,7 +112,8 @@ def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None
     if not todo:
         return
     t0 = time.perf_counter()
-    print(f"ablation: {len(todo)} paper case(s), 10 solves each, {min(workers, len(todo))} at "
+    print(f"ablation: {len(todo)} paper case(s), {2 * len(CONFIGURATIONS)} solves each, "
+          f"{min(workers, len(todo))} at "
           "a time", flush=True)
 
     def done(k: int, n: int) -> None:  # recorded as soon as it is finished

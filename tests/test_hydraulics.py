@@ -61,7 +61,9 @@ def _case2(**tank) -> tuple[Boat, SeaState]:
 
 @pytest.mark.parametrize("closure", ["instant", "at_rest"])
 @pytest.mark.parametrize("tank", [
-    {},  # every effect on, default geometry
+    # every effect on, default geometry; with the paper's 20 N/m spring the plate's mean
+    # position is a mode slower than 400 periods under instant closures (residual 1.8e-5)
+    {"stiffness": 2e3},
     {"stiffness": 6e6, "tank_water_inertia": False, "plate_mass_kg": 0.0,
      "nozzle_length_m": 0.5},
 ])
@@ -149,6 +151,23 @@ def test_short_columns_tend_to_the_quasi_steady_law(trough_rule):
     assert gaps[1] / abs(qs) < 5e-3
 
 
+def test_closure_loss_vanishes_with_the_columns(trough_rule):
+    """Instant closures destroy the kinetic energy 1/2 rho L A V^2 of the column they stop, so
+    the closure loss must vanish with L at least at first order (V stays bounded; it also falls
+    here, as the quasi-steady flow at the rule's switch is ~0). Measured (trough rule, H 1.25 m,
+    f 0.3 Hz, U 0.5 m/s): 0.375, 0.120, 0.0385, 0.0124 W at L = 0.08, 0.04, 0.02, 0.01 m
+    (ratios 3.1-3.2), against 35-36 W of plate power."""
+    boat, sea = _case2()
+    loss = []
+    for length in (0.04, 0.02, 0.01):
+        b = boat.quasi_steady().with_tank(nozzle_length_m=length, inlet_length_m=length)
+        st = periodic_steady_state(b, sea, 0.5, trough_rule)
+        assert st.audit["balance_error_rel"] < 1e-7
+        loss.append((st.means["closure_loss"], st.means["plate_power"]))
+    assert all(a[0] >= 2.0 * b[0] > 0.0 for a, b in zip(loss, loss[1:]))
+    assert loss[-1][0] < 1e-3 * loss[-1][1]
+
+
 def test_tank_water_inertia_vanishes_without_water_above_the_plate(trough_rule):
     """rho h z'' vanishes with h = H_t - z_t: the switch is exact where h = 0, and the
     inertia output is -(m_p + rho A1 h) z'' z_t'."""
@@ -178,7 +197,8 @@ def test_hydraulic_parameters_are_validated():
     assert have["valve_closure"] == "instant"  # the default
     t = Boat().with_water_columns().tank
     assert t.nozzle_column_length == pytest.approx(0.5 + 0.85 * t.nozzle_radius)
-    assert t.inlet_column_length == pytest.approx(0.5 * math.pi * t.nozzle_radius)
+    assert t.inlet_column_length == t.nozzle_column_length  # an inlet nozzle like the outlet
+    assert Boat().with_tank(nozzle_length_m=0.5).tank.inlet_column_length == 0.5
     assert t.spring_neutral == pytest.approx(0.5 * t.stroke)
 
 

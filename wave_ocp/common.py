@@ -149,8 +149,9 @@ def add_hydraulics_arguments(p: argparse.ArgumentParser, optimise: bool) -> None
                    help="effective water-column length of the nozzle incl. end correction, m "
                         "(default 0 = quasi-steady flows; 0.585 = a 0.5 m pipe + 0.85 r)")
     p.add_argument("--inlet-length", default=None,
-                   help="effective water-column length of the inlet, m (default pi r_in / 2 "
-                        "with a nozzle column, else 0)")
+                   help="effective water-column length of the inlet, m (default: the "
+                        "nozzle's, an inlet nozzle of the same construction; a bare hole in the "
+                        "hull bottom is pi r_in / 2 = 0.157 m)")
     p.add_argument("--plate-mass", default=None, help="plate mass, kg (default 0; needs a nozzle column; "
                    "300 kg is a 5 x 2 m stiffened aluminium plate)")
     p.add_argument("--tank-water-inertia", default=None,
