@@ -7,6 +7,7 @@ switching-time polish (:mod:`ocp.polish`); the paper variant is :mod:`ocp.paper_
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -75,14 +76,44 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
         final.sols.insert(0, sol)
         if fixed_c_t is not None and final.sol.success:
             final = follow_stiffness(model, final, p, decisions, config, thrust_lb, fixed_c_t)
+        if fixed_c_t is not None and boat.tank.valve_closure == "instant":
+            final = _better_from_closures_at_rest(boat, sea, config, model, final, p,
+                                                  decisions, thrust_lb, fixed_c_t)
         warm_out.update(polish_nlp=final.nlp, polish=final.sol)
     else:
         final = Polished(nlp, sol, ev, [sol], [],
                          bb.timing_from_relaxed(ev["start_u"].T) if sol.success else None)
     if fixed_c_t is not None:
         decisions.c_t_bounds = (fixed_c_t, fixed_c_t)
+    warm_out["all_sols"] = [*final.sols, *final.discarded]  # every solve, for the accounts
     return _consistent_result(boat, sea, config, decisions, base, nlp, ev["objective"], final,
                               warm_out)
+
+
+def _better_from_closures_at_rest(boat: Boat, sea: Sea, config: OcpConfig, model, final,
+                                  p, decisions, thrust_lb: float, fixed_c_t: float):
+    """With instant closures and a fixed c_t, the continuation can end on a local optimum
+    slower than the closure-at-rest law's, a point the instant problem also admits (measured:
+    paper Case 2, c_t = 0, 40 intervals, 0.4826 against 0.4945 m/s). So the at-rest problem is
+    solved too and the instant polish restarted from its optimum; the faster converged one is
+    kept, every solve counted."""
+    from .polish import from_closures_at_rest
+    rest = optimize_consistent(boat.with_tank(valve_closure="at_rest"), sea, config)
+    if not (rest.success and "polish" in rest.warm):
+        final.discarded.extend(rest.warm.get("all_sols", []))
+        return final
+    d = replace(decisions, c_t=fixed_c_t, c_t_bounds=(fixed_c_t, fixed_c_t))
+    alt = from_closures_at_rest(model, rest.warm["polish_nlp"], rest.warm["polish"], p, d,
+                                config, thrust_lb)
+    spent = rest.warm["all_sols"] + alt.discarded
+    if alt.sol.success and (not final.sol.success
+                            or alt.ev["objective"] > final.ev["objective"]):
+        alt.sols = [final.sols[0], *alt.sols]  # the relaxed solve stays first
+        alt.discarded = [*final.sols[1:], *final.discarded, *spent]
+        alt.continued_from_c_t = final.continued_from_c_t
+        return alt
+    final.discarded.extend([*spent, *alt.sols])
+    return final
 
 
 def _continued_stiffness(model, config: OcpConfig, decisions, warm) -> float | None:

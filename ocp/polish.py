@@ -275,3 +275,25 @@ def polish(model: PointModel, nlp: PeriodicNlp, sol: Solution, ev: dict, p: np.n
         pdec = _decisions_at(pnlp, psol.x, decisions)
     return Polished(pnlp, psol, pev, sols, discarded,
                     bb.timing_from_stages(stages, pev["durations"]))
+
+
+def from_closures_at_rest(model: PointModel, rest_nlp: PeriodicNlp, rest_sol: Solution,
+                          p: np.ndarray, decisions: ScalarDecisions, config: OcpConfig,
+                          thrust_lb: float) -> Polished:
+    """The instant-closure polish started from the polished optimum of the closure-at-rest
+    law (``rest_nlp``, ``rest_sol``: same stages, so the same variable layout). That optimum
+    shuts every valve at rest, so it is a feasible point of the instant problem, which can
+    then only improve on it; the solve is warm from its multipliers (within the warm limit,
+    else cold)."""
+    pnlp = get_polish_nlp(model, rest_nlp.stages, config.degree, config.scheme,
+                          config.objective)
+    rev = rest_nlp.evaluate(rest_sol.x, p)
+    gfn = guess_from_eval(rev, model.state_names, True, model.alg_names)
+    pdec = _decisions_at(rest_nlp, rest_sol.x, decisions)
+    pb = bounds_and_guess(pnlp, pdec, gfn, rev["durations"],
+                          duration_window=POLISH_WINDOW / config.intervals)
+    discarded: list[Solution] = []
+    sol = polish_solve(pnlp, p, pb, config, thrust_lb, rest_sol, discarded)
+    ev = pnlp.evaluate(sol.x, p)
+    return Polished(pnlp, sol, ev, [sol], discarded,
+                    bb.timing_from_stages(pnlp.stages, ev["durations"]))

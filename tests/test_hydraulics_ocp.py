@@ -8,6 +8,12 @@ import wave_actuator_ocp as wao
 from wave_actuator_ocp.ocp.columns_guess import tuned_stiffness
 
 
+#: Effective column length (m) of a bare hole of the nozzle's radius in the hull bottom,
+#: pi r / 2: the inlet the mesh-convergence figures below were measured with (with the
+#: default inlet, a nozzle like the outlet, 40 intervals land on another local optimum).
+BARE_HOLE_INLET = 0.5 * np.pi * 0.1
+
+
 def _columns_boat():
     return wao.paper_case(2).boat.with_tank(nozzle_length_m=0.5, tank_water_inertia=False,
                                             plate_mass_kg=0.0)
@@ -96,7 +102,8 @@ def test_short_columns_tend_to_the_quasi_steady_optimum():
 
 
 def test_mesh_convergence_with_column_states():
-    """Case 2, 0.5 m nozzle column, closures at rest, c_t held at 6e6 N/m: the polished
+    """Case 2, 0.5 m nozzle column, a bare hole as inlet, closures at rest, c_t held at
+    6e6 N/m: the polished
     cruise speed converges with the interval count N at the order of Radau IIA with 3 points,
     2 * 3 - 1 = 5 (the switches are free, so every stage is smooth).
 
@@ -111,7 +118,8 @@ def test_mesh_convergence_with_column_states():
     estimate of the error left at N = 160 below 1e-8 m/s."""
     case = wao.paper_case(2)
     boat = case.boat.with_tank(nozzle_length_m=0.5, tank_water_inertia=False,
-                               plate_mass_kg=0.0, stiffness=6e6, valve_closure="at_rest")
+                               plate_mass_kg=0.0, stiffness=6e6, valve_closure="at_rest",
+                               inlet_length_m=BARE_HOLE_INLET)
     u, structure = {}, {}
     for n in (40, 80, 160):  # a factor 2 apart: no polish mesh is reused across them
         res = wao.optimize(case, boat, intervals=n, c_t_bounds=(6e6, 6e6 + 6.0))
@@ -161,9 +169,26 @@ def test_instant_closure_beats_closure_at_rest(columns_optimum):
     assert m["energy_balance_error_rel"] < 1e-4
 
 
+def test_instant_closures_never_below_closures_at_rest_with_a_fixed_spring():
+    """Every schedule of the at-rest law is feasible for the instant law, so the instant
+    optimum must not be slower. With c_t fixed the continuation alone ended below it (paper
+    Case 2, geometric columns, c_t = 0, 40 intervals: 0.4826 against 0.4945 m/s); the polish
+    restarted from the at-rest optimum reaches 0.4963 m/s."""
+    case = wao.paper_case(2)
+    from wave_actuator_ocp.studies.ablation import configured_boat
+    boat = configured_boat(case.boat, {"nozzle_length_m": None, "inlet_length_m": None})
+    soft = boat.with_tank(stiffness=0.0)
+    inst = wao.optimize(case, soft, intervals=40, c_t_bounds=(0.0, 0.0))
+    rest = wao.optimize(case, soft.with_tank(valve_closure="at_rest"), intervals=40,
+                        c_t_bounds=(0.0, 0.0))
+    assert inst.outcome == rest.outcome == "optimal"
+    assert inst.cruise_speed_m_s >= rest.cruise_speed_m_s * (1 - 1e-9)
+    assert inst.c_t == rest.c_t == 0.0
+
+
 def test_fixed_soft_spring_by_continuation(columns_optimum, soft_spring_optimum):
-    """c_t fixed at 0: the polish follows c_t down from the free optimum (a stage vanishes on
-    the way and a switch crosses tau = 0), converges, loses speed against the tuned spring,
+    """c_t fixed at 0: the polish follows c_t down from the free optimum (a stage may vanish on
+    the way, a switch may cross tau = 0), converges, loses speed against the tuned spring,
     and the simulator reproduces it."""
     res = soft_spring_optimum
     assert res.success and res.c_t == 0.0
