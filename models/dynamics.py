@@ -248,7 +248,6 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
     drive = fw - f_i - dsg.stiffness * spring_dev - dsg.damping * zt_dot
     thrust = rho * q_out * v_j - rho * q_in * speed
     drag = res_eqs.resistance(boat, speed)
-    ke_cols = 0.5 * rho * (l_out * dsg.nozzle_area * v_out**2 + l_in * dsg.inlet_area * v_in**2)
     y = {
         "zeta": zeta, "zeta_dot": zeta_d, "zeta_ddot": zeta_dd, "z_ddot": z_dd, "Fw": fw,
         "F_net": drive, "p": free * p, "w": (v_j - v_ji) / cd, "Q_out": q_out, "Q_in": q_in,
@@ -259,7 +258,8 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
         "inlet_loss": k * q_in * v_ji**2,
         "spring_power": dsg.stiffness * spring_dev * zt_dot, "thrust_power": thrust * speed,
         "V_out": v_out, "V_in": v_in, "F_inertial": f_i, "inertia_power": -f_i * zt_dot,
-        "kinetic_energy": 0.5 * m_p * zt_dot**2 + ke_cols,
+        "kinetic_energy": tank_eqs.kinetic_energy(rho, m_p, l_out, l_in, dsg.nozzle_area,
+                                                  dsg.inlet_area, v_out, v_in, zt_dot),
         "spring_energy": 0.5 * dsg.stiffness * spring_dev**2,
         "plate_kinetic_power": m_p * zt_ddot * zt_dot,
         "column_kinetic_power": free * rho * (l_out * q_out * a_out + l_in * q_in * a_in),

@@ -133,13 +133,20 @@ def column_accelerations(density: float, pressure, l_out, l_in, loss_out, loss_i
             open_in * (-pressure - loss_in) / (density * l_in))
 
 
+def kinetic_energy(density: float, plate_mass, l_out, l_in, nozzle_area, inlet_area, v_out,
+                   v_in, zt_dot):
+    """1/2 m_p z_t'^2 + 1/2 rho (L_out A2 V_out^2 + L_in A_in V_in^2) (J): plate and columns."""
+    return 0.5 * plate_mass * zt_dot**2 + 0.5 * density * (
+        l_out * nozzle_area * v_out**2 + l_in * inlet_area * v_in**2)
+
+
 def closure_jump(plate_mass, plate_area: float, density: float, l_out, l_in, nozzle_area,
                  inlet_area, v_out, v_in, close_out: bool, close_in: bool):
     """(V_out, V_in) in m/s just after an instantaneous commanded closure (water hammer).
 
     The closing valve stops its column at once. Its impulse acts on that column alone, so the
     momentum conjugate to the other column's velocity is conserved; the two are coupled only
-    through the plate (z_t' = (A_in V_in - A2 V_out) / A1), which gives
+    through the plate (z_t' = (A2 V_out - A_in V_in) / A1), which gives
     V_k+ = V_k - m_p A_j A_k V_j / (A1^2 M_k), M_k = rho L_k A_k + m_p A_k^2 / A1^2
     (V_k unchanged without plate mass). The kinetic energy lost is the closure loss.
     """

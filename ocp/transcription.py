@@ -28,7 +28,7 @@ import numpy as np
 
 from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.resistance import resistance
-from wave_actuator_ocp.models.tank import closure_jump
+from wave_actuator_ocp.models.tank import closure_jump, kinetic_energy
 
 from .collocation import collocation
 from .objectives import get_objective
@@ -413,9 +413,8 @@ class _ClosureJump:
 
     def energy(self, v_out, v_in):
         """Kinetic energy (J) of the two columns and the plate."""
-        zt_dot = (self.a_in * v_in - self.a2 * v_out) / self.a1
-        return 0.5 * (self.rho * (self.l_out * self.a2 * v_out**2
-                                  + self.l_in * self.a_in * v_in**2) + self.m_p * zt_dot**2)
+        return kinetic_energy(self.rho, self.m_p, self.l_out, self.l_in, self.a2, self.a_in,
+                              v_out, v_in, (self.a2 * v_out - self.a_in * v_in) / self.a1)
 
     def __call__(self, x_end, before, after):
         io, ii = self.names.index("V_out"), self.names.index("V_in")

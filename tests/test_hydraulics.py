@@ -100,7 +100,7 @@ def test_instant_closure_conserves_the_other_columns_momentum(plate_mass):
     vo, vi = 1.6, 0.9
 
     def zt_dot(v_o, v_i):
-        return (ai * v_i - a2 * v_o) / a1
+        return (a2 * v_o - ai * v_i) / a1
 
     def energy(v_o, v_i):
         return 0.5 * (rho * (lo * a2 * v_o**2 + li * ai * v_i**2) + plate_mass * zt_dot(v_o, v_i)**2)
@@ -110,12 +110,12 @@ def test_instant_closure_conserves_the_other_columns_momentum(plate_mass):
                                 not close_out)
         if close_out:
             assert vo2 == 0.0
-            before = rho * li * ai * vi + plate_mass * (ai / a1) * zt_dot(vo, vi)
-            after = rho * li * ai * vi2 + plate_mass * (ai / a1) * zt_dot(vo2, vi2)
+            before = rho * li * ai * vi - plate_mass * (ai / a1) * zt_dot(vo, vi)
+            after = rho * li * ai * vi2 - plate_mass * (ai / a1) * zt_dot(vo2, vi2)
         else:
             assert vi2 == 0.0
-            before = rho * lo * a2 * vo - plate_mass * (a2 / a1) * zt_dot(vo, vi)
-            after = rho * lo * a2 * vo2 - plate_mass * (a2 / a1) * zt_dot(vo2, vi2)
+            before = rho * lo * a2 * vo + plate_mass * (a2 / a1) * zt_dot(vo, vi)
+            after = rho * lo * a2 * vo2 + plate_mass * (a2 / a1) * zt_dot(vo2, vi2)
         assert after == pytest.approx(before, rel=1e-14)
         assert energy(vo2, vi2) < energy(vo, vi)
         if plate_mass == 0.0:
