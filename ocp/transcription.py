@@ -8,7 +8,10 @@ proportion to the interval counts: a uniform mesh, e.g. 1 for the single-stage r
 problem). Each interval carries the states at its start and at the ``degree`` collocation
 points, the algebraic orifice velocity w at the collocation points and,
 on stages with free controls, piecewise-constant openings. The state at the end of the last
-interval equals the first (periodicity, which for z_t is the volume balance). The period-mean
+interval equals the first (periodicity, which for z_t is the volume balance). With water
+columns and instant closures, a stage boundary (or tau = 0) that shuts a valve carries the
+closure jump instead of continuity for the columns (:class:`_ClosureJump`), and the kinetic
+energy it destroys enters the period means as ``closure_loss``. The period-mean
 thrust enters through a running sum S_k of its quadrature per interval, so no constraint row
 is dense and the Jacobian is cheap to build; the last S is the mean thrust (x 1/100 N).
 
