@@ -69,6 +69,14 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
     guess = guess_from_state(guess_state, rule) if guess_state is not None else \
         analytic_guess(boat, sea, speed0, boat.tank.stiffness, boat.tank.nozzle_radius, rule)
     sol = run(nlp, p, bounds_and_guess(nlp, decisions, guess), config, thrust_lb, warm)
+    failed_relaxed: list[Solution] = []
+    relaxed_at_rest = False
+    if not sol.success and model.inertial and boat.tank.valve_closure == "instant":
+        rnlp, rsol = _relaxed_with_closures_at_rest(boat, config, decisions, guess, p,
+                                                    thrust_lb)
+        failed_relaxed = [sol] if rsol.success else [rsol]
+        if rsol.success:
+            nlp, sol, relaxed_at_rest = rnlp, rsol, True
     ev = nlp.evaluate(sol.x, p)
     warm_out = {"relaxed_nlp": nlp, "relaxed": sol}
     if sol.success and config.bangbang:
@@ -85,9 +93,26 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
                          bb.timing_from_relaxed(ev["start_u"].T) if sol.success else None)
     if fixed_c_t is not None:
         decisions.c_t_bounds = (fixed_c_t, fixed_c_t)
+    final.discarded.extend(failed_relaxed)
     warm_out["all_sols"] = [*final.sols, *final.discarded]  # every solve, for the accounts
-    return _consistent_result(boat, sea, config, decisions, base, nlp, ev["objective"], final,
-                              warm_out)
+    res = _consistent_result(boat, sea, config, decisions, base, nlp, ev["objective"], final,
+                             warm_out)
+    if relaxed_at_rest:
+        res.solver["relaxed_with_closures_at_rest"] = True
+    return res
+
+
+def _relaxed_with_closures_at_rest(boat: Boat, config: OcpConfig, decisions, guess, p,
+                                   thrust_lb: float):
+    """(NLP, solution) of the relaxed problem under the at-rest closure law (its rows
+    V <= 10 m/s u at interval starts), for when the instant law's relaxed problem does not
+    converge (measured: paper Case 2, 0.5 m columns, 160 intervals: 1000 iterations). The
+    relaxed optimum only suggests the switching structure; the polish that follows is the
+    instant law's."""
+    rmodel = point_model(boat.with_tank(valve_closure="at_rest"), "consistent")
+    rnlp = get_nlp(rmodel, ((config.intervals, None),), config.degree, config.scheme,
+                   config.objective, False)
+    return rnlp, run(rnlp, p, bounds_and_guess(rnlp, decisions, guess), config, thrust_lb)
 
 
 def _better_from_closures_at_rest(boat: Boat, sea: Sea, config: OcpConfig, model, final,

@@ -140,8 +140,9 @@ def test_mesh_convergence_with_instant_closures():
     = 0.69462923298, 0.694629, 0.69462923223 m/s at c_t = 6.669e6 N/m (+-1 N/m: the optimum is
     flat in c_t, IPOPT's tolerance sets the last digits); a first-order error in the closure
     jump would leave ~1e-4. (At 20 and 40 intervals the relaxed problem leads the polish to
-    another local optimum, 0.693065 m/s at 6.09e6 N/m; at 160 the relaxed problem stops at
-    the iteration limit: ocp/README.md.)"""
+    another local optimum, 0.693065 m/s at 6.09e6 N/m; at 160 the instant relaxed problem
+    stops at the iteration limit and the at-rest one takes over, 0.69462923 m/s:
+    ocp/README.md.)"""
     case = wao.paper_case(2)
     u, structure = {}, {}
     for n in (80, 120):
@@ -196,3 +197,30 @@ def test_fixed_soft_spring_by_continuation(columns_optimum, soft_spring_optimum)
     assert res.cruise_speed_m_s < columns_optimum.cruise_speed_m_s
     check = wao.verify(res, surge=False)
     assert check.passed, check
+
+
+def test_failed_instant_relaxed_problem_falls_back_to_closures_at_rest(monkeypatch,
+                                                                       columns_optimum):
+    """When the instant law's relaxed problem does not converge (Case 2 at 160 intervals: the
+    iteration limit), the relaxed problem of the at-rest law suggests the switching structure
+    and the instant polish follows; the failed solve is counted, the result says so. Here the
+    first relaxed solve is made to fail."""
+    from dataclasses import replace
+
+    import wave_actuator_ocp.ocp.optimize as opt
+    real_run, calls = opt.run, []
+
+    def failing_first(nlp, *args, **kw):
+        sol = real_run(nlp, *args, **kw)
+        calls.append(nlp)
+        if len(calls) == 1:
+            return replace(sol, success=False, status="Maximum_Iterations_Exceeded")
+        return sol
+    monkeypatch.setattr(opt, "run", failing_first)
+    res = wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40)
+    assert res.success and res.outcome == "optimal"
+    assert res.solver["relaxed_with_closures_at_rest"] is True
+    assert calls[1].model.boat.tank.valve_closure == "at_rest"
+    assert res.boat.tank.valve_closure == "instant"
+    assert res.iterations > columns_optimum.iterations  # the failed solve is in the totals
+    assert res.cruise_speed_m_s >= 0.69
