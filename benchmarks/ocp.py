@@ -118,35 +118,30 @@ def columns_figures(intervals: int = 100) -> None:
         nozzle_length_m=0.5, tank_water_inertia=False, plate_mass_kg=0.0)),
         ("every effect on", case.boat.with_water_columns()))
     sea2 = SeaState(case.sea.height, case.sea.frequency_hz * 1.01, case.sea.heading_deg)
+
+    def timed(name: str, boat, sea, cfg, warm_start=None):
+        """One optimize call, its line and where its time went."""
+        with timed_parts(parts) as tot:
+            t0 = time.perf_counter()
+            res = optimize(boat, sea, cfg, warm_start=warm_start)
+            wall = time.perf_counter() - t0
+        _solve_line(name, res, wall)
+        print_parts(tot, wall, 1, parts)
+        return res
+
     for label, boat in configs:
         print(f"\nCase 2 with water columns ({label}; paper hydrodynamics, hull force), "
               f"{intervals} intervals, degree 3:")
         cfg = OcpConfig(intervals=intervals)
-        with timed_parts(parts) as tot:
-            t0 = time.perf_counter()
-            cold = optimize(boat, case.sea, cfg)
-            t_cold = time.perf_counter() - t0
-        _solve_line("cold (NLP built)", cold, t_cold)
-        print_parts(tot, t_cold, 1, parts)
+        cold = timed("cold (NLP built)", boat, case.sea, cfg)
         print(f"    {'NLP build (relaxed + polish)':40s} {cold.build_time_s:8.2f} s")
-        with timed_parts(parts) as tot:
-            t0 = time.perf_counter()
-            again = optimize(boat, case.sea, cfg)
-            t_again = time.perf_counter() - t0
-        _solve_line("cold (NLP cached)", again, t_again)
-        print_parts(tot, t_again, 1, parts)
+        timed("cold (NLP cached)", boat, case.sea, cfg)
         if cold.success:
-            with timed_parts(parts) as tot:
-                t0 = time.perf_counter()
-                warm = optimize(boat, sea2, cfg, warm_start=cold)
-                t_warm = time.perf_counter() - t0
-            _solve_line("warm, f + 1 %", warm, t_warm)
-            print_parts(tot, t_warm, 1, parts)
+            timed("warm, f + 1 %", boat, sea2, cfg, warm_start=cold)
             t0 = time.perf_counter()
             check = wao.verify(cold, surge=False)
             print(f"  verify (no surge run): {time.perf_counter() - t0:.2f} s, "
                   f"{'passed' if check.passed else 'FAILED'}")
-
 
 if __name__ == "__main__":
     if "--columns" in sys.argv:
