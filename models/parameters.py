@@ -215,6 +215,12 @@ class Tank:
         return self.nozzle_column_length > 0.0
 
     @property
+    def closes_instantly(self) -> bool:
+        """True when a commanded closure stops a flowing column at once (water columns with
+        ``valve_closure = "instant"``); False for closures at rest or the quasi-steady tank."""
+        return self.inertial and self.valve_closure == "instant"
+
+    @property
     def spring_neutral(self) -> float:
         """z_n, m: neutral plate position of the spring (unless set: mid-stroke with water
         columns, 0 for the quasi-steady tank)."""

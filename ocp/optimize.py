@@ -71,7 +71,7 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
     sol = run(nlp, p, bounds_and_guess(nlp, decisions, guess), config, thrust_lb, warm)
     failed_relaxed: list[Solution] = []
     relaxed_at_rest = False
-    if not sol.success and model.inertial and boat.tank.valve_closure == "instant":
+    if not sol.success and boat.tank.closes_instantly:
         rnlp, rsol = _relaxed_with_closures_at_rest(boat, config, decisions, guess, p,
                                                     thrust_lb)
         failed_relaxed = [sol] if rsol.success else [rsol]
@@ -84,7 +84,7 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
         final.sols.insert(0, sol)
         if fixed_c_t is not None and final.sol.success:
             final = follow_stiffness(model, final, p, decisions, config, thrust_lb, fixed_c_t)
-        if fixed_c_t is not None and boat.tank.valve_closure == "instant":
+        if fixed_c_t is not None and boat.tank.closes_instantly:
             final = _better_from_closures_at_rest(boat, sea, config, model, final, p,
                                                   decisions, thrust_lb, fixed_c_t)
         warm_out.update(polish_nlp=final.nlp, polish=final.sol)

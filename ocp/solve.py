@@ -137,7 +137,7 @@ def bounds_and_guess(nlp: PeriodicNlp, decisions: ScalarDecisions, guess: GuessF
         for r, k in enumerate(m.alg_names):
             lbx[iz[:, r]], ubx[iz[:, r]] = -alg_hi[k], alg_hi[k]
             x0[iz[:, r]] = gc[k] / alg_unit.get(k, 1.0)
-    if m.inertial and m.boat.tank.valve_closure == "at_rest":
+    if m.inertial and not m.boat.tank.closes_instantly:
         _close_at_rest(nlp, lbx, ubx, x0)
     iu = nlp.index("U")
     if iu.size:

@@ -128,7 +128,7 @@ class PeriodicNlp:
         s_prev = 0.0
         i_thrust = model.outputs.index(model.thrust_output)
         tau0 = 0.0
-        instant = model.inertial and model.boat.tank.valve_closure == "instant"
+        instant = model.inertial and model.boat.tank.closes_instantly
         self._jump = _ClosureJump(model, radius, p) if instant else None
         pts.closure_energy = 0.0
         for s, (n_int, fixed_u) in enumerate(self.stages):

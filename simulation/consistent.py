@@ -250,14 +250,14 @@ class _InertialIntegrator(_Integrator):
         self.p_tol = 1e-6 * boat.hull.mass * boat.water.gravity / boat.tank.plate_area
         self.i_impact = 7 + INERTIAL_QUADRATURES.index("impact_loss")
         self.i_closure = 7 + INERTIAL_QUADRATURES.index("closure_loss")
-        self.instant_closure = boat.tank.valve_closure == "instant"
+        self.instant_closure = boat.tank.closes_instantly
 
-    def _close_instantly(self, xa: np.ndarray, u: tuple[float, float]) -> bool:
-        """Stop every flowing column whose valve is commanded shut (in place); the kinetic
-        energy lost is added to ``closure_loss``. True if a column was stopped."""
+    def _close_instantly(self, xa: np.ndarray, u: tuple[float, float], t: float) -> None:
+        """Stop every flowing column whose valve is commanded shut (in place, at time ``t``,
+        s); the kinetic energy lost is added to ``closure_loss``."""
         closing = [u[j] == 0.0 and xa[5 + j] > V_REST for j in (0, 1)]
         if not any(closing):
-            return False
+            return
         tk = self.boat.tank
         e0 = _energies(self, xa)
         vo, vi = closure_jump(tk.plate_mass_kg, tk.plate_area, self.boat.water.density,
@@ -266,8 +266,7 @@ class _InertialIntegrator(_Integrator):
         xa[5] = max(float(vo), 0.0) if u[0] > 0 else 0.0  # a check valve takes a reversal
         xa[6] = max(float(vi), 0.0) if u[1] > 0 else 0.0
         xa[self.i_closure] += max(e0 - _energies(self, xa), 0.0)
-        self.events.append((0.0, "closure"))
-        return True
+        self.events.append((t, "closure"))
 
     def effective_openings_at(self, t: np.ndarray) -> np.ndarray:
         """Effective openings (2, n) at sample times ``t`` (0 where a check valve holds)."""
@@ -319,8 +318,8 @@ class _InertialIntegrator(_Integrator):
         stop_requested = False
         hint, force, stalls = 0, -1, 0
         while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
-            if self.instant_closure and self._close_instantly(xa, u):
-                self.events[-1] = (t, "closure")
+            if self.instant_closure:
+                self._close_instantly(xa, u, t)
             mode, sign = self._mode(xa, u, hint)
             if mode == "blocked":
                 xa[5:7] = 0.0
