@@ -1,17 +1,21 @@
 # Quick start: `make run` (set up and run the main job), `make test` (set up and run the tests).
+# Every install takes the tested versions of constraints.txt; `make lock` refreshes them from
+# the newest releases that pyproject.toml allows, `make test-latest` runs the tests on those.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+CONSTRAINTS := constraints.txt
+EXTRAS := test,dask
 
-.PHONY: run test bench clean
+.PHONY: run test test-latest lock bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -c $(CONSTRAINTS) pip
 
-$(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install -q -e ".[test,dask]"
+$(STAMP): pyproject.toml $(CONSTRAINTS) | $(BIN)/python
+	$(BIN)/python -m pip install -q -c $(CONSTRAINTS) -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
 run: $(STAMP)
@@ -19,6 +23,28 @@ run: $(STAMP)
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+
+# The suite against the newest releases pyproject.toml allows (a separate venv; not in CI).
+test-latest:
+	rm -rf .venv-latest
+	$(PYTHON) -m venv .venv-latest
+	.venv-latest/bin/python -m pip install -q --upgrade pip
+	.venv-latest/bin/python -m pip install -q --upgrade -e ".[$(EXTRAS)]"
+	.venv-latest/bin/python -m pip freeze --exclude-editable | sed 's/^/  /'
+	MPLBACKEND=Agg .venv-latest/bin/python -m pytest -q
+
+# Re-resolve every dependency in a fresh venv and record the versions in constraints.txt.
+lock:
+	rm -rf .venv-lock
+	$(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install -q --upgrade pip
+	.venv-lock/bin/python -m pip install -q -e ".[$(EXTRAS)]"
+	{ echo "# Tested versions of every direct and transitive dependency (Python 3.11, Linux x86_64)."; \
+	  echo "# Installs use it: pip install -c constraints.txt -e '.[test,dask]'. Refresh with 'make lock'."; \
+	  .venv-lock/bin/python -m pip freeze --all --exclude-editable; } > $(CONSTRAINTS).new
+	mv $(CONSTRAINTS).new $(CONSTRAINTS)
+	rm -rf .venv-lock
+	@echo "constraints.txt refreshed: run 'make test' before committing it"
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/simulate.py
@@ -28,4 +54,4 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/irregular.py
 
 clean:
-	rm -rf $(VENV) results
+	rm -rf $(VENV) .venv-latest .venv-lock results

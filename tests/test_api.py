@@ -35,7 +35,10 @@ def test_all_names_exist_and_are_the_library_classes() -> None:
 def test_case_and_sea_boat_forms_agree(res) -> None:
     case = wao.paper_case(2)
     other = wao.optimize(case.sea, boat=case.boat, config=wao.OcpConfig(intervals=20))
-    assert other.cruise_speed_m_s == res.cruise_speed_m_s and other.c_t == res.c_t
+    # the same NLP solved from the same start: equal up to IPOPT's tolerance (tol 1e-8 on the
+    # scaled problem; in practice bit-equal in one process)
+    assert other.cruise_speed_m_s == pytest.approx(res.cruise_speed_m_s, rel=1e-7)
+    assert other.c_t == pytest.approx(res.c_t, rel=1e-6, abs=1e-3)
 
 
 def test_short_repr_and_sample(res) -> None:
