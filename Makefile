@@ -6,9 +6,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CONSTRAINTS := constraints.txt
-EXTRAS := test,dask
+EXTRAS := test,dask,docs
 
-.PHONY: run test test-latest lock bench clean
+.PHONY: run test docs test-latest lock bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,10 @@ run: $(STAMP)
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+
+# The documentation site (Sphinx, warnings are errors); open docs/_build/html/index.html.
+docs: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/sphinx-build -W --keep-going -b html docs docs/_build/html
 
 # The suite against the newest releases pyproject.toml allows (a separate venv; not in CI).
 test-latest:
@@ -40,7 +44,7 @@ lock:
 	.venv-lock/bin/python -m pip install -q --upgrade pip
 	.venv-lock/bin/python -m pip install -q -e ".[$(EXTRAS)]"
 	{ echo "# Tested versions of every direct and transitive dependency (Python 3.11, Linux x86_64)."; \
-	  echo "# Installs use it: pip install -c constraints.txt -e '.[test,dask]'. Refresh with 'make lock'."; \
+	  echo "# Installs use it: pip install -c constraints.txt -e '.[$(EXTRAS)]'. Refresh with 'make lock'."; \
 	  .venv-lock/bin/python -m pip freeze --all --exclude-editable; } > $(CONSTRAINTS).new
 	mv $(CONSTRAINTS).new $(CONSTRAINTS)
 	rm -rf .venv-lock
@@ -54,4 +58,4 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/irregular.py
 
 clean:
-	rm -rf $(VENV) .venv-latest .venv-lock results
+	rm -rf $(VENV) .venv-latest .venv-lock results docs/_build
