@@ -2,6 +2,9 @@
 from __future__ import annotations
 
 import math
+import numbers
+import os
+from pathlib import Path
 
 
 class InputError(ValueError):
@@ -70,7 +73,6 @@ def require_number(field: str, value: object, lo: float, hi: float, lo_open: boo
                    unit: str = "") -> float:
     """As :func:`require_range`, but only for an int or float (a JSON/TOML/API value: the
     text "1025" or a boolean is not a number here)."""
-    import numbers
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InputError(field, "a number", value)
     return require_range(field, value, lo, hi, lo_open, unit)
@@ -87,9 +89,9 @@ def require_int(field: str, value: object, lo: int, hi: int) -> int:
             n = int(value.strip())
         except ValueError:
             raise InputError(field, allowed, value) from None
-    elif isinstance(value, int):
-        n = value
-    elif isinstance(value, float) and value.is_integer():
+    elif isinstance(value, numbers.Integral):  # int or a numpy integer
+        n = int(value)
+    elif isinstance(value, numbers.Real) and float(value).is_integer():
         n = int(value)
     else:
         raise InputError(field, allowed, value)
@@ -126,8 +128,10 @@ def from_mapping(cls, data: object, where: str):
                          exc.value) from None
 # -- typed checks shared by every entry (TOML, CLI, Python API); ``key`` names the field ------
 def check_number(key: str, v: object, lo: float, hi: float, lo_open: bool = False) -> float:
-    """A finite int/float (not bool) in [lo, hi] (``lo_open``: (lo, hi]) as a float."""
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+    """A finite int/float (not bool; numpy's numbers too) in [lo, hi] (``lo_open``: (lo, hi])
+    as a float."""
+    if isinstance(v, (bool, np_bool())) or not isinstance(v, numbers.Real) \
+            or not math.isfinite(v):
         raise InputError(key, "a finite number", v)
     if v > hi or v < lo or (lo_open and v == lo):
         br = "(" if lo_open else "["
@@ -136,12 +140,12 @@ def check_number(key: str, v: object, lo: float, hi: float, lo_open: bool = Fals
 
 
 def check_int(key: str, v: object, lo: int, hi: int) -> int:
-    """An int (not bool) in [lo, hi]."""
-    if isinstance(v, bool) or not isinstance(v, int):
+    """An int (not bool; a numpy integer too) in [lo, hi], as a Python int."""
+    if isinstance(v, (bool, np_bool())) or not isinstance(v, numbers.Integral):
         raise InputError(key, "an integer", v)
     if not lo <= v <= hi:
         raise InputError(key, f"an integer in [{lo}, {hi}]", v)
-    return v
+    return int(v)
 
 
 def check_choice(key: str, v: object, options: tuple[str, ...]) -> str:
@@ -153,9 +157,9 @@ def check_choice(key: str, v: object, options: tuple[str, ...]) -> str:
 
 def check_bool(key: str, v: object) -> bool:
     """True or False (no truthy stand-ins)."""
-    if not isinstance(v, bool):
+    if not isinstance(v, (bool, np_bool())):
         raise InputError(key, "true or false", v)
-    return v
+    return bool(v)
 
 
 def check_pair(key: str, v: object, lo: float, hi: float, lo_open: bool = False
@@ -167,3 +171,52 @@ def check_pair(key: str, v: object, lo: float, hi: float, lo_open: bool = False
     if a > b:
         raise InputError(key, "ordered, lo <= hi", v)
     return a, b
+
+
+def np_bool() -> type:
+    """numpy's boolean scalar type (``numpy.bool_``): a truth value, never a number."""
+    import numpy as np  # noqa: PLC0415
+    return np.bool_
+
+
+# -- paths: every path a user gives (CLI, TOML, Python API) ----------------------------------
+#: Longest name of one path component, bytes (NAME_MAX of Linux and macOS file systems).
+NAME_MAX_BYTES = 255
+#: Longest whole path, bytes (PATH_MAX of Linux, less its terminating NUL).
+PATH_MAX_BYTES = 4095
+
+
+def require_path(field: str, value: object) -> Path:
+    """``value`` (text or an ``os.PathLike``) as a :class:`~pathlib.Path`, or
+    :class:`InputError` naming ``field``.
+
+    Refused: anything but text or a path object, an empty path, a NUL character, a name over
+    :data:`NAME_MAX_BYTES` or a path over :data:`PATH_MAX_BYTES` (the ``ENAMETOOLONG`` of the
+    file system, caught before anything is read or created), and any other error the file
+    system gives when asked about the path (a loop of links, no permission to look), except
+    that it does not exist (yet): whether it must exist is for its reader to say.
+    """
+    if isinstance(value, (str, os.PathLike)) and not isinstance(value, bytes):
+        text = os.fspath(value)
+    else:
+        raise InputError(field, "a path (text or a pathlib.Path)",
+                         value if isinstance(value, (int, float)) else type(value).__name__)
+    if not isinstance(text, str) or not text.strip():
+        raise InputError(field, "a non-empty path", text)
+    if "\0" in text:
+        raise InputError(field, "a path without NUL characters", text)
+    try:
+        raw = os.fsencode(text)
+    except UnicodeError:
+        raise InputError(field, "a path the file system can encode", text) from None
+    if len(raw) > PATH_MAX_BYTES or max(len(p) for p in raw.split(b"/")) > NAME_MAX_BYTES:
+        raise InputError(field, f"a path whose names are at most {NAME_MAX_BYTES} bytes "
+                         f"each ({PATH_MAX_BYTES} bytes in all)", text)
+    try:
+        os.stat(text)
+    except (FileNotFoundError, NotADirectoryError):
+        pass
+    except OSError as exc:
+        raise InputError(field, "a path the file system accepts",
+                         f"{text}: {exc.strerror or exc}") from None
+    return Path(text)

@@ -75,10 +75,11 @@ def bem_hull(database: str = "default", water: Water = Water(),
     if abs(rho - water.density) > 1e-9 or abs(g - water.gravity) > 1e-9:
         raise InputError("hull", f"a database computed for rho = {water.density}, "
                          f"g = {water.gravity}", f"{database} (rho {rho}, g {g})")
+    name = database if isinstance(database, str) else str(database)  # a pathlib.Path too
     return BemHull(mass=db.mass, added_mass=0.0, damping=0.0, stiffness=db.stiffness,
                    length=float(db.attrs["hull_length_m"]),
                    beam=float(db.attrs["hull_beam_m"]), draft=db.draft,
-                   plate_force=plate_force, database=database, database_sha256=db.sha256)
+                   plate_force=plate_force, database=name, database_sha256=db.sha256)
 
 
 def hull_for(hydrodynamics: str = "bem", plate_force: str = "pressure",
@@ -117,6 +118,107 @@ def check_plate_force(value: str) -> str:
     if value not in PLATE_FORCES:
         raise InputError("plate_force", f"one of {', '.join(PLATE_FORCES)}", value)
     return value
+
+
+# -- the frequencies a hull's hydrodynamics resolve ------------------------------------------
+# A BEM database is computed on panels of a finite size; above the frequency whose wavelength
+# spans eight of its largest panels (``resolved_omega_max``, models/bem_solver.py) its figures
+# are not resolved (the shipped databases' Haskind residual grows from a few % to 30-120 %
+# there), and above its last grid frequency the interpolants only hold the end value. Every
+# path where a sea state meets a hull (the periodic OCP, the simulators) asks these functions
+# first; the paper's constant coefficients have no such limit.
+
+def resolved_omega_max(hull: Hull) -> float:
+    """Largest wave or encounter frequency at which ``hull``'s hydrodynamics are resolved,
+    rad/s (``inf`` for the paper's constants)."""
+    if not isinstance(hull, BemHull):
+        return math.inf
+    from .hydro_database import resolved_omega_max as database_limit  # noqa: PLC0415
+    return database_limit(hull.db)
+
+
+def resolved_speed_max(hull: Hull, sea) -> float:
+    """Largest speed U (m/s) at which every component of ``sea`` is met at a resolved
+    frequency: omega_i and omega_e,i(U) = omega_i - k_i U cos(beta_i) all <=
+    :func:`resolved_omega_max`.
+
+    ``inf`` when no component's encounter frequency rises with U (beam and following seas,
+    or the paper's constants); ``-inf`` when a component's own frequency is already above the
+    limit (nothing is resolved at any speed).
+    """
+    w_max = resolved_omega_max(hull)
+    if not math.isfinite(w_max):
+        return math.inf
+    c = sea.components
+    if float(np.max(c.omega)) > w_max:
+        return -math.inf
+    rate = -c.wavenumber * c.cos_direction  # d omega_e / dU, rad/s per m/s
+    rising = rate > 1e-12
+    if not np.any(rising):
+        return math.inf
+    return float(np.min((w_max - c.omega[rising]) / rate[rising]))
+
+
+def check_resolved(hull: Hull, sea, speeds, field: str = "sea") -> None:
+    """Raise :class:`InputError` (one line naming ``field``, the limit and the value) unless
+    every component of ``sea`` is met at a frequency ``hull`` resolves at each speed in
+    ``speeds`` (m/s): its own frequency omega (the excitation's) and its encounter frequency
+    omega_e (the radiation's) <= :func:`resolved_omega_max`.
+
+    An irregular sea whose short components are met above the limit can be cut there
+    (:func:`cut_to_resolved`, which reports the energy fraction it removes).
+    """
+    w_max = resolved_omega_max(hull)
+    if not math.isfinite(w_max):
+        return
+    c = sea.components
+    where = f"the hull database '{hull.database}' resolves (omega, omega_e <= {w_max:.4g} rad/s)"
+    irregular = c.size > 1
+    hint = "; or cut the spectrum there" if irregular else ""
+    w = float(np.max(c.omega))
+    if w > w_max:
+        raise InputError(field, f"a sea whose frequencies {where}{hint}",
+                         f"omega = {w:.4g} rad/s")
+    u_max = resolved_speed_max(hull, sea)
+    for u in speeds:
+        u = float(u)
+        if u > u_max:
+            we = float(np.max(c.omega - c.wavenumber * u * c.cos_direction))
+            raise InputError(field, f"met at encounter frequencies {where}: speeds up to "
+                             f"{max(u_max, 0.0):.4g} m/s{hint}",
+                             f"omega_e = {we:.4g} rad/s at U = {u:g} m/s")
+
+
+def cut_to_resolved(hull: Hull, sea, speed: float):
+    """``sea`` without the components ``hull`` does not resolve at ``speed`` (m/s), and the
+    fraction of the sea's variance (its energy) they carried, -.
+
+    The kept components are the sea's own (amplitudes, frequencies, phases, directions: the
+    same realisation, not rescaled), as an :class:`~models.waves.IrregularWave` whose
+    ``description`` records the cut (``resolved_omega_max_rad_s``, ``energy_fraction_cut``,
+    ``cut_at_speed_m_s``). A sea with nothing to cut comes back unchanged with 0.
+    """
+    from .waves import IrregularWave  # noqa: PLC0415
+    w_max = resolved_omega_max(hull)
+    c = sea.components
+    we = c.omega - c.wavenumber * float(speed) * c.cos_direction
+    keep = (c.omega <= w_max) & (we <= w_max)
+    if np.all(keep):
+        return sea, 0.0
+    if not np.any(keep):
+        raise InputError("sea", f"a sea with components the hull database '{hull.database}' "
+                         f"resolves (omega, omega_e <= {w_max:.4g} rad/s)",
+                         f"omega_e >= {float(np.min(we)):.4g} rad/s at U = {speed:g} m/s")
+    var = c.amplitude_m**2
+    fraction = float(var[~keep].sum() / var.sum())
+    desc = dict(sea.as_dict()) if hasattr(sea, "as_dict") else {}
+    desc.update(resolved_omega_max_rad_s=w_max, energy_fraction_cut=fraction,
+                cut_at_speed_m_s=float(speed), components_cut=int((~keep).sum()))
+    heading = c.direction_deg[keep]
+    cut = IrregularWave(c.amplitude_m[keep], c.frequency_hz[keep], c.phase_rad[keep],
+                        float(heading[0]) if np.all(heading == heading[0]) else heading,
+                        c.gravity, description=desc)
+    return cut, fraction
 
 
 def _is_symbolic(*values) -> bool:

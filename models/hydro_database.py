@@ -8,11 +8,19 @@ Values keep Capytaine's convention (time factor e^{-i omega t}, wave elevation a
 Re(e^{-i omega t}) per unit amplitude). :mod:`models.hull` converts them to the model's
 convention. The interpolants are CasADi B-splines through the grid values (cubic, smooth in
 omega, so IPOPT gets exact derivatives when omega_e depends on the speed); outside the grid
-the value at the nearest end is held.
+the value at the nearest end is held. Above the file's ``resolved_omega_max`` (a wavelength of
+eight of its largest panels, inside the grid) the figures are not resolved;
+:func:`models.hull.check_resolved` keeps every sea state below it.
+
+Every variable and attribute is validated on load (finite numbers, the required attributes
+as positive numbers, one value per frequency and heading): a hand-made file that is not what
+``wave-ocp hydro`` writes is an :class:`InputError` naming the variable or attribute.
 """
 from __future__ import annotations
 
 import hashlib
+import math
+import numbers
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -21,7 +29,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, require_path
 
 #: Shipped hull databases (``wave-ocp hydro --hull NAME`` computed them).
 SHIPPED = ("default", "box")
@@ -39,9 +47,9 @@ def shipped_path(name: str) -> Path:
 
 def resolve_path(hull: str) -> Path:
     """A shipped hull name or a path to a database file."""
-    if hull in SHIPPED:
+    if isinstance(hull, str) and hull in SHIPPED:
         return shipped_path(hull)
-    path = Path(hull)
+    path = require_path("hull", hull)
     if not path.is_file():
         raise InputError("hull", f"one of {', '.join(SHIPPED)} or an existing .nc file", hull)
     return path
@@ -135,6 +143,20 @@ def _read(path: Path) -> HydroDatabase:
         raise InputError("hull", "a NetCDF database written by `wave-ocp hydro` (NETCDF4 "
                          "files need h5netcdf: pip install -e '.[bem]')",
                          f"{path}: {exc}") from None
+    try:
+        db = _from_dataset(ds, path)
+    except InputError:
+        raise
+    except (KeyError, ValueError, TypeError, IndexError) as exc:
+        raise InputError("hull", "a database in the layout `wave-ocp hydro` writes (dofs "
+                         "Heave, Plate, Bottom over omega and wave_direction)",
+                         f"{path}: {type(exc).__name__} {exc}") from None
+    _check_shapes(db, path)
+    return db
+
+
+def _from_dataset(ds, path: Path) -> HydroDatabase:
+    """The database of a loaded dataset, every variable and attribute validated."""
     missing = [v for v in _REQUIRED if v not in ds.variables]
     dofs = [str(d) for d in (ds["influenced_dof"].values if "influenced_dof" in ds.coords
                              else [])]
@@ -143,6 +165,9 @@ def _read(path: Path) -> HydroDatabase:
                          "excitation_force, hydrostatic_stiffness, inertia_matrix, "
                          "plate_excitation_force, plate_radiation_force and dofs Heave, "
                          "Plate, Bottom", f"{path} (missing {missing or 'dofs'})")
+    attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in ds.attrs.items()}
+    _check_attributes(attrs, path)
+    _check_finite(ds, path)
     ds = ds.assign_coords(influenced_dof=dofs,
                           radiating_dof=[str(d) for d in ds.coords["radiating_dof"].values])
     ds = ds.sortby("omega")
@@ -151,7 +176,7 @@ def _read(path: Path) -> HydroDatabase:
     order = keep[np.argsort(beta[keep])]
     ds = ds.isel(wave_direction=order)
     heading = np.mod(ds["wave_direction"].values, 2.0 * np.pi)
-    if heading[0] > 1e-9 or abs(heading[-1] - np.pi) > 1e-9 or len(heading) < 3:
+    if len(heading) < 3 or heading[0] > 1e-9 or abs(heading[-1] - np.pi) > 1e-9:
         raise InputError("hull", "a database with wave directions covering 0 to 180 deg",
                          str(path))
     omega = ds["omega"].values.astype(float)
@@ -170,7 +195,6 @@ def _read(path: Path) -> HydroDatabase:
 
     conv = {k[len("doubling_change_"):]: ds[k].values.astype(float) for k in ds.data_vars
             if k.startswith("doubling_change_")}
-    attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in ds.attrs.items()}
     return HydroDatabase(
         name=str(attrs.get("hull", path.stem)), sha256=file_sha256(path), omega=omega,
         heading=heading, added_mass=rad("added_mass", "Heave"),
@@ -183,6 +207,69 @@ def _read(path: Path) -> HydroDatabase:
         bottom_damping=rad("radiation_damping", "Bottom"),
         bottom_stiffness=stat("hydrostatic_stiffness", "Bottom"), attrs=attrs,
         convergence=conv)
+
+
+#: Attributes a database must carry: positive finite numbers (m, m, m, m^2, kg/m^3, m/s^2).
+REQUIRED_ATTRIBUTES = ("hull_length_m", "hull_beam_m", "hull_draft_m", "plate_area_m2",
+                       "rho", "g")
+#: Attributes that, when present, must be positive finite numbers (rad/s, kg, m).
+OPTIONAL_NUMBERS = ("resolved_omega_max", "mass_kg", "largest_panel_size_m")
+
+
+def _check_attributes(attrs: dict, path: Path) -> None:
+    """Every required attribute present and a positive finite number (a text attribute such
+    as rho = "1025" is refused: the file is not what ``wave-ocp hydro`` writes)."""
+    for key in REQUIRED_ATTRIBUTES + OPTIONAL_NUMBERS:
+        if key not in attrs:
+            if key in REQUIRED_ATTRIBUTES:
+                raise InputError(f"hull attribute {key}", "given (a database written by "
+                                 "`wave-ocp hydro` has it)", f"{path}: missing")
+            continue
+        v = attrs[key]
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v) \
+                or not v > 0:
+            raise InputError(f"hull attribute {key}", "a positive finite number",
+                             f"{path}: {v!r}")
+
+
+def _check_finite(ds, path: Path) -> None:
+    """omega (> 0), wave_direction and every required variable: numbers, all finite."""
+    for name in ("omega", "wave_direction", *_REQUIRED):
+        if name not in ds.variables:
+            raise InputError("hull", f"a database with the variable {name}", str(path))
+        values = ds[name].values
+        if not np.issubdtype(values.dtype, np.number) or values.size == 0 \
+                or not np.all(np.isfinite(values)):
+            raise InputError(f"hull variable {name}", "finite numbers (no NaN, no inf)",
+                             str(path))
+    if not np.all(ds["omega"].values > 0):
+        raise InputError("hull variable omega", "> 0 rad/s", str(path))
+
+
+def _check_shapes(db: HydroDatabase, path: Path) -> None:
+    """One value per frequency (n) or per frequency and heading (n x h); positive mass and
+    stiffnesses."""
+    n, h = db.omega.size, db.heading.size
+    for name in ("added_mass", "damping", "plate_added_mass", "plate_damping",
+                 "bottom_added_mass", "bottom_damping"):
+        if getattr(db, name).shape != (n,):
+            raise InputError(f"hull variable {name}", f"one value per frequency ({n})",
+                             f"{path}: shape {getattr(db, name).shape}")
+    for name in ("excitation", "plate_excitation", "bottom_excitation"):
+        if getattr(db, name).shape != (n, h):
+            raise InputError(f"hull variable {name}", f"one value per frequency and heading "
+                             f"({n} x {h})", f"{path}: shape {getattr(db, name).shape}")
+    for name in ("mass", "stiffness", "plate_stiffness"):
+        v = getattr(db, name)
+        if not (math.isfinite(v) and v > 0):
+            raise InputError(f"hull {name}", "a positive finite number", f"{path}: {v}")
+
+
+def resolved_omega_max(db: HydroDatabase) -> float:
+    """Largest frequency the database resolves, rad/s: its ``resolved_omega_max`` attribute
+    (a wavelength of eight of its largest panels; :mod:`models.bem_solver`), at most its last
+    grid frequency (beyond it the interpolants hold the end value)."""
+    return float(min(db.attrs.get("resolved_omega_max", db.omega[-1]), db.omega[-1]))
 
 
 @lru_cache(maxsize=8)

@@ -1,8 +1,12 @@
 """The library entry points: simulate, optimise, verify and sweep from Python.
 
-These are thin, documented front doors to :mod:`simulation`, :mod:`ocp` and :mod:`studies`;
-every number still goes through the one validation layer (:class:`InputError`). All values are
-SI (m, s, N, W, rad, Hz) with the unit in the keyword where it is not obvious.
+These are thin, documented front doors to :mod:`simulation`, :mod:`ocp` and :mod:`studies`.
+Every argument is checked here before any work, through the one validation layer
+(:class:`InputError` naming the argument, its allowed range and the value; a keyword a function
+does not take is a :class:`TypeError` naming it): numbers must be numbers (``int``, ``float``
+or numpy's; not text, not booleans), flags real booleans, paths paths
+(:func:`models.errors.require_path`). All values are SI (m, s, N, W, rad, Hz) with the unit in
+the keyword where it is not obvious.
 """
 from __future__ import annotations
 
@@ -10,24 +14,80 @@ from pathlib import Path
 from typing import Any
 
 from wave_actuator_ocp.models import Boat, PaperCase, Sea
-from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.errors import (InputError, check_bool, check_choice, check_int,
+                                             require_number, require_path)
+from wave_actuator_ocp.models.waves import SPEED_RANGE
 from wave_actuator_ocp.ocp.config import OcpConfig
 from wave_actuator_ocp.ocp.objectives import get_objective
 from wave_actuator_ocp.ocp.result import OptimizationResult
 from wave_actuator_ocp.ocp.schedule_io import SchedulePair
 from wave_actuator_ocp.ocp.verify import Verification
+from wave_actuator_ocp.result_dir import run_scope
 from wave_actuator_ocp.simulation.result import SimulationResult
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
-__all__ = ["simulate", "optimize", "verify", "sweep", "read_schedule"]
+__all__ = ["simulate", "optimize", "verify", "sweep", "read_schedule", "MAX_DURATION_S",
+           "MAX_SAMPLES"]
+
+#: Longest simulated time :func:`simulate` accepts, s (the command line's limit too).
+MAX_DURATION_S = 36000.0
+#: Most time samples :func:`simulate` keeps (``duration_s / sample_dt``). The consistent
+#: variant records 43 output series of 8-byte floats per sample (the paper variant 22): 2e6
+#: samples are ~0.7 GB. 36000 s at the default 0.02 s step are 1.8e6.
+MAX_SAMPLES = 2_000_000
+#: The options :func:`simulate` passes on, per variant (the simulators' keywords).
+SIMULATE_OPTIONS = {"consistent": ("hold_speed", "sample_dt", "zt0", "initial",
+                                   "periodic_tol", "rtol"),
+                    "paper": ("sample_dt", "counted_cycles", "reading", "drag_area")}
+
+
+def _speed(field: str, value: object) -> float:
+    """A boat speed, m/s: a number (not text) in :data:`models.waves.SPEED_RANGE`."""
+    return require_number(field, value, *SPEED_RANGE, unit="m/s")
 
 
 def _sea_and_boat(sea: Sea | PaperCase, boat: Boat | None) -> tuple[Sea, Boat, PaperCase | None]:
+    if boat is not None and not isinstance(boat, Boat):
+        raise InputError("boat", "a Boat (or None: the paper's boat, or the case's)",
+                         type(boat).__name__)
     if isinstance(sea, PaperCase):
         return sea.sea, boat if boat is not None else sea.boat, sea
     if not isinstance(sea, Sea):
         raise InputError("sea", "a RegularWave (or a paper case)", type(sea).__name__)
     return sea, boat if boat is not None else Boat(), None
+
+
+def _simulate_options(model: str, duration: float, options: dict[str, Any]) -> dict[str, Any]:
+    """``options`` checked: known to the variant's simulator, each of its type and range, and
+    no more than :data:`MAX_SAMPLES` samples."""
+    known = SIMULATE_OPTIONS[model]
+    for k in options:
+        if k not in known:
+            raise TypeError(f"simulate() got an unexpected keyword argument {k!r} (the "
+                            f"{model} variant takes: {', '.join(known)})")
+    out = dict(options)
+    if "hold_speed" in out:
+        out["hold_speed"] = check_bool("hold_speed", out["hold_speed"])
+    dt = require_number("sample_dt", out.get("sample_dt", 0.02), 0.0, duration, True, "s")
+    if duration / dt > MAX_SAMPLES:
+        raise InputError("duration_s", f"at most {MAX_SAMPLES} samples of sample_dt = {dt:g} s "
+                         f"(<= {MAX_SAMPLES * dt:g} s; memory)", duration)
+    if "sample_dt" in out:
+        out["sample_dt"] = dt
+    for key, lo, hi in (("periodic_tol", 0.0, 1.0), ("rtol", 0.0, 1e-2), ("drag_area", 0.0, 1e3)):
+        if out.get(key) is not None:
+            out[key] = require_number(key, out[key], lo, hi, True)
+    if out.get("zt0") is not None:
+        out["zt0"] = require_number("zt0", out["zt0"], 0.0, 1e3, unit="m")
+    if "initial" in out:
+        check_choice("initial", out["initial"], ("steady", "rest"))
+    if out.get("counted_cycles") is not None:
+        out["counted_cycles"] = check_int("counted_cycles", out["counted_cycles"], 1, 100000)
+    if out.get("reading") is not None:
+        from wave_actuator_ocp.simulation.paper_reading import PaperReading
+        if not isinstance(out["reading"], PaperReading):
+            raise InputError("reading", "a PaperReading (or None)", type(out["reading"]).__name__)
+    return out
 
 
 def _schedule(schedule: Any) -> PhaseSchedule:
@@ -42,7 +102,7 @@ def _schedule(schedule: Any) -> PhaseSchedule:
         return schedule.schedule
     if isinstance(schedule, (str, Path)):
         from wave_actuator_ocp.ocp.schedule_io import read_schedule_csv
-        p = Path(schedule)
+        p = require_path("schedule", schedule)
         return read_schedule_csv(p / "schedule.csv" if p.is_dir() else p)
     raise InputError("schedule", "a PhaseSchedule, an OptimizationResult, a schedule pair or "
                      "a path", type(schedule).__name__)
@@ -70,10 +130,15 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     speed_m_s : float, optional
         Initial speed U0 (the case's initial speed, else 1.0 m/s).
     duration_s : float
-        Simulated time, s.
+        Simulated time, s, in (0, :data:`MAX_DURATION_S`], and at most :data:`MAX_SAMPLES`
+        samples of ``sample_dt``.
     **options
-        Passed on to :func:`simulation.consistent.simulate` (``hold_speed``, ``sample_dt``,
-        ...) or :func:`simulation.paper.simulate_paper` (``counted_cycles``, ``reading``).
+        Passed on to :func:`simulation.consistent.simulate` (``hold_speed`` (bool),
+        ``sample_dt`` (s), ``zt0`` (m), ``initial`` (``"steady"``/``"rest"``),
+        ``periodic_tol``, ``rtol``) or :func:`simulation.paper.simulate_paper`
+        (``sample_dt``, ``counted_cycles``, ``reading``, ``drag_area`` (m^2)).
+
+    A BEM hull must resolve the wave at ``speed_m_s`` (:func:`models.hull.check_resolved`).
 
     Returns
     -------
@@ -88,9 +153,13 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     >>> float(sim.t[-1]), sorted(sim.outputs)[:3]
     (5.0, ['F_inertial', 'F_net', 'Fw'])
     """
+    check_choice("model", model, ("consistent", "paper"))
     sea, boat, case = _sea_and_boat(sea, boat)
     if speed_m_s is None:
         speed_m_s = case.initial_speed if case is not None else 1.0
+    speed_m_s = _speed("speed_m_s", speed_m_s)
+    duration_s = require_number("duration_s", duration_s, 0.0, MAX_DURATION_S, True, "s")
+    options = _simulate_options(model, duration_s, options)
     if model == "consistent":
         from wave_actuator_ocp.simulation.consistent import simulate as run
         return run(boat, sea, _schedule(schedule), speed=speed_m_s, duration=duration_s,
@@ -101,7 +170,7 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
         from wave_actuator_ocp.simulation.paper import simulate_paper
         options.setdefault("counted_cycles", case.counted_cycles if case else None)
         return simulate_paper(boat, sea, speed0=speed_m_s, duration=duration_s, **options)
-    raise InputError("model", "one of paper, consistent", model)
+    raise AssertionError(model)  # pragma: no cover - checked above
 
 
 def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig | None = None,
@@ -152,18 +221,25 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
     ('Solve_Succeeded', 0.68)
     """
     sea, boat, case = _sea_and_boat(sea, boat)
+    if config is not None and not isinstance(config, OcpConfig):
+        raise InputError("config", "an OcpConfig (or None: OcpConfig())", type(config).__name__)
+    if warm_start is not None and not isinstance(warm_start, OptimizationResult):
+        raise InputError("warm_start", "an OptimizationResult (or None)",
+                         type(warm_start).__name__)
+    cap_search = check_bool("cap_search", cap_search)
+    start = None if initial_speed_m_s is None else _speed("initial_speed_m_s",
+                                                          initial_speed_m_s)
     cfg = (config or OcpConfig()).with_(**options) if options else (config or OcpConfig())
     fixed = cfg.variant == "paper" or get_objective(cfg.objective).fixed_speed
     if case is not None and fixed and cfg.speed is None:
         cfg = cfg.with_(speed=case.initial_speed)
     if fixed:
         sea.encounter_frequency(cfg.fixed_speed_m_s)  # rejects omega_e <= 0
+    if start is not None and not fixed:  # the reach check simulates from there
+        from wave_actuator_ocp.models.hull import check_resolved
+        check_resolved(boat.hull, sea, [start], "initial_speed_m_s")
     from wave_actuator_ocp.ocp.optimize import optimize as run
-    start = None
-    if initial_speed_m_s is not None:
-        from wave_actuator_ocp.models.parameters import check_speed
-        start = check_speed("initial_speed_m_s", initial_speed_m_s)
-    res = run(boat, sea, cfg, warm_start)
+    res = run(boat, sea, cfg, warm_start)  # checks first that the hull resolves the sea
     if case is not None:
         res.initial_speed = case.initial_speed
     if not fixed:
@@ -212,6 +288,8 @@ def verify(result_or_dir: OptimizationResult | str | Path, tolerance: float = 0.
     True
     """
     from wave_actuator_ocp.ocp.verify import pair_from_result, verify_pair
+    tolerance = require_number("tolerance", tolerance, 0.0, 1.0, True)
+    surge = check_bool("surge", surge)
     if isinstance(result_or_dir, OptimizationResult):
         res = result_or_dir
         pred = {k: res.trajectory[k] for k in ("phase_deg", "thrust", "zt")} \
@@ -222,7 +300,7 @@ def verify(result_or_dir: OptimizationResult | str | Path, tolerance: float = 0.
                          type(result_or_dir).__name__)
     from wave_actuator_ocp.ocp.schedule_io import read_schedule as read
     from wave_actuator_ocp.ocp.verify import solution_csv
-    d = Path(result_or_dir)
+    d = require_path("result_or_dir", result_or_dir)
     return verify_pair(read(d), tolerance, surge, solution_csv(d / "solution.csv"))
 
 
@@ -247,9 +325,10 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
     ('consistent', True)
     """
     from wave_actuator_ocp.ocp.schedule_io import read_schedule as read
-    return read(out_dir)
+    return read(require_path("out_dir", out_dir))
 
 
+@run_scope()  # out_dir stays locked until the report is written
 def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: Any):
     """Optimise every sea state of a study into ``out_dir`` (resumable: rerun to continue).
 
@@ -269,7 +348,9 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
         Passed on to :func:`studies.sweep.run_sweep` (``workers``, default 1: this process;
         ``dask``, ``retry_failed``, ``progress``, ``timeout_s``), or for a spectral study to
         :func:`studies.spectral.run_spectral_sweep` (``workers``, ``dask``, ``retry_failed``,
-        ``progress``, ``timeout_s``).
+        ``progress``, ``timeout_s``). ``workers`` is an integer in [1, 512], ``dask`` an
+        address (text), ``retry_failed`` and ``progress`` booleans, ``timeout_s`` None or a
+        number of seconds in [0, 1e7] (0: none).
 
     Returns
     -------
@@ -284,10 +365,20 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
         summary = wao.sweep(study, "grid")
         wao.plot_heat_map("grid", "cruise_speed_m_s")
     """
+    from wave_actuator_ocp.result_dir import prepare_out
     from wave_actuator_ocp.studies.spectral import SpectralStudy
     from wave_actuator_ocp.studies.study import Study, load_study
     from wave_actuator_ocp.studies.sweep import run_sweep
+    if not isinstance(study, (Study, SpectralStudy)):
+        if not isinstance(study, (str, Path)):
+            raise InputError("study", "a Study, a SpectralStudy, a study TOML file or the "
+                             "name of a shipped one", type(study).__name__)
+        require_path("study", study)
+    report = check_bool("report", report)
+    options = _sweep_options(options)
+    out = require_path("out_dir", out_dir)
     st = study if isinstance(study, (Study, SpectralStudy)) else load_study(study)
+    out_dir = prepare_out(out, field="out_dir")  # a file, an unwritable place: InputError
     if isinstance(st, SpectralStudy):
         from wave_actuator_ocp.studies.spectral import run_spectral_sweep, \
             write_spectral_report
@@ -301,3 +392,21 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
         from wave_actuator_ocp.studies.report import write_report
         write_report(out_dir, st)
     return summary
+
+
+def _sweep_options(options: dict[str, Any]) -> dict[str, Any]:
+    """The documented options of :func:`sweep` checked (the command line's ranges); other
+    keywords go on to the sweep engine unchanged (test hooks)."""
+    out = dict(options)
+    if out.get("workers") is not None:
+        out["workers"] = check_int("workers", out["workers"], 1, 512)
+    if out.get("dask") is not None and not isinstance(out["dask"], str):
+        raise InputError("dask", "a scheduler address (text) or 'local'",
+                         type(out["dask"]).__name__)
+    for key in ("retry_failed", "progress"):
+        if key in out:
+            out[key] = check_bool(key, out[key])
+    if out.get("timeout_s") is not None:
+        t = require_number("timeout_s", out["timeout_s"], 0.0, 1e7, unit="s")
+        out["timeout_s"] = t or None
+    return out

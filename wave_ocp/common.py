@@ -4,9 +4,24 @@ from __future__ import annotations
 import argparse
 
 from wave_actuator_ocp.models import VARIANTS, Boat, SeaState, paper_case
-from wave_actuator_ocp.models.errors import InputError, require_finite
+from wave_actuator_ocp.models.errors import InputError, require_finite, require_path
 from wave_actuator_ocp.models.paper_cases import PaperCase
 from wave_actuator_ocp.models.parameters import VALVE_CLOSURES, check_speed
+
+
+#: The command-line arguments that are paths (``argparse`` name -> the option as typed).
+PATH_ARGUMENTS = {"out": "out", "dir": "dir", "hull": "hull", "schedule": "schedule",
+                  "study": "study", "policy_file": "policy-file"}
+
+
+def check_path_arguments(args: argparse.Namespace) -> None:
+    """Every path argument given to a sub-command through :func:`models.errors.require_path`
+    (before the command runs: a name over 255 bytes is one line and exit code 2, never an
+    ``OSError`` from deep inside)."""
+    for attr, option in PATH_ARGUMENTS.items():
+        value = getattr(args, attr, None)
+        if value is not None:
+            require_path(option, value)
 
 
 def add_sea_state_arguments(p: argparse.ArgumentParser) -> None:
