@@ -4,9 +4,11 @@
 
 Optimises the valve timing of paper case 2 (H = 1.25 m, f = 0.3 Hz, head seas) for the
 cruise speed, checks it by forward simulation and writes the schedule pair and a figure to
-OUT_DIR (default ``example_output/case2``).
+OUT_DIR (default: ``wave_actuator_ocp_examples/case2`` in the system's temporary directory,
+where ``resimulate_schedule.py`` looks for it).
 """
 import sys
+import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -14,7 +16,23 @@ import numpy as np
 
 import wave_actuator_ocp as wao
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else "example_output/case2")
+DEFAULT_OUT = Path(tempfile.gettempdir()) / "wave_actuator_ocp_examples" / "case2"
+
+
+def describe(check: dict) -> str:
+    """One check's figure: its relative error where it compares two numbers, else what it
+    looked at (the periodicity of the simulated orbit, the plate's range in its stroke)."""
+    if check.get("rel_error") is not None:
+        return f"rel. error {check['rel_error']:.2e}"
+    if "residual" in check:
+        return f"periodic after {check['periods']} periods (residual {check['residual']:.1e})"
+    if "simulated_m" in check:
+        lo, hi = check["simulated_m"]
+        return f"z_t in [{lo:.3f}, {hi:.3f}] m, within the {check['stroke_m']:g} m stroke"
+    return ""
+
+
+out = Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_OUT
 
 case = wao.paper_case(2)
 # case.boat: the paper's hull constants (a, b, c) with the plate driven by the hull's force;
@@ -27,7 +45,8 @@ if res.status != "Solve_Succeeded":
 check = wao.verify(res, surge=False)                   # forward simulation, in memory
 print(check)
 for name, figures in check.checks.items():
-    print(f"  {name:24s} rel. error {figures.get('rel_error', float('nan')):.2e}")
+    word = "ok  " if figures["ok"] else ("--  " if figures["ok"] is None else "FAIL")
+    print(f"  {word} {name:24s} {describe(figures)}")
 
 phase = np.linspace(0.0, 360.0, 721)
 outlet, inlet = res.schedule.sample(phase_deg=phase)  # openings as numpy arrays

@@ -3,16 +3,19 @@
     python examples/sweep_heat_map.py [OUT_DIR]
 
 Two heights x two frequencies, solved one after the other (each warm-started from its
-neighbour), verified and bounded; rerunning resumes instead of solving again.
+neighbour), verified and bounded; rerunning resumes instead of solving again. OUT_DIR
+defaults to ``wave_actuator_ocp_examples/grid`` in the system's temporary directory.
 """
 import sys
+import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 
 import wave_actuator_ocp as wao
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else "example_output/grid")
+out = Path(sys.argv[1]) if len(sys.argv) > 1 else \
+    Path(tempfile.gettempdir()) / "wave_actuator_ocp_examples" / "grid"
 
 # a study's default hull is the BEM one with the plate pressure (hydrodynamics="paper",
 # plate_force="hull" would take the paper's constants, as case.boat does)

@@ -6,6 +6,7 @@ figures (:func:`simulation.plots.file_axes`).
 """
 from __future__ import annotations
 
+import textwrap
 from typing import Any
 
 import numpy as np
@@ -77,9 +78,9 @@ def plot_solution(result, ax: Any = None) -> np.ndarray:
         a0.set_xlabel("wave phase (deg)")
         return axs
     if consistent:
-        for a, key, scale, unit in ((axs[1], "zt", 1.0, "z_t (m)"),
-                                    (axs[2], "p", 1e-3, "p (kPa)"),
-                                    (axs[3], "thrust", 1.0, "thrust (N)")):
+        for a, key, scale, unit in ((axs[1], "zt", 1.0, "plate position z_t (m)"),
+                                    (axs[2], "p", 1e-3, "tank pressure p (kPa)"),
+                                    (axs[3], "thrust", 1.0, "thrust T (N)")):
             a.plot(tr["phase_deg"], tr[key] * scale, label="optimum")
             if base:
                 bph = np.degrees(TWO_PI * base["time_s"] / base["period_s"])
@@ -89,12 +90,26 @@ def plot_solution(result, ax: Any = None) -> np.ndarray:
     else:
         axs[1].plot(tr["phase_deg"], tr["F_net"], label="F_w - c_t H_t")
         axs[1].plot(tr["phase_deg"], tr["F_r"], label="F_r")
-        axs[1].set_ylabel("force (N)")
+        axs[1].set_ylabel("plate and jet force (N)")
         axs[1].legend(fontsize=7)
         axs[2].plot(tr["phase_deg"], tr["V_drag"])
-        axs[2].set_ylabel("V_drag (m/s)")
+        axs[2].set_ylabel("drag speed V_drag (m/s)")
     axs[-1].set_xlabel("wave phase (deg)")
     return axs
+
+
+def _plate_position_note(ax: Any, check: dict) -> bool:
+    """Stroke limits and what the ``zt_range`` check claims, in the z_t panel; True when the
+    plate's mean position is not determined (c_t = 0), so the curves' heights may differ."""
+    stroke = check.get("stroke_m")
+    if stroke is not None:
+        for y in (0.0, float(stroke)):
+            ax.axhline(y, color="0.6", ls=":", lw=0.8)
+    free = check.get("c_t_N_m") == 0.0
+    note = textwrap.fill(check.get("note") or "the position is not compared", 100)
+    ax.set_title(("plate position z_t: its height is not compared" if free else
+                  "plate position z_t (dotted: the stroke)") + "\n" + note, fontsize=7.5)
+    return free
 
 
 def plot_verification(verification, ax: Any = None) -> np.ndarray:
@@ -144,12 +159,14 @@ def plot_verification(verification, ax: Any = None) -> np.ndarray:
     if pred:
         axs[0].plot(pred["phase_deg"], pred["thrust"], "--", label="collocation")
         axs[1].plot(pred["phase_deg"], pred["zt"], "--", label="collocation")
-    axs[0].set_ylabel("thrust (N)")
+    axs[0].set_ylabel("thrust T (N)")
     axs[0].set_xlabel("wave phase (deg)")
-    axs[1].set_ylabel("z_t (m)")
-    axs[1].set_xlabel("wave phase (deg)")
     axs[0].legend(fontsize=7)
-    axs[0].set_title(title, fontsize=9)
+    free = _plate_position_note(axs[1], v.checks.get("zt_range", {}))
+    axs[1].set_ylabel("plate position z_t (m)")
+    axs[1].set_xlabel("wave phase (deg)")
+    axs[0].set_title(title + ("; z_t: within the stroke only, its position not compared"
+                              if free else ""), fontsize=9)
     if n == 3:
         ts, us = v.surge
         axs[2].plot(ts, us, label="surge simulation")

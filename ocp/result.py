@@ -28,7 +28,9 @@ class OptimizationResult:
     >>> case = wao.paper_case(2)  # the quasi-steady tank (no water columns)
     >>> res = wao.optimize(case, case.boat.quasi_steady(), intervals=20)
     >>> res  # doctest: +ELLIPSIS
-    OptimizationResult(consistent, objective speed = 0.67... m/s, U = 0.67... m/s, ...)
+    OptimizationResult(consistent, speed U = 0.67... m/s where T = R(U) (maximised), ...)
+    >>> res.objective_summary()  # doctest: +ELLIPSIS
+    'speed U = 0.67... m/s where T = R(U) (maximised)'
     >>> zt = res.sample("zt", phase_deg=np.linspace(0.0, 360.0, 7))
     >>> bool(np.all((zt >= 0.0) & (zt <= res.boat.tank.stroke)))
     True
@@ -72,18 +74,40 @@ class OptimizationResult:
         from .reach import outcome_status
         return outcome_status(self)
 
-    def __repr__(self) -> str:
+    def objective_summary(self) -> str:
+        """What was maximised and its value, in words, e.g. ``net thrust T - R(U) at the
+        fixed U = 1.5 m/s: -52.5 N (maximised; mean thrust 4.27 N, R(U) 56.8 N)``.
+
+        The value is the bang-bang optimum's (``bangbang_objective``) with its sign: the
+        ``thrust`` objective is the *net* thrust, negative when the mean thrust stays below
+        the resistance at the fixed speed.
+        """
+        value = self.bangbang_objective
+        if self.variant == "paper":
+            at = f"at the forcing speed {_forcing_speed(self):.4g} m/s"
+            if self.objective == "thrust":
+                return f"crest-mean jet force F_r {at}: {value:.6g} N (maximised)"
+            return f"crest-mean V_drag (Eq. 26) {at}: {value:.6g} m/s (maximised)"
+        if self.objective == "speed":
+            return f"speed U = {value:.6g} m/s where T = R(U) (maximised)"
+        at = f"at the fixed U = {self.cruise_speed_m_s:.4g} m/s"
+        if self.objective == "thrust":
+            return (f"net thrust T - R(U) {at}: {value:.6g} N (maximised; mean thrust "
+                    f"{self.mean_thrust_N:.4g} N, R(U) {self.resistance_N:.4g} N)")
+        if self.objective == "power":
+            return f"mean power absorbed by the plate {at}: {value:.6g} W (maximised)"
         obj = get_objective(self.objective)
-        value = f"{self.bangbang_objective:.6g} {obj.units}"
+        return f"{obj.description} ({at}): {value:.6g} {obj.units} (maximised)"
+
+    def __repr__(self) -> str:
         reach = self.metrics.get("reach") if isinstance(self.metrics, dict) else None
         cruise = "" if not reach else (
             ", a cruise speed" if reach.get("reachable") else
             f", {reach.get('status')}: reached {reach.get('reached_speed_m_s', float('nan')):.4g}"
             " m/s")
-        return (f"OptimizationResult({self.variant}, objective {self.objective} = {value}, "
-                f"U = {self.cruise_speed_m_s:.6g} m/s{cruise}, c_t = {self.c_t:.6g} N/m, "
-                f"nozzle {self.nozzle_radius_m:.4g} m, status {self.status}, "
-                f"{self.iterations} iterations)")
+        return (f"OptimizationResult({self.variant}, {self.objective_summary()}{cruise}, "
+                f"c_t = {self.c_t:.6g} N/m, nozzle {self.nozzle_radius_m:.4g} m, "
+                f"status {self.status}, {self.iterations} iterations)")
 
     def write(self, out_dir: str | Path, plot: bool = True) -> list[Path]:
         """Write the result files into ``out_dir`` and return their paths.
@@ -156,6 +180,12 @@ class OptimizationResult:
             "config": self.config.as_dict(), "build_time_s": self.build_time_s,
             "initial_speed_m_s": self.initial_speed,
         })
+
+
+def _forcing_speed(result: OptimizationResult) -> float:
+    """The speed (m/s) at which the paper variant meets the wave."""
+    m = result.metrics if isinstance(result.metrics, dict) else {}
+    return float(m.get("forcing_speed_m_s", result.config.fixed_speed_m_s))
 
 
 def open_arcs(schedule: PhaseSchedule, valve: str) -> list[tuple[float, float]]:

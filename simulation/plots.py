@@ -57,7 +57,7 @@ def plot_timeseries(res: SimulationResult, path: Path | None = None, title: str 
     ax[0].set_ylabel("elevation (m)")
     ax[0].legend(loc="upper right")
     ax[1].plot(t, o["Fw"] / 1e3, color="tab:blue")
-    ax[1].set_ylabel("F_w (kN)")
+    ax[1].set_ylabel("plate force F_w (kN)")
     ax[2].plot(t, o["zt"], color="tab:green")
     ax[2].set_ylabel("plate z_t (m)")
     ax[3].plot(t, o["F_r"] if paper else o["thrust"], color="tab:red")

@@ -54,42 +54,47 @@ def write_curves(curves: dict, path: str | Path) -> Path:
     return path
 
 
+#: (column, panel title, axis label with its unit) of the four panels
+PANELS = (("A33_kg", "heave added mass A33", "added mass A33 (kg)"),
+          ("B33_N_s_per_m", "heave radiation damping B33", "radiation damping B33 (N s/m)"),
+          ("X3_N_per_m", "heave excitation |X3| (head seas)",
+           "excitation |X3| per wave amplitude (N/m)"),
+          ("RAO", "heave RAO |z / zeta| (zero speed)", "heave RAO |z / zeta| (m/m)"))
+
+
 def plot_hydrodynamics(path: str | Path, curves: dict | None = None,
                        marks: dict[str, float] | None = None) -> Path:
     """A33, B33, |X3| and |RAO| against omega; the paper's constants as lines.
 
     ``marks``: optional {label: omega} drawn as vertical lines (e.g. the cases' frequencies).
     """
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    from matplotlib.figure import Figure  # noqa: PLC0415
+    from matplotlib.transforms import blended_transform_factory  # noqa: PLC0415
 
     curves = hydro_curves() if curves is None else curves
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
-    titles = (("A33_kg", "heave added mass A33", "kg"),
-              ("B33_N_s_per_m", "heave radiation damping B33", "N s/m"),
-              ("X3_N_per_m", "heave excitation |X3| (head seas)", "N/m"),
-              ("RAO", "heave RAO |z / zeta| (zero speed)", "-"))
-    for ax, (col, title, unit) in zip(axes.ravel(), titles):
+    fig = Figure(figsize=(10, 7.4), layout="constrained")
+    axes = fig.subplots(2, 2, sharex=True)
+    for ax, (col, title, label) in zip(axes.ravel(), PANELS):
         for name, c in curves.items():
             style = {"color": "k", "ls": "--", "lw": 1.2} if name == "paper" else {"lw": 1.6}
-            label = "paper constants" if name == "paper" else f"BEM, hull '{name}'"
-            ax.plot(c["omega_rad_s"], c[col], label=label, **style)
-        for label, w in (marks or {}).items():
-            ax.axvline(w, color="0.7", lw=0.8)
-            ax.text(w, ax.get_ylim()[1], label, rotation=90, va="top", ha="right",
-                    fontsize=7, color="0.4")
+            legend = "paper constants" if name == "paper" else f"BEM, hull '{name}'"
+            ax.plot(c["omega_rad_s"], c[col], label=legend, **style)
         if col == "RAO":
             ax.set_yscale("log")
+        top = blended_transform_factory(ax.transData, ax.transAxes)
+        for mark, w in (marks or {}).items():
+            ax.axvline(w, color="0.7", lw=0.8)
+            ax.text(w, 0.98, mark, rotation=90, va="top", ha="right", fontsize=7,
+                    color="0.4", transform=top)
         ax.set_title(title, fontsize=10)
-        ax.set_ylabel(unit)
+        ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     for ax in axes[1]:
-        ax.set_xlabel("omega (rad/s)")
-    axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+        ax.set_xlabel("wave frequency omega (rad/s)")
+    handles, names = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, names, fontsize=8, loc="outside lower center", ncol=len(names))
+    from .plots import png_file  # noqa: PLC0415
+    return png_file(fig, path, dpi=110)
 
 
 def case_marks() -> dict[str, float]:

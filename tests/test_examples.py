@@ -2,8 +2,10 @@
 as ``__main__`` in this process, and produce their files."""
 from __future__ import annotations
 
+import re
 import runpy
 import sys
+import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -22,15 +24,31 @@ def _run(script: str, *args: str) -> None:
         plt.close("all")
 
 
-def test_solve_then_resimulate(tmp_path, capsys) -> None:
-    out = tmp_path / "case2"
-    _run("solve_one_sea_state.py", str(out))
+def test_solve_then_resimulate(tmp_path, capsys, monkeypatch) -> None:
+    """Both scripts by their defaults: they write under the temporary directory (here
+    ``tmp_path``), never into the working tree, and say where."""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "wave_actuator_ocp_examples" / "case2"
+    _run("solve_one_sea_state.py")
     for f in ("schedule.csv", "schedule.json", "solution.csv", "schedule_figure.png"):
         assert (out / f).is_file(), f
-    _run("resimulate_schedule.py", str(out), str(tmp_path / "sim"))
-    assert (tmp_path / "sim" / "resimulated.png").is_file()
     text = capsys.readouterr().out
-    assert "Verification(consistent, passed" in text and "predicted speed" in text
+    assert "Verification(consistent, passed" in text and f"wrote {out}" in text
+    # every check prints a figure it has: no "rel. error nan" for the checks without one
+    assert not re.search(r"\bnan\b", text, re.IGNORECASE), text
+    assert "periodic after" in text and "within the 0.5 m stroke" in text
+    _run("resimulate_schedule.py")
+    png = tmp_path / "wave_actuator_ocp_examples" / "resimulated" / "resimulated.png"
+    assert png.is_file()
+    text = capsys.readouterr().out
+    assert "predicted speed" in text and f"wrote {png}" in text
+    assert not re.search(r"\bnan\b", text, re.IGNORECASE), text
+    # the period means are compared, the ripple is named as such
+    m = re.search(r"over the last \(from [\d.]+ s; ([-+][\d.]+) % from the prediction", text)
+    assert m and abs(float(m.group(1))) < 1.0, text  # 40 s of a surge that settles in minutes
+    assert "ripples by" in text and "transient" not in text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["wave_actuator_ocp_examples"]
 
 
 def test_sweep_heat_map(tmp_path, capsys) -> None:
