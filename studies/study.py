@@ -24,31 +24,43 @@ A ``[sea]`` table instead makes a spectral study over (H_m0, T_e) (:mod:`studies
 
 Sea states are *not* checked for breaking here: a breaking one stays in the study and becomes a
 ``breaking`` row of the sweep.
+
+Limits: a study holds at most :data:`MAX_SEA_STATES` sea states. Each one's folder is named by
+its label or by ``H<H>_f<f>`` with three decimals, more (up to :data:`MAX_KEY_DIGITS`) where
+three would give two sea states one name; sea states closer than that (1e-6 m, Hz, deg) are
+refused, naming both. A label is a folder name: letters, digits and ``_.+-``, at most 64
+characters, starting with a letter or digit, and not a name the study directory uses itself
+(:data:`RESERVED_NAMES`, or ending in one of :data:`RESERVED_SUFFIXES`).
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import re
-import sys
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
-from wave_actuator_ocp.models.errors import InputError, check_int, check_number
+from wave_actuator_ocp.models.errors import InputError, check_int, check_number, \
+    require_path
 from wave_actuator_ocp.models.paper_cases import PAPER_CASES
 from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, FREQUENCY_RANGE, \
     HEIGHT_RANGE, Tank, deep_water_wavelength
 from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10 only
-    import tomli as tomllib
-
 STUDY_DIR = Path(__file__).resolve().parent
 _LABEL = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}$")
 _DEFAULT_TANK = Tank()
+#: Most sea states in one study (a sweep at ~1-10 s per solve: hours to a day on a few cores).
+MAX_SEA_STATES = 10_000
+KEY_DIGITS = 3  #: decimals of H (m) and f (Hz) in a sea state's folder name
+MAX_KEY_DIGITS = 6  #: the most decimals a folder name grows to: the resolution, 1e-6 m / Hz / deg
+#: Names the study directory uses itself (a label naming a folder must not be one of them).
+RESERVED_NAMES = frozenset({"study.json", "matrix.csv", "report.md", "run.json"})
+#: Endings of the files in a study directory (study.json, matrix.csv, heat maps, report.md,
+#: warm starts, lock and temporary files): a label ending so is refused.
+RESERVED_SUFFIXES = (".json", ".csv", ".md", ".png", ".npz", ".lock", ".tmp")
 
 
 @dataclass(frozen=True)
@@ -56,7 +68,8 @@ class SeaPoint:
     """One sea state of a study: H (m), f (Hz), heading (deg) and the tank coefficients to use.
 
     ``case`` is the paper case number it came from (or None); ``damping`` is b_t (N s/m),
-    ``stiffness`` the initial/fixed c_t (N/m).
+    ``stiffness`` the initial/fixed c_t (N/m); ``digits`` the decimals of H and f in the
+    folder name (:data:`KEY_DIGITS`; more where a study needs them to tell sea states apart).
     """
 
     height_m: float
@@ -66,15 +79,19 @@ class SeaPoint:
     case: int | None = None
     damping: float = _DEFAULT_TANK.damping
     stiffness: float = _DEFAULT_TANK.stiffness
+    digits: int = KEY_DIGITS
 
-    @property
+    @cached_property
     def key(self) -> str:
-        """Folder name of this sea state: the label, or ``H1.250_f0.400`` (+ ``_h150`` off 180)."""
+        """Folder name of this sea state: the label, or ``H1.250_f0.400`` (+ ``_h150`` off
+        180; with more ``digits``: ``H1.0001_f0.4000_h150.0001``)."""
         if self.label:
             return self.label
-        k = f"H{self.height_m:.3f}_f{self.frequency_hz:.3f}"
+        d = self.digits
+        k = f"H{self.height_m:.{d}f}_f{self.frequency_hz:.{d}f}"
         if self.heading_deg != 180.0:
-            k += f"_h{self.heading_deg:g}"
+            k += f"_h{self.heading_deg:g}" if d == KEY_DIGITS \
+                else f"_h{self.heading_deg:.{d}f}".rstrip("0").rstrip(".")
         return k
 
     @property
@@ -142,6 +159,14 @@ class Study:
     #: tank field changes of the water-column model ((name, value) pairs: nozzle_length_m,
     #: inlet_length_m, plate_mass_kg, tank_water_inertia, spring_neutral_m); () = defaults
     hydraulics: tuple = ()
+
+    def __post_init__(self) -> None:
+        """Check the name, the number of sea states and their labels, and give every sea
+        state its own folder name (:func:`distinct_points`)."""
+        if not isinstance(self.name, str) or not _LABEL.match(self.name):
+            raise InputError("study.name", "letters, digits and _.+- (at most 64, starting "
+                             "with a letter or digit)", self.name)
+        object.__setattr__(self, "sea_points", distinct_points(self.sea_points))
 
     def tank_changes(self) -> dict[str, Any]:
         """The hydraulic tank changes as a dict (validated by :class:`models.Tank`)."""
@@ -217,8 +242,9 @@ def _str(key: str, v: Any) -> str:
     return v
 
 
-def _values(key: str, v: Any, lo: float, hi: float) -> list[float]:
-    """A list of numbers or ``{start, stop, num}`` (inclusive linspace)."""
+def _values(key: str, v: Any, lo: float, hi: float, unit: str) -> list[float]:
+    """A list of numbers or ``{start, stop, num}`` (inclusive linspace), no two closer than
+    the folder names' resolution (:func:`distinct_values`)."""
     if isinstance(v, dict):
         _unknown(key, v, ("start", "stop", "num"))
         for k in ("start", "stop", "num"):
@@ -231,13 +257,121 @@ def _values(key: str, v: Any, lo: float, hi: float) -> list[float]:
             raise InputError(f"{key}.stop", f">= start ({a:g})", b)
         if n == 1:
             return [a]
-        return [round(a + (b - a) * i / (n - 1), 10) for i in range(n)]
+        return distinct_values(key, [round(a + (b - a) * i / (n - 1), 10) for i in range(n)],
+                               unit)
     if not isinstance(v, list) or not v:
         raise InputError(key, "a non-empty list or a table {start, stop, num}", v)
+    check_count(len(v), f"{key} items")
     out = [check_number(f"{key}[{i}]", x, lo, hi, True) for i, x in enumerate(v)]
-    if len(set(out)) != len(out):
-        raise InputError(key, "free of duplicates", v)
-    return out
+    return distinct_values(key, out, unit)
+
+
+def check_label(field: str, label: str) -> str:
+    """``label`` as a sea state's folder name: letters, digits and ``_.+-``, 1-64 characters,
+    starting with a letter or digit (never ``.``), and not a name the study directory uses
+    (:data:`RESERVED_NAMES`, :data:`RESERVED_SUFFIXES`, compared case-insensitively)."""
+    if not isinstance(label, str):
+        raise InputError(field, "a string", label)
+    if not _LABEL.match(label):
+        raise InputError(field, "letters, digits and _.+- (a folder name: at most 64, "
+                         "starting with a letter or digit)", label)
+    low = label.lower()
+    if low in RESERVED_NAMES or low.endswith(RESERVED_SUFFIXES):
+        raise InputError(field, "none of the names the study directory uses itself ("
+                         + ", ".join(sorted(RESERVED_NAMES)) + ", *"
+                         + ", *".join(RESERVED_SUFFIXES) + ")", label)
+    return label
+
+
+def check_count(n: int, what: str = "") -> None:
+    """InputError when a study would hold more than :data:`MAX_SEA_STATES` sea states."""
+    if n > MAX_SEA_STATES:
+        raise InputError("sea_states", f"at most {MAX_SEA_STATES} per study (split it into "
+                         "several studies)", f"{n}{' = ' + what if what else ''}")
+
+
+def _at(x: float, digits: int = MAX_KEY_DIGITS) -> str:
+    return f"{x:.{digits}f}"
+
+
+def distinct_values(field: str, values: list[float], unit: str) -> list[float]:
+    """``values`` unless two are equal or closer than the folder names' resolution (equal at
+    :data:`MAX_KEY_DIGITS` decimals): then InputError naming both. O(n log n) (a sort)."""
+    order = sorted(range(len(values)), key=values.__getitem__)
+    for a, b in zip(order, order[1:]):
+        if _at(values[a]) == _at(values[b]):
+            raise InputError(field, f"free of duplicates and of values closer than "
+                             f"1e-{MAX_KEY_DIGITS} {unit} (a sea state's folder name has at "
+                             f"most {MAX_KEY_DIGITS} decimals)",
+                             f"{float(values[a])!r} and {float(values[b])!r}")
+    return values
+
+
+def _shown_point(p: SeaPoint) -> str:
+    h = "" if p.heading_deg == 180.0 else f", heading {p.heading_deg!r} deg"
+    return f"H {p.height_m!r} m, f {p.frequency_hz!r} Hz{h}"
+
+
+def _grown(group: list[SeaPoint]) -> list[SeaPoint] | None:
+    """The sea states of one shared folder name with the fewest more decimals that tell them
+    apart (None: not even :data:`MAX_KEY_DIGITS` do)."""
+    for d in range(KEY_DIGITS + 1, MAX_KEY_DIGITS + 1):
+        out = [replace(p, digits=d) for p in group]
+        if len({p.key.casefold() for p in out}) == len(out):
+            return out
+    return None
+
+
+def _refuse_alike(idx: list[int], group: list[SeaPoint]) -> NoReturn:
+    """InputError naming two sea states of ``group`` (indices ``idx``) that share a folder."""
+    labelled = [(i, p) for i, p in zip(idx, group) if p.label]
+    if len(labelled) > 1:
+        raise InputError("sea_states", "labelled distinctly (a label names a folder; "
+                         "case-insensitive file systems count A and a as one)",
+                         f"{labelled[0][1].label} and {labelled[1][1].label}")
+    if labelled:
+        i, p = labelled[0]
+        raise InputError(f"sea_states[{i}].label", "not another sea state's folder name",
+                         p.label)
+    raise InputError("sea_states", f"distinct (unlabelled sea states alike to "
+                     f"1e-{MAX_KEY_DIGITS} m, Hz and deg would share one folder)",
+                     f"{_shown_point(group[0])} and {_shown_point(group[1])}")
+
+
+def distinct_points(points: tuple[SeaPoint, ...] | list[SeaPoint]) -> tuple[SeaPoint, ...]:
+    """The sea states with a folder name each: unlabelled ones that would share a name get
+    more decimals (:func:`_grown`); two labels alike (case-insensitively: one folder on
+    case-insensitive file systems), a label that is another sea state's name, or sea states
+    alike to :data:`MAX_KEY_DIGITS` decimals raise InputError naming both. Hashing: O(n)."""
+    points = tuple(points)
+    check_count(len(points))
+    for i, p in enumerate(points):
+        if p.label:
+            check_label(f"sea_states[{i}].label", p.label)
+    groups: dict[str, list[int]] = {}
+    for i, p in enumerate(points):
+        groups.setdefault(p.key.casefold(), []).append(i)
+    out = list(points)
+    for idx in groups.values():
+        if len(idx) == 1:
+            continue
+        group = [points[i] for i in idx]
+        labelled = [p for p in group if p.label]
+        grown = None if labelled else _grown(group)
+        if grown is None:
+            _refuse_alike(idx, group)
+        for i, p in zip(idx, grown):  # more decimals for this group only
+            out[i] = p
+    keys = [p.key.casefold() for p in out]
+    if len(set(keys)) != len(keys):  # a grown name met another one: rare, refused
+        seen: dict[str, SeaPoint] = {}
+        for p in out:
+            if p.key.casefold() in seen:
+                raise InputError("sea_states", "distinct (one folder each)",
+                                 f"{_shown_point(seen[p.key.casefold()])} and "
+                                 f"{_shown_point(p)}")
+            seen[p.key.casefold()] = p
+    return tuple(out)
 
 
 #: The sea-state classes' ranges (models.waves), as (open lower end, upper end) for _num.
@@ -311,8 +445,8 @@ def _sea_row(i: int, row: Any, damping: float, stiffness: float) -> SeaPoint:
         raise InputError(key, "a table")
     _unknown(key, row, _SEA_KEYS)
     label = _str(f"{key}.label", row.get("label", ""))
-    if label and not _LABEL.match(label):
-        raise InputError(f"{key}.label", "letters, digits and _.+- (a folder name)", label)
+    if label:
+        check_label(f"{key}.label", label)
     if "case" in row:
         for k in ("height_m", "frequency_hz", "heading_deg"):
             if k in row:
@@ -360,21 +494,23 @@ def parse_study(doc: dict, source: str = "") -> Study:
     rows = doc.get("sea_states", [])
     if not isinstance(rows, list):
         raise InputError("sea_states", "an array of tables [[sea_states]]")
+    check_count(len(rows), "[[sea_states]] rows")
     points += [_sea_row(i, r, damping, stiffness) for i, r in enumerate(rows)]
     if gr:
         for k in ("heights_m", "frequencies_hz"):
             if k not in gr:
                 raise InputError(f"grid.{k}", "given")
-        points += grid_points(_values("grid.heights_m", gr["heights_m"], *H_RANGE),
-                              _values("grid.frequencies_hz", gr["frequencies_hz"], *F_RANGE),
-                              check_number("grid.heading_deg", gr.get("heading_deg", 180.0),
-                                   *HEADING_RANGE), damping, stiffness)
+        hs = _values("grid.heights_m", gr["heights_m"], *H_RANGE, "m")
+        fs = _values("grid.frequencies_hz", gr["frequencies_hz"], *F_RANGE, "Hz")
+        check_count(len(points) + len(hs) * len(fs),
+                    f"{len(points)} rows + {len(hs)} heights x {len(fs)} frequencies"
+                    if points else f"{len(hs)} heights x {len(fs)} frequencies")
+        points += grid_points(hs, fs, check_number("grid.heading_deg",
+                                                   gr.get("heading_deg", 180.0),
+                                                   *HEADING_RANGE), damping, stiffness)
     if not points:
         raise InputError("sea_states", "at least one sea state ([[sea_states]] or [grid])")
-    keys = [p.key for p in points]
-    dup = sorted({k for k in keys if keys.count(k) > 1})
-    if dup:
-        raise InputError("sea_states", "distinct (duplicate sea state or label)", dup[0])
+    # one folder per sea state (duplicates, alike values, labels): Study, distinct_points
     name = _str("study.name", st.get("name", Path(source).stem if source else "study"))
     if not _LABEL.match(name):
         raise InputError("study.name", "letters, digits and _.+-", name)
@@ -407,21 +543,13 @@ def parse_study(doc: dict, source: str = "") -> Study:
 
 def load_study(path: str | Path) -> Study:
     """Read and validate a study TOML file; a bare name looks in ``studies/`` (``paper_cases``)."""
-    p = Path(path)
+    p = require_path("study", path)
     if not p.exists() and not p.suffix and (STUDY_DIR / f"{p.name}.toml").exists():
         p = STUDY_DIR / f"{p.name}.toml"
     if not p.is_file():
         raise InputError("study", "an existing TOML file", str(path))
-    try:
-        doc = tomllib.loads(p.read_bytes().decode("utf-8-sig"))
-    except UnicodeDecodeError as exc:
-        raise InputError("study", f"UTF-8 text (bad byte at {exc.start})", str(p)) from None
-    except OSError as exc:
-        raise InputError("study", "a readable file", f"{p}: {exc.strerror}") from None
-    except RecursionError:
-        raise InputError("study", "TOML nested less deeply", str(p)) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("study", f"valid TOML ({exc})", str(p)) from None
+    from wave_actuator_ocp.jsonio import read_toml
+    doc = read_toml(p, "study")  # guarded: size, UTF-8, nesting, integer length
     return parse_study(doc, str(p))
 
 
@@ -432,7 +560,8 @@ def study_from_grid(heights: list[float], frequencies: list[float], heading: flo
     Parameters
     ----------
     heights, frequencies : list of float
-        Wave heights H (m) and frequencies f (Hz).
+        Wave heights H (m) and frequencies f (Hz); at most :data:`MAX_SEA_STATES` pairs, no
+        two values closer than 1e-6 (m, Hz: the folder names' resolution).
     heading : float
         Wave heading, deg (180 = head seas).
     name : str
@@ -450,18 +579,19 @@ def study_from_grid(heights: list[float], frequencies: list[float], heading: flo
     >>> study.config.intervals, study.model
     (40, 'consistent')
     """
-    for i, h in enumerate(heights):
-        check_number(f"heights[{i}]", h, *H_RANGE, True)
-    for i, f in enumerate(frequencies):
-        check_number(f"frequencies[{i}]", f, *F_RANGE, True)
-    check_number("heading", heading, *HEADING_RANGE)
-    if not heights or not frequencies:
+    if len(heights) == 0 or len(frequencies) == 0:
         raise InputError("heights", "non-empty lists of heights and frequencies")
-    if len(set(heights)) != len(heights) or len(set(frequencies)) != len(frequencies):
-        raise InputError("heights", "free of duplicates (heights and frequencies)")
+    check_count(len(heights) * len(frequencies),
+                f"{len(heights)} heights x {len(frequencies)} frequencies")
+    heights = distinct_values("heights", [check_number(f"heights[{i}]", h, *H_RANGE, True)
+                                          for i, h in enumerate(heights)], "m")
+    frequencies = distinct_values("frequencies",
+                                  [check_number(f"frequencies[{i}]", f, *F_RANGE, True)
+                                   for i, f in enumerate(frequencies)], "Hz")
+    heading = check_number("heading", heading, *HEADING_RANGE)
     study = Study(name=name, sea_points=tuple(grid_points(heights, frequencies, heading)))
     return study.with_overrides(**settings)
 
 
 __all__ = ["SeaPoint", "Study", "load_study", "parse_study", "study_from_grid", "grid_points",
-           "OBJECTIVES"]
+           "OBJECTIVES", "MAX_SEA_STATES", "check_label", "distinct_points"]

@@ -40,6 +40,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="redo sea states whose solve failed (finished ones are always kept)")
     p.add_argument("--timeout", default="600", help="wall-time limit per sea state, s "
                    "(local runs; 0 = none); a sea state past it is a 'timeout' row")
+    p.add_argument("--time-budget", metavar="SECONDS",
+                   help="refuse up front when the estimated wall time (solves x a typical "
+                   "time per solve / workers, printed as the plan) exceeds it, s")
     g = p.add_argument_group("spectral sea states (a causal law simulated in each)")
     g.add_argument("--spectrum", help="jonswap or pm: sweep irregular seas over --hs x --te")
     g.add_argument("--hs", help="comma-separated significant wave heights H_m0, m")
@@ -72,19 +75,23 @@ def _int(field: str, text: str | None, lo: int, hi: int) -> int | None:
     return require_int(field, text, lo, hi)
 
 
-def build_study(args: argparse.Namespace):
-    """The study from the arguments (file or grid), with the overrides applied."""
+def build_study(args: argparse.Namespace, loaded=None):
+    """The study from the arguments (file, or ``loaded`` from it, or grid), with the
+    overrides applied."""
     from wave_actuator_ocp.studies.study import load_study, study_from_grid
     if args.study and (args.heights or args.frequencies):
         raise InputError("study", "given alone, without --heights/--frequencies")
     if args.study:
-        study = load_study(args.study)
+        study = loaded if loaded is not None else load_study(args.study)
     elif args.heights and args.frequencies:
         study = study_from_grid(_floats("heights", args.heights, 0.0, HEIGHT_RANGE[1], "m"),
                                 _floats("frequencies", args.frequencies, 0.0,
                                         FREQUENCY_RANGE[1], "Hz"),
                                 require_range("heading", args.heading, *HEADING_RANGE,
-                                              unit="deg"))
+                                              unit="deg"),
+                                # the hull asked for (else the default BEM data is read too)
+                                hydrodynamics=args.hydrodynamics,
+                                plate_force=args.plate_force, hull=args.hull)
     else:
         raise InputError("study", "a STUDY.toml, or --heights with --frequencies")
     speed = None if args.speed is None else check_speed("speed", args.speed)
@@ -116,7 +123,7 @@ _SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", 
 _REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
                  "degree", "nozzle_length", "inlet_length", "plate_mass",
                  "tank_water_inertia", "spring_neutral", "spring_stiffness", "c_t_bounds",
-                 "valve_closure")
+                 "valve_closure", "time_budget")
 _HYDRO = ("hydrodynamics", "plate_force", "hull")
 
 
@@ -162,9 +169,8 @@ def run_spectral(args: argparse.Namespace, study) -> int:
     from wave_actuator_ocp.studies.spectral import run_spectral_sweep, write_spectral_report
     workers = _int("workers", args.workers, 1, 512)
     timeout = require_range("timeout", args.timeout, 0.0, 1e7, unit="s")
-    if args.dask is not None:
-        from wave_actuator_ocp.studies.executors import check_dask_address
-        check_dask_address(args.dask)
+    from wave_actuator_ocp.studies.executors import check_executor
+    check_executor(workers, args.dask)  # Dask there and answering: before writing anything
     prepare_out(args.out)
     summary = run_spectral_sweep(study, args.out, retry_failed=args.retry_failed,
                                  workers=workers, dask=args.dask, timeout_s=timeout or None)
@@ -186,6 +192,12 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, k, None) is not None:
             raise InputError(k.replace("_", "-"), "given together with --spectrum jonswap|pm "
                              "(or in a study's [sea] table)", getattr(args, k))
+    workers = _int("workers", args.workers, 1, 512)  # the cheap checks first
+    timeout = require_range("timeout", args.timeout, 0.0, 1e7, unit="s")
+    budget = None if args.time_budget is None else require_range(
+        "time-budget", args.time_budget, 0.0, 1e9, True, "s")
+    print("sweep: setting up (the study, the hull data) ...", flush=True)
+    loaded = None
     if args.study and not (args.heights or args.frequencies):
         from wave_actuator_ocp.studies.study import load_study
         loaded = load_study(args.study)
@@ -204,14 +216,16 @@ def run(args: argparse.Namespace) -> int:
             return run_spectral(args, loaded)
     from wave_actuator_ocp.studies.report import write_report
     from wave_actuator_ocp.studies.sweep import run_sweep
-    study = build_study(args)
-    workers = _int("workers", args.workers, 1, 512)
-    timeout = require_range("timeout", args.timeout, 0.0, 1e7, unit="s")
-    if args.dask is not None:
-        from wave_actuator_ocp.studies.executors import check_dask_address
-        check_dask_address(args.dask)
+    study = build_study(args, loaded)
     from wave_actuator_ocp.result_dir import prepare_out
+    from wave_actuator_ocp.studies.executors import check_executor, default_workers
+    from wave_actuator_ocp.studies.progress import check_budget, plan_sweep
+    check_executor(workers, args.dask)  # Dask there and answering: before writing anything
+    plan = plan_sweep(study, args.out, workers or default_workers(), timeout or None,
+                      args.retry_failed)
+    check_budget(plan, budget)  # before anything is written
     prepare_out(args.out)
+    print(plan.line(), flush=True)
     summary = run_sweep(study, args.out, workers=workers, dask=args.dask,
                         retry_failed=args.retry_failed, timeout_s=timeout or None)
     if not args.no_report:
