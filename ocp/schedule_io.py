@@ -1,37 +1,71 @@
 """The schedule pair of docs/model.md §7: ``schedule.csv`` + ``schedule.json``, written and read.
 
 Reading validates strictly; every defect raises :class:`models.errors.InputError` (one line at
-the CLI): a missing file, column or key, a non-numeric or NaN value, an opening outside [0, 1],
-a time that does not start at 0 or does not increase, a phase that disagrees with the time, or
-a period that disagrees with the sea state's encounter period at the stored speed.
+the CLI) naming the file and the field: a missing file, column or key, an unknown key, a value
+of the wrong type (text where a number belongs) or outside its range, a non-numeric or NaN
+value, an opening outside [0, 1], a time that does not start at 0 or does not increase, a phase
+that disagrees with the time, a period that disagrees with the sea state's encounter period at
+the stored speed, a hull record that disagrees with the BEM database it names, a ``metrics``
+block without the figures its variant is verified against, or a ``timing`` list that is not
+the open intervals of ``schedule.csv``. The JSON goes through the guarded reader of
+:mod:`wave_actuator_ocp.jsonio` (size, nesting, integer length, UTF-8).
 """
 from __future__ import annotations
 
 import csv
 import json
 import math
-from dataclasses import asdict, dataclass
+import re
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
 
-from wave_actuator_ocp.models.parameters import QUASI_STEADY, VALVE_CLOSURES
+from wave_actuator_ocp.models.parameters import PLATE_FORCES, QUASI_STEADY, VALVE_CLOSURES
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
-from wave_actuator_ocp.models.hull import bem_hull, hydrodynamics_record
-from wave_actuator_ocp.jsonio import json_default
-from wave_actuator_ocp.models.errors import InputError, from_mapping, require_finite, \
-    require_range
+from wave_actuator_ocp.models.hull import BemHull, bem_hull, hydrodynamics_record
+from wave_actuator_ocp.models.waves import check_speed
+from wave_actuator_ocp.jsonio import json_default, read_csv_table, read_json, \
+    require_flag, require_json_number, require_object, require_text
+from wave_actuator_ocp.models.errors import InputError, check_int, from_mapping, \
+    require_finite, require_number, require_range
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 CSV_NAME, JSON_NAME = "schedule.csv", "schedule.json"
 COLUMNS = ("time_s", "phase_deg", "outlet_open", "inlet_open")
 PARAM_KEYS = ("c_t", "b_t", "nozzle_radius_m", "inlet_area_m2", "discharge_coefficient",
               "plate_area_m2", "stroke_m", "form_factor", "residuary_coefficient")
+#: Keys of ``parameters`` a file may hold beside :data:`PARAM_KEYS`.
+PARAM_OPTIONAL = ("inlet_tied_to_nozzle", "plate_beam_m", "surge_added_mass_fraction",
+                  "min_reynolds", "hydrodynamics", "plate_force", "hull",
+                  "hull_database_sha256", *QUASI_STEADY, "valve_closure")
 TOP_KEYS = ("model", "sea_state", "parameters", "cruise_speed_m_s", "period_s", "timing",
             "metrics", "solver")
+#: Keys of schedule.json a file may hold beside :data:`TOP_KEYS` (:func:`schedule_json`).
+TOP_OPTIONAL = ("objective", "hull", "water", "encounter_speed_m_s", "initial_speed_m_s",
+                "status", "periodic_speed_m_s", "units", "objective_value", "baseline",
+                "optimized", "note")
 SEA_KEYS = ("height_m", "frequency_hz", "heading_deg")
+SOLVER_KEYS = ("status", "iterations", "solve_time_s", "max_constraint_violation")
+TIMING_KEYS = ("valve", "open_deg", "close_deg", "open_s", "close_s")
+HULL_NUMBERS = ("mass", "added_mass", "damping", "stiffness", "length", "beam", "draft")
+#: Fields of a BEM hull record (:class:`models.hull.BemHull`), every one required.
+BEM_HULL_KEYS = tuple(f.name for f in fields(BemHull))
+#: The figures ``verify`` compares with, per variant: (key, lo, hi, unit); the consistent
+#: variant's absorbed power may be stored as ``plate_power_W`` (older files).
+METRICS = {"consistent": (("mean_thrust_N", -1e9, 1e9, "N"),),
+           "paper": (("drag_area_m2", 0.0, 1e4, "m^2"), ("crest_mean_F_r_N", -1e9, 1e9, "N"))}
+METRICS_OPTIONAL = (("absorbed_power_W", -1e12, 1e12, "W"), ("plate_power_W", -1e12, 1e12, "W"),
+                    ("zt_min_m", -1e3, 1e3, "m"), ("zt_max_m", -1e3, 1e3, "m"))
 PERIOD_RTOL = 1e-6  #: allowed relative mismatch of period_s and 2 pi / omega_e(U)
 PHASE_TOL_DEG = 1e-4
+#: Allowed mismatch of the ``timing`` list and schedule.csv, relative to the period: the CSV
+#: holds 12 significant digits (an error <= 5e-12 of the period), the JSON full precision.
+TIMING_RTOL = 1e-9
+#: Allowed relative mismatch of a BEM hull record's figures and its database's (both are
+#: written at full precision: a round trip is exact).
+HULL_RTOL = 1e-9
+_SHA256 = re.compile(r"^[0-9a-f]{64}$")
 
 
 @dataclass
@@ -75,11 +109,16 @@ def schedule_rows(schedule: PhaseSchedule, period_s: float, samples: int) -> np.
 
 def write_schedule(out_dir: Path, schedule: PhaseSchedule, data: dict, samples: int = 360
                    ) -> tuple[Path, Path]:
-    """Write the pair; ``data`` is the JSON content (must hold the keys of docs/model.md §7)."""
+    """Write the pair; ``data`` is the JSON content (must hold the keys of docs/model.md §7).
+
+    Its ``timing`` is written as the open intervals of ``schedule`` itself
+    (:func:`ocp.result.timing_dicts`), so the two files say the same."""
+    from .result import timing_dicts
     missing = [k for k in TOP_KEYS if k not in data]
     if missing:
         raise ValueError(f"schedule.json content lacks {missing}")
     out_dir.mkdir(parents=True, exist_ok=True)
+    data = {**data, "timing": timing_dicts(schedule, float(data["period_s"]))}
     rows = schedule_rows(schedule, float(data["period_s"]), samples)
     pc, pj = out_dir / CSV_NAME, out_dir / JSON_NAME
     with pc.open("w", newline="") as fh:
@@ -107,59 +146,80 @@ def _num(d: dict, key: str, where: str) -> float:
 
 def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """(rows, file line number of each row); a UTF-8 byte-order mark (Excel) is accepted."""
-    try:
-        text = path.read_bytes().decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputError(CSV_NAME, "UTF-8 text", f"byte {exc.start}") from None
-    except OSError as exc:
-        raise InputError(CSV_NAME, "a readable file", f"{path}: {exc.strerror}") from None
-    import io
-    with io.StringIO(text, newline="") as fh:
-        reader = csv.reader(fh)
-        try:
-            header = [h.strip() for h in next(reader)]
-        except StopIteration:
-            raise InputError(CSV_NAME, "non-empty, with header " + ",".join(COLUMNS)) from None
-        for c in COLUMNS:
-            if c not in header:
-                raise InputError(f"{CSV_NAME} column {c}", "present in the header")
-        idx = [header.index(c) for c in COLUMNS]
-        rows, lines = [], []
-        for row in reader:
-            n = reader.line_num
-            if not row or all(not x.strip() for x in row):
-                continue
-            lines.append(n)
-            if len(row) < len(header):
-                    raise InputError(f"{CSV_NAME} line {n}", f"{len(header)} fields", len(row))
-            rows.append([require_finite(f"{CSV_NAME} line {n} {COLUMNS[j]}", row[i])
-                         for j, i in enumerate(idx)])
+    header, table, lines = read_csv_table(path, CSV_NAME, COLUMNS)
+    idx = [header.index(c) for c in COLUMNS]
+    rows = [[require_finite(f"{CSV_NAME} line {n} {COLUMNS[j]}", row[i])
+             for j, i in enumerate(idx)] for row, n in zip(table, lines)]
     if not rows:
         raise InputError(CSV_NAME, "at least one data row")
     return np.array(rows, dtype=float), np.array(lines)
 
 
-def _hull(data: dict, water: Water) -> Hull:
-    """The hull record: the paper's constants, or a BEM database (by name or path, its hash
-    checked against the one the schedule was computed with)."""
-    if not isinstance(data["hull"], dict) or "database" not in data["hull"]:
-        return from_mapping(Hull, data["hull"], "hull")
-    h = dict(data["hull"])
-    sha = h.get("database_sha256")
-    if not isinstance(sha, str) or not isinstance(h["database"], str):
-        raise InputError("hull.database_sha256", "the hash of the hull's database", sha)
-    return bem_hull(h["database"], water, expected_sha256=sha,
-                    plate_force=str(h.get("plate_force", "pressure")))
+def read_solution_csv(path: str | Path) -> dict | None:
+    """phase_deg, thrust and zt of a ``solution.csv`` (the collocated prediction drawn beside
+    the re-simulation): None if absent or of the paper variant (no such columns); a file that
+    is not UTF-8 CSV or holds a value that is not a finite number is refused (InputError
+    naming ``solution.csv``, the line and the column)."""
+    p = Path(path)
+    if not p.is_file():
+        return None
+    name = p.name
+    want = {"phase_deg": "phase_deg", "thrust": "thrust_N", "zt": "zt_m"}
+    try:
+        header, table, lines = read_csv_table(p, name, tuple(want.values()))
+    except InputError as exc:
+        if exc.field.startswith(f"{name} column"):
+            return None  # the paper variant's solution.csv: nothing to draw
+        raise
+    if not table:
+        return None
+    cols = {k: header.index(v) for k, v in want.items()}
+    return {k: np.array([require_finite(f"{name} line {n} {want[k]}", row[i])
+                         for row, n in zip(table, lines)]) for k, i in cols.items()}
+
+
+def _hull(rec: object, water: Water) -> Hull:
+    """The hull record: the paper's constants, or a BEM database (by name or path) whose hash
+    is the one the schedule was computed with and whose figures are the record's."""
+    if not isinstance(rec, dict):
+        raise InputError("hull", "a JSON object (the hull record)", rec)
+    if "database" not in rec and "database_sha256" not in rec:
+        return from_mapping(Hull, rec, "hull")
+    require_object("hull", rec, BEM_HULL_KEYS)
+    name = require_text("hull.database", rec["database"])
+    sha = rec["database_sha256"]
+    if not isinstance(sha, str) or not _SHA256.match(sha):
+        raise InputError("hull.database_sha256", "the SHA-256 (64 hex digits) of the hull's "
+                         "database", sha)
+    pf = require_text("hull.plate_force", rec["plate_force"], PLATE_FORCES)
+    # types and ranges as for any hull, then the figures against the database
+    from_mapping(Hull, {k: rec[k] for k in (*HULL_NUMBERS, "plate_force")}, "hull")
+    hull = bem_hull(name, water, expected_sha256=sha, plate_force=pf)
+    units = {"mass": "kg", "added_mass": "kg", "damping": "N s/m", "stiffness": "N/m",
+             "length": "m", "beam": "m", "draft": "m"}
+    for k in HULL_NUMBERS:
+        want, got = float(getattr(hull, k)), float(rec[k])
+        if not abs(got - want) <= HULL_RTOL * abs(want):
+            why = ("0 (a BEM hull's radiation comes from its database)" if want == 0.0 else
+                   f"{want:.10g} {units[k]}, the {k} of the database {name!r} it names")
+            raise InputError(f"hull.{k}", why, got)
+    return hull
+
+
+def _check_hydrodynamics(prm: dict, hull: Hull) -> None:
+    """The hydrodynamics keys of ``parameters`` (when given) are the hull record's."""
+    for k, want in hydrodynamics_record(hull).items():
+        if k in prm and prm[k] != want:
+            raise InputError(f"parameters.{k}", f"{want!r} (as the hull record says)", prm[k])
 
 
 def _boat(data: dict) -> Boat:
-    prm = _key(data, "parameters", "")
-    if not isinstance(prm, dict):
-        raise InputError("parameters", "a JSON object", prm)
+    prm = require_object("parameters", data["parameters"], PARAM_KEYS, PARAM_OPTIONAL)
     vals = {k: _num(prm, k, "parameters.") for k in PARAM_KEYS}
     base = Boat()
     water = from_mapping(Water, data["water"], "water") if "water" in data else base.water
-    hull = _hull(data, water) if "hull" in data else base.hull
+    hull = _hull(data["hull"], water) if "hull" in data else base.hull
+    _check_hydrodynamics(prm, hull)
 
     def opt(key: str, default: float) -> float:
         return _num({key: prm.get(key, default)}, key, "parameters.")
@@ -169,14 +229,13 @@ def _boat(data: dict) -> Boat:
         "surge_added_mass_fraction": opt("surge_added_mass_fraction",
                                          base.resistance.surge_added_mass_fraction),
         "min_reynolds": opt("min_reynolds", base.resistance.min_reynolds)}, "parameters")
-    beam = require_range("parameters.plate_beam_m",
-                         _num({"plate_beam_m": prm.get("plate_beam_m", base.tank.beam)},
-                              "plate_beam_m", "parameters."), 0.0, 100.0, True, "m")
+    beam = require_range("parameters.plate_beam_m", opt("plate_beam_m", base.tank.beam),
+                         0.0, 100.0, True, "m")
     r = vals["nozzle_radius_m"]
     tied = prm.get("inlet_tied_to_nozzle")
-    if tied is not None and not isinstance(tied, bool):
-        raise InputError("parameters.inlet_tied_to_nozzle", "true or false", tied)
-    if tied is None:
+    if tied is not None:
+        require_flag("parameters.inlet_tied_to_nozzle", tied)
+    else:
         tied = abs(vals["inlet_area_m2"] - math.pi * r * r) <= 1e-12
     boat = Boat(water=water, hull=hull, resistance=res)
     tank = {"length": vals["plate_area_m2"] / beam, "beam": beam, "stroke": vals["stroke_m"],
@@ -185,18 +244,13 @@ def _boat(data: dict) -> Boat:
             "inlet_area": None if tied else vals["inlet_area_m2"]}
     # files written before the water-column states hold none of these: quasi-steady tank
     for k, old in QUASI_STEADY.items():
-        v = prm.get(k, old)
         if k == "tank_water_inertia":
-            if not isinstance(v, bool):
-                raise InputError(f"parameters.{k}", "true or false", v)
-            tank[k] = v
+            tank[k] = require_flag(f"parameters.{k}", prm.get(k, old))
         else:
-            tank[k] = require_finite(f"parameters.{k}", v)
+            tank[k] = opt(k, old)
     # files written before the closure law was a parameter closed valves at rest
-    closure = prm.get("valve_closure", "at_rest")
-    if closure not in VALVE_CLOSURES:
-        raise InputError("parameters.valve_closure", " or ".join(VALVE_CLOSURES), closure)
-    tank["valve_closure"] = closure
+    tank["valve_closure"] = require_text("parameters.valve_closure",
+                                         prm.get("valve_closure", "at_rest"), VALVE_CLOSURES)
     names = {"length": "plate_area_m2", "stroke": "stroke_m", "nozzle_radius": "nozzle_radius_m",
              "damping": "b_t", "stiffness": "c_t", "inlet_area": "inlet_area_m2"}
     try:
@@ -246,39 +300,122 @@ def read_schedule_csv(path: str | Path) -> PhaseSchedule:
     return PhaseSchedule.from_arrays(np.radians(ph), rows[:, 2], rows[:, 3])
 
 
-def read_schedule(out_dir: str | Path) -> SchedulePair:
-    """Read and validate the pair in ``out_dir``."""
-    d = Path(out_dir)
-    pc, pj = d / CSV_NAME, d / JSON_NAME
-    for p in (pc, pj):
-        if not p.is_file():
-            raise InputError(str(p), "an existing file (run `wave-ocp optimize --out DIR`)")
+def _sea(ss: object) -> SeaState:
+    """The ``sea_state`` block (its phase too: a file with a phase is read with it)."""
+    ss = require_object("sea_state", ss, SEA_KEYS, ("phase_rad",))
+    vals = [_num(ss, k, "sea_state.") for k in SEA_KEYS]
+    phase = _num(ss, "phase_rad", "sea_state.") if "phase_rad" in ss else 0.0
     try:
-        data = json.loads(pj.read_bytes().decode("utf-8-sig"))
-    except UnicodeDecodeError as exc:
-        raise InputError(JSON_NAME, "UTF-8 text", f"byte {exc.start}") from None
-    except RecursionError:
-        raise InputError(JSON_NAME, "JSON nested less deeply") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(JSON_NAME, f"valid JSON ({exc.msg} at line {exc.lineno})") from None
-    if not isinstance(data, dict):
-        raise InputError(JSON_NAME, "a JSON object")
-    for k in TOP_KEYS:
-        _key(data, k, "")
-    model = data["model"]
-    if not isinstance(model, str) or model not in ("consistent", "paper"):
-        raise InputError("model", "consistent or paper", model)
-    ss = _key(data, "sea_state", "")
-    sea = SeaState(*(_num(ss, k, "sea_state.") for k in SEA_KEYS))
+        return SeaState(*vals, phase_rad=phase)
+    except InputError as exc:
+        key = {"height": "height_m", "frequency": "frequency_hz", "heading": "heading_deg",
+               "phase": "phase_rad"}.get(exc.field, exc.field)
+        raise InputError(f"sea_state.{key}", exc.allowed, exc.value) from None
+
+
+def _metrics(m: object, model: str) -> dict:
+    """The ``metrics`` block: an object holding, as numbers in range, the figures ``verify``
+    compares with for ``model`` (:data:`METRICS`, :data:`METRICS_OPTIONAL` where given);
+    its other figures are the record's and are not read."""
+    m = require_object("metrics", m, closed=False)
+    for k, lo, hi, unit in METRICS[model]:
+        if k not in m:
+            raise InputError(f"metrics.{k}", f"given (a number in [{lo:g}, {hi:g}] {unit}: "
+                             f"the {model} variant is verified against it)")
+        require_number(f"metrics.{k}", m[k], lo, hi, k == "drag_area_m2", unit)
+    for k, lo, hi, unit in METRICS_OPTIONAL:
+        if k in m:
+            require_number(f"metrics.{k}", m[k], lo, hi, unit=unit)
+    if model == "consistent" and "absorbed_power_W" not in m and "plate_power_W" not in m:
+        raise InputError("metrics.absorbed_power_W", "given (a number, W: the consistent "
+                         "variant is verified against it)")
+    return m
+
+
+def _record_blocks(data: dict) -> None:
+    """The reported blocks (``solver``, ``units``, ...): of the types the writer gives."""
+    sv = require_object("solver", data["solver"], SOLVER_KEYS, closed=False)
+    require_text("solver.status", sv["status"])
+    check_int("solver.iterations", sv["iterations"], 0, 10**9)
+    for k in ("solve_time_s", "max_constraint_violation"):
+        require_json_number(f"solver.{k}", sv[k])
+    for k in ("units", "objective_value", "baseline", "optimized"):
+        if k in data:
+            require_object(k, data[k], closed=False)
+    for k in ("status", "note"):
+        if k in data:
+            require_text(k, data[k])
+    if "periodic_speed_m_s" in data:
+        require_json_number("periodic_speed_m_s", data["periodic_speed_m_s"])
+
+
+def _content(data: dict) -> tuple[str, SeaState, Boat, float, float, float]:
+    """Validated (model, sea, boat, speed, encounter speed, period) of schedule.json's content;
+    fields are named inside the JSON (``read_schedule`` adds the file's name)."""
+    from .objectives import objectives_for
+    require_object("", data, TOP_KEYS, TOP_OPTIONAL)
+    model = require_text("model", data["model"], ("consistent", "paper"))
+    require_text("objective", data.get("objective", "speed"), objectives_for(model))
+    _metrics(data["metrics"], model)
+    _record_blocks(data)
+    sea = _sea(data["sea_state"])
     boat = _boat(data)
     speed = _num(data, "cruise_speed_m_s", "")
     enc = _num({"encounter_speed_m_s": data.get("encounter_speed_m_s", speed)},
                "encounter_speed_m_s", "")
+    if "initial_speed_m_s" in data:
+        check_speed("initial_speed_m_s", _num(data, "initial_speed_m_s", ""))
     period = _num(data, "period_s", "")
     expected = sea.encounter_period(enc)
     if not abs(period - expected) <= PERIOD_RTOL * expected:
         raise InputError("period_s", f"the encounter period {expected:.9g} s of the sea state "
                          f"at {enc:.6g} m/s", period)
+    timing = data["timing"]
+    if not isinstance(timing, list):
+        raise InputError("timing", "a list of open intervals", timing)
+    for i, t in enumerate(timing):
+        w = f"timing[{i}]"
+        require_object(w, t, TIMING_KEYS)
+        require_text(f"{w}.valve", t["valve"], ("outlet", "inlet"))
+        for k in TIMING_KEYS[1:]:
+            require_number(f"{w}.{k}", t[k], -1e12, 1e12)
+    return model, sea, boat, speed, enc, period
+
+
+def _check_timing(timing: list[dict], sched: PhaseSchedule, period: float) -> None:
+    """schedule.json's ``timing`` is the open intervals of schedule.csv (to
+    :data:`TIMING_RTOL` of the period), else InputError naming both files."""
+    from .result import timing_dicts
+    want = timing_dicts(sched, period)
+    if [t["valve"] for t in timing] != [t["valve"] for t in want]:
+        shown = ", ".join(f"{t['valve']} {t['open_deg']:.6g}-{t['close_deg']:.6g} deg"
+                          for t in want) or "none"
+        raise InputError(f"{JSON_NAME} timing", f"the open intervals of {CSV_NAME} ({shown})",
+                         ", ".join(f"{t['valve']} {t['open_deg']:.6g}-{t['close_deg']:.6g} deg"
+                                   for t in timing) or "none")
+    for i, (got, ref) in enumerate(zip(timing, want)):
+        for k in TIMING_KEYS[1:]:
+            deg = k.endswith("_deg")
+            tol = TIMING_RTOL * (360.0 if deg else period)
+            if not abs(float(got[k]) - ref[k]) <= tol:
+                what = "opens" if k.startswith("open") else "closes"
+                raise InputError(f"{JSON_NAME} timing[{i}].{k}",
+                                 f"{ref[k]:.9g} {'deg' if deg else 's'}, where the "
+                                 f"{ref['valve']} {what} in {CSV_NAME} (to {tol:.1e})", got[k])
+
+
+def read_schedule(out_dir: str | Path) -> SchedulePair:
+    """Read and validate the pair in ``out_dir`` (see the module text)."""
+    d = Path(out_dir)
+    pc, pj = d / CSV_NAME, d / JSON_NAME
+    for p in (pc, pj):
+        if not p.is_file():
+            raise InputError(str(p), "an existing file (run `wave-ocp optimize --out DIR`)")
+    data = read_json(pj, JSON_NAME)
+    try:
+        model, sea, boat, speed, enc, period = _content(data)
+    except InputError as exc:
+        raise InputError(f"{JSON_NAME} {exc.field}", exc.allowed, exc.value) from None
     rows, lines = _read_csv(pc)
     _check_rows(rows, period, lines)
     t, ph, uo, ui = rows.T
@@ -290,6 +427,7 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
                          f"360 time_s / period_s = {expect_ph[i]:.6f} (period disagrees with "
                          "the sea state)", ph[i])
     sched = PhaseSchedule.from_arrays(TWO_PI * t / period, uo, ui)
+    _check_timing(data["timing"], sched, period)
     return SchedulePair(model, sea, boat, speed, enc, period, sched, rows, data)
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models import SeaState
-from wave_actuator_ocp.models.parameters import check_speed
+from wave_actuator_ocp.models.parameters import Tank, check_speed
 from wave_actuator_ocp.models.resistance import resistance
 
 from .schedule_io import SchedulePair, read_schedule, schedule_json, schedule_rows
@@ -110,6 +110,24 @@ def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str
     return float(rule_cruise_speed(pair.boat, pair.sea, pair.schedule)[0]), "lowest root"
 
 
+def zt_note(tank: Tank) -> str:
+    """What the ``zt_range`` check asserts for ``tank``: the plate stays within its stroke;
+    its position is not compared with the prediction.
+
+    With c_t = 0 the plate has no restoring force; unless the tank water above the plate
+    rides with the hull (its mass depends on z_t), nothing in the equations depends on z_t
+    between the stops, so a periodic orbit shifted within the stroke is one too: the mean
+    plate position is not determined (simulation and collocation may settle at different
+    heights, e.g. mid-stroke and on a stop)."""
+    if tank.stiffness == 0.0:
+        how = ("only weakly determined (through the tank water above the plate)"
+               if tank.tank_water_inertia else
+               "not determined (any shift within the stroke is an orbit too)")
+        return (f"c_t = 0: the mean plate position of a periodic orbit is {how}; only the "
+                "range within the stroke is checked, the position is not compared")
+    return "the range within the stroke is checked; the position is not compared"
+
+
 def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) -> dict:
     """Checks of a consistent-variant schedule."""
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state
@@ -137,6 +155,7 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         "energy_balance": {"rel_error": st.audit["balance_error_rel"],
                            "ok": bool(st.audit["balance_error_rel"] < 1e-3)},
     }
+    checks["zt_range"].update(c_t_N_m=pair.boat.tank.stiffness, note=zt_note(pair.boat.tank))
     if objective != "speed":  # fixed speed: T need not equal R, so thrust is compared only
         checks["mean_thrust"]["note"] = "at the fixed speed (not a cruise speed)"
     for k in ("mean_thrust", "absorbed_power"):
@@ -361,16 +380,7 @@ def _png_bytes(v: Verification) -> bytes:
 
 
 def solution_csv(path: Path) -> dict | None:
-    """phase_deg, thrust and zt of a solution.csv (None if absent or of the paper variant)."""
-    if not path.is_file():
-        return None
-    import csv
-    with path.open() as fh:
-        rows = list(csv.DictReader(fh))
-    want = {"phase_deg": "phase_deg", "thrust": "thrust_N", "zt": "zt_m"}
-    if not rows or any(v not in rows[0] for v in want.values()):
-        return None
-    try:
-        return {k: np.array([float(r[v]) for r in rows]) for k, v in want.items()}
-    except (TypeError, ValueError):
-        return None
+    """phase_deg, thrust and zt of a solution.csv (None if absent or of the paper variant;
+    a damaged one is refused: :func:`ocp.schedule_io.read_solution_csv`)."""
+    from .schedule_io import read_solution_csv
+    return read_solution_csv(path)

@@ -5,6 +5,14 @@ the convergence of the mean speed with the record length (data and plot).
 component, full float precision; the elevation at the boat travelling x along its course is
 zeta(t, x) = sum a sin(2 pi f t - k x cos(direction) + phase), k = (2 pi f)^2 / g, g = 9.81 m/s^2,
 direction 180 deg = head seas (:mod:`models.waves`).
+
+Every file read back (``sea.csv``, ``summary.json``, a time-series ``schedule.csv`` /
+``schedule.json``, ``policy.json``) goes through the guarded reader of
+:mod:`wave_actuator_ocp.jsonio` and is validated field by field: a missing or unknown key, a
+value of the wrong type or outside its range is one :class:`InputError` naming the file and the
+field. The settings a re-simulation is run with are bounded by the CLI's own limits
+(:data:`MAX_DURATION_S`, :data:`MAX_START_UP_S`, :data:`DT_RANGE_S`, :data:`MAX_STEPS`), so no
+file can ask for an unbounded allocation.
 """
 from __future__ import annotations
 
@@ -12,32 +20,61 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.models.waves import IrregularWave, WaveComponents
+from wave_actuator_ocp.jsonio import key_of, read_csv_table, read_json, require_flag, \
+    require_json_number, require_object, require_text
+from wave_actuator_ocp.models.errors import InputError, require_number, require_range
+from wave_actuator_ocp.models.waves import FREQUENCY_RANGE, HEIGHT_RANGE, IrregularWave, \
+    WaveComponents, check_speed
 
 from .irregular import IrregularResult, TimeSchedule, mean_and_stderr
 
 SEA_COLUMNS = ("frequency_hz", "amplitude_m", "phase_rad", "direction_deg")
+TIME_COLUMNS = ("time_s", "outlet_open", "inlet_open")
+MAX_DURATION_S = 36000.0  #: longest record read back, s (``--duration``'s limit)
+MAX_START_UP_S = 3600.0  #: longest ramp or pilot read back, s (``--ramp``/``--pilot``'s limit)
+DT_RANGE_S = (1e-4, 0.05)  #: step of a re-simulation, s (the simulator's default is <= 0.05 s)
+#: Most steps (ramp + pilot + record) / dt of a re-simulation: its records hold some 30
+#: 8-byte floats a step, so at most about 2.4 GB.
+MAX_STEPS = 10**7
+MAX_SEA_COMPONENTS = 20000  #: most rows of a sea.csv (the spectra's own limit)
+HYDRO_KEYS = ("hydrodynamics", "plate_force", "hull", "hull_database_sha256")
+#: Keys of a causal law's record (policy.json, --policy-file) beside ``policy``.
+POLICY_FILE_KEYS = ("parameters", "sea_state", "mean_speed_m_s", "mean_speed_stderr_m_s",
+                    "mean_speed_volume_balanced_m_s", "cruise_speed_m_s",
+                    "cruise_speed_stderr_m_s", "realisation_speeds_m_s",
+                    "default_parameters_speed_m_s", "tuning")
+#: The settings of a re-simulation in summary.json / a time-series schedule.json.
+RUN_KEYS = ("initial_speed_m_s", "ramp_s", "pilot_s", "dt_s")
+#: summary.json (:func:`simulation.irregular.simulate_irregular`'s summary + convergence):
+#: the keys ``verify`` reads, then the reported ones (numbers or null, objects, a list).
+SUMMARY_KEYS = ("model", "sea", "policy", "hydrodynamics", "hold_speed", "duration_s",
+                "mean_speed_m_s", *RUN_KEYS)
+SUMMARY_NUMBERS = ("pilot_inertia_divisor", "pilot_plate_gain", "record_start_s",
+                   "zt_record_start_m", "zt_record_end_m", "stored_volume_change_m3",
+                   "stored_volume_thrust_N", "mean_speed_volume_balanced_m_s", "steps",
+                   "mean_speed_stderr_m_s", "speed_autocorrelation_time_s", "speed_std_m_s",
+                   "final_speed_m_s", "absorbed_power_W", "capture_width_m",
+                   "capture_width_ratio", "characteristic_width_m", "valve_switches",
+                   "chunk_passes_mean", "chunks_not_converged", "wall_time_s")
+SUMMARY_OBJECTS = ("sea_state", "means", "energy_audit", "convergence")
+#: A time-series schedule.json (:func:`wave_ocp.horizon_cli.optimize_horizon`).
+SERIES_KEYS = ("kind", "hydrodynamics", "cruise_speed_m_s", "stored_volume_change_m3",
+               "record_s", *RUN_KEYS)
+SERIES_OPTIONAL = ("model", "sea_state", "cruise_speed_stderr_m_s", "status", "start_policy",
+                   "duration_s", "degree", "solver")
 
 
 def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary sibling and ``os.replace``."""
+    """Write ``text`` to ``path`` atomically, with the umask's mode (the toolkit's one atomic
+    writer, :func:`wave_actuator_ocp.result_dir.atomic_write`)."""
+    from wave_actuator_ocp.result_dir import atomic_write
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, text)
 
 
 def sea_csv_text(comps: WaveComponents) -> str:
@@ -50,23 +87,33 @@ def sea_csv_text(comps: WaveComponents) -> str:
     return buf.getvalue()
 
 
+def _csv_columns(path: Path, name: str, columns: tuple[str, ...]
+                 ) -> tuple[dict[str, list[str]], list[int]]:
+    """{column: cells} and the file line of each row of a CSV file read back (guarded)."""
+    header, rows, lines = read_csv_table(path, name, columns)
+    if not rows:
+        raise InputError(name, "at least one data row", str(path))
+    return {c: [r[header.index(c)] for r in rows] for c in columns}, lines
+
+
 def read_sea_csv(path: str | Path) -> IrregularWave:
-    """The :class:`IrregularWave` of a ``sea.csv``; every number validated."""
+    """The :class:`IrregularWave` of a ``sea.csv``; every number validated (line and column
+    named): f in the wave range, 0 <= a <= 30 m, a finite phase, |direction| <= 360 deg, at
+    most :data:`MAX_SEA_COMPONENTS` rows."""
     path = Path(path)
+    name = path.name
+    cols, lines = _csv_columns(path, name, SEA_COLUMNS)
+    if len(lines) > MAX_SEA_COMPONENTS:
+        raise InputError(name, f"at most {MAX_SEA_COMPONENTS} components (rows)", len(lines))
+    ranges = {"frequency_hz": (*FREQUENCY_RANGE, "Hz"), "amplitude_m": (0.0, HEIGHT_RANGE[1], "m"),
+              "phase_rad": (-1e6, 1e6, "rad"), "direction_deg": (-360.0, 360.0, "deg")}
+    vals = {c: [require_range(f"{name} line {n} {c}", v, *ranges[c][:2], unit=ranges[c][2])
+                for v, n in zip(cols[c], lines)] for c in SEA_COLUMNS}
     try:
-        rows = list(csv.DictReader(path.read_text().splitlines()))
-    except OSError as e:
-        raise InputError("sea.csv", "a readable file", str(path)) from e
-    if not rows or any(c not in rows[0] for c in SEA_COLUMNS):
-        raise InputError("sea.csv", f"columns {', '.join(SEA_COLUMNS)} and >= 1 row", str(path))
-    cols = {}
-    for c in SEA_COLUMNS:
-        try:
-            cols[c] = [float(r[c]) for r in rows]
-        except (TypeError, ValueError):
-            raise InputError(f"sea.csv {c}", "numbers in every row", str(path)) from None
-    return IrregularWave(cols["amplitude_m"], cols["frequency_hz"], cols["phase_rad"],
-                         cols["direction_deg"])
+        return IrregularWave(vals["amplitude_m"], vals["frequency_hz"], vals["phase_rad"],
+                             vals["direction_deg"])
+    except InputError as exc:
+        raise InputError(f"{name} {exc.field}", exc.allowed, exc.value) from None
 
 
 def convergence(res: IrregularResult, points: int = 40) -> dict[str, list[float]]:
@@ -157,23 +204,182 @@ def write_irregular_outputs(res: IrregularResult, comps: WaveComponents, out: Pa
 
 def read_time_schedule(path: str | Path) -> TimeSchedule:
     """A time-series ``schedule.csv`` (``time_s, phase_deg`` empty, ``outlet_open,
-    inlet_open``) as a :class:`TimeSchedule`; a directory means its schedule.csv."""
+    inlet_open``) as a :class:`TimeSchedule`; a directory means its schedule.csv. Every value
+    is validated (line and column named): times from 0, strictly increasing, at most
+    :data:`MAX_DURATION_S` + 2 :data:`MAX_START_UP_S`; openings in [0, 1]."""
     path = Path(path)
     if path.is_dir():
         path = path / "schedule.csv"
-    try:
-        rows = list(csv.DictReader(path.read_text().splitlines()))
-    except OSError as e:
-        raise InputError("schedule", "a readable schedule.csv", str(path)) from e
-    need = ("time_s", "outlet_open", "inlet_open")
-    if not rows or any(c not in rows[0] for c in need):
-        raise InputError("schedule", f"columns {', '.join(need)} and >= 1 row", str(path))
-    try:
-        t, o, i = (np.array([float(r[c]) for r in rows]) for c in need)
-    except (TypeError, ValueError):
-        raise InputError("schedule", "numbers in time_s, outlet_open, inlet_open", str(path)) \
-            from None
+    name = path.name
+    cols, lines = _csv_columns(path, name, TIME_COLUMNS)
+    t_max = MAX_DURATION_S + 2.0 * MAX_START_UP_S
+    lim = {"time_s": (0.0, t_max), "outlet_open": (0.0, 1.0), "inlet_open": (0.0, 1.0)}
+    t, o, i = (np.array([require_range(f"{name} line {n} {c}", v, *lim[c])
+                         for v, n in zip(cols[c], lines)]) for c in TIME_COLUMNS)
+    if t[0] != 0.0:
+        raise InputError(f"{name} line {lines[0]} time_s", "0 (the series starts at t = 0)",
+                         t[0])
+    bad = np.flatnonzero(np.diff(t) <= 0.0)
+    if bad.size:
+        raise InputError(f"{name} line {lines[bad[0] + 1]} time_s", "strictly increasing",
+                         t[bad[0] + 1])
     return TimeSchedule(t, o, i)
+
+
+# ---------------------------------------------------------------------- JSON records
+def _in_file(name: str, fn, *args):
+    """``fn(*args)`` with the fields of its InputError prefixed by the file's ``name``."""
+    try:
+        return fn(*args)
+    except InputError as exc:
+        if exc.field == name or exc.field.startswith(f"{name} "):
+            raise
+        raise InputError(f"{name} {exc.field}", exc.allowed, exc.value) from None
+
+
+def hull_of_record(rec: object, where: str = "hydrodynamics"):
+    """The hull a result's ``hydrodynamics`` record names (:func:`models.hull.
+    hydrodynamics_record`): the paper's constants, or a BEM database whose hash is the
+    recorded one."""
+    from wave_actuator_ocp.models.hull import HYDRODYNAMICS, bem_hull
+    from wave_actuator_ocp.models.parameters import PLATE_FORCES, Hull, Water
+    rec = require_object(where, rec, HYDRO_KEYS)
+    kind = require_text(key_of(where, "hydrodynamics"), rec["hydrodynamics"], HYDRODYNAMICS)
+    pf = require_text(key_of(where, "plate_force"), rec["plate_force"], PLATE_FORCES)
+    hull = require_text(key_of(where, "hull"), rec["hull"])
+    sha = require_text(key_of(where, "hull_database_sha256"), rec["hull_database_sha256"])
+    if kind == "paper":
+        if hull != "paper" or sha != "":
+            raise InputError(key_of(where, "hull"), "paper, with no database hash, for the "
+                             "paper's hydrodynamics", hull)
+        return Hull(plate_force=pf)
+    if len(sha) != 64 or any(c not in "0123456789abcdef" for c in sha):
+        raise InputError(key_of(where, "hull_database_sha256"), "the SHA-256 (64 hex digits) "
+                         "of the hull's database", sha)
+    try:
+        return bem_hull(hull, Water(), expected_sha256=sha, plate_force=pf)
+    except InputError as exc:
+        field = exc.field if exc.field.startswith(where) else \
+            key_of(where, exc.field.split(".")[-1].replace("database_sha256",
+                                                           "hull_database_sha256"))
+        raise InputError(field, exc.allowed, exc.value) from None
+
+
+def policy_of_record(rec: object, where: str = "", closed: bool = False):
+    """The :class:`simulation.laws.Policy` of a record ``{"policy": name, "parameters":
+    {...}}``: a known law and JSON numbers within its parameters' ranges."""
+    from .laws import LAWS, Policy
+    rec = require_object(where, rec, ("policy",), POLICY_FILE_KEYS,
+                         closed=closed)
+    name = require_text(key_of(where, "policy"), rec["policy"], tuple(LAWS))
+    params = rec.get("parameters", {})
+    pw = key_of(where, "parameters")
+    require_object(pw, params, closed=False)
+    for k, v in params.items():
+        require_json_number(f"{pw}.{k}", v)
+    try:
+        return Policy.make(name, params)
+    except InputError as exc:
+        key = exc.field.removeprefix("policy parameter ")
+        raise InputError(f"{pw}.{key}", exc.allowed, exc.value) from None
+
+
+def read_policy_file(path: str | Path):
+    """A causal law from its record (``policy.json`` or a ``--policy-file``): ``policy`` and
+    ``parameters`` as :func:`policy_of_record`, beside them only the keys the toolkit writes
+    (:data:`POLICY_FILE_KEYS`)."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "policy.json"
+    name = path.name
+    data = read_json(path, name)
+    return _in_file(name, policy_of_record, data, "", True)
+
+
+def _run_settings(d: dict, duration_key: str) -> dict:
+    """The re-simulation settings of a record: speed, duration, ramp, pilot, step (bounded:
+    :data:`MAX_DURATION_S`, :data:`MAX_START_UP_S`, :data:`DT_RANGE_S`, :data:`MAX_STEPS`)."""
+    out = {"speed": check_speed("initial_speed_m_s", _number(d, "initial_speed_m_s")),
+           "duration": require_range(duration_key, _number(d, duration_key), 0.0,
+                                     MAX_DURATION_S, True, "s"),
+           "ramp_s": require_range("ramp_s", _number(d, "ramp_s"), 0.0, MAX_START_UP_S,
+                                   unit="s"),
+           "pilot_s": require_range("pilot_s", _number(d, "pilot_s"), 0.0, MAX_START_UP_S,
+                                    unit="s"),
+           "dt": require_range("dt_s", _number(d, "dt_s"), *DT_RANGE_S, unit="s")}
+    steps = (out["ramp_s"] + out["pilot_s"] + out["duration"]) / out["dt"]
+    if steps > MAX_STEPS:
+        raise InputError("dt_s", f"a step that makes at most {MAX_STEPS:.0e} steps of "
+                         f"ramp + pilot + {duration_key}", out["dt"])
+    return out
+
+
+def _number(d: dict, key: str, lo: float = -1e12, hi: float = 1e12) -> float:
+    return require_number(key, d[key], lo, hi)
+
+
+def _summary(data: dict) -> tuple[dict, object, object]:
+    d = require_object("", data, SUMMARY_KEYS, SUMMARY_NUMBERS + SUMMARY_OBJECTS
+                       + ("zt_range_m",))
+    require_text("model", d["model"], ("consistent",))
+    require_text("sea", d["sea"], ("irregular",))
+    run = _run_settings(d, "duration_s")
+    run["hold_speed"] = require_flag("hold_speed", d["hold_speed"])
+    _number(d, "mean_speed_m_s", -100.0, 100.0)
+    for k in SUMMARY_NUMBERS:
+        if k in d and d[k] is not None:
+            require_json_number(k, d[k])
+    for k in SUMMARY_OBJECTS:
+        if k in d:
+            require_object(k, d[k], closed=False)
+    if "zt_range_m" in d and not isinstance(d["zt_range_m"], list):
+        raise InputError("zt_range_m", "a list [min, max]", d["zt_range_m"])
+    return run, hull_of_record(d["hydrodynamics"]), policy_of_record(d["policy"], "policy")
+
+
+def read_summary(path: str | Path) -> tuple[dict, dict, object, object]:
+    """(data, re-simulation settings, hull, policy) of a causal law's ``summary.json``,
+    validated (see the module text)."""
+    path = Path(path)
+    data = read_json(path, path.name)
+    run, hull, pol = _in_file(path.name, _summary, data)
+    return data, run, hull, pol
+
+
+def _series(data: dict) -> tuple[dict, object, object]:
+    d = require_object("", data, SERIES_KEYS, SERIES_OPTIONAL)
+    kind = require_text("kind", d["kind"])
+    if not kind.startswith("non-causal"):
+        raise InputError("kind", "non-causal time series over the realisation", kind)
+    if "model" in d:
+        require_text("model", d["model"], ("consistent",))
+    run = _run_settings(d, "record_s")
+    _number(d, "cruise_speed_m_s", -100.0, 100.0)
+    _number(d, "stored_volume_change_m3")
+    for k in ("cruise_speed_stderr_m_s", "duration_s"):
+        if k in d and d[k] is not None:
+            require_json_number(k, d[k])
+    for k in ("sea_state", "solver"):
+        if k in d:
+            require_object(k, d[k], closed=False)
+    if "status" in d:
+        require_text("status", d["status"])
+    if "degree" in d:
+        from wave_actuator_ocp.models.errors import check_int
+        check_int("degree", d["degree"], 1, 9)
+    start = None
+    if d.get("start_policy"):
+        start = policy_of_record(d["start_policy"], "start_policy")
+    return run, hull_of_record(d["hydrodynamics"]), start
+
+
+def read_series_record(path: str | Path) -> tuple[dict, dict, object, object]:
+    """(data, re-simulation settings, hull, start law or None) of a non-causal time-series
+    ``schedule.json``, validated (see the module text)."""
+    path = Path(path)
+    data = read_json(path, path.name)
+    run, hull, start = _in_file(path.name, _series, data)
+    return data, run, hull, start
 
 
 def time_schedule_csv_text(schedule: TimeSchedule) -> str:

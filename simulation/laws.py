@@ -17,7 +17,6 @@ together with the model; their parameters are inputs (tuning them rebuilds nothi
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -129,19 +128,8 @@ class Policy:
 
 
 def read_policy(path: str | Path) -> Policy:
-    """A policy from ``policy.json`` (``{"policy": name, "parameters": {...}}``)."""
-    path = Path(path)
-    if path.is_dir():
-        path = path / "policy.json"
-    try:
-        d = json.loads(path.read_text())
-    except OSError as e:
-        raise InputError("policy file", "a readable policy.json", str(path)) from e
-    except json.JSONDecodeError:
-        raise InputError("policy file", "valid JSON", str(path)) from None
-    if not isinstance(d, dict) or "policy" not in d:
-        raise InputError("policy file", 'an object with "policy" and "parameters"', str(path))
-    params = d.get("parameters") or {}
-    if not isinstance(params, dict):
-        raise InputError("policy.parameters", "an object of name: value", params)
-    return Policy.make(str(d["policy"]), params)
+    """A policy from ``policy.json`` (``{"policy": name, "parameters": {...}}``; a directory
+    means its policy.json), read and validated by
+    :func:`simulation.irregular_io.read_policy_file`."""
+    from .irregular_io import read_policy_file
+    return read_policy_file(path)

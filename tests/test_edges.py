@@ -143,8 +143,10 @@ def test_a_failed_run_leaves_no_schedule_and_a_success_no_failed_json(tmp_path):
     from types import SimpleNamespace
 
     from wave_actuator_ocp.ocp.report import write_result_files
-    from wave_actuator_ocp.result_dir import read_manifest
-    d = _pair(tmp_path / "D")
+    from wave_actuator_ocp.result_dir import read_manifest, staged_run
+    d = tmp_path / "D"
+    with staged_run(d, "optimize") as tmp:  # an earlier run's schedule (listed in run.json)
+        _pair(tmp)
     (d / "notes.txt").write_text("mine")
     failed = SimpleNamespace(success=False, schedule=None,
                              to_json_dict=lambda: {"status": "Infeasible_Problem_Detected"})
@@ -182,7 +184,7 @@ def test_schedule_json_defects_are_one_line(tmp_path, capsys, edit, field):
     (d / "schedule.json").write_text(json.dumps(data))
     assert main(["verify", str(d)]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"wave-ocp: error: {field}:") and len(err.splitlines()) == 1
+    assert err.startswith(f"wave-ocp: error: schedule.json {field}:") and len(err.splitlines()) == 1
 
 
 def test_simulate_schedule_checks_its_sea_state(tmp_path, capsys, monkeypatch):

@@ -3,7 +3,6 @@ over the realisation, exported as a time-series schedule, and its verification."
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -108,16 +107,12 @@ def _opt_float(args, name: str, default: float, lo: float, hi: float) -> float:
     return float(val)
 
 
-def boat_of_record(rec) -> "Boat":
-    """The default boat with the hull a result file records (``hydrodynamics`` block)."""
+def boat_of_record(rec, where: str = "hydrodynamics") -> "Boat":
+    """The default boat with the hull a result file records (``hydrodynamics`` block,
+    validated: :func:`simulation.irregular_io.hull_of_record`)."""
     from wave_actuator_ocp.models import Boat
-    boat = Boat()
-    if isinstance(rec, dict):
-        from wave_actuator_ocp.models.hull import hull_for
-        hull = "default" if rec.get("hull") in (None, "paper") else str(rec["hull"])
-        boat = replace(boat, hull=hull_for(str(rec["hydrodynamics"]), str(rec["plate_force"]),
-                                           hull, boat.hull, boat.water))
-    return boat
+    from wave_actuator_ocp.simulation.irregular_io import hull_of_record
+    return replace(Boat(), hull=hull_of_record(rec, where))
 
 
 def is_policy_dir(out_dir) -> bool:
@@ -129,18 +124,23 @@ def is_policy_dir(out_dir) -> bool:
 
 def verify_policy(out: Path, tolerance: float = 0.01) -> dict:
     """Re-simulate a causal law (policy.json) in its realisation rebuilt from sea.csv, with the
-    record's settings (summary.json): the mean speed must be the recorded one."""
+    record's settings (summary.json): the mean speed must be the recorded one. The law of
+    summary.json must be policy.json's (else both files are named)."""
+    from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.simulation.irregular import simulate_irregular
-    from wave_actuator_ocp.simulation.irregular_io import read_sea_csv
-    from wave_actuator_ocp.simulation.laws import read_policy
-    summ = json.loads((out / "summary.json").read_text())
-    pol = read_policy(out / "policy.json")
+    from wave_actuator_ocp.simulation.irregular_io import read_policy_file, read_sea_csv, \
+        read_summary
+    summ, run, hull, recorded = read_summary(out / "summary.json")
+    pol = read_policy_file(out / "policy.json")
+    if pol.name != recorded.name or not np.allclose(pol.values, recorded.values, rtol=1e-12,
+                                                    atol=0.0):
+        raise InputError("policy.json", f"the law summary.json was simulated with "
+                         f"({recorded.as_dict()})", pol.as_dict())
     sea = read_sea_csv(out / "sea.csv")
-    boat = boat_of_record(summ.get("hydrodynamics"))
-    res = simulate_irregular(boat, sea, pol, speed=float(summ["initial_speed_m_s"]),
-                             duration=float(summ["duration_s"]),
-                             hold_speed=bool(summ["hold_speed"]), ramp_s=float(summ["ramp_s"]),
-                             pilot_s=float(summ["pilot_s"]), dt=float(summ["dt_s"]))
+    boat = replace(Boat(), hull=hull)
+    res = simulate_irregular(boat, sea, pol, speed=run["speed"], duration=run["duration"],
+                             hold_speed=run["hold_speed"], ramp_s=run["ramp_s"],
+                             pilot_s=run["pilot_s"], dt=run["dt"])
     u, ref = res.summary["mean_speed_m_s"], float(summ["mean_speed_m_s"])
     err = abs(u - ref) / max(abs(ref), 1e-9)
     checks = {"mean_speed": {"simulated_m_s": u, "recorded_m_s": ref, "rel_error": err,
@@ -150,12 +150,15 @@ def verify_policy(out: Path, tolerance: float = 0.01) -> dict:
 
 
 def is_time_series(out_dir) -> bool:
-    """True for a directory holding a non-causal time-series schedule (schedule.json kind)."""
+    """True for a directory holding a non-causal time-series schedule (schedule.json kind).
+    A schedule.json that does not pass the guarded reader (:func:`jsonio.read_json`) is
+    refused here (InputError naming it)."""
+    from wave_actuator_ocp.jsonio import read_json
     p = Path(out_dir) / "schedule.json"
-    try:
-        return str(json.loads(p.read_text()).get("kind", "")).startswith("non-causal")
-    except (OSError, ValueError, AttributeError):
+    if not p.is_file():
         return False
+    kind = read_json(p).get("kind", "")
+    return isinstance(kind, str) and kind.startswith("non-causal")
 
 
 def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
@@ -164,16 +167,16 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     within ``tolerance`` (relative), and the stored volume change the recorded one (within
     ``tolerance`` of the tank's volume A1 H_t). The start law is re-simulated beside it
     (reported: the optimum is at least as fast)."""
+    from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.simulation.irregular import simulate_irregular
-    from wave_actuator_ocp.simulation.irregular_io import read_sea_csv, read_time_schedule
-    from wave_actuator_ocp.simulation.laws import Policy
-    data = json.loads((out / "schedule.json").read_text())
+    from wave_actuator_ocp.simulation.irregular_io import read_sea_csv, read_series_record, \
+        read_time_schedule
+    data, run, hull, start = read_series_record(out / "schedule.json")
     sea = read_sea_csv(out / "sea.csv")
     sched = read_time_schedule(out / "schedule.csv")
-    boat = boat_of_record(data.get("hydrodynamics"))
-    sim = dict(speed=float(data["initial_speed_m_s"]), duration=float(data["record_s"]),
-               ramp_s=float(data["ramp_s"]), pilot_s=float(data["pilot_s"]),
-               dt=float(data["dt_s"]))
+    boat = replace(Boat(), hull=hull)
+    sim = dict(speed=run["speed"], duration=run["duration"], ramp_s=run["ramp_s"],
+               pilot_s=run["pilot_s"], dt=run["dt"])
     s = simulate_irregular(boat, sea, sched, **sim).summary
     u, ref = s["mean_speed_m_s"], float(data["cruise_speed_m_s"])
     vol = boat.tank.plate_area * boat.tank.stroke
@@ -188,15 +191,13 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     }
     for c in checks.values():
         c["ok"] = bool(c["rel_error"] <= tolerance)
-    sp = data.get("start_policy") or {}
-    if sp.get("policy"):
-        c = simulate_irregular(boat, sea, Policy.make(sp["policy"], sp.get("parameters")),
-                               **sim).summary
+    if start is not None:
+        c = simulate_irregular(boat, sea, start, **sim).summary
         gain = u - c["mean_speed_m_s"]
         checks["not_slower_than_start_law"] = {
             "start_law_m_s": c["mean_speed_m_s"], "gain_m_s": gain,
             "rel_error": max(0.0, -gain) / max(abs(u), 1e-9), "counted": False,
             "ok": bool(gain >= 0),
-            "note": f"{sp['policy']} {c['mean_speed_m_s']:.4f} m/s in the same record"}
+            "note": f"{start.name} {c['mean_speed_m_s']:.4f} m/s in the same record"}
     passed = all(c["ok"] for c in checks.values() if c.get("counted", True))
     return {"passed": passed, "tolerance": tolerance, "checks": checks}
