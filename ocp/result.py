@@ -9,7 +9,7 @@ import numpy as np
 
 from wave_actuator_ocp.jsonio import plain
 from wave_actuator_ocp.models import Boat, InputError, Sea
-from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
+from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule, open_arcs, timing_dicts
 
 from .config import OcpConfig
 from .objectives import get_objective
@@ -186,33 +186,6 @@ def _forcing_speed(result: OptimizationResult) -> float:
     """The speed (m/s) at which the paper variant meets the wave."""
     m = result.metrics if isinstance(result.metrics, dict) else {}
     return float(m.get("forcing_speed_m_s", result.config.fixed_speed_m_s))
-
-
-def open_arcs(schedule: PhaseSchedule, valve: str) -> list[tuple[float, float]]:
-    """Open arcs (open, close) in rad of one valve; close < open wraps through 0."""
-    vals = schedule.outlet if valve == "outlet" else schedule.inlet
-    ends = list(schedule.start[1:]) + [TWO_PI]
-    segs: list[list[float]] = []
-    for s0, e0, v in zip(schedule.start, ends, vals):
-        if v > 0.5:
-            if segs and abs(segs[-1][1] - s0) < 1e-12:
-                segs[-1][1] = e0
-            else:
-                segs.append([s0, e0])
-    if len(segs) > 1 and segs[0][0] == 0.0 and segs[-1][1] == TWO_PI:
-        segs[0][0] = segs.pop()[0]
-    return [(float(a), float(b)) for a, b in segs]
-
-
-def timing_dicts(schedule: PhaseSchedule, period_s: float) -> list[dict]:
-    """Open/close instants of each valve (deg of wave phase and s from theta = 0)."""
-    out = []
-    for valve in ("outlet", "inlet"):
-        for o, c in open_arcs(schedule, valve):
-            out.append({"valve": valve, "open_deg": math.degrees(o),
-                        "close_deg": math.degrees(c), "open_s": o / TWO_PI * period_s,
-                        "close_s": c / TWO_PI * period_s})
-    return out
 
 
 def solver_summary(sols: list[Solution], discarded: list[Solution] = ()) -> dict:

@@ -113,7 +113,7 @@ def write_schedule(out_dir: Path, schedule: PhaseSchedule, data: dict, samples: 
 
     Its ``timing`` is written as the open intervals of ``schedule`` itself
     (:func:`ocp.result.timing_dicts`), so the two files say the same."""
-    from .result import timing_dicts
+    from wave_actuator_ocp.simulation.valves import timing_dicts
     missing = [k for k in TOP_KEYS if k not in data]
     if missing:
         raise ValueError(f"schedule.json content lacks {missing}")
@@ -385,7 +385,7 @@ def _content(data: dict) -> tuple[str, SeaState, Boat, float, float, float]:
 def _check_timing(timing: list[dict], sched: PhaseSchedule, period: float) -> None:
     """schedule.json's ``timing`` is the open intervals of schedule.csv (to
     :data:`TIMING_RTOL` of the period), else InputError naming both files."""
-    from .result import timing_dicts
+    from wave_actuator_ocp.simulation.valves import timing_dicts
     want = timing_dicts(sched, period)
     if [t["valve"] for t in timing] != [t["valve"] for t in want]:
         shown = ", ".join(f"{t['valve']} {t['open_deg']:.6g}-{t['close_deg']:.6g} deg"

@@ -18,7 +18,6 @@ together with the model; their parameters are inputs (tuning them rebuilds nothi
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import casadi as ca
 
@@ -125,11 +124,3 @@ class Policy:
 
     def padded(self) -> list[float]:
         return list(self.values) + [0.0] * (MAX_PARAMS - len(self.values))
-
-
-def read_policy(path: str | Path) -> Policy:
-    """A policy from ``policy.json`` (``{"policy": name, "parameters": {...}}``; a directory
-    means its policy.json), read and validated by
-    :func:`simulation.irregular_io.read_policy_file`."""
-    from .irregular_io import read_policy_file
-    return read_policy_file(path)

@@ -26,10 +26,22 @@ class PhaseSchedule:
     inlet: tuple[float, ...]
 
     def __post_init__(self) -> None:
+        arrays = {}
+        for name, vals in (("start", self.start), ("outlet_open", self.outlet),
+                           ("inlet_open", self.inlet)):
+            try:
+                arrays[name] = np.asarray(vals, dtype=float)
+            except (TypeError, ValueError):
+                raise InputError(f"schedule {name}", "a sequence of numbers",
+                                 type(vals).__name__ if not isinstance(vals, str) else vals) \
+                    from None
+            if arrays[name].ndim != 1:
+                raise InputError(f"schedule {name}", "a sequence of numbers (one per row)",
+                                 type(vals).__name__)
         n = len(self.start)
         if n == 0 or len(self.outlet) != n or len(self.inlet) != n:
             raise InputError("schedule", "non-empty, with one outlet and inlet opening per row")
-        s = np.asarray(self.start, dtype=float)
+        s = arrays["start"]
         if not np.all(np.isfinite(s)) or abs(s[0]) > 1e-12 or np.any(np.diff(s) <= 0) \
                 or s[-1] >= TWO_PI:
             raise InputError("schedule phase", "strictly increasing from 0 to below 360 deg")
@@ -115,3 +127,30 @@ class PhaseSchedule:
         """Phase-weighted mean opening of outlet and inlet, -."""
         widths = np.diff(np.append(self.start, TWO_PI)) / TWO_PI
         return float(widths @ np.asarray(self.outlet)), float(widths @ np.asarray(self.inlet))
+
+
+def open_arcs(schedule: PhaseSchedule, valve: str) -> list[tuple[float, float]]:
+    """Open arcs (open, close) in rad of one valve; close < open wraps through 0."""
+    vals = schedule.outlet if valve == "outlet" else schedule.inlet
+    ends = list(schedule.start[1:]) + [TWO_PI]
+    segs: list[list[float]] = []
+    for s0, e0, v in zip(schedule.start, ends, vals):
+        if v > 0.5:
+            if segs and abs(segs[-1][1] - s0) < 1e-12:
+                segs[-1][1] = e0
+            else:
+                segs.append([s0, e0])
+    if len(segs) > 1 and segs[0][0] == 0.0 and segs[-1][1] == TWO_PI:
+        segs[0][0] = segs.pop()[0]
+    return [(float(a), float(b)) for a, b in segs]
+
+
+def timing_dicts(schedule: PhaseSchedule, period_s: float) -> list[dict]:
+    """Open/close instants of each valve (deg of wave phase and s from theta = 0)."""
+    out = []
+    for valve in ("outlet", "inlet"):
+        for o, c in open_arcs(schedule, valve):
+            out.append({"valve": valve, "open_deg": math.degrees(o),
+                        "close_deg": math.degrees(c), "open_s": o / TWO_PI * period_s,
+                        "close_s": c / TWO_PI * period_s})
+    return out

@@ -137,7 +137,8 @@ def run(args: argparse.Namespace) -> int:
 
 def causal_policy(args: argparse.Namespace):
     """The causal policy of ``--policy`` / ``--policy-file`` (None: the schedule path)."""
-    from wave_actuator_ocp.simulation.laws import POLICIES, Policy, read_policy
+    from wave_actuator_ocp.simulation.irregular_io import read_policy_file as read_policy
+    from wave_actuator_ocp.simulation.laws import POLICIES, Policy
     name = args.policy
     if name is not None and name not in POLICIES:
         raise InputError("policy", f"one of {', '.join(POLICIES)}", name)

@@ -20,7 +20,8 @@ def is_irregular(args: argparse.Namespace) -> bool:
 def tune_from_args(args: argparse.Namespace, boat, sea, name: str, sim: dict):
     """Tune law ``name`` with ``--realisations``, ``--tune-duration``, ``--max-evals`` and
     ``--policy-file`` (start point) as ``optimize --policy LAW`` does."""
-    from wave_actuator_ocp.simulation.laws import law, read_policy
+    from wave_actuator_ocp.simulation.irregular_io import read_policy_file as read_policy
+    from wave_actuator_ocp.simulation.laws import law
     from wave_actuator_ocp.simulation.tuning import tune_policy
     start = read_policy(args.policy_file).as_dict()["parameters"] if args.policy_file else None
     count = 2 if args.realisations is None else _int("realisations", args.realisations, 1, 50)
@@ -62,7 +63,8 @@ def optimize_irregular(args: argparse.Namespace) -> int:
     out = prepare_out(args.out, command="optimize")
     sim = start_up(args)
     if name == "schedule":
-        from wave_actuator_ocp.simulation.laws import law, read_policy
+        from wave_actuator_ocp.simulation.irregular_io import read_policy_file as read_policy
+        from wave_actuator_ocp.simulation.laws import law
 
         from .horizon_cli import optimize_horizon
         from wave_actuator_ocp.simulation.laws import LAWS, Policy
