@@ -1,7 +1,6 @@
 """The outcome of one optimisation and the timing tables derived from its schedule."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -9,7 +8,7 @@ import numpy as np
 
 from wave_actuator_ocp.jsonio import plain
 from wave_actuator_ocp.models import Boat, InputError, Sea
-from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule, open_arcs, timing_dicts
+from wave_actuator_ocp.simulation.valves import PhaseSchedule, open_arcs, timing_dicts  # noqa: F401 (re-exported)
 
 from .config import OcpConfig
 from .objectives import get_objective
