@@ -29,14 +29,17 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
+from wave_actuator_ocp import limits
 from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, QUASI_STEADY_HYD, \
     consistent_model, require_quasi_steady_tank, tank_vector
 from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, resolve_irregular
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.resistance import resistance
 from wave_actuator_ocp.models.waves import Sea
 
 from .collocation import collocation
+from .ipopt_stop import nlpsol
 
 THRUST_SCALE = 1e-2  #: objective scaling, 1/N
 RESID_SCALE = 1e-3  #: force-balance row scaling, 1/N
@@ -115,25 +118,29 @@ def _solver(model, tank: tuple, stroke: float, n: int, d: int, h: float, fixed_e
         cont = ca.horzcat(Z0[1:], P[-1]) - z_end_all
         g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)), Z0[0] - P[-2])
     f_obj = -THRUST_SCALE * ca.sum2(thr) / n
-    return ca.nlpsol("horizon", "ipopt", {"x": V, "p": P, "f": f_obj, "g": g},
-                     {"expand": True, "print_time": False, "error_on_fail": False,
-                      "ipopt.print_level": print_level, "ipopt.sb": "yes",
-                      "ipopt.max_iter": max_iter, "ipopt.tol": tol,
-                      "ipopt.mu_strategy": "adaptive"})
+    return nlpsol("horizon", {"x": V, "p": P, "f": f_obj, "g": g},
+                  {"expand": True, "print_time": False, "error_on_fail": False,
+                   "ipopt.print_level": print_level, "ipopt.sb": "yes",
+                   "ipopt.max_iter": max_iter, "ipopt.tol": tol,
+                   "ipopt.mu_strategy": "adaptive"})
 
 
 def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, intervals: int,
                   degree: int = 3, max_iter: int = 500, tol: float = 1e-8,
                   guess: HorizonSolution | None = None, print_level: int = 0,
-                  zt_ends: tuple[float, float] | None = None, t0_s: float = 0.0
+                  zt_ends: tuple[float, float] | None = None, t0_s: float = 0.0,
+                  max_unresolved_energy: float = DEFAULT_MAX_UNRESOLVED_ENERGY
                   ) -> HorizonSolution:
     """Maximise the mean thrust over [t0, t0 + horizon_s] at fixed ``speed`` (m/s), the boat
     at x = U t (``t0_s`` > 0 takes the window a simulation's record covers after its start-up).
 
     ``zt_ends`` = (z_t(0), z_t(T)) fixes both ends instead of the volume balance (m), e.g. to
-    compare with a causal run that starts and ends there.
+    compare with a causal run that starts and ends there. A BEM hull meets the sea cut to the
+    frequencies it resolves at ``speed`` (:func:`models.hull.resolve_irregular`, at most
+    ``max_unresolved_energy`` of its m0; ``extra['energy_fraction_cut']``).
     """
     require_quasi_steady_tank(boat.tank, "the horizon OCP")
+    sea, cut = resolve_irregular(boat.hull, sea, speed, max_unresolved_energy)
     if intervals < 2:
         raise InputError("intervals", ">= 2", intervals)
     if not horizon_s > 0:
@@ -171,9 +178,10 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     ng = solver.size1_out("g")
     out = solve_banded(solver, x0, prm, lbx, ubx, np.zeros(ng), np.zeros(ng), n, d)
     zt = np.append(out.x[0], out.x[0, 0] if zt_ends is None else zt_ends[1])
+    extra = {} if cut is None else {"energy_fraction_cut": cut.energy_fraction_cut}
     return HorizonSolution(speed, horizon_s, n, d, out.mean_thrust_N, out.status, out.success,
                            out.iterations, out.solve_time_s, build, nv * n, np.arange(n) * h,
-                           out.outlet, out.inlet, zt)
+                           out.outlet, out.inlet, zt, extra)
 
 
 @dataclass
@@ -198,7 +206,9 @@ def solve_banded(solver, x0: np.ndarray, prm, lbx, ubx, lbg, ubg, n: int, d: int
     """One IPOPT solve of a horizon/window NLP with ``n`` intervals of degree ``d``."""
     nv = 3 + 2 * d
     t1 = time.perf_counter()
+    limits.check()
     sol = solver(x0=x0.ravel(order="F"), p=prm, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    limits.check()  # IPOPT stopped by a time limit or an interrupt: raised here
     solve_s = time.perf_counter() - t1
     stats = solver.stats()
     x = np.asarray(sol["x"]).ravel().reshape((nv, n), order="F")

@@ -29,11 +29,13 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from wave_actuator_ocp import limits
 from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.resistance import resistance
 from wave_actuator_ocp.models.tank import closure_jump, kinetic_energy
 
 from .collocation import collocation
+from .ipopt_stop import nlpsol
 from .objectives import get_objective
 from .points import PARAM_NAMES, PointModel, omega_e_of, param_index, tank_vector_of
 
@@ -324,14 +326,19 @@ class PeriodicNlp:
                     # a polish starts next to its optimum (the relaxed one's multipliers):
                     # no switch to the monotone mu mode, which was seen to stall there
                     opts["ipopt.adaptive_mu_globalization"] = "never-monotone-mode"
-            self._solvers[key] = ca.nlpsol("ocp", "ipopt", self._nlp, opts)
+            self._solvers[key] = nlpsol("ocp", self._nlp, opts)
         return self._solvers[key]
 
     def solve(self, p: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, x0: np.ndarray,
               thrust_lb: float = -np.inf, lam_x0: np.ndarray | None = None,
               lam_g0: np.ndarray | None = None, max_iter: int = 500, tol: float = 1e-8,
               print_level: int = 0) -> Solution:
-        """Solve from ``x0`` (warm, with multipliers, when they are given)."""
+        """Solve from ``x0`` (warm, with multipliers, when they are given).
+
+        Raises :class:`wave_actuator_ocp.limits.TaskTimeout` (or the interrupt) when the
+        task's time limit passed before or during the solve (IPOPT stops itself then,
+        :mod:`ocp.ipopt_stop`)."""
+        limits.check()
         warm = lam_x0 is not None and lam_g0 is not None
         lbg, ubg = self._lbg.copy(), self._ubg.copy()
         lbg[self._g_thrust] = thrust_lb
@@ -341,6 +348,7 @@ class PeriodicNlp:
             args.update(lam_x0=lam_x0, lam_g0=lam_g0)
         t0 = time.perf_counter()
         out = solver(**args)
+        limits.check()  # a limit or an interrupt that stopped IPOPT: raised here
         wall = time.perf_counter() - t0
         st = solver.stats()
         x = np.asarray(out["x"]).ravel()
@@ -446,6 +454,7 @@ def get_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, scheme: s
     """The NLP of this structure, built on first use and cached."""
     key = _key(model, stages, degree, scheme, objective, free_durations)
     if key not in _CACHE:
+        limits.check()  # a passed time limit: no build (seconds) to throw away
         _CACHE[key] = PeriodicNlp(model, stages, degree, scheme, objective, free_durations)
     return _CACHE[key]
 

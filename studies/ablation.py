@@ -75,38 +75,50 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
     optimum is a cruise speed reached from ``start_speed`` (m/s; :mod:`ocp.reach`); otherwise
     its status says why (IPOPT's status, ``unreachable``, ``unstable``) and the figures are NaN.
     """
+    from wave_actuator_ocp.limits import TaskTimeout, time_limit
     from wave_actuator_ocp.ocp.config import OcpConfig
     from wave_actuator_ocp.ocp.optimize import optimize
-    from .sweep import TaskTimeout, time_limit
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for label, changes in CONFIGURATIONS:
-        b = configured_boat(boat, changes)
         for mode, bounds in (("0", (0.0, 0.0)), ("optimised", (0.0, settings.c_t_max))):
-            cfg = OcpConfig(intervals=settings.intervals, max_iter=settings.max_iter,
-                            c_t_bounds=bounds)
             t0 = time.perf_counter()
             limit = settings.row_time_limit_s
             try:
                 with time_limit(limit):
-                    row = result_row(optimize(b.with_tank(stiffness=bounds[0]), sea, cfg),
-                                     start_speed)
-            except (RuntimeError, TaskTimeout) as exc:  # a failed simulation, or the limit
-                word = "timeout" if isinstance(exc, TaskTimeout) else f"error: {exc}"[:60]
-                row = {"status": word, "cruise_speed_m_s": math.nan,
-                       "periodic_speed_m_s": math.nan, "c_t_N_m": math.nan,
-                       "stroke_used_m": math.nan, "absorbed_power_W": math.nan,
-                       "iterations": 0}
+                    b = configured_boat(boat, changes).with_tank(stiffness=bounds[0])
+                    cfg = OcpConfig(intervals=settings.intervals, max_iter=settings.max_iter,
+                                    c_t_bounds=bounds)
+                    row = result_row(optimize(b, sea, cfg), start_speed)
+            except TaskTimeout:
+                row = failed_row("timeout")
+            except Exception as exc:  # noqa: BLE001 - a failed row is a row, not a crash
+                row = failed_row(error_status(exc))
             wall = time.perf_counter() - t0
             if limit is not None and wall >= limit and row["status"] != "optimal":
-                row["status"] = "timeout"  # the alarm may surface as IPOPT's own failure
+                row["status"] = "timeout"  # past the limit without a figure
             row.update(configuration=label, c_t_mode=mode, wall_time_s=wall)
             rows.append(row)
     _write_csv(out / "ablation.csv", rows)
-    _plot(out / "ablation.png", rows)
+    _plot(out / "ablation.png", rows, sea, boat, settings)
     _report(out / "report.md", rows, sea, settings)
     return rows
+
+
+def error_status(exc: BaseException) -> str:
+    """The status of a row whose solve raised ``exc``: ``error: <type>: <message>`` (short,
+    one line)."""
+    text = " ".join(str(exc).split())
+    name = "" if isinstance(exc, RuntimeError) and text else f"{type(exc).__name__}: "
+    return f"error: {name}{text}"[:60]
+
+
+def failed_row(status: str) -> dict:
+    """A row without figures (NaN) and the given status."""
+    return {"status": status, "cruise_speed_m_s": math.nan, "periodic_speed_m_s": math.nan,
+            "c_t_N_m": math.nan, "stroke_used_m": math.nan, "absorbed_power_W": math.nan,
+            "iterations": 0}
 
 
 def verdict(res, start_speed: float = 0.0) -> dict:
@@ -150,22 +162,87 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
     tmp.replace(path)
 
 
-def _plot(path: Path, rows: list[dict]) -> None:
+#: Short words for the statuses written on the placeholder bars.
+_SHORT_STATUS = {"Maximum_Iterations_Exceeded": "max. iterations",
+                 "Infeasible_Problem_Detected": "infeasible"}
+
+
+def _status_word(status: str) -> str:
+    """A status short enough to be written along a bar."""
+    if status.startswith("error"):
+        return "error"
+    return _SHORT_STATUS.get(status, status.replace("_", " ")[:20])
+
+
+def _plot_title(sea: Sea | None, boat: Boat | None,
+                settings: AblationSettings | None) -> str:
+    """What the chart shows: the quantity, the sea state and the model."""
+    lines = ["Ablation of the hydraulic effects: cruise speed U* reached from the start"]
+    if sea is not None:
+        head = getattr(sea, "heading_deg", None)
+        lines.append(f"regular wave H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
+                     + ("" if head is None else f", heading {head:g} deg"))
+    what = []
+    model = "consistent model"
+    if boat is not None:
+        from wave_actuator_ocp.models.hull import hydrodynamics_name
+        model += (f", {hydrodynamics_name(boat.hull)} hydrodynamics, plate force "
+                  f"{boat.hull.plate_force}")
+    what.append(model)
+    if settings is not None:
+        what.append(f"{settings.intervals} intervals")
+    return "\n".join(lines + ["; ".join(what)])
+
+
+def _plot(path: Path, rows: list[dict], sea: Sea | None = None, boat: Boat | None = None,
+          settings: AblationSettings | None = None):
+    """Bars of the cruise speed per configuration and c_t mode, written to ``path``; returns
+    the (bare) Figure. A row without a figure (timeout, unverified, not converged, ...) is a
+    hatched grey placeholder over the full height with its status written on it, never a
+    missing bar that would read as zero speed. The title names the sea state and model."""
+    import textwrap
+
     from matplotlib.figure import Figure
+    from matplotlib.patches import Patch, Rectangle
+    from matplotlib.transforms import blended_transform_factory
     labels = [c for c, _ in CONFIGURATIONS]
-    fig = Figure(figsize=(7.0, 3.6))
+    fig = Figure(figsize=(7.6, 4.6), layout="constrained")
     ax = fig.add_subplot()
+    column = blended_transform_factory(ax.transData, ax.transAxes)  # x data, y 0..1
     width = 0.38
+    def shown(r: dict) -> bool:
+        v = r["cruise_speed_m_s"]
+        return r["status"] == "optimal" and isinstance(v, float) and math.isfinite(v)
+
+    top = max([r["cruise_speed_m_s"] for r in rows if shown(r)], default=1.0)
     for k, (mode, name) in enumerate((("0", "c_t = 0"), ("optimised", "c_t optimised"))):
-        vals = [next(r["cruise_speed_m_s"] for r in rows if r["configuration"] == c
-                     and r["c_t_mode"] == mode) for c in labels]
-        ax.bar([i + (k - 0.5) * width for i in range(len(labels))],
-               [0.0 if math.isnan(v) else v for v in vals], width, label=name)
-    ax.set_xticks(range(len(labels)), labels, rotation=15)
-    ax.set_ylabel("cruise speed (m/s)")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+        for i, c in enumerate(labels):
+            row = next(r for r in rows if r["configuration"] == c and r["c_t_mode"] == mode)
+            x, v = i + (k - 0.5) * width, row["cruise_speed_m_s"]
+            if shown(row):
+                ax.bar(x, v, width, color=f"C{k}", label=name)
+                ax.text(x, v, f"{v:.3g}", ha="center", va="bottom", fontsize=7)
+            else:  # the full height, so that it cannot be read as a speed
+                ax.add_patch(Rectangle((x - 0.5 * width, 0.0), width, 1.0, transform=column,
+                                       facecolor="0.92", edgecolor="0.55", hatch="//",
+                                       linewidth=0.8))
+                ax.text(x, 0.5, _status_word(str(row["status"])), transform=column,
+                        rotation=90, ha="center", va="center", fontsize=8, color="0.15",
+                        bbox={"facecolor": "white", "edgecolor": "none", "pad": 1.0})
+    handles, names = ax.get_legend_handles_labels()
+    first = {n: h for h, n in zip(handles, names)}  # one entry per c_t mode
+    handles, names = list(first.values()), list(first)
+    if any(r["status"] != "optimal" for r in rows):
+        handles.append(Patch(facecolor="0.92", edgecolor="0.55", hatch="//"))
+        names.append("no figure claimed (status written)")
+    fig.legend(handles, names, fontsize=8, loc="outside lower center", ncol=3)
+    ax.set_xticks(range(len(labels)), [textwrap.fill(c, 14) for c in labels], fontsize=8)
+    ax.set_ylabel("cruise speed U* (m/s)")
+    ax.set_ylim(0.0, 1.3 * top)
+    ax.set_title(_plot_title(sea, boat, settings), fontsize=9)
+    from .plots import png_file
+    png_file(fig, path, dpi=120)
+    return fig
 
 
 def _fmt(v) -> str:

@@ -7,8 +7,13 @@ this package importable), with a short connection timeout and a one-line error.
 """
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
+import signal
+import sys
+import threading
+import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator
@@ -16,6 +21,9 @@ from typing import Any, Callable, Iterator
 from wave_actuator_ocp.models.errors import InputError
 
 DASK_TIMEOUT_S = 5.0
+WATCH_PARENT_S = 0.5  #: how often a pool worker checks that its parent is alive, s
+_PR_SET_PDEATHSIG = 1  #: prctl option (linux/prctl.h)
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 class InlineExecutor(Executor):
@@ -64,6 +72,84 @@ def _dask_client(address: str, workers: int, processes: bool, timeout: float):
                          f"within {timeout:g} s: {type(exc).__name__})") from None
 
 
+def _watch_parent(parent: int) -> None:
+    while True:
+        time.sleep(WATCH_PARENT_S)
+        if os.getppid() != parent:
+            os._exit(1)
+
+
+def _worker_init(parent: int) -> None:
+    """Initializer of a pool worker: Ctrl-C is the parent's to handle (it stops the pool);
+    the worker dies with its parent process (``PR_SET_PDEATHSIG`` on Linux, and a thread
+    that watches the parent pid everywhere)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # blocked while the pool started it
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL),
+                                                    0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no usable libc
+            pass
+    if os.getppid() != parent:  # the parent died before the line above
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), name="watch-parent",
+                     daemon=True).start()
+
+
+@contextmanager
+def _stop_signals_blocked() -> Iterator[None]:
+    """SIGINT and SIGTERM held back (not lost) in this thread: a worker started meanwhile
+    inherits the mask and sets its own handling before it takes them (:func:`_worker_init`)."""
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+class WorkerPool(ProcessPoolExecutor):
+    """Spawned worker processes that ignore Ctrl-C and die with this process, even when it
+    is killed (``kill -9``); :meth:`terminate` stops them at once."""
+
+    def __init__(self, max_workers: int) -> None:
+        super().__init__(max_workers=max_workers,
+                         mp_context=multiprocessing.get_context("spawn"),
+                         initializer=_worker_init, initargs=(os.getpid(),))
+
+    def _adjust_process_count(self) -> None:  # where the pool starts its workers
+        with _stop_signals_blocked():
+            super()._adjust_process_count()
+
+    def terminate(self) -> None:
+        """Kill the workers (their tasks are abandoned) and shut down without waiting."""
+        procs = list((getattr(self, "_processes", None) or {}).values())
+        for p in procs:
+            if p.is_alive():
+                p.kill()
+        self.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            p.join(1.0)
+
+
+@contextmanager
+def worker_pool(workers: int) -> Iterator[WorkerPool]:
+    """A :class:`WorkerPool`; on any exception (Ctrl-C, SIGTERM, a failure) its workers are
+    killed at once instead of finishing their tasks."""
+    ex = WorkerPool(workers)
+    try:
+        yield ex
+    except BaseException:
+        ex.terminate()
+        raise
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
 @contextmanager
 def open_executor(workers: int | None = None, dask: str | None = None,
                   dask_processes: bool = True, dask_timeout: float | None = None
@@ -90,8 +176,26 @@ def open_executor(workers: int | None = None, dask: str | None = None,
     if n == 1:
         yield InlineExecutor(), 1
         return
-    ex = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
-    try:
+    with worker_pool(n) as ex:
         yield ex, n
-    finally:
-        ex.shutdown(wait=True, cancel_futures=True)
+
+
+def check_executor(workers: int | None = None, dask: str | None = None,
+                   dask_timeout: float | None = None) -> None:
+    """InputError now, before anything is written, when :func:`open_executor` would refuse
+    these settings: ``workers`` < 1, Dask not installed, no scheduler answering at the
+    address (it is connected to and left; ``local`` starts no cluster here)."""
+    if workers is not None and int(workers) < 1:
+        raise InputError("workers", ">= 1", workers)
+    if not dask:
+        return
+    check_dask_address(dask)
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise InputError("dask", "available: install the optional extra "
+                         "(pip install 'wave-actuator-ocp[dask]')") from None
+    if dask != "local":
+        timeout = DASK_TIMEOUT_S if dask_timeout is None else dask_timeout
+        client, _ = _dask_client(dask, 1, False, timeout)
+        client.close()

@@ -121,17 +121,28 @@ def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None
         notes.append(f"ablation case {n} recomputed (fingerprint {todo[n]})")
         print(f"[{k}/{len(todo)}] ablation case {n} done ({time.perf_counter() - t0:.0f} s)",
               flush=True)
+    def failed(k: int, n: int, exc: Exception) -> None:  # a row is a row; a case is a note
+        why = " ".join(f"{type(exc).__name__}: {exc}".split())[:200]
+        notes.append(f"ablation case {n} FAILED ({why}); it is recomputed by the next run")
+        print(f"[{k}/{len(todo)}] ablation case {n} failed: {why}", flush=True)
     if workers > 1 and len(todo) > 1:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-        with ProcessPoolExecutor(max_workers=min(workers, len(todo)),
-                                 mp_context=multiprocessing.get_context("spawn")) as ex:
-            futures = [ex.submit(ablate_case, n, str(out / f"ablation/case{n}")) for n in todo]
+        from concurrent.futures import as_completed
+
+        from .executors import worker_pool
+        with worker_pool(min(workers, len(todo))) as ex:
+            futures = {ex.submit(ablate_case, n, str(out / f"ablation/case{n}")): n
+                       for n in todo}
             for k, f in enumerate(as_completed(futures), start=1):
-                done(k, f.result())
+                try:
+                    done(k, f.result())
+                except Exception as exc:  # noqa: BLE001 - the worker died, a write failed
+                    failed(k, futures[f], exc)
     else:
         for k, n in enumerate(list(todo), start=1):
-            done(k, ablate_case(n, str(out / f"ablation/case{n}")))
+            try:
+                done(k, ablate_case(n, str(out / f"ablation/case{n}")))
+            except Exception as exc:  # noqa: BLE001 - as above
+                failed(k, n, exc)
 
 
 FINGERPRINTS = "fingerprints.json"
@@ -263,7 +274,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--no-reproduction", action="store_true")
     a = p.parse_args(argv)
-    return run_main_job(a.out, a.workers, reproduction=not a.no_reproduction)
+    from wave_actuator_ocp import limits
+    with limits.interrupt_handlers():  # Ctrl-C / SIGTERM: one line, exit 130 / 143
+        try:
+            code = run_main_job(a.out, a.workers, reproduction=not a.no_reproduction)
+            got = limits.received()
+            if got is None:
+                return code
+            code = limits.exit_code(signum=got)
+        except KeyboardInterrupt as exc:
+            code = limits.exit_code(exc)
+    print("main job: " + ("terminated" if code == 143 else "interrupted"), file=sys.stderr)
+    if argv is None:
+        limits.exit_now(code)
+    return code
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -6,7 +6,12 @@ its row holds the mean speed over the realisations with its standard error, the 
 (``hm0_m``, ``te_s``, ``tp_s``, ``energy_flux_W_per_m``), the mean absorbed power and the
 capture width ``capture_width_m`` = P / J with ``capture_width_ratio`` = P / (J B). Statuses:
 ``simulated`` (every realisation ran), ``breaking`` (H_m0 / lambda_p >= 0.1, not simulated),
-``error`` (exception, see ``message``), ``timeout`` (past the wall-time limit). Sea states
+``error`` (exception, see ``message``; also a sea state with more than the study's
+``max_unresolved_energy`` of its m0 met above the frequencies a BEM hull resolves at the start
+speed), ``timeout`` (past the wall-time limit). A BEM hull meets each realisation cut to that
+range (:func:`models.hull.resolve_irregular`); the row's ``energy_fraction_cut`` says how much
+of m0 went, ``left_resolved_range`` whether a realisation's mean speed took the boat past the
+speed up to which the kept components are resolved. Sea states
 run on local processes or Dask as regular sweeps do. Results go through :class:`studies.store.ResultStore`:
 atomic per-state folders, kill-safe resume.
 """
@@ -22,6 +27,7 @@ from typing import Any, Callable
 
 from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.result_dir import TMP_PREFIX, run_scope
 
 from .matrix import atomic_write, to_csv
 from .spectral_study import SpectralPoint, SpectralStudy, parse_spectral_study, \
@@ -34,7 +40,8 @@ SPECTRAL_COLUMNS = (
     "key", "spectrum", "hm0_m", "te_s", "tp_s", "gamma", "heading_deg", "H_m", "T_s",
     "status", "policy", "realisations", "components", "duration_s", "mean_speed_m_s",
     "mean_speed_stderr_m_s", "energy_flux_W_per_m", "absorbed_power_W", "capture_width_m",
-    "capture_width_ratio", "characteristic_width_m", "hm0_realised_m", "wall_time_s", "message",
+    "capture_width_ratio", "characteristic_width_m", "hm0_realised_m", "energy_fraction_cut",
+    "left_resolved_range", "wall_time_s", "message",
 )
 
 
@@ -49,8 +56,9 @@ def base_row(p: SpectralPoint) -> dict:
 
 def simulate_state(p: SpectralPoint, study: SpectralStudy) -> tuple[dict, dict[str, bytes]]:
     """Simulate sea state ``p`` in every realisation; returns its row and its files."""
-    from wave_actuator_ocp.simulation.irregular import _capture_width, \
-        simulate_irregular  # noqa: PLC0415
+    from wave_actuator_ocp.models.hull import resolve_irregular  # noqa: PLC0415
+    from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S, RESOLVED_KEYS, \
+        _capture_width, simulate_irregular  # noqa: PLC0415
     from wave_actuator_ocp.simulation.irregular_io import sea_csv_text  # noqa: PLC0415
     from wave_actuator_ocp.simulation.laws import Policy  # noqa: PLC0415
     boat = study.boat()
@@ -62,6 +70,10 @@ def simulate_state(p: SpectralPoint, study: SpectralStudy) -> tuple[dict, dict[s
         return {**base_row(p), "status": "breaking", "message": str(exc)[:300]}, {}
     sim = {k: v for k, v in (("ramp_s", study.ramp_s), ("pilot_s", study.pilot_s))
            if v is not None}
+    sim["max_unresolved_energy"] = study.max_unresolved_energy
+    # the realisations as the hull meets them from the start speed (sea_seed<N>.csv too)
+    seas = [resolve_irregular(boat.hull, sea, DEFAULT_SPEED_M_S, study.max_unresolved_energy)[0]
+            for sea in seas]
     policy = Policy.make(study.policy)
     tuning = None
     if study.tune_evals:
@@ -85,13 +97,17 @@ def simulate_state(p: SpectralPoint, study: SpectralStudy) -> tuple[dict, dict[s
            "energy_flux_W_per_m": fig["energy_flux_W_per_m"],
            "hm0_realised_m": sum(s["sea_state"]["hm0_realised_m"] for s in summaries) / n,
            **_capture_width(power, fig, boat)}
+    if "energy_fraction_cut" in summaries[0]:  # a BEM hull (the same bins in every one)
+        row["energy_fraction_cut"] = max(s["energy_fraction_cut"] for s in summaries)
+        row["left_resolved_range"] = any(s["left_resolved_range"] for s in summaries)
     detail = {"row": row, "policy": policy.as_dict(),
               "tuning": None if tuning is None else tuning.as_dict(),
               "realisations": [{k: s[k] for k in ("sea_state", "mean_speed_m_s",
                                                   "mean_speed_stderr_m_s", "absorbed_power_W",
                                                   "capture_width_m", "capture_width_ratio",
                                                   "energy_audit", "duration_s", "ramp_s",
-                                                  "pilot_s")} for s in summaries]}
+                                                  "pilot_s") + RESOLVED_KEYS if k in s}
+                             for s in summaries]}
     files = {"summary.json": json.dumps(detail, indent=1, default=json_default).encode()}
     for seed, sea in zip(study.seeds, seas):
         files[f"sea_seed{seed}.csv"] = sea_csv_text(sea.components).encode()
@@ -122,6 +138,10 @@ class SpectralStore(ResultStore):
                       key=lambda r: (self.order.get(r["key"], big), r["key"]))
         atomic_write(self.dir / "matrix.csv", to_csv(rows, SPECTRAL_COLUMNS))
 
+    def map_columns(self) -> tuple[str, ...]:
+        """Columns of the spectral report's heat maps (``<column>.png``)."""
+        return tuple(m[0] for m in MAPS)
+
 
 def spectral_task(simulate: Callable, p: SpectralPoint, study: SpectralStudy,
                   timeout_s: float | None = None) -> tuple[dict, dict[str, bytes]]:
@@ -142,6 +162,7 @@ def spectral_task(simulate: Callable, p: SpectralPoint, study: SpectralStudy,
     return row, files
 
 
+@run_scope()  # out_dir is locked for the run (studies/store.py)
 def run_spectral_sweep(study: SpectralStudy, out_dir: str | Path, retry_failed: bool = False,
                        simulate: Callable = simulate_state,
                        store_cls: type[SpectralStore] = SpectralStore,
@@ -158,8 +179,9 @@ def run_spectral_sweep(study: SpectralStudy, out_dir: str | Path, retry_failed: 
     """
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    from .executors import open_executor
+    from .executors import check_executor, open_executor
     t0 = time.perf_counter()
+    check_executor(workers, dask)  # before anything is written
     store = store_cls(out_dir, study)
     done = store.open()
     keep = {k for k, r in done.items()
@@ -231,9 +253,16 @@ def write_spectral_report(out_dir: str | Path, study: SpectralStudy) -> Path:
 def _read_rows(path: Path) -> list[dict]:
     import csv  # noqa: PLC0415
     text = {"key", "spectrum", "status", "policy", "message"}
+    flags = {"left_resolved_range"}
+
+    def cell(k: str, v: str):
+        if k in text:
+            return v
+        if k in flags:
+            return v == "true" if v else None
+        return float(v) if v else math.nan
     with open(path, newline="") as fh:
-        return [{k: (v if k in text else (float(v) if v else math.nan)) for k, v in r.items()}
-                for r in csv.DictReader(fh)]
+        return [{k: cell(k, v) for k, v in r.items()} for r in csv.DictReader(fh)]
 
 
 def _fmt(v: Any) -> str:
@@ -277,8 +306,8 @@ def _heat_maps(out: Path, rows: list[dict]) -> list[tuple[str, str]]:
             ax.set_xlabel("energy period T_e (s)")
             ax.set_ylabel("significant wave height H_m0 (m)")
             name = f"{col}.png"
-            fig.savefig(out / f".{name}.tmp.png", dpi=110)
-            (out / f".{name}.tmp.png").replace(out / name)
+            fig.savefig(out / f"{TMP_PREFIX}{name}", dpi=110)
+            (out / f"{TMP_PREFIX}{name}").replace(out / name)
             made.append((col, name))
         finally:
             plt.close(fig)

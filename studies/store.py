@@ -9,18 +9,25 @@ Layout of ``DIR``::
     <key>/warm_start.npz  warm-start data for neighbours (optional; plain arrays, read with
                           allow_pickle=False, or warm_start.json; studies/warm.py)
 
-A sea state is committed by writing its folder under ``.tmp-<key>-<id>`` and renaming it to
-``<key>`` (atomic on POSIX), then rewriting ``matrix.csv`` (temp file + ``os.replace``). A
-SIGKILL at any point leaves: complete folders, possibly a stale ``.tmp-*`` folder (deleted on
-resume) and a ``matrix.csv`` that is either the old or the new one (rebuilt from the folders on
-resume). The folders are the truth; ``matrix.csv`` is derived, so it cannot lose or duplicate
-a row.
+A sea state is committed by writing its folder under ``.wave-ocp-tmp-<key>-<id>`` and
+renaming it to ``<key>`` (atomic on POSIX), then rewriting ``matrix.csv`` (temp file +
+``os.replace``). A SIGKILL at any point leaves: complete folders, possibly a stale
+``.wave-ocp-tmp-*`` folder or temporary file (deleted on resume) and a ``matrix.csv`` that is
+either the old or the new one (rebuilt from the folders on resume). The folders are the truth;
+``matrix.csv`` is derived, so it cannot lose or duplicate a row.
+
+The directory is locked from :meth:`ResultStore.open` on
+(:func:`wave_actuator_ocp.result_dir.hold_lock`, released at the end of the outermost
+:func:`~wave_actuator_ocp.result_dir.run_scope`: the sweep's run, or the whole command with
+its report): a second sweep into it is refused with the holder named. Only the sweep's own
+files are ever replaced or removed: a new directory holding files named like a sweep's
+(``matrix.csv``, ``report.md``, the heat maps, a sea state's folder) is refused, as is a
+sweep's sea-state folder.
 """
 from __future__ import annotations
 
 import json
 import os
-import shutil
 import sys
 import uuid
 from pathlib import Path
@@ -28,13 +35,37 @@ from typing import Any
 
 from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.result_dir import MARKER, TMP_PREFIX, TRASH_PREFIX, clean_leftovers, \
+    hold_lock, is_sea_state_folder, make_own_folder, remove_own_folder
 
 from .matrix import SOLVED, atomic_write, write_matrix
+from .plots import FIXED_SPEED_MAPS, MAPS
 from . import warm as warm_codec
 from .study import Study
 
 ROW_FILE = "row.json"
 WARM_FILES = (warm_codec.NPZ_FILE, warm_codec.JSON_FILE)
+
+
+_PROOFS = (MARKER, ROW_FILE)  #: what makes a staging or trash folder the store's
+
+
+def _own_folder(p: Path) -> bool:
+    """A staging or trash folder of the store: our name, and our marker or (a folder being
+    renamed, a replaced sea state) a ``row.json``."""
+    return (p.name.startswith((TMP_PREFIX, TRASH_PREFIX)) and p.is_dir() and not p.is_symlink()
+            and ((p / MARKER).is_file() or (p / ROW_FILE).is_file()))
+
+
+def _committed(p: Path) -> bool:
+    """True for a committed sea-state folder (its row.json names it)."""
+    if p.is_symlink() or not p.is_dir():
+        return False
+    try:
+        row = json.loads((p / ROW_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(row, dict) and row.get("key") == p.name
 
 
 def _fsync_dir(path: Path) -> None:
@@ -57,10 +88,23 @@ class ResultStore:
         self.order = {p.key: i for i, p in enumerate(study.sea_points)}
         self.rows: dict[str, dict] = {}
 
+    def map_columns(self) -> tuple[str, ...]:
+        """Columns of the heat maps the sweep's report draws (``<column>.png``)."""
+        return tuple(m[0] for m in (*MAPS, *FIXED_SPEED_MAPS))
+
+    def result_names(self) -> frozenset[str]:
+        """The file names the sweep writes at the top of its directory."""
+        return frozenset({"study.json", "matrix.csv", "report.md",
+                          *(f"{c}.png" for c in self.map_columns())})
+
     # ------------------------------------------------------------------ opening / resuming
     def open(self) -> dict[str, dict]:
-        """Create or resume the directory; returns the finished rows by key."""
+        """Create or resume the directory (locking it); returns the finished rows by key."""
+        if is_sea_state_folder(self.dir):
+            raise InputError("out", "a directory that is not a sweep's sea-state folder",
+                             str(self.dir))
         self.dir.mkdir(parents=True, exist_ok=True)
+        hold_lock(self.dir, "sweep", outer=True)  # until the command's end (its report)
         meta_path = self.dir / "study.json"
         from .fingerprint import code_fingerprint
         meta = {"name": self.study.name, "fingerprint": self.study.fingerprint(),
@@ -82,29 +126,36 @@ class ResultStore:
                       file=sys.stderr)
                 meta["code_fingerprint"] = old["code_fingerprint"]
         else:
-            foreign = sorted(p.name for p in self.dir.iterdir()
-                             if p.name == "run.json" or (p / ROW_FILE).is_file())
-            if foreign:
-                raise InputError("out", "a new directory or one holding this study (this one "
-                                 "holds other results and no study.json)", str(self.dir))
+            self._check_new_dir()
+        foreign = [k for k in self.order
+                   if ((self.dir / k).exists() or (self.dir / k).is_symlink())
+                   and not _committed(self.dir / k)]
+        if foreign:
+            raise InputError("out", "a directory whose sea-state entries are this sweep's "
+                             f"committed folders ({', '.join(sorted(foreign)[:5])} "
+                             f"{'is' if len(foreign) == 1 else 'are'} not: no row.json of "
+                             "its own; move them or choose another directory)", str(self.dir))
         atomic_write(meta_path, json.dumps(meta, indent=2))
-        for p in self.dir.iterdir():
-            if p.name.startswith((".tmp-", ".trash-")) and p.is_dir():
-                shutil.rmtree(p, ignore_errors=True)
-            elif p.name.startswith(".") and p.name.endswith(".tmp") and p.is_file():
-                p.unlink(missing_ok=True)  # an interrupted atomic_write
+        clean_leftovers(self.dir, _own_folder, _PROOFS)
         for p in sorted(self.dir.iterdir()):
-            if not p.is_dir() or p.name.startswith("."):
+            if p.name.startswith(".") or not _committed(p):
                 continue
-            row_file = p / ROW_FILE
-            try:
-                row = json.loads(row_file.read_text())
-            except (OSError, ValueError):
-                continue  # not a committed sea-state folder
-            if row.get("key") == p.name:
-                self.rows[p.name] = row
+            self.rows[p.name] = json.loads((p / ROW_FILE).read_text())
         self.write_matrix()
         return dict(self.rows)
+
+    def _check_new_dir(self) -> None:
+        """InputError unless the directory (without a study.json) may become this sweep's: no
+        other command's run, no sweep's folder and no file named like a sweep's results (they
+        would be overwritten, and they are not ours)."""
+        d = self.dir
+        foreign = sorted(p.name for p in d.iterdir()
+                         if p.name in self.result_names() or p.name == "run.json"
+                         or (p / ROW_FILE).is_file())
+        if foreign:
+            raise InputError("out", "a new directory or one holding this study (this one "
+                             f"holds {', '.join(foreign[:5])} and no study.json: results "
+                             "of other origin; move them or choose another directory)", str(d))
 
     def _same_study(self, old: dict, meta: dict) -> None:
         """InputError unless ``old`` (the directory's study.json) is this study: the same
@@ -130,8 +181,7 @@ class ResultStore:
         """Write one sea state's folder atomically, then rebuild ``matrix.csv``."""
         if row.get("key") != key:
             raise ValueError(f"row key {row.get('key')!r} != {key!r}")
-        tmp = self.dir / f".tmp-{key}-{uuid.uuid4().hex[:8]}"
-        tmp.mkdir()
+        tmp = make_own_folder(self.dir / f"{TMP_PREFIX}{key}-{uuid.uuid4().hex[:8]}")
         for name, data in (files or {}).items():
             if "/" in name or name in (ROW_FILE, *WARM_FILES) or name.startswith("."):
                 raise ValueError(f"bad result file name {name!r}")
@@ -140,17 +190,23 @@ class ResultStore:
             name, data = warm_codec.encode(warm_start)
             (tmp / name).write_bytes(data)
         atomic_write(tmp / ROW_FILE, json.dumps(row, indent=1, default=json_default))
+        (tmp / MARKER).unlink()  # from here on the folder is ours by its row.json
         _fsync_dir(tmp)
         self._before_rename(tmp)
         final = self.dir / key
         trash = None
-        if final.exists():
-            trash = self.dir / f".trash-{key}-{uuid.uuid4().hex[:8]}"
+        if final.exists() or final.is_symlink():
+            if not _committed(final):  # appeared during the run: not ours to replace
+                remove_own_folder(tmp, _PROOFS)
+                raise InputError("out", f"a directory where {key} is this sweep's folder "
+                                 "(it appeared during the run, without a row.json of its "
+                                 "own)", str(self.dir))
+            trash = self.dir / f"{TRASH_PREFIX}{key}-{uuid.uuid4().hex[:8]}"
             os.rename(final, trash)
         os.rename(tmp, final)
         _fsync_dir(self.dir)
         if trash is not None:
-            shutil.rmtree(trash, ignore_errors=True)
+            remove_own_folder(trash, _PROOFS)
         self.rows[key] = row
         self._before_matrix()
         self.write_matrix()

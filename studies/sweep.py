@@ -16,18 +16,20 @@ must be picklable (a module-level function) for process and Dask executors.
 """
 from __future__ import annotations
 
+import heapq
 import math
-import signal
-import threading
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
-from .executors import open_executor
+from wave_actuator_ocp import limits
+from wave_actuator_ocp.limits import TaskTimeout, time_limit  # noqa: F401 - re-exported
+from wave_actuator_ocp.result_dir import run_scope
+
+from .executors import check_executor, open_executor
 from .matrix import SOLVED
 from .progress import Progress
 from .store import ResultStore
@@ -38,36 +40,16 @@ WARM_RADIUS = 2.5  #: largest grid distance (steps) a warm start is taken from
 TASK_TIMEOUT_S = 600.0  #: default wall-time limit per sea state, s
 
 
-class TaskTimeout(Exception):
-    """A solve ran past its wall-time limit."""
-
-
-@contextmanager
-def time_limit(seconds: float | None) -> Iterator[None]:
-    """Raise :class:`TaskTimeout` after ``seconds`` (SIGALRM; main thread only, else no-op),
-    and again every second until the block ends: an exception raised while a CasADi callback
-    runs is caught by CasADi (IPOPT then stops with ``NonIpopt_Exception_Thrown``), and the
-    work after it must not run on unlimited."""
-    usable = (seconds is not None and seconds > 0 and hasattr(signal, "setitimer")
-              and threading.current_thread() is threading.main_thread())
-    if not usable:
-        yield
-        return
-
-    def _alarm(_sig, _frame):
-        raise TaskTimeout(f"no result within {seconds:g} s")
-    old = signal.signal(signal.SIGALRM, _alarm)
-    signal.setitimer(signal.ITIMER_REAL, float(seconds), 1.0)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0.0)
-        signal.signal(signal.SIGALRM, old)
+def _timeout_row(task: Task, message: str) -> Outcome:
+    return Outcome({**base_row(task.point), "status": "timeout", "verified": False,
+                    "message": message})
 
 
 def run_task(solve_one: SolveOne, task: Task) -> Outcome:
     """Worker entry: run ``solve_one``, turning any exception into an ``error`` row and a
-    run past ``task.timeout_s`` into a ``timeout`` row."""
+    run past ``task.timeout_s`` without a result into a ``timeout`` row
+    (:func:`wave_actuator_ocp.limits.time_limit`: IPOPT stops itself, Python code is
+    interrupted outside CasADi calls)."""
     t0 = time.perf_counter()
     try:
         if task.point.breaking:
@@ -76,45 +58,102 @@ def run_task(solve_one: SolveOne, task: Task) -> Outcome:
             with time_limit(task.timeout_s):
                 out = solve_one(task)
     except TaskTimeout as exc:
-        out = Outcome({**base_row(task.point), "status": "timeout", "verified": False,
-                       "message": str(exc)})
+        out = _timeout_row(task, str(exc))
     except Exception as exc:  # noqa: BLE001 - a failed sea state is a row, not a crash
         tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
         out = Outcome({**base_row(task.point), "status": "error", "verified": False,
                        "message": tb[:300]})
+    wall = time.perf_counter() - t0
+    status = out.row.get("status")
+    if task.timeout_s and wall >= task.timeout_s and status not in SOLVED + ("breaking",
+                                                                            "timeout"):
+        # past the limit without a result: whatever stopped it, the limit did
+        why = f"{status}: {out.row['message']}" if out.row.get("message") else status
+        out.row = {**out.row, "status": "timeout", "verified": False,
+                   "message": f"no result within {task.timeout_s:g} s ({why})"[:300]}
     out.row = {**base_row(task.point), **out.row}
-    out.row.setdefault("wall_time_s", time.perf_counter() - t0)
+    out.row.setdefault("wall_time_s", wall)
     out.row["warm_started"] = bool(task.warm_from)
     return out
 
 
 class _Grid:
-    """Grid coordinates (rank of H, rank of f) for continuation distances."""
+    """Grid coordinates (rank of H, rank of f) for continuation distances, and the frontier
+    of :func:`_pick`: each pending sea state's nearest solved one within :data:`WARM_RADIUS`
+    steps, updated as sea states are solved (a heap: a pick costs O(log n) instead of a
+    pending x solved scan, which made a 10,000-state sweep cubic)."""
 
     def __init__(self, points: list[SeaPoint]) -> None:
-        hs = sorted({p.height_m for p in points})
-        fs = sorted({p.frequency_hz for p in points})
-        self.pos = {p.key: (hs.index(p.height_m), fs.index(p.frequency_hz)) for p in points}
+        h_rank = {h: i for i, h in enumerate(sorted({p.height_m for p in points}))}
+        f_rank = {f: i for i, f in enumerate(sorted({p.frequency_hz for p in points}))}
+        self.pos = {p.key: (h_rank[p.height_m], f_rank[p.frequency_hz]) for p in points}
+        self._order = {p.key: i for i, p in enumerate(points)}  # ties: the study's order
+        self._point = {p.key: p for p in points}
+        self._at: dict[tuple[int, int], list[str]] = {}
+        for p in points:
+            self._at.setdefault(self.pos[p.key], []).append(p.key)
+        r = int(WARM_RADIUS)
+        self._box = [(dh, df, math.hypot(dh, df)) for dh in range(-r, r + 1)
+                     for df in range(-r, r + 1) if math.hypot(dh, df) <= WARM_RADIUS]
+        self._pending: set[str] | None = None
+        self._seen = 0  # solved keys taken into the frontier
+        self._best: dict[str, tuple[float, str]] = {}
+        self._heap: list[tuple[float, int, str, str]] = []
 
     def dist(self, a: str, b: str) -> float:
         (h1, f1), (h2, f2) = self.pos[a], self.pos[b]
         return math.hypot(h1 - h2, f1 - f2)
 
+    def _add_solved(self, s: str) -> None:
+        h, f = self.pos[s]
+        for dh, df, d in self._box:
+            for k in self._at.get((h + dh, f + df), ()):
+                if k in self._pending and (d, s) < self._best.get(k, (math.inf, "")):
+                    self._best[k] = (d, s)
+                    heapq.heappush(self._heap, (d, self._order[k], k, s))
+
+    def sync(self, pending: list[SeaPoint], solved: list[str]) -> None:
+        """Take in the sea states solved since the last call (the engine only appends to
+        ``solved`` and only removes from ``pending`` what :func:`_pick` returned; anything
+        else rebuilds the frontier)."""
+        if self._pending is None or len(self._pending) != len(pending) \
+                or len(solved) < self._seen:
+            self._pending = {p.key for p in pending}
+            self._seen, self._best, self._heap = 0, {}, []
+        for s in solved[self._seen:]:
+            if s in self.pos:
+                self._add_solved(s)
+        self._seen = len(solved)
+
+    def nearest(self) -> tuple[SeaPoint, str] | None:
+        """The pending sea state nearest a solved one (ties: study order) and that solved
+        key, or None when none is within :data:`WARM_RADIUS`."""
+        while self._heap:
+            _, _, k, s = self._heap[0]
+            if k in self._pending:
+                return self._point[k], s
+            heapq.heappop(self._heap)
+        return None
+
+    def take(self, key: str) -> None:
+        """``key`` leaves the pending sea states."""
+        if self._pending is not None:
+            self._pending.discard(key)
+
 
 def _pick(pending: list[SeaPoint], solved: list[str], busy: list[str], grid: _Grid
           ) -> tuple[SeaPoint, str]:
-    """Next sea state and the key to warm-start it from ('' = cold)."""
-    if solved:
-        best = min(((min((grid.dist(p.key, s), s) for s in solved), i, p)
-                    for i, p in enumerate(pending)), key=lambda t: (t[0][0], t[1]))
-        (d, src), _, p = best
-        if d <= WARM_RADIUS:
-            return p, src
-    if busy:  # a seed far from the running ones
+    """Next sea state and the key to warm-start it from ('' = cold): the pending one nearest
+    a solved one (within :data:`WARM_RADIUS`), else a seed far from the running ones."""
+    grid.sync(pending, solved)
+    hit = grid.nearest()
+    if hit is None and busy:  # a seed far from the running ones
         far = max(((min(grid.dist(p.key, b) for b in busy), -i, p)
                    for i, p in enumerate(pending)), key=lambda t: (t[0], t[1]))
-        return far[2], ""
-    return pending[0], ""
+        hit = far[2], ""
+    p, src = hit if hit is not None else (pending[0], "")
+    grid.take(p.key)
+    return p, src
 
 
 @dataclass
@@ -129,6 +168,7 @@ class SweepSummary:
     out_dir: Path
 
 
+@run_scope()  # out_dir is locked for the run (studies/store.py)
 def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = None,
               workers: int | None = 1, dask: str | None = None, executor: Executor | None = None,
               slots: int | None = None, retry_failed: bool = False, progress: bool = True,
@@ -138,13 +178,16 @@ def run_sweep(study: Study, out_dir: str | Path, solve_one: SolveOne | None = No
     """Solve every sea state of ``study`` into ``out_dir`` (resuming what is there).
 
     Give ``executor`` (+ ``slots``) to use one you manage, else ``workers``/``dask`` choose
-    one (:func:`studies.executors.open_executor`). ``timeout_s`` limits each solve (enforced
-    where the task runs in a process's main thread: inline and local processes).
+    one (:func:`studies.executors.open_executor`). ``timeout_s`` limits each solve
+    (:func:`run_task`: IPOPT stops itself anywhere; the rest is interrupted in a process's
+    main thread - inline and local processes - and between steps elsewhere).
     """
     if solve_one is None:
         from .solver import solve_one as default
         solve_one = default
     t0 = time.perf_counter()
+    if executor is None:
+        check_executor(workers, dask)  # before anything is written
     store = store_cls(out_dir, study)
     done = store.open()
     if retry_failed:
@@ -215,6 +258,7 @@ def _drive(study: Study, store: ResultStore, solve_one: SolveOne, ex: Executor, 
         running[ex.submit(run_task, solve_one, task)] = (p, bool(task.warm_from))
 
     while pending or running or retry:
+        limits.check()  # an interrupt swallowed on the way stops the sweep here
         while len(running) < slots:
             again = [(0.0, p, m) for p, m in retry if m == "cold"]
             if solved:

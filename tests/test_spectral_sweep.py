@@ -140,7 +140,7 @@ def test_resume_after_simulated_crash(tmp_path, store_cls) -> None:
     summary = run_spectral_sweep(s, tmp_path, simulate=counted, progress=False)
     assert summary.reused == 2 and summary.solved == 2
     assert not set(calls) & committed
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".wave-ocp-")]
     rows = _rows(tmp_path)
     assert [r["key"] for r in rows] == [p.key for p in s.sea_points]
     fresh = tmp_path.parent / f"{tmp_path.name}-fresh"

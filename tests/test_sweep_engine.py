@@ -116,7 +116,7 @@ def test_resume_after_simulated_crash(tmp_path, monkeypatch, store_cls) -> None:
     assert not redone & finished  # finished sea states kept (a pending warm retry is redone)
     rows = read_matrix(tmp_path / "matrix.csv")
     assert _keys(rows) == [p.key for p in s.sea_points]
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".wave-ocp-")]
     fresh = tmp_path.parent / f"{tmp_path.name}-fresh"
     run_sweep(s, fresh, fake_solve, progress=False)
     ignore = {"wall_time_s", "warm_started", "iterations"}

@@ -9,8 +9,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import re
+import signal
 import sys
 
+from wave_actuator_ocp import limits
 from wave_actuator_ocp.models.errors import InputError
 
 COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep", "hydro", "ablate")
@@ -48,21 +50,48 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupted(code: int) -> int:
+    word = "terminated" if code == limits.exit_code(signum=signal.SIGTERM) else "interrupted"
+    print(f"wave-ocp: {word}", file=sys.stderr)
+    return code
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run ``wave-ocp``; returns the exit code."""
+    """Run ``wave-ocp``; returns the exit code: 130 after Ctrl-C (SIGINT), 143 after SIGTERM,
+    with one line on stderr (:mod:`wave_actuator_ocp.limits`: never raised inside CasADi;
+    an interrupt swallowed on the way still gives its exit code). Run as the program
+    (``argv`` None), an interrupted command then ends the process at once
+    (:func:`wave_actuator_ocp.limits.exit_now`)."""
+    with limits.interrupt_handlers():
+        try:
+            code = _main(argv)
+        except KeyboardInterrupt as exc:
+            code = _interrupted(limits.exit_code(exc))
+        else:
+            got = limits.received()
+            if got is None:
+                return code
+            code = _interrupted(limits.exit_code(signum=got))
+    if argv is None:
+        limits.exit_now(code)
+    return code
+
+
+def _main(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     import matplotlib
     matplotlib.use("Agg")  # the command line only writes files: no window, no GUI toolkit
+    from wave_actuator_ocp.result_dir import run_scope
     try:
-        return int(args._run(args) or 0)
+        from wave_actuator_ocp.common import check_path_arguments
+        check_path_arguments(args)  # every path given, before any work
+        with run_scope():  # the output directory stays locked until the command ends
+            return int(args._run(args) or 0)
     except InputError as exc:
         print(f"wave-ocp: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # pragma: no cover - output piped into head
         return 1
-    except KeyboardInterrupt:
-        print("wave-ocp: interrupted", file=sys.stderr)
-        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover
