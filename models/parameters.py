@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field, replace
+from typing import ClassVar
 
-from .errors import InputError, require_number
+from .errors import InputError, from_mapping, require_number
 from .waves import (BREAKING_STEEPNESS, FREQUENCY_RANGE, HEADING_RANGE,  # noqa: F401 (re-exported)
-                    HEIGHT_RANGE, SPEED_RANGE, RegularWave, check_speed, deep_water_wavelength)
+                    HEIGHT_RANGE, SPEED_RANGE, RegularWave, check_speed, deep_water_wavelength,
+                    plate_pressure_factor)
 
 KNOT_M_S = 1852.0 / 3600.0  # one knot in m/s
 #: Plate-force models of :class:`Hull` (models/hull.py).
@@ -23,8 +25,8 @@ PLATE_FORCES = ("pressure", "hull")
 
 
 def knots_to_m_s(knots: float) -> float:
-    """Convert a speed in knots to m/s."""
-    return knots * KNOT_M_S
+    """Convert a speed in knots to m/s (``knots`` a number, not text)."""
+    return require_number("knots", knots, -1e3, 1e3) * KNOT_M_S
 
 
 def _check(obj, where: str, ranges: dict) -> None:
@@ -51,7 +53,17 @@ class Water:
 
 @dataclass(frozen=True)
 class Hull:
-    """Heave coefficients and main dimensions of the hull (paper Table 1, Eqs. 4-6)."""
+    """Heave coefficients and main dimensions of the hull (paper Table 1, Eqs. 4-6).
+
+    The paper's hull model (``kind`` ``paper``): constant added mass a, damping b and
+    stiffness c at every frequency. It implements the hull protocol of :mod:`models.hull`
+    (:class:`~models.hull.HullModel`); a hull model with other hydrodynamics derives from it
+    (the fields below are what every model has) and overrides the protocol's methods.
+    """
+
+    #: The hull model's name: its key in the registry (:func:`models.hull.register_hull`),
+    #: the ``kind`` of its record and the ``hydrodynamics`` a result names.
+    kind: ClassVar[str] = "paper"
 
     mass: float = 4397.932  #: m, kg (displacement)
     added_mass: float = 607.377  #: a, kg (heave added mass, Eq. 4)
@@ -74,6 +86,71 @@ class Hull:
                               "stiffness": (0.0, 1e10, True, "N/m"),
                               "length": (0.0, 500.0, True, "m"), "beam": (0.0, 100.0, True, "m"),
                               "draft": (0.0, 50.0, True, "m")})
+
+    # -- the hull protocol (models/hull.py): the paper's constant coefficients ---------------
+    def radiation(self, omega_e):
+        """(added mass a (kg), damping b (N s/m)) at the encounter frequency ``omega_e``
+        (rad/s): the constants."""
+        return self.added_mass, self.damping
+
+    def excitation(self, omega_e, omega=None, cos_heading=-1.0):
+        """Heave wave force per unit amplitude Xh = c - a w_e^2 + i b w_e, N/m (Eq. 12's
+        right side; F(t) = Im(Xh A0 e^{i theta})). Numeric (complex; numpy arrays too)."""
+        a, b, c = self.added_mass, self.damping, self.stiffness
+        return c - a * omega_e**2 + 1j * b * omega_e
+
+    def heave_acceleration(self, z, z_dot, zeta, zeta_dot, zeta_ddot, omega_e=None,
+                           omega=None, cos_heading=-1.0):
+        """z'' of Eq. 12, m/s^2: (a zeta'' + b (zeta' - z') + c (zeta - z)) / (m + a)."""
+        return (self.added_mass * zeta_ddot + self.damping * (zeta_dot - z_dot)
+                + self.stiffness * (zeta - z)) / (self.mass + self.added_mass)
+
+    def plate_pressure(self, z, z_dot, z_ddot, zeta, zeta_dot, omega_e, omega=None,
+                       cos_heading=-1.0, plate_length: float = 5.0, plate_beam: float = 2.0,
+                       water: Water = Water()):
+        """Pressure force on the tank plate, N: rho g A1 (F zeta - z), F the incident wave's
+        Froude-Krylov factor at the draft (:func:`models.waves.plate_pressure_factor`; the
+        paper's hull has no pressure field)."""
+        w = omega_e if omega is None else omega
+        fk = plate_pressure_factor(w, cos_heading, self.draft, plate_length, plate_beam,
+                                   water.gravity)
+        return water.density * water.gravity * plate_length * plate_beam * (fk * zeta - z)
+
+    def resolved_omega_max(self) -> float | None:
+        """Largest frequency the hydrodynamics resolve, rad/s: None (constants: no limit)."""
+        return None
+
+    def hydrodynamics_record(self) -> dict[str, str]:
+        """``hydrodynamics`` (the kind), ``plate_force``, ``hull`` (the kind) and
+        ``hull_database_sha256`` (empty: no database)."""
+        return {"hydrodynamics": self.kind, "plate_force": self.plate_force,
+                "hull": self.kind, "hull_database_sha256": ""}
+
+    def record(self) -> dict:
+        """The hull record of a result file: ``kind`` and every field."""
+        return {"kind": self.kind, **asdict(self)}
+
+    @classmethod
+    def from_record(cls, record: dict, water: Water) -> "Hull":
+        """The hull of a :meth:`record` (without ``kind``); :class:`InputError` naming
+        ``hull.<key>`` for an unknown, missing or bad value."""
+        return from_mapping(cls, record, "hull")
+
+    @classmethod
+    def from_hydrodynamics(cls, hull: str, sha256: str, plate_force: str,
+                           water: Water) -> "Hull":
+        """The hull a :meth:`hydrodynamics_record` names: this kind's defaults with
+        ``plate_force``. ``hull`` must be the kind and ``sha256`` empty."""
+        if hull != cls.kind or sha256 != "":
+            raise InputError("hull", f"{cls.kind}, with no database hash, for the "
+                             f"{cls.kind}'s hydrodynamics", hull)
+        return cls(plate_force=plate_force)
+
+    @classmethod
+    def from_choice(cls, plate_force: str, hull: str, base: "Hull", water: Water) -> "Hull":
+        """The hull of the choice ``--hydrodynamics <kind>``: ``base`` when it is of this
+        kind (else this kind's defaults) with ``plate_force``; ``hull`` is not used."""
+        return replace(base if base.kind == cls.kind else cls(), plate_force=plate_force)
 
     def waterplane_area(self, water: Water) -> float:
         """A_wl = c / (rho g), m^2."""
@@ -142,10 +219,19 @@ class Tank:
     #: when the nozzle has a water column (a stiff, tuned spring must not pin the plate to a
     #: stop), z_t = 0 for the quasi-steady tank (its spring force c_t z_t).
     spring_neutral_m: float | None = None
-    #: What a commanded closure does to a column that still flows (water columns only):
-    #: ``"instant"`` (the default) stops it at once, its kinetic energy destroyed in the water
-    #: hammer and booked as ``closure_loss``; ``"at_rest"`` holds the valve open until the
-    #: column has stopped (no energy destroyed; docs/model.md section 4c).
+    #: The closure law: what a commanded closure does to a column that still flows (water
+    #: columns only; not a causal valve law, simulation/laws.py, nor a phase rule,
+    #: simulation/valves.py): ``"instant"`` (the default) stops it at once, its kinetic energy
+    #: destroyed in the water hammer and booked as ``closure_loss``; ``"at_rest"`` holds the
+    #: valve open until the column has stopped (no energy destroyed; docs/model.md section 4c).
+    #: Set by ``--valve-closure`` (wave_ocp/common.py, cmd_sweep.py), the study key
+    #: ``[tank] valve_closure`` (studies/study.py) or ``schedule.json`` (ocp/schedule_io.py);
+    #: checked against :data:`VALVE_CLOSURES` here; read only through
+    #: :attr:`closes_instantly`, by the regular-wave simulator (simulation/consistent.py: the
+    #: jump of models/tank.py ``closure_jump`` at a valve event) and the OCP
+    #: (ocp/transcription.py: the jump at a stage boundary; ocp/solve.py: stages that close at
+    #: rest; ocp/optimize.py, ocp/polish.py: the at-rest fallback and polish). The whole path:
+    #: docs/architecture.md, "The closure law's path".
     valve_closure: str = "instant"
 
     def __post_init__(self) -> None:
@@ -262,6 +348,13 @@ class Boat:
     hull: Hull = field(default_factory=Hull)
     tank: Tank = field(default_factory=Tank)
     resistance: Resistance = field(default_factory=Resistance)
+
+    def __post_init__(self) -> None:
+        for name, cls in (("water", Water), ("hull", Hull), ("tank", Tank),
+                          ("resistance", Resistance)):
+            if not isinstance(getattr(self, name), cls):
+                raise InputError(f"boat.{name}", f"a {cls.__name__}",
+                                 type(getattr(self, name)).__name__)
 
     def with_tank(self, **changes: float | None) -> "Boat":
         """A copy with some tank fields replaced (e.g. ``stiffness=40.0``)."""

@@ -68,13 +68,18 @@ def _run_spectral(args: argparse.Namespace, sea) -> int:
     args.schedule = None
     policy = causal_policy(args)
     if policy is None or policy == "schedule":
-        from wave_actuator_ocp.simulation.laws import Policy
+        from wave_actuator_ocp.simulation.laws import LAWS, Policy
         if args.policy == "schedule":
-            raise InputError("policy", "a causal law (check-valve, pressure-lead, paper-rule)",
-                             "schedule")
+            raise InputError("policy", f"a causal law ({', '.join(LAWS)})", "schedule")
         policy = Policy.make("check-valve")
     sim = start_up(args)
-    settings = SpectralAblationSettings(sim["ramp_s"], sim["pilot_s"], args.hull or "default")
+    settings = SpectralAblationSettings(sim["ramp_s"], sim["pilot_s"], args.hull or "default",
+                                        sim["max_unresolved_energy"])
+    from wave_actuator_ocp.models.hull import hull_for
+    from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S
+    from .common import sea_as_met
+    bem = Boat(hull=hull_for("bem", "pressure", settings.hull))  # the BEM rows' database
+    sea_as_met(bem, sea, DEFAULT_SPEED_M_S, sim)  # the BEM rows' cut (a note), or refused
     out = prepare_out(args.out)
     rows = run_spectral_ablation(Boat(), sea, policy, out, settings)
     for r in rows:
