@@ -23,14 +23,15 @@ from . import hull as hull_eqs
 from . import resistance as res_eqs
 from . import tank as tank_eqs
 from .errors import InputError
+from .layout import FORCING, HYD, SEA, TANK
 from .parameters import Boat, Tank
 from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 
-SEA_NAMES = ("A0", "omega", "k", "cos_phi")
-TANK_NAMES = ("b_t", "c_t", "A2", "A_in", "C_dis")
+SEA_NAMES = SEA.names  #: the ``sea`` input (:data:`models.layout.SEA`)
+TANK_NAMES = TANK.names  #: the ``tank`` input (:data:`models.layout.TANK`)
 #: The ``hyd`` input: water-column lengths, plate mass, tank-water inertia switch, spring
-#: neutral position -> :func:`hydraulic_vector`.
-HYDRAULIC_NAMES = ("L_out", "L_in", "m_p", "water_inertia", "z_n")
+#: neutral position -> :func:`hydraulic_vector` (:data:`models.layout.HYD`).
+HYDRAULIC_NAMES = HYD.names
 
 #: Outputs of the consistent variant, in order (units in :data:`OUTPUT_UNITS`).
 CONSISTENT_OUTPUTS = (
@@ -62,13 +63,13 @@ OUTPUT_UNITS = {
 def sea_vector(sea: Sea) -> np.ndarray:
     """The ``sea`` input of the model Functions (a one-component sea, :func:`regular_wave`)."""
     sea = regular_wave(sea)
-    return np.array([sea.amplitude, sea.omega, sea.wavenumber, sea.cos_heading])
+    return SEA.pack(A0=sea.amplitude, omega=sea.omega, k=sea.wavenumber, cos_phi=sea.cos_heading)
 
 
 def tank_vector(tank: Tank) -> np.ndarray:
     """The ``tank`` input of the model Functions."""
-    return np.array([tank.damping, tank.stiffness, tank.nozzle_area, tank.inlet_area_m2,
-                     tank.discharge_coefficient])
+    return TANK.pack(b_t=tank.damping, c_t=tank.stiffness, A2=tank.nozzle_area,
+                     A_in=tank.inlet_area_m2, C_dis=tank.discharge_coefficient)
 
 
 #: Regularisation of the jet speed V / u at u = 0 in the simulator's water-column form, -.
@@ -79,12 +80,13 @@ def hydraulic_vector(tank: Tank) -> np.ndarray:
     """The ``hyd`` input of the consistent Functions: [L_out (m), L_in (m), m_p (kg),
     tank-water inertia (0/1), z_n (m)]."""
     h = tank.hydraulics()
-    return np.array([h["nozzle_length_m"], h["inlet_length_m"], h["plate_mass_kg"],
-                     1.0 if h["tank_water_inertia"] else 0.0, h["spring_neutral_m"]])
+    return HYD.pack(L_out=h["nozzle_length_m"], L_in=h["inlet_length_m"], m_p=h["plate_mass_kg"],
+                    water_inertia=1.0 if h["tank_water_inertia"] else 0.0,
+                    z_n=h["spring_neutral_m"])
 
 
 #: The ``hyd`` input of the quasi-steady tank (:data:`models.parameters.QUASI_STEADY`).
-QUASI_STEADY_HYD = np.zeros(len(HYDRAULIC_NAMES))
+QUASI_STEADY_HYD = np.zeros(HYD.size)
 
 
 def require_quasi_steady_tank(tank: Tank, where: str) -> None:
@@ -101,7 +103,8 @@ def require_quasi_steady_tank(tank: Tank, where: str) -> None:
 
 def tank_coefficients(d) -> tank_eqs.TankCoefficients:
     """The ``tank`` input (vector or symbols) as named tank coefficients."""
-    return tank_eqs.TankCoefficients(d[0], d[1], d[2], d[3], d[4])
+    t = TANK.unpack(d)
+    return tank_eqs.TankCoefficients(t["b_t"], t["c_t"], t["A2"], t["A_in"], t["C_dis"])
 
 
 def _boat_key(boat: Boat) -> tuple:
@@ -164,13 +167,20 @@ class PaperModel:
         return PAPER_OUTPUTS.index(name)
 
 
+def _omega_e(sea, speed):
+    """Encounter frequency (rad/s) of the ``sea`` input met at ``speed`` (m/s)."""
+    s = SEA.unpack(sea)
+    return encounter_frequency(s["omega"], s["k"], speed, s["cos_phi"])
+
+
 def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, sea):
     """(zeta, zeta', zeta'', z'', F_w): the wave at the boat, the hull's heave acceleration and
     the force that drives the tank plate (``boat.hull.plate_force``), from the hull's
     hydrodynamics (models/hull.py). ``sea`` = [A0, omega, k, cos(phi)]."""
-    zeta, zeta_d, zeta_dd = wave_kinematics(theta, sea[0], omega_e)
+    s = SEA.unpack(sea)
+    zeta, zeta_d, zeta_dd = wave_kinematics(theta, s["A0"], omega_e)
     hull = boat.hull
-    omega, cos_heading = sea[1], sea[3]  # the same objects for both: shared spline calls
+    omega, cos_heading = s["omega"], s["cos_phi"]  # the same objects for both: shared splines
     z_dd = hull_eqs.heave_acceleration(hull, z, z_dot, zeta, zeta_d, zeta_dd, omega_e,
                                        omega, cos_heading)
     fw = hull_eqs.plate_force(hull, None, z, z_dot, z_dd, zeta, zeta_d, omega_e, omega,
@@ -189,14 +199,15 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, a
     rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
     dsg = tank_coefficients(tank)
     z, z_dot, zt = x3[0], x3[1], x3[2]
+    h = HYD.unpack(hyd)
     if wave is None:
-        omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+        omega_e = _omega_e(sea, speed)
         zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     else:
         omega_e = 0.0 * zt
         zeta, zeta_d, zeta_dd, z_dd, fw = wave
-    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, hyd[3])
-    f_net = fw - f_i - dsg.stiffness * (zt - hyd[4])
+    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"])
+    f_net = fw - f_i - dsg.stiffness * (zt - h["z_n"])
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
     free = 1.0 - blocked
     q_out, q_in = free * q_out, free * q_in
@@ -211,11 +222,11 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, a
         "zt_dot": zt_dot, "thrust": thrust, "resistance": drag, "omega_e": omega_e,
         "plate_power": fw * zt_dot, "hydraulic_power": p * (q_out - q_in), "jet_power": jet,
         "damper_loss": dsg.damping * zt_dot**2, "outlet_loss": p * q_out - jet,
-        "inlet_loss": -p * q_in, "spring_power": dsg.stiffness * (zt - hyd[4]) * zt_dot,
+        "inlet_loss": -p * q_in, "spring_power": dsg.stiffness * (zt - h["z_n"]) * zt_dot,
         "thrust_power": thrust * speed,
         "V_out": q_out / dsg.nozzle_area, "V_in": q_in / dsg.inlet_area,
         "F_inertial": f_i, "inertia_power": -f_i * zt_dot, "kinetic_energy": 0.0 * zt,
-        "spring_energy": 0.5 * dsg.stiffness * (zt - hyd[4])**2,
+        "spring_energy": 0.5 * dsg.stiffness * (zt - h["z_n"])**2,
     }
     xdot = ca.vertcat(z_dot, z_dd, zt_dot)
     return xdot, y, f_net, dsg
@@ -228,8 +239,9 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
     algebraic variables in the OCP). ``jet_floor`` regularises V / u at u -> 0."""
     rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
     dsg = tank_coefficients(tank)
-    l_out, l_in, m_p, water_on, z_n = hyd[0], hyd[1], hyd[2], hyd[3], hyd[4]
-    omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+    h = HYD.unpack(hyd)
+    l_out, l_in, m_p, water_on, z_n = h["L_out"], h["L_in"], h["m_p"], h["water_inertia"], h["z_n"]
+    omega_e = _omega_e(sea, speed)
     z, z_dot, zt, v_out, v_in = x5[0], x5[1], x5[2], x5[3], x5[4]
     zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on)
@@ -282,10 +294,11 @@ def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd):
     open_in = ca.if_else(u[1] > 0, 1.0, 0.0)
     loss_out = open_out * tank_eqs.orifice_head_loss(rho, cd, x5[3], u[0])
     loss_in = open_in * tank_eqs.orifice_head_loss(rho, cd, x5[4], u[1])
-    p = tank_eqs.inertial_pressure(dsg, a1, rho, drive, hyd[2], hyd[0], hyd[1], loss_out,
-                                   loss_in, open_out, open_in)
-    a_out, a_in = tank_eqs.column_accelerations(rho, p, hyd[0], hyd[1], loss_out, loss_in,
-                                                open_out, open_in)
+    h = HYD.unpack(hyd)
+    p = tank_eqs.inertial_pressure(dsg, a1, rho, drive, h["m_p"], h["L_out"], h["L_in"],
+                                   loss_out, loss_in, open_out, open_in)
+    a_out, a_in = tank_eqs.column_accelerations(rho, p, h["L_out"], h["L_in"], loss_out,
+                                                loss_in, open_out, open_in)
     return p, a_out, a_in
 
 
@@ -296,17 +309,17 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     boat = boat.with_tank(length=plate_area / boat.tank.beam, stroke=stroke)
     x = ca.SX.sym("x", 5)
     u = ca.SX.sym("u", 2)
-    sea = ca.SX.sym("sea", 4)
-    tank = ca.SX.sym("tank", 5)
-    hyd = ca.SX.sym("hyd", len(HYDRAULIC_NAMES))
+    sea, tank, hyd = SEA.sym(), TANK.sym(), HYD.sym()
+    h = HYD.unpack(hyd)
     blocked = ca.SX.sym("blocked")
     surge = ca.SX.sym("surge")
     speed, theta = x[4], x[3]
-    omega_e = encounter_frequency(sea[1], sea[2], speed, sea[3])
+    omega_e = _omega_e(sea, speed)
     hw = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)
     z_dd, fw0 = hw[3], hw[4]
-    f_i = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, x[2], z_dd, hyd[3])
-    f_net = fw0 - f_i - tank[1] * (x[2] - hyd[4])
+    f_i = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, x[2], z_dd,
+                                    h["water_inertia"])
+    f_net = fw0 - f_i - TANK.get(tank, "c_t") * (x[2] - h["z_n"])
     w = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area, water.density,
                                              f_net, u[0], u[1])
     xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank, hyd,
@@ -342,7 +355,7 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     xdot5, yi, _, _ = _inertial_terms(boat, x5, p_i, a_o, a_n, xi[3], xi[4], u, sea, tank,
                                       hyd, blocked, JET_FLOOR)
     u_dot_i = surge * (yi["thrust"] - yi["resistance"]) / surge_mass
-    omega_e_i = encounter_frequency(sea[1], sea[2], xi[4], sea[3])
+    omega_e_i = _omega_e(sea, xi[4])
     xdot_i = ca.vertcat(xdot5[0], xdot5[1], xdot5[2], omega_e_i, u_dot_i, xdot5[3], xdot5[4])
     yiv = ca.vertcat(*[yi[n] for n in CONSISTENT_OUTPUTS])
     inertial_rhs = ca.Function(
@@ -353,9 +366,9 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     zs = ca.SX.sym("z", 3)  # p (Pa), V_out' and V_in' (m/s^2)
     xdot_c, yc, drive_c, dsg_c = _inertial_terms(boat, xs5, zs[0], zs[1], zs[2], th, us, u, sea,
                                                  tank, hyd, 0.0, eps)
-    r_o, r_i, r_p = tank_eqs.column_residuals(dsg_c, plate_area, water.density, drive_c, hyd[2],
-                                             hyd[0], hyd[1], xs5[3], xs5[4], zs[1], zs[2],
-                                             zs[0], u[0], u[1], eps)
+    r_o, r_i, r_p = tank_eqs.column_residuals(dsg_c, plate_area, water.density, drive_c,
+                                             h["m_p"], h["L_out"], h["L_in"], xs5[3], xs5[4],
+                                             zs[1], zs[2], zs[0], u[0], u[1], eps)
     ycv = ca.vertcat(*[yc[n] for n in CONSISTENT_OUTPUTS])
     inertial_smooth = ca.Function(
         "inertial_smooth", [xs5, zs, th, us, u, sea, tank, hyd, eps],
@@ -365,14 +378,15 @@ def _consistent_model(key: tuple) -> ConsistentModel:
 
     # the sea given from outside (irregular seas): x = [z_t, U], quasi-steady tank
     xf = ca.SX.sym("x", 2)
-    forcing = ca.SX.sym("forcing", 7)
+    forcing = FORCING.sym()
+    fc = FORCING.unpack(forcing)
     f_i_f = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, xf[0],
-                                      forcing[5], hyd[3])
-    f_net_f = forcing[6] - f_i_f - tank[1] * (xf[0] - hyd[4])
+                                      fc["z_ddot"], h["water_inertia"])
+    f_net_f = fc["Fw"] - f_i_f - TANK.get(tank, "c_t") * (xf[0] - h["z_n"])
     w_f = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area,
                                                water.density, f_net_f, u[0], u[1])
-    wave_f = (forcing[0], forcing[1], forcing[2], forcing[5], forcing[6])
-    x3f = ca.vertcat(forcing[3], forcing[4], xf[0])
+    wave_f = (fc["zeta"], fc["zeta_dot"], fc["zeta_ddot"], fc["z_ddot"], fc["Fw"])
+    x3f = ca.vertcat(fc["z"], fc["z_dot"], xf[0])
     xdot_f, yf, _, _ = _consistent_terms(boat, x3f, w_f, 0.0, xf[1], u, None, tank, hyd, None,
                                          ca.fabs, blocked, wave=wave_f)
     u_dot_f = surge * (yf["thrust"] - yf["resistance"]) / surge_mass
@@ -383,7 +397,7 @@ def _consistent_model(key: tuple) -> ConsistentModel:
                          ["xdot", "y"])
     x1 = ca.SX.sym("x", 1)
     xdot_fs, yfs, f_net_fs, dsg_fs = _consistent_terms(
-        boat, ca.vertcat(forcing[3], forcing[4], x1[0]), ws, 0.0, us, u, None, tank, hyd, pos,
+        boat, ca.vertcat(fc["z"], fc["z_dot"], x1[0]), ws, 0.0, us, u, None, tank, hyd, pos,
         absw, 0.0, wave=wave_f)
     resid_fs = tank_eqs.consistent_residual(dsg_fs, plate_area, water.density, f_net_fs, ws,
                                             u[0], u[1], pos, absw)
@@ -401,7 +415,7 @@ def consistent_model(boat: Boat) -> ConsistentModel:
 
 
 def _require_paper_hull(boat: Boat) -> None:
-    if isinstance(boat.hull, hull_eqs.BemHull) or boat.hull.plate_force != "hull":
+    if hull_eqs.hydrodynamics_name(boat.hull) != "paper" or boat.hull.plate_force != "hull":
         raise InputError("hydrodynamics", "paper with plate_force hull for the paper variant "
                          "(the published model)",
                          f"{hull_eqs.hydrodynamics_name(boat.hull)}/{boat.hull.plate_force}")
@@ -415,11 +429,11 @@ def _paper_model(key: tuple) -> PaperModel:
     x = ca.SX.sym("x", 4)
     gate, stop = ca.SX.sym("gate"), ca.SX.sym("stop")
     fw_over, use_over = ca.SX.sym("fw_override"), ca.SX.sym("use_override")
-    sea, tank = ca.SX.sym("sea", 4), ca.SX.sym("tank", 5)
+    sea, tank = SEA.sym(), TANK.sym()
     speed0, hydro, keep = ca.SX.sym("speed0"), ca.SX.sym("hydro_force"), ca.SX.sym("keep")
     drag_area = ca.SX.sym("drag_area")
     dsg = tank_coefficients(tank)
-    omega_e = encounter_frequency(sea[1], sea[2], speed0, sea[3])
+    omega_e = _omega_e(sea, speed0)
     z, z_dot, zt, theta = x[0], x[1], x[2], x[3]
     zeta, zeta_d, zeta_dd, z_dd, _ = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     fw_rel = hull.mass * (zeta_dd - z_dd)  # Eq. 27's integrand m d2(zeta - z)/dt2

@@ -21,6 +21,15 @@ The elevation then repeats exactly every T_r and its variance over one repeat pe
 sum a_i^2 / 2 = m0. With ``components`` N given instead, df = (f_max - f_min) / N and
 T_r = 1 / df.
 
+Where the realisation meets a hull whose hydrodynamics are resolved up to a frequency
+omega_max only (a BEM database: :func:`models.hull.resolve_irregular`), ``resolved_cut`` =
+(omega_max, U) keeps the components met at frequencies up to omega_max at the speed U (their
+own omega_i and their encounter frequency omega_e,i(U)): the same components otherwise (the
+phases are drawn for every bin, so the kept ones keep theirs; nothing is rescaled), and
+:attr:`SpectralSea.energy_fraction_cut` is the fraction of m0 the cut ones carried. The
+sea-state figures (H_m0, T_e, J) stay those of the spectrum; ``hm0_realised_m`` is that of the
+components the boat meets.
+
 Moments m_n = sum_i f_i^n S_i df; H_m0 = 4 sqrt(m0), T_e = m_-1 / m0, T_p = the shape's
 T_p; deep-water energy flux J = rho g sum_i c_g,i S_i df with c_g,i = g / (4 pi f_i), which
 equals rho g^2 H_m0^2 T_e / (64 pi).
@@ -36,8 +45,8 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from .errors import InputError, require_range
-from .waves import FREQUENCY_RANGE, GRAVITY, GRAVITY_RANGE, HEIGHT_RANGE, IrregularWave, Sea, \
-    WaveComponents
+from .waves import FREQUENCY_RANGE, GRAVITY, GRAVITY_RANGE, HEIGHT_RANGE, SPEED_RANGE, \
+    IrregularWave, Sea, WaveComponents
 
 SPECTRA = ("jonswap", "pm")
 #: Default cut-offs, multiples of the peak frequency 1 / T_p.
@@ -154,6 +163,9 @@ class SpectralSea(Sea):
         Record duration, s; also the repeat period unless ``components`` is given.
     components : int or None
         Number of components N (None: as many as bins of width 1 / duration fit the band).
+    resolved_cut : (float, float) or None
+        (omega_max rad/s, U m/s): only the components met at frequencies up to omega_max at
+        the speed U are kept (see the module text; :meth:`cut_to`). None: every component.
     """
 
     spectrum: str
@@ -167,6 +179,7 @@ class SpectralSea(Sea):
     gravity: float = GRAVITY
     te_requested_s: float | None = field(default=None, compare=False)
     f_max_factor: float = F_MAX_FACTOR  #: upper cut-off, multiples of 1 / T_p
+    resolved_cut: tuple[float, float] | None = None  #: (omega_max rad/s, U m/s) or None
 
     def __post_init__(self) -> None:
         if self.spectrum not in SPECTRA:
@@ -196,6 +209,13 @@ class SpectralSea(Sea):
             object.__setattr__(self, "gamma", iec_gamma(self.hm0_m, self.tp_s))
         else:
             require_range("gamma", self.gamma, 1.0, 20.0)
+        if self.resolved_cut is not None:
+            cut = self.resolved_cut
+            if not isinstance(cut, (tuple, list)) or len(cut) != 2:
+                raise InputError("resolved_cut", "a pair (omega_max rad/s, speed m/s)", cut)
+            w = require_range("resolved_cut omega_max", cut[0], 0.0, 1e6, True, "rad/s")
+            u = require_range("resolved_cut speed", cut[1], *SPEED_RANGE, unit="m/s")
+            object.__setattr__(self, "resolved_cut", (w, u))
         # steepness: the significant steepness H_m0 / lambda_p stays below the breaking limit
         lam = self.gravity * self.tp_s**2 / (2.0 * math.pi)
         if self.hm0_m / lam >= 0.1:
@@ -233,13 +253,44 @@ class SpectralSea(Sea):
                           f_max_factor=self.f_max_factor)
 
     @cached_property
+    def kept(self) -> np.ndarray:
+        """True for the bins of :attr:`discretisation` the realisation keeps (all of them
+        without ``resolved_cut``), -."""
+        d = self.discretisation
+        if self.resolved_cut is None:
+            return np.ones(d.frequency_hz.size, dtype=bool)
+        n = d.frequency_hz.size
+        bins = WaveComponents(d.amplitude_m, d.frequency_hz, np.zeros(n),
+                              np.full(n, float(self.heading_deg)), self.gravity)
+        return bins.resolved(*self.resolved_cut)
+
+    @property
+    def energy_fraction_cut(self) -> float:
+        """Fraction of the spectrum's m0 in the bins ``resolved_cut`` drops, - (0 without a
+        cut): sum of S_i df over the dropped bins / m0."""
+        d = self.discretisation
+        return float(np.sum(d.density[~self.kept]) / np.sum(d.density))
+
+    def cut_to(self, omega_max: float, speed: float) -> "SpectralSea":
+        """This sea with only the components met at frequencies up to ``omega_max`` (rad/s)
+        at ``speed`` (m/s): the same realisation otherwise (a cut made before is replaced)."""
+        from dataclasses import replace  # noqa: PLC0415
+        return replace(self, resolved_cut=(omega_max, speed))
+
+    @cached_property
     def realisation(self) -> IrregularWave:
-        """The components as an :class:`IrregularWave` (phases from the seed)."""
+        """The components as an :class:`IrregularWave` (phases from the seed, drawn for every
+        bin; only the :attr:`kept` ones)."""
         d = self.discretisation
         rng = np.random.default_rng(self.seed)
         phases = rng.uniform(0.0, 2.0 * math.pi, d.frequency_hz.size)
-        return IrregularWave(d.amplitude_m, d.frequency_hz, phases, self.heading_deg,
-                             self.gravity, description=self.parameters())
+        keep = self.kept
+        if not np.any(keep):
+            w, u = self.resolved_cut
+            raise InputError("sea", f"a sea with components met at frequencies up to {w:.4g} "
+                             f"rad/s at U = {u:g} m/s", "none of them")
+        return IrregularWave(d.amplitude_m[keep], d.frequency_hz[keep], phases[keep],
+                             self.heading_deg, self.gravity, description=self.parameters())
 
     @property
     def components(self) -> WaveComponents:
@@ -273,12 +324,20 @@ class SpectralSea(Sea):
         return float(4.0 * np.std(zeta))
 
     def parameters(self) -> dict:
-        """The inputs that regenerate this realisation."""
-        return {"spectrum": self.spectrum, "hm0_m": self.hm0_m, "tp_s": self.tp_s,
-                "gamma": float(self.gamma), "heading_deg": self.heading_deg, "seed": int(self.seed),
-                "components": int(self.discretisation.frequency_hz.size),
-                "components_requested": self.components_n, "duration_s": self.duration_s,
-                "f_max_factor": self.f_max_factor}
+        """The inputs that regenerate this realisation (``components``: those it keeps; with
+        a ``resolved_cut`` also ``resolved_omega_max_rad_s``, ``cut_at_speed_m_s``,
+        ``components_cut`` and ``energy_fraction_cut``)."""
+        out = {"spectrum": self.spectrum, "hm0_m": self.hm0_m, "tp_s": self.tp_s,
+               "gamma": float(self.gamma), "heading_deg": self.heading_deg,
+               "seed": int(self.seed), "components": int(np.sum(self.kept)),
+               "components_requested": self.components_n, "duration_s": self.duration_s,
+               "f_max_factor": self.f_max_factor}
+        if self.resolved_cut is not None:
+            out.update(resolved_omega_max_rad_s=self.resolved_cut[0],
+                       cut_at_speed_m_s=self.resolved_cut[1],
+                       components_cut=int(np.sum(~self.kept)),
+                       energy_fraction_cut=self.energy_fraction_cut)
+        return out
 
     def figures(self, density: float = 1025.0, hm0_realised: bool = True) -> dict:
         """IEC figures: hm0_m, tp_s, te_s, energy_flux_W_per_m, hm0_realised_m, and the
@@ -302,12 +361,15 @@ class SpectralSea(Sea):
 def sea_from_dict(d: dict) -> SpectralSea:
     """Rebuild a :class:`SpectralSea` from :meth:`SpectralSea.parameters` (JSON)."""
     try:
+        cut = None if d.get("cut_at_speed_m_s") is None else \
+            (float(d["resolved_omega_max_rad_s"]), float(d["cut_at_speed_m_s"]))
         return SpectralSea(str(d["spectrum"]), float(d["hm0_m"]), float(d["tp_s"]),
                            float(d["gamma"]), float(d.get("heading_deg", 180.0)),
                            int(d["seed"]), float(d["duration_s"]),
                            None if d.get("components_requested") is None
                            else int(d["components_requested"]),
-                           f_max_factor=float(d.get("f_max_factor", F_MAX_FACTOR)))
+                           f_max_factor=float(d.get("f_max_factor", F_MAX_FACTOR)),
+                           resolved_cut=cut)
     except KeyError as e:
         raise InputError(f"sea_state.{e.args[0]}", "present for an irregular sea") from None
     except (TypeError, ValueError):

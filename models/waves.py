@@ -38,6 +38,9 @@ FREQUENCY_RANGE = (0.01, 5.0)  #: wave frequency f, Hz (periods 0.2-100 s)
 HEADING_RANGE = (-360.0, 360.0)  #: deg
 SPEED_RANGE = (0.0, 30.0)  #: boat speed U, m/s (ahead; 0 = rest)
 GRAVITY_RANGE = (1.0, 30.0)  #: m/s^2
+#: Longest simulated time (record) an entry point accepts, s: the command line's --duration,
+#: the Python API's duration_s, a study's duration_s and a result file read back.
+MAX_DURATION_S = 36000.0
 
 
 def check_speed(field: str, value: object) -> float:
@@ -87,6 +90,12 @@ class WaveComponents:
     def encounter_frequency(self, speed: float) -> np.ndarray:
         """omega_e,i = omega_i - k_i U cos(beta_i), rad/s (may be <= 0 for following seas)."""
         return self.omega - self.wavenumber * speed * self.cos_direction
+
+    def resolved(self, omega_max: float, speed: float) -> np.ndarray:
+        """True where component i is met at frequencies up to ``omega_max`` (rad/s) at the
+        speed U = ``speed`` (m/s): its own omega_i (the excitation's) and its encounter
+        frequency omega_e,i(U) (the radiation's) both <= ``omega_max``."""
+        return (self.omega <= omega_max) & (self.encounter_frequency(speed) <= omega_max)
 
     def phases(self, t, x) -> np.ndarray:
         """theta_i(t, x) = omega_i t - k_i x cos(beta_i) + phi_i, rad; shape (n, len(t))."""
@@ -339,3 +348,39 @@ def wave_kinematics(theta, amplitude, omega_e):
     """
     s, c = ca.sin(theta), ca.cos(theta)
     return amplitude * s, omega_e * amplitude * c, -(omega_e**2) * amplitude * s
+
+
+def _is_symbolic(*values) -> bool:
+    return any(isinstance(v, (ca.SX, ca.MX)) for v in values)
+
+
+def plate_pressure_factor(omega, cos_heading, depth: float, length: float, beam: float,
+                          gravity: float = GRAVITY):
+    """The incident wave's dynamic pressure averaged over a flat horizontal plate, as a
+    fraction of rho g zeta, -: e^{-k d} sinc(k L cos(beta)/2) sinc(k B sin(beta)/2).
+
+    Parameters
+    ----------
+    omega : float or casadi.SX
+        The wave's own frequency, rad/s (k = omega^2 / g, deep water).
+    cos_heading : float or casadi.SX
+        cos(beta), beta the heading (180 deg = head seas).
+    depth : float
+        Depth of the plate below the still water level, m.
+    length, beam : float
+        The plate's length (along the hull) and beam, m.
+    gravity : float
+        g, m/s^2.
+    """
+    k = omega**2 / gravity
+    sin_h = ca.sqrt(ca.fmax(1.0 - cos_heading**2, 0.0)) if _is_symbolic(cos_heading) \
+        else math.sqrt(max(1.0 - float(cos_heading)**2, 0.0))
+
+    def sinc(x):
+        if _is_symbolic(x, omega):
+            return ca.if_else(ca.fabs(x) < 1e-8, 1.0 - x * x / 6.0, ca.sin(x) / x)
+        return float(np.sinc(float(x) / math.pi))
+
+    exp = ca.exp if _is_symbolic(omega) else math.exp
+    return (exp(-k * depth) * sinc(0.5 * k * length * cos_heading)
+            * sinc(0.5 * k * beam * sin_h))

@@ -7,6 +7,7 @@ files all build one); a study renames the fields of an error to its TOML keys
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
+from numbers import Integral
 
 from wave_actuator_ocp.models import VARIANTS
 from wave_actuator_ocp.models.errors import (InputError, check_bool, check_choice, check_int,
@@ -62,21 +63,33 @@ class OcpConfig:
         check_choice("model", self.variant, VARIANTS)
         check_choice("objective", self.objective, OBJECTIVES)
         check_choice("scheme", self.scheme, SCHEMES)
-        if isinstance(self.intervals, bool) or not isinstance(self.intervals, int) \
+        if isinstance(self.intervals, bool) or not isinstance(self.intervals, Integral) \
                 or not 4 <= self.intervals <= 2000 or self.intervals % 2:
             raise InputError("intervals", "an even integer in [4, 2000]", self.intervals)
-        check_int("degree", self.degree, 1, 9)
-        check_bool("optimize_nozzle", self.optimize_nozzle)
+        object.__setattr__(self, "intervals", int(self.intervals))  # numpy integers too
+        object.__setattr__(self, "degree", check_int("degree", self.degree, 1, 9))
+        object.__setattr__(self, "optimize_nozzle",
+                           check_bool("optimize_nozzle", self.optimize_nozzle))
         check_pair("c_t_bounds", self.c_t_bounds, 0.0, MAX_C_T)
         check_pair("nozzle_bounds", self.nozzle_bounds, 0.0, MAX_NOZZLE_RADIUS_M, True)
         if self.speed is not None:
             check_number("speed", self.speed, 0.0, MAX_SPEED_M_S)
+            if type(self.speed) not in (int, float):  # a numpy number: a plain float
+                object.__setattr__(self, "speed", float(self.speed))
         check_pair("speed_bounds", self.speed_bounds, 0.0, MAX_SPEED_M_S)
-        if not self.eps > 0.0:
-            raise InputError("eps", "> 0", self.eps)
-        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) \
+        check_number("eps", self.eps, 0.0, 1.0, True)
+        check_number("tol", self.tol, 0.0, 1.0, True)
+        check_number("u_reg", self.u_reg, 0.0, 1e3)
+        object.__setattr__(self, "bangbang", check_bool("bangbang", self.bangbang))
+        object.__setattr__(self, "print_level", check_int("print_level", self.print_level,
+                                                          0, 12))
+        for name in ("eps", "tol", "u_reg"):
+            if type(getattr(self, name)) not in (int, float):
+                object.__setattr__(self, name, float(getattr(self, name)))
+        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, Integral) \
                 or self.max_iter < 0:
             raise InputError("max_iter", "an integer >= 0", self.max_iter)
+        object.__setattr__(self, "max_iter", int(self.max_iter))
         for name in ("c_t_bounds", "nozzle_bounds", "speed_bounds"):
             object.__setattr__(self, name, tuple(float(x) for x in getattr(self, name)))
 

@@ -27,11 +27,13 @@ import numpy as np
 from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, QUASI_STEADY_HYD, \
     consistent_model, require_quasi_steady_tank, tank_vector
 from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, resolve_irregular
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea
 
 from .collocation import collocation
 from .horizon import EPS, RESID_SCALE, THRUST_SCALE, solve_banded
+from .ipopt_stop import nlpsol
 
 
 @dataclass
@@ -95,11 +97,11 @@ def _window_solver(model, tank: tuple, stroke: float, n: int, d: int, h: float,
     g = ca.vertcat(ca.vec(g_rows), ca.vec(cont), z_end_all[n - 1], Z0[0] - P[d * n + 7 * n * d],
                    *cap_rows)
     f_obj = -THRUST_SCALE * ca.sum2(thr) / n
-    solver = ca.nlpsol("window", "ipopt", {"x": V, "p": P, "f": f_obj, "g": g},
-                       {"expand": True, "print_time": False, "error_on_fail": False,
-                        "ipopt.print_level": 0, "ipopt.sb": "yes",
-                        "ipopt.max_iter": max_iter, "ipopt.tol": tol,
-                        "ipopt.mu_strategy": "adaptive"})
+    solver = nlpsol("window", {"x": V, "p": P, "f": f_obj, "g": g},
+                    {"expand": True, "print_time": False, "error_on_fail": False,
+                     "ipopt.print_level": 0, "ipopt.sb": "yes",
+                     "ipopt.max_iter": max_iter, "ipopt.tol": tol,
+                     "ipopt.mu_strategy": "adaptive"})
     return solver, time.perf_counter() - t0
 
 
@@ -192,7 +194,9 @@ def forcing_on_path(boat: Boat, sea: Sea, t_steps: np.ndarray, x_steps: np.ndarr
     """(forcing (7, n, d), speeds (n, d)) at the Radau points of the n = len(t_steps) - 1
     steps of a path given at the step boundaries (t s, x m, U m/s): x between them by cubic
     Hermite interpolation on (x, U), U linearly; the heave transfer at the path's speed at
-    the start of each block of ``block_steps`` steps (the simulator's chunks)."""
+    the start of each block of ``block_steps`` steps (the simulator's chunks). ``sea`` is the
+    sea as the hull meets it (its callers cut it to the range the hull resolves first:
+    :func:`models.hull.resolve_irregular`)."""
     from wave_actuator_ocp.simulation.irregular import CHUNK_STEPS, _Forcing
     block = CHUNK_STEPS if block_steps is None else int(block_steps)
     t = np.asarray(t_steps, dtype=float)
@@ -239,15 +243,19 @@ class WindowedSolution:
 
 def solve_windowed(boat: Boat, sea: Sea, speed: float, horizon_s: float, intervals: int,
                    window: int, overlap: int = 0, zt0: float | None = None, degree: int = 3,
-                   max_iter: int = 500) -> WindowedSolution:
+                   max_iter: int = 500,
+                   max_unresolved_energy: float = DEFAULT_MAX_UNRESOLVED_ENERGY
+                   ) -> WindowedSolution:
     """The horizon OCP at a held ``speed`` (m/s, x = U t) over [0, horizon_s] in overlapping
     windows of ``window`` intervals planned ``overlap`` intervals further: each window starts
     from the previous one's z_t at its kept end, and the stored volume at its kept end and at
     its overlap's end is at least the start's (z_t <= z_t(0)). One window covering the horizon
-    is :func:`ocp.horizon.solve_horizon` with z_t(T) <= z_t(0) (= where the cap is active)."""
+    is :func:`ocp.horizon.solve_horizon` with z_t(T) <= z_t(0) (= where the cap is active).
+    A BEM hull meets the sea cut to the frequencies it resolves at ``speed``, as there."""
     if intervals < 1 or window < 1 or overlap < 0:
         raise InputError("window", "intervals >= 1, window >= 1, overlap >= 0",
                          (intervals, window, overlap))
+    sea, _ = resolve_irregular(boat.hull, sea, speed, max_unresolved_energy)
     h = horizon_s / intervals
     z0 = 0.5 * boat.tank.stroke if zt0 is None else float(zt0)
     out, inl, zt = np.empty(intervals), np.empty(intervals), np.empty(intervals + 1)

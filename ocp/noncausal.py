@@ -30,6 +30,10 @@ re-simulation of the stitched schedule repeats the windows' runs exactly (the st
 openings are replayed as a schedule there too: the simulator's path iteration converges to
 ``X_TOL`` from where it starts, so a law and the replay of its openings differ by ~1e-4 m).
 Each window's NLP has the same size and is banded: the cost is linear in the record length.
+
+A BEM hull meets the sea cut once, at the start speed, to the frequencies it resolves
+(:func:`models.hull.resolve_irregular`, ``max_unresolved_energy``): the start law's run, the
+windows and the final re-simulation all see that sea (``NonCausalResult.sea``).
 """
 from __future__ import annotations
 
@@ -40,6 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.resistance import resistance
 from wave_actuator_ocp.models.waves import Sea
@@ -90,6 +95,7 @@ class NonCausalResult:
     chain_mean_speed_m_s: float  #: the windows' runs, before the final re-simulation
     #: stored volume the record ends with below the start law's record (0 when it holds), m^3
     end_volume_short_m3: float = 0.0
+    sea: Sea | None = None  #: the sea as the hull met it (cut to its resolved range)
 
     def as_dict(self) -> dict:
         tries = [t for w in self.windows for t in w.tries]
@@ -144,19 +150,23 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
                        pilot_s: float | None = None, dt: float | None = None,
                        window_s: float = WINDOW_S, overlap_s: float = OVERLAP_S,
                        iterations: int = ITERATIONS, degree: int = 3, max_iter: int = 500,
-                       progress=None) -> NonCausalResult:
+                       progress=None,
+                       max_unresolved_energy: float = DEFAULT_MAX_UNRESOLVED_ENERGY
+                       ) -> NonCausalResult:
     """The non-causal optimum with surge (module text), from the causal law ``start``.
 
-    ``speed`` (m/s), ``duration``, ``ramp_s``, ``pilot_s``, ``dt`` (s) as for
-    :func:`simulation.irregular.simulate_irregular`; ``progress(i, n, report)`` is called
-    after each window.
+    ``speed`` (m/s), ``duration``, ``ramp_s``, ``pilot_s``, ``dt`` (s) and
+    ``max_unresolved_energy`` (-) as for :func:`simulation.irregular.simulate_irregular`;
+    ``progress(i, n, report)`` is called after each window.
     """
+    from wave_actuator_ocp.models.hull import resolve_irregular
     from wave_actuator_ocp.simulation.irregular import (CHUNK_STEPS, DEFAULT_PILOT_S,
                                                         DEFAULT_RAMP_S, SegmentSimulator,
                                                         default_step, simulate_irregular)
 
     from .horizon_window import forcing_on_path, solve_window
     wall = time.perf_counter()
+    sea, _ = resolve_irregular(boat.hull, sea, speed, max_unresolved_energy)
     ramp_s = DEFAULT_RAMP_S if ramp_s is None else float(ramp_s)
     pilot_s = DEFAULT_PILOT_S if pilot_s is None else float(pilot_s)
     duration = float(getattr(sea, "duration_s", 1200.0) if duration is None else duration)
@@ -165,7 +175,8 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
         raise InputError("window", "> 0 s (overlap >= 0 s)", window_s)
     if iterations < 1:
         raise InputError("iterations", ">= 1", iterations)
-    sim = dict(speed=speed, duration=duration, ramp_s=ramp_s, pilot_s=pilot_s, dt=dt)
+    sim = dict(speed=speed, duration=duration, ramp_s=ramp_s, pilot_s=pilot_s, dt=dt,
+               max_unresolved_energy=max_unresolved_energy)
     causal = simulate_irregular(boat, sea, start, **sim)
     seg = SegmentSimulator(boat, sea, dt, ramp_s, pilot_s)
     n_pre, n_rec = seg.n_pre, int(round(duration / dt))
@@ -261,4 +272,4 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
                                    f"{len(windows)} windows (first at {windows[bad[0]].start_s:g}"
                                    " s); those windows keep the start law")
     return NonCausalResult(schedule, result, causal, windows, ok, status, wn, on, dt,
-                           time.perf_counter() - wall, build, solve, chain_speed, short)
+                           time.perf_counter() - wall, build, solve, chain_speed, short, sea)

@@ -14,6 +14,7 @@ import numpy as np
 
 from wave_actuator_ocp.models import Boat, Sea, regular_wave
 from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS
+from wave_actuator_ocp.models.hull import check_resolved
 from wave_actuator_ocp.models.metrics import consistent_energy_audit, wave_power_figures
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
@@ -36,8 +37,16 @@ __all__ = ["optimize", "write_outputs", "OptimizationResult", "open_arcs", "timi
 def optimize(boat: Boat, sea: Sea, config: OcpConfig,
              warm_start: OptimizationResult | None = None) -> OptimizationResult:
     """Optimise the valve timing (and c_t, optionally the nozzle) for ``sea`` (a one-component
-    sea: the periodic OCP is phase-locked to one wave)."""
+    sea: the periodic OCP is phase-locked to one wave).
+
+    A BEM hull must resolve the wave at the fixed speed, or at the lowest speed of a free one
+    (:func:`models.hull.check_resolved`; else :class:`InputError` before any work); a free
+    speed is bounded by the speed up to which it does (:func:`ocp.solve.scalar_decisions`).
+    """
     sea = regular_wave(sea)
+    fixed = config.variant == "paper" or get_objective(config.objective).fixed_speed
+    check_resolved(boat.hull, sea,
+                   [config.fixed_speed_m_s if fixed else config.speed_bounds[0]])
     if config.variant == "paper":
         return optimize_paper(boat, sea, config, warm_start)
     return optimize_consistent(boat, sea, config, warm_start)

@@ -28,6 +28,8 @@ from wave_actuator_ocp.models import Boat, SeaState
 from wave_actuator_ocp.models.resistance import resistance
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
+from .objectives import get_objective
+
 SCAN_POINTS = 24  #: speeds scanned between the start and the periodic optimum
 STABILITY_STEP = 1e-3  #: relative speed step of the stability test at U*, -
 REACH_RTOL = 1e-3  #: the reached speed must equal U* to this relative tolerance, -
@@ -156,7 +158,7 @@ def judge_result(result, start_speed: float = 0.0) -> Reach | None:
     :class:`ocp.optimize.OptimizationResult`) from ``start_speed`` (m/s, 0 = rest) and store
     the verdict in ``result.metrics['reach']``; None (nothing stored) for other results."""
     if not (result.success and result.schedule is not None and result.variant == "consistent"
-            and result.objective == "speed"):
+            and not get_objective(result.objective).fixed_speed):
         return None
     r = assess_reach(result.boat, result.sea, result.schedule, result.cruise_speed_m_s,
                      start_speed)

@@ -81,22 +81,13 @@ class OptimizationResult:
         ``thrust`` objective is the *net* thrust, negative when the mean thrust stays below
         the resistance at the fixed speed.
         """
-        value = self.bangbang_objective
+        obj = get_objective(self.objective)
         if self.variant == "paper":
             at = f"at the forcing speed {_forcing_speed(self):.4g} m/s"
-            if self.objective == "thrust":
-                return f"crest-mean jet force F_r {at}: {value:.6g} N (maximised)"
-            return f"crest-mean V_drag (Eq. 26) {at}: {value:.6g} m/s (maximised)"
-        if self.objective == "speed":
-            return f"speed U = {value:.6g} m/s where T = R(U) (maximised)"
-        at = f"at the fixed U = {self.cruise_speed_m_s:.4g} m/s"
-        if self.objective == "thrust":
-            return (f"net thrust T - R(U) {at}: {value:.6g} N (maximised; mean thrust "
-                    f"{self.mean_thrust_N:.4g} N, R(U) {self.resistance_N:.4g} N)")
-        if self.objective == "power":
-            return f"mean power absorbed by the plate {at}: {value:.6g} W (maximised)"
-        obj = get_objective(self.objective)
-        return f"{obj.description} ({at}): {value:.6g} {obj.units} (maximised)"
+        else:
+            at = f"at the fixed U = {self.cruise_speed_m_s:.4g} m/s" if obj.fixed_speed else ""
+        return obj.describe(self.variant, self.bangbang_objective, at, self.mean_thrust_N,
+                            self.resistance_N)
 
     def __repr__(self) -> str:
         reach = self.metrics.get("reach") if isinstance(self.metrics, dict) else None

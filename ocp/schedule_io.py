@@ -15,15 +15,14 @@ from __future__ import annotations
 import csv
 import json
 import math
-import re
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from wave_actuator_ocp.models.parameters import PLATE_FORCES, QUASI_STEADY, VALVE_CLOSURES
+from wave_actuator_ocp.models.parameters import QUASI_STEADY, VALVE_CLOSURES
 from wave_actuator_ocp.models import Boat, Hull, Resistance, SeaState, Water
-from wave_actuator_ocp.models.hull import BemHull, bem_hull, hydrodynamics_record
+from wave_actuator_ocp.models.hull import hull_from_record, hydrodynamics_record
 from wave_actuator_ocp.models.waves import check_speed
 from wave_actuator_ocp.jsonio import json_default, read_csv_table, read_json, \
     require_flag, require_json_number, require_object, require_text
@@ -48,9 +47,6 @@ TOP_OPTIONAL = ("objective", "hull", "water", "encounter_speed_m_s", "initial_sp
 SEA_KEYS = ("height_m", "frequency_hz", "heading_deg")
 SOLVER_KEYS = ("status", "iterations", "solve_time_s", "max_constraint_violation")
 TIMING_KEYS = ("valve", "open_deg", "close_deg", "open_s", "close_s")
-HULL_NUMBERS = ("mass", "added_mass", "damping", "stiffness", "length", "beam", "draft")
-#: Fields of a BEM hull record (:class:`models.hull.BemHull`), every one required.
-BEM_HULL_KEYS = tuple(f.name for f in fields(BemHull))
 #: The figures ``verify`` compares with, per variant: (key, lo, hi, unit); the consistent
 #: variant's absorbed power may be stored as ``plate_power_W`` (older files).
 METRICS = {"consistent": (("mean_thrust_N", -1e9, 1e9, "N"),),
@@ -62,10 +58,6 @@ PHASE_TOL_DEG = 1e-4
 #: Allowed mismatch of the ``timing`` list and schedule.csv, relative to the period: the CSV
 #: holds 12 significant digits (an error <= 5e-12 of the period), the JSON full precision.
 TIMING_RTOL = 1e-9
-#: Allowed relative mismatch of a BEM hull record's figures and its database's (both are
-#: written at full precision: a round trip is exact).
-HULL_RTOL = 1e-9
-_SHA256 = re.compile(r"^[0-9a-f]{64}$")
 
 
 @dataclass
@@ -179,31 +171,10 @@ def read_solution_csv(path: str | Path) -> dict | None:
 
 
 def _hull(rec: object, water: Water) -> Hull:
-    """The hull record: the paper's constants, or a BEM database (by name or path) whose hash
-    is the one the schedule was computed with and whose figures are the record's."""
-    if not isinstance(rec, dict):
-        raise InputError("hull", "a JSON object (the hull record)", rec)
-    if "database" not in rec and "database_sha256" not in rec:
-        return from_mapping(Hull, rec, "hull")
-    require_object("hull", rec, BEM_HULL_KEYS)
-    name = require_text("hull.database", rec["database"])
-    sha = rec["database_sha256"]
-    if not isinstance(sha, str) or not _SHA256.match(sha):
-        raise InputError("hull.database_sha256", "the SHA-256 (64 hex digits) of the hull's "
-                         "database", sha)
-    pf = require_text("hull.plate_force", rec["plate_force"], PLATE_FORCES)
-    # types and ranges as for any hull, then the figures against the database
-    from_mapping(Hull, {k: rec[k] for k in (*HULL_NUMBERS, "plate_force")}, "hull")
-    hull = bem_hull(name, water, expected_sha256=sha, plate_force=pf)
-    units = {"mass": "kg", "added_mass": "kg", "damping": "N s/m", "stiffness": "N/m",
-             "length": "m", "beam": "m", "draft": "m"}
-    for k in HULL_NUMBERS:
-        want, got = float(getattr(hull, k)), float(rec[k])
-        if not abs(got - want) <= HULL_RTOL * abs(want):
-            why = ("0 (a BEM hull's radiation comes from its database)" if want == 0.0 else
-                   f"{want:.10g} {units[k]}, the {k} of the database {name!r} it names")
-            raise InputError(f"hull.{k}", why, got)
-    return hull
+    """The hull record, read by the hull model its ``kind`` names
+    (:func:`models.hull.hull_from_record`: the paper's constants, or a BEM database whose
+    hash is the one the schedule was computed with and whose figures are the record's)."""
+    return hull_from_record(rec, water)
 
 
 def _check_hydrodynamics(prm: dict, hull: Hull) -> None:
@@ -446,7 +417,7 @@ def schedule_json(result, samples_note: str = "") -> dict:
     d = {
         "model": result.variant, "objective": result.objective,
         "sea_state": result.sea.as_dict(), "parameters": boat_parameters(boat),
-        "hull": asdict(boat.hull), "water": asdict(boat.water),
+        "hull": boat.hull.record(), "water": asdict(boat.water),
         "cruise_speed_m_s": result.cruise_speed_m_s,
         "encounter_speed_m_s": result.metrics.get("encounter_speed_m_s",
                                                   result.cruise_speed_m_s),

@@ -8,7 +8,7 @@ import numpy as np
 
 from wave_actuator_ocp.models import Boat, SeaState
 from wave_actuator_ocp.models.dynamics import consistent_model, hydraulic_vector, sea_vector
-from wave_actuator_ocp.models.hull import steady_heave
+from wave_actuator_ocp.models.hull import resolved_speed_max, steady_heave
 
 from .config import OcpConfig
 from .objectives import get_objective
@@ -90,7 +90,9 @@ class ScalarDecisions:
 def scalar_decisions(boat: Boat, sea: SeaState, config: OcpConfig, speed: float,
                      fixed_speed: bool) -> ScalarDecisions:
     """Start values and bounds of speed, c_t and nozzle radius for ``config``: the speed fixed
-    at ``speed`` or free in the configured range (below :func:`max_head_speed`), c_t free in
+    at ``speed`` or free in the configured range (below :func:`max_head_speed` and the
+    speed up to which the hull resolves the encounter frequency,
+    :func:`models.hull.resolved_speed_max`), c_t free in
     its bounds, the nozzle free only when optimised (consistent variant)."""
     r = boat.tank.nozzle_radius
     rb = config.nozzle_bounds if config.optimize_nozzle and config.variant == "consistent" \
@@ -98,7 +100,8 @@ def scalar_decisions(boat: Boat, sea: SeaState, config: OcpConfig, speed: float,
     if fixed_speed:
         sb = (speed, speed)
     else:
-        sb = (config.speed_bounds[0], min(config.speed_bounds[1], max_head_speed(sea)))
+        sb = (config.speed_bounds[0], min(config.speed_bounds[1], max_head_speed(sea),
+                                          resolved_speed_max(boat.hull, sea)))
     ctb = config.c_t_bounds
     if config.variant == "paper" and ctb == PAPER_C_T_DEFAULT[0]:
         ctb = PAPER_C_T_DEFAULT[1]  # the paper's massless plate: its own c_t range

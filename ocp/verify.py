@@ -20,6 +20,7 @@ from wave_actuator_ocp.models import SeaState
 from wave_actuator_ocp.models.parameters import Tank, check_speed
 from wave_actuator_ocp.models.resistance import resistance
 
+from .objectives import get_objective
 from .schedule_io import SchedulePair, read_schedule, schedule_json, schedule_rows
 
 DEFAULT_INITIAL_SPEED = 0.0  #: start of the surge when schedule.json names none: rest, m/s
@@ -132,7 +133,8 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
     """Checks of a consistent-variant schedule."""
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state
     d, m = pair.data, pair.data["metrics"]
-    objective = d.get("objective", "speed")
+    # the speed objective's schedule is a cruise speed; a fixed-speed one's is not
+    cruise = not get_objective(d.get("objective", "speed")).fixed_speed
     u = pair.speed
     st = periodic_steady_state(pair.boat, pair.sea, u, pair.schedule)
     thrust, drag = st.means["thrust"], float(resistance(pair.boat, u))
@@ -156,12 +158,12 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
                            "ok": bool(st.audit["balance_error_rel"] < 1e-3)},
     }
     checks["zt_range"].update(c_t_N_m=pair.boat.tank.stiffness, note=zt_note(pair.boat.tank))
-    if objective != "speed":  # fixed speed: T need not equal R, so thrust is compared only
+    if not cruise:  # fixed speed: T need not equal R, so thrust is compared only
         checks["mean_thrust"]["note"] = "at the fixed speed (not a cruise speed)"
     for k in ("mean_thrust", "absorbed_power"):
         checks[k]["ok"] = bool(checks[k]["rel_error"] <= tolerance)
     out = {"speed_m_s": u, "resistance_N": drag, "checks": checks}
-    if objective == "speed":
+    if cruise:
         tr = _rel(thrust, drag)
         checks["thrust_vs_resistance"] = {"simulated_thrust_N": thrust, "resistance_N": drag,
                                           "rel_error": tr, "ok": bool(tr <= tolerance)}
@@ -170,7 +172,7 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         checks["cruise_speed"] = {"simulated_m_s": us, "predicted_m_s": u, "method": how,
                                   "rel_error": ce, "ok": bool(ce <= tolerance)}
     u0 = check_speed("initial_speed_m_s", d.get("initial_speed_m_s", DEFAULT_INITIAL_SPEED))
-    if objective == "speed":
+    if cruise:
         from .reach import assess_reach
         target = checks["cruise_speed"]["simulated_m_s"]
         rc = assess_reach(pair.boat, pair.sea, pair.schedule, target, u0)
@@ -186,9 +188,9 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         se = _rel(end, target)
         checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}
         decided = bool(sg["settled"]) or sg["asymptote_m_s"] is not None
-        counts = decided and objective == "speed"
+        counts = decided and cruise
         note = None
-        if objective != "speed":
+        if not cruise:
             note = "a fixed-speed objective: the boat need not hold this speed"
         elif not decided:
             note = "the speed was still changing at the end of the run"

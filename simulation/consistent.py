@@ -29,7 +29,9 @@ from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentMod
                                                consistent_model, hydraulic_vector,
                                                sea_vector, tank_vector)
 from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.models.hull import hydrodynamics_record, steady_heave
+from wave_actuator_ocp.models.layout import HYD, SIM_PARAMS
+from wave_actuator_ocp.models.hull import (check_resolved, hydrodynamics_record,
+                                           resolved_speed_max, steady_heave)
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.tank import closure_jump
 from wave_actuator_ocp.models.waves import Sea, regular_wave
@@ -48,29 +50,34 @@ INERTIAL_STATE_NAMES = STATE_NAMES + ("V_out", "V_in")
 #: Quadratures of the inertial form: + the kinetic energy destroyed at stop impacts (J, booked
 #: at the events; its rate is zero between them).
 INERTIAL_QUADRATURES = QUADRATURES + ("impact_loss", "closure_loss")
-N_PARAMS = 18  #: packed parameters: u(2), sea(4), design(5), hyd(5), blocked, surge
+N_PARAMS = SIM_PARAMS.size  #: packed parameters (:data:`models.layout.SIM_PARAMS`)
 RTOL, ATOL = 1e-9, 1e-12
+
+
+def _call(fn: ca.Function, x, prm):
+    """``fn(x, u, sea, tank, hyd, blocked, surge)`` on the packed parameters ``prm``
+    (:data:`models.layout.SIM_PARAMS`)."""
+    a = SIM_PARAMS.unpack(prm)
+    return fn(x, a["u"], a["sea"], a["tank"], a["hyd"], a["blocked"], a["surge"])
 
 
 @lru_cache(maxsize=16)
 def _compiled(model: ConsistentModel) -> tuple[Callable, Callable]:
-    """Compiled (augmented rhs, net plate force) of (xa, packed params), params =
-    [u(2), sea(4), tank(5), hyd(5), blocked, surge]."""
-    return augmented_rhs("consistent", 5, N_PARAMS, lambda x, p: model.rhs(
-        x, p[0:2], p[2:6], p[6:11], p[11:16], p[16], p[17]), CONSISTENT_OUTPUTS, QUADRATURES)
+    """Compiled (augmented rhs, net plate force) of (xa, packed params
+    :data:`models.layout.SIM_PARAMS`)."""
+    return augmented_rhs("consistent", 5, N_PARAMS, lambda x, p: _call(model.rhs, x, p),
+                         CONSISTENT_OUTPUTS, QUADRATURES)
 
 
 @lru_cache(maxsize=16)
 def _compiled_inertial(model: ConsistentModel) -> tuple[Callable, Callable, Callable]:
     """Compiled (augmented rhs, plate drive force, [p, V_out', V_in', kinetic + spring energy])
     of the water-column form (same packed parameters as :func:`_compiled`)."""
-    f, fnet = augmented_rhs("inertial", 7, N_PARAMS, lambda x, p: model.inertial_rhs(
-        x, p[0:2], p[2:6], p[6:11], p[11:16], p[16], p[17]), CONSISTENT_OUTPUTS,
-        INERTIAL_QUADRATURES)
+    f, fnet = augmented_rhs("inertial", 7, N_PARAMS, lambda x, p: _call(model.inertial_rhs, x, p),
+                            CONSISTENT_OUTPUTS, INERTIAL_QUADRATURES)
     xa = ca.SX.sym("xa", 7 + len(INERTIAL_QUADRATURES))
-    prm = ca.SX.sym("prm", N_PARAMS)
-    xdot, y = model.inertial_rhs(xa[:7], prm[0:2], prm[2:6], prm[6:11], prm[11:16], prm[16],
-                                 prm[17])
+    prm = SIM_PARAMS.sym()
+    xdot, y = _call(model.inertial_rhs, xa[:7], prm)
     ix = CONSISTENT_OUTPUTS.index
     aux = ca.Function("inertial_aux", [xa, prm], [ca.vertcat(
         y[ix("p")], xdot[5], xdot[6], y[ix("kinetic_energy")] + y[ix("spring_energy")])])
@@ -108,8 +115,8 @@ class _Integrator:
     quadratures = QUADRATURES
 
     def _prm(self, u: tuple[float, float], blocked: float) -> np.ndarray:
-        return np.concatenate([u, self.sea_v, self.tank_v, self.hyd_v,
-                               [blocked, self.surge]])
+        return SIM_PARAMS.pack(u=u, sea=self.sea_v, tank=self.tank_v, hyd=self.hyd_v,
+                               blocked=blocked, surge=self.surge)
 
     def _mode(self, xa: np.ndarray, u: tuple[float, float], hint: int = 0
               ) -> tuple[str, int]:
@@ -401,7 +408,7 @@ class _InertialIntegrator(_Integrator):
                 top = kind == "stop_top"
                 xa_new[2] = self.stroke if top else 0.0
                 ke = float(aux(xa_new, self._prm(ue, 0.0))[3]) \
-                    - 0.5 * self.boat.tank.stiffness * (xa_new[2] - self.hyd_v[4])**2
+                    - 0.5 * self.boat.tank.stiffness * (xa_new[2] - HYD.get(self.hyd_v, "z_n"))**2
                 xa_new[self.i_impact] += max(ke, 0.0)  # the columns stop with the plate
                 xa_new[5:7] = 0.0
                 self.events.append((t_new, kind))
@@ -430,7 +437,7 @@ def _energies(integ: _Integrator, xa: np.ndarray) -> float:
     """Kinetic (plate + columns) plus spring energy (J) at augmented state ``xa``."""
     if integ.n_state == 7:
         return float(integ.aux(xa, integ._prm((1.0, 1.0), 0.0))[3])
-    return 0.5 * integ.boat.tank.stiffness * (xa[2] - integ.hyd_v[4])**2
+    return 0.5 * integ.boat.tank.stiffness * (xa[2] - HYD.get(integ.hyd_v, "z_n"))**2
 
 
 def _outputs(integ: "_Integrator", t: np.ndarray, xa: np.ndarray) -> dict[str, np.ndarray]:
@@ -725,6 +732,7 @@ def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
     if not 0 < sample_dt <= duration:
         raise InputError("sample_dt", f"in (0, {duration:g}] s", sample_dt)
     sea.encounter_frequency(speed)  # rejects omega_e <= 0
+    check_resolved(boat.hull, sea, [speed])  # a BEM hull resolves the wave at U0
     integ = _integrator(boat, sea, schedule, surge=not hold_speed, rtol=rtol)
     xa0 = initial_state(boat, sea, speed, zt0, initial, theta0=sea.phase_rad)
     marks: list[tuple[float, np.ndarray]] = []
@@ -759,6 +767,10 @@ def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
                                   "from_time_s": periodic_at[0] if periodic_at else None,
                                   "tolerance": periodic_tol},
     }
+    u_res = resolved_speed_max(boat.hull, sea)
+    if math.isfinite(u_res):  # a BEM hull: the speed above which it is met unresolved
+        summary["resolved_speed_max_m_s"] = u_res
+        summary["left_resolved_range"] = bool(np.max(out["speed"]) > u_res)
     if len(marks) >= 2:
         (ta, xa_), (tb, xb) = marks[-2], marks[-1]
         summary["last_period"] = {

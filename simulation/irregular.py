@@ -54,14 +54,15 @@ from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, QUASI_STEADY_
                                                ConsistentModel, require_quasi_steady_tank,
                                                consistent_model, tank_vector)
 from wave_actuator_ocp.models.errors import InputError, require_positive
-from wave_actuator_ocp.models.hull import (heave_transfer, hydrodynamics_record, plate_force,
-                                           plate_transfer)
+from wave_actuator_ocp.models.hull import (DEFAULT_MAX_UNRESOLVED_ENERGY, heave_transfer,
+                                           hydrodynamics_record, plate_force, plate_transfer,
+                                           resolve_irregular, resolved_range_report)
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, WaveComponents
 
 from .compiled import compile_function
 from .consistent import QUADRATURES
-from .laws import MAX_PARAMS, Policy
+from .laws import Measurements, Policy, ValveLaw
 from .result import SimulationResult
 
 STATE_NAMES = ("zt", "speed", "x", "u_out", "u_in", "p_prev") + QUADRATURES
@@ -76,6 +77,18 @@ PILOT_GAIN = 5.0
 PILOT_PLATE_GAIN = 20.0
 DEFAULT_RAMP_S = 60.0
 DEFAULT_PILOT_S = 120.0
+DEFAULT_SPEED_M_S = 0.5  #: start speed of a run (and of the non-causal optimum, the tuning)
+#: The summary's keys on the range a BEM hull resolves (:func:`models.hull.
+#: resolved_range_report`; absent for the paper's constants).
+RESOLVED_KEYS = ("energy_fraction_cut", "resolved_speed_max_m_s", "left_resolved_range",
+                 "resolved_range")
+#: Those a causal law's policy.json and a non-causal schedule.json carry beside their figures.
+RESOLVED_RECORD_KEYS = RESOLVED_KEYS[:3]
+
+
+def resolved_record(summary: dict) -> dict:
+    """:data:`RESOLVED_RECORD_KEYS` of a run's summary (none for the paper's constants)."""
+    return {k: summary[k] for k in RESOLVED_RECORD_KEYS if k in summary}
 
 
 @dataclass(frozen=True)
@@ -109,17 +122,17 @@ class TimeSchedule:
 
 
 # --------------------------------------------------------------------------- compiled step
-def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
-    """One RK4 step with the valve law: (X, F[21], sched[2], prm, dt, gain[2], tank) -> (X+, r);
+def _step_function(model: ConsistentModel, law: ValveLaw | None) -> ca.Function:
+    """One RK4 step with the valve law (None: the openings ``sched`` of a time schedule):
+    (X, F[21], sched[2], prm[law's parameters], dt, gain[2], tank) -> (X+, r);
     gain = [surge gain (0 holds the speed), plate gain (speeds the plate up in the pilot)]."""
-    from .laws import law as get_law
     boat = model.boat
     nq = len(QUADRATURES)
     nx = 6 + nq
     X = ca.SX.sym("X", nx)
     F = ca.SX.sym("F", 21)
     sched = ca.SX.sym("sched", 2)
-    prm = ca.SX.sym("prm", MAX_PARAMS)
+    prm = ca.SX.sym("prm", _n_parameters(law))
     dt, gain = ca.SX.sym("dt"), ca.SX.sym("gain", 2)
     surge = gain[0]
     design = ca.SX.sym("design", 5)
@@ -138,12 +151,11 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
     _, y_prev = model.forced(ca.vertcat(zt, speed), u_prev, f0, design, QUASI_STEADY_HYD,
                              blocked_for(u_prev, f0, zt), surge)
     p0 = y_prev[ip("p")]
-    meas = ca.vertcat(p0, (p0 - p_prev) / dt, f0[0], f0[4])
-    if law_name == "schedule":
+    if law is None:
         u = sched
     else:
-        uo, ui = get_law(law_name).decide(meas, u_prev, prm)
-        u = ca.vertcat(uo, ui)
+        meas = Measurements(p=p0, p_rate=(p0 - p_prev) / dt, zeta=f0[0], z_dot=f0[4])
+        u = ca.vertcat(*law.openings(meas, u_prev, prm))
     blk = blocked_for(u, f0, zt)
 
     def g(s, forcing):
@@ -168,22 +180,34 @@ def _step_function(model: ConsistentModel, law_name: str) -> ca.Function:
     return ca.Function("irregular_step", [X, F, sched, prm, dt, gain, design], [x_next, rec])
 
 
+def _n_parameters(law: ValveLaw | None) -> int:
+    return 0 if law is None else len(law.parameters)
+
+
+def _compiled_law(policy: "Policy | TimeSchedule") -> tuple[ValveLaw | None, np.ndarray]:
+    """The law compiled into the step (None for a time schedule) and its parameter vector."""
+    if isinstance(policy, TimeSchedule):
+        return None, np.zeros(0)
+    return policy.law, np.asarray(policy.values, dtype=float)
+
+
 @lru_cache(maxsize=16)
-def _chunk(model: ConsistentModel, law_name: str, m: int) -> Callable[..., np.ndarray]:
+def _chunk(model: ConsistentModel, law: ValveLaw | None, m: int) -> Callable[..., np.ndarray]:
     """Compiled m steps: (X0, F[21 x m], sched[2 x m], prm, dt, gain, tank) ->
     [X_1..X_m ; r_0..r_{m-1}] ((nx + nr) x m, column-major)."""
-    step = _step_function(model, law_name)
+    step = _step_function(model, law)
     acc = step.mapaccum("irregular_acc", m)
     nx = step.size1_in(0)
     X0 = ca.MX.sym("X0", nx)
     F = ca.MX.sym("F", 21, m)
     sched = ca.MX.sym("sched", 2, m)
-    prm = ca.MX.sym("prm", MAX_PARAMS)
+    prm = ca.MX.sym("prm", _n_parameters(law))
     dt, gain = ca.MX.sym("dt"), ca.MX.sym("gain", 2)
     design = ca.MX.sym("design", 5)
     xs, rs = acc(X0, F, sched, ca.repmat(prm, 1, m), ca.repmat(dt, 1, m),
                  ca.repmat(gain, 1, m), ca.repmat(design, 1, m))
-    f = ca.Function(f"irregular_chunk_{law_name.replace('-', '_')}_{m}",
+    key = "schedule" if law is None else law.name.replace("-", "_")
+    f = ca.Function(f"irregular_chunk_{key}_{m}",
                     [X0, F, sched, prm, dt, gain, design], [ca.vertcat(xs, rs)])
     return compile_function(f)
 
@@ -316,6 +340,7 @@ class IrregularResult(SimulationResult):
     window: tuple[float, float] = (0.0, 0.0)
     speed_window: np.ndarray = field(default_factory=lambda: np.zeros(0))
     dt: float = 0.0
+    sea: Sea | None = None  #: the sea as the hull met it (after the cut to its resolved range)
 
 
 def default_step(comps: WaveComponents, speed_max: float = 2.5) -> float:
@@ -328,23 +353,37 @@ def default_step(comps: WaveComponents, speed_max: float = 2.5) -> float:
 
 
 def simulate_irregular(boat: Boat, sea: Sea, policy: Policy | TimeSchedule,
-                       speed: float = 0.5, duration: float | None = None,
+                       speed: float = DEFAULT_SPEED_M_S, duration: float | None = None,
                        hold_speed: bool = False, ramp_s: float = DEFAULT_RAMP_S,
                        pilot_s: float = DEFAULT_PILOT_S, dt: float | None = None,
-                       zt0: float | None = None, record_every: int = 1) -> IrregularResult:
+                       zt0: float | None = None, record_every: int = 1,
+                       max_unresolved_energy: float = DEFAULT_MAX_UNRESOLVED_ENERGY
+                       ) -> IrregularResult:
     """Simulate ``duration`` s (default: the sea's ``duration_s``, else 1200 s) after the ramp
     (and, with surge, the pilot), from speed ``speed`` (m/s), under a causal ``policy`` or a
     time-series schedule (on the realisation's clock: t = 0 at the start of the simulation,
     ramp included; the non-causal optimum's is replayed with ``ramp_s = pilot_s = 0``).
 
+    A BEM hull meets the sea cut to the frequencies it resolves at the start speed
+    (:func:`models.hull.resolve_irregular`): components carrying at most
+    ``max_unresolved_energy`` of the sea's m0 (a fraction in [0, 1)) are dropped, more is an
+    :class:`InputError`. ``result.sea`` is the sea as met.
+
     Returns records of the states and :data:`RECORD_NAMES`, and a summary with
     ``mean_speed_m_s``, ``mean_speed_stderr_m_s``, exact window means of the energy terms, the
-    energy audit, the sea's figures and the timing.
+    energy audit, the sea's figures, the timing and (a BEM hull) :data:`RESOLVED_KEYS`: the
+    energy fraction cut, and whether the mean speed took the boat past the speed up to which
+    the kept components are met resolved (``left_resolved_range``).
     """
     require_quasi_steady_tank(boat.tank, "an irregular-sea simulation")
+    sea, cut = resolve_irregular(boat.hull, sea, speed, max_unresolved_energy)
     with threadpool_limits(1, user_api="blas"):  # small products: threads only contend
-        return _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, dt,
-                         zt0, record_every)
+        res = _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, dt,
+                        zt0, record_every)
+    res.sea = sea
+    res.summary.update(resolved_range_report(boat.hull, sea, cut,
+                                             res.summary["mean_speed_m_s"]))
+    return res
 
 
 def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, dt, zt0,
@@ -358,9 +397,8 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     dt = default_step(comps) if dt is None else require_positive("dt", dt)
     model = consistent_model(boat)
     is_schedule = isinstance(policy, TimeSchedule)
-    name = "schedule" if is_schedule else policy.name
-    prm = np.zeros(MAX_PARAMS) if is_schedule else np.asarray(policy.padded())
-    run = _chunk(model, name, CHUNK_STEPS)
+    law, prm = _compiled_law(policy)
+    run = _chunk(model, law, CHUNK_STEPS)
     forcing = _Forcing(boat, comps)
     design = tank_vector(boat.tank)
     stroke = boat.tank.stroke
@@ -564,9 +602,8 @@ class SegmentSimulator:
         """``steps`` steps from ``state`` at step ``k0`` under ``policy`` (a time schedule is
         on the realisation's clock)."""
         is_schedule = isinstance(policy, TimeSchedule)
-        name = "schedule" if is_schedule else policy.name
-        prm = np.zeros(MAX_PARAMS) if is_schedule else np.asarray(policy.padded())
-        st = _Stepper(_chunk(self.model, name, CHUNK_STEPS), self.forcing, prm,
+        law, prm = _compiled_law(policy)
+        st = _Stepper(_chunk(self.model, law, CHUNK_STEPS), self.forcing, prm,
                       policy if is_schedule else None, self.dt, self.ramp_s, self.n_ramp,
                       self.n_pre, False, self.design)
         with threadpool_limits(1, user_api="blas"):

@@ -27,26 +27,24 @@ import numpy as np
 from wave_actuator_ocp.jsonio import key_of, read_csv_table, read_json, require_flag, \
     require_json_number, require_object, require_text
 from wave_actuator_ocp.models.errors import InputError, require_number, require_range
-from wave_actuator_ocp.models.waves import FREQUENCY_RANGE, HEIGHT_RANGE, IrregularWave, \
-    WaveComponents, check_speed
+from wave_actuator_ocp.models.waves import FREQUENCY_RANGE, HEIGHT_RANGE, MAX_DURATION_S, \
+    IrregularWave, WaveComponents, check_speed
 
-from .irregular import IrregularResult, TimeSchedule, mean_and_stderr
+from .irregular import RESOLVED_RECORD_KEYS, IrregularResult, TimeSchedule, mean_and_stderr
 
 SEA_COLUMNS = ("frequency_hz", "amplitude_m", "phase_rad", "direction_deg")
 TIME_COLUMNS = ("time_s", "outlet_open", "inlet_open")
-MAX_DURATION_S = 36000.0  #: longest record read back, s (``--duration``'s limit)
 MAX_START_UP_S = 3600.0  #: longest ramp or pilot read back, s (``--ramp``/``--pilot``'s limit)
 DT_RANGE_S = (1e-4, 0.05)  #: step of a re-simulation, s (the simulator's default is <= 0.05 s)
 #: Most steps (ramp + pilot + record) / dt of a re-simulation: its records hold some 30
 #: 8-byte floats a step, so at most about 2.4 GB.
 MAX_STEPS = 10**7
 MAX_SEA_COMPONENTS = 20000  #: most rows of a sea.csv (the spectra's own limit)
-HYDRO_KEYS = ("hydrodynamics", "plate_force", "hull", "hull_database_sha256")
 #: Keys of a causal law's record (policy.json, --policy-file) beside ``policy``.
 POLICY_FILE_KEYS = ("parameters", "sea_state", "mean_speed_m_s", "mean_speed_stderr_m_s",
                     "mean_speed_volume_balanced_m_s", "cruise_speed_m_s",
                     "cruise_speed_stderr_m_s", "realisation_speeds_m_s",
-                    "default_parameters_speed_m_s", "tuning")
+                    "default_parameters_speed_m_s", "tuning", *RESOLVED_RECORD_KEYS)
 #: The settings of a re-simulation in summary.json / a time-series schedule.json.
 RUN_KEYS = ("initial_speed_m_s", "ramp_s", "pilot_s", "dt_s")
 #: summary.json (:func:`simulation.irregular.simulate_irregular`'s summary + convergence):
@@ -59,13 +57,14 @@ SUMMARY_NUMBERS = ("pilot_inertia_divisor", "pilot_plate_gain", "record_start_s"
                    "mean_speed_stderr_m_s", "speed_autocorrelation_time_s", "speed_std_m_s",
                    "final_speed_m_s", "absorbed_power_W", "capture_width_m",
                    "capture_width_ratio", "characteristic_width_m", "valve_switches",
-                   "chunk_passes_mean", "chunks_not_converged", "wall_time_s")
-SUMMARY_OBJECTS = ("sea_state", "means", "energy_audit", "convergence")
+                   "chunk_passes_mean", "chunks_not_converged", "wall_time_s",
+                   "energy_fraction_cut", "resolved_speed_max_m_s")
+SUMMARY_OBJECTS = ("sea_state", "means", "energy_audit", "convergence", "resolved_range")
 #: A time-series schedule.json (:func:`wave_ocp.horizon_cli.optimize_horizon`).
 SERIES_KEYS = ("kind", "hydrodynamics", "cruise_speed_m_s", "stored_volume_change_m3",
                "record_s", *RUN_KEYS)
 SERIES_OPTIONAL = ("model", "sea_state", "cruise_speed_stderr_m_s", "status", "start_policy",
-                   "duration_s", "degree", "solver")
+                   "duration_s", "degree", "solver", *RESOLVED_RECORD_KEYS)
 
 
 def write_text_atomic(path: Path, text: str) -> None:
@@ -239,30 +238,11 @@ def _in_file(name: str, fn, *args):
 
 def hull_of_record(rec: object, where: str = "hydrodynamics"):
     """The hull a result's ``hydrodynamics`` record names (:func:`models.hull.
-    hydrodynamics_record`): the paper's constants, or a BEM database whose hash is the
-    recorded one."""
-    from wave_actuator_ocp.models.hull import HYDRODYNAMICS, bem_hull
-    from wave_actuator_ocp.models.parameters import PLATE_FORCES, Hull, Water
-    rec = require_object(where, rec, HYDRO_KEYS)
-    kind = require_text(key_of(where, "hydrodynamics"), rec["hydrodynamics"], HYDRODYNAMICS)
-    pf = require_text(key_of(where, "plate_force"), rec["plate_force"], PLATE_FORCES)
-    hull = require_text(key_of(where, "hull"), rec["hull"])
-    sha = require_text(key_of(where, "hull_database_sha256"), rec["hull_database_sha256"])
-    if kind == "paper":
-        if hull != "paper" or sha != "":
-            raise InputError(key_of(where, "hull"), "paper, with no database hash, for the "
-                             "paper's hydrodynamics", hull)
-        return Hull(plate_force=pf)
-    if len(sha) != 64 or any(c not in "0123456789abcdef" for c in sha):
-        raise InputError(key_of(where, "hull_database_sha256"), "the SHA-256 (64 hex digits) "
-                         "of the hull's database", sha)
-    try:
-        return bem_hull(hull, Water(), expected_sha256=sha, plate_force=pf)
-    except InputError as exc:
-        field = exc.field if exc.field.startswith(where) else \
-            key_of(where, exc.field.split(".")[-1].replace("database_sha256",
-                                                           "hull_database_sha256"))
-        raise InputError(field, exc.allowed, exc.value) from None
+    hydrodynamics_record`), read by the hull model its ``hydrodynamics`` names
+    (:func:`models.hull.hull_from_hydrodynamics`): the paper's constants, or a BEM database
+    whose hash is the recorded one."""
+    from wave_actuator_ocp.models.hull import hull_from_hydrodynamics
+    return hull_from_hydrodynamics(rec, where)
 
 
 def policy_of_record(rec: object, where: str = "", closed: bool = False):
@@ -320,7 +300,9 @@ def _number(d: dict, key: str, lo: float = -1e12, hi: float = 1e12) -> float:
 
 def _summary(data: dict) -> tuple[dict, object, object]:
     d = require_object("", data, SUMMARY_KEYS, SUMMARY_NUMBERS + SUMMARY_OBJECTS
-                       + ("zt_range_m",))
+                       + ("zt_range_m", "left_resolved_range"))
+    if "left_resolved_range" in d:
+        require_flag("left_resolved_range", d["left_resolved_range"])
     require_text("model", d["model"], ("consistent",))
     require_text("sea", d["sea"], ("irregular",))
     run = _run_settings(d, "duration_s")
@@ -356,9 +338,12 @@ def _series(data: dict) -> tuple[dict, object, object]:
     run = _run_settings(d, "record_s")
     _number(d, "cruise_speed_m_s", -100.0, 100.0)
     _number(d, "stored_volume_change_m3")
-    for k in ("cruise_speed_stderr_m_s", "duration_s"):
+    for k in ("cruise_speed_stderr_m_s", "duration_s", "energy_fraction_cut",
+              "resolved_speed_max_m_s"):
         if k in d and d[k] is not None:
             require_json_number(k, d[k])
+    if "left_resolved_range" in d:
+        require_flag("left_resolved_range", d["left_resolved_range"])
     for k in ("sea_state", "solver"):
         if k in d:
             require_object(k, d[k], closed=False)

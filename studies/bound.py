@@ -30,6 +30,9 @@ speeds brackets the last crossing, bisection with single-speed LPs narrows it to
 the bracket's right (infeasible) end is reported (between the 32 grid speeds smoothness of
 T̄_ub − R in U is assumed). The ``power`` objective bounds the mean plate power F_w z_t'.
 
+Which bound an objective gets is the objective's own choice (``Objective.bound``, a name of
+:data:`BOUNDS`; :func:`bound_for`): an objective without one gets none, never another's.
+
 When it is tight: with c_t → 0 and b_t small (20 N s/m against F_w ~ 10⁴ N) the pressure really
 is F_w/A1 on the crest and the jet really leaves at V̂, so the only slack is in step 2's inflow
 side and in the valve timing freedom; see :func:`diagnose` (stroke utilisation).
@@ -41,6 +44,7 @@ import os
 import sys
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Callable
 
 import cvxpy as cp
 import numpy as np
@@ -49,6 +53,7 @@ from wave_actuator_ocp.models.hull import plate_transfer
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, regular_wave
 from wave_actuator_ocp.models.resistance import resistance
+from wave_actuator_ocp.ocp.objectives import Objective
 
 N_CELLS = 60  #: phase cells per period (6 deg)
 SUB_CELLS = 16  #: sub-cells per cell for the cell means of caps
@@ -64,10 +69,10 @@ class BoundResult:
     ``stroke_use`` the LP's outflow volume over A1 H_t at that speed (1 = stroke binds).
     """
 
-    objective: str
+    kind: str  #: what was bounded: ``speed`` or the LP integrand (``thrust``, ``power``)
     speed_m_s: float  #: m/s
     thrust_N: float  #: N
-    power_W: float  #: W (power objective only)
+    power_W: float  #: W (power integrand only)
     stroke_use: float  #: -
     lp_solves: int
     branch_speed_m_s: float = math.nan  #: end of the first feasible speed interval, m/s
@@ -104,12 +109,42 @@ def plate_force_extrema(boat: Boat, sea: Sea, speed: float, n: int = N_CELLS
     return amp * hi, amp * lo, 2 * math.pi / we
 
 
-def _coefficients(boat: Boat, sea: Sea, speed: float, st: BoundSettings, objective: str,
-                  n: int) -> dict[str, np.ndarray | float]:
+@dataclass(frozen=True)
+class LpIntegrand:
+    """What the LP maximises per cell: t_j (bounded by w(F_w) q_j, out-flow) less c_in r_j
+    (in-flow), the period mean of a quantity that grows with F_w (:func:`_coefficients`)."""
+
+    name: str
+    field: str  #: attribute of :class:`BoundResult` that holds the LP's optimum
+    #: w from (F_w (N), V_hat(F_w) (m/s), rho (kg/m^3), A1 (m^2)), per unit out-flow
+    outflow_weight: Callable[[np.ndarray, np.ndarray, float, float], np.ndarray]
+    #: c_in per cell from (min F_w per cell (N), rho, A1, U (m/s)), per unit in-flow
+    inflow_cost: Callable[[np.ndarray, float, float, float], np.ndarray]
+
+
+#: The LP's integrands by name: mean jet thrust T (N) and mean plate power F_w z_t' (W).
+INTEGRANDS: dict[str, LpIntegrand] = {i.name: i for i in (
+    LpIntegrand("thrust", "thrust_N", lambda f, v, rho, a1: rho * v,
+                lambda f_lo, rho, a1, u: np.full(len(f_lo), rho * u)),
+    LpIntegrand("power", "power_W", lambda f, v, rho, a1: np.maximum(f, 0.0) / a1,
+                lambda f_lo, rho, a1, u: -np.maximum(-f_lo, 0.0) / a1),
+)}
+
+
+def _integrand(name: str | LpIntegrand) -> LpIntegrand:
+    if isinstance(name, LpIntegrand):
+        return name
+    if name not in INTEGRANDS:
+        raise ValueError(f"bound LP integrand {name!r}: one of {', '.join(INTEGRANDS)}")
+    return INTEGRANDS[name]
+
+
+def _coefficients(boat: Boat, sea: Sea, speed: float, st: BoundSettings,
+                  integrand: LpIntegrand, n: int) -> dict[str, np.ndarray | float]:
     """LP data at one speed (SI units; sums over cells are divided by n = period means).
 
-    Outflow cell j, flow q_j (cell mean, m^3/s), objective t_j bounded twice (w = rho V_hat for
-    thrust, F_w/A1 for power; both grow with F_w):
+    Outflow cell j, flow q_j (cell mean, m^3/s), objective t_j bounded twice (w from the
+    ``integrand``: rho V_hat for thrust, F_w/A1 for power; both grow with F_w):
     t_j <= w_max q_j   and   t_j <= off_j + w_min q_j,  off_j >= mean((w - w_min) A2 V_hat),
     the second from int w q = int w A2 V_hat - int w (A2 V_hat - q) (exact where fully open).
     Cell means are bounded by means of sub-cell maxima (:data:`SUB_CELLS` per cell).
@@ -126,14 +161,14 @@ def _coefficients(boat: Boat, sea: Sea, speed: float, st: BoundSettings, objecti
         return cd * np.sqrt(2 * np.maximum(f, 0.0) / (rho * a1))
 
     def weight(f):
-        return rho * v_hat(f) if objective != "power" else np.maximum(f, 0.0) / a1
+        return integrand.outflow_weight(f, v_hat(f), rho, a1)
 
     w_max, w_min = weight(f_hi), weight(f_lo)
     cap_out = (a2 * v_hat(fs_hi)).mean(axis=1)
     off = ((weight(fs_hi) - w_min[:, None]) * a2 * v_hat(fs_hi)).mean(axis=1)
     head = np.maximum(st.c_t_max * tank.stroke - fs_lo, 0.0)
     cap_in = (a_in * cd * np.sqrt(2 * head / (rho * a1))).mean(axis=1)
-    c_in = -np.maximum(-f_lo, 0.0) / a1 if objective == "power" else np.full(n, rho * speed)
+    c_in = integrand.inflow_cost(f_lo, rho, a1, speed)
     return {"w_max": w_max / n, "w_min": w_min / n, "off": off / n, "c_in": c_in / n,
             "cap_out": cap_out, "cap_in": cap_in,
             "vol": n * a1 * tank.stroke / period}  # sum_j q_j <= A1 H_t / dt
@@ -188,12 +223,15 @@ def _solve(prob: cp.Problem) -> None:
 
 
 def lp_bound(boat: Boat, sea: Sea, speeds: np.ndarray, st: BoundSettings,
-             objective: str = "thrust", n: int = N_CELLS) -> tuple[np.ndarray, np.ndarray]:
-    """Upper bound of mean thrust (N) or plate power (W) at each speed, and stroke use (-)."""
+             integrand: str | LpIntegrand = "thrust", n: int = N_CELLS
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Upper bound of the ``integrand``'s mean (:data:`INTEGRANDS`: ``thrust`` N, ``power``
+    W) at each speed (m/s), and stroke use (-)."""
     sea = regular_wave(sea)
+    integrand = _integrand(integrand)
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
     prob, h = _problem(len(speeds), n)
-    cols = [_coefficients(boat, sea, float(u), st, objective, n) for u in speeds]
+    cols = [_coefficients(boat, sea, float(u), st, integrand, n) for u in speeds]
     for name in _MATRIX_PRM:
         h["prm"][name].value = np.vstack([c[name] for c in cols])
     h["prm"]["vol"].value = np.array([c["vol"] for c in cols])
@@ -264,12 +302,59 @@ def speed_bound(boat: Boat, sea: Sea, st: BoundSettings, n: int = N_CELLS,
 
 
 def fixed_speed_bound(boat: Boat, sea: Sea, speed: float, st: BoundSettings,
-                      objective: str = "thrust", n: int = N_CELLS) -> BoundResult:
-    """Upper bound of mean thrust (N) or plate power (W) at a fixed speed (m/s)."""
-    val, use = lp_bound(boat, sea, np.array([speed]), st, objective, n)
-    thrust, power = (float(val[0]), math.nan) if objective == "thrust" else (math.nan,
-                                                                             float(val[0]))
-    return BoundResult(objective, float(speed), thrust, power, float(use[0]), 1, float(speed))
+                      integrand: str | LpIntegrand = "thrust", n: int = N_CELLS
+                      ) -> BoundResult:
+    """Upper bound of the ``integrand``'s mean (mean thrust N, plate power W) at a fixed
+    speed (m/s), in the integrand's field of the result (``thrust_N``, ``power_W``)."""
+    integrand = _integrand(integrand)
+    val, use = lp_bound(boat, sea, np.array([speed]), st, integrand, n)
+    values = {"thrust_N": math.nan, "power_W": math.nan, integrand.field: float(val[0])}
+    return BoundResult(integrand.name, float(speed), values["thrust_N"], values["power_W"],
+                       float(use[0]), 1, float(speed))
+
+
+@dataclass(frozen=True)
+class ConvexBound:
+    """A bound an objective names (``Objective.bound``): how it is computed and where its
+    value is (a field of :class:`BoundResult`)."""
+
+    name: str
+    field: str  #: attribute of :class:`BoundResult` holding the bound of the objective
+    at_fixed_speed: bool  #: True: at the achieved fixed speed; False: bounds the speed
+    compute: Callable[[Boat, Sea, float, BoundSettings], BoundResult]  #: (boat, sea, U, st)
+
+    def value(self, result: BoundResult) -> float:
+        """The bound of the objective's quantity in ``result``."""
+        return float(getattr(result, self.field))
+
+
+#: The bounds an objective can name, by name (``ocp.objectives.BOUND_KINDS`` lists the same).
+BOUNDS: dict[str, ConvexBound] = {b.name: b for b in (
+    ConvexBound("cruise_speed", "speed_m_s", False,
+                lambda boat, sea, u, st: speed_bound(boat, sea, st)),
+    ConvexBound("mean_thrust", "thrust_N", True,
+                lambda boat, sea, u, st: fixed_speed_bound(boat, sea, u, st, "thrust")),
+    ConvexBound("plate_power", "power_W", True,
+                lambda boat, sea, u, st: fixed_speed_bound(boat, sea, u, st, "power")),
+)}
+
+
+def bound_for(objective: Objective) -> ConvexBound | None:
+    """The convex bound of an objective (an ``ocp.objectives.Objective``), None when it has
+    none (:func:`no_bound_note` says so); ValueError for a bound this module lacks."""
+    if objective.bound is None:
+        return None
+    if objective.bound not in BOUNDS:
+        raise ValueError(f"objective {objective.name!r} names the bound {objective.bound!r}, "
+                         f"which studies/bound.py does not compute ({', '.join(BOUNDS)})")
+    return BOUNDS[objective.bound]
+
+
+def no_bound_note(objective: Objective) -> str:
+    """Why no bound is reported for an objective without one ("" when it has one)."""
+    if objective.bound is not None:
+        return ""
+    return f"no convex upper bound for the objective {objective.name} (none is defined for it)"
 
 
 def diagnose(result: BoundResult) -> str:

@@ -77,5 +77,9 @@ def parse_cell(column: str, text: str) -> Any:
 
 def read_matrix(path: Path) -> list[dict]:
     """Rows of a ``matrix.csv`` with typed cells (floats, bools, NaN for empty)."""
+    from wave_actuator_ocp.models.errors import InputError, require_path  # noqa: PLC0415
+    path = require_path("matrix", path)
+    if not path.is_file():
+        raise InputError("matrix", "an existing matrix.csv (written by a sweep)", str(path))
     with open(path, newline="") as fh:
         return [{k: parse_cell(k, v) for k, v in r.items()} for r in csv.DictReader(fh)]

@@ -18,7 +18,7 @@ from wave_actuator_ocp.models import Boat, SeaState
 from wave_actuator_ocp.models.metrics import wave_power_figures
 from wave_actuator_ocp.ocp.objectives import get_objective
 
-from .bound import BoundSettings, fixed_speed_bound, speed_bound
+from .bound import BoundSettings, bound_for, no_bound_note
 from .study import SeaPoint, Study
 from .tasks import Outcome, Task
 from .warm import WarmStart
@@ -97,18 +97,18 @@ def _bound(boat: Boat, sea: SeaState, study: Study, achieved_speed: float) -> di
     from .bound import bound_applies
     if not bound_applies(boat)[0]:  # not a bound for this tank model: none is reported
         return out
+    bound = bound_for(get_objective(config.objective))
+    if bound is None or (bound.at_fixed_speed and not math.isfinite(achieved_speed)):
+        return out  # no bound for this objective (solve_one says so) / no speed to bound at
     r_max = config.nozzle_bounds[1] if config.optimize_nozzle else study.nozzle_radius_m
     st = BoundSettings(config.c_t_bounds[1], r_max, config.speed_bounds)
-    objective = get_objective(config.objective)
-    if not objective.fixed_speed:
-        b = speed_bound(boat, sea, st)
+    b = bound.compute(boat, sea, achieved_speed, st)
+    if bound.at_fixed_speed:
+        # the column holds the bound of the objective's quantity (thrust N or power W)
+        out.update(upper_bound_thrust_N=bound.value(b), bound_stroke_use=b.stroke_use)
+    else:
         out.update(upper_bound_speed_m_s=b.speed_m_s, upper_bound_branch_speed_m_s=
                    b.branch_speed_m_s, upper_bound_thrust_N=b.thrust_N,
-                   bound_stroke_use=b.stroke_use)
-    elif math.isfinite(achieved_speed):
-        b = fixed_speed_bound(boat, sea, achieved_speed, st, objective.name)
-        # the column holds the bound of the objective's quantity (thrust N or power W)
-        out.update(upper_bound_thrust_N=getattr(b, objective.bound_field),
                    bound_stroke_use=b.stroke_use)
     return out
 
@@ -200,7 +200,8 @@ def solve_one(task: Task) -> Outcome:
         d = Path(tmp)
         write_outputs(result, d, plot=PLOTS)
         if result.success:
-            speed_obj = study.objective == "speed" and study.model == "consistent"
+            free = not get_objective(study.objective).fixed_speed  # a cruise speed
+            speed_obj = free and study.model == "consistent"
             row.update({"c_t_N_m": result.c_t, "nozzle_radius_m": result.nozzle_radius_m,
                         "mean_thrust_N": result.mean_thrust_N,
                         "resistance_N": result.resistance_N,
@@ -209,7 +210,7 @@ def solve_one(task: Task) -> Outcome:
                         / figs["incident_power_beam_W"]})
             if speed_obj:
                 row["periodic_speed_m_s"] = result.cruise_speed_m_s
-            elif study.objective != "speed":
+            elif not free:
                 row["fixed_speed_m_s"] = result.cruise_speed_m_s
             else:  # paper variant: its crest-mean drag speed
                 row["cruise_speed_m_s"] = result.cruise_speed_m_s
@@ -219,7 +220,7 @@ def solve_one(task: Task) -> Outcome:
                 row["cruise_speed_m_s"] = result.cruise_speed_m_s
             if not row["verified"] and not speed_obj:
                 row["status"] = "unverified"
-            if study.objective != "speed" and result.mean_thrust_N < result.resistance_N:
+            if not free and result.mean_thrust_N < result.resistance_N:
                 row["message"] = (row.get("message", "") + f" fixed speed not held: mean "
                                   f"thrust {result.mean_thrust_N:.4g} N < R "
                                   f"{result.resistance_N:.4g} N").strip()
@@ -229,7 +230,11 @@ def solve_one(task: Task) -> Outcome:
     objective = get_objective(config.objective)
     fixed_u = config.speed if config.speed is not None else result.cruise_speed_m_s
     row.update(_bound(boat, sea, study, fixed_u if objective.fixed_speed else u))
-    if not objective.fixed_speed:
+    if bound_for(objective) is None:  # say so: no gap, and not another objective's bound
+        if config.variant == "consistent":
+            row["message"] = "; ".join(m for m in (row.get("message", ""),
+                                                   no_bound_note(objective)) if m)
+    elif not objective.fixed_speed:
         # no cruise speed (a periodic optimum the boat does not reach): no gap
         row["gap_pct"] = _gap(row["upper_bound_speed_m_s"], u)
         row["branch_gap_pct"] = _gap(row["upper_bound_branch_speed_m_s"], u)

@@ -9,7 +9,8 @@ A study TOML with a ``[sea]`` table is a spectral study (no ``[grid]``, ``[[sea_
              gamma (JONSWAP; absent: IEC TS 62600-2 default), seeds = [..] or realisations = N
              (seeds 0..N-1), components, duration_s, heading_deg, policy (a causal law),
              ramp_s, pilot_s, tune_evals (0: the law's default parameters; > 0: tuned per
-             sea state by simulation/tuning.py)
+             sea state by simulation/tuning.py), max_unresolved_energy (the fraction of m0
+             a BEM hull may meet unresolved at the start speed, then cut; default 0.02)
 
 Every unknown key and every out-of-range value raises :class:`models.errors.InputError` naming
 the key (``sea.hm0_m[1]``). The sweep itself is :mod:`studies.spectral`.
@@ -24,10 +25,13 @@ from pathlib import Path
 from typing import Any
 
 from wave_actuator_ocp.models.errors import InputError, check_int, check_number
+from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, \
+    check_max_unresolved_energy
+from wave_actuator_ocp.models.waves import MAX_DURATION_S
 
 SEA_KEYS = ("spectrum", "hm0_m", "te_s", "tp_s", "gamma", "seeds", "realisations",
             "components", "duration_s", "heading_deg", "policy", "ramp_s", "pilot_s",
-            "tune_evals")
+            "tune_evals", "max_unresolved_energy")
 HM0_RANGE = (1e-3, 30.0)  #: m (the regular wave's height range)
 PERIOD_RANGE = (0.2, 100.0)  #: s
 DEFAULT_DURATION_S = 300.0  #: record per realisation, s (short: a sweep is a survey)
@@ -74,6 +78,8 @@ class SpectralStudy:
     ramp_s: float | None = None  #: None: simulation.irregular's default
     pilot_s: float | None = None
     tune_evals: int = 0
+    #: fraction of a realisation's m0 a BEM hull may meet unresolved at the start speed (cut)
+    max_unresolved_energy: float = DEFAULT_MAX_UNRESOLVED_ENERGY
     description: str = ""
     source: str = field(default="", compare=False)
     #: hull hydrodynamics, as for ``wave-ocp simulate`` (defaults: BEM, pressure, default hull)
@@ -98,6 +104,7 @@ class SpectralStudy:
         return {"kind": "spectral", "seeds": list(self.seeds), "components": self.components,
                 "duration_s": self.duration_s, "policy": self.policy, "ramp_s": self.ramp_s,
                 "pilot_s": self.pilot_s, "tune_evals": self.tune_evals,
+                "max_unresolved_energy": self.max_unresolved_energy,
                 **{k: rec[k] for k in ("hydrodynamics", "plate_force", "hull",
                                        "hull_database_sha256")}}
 
@@ -135,7 +142,8 @@ def spectral_study(spectrum: str, hm0_m: list[float], periods_s: list[float],
         JONSWAP peak enhancement (None: IEC default; must be None or 1 for ``pm``).
     **settings
         :class:`SpectralStudy` fields: seeds, components, duration_s, policy, ramp_s,
-        pilot_s, tune_evals, hydrodynamics, plate_force, hull, description.
+        pilot_s, tune_evals, max_unresolved_energy, hydrodynamics, plate_force, hull,
+        description.
     """
     from wave_actuator_ocp.models.spectra import MAX_COMPONENTS, SPECTRA  # noqa: PLC0415
     from wave_actuator_ocp.simulation.laws import LAWS, law  # noqa: PLC0415
@@ -160,14 +168,18 @@ def spectral_study(spectrum: str, hm0_m: list[float], periods_s: list[float],
     if comps is not None:
         comps = check_int("sea.components", comps, 1, MAX_COMPONENTS)
     duration = check_number("sea.duration_s", settings.get("duration_s", DEFAULT_DURATION_S),
-                            0.0, 36000.0, True)
+                            0.0, MAX_DURATION_S, True)
     policy = settings.get("policy", "check-valve")
-    if policy not in LAWS:
+    if not isinstance(policy, str) or policy not in LAWS:
         raise InputError("sea.policy", f"a causal law, one of {', '.join(LAWS)}", policy)
     ramp, pilot = settings.get("ramp_s"), settings.get("pilot_s")
     ramp = None if ramp is None else check_number("sea.ramp_s", ramp, 0.0, 3600.0)
     pilot = None if pilot is None else check_number("sea.pilot_s", pilot, 0.0, 3600.0)
     evals = check_int("sea.tune_evals", settings.get("tune_evals", 0), 0, 10000)
+    unresolved = settings.get("max_unresolved_energy", DEFAULT_MAX_UNRESOLVED_ENERGY)
+    unresolved = check_max_unresolved_energy(check_number("sea.max_unresolved_energy",
+                                                          unresolved, 0.0, 1.0),
+                                             "sea.max_unresolved_energy")
     if evals and not law(policy).parameters:
         raise InputError("sea.tune_evals", f"0 for a law without parameters ({policy})", evals)
     hydro = {k: settings.get(k) or d for k, d in (("hydrodynamics", "bem"),
@@ -180,7 +192,8 @@ def spectral_study(spectrum: str, hm0_m: list[float], periods_s: list[float],
                    for t in ts for h in hs)
     study = SpectralStudy(name=name, sea_points=points, seeds=seeds, components=comps,
                           duration_s=duration, policy=policy, ramp_s=ramp, pilot_s=pilot,
-                          tune_evals=evals, description=settings.get("description", ""),
+                          tune_evals=evals, max_unresolved_energy=unresolved,
+                          description=settings.get("description", ""),
                           source=settings.get("source", ""), **hydro)
     return check_boat(study)
 
@@ -231,7 +244,7 @@ def parse_spectral_study(doc: dict, source: str = "") -> SpectralStudy:
         raise InputError("study.description", "a string", desc)
     kind = "te" if "te_s" in sea else "tp"
     settings = {k: sea[k] for k in ("components", "duration_s", "policy", "ramp_s", "pilot_s",
-                                    "tune_evals") if k in sea}
+                                    "tune_evals", "max_unresolved_energy") if k in sea}
     settings.update({k: st[k] for k in ("hydrodynamics", "plate_force", "hull") if k in st})
     return spectral_study(sea["spectrum"], sea["hm0_m"], sea[f"{kind}_s"], kind,
                           sea.get("gamma"), sea.get("heading_deg", 180.0), name=name,

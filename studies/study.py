@@ -397,12 +397,12 @@ def _hydro_settings(s: "Study") -> dict[str, str]:
 
 def _check_settings(s: Study) -> None:
     """The study's own settings (the OCP settings are checked by :class:`OcpConfig`)."""
-    from wave_actuator_ocp.models.hull import HYDRODYNAMICS  # noqa: PLC0415
+    from wave_actuator_ocp.models.hull import hull_kinds  # noqa: PLC0415
     from wave_actuator_ocp.models.parameters import PLATE_FORCES  # noqa: PLC0415
     check_number("tank.nozzle_radius_m", s.nozzle_radius_m, 0.0, 1.0, True)
     check_number("verify.tolerance", s.tolerance, 0.0, 1.0, True)
-    if s.hydrodynamics is not None and s.hydrodynamics not in HYDRODYNAMICS:
-        raise InputError("study.hydrodynamics", f"one of {', '.join(HYDRODYNAMICS)}",
+    if s.hydrodynamics is not None and s.hydrodynamics not in hull_kinds():
+        raise InputError("study.hydrodynamics", f"one of {', '.join(hull_kinds())}",
                          s.hydrodynamics)
     if s.plate_force is not None and s.plate_force not in PLATE_FORCES:
         raise InputError("study.plate_force", f"one of {', '.join(PLATE_FORCES)}",

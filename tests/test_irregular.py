@@ -219,9 +219,13 @@ def test_cli_simulate_irregular_writes_the_sea_and_the_mean_speed(tmp_path):
         s["means"]["plate_power"] / ss["energy_flux_W_per_m"], rel=1e-12)
     assert s["capture_width_ratio"] == pytest.approx(s["capture_width_m"] / 2.26, rel=1e-12)
     assert (out / "policy.json").exists() and (out / "convergence.png").exists()
-    # sea.csv rebuilds the realisation without this package's spectra
+    # sea.csv rebuilds the realisation without this package's spectra: the components the
+    # default hull database resolves at the start speed 0.5 m/s (tests/test_resolved_range.py)
+    from wave_actuator_ocp.models.hull import hull_for, resolved_omega_max
     rebuilt = read_sea_csv(out / "sea.csv")
-    sea = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=240.0)
+    sea = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=240.0).cut_to(
+        resolved_omega_max(hull_for("bem", "pressure", "default")), 0.5)
+    assert s["energy_fraction_cut"] == pytest.approx(sea.energy_fraction_cut, rel=1e-12)
     t = np.linspace(0.0, 100.0, 501)
     assert np.allclose(rebuilt.elevation(t, 0.3 * t), sea.elevation(t, 0.3 * t), atol=1e-12)
 

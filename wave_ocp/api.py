@@ -16,7 +16,9 @@ from typing import Any
 from wave_actuator_ocp.models import Boat, PaperCase, Sea
 from wave_actuator_ocp.models.errors import (InputError, check_bool, check_choice, check_int,
                                              require_number, require_path)
-from wave_actuator_ocp.models.waves import SPEED_RANGE
+# MAX_DURATION_S (exported): the longest simulated time simulate() accepts, s; the validation
+# layer's constant, the command line's, a study's and a result file's limit too.
+from wave_actuator_ocp.models.waves import MAX_DURATION_S, SPEED_RANGE
 from wave_actuator_ocp.ocp.config import OcpConfig
 from wave_actuator_ocp.ocp.objectives import get_objective
 from wave_actuator_ocp.ocp.result import OptimizationResult
@@ -29,8 +31,6 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule
 __all__ = ["simulate", "optimize", "verify", "sweep", "read_schedule", "MAX_DURATION_S",
            "MAX_SAMPLES"]
 
-#: Longest simulated time :func:`simulate` accepts, s (the command line's limit too).
-MAX_DURATION_S = 36000.0
 #: Most time samples :func:`simulate` keeps (``duration_s / sample_dt``). The consistent
 #: variant records 43 output series of 8-byte floats per sample (the paper variant 22): 2e6
 #: samples are ~0.7 GB. 36000 s at the default 0.02 s step are 1.8e6.

@@ -4,10 +4,10 @@ from __future__ import annotations
 import argparse
 
 from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.models.hull import hydrodynamics_name
+from wave_actuator_ocp.models.hull import hydrodynamics_record
 from wave_actuator_ocp.ocp.collocation import SCHEMES
 from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
-from wave_actuator_ocp.ocp.objectives import get_objective
+from wave_actuator_ocp.ocp.objectives import fixed_speed_objectives, get_objective
 
 from .common import add_hydraulics_arguments, apply_hydraulics, c_t_bounds
 from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
@@ -74,14 +74,15 @@ def _int(field: str, value: str, lo: int, hi: int) -> int:
 
 def _check_applicable(args: argparse.Namespace, variant: str) -> None:
     """Options that would be silently ignored are errors."""
-    if args.objective == "speed" and variant == "consistent" and args.speed is not None:
-        raise InputError("speed", "given only with --objective thrust|power or --model paper "
-                         "(the speed objective optimises the speed)", args.speed)
+    free = not get_objective(args.objective).fixed_speed
+    if free and variant == "consistent" and args.speed is not None:
+        raise InputError("speed", f"given only with --objective "
+                         f"{'|'.join(fixed_speed_objectives())} or --model paper (the "
+                         f"{args.objective} objective optimises the speed)", args.speed)
     if args.optimize_nozzle and variant == "paper":
         raise InputError("optimize-nozzle", "used only with --model consistent (the paper "
                          "variant's nozzle is fixed)", "--model paper")
-    if args.initial_speed is not None and not (variant == "consistent"
-                                               and args.objective == "speed"):
+    if args.initial_speed is not None and not (variant == "consistent" and free):
         raise InputError("initial-speed", "used only with --model consistent --objective "
                          "speed (the start of the surge to the cruise speed)",
                          args.initial_speed)
@@ -105,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     boat = apply_hydraulics(args, boat)
     ct_bounds = c_t_bounds(args, OcpConfig.c_t_bounds)
     speed = None if args.speed is None else parse_speed("speed", args.speed)
-    fixed = variant == "paper" or args.objective != "speed"
+    fixed = variant == "paper" or get_objective(args.objective).fixed_speed
     if fixed and speed is None and case is not None:
         speed = case.initial_speed
     start = parse_speed("initial-speed", args.initial_speed) if args.initial_speed is not None \
@@ -144,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"crest-mean V_drag (Eq. 26/29): {res.cruise_speed_m_s:.6g} m/s at forcing speed "
               f"{speed if speed is not None else res.initial_speed:.6g} m/s (paper rule: "
               f"{res.baseline_speed_m_s:.6g} m/s)")
-    elif cfg.objective == "speed":
+    elif not get_objective(cfg.objective).fixed_speed:
         if status == "capped":
             cap = res.metrics["speed_cap"]
             print(f"status: capped; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
@@ -174,14 +175,15 @@ def run(args: argparse.Namespace) -> int:
     print(f"objective {cfg.objective}: relaxed{free} {res.relaxed_objective:.6g} {unit}, bang-bang "
           f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
     hyd = res.boat.hull
-    print(f"hydrodynamics {hydrodynamics_name(hyd)}, plate force {hyd.plate_force}"
-          + (f", hull {hyd.database}" if hydrodynamics_name(hyd) == "bem" else ""))
+    rec = hydrodynamics_record(hyd)
+    print(f"hydrodynamics {rec['hydrodynamics']}, plate force {hyd.plate_force}"
+          + (f", hull {rec['hull']}" if rec["hull"] != rec["hydrodynamics"] else ""))
     print(f"c_t = {res.c_t:.4g} N/m, nozzle radius = {res.nozzle_radius_m:.4g} m, "
           f"period = {res.period_s:.6g} s")
     for t in res.timing:
         print(f"  {t['valve']:6s} open {t['open_deg']:8.3f} deg ({t['open_s']:.4f} s) -> "
               f"close {t['close_deg']:8.3f} deg ({t['close_s']:.4f} s)")
-    if variant == "consistent" and cfg.objective == "speed" \
+    if variant == "consistent" and not get_objective(cfg.objective).fixed_speed \
             and res.cruise_speed_m_s >= cfg.speed_bounds[1] * (1 - 1e-6):
         print(f"warning: the speed sits on its upper bound {cfg.speed_bounds[1]:g} m/s")
     if res.metrics.get("paper_rule_on_stops") and res.success \

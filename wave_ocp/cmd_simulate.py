@@ -7,6 +7,7 @@ from pathlib import Path
 
 from wave_actuator_ocp.models.errors import InputError, require_range
 from wave_actuator_ocp.models.parameters import check_speed
+from wave_actuator_ocp.models.waves import MAX_DURATION_S
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
@@ -14,7 +15,7 @@ from .common import add_hydraulics_arguments, apply_hydraulics
 from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_float, parse_model, parse_speed,
-                     resolve_sea_state, resolve_spectral_sea, start_up)
+                     range_note, resolve_sea_state, resolve_spectral_sea, sea_as_met, start_up)
 
 NAME = "simulate"
 HELP = ("simulate one sea state in time (paper valve rule unless --schedule or --policy is "
@@ -99,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         speed = 1.0
     duration = require_range("duration", "30" if args.duration is None else args.duration,
-                             0.0, 36000.0, True, "s")
+                             0.0, MAX_DURATION_S, True, "s")
     sea.encounter_frequency(speed)
     out = prepare_out(args.out, command="simulate")
     if model == "consistent":
@@ -157,7 +158,7 @@ def causal_policy(args: argparse.Namespace):
 def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     """An irregular sea (or a regular one under a causal law): the irregular-sea simulator."""
     from wave_actuator_ocp.models import Boat
-    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    from wave_actuator_ocp.simulation.irregular import resolved_record, simulate_irregular
     from wave_actuator_ocp.simulation.irregular_io import read_time_schedule, \
         write_irregular_outputs
     from wave_actuator_ocp.simulation.laws import Policy
@@ -172,11 +173,14 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
         boat = apply_hydraulics(args, boat_with_hydro(boat, hydro_choice(args, "consistent")))
         duration = parse_float("duration", "1200" if args.duration is None else args.duration)
         label = f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
-    if not 0 < duration <= 36000:
-        raise InputError("duration", "in (0, 36000] s", duration)
+    if not 0 < duration <= MAX_DURATION_S:
+        raise InputError("duration", f"in (0, {MAX_DURATION_S:g}] s", duration)
     from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
+    from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S
     require_quasi_steady_tank(boat.tank, "an irregular-sea simulation")  # before --out is made
-    speed = parse_float("speed", 0.5 if args.speed is None else args.speed)
+    speed = parse_speed("speed", DEFAULT_SPEED_M_S if args.speed is None else args.speed)
+    sim = start_up(args)
+    sea = sea_as_met(boat, sea, speed, sim)  # cut to the hull's resolved range, or refused
     if policy is None:
         if args.schedule is not None:
             policy = "schedule"
@@ -189,7 +193,7 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
     out = prepare_out(args.out, command="simulate")
     res = simulate_irregular(boat, sea, policy, speed=speed, duration=duration,
-                             hold_speed=args.hold_speed, **start_up(args))
+                             hold_speed=args.hold_speed, **sim)
     every = max(1, int(round(0.05 / res.dt)))
     res_dec = res
     if every > 1:
@@ -203,7 +207,8 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
             write_json(tmp / "policy.json", {
                 **policy.as_dict(), "sea_state": res.summary["sea_state"],
                 "mean_speed_m_s": res.summary["mean_speed_m_s"],
-                "mean_speed_stderr_m_s": res.summary["mean_speed_stderr_m_s"]})
+                "mean_speed_stderr_m_s": res.summary["mean_speed_stderr_m_s"],
+                **resolved_record(res.summary)})
             names.append("policy.json")
         plot_timeseries(res_dec, tmp / "timeseries.png", f"consistent variant, {label}")
     files = [out / n for n in names]
@@ -218,5 +223,8 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     print(f"stored volume change {s['stored_volume_change_m3']:.4f} m^3 over the record "
           f"({s['stored_volume_thrust_N']:.3g} N of the mean thrust); volume-balanced mean "
           f"speed {s['mean_speed_volume_balanced_m_s']:.4f} m/s")
+    note = range_note(s)
+    if note:
+        print(note)
     print("wrote " + ", ".join(str(f) for f in files + [out / "timeseries.png"]))
     return 0

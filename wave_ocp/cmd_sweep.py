@@ -7,6 +7,9 @@ import sys
 from wave_actuator_ocp.models.errors import InputError, require_int, require_range
 from wave_actuator_ocp.models.parameters import FREQUENCY_RANGE, HEADING_RANGE, HEIGHT_RANGE, \
     check_speed
+from wave_actuator_ocp.models.waves import MAX_DURATION_S
+from wave_actuator_ocp.ocp.objectives import OBJECTIVE_NAMES, fixed_speed_objectives, \
+    get_objective
 
 from .common import add_hydraulics_arguments, c_t_bounds, hydraulic_changes
 from .hydro_args import add_hydro_arguments
@@ -25,7 +28,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--frequencies", help="comma-separated wave frequencies f, Hz")
     p.add_argument("--heading", default="180", help="wave heading with --heights, deg")
     p.add_argument("--model", help="variant: consistent or paper (overrides the study)")
-    p.add_argument("--objective", help="speed, thrust or power (overrides the study)")
+    p.add_argument("--objective", help=f"one of {', '.join(OBJECTIVE_NAMES)} (overrides the "
+                   "study)")
     add_hydro_arguments(p)
     add_hydraulics_arguments(p, optimise=True)
     p.add_argument("--speed", help="fixed speed of the thrust/power objectives, m/s")
@@ -56,6 +60,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--policy", help="causal valve law (default check-valve)")
     g.add_argument("--tune-evals", help="tune the law per sea state with this many "
                    "simulations (default 0: the law's default parameters)")
+    g.add_argument("--max-unresolved-energy",
+                   help="fraction of a realisation's energy m0 a BEM hull may meet above the "
+                   "frequencies its database resolves, at the start speed: cut and reported "
+                   "(energy_fraction_cut); more makes the sea state an error row (default "
+                   "0.02, in [0, 1); a study TOML's [sea] max_unresolved_energy)")
     p.add_argument("--no-report", action="store_true", help="skip heat maps and report.md")
     p.add_argument("--out", required=True, help="output directory DIR")
 
@@ -109,8 +118,10 @@ def build_study(args: argparse.Namespace, loaded=None):
                                                         **changes}.items()))
     if args.spring_stiffness is not None or args.c_t_bounds is not None:
         study = study.with_overrides(c_t_bounds=c_t_bounds(args, study.config.c_t_bounds))
-    if speed is not None and study.objective == "speed" and study.model == "consistent":
-        raise InputError("speed", "given only with --objective thrust|power (the speed "
+    if speed is not None and not get_objective(study.objective).fixed_speed \
+            and study.model == "consistent":
+        raise InputError("speed", f"given only with --objective "
+                         f"{'|'.join(fixed_speed_objectives())} (the {study.objective} "
                          "objective optimises the speed)", args.speed)
     if study.config.optimize_nozzle and study.model == "paper":
         raise InputError("optimize-nozzle", "used only with the consistent variant (the paper "
@@ -119,7 +130,7 @@ def build_study(args: argparse.Namespace, loaded=None):
 
 
 _SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", "policy",
-                  "tune_evals")
+                  "tune_evals", "max_unresolved_energy")
 _REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
                  "degree", "nozzle_length", "inlet_length", "plate_mass",
                  "tank_water_inertia", "spring_neutral", "spring_stiffness", "c_t_bounds",
@@ -149,12 +160,16 @@ def build_spectral_study(args: argparse.Namespace):
     if args.components is not None:
         settings["components"] = _int("components", args.components, 1, 100000)
     if args.duration is not None:
-        settings["duration_s"] = require_range("duration", args.duration, 0.0, 36000.0, True,
-                                               "s")
+        settings["duration_s"] = require_range("duration", args.duration, 0.0, MAX_DURATION_S,
+                                               True, "s")
     if args.policy is not None:
         settings["policy"] = args.policy
     if args.tune_evals is not None:
         settings["tune_evals"] = _int("tune-evals", args.tune_evals, 0, 10000)
+    if args.max_unresolved_energy is not None:
+        from wave_actuator_ocp.models.hull import check_max_unresolved_energy
+        settings["max_unresolved_energy"] = check_max_unresolved_energy(
+            args.max_unresolved_energy, "max-unresolved-energy")
     settings.update({k: getattr(args, k) for k in _HYDRO if getattr(args, k) is not None})
     gamma = None if args.gamma is None else require_range("gamma", args.gamma, 1.0, 20.0)
     return spectral_study(args.spectrum, _floats("hs", args.hs, 0.0, HEIGHT_RANGE[1], "m"),

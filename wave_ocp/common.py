@@ -7,6 +7,7 @@ from wave_actuator_ocp.models import VARIANTS, Boat, SeaState, paper_case
 from wave_actuator_ocp.models.errors import InputError, require_finite, require_path
 from wave_actuator_ocp.models.paper_cases import PaperCase
 from wave_actuator_ocp.models.parameters import VALVE_CLOSURES, check_speed
+from wave_actuator_ocp.models.waves import MAX_DURATION_S
 
 
 #: The command-line arguments that are paths (``argparse`` name -> the option as typed).
@@ -89,10 +90,18 @@ def add_spectrum_arguments(p: argparse.ArgumentParser, duration: bool = False) -
                    "(default 60; excluded from the statistics)")
     g.add_argument("--pilot", help="pilot after the ramp with the surge inertia / 5, s "
                    "(default 120; excluded from the statistics)")
+    g.add_argument("--max-unresolved-energy",
+                   help="fraction of the sea's energy m0 a BEM hull may meet above the "
+                   "frequencies its database resolves, at the start speed: those components "
+                   "are cut and the fraction reported; more is refused (default 0.02, in [0, 1))")
 
 
 def start_up(args: argparse.Namespace) -> dict:
-    """``ramp_s`` and ``pilot_s`` of ``--ramp`` / ``--pilot`` (defaults where not given)."""
+    """The irregular-sea run settings: ``ramp_s`` and ``pilot_s`` of ``--ramp`` / ``--pilot``
+    and ``max_unresolved_energy`` of ``--max-unresolved-energy`` (defaults where not given):
+    keywords of :func:`simulation.irregular.simulate_irregular` and its callers."""
+    from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, \
+        check_max_unresolved_energy
     from wave_actuator_ocp.simulation.irregular import DEFAULT_PILOT_S, DEFAULT_RAMP_S
     out = {}
     for key, name, default in (("ramp_s", "ramp", DEFAULT_RAMP_S),
@@ -102,7 +111,35 @@ def start_up(args: argparse.Namespace) -> dict:
         if not 0.0 <= val <= 3600.0:
             raise InputError(name, "in [0, 3600] s", v)
         out[key] = val
+    v = getattr(args, "max_unresolved_energy", None)
+    out["max_unresolved_energy"] = DEFAULT_MAX_UNRESOLVED_ENERGY if v is None else \
+        check_max_unresolved_energy(v, "max-unresolved-energy")
     return out
+
+
+def sea_as_met(boat: Boat, sea, speed: float, sim: dict):
+    """``sea`` as ``boat``'s hull meets it from ``speed`` (m/s): cut to the frequencies a BEM
+    database resolves (:func:`models.hull.resolve_irregular` with ``sim``'s
+    ``max_unresolved_energy``), with a one-line note on stdout when components are cut; an
+    :class:`InputError` (exit 2) before any work when they carry more than the option allows."""
+    from wave_actuator_ocp.models.hull import resolve_irregular
+    met, cut = resolve_irregular(boat.hull, sea, speed, sim["max_unresolved_energy"])
+    if cut is not None and cut.components_cut:
+        print(cut.note(), flush=True)
+    return met
+
+
+def range_note(summary: dict) -> str | None:
+    """One line when a run's mean speed took the boat past the speed up to which the sea's
+    kept components are met resolved (``left_resolved_range``), else None."""
+    if not summary.get("left_resolved_range"):
+        return None
+    rr = summary.get("resolved_range", {})
+    frac = rr.get("energy_fraction_unresolved_at_mean_speed", float("nan"))
+    return (f"note: the mean speed {summary['mean_speed_m_s']:.4g} m/s is above "
+            f"{summary['resolved_speed_max_m_s']:.4g} m/s, up to which the hull database "
+            f"resolves every component kept; {100 * frac:.3g} % of m0 is met unresolved at the "
+            f"mean speed (left_resolved_range in summary.json)")
 
 
 def _int(field: str, value: object, lo: int, hi: int) -> int:
@@ -118,11 +155,12 @@ def _int(field: str, value: object, lo: int, hi: int) -> int:
 def resolve_spectral_sea(args: argparse.Namespace, default_duration: float = 1200.0):
     """The :class:`SpectralSea` of ``--spectrum ...``, or None when no spectrum is given."""
     from wave_actuator_ocp.models.spectra import MAX_COMPONENTS, SPECTRA, SpectralSea
-    keys = ("hs", "tp", "te", "gamma", "seed", "components")
+    keys = ("hs", "tp", "te", "gamma", "seed", "components", "max_unresolved_energy")
     if getattr(args, "spectrum", None) is None:
         given = [k for k in keys if getattr(args, k, None) is not None]
         if given:
-            raise InputError(given[0], "given together with --spectrum jonswap|pm")
+            raise InputError(given[0].replace("_", "-"),
+                             "given together with --spectrum jonswap|pm")
         return None
     if args.spectrum not in SPECTRA:
         raise InputError("spectrum", f"one of {', '.join(SPECTRA)}", args.spectrum)
@@ -140,8 +178,8 @@ def resolve_spectral_sea(args: argparse.Namespace, default_duration: float = 120
                                                       MAX_COMPONENTS)
     dur = getattr(args, "duration", None)
     duration = default_duration if dur is None else parse_float("duration", dur)
-    if not 0 < duration <= 36000:
-        raise InputError("duration", "in (0, 36000] s", dur)
+    if not 0 < duration <= MAX_DURATION_S:
+        raise InputError("duration", f"in (0, {MAX_DURATION_S:g}] s", dur)
     heading = 180.0 if getattr(args, "heading", None) is None else \
         parse_float("heading", args.heading)
     kw = dict(heading_deg=heading, seed=seed, duration_s=duration, components_n=comps)

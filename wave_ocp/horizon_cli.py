@@ -35,7 +35,9 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
                                                            write_irregular_outputs, write_json,
                                                            write_text_atomic, sea_csv_text)
 
-    from .common import _int, start_up
+    from wave_actuator_ocp.simulation.irregular import resolved_record
+
+    from .common import _int, range_note, start_up
     horizon = float(getattr(sea, "duration_s", 0.0) or 0.0)
     if not horizon > 0:
         raise InputError("duration", "> 0 s (the horizon)", horizon)
@@ -71,7 +73,7 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
         "stored_volume_change_m3": res["stored_volume_change_m3"],
         "initial_speed_m_s": res["initial_speed_m_s"], "duration_s": horizon,
         "record_s": res["duration_s"], "ramp_s": res["ramp_s"], "pilot_s": res["pilot_s"],
-        "dt_s": res["dt_s"], "degree": 3, "solver": nc.as_dict(),
+        "dt_s": res["dt_s"], "degree": 3, "solver": nc.as_dict(), **resolved_record(res),
     }
     from wave_actuator_ocp.result_dir import staged_run
     summary_line = (f"mean speed with surge {res['mean_speed_m_s']:.4f} +- "
@@ -93,6 +95,8 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
         write_text_atomic(tmp / "schedule.csv", time_schedule_csv_text(nc.schedule))
         write_json(tmp / "schedule.json", data)
     print(f"non-causal optimum over {horizon:g} s: {summary_line}")
+    if range_note(res):
+        print(range_note(res))
     print(f"wrote {out / 'schedule.csv'}, {out / 'schedule.json'}, {out / 'sea.csv'}, "
           f"{out / 'summary.json'}")
     return 0

@@ -3,11 +3,12 @@ periodic OCP's command code)."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from wave_actuator_ocp.models.errors import InputError
+from wave_actuator_ocp.models.waves import MAX_DURATION_S
 
-from .common import _int, parse_float, resolve_sea_state, resolve_spectral_sea, start_up
+from .common import _int, parse_float, range_note, resolve_sea_state, resolve_spectral_sea, \
+    sea_as_met, start_up
 
 
 def is_irregular(args: argparse.Namespace) -> bool:
@@ -21,17 +22,18 @@ def tune_from_args(args: argparse.Namespace, boat, sea, name: str, sim: dict):
     """Tune law ``name`` with ``--realisations``, ``--tune-duration``, ``--max-evals`` and
     ``--policy-file`` (start point) as ``optimize --policy LAW`` does."""
     from wave_actuator_ocp.simulation.irregular_io import read_policy_file as read_policy
-    from wave_actuator_ocp.simulation.laws import law
+    from wave_actuator_ocp.simulation.laws import law, laws_with_parameters
     from wave_actuator_ocp.simulation.tuning import tune_policy
     start = read_policy(args.policy_file).as_dict()["parameters"] if args.policy_file else None
     count = 2 if args.realisations is None else _int("realisations", args.realisations, 1, 50)
     tdur = 300.0 if args.tune_duration is None else parse_float("tune-duration",
                                                                  args.tune_duration)
-    if not 10.0 <= tdur <= 36000.0:
-        raise InputError("tune-duration", "in [10, 36000] s", tdur)
+    if not 10.0 <= tdur <= MAX_DURATION_S:
+        raise InputError("tune-duration", f"in [10, {MAX_DURATION_S:g}] s", tdur)
     evals = 30 if args.max_evals is None else _int("max-evals", args.max_evals, 1, 10000)
     if not law(name).parameters:
-        raise InputError("policy", "a law with parameters (check-valve, pressure-lead)", name)
+        raise InputError("policy", f"a law with parameters ({', '.join(laws_with_parameters())})",
+                         name)
     return tune_policy(boat, sea, name, count=count, duration_s=tdur, max_evals=evals,
                        start=start, **sim)
 
@@ -40,7 +42,8 @@ def optimize_irregular(args: argparse.Namespace) -> int:
     """``optimize --policy LAW``: tune a causal law; ``--policy schedule`` (default) over an
     irregular sea: the non-causal optimum (see :mod:`ocp.horizon`)."""
     from wave_actuator_ocp.models import Boat
-    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S, resolved_record, \
+        simulate_irregular
     from wave_actuator_ocp.simulation.irregular_io import write_irregular_outputs, write_json
     from wave_actuator_ocp.simulation.laws import POLICIES
     spectral = resolve_spectral_sea(args)
@@ -59,9 +62,11 @@ def optimize_irregular(args: argparse.Namespace) -> int:
     name = args.policy or "schedule"
     if name not in POLICIES:
         raise InputError("policy", f"one of {', '.join(POLICIES)}", name)
+    sim = start_up(args)
+    # the sea as the hull meets it from the start speed (cut, or refused before any work)
+    sea = sea_as_met(boat, sea, DEFAULT_SPEED_M_S, sim)
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
     out = prepare_out(args.out, command="optimize")
-    sim = start_up(args)
     if name == "schedule":
         from wave_actuator_ocp.simulation.irregular_io import read_policy_file as read_policy
         from wave_actuator_ocp.simulation.laws import law
@@ -89,7 +94,8 @@ def optimize_irregular(args: argparse.Namespace) -> int:
     data = {**tuned.as_dict(), "sea_state": res.summary["sea_state"],
             "mean_speed_m_s": res.summary["mean_speed_m_s"],
             "mean_speed_stderr_m_s": res.summary["mean_speed_stderr_m_s"],
-            "mean_speed_volume_balanced_m_s": res.summary["mean_speed_volume_balanced_m_s"]}
+            "mean_speed_volume_balanced_m_s": res.summary["mean_speed_volume_balanced_m_s"],
+            **resolved_record(res.summary)}
     with staged_run(out, "optimize") as tmp:
         names = [f.name for f in write_irregular_outputs(res, sea.components, tmp)]
         write_json(tmp / "policy.json", data)
@@ -100,6 +106,9 @@ def optimize_irregular(args: argparse.Namespace) -> int:
           f"parameters {tuned.default_speed_m_s:.4f} m/s)")
     print(f"in the given realisation: {res.summary['mean_speed_m_s']:.4f} +- "
           f"{res.summary['mean_speed_stderr_m_s']:.4f} m/s")
+    note = range_note(res.summary)
+    if note:
+        print(note)
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
 
