@@ -28,12 +28,14 @@ from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, QUASI_STEADY_H
     consistent_model, require_quasi_steady_tank, tank_vector
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, resolve_irregular
+from wave_actuator_ocp.models.layout import FORCING
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea
 
 from .collocation import collocation
 from .horizon import EPS, RESID_SCALE, THRUST_SCALE, solve_banded
 from .ipopt_stop import nlpsol
+from .solver_options import ipopt_options
 
 
 @dataclass
@@ -98,10 +100,7 @@ def _window_solver(model, tank: tuple, stroke: float, n: int, d: int, h: float,
                    *cap_rows)
     f_obj = -THRUST_SCALE * ca.sum2(thr) / n
     solver = nlpsol("window", {"x": V, "p": P, "f": f_obj, "g": g},
-                    {"expand": True, "print_time": False, "error_on_fail": False,
-                     "ipopt.print_level": 0, "ipopt.sb": "yes",
-                     "ipopt.max_iter": max_iter, "ipopt.tol": tol,
-                     "ipopt.mu_strategy": "adaptive"})
+                    ipopt_options(expand=True, print_level=0, max_iter=max_iter, tol=tol))
     return solver, time.perf_counter() - t0
 
 
@@ -158,7 +157,7 @@ def solve_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: float, 
         lbx[:, 1 + 2 * d:], ubx[:, 1 + 2 * d:] = fo, fo
         lbx, ubx = lbx.ravel(), ubx.ravel()
         guess_openings = fo
-    fw = F[6]
+    fw = F[FORCING.index("Fw")]
     w0 = np.sign(fw) * np.sqrt(2.0 * np.abs(fw) / (boat.water.density * a1))
     x0 = np.empty((nv, n))
     if guess_zt is not None:
