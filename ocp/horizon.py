@@ -29,9 +29,8 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from wave_actuator_ocp import limits
-from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, QUASI_STEADY_HYD, \
-    consistent_model, require_quasi_steady_tank, tank_vector
+from wave_actuator_ocp.models.dynamics import consistent_model, require_quasi_steady_tank, \
+    tank_vector
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, resolve_irregular
 from wave_actuator_ocp.models.parameters import Boat
@@ -39,11 +38,12 @@ from wave_actuator_ocp.models.resistance import resistance
 from wave_actuator_ocp.models.waves import Sea
 
 from .collocation import collocation
-from .ipopt_stop import nlpsol
+from .horizon_nlp import EPS, RESID_SCALE, THRUST_SCALE, BandedSolve, banded_nlp, \
+    create_solver, initial_guess, interval_layout, pack_parameters, solve_banded, \
+    variable_bounds
 
-THRUST_SCALE = 1e-2  #: objective scaling, 1/N
-RESID_SCALE = 1e-3  #: force-balance row scaling, 1/N
-EPS = 1e-3  #: smoothing width of max(w, 0) and |w|, m/s
+__all__ = ["EPS", "RESID_SCALE", "THRUST_SCALE", "BandedSolve", "HorizonCruise",
+           "HorizonSolution", "horizon_cruise_speed", "solve_banded", "solve_horizon"]
 
 
 @dataclass
@@ -81,48 +81,17 @@ def _forcing(boat: Boat, sea: Sea, speed: float, t: np.ndarray) -> np.ndarray:
 @lru_cache(maxsize=4)
 def _solver(model, tank: tuple, stroke: float, n: int, d: int, h: float, fixed_ends: bool,
             max_iter: int, tol: float, print_level: int) -> ca.Function:
-    """The NLP of one structure; parameters p = [U, forcing (7 x n d), z_t(0), z_t(T)]."""
-    col = collocation(d, "radau")
-    it = CONSISTENT_OUTPUTS.index("thrust")
-    design = ca.DM(list(tank))
-    # one interval: z0, zc[d], wc[d], u[2], forcing[7 x d], U -> (rows[2d], z_end, thrust)
-    z0 = ca.SX.sym("z0")
-    zc = ca.SX.sym("zc", d)
-    wc = ca.SX.sym("wc", d)
-    uk = ca.SX.sym("u", 2)
-    fk = ca.SX.sym("f", 7, d)
-    us = ca.SX.sym("U")
-    zs = ca.vertcat(z0, zc)
-    rows, thrust = [], 0
-    for j in range(1, d + 1):
-        dz = sum(col.C[r, j] * zs[r] for r in range(d + 1))
-        xdot, res, y = model.forced_smooth(zc[j - 1], wc[j - 1], us, uk, fk[:, j - 1],
-                                           design, QUASI_STEADY_HYD, EPS)
-        rows += [(dz - h * xdot) / (h * 1e-2), RESID_SCALE * res]
-        thrust += col.B[j] * y[it]
-    z_end = sum(col.D[r] * zs[r] for r in range(d + 1))
-    interval = ca.Function("interval", [z0, zc, wc, uk, fk, us],
-                           [ca.vertcat(*rows), z_end, thrust])
-    mapped = interval.map(n)
-    nv = 1 + 2 * d + 2  # per interval: z0, zc, wc, u
-    V = ca.MX.sym("V", nv * n)
-    P = ca.MX.sym("P", 1 + 7 * n * d + 2)
-    Vm = ca.reshape(V, nv, n)
-    Z0, ZC, WC, UU = Vm[0, :], Vm[1:1 + d, :], Vm[1 + d:1 + 2 * d, :], Vm[1 + 2 * d:, :]
-    Fp = ca.reshape(P[1:1 + 7 * n * d], 7, n * d)  # [f_0 (7 x d), f_1, ...]
-    g_rows, z_end_all, thr = mapped(Z0, ZC, WC, UU, Fp, ca.repmat(P[0], 1, n))
+    """The NLP of one structure; parameters p = [U, forcing (7 x n d), z_t(0), z_t(T)]
+    (:func:`ocp.horizon_nlp.banded_nlp`, one U for the horizon)."""
+    nlp = banded_nlp(model, tank, n, d, h, False, 2, "interval")
+    Z0, z_end_all = nlp.z_start, nlp.z_end
     if not fixed_ends:  # continuity; the last row closes the volume balance
         cont = ca.horzcat(Z0[1:], Z0[0]) - z_end_all
-        g = ca.vec(ca.vertcat(g_rows, cont))
+        g = ca.vec(ca.vertcat(nlp.rows, cont))
     else:
-        cont = ca.horzcat(Z0[1:], P[-1]) - z_end_all
-        g = ca.vertcat(ca.vec(ca.vertcat(g_rows, cont)), Z0[0] - P[-2])
-    f_obj = -THRUST_SCALE * ca.sum2(thr) / n
-    return nlpsol("horizon", {"x": V, "p": P, "f": f_obj, "g": g},
-                  {"expand": True, "print_time": False, "error_on_fail": False,
-                   "ipopt.print_level": print_level, "ipopt.sb": "yes",
-                   "ipopt.max_iter": max_iter, "ipopt.tol": tol,
-                   "ipopt.mu_strategy": "adaptive"})
+        cont = ca.horzcat(Z0[1:], nlp.end(1)) - z_end_all
+        g = ca.vertcat(ca.vec(ca.vertcat(nlp.rows, cont)), Z0[0] - nlp.end(0))
+    return create_solver("horizon", nlp, g, max_iter, tol, print_level)
 
 
 def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, intervals: int,
@@ -154,27 +123,17 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     stroke, a1 = boat.tank.stroke, boat.tank.plate_area
     solver = _solver(consistent_model(boat), tuple(tank_vector(boat.tank)), stroke, n, d, h,
                      zt_ends is not None, max_iter, tol, print_level)
-    nv = 1 + 2 * d + 2
+    nv = interval_layout(d).size
     ends = (0.0, 0.0) if zt_ends is None else zt_ends
-    prm = np.concatenate([[speed], F.reshape(7, n * d).ravel(order="F"), ends])
-    lbx = np.tile(np.concatenate([[0.0], np.zeros(d), -50.0 * np.ones(d), [0.0, 0.0]]), n)
-    ubx = np.tile(np.concatenate([[stroke], stroke * np.ones(d), 50.0 * np.ones(d),
-                                  [1.0, 1.0]]), n)
+    prm = pack_parameters(speed, F, ends)
+    lbx, ubx = variable_bounds(n, d, stroke)
     build = time.perf_counter() - t0
 
     # initial guess: check valves (outlet while the plate force pushes, inlet while it pulls)
-    fw = F[6]  # plate force, n x d
-    push = (fw.mean(axis=1) > 0).astype(float)
-    w0 = np.sign(fw) * np.sqrt(2.0 * np.abs(fw) / (boat.water.density * a1))
-    x0 = np.empty((nv, n))
-    x0[0] = 0.5 * stroke
-    x0[1:1 + d] = 0.5 * stroke
-    x0[1 + d:1 + 2 * d] = w0.T
-    x0[1 + 2 * d] = push
-    x0[2 + 2 * d] = 1.0 - push
+    z_start, openings = 0.5 * stroke, None
     if guess is not None and guess.intervals == n:
-        x0[0] = guess.zt[:-1]
-        x0[1 + 2 * d], x0[2 + 2 * d] = guess.outlet, guess.inlet
+        z_start, openings = guess.zt[:-1], np.column_stack([guess.outlet, guess.inlet])
+    x0 = initial_guess(F, boat.water.density, a1, z_start, 0.5 * stroke, openings)
     ng = solver.size1_out("g")
     out = solve_banded(solver, x0, prm, lbx, ubx, np.zeros(ng), np.zeros(ng), n, d)
     zt = np.append(out.x[0], out.x[0, 0] if zt_ends is None else zt_ends[1])
@@ -182,42 +141,6 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     return HorizonSolution(speed, horizon_s, n, d, out.mean_thrust_N, out.status, out.success,
                            out.iterations, out.solve_time_s, build, nv * n, np.arange(n) * h,
                            out.outlet, out.inlet, zt, extra)
-
-
-@dataclass
-class BandedSolve:
-    """What one solve of a horizon or window NLP gives: the variables per interval (rows:
-    z_t, z_t at the collocation points, w at them, the two openings), the constraint values
-    and IPOPT's figures."""
-
-    x: np.ndarray
-    g: np.ndarray
-    mean_thrust_N: float
-    status: str
-    success: bool
-    iterations: int
-    solve_time_s: float
-    outlet: np.ndarray
-    inlet: np.ndarray
-
-
-def solve_banded(solver, x0: np.ndarray, prm, lbx, ubx, lbg, ubg, n: int, d: int
-                 ) -> BandedSolve:
-    """One IPOPT solve of a horizon/window NLP with ``n`` intervals of degree ``d``."""
-    nv = 3 + 2 * d
-    t1 = time.perf_counter()
-    limits.check()
-    sol = solver(x0=x0.ravel(order="F"), p=prm, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-    limits.check()  # IPOPT stopped by a time limit or an interrupt: raised here
-    solve_s = time.perf_counter() - t1
-    stats = solver.stats()
-    x = np.asarray(sol["x"]).ravel().reshape((nv, n), order="F")
-    status = str(stats.get("return_status"))
-    success = bool(stats.get("success")) and status in ("Solve_Succeeded",
-                                                         "Solved_To_Acceptable_Level")
-    return BandedSolve(x, np.asarray(sol["g"]).ravel(), float(-sol["f"]) / THRUST_SCALE,
-                       status, success, int(stats.get("iter_count", -1)), solve_s,
-                       np.clip(x[1 + 2 * d], 0, 1), np.clip(x[2 + 2 * d], 0, 1))
 
 
 @dataclass
@@ -233,8 +156,8 @@ class HorizonCruise:
 def horizon_cruise_speed(boat: Boat, sea: Sea, horizon_s: float, intervals: int,
                          degree: int = 3, bracket: tuple[float, float] = (0.3, 3.0),
                          xtol: float = 1e-3, **kw) -> HorizonCruise:
-    """Keyword arguments go to :func:`solve_horizon` (``t0_s``, ``zt_ends``, ...)."""
-    """Brent's method on sgn(T) sqrt|T| - sqrt(R) over ``bracket`` (m/s)."""
+    """Brent's method on sgn(T) sqrt|T| - sqrt(R) over ``bracket`` (m/s); keyword arguments
+    go to :func:`solve_horizon` (``t0_s``, ``zt_ends``, ...)."""
     solves: list[HorizonSolution] = []
     cache: dict[float, HorizonSolution] = {}
 

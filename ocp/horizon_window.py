@@ -24,18 +24,16 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, QUASI_STEADY_HYD, \
-    consistent_model, require_quasi_steady_tank, tank_vector
+from wave_actuator_ocp.models.dynamics import consistent_model, require_quasi_steady_tank, \
+    tank_vector
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, resolve_irregular
-from wave_actuator_ocp.models.layout import FORCING
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea
 
 from .collocation import collocation
-from .horizon import EPS, RESID_SCALE, THRUST_SCALE, solve_banded
-from .ipopt_stop import nlpsol
-from .solver_options import ipopt_options
+from .horizon_nlp import banded_nlp, create_solver, initial_guess, interval_layout, \
+    pack_parameters, solve_banded, variable_bounds
 
 
 @dataclass
@@ -62,45 +60,17 @@ class WindowSolution:
 @lru_cache(maxsize=6)
 def _window_solver(model, tank: tuple, stroke: float, n: int, d: int, h: float,
                    caps: tuple[int, ...], max_iter: int, tol: float) -> tuple[ca.Function, float]:
-    """(NLP solver, build time s); p = [U (d x n), forcing (7 x d n), z_t(0), cap values]."""
+    """(NLP solver, build time s); p = [U (d x n), forcing (7 x d n), z_t(0), cap values]
+    (:func:`ocp.horizon_nlp.banded_nlp`, U at every collocation point)."""
     t0 = time.perf_counter()
-    col = collocation(d, "radau")
-    it = CONSISTENT_OUTPUTS.index("thrust")
-    design = ca.DM(list(tank))
-    z0 = ca.SX.sym("z0")
-    zc = ca.SX.sym("zc", d)
-    wc = ca.SX.sym("wc", d)
-    uk = ca.SX.sym("u", 2)
-    fk = ca.SX.sym("f", 7, d)
-    us = ca.SX.sym("U", d)
-    zs = ca.vertcat(z0, zc)
-    rows, thrust = [], 0
-    for j in range(1, d + 1):
-        dz = sum(col.C[r, j] * zs[r] for r in range(d + 1))
-        xdot, res, y = model.forced_smooth(zc[j - 1], wc[j - 1], us[j - 1], uk, fk[:, j - 1],
-                                           design, QUASI_STEADY_HYD, EPS)
-        rows += [(dz - h * xdot) / (h * 1e-2), RESID_SCALE * res]
-        thrust += col.B[j] * y[it]
-    z_end = sum(col.D[r] * zs[r] for r in range(d + 1))
-    interval = ca.Function("window_interval", [z0, zc, wc, uk, fk, us],
-                           [ca.vertcat(*rows), z_end, thrust])
-    mapped = interval.map(n)
-    nv = 1 + 2 * d + 2
-    V = ca.MX.sym("V", nv * n)
-    P = ca.MX.sym("P", d * n + 7 * n * d + 1 + len(caps))
-    Vm = ca.reshape(V, nv, n)
-    Z0, ZC, WC, UU = Vm[0, :], Vm[1:1 + d, :], Vm[1 + d:1 + 2 * d, :], Vm[1 + 2 * d:, :]
-    Us = ca.reshape(P[:d * n], d, n)
-    Fp = ca.reshape(P[d * n:d * n + 7 * n * d], 7, n * d)
-    g_rows, z_end_all, thr = mapped(Z0, ZC, WC, UU, Fp, Us)
+    nlp = banded_nlp(model, tank, n, d, h, True, 1 + len(caps), "window_interval")
+    Z0, z_end_all = nlp.z_start, nlp.z_end
     cont = Z0[1:] - z_end_all[:n - 1]  # continuity; z_t(T) is the last interval's end
     zb = ca.horzcat(Z0, z_end_all[n - 1])  # z_t at the n + 1 boundaries
-    cap_rows = [zb[c] - P[d * n + 7 * n * d + 1 + i] for i, c in enumerate(caps)]
-    g = ca.vertcat(ca.vec(g_rows), ca.vec(cont), z_end_all[n - 1], Z0[0] - P[d * n + 7 * n * d],
+    cap_rows = [zb[c] - nlp.end(1 + i) for i, c in enumerate(caps)]
+    g = ca.vertcat(ca.vec(nlp.rows), ca.vec(cont), z_end_all[n - 1], Z0[0] - nlp.end(0),
                    *cap_rows)
-    f_obj = -THRUST_SCALE * ca.sum2(thr) / n
-    solver = nlpsol("window", {"x": V, "p": P, "f": f_obj, "g": g},
-                    ipopt_options(expand=True, print_level=0, max_iter=max_iter, tol=tol))
+    solver = create_solver("window", nlp, g, max_iter, tol)
     return solver, time.perf_counter() - t0
 
 
@@ -144,37 +114,18 @@ def solve_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: float, 
     solver, build = _window_solver(consistent_model(boat), tuple(tank_vector(boat.tank)),
                                    stroke, n, d, float(h), keys, max_iter, tol)
     U = np.asarray(speeds, dtype=float).reshape(n, d)
-    prm = np.concatenate([U.ravel(), F.reshape(7, n * d).ravel(order="F"), [zt0],
-                          [caps[c] for c in keys]])
-    nv = 1 + 2 * d + 2
-    lbx = np.tile(np.concatenate([[0.0], np.zeros(d), -50.0 * np.ones(d), [0.0, 0.0]]), n)
-    ubx = np.tile(np.concatenate([[stroke], stroke * np.ones(d), 50.0 * np.ones(d),
-                                  [1.0, 1.0]]), n)
+    prm = pack_parameters(U, F, [zt0, *(caps[c] for c in keys)])
+    nv = interval_layout(d).size
+    lbx, ubx = variable_bounds(n, d, stroke, fixed_openings)
     if fixed_openings is not None:
-        fo = np.asarray(fixed_openings, dtype=float).reshape(n, 2)
-        lbx = lbx.reshape(n, nv)
-        ubx = ubx.reshape(n, nv)
-        lbx[:, 1 + 2 * d:], ubx[:, 1 + 2 * d:] = fo, fo
-        lbx, ubx = lbx.ravel(), ubx.ravel()
-        guess_openings = fo
-    fw = F[FORCING.index("Fw")]
-    w0 = np.sign(fw) * np.sqrt(2.0 * np.abs(fw) / (boat.water.density * a1))
-    x0 = np.empty((nv, n))
+        guess_openings = fixed_openings
     if guess_zt is not None:
         zg = np.clip(np.asarray(guess_zt, dtype=float), 0.0, stroke)
-        x0[0] = zg[:-1]
-        col = collocation(d, "radau")
-        x0[1:1 + d] = zg[:-1] + np.outer(col.tau[1:], np.diff(zg))
+        tau = collocation(d, "radau").tau[1:]
+        z_start, z_points = zg[:-1], zg[:-1] + np.outer(tau, np.diff(zg))
     else:
-        x0[0] = zt0
-        x0[1:1 + d] = zt0
-    x0[1 + d:1 + 2 * d] = w0.T
-    if guess_openings is not None:
-        g = np.asarray(guess_openings, dtype=float).reshape(n, 2)
-        x0[1 + 2 * d], x0[2 + 2 * d] = g[:, 0], g[:, 1]
-    else:
-        push = (fw.mean(axis=1) > 0).astype(float)
-        x0[1 + 2 * d], x0[2 + 2 * d] = push, 1.0 - push
+        z_start, z_points = zt0, zt0
+    x0 = initial_guess(F, boat.water.density, a1, z_start, z_points, guess_openings)
     ng = solver.size1_out("g")
     lbg, ubg = np.zeros(ng), np.zeros(ng)
     ie = ng - 2 - len(keys)  # the row of z_t(T): within the stroke
