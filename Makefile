@@ -25,6 +25,7 @@ test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
 
 # The documentation site (Sphinx, warnings are errors); open docs/_build/html/index.html.
+# It runs the examples (the gallery) and includes results/results.md from `make run`, if any.
 docs: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/sphinx-build -W --keep-going -b html docs docs/_build/html
 
@@ -58,4 +59,5 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/irregular.py
 
 clean:
-	rm -rf $(VENV) .venv-latest .venv-lock results docs/_build
+	rm -rf $(VENV) .venv-latest .venv-lock results docs/_build docs/_generated \
+	  docs/auto_examples docs/sg_execution_times.rst

@@ -3,14 +3,26 @@
 Build it with ``make docs`` (``sphinx-build -W --keep-going -b html docs docs/_build/html``);
 the pages are Markdown (MyST) except the index and the API reference, whose entries autodoc
 takes from the numpy-style docstrings of ``wave_actuator_ocp``'s public names.
+
+Two pages are made from what the repository runs:
+
+* the gallery (sphinx-gallery): every ``examples/*.py`` is executed and its page shows the
+  script, what it prints and the figures it draws (into ``auto_examples/``, generated);
+  ``-D plot_gallery=0`` builds the pages without running the scripts (the docs test does;
+  ``tests/test_examples.py`` runs them);
+* the results page includes ``results.md``, the fragment the main job (``make run``) writes
+  with its own measurements, copied with its figures into ``_generated/`` at the start of the
+  build from ``results/`` or from the folder named by the environment variable
+  ``WAVE_OCP_RESULTS_DIR``; without one the page says that no measured results are present.
 """
 from __future__ import annotations
 
-import ast
+import os
 import re
+import shutil
 from pathlib import Path
 
-from docutils.parsers.rst import Directive
+from sphinx_gallery.sorting import ExplicitOrder
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
@@ -28,10 +40,12 @@ extensions = [
     "sphinx.ext.autodoc",
     "numpydoc",
     "myst_parser",
+    "sphinx_gallery.gen_gallery",
 ]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "Thumbs.db", ".DS_Store"]
+# _generated/ holds the main job's results fragment, included by results.md (not a page).
+exclude_patterns = ["_build", "_generated", "Thumbs.db", ".DS_Store"]
 # Nothing is fetched at build time: no intersphinx, no remote images.
 suppress_warnings: list[str] = []
 
@@ -53,35 +67,90 @@ html_static_path: list[str] = []
 html_show_sourcelink = False
 html_copy_source = False
 
+# sphinx-gallery: examples/ executed in this order (resimulate_schedule.py reads what
+# solve_one_sea_state.py wrote), one page each with its output and figures.
+EXAMPLE_ORDER = ("solve_one_sea_state.py", "resimulate_schedule.py", "sweep_heat_map.py")
+sphinx_gallery_conf = {
+    "examples_dirs": str(ROOT / "examples"),
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"\.py$",  # execute every example, not only plot_*.py
+    "within_subsection_order": ExplicitOrder(EXAMPLE_ORDER),
+    "abort_on_example_error": True,
+    "download_all_examples": False,
+    "backreferences_dir": None,
+    "image_scrapers": ("matplotlib",),
+    "line_numbers": False,
+    "remove_config_comments": True,
+    "show_memory": False,
+    "show_signature": False,
+    "min_reported_time": 1,
+}
 
-class ExampleGallery(Directive):
-    """``.. example-gallery::``: one section per ``examples/*.py``, its docstring as text
-    (reStructuredText) followed by the script itself. Nothing is executed: the examples
-    solve optimal-control problems and are run by the test suite (tests/test_examples.py)."""
+#: The environment variable naming the folder that holds the main job's ``results.md``.
+RESULTS_ENV = "WAVE_OCP_RESULTS_DIR"
+#: Where the results fragment and its figures are copied for the build (not in git).
+GENERATED = DOCS / "_generated"
+#: A Markdown image or link target in the fragment: ``![text](path)`` / ``[text](path)``.
+_TARGET = re.compile(r"\]\(([^)\s]+)\)")
+NO_RESULTS = """## No measured results are present
 
-    has_content = False
+This build found no `results.md` from the main job ({where}), so this page shows no
+measured figure of the current code. To produce them, run the main job and rebuild the site:
 
-    def run(self):
-        from docutils import nodes
-        from docutils.statemachine import StringList
+```sh
+make run     # the main job into results/ (several minutes); it writes results/results.md
+make docs    # this site, with the results page made from results/results.md
+```
+"""
 
-        lines: list[str] = []
-        for path in sorted((ROOT / "examples").glob("*.py")):
-            text = path.read_text(encoding="utf-8")
-            tree = ast.parse(text)
-            doc = ast.get_docstring(tree) or ""
-            first = tree.body[0].end_lineno + 1 if doc else 1  # the code after the docstring
-            self.state.document.settings.env.note_dependency(str(path))
-            title = f"``examples/{path.name}``"
-            lines += [title, "-" * len(title), ""]
-            lines += doc.splitlines() + [""]
-            lines += [f".. literalinclude:: /../examples/{path.name}",
-                      "   :language: python", f"   :lines: {first}-", ""]
-        container = nodes.section()
-        container.document = self.state.document
-        self.state.nested_parse(StringList(lines, source="examples/"), self.content_offset,
-                                container, match_titles=True)
-        return list(container.children)
+
+def stage_results(source: Path, target: Path = GENERATED) -> bool:
+    """Copy ``source/results.md`` and the local files it links to into ``target`` (replaced).
+
+    Parameters
+    ----------
+    source : Path
+        The main job's output folder (``results/``).
+    target : Path
+        The folder ``results.md`` includes from; emptied first.
+
+    Returns
+    -------
+    bool
+        True if a fragment was found; otherwise ``target/results.md`` says that there are no
+        measured results and how to produce them.
+    """
+    if target.is_dir():
+        shutil.rmtree(target)
+    target.mkdir(parents=True)
+    fragment = source / "results.md"
+    if not fragment.is_file():
+        where = "results/" if source == ROOT / "results" else f"${RESULTS_ENV} = {source}"
+        (target / "results.md").write_text(NO_RESULTS.format(where=f"looked in {where}"),
+                                           encoding="utf-8")
+        return False
+    text = fragment.read_text(encoding="utf-8")
+    root = source.resolve()
+    for link in _TARGET.findall(text):
+        if re.match(r"^[a-z]+:|^#|^/", link):
+            continue
+        path = (source / link.split("#")[0]).resolve()
+        if path.is_file() and path.is_relative_to(root):
+            dest = target / path.relative_to(root)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(path, dest)
+    (target / "results.md").write_text(text, encoding="utf-8")
+    return True
+
+
+def results_source() -> Path:
+    """The folder the results page is made from: ``$WAVE_OCP_RESULTS_DIR`` or ``results/``."""
+    named = os.environ.get(RESULTS_ENV, "").strip()
+    return Path(named).expanduser().resolve() if named else ROOT / "results"
+
+
+def _stage_results(app, config) -> None:
+    stage_results(results_source(), Path(app.srcdir) / "_generated")
 
 
 #: ``|w|`` (an absolute value in a docstring or a ``#:`` comment) outside a literal.
@@ -97,7 +166,7 @@ def literal_absolute_values(app, what, name, obj, options, lines) -> None:
 
 
 def setup(app):
-    """Register the gallery directive and the docstring filter."""
-    app.add_directive("example-gallery", ExampleGallery)
+    """Stage the results fragment and register the docstring filter."""
+    app.connect("config-inited", _stage_results)
     app.connect("autodoc-process-docstring", literal_absolute_values, priority=400)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,12 +1,15 @@
-"""Load an exported schedule and re-simulate it in time, surge included.
-
-    python examples/resimulate_schedule.py [SCHEDULE_DIR] [OUT_DIR]
+"""Load an exported schedule and re-simulate it in time, surge included
+====================================================================
 
 SCHEDULE_DIR holds ``schedule.csv`` + ``schedule.json`` (from ``solve_one_sea_state.py``,
 ``wave-ocp optimize --out`` or a sweep's sea-state folder; default: where
 ``solve_one_sea_state.py`` writes, ``wave_actuator_ocp_examples/case2`` in the system's
 temporary directory). The figure goes to OUT_DIR (default:
 ``wave_actuator_ocp_examples/resimulated`` there).
+
+From the repository root::
+
+    python examples/resimulate_schedule.py [SCHEDULE_DIR] [OUT_DIR]
 """
 import sys
 import tempfile

@@ -1,11 +1,14 @@
-"""Solve one sea state and plot its optimal valve schedule.
-
-    python examples/solve_one_sea_state.py [OUT_DIR]
+"""Solve one sea state and plot its optimal valve schedule
+=======================================================
 
 Optimises the valve timing of paper case 2 (H = 1.25 m, f = 0.3 Hz, head seas) for the
 cruise speed, checks it by forward simulation and writes the schedule pair and a figure to
 OUT_DIR (default: ``wave_actuator_ocp_examples/case2`` in the system's temporary directory,
 where ``resimulate_schedule.py`` looks for it).
+
+From the repository root::
+
+    python examples/solve_one_sea_state.py [OUT_DIR]
 """
 import sys
 import tempfile

@@ -1,10 +1,13 @@
-"""Sweep a small grid of regular waves and draw a heat map of the optimal cruise speed.
-
-    python examples/sweep_heat_map.py [OUT_DIR]
+"""Sweep a small grid of regular waves and draw a heat map of the optimal cruise speed
+===================================================================================
 
 Two heights x two frequencies, solved one after the other (each warm-started from its
 neighbour), verified and bounded; rerunning resumes instead of solving again. OUT_DIR
 defaults to ``wave_actuator_ocp_examples/grid`` in the system's temporary directory.
+
+From the repository root::
+
+    python examples/sweep_heat_map.py [OUT_DIR]
 """
 import sys
 import tempfile

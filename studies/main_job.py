@@ -10,7 +10,10 @@
 3. what each hydraulic effect does (water columns, plate mass, tank-water inertia; c_t = 0
    and optimised) per paper case under the paper's hydrodynamics
    (:mod:`studies.ablation` -> ``results/ablation/case{N}/``);
-4. the study report (``results/paper_cases/report.md``) and an index ``results/report.md``.
+4. the study report (``results/paper_cases/report.md``), an index ``results/report.md`` and
+   ``results/results.md``, the results page of the documentation site (the headline tables,
+   the hydrodynamics comparison, Table 7, the ablation and the figures, with the date, the
+   machine and the command; :mod:`studies.results_page`, included by ``make docs``).
 
 Embedded settings only (no server); a few minutes at most on two cores.
 
@@ -196,6 +199,9 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
                  reproduction: bool = True) -> int:
     """Run the main job into ``out``; returns 0 when every case is solved and verified."""
     from wave_actuator_ocp.result_dir import prepare_out
+    command = " ".join(["python -m wave_actuator_ocp.studies.main_job", "--out", str(out),
+                        "--workers", str(workers)] + ([] if reproduction else
+                                                      ["--no-reproduction"]))
     out = prepare_out(out)
     timings: dict[str, float] = {}
     code = code_fingerprint()
@@ -244,8 +250,9 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
         notes.append(f"paper-hydrodynamics study recomputed (fingerprint {fp})")
     from wave_actuator_ocp.models.parameters import Boat
     from .hydro_compare import write_comparison
-    write_comparison(out, {"paper": (paper_dir, Boat(hull=paper_hydro.hull_model())),
-                           "bem": (out / "paper_cases", Boat(hull=study.hull_model()))})
+    sweeps = {"paper": (paper_dir, Boat(hull=paper_hydro.hull_model())),
+              "bem": (out / "paper_cases", Boat(hull=study.hull_model()))}
+    write_comparison(out, sweeps)
     timings["paper-hydrodynamics study and comparison"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     _ablations(out, code, notes, workers)
@@ -253,6 +260,11 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
     rows = read_matrix(out / "paper_cases" / "matrix.csv")
     paper_rows = read_matrix(paper_dir / "matrix.csv")
     index = _index(out, rows, timings)
+    from .hydro_compare import comparison_rows
+    from .results_page import write_results_page
+    page = write_results_page(out, rows, paper_rows, command=command,
+                              hydro=comparison_rows(sweeps), ablation_cases=ABLATION_CASES,
+                              timings=timings)
     ok = all(r["status"] == "optimal" and r["verified"] for r in rows + paper_rows)
     print("; ".join(notes), file=sys.stderr)
     print(f"main job: {index}")
@@ -262,6 +274,7 @@ def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool =
     print("the same under the paper's hydrodynamics (hull force):")
     print("\n".join(headline(paper_rows)))
     print(f"side by side: {out / 'hydrodynamics.md'}")
+    print(f"results page: {page} (`make docs` includes it)")
     print("all cases optimal and verified" if ok else
           "NOT all cases optimal and verified: see results/paper_cases*/report.md")
     return 0 if ok else 1
