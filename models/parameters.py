@@ -340,6 +340,12 @@ class Resistance:
                                     "min_reynolds": (1.0, 1e9, False, "-")})
 
 
+#: The members :class:`Boat` asks of its hull (the protocol itself, with every member, is
+#: :class:`models.hull.HullModel`).
+HULL_MEMBERS = ("kind", "mass", "radiation", "excitation", "heave_acceleration",
+                "plate_pressure", "record")
+
+
 @dataclass(frozen=True)
 class Boat:
     """Everything the physics needs except the sea state: water, hull, tank, resistance."""
@@ -350,11 +356,15 @@ class Boat:
     resistance: Resistance = field(default_factory=Resistance)
 
     def __post_init__(self) -> None:
-        for name, cls in (("water", Water), ("hull", Hull), ("tank", Tank),
-                          ("resistance", Resistance)):
+        for name, cls in (("water", Water), ("tank", Tank), ("resistance", Resistance)):
             if not isinstance(getattr(self, name), cls):
                 raise InputError(f"boat.{name}", f"a {cls.__name__}",
                                  type(getattr(self, name)).__name__)
+        # a hull is whatever implements the hull protocol (models.hull.HullModel), checked
+        # by its members: a registered hull need not derive from the paper's Hull
+        if not all(hasattr(self.hull, m) for m in HULL_MEMBERS):
+            raise InputError("boat.hull", "a hull model (models.hull.HullModel)",
+                             type(self.hull).__name__)
 
     def with_tank(self, **changes: float | None) -> "Boat":
         """A copy with some tank fields replaced (e.g. ``stiffness=40.0``)."""

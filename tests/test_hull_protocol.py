@@ -166,3 +166,21 @@ def test_a_new_hull_model_round_trips_through_schedule_json(toy, tmp_path):
     write_schedule(tmp_path, res.schedule, data)
     pair = read_schedule(tmp_path)
     assert type(pair.boat.hull) is ToyHull and pair.boat.hull == boat.hull
+
+
+def test_a_boat_takes_any_hull_model_not_only_the_papers_class() -> None:
+    """Boat checks its hull by the protocol's members, not by class: a hull model that does
+    not derive from the paper's Hull is accepted, something without the members is refused."""
+    from wave_actuator_ocp.models import Boat, InputError
+
+    class Wrapped:  # delegates to the paper hull, derives from nothing
+        def __init__(self) -> None:
+            self._inner = Hull()
+
+        def __getattr__(self, name):
+            return getattr(self._inner, name)
+
+    boat = Boat(hull=Wrapped())
+    assert boat.hull.kind == "paper"
+    with pytest.raises(InputError, match="boat.hull"):
+        Boat(hull=object())
