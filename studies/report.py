@@ -109,12 +109,16 @@ def write_report(out_dir: str | Path, study: Study | None = None) -> Path:
     lines += _table(rows) + [""]
     notes = _notes(rows)
     if study is not None and study.model == "consistent":
-        from .bound import bound_applies
+        from wave_actuator_ocp.ocp.objectives import get_objective
+        from .bound import bound_applies, bound_for, no_bound_note
         from .solver import boat_for
         ok, why = bound_applies(boat_for(study.sea_points[0], study))
+        objective = get_objective(study.objective)
         if not ok:
             notes.append(f"- No upper bound is reported: the convex relaxation of "
                          f"studies/bound.py is not a bound for this tank model ({why}).")
+        elif bound_for(objective) is None:
+            notes.append(f"- No upper bound is reported: {no_bound_note(objective)}.")
     if notes:
         lines += ["## Notes", ""] + notes + [""]
     lines += ["Files: `matrix.csv` (long form, one row per sea state), one folder per sea "

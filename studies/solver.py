@@ -53,11 +53,12 @@ class _WarmShim:
 
     def __init__(self, boat: Boat, config, relaxed: Any) -> None:
         from wave_actuator_ocp.ocp.points import point_model
+        from wave_actuator_ocp.ocp.result import OcpWarmStart
         from wave_actuator_ocp.ocp.transcription import get_nlp
         model = point_model(boat, config.variant)
         nlp = get_nlp(model, ((config.intervals, None),), config.degree, config.scheme,
                       config.objective, False)
-        self.warm = {"relaxed_nlp": nlp, "relaxed": relaxed}
+        self.warm = OcpWarmStart(relaxed_nlp=nlp, relaxed=relaxed)
 
 
 def _warm_for(task: Task, boat: Boat, config) -> Any:
@@ -72,8 +73,9 @@ def _warm_for(task: Task, boat: Boat, config) -> Any:
 
 
 def _export_warm(key: str, result: Any, config) -> WarmStart | None:
-    warm = getattr(result, "warm", {})
-    sol = warm.get("relaxed")
+    from wave_actuator_ocp.ocp.result import OcpWarmStart
+    warm = getattr(result, "warm", None)
+    sol = warm.relaxed if isinstance(warm, OcpWarmStart) else None
     if sol is None:
         return None
     from dataclasses import replace

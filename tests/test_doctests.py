@@ -18,6 +18,7 @@ MODULES = (
     "wave_actuator_ocp.ocp.objectives",
     "wave_actuator_ocp.ocp.plots",
     "wave_actuator_ocp.ocp.result",
+    "wave_actuator_ocp.ocp.solver_options",
     "wave_actuator_ocp.simulation.valves",
     "wave_actuator_ocp.studies.plots",
     "wave_actuator_ocp.studies.study",
