@@ -335,6 +335,20 @@ def regular_wave(sea: Sea) -> RegularWave:
                        float(c.direction_deg[0]), c.gravity, float(c.phase_rad[0]))
 
 
+def as_regular(sea: Sea) -> RegularWave | None:
+    """The one dispatch between the two paths of every entry point that takes a sea.
+
+    The :class:`RegularWave` of a one-component sea (the periodic OCP, the bound, the
+    phase-locked simulators: :func:`regular_wave`), or None for a sea of several components,
+    which goes to the irregular-sea simulator and the non-causal optimum (they need only
+    :attr:`Sea.components`). A new sea-state type subclasses :class:`Sea` and is routed here
+    (docs/architecture.md, "A new sea-state type").
+    """
+    if not isinstance(sea, Sea):
+        raise InputError("sea", "a sea state (RegularWave, IrregularWave, ...)", type(sea).__name__)
+    return regular_wave(sea) if sea.components.size == 1 else None
+
+
 def encounter_frequency(omega, k, speed, cos_heading):
     """omega_e = omega - k U cos(phi), rad/s (Eq. 11, deep water)."""
     return omega - k * speed * cos_heading

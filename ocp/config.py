@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 from numbers import Integral
+from typing import Any, Mapping
 
 from wave_actuator_ocp.models import VARIANTS
 from wave_actuator_ocp.models.errors import (InputError, check_bool, check_choice, check_int,
@@ -16,6 +17,7 @@ from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
 
 from .collocation import SCHEMES
 from .objectives import OBJECTIVE_NAMES
+from .solver_options import IpoptOptions, check_solver_options
 
 OBJECTIVES = OBJECTIVE_NAMES  #: names of the objectives (:mod:`ocp.objectives`)
 MAX_SPEED_M_S = 30.0  #: largest fixed speed and speed bound accepted, m/s
@@ -30,6 +32,8 @@ class OcpConfig:
     ``speed`` is the fixed speed (m/s) of the ``thrust`` and ``power`` objectives and the
     speed the ``paper`` variant meets the wave at; None means 4 kn (2.058 m/s, the initial
     speed of paper cases 1-3; the CLI passes the case's own initial speed).
+    ``solver_options`` are IPOPT options that win over the package's and over ``max_iter``
+    and ``tol`` at every solve (:mod:`ocp.solver_options`).
 
     Examples
     --------
@@ -58,6 +62,9 @@ class OcpConfig:
     bangbang: bool = True  #: convert the relaxed optimum to a polished bang-bang timing
     u_reg: float = 1e-5  #: weight of the opening penalty (picks closed valves where idle), -
     print_level: int = 0
+    #: IPOPT options over the defaults of every solve (:mod:`ocp.solver_options`), e.g.
+    #: ``{"max_iter": 50, "mu_strategy": "monotone"}``; stored as ``ipopt.NAME``
+    solver_options: Mapping[str, Any] = IpoptOptions()
 
     def __post_init__(self) -> None:
         check_choice("model", self.variant, VARIANTS)
@@ -81,6 +88,7 @@ class OcpConfig:
         check_number("tol", self.tol, 0.0, 1.0, True)
         check_number("u_reg", self.u_reg, 0.0, 1e3)
         object.__setattr__(self, "bangbang", check_bool("bangbang", self.bangbang))
+        object.__setattr__(self, "solver_options", check_solver_options(self.solver_options))
         object.__setattr__(self, "print_level", check_int("print_level", self.print_level,
                                                           0, 12))
         for name in ("eps", "tol", "u_reg"):
@@ -105,4 +113,4 @@ class OcpConfig:
 
     def as_dict(self) -> dict:
         """Plain dict (for JSON)."""
-        return asdict(self)
+        return {**asdict(self), "solver_options": dict(self.solver_options)}

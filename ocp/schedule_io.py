@@ -438,7 +438,9 @@ def schedule_json(result, samples_note: str = "") -> dict:
                                                  "max_constraint_violation")}
         | {"success": result.success, "stages": result.solver.get("stages", []),
            "build_time_s": result.build_time_s, "scheme": result.config.scheme,
-           "degree": result.config.degree, "intervals": result.config.intervals},
+           "degree": result.config.degree, "intervals": result.config.intervals}
+        | ({"ipopt_options": dict(result.config.solver_options)}
+           if result.config.solver_options else {}),
         "optimized": {"c_t": True, "nozzle_radius": bool(result.config.optimize_nozzle
                                                          and result.variant == "consistent"),
                       "c_t_bounds": list(result.config.c_t_bounds),

@@ -238,6 +238,7 @@ def run(nlp: PeriodicNlp, p: np.ndarray, bounds: tuple[np.ndarray, np.ndarray, n
         x0 = fill_running_sum(nlp, x0, p)
     if warm is not None:
         return nlp.solve(p, lbx, ubx, warm.x, thrust_lb, warm.lam_x, warm.lam_g,
-                         config.max_iter, config.tol, config.print_level)
+                         config.max_iter, config.tol, config.print_level,
+                         config.solver_options)
     return nlp.solve(p, lbx, ubx, x0, thrust_lb, max_iter=config.max_iter, tol=config.tol,
-                     print_level=config.print_level)
+                     print_level=config.print_level, solver_options=config.solver_options)

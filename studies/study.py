@@ -14,7 +14,8 @@ Schema (all sections but one source of sea states optional)::
                  model = "paper"), hull = "default"|"box"|a database file
     [ocp]        intervals (even), degree, collocation = "radau"|"legendre",
                  c_t_bounds_N_m = [lo, hi], nozzle_radius_bounds_m = [lo, hi], optimize_nozzle,
-                 speed_bounds_m_s = [lo, hi]
+                 speed_bounds_m_s = [lo, hi], solver_options = {NAME = value, ...} (IPOPT
+                 options, :mod:`ocp.solver_options`)
     [tank]       damping_N_s_m, stiffness_N_m (initial c_t), nozzle_radius_m
     [verify]     tolerance (relative, -)
     [grid]       heights_m, frequencies_hz (list, or {start, stop, num}), heading_deg
@@ -119,7 +120,8 @@ CONFIG_KEYS = {"model": ("study.model", "variant"),
                "c_t_bounds": ("ocp.c_t_bounds_N_m", "c_t_bounds"),
                "nozzle_bounds": ("ocp.nozzle_radius_bounds_m", "nozzle_bounds"),
                "speed_bounds": ("ocp.speed_bounds_m_s", "speed_bounds"),
-               "optimize_nozzle": ("ocp.optimize_nozzle", "optimize_nozzle")}
+               "optimize_nozzle": ("ocp.optimize_nozzle", "optimize_nozzle"),
+               "solver_options": ("ocp.solver_options", "solver_options")}
 #: OcpConfig's error field names -> the study's TOML keys.
 _TOML_KEY = {"model" if f == "variant" else f: key for key, f in CONFIG_KEYS.values()}
 
@@ -204,6 +206,8 @@ class Study:
                 "intervals": c.intervals, "degree": c.degree, "collocation": c.scheme,
                 "c_t_bounds": list(c.c_t_bounds), "nozzle_bounds": list(c.nozzle_bounds),
                 "speed_bounds": list(c.speed_bounds), "optimize_nozzle": c.optimize_nozzle,
+                # only when given: the settings (and fingerprints) of other studies stay
+                **({"solver_options": dict(c.solver_options)} if c.solver_options else {}),
                 "nozzle_radius_m": self.nozzle_radius_m, "tolerance": self.tolerance,
                 **_hydro_settings(self), **_hydraulic_settings(self)}
 
@@ -429,7 +433,7 @@ _SECTIONS = ("study", "ocp", "tank", "verify", "grid", "sea_states")
 _STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s", "hydrodynamics",
                "plate_force", "hull")
 _OCP_KEYS = ("intervals", "degree", "collocation", "c_t_bounds_N_m", "nozzle_radius_bounds_m",
-             "optimize_nozzle", "speed_bounds_m_s")
+             "optimize_nozzle", "speed_bounds_m_s", "solver_options")
 _TANK_KEYS = ("damping_N_s_m", "stiffness_N_m", "nozzle_radius_m", "nozzle_length_m",
               "inlet_length_m", "plate_mass_kg", "tank_water_inertia", "spring_neutral_m",
               "valve_closure")
@@ -524,7 +528,8 @@ def parse_study(doc: dict, source: str = "") -> Study:
                     "collocation": oc.get("collocation", "radau"),
                     "c_t_bounds": oc.get("c_t_bounds_N_m", [0.0, 5.0e7]),
                     "nozzle_bounds": oc.get("nozzle_radius_bounds_m", [0.05, 0.5]),
-                    "optimize_nozzle": oc.get("optimize_nozzle", False)}
+                    "optimize_nozzle": oc.get("optimize_nozzle", False),
+                    "solver_options": oc.get("solver_options", {})}
     study = Study(
         name=name, sea_points=tuple(points), description=st.get("description", ""),
         config=study_config(**ocp_settings),

@@ -16,7 +16,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.fixture(scope="module")
 def res():
-    r = wao.optimize(wao.paper_case(2), intervals=20)
+    case = wao.paper_case(2)
+    r = wao.optimize(case, case.boat, intervals=20)  # the paper's boat (the default: BEM)
     assert r.success
     return r
 

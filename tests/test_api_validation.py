@@ -366,4 +366,5 @@ def test_a_simulation_reports_the_speed_up_to_which_its_bem_hull_is_resolved():
                                                         rel=1e-12)
     assert s["left_resolved_range"] is bool(np.max(sim.outputs["speed"])
                                             > s["resolved_speed_max_m_s"])
-    assert "resolved_speed_max_m_s" not in wao.simulate(case, duration_s=1.0).summary
+    assert "resolved_speed_max_m_s" not in wao.simulate(case, case.boat,
+                                                        duration_s=1.0).summary

@@ -263,7 +263,7 @@ def _number(pattern: str, text: str) -> float:
 
 def test_thrust_summary_says_net_thrust_at_the_fixed_speed_with_its_parts() -> None:
     case = wao.paper_case(2)
-    res = wao.optimize(case, objective="thrust", speed=1.5, intervals=20)
+    res = wao.optimize(case, case.boat, objective="thrust", speed=1.5, intervals=20)
     text = repr(res)
     assert res.objective_summary() in text
     assert "net thrust T - R(U) at the fixed U = 1.5 m/s" in text and "(maximised" in text
@@ -280,7 +280,7 @@ def test_thrust_summary_says_net_thrust_at_the_fixed_speed_with_its_parts() -> N
 
 def test_power_summary_names_what_was_maximised() -> None:
     case = wao.paper_case(2)
-    power = wao.optimize(case, objective="power", speed=1.5, intervals=20)
+    power = wao.optimize(case, case.boat, objective="power", speed=1.5, intervals=20)
     text = power.objective_summary()
     assert text.startswith("mean power absorbed by the plate at the fixed U = 1.5 m/s: ")
     assert _number(r": (\d+(?:\.\d+)?) W \(maximised\)", text) == \

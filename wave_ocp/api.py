@@ -10,15 +10,16 @@ the keyword where it is not obvious.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from wave_actuator_ocp.models import Boat, PaperCase, Sea
 from wave_actuator_ocp.models.errors import (InputError, check_bool, check_choice, check_int,
                                              require_number, require_path)
 # MAX_DURATION_S (exported): the longest simulated time simulate() accepts, s; the validation
 # layer's constant, the command line's, a study's and a result file's limit too.
-from wave_actuator_ocp.models.waves import MAX_DURATION_S, SPEED_RANGE
+from wave_actuator_ocp.models.waves import MAX_DURATION_S, SPEED_RANGE, as_regular
 from wave_actuator_ocp.ocp.config import OcpConfig
 from wave_actuator_ocp.ocp.objectives import get_objective
 from wave_actuator_ocp.ocp.result import OptimizationResult
@@ -28,8 +29,8 @@ from wave_actuator_ocp.result_dir import run_scope
 from wave_actuator_ocp.simulation.result import SimulationResult
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
-__all__ = ["simulate", "optimize", "verify", "sweep", "read_schedule", "MAX_DURATION_S",
-           "MAX_SAMPLES"]
+__all__ = ["simulate", "optimize", "verify", "sweep", "read_schedule", "case_boat",
+           "MAX_DURATION_S", "MAX_SAMPLES"]
 
 #: Most time samples :func:`simulate` keeps (``duration_s / sample_dt``). The consistent
 #: variant records 43 output series of 8-byte floats per sample (the paper variant 22): 2e6
@@ -38,7 +39,14 @@ MAX_SAMPLES = 2_000_000
 #: The options :func:`simulate` passes on, per variant (the simulators' keywords).
 SIMULATE_OPTIONS = {"consistent": ("hold_speed", "sample_dt", "zt0", "initial",
                                    "periodic_tol", "rtol"),
-                    "paper": ("sample_dt", "counted_cycles", "reading", "drag_area")}
+                    "paper": ("sample_dt", "counted_cycles", "reading", "drag_area"),
+                    "irregular": ("hold_speed", "ramp_s", "pilot_s", "dt", "zt0",
+                                  "max_unresolved_energy")}
+#: The options :func:`optimize` passes on for an irregular sea (the non-causal optimum,
+#: :func:`ocp.noncausal.non_causal_optimum`) instead of :class:`OcpConfig` fields.
+IRREGULAR_OPTIMIZE_OPTIONS = ("start_policy", "speed_m_s", "duration_s", "ramp_s", "pilot_s",
+                              "window_s", "overlap_s", "iterations", "max_iter",
+                              "max_unresolved_energy")
 
 
 def _speed(field: str, value: object) -> float:
@@ -46,14 +54,64 @@ def _speed(field: str, value: object) -> float:
     return require_number(field, value, *SPEED_RANGE, unit="m/s")
 
 
-def _sea_and_boat(sea: Sea | PaperCase, boat: Boat | None) -> tuple[Sea, Boat, PaperCase | None]:
+def case_boat(case: PaperCase, hydrodynamics: str | None = None,
+              plate_force: str | None = None, hull: str | None = None, *,
+              variant: str = "consistent") -> Boat:
+    """The boat of a paper case as ``wave-ocp optimize|simulate --case N`` builds it.
+
+    The case's tank (b_t, c_t, :attr:`PaperCase.boat`) with the hull of the hydrodynamics
+    choice: for the consistent variant by default the BEM database ``default`` with the plate
+    driven by the pressure (``--hydrodynamics bem --plate-force pressure --hull default``); the
+    paper variant takes the paper's constants with the hull's force only (the published
+    model). :func:`simulate` and :func:`optimize` use it for a case given without a boat.
+
+    Parameters
+    ----------
+    case : PaperCase
+        One of the paper's cases (:func:`models.paper_case`).
+    hydrodynamics, plate_force, hull : str, optional
+        ``--hydrodynamics``, ``--plate-force`` and ``--hull`` (None: the default).
+    variant : {"consistent", "paper"}
+        The model variant the boat is for.
+
+    Returns
+    -------
+    Boat
+
+    Examples
+    --------
+    >>> import wave_actuator_ocp as wao
+    >>> boat = wao.case_boat(wao.paper_case(2))
+    >>> boat.hull.plate_force, boat.tank.stiffness
+    ('pressure', 20.0)
+    """
+    from wave_actuator_ocp.models import VARIANTS
+
+    from .hydro_args import boat_with_hydro, choice_of
+    if not isinstance(case, PaperCase):
+        raise InputError("case", "a PaperCase (wave_actuator_ocp.paper_case(1..4))",
+                         type(case).__name__)
+    check_choice("variant", variant, VARIANTS)
+    given = {"hydrodynamics": hydrodynamics, "plate_force": plate_force, "hull": hull}
+    for key, value in given.items():
+        if value is not None and not isinstance(value, str):
+            raise InputError(key, "a name (text) or None", type(value).__name__)
+    return boat_with_hydro(case.boat, choice_of(given, variant))
+
+
+def _sea_and_boat(sea: Sea | PaperCase, boat: Boat | None, variant: str = "consistent"
+                  ) -> tuple[Sea, Boat, PaperCase | None]:
+    """The sea, the boat (default: :func:`case_boat` of a case, else ``Boat()``) and the
+    case (None for a sea given as such); any :class:`Sea` is accepted (the caller sends it to
+    the regular or the irregular path, :func:`models.waves.as_regular`)."""
     if boat is not None and not isinstance(boat, Boat):
-        raise InputError("boat", "a Boat (or None: the paper's boat, or the case's)",
-                         type(boat).__name__)
+        raise InputError("boat", "a Boat (or None: the case's boat as the command line "
+                         "builds it, else the paper's boat)", type(boat).__name__)
     if isinstance(sea, PaperCase):
-        return sea.sea, boat if boat is not None else sea.boat, sea
+        return sea.sea, boat if boat is not None else case_boat(sea, variant=variant), sea
     if not isinstance(sea, Sea):
-        raise InputError("sea", "a RegularWave (or a paper case)", type(sea).__name__)
+        raise InputError("sea", "a sea state (RegularWave, IrregularWave, a spectrum's "
+                         "SpectralSea, any Sea) or a paper case", type(sea).__name__)
     return sea, boat if boat is not None else Boat(), None
 
 
@@ -110,33 +168,48 @@ def _schedule(schedule: Any) -> PhaseSchedule:
 
 def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = None, *,
              model: str = "consistent", speed_m_s: float | None = None,
-             duration_s: float = 30.0, **options: Any) -> SimulationResult:
+             duration_s: float | None = None, **options: Any) -> SimulationResult:
     """Forward simulation of one sea state in time.
 
     Parameters
     ----------
-    sea : RegularWave or PaperCase
-        The sea state (a paper case brings its boat and initial speed).
+    sea : RegularWave, IrregularWave, SpectralSea, any Sea, or PaperCase
+        The sea state (a paper case brings its boat and initial speed). A sea of one
+        component runs the regular-wave simulators; a sea of several components (an
+        :class:`IrregularWave`, a spectrum's :class:`~models.spectra.SpectralSea`, any
+        :class:`Sea`) runs the irregular-sea simulator
+        (:func:`simulation.irregular.simulate_irregular`, as ``wave-ocp simulate
+        --spectrum``): consistent variant, quasi-steady tank.
     boat : Boat, optional
-        Default: the paper's boat (or the case's): the paper's hydrodynamics with the plate
-        driven by the hull's force. ``Boat(hull=hull_for("bem", "pressure"))`` is the BEM
-        hull with the plate pressure, the command line's default (docs/model.md §3).
+        Default for a paper case: :func:`case_boat`, the boat ``wave-ocp simulate --case N``
+        builds (the BEM hull with the plate pressure, the case's tank; the paper variant: the
+        paper's constants). For a sea: the paper's boat (``Boat()``, the paper's
+        hydrodynamics with the plate driven by the hull's force); ``case.boat`` is the
+        paper's published boat of a case.
     schedule : PhaseSchedule, OptimizationResult, SchedulePair, str or Path, optional
         The valve timing over the wave phase (a result's or pair's schedule, a directory
         holding ``schedule.csv``, or the file); default the paper rule (outlet open on the
-        crest, inlet in the trough). Consistent variant only.
+        crest, inlet in the trough). Consistent variant only. In an irregular sea: a causal
+        law (:class:`simulation.laws.Policy`, or its name), a time-series schedule
+        (:class:`simulation.irregular.TimeSchedule`, or its ``schedule.csv``); default the
+        paper rule (``Policy.make("paper-rule")``). A Policy or a TimeSchedule runs the
+        irregular-sea simulator in a regular wave too (``wave-ocp simulate --policy``).
     model : {"consistent", "paper"}
         The variant.
     speed_m_s : float, optional
-        Initial speed U0 (the case's initial speed, else 1.0 m/s).
-    duration_s : float
+        Initial speed U0 (the case's initial speed, else 1.0 m/s; an irregular sea:
+        :data:`simulation.irregular.DEFAULT_SPEED_M_S`, 0.5 m/s, as the command line).
+    duration_s : float, optional
         Simulated time, s, in (0, :data:`MAX_DURATION_S`], and at most :data:`MAX_SAMPLES`
-        samples of ``sample_dt``.
+        samples of ``sample_dt``. Default 30 s; an irregular sea: its record (a spectrum's
+        ``duration_s``, else 1200 s) after the ramp and the pilot.
     **options
         Passed on to :func:`simulation.consistent.simulate` (``hold_speed`` (bool),
         ``sample_dt`` (s), ``zt0`` (m), ``initial`` (``"steady"``/``"rest"``),
         ``periodic_tol``, ``rtol``) or :func:`simulation.paper.simulate_paper`
-        (``sample_dt``, ``counted_cycles``, ``reading``, ``drag_area`` (m^2)).
+        (``sample_dt``, ``counted_cycles``, ``reading``, ``drag_area`` (m^2)), or in an
+        irregular sea :func:`simulation.irregular.simulate_irregular` (``hold_speed``,
+        ``ramp_s``, ``pilot_s``, ``dt`` (s), ``zt0`` (m), ``max_unresolved_energy``).
 
     A BEM hull must resolve the wave at ``speed_m_s`` (:func:`models.hull.check_resolved`).
 
@@ -144,7 +217,8 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     -------
     SimulationResult
         ``t`` (s), ``outputs`` (name -> samples) and ``summary`` (means, energy audit,
-        periodic steady state, final speed).
+        periodic steady state, final speed; an irregular sea's
+        :class:`~simulation.irregular.IrregularResult`: mean speed and its standard error).
 
     Examples
     --------
@@ -154,11 +228,18 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     (5.0, ['F_inertial', 'F_net', 'Fw'])
     """
     check_choice("model", model, ("consistent", "paper"))
-    sea, boat, case = _sea_and_boat(sea, boat)
+    sea, boat, case = _sea_and_boat(sea, boat, model)
+    regular = as_regular(sea)
+    if regular is None or _is_causal(schedule):
+        if model != "consistent":
+            raise InputError("model", "consistent for an irregular sea or a causal law", model)
+        return _simulate_irregular(sea, boat, schedule, speed_m_s, duration_s, options)
+    sea = regular
     if speed_m_s is None:
         speed_m_s = case.initial_speed if case is not None else 1.0
     speed_m_s = _speed("speed_m_s", speed_m_s)
-    duration_s = require_number("duration_s", duration_s, 0.0, MAX_DURATION_S, True, "s")
+    duration_s = require_number("duration_s", 30.0 if duration_s is None else duration_s,
+                                0.0, MAX_DURATION_S, True, "s")
     options = _simulate_options(model, duration_s, options)
     if model == "consistent":
         from wave_actuator_ocp.simulation.consistent import simulate as run
@@ -173,21 +254,107 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     raise AssertionError(model)  # pragma: no cover - checked above
 
 
+def _is_causal(schedule: Any) -> bool:
+    """True for a causal law or a time-series schedule (the irregular-sea simulator runs
+    them, in a regular sea too)."""
+    from wave_actuator_ocp.simulation.irregular import TimeSchedule
+    from wave_actuator_ocp.simulation.laws import Policy
+    return isinstance(schedule, (Policy, TimeSchedule))
+
+
+def _irregular_policy(schedule: Any):
+    """The valve law of an irregular-sea simulation: a Policy (or a law's name), a
+    TimeSchedule (or its schedule.csv); None: the paper rule."""
+    from wave_actuator_ocp.simulation.irregular import TimeSchedule
+    from wave_actuator_ocp.simulation.laws import POLICIES, Policy
+    if schedule is None:
+        return Policy.make("paper-rule")
+    if isinstance(schedule, (Policy, TimeSchedule)):
+        return schedule
+    if isinstance(schedule, str) and schedule in POLICIES and schedule != "schedule":
+        return Policy.make(schedule)
+    if isinstance(schedule, (str, Path)):
+        from wave_actuator_ocp.simulation.irregular_io import read_time_schedule
+        p = require_path("schedule", schedule)
+        return read_time_schedule(p / "schedule.csv" if p.is_dir() else p)
+    raise InputError("schedule", "in an irregular sea: a Policy, a law's name, a "
+                     "TimeSchedule or a time-series schedule.csv (a PhaseSchedule needs one "
+                     "wave period)", type(schedule).__name__)
+
+
+def _irregular_options(options: dict[str, Any]) -> dict[str, Any]:
+    """The irregular-sea simulator's options checked (the command line's ranges)."""
+    known = SIMULATE_OPTIONS["irregular"]
+    for k in options:
+        if k not in known:
+            raise TypeError(f"simulate() got an unexpected keyword argument {k!r} (an "
+                            f"irregular sea takes: {', '.join(known)})")
+    out = dict(options)
+    if "hold_speed" in out:
+        out["hold_speed"] = check_bool("hold_speed", out["hold_speed"])
+    for key in ("ramp_s", "pilot_s"):
+        if out.get(key) is not None:
+            out[key] = require_number(key, out[key], 0.0, 3600.0, unit="s")
+    if out.get("dt") is not None:
+        out["dt"] = require_number("dt", out["dt"], 0.0, 10.0, True, "s")
+    if out.get("zt0") is not None:
+        out["zt0"] = require_number("zt0", out["zt0"], 0.0, 1e3, unit="m")
+    if out.get("max_unresolved_energy") is not None:
+        from wave_actuator_ocp.models.hull import check_max_unresolved_energy
+        out["max_unresolved_energy"] = check_max_unresolved_energy(
+            out["max_unresolved_energy"], "max_unresolved_energy")
+    return {k: v for k, v in out.items() if v is not None}
+
+
+def _irregular_run(sea: Sea, speed_m_s: float | None, duration_s: float | None
+                   ) -> tuple[float, float]:
+    """Start speed (m/s; default the command line's 0.5) and record (s; default the sea's
+    ``duration_s``, else 1200) of an irregular-sea run, checked."""
+    from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S
+    speed = _speed("speed_m_s", DEFAULT_SPEED_M_S if speed_m_s is None else speed_m_s)
+    if duration_s is None:
+        duration_s = float(getattr(sea, "duration_s", None) or 1200.0)
+    return speed, require_number("duration_s", duration_s, 0.0, MAX_DURATION_S, True, "s")
+
+
+def _simulate_irregular(sea: Sea, boat: Boat, schedule: Any, speed_m_s: float | None,
+                        duration_s: float | None, options: dict[str, Any]) -> SimulationResult:
+    """:func:`simulate` in a sea of several components (``wave-ocp simulate --spectrum``)."""
+    from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
+    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    speed, duration = _irregular_run(sea, speed_m_s, duration_s)
+    options = _irregular_options(options)
+    require_quasi_steady_tank(boat.tank, "an irregular-sea simulation")
+    return simulate_irregular(boat, sea, _irregular_policy(schedule), speed=speed,
+                              duration=duration, **options)
+
+
 def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig | None = None,
              *, warm_start: OptimizationResult | None = None,
-             initial_speed_m_s: float | None = None, cap_search: bool = False,
+             initial_speed_m_s: float | None = None, cap_search: bool = True,
              **options: Any) -> OptimizationResult:
     """Periodic optimal valve timing (and spring c_t, optionally the nozzle) for one sea state.
 
     Parameters
     ----------
-    sea : RegularWave or PaperCase
+    sea : RegularWave, IrregularWave, SpectralSea, any Sea, or PaperCase
         The sea state. A paper case brings its boat, and its initial speed as the fixed speed
         of the thrust/power objectives and the paper variant (as ``wave-ocp optimize --case``).
+        A sea of several components (an :class:`IrregularWave`, a spectrum's
+        :class:`~models.spectra.SpectralSea`, any :class:`Sea`) gets the non-causal optimum
+        over its realisation instead (:func:`ocp.noncausal.non_causal_optimum`, as
+        ``wave-ocp optimize --spectrum``): ``config`` and ``warm_start`` are not taken; the
+        options are ``start_policy`` (a :class:`simulation.laws.Policy` or a law's name,
+        default ``"check-valve"`` with its default parameters -- the command line tunes it
+        first), ``speed_m_s`` (start, default 0.5 m/s), ``duration_s`` (horizon, default the
+        sea's record, else 1200 s), ``ramp_s``, ``pilot_s``, ``window_s``, ``overlap_s``,
+        ``iterations``, ``max_iter`` and ``max_unresolved_energy``.
     boat : Boat, optional
-        Default: the paper's boat (or the case's): the paper's hydrodynamics with the plate
-        driven by the hull's force. ``Boat(hull=hull_for("bem", "pressure"))`` is the BEM
-        hull with the plate pressure, the command line's default (docs/model.md §3).
+        Default for a paper case: :func:`case_boat`, the boat ``wave-ocp optimize --case N``
+        builds (the BEM hull with the plate pressure and the case's tank; the paper variant:
+        the paper's constants), so ``optimize(paper_case(N))`` is ``wave-ocp optimize --case
+        N``. For a sea: the paper's boat ``Boat()`` (the paper's hydrodynamics, the plate
+        driven by the hull's force). ``boat=case.boat`` is the paper's published boat.
     config : OcpConfig, optional
         What to optimise and how; default ``OcpConfig()`` (consistent variant, cruise speed).
     warm_start : OptimizationResult, optional
@@ -198,19 +365,24 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         speed, else 0 (rest).
     cap_search : bool
         When the periodic optimum is not a cruise speed, search below it (bisection on the
-        speed bound, :func:`ocp.reach.search_reachable`, as ``wave-ocp optimize`` does) and
-        return the best cruise speed found (``outcome`` ``capped``) if there is one.
+        speed bound, :func:`ocp.reach.search_reachable`, :data:`ocp.reach.CAP_STEPS` more
+        solves) and return the best cruise speed found (``outcome`` ``capped``,
+        ``metrics['speed_cap']`` naming the uncapped optimum) if there is one. Default True,
+        as ``wave-ocp optimize`` (``--no-cap-search`` is False): a speed the boat cannot
+        reach is not reported as its cruise speed when a reachable one exists.
     **options
         Fields of :class:`OcpConfig` replacing those of ``config`` (``objective="thrust"``,
         ``intervals=60``, ``optimize_nozzle=True``, ...).
 
     Returns
     -------
-    OptimizationResult
+    OptimizationResult or NonCausalResult
         ``status`` says whether IPOPT converged; only then is ``schedule`` the optimum.
         ``outcome`` is ``optimal`` only if, in addition (speed objective), the optimum is a
         cruise speed: stable and reached from the start (else ``unreachable``/``unstable``,
-        with ``metrics['reach']``).
+        with ``metrics['reach']``). An irregular sea: the
+        :class:`ocp.noncausal.NonCausalResult` (time-series ``schedule``, its re-simulation
+        ``result``, the start law's ``causal``).
 
     Examples
     --------
@@ -220,13 +392,78 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
     >>> res.status, round(res.cruise_speed_m_s, 2)
     ('Solve_Succeeded', 0.68)
     """
-    sea, boat, case = _sea_and_boat(sea, boat)
+    return optimize_request(sea, boat, config, warm_start=warm_start,
+                            initial_speed_m_s=initial_speed_m_s, cap_search=cap_search,
+                            **options).run()
+
+
+@dataclass(frozen=True)
+class OptimizeRequest:
+    """One checked :func:`optimize` call, not yet solved (:func:`optimize_request`): the
+    command line makes its output directory between the checks and the solve.
+
+    ``fixed``: the speed is given (thrust/power objectives, paper variant), not optimised;
+    ``start_m_s``: the start the cruise speed must be reached from (m/s), judged when not
+    ``fixed``; ``irregular``: the non-causal optimum's keywords (a sea of several components),
+    else None.
+    """
+
+    sea: Sea
+    boat: Boat
+    config: OcpConfig | None
+    case: PaperCase | None
+    fixed: bool
+    start_m_s: float
+    cap_search: bool
+    warm_start: OptimizationResult | None = None
+    irregular: dict | None = None
+
+    def run(self, on_unreachable: Callable[[OptimizationResult], None] | None = None):
+        """Solve; judge the reach (speed objective) and, with ``cap_search``, search below an
+        unreachable optimum (``on_unreachable(first)`` is called before that search)."""
+        if self.irregular is not None:
+            from wave_actuator_ocp.ocp.noncausal import non_causal_optimum
+            kw = dict(self.irregular)
+            start = kw.pop("start_policy")
+            return non_causal_optimum(self.boat, self.sea, start, **kw)
+        from wave_actuator_ocp.ocp.optimize import optimize as run
+        from wave_actuator_ocp.ocp.reach import judge_result, search_reachable
+        res = run(self.boat, self.sea, self.config, self.warm_start)  # checks the hull first
+        if self.fixed:
+            res.initial_speed = self.case.initial_speed if self.case is not None else None
+            return res
+        res.initial_speed = self.start_m_s
+        verdict = judge_result(res, self.start_m_s)
+        if verdict is not None and not verdict.reachable:
+            if on_unreachable is not None:
+                on_unreachable(res)
+            if self.cap_search:
+                res = search_reachable(run, self.boat, self.sea, self.config, res,
+                                       self.start_m_s) or res
+        return res
+
+
+def optimize_request(sea: Sea | PaperCase, boat: Boat | None = None,
+                     config: OcpConfig | None = None, *,
+                     warm_start: OptimizationResult | None = None,
+                     initial_speed_m_s: float | None = None, cap_search: bool = True,
+                     **options: Any) -> OptimizeRequest:
+    """The arguments of :func:`optimize` checked and its defaults resolved (nothing solved):
+    the one implementation behind :func:`optimize` and ``wave-ocp optimize``."""
+    cfg0 = config if isinstance(config, OcpConfig) else OcpConfig()
+    variant = options.get("variant", cfg0.variant)
+    sea, boat, case = _sea_and_boat(sea, boat, variant if isinstance(variant, str)
+                                    else "consistent")
     if config is not None and not isinstance(config, OcpConfig):
         raise InputError("config", "an OcpConfig (or None: OcpConfig())", type(config).__name__)
     if warm_start is not None and not isinstance(warm_start, OptimizationResult):
         raise InputError("warm_start", "an OptimizationResult (or None)",
                          type(warm_start).__name__)
     cap_search = check_bool("cap_search", cap_search)
+    regular = as_regular(sea)
+    if regular is None:
+        return _irregular_request(sea, boat, config, warm_start, initial_speed_m_s, options)
+    sea = regular
     start = None if initial_speed_m_s is None else _speed("initial_speed_m_s",
                                                           initial_speed_m_s)
     cfg = (config or OcpConfig()).with_(**options) if options else (config or OcpConfig())
@@ -238,19 +475,46 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
     if start is not None and not fixed:  # the reach check simulates from there
         from wave_actuator_ocp.models.hull import check_resolved
         check_resolved(boat.hull, sea, [start], "initial_speed_m_s")
-    from wave_actuator_ocp.ocp.optimize import optimize as run
-    res = run(boat, sea, cfg, warm_start)  # checks first that the hull resolves the sea
-    if case is not None:
-        res.initial_speed = case.initial_speed
-    if not fixed:
-        from wave_actuator_ocp.ocp.reach import judge_result
-        start = start if start is not None else (case.initial_speed if case else 0.0)
-        res.initial_speed = start
-        verdict = judge_result(res, start)
-        if cap_search and verdict is not None and not verdict.reachable:
-            from wave_actuator_ocp.ocp.reach import search_reachable
-            res = search_reachable(run, boat, sea, cfg, res, start) or res
-    return res
+    if start is None:
+        start = case.initial_speed if case is not None else 0.0
+    return OptimizeRequest(sea, boat, cfg, case, fixed, start, cap_search, warm_start)
+
+
+def _irregular_request(sea: Sea, boat: Boat, config, warm_start, initial_speed_m_s,
+                       options: dict[str, Any]) -> OptimizeRequest:
+    """:func:`optimize_request` for a sea of several components: the non-causal optimum."""
+    from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
+    from wave_actuator_ocp.simulation.laws import LAWS, Policy
+    for name, value in (("config", config), ("warm_start", warm_start),
+                        ("initial_speed_m_s", initial_speed_m_s)):
+        if value is not None:
+            raise InputError(name, "None for an irregular sea (the non-causal optimum; "
+                             "speed_m_s is its start)", type(value).__name__)
+    for k in options:
+        if k not in IRREGULAR_OPTIMIZE_OPTIONS:
+            raise TypeError(f"optimize() got an unexpected keyword argument {k!r} (an "
+                            f"irregular sea takes: {', '.join(IRREGULAR_OPTIMIZE_OPTIONS)})")
+    kw = dict(options)
+    start = kw.pop("start_policy", "check-valve")
+    if isinstance(start, str):
+        check_choice("start_policy", start, tuple(LAWS))
+        start = Policy.make(start)
+    elif not isinstance(start, Policy):
+        raise InputError("start_policy", "a Policy or a law's name", type(start).__name__)
+    speed, duration = _irregular_run(sea, kw.pop("speed_m_s", None), kw.pop("duration_s", None))
+    sim = _irregular_options({k: kw.pop(k) for k in ("ramp_s", "pilot_s",
+                                                     "max_unresolved_energy") if k in kw})
+    for key, lo, hi in (("window_s", 1.0, 3600.0), ("overlap_s", 0.0, 600.0)):
+        if kw.get(key) is not None:
+            kw[key] = require_number(key, kw[key], lo, hi, unit="s")
+    if kw.get("iterations") is not None:
+        kw["iterations"] = check_int("iterations", kw["iterations"], 1, 50)
+    if kw.get("max_iter") is not None:
+        kw["max_iter"] = check_int("max_iter", kw["max_iter"], 1, 100000)
+    require_quasi_steady_tank(boat.tank, "an irregular sea (the non-causal optimum)")
+    irregular = {"start_policy": start, "speed": speed, "duration": duration, **sim,
+                 **{k: v for k, v in kw.items() if v is not None}}
+    return OptimizeRequest(sea, boat, None, None, False, speed, False, None, irregular)
 
 
 def verify(result_or_dir: OptimizationResult | str | Path, tolerance: float = 0.01,

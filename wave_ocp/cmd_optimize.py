@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import hydrodynamics_record
 from wave_actuator_ocp.ocp.collocation import SCHEMES
 from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 from wave_actuator_ocp.ocp.objectives import fixed_speed_objectives, get_objective
+from wave_actuator_ocp.ocp.solver_options import check_solver_options, parse_assignment
 
 from .common import add_hydraulics_arguments, apply_hydraulics, c_t_bounds
 from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
@@ -42,6 +44,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--degree", default="3", help="collocation degree")
     p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
     p.add_argument("--max-iter", default="1000", help="IPOPT iteration limit per solve")
+    p.add_argument("--ipopt-option", action="append", default=[], metavar="NAME=VALUE",
+                   help="an IPOPT option for every solve, over the defaults and --max-iter "
+                        "(repeatable; e.g. mu_strategy=monotone, ipopt.NAME for any other)")
     add_hydraulics_arguments(p, optimise=True)
     p.add_argument("--out", required=True, help="output directory")
     add_spectrum_arguments(p, duration=True)
@@ -72,6 +77,17 @@ def _int(field: str, value: str, lo: int, hi: int) -> int:
     return n
 
 
+def _ipopt_options(assignments: list[str]) -> dict:
+    """``--ipopt-option NAME=VALUE`` (repeated) as validated IPOPT options."""
+    options: dict = {}
+    for text in assignments:
+        name, value = parse_assignment("ipopt-option", text)
+        if name in options:
+            raise InputError(f"ipopt-option {name}", "given once", text)
+        options[name] = value
+    return dict(check_solver_options(options, "ipopt-option"))
+
+
 def _check_applicable(args: argparse.Namespace, variant: str) -> None:
     """Options that would be silently ignored are errors."""
     free = not get_objective(args.objective).fixed_speed
@@ -89,51 +105,60 @@ def _check_applicable(args: argparse.Namespace, variant: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Optimise, write the files; exit 1 unless IPOPT converged and (speed objective) the
-    periodic optimum is a cruise speed reached from the start."""
-    from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
-    from wave_actuator_ocp.ocp.reach import judge_result, outcome_status
+    """Optimise (:func:`api.optimize_request`, the Python API's one implementation), write the
+    files; exit 1 unless IPOPT converged and (speed objective) the periodic optimum is a
+    cruise speed reached from the start."""
+    from wave_actuator_ocp.api import case_boat, optimize_request
+    from wave_actuator_ocp.models import Boat
+    from wave_actuator_ocp.ocp.optimize import write_outputs
+    from wave_actuator_ocp.ocp.reach import CAP_STEPS, Reach, outcome_status
     from wave_actuator_ocp.result_dir import prepare_out
     from .irregular_cli import is_irregular, optimize_irregular
     if is_irregular(args):
+        if args.ipopt_option:  # the irregular paths keep their own IPOPT settings
+            raise InputError("ipopt-option", "used only with the periodic OCP (a regular "
+                             "wave, no --spectrum or causal --policy)", args.ipopt_option[0])
         return optimize_irregular(args)
-    sea, boat, case = resolve_sea_state(args)
+    sea, _, case = resolve_sea_state(args)
     variant = parse_model(args.model)
     if args.objective not in OBJECTIVES:
         raise InputError("objective", f"one of {', '.join(OBJECTIVES)}", args.objective)
     _check_applicable(args, variant)
-    boat = boat_with_hydro(boat, hydro_choice(args, variant))
+    choice = hydro_choice(args, variant)
+    if case is not None:  # the case (with --heading, if given), its boat as the API builds it
+        case = replace(case, heading_deg=sea.heading_deg)
+        boat = case_boat(case, **{k: getattr(args, k, None) for k in choice}, variant=variant)
+    else:
+        boat = boat_with_hydro(Boat(), choice)
     boat = apply_hydraulics(args, boat)
     ct_bounds = c_t_bounds(args, OcpConfig.c_t_bounds)
     speed = None if args.speed is None else parse_speed("speed", args.speed)
-    fixed = variant == "paper" or get_objective(args.objective).fixed_speed
-    if fixed and speed is None and case is not None:
-        speed = case.initial_speed
-    start = parse_speed("initial-speed", args.initial_speed) if args.initial_speed is not None \
-        else (case.initial_speed if case is not None else 0.0)
+    start = None if args.initial_speed is None else parse_speed("initial-speed",
+                                                                args.initial_speed)
     cfg = OcpConfig(variant=variant, objective=args.objective,
                     intervals=_int("intervals", args.intervals, 2, 2000),
                     degree=_int("degree", args.degree, 1, 9), scheme=args.scheme,
                     optimize_nozzle=bool(args.optimize_nozzle), speed=speed,
-                    max_iter=_int("max-iter", args.max_iter, 1, 100000), c_t_bounds=ct_bounds)
-    if speed is not None:
-        sea.encounter_frequency(speed)  # rejects omega_e <= 0
+                    max_iter=_int("max-iter", args.max_iter, 1, 100000), c_t_bounds=ct_bounds,
+                    solver_options=_ipopt_options(args.ipopt_option))
+    request = optimize_request(case if case is not None else sea, boat, cfg,
+                               initial_speed_m_s=start, cap_search=not args.no_cap_search)
+    cfg = request.config
+    speed = cfg.speed
     out = prepare_out(args.out, command="optimize")  # before the solve: a bad --out fails at once
-    res = optimize(boat, sea, cfg)
-    res.initial_speed = start if not fixed else (case.initial_speed if case else None)
-    reach = judge_result(res, start) if not fixed else None
-    status = outcome_status(res)
-    if reach is not None and not reach.reachable:
-        print(f"status: {status}: the periodic optimum {res.cruise_speed_m_s:.6g} m/s "
+
+    def unreachable(first) -> None:
+        reach = Reach(**{k: v for k, v in first.metrics["reach"].items() if k != "status"})
+        print(f"status: {reach.status}: the periodic optimum {first.cruise_speed_m_s:.6g} m/s "
               f"(T = R there) is not a cruise speed: {reach.describe()}")
-        if not args.no_cap_search:
-            from wave_actuator_ocp.ocp.reach import CAP_STEPS, search_reachable
+        if request.cap_search:
             print(f"searching below it: bisection on the speed bound ({CAP_STEPS} solves)")
-            capped = search_reachable(optimize, boat, sea, cfg, res, start)
-            if capped is None:
-                print("no cruise speed found below it")
-            else:
-                res, reach, status = capped, judge_result(capped, start), "capped"
+    res = request.run(on_unreachable=unreachable)
+    rec = res.metrics.get("reach")
+    reach = None if rec is None else Reach(**{k: v for k, v in rec.items() if k != "status"})
+    status = outcome_status(res)
+    if request.cap_search and reach is not None and not reach.reachable:
+        print("no cruise speed found below it")
     files = write_outputs(res, out)
     unit = get_objective(cfg.objective).units
     print(f"solver: {res.status} ({res.iterations} iterations, {res.solve_time_s:.3f} s, "

@@ -84,7 +84,12 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("model", "consistent for an irregular sea or a valve law")
         return _run_irregular(args, spectral, policy)
     sea, boat, case = resolve_sea_state(args)
-    boat = boat_with_hydro(boat, hydro_choice(args, model))
+    choice = hydro_choice(args, model)
+    if case is not None:  # the case's boat as the Python API builds it
+        from wave_actuator_ocp.api import case_boat
+        boat = case_boat(case, **{k: getattr(args, k, None) for k in choice}, variant=model)
+    else:
+        boat = boat_with_hydro(boat, choice)
     boat = apply_hydraulics(args, boat)
     if args.schedule is not None and model != "consistent":
         raise InputError("schedule", "only with --model consistent (the paper variant "
@@ -158,7 +163,7 @@ def causal_policy(args: argparse.Namespace):
 def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     """An irregular sea (or a regular one under a causal law): the irregular-sea simulator."""
     from wave_actuator_ocp.models import Boat
-    from wave_actuator_ocp.simulation.irregular import resolved_record, simulate_irregular
+    from wave_actuator_ocp.simulation.irregular import resolved_record
     from wave_actuator_ocp.simulation.irregular_io import read_time_schedule, \
         write_irregular_outputs
     from wave_actuator_ocp.simulation.laws import Policy
@@ -192,8 +197,9 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
         policy = read_time_schedule(args.schedule)
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
     out = prepare_out(args.out, command="simulate")
-    res = simulate_irregular(boat, sea, policy, speed=speed, duration=duration,
-                             hold_speed=args.hold_speed, **sim)
+    from wave_actuator_ocp.api import simulate as api_simulate
+    res = api_simulate(sea, boat, policy, speed_m_s=speed, duration_s=duration,
+                       hold_speed=args.hold_speed, **sim)
     every = max(1, int(round(0.05 / res.dt)))
     res_dec = res
     if every > 1:

@@ -33,7 +33,14 @@ def add_hydro_arguments(p: argparse.ArgumentParser) -> None:
 def hydro_choice(args: argparse.Namespace, variant: str = "consistent",
                  base: dict | None = None) -> dict[str, str]:
     """The effective choice: given options over ``base`` (a study's) over the defaults."""
-    given = {k: getattr(args, k, None) for k in DEFAULTS}
+    return choice_of({k: getattr(args, k, None) for k in DEFAULTS}, variant, base)
+
+
+def choice_of(given: dict[str, str | None], variant: str = "consistent",
+              base: dict | None = None) -> dict[str, str]:
+    """The effective choice of ``given`` (``hydrodynamics``, ``plate_force``, ``hull``; None:
+    not given) over ``base`` over the defaults (the paper variant: :data:`PAPER_VARIANT`
+    only). The command line and the Python API (:func:`api.case_boat`) both use it."""
     if variant == "paper":
         for k, v in given.items():
             if v is not None and v != PAPER_VARIANT[k]:
