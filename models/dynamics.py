@@ -302,111 +302,159 @@ def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd):
     return p, a_out, a_in
 
 
+def _surge_mass(boat: Boat) -> float:
+    """Hull mass with the surge added mass, kg."""
+    return boat.hull.mass * (1.0 + boat.resistance.surge_added_mass_fraction)
+
+
+def _output_vector(y: dict, like) -> ca.SX:
+    """y in the order of :data:`CONSISTENT_OUTPUTS` (a missing output is 0, shaped ``like``)."""
+    return ca.vertcat(*[y.get(n, 0.0 * like) for n in CONSISTENT_OUTPUTS])
+
+
+def _smoothing(eps):
+    """(max(., 0), |.|) smoothed with width ``eps`` (m/s)."""
+    pos = lambda v: tank_eqs.smooth_pos(v, eps)  # noqa: E731
+    absw = lambda v: ca.sqrt(v * v + eps * eps)  # noqa: E731
+    return pos, absw
+
+
+def _exact_orifice_velocity(boat: Boat, a1: float, zt, z_dd, fw, u, tank, hyd):
+    """The signed orifice velocity w (m/s) of the exact quasi-steady orifice law at plate
+    position ``zt`` (m) with heave acceleration ``z_dd`` (m/s^2) and plate force ``fw`` (N);
+    ``a1`` is the plate area, m^2."""
+    rho, stroke = boat.water.density, boat.tank.stroke
+    h = HYD.unpack(hyd)
+    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"])
+    f_net = fw - f_i - TANK.get(tank, "c_t") * (zt - h["z_n"])
+    return tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), a1, rho, f_net, u[0],
+                                                u[1])
+
+
+def _inputs():
+    """Fresh symbols of the inputs every consistent form shares: u, sea, tank, hyd."""
+    return ca.SX.sym("u", 2), SEA.sym(), TANK.sym(), HYD.sym()
+
+
+def _build_rhs(boat: Boat, a1: float) -> ca.Function:
+    """``rhs``: the exact quasi-steady form with surge, x = [z, z', z_t, theta, U]."""
+    x = ca.SX.sym("x", 5)
+    u, sea, tank, hyd = _inputs()
+    blocked, surge = ca.SX.sym("blocked"), ca.SX.sym("surge")
+    speed, theta = x[4], x[3]
+    omega_e = _omega_e(sea, speed)
+    _, _, _, z_dd, fw = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)
+    w = _exact_orifice_velocity(boat, a1, x[2], z_dd, fw, u, tank, hyd)
+    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank, hyd,
+                                       None, ca.fabs, blocked)
+    u_dot = surge * (y["thrust"] - y["resistance"]) / _surge_mass(boat)
+    return ca.Function("consistent_rhs", [x, u, sea, tank, hyd, blocked, surge],
+                       [ca.vertcat(xdot3, omega_e, u_dot), _output_vector(y, x[0])],
+                       ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
+
+
+def _build_smooth(boat: Boat, a1: float) -> ca.Function:
+    """``smooth``: the collocated quasi-steady form, x = [z, z', z_t], w algebraic."""
+    x3, ws, th, us, eps = (ca.SX.sym("x", 3), ca.SX.sym("w"), ca.SX.sym("theta"),
+                           ca.SX.sym("U"), ca.SX.sym("eps"))
+    u, sea, tank, hyd = _inputs()
+    pos, absw = _smoothing(eps)
+    xdot, y, f_net, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, tank, hyd, pos, absw,
+                                            0.0)
+    resid = tank_eqs.consistent_residual(dsg, a1, boat.water.density, f_net, ws, u[0], u[1],
+                                         pos, absw)
+    return ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, tank, hyd, eps],
+                       [xdot, resid, _output_vector(y, x3[0])],
+                       ["x", "w", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
+                       ["xdot", "residual", "y"])
+
+
+def _build_inertial_rhs(boat: Boat, a1: float) -> ca.Function:
+    """``inertial_rhs``: the exact water-column form with surge,
+    x = [z, z', z_t, theta, U, V_out, V_in]."""
+    xi = ca.SX.sym("x", 7)
+    u, sea, tank, hyd = _inputs()
+    blocked, surge = ca.SX.sym("blocked"), ca.SX.sym("surge")
+    x5 = ca.vertcat(xi[0], xi[1], xi[2], xi[5], xi[6])
+    p, a_out, a_in = _inertial_solve(boat, x5, xi[3], xi[4], u, sea, tank, hyd)
+    xdot5, y, _, _ = _inertial_terms(boat, x5, p, a_out, a_in, xi[3], xi[4], u, sea, tank, hyd,
+                                     blocked, JET_FLOOR)
+    u_dot = surge * (y["thrust"] - y["resistance"]) / _surge_mass(boat)
+    xdot = ca.vertcat(xdot5[0], xdot5[1], xdot5[2], _omega_e(sea, xi[4]), u_dot, xdot5[3],
+                      xdot5[4])
+    return ca.Function("inertial_rhs", [xi, u, sea, tank, hyd, blocked, surge],
+                       [xdot, _output_vector(y, xi[0])],
+                       ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
+
+
+def _build_inertial_smooth(boat: Boat, a1: float) -> ca.Function:
+    """``inertial_smooth``: the collocated water-column form, x = [z, z', z_t, V_out, V_in],
+    z = [p (Pa), V_out', V_in' (m/s^2)] algebraic."""
+    xs5, zs, th, us, eps = (ca.SX.sym("x", 5), ca.SX.sym("z", 3), ca.SX.sym("theta"),
+                            ca.SX.sym("U"), ca.SX.sym("eps"))
+    u, sea, tank, hyd = _inputs()
+    h = HYD.unpack(hyd)
+    xdot, y, drive, dsg = _inertial_terms(boat, xs5, zs[0], zs[1], zs[2], th, us, u, sea, tank,
+                                          hyd, 0.0, eps)
+    r_o, r_i, r_p = tank_eqs.column_residuals(dsg, a1, boat.water.density, drive, h["m_p"],
+                                             h["L_out"], h["L_in"], xs5[3], xs5[4], zs[1],
+                                             zs[2], zs[0], u[0], u[1], eps)
+    return ca.Function("inertial_smooth", [xs5, zs, th, us, u, sea, tank, hyd, eps],
+                       [xdot, ca.vertcat(r_o, r_i, r_p), _output_vector(y, xs5[0])],
+                       ["x", "z", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
+                       ["xdot", "residual", "y"])
+
+
+def _forced_wave(forcing):
+    """((zeta, zeta', zeta'', z'', F_w), z, z') of the ``forcing`` input."""
+    fc = FORCING.unpack(forcing)
+    return (fc["zeta"], fc["zeta_dot"], fc["zeta_ddot"], fc["z_ddot"], fc["Fw"]), fc["z"], \
+        fc["z_dot"]
+
+
+def _build_forced(boat: Boat, a1: float) -> ca.Function:
+    """``forced``: the exact quasi-steady tank and surge with the sea given as ``forcing``,
+    x = [z_t, U]."""
+    xf = ca.SX.sym("x", 2)
+    u, _, tank, hyd = _inputs()
+    forcing = FORCING.sym()
+    blocked, surge = ca.SX.sym("blocked"), ca.SX.sym("surge")
+    wave, z, z_dot = _forced_wave(forcing)
+    w = _exact_orifice_velocity(boat, a1, xf[0], wave[3], wave[4], u, tank, hyd)
+    xdot, y, _, _ = _consistent_terms(boat, ca.vertcat(z, z_dot, xf[0]), w, 0.0, xf[1], u, None,
+                                      tank, hyd, None, ca.fabs, blocked, wave=wave)
+    u_dot = surge * (y["thrust"] - y["resistance"]) / _surge_mass(boat)
+    return ca.Function("consistent_forced", [xf, u, forcing, tank, hyd, blocked, surge],
+                       [ca.vertcat(xdot[2], u_dot), _output_vector(y, xf[0])],
+                       ["x", "u", "forcing", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
+
+
+def _build_forced_smooth(boat: Boat, a1: float) -> ca.Function:
+    """``forced_smooth``: ``smooth`` with the sea given as ``forcing``, x = [z_t]."""
+    x1, ws, us, eps = ca.SX.sym("x", 1), ca.SX.sym("w"), ca.SX.sym("U"), ca.SX.sym("eps")
+    u, _, tank, hyd = _inputs()
+    forcing = FORCING.sym()
+    pos, absw = _smoothing(eps)
+    wave, z, z_dot = _forced_wave(forcing)
+    xdot, y, f_net, dsg = _consistent_terms(boat, ca.vertcat(z, z_dot, x1[0]), ws, 0.0, us, u,
+                                            None, tank, hyd, pos, absw, 0.0, wave=wave)
+    resid = tank_eqs.consistent_residual(dsg, a1, boat.water.density, f_net, ws, u[0], u[1],
+                                         pos, absw)
+    return ca.Function("consistent_forced_smooth", [x1, ws, us, u, forcing, tank, hyd, eps],
+                       [xdot[2], resid, _output_vector(y, x1[0])],
+                       ["x", "w", "U", "u", "forcing", "tank", "hyd", "eps"],
+                       ["xdot", "residual", "y"])
+
+
 @lru_cache(maxsize=16)
 def _consistent_model(key: tuple) -> ConsistentModel:
     water, hull, resistance, plate_area, stroke = key
     boat = Boat(water=water, hull=hull, resistance=resistance)
     boat = boat.with_tank(length=plate_area / boat.tank.beam, stroke=stroke)
-    x = ca.SX.sym("x", 5)
-    u = ca.SX.sym("u", 2)
-    sea, tank, hyd = SEA.sym(), TANK.sym(), HYD.sym()
-    h = HYD.unpack(hyd)
-    blocked = ca.SX.sym("blocked")
-    surge = ca.SX.sym("surge")
-    speed, theta = x[4], x[3]
-    omega_e = _omega_e(sea, speed)
-    hw = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)
-    z_dd, fw0 = hw[3], hw[4]
-    f_i = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, x[2], z_dd,
-                                    h["water_inertia"])
-    f_net = fw0 - f_i - TANK.get(tank, "c_t") * (x[2] - h["z_n"])
-    w = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area, water.density,
-                                             f_net, u[0], u[1])
-    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank, hyd,
-                                       None, ca.fabs, blocked)
-    surge_mass = hull.mass * (1.0 + resistance.surge_added_mass_fraction)
-    u_dot = surge * (y["thrust"] - y["resistance"]) / surge_mass
-    xdot = ca.vertcat(xdot3, omega_e, u_dot)
-    yv = ca.vertcat(*[y.get(n, 0.0 * x[0]) for n in CONSISTENT_OUTPUTS])
-    rhs = ca.Function("consistent_rhs", [x, u, sea, tank, hyd, blocked, surge], [xdot, yv],
-                      ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
-
-    x3 = ca.SX.sym("x", 3)
-    ws = ca.SX.sym("w")
-    th = ca.SX.sym("theta")
-    us = ca.SX.sym("U")
-    eps = ca.SX.sym("eps")
-    pos = lambda v: tank_eqs.smooth_pos(v, eps)  # noqa: E731
-    absw = lambda v: ca.sqrt(v * v + eps * eps)  # noqa: E731
-    xdot_s, ys, f_net_s, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, tank, hyd, pos,
-                                                 absw, 0.0)
-    resid = tank_eqs.consistent_residual(dsg, plate_area, water.density, f_net_s, ws, u[0],
-                                         u[1], pos, absw)
-    ysv = ca.vertcat(*[ys.get(n, 0.0 * x3[0]) for n in CONSISTENT_OUTPUTS])
-    smooth = ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, tank, hyd, eps],
-                         [xdot_s, resid, ysv],
-                         ["x", "w", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
-                         ["xdot", "residual", "y"])
-
-    # water-column states: x = [z, z', z_t, theta, U, V_out, V_in]
-    xi = ca.SX.sym("x", 7)
-    x5 = ca.vertcat(xi[0], xi[1], xi[2], xi[5], xi[6])
-    p_i, a_o, a_n = _inertial_solve(boat, x5, xi[3], xi[4], u, sea, tank, hyd)
-    xdot5, yi, _, _ = _inertial_terms(boat, x5, p_i, a_o, a_n, xi[3], xi[4], u, sea, tank,
-                                      hyd, blocked, JET_FLOOR)
-    u_dot_i = surge * (yi["thrust"] - yi["resistance"]) / surge_mass
-    omega_e_i = _omega_e(sea, xi[4])
-    xdot_i = ca.vertcat(xdot5[0], xdot5[1], xdot5[2], omega_e_i, u_dot_i, xdot5[3], xdot5[4])
-    yiv = ca.vertcat(*[yi[n] for n in CONSISTENT_OUTPUTS])
-    inertial_rhs = ca.Function(
-        "inertial_rhs", [xi, u, sea, tank, hyd, blocked, surge], [xdot_i, yiv],
-        ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
-
-    xs5 = ca.SX.sym("x", 5)
-    zs = ca.SX.sym("z", 3)  # p (Pa), V_out' and V_in' (m/s^2)
-    xdot_c, yc, drive_c, dsg_c = _inertial_terms(boat, xs5, zs[0], zs[1], zs[2], th, us, u, sea,
-                                                 tank, hyd, 0.0, eps)
-    r_o, r_i, r_p = tank_eqs.column_residuals(dsg_c, plate_area, water.density, drive_c,
-                                             h["m_p"], h["L_out"], h["L_in"], xs5[3], xs5[4],
-                                             zs[1], zs[2], zs[0], u[0], u[1], eps)
-    ycv = ca.vertcat(*[yc[n] for n in CONSISTENT_OUTPUTS])
-    inertial_smooth = ca.Function(
-        "inertial_smooth", [xs5, zs, th, us, u, sea, tank, hyd, eps],
-        [xdot_c, ca.vertcat(r_o, r_i, r_p), ycv],
-        ["x", "z", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
-        ["xdot", "residual", "y"])
-
-    # the sea given from outside (irregular seas): x = [z_t, U], quasi-steady tank
-    xf = ca.SX.sym("x", 2)
-    forcing = FORCING.sym()
-    fc = FORCING.unpack(forcing)
-    f_i_f = tank_eqs.hull_frame_force(0.0, water.density, plate_area, stroke, xf[0],
-                                      fc["z_ddot"], h["water_inertia"])
-    f_net_f = fc["Fw"] - f_i_f - TANK.get(tank, "c_t") * (xf[0] - h["z_n"])
-    w_f = tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), plate_area,
-                                               water.density, f_net_f, u[0], u[1])
-    wave_f = (fc["zeta"], fc["zeta_dot"], fc["zeta_ddot"], fc["z_ddot"], fc["Fw"])
-    x3f = ca.vertcat(fc["z"], fc["z_dot"], xf[0])
-    xdot_f, yf, _, _ = _consistent_terms(boat, x3f, w_f, 0.0, xf[1], u, None, tank, hyd, None,
-                                         ca.fabs, blocked, wave=wave_f)
-    u_dot_f = surge * (yf["thrust"] - yf["resistance"]) / surge_mass
-    yfv = ca.vertcat(*[yf.get(n, 0.0 * xf[0]) for n in CONSISTENT_OUTPUTS])
-    forced = ca.Function("consistent_forced", [xf, u, forcing, tank, hyd, blocked, surge],
-                         [ca.vertcat(xdot_f[2], u_dot_f), yfv],
-                         ["x", "u", "forcing", "tank", "hyd", "blocked", "surge"],
-                         ["xdot", "y"])
-    x1 = ca.SX.sym("x", 1)
-    xdot_fs, yfs, f_net_fs, dsg_fs = _consistent_terms(
-        boat, ca.vertcat(fc["z"], fc["z_dot"], x1[0]), ws, 0.0, us, u, None, tank, hyd, pos,
-        absw, 0.0, wave=wave_f)
-    resid_fs = tank_eqs.consistent_residual(dsg_fs, plate_area, water.density, f_net_fs, ws,
-                                            u[0], u[1], pos, absw)
-    forced_smooth = ca.Function(
-        "consistent_forced_smooth", [x1, ws, us, u, forcing, tank, hyd, eps],
-        [xdot_fs[2], resid_fs, ca.vertcat(*[yfs.get(n, 0.0 * x1[0]) for n in CONSISTENT_OUTPUTS])],
-        ["x", "w", "U", "u", "forcing", "tank", "hyd", "eps"], ["xdot", "residual", "y"])
-    return ConsistentModel(boat, rhs, smooth, inertial_rhs, inertial_smooth, forced,
-                           forced_smooth)
+    # the key's plate area (the tank's length x beam may differ from it in the last bit)
+    builders = (_build_rhs, _build_smooth, _build_inertial_rhs, _build_inertial_smooth,
+                _build_forced, _build_forced_smooth)  # the fields of ConsistentModel, in order
+    return ConsistentModel(boat, *(build(boat, plate_area) for build in builders))
 
 
 def consistent_model(boat: Boat) -> ConsistentModel:

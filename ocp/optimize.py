@@ -26,7 +26,7 @@ from .paper_ocp import optimize_paper
 from .points import point_model
 from .polish import Polished, follow_stiffness, guess_from_state, polish, scalar_values, \
     schedule_from_timing
-from .result import OptimizationResult, open_arcs, solver_summary, timing_dicts
+from .result import OcpWarmStart, OptimizationResult, open_arcs, solver_summary, timing_dicts
 from .solve import analytic_guess, bounds_and_guess, nlp_parameters, run, scalar_decisions
 from .transcription import CT_UNIT, PeriodicNlp, Solution, get_nlp
 
@@ -87,7 +87,7 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
         if rsol.success:
             nlp, sol, relaxed_at_rest = rnlp, rsol, True
     ev = nlp.evaluate(sol.x, p)
-    warm_out = {"relaxed_nlp": nlp, "relaxed": sol}
+    warm_out = OcpWarmStart(relaxed_nlp=nlp, relaxed=sol)
     if sol.success and config.bangbang:
         final = polish(model, nlp, sol, ev, p, decisions, config, thrust_lb, sea)
         final.sols.insert(0, sol)
@@ -96,14 +96,14 @@ def optimize_consistent(boat: Boat, sea: Sea, config: OcpConfig,
         if fixed_c_t is not None and boat.tank.closes_instantly:
             final = _better_from_closures_at_rest(boat, sea, config, model, final, p,
                                                   decisions, thrust_lb, fixed_c_t)
-        warm_out.update(polish_nlp=final.nlp, polish=final.sol)
+        warm_out.polish_nlp, warm_out.polish = final.nlp, final.sol
     else:
         final = Polished(nlp, sol, ev, [sol], [],
                          bb.timing_from_relaxed(ev["start_u"].T) if sol.success else None)
     if fixed_c_t is not None:
         decisions.c_t_bounds = (fixed_c_t, fixed_c_t)
     final.discarded.extend(failed_relaxed)
-    warm_out["all_sols"] = [*final.sols, *final.discarded]  # every solve, for the accounts
+    warm_out.all_sols = [*final.sols, *final.discarded]  # every solve, for the accounts
     res = _consistent_result(boat, sea, config, decisions, base, nlp, ev["objective"], final,
                              warm_out)
     if relaxed_at_rest:
@@ -133,13 +133,13 @@ def _better_from_closures_at_rest(boat: Boat, sea: Sea, config: OcpConfig, model
     kept, every solve counted."""
     from .polish import from_closures_at_rest
     rest = optimize_consistent(boat.with_tank(valve_closure="at_rest"), sea, config)
-    if not (rest.success and "polish" in rest.warm):
-        final.discarded.extend(rest.warm.get("all_sols", []))
+    if not (rest.success and rest.warm.polish is not None):
+        final.discarded.extend(rest.warm.all_sols)
         return final
     d = replace(decisions, c_t=fixed_c_t, c_t_bounds=(fixed_c_t, fixed_c_t))
-    alt = from_closures_at_rest(model, rest.warm["polish_nlp"], rest.warm["polish"], p, d,
+    alt = from_closures_at_rest(model, rest.warm.polish_nlp, rest.warm.polish, p, d,
                                 config, thrust_lb)
-    spent = rest.warm["all_sols"] + alt.discarded
+    spent = rest.warm.all_sols + alt.discarded
     if alt.sol.success and (not final.sol.success
                             or alt.ev["objective"] > final.ev["objective"]):
         alt.sols = [final.sols[0], *alt.sols]  # the relaxed solve stays first
@@ -166,9 +166,7 @@ def _continued_stiffness(model, config: OcpConfig, decisions, warm) -> float | N
 
 def _warm_relaxed(warm_start: OptimizationResult | None, nlp: PeriodicNlp) -> Solution | None:
     """The relaxed solution of ``warm_start`` if it was solved on this very NLP."""
-    if warm_start is not None and warm_start.warm.get("relaxed_nlp") is nlp:
-        return warm_start.warm["relaxed"]
-    return None
+    return warm_start.warm.relaxed_for(nlp) if warm_start is not None else None
 
 
 def _trajectory(nlp: PeriodicNlp, ev: dict) -> dict[str, np.ndarray]:
@@ -240,7 +238,7 @@ def paper_rule_comparison(config: OcpConfig, c_t_bounds: tuple[float, float], ba
 
 def _consistent_result(boat: Boat, sea: Sea, config: OcpConfig, decisions, base: Baseline,
                        relaxed_nlp: PeriodicNlp, relaxed_objective: float, final: Polished,
-                       warm_out: dict) -> OptimizationResult:
+                       warm_out: OcpWarmStart) -> OptimizationResult:
     """The result from the final (polished or relaxed) solve."""
     solver = solver_summary(final.sols, final.discarded)
     if final.continued_from_c_t is not None:  # the relaxed problem had c_t free

@@ -28,7 +28,7 @@ from .objectives import get_objective
 from .paper_eval import crest_mean_drag_speed, crest_mean_jet_force, force_window, \
     paper_signals
 from .points import point_model
-from .result import OptimizationResult, solver_summary, timing_dicts
+from .result import OcpWarmStart, OptimizationResult, solver_summary, timing_dicts
 from .solve import analytic_guess, bounds_and_guess, nlp_parameters, run, scalar_decisions
 from .transcription import CT_UNIT, get_nlp
 
@@ -68,8 +68,7 @@ def optimize_paper(boat: Boat, sea: Sea, config: OcpConfig,
 
     bnds = bounds_and_guess(nlp, decisions, guess, control_bounds=crest_only)
     p = nlp_parameters(boat, sea, config, area)
-    warm = warm_start.warm.get("relaxed") if warm_start is not None and \
-        warm_start.warm.get("relaxed_nlp") is nlp else None
+    warm = warm_start.warm.relaxed_for(nlp) if warm_start is not None else None
     sol = run(nlp, p, bnds, config, -np.inf, warm)
     ev = nlp.evaluate(sol.x, p)
     c_t = float(np.clip(sol.x[nlp.index("ct")[0, 0]] * CT_UNIT, *config.c_t_bounds))
@@ -113,4 +112,4 @@ def optimize_paper(boat: Boat, sea: Sea, config: OcpConfig,
         trajectory=traj,
         baseline_trajectory={"phase_deg": np.degrees(base_traj_theta)},
         build_time_s=nlp.build_time_s, initial_speed=speed0,
-        warm={"relaxed_nlp": nlp, "relaxed": sol})
+        warm=OcpWarmStart(relaxed_nlp=nlp, relaxed=sol))

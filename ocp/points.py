@@ -12,6 +12,7 @@ import casadi as ca
 
 from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, consistent_model, paper_model
+from wave_actuator_ocp.models.layout import HYD, SEA
 from wave_actuator_ocp.models.tank import smooth_pos
 from wave_actuator_ocp.models.waves import encounter_frequency
 
@@ -33,12 +34,12 @@ PAPER_OUTPUTS = ("Fw", "F_net", "F_r", "V_drag")
 
 def sea_of(p):
     """The ``sea`` input of the model Functions from the NLP parameters."""
-    return ca.vertcat(*(p[param_index(n)] for n in ("A0", "omega", "k", "cos_phi")))
+    return ca.vertcat(*(p[param_index(n)] for n in SEA.names))
 
 
 def hyd_of(p):
     """The ``hyd`` input of the consistent Functions from the NLP parameters."""
-    return ca.vertcat(*[p[param_index(n)] for n in ("L_out", "L_in", "m_p", "water_inertia", "z_n")])
+    return ca.vertcat(*[p[param_index(n)] for n in HYD.names])
 
 
 def omega_e_of(p, speed):

@@ -12,7 +12,29 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule, open_arcs, timing
 
 from .config import OcpConfig
 from .objectives import get_objective
-from .transcription import Solution
+from .transcription import PeriodicNlp, Solution
+
+
+@dataclass
+class OcpWarmStart:
+    """The solves one optimisation leaves behind (:attr:`OptimizationResult.warm`): the
+    relaxed NLP and its optimum (a warm start for a neighbouring re-solve on the same NLP),
+    the final polish NLP and solve, and every solve made (for the accounts of a caller that
+    runs it as a sub-problem).
+
+    Not the sweep's file-form warm start (:class:`studies.warm.WarmStart`), which carries
+    only the relaxed solution between processes.
+    """
+
+    relaxed_nlp: PeriodicNlp | None = None
+    relaxed: Solution | None = None  #: the relaxed optimum (x and multipliers)
+    polish_nlp: PeriodicNlp | None = None  #: None when no polish was run
+    polish: Solution | None = None  #: the last polish solve
+    all_sols: list[Solution] = field(default_factory=list)  #: every solve, discarded included
+
+    def relaxed_for(self, nlp: PeriodicNlp) -> Solution | None:
+        """The relaxed optimum if it was solved on this very ``nlp``, else None."""
+        return self.relaxed if self.relaxed_nlp is nlp else None
 
 
 @dataclass
@@ -64,7 +86,8 @@ class OptimizationResult:
     baseline_trajectory: dict = field(default_factory=dict)
     build_time_s: float = 0.0
     initial_speed: float | None = None  #: start of verify's surge run (the case's), m/s
-    warm: dict = field(default_factory=dict, repr=False)  #: solutions for a warm re-solve
+    #: solutions for a warm re-solve
+    warm: OcpWarmStart = field(default_factory=OcpWarmStart, repr=False)
 
     @property
     def outcome(self) -> str:

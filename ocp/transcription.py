@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping
 
 import casadi as ca
 import numpy as np
@@ -38,6 +39,7 @@ from .collocation import collocation
 from .ipopt_stop import nlpsol
 from .objectives import get_objective
 from .points import PARAM_NAMES, PointModel, omega_e_of, param_index, tank_vector_of
+from .solver_options import ipopt_options, options_key
 
 THRUST_SCALE = 1e-2  #: scaling of the mean-thrust constraint, 1/N
 #: Column speed (m/s) per unit opening allowed at an interval start of the relaxed problem.
@@ -305,35 +307,36 @@ class PeriodicNlp:
         return self._g_thrust
 
     # -- solving ------------------------------------------------------------------------
-    def solver(self, warm: bool, max_iter: int, tol: float, print_level: int = 0
-               ) -> ca.Function:
-        """IPOPT on this NLP (created once per option set)."""
-        key = (warm, max_iter, tol, print_level)
+    def solver(self, warm: bool, max_iter: int, tol: float, print_level: int = 0,
+               solver_options: Mapping[str, Any] | None = None) -> ca.Function:
+        """IPOPT on this NLP (created once per option set; ``solver_options``: the user's,
+        :func:`ocp.solver_options.ipopt_options`)."""
+        key = (warm, max_iter, tol, print_level, options_key(solver_options))
         if key not in self._solvers:
-            opts = {"ipopt.print_level": print_level, "print_time": False,
-                    "ipopt.max_iter": max_iter, "ipopt.tol": tol,
-                    "ipopt.acceptable_iter": 0, "ipopt.sb": "yes",
-                    "ipopt.mu_strategy": "adaptive", "error_on_fail": False}
+            site: dict[str, Any] = {"print_level": print_level, "max_iter": max_iter,
+                                    "tol": tol, "acceptable_iter": 0}
             if warm:
                 push = 1e-9
-                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
-                             "ipopt.warm_start_bound_push": push,
-                             "ipopt.warm_start_bound_frac": push,
-                             "ipopt.warm_start_slack_bound_push": push,
-                             "ipopt.warm_start_slack_bound_frac": push,
-                             "ipopt.warm_start_mult_bound_push": push})
+                site.update({"warm_start_init_point": "yes", "mu_init": 1e-6,
+                             "warm_start_bound_push": push, "warm_start_bound_frac": push,
+                             "warm_start_slack_bound_push": push,
+                             "warm_start_slack_bound_frac": push,
+                             "warm_start_mult_bound_push": push})
                 if self.free_durations:
                     # a polish starts next to its optimum (the relaxed one's multipliers):
                     # no switch to the monotone mu mode, which was seen to stall there
-                    opts["ipopt.adaptive_mu_globalization"] = "never-monotone-mode"
+                    site["adaptive_mu_globalization"] = "never-monotone-mode"
+            opts = ipopt_options(solver_options, **site)
             self._solvers[key] = nlpsol("ocp", self._nlp, opts)
         return self._solvers[key]
 
     def solve(self, p: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, x0: np.ndarray,
               thrust_lb: float = -np.inf, lam_x0: np.ndarray | None = None,
               lam_g0: np.ndarray | None = None, max_iter: int = 500, tol: float = 1e-8,
-              print_level: int = 0) -> Solution:
-        """Solve from ``x0`` (warm, with multipliers, when they are given).
+              print_level: int = 0, solver_options: Mapping[str, Any] | None = None
+              ) -> Solution:
+        """Solve from ``x0`` (warm, with multipliers, when they are given; IPOPT options
+        ``solver_options`` over the defaults, :mod:`ocp.solver_options`).
 
         Raises :class:`wave_actuator_ocp.limits.TaskTimeout` (or the interrupt) when the
         task's time limit passed before or during the solve (IPOPT stops itself then,
@@ -342,7 +345,7 @@ class PeriodicNlp:
         warm = lam_x0 is not None and lam_g0 is not None
         lbg, ubg = self._lbg.copy(), self._ubg.copy()
         lbg[self._g_thrust] = thrust_lb
-        solver = self.solver(warm, max_iter, tol, print_level)
+        solver = self.solver(warm, max_iter, tol, print_level, solver_options)
         args = {"x0": x0, "p": p, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
         if warm:
             args.update(lam_x0=lam_x0, lam_g0=lam_g0)
@@ -400,7 +403,7 @@ class _Points:
     closure_energy: object = 0.0  #: J per period destroyed by instant closures
 
 
-_CACHE: dict[tuple, PeriodicNlp] = {}
+_CACHE: dict["NlpKey", PeriodicNlp] = {}
 
 #: A cached switching-time NLP is reused for a new timing with the same sequence of stage
 #: openings when no stage's interval count differs by more than this fraction (at least one
@@ -442,11 +445,33 @@ class _ClosureJump:
         return x_in, self.energy(vo, vi) - self.energy(vo2, vi2)
 
 
-def _key(model: PointModel, stages, degree, scheme, objective, free_durations) -> tuple:
+@dataclass(frozen=True)
+class NlpKey:
+    """What identifies a built NLP in the cache: the boat's fixed parts (those baked into the
+    model Functions), the variant, the stage structure and the transcription."""
+
+    water: object  #: models.parameters.Water
+    hull: object  #: the hull model (models/hull.py protocol)
+    resistance: object  #: models.parameters.Resistance
+    plate_area: float  #: m^2
+    stroke: float  #: m
+    variant: str  #: e.g. ``consistent``, ``consistent/columns/instant``
+    stages: tuple[Stage, ...]  #: (intervals, openings) per stage
+    degree: int
+    scheme: str
+    objective: str
+    free_durations: bool
+
+    def same_but_stages(self, other: "NlpKey") -> bool:
+        """True if ``other`` differs from this key at most in its stages."""
+        return replace(self, stages=()) == replace(other, stages=())
+
+
+def _key(model: PointModel, stages, degree, scheme, objective, free_durations) -> NlpKey:
     b = model.boat
     variant = model.variant + ("/columns/" + b.tank.valve_closure if model.inertial else "")
-    return (b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, variant,
-            stages, degree, scheme, objective, free_durations)
+    return NlpKey(b.water, b.hull, b.resistance, b.tank.plate_area, b.tank.stroke, variant,
+                  stages, degree, scheme, objective, free_durations)
 
 
 def get_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, scheme: str,
@@ -477,10 +502,10 @@ def get_polish_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, sc
     pattern = tuple(u for _, u in stages)
     best, best_dev = None, math.inf
     for key, nlp in _CACHE.items():
-        if key[:6] != exact[:6] or key[7:] != exact[7:] or len(key[6]) != len(stages) \
-                or tuple(u for _, u in key[6]) != pattern:
+        if not key.same_but_stages(exact) or len(key.stages) != len(stages) \
+                or tuple(u for _, u in key.stages) != pattern:
             continue
-        have = [n for n, _ in key[6]]
+        have = [n for n, _ in key.stages]
         if all(abs(h - w) <= max(1.0, fraction * w) for h, w in zip(have, want)):
             dev = sum(abs(h - w) for h, w in zip(have, want))
             if dev < best_dev:

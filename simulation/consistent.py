@@ -29,9 +29,9 @@ from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentMod
                                                consistent_model, hydraulic_vector,
                                                sea_vector, tank_vector)
 from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.models.layout import HYD, SIM_PARAMS
 from wave_actuator_ocp.models.hull import (check_resolved, hydrodynamics_record,
                                            resolved_speed_max, steady_heave)
+from wave_actuator_ocp.models.layout import HYD, SIM_PARAMS
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.tank import closure_jump
 from wave_actuator_ocp.models.waves import Sea, regular_wave
@@ -145,57 +145,48 @@ class _Integrator:
         """Integrate from (t0, xa0) to t_end; returns the final state and (t, xa) samples.
 
         ``on_period(t, xa)`` is called at each theta = 2 pi n crossing (a breakpoint of every
-        schedule); it may return True to stop early.
+        schedule); it may return True to stop early. One segment per pass: the form's hooks
+        set it up (:meth:`_start_segment`, :meth:`_segment_events`), pick the event that ends
+        it (:meth:`_first_event`) and apply the jumps of the form's own events (:meth:`_on_stop`,
+        :meth:`_on_form_event`); valve breakpoints, force sign changes on a stop and stroke
+        stops are handled here.
         """
         xa, t = np.array(xa0, dtype=float), float(t0)
         theta_break = self.schedule.next_break(xa[3] + 1e-12 * max(1.0, abs(xa[3])))
         u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
         samples: list[tuple[np.ndarray, np.ndarray]] = []
         stop_requested = False
-        hint, stalls = 0, 0
+        hint, force, stalls = 0, -1, 0
         while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
-            mode, sign = self._mode(xa, u, hint)
-            hint = 0
-            blocked = 1.0 if mode == "blocked" else 0.0
-            prm = self._prm(u, blocked)
-            f, fnet = self.f, self.fnet
+            mode, sign, ue, vstate, blocked = self._start_segment(xa, u, t, hint, force)
+            hint, force = 0, -1
+            prm = self._prm(ue, blocked)
+            f = self.f
 
             def ev_break(_t, x, tb=theta_break):
                 return x[3] - tb
             ev_break.terminal, ev_break.direction = True, 1
-            evs = [ev_break]
-            if mode == "moving":
-                def ev_top(_t, x):
-                    return x[2] - self.stroke
-                ev_top.terminal, ev_top.direction = True, 1
-
-                def ev_bottom(_t, x):
-                    return x[2]
-                ev_bottom.terminal, ev_bottom.direction = True, -1
-                evs += [ev_top, ev_bottom]
-            else:  # blocked or resting: wait for F_net to change sign
-                def ev_force(_t, x):
-                    return float(fnet(x, prm)[0])
-                ev_force.terminal = True
-                ev_force.direction = -sign if sign else 0
-                evs.append(ev_force)
+            evs, kinds = self._segment_events(mode, sign, prm, vstate)
+            evs, kinds = [ev_break, *evs], ["break", *kinds]
             sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_end), xa, method="DOP853",
-                            rtol=self.rtol, atol=ATOL, events=evs, dense_output=t_eval is not None)
+                            rtol=self.rtol, atol=ATOL, events=evs,
+                            dense_output=t_eval is not None)
             if sol.status == -1:
                 raise RuntimeError(f"integration failed at t = {t:.6g} s: {sol.message}")
             hit = [i for i, e in enumerate(sol.t_events) if e.size] if sol.status == 1 else []
-            kind = hit[0] if hit else -1
-            if kind >= 0:
-                t_new, xa_new = float(sol.t_events[kind][0]), sol.y_events[kind][0].copy()
+            if hit:
+                kidx = self._first_event(sol, hit)
+                t_new, xa_new = float(sol.t_events[kidx][0]), sol.y_events[kidx][0].copy()
+                kind = kinds[kidx]
             else:
-                t_new, xa_new = float(sol.t[-1]), sol.y[:, -1].copy()
+                t_new, xa_new, kind = float(sol.t[-1]), sol.y[:, -1].copy(), ""
             if t_eval is not None:
                 hi = t_end if t_new >= t_end * (1 - 1e-12) else t_new  # last sample kept
                 te = t_eval[(t_eval >= t) & (t_eval <= hi)]
                 if te.size:
                     samples.append((te, sol.sol(te)))
-            self.segments.append(_Segment(t, t_new, u, blocked))
-            if kind == 0:  # valve breakpoint (theta exact)
+            self.segments.append(_Segment(t, t_new, u, blocked, ue))
+            if kind == "break":  # valve breakpoint (theta exact)
                 xa_new[3] = theta_break
                 on_mark = abs(math.remainder(theta_break, TWO_PI)) < 1e-9
                 theta_break = self.schedule.next_break(theta_break + 1e-9)
@@ -203,18 +194,71 @@ class _Integrator:
                 self.events.append((t_new, "valve"))
                 if on_mark and on_period is not None:
                     stop_requested = bool(on_period(t_new, xa_new))
-            elif kind == 1 and mode != "moving":  # F_net changed sign on a stop
+            elif kind == "force":  # F_net changed sign on a stop
                 self.events.append((t_new, "release" if blocked else "turn"))
                 hint = -sign if sign else 0
-            elif kind >= 1:  # reached a stop
-                top = kind == 1
-                xa_new[2] = self.stroke if top else 0.0
-                self.events.append((t_new, "stop_top" if top else "stop_bottom"))
+            elif kind in ("stop_top", "stop_bottom"):  # reached a stop
+                xa_new[2] = self.stroke if kind == "stop_top" else 0.0
+                self._on_stop(xa_new, ue)
+                self.events.append((t_new, kind))
+            elif kind:
+                hint, force = self._on_form_event(kind, t_new, xa_new)
             stalls = stalls + 1 if t_new <= t else 0
             if stalls > 8:
                 raise RuntimeError(f"event chattering at t = {t:.6g} s: {self.events[-3:]}")
             t, xa = t_new, xa_new
         return xa, samples
+
+    # -- hooks of the quasi-steady form (the water-column form overrides them) ------------
+    def _start_segment(self, xa: np.ndarray, u: tuple[float, float], t: float, hint: int,
+                       force: int) -> tuple[str, int, tuple[float, float], list[str] | None,
+                                            float]:
+        """(mode, sign of F_net, openings in effect, per-valve state, blocked) of the segment
+        starting at (t, xa) under the commanded openings ``u``; may adjust ``xa`` in place."""
+        mode, sign = self._mode(xa, u, hint)
+        return mode, sign, u, None, 1.0 if mode == "blocked" else 0.0
+
+    def _force_event(self, sign: int, prm: np.ndarray) -> Callable:
+        """Event: F_net changes sign (away from ``sign``) while the plate rests on a stop."""
+        fnet = self.fnet
+
+        def ev_force(_t, x):
+            return float(fnet(x, prm)[0])
+        ev_force.terminal = True
+        ev_force.direction = -sign if sign else 0
+        return ev_force
+
+    def _stop_events(self, off: float = 0.0) -> list[Callable]:
+        """Events: the plate reaches the top (z_t = H_t) or bottom (z_t = 0) stop; ``off`` (m)
+        keeps a plate that starts on a stop from counting as a crossing."""
+        def ev_top(_t, x):
+            return x[2] - self.stroke - off
+        ev_top.terminal, ev_top.direction = True, 1
+
+        def ev_bottom(_t, x):
+            return x[2] + off
+        ev_bottom.terminal, ev_bottom.direction = True, -1
+        return [ev_top, ev_bottom]
+
+    def _segment_events(self, mode: str, sign: int, prm: np.ndarray,
+                        vstate: list[str] | None) -> tuple[list[Callable], list[str]]:
+        """The events that can end the segment (besides the valve breakpoint) and their kinds:
+        a moving plate meets a stop; a plate on a stop waits for F_net to change sign."""
+        if mode == "moving":
+            return self._stop_events(), ["stop_top", "stop_bottom"]
+        return [self._force_event(sign, prm)], ["force"]
+
+    def _first_event(self, sol, hit: list[int]) -> int:
+        """Which of the events that fired in the last step ends the segment: the first
+        listed (the breakpoint before a stop)."""
+        return hit[0]
+
+    def _on_stop(self, xa: np.ndarray, ue: tuple[float, float]) -> None:
+        """Jump of the state (in place) when the plate reaches a stop: none here."""
+
+    def _on_form_event(self, kind: str, t: float, xa: np.ndarray) -> tuple[int, int]:
+        """A form's own event ``kind`` at (t, xa): (hint, force) for the next segment."""
+        raise AssertionError(f"unknown event kind {kind!r}")
 
     def openings_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(u_out, u_in, blocked) in force at sample times ``t``."""
@@ -315,115 +359,71 @@ class _InertialIntegrator(_Integrator):
                     state[j] = "held"
         return (ue[0], ue[1]), state
 
-    def run(self, xa0: np.ndarray, t0: float, t_end: float,
-            t_eval: np.ndarray | None = None, on_period=None) -> tuple[np.ndarray, list]:
-        """As :meth:`_Integrator.run`, with the check-valve and impact events."""
-        xa, t = np.array(xa0, dtype=float), float(t0)
-        theta_break = self.schedule.next_break(xa[3] + 1e-12 * max(1.0, abs(xa[3])))
-        u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
-        samples: list[tuple[np.ndarray, np.ndarray]] = []
-        stop_requested = False
-        hint, force, stalls = 0, -1, 0
-        while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
-            if self.instant_closure:
-                self._close_instantly(xa, u, t)
-            mode, sign = self._mode(xa, u, hint)
-            if mode == "blocked":
-                xa[5:7] = 0.0
-                ue, vstate, blocked = (0.0, 0.0), ["shut", "shut"], 1.0
-            else:
-                (ue, vstate), blocked = self._effective(xa, u, force, hint), 0.0
-            hint = 0
-            force = -1
-            prm = self._prm(ue, blocked)
-            f, fnet, aux = self.f, self.fnet, self.aux
+    # -- hooks of the water-column form --------------------------------------------------
+    def _start_segment(self, xa: np.ndarray, u: tuple[float, float], t: float, hint: int,
+                       force: int) -> tuple[str, int, tuple[float, float], list[str] | None,
+                                            float]:
+        """As the quasi-steady form, after the instant closures; a blocked plate stops the
+        columns, otherwise the check valves decide the openings in effect."""
+        if self.instant_closure:
+            self._close_instantly(xa, u, t)
+        mode, sign = self._mode(xa, u, hint)
+        if mode == "blocked":
+            xa[5:7] = 0.0
+            return mode, sign, (0.0, 0.0), ["shut", "shut"], 1.0
+        ue, vstate = self._effective(xa, u, force, hint)
+        return mode, sign, ue, vstate, 0.0
 
-            def ev_break(_t, x, tb=theta_break):
-                return x[3] - tb
-            ev_break.terminal, ev_break.direction = True, 1
-            evs, kinds = [ev_break], ["break"]
-            if mode == "blocked":
-                def ev_force(_t, x):
-                    return float(fnet(x, prm)[0])
-                ev_force.terminal = True
-                ev_force.direction = -sign if sign else 0
-                evs.append(ev_force)
-                kinds.append("release")
-            else:
-                off = 1e-13 * self.stroke  # a plate starting on a stop is not a crossing
+    def _segment_events(self, mode: str, sign: int, prm: np.ndarray,
+                        vstate: list[str] | None) -> tuple[list[Callable], list[str]]:
+        """A blocked plate waits for F_net to change sign; otherwise the stops (a resting
+        plate too) and, per valve, its column stopping (check valve shuts) or the pressure
+        turning in favour (check valve opens)."""
+        if mode == "blocked":
+            return [self._force_event(sign, prm)], ["force"]
+        evs = self._stop_events(off=1e-13 * self.stroke)  # a plate starting on a stop
+        kinds = ["stop_top", "stop_bottom"]               # is not a crossing
+        aux = self.aux
+        for j in (0, 1):
+            if vstate[j] in ("flow", "closing"):
+                def ev_zero(_t, x, j=j):  # offset: a column starting from rest
+                    return x[5 + j] + 1e-14   # is not a crossing at its first step
+                ev_zero.terminal, ev_zero.direction = True, -1
+                evs.append(ev_zero)
+                kinds.append(f"check_close{j}")
+            elif vstate[j] == "held":
+                def ev_open(_t, x, j=j):
+                    pr = float(aux(x, prm)[0])
+                    return pr if j == 0 else -pr
+                ev_open.terminal, ev_open.direction = True, 1
+                evs.append(ev_open)
+                kinds.append(f"check_open{j}")
+        return evs, kinds
 
-                def ev_top(_t, x):
-                    return x[2] - self.stroke - off
-                ev_top.terminal, ev_top.direction = True, 1
+    def _first_event(self, sol, hit: list[int]) -> int:
+        """The earliest event (several may fall in the last step)."""
+        return min(hit, key=lambda i: sol.t_events[i][0])
 
-                def ev_bottom(_t, x):
-                    return x[2] + off
-                ev_bottom.terminal, ev_bottom.direction = True, -1
-                evs += [ev_top, ev_bottom]
-                kinds += ["stop_top", "stop_bottom"]
-                for j in (0, 1):
-                    if vstate[j] in ("flow", "closing"):
-                        def ev_zero(_t, x, j=j):  # offset: a column starting from rest
-                            return x[5 + j] + 1e-14   # is not a crossing at its first step
-                        ev_zero.terminal, ev_zero.direction = True, -1
-                        evs.append(ev_zero)
-                        kinds.append(f"check_close{j}")
-                    elif vstate[j] == "held":
-                        def ev_open(_t, x, j=j):
-                            pr = float(aux(x, prm)[0])
-                            return pr if j == 0 else -pr
-                        ev_open.terminal, ev_open.direction = True, 1
-                        evs.append(ev_open)
-                        kinds.append(f"check_open{j}")
-            sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_end), xa, method="DOP853",
-                            rtol=self.rtol, atol=ATOL, events=evs,
-                            dense_output=t_eval is not None)
-            if sol.status == -1:
-                raise RuntimeError(f"integration failed at t = {t:.6g} s: {sol.message}")
-            hit = [i for i, e in enumerate(sol.t_events) if e.size] if sol.status == 1 else []
-            if hit:  # the earliest event (several may fall in the last step)
-                kidx = min(hit, key=lambda i: sol.t_events[i][0])
-                t_new, xa_new = float(sol.t_events[kidx][0]), sol.y_events[kidx][0].copy()
-                kind = kinds[kidx]
-            else:
-                t_new, xa_new, kind = float(sol.t[-1]), sol.y[:, -1].copy(), ""
-            if t_eval is not None:
-                hi = t_end if t_new >= t_end * (1 - 1e-12) else t_new  # last sample kept
-                te = t_eval[(t_eval >= t) & (t_eval <= hi)]
-                if te.size:
-                    samples.append((te, sol.sol(te)))
-            self.segments.append(_Segment(t, t_new, u, blocked, ue))
-            if kind == "break":
-                xa_new[3] = theta_break
-                on_mark = abs(math.remainder(theta_break, TWO_PI)) < 1e-9
-                theta_break = self.schedule.next_break(theta_break + 1e-9)
-                u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
-                self.events.append((t_new, "valve"))
-                if on_mark and on_period is not None:
-                    stop_requested = bool(on_period(t_new, xa_new))
-            elif kind == "release":
-                self.events.append((t_new, "release"))
-                hint = -sign if sign else 0
-            elif kind.startswith("stop"):
-                top = kind == "stop_top"
-                xa_new[2] = self.stroke if top else 0.0
-                ke = float(aux(xa_new, self._prm(ue, 0.0))[3]) \
-                    - 0.5 * self.boat.tank.stiffness * (xa_new[2] - HYD.get(self.hyd_v, "z_n"))**2
-                xa_new[self.i_impact] += max(ke, 0.0)  # the columns stop with the plate
-                xa_new[5:7] = 0.0
-                self.events.append((t_new, kind))
-            elif kind.startswith("check_close"):
-                xa_new[5 + int(kind[-1])] = 0.0
-                self.events.append((t_new, "check_close"))
-            elif kind.startswith("check_open"):
-                force = int(kind[-1])
-                hint = 1 if force == 0 else -1  # the plate force's sign just after
-                self.events.append((t_new, "check_open"))
-            stalls = stalls + 1 if t_new <= t else 0
-            if stalls > 8:
-                raise RuntimeError(f"event chattering at t = {t:.6g} s: {self.events[-3:]}")
-            t, xa = t_new, xa_new
-        return xa, samples
+    def _on_stop(self, xa: np.ndarray, ue: tuple[float, float]) -> None:
+        """The columns stop with the plate: their kinetic energy is booked as
+        ``impact_loss``."""
+        ke = float(self.aux(xa, self._prm(ue, 0.0))[3]) \
+            - 0.5 * self.boat.tank.stiffness * (xa[2] - HYD.get(self.hyd_v, "z_n"))**2
+        xa[self.i_impact] += max(ke, 0.0)
+        xa[5:7] = 0.0
+
+    def _on_form_event(self, kind: str, t: float, xa: np.ndarray) -> tuple[int, int]:
+        """Check valves: a column stopping shuts its valve; the pressure turning in favour of a
+        held valve opens it (the plate force's sign just after is the hint)."""
+        if kind.startswith("check_close"):
+            xa[5 + int(kind[-1])] = 0.0
+            self.events.append((t, "check_close"))
+            return 0, -1
+        if kind.startswith("check_open"):
+            force = int(kind[-1])
+            self.events.append((t, "check_open"))
+            return (1 if force == 0 else -1), force
+        return super()._on_form_event(kind, t, xa)
 
 
 def _integrator(boat: Boat, sea: Sea, schedule: PhaseSchedule, surge: bool,

@@ -57,6 +57,7 @@ from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import (DEFAULT_MAX_UNRESOLVED_ENERGY, heave_transfer,
                                            hydrodynamics_record, plate_force, plate_transfer,
                                            resolve_irregular, resolved_range_report)
+from wave_actuator_ocp.models.layout import FORCING, TANK
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, WaveComponents
 
@@ -142,19 +143,20 @@ def _step_function(model: ConsistentModel, law: ValveLaw | None) -> ca.Function:
     qidx = [ip(n) for n in QUADRATURES]
 
     def blocked_for(u, forcing, z_t):
-        fnet = forcing[6] - design[1] * z_t
+        fnet = forcing[FORCING.index("Fw")] - design[TANK.index("c_t")] * z_t
         top = ca.logic_and(ca.logic_and(z_t >= stroke * (1.0 - 1e-12), fnet > 0), u[0] > 0)
         bottom = ca.logic_and(ca.logic_and(z_t <= stroke * 1e-12, fnet < 0), u[1] > 0)
         return ca.if_else(ca.logic_or(top, bottom), 1.0, 0.0)
 
     f0 = F[0:7]
+    fc0 = FORCING.unpack(f0)
     _, y_prev = model.forced(ca.vertcat(zt, speed), u_prev, f0, design, QUASI_STEADY_HYD,
                              blocked_for(u_prev, f0, zt), surge)
     p0 = y_prev[ip("p")]
     if law is None:
         u = sched
     else:
-        meas = Measurements(p=p0, p_rate=(p0 - p_prev) / dt, zeta=f0[0], z_dot=f0[4])
+        meas = Measurements(p=p0, p_rate=(p0 - p_prev) / dt, zeta=fc0["zeta"], z_dot=fc0["z_dot"])
         u = ca.vertcat(*law.openings(meas, u_prev, prm))
     blk = blocked_for(u, f0, zt)
 
@@ -175,7 +177,7 @@ def _step_function(model: ConsistentModel, law: ValveLaw | None) -> ca.Function:
     frac = ca.if_else(ca.fabs(travel) > 0, (zt1 - zt) / (travel + 1e-300), 1.0)
     q1 = X[6:] + frac * (s1[3:] - X[6:])
     x_next = ca.vertcat(zt1, s1[1], s1[2], u, p0, q1)
-    rec = ca.vertcat(f0[0], f0[3], f0[4], f0[6], y0[ip("p")], y0[ip("Q_out")],
+    rec = ca.vertcat(fc0["zeta"], fc0["z"], fc0["z_dot"], fc0["Fw"], y0[ip("p")], y0[ip("Q_out")],
                      y0[ip("Q_in")], y0[ip("thrust")], y0[ip("resistance")], u, blk)
     return ca.Function("irregular_step", [X, F, sched, prm, dt, gain, design], [x_next, rec])
 

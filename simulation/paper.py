@@ -21,6 +21,7 @@ from scipy.integrate import solve_ivp
 
 from wave_actuator_ocp.models import metrics
 from wave_actuator_ocp.models.dynamics import PAPER_OUTPUTS, PaperModel, tank_vector, paper_model, sea_vector
+from wave_actuator_ocp.models.layout import PAPER_PARAMS
 from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import steady_heave
 from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
@@ -36,9 +37,9 @@ from .valves import PhaseSchedule
 QUADRATURES = ("Fw_zeta", "Fr_zt", "V_drag", "plate_power", "jet_power")
 STATE_NAMES = ("z", "z_dot", "zt", "theta")
 RTOL, ATOL = 1e-10, 1e-12
-#: Packed parameter vector of the compiled Functions: [gate, stop, fw_override, use_override,
-#: sea (4), tank (5), speed0, hydro_force, keep_stop_force, drag_area].
-N_PARAMS = 17
+#: Length of the packed parameter vector of the compiled Functions
+#: (:data:`models.layout.PAPER_PARAMS`: the paper ``rhs`` inputs after x).
+N_PARAMS = PAPER_PARAMS.size
 
 
 @dataclass
@@ -78,9 +79,12 @@ class PaperResult(SimulationResult):
 def _compiled(model: PaperModel) -> tuple[Callable, Callable]:
     """Compiled (augmented rhs, F_net) of (x + quadratures, packed params :data:`N_PARAMS`),
     each returning a 1-D array (see :mod:`simulation.compiled`)."""
-    return augmented_rhs("paper", 4, N_PARAMS, lambda x, p: model.rhs(
-        x, p[0], p[1], p[2], p[3], p[4:8], p[8:13], p[13], p[14], p[15], p[16]),
-        PAPER_OUTPUTS, QUADRATURES)
+    def rhs(x, prm):
+        a = PAPER_PARAMS.unpack(prm)
+        return model.rhs(x, a["gate"], a["stop"], a["fw_override"], a["use_override"], a["sea"],
+                         a["tank"], a["speed0"], a["hydro_force"], a["keep_stop_force"],
+                         a["drag_area"])
+    return augmented_rhs("paper", 4, N_PARAMS, rhs, PAPER_OUTPUTS, QUADRATURES)
 
 
 @dataclass
@@ -101,21 +105,23 @@ class _Run:
         self.model = paper_model(boat)
         self.f, self.fnet = _compiled(self.model)
         self.we = sea.encounter_frequency(speed0)
-        self.base = np.concatenate([[0.0, 0.0, 0.0, 0.0], sea_vector(sea),
-                                    tank_vector(boat.tank),
-                                    [speed0, 1.0 if reading.force == "hydro" else 0.0,
-                                     1.0 if reading.stop == "keep" else 0.0, drag_area]])
+        self.base = PAPER_PARAMS.pack(
+            gate=0.0, stop=0.0, fw_override=0.0, use_override=0.0, sea=sea_vector(sea),
+            tank=tank_vector(boat.tank), speed0=speed0,
+            hydro_force=1.0 if reading.force == "hydro" else 0.0,
+            keep_stop_force=1.0 if reading.stop == "keep" else 0.0, drag_area=drag_area)
         self.stroke = boat.tank.stroke
         self.segments: list[_Segment] = []
         self.events: list[tuple[float, str]] = []
 
     def prm(self, gate: float, stop: float, fw_mean: float | None) -> np.ndarray:
         """Packed params for one segment (``fw_mean``: crest-mean F_w override, N)."""
-        p = self.base.copy()
-        p[0], p[1] = gate, stop
+        prm = self.base.copy()
+        prm[PAPER_PARAMS.index("gate")], prm[PAPER_PARAMS.index("stop")] = gate, stop
         if fw_mean is not None:
-            p[2], p[3] = fw_mean, 1.0
-        return p
+            prm[PAPER_PARAMS.index("fw_override")] = fw_mean
+            prm[PAPER_PARAMS.index("use_override")] = 1.0
+        return prm
 
     def _opens(self, xa: np.ndarray, stop: float, fw_mean: float | None) -> bool:
         """Gate at a segment start: F_net > 0 just after (looked ahead when F_net ~ 0)."""

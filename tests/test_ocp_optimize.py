@@ -56,7 +56,7 @@ def test_optimum_agrees_with_forward_simulation(n, tmp_path_factory):
 def test_periodicity_and_energy_balance(n, tmp_path_factory):
     res, _ = solved(n, tmp_path_factory)
     assert res.max_constraint_violation < 1e-7
-    nlp, sol = res.warm["polish_nlp"], res.warm["polish"]
+    nlp, sol = res.warm.polish_nlp, res.warm.polish
     x0 = sol.x[nlp.index("X")[0]]
     tr = res.trajectory
     end = np.array([tr["z"][-1], tr["z_dot"][-1], tr["zt"][-1]])
