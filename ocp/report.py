@@ -1,4 +1,5 @@
-"""Result files of an optimisation: the schedule pair, solution.csv and solution.png."""
+"""Result files of an optimisation: the schedule pair (with events.csv for an on/off
+schedule), solution.csv and solution.png."""
 from __future__ import annotations
 
 import csv
@@ -6,6 +7,7 @@ import json
 from pathlib import Path
 
 from wave_actuator_ocp.jsonio import json_default
+from wave_actuator_ocp.simulation.events import EVENTS_NAME
 from wave_actuator_ocp.simulation.plots import file_axes, save_figure
 
 from .plots import plot_solution
@@ -67,11 +69,15 @@ def _write_into(result, out_dir: Path, plot: bool) -> list[str]:
         return [p.name]
     data = schedule_json(result)
     pc, pj = write_schedule(out_dir, result.schedule, data, samples=result.config.intervals)
+    names = [pc.name, pj.name]
+    if (out_dir / EVENTS_NAME).is_file():  # an on/off schedule's controller file
+        names.append(EVENTS_NAME)
     ps = out_dir / "solution.csv"
     cols = CONSISTENT_COLUMNS if result.variant == "consistent" else PAPER_COLUMNS
     write_solution_csv(ps, result.trajectory, cols)
-    if not plot:
-        return [pc.name, pj.name, ps.name]
-    pp = out_dir / "solution.png"
-    write_solution_png(pp, result)
-    return [pc.name, pj.name, ps.name, pp.name]
+    names.append(ps.name)
+    if plot:
+        pp = out_dir / "solution.png"
+        write_solution_png(pp, result)
+        names.append(pp.name)
+    return names

@@ -9,6 +9,13 @@ the stored speed, a hull record that disagrees with the BEM database it names, a
 block without the figures its variant is verified against, or a ``timing`` list that is not
 the open intervals of ``schedule.csv``. The JSON goes through the guarded reader of
 :mod:`wave_actuator_ocp.jsonio` (size, nesting, integer length, UTF-8).
+
+An on/off schedule also gets ``events.csv`` (:mod:`simulation.events`: one row per open
+interval, ``valve,open_s,close_s,open_deg,close_deg``) and an ``events`` block in
+schedule.json (the file, the period, the phase reference); a schedule with fractional
+openings gets ``"events": null`` and ``events_reason``. Reading the pair reads events.csv
+too when it is there (or the JSON names it) and refuses, naming both files, events that are
+not the open intervals of ``schedule.csv``.
 """
 from __future__ import annotations
 
@@ -28,6 +35,8 @@ from wave_actuator_ocp.jsonio import json_default, read_csv_table, read_json, \
     require_flag, require_json_number, require_object, require_text
 from wave_actuator_ocp.models.errors import InputError, check_int, from_mapping, \
     require_finite, require_number, require_range
+from wave_actuator_ocp.simulation.events import EVENTS_NAME, NOT_ON_OFF, PERIODIC_COLUMNS, \
+    PHASE_REFERENCE, compare_events, events_csv_text, periodic_events, read_events_csv
 from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 CSV_NAME, JSON_NAME = "schedule.csv", "schedule.json"
@@ -43,10 +52,12 @@ TOP_KEYS = ("model", "sea_state", "parameters", "cruise_speed_m_s", "period_s", 
 #: Keys of schedule.json a file may hold beside :data:`TOP_KEYS` (:func:`schedule_json`).
 TOP_OPTIONAL = ("objective", "hull", "water", "encounter_speed_m_s", "initial_speed_m_s",
                 "status", "periodic_speed_m_s", "units", "objective_value", "baseline",
-                "optimized", "note")
+                "optimized", "note", "events", "events_reason")
 SEA_KEYS = ("height_m", "frequency_hz", "heading_deg")
 SOLVER_KEYS = ("status", "iterations", "solve_time_s", "max_constraint_violation")
 TIMING_KEYS = ("valve", "open_deg", "close_deg", "open_s", "close_s")
+#: The ``events`` block of schedule.json (:func:`events_block`).
+EVENTS_KEYS = ("file", "columns", "period_s", "phase_reference", "open_while")
 #: The figures ``verify`` compares with, per variant: (key, lo, hi, unit); the consistent
 #: variant's absorbed power may be stored as ``plate_power_W`` (older files).
 METRICS = {"consistent": (("mean_thrust_N", -1e9, 1e9, "N"),),
@@ -99,19 +110,38 @@ def schedule_rows(schedule: PhaseSchedule, period_s: float, samples: int) -> np.
     return np.column_stack([ph / TWO_PI * period_s, np.degrees(ph), uo, ui])
 
 
+def events_block(period_s: float) -> dict:
+    """schedule.json's ``events``: what events.csv holds and how its times are referenced."""
+    return {"file": EVENTS_NAME, "columns": list(PERIODIC_COLUMNS), "period_s": period_s,
+            "phase_reference": PHASE_REFERENCE,
+            "open_while": "open_s <= t mod period_s < close_s (period_s: the encounter "
+                          "period; an interval through theta = 0 is two rows)"}
+
+
 def write_schedule(out_dir: Path, schedule: PhaseSchedule, data: dict, samples: int = 360
                    ) -> tuple[Path, Path]:
-    """Write the pair; ``data`` is the JSON content (must hold the keys of docs/model.md §7).
+    """Write the pair (and, for an on/off schedule, ``events.csv``); ``data`` is the JSON
+    content (must hold the keys of docs/model.md §7).
 
     Its ``timing`` is written as the open intervals of ``schedule`` itself
-    (:func:`ocp.result.timing_dicts`), so the two files say the same."""
+    (:func:`ocp.result.timing_dicts`), so the files say the same; ``events`` is
+    :func:`events_block`, or null with ``events_reason`` when an opening is fractional."""
     from wave_actuator_ocp.simulation.valves import timing_dicts
     missing = [k for k in TOP_KEYS if k not in data]
     if missing:
         raise ValueError(f"schedule.json content lacks {missing}")
     out_dir.mkdir(parents=True, exist_ok=True)
-    data = {**data, "timing": timing_dicts(schedule, float(data["period_s"]))}
-    rows = schedule_rows(schedule, float(data["period_s"]), samples)
+    period = float(data["period_s"])
+    data = {**data, "timing": timing_dicts(schedule, period)}
+    events = periodic_events(schedule, period)
+    data.pop("events_reason", None)
+    if events is None:  # no on/off schedule: no events file (nor a stale one)
+        data.update(events=None, events_reason=NOT_ON_OFF)
+        (out_dir / EVENTS_NAME).unlink(missing_ok=True)
+    else:
+        data["events"] = events_block(period)
+        (out_dir / EVENTS_NAME).write_text(events_csv_text(events, periodic=True))
+    rows = schedule_rows(schedule, period, samples)
     pc, pj = out_dir / CSV_NAME, out_dir / JSON_NAME
     with pc.open("w", newline="") as fh:
         w = csv.writer(fh, lineterminator="\n")
@@ -350,7 +380,48 @@ def _content(data: dict) -> tuple[str, SeaState, Boat, float, float, float]:
         require_text(f"{w}.valve", t["valve"], ("outlet", "inlet"))
         for k in TIMING_KEYS[1:]:
             require_number(f"{w}.{k}", t[k], -1e12, 1e12)
+    _events_record(data, period)
     return model, sea, boat, speed, enc, period
+
+
+def _events_record(data: dict, period: float) -> None:
+    """The ``events`` block (absent in files written before it: nothing to check), null with
+    a text ``events_reason``, or :func:`events_block`'s object for this period."""
+    if "events_reason" in data:
+        require_text("events_reason", data["events_reason"])
+    ev = data.get("events")
+    if ev is None:
+        return
+    ev = require_object("events", ev, EVENTS_KEYS)
+    require_text("events.file", ev["file"], (EVENTS_NAME,))
+    if ev["columns"] != list(PERIODIC_COLUMNS):
+        raise InputError("events.columns", str(list(PERIODIC_COLUMNS)), ev["columns"])
+    for k in ("phase_reference", "open_while"):
+        require_text(f"events.{k}", ev[k])
+    p = require_number("events.period_s", ev["period_s"], 0.0, 1e12, True, "s")
+    if not abs(p - period) <= PERIOD_RTOL * period:
+        raise InputError("events.period_s", f"period_s = {period:.9g} s", p)
+
+
+def _check_events(d: Path, data: dict, sched: PhaseSchedule, period: float) -> None:
+    """events.csv, when there or named by schedule.json, holds the open intervals of
+    schedule.csv (to :data:`simulation.events.RTOL` of the period), else InputError naming
+    both files."""
+    pe = d / EVENTS_NAME
+    named = isinstance(data.get("events"), dict)
+    if not pe.is_file():
+        if named:
+            raise InputError(str(pe), f"an existing file ({JSON_NAME} events names it)")
+        return
+    if "events" in data and not named:
+        raise InputError(EVENTS_NAME, f"absent ({JSON_NAME} says events: null, "
+                         f"{data.get('events_reason', 'no on/off schedule')})", str(pe))
+    want = periodic_events(sched, period)
+    if want is None:
+        raise InputError(EVENTS_NAME, f"absent ({CSV_NAME} has fractional openings: "
+                         f"{NOT_ON_OFF})", str(pe))
+    got = periodic_events(read_events_csv(pe, period), period)
+    compare_events(got, want, period, EVENTS_NAME, f"{CSV_NAME} and {JSON_NAME} timing")
 
 
 def _check_timing(timing: list[dict], sched: PhaseSchedule, period: float) -> None:
@@ -399,7 +470,28 @@ def read_schedule(out_dir: str | Path) -> SchedulePair:
                          "the sea state)", ph[i])
     sched = PhaseSchedule.from_arrays(TWO_PI * t / period, uo, ui)
     _check_timing(data["timing"], sched, period)
+    _check_events(d, data, sched, period)
     return SchedulePair(model, sea, boat, speed, enc, period, sched, rows, data)
+
+
+def read_events(path: str | Path) -> SchedulePair:
+    """An ``events.csv`` with its ``schedule.json`` beside it: the pair whose schedule is the
+    one the events run (the JSON validated as by :func:`read_schedule`; ``schedule.csv`` is
+    not read, so an edited events file is simulated as it is)."""
+    pe = Path(path)
+    pj = pe.parent / JSON_NAME
+    for p in (pe, pj):
+        if not p.is_file():
+            raise InputError(str(p), f"an existing file ({EVENTS_NAME} with its {JSON_NAME} "
+                             "beside it, as `wave-ocp optimize` writes them)")
+    data = read_json(pj, JSON_NAME)
+    try:
+        model, sea, boat, speed, enc, period = _content(data)
+    except InputError as exc:
+        raise InputError(f"{JSON_NAME} {exc.field}", exc.allowed, exc.value) from None
+    sched = read_events_csv(pe, period)
+    return SchedulePair(model, sea, boat, speed, enc, period, sched,
+                        schedule_rows(sched, period, 360), data)
 
 
 #: Units of the keys of schedule.json that do not carry them in their name.

@@ -64,7 +64,10 @@ SUMMARY_OBJECTS = ("sea_state", "means", "energy_audit", "convergence", "resolve
 SERIES_KEYS = ("kind", "hydrodynamics", "cruise_speed_m_s", "stored_volume_change_m3",
                "record_s", *RUN_KEYS)
 SERIES_OPTIONAL = ("model", "sea_state", "cruise_speed_stderr_m_s", "status", "start_policy",
-                   "duration_s", "degree", "solver", *RESOLVED_RECORD_KEYS)
+                   "duration_s", "degree", "solver", "events", "events_reason",
+                   *RESOLVED_RECORD_KEYS)
+#: The ``events`` block of a time-series schedule.json (:func:`series_events_record`).
+SERIES_EVENTS_KEYS = ("file", "columns", "end_s", "open_while")
 
 
 def write_text_atomic(path: Path, text: str) -> None:
@@ -349,6 +352,13 @@ def _series(data: dict) -> tuple[dict, object, object]:
             require_object(k, d[k], closed=False)
     if "status" in d:
         require_text("status", d["status"])
+    if "events_reason" in d:
+        require_text("events_reason", d["events_reason"])
+    if d.get("events") is not None:
+        ev = require_object("events", d["events"], SERIES_EVENTS_KEYS)
+        require_text("events.file", ev["file"], ("events.csv",))
+        require_text("events.open_while", ev["open_while"])
+        _number(ev, "end_s", 0.0, MAX_DURATION_S + 2.0 * MAX_START_UP_S)
     if "degree" in d:
         from wave_actuator_ocp.models.errors import check_int
         check_int("degree", d["degree"], 1, 9)
@@ -365,6 +375,43 @@ def read_series_record(path: str | Path) -> tuple[dict, dict, object, object]:
     data = read_json(path, path.name)
     run, hull, start = _in_file(path.name, _series, data)
     return data, run, hull, start
+
+
+def series_events_record(schedule: TimeSchedule, end_s: float) -> tuple[str | None, dict]:
+    """(events.csv text or None, the keys of schedule.json that say so) of a time-series
+    schedule run until ``end_s`` (s): an on/off series gets the file and an ``events`` block,
+    one with fractional (relaxed) openings ``"events": null`` and ``events_reason``
+    (:data:`simulation.events.NOT_ON_OFF`)."""
+    from .events import EVENTS_NAME, NOT_ON_OFF, TIME_COLUMNS, events_csv_text, series_events
+    ev = series_events(schedule.time_s, schedule.outlet, schedule.inlet, end_s)
+    if ev is None:
+        return None, {"events": None, "events_reason": NOT_ON_OFF}
+    return events_csv_text(ev, periodic=False), {"events": {
+        "file": EVENTS_NAME, "columns": list(TIME_COLUMNS), "end_s": float(end_s),
+        "open_while": "open_s <= t < close_s, t on the realisation's clock (ramp and pilot "
+                      "included), s"}}
+
+
+def check_series_events(d: Path, data: dict, schedule: TimeSchedule) -> None:
+    """A time-series directory's events.csv, when there or named by schedule.json, holds the
+    on/off intervals of its schedule.csv (to :data:`simulation.events.RTOL` of the run), else
+    InputError naming both files."""
+    from .events import EVENTS_NAME, compare_events, read_events_table, series_events
+    pe = Path(d) / EVENTS_NAME
+    block = data.get("events")
+    if not pe.is_file():
+        if isinstance(block, dict):
+            raise InputError(str(pe), "an existing file (schedule.json events names it)")
+        return
+    if block is None:
+        raise InputError(EVENTS_NAME, "absent (schedule.json says events: null, "
+                         f"{data.get('events_reason', 'no on/off schedule')})", str(pe))
+    end = float(block["end_s"])
+    want = series_events(schedule.time_s, schedule.outlet, schedule.inlet, end)
+    if want is None:
+        raise InputError(EVENTS_NAME, "absent (schedule.csv has fractional openings)", str(pe))
+    got = [e for e, _ in read_events_table(pe, False, end)]
+    compare_events(got, want, end, EVENTS_NAME, "schedule.csv")
 
 
 def time_schedule_csv_text(schedule: TimeSchedule) -> str:

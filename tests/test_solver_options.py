@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import ast
 import json
-import pickle
+import copy
 from pathlib import Path
 
 import pytest
@@ -60,11 +60,12 @@ def test_max_iter_is_honoured(tmp_path, capsys):
 
 def test_the_config_validates_stores_and_compares():
     """Names are stored as ipopt.NAME, sorted; NAME and ipopt.NAME are one option; the
-    options are read-only, hashable, JSON, picklable, kept by with_() and part of equality."""
+    options are read-only, hashable, JSON, copyable by reduction (as a process pool sends
+    them), kept by with_() and part of equality."""
     cfg = OcpConfig(solver_options={"tol": 1e-6, "ipopt.mu_strategy": "monotone"})
     assert dict(cfg.solver_options) == {"ipopt.mu_strategy": "monotone", "ipopt.tol": 1e-6}
     assert json.loads(json.dumps(cfg.as_dict()))["solver_options"] == dict(cfg.solver_options)
-    assert pickle.loads(pickle.dumps(cfg)) == cfg and hash(cfg) == hash(cfg.with_())
+    assert copy.deepcopy(cfg) == cfg and hash(cfg) == hash(cfg.with_())
     assert cfg.with_(intervals=40).solver_options == cfg.solver_options
     assert cfg != OcpConfig() and OcpConfig().solver_options == {}
     with pytest.raises(TypeError):

@@ -41,26 +41,29 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_hydraulics_arguments(p, optimise=False)
     p.add_argument("--duration", default=None, help="simulated time, s (default 30; an "
                    "irregular sea: its record, 1200, after the ramp and pilot)")
-    p.add_argument("--schedule", help="a schedule.csv (with its schedule.json beside it, for "
-                   "this sea state) instead of the paper rule; with --policy schedule a "
-                   "time-series schedule.csv")
+    p.add_argument("--schedule", help="a schedule.csv or events.csv (with its schedule.json "
+                   "beside it, for this sea state) instead of the paper rule; with --policy "
+                   "schedule a time-series schedule.csv")
     add_policy_arguments(p)
     p.add_argument("--out", required=True, help="output directory")
 
 
 def _schedule(path: str | None, sea) -> tuple[PhaseSchedule, float | None]:
     """The schedule and its stated start speed (m/s; None for the paper rule). A
-    ``schedule.csv`` must have its ``schedule.json`` beside it, made for this sea state."""
+    ``schedule.csv`` or an ``events.csv`` (the schedule its open/close instants run) must have
+    its ``schedule.json`` beside it, made for this sea state."""
     if path is None:
         return PhaseSchedule.paper_rule(), None
-    from wave_actuator_ocp.ocp.schedule_io import JSON_NAME, read_schedule
+    from wave_actuator_ocp.ocp.schedule_io import JSON_NAME, read_events, read_schedule
+    from wave_actuator_ocp.simulation.events import EVENTS_NAME
     p = Path(path)
     if p.is_dir():
         p = p / "schedule.csv"
-    if p.name != "schedule.csv" or not (p.parent / JSON_NAME).is_file():
-        raise InputError("schedule", "a schedule.csv with its schedule.json beside it (as "
-                         "`wave-ocp optimize` writes them; the JSON names the sea state)", path)
-    pair = read_schedule(p.parent)
+    if p.name not in ("schedule.csv", EVENTS_NAME) or not (p.parent / JSON_NAME).is_file():
+        raise InputError("schedule", f"a schedule.csv or {EVENTS_NAME} with its schedule.json "
+                         "beside it (as `wave-ocp optimize` writes them; the JSON names the "
+                         "sea state)", path)
+    pair = read_events(p) if p.name == EVENTS_NAME else read_schedule(p.parent)
     mine, theirs = sea.as_dict(), pair.sea.as_dict()
     keys = ("height_m", "frequency_hz", "heading_deg")
     if any(abs(mine[k] - theirs[k]) > 1e-9 * max(1.0, abs(theirs[k])) for k in keys):

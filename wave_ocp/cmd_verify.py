@@ -6,8 +6,9 @@ import argparse
 from wave_actuator_ocp.models.errors import require_range
 
 NAME = "verify"
-HELP = ("re-simulate DIR/schedule.csv + schedule.json until periodic and compare with the "
-        "prediction; writes DIR/verification.json and .png; exit 1 beyond tolerance")
+HELP = ("re-simulate DIR/schedule.csv + schedule.json (events.csv, when there, must be its "
+        "open intervals) until periodic and compare with the prediction; writes "
+        "DIR/verification.json and .png; exit 1 beyond tolerance")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -28,10 +28,13 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
     ``get_start()`` returns (a :class:`simulation.laws.Policy` and where it comes from, called
     once the options are validated);
     writes schedule.csv / schedule.json / sea.csv / summary.json (the re-simulation) when
-    every window's NLP converged, failed.json (exit 1) otherwise."""
+    every window's NLP converged, failed.json (exit 1) otherwise; events.csv only for a
+    series whose openings are all 0 or 1 (else ``"events": null`` and ``events_reason`` in
+    schedule.json)."""
     from wave_actuator_ocp.ocp.noncausal import ITERATIONS, OVERLAP_S, WINDOW_S, \
         non_causal_optimum
-    from wave_actuator_ocp.simulation.irregular_io import (time_schedule_csv_text,
+    from wave_actuator_ocp.simulation.irregular_io import (series_events_record,
+                                                           time_schedule_csv_text,
                                                            write_irregular_outputs, write_json,
                                                            write_text_atomic, sea_csv_text)
 
@@ -90,15 +93,23 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
         print(f"{nc.status}: no schedule written; see {out / 'failed.json'}")
         print(summary_line)
         return 1
+    end_s = max(float(nc.schedule.time_s[-1]),
+                res["ramp_s"] + res["pilot_s"] + res["duration_s"])
+    events_text, events_keys = series_events_record(nc.schedule, end_s)
+    data.update(events_keys)
     with staged_run(out, "optimize") as tmp:
         write_irregular_outputs(nc.result, sea.components, tmp)
         write_text_atomic(tmp / "schedule.csv", time_schedule_csv_text(nc.schedule))
+        if events_text is not None:  # an on/off series: the controller's file
+            write_text_atomic(tmp / "events.csv", events_text)
         write_json(tmp / "schedule.json", data)
     print(f"non-causal optimum over {horizon:g} s: {summary_line}")
     if range_note(res):
         print(range_note(res))
     print(f"wrote {out / 'schedule.csv'}, {out / 'schedule.json'}, {out / 'sea.csv'}, "
-          f"{out / 'summary.json'}")
+          f"{out / 'summary.json'}"
+          + (f", {out / 'events.csv'}" if events_text is not None else
+             f"; no events.csv ({data['events_reason']})"))
     return 0
 
 
@@ -173,11 +184,12 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     (reported: the optimum is at least as fast)."""
     from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.simulation.irregular import simulate_irregular
-    from wave_actuator_ocp.simulation.irregular_io import read_sea_csv, read_series_record, \
-        read_time_schedule
+    from wave_actuator_ocp.simulation.irregular_io import check_series_events, read_sea_csv, \
+        read_series_record, read_time_schedule
     data, run, hull, start = read_series_record(out / "schedule.json")
     sea = read_sea_csv(out / "sea.csv")
     sched = read_time_schedule(out / "schedule.csv")
+    check_series_events(out, data, sched)
     boat = replace(Boat(), hull=hull)
     sim = dict(speed=run["speed"], duration=run["duration"], ramp_s=run["ramp_s"],
                pilot_s=run["pilot_s"], dt=run["dt"])

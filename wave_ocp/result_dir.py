@@ -54,7 +54,8 @@ from wave_actuator_ocp.models.errors import InputError
 MANIFEST = "run.json"
 #: The file names each command writes into its output directory.
 COMMAND_NAMES = {
-    "optimize": frozenset({"schedule.csv", "schedule.json", "solution.csv", "solution.png",
+    "optimize": frozenset({"schedule.csv", "schedule.json", "events.csv", "solution.csv",
+                           "solution.png",
                            "failed.json", "verification.json", "verification.png",
                            # irregular seas: a tuned causal law or the non-causal optimum
                            "sea.csv", "policy.json", "summary.json", "timeseries.csv",
