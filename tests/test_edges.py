@@ -43,7 +43,7 @@ def test_a_cruise_speed_is_found_below_an_unreachable_optimum():
     import wave_actuator_ocp as wao
     from wave_actuator_ocp.ocp.reach import search_reachable
     sea = wao.SeaState(0.55, 0.5)
-    first = wao.optimize(sea, intervals=40, cap_search=False)  # the search: below, one step
+    first = wao.optimize(sea, wao.Boat(), intervals=40, cap_search=False)  # the paper's hull
     assert first.outcome == "unreachable" and first.cruise_speed_m_s > 2.5
     assert "unreachable: reached" in repr(first) and len(repr(first)) < 400
     from wave_actuator_ocp.ocp.optimize import optimize

@@ -88,9 +88,9 @@ def unreachable(monkeypatch):
 def test_the_cap_search_is_on_by_default_in_python_and_on_the_command_line(
         unreachable, tmp_path, capsys) -> None:
     sea = wao.RegularWave(1.25, 0.3)
-    res = wao.optimize(sea, intervals=20)
+    res = wao.optimize(sea, wao.Boat(), intervals=20)  # the paper's hull, as the CLI's below
     assert unreachable == [0.0] and res.metrics["reach"]["status"] == "unreachable"
-    wao.optimize(sea, intervals=20, cap_search=False)
+    wao.optimize(sea, wao.Boat(), intervals=20, cap_search=False)
     assert unreachable == [0.0]
     code = main(["optimize", "--height", "1.25", "--frequency", "0.3", "--intervals", "20",
                  "--hydrodynamics", "paper", "--plate-force", "hull",
@@ -191,7 +191,7 @@ class Bichromatic(Sea):
 
 
 def test_a_new_sea_type_runs_through_the_one_dispatch() -> None:
-    run = dict(hold_speed=True, speed_m_s=1.0, **SHORT)
+    run = dict(boat=wao.Boat(), hold_speed=True, speed_m_s=1.0, **SHORT)  # the paper's hull
     both = wao.simulate(Bichromatic(0.4, 0.25, 0.3, 0.35), **run)
     one = wao.simulate(Bichromatic(0.4, 0.25, 0.0, 0.35), **run)
     two = wao.simulate(Bichromatic(0.0, 0.25, 0.3, 0.35), **run)
@@ -201,5 +201,82 @@ def test_a_new_sea_type_runs_through_the_one_dispatch() -> None:
     z, z_sum = both.outputs["z"], one.outputs["z"] + two.outputs["z"]
     assert np.max(np.abs(z - z_sum)) <= 1e-3 * np.max(np.abs(z))
     assert np.max(np.abs(z)) > 0.1  # it moved
-    nc = wao.optimize(Bichromatic(0.4, 0.25, 0.3, 0.35), **SHORT_OPT)
+    nc = wao.optimize(Bichromatic(0.4, 0.25, 0.3, 0.35), wao.Boat(), **SHORT_OPT)
     assert nc.success and nc.result.summary["sea_state"]["kind"] == "bichromatic"
+
+
+# ---------------------------------------------------------------- a bare sea: one default boat
+def test_default_boat_is_the_command_lines_boat_of_a_bare_sea() -> None:
+    from wave_actuator_ocp.cli import build_parser
+    from wave_actuator_ocp.hydro_args import boat_with_hydro, hydro_choice
+    for argv, variant in (([], "consistent"), (["--hull", "box"], "consistent"),
+                          (["--hydrodynamics", "paper", "--plate-force", "hull"], "consistent"),
+                          (["--model", "paper"], "paper")):
+        args = build_parser().parse_args(["simulate", "--height", "1", "--frequency", "0.3",
+                                          "--out", "x", *argv])
+        given = {k: getattr(args, k) for k in ("hydrodynamics", "plate_force", "hull")}
+        assert wao.default_boat(**given, variant=variant) == \
+            boat_with_hydro(wao.Boat(), hydro_choice(args, variant)), argv
+    assert wao.default_boat().hull.plate_force == "pressure"  # the BEM hull, plate pressure
+    assert wao.default_boat().tank == wao.Boat().tank
+    assert wao.default_boat(variant="paper") == wao.Boat()  # the published model
+    assert wao.Boat().hull.plate_force == "hull"  # Boat() itself is still the paper's boat
+    case = wao.paper_case(3)
+    assert wao.case_boat(case) == wao.default_boat().with_tank(
+        damping=case.tank_damping, stiffness=case.tank_stiffness)
+    with pytest.raises(wao.InputError, match="hull"):
+        wao.default_boat(hull=3)
+    with pytest.raises(wao.InputError, match="variant"):
+        wao.default_boat(variant="Paper")
+
+
+def test_optimize_of_a_bare_sea_is_the_command_lines(tmp_path) -> None:
+    api = wao.optimize(wao.RegularWave(1.0, 0.3), intervals=20)
+    cli = _cli_cruise_speed(tmp_path, "--height", "1.0", "--frequency", "0.3",
+                            "--intervals", "20")
+    # the same NLP from the same start in one process: equal to round-off (1e-9 m/s, as for a
+    # case above; the paper's hull and the BEM hull differ by far more here)
+    assert api.cruise_speed_m_s == pytest.approx(cli, rel=0, abs=1e-9)
+    assert api.boat.hull == wao.default_boat().hull  # (its c_t is the optimised one)
+
+
+def _cli_summary(tmp_path, *argv: str) -> dict:
+    out = tmp_path / "sim"
+    assert main(["simulate", *argv, "--out", str(out)]) == 0
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_simulate_of_a_bare_sea_is_the_command_lines(tmp_path) -> None:
+    api = wao.simulate(wao.RegularWave(1.0, 0.3), duration_s=20.0).summary
+    cli = _cli_summary(tmp_path, "--height", "1.0", "--frequency", "0.3", "--duration", "20")
+    # one simulator, the same boat and steps in one process: equal to round-off of a 20 s
+    # integration (the paper's hull ends this run at another speed altogether)
+    assert api["final_speed_m_s"] == pytest.approx(cli["final_speed_m_s"], rel=1e-9)
+    assert api["means"]["thrust"] == pytest.approx(cli["means"]["thrust"], rel=1e-9)
+    paper = wao.simulate(wao.RegularWave(1.0, 0.3), wao.Boat(), duration_s=20.0).summary
+    assert abs(paper["final_speed_m_s"] - cli["final_speed_m_s"]) > 1e-3  # the test can fail
+
+
+@pytest.mark.parametrize("argv, model", [
+    (["--case", "2"], "consistent"), (["--case", "2", "--model", "paper"], "paper"),
+    (["--height", "1.0", "--frequency", "0.3", "--hold-speed"], "consistent")],
+    ids=["case", "paper", "bare-sea"])
+def test_simulate_on_the_command_line_calls_the_api(argv, model, tmp_path, monkeypatch) -> None:
+    import wave_actuator_ocp.api as api
+    calls = []
+    real = api.simulate
+
+    def spy(sea, boat=None, schedule=None, **kw):
+        calls.append((sea, boat, kw))
+        return real(sea, boat, schedule, **kw)
+    monkeypatch.setattr(api, "simulate", spy)
+    s = _cli_summary(tmp_path, *argv, "--duration", "2")
+    assert len(calls) == 1, "the regular path runs api.simulate once"
+    sea, boat, kw = calls[0]
+    assert kw["model"] == model and kw["duration_s"] == 2.0
+    if "--case" in argv:
+        assert isinstance(sea, wao.PaperCase) and boat == wao.case_boat(sea, variant=model)
+    else:
+        assert kw["hold_speed"] is True and boat == wao.default_boat()
+    key = "cruise_speed_m_s" if model == "paper" else "final_speed_m_s"
+    assert key in s

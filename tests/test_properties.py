@@ -112,6 +112,7 @@ def stubs(monkeypatch):
     monkeypatch.setattr(opt, "optimize", _stub)
     monkeypatch.setattr(cons, "simulate", _stub)
     monkeypatch.setattr(pap, "simulate_paper_cli", _stub)
+    monkeypatch.setattr(pap, "simulate_paper", _stub)  # the API's path (simulate --model paper)
     monkeypatch.setattr(sw, "run_sweep", _stub)
     monkeypatch.setattr(ver, "verify_consistent", _stub)
     monkeypatch.setattr(ver, "verify_paper", _stub)

@@ -20,7 +20,7 @@ RegularWave(height_m=1.25, frequency_hz=0.3, heading_deg=180.0, gravity=9.81, ph
 >>> outlet.shape
 (5,)
 """
-from .api import case_boat, optimize, read_schedule, simulate, sweep, verify
+from .api import case_boat, default_boat, optimize, read_schedule, simulate, sweep, verify
 from .models import (PAPER_CASES, Boat, Hull, InputError, IrregularWave, PaperCase,
                      RegularWave, Resistance, Sea, SeaState, Tank, Water, knots_to_m_s,
                      paper_case)
@@ -46,6 +46,7 @@ __all__ = [
     # sea states, boat, paper cases
     "Sea", "RegularWave", "IrregularWave", "SeaState", "Boat", "Hull", "Tank", "Water",
     "Resistance", "paper_case", "PaperCase", "PAPER_CASES", "knots_to_m_s", "case_boat",
+    "default_boat",
     # hull hydrodynamics: the paper's constants (Hull) or a BEM database (BemHull)
     "BemHull", "hull_for",
     # one sea state

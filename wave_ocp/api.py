@@ -10,7 +10,7 @@ the keyword where it is not obvious.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -30,6 +30,7 @@ from wave_actuator_ocp.simulation.result import SimulationResult
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 __all__ = ["simulate", "optimize", "verify", "sweep", "read_schedule", "case_boat",
+           "default_boat",
            "MAX_DURATION_S", "MAX_SAMPLES"]
 
 #: Most time samples :func:`simulate` keeps (``duration_s / sample_dt``). The consistent
@@ -54,16 +55,71 @@ def _speed(field: str, value: object) -> float:
     return require_number(field, value, *SPEED_RANGE, unit="m/s")
 
 
+def _hull_names(hydrodynamics: str | None, plate_force: str | None, hull: str | None,
+                variant: str) -> dict[str, str | None]:
+    """The hull options of :func:`default_boat` / :func:`case_boat` checked (names or None)."""
+    from wave_actuator_ocp.models import VARIANTS
+    check_choice("variant", variant, VARIANTS)
+    given = {"hydrodynamics": hydrodynamics, "plate_force": plate_force, "hull": hull}
+    for key, value in given.items():
+        if value is not None and not isinstance(value, str):
+            raise InputError(key, "a name (text) or None", type(value).__name__)
+    return given
+
+
+def _with_hull(base: Boat, given: dict[str, str | None], variant: str) -> Boat:
+    """``base`` with the hull of the hydrodynamics choice ``given`` (the command line's
+    :func:`hydro_args.choice_of` and :func:`hydro_args.boat_with_hydro`)."""
+    from .hydro_args import boat_with_hydro, choice_of
+    return boat_with_hydro(base, choice_of(given, variant))
+
+
+def default_boat(hydrodynamics: str | None = None, plate_force: str | None = None,
+                 hull: str | None = None, variant: str = "consistent") -> Boat:
+    """The boat of a bare sea, as ``wave-ocp optimize|simulate --height H --frequency F``
+    builds it.
+
+    The paper's boat (``Boat()``: its tank, mass, resistance) with the hull of the
+    hydrodynamics choice: for the consistent variant by default the BEM database ``default``
+    with the plate driven by the pressure (``--hydrodynamics bem --plate-force pressure
+    --hull default``); the paper variant takes the paper's constants with the hull's force
+    only (the published model, ``Boat()`` itself). :func:`simulate` and :func:`optimize` use
+    it for a sea given without a boat; :func:`case_boat` is the same with a case's tank.
+    ``Boat()`` stays the paper's constant-coefficient boat.
+
+    Parameters
+    ----------
+    hydrodynamics, plate_force, hull : str, optional
+        ``--hydrodynamics``, ``--plate-force`` and ``--hull`` (None: the default).
+    variant : {"consistent", "paper"}
+        The model variant the boat is for.
+
+    Returns
+    -------
+    Boat
+
+    Examples
+    --------
+    >>> import wave_actuator_ocp as wao
+    >>> boat = wao.default_boat()
+    >>> boat.hull.plate_force, boat.tank == wao.Boat().tank
+    ('pressure', True)
+    >>> wao.default_boat(variant="paper") == wao.Boat()
+    True
+    """
+    return _with_hull(Boat(), _hull_names(hydrodynamics, plate_force, hull, variant), variant)
+
+
 def case_boat(case: PaperCase, hydrodynamics: str | None = None,
               plate_force: str | None = None, hull: str | None = None, *,
               variant: str = "consistent") -> Boat:
     """The boat of a paper case as ``wave-ocp optimize|simulate --case N`` builds it.
 
-    The case's tank (b_t, c_t, :attr:`PaperCase.boat`) with the hull of the hydrodynamics
-    choice: for the consistent variant by default the BEM database ``default`` with the plate
-    driven by the pressure (``--hydrodynamics bem --plate-force pressure --hull default``); the
-    paper variant takes the paper's constants with the hull's force only (the published
-    model). :func:`simulate` and :func:`optimize` use it for a case given without a boat.
+    :func:`default_boat` with the case's tank (b_t, c_t, :attr:`PaperCase.boat`): for the
+    consistent variant by default the BEM database ``default`` with the plate driven by the
+    pressure (``--hydrodynamics bem --plate-force pressure --hull default``); the paper
+    variant takes the paper's constants with the hull's force only (the published model).
+    :func:`simulate` and :func:`optimize` use it for a case given without a boat.
 
     Parameters
     ----------
@@ -85,34 +141,30 @@ def case_boat(case: PaperCase, hydrodynamics: str | None = None,
     >>> boat.hull.plate_force, boat.tank.stiffness
     ('pressure', 20.0)
     """
-    from wave_actuator_ocp.models import VARIANTS
-
-    from .hydro_args import boat_with_hydro, choice_of
     if not isinstance(case, PaperCase):
         raise InputError("case", "a PaperCase (wave_actuator_ocp.paper_case(1..4))",
                          type(case).__name__)
-    check_choice("variant", variant, VARIANTS)
-    given = {"hydrodynamics": hydrodynamics, "plate_force": plate_force, "hull": hull}
-    for key, value in given.items():
-        if value is not None and not isinstance(value, str):
-            raise InputError(key, "a name (text) or None", type(value).__name__)
-    return boat_with_hydro(case.boat, choice_of(given, variant))
+    given = _hull_names(hydrodynamics, plate_force, hull, variant)
+    boat = default_boat(**given, variant=variant)
+    # the case's tank on the default boat: the hull of default_boat is built from Boat()'s
+    # hull and water, which PaperCase.boat shares (it changes b_t and c_t only)
+    return replace(boat, tank=case.boat.tank)
 
 
 def _sea_and_boat(sea: Sea | PaperCase, boat: Boat | None, variant: str = "consistent"
                   ) -> tuple[Sea, Boat, PaperCase | None]:
-    """The sea, the boat (default: :func:`case_boat` of a case, else ``Boat()``) and the
-    case (None for a sea given as such); any :class:`Sea` is accepted (the caller sends it to
-    the regular or the irregular path, :func:`models.waves.as_regular`)."""
+    """The sea, the boat (default: :func:`case_boat` of a case, else :func:`default_boat`)
+    and the case (None for a sea given as such); any :class:`Sea` is accepted (the caller
+    sends it to the regular or the irregular path, :func:`models.waves.as_regular`)."""
     if boat is not None and not isinstance(boat, Boat):
-        raise InputError("boat", "a Boat (or None: the case's boat as the command line "
-                         "builds it, else the paper's boat)", type(boat).__name__)
+        raise InputError("boat", "a Boat (or None: the boat the command line builds, "
+                         "case_boat of a case, else default_boat)", type(boat).__name__)
     if isinstance(sea, PaperCase):
         return sea.sea, boat if boat is not None else case_boat(sea, variant=variant), sea
     if not isinstance(sea, Sea):
         raise InputError("sea", "a sea state (RegularWave, IrregularWave, a spectrum's "
                          "SpectralSea, any Sea) or a paper case", type(sea).__name__)
-    return sea, boat if boat is not None else Boat(), None
+    return sea, boat if boat is not None else default_boat(variant=variant), None
 
 
 def _simulate_options(model: str, duration: float, options: dict[str, Any]) -> dict[str, Any]:
@@ -183,9 +235,10 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     boat : Boat, optional
         Default for a paper case: :func:`case_boat`, the boat ``wave-ocp simulate --case N``
         builds (the BEM hull with the plate pressure, the case's tank; the paper variant: the
-        paper's constants). For a sea: the paper's boat (``Boat()``, the paper's
-        hydrodynamics with the plate driven by the hull's force); ``case.boat`` is the
-        paper's published boat of a case.
+        paper's constants). For a sea: :func:`default_boat`, the boat ``wave-ocp simulate
+        --height H --frequency F`` builds (the same hull on ``Boat()``'s tank; the paper
+        variant: ``Boat()``). The paper's published boat is ``Boat()`` (its hydrodynamics,
+        the plate driven by the hull's force), ``case.boat`` for a case: pass it to use it.
     schedule : PhaseSchedule, OptimizationResult, SchedulePair, str or Path, optional
         The valve timing over the wave phase (a result's or pair's schedule, a directory
         holding ``schedule.csv``, or the file); default the paper rule (outlet open on the
@@ -353,8 +406,11 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         Default for a paper case: :func:`case_boat`, the boat ``wave-ocp optimize --case N``
         builds (the BEM hull with the plate pressure and the case's tank; the paper variant:
         the paper's constants), so ``optimize(paper_case(N))`` is ``wave-ocp optimize --case
-        N``. For a sea: the paper's boat ``Boat()`` (the paper's hydrodynamics, the plate
-        driven by the hull's force). ``boat=case.boat`` is the paper's published boat.
+        N``. For a sea: :func:`default_boat`, the boat ``wave-ocp optimize --height H
+        --frequency F`` builds (the same hull on ``Boat()``'s tank; the paper variant:
+        ``Boat()``), so ``optimize(sea)`` is that command. ``boat=Boat()`` (a case:
+        ``boat=case.boat``) is the paper's published boat (its hydrodynamics, the plate
+        driven by the hull's force).
     config : OcpConfig, optional
         What to optimise and how; default ``OcpConfig()`` (consistent variant, cruise speed).
     warm_start : OptimizationResult, optional

@@ -12,7 +12,7 @@ from wave_actuator_ocp.ocp.objectives import fixed_speed_objectives, get_objecti
 from wave_actuator_ocp.ocp.solver_options import check_solver_options, parse_assignment
 
 from .common import add_hydraulics_arguments, apply_hydraulics, c_t_bounds
-from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
+from .hydro_args import add_hydro_arguments, hydro_choice
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_model, parse_speed, resolve_sea_state)
 
@@ -108,8 +108,7 @@ def run(args: argparse.Namespace) -> int:
     """Optimise (:func:`api.optimize_request`, the Python API's one implementation), write the
     files; exit 1 unless IPOPT converged and (speed objective) the periodic optimum is a
     cruise speed reached from the start."""
-    from wave_actuator_ocp.api import case_boat, optimize_request
-    from wave_actuator_ocp.models import Boat
+    from wave_actuator_ocp.api import case_boat, default_boat, optimize_request
     from wave_actuator_ocp.ocp.optimize import write_outputs
     from wave_actuator_ocp.ocp.reach import CAP_STEPS, Reach, outcome_status
     from wave_actuator_ocp.result_dir import prepare_out
@@ -124,12 +123,12 @@ def run(args: argparse.Namespace) -> int:
     if args.objective not in OBJECTIVES:
         raise InputError("objective", f"one of {', '.join(OBJECTIVES)}", args.objective)
     _check_applicable(args, variant)
-    choice = hydro_choice(args, variant)
+    given = {k: getattr(args, k, None) for k in hydro_choice(args, variant)}
     if case is not None:  # the case (with --heading, if given), its boat as the API builds it
         case = replace(case, heading_deg=sea.heading_deg)
-        boat = case_boat(case, **{k: getattr(args, k, None) for k in choice}, variant=variant)
-    else:
-        boat = boat_with_hydro(Boat(), choice)
+        boat = case_boat(case, **given, variant=variant)
+    else:  # a bare sea: the API's default boat too
+        boat = default_boat(**given, variant=variant)
     boat = apply_hydraulics(args, boat)
     ct_bounds = c_t_bounds(args, OcpConfig.c_t_bounds)
     speed = None if args.speed is None else parse_speed("speed", args.speed)

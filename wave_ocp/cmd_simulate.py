@@ -5,6 +5,7 @@ import argparse
 import json
 from pathlib import Path
 
+from wave_actuator_ocp.models import Boat, PaperCase
 from wave_actuator_ocp.models.errors import InputError, require_range
 from wave_actuator_ocp.models.parameters import check_speed
 from wave_actuator_ocp.models.waves import MAX_DURATION_S
@@ -12,7 +13,7 @@ from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from .common import add_hydraulics_arguments, apply_hydraulics
-from .hydro_args import add_hydro_arguments, boat_with_hydro, hydro_choice
+from .hydro_args import add_hydro_arguments, hydro_choice
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_float, parse_model, parse_speed,
                      range_note, resolve_sea_state, resolve_spectral_sea, sea_as_met, start_up)
@@ -76,8 +77,22 @@ def _schedule(path: str | None, sea) -> tuple[PhaseSchedule, float | None]:
     return pair.schedule, check_speed("schedule.json initial_speed_m_s", start)
 
 
+def _boat(args: argparse.Namespace, case: PaperCase | None, variant: str) -> Boat:
+    """The boat the Python API builds for this sea (:func:`api.case_boat` of a case, else
+    :func:`api.default_boat`) with the hull options, then the hydraulic options applied."""
+    from wave_actuator_ocp.api import case_boat, default_boat
+    given = {k: getattr(args, k, None) for k in hydro_choice(args, variant)}
+    boat = case_boat(case, **given, variant=variant) if case is not None else \
+        default_boat(**given, variant=variant)
+    return apply_hydraulics(args, boat)
+
+
 def run(args: argparse.Namespace) -> int:
-    """Simulate and write timeseries.csv, summary.json and timeseries.png."""
+    """Simulate (:func:`api.simulate`, the Python API's one implementation) and write
+    timeseries.csv, summary.json and timeseries.png."""
+    from dataclasses import replace
+
+    from wave_actuator_ocp.api import simulate as api_simulate
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
     model = parse_model(args.model)
     spectral = resolve_spectral_sea(args)
@@ -86,14 +101,10 @@ def run(args: argparse.Namespace) -> int:
         if model != "consistent":
             raise InputError("model", "consistent for an irregular sea or a valve law")
         return _run_irregular(args, spectral, policy)
-    sea, boat, case = resolve_sea_state(args)
-    choice = hydro_choice(args, model)
-    if case is not None:  # the case's boat as the Python API builds it
-        from wave_actuator_ocp.api import case_boat
-        boat = case_boat(case, **{k: getattr(args, k, None) for k in choice}, variant=model)
-    else:
-        boat = boat_with_hydro(boat, choice)
-    boat = apply_hydraulics(args, boat)
+    sea, _, case = resolve_sea_state(args)
+    if case is not None:  # the case with --heading, if given
+        case = replace(case, heading_deg=sea.heading_deg)
+    boat = _boat(args, case, model)
     if args.schedule is not None and model != "consistent":
         raise InputError("schedule", "only with --model consistent (the paper variant "
                          "uses the paper's own valve rule)", args.schedule)
@@ -111,15 +122,12 @@ def run(args: argparse.Namespace) -> int:
                              0.0, MAX_DURATION_S, True, "s")
     sea.encounter_frequency(speed)
     out = prepare_out(args.out, command="simulate")
+    options = {"hold_speed": args.hold_speed} if model == "consistent" else {}
+    res = api_simulate(case if case is not None else sea, boat, schedule, model=model,
+                       speed_m_s=speed, duration_s=duration, **options)
     if model == "consistent":
-        from wave_actuator_ocp.simulation.consistent import simulate
-        res = simulate(boat, sea, schedule, speed=speed,
-                       hold_speed=args.hold_speed, duration=duration)
         cols = COLUMNS + CONSISTENT_EXTRA
     else:
-        from wave_actuator_ocp.simulation.paper import simulate_paper_cli
-        res = simulate_paper_cli(boat, sea, speed, duration,
-                                 counted_cycles=case.counted_cycles if case else None)
         res.outputs.setdefault("speed", res.outputs["V_drag"])
         res.outputs.setdefault("thrust", res.outputs["F_r"])
         res.outputs.setdefault("u_out", res.outputs.get("gate", 0 * res.t))
@@ -130,18 +138,24 @@ def run(args: argparse.Namespace) -> int:
         res.write_csv(tmp / "timeseries.csv", cols)
         (tmp / "summary.json").write_text(json.dumps(res.summary, indent=2, default=float))
         plot_timeseries(res, tmp / "timeseries.png", f"{model} variant, {label}")
-    s = res.summary
+    _print_summary(res.summary, model)
+    print(f"wrote {out / 'timeseries.csv'}, {out / 'summary.json'}, {out / 'timeseries.png'}")
+    return 0
+
+
+def _print_summary(s: dict, model: str) -> None:
+    """The one-line summary of a regular-wave run."""
     if model == "consistent":
+        steady = s["periodic_steady_state"]
+        reached = f"reached at t = {steady['from_time_s']:.2f} s" if steady["reached"] \
+            else "not reached"
         print(f"final speed {s['final_speed_m_s']:.4f} m/s, mean thrust "
               f"{s['means']['thrust']:.3f} N, energy balance error "
-              f"{s['energy_audit']['balance_error_rel']:.2e}; periodic steady state "
-              f"{'reached at t = %.2f s' % s['periodic_steady_state']['from_time_s'] if s['periodic_steady_state']['reached'] else 'not reached'}")
+              f"{s['energy_audit']['balance_error_rel']:.2e}; periodic steady state {reached}")
     else:
         print(f"paper reading: cruise speed {s['cruise_speed_m_s']:.3f} m/s, eta "
               f"{100 * s['eta']:.1f} % over {s['counted_cycles']} counted crests "
               f"(drag area C = {s['drag_area_m2']:.4f} m^2, calibrated on Case 2)")
-    print(f"wrote {out / 'timeseries.csv'}, {out / 'summary.json'}, {out / 'timeseries.png'}")
-    return 0
 
 
 def causal_policy(args: argparse.Namespace):
@@ -165,20 +179,18 @@ def causal_policy(args: argparse.Namespace):
 
 def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     """An irregular sea (or a regular one under a causal law): the irregular-sea simulator."""
-    from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.simulation.irregular import resolved_record
     from wave_actuator_ocp.simulation.irregular_io import read_time_schedule, \
         write_irregular_outputs
     from wave_actuator_ocp.simulation.laws import Policy
     if spectral is not None:
-        sea, boat = spectral, Boat()
-        boat = apply_hydraulics(args, boat_with_hydro(boat, hydro_choice(args, "consistent")))
+        sea, boat = spectral, _boat(args, None, "consistent")
         duration = sea.duration_s
         label = (f"{sea.spectrum} H_m0 = {sea.hm0_m:g} m, T_p = {sea.tp_s:.4g} s, "
                  f"seed {sea.seed}")
     else:
-        sea, boat, case = resolve_sea_state(args)
-        boat = apply_hydraulics(args, boat_with_hydro(boat, hydro_choice(args, "consistent")))
+        sea, _, case = resolve_sea_state(args)
+        boat = _boat(args, case, "consistent")
         duration = parse_float("duration", "1200" if args.duration is None else args.duration)
         label = f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
     if not 0 < duration <= MAX_DURATION_S:

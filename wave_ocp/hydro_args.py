@@ -40,7 +40,8 @@ def choice_of(given: dict[str, str | None], variant: str = "consistent",
               base: dict | None = None) -> dict[str, str]:
     """The effective choice of ``given`` (``hydrodynamics``, ``plate_force``, ``hull``; None:
     not given) over ``base`` over the defaults (the paper variant: :data:`PAPER_VARIANT`
-    only). The command line and the Python API (:func:`api.case_boat`) both use it."""
+    only). The command line and the Python API (:func:`api.default_boat`,
+    :func:`api.case_boat`) both use it."""
     if variant == "paper":
         for k, v in given.items():
             if v is not None and v != PAPER_VARIANT[k]:
