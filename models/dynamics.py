@@ -23,7 +23,9 @@ from . import hull as hull_eqs
 from . import resistance as res_eqs
 from . import tank as tank_eqs
 from .errors import InputError
-from .layout import FORCING, HYD, SEA, TANK
+from .layout import (COLLOCATED, COLLOCATED_COLUMNS, COLUMN_ALGEBRAIC, FORCED_COLLOCATED,
+                     FORCED_STATE, FORCING, HYD, OPENINGS, PAPER_STATE, SEA, STATE,
+                     STATE_COLUMNS, TANK)
 from .parameters import Boat, Tank
 from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 
@@ -105,6 +107,11 @@ def tank_coefficients(d) -> tank_eqs.TankCoefficients:
     """The ``tank`` input (vector or symbols) as named tank coefficients."""
     t = TANK.unpack(d)
     return tank_eqs.TankCoefficients(t["b_t"], t["c_t"], t["A2"], t["A_in"], t["C_dis"])
+
+
+def openings(u) -> tuple:
+    """(outlet, inlet) openings of the ``u`` input (vector or symbols), -."""
+    return OPENINGS.get(u, "outlet"), OPENINGS.get(u, "inlet")
 
 
 def _boat_key(boat: Boat) -> tuple:
@@ -198,7 +205,7 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, a
     """
     rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
     dsg = tank_coefficients(tank)
-    z, z_dot, zt = x3[0], x3[1], x3[2]
+    z, z_dot, zt = (COLLOCATED.get(x3, n) for n in ("z", "z_dot", "zt"))
     h = HYD.unpack(hyd)
     if wave is None:
         omega_e = _omega_e(sea, speed)
@@ -208,7 +215,7 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, a
         zeta, zeta_d, zeta_dd, z_dd, fw = wave
     f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"])
     f_net = fw - f_i - dsg.stiffness * (zt - h["z_n"])
-    q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, u[0], u[1], pos)
+    q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, *openings(u), pos)
     free = 1.0 - blocked
     q_out, q_in = free * q_out, free * q_in
     p = free * 0.5 * rho * w * absw(w)
@@ -242,7 +249,7 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
     h = HYD.unpack(hyd)
     l_out, l_in, m_p, water_on, z_n = h["L_out"], h["L_in"], h["m_p"], h["water_inertia"], h["z_n"]
     omega_e = _omega_e(sea, speed)
-    z, z_dot, zt, v_out, v_in = x5[0], x5[1], x5[2], x5[3], x5[4]
+    z, z_dot, zt, v_out, v_in = (COLLOCATED_COLUMNS.get(x5, n) for n in COLLOCATED_COLUMNS.names)
     zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on)
     free = 1.0 - blocked
@@ -251,7 +258,7 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
     zt_dot = (q_out - q_in) / a1
     zt_ddot = free * (dsg.nozzle_area * a_out - dsg.inlet_area * a_in) / a1
     cd = dsg.discharge_coefficient
-    uo, ui = u[0], u[1]
+    uo, ui = openings(u)
     v_j = v_out * uo / (uo * uo + jet_floor**2)  # jet speed V_out / u_out
     v_ji = v_in * ui / (ui * ui + jet_floor**2)  # inflow speed through the inlet opening
     jet = 0.5 * rho * q_out * v_j**2
@@ -279,7 +286,8 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
         "a_out": free * a_out, "a_in": free * a_in,
         "closure_loss": 0.0 * zt,  # booked by the simulator at instant valve closures
     }
-    xdot = ca.vertcat(z_dot, z_dd, zt_dot, free * a_out, free * a_in)
+    xdot = COLLOCATED_COLUMNS.pack(z=z_dot, z_dot=z_dd, zt=zt_dot, V_out=free * a_out,
+                                   V_in=free * a_in)
     return xdot, y, drive, dsg
 
 
@@ -290,10 +298,12 @@ def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd):
     cd = dsg.discharge_coefficient
     _, y, drive, _ = _inertial_terms(boat, x5, 0.0, 0.0, 0.0, theta, speed, u, sea, tank,
                                      hyd, 0.0, JET_FLOOR)
-    open_out = ca.if_else(u[0] > 0, 1.0, 0.0)
-    open_in = ca.if_else(u[1] > 0, 1.0, 0.0)
-    loss_out = open_out * tank_eqs.orifice_head_loss(rho, cd, x5[3], u[0])
-    loss_in = open_in * tank_eqs.orifice_head_loss(rho, cd, x5[4], u[1])
+    uo, ui = openings(u)
+    v_out, v_in = COLLOCATED_COLUMNS.get(x5, "V_out"), COLLOCATED_COLUMNS.get(x5, "V_in")
+    open_out = ca.if_else(uo > 0, 1.0, 0.0)
+    open_in = ca.if_else(ui > 0, 1.0, 0.0)
+    loss_out = open_out * tank_eqs.orifice_head_loss(rho, cd, v_out, uo)
+    loss_in = open_in * tank_eqs.orifice_head_loss(rho, cd, v_in, ui)
     h = HYD.unpack(hyd)
     p = tank_eqs.inertial_pressure(dsg, a1, rho, drive, h["m_p"], h["L_out"], h["L_in"],
                                    loss_out, loss_in, open_out, open_in)
@@ -327,44 +337,47 @@ def _exact_orifice_velocity(boat: Boat, a1: float, zt, z_dd, fw, u, tank, hyd):
     h = HYD.unpack(hyd)
     f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"])
     f_net = fw - f_i - TANK.get(tank, "c_t") * (zt - h["z_n"])
-    return tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), a1, rho, f_net, u[0],
-                                                u[1])
+    return tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), a1, rho, f_net,
+                                                *openings(u))
 
 
 def _inputs():
     """Fresh symbols of the inputs every consistent form shares: u, sea, tank, hyd."""
-    return ca.SX.sym("u", 2), SEA.sym(), TANK.sym(), HYD.sym()
+    return OPENINGS.sym(), SEA.sym(), TANK.sym(), HYD.sym()
 
 
 def _build_rhs(boat: Boat, a1: float) -> ca.Function:
     """``rhs``: the exact quasi-steady form with surge, x = [z, z', z_t, theta, U]."""
-    x = ca.SX.sym("x", 5)
+    x = STATE.sym()
+    s = STATE.unpack(x)
     u, sea, tank, hyd = _inputs()
     blocked, surge = ca.SX.sym("blocked"), ca.SX.sym("surge")
-    speed, theta = x[4], x[3]
+    speed, theta = s["speed"], s["theta"]
     omega_e = _omega_e(sea, speed)
-    _, _, _, z_dd, fw = _wave_and_hull(boat, x[0], x[1], theta, omega_e, sea)
-    w = _exact_orifice_velocity(boat, a1, x[2], z_dd, fw, u, tank, hyd)
-    xdot3, y, _, _ = _consistent_terms(boat, x[:3], w, theta, speed, u, sea, tank, hyd,
+    _, _, _, z_dd, fw = _wave_and_hull(boat, s["z"], s["z_dot"], theta, omega_e, sea)
+    w = _exact_orifice_velocity(boat, a1, s["zt"], z_dd, fw, u, tank, hyd)
+    x3 = COLLOCATED.pack(**{n: s[n] for n in COLLOCATED.names})
+    xdot3, y, _, _ = _consistent_terms(boat, x3, w, theta, speed, u, sea, tank, hyd,
                                        None, ca.fabs, blocked)
     u_dot = surge * (y["thrust"] - y["resistance"]) / _surge_mass(boat)
+    xdot = STATE.pack(**COLLOCATED.unpack(xdot3), theta=omega_e, speed=u_dot)
     return ca.Function("consistent_rhs", [x, u, sea, tank, hyd, blocked, surge],
-                       [ca.vertcat(xdot3, omega_e, u_dot), _output_vector(y, x[0])],
+                       [xdot, _output_vector(y, s["z"])],
                        ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
 
 
 def _build_smooth(boat: Boat, a1: float) -> ca.Function:
     """``smooth``: the collocated quasi-steady form, x = [z, z', z_t], w algebraic."""
-    x3, ws, th, us, eps = (ca.SX.sym("x", 3), ca.SX.sym("w"), ca.SX.sym("theta"),
+    x3, ws, th, us, eps = (COLLOCATED.sym(), ca.SX.sym("w"), ca.SX.sym("theta"),
                            ca.SX.sym("U"), ca.SX.sym("eps"))
     u, sea, tank, hyd = _inputs()
     pos, absw = _smoothing(eps)
     xdot, y, f_net, dsg = _consistent_terms(boat, x3, ws, th, us, u, sea, tank, hyd, pos, absw,
                                             0.0)
-    resid = tank_eqs.consistent_residual(dsg, a1, boat.water.density, f_net, ws, u[0], u[1],
-                                         pos, absw)
+    resid = tank_eqs.consistent_residual(dsg, a1, boat.water.density, f_net, ws,
+                                         *openings(u), pos, absw)
     return ca.Function("consistent_smooth", [x3, ws, th, us, u, sea, tank, hyd, eps],
-                       [xdot, resid, _output_vector(y, x3[0])],
+                       [xdot, resid, _output_vector(y, COLLOCATED.get(x3, "z"))],
                        ["x", "w", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
                        ["xdot", "residual", "y"])
 
@@ -372,35 +385,37 @@ def _build_smooth(boat: Boat, a1: float) -> ca.Function:
 def _build_inertial_rhs(boat: Boat, a1: float) -> ca.Function:
     """``inertial_rhs``: the exact water-column form with surge,
     x = [z, z', z_t, theta, U, V_out, V_in]."""
-    xi = ca.SX.sym("x", 7)
+    xi = STATE_COLUMNS.sym()
+    s = STATE_COLUMNS.unpack(xi)
     u, sea, tank, hyd = _inputs()
     blocked, surge = ca.SX.sym("blocked"), ca.SX.sym("surge")
-    x5 = ca.vertcat(xi[0], xi[1], xi[2], xi[5], xi[6])
-    p, a_out, a_in = _inertial_solve(boat, x5, xi[3], xi[4], u, sea, tank, hyd)
-    xdot5, y, _, _ = _inertial_terms(boat, x5, p, a_out, a_in, xi[3], xi[4], u, sea, tank, hyd,
+    x5 = COLLOCATED_COLUMNS.pack(**{n: s[n] for n in COLLOCATED_COLUMNS.names})
+    theta, speed = s["theta"], s["speed"]
+    p, a_out, a_in = _inertial_solve(boat, x5, theta, speed, u, sea, tank, hyd)
+    xdot5, y, _, _ = _inertial_terms(boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, hyd,
                                      blocked, JET_FLOOR)
     u_dot = surge * (y["thrust"] - y["resistance"]) / _surge_mass(boat)
-    xdot = ca.vertcat(xdot5[0], xdot5[1], xdot5[2], _omega_e(sea, xi[4]), u_dot, xdot5[3],
-                      xdot5[4])
+    xdot = STATE_COLUMNS.pack(**COLLOCATED_COLUMNS.unpack(xdot5),
+                              theta=_omega_e(sea, speed), speed=u_dot)
     return ca.Function("inertial_rhs", [xi, u, sea, tank, hyd, blocked, surge],
-                       [xdot, _output_vector(y, xi[0])],
+                       [xdot, _output_vector(y, s["z"])],
                        ["x", "u", "sea", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
 
 
 def _build_inertial_smooth(boat: Boat, a1: float) -> ca.Function:
     """``inertial_smooth``: the collocated water-column form, x = [z, z', z_t, V_out, V_in],
     z = [p (Pa), V_out', V_in' (m/s^2)] algebraic."""
-    xs5, zs, th, us, eps = (ca.SX.sym("x", 5), ca.SX.sym("z", 3), ca.SX.sym("theta"),
+    xs5, zs, th, us, eps = (COLLOCATED_COLUMNS.sym(), COLUMN_ALGEBRAIC.sym(), ca.SX.sym("theta"),
                             ca.SX.sym("U"), ca.SX.sym("eps"))
     u, sea, tank, hyd = _inputs()
-    h = HYD.unpack(hyd)
-    xdot, y, drive, dsg = _inertial_terms(boat, xs5, zs[0], zs[1], zs[2], th, us, u, sea, tank,
-                                          hyd, 0.0, eps)
+    h, c, a = HYD.unpack(hyd), COLLOCATED_COLUMNS.unpack(xs5), COLUMN_ALGEBRAIC.unpack(zs)
+    xdot, y, drive, dsg = _inertial_terms(boat, xs5, a["p"], a["a_out"], a["a_in"], th, us, u,
+                                          sea, tank, hyd, 0.0, eps)
     r_o, r_i, r_p = tank_eqs.column_residuals(dsg, a1, boat.water.density, drive, h["m_p"],
-                                             h["L_out"], h["L_in"], xs5[3], xs5[4], zs[1],
-                                             zs[2], zs[0], u[0], u[1], eps)
+                                             h["L_out"], h["L_in"], c["V_out"], c["V_in"],
+                                             a["a_out"], a["a_in"], a["p"], *openings(u), eps)
     return ca.Function("inertial_smooth", [xs5, zs, th, us, u, sea, tank, hyd, eps],
-                       [xdot, ca.vertcat(r_o, r_i, r_p), _output_vector(y, xs5[0])],
+                       [xdot, ca.vertcat(r_o, r_i, r_p), _output_vector(y, c["z"])],
                        ["x", "z", "theta", "U", "u", "sea", "tank", "hyd", "eps"],
                        ["xdot", "residual", "y"])
 
@@ -415,33 +430,39 @@ def _forced_wave(forcing):
 def _build_forced(boat: Boat, a1: float) -> ca.Function:
     """``forced``: the exact quasi-steady tank and surge with the sea given as ``forcing``,
     x = [z_t, U]."""
-    xf = ca.SX.sym("x", 2)
+    xf = FORCED_STATE.sym()
+    zt, speed = FORCED_STATE.get(xf, "zt"), FORCED_STATE.get(xf, "speed")
     u, _, tank, hyd = _inputs()
     forcing = FORCING.sym()
     blocked, surge = ca.SX.sym("blocked"), ca.SX.sym("surge")
     wave, z, z_dot = _forced_wave(forcing)
-    w = _exact_orifice_velocity(boat, a1, xf[0], wave[3], wave[4], u, tank, hyd)
-    xdot, y, _, _ = _consistent_terms(boat, ca.vertcat(z, z_dot, xf[0]), w, 0.0, xf[1], u, None,
-                                      tank, hyd, None, ca.fabs, blocked, wave=wave)
+    _, _, _, z_dd, fw = wave
+    w = _exact_orifice_velocity(boat, a1, zt, z_dd, fw, u, tank, hyd)
+    xdot, y, _, _ = _consistent_terms(boat, COLLOCATED.pack(z=z, z_dot=z_dot, zt=zt), w, 0.0,
+                                      speed, u, None, tank, hyd, None, ca.fabs, blocked,
+                                      wave=wave)
     u_dot = surge * (y["thrust"] - y["resistance"]) / _surge_mass(boat)
+    xdot_f = FORCED_STATE.pack(zt=COLLOCATED.get(xdot, "zt"), speed=u_dot)
     return ca.Function("consistent_forced", [xf, u, forcing, tank, hyd, blocked, surge],
-                       [ca.vertcat(xdot[2], u_dot), _output_vector(y, xf[0])],
+                       [xdot_f, _output_vector(y, zt)],
                        ["x", "u", "forcing", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
 
 
 def _build_forced_smooth(boat: Boat, a1: float) -> ca.Function:
     """``forced_smooth``: ``smooth`` with the sea given as ``forcing``, x = [z_t]."""
-    x1, ws, us, eps = ca.SX.sym("x", 1), ca.SX.sym("w"), ca.SX.sym("U"), ca.SX.sym("eps")
+    x1, ws, us, eps = FORCED_COLLOCATED.sym(), ca.SX.sym("w"), ca.SX.sym("U"), ca.SX.sym("eps")
+    zt = FORCED_COLLOCATED.get(x1, "zt")
     u, _, tank, hyd = _inputs()
     forcing = FORCING.sym()
     pos, absw = _smoothing(eps)
     wave, z, z_dot = _forced_wave(forcing)
-    xdot, y, f_net, dsg = _consistent_terms(boat, ca.vertcat(z, z_dot, x1[0]), ws, 0.0, us, u,
-                                            None, tank, hyd, pos, absw, 0.0, wave=wave)
-    resid = tank_eqs.consistent_residual(dsg, a1, boat.water.density, f_net, ws, u[0], u[1],
-                                         pos, absw)
+    xdot, y, f_net, dsg = _consistent_terms(boat, COLLOCATED.pack(z=z, z_dot=z_dot, zt=zt), ws,
+                                            0.0, us, u, None, tank, hyd, pos, absw, 0.0,
+                                            wave=wave)
+    resid = tank_eqs.consistent_residual(dsg, a1, boat.water.density, f_net, ws,
+                                         *openings(u), pos, absw)
     return ca.Function("consistent_forced_smooth", [x1, ws, us, u, forcing, tank, hyd, eps],
-                       [xdot[2], resid, _output_vector(y, x1[0])],
+                       [COLLOCATED.get(xdot, "zt"), resid, _output_vector(y, zt)],
                        ["x", "w", "U", "u", "forcing", "tank", "hyd", "eps"],
                        ["xdot", "residual", "y"])
 
@@ -474,7 +495,7 @@ def _paper_model(key: tuple) -> PaperModel:
     water, hull, resistance, plate_area, stroke = key
     boat = Boat(water=water, hull=hull, resistance=resistance)
     rho = water.density
-    x = ca.SX.sym("x", 4)
+    x = PAPER_STATE.sym()
     gate, stop = ca.SX.sym("gate"), ca.SX.sym("stop")
     fw_over, use_over = ca.SX.sym("fw_override"), ca.SX.sym("use_override")
     sea, tank = SEA.sym(), TANK.sym()
@@ -482,7 +503,7 @@ def _paper_model(key: tuple) -> PaperModel:
     drag_area = ca.SX.sym("drag_area")
     dsg = tank_coefficients(tank)
     omega_e = _omega_e(sea, speed0)
-    z, z_dot, zt, theta = x[0], x[1], x[2], x[3]
+    z, z_dot, zt, theta = (PAPER_STATE.get(x, n) for n in PAPER_STATE.names)
     zeta, zeta_d, zeta_dd, z_dd, _ = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
     fw_rel = hull.mass * (zeta_dd - z_dd)  # Eq. 27's integrand m d2(zeta - z)/dt2
     fw_hyd = hull.added_mass * (zeta_dd - z_dd) + hull.damping * (zeta_d - z_dot) \
@@ -501,7 +522,7 @@ def _paper_model(key: tuple) -> PaperModel:
         "plate_power": fw * zt_dot, "jet_power": 0.5 * rho * dsg.nozzle_area * v_r**3,
         "Fw_zeta": fw * zeta, "Fr_zt": f_r * zt,
     }
-    xdot = ca.vertcat(z_dot, z_dd, zt_dot, omega_e)
+    xdot = PAPER_STATE.pack(z=z_dot, z_dot=z_dd, zt=zt_dot, theta=omega_e)
     yv = ca.vertcat(*[y[n] for n in PAPER_OUTPUTS])
     rhs = ca.Function("paper_rhs",
                       [x, gate, stop, fw_over, use_over, sea, tank, speed0, hydro, keep,

@@ -2,14 +2,19 @@
 
 The CasADi Functions of :mod:`models.dynamics` take their inputs as flat vectors (``sea``,
 ``tank``, ``hyd``, ``forcing``) and the simulators pack everything a segment needs into one
-parameter vector. A :class:`Layout` is the single place that says which entry is which: code
-elsewhere names the field (``SEA.index("omega")``, ``SIM_PARAMS.slice("tank")``) instead of
-writing its position.
+parameter vector; their states (:data:`STATE`, :data:`STATE_COLUMNS`, the collocated and
+forced forms), the openings u (:data:`OPENINGS`) and the irregular-sea step's state and
+stacked forcings (:data:`STEP_STATE`, :data:`STEP_FORCING`) are flat vectors too. A
+:class:`Layout` is the single place that says which entry is which: code elsewhere names the
+field (``SEA.index("omega")``, ``SIM_PARAMS.slice("tank")``, ``STATE.index("zt")``) instead
+of writing its position.
 
 >>> SEA.index("omega"), SEA.size
 (1, 4)
 >>> SIM_PARAMS.slice("tank")
 slice(6, 11, None)
+>>> STATE_COLUMNS.span("V_out", "V_in")
+slice(5, 7, None)
 """
 from __future__ import annotations
 
@@ -82,6 +87,13 @@ class Layout:
         start, size = self._field(fname)
         return slice(start, start + size)
 
+    def span(self, first: str, last: str) -> slice:
+        """Positions of the fields ``first`` through ``last`` (in layout order), one slice."""
+        start, stop = self.slice(first).start, self.slice(last).stop
+        if stop <= start:
+            raise KeyError(f"layout {self.name}: field {last!r} comes before {first!r}")
+        return slice(start, stop)
+
     def get(self, vec: Any, fname: str) -> Any:
         """Field ``fname`` of ``vec``: an element for a scalar field, else a sub-vector."""
         start, size = self._field(fname)
@@ -138,3 +150,45 @@ PAPER_PARAMS = Layout("prm", (("gate", 1), ("stop", 1), ("fw_override", 1),
                               ("use_override", 1), ("sea", SEA.size), ("tank", TANK.size),
                               ("speed0", 1), ("hydro_force", 1), ("keep_stop_force", 1),
                               ("drag_area", 1)))
+
+#: Openings of the two valves, 0..1 (-): the ``u`` input of the consistent Functions.
+OPENINGS = Layout.scalars("u", ("outlet", "inlet"))
+#: State of the exact quasi-steady form (``rhs``): heave (m), heave rate (m/s), plate position
+#: z_t (m), wave phase theta (rad), boat speed U (m/s).
+STATE = Layout.scalars("x", ("z", "z_dot", "zt", "theta", "speed"))
+#: State of the exact water-column form (``inertial_rhs``): :data:`STATE` and the outlet and
+#: inlet column velocities V_out, V_in (m/s).
+STATE_COLUMNS = Layout.scalars("x", STATE.names + ("V_out", "V_in"))
+#: Collocated state of the quasi-steady form (``smooth``): z (m), z' (m/s), z_t (m).
+COLLOCATED = Layout.scalars("x", ("z", "z_dot", "zt"))
+#: Collocated state of the water-column form (``inertial_smooth``): :data:`COLLOCATED` and
+#: V_out, V_in (m/s).
+COLLOCATED_COLUMNS = Layout.scalars("x", COLLOCATED.names + ("V_out", "V_in"))
+#: Algebraic variable of ``smooth`` and ``forced_smooth``: the signed orifice velocity w (m/s).
+ALGEBRAIC = Layout.scalars("z", ("w",))
+#: Algebraic variables of ``inertial_smooth``: tank pressure (Pa), column accelerations
+#: V_out', V_in' (m/s^2).
+COLUMN_ALGEBRAIC = Layout.scalars("z", ("p", "a_out", "a_in"))
+#: State of the forced form (``forced``): z_t (m), U (m/s).
+FORCED_STATE = Layout.scalars("x", ("zt", "speed"))
+#: State of the forced collocated form (``forced_smooth``): z_t (m).
+FORCED_COLLOCATED = Layout.scalars("x", ("zt",))
+#: State of the paper variant (``rhs`` of the paper model): z (m), z' (m/s), z_t (m),
+#: theta (rad).
+PAPER_STATE = Layout.scalars("x", ("z", "z_dot", "zt", "theta"))
+#: Collocated state of the paper variant's OCP (plate on its stop): z (m), z' (m/s).
+PAPER_COLLOCATED = Layout.scalars("x", ("z", "z_dot"))
+#: Control of the paper variant's OCP: the outlet gate, 0..1 (-).
+PAPER_OPENINGS = Layout.scalars("u", ("gate",))
+#: State of the irregular-sea RK4 step (simulation/irregular.py), before its quadratures (which
+#: follow it): z_t (m), U (m/s), distance run x (m), openings in effect (-), the previous
+#: step's tank pressure (Pa).
+STEP_STATE = Layout("X", (("zt", 1), ("speed", 1), ("x", 1), ("u", OPENINGS.size),
+                          ("p_prev", 1)))
+#: Stage state of that RK4 step, before the quadratures: z_t (m), U (m/s), x (m).
+STEP_STAGE = Layout.scalars("s", ("zt", "speed", "x"))
+#: Forcing of one RK4 step: :data:`FORCING` at the step's start, middle and end.
+STEP_FORCING = Layout("F", (("start", FORCING.size), ("mid", FORCING.size),
+                            ("end", FORCING.size)))
+#: Gains of that step: surge (0 holds the speed), plate (speeds the plate up in the pilot), -.
+STEP_GAINS = Layout.scalars("gain", ("surge", "plate"))

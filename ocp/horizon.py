@@ -136,7 +136,8 @@ def solve_horizon(boat: Boat, sea: Sea, speed: float, horizon_s: float, interval
     x0 = initial_guess(F, boat.water.density, a1, z_start, 0.5 * stroke, openings)
     ng = solver.size1_out("g")
     out = solve_banded(solver, x0, prm, lbx, ubx, np.zeros(ng), np.zeros(ng), n, d)
-    zt = np.append(out.x[0], out.x[0, 0] if zt_ends is None else zt_ends[1])
+    z0 = interval_layout(d).index("z0")
+    zt = np.append(out.x[z0], out.x[z0, 0] if zt_ends is None else zt_ends[1])
     extra = {} if cut is None else {"energy_fraction_cut": cut.energy_fraction_cut}
     return HorizonSolution(speed, horizon_s, n, d, out.mean_thrust_N, out.status, out.success,
                            out.iterations, out.solve_time_s, build, nv * n, np.arange(n) * h,

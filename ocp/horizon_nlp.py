@@ -28,7 +28,7 @@ import numpy as np
 
 from wave_actuator_ocp import limits
 from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, QUASI_STEADY_HYD
-from wave_actuator_ocp.models.layout import FORCING, Layout
+from wave_actuator_ocp.models.layout import FORCING, OPENINGS, Layout
 
 from .collocation import collocation
 from .ipopt_stop import nlpsol
@@ -45,7 +45,16 @@ NF = FORCING.size  #: forcing entries per collocation point
 def interval_layout(d: int) -> Layout:
     """The variables of one interval of degree ``d``: z_t at its start (m), z_t at the
     collocation points (m), w at them (m/s), the openings u_out, u_in (-)."""
-    return Layout("interval", (("z0", 1), ("zc", d), ("wc", d), ("u", 2)))
+    return Layout("interval", (("z0", 1), ("zc", d), ("wc", d), ("u", OPENINGS.size)))
+
+
+@lru_cache(maxsize=32)
+def parameter_layout(n: int, d: int, speed_points: bool, n_ends: int) -> Layout:
+    """The parameter vector P of :func:`banded_nlp`: the speeds (one, or d per interval, m/s),
+    the forcing (:data:`models.layout.FORCING` at each collocation point, interval by
+    interval) and the ``n_ends`` values the closing rows read (:meth:`BandedNLP.end`)."""
+    return Layout("P", (("speeds", d * n if speed_points else 1), ("forcing", NF * n * d),
+                        ("ends", n_ends)))
 
 
 def interval_function(model, tank: tuple, d: int, h: float, speed_points: bool,
@@ -76,7 +85,7 @@ def interval_function(model, tank: tuple, d: int, h: float, speed_points: bool,
     z0 = ca.SX.sym("z0")
     zc = ca.SX.sym("zc", d)
     wc = ca.SX.sym("wc", d)
-    uk = ca.SX.sym("u", 2)
+    uk = OPENINGS.sym()
     fk = ca.SX.sym("f", NF, d)
     us = ca.SX.sym("U", d) if speed_points else ca.SX.sym("U")
     zs = ca.vertcat(z0, zc)
@@ -122,17 +131,17 @@ def banded_nlp(model, tank: tuple, n: int, d: int, h: float, speed_points: bool,
     mapped = interval_function(model, tank, d, h, speed_points, name).map(n)
     lay = interval_layout(d)
     V = ca.MX.sym("V", lay.size * n)
-    n_u = d * n if speed_points else 1
-    off = n_u + NF * n * d
-    P = ca.MX.sym("P", off + n_ends)
+    pl = parameter_layout(n, d, speed_points, n_ends)
+    P = pl.sym(ca.MX)
     Vm = ca.reshape(V, lay.size, n)
     Z0, ZC = Vm[lay.slice("z0"), :], Vm[lay.slice("zc"), :]
     WC, UU = Vm[lay.slice("wc"), :], Vm[lay.slice("u"), :]
-    Us = ca.reshape(P[:n_u], d, n) if speed_points else ca.repmat(P[0], 1, n)
-    Fp = ca.reshape(P[n_u:off], NF, n * d)  # [f_0 (7 x d), f_1, ...]
+    speeds = P[pl.slice("speeds")]
+    Us = ca.reshape(speeds, d, n) if speed_points else ca.repmat(pl.get(P, "speeds"), 1, n)
+    Fp = ca.reshape(P[pl.slice("forcing")], NF, n * d)  # [f_0 (7 x d), f_1, ...]
     g_rows, z_end_all, thr = mapped(Z0, ZC, WC, UU, Fp, Us)
     f_obj = -THRUST_SCALE * ca.sum2(thr) / n
-    return BandedNLP(n, d, V, P, Z0, z_end_all, g_rows, f_obj, off)
+    return BandedNLP(n, d, V, P, Z0, z_end_all, g_rows, f_obj, pl.slice("ends").start)
 
 
 def create_solver(name: str, nlp: BandedNLP, g: ca.MX, max_iter: int, tol: float,
@@ -162,7 +171,7 @@ def variable_bounds(n: int, d: int, stroke: float,
     ubx = np.tile(np.concatenate([[stroke], stroke * np.ones(d), W_BOUND * np.ones(d),
                                   [1.0, 1.0]]), n)
     if fixed_openings is not None:
-        fo = np.asarray(fixed_openings, dtype=float).reshape(n, 2)
+        fo = np.asarray(fixed_openings, dtype=float).reshape(n, OPENINGS.size)
         su = interval_layout(d).slice("u")
         lbx, ubx = lbx.reshape(n, -1), ubx.reshape(n, -1)
         lbx[:, su], ubx[:, su] = fo, fo
@@ -187,7 +196,7 @@ def initial_guess(forcing: np.ndarray, density: float, plate_area: float, z_star
     x0[lay.slice("wc")] = (np.sign(fw) * np.sqrt(2.0 * np.abs(fw) / (density * plate_area))).T
     su = lay.slice("u")
     if openings is not None:
-        x0[su] = np.asarray(openings, dtype=float).reshape(n, 2).T
+        x0[su] = np.asarray(openings, dtype=float).reshape(n, OPENINGS.size).T
     else:
         push = (fw.mean(axis=1) > 0).astype(float)
         x0[su] = push, 1.0 - push
@@ -227,4 +236,5 @@ def solve_banded(solver, x0: np.ndarray, prm, lbx, ubx, lbg, ubg, n: int, d: int
                                                          "Solved_To_Acceptable_Level")
     u = np.clip(x[lay.slice("u")], 0, 1)
     return BandedSolve(x, np.asarray(sol["g"]).ravel(), float(-sol["f"]) / THRUST_SCALE,
-                       status, success, int(stats.get("iter_count", -1)), solve_s, u[0], u[1])
+                       status, success, int(stats.get("iter_count", -1)), solve_s,
+                       OPENINGS.get(u, "outlet"), OPENINGS.get(u, "inlet"))

@@ -132,7 +132,7 @@ def solve_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: float, 
     lbg[ie], ubg[ie] = 0.0, stroke
     lbg[ng - len(keys):] = -np.inf
     out = solve_banded(solver, x0, prm, lbx, ubx, lbg, ubg, n, d)
-    zt = np.append(out.x[0], out.g[ie])
+    zt = np.append(out.x[interval_layout(d).index("z0")], out.g[ie])
     return WindowSolution(t0_s, float(h), n, d, out.mean_thrust_N, out.status, out.success,
                           out.iterations, out.solve_time_s, build, nv * n, out.outlet,
                           out.inlet, zt)
@@ -150,8 +150,8 @@ def forcing_on_path(boat: Boat, sea: Sea, t_steps: np.ndarray, x_steps: np.ndarr
     from wave_actuator_ocp.simulation.irregular import CHUNK_STEPS, _Forcing
     block = CHUNK_STEPS if block_steps is None else int(block_steps)
     t = np.asarray(t_steps, dtype=float)
-    x = np.asarray(x_steps, dtype=float)
-    u = np.asarray(u_steps, dtype=float)
+    pos = np.asarray(x_steps, dtype=float)
+    vel = np.asarray(u_steps, dtype=float)
     n = t.size - 1
     tau = collocation(degree, "radau").tau[1:]
     h = np.diff(t)
@@ -159,14 +159,15 @@ def forcing_on_path(boat: Boat, sea: Sea, t_steps: np.ndarray, x_steps: np.ndarr
     h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
     h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
     hh = h[:, None]
-    xc = h00 * x[:-1, None] + h10 * hh * u[:-1, None] + h01 * x[1:, None] + h11 * hh * u[1:, None]
-    uc = u[:-1, None] + s * (u[1:, None] - u[:-1, None])
+    xc = h00 * pos[:-1, None] + h10 * hh * vel[:-1, None] + h01 * pos[1:, None] \
+        + h11 * hh * vel[1:, None]
+    uc = vel[:-1, None] + s * (vel[1:, None] - vel[:-1, None])
     tc = t[:-1, None] + s * hh
     f = _Forcing(boat, sea.components)
     out = np.empty((7, n, degree))
     for b0 in range(0, n, block):
         b1 = min(n, b0 + block)
-        f.set_speed(float(u[b0]))
+        f.set_speed(float(vel[b0]))
         out[:, b0:b1, :] = f(tc[b0:b1].ravel(), xc[b0:b1].ravel(),
                              uc[b0:b1].ravel()).reshape(7, b1 - b0, degree)
     return out, uc

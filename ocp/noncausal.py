@@ -161,8 +161,10 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
     """
     from wave_actuator_ocp.models.hull import resolve_irregular
     from wave_actuator_ocp.simulation.irregular import (CHUNK_STEPS, DEFAULT_PILOT_S,
-                                                        DEFAULT_RAMP_S, SegmentSimulator,
-                                                        default_step, simulate_irregular)
+                                                        DEFAULT_RAMP_S, I_SPEED, I_X, I_ZT,
+                                                        R_OPENINGS, R_THRUST,
+                                                        SegmentSimulator, default_step,
+                                                        simulate_irregular)
 
     from .horizon_window import forcing_on_path, solve_window
     wall = time.perf_counter()
@@ -182,13 +184,13 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
     n_pre, n_rec = seg.n_pre, int(round(duration / dt))
     n_total = n_pre + n_rec
     pre = seg.run(start, seg.initial_state(speed), 0, n_pre, 0.0)
-    opening = np.zeros((2, n_total))
-    opening[:, :n_pre] = pre.records[9:11]
+    opening = np.zeros((R_OPENINGS.stop - R_OPENINGS.start, n_total))
+    opening[:, :n_pre] = pre.records[R_OPENINGS]
     if n_pre:  # the law's openings replayed (as the final run will: module text)
-        pre = seg.run(compress(np.arange(n_pre) * dt, *pre.records[9:11]),
+        pre = seg.run(compress(np.arange(n_pre) * dt, *pre.records[R_OPENINGS]),
                       seg.initial_state(speed), 0, n_pre, 0.0)
     X, acc = pre.end_state, pre.acc
-    x_start = X[2]
+    x_start = X[I_X]
     wn = max(1, int(round(window_s / (CHUNK_STEPS * dt)))) * CHUNK_STEPS
     on = int(round(overlap_s / dt))
     tau = surge_time_constant(boat, causal.summary["mean_speed_m_s"])
@@ -214,24 +216,24 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
         _, _, r_law = run_two(start, X, k, keep)
         # the law's openings replayed as a schedule: the path iteration of the simulator
         # (to X_TOL) then runs as in the final re-simulation of the stitched schedule
-        a_ref, s_ref, r_ref = run_two(_window_schedule(t[:-1], *r_law[9:11]), X, k, keep)
-        v_ref = s_ref[2, keep] + tau * s_ref[1, keep]
-        best = (v_ref, a_ref, r_ref[9:11, :keep])
-        rep.reference_mean_thrust_N = float(np.mean(r_ref[7, :steps]))
-        caps = {keep: float(s_ref[0, keep]), steps: float(s_ref[0, steps])}
+        a_ref, s_ref, r_ref = run_two(_window_schedule(t[:-1], *r_law[R_OPENINGS]), X, k, keep)
+        v_ref = s_ref[I_X, keep] + tau * s_ref[I_SPEED, keep]
+        best = (v_ref, a_ref, r_ref[R_OPENINGS, :keep])
+        rep.reference_mean_thrust_N = float(np.mean(r_ref[R_THRUST, :steps]))
+        caps = {keep: float(s_ref[I_ZT, keep]), steps: float(s_ref[I_ZT, steps])}
         if k + keep == n_total:  # the record ends no emptier than the start law's record
             caps[keep] = min(caps[keep], z_causal_end)
-        rep.reference_volume_ok = bool(s_ref[0, keep] <= caps[keep] + ZT_TOL)
+        rep.reference_volume_ok = bool(s_ref[I_ZT, keep] <= caps[keep] + ZT_TOL)
         if not rep.reference_volume_ok:  # the last window's cap: the law is a fallback only
-            best = (-math.inf, a_ref, r_ref[9:11, :keep])
+            best = (-math.inf, a_ref, r_ref[R_OPENINGS, :keep])
         path_s, path_r = s_ref, r_ref
         for it in range(1, iterations + 1):
-            F, U = forcing_on_path(boat, sea, t, path_s[2], path_s[1], degree)
-            sol = solve_window(boat, F, U, dt, float(X[0]), caps, t0_s=k * dt, degree=degree,
-                               guess_openings=path_r[9:11].T, guess_zt=path_s[0],
+            F, U = forcing_on_path(boat, sea, t, path_s[I_X], path_s[I_SPEED], degree)
+            sol = solve_window(boat, F, U, dt, float(X[I_ZT]), caps, t0_s=k * dt, degree=degree,
+                               guess_openings=path_r[R_OPENINGS].T, guess_zt=path_s[I_ZT],
                                max_iter=max_iter)
             if not sol.success:  # once more from the check-valve guess of the forcing
-                sol = solve_window(boat, F, U, dt, float(X[0]), caps, t0_s=k * dt,
+                sol = solve_window(boat, F, U, dt, float(X[I_ZT]), caps, t0_s=k * dt,
                                    degree=degree, max_iter=2 * max_iter)
             key = (steps, len(caps))
             if key not in seen_builds:
@@ -247,13 +249,13 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
                 break
             sched = _window_schedule(t[:-1], sol.outlet, sol.inlet)
             a_c, s_c, r_c = run_two(sched, X, k, keep)
-            v = s_c[2, keep] + tau * s_c[1, keep]
-            vol_ok = bool(s_c[0, keep] <= caps[keep] + ZT_TOL)
+            v = s_c[I_X, keep] + tau * s_c[I_SPEED, keep]
+            vol_ok = bool(s_c[I_ZT, keep] <= caps[keep] + ZT_TOL)
             tr.update(value_gain_m=float(v - v_ref), volume_ok=vol_ok,
-                      resim_mean_thrust_N=float(np.mean(r_c[7, :steps])))
+                      resim_mean_thrust_N=float(np.mean(r_c[R_THRUST, :steps])))
             if not (vol_ok and v > best[0]):
                 break  # the value no longer rises: the fixed point is reached
-            best = (v, a_c, r_c[9:11, :keep])
+            best = (v, a_c, r_c[R_OPENINGS, :keep])
             rep.accepted = it
             path_s, path_r = s_c, r_c
         rep.value_gain_m = float(best[0] - v_ref) if rep.accepted else 0.0
@@ -263,9 +265,9 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
         windows.append(rep)
         if progress is not None:
             progress(len(windows), window_count(n_rec, wn), rep)
-    chain_speed = float((X[2] - x_start) / (n_rec * dt))
-    short = max(0.0, float(X[0]) - z_causal_end) * boat.tank.plate_area
-    schedule = compress(np.arange(n_total) * dt, opening[0], opening[1])
+    chain_speed = float((X[I_X] - x_start) / (n_rec * dt))
+    short = max(0.0, float(X[I_ZT]) - z_causal_end) * boat.tank.plate_area
+    schedule = compress(np.arange(n_total) * dt, *opening)
     result = simulate_irregular(boat, sea, schedule, **sim)
     bad = [i for i, w in enumerate(windows) if any(not t["success"] for t in w.tries)]
     status = "optimal" if ok else (f"not converged: the window NLP failed in {len(bad)} of "

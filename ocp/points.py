@@ -12,7 +12,10 @@ import casadi as ca
 
 from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.dynamics import CONSISTENT_OUTPUTS, consistent_model, paper_model
-from wave_actuator_ocp.models.layout import HYD, SEA
+from wave_actuator_ocp.models.layout import (ALGEBRAIC, COLLOCATED, COLLOCATED_COLUMNS,
+                                             COLUMN_ALGEBRAIC, HYD, OPENINGS,
+                                             PAPER_COLLOCATED, PAPER_OPENINGS, PAPER_STATE,
+                                             SEA)
 from wave_actuator_ocp.models.tank import smooth_pos
 from wave_actuator_ocp.models.waves import encounter_frequency
 
@@ -77,14 +80,16 @@ class PointModel:
 def point_model(boat: Boat, variant: str) -> PointModel:
     """The point model of ``variant`` for ``boat``."""
     if variant == "consistent" and boat.tank.inertial:
-        return PointModel("consistent", 5, 3, 2, CONSISTENT_OUTPUTS,
-                          ("z", "z_dot", "zt", "V_out", "V_in"), boat.tank.stroke, boat,
-                          inertial=True, alg_names=("p", "a_out", "a_in"))
+        return PointModel("consistent", COLLOCATED_COLUMNS.size, COLUMN_ALGEBRAIC.size,
+                          OPENINGS.size, CONSISTENT_OUTPUTS, COLLOCATED_COLUMNS.names,
+                          boat.tank.stroke, boat, inertial=True,
+                          alg_names=COLUMN_ALGEBRAIC.names)
     if variant == "consistent":
-        return PointModel("consistent", 3, 1, 2, CONSISTENT_OUTPUTS, ("z", "z_dot", "zt"),
-                          boat.tank.stroke, boat)
-    return PointModel("paper", 2, 0, 1, PAPER_OUTPUTS, ("z", "z_dot"), boat.tank.stroke, boat,
-                      "F_r")
+        return PointModel("consistent", COLLOCATED.size, ALGEBRAIC.size, OPENINGS.size,
+                          CONSISTENT_OUTPUTS, COLLOCATED.names, boat.tank.stroke, boat,
+                          alg_names=ALGEBRAIC.names)
+    return PointModel("paper", PAPER_COLLOCATED.size, 0, PAPER_OPENINGS.size, PAPER_OUTPUTS,
+                      PAPER_COLLOCATED.names, boat.tank.stroke, boat, "F_r")
 
 
 def tank_vector_of(c_t, radius, p):
@@ -98,15 +103,17 @@ def tank_vector_of(c_t, radius, p):
 
 def _consistent_point(boat, x, z, theta, speed, u, c_t, radius, p):
     model = consistent_model(boat)
-    xdot, res, y = model.smooth(x, z[0], theta, speed, u, sea_of(p), tank_vector_of(c_t, radius, p),
-                                hyd_of(p), p[param_index("eps")])
+    xdot, res, y = model.smooth(x, ALGEBRAIC.get(z, "w"), theta, speed, u, sea_of(p),
+                                tank_vector_of(c_t, radius, p), hyd_of(p),
+                                p[param_index("eps")])
     return xdot, res * RESIDUAL_SCALE, y
 
 
 def _inertial_point(boat, x, z, theta, speed, u, c_t, radius, p):
     """Water-column form: x = [z, z', z_t, V_out, V_in], z = [p (kPa), V_out', V_in']."""
     model = consistent_model(boat)
-    zs = ca.vertcat(z[0] * PRESSURE_UNIT, z[1], z[2])
+    a = COLUMN_ALGEBRAIC.unpack(z)
+    zs = COLUMN_ALGEBRAIC.pack(p=a["p"] * PRESSURE_UNIT, a_out=a["a_out"], a_in=a["a_in"])
     xdot, res, y = model.inertial_smooth(x, zs, theta, speed, u, sea_of(p),
                                          tank_vector_of(c_t, radius, p), hyd_of(p),
                                          p[param_index("eps")])
@@ -117,13 +124,15 @@ def _paper_point(boat, x, theta, speed, u, c_t, radius, p, stroke):
     """Paper variant with the plate resting on its stop (z_t = H_t): F_r = gate F_net+ and
     V_drag = sqrt(2 F_r / (rho C)), smoothed with width eps (m/s) and 1000 eps (N)."""
     model = paper_model(boat)
-    x4 = ca.vertcat(x[0], x[1], stroke, theta)
+    x4 = PAPER_STATE.pack(z=PAPER_COLLOCATED.get(x, "z"), z_dot=PAPER_COLLOCATED.get(x, "z_dot"),
+                          zt=stroke, theta=theta)
     xdot, y = model.rhs(x4, 1.0, 1.0, 0.0, 0.0, sea_of(p), tank_vector_of(c_t, radius, p), speed,
                         0.0, 1.0, p[param_index("drag_area")])
     fw = y[model.output_index("Fw")]
     f_net = y[model.output_index("F_net")]
     eps = p[param_index("eps")]
-    f_r = u[0] * smooth_pos(f_net, 1e3 * eps)
+    f_r = PAPER_OPENINGS.get(u, "gate") * smooth_pos(f_net, 1e3 * eps)
     rho = boat.water.density
     v_drag = ca.sqrt(2.0 * f_r / (rho * p[param_index("drag_area")]) + eps**2) - eps
-    return xdot[:2], ca.DM.zeros(0, 1), ca.vertcat(fw, f_net, f_r, v_drag)
+    return (xdot[PAPER_STATE.span("z", "z_dot")], ca.DM.zeros(0, 1),
+            ca.vertcat(fw, f_net, f_r, v_drag))

@@ -63,10 +63,10 @@ def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
     while True:
         sim = simulate(pair.boat, pair.sea, pair.schedule, speed=u0, duration=duration,
                        sample_dt=max(0.05, duration / 6000.0))
-        t, u = sim.t, sim.outputs["speed"]
+        t, speed = sim.t, sim.outputs["speed"]
         last = sim.summary.get("last_period", {})
-        final = float(last.get("speed_mean_m_s", u[-1]))
-        means = _window_means(t, u, duration)
+        final = float(last.get("speed_mean_m_s", speed[-1]))
+        means = _window_means(t, speed, duration)
         change = abs(means[2] - means[1]) / max(abs(final), 1e-9)  # drift of the last tenths
         if change < SETTLE_TOL or duration >= SURGE_MAX_S:
             break
@@ -74,7 +74,7 @@ def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
     asym = _asymptote(means)
     return {"initial_speed_m_s": u0, "duration_s": duration, "final_speed_m_s": final,
             "asymptote_m_s": asym, "settled": change < SETTLE_TOL,
-            "late_relative_change": change, "time_constant_s": tau, "t": t, "speed": u}
+            "late_relative_change": change, "time_constant_s": tau, "t": t, "speed": speed}
 
 
 def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str]:

@@ -31,7 +31,8 @@ from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, ConsistentMod
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.hull import (check_resolved, hydrodynamics_record,
                                            resolved_speed_max, steady_heave)
-from wave_actuator_ocp.models.layout import HYD, SIM_PARAMS
+from wave_actuator_ocp.models.layout import (HYD, OPENINGS, SIM_PARAMS, STATE, STATE_COLUMNS,
+                                             Layout)
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.tank import closure_jump
 from wave_actuator_ocp.models.waves import Sea, regular_wave
@@ -44,14 +45,31 @@ from .valves import TWO_PI, PhaseSchedule
 QUADRATURES = ("plate_power", "spring_power", "damper_loss", "hydraulic_power", "jet_power",
                "outlet_loss", "inlet_loss", "thrust", "resistance", "thrust_power",
                "Q_out", "Q_in", "inertia_power")
-STATE_NAMES = ("z", "z_dot", "zt", "theta", "speed")
-#: States of the water-column (inertial) form: the column velocities V_out, V_in (m/s) added.
-INERTIAL_STATE_NAMES = STATE_NAMES + ("V_out", "V_in")
+STATE_NAMES = STATE.names  #: states of the quasi-steady form (:data:`models.layout.STATE`)
+#: States of the water-column (inertial) form: the column velocities V_out, V_in (m/s) added
+#: (:data:`models.layout.STATE_COLUMNS`).
+INERTIAL_STATE_NAMES = STATE_COLUMNS.names
 #: Quadratures of the inertial form: + the kinetic energy destroyed at stop impacts (J, booked
 #: at the events; its rate is zero between them).
 INERTIAL_QUADRATURES = QUADRATURES + ("impact_loss", "closure_loss")
 N_PARAMS = SIM_PARAMS.size  #: packed parameters (:data:`models.layout.SIM_PARAMS`)
 RTOL, ATOL = 1e-9, 1e-12
+#: Positions in the augmented state (:data:`models.layout.STATE`, shared by
+#: :data:`models.layout.STATE_COLUMNS`; the quadratures follow the state).
+I_Z, I_ZD, I_ZT, I_THETA, I_SPEED = (STATE.index(n) for n in STATE.names)
+assert STATE_COLUMNS.names[:STATE.size] == STATE.names
+#: Positions of the column velocities V_out, V_in, one per valve (outlet, inlet).
+I_V = (STATE_COLUMNS.index("V_out"), STATE_COLUMNS.index("V_in"))
+COLUMNS = STATE_COLUMNS.span("V_out", "V_in")  #: both column velocities
+OUTLET, INLET = OPENINGS.index("outlet"), OPENINGS.index("inlet")
+VALVES = (OUTLET, INLET)  #: the valves, as positions in the openings u
+#: The heave, heave rate and plate position compared between periods.
+PERIODIC = STATE.span("z", "zt")
+
+
+def _state_layout(xa: np.ndarray) -> Layout:
+    """The state layout of augmented state ``xa`` (its size tells the form)."""
+    return STATE_COLUMNS if xa.size == STATE_COLUMNS.size + len(INERTIAL_QUADRATURES) else STATE
 
 
 def _call(fn: ca.Function, x, prm):
@@ -65,7 +83,7 @@ def _call(fn: ca.Function, x, prm):
 def _compiled(model: ConsistentModel) -> tuple[Callable, Callable]:
     """Compiled (augmented rhs, net plate force) of (xa, packed params
     :data:`models.layout.SIM_PARAMS`)."""
-    return augmented_rhs("consistent", 5, N_PARAMS, lambda x, p: _call(model.rhs, x, p),
+    return augmented_rhs("consistent", STATE.size, N_PARAMS, lambda x, p: _call(model.rhs, x, p),
                          CONSISTENT_OUTPUTS, QUADRATURES)
 
 
@@ -73,14 +91,17 @@ def _compiled(model: ConsistentModel) -> tuple[Callable, Callable]:
 def _compiled_inertial(model: ConsistentModel) -> tuple[Callable, Callable, Callable]:
     """Compiled (augmented rhs, plate drive force, [p, V_out', V_in', kinetic + spring energy])
     of the water-column form (same packed parameters as :func:`_compiled`)."""
-    f, fnet = augmented_rhs("inertial", 7, N_PARAMS, lambda x, p: _call(model.inertial_rhs, x, p),
+    ns = STATE_COLUMNS.size
+    f, fnet = augmented_rhs("inertial", ns, N_PARAMS,
+                            lambda x, p: _call(model.inertial_rhs, x, p),
                             CONSISTENT_OUTPUTS, INERTIAL_QUADRATURES)
-    xa = ca.SX.sym("xa", 7 + len(INERTIAL_QUADRATURES))
+    xa = ca.SX.sym("xa", ns + len(INERTIAL_QUADRATURES))
     prm = SIM_PARAMS.sym()
-    xdot, y = _call(model.inertial_rhs, xa[:7], prm)
+    xdot, y = _call(model.inertial_rhs, xa[:ns], prm)
     ix = CONSISTENT_OUTPUTS.index
     aux = ca.Function("inertial_aux", [xa, prm], [ca.vertcat(
-        y[ix("p")], xdot[5], xdot[6], y[ix("kinetic_energy")] + y[ix("spring_energy")])])
+        y[ix("p")], STATE_COLUMNS.get(xdot, "V_out"), STATE_COLUMNS.get(xdot, "V_in"),
+        y[ix("kinetic_energy")] + y[ix("spring_energy")])])
     return f, fnet, compile_function(aux)
 
 
@@ -110,7 +131,8 @@ class _Integrator:
         self.segments: list[_Segment] = []
         self.events: list[tuple[float, str]] = []
 
-    n_state = 5
+    layout = STATE  #: the form's state (the water-column form: STATE_COLUMNS)
+    n_state = STATE.size
     state_names = STATE_NAMES
     quadratures = QUADRATURES
 
@@ -130,14 +152,14 @@ class _Integrator:
         fnet = float(self.fnet(xa, self._prm(u, 0.0))[0])
         sign = hint if hint else (1 if fnet > 0 else -1 if fnet < 0 else 0)
         tol = 1e-12 * self.stroke
-        if xa[2] >= self.stroke - tol:
-            if sign > 0 and u[0] > 0:
+        if xa[I_ZT] >= self.stroke - tol:
+            if sign > 0 and u[OUTLET] > 0:
                 return "blocked", sign
-            return ("moving" if sign < 0 and u[1] > 0 else "resting"), sign
-        if xa[2] <= tol:
-            if sign < 0 and u[1] > 0:
+            return ("moving" if sign < 0 and u[INLET] > 0 else "resting"), sign
+        if xa[I_ZT] <= tol:
+            if sign < 0 and u[INLET] > 0:
                 return "blocked", sign
-            return ("moving" if sign > 0 and u[0] > 0 else "resting"), sign
+            return ("moving" if sign > 0 and u[OUTLET] > 0 else "resting"), sign
         return "moving", sign
 
     def run(self, xa0: np.ndarray, t0: float, t_end: float,
@@ -152,7 +174,7 @@ class _Integrator:
         stops are handled here.
         """
         xa, t = np.array(xa0, dtype=float), float(t0)
-        theta_break = self.schedule.next_break(xa[3] + 1e-12 * max(1.0, abs(xa[3])))
+        theta_break = self.schedule.next_break(xa[I_THETA] + 1e-12 * max(1.0, abs(xa[I_THETA])))
         u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
         samples: list[tuple[np.ndarray, np.ndarray]] = []
         stop_requested = False
@@ -164,7 +186,7 @@ class _Integrator:
             f = self.f
 
             def ev_break(_t, x, tb=theta_break):
-                return x[3] - tb
+                return x[I_THETA] - tb
             ev_break.terminal, ev_break.direction = True, 1
             evs, kinds = self._segment_events(mode, sign, prm, vstate)
             evs, kinds = [ev_break, *evs], ["break", *kinds]
@@ -187,7 +209,7 @@ class _Integrator:
                     samples.append((te, sol.sol(te)))
             self.segments.append(_Segment(t, t_new, u, blocked, ue))
             if kind == "break":  # valve breakpoint (theta exact)
-                xa_new[3] = theta_break
+                xa_new[I_THETA] = theta_break
                 on_mark = abs(math.remainder(theta_break, TWO_PI)) < 1e-9
                 theta_break = self.schedule.next_break(theta_break + 1e-9)
                 u = self.schedule.at(theta_break - 1e-9 - 1e-12 * abs(theta_break))
@@ -198,7 +220,7 @@ class _Integrator:
                 self.events.append((t_new, "release" if blocked else "turn"))
                 hint = -sign if sign else 0
             elif kind in ("stop_top", "stop_bottom"):  # reached a stop
-                xa_new[2] = self.stroke if kind == "stop_top" else 0.0
+                xa_new[I_ZT] = self.stroke if kind == "stop_top" else 0.0
                 self._on_stop(xa_new, ue)
                 self.events.append((t_new, kind))
             elif kind:
@@ -232,11 +254,11 @@ class _Integrator:
         """Events: the plate reaches the top (z_t = H_t) or bottom (z_t = 0) stop; ``off`` (m)
         keeps a plate that starts on a stop from counting as a crossing."""
         def ev_top(_t, x):
-            return x[2] - self.stroke - off
+            return x[I_ZT] - self.stroke - off
         ev_top.terminal, ev_top.direction = True, 1
 
         def ev_bottom(_t, x):
-            return x[2] + off
+            return x[I_ZT] + off
         ev_bottom.terminal, ev_bottom.direction = True, -1
         return [ev_top, ev_bottom]
 
@@ -265,7 +287,7 @@ class _Integrator:
         uo, ui, bl = (np.zeros_like(t) for _ in range(3))
         for s in self.segments:
             m = (t >= s.t0) & (t <= s.t1)
-            uo[m], ui[m], bl[m] = s.u[0], s.u[1], s.blocked
+            uo[m], ui[m], bl[m] = s.u[OUTLET], s.u[INLET], s.blocked
         return uo, ui, bl
 
 
@@ -288,7 +310,8 @@ class _InertialIntegrator(_Integrator):
     as ``impact_loss``.
     """
 
-    n_state = 7
+    layout = STATE_COLUMNS
+    n_state = STATE_COLUMNS.size
     state_names = INERTIAL_STATE_NAMES
     quadratures = INERTIAL_QUADRATURES
 
@@ -299,32 +322,33 @@ class _InertialIntegrator(_Integrator):
         self.last_open = [1.0, 1.0]
         #: |p| (Pa) below which the pressure counts as at its zero crossing
         self.p_tol = 1e-6 * boat.hull.mass * boat.water.gravity / boat.tank.plate_area
-        self.i_impact = 7 + INERTIAL_QUADRATURES.index("impact_loss")
-        self.i_closure = 7 + INERTIAL_QUADRATURES.index("closure_loss")
+        self.i_impact = STATE_COLUMNS.size + INERTIAL_QUADRATURES.index("impact_loss")
+        self.i_closure = STATE_COLUMNS.size + INERTIAL_QUADRATURES.index("closure_loss")
         self.instant_closure = boat.tank.closes_instantly
 
     def _close_instantly(self, xa: np.ndarray, u: tuple[float, float], t: float) -> None:
         """Stop every flowing column whose valve is commanded shut (in place, at time ``t``,
         s); the kinetic energy lost is added to ``closure_loss``."""
-        closing = [u[j] == 0.0 and xa[5 + j] > V_REST for j in (0, 1)]
+        closing = [u[j] == 0.0 and xa[I_V[j]] > V_REST for j in VALVES]
         if not any(closing):
             return
         tk = self.boat.tank
         e0 = _energies(self, xa)
         vo, vi = closure_jump(tk.plate_mass_kg, tk.plate_area, self.boat.water.density,
                               tk.nozzle_column_length, tk.inlet_column_length, tk.nozzle_area,
-                              tk.inlet_area_m2, xa[5], xa[6], closing[0], closing[1])
-        xa[5] = max(float(vo), 0.0) if u[0] > 0 else 0.0  # a check valve takes a reversal
-        xa[6] = max(float(vi), 0.0) if u[1] > 0 else 0.0
+                              tk.inlet_area_m2, xa[I_V[OUTLET]], xa[I_V[INLET]], closing[OUTLET],
+                              closing[INLET])
+        xa[I_V[OUTLET]] = max(float(vo), 0.0) if u[OUTLET] > 0 else 0.0  # a check valve
+        xa[I_V[INLET]] = max(float(vi), 0.0) if u[INLET] > 0 else 0.0  # takes a reversal
         xa[self.i_closure] += max(e0 - _energies(self, xa), 0.0)
         self.events.append((t, "closure"))
 
     def effective_openings_at(self, t: np.ndarray) -> np.ndarray:
         """Effective openings (2, n) at sample times ``t`` (0 where a check valve holds)."""
-        ue = np.zeros((2, t.size))
+        ue = np.zeros((OPENINGS.size, t.size))
         for s in self.segments:
             m = (t >= s.t0) & (t <= s.t1)
-            ue[0, m], ue[1, m] = s.ue
+            ue[OUTLET, m], ue[INLET, m] = s.ue
         return ue
 
     def _pressure(self, xa: np.ndarray, ue: tuple[float, float]) -> float:
@@ -338,26 +362,26 @@ class _InertialIntegrator(_Integrator):
         is the sign of the plate force just after it crossed zero (the pressure is ~0 there),
         ``force`` a valve whose check-open event has just fired."""
         ue, state = [0.0, 0.0], ["shut", "shut"]
-        for j in (0, 1):
+        for j in VALVES:
             if u[j] > 0:
                 self.last_open[j] = u[j]
-            if xa[5 + j] > V_REST:
+            if xa[I_V[j]] > V_REST:
                 ue[j] = u[j] if u[j] > 0 else self.last_open[j]
                 state[j] = "flow" if u[j] > 0 else "closing"
-        waiting = [j for j in (0, 1) if state[j] == "shut" and u[j] > 0]
+        waiting = [j for j in VALVES if state[j] == "shut" and u[j] > 0]
         if waiting:
-            p = float(hint) if hint else self._pressure(xa, (ue[0], ue[1]))
+            p = float(hint) if hint else self._pressure(xa, tuple(ue))
             if not hint and abs(p) < self.p_tol:  # at a zero of p: where is it heading?
-                prm = self._prm((ue[0], ue[1]), 0.0)
-                dt = 1e-7 * self.sea.encounter_period(max(xa[4], 0.0))
-                p = self._pressure(xa + dt * self.f(xa, prm), (ue[0], ue[1]))
+                prm = self._prm(tuple(ue), 0.0)
+                dt = 1e-7 * self.sea.encounter_period(max(xa[I_SPEED], 0.0))
+                p = self._pressure(xa + dt * self.f(xa, prm), tuple(ue))
             for j in waiting:
-                favour = p > 0 if j == 0 else p < 0
+                favour = p > 0 if j == OUTLET else p < 0
                 if favour or force == j:
                     ue[j], state[j] = u[j], "flow"
                 else:
                     state[j] = "held"
-        return (ue[0], ue[1]), state
+        return tuple(ue), state
 
     # -- hooks of the water-column form --------------------------------------------------
     def _start_segment(self, xa: np.ndarray, u: tuple[float, float], t: float, hint: int,
@@ -369,7 +393,7 @@ class _InertialIntegrator(_Integrator):
             self._close_instantly(xa, u, t)
         mode, sign = self._mode(xa, u, hint)
         if mode == "blocked":
-            xa[5:7] = 0.0
+            xa[COLUMNS] = 0.0
             return mode, sign, (0.0, 0.0), ["shut", "shut"], 1.0
         ue, vstate = self._effective(xa, u, force, hint)
         return mode, sign, ue, vstate, 0.0
@@ -384,17 +408,17 @@ class _InertialIntegrator(_Integrator):
         evs = self._stop_events(off=1e-13 * self.stroke)  # a plate starting on a stop
         kinds = ["stop_top", "stop_bottom"]               # is not a crossing
         aux = self.aux
-        for j in (0, 1):
+        for j in VALVES:
             if vstate[j] in ("flow", "closing"):
-                def ev_zero(_t, x, j=j):  # offset: a column starting from rest
-                    return x[5 + j] + 1e-14   # is not a crossing at its first step
+                def ev_zero(_t, x, i=I_V[j]):  # offset: a column starting from rest
+                    return x[i] + 1e-14   # is not a crossing at its first step
                 ev_zero.terminal, ev_zero.direction = True, -1
                 evs.append(ev_zero)
                 kinds.append(f"check_close{j}")
             elif vstate[j] == "held":
                 def ev_open(_t, x, j=j):
                     pr = float(aux(x, prm)[0])
-                    return pr if j == 0 else -pr
+                    return pr if j == OUTLET else -pr
                 ev_open.terminal, ev_open.direction = True, 1
                 evs.append(ev_open)
                 kinds.append(f"check_open{j}")
@@ -408,15 +432,15 @@ class _InertialIntegrator(_Integrator):
         """The columns stop with the plate: their kinetic energy is booked as
         ``impact_loss``."""
         ke = float(self.aux(xa, self._prm(ue, 0.0))[3]) \
-            - 0.5 * self.boat.tank.stiffness * (xa[2] - HYD.get(self.hyd_v, "z_n"))**2
+            - 0.5 * self.boat.tank.stiffness * (xa[I_ZT] - HYD.get(self.hyd_v, "z_n"))**2
         xa[self.i_impact] += max(ke, 0.0)
-        xa[5:7] = 0.0
+        xa[COLUMNS] = 0.0
 
     def _on_form_event(self, kind: str, t: float, xa: np.ndarray) -> tuple[int, int]:
         """Check valves: a column stopping shuts its valve; the pressure turning in favour of a
         held valve opens it (the plate force's sign just after is the hint)."""
         if kind.startswith("check_close"):
-            xa[5 + int(kind[-1])] = 0.0
+            xa[I_V[int(kind[-1])]] = 0.0
             self.events.append((t, "check_close"))
             return 0, -1
         if kind.startswith("check_open"):
@@ -435,9 +459,9 @@ def _integrator(boat: Boat, sea: Sea, schedule: PhaseSchedule, surge: bool,
 
 def _energies(integ: _Integrator, xa: np.ndarray) -> float:
     """Kinetic (plate + columns) plus spring energy (J) at augmented state ``xa``."""
-    if integ.n_state == 7:
+    if integ.layout is STATE_COLUMNS:
         return float(integ.aux(xa, integ._prm((1.0, 1.0), 0.0))[3])
-    return 0.5 * integ.boat.tank.stiffness * (xa[2] - HYD.get(integ.hyd_v, "z_n"))**2
+    return 0.5 * integ.boat.tank.stiffness * (xa[I_ZT] - HYD.get(integ.hyd_v, "z_n"))**2
 
 
 def _outputs(integ: "_Integrator", t: np.ndarray, xa: np.ndarray) -> dict[str, np.ndarray]:
@@ -445,8 +469,9 @@ def _outputs(integ: "_Integrator", t: np.ndarray, xa: np.ndarray) -> dict[str, n
     uo, ui, bl = integ.openings_at(t)
     n = t.size
     ns = integ.n_state
-    fn = integ.model.inertial_rhs if ns == 7 else integ.model.rhs
-    ue = integ.effective_openings_at(t) if ns == 7 else np.vstack([uo, ui])
+    columns = integ.layout is STATE_COLUMNS
+    fn = integ.model.inertial_rhs if columns else integ.model.rhs
+    ue = integ.effective_openings_at(t) if columns else np.vstack([uo, ui])
     _, y = fn.map(n)(xa[:ns], ue, np.tile(integ.sea_v[:, None], n),
                      np.tile(integ.tank_v[:, None], n), np.tile(integ.hyd_v[:, None], n),
                      bl[None, :], np.full((1, n), integ.surge))
@@ -454,8 +479,8 @@ def _outputs(integ: "_Integrator", t: np.ndarray, xa: np.ndarray) -> dict[str, n
     out = {name: y[i] for i, name in enumerate(CONSISTENT_OUTPUTS)}
     out.update({name: xa[i] for i, name in enumerate(integ.state_names)})
     out.update(u_out=uo, u_in=ui, blocked=bl)
-    if ns == 7:  # openings in effect: a closing valve stays open until its flow stops
-        out.update(u_out_eff=ue[0], u_in_eff=ue[1])
+    if columns:  # openings in effect: a closing valve stays open until its flow stops
+        out.update(u_out_eff=ue[OUTLET], u_in_eff=ue[INLET])
     return out
 
 
@@ -484,15 +509,17 @@ def initial_state(boat: Boat, sea: Sea, speed: float, zt0: float | None = None,
         we = sea.encounter_frequency(speed)
         z, zd, _ = (float(v) for v in steady_heave(boat.hull, sea.amplitude, we, theta0,
                                                    sea.omega, sea.cos_heading))
+    state = dict(z=z, z_dot=zd, zt=zt0, theta=theta0, speed=speed)
     if boat.tank.inertial:
-        return np.concatenate([[z, zd, zt0, theta0, speed, 0.0, 0.0],
+        return np.concatenate([STATE_COLUMNS.pack(**state, V_out=0.0, V_in=0.0),
                                np.zeros(len(INERTIAL_QUADRATURES))])
-    return np.concatenate([[z, zd, zt0, theta0, speed], np.zeros(len(QUADRATURES))])
+    return np.concatenate([STATE.pack(**state), np.zeros(len(QUADRATURES))])
 
 
 def _quadrature_means(xa0: np.ndarray, xa1: np.ndarray, duration: float) -> dict[str, float]:
-    ns = 7 if xa0.size == 7 + len(INERTIAL_QUADRATURES) else 5
-    names = INERTIAL_QUADRATURES if ns == 7 else QUADRATURES
+    layout = _state_layout(xa0)
+    ns = layout.size
+    names = INERTIAL_QUADRATURES if layout is STATE_COLUMNS else QUADRATURES
     d = (xa1[ns:] - xa0[ns:]) / duration
     return {name: float(d[i]) for i, name in enumerate(names)}
 
@@ -529,9 +556,9 @@ class PeriodicState:
 def _residual(sea: Sea, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) -> float:
     we = sea.encounter_frequency(speed)
     sc = np.array([sea.amplitude, we * sea.amplitude, boat.tank.stroke])
-    res = float(np.max(np.abs(b[:3] - a[:3]) / sc))
+    res = float(np.max(np.abs(b[PERIODIC] - a[PERIODIC]) / sc))
     if boat.tank.inertial:
-        res = max(res, float(np.max(np.abs(b[5:7] - a[5:7]))) / (we * sea.amplitude))
+        res = max(res, float(np.max(np.abs(b[COLUMNS] - a[COLUMNS]))) / (we * sea.amplitude))
     return res
 
 
@@ -558,13 +585,13 @@ def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
 
     def period_map(x_start: np.ndarray) -> np.ndarray:
         x_end, _ = integ.run(x_start, 0.0, period)
-        x_end[3] = TWO_PI
+        x_end[I_THETA] = TWO_PI
         used[0] += 1
         return x_end
 
     def drift(z: float) -> float:
         x = initial_state(boat, sea, speed, z)
-        return float(period_map(x)[2] - z)
+        return float(period_map(x)[I_ZT] - z)
 
     def iterate(x: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, float]:
         """Up to ``n`` plain periods from ``x``: (last period's start, its end, residual)."""
@@ -584,8 +611,8 @@ def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
                                                max_periods, used)
     else:
         xa, x_end, res = iterate(initial_state(boat, sea, speed, z0), 1)
-        if res >= tol and abs(x_end[2] - z0) / stroke >= tol:
-            d0 = x_end[2] - z0
+        if res >= tol and abs(x_end[I_ZT] - z0) / stroke >= tol:
+            d0 = x_end[I_ZT] - z0
             edge = stroke if d0 > 0 else 0.0
             xa, x_end, res = iterate(initial_state(boat, sea, speed, edge), 6)
             if res >= tol:  # the orbit does not touch the stop: an interior fixed point
@@ -602,7 +629,7 @@ def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
     if samples > 0:  # the converged period once more, sampled (same start, same orbit)
         integ.segments.clear()
         x_end, ts, out = _sampled_run(integ, xa, period, np.linspace(0.0, period, samples + 1))
-        x_end[3] = TWO_PI
+        x_end[I_THETA] = TWO_PI
         res = _residual(sea, boat, speed, xa, x_end)
     means = _quadrature_means(xa, x_end, period)
     audit = _audit(integ, means, xa, x_end, period)
@@ -619,7 +646,7 @@ def _inertial_fixed_point(boat: Boat, sea: Sea, speed: float, z0: float, period_
     xa, x_end, res = iterate(x0, 4)
     if res < tol:
         return xa, x_end, res
-    d0 = x_end[2] - xa[2]
+    d0 = x_end[I_ZT] - xa[I_ZT]
     if abs(d0) > 1e-3 * boat.tank.stroke:  # drifting: try the orbit on the stop it heads to
         xe, xe_end, res_e = iterate(initial_state(boat, sea, speed,
                                                   boat.tank.stroke if d0 > 0 else 0.0), 6)
@@ -631,16 +658,16 @@ def _inertial_fixed_point(boat: Boat, sea: Sea, speed: float, z0: float, period_
 
     def start(s: np.ndarray) -> np.ndarray:
         x = base.copy()
-        x[2] = min(max(s[0] * stroke, 0.0), stroke)
-        x[5:7] = np.maximum(s[1:3] * vs, 0.0)
+        x[I_ZT] = min(max(s[0] * stroke, 0.0), stroke)
+        x[COLUMNS] = np.maximum(s[1:3] * vs, 0.0)
         return x
 
     def fun(s: np.ndarray) -> np.ndarray:
         x = start(s)
         xe = period_map(x)
-        return np.array([(xe[2] - x[2]) / stroke, (xe[5] - x[5]) / vs, (xe[6] - x[6]) / vs])
+        return np.array([(xe[I_ZT] - x[I_ZT]) / stroke, *((xe[COLUMNS] - x[COLUMNS]) / vs)])
 
-    s0 = np.array([base[2] / stroke, base[5] / vs, base[6] / vs])
+    s0 = np.array([base[I_ZT] / stroke, *(base[COLUMNS] / vs)])
     try:
         sol = root(fun, s0, method="hybr", options={"xtol": 1e-3 * tol, "maxfev": 60})
         xs = start(sol.x)
@@ -655,8 +682,7 @@ def _inertial_fixed_point(boat: Boat, sea: Sea, speed: float, z0: float, period_
 def _restart(x_end: np.ndarray) -> np.ndarray:
     """A period's end state as the next period's start (phase and quadratures reset)."""
     x = x_end.copy()
-    ns = 7 if x.size == 7 + len(INERTIAL_QUADRATURES) else 5
-    x[3], x[ns:] = 0.0, 0.0
+    x[I_THETA], x[_state_layout(x).size:] = 0.0, 0.0
     return x
 
 
@@ -740,7 +766,7 @@ def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
 
     def on_period(t: float, x: np.ndarray) -> bool:
         if marks:
-            if _residual(sea, boat, max(x[4], 1e-9), marks[-1][1], x) < periodic_tol \
+            if _residual(sea, boat, max(x[I_SPEED], 1e-9), marks[-1][1], x) < periodic_tol \
                     and not periodic_at:
                 periodic_at.append(marks[-1][0])
         marks.append((t, x.copy()))
@@ -755,7 +781,7 @@ def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
         **hydrodynamics_record(boat.hull),
         "hold_speed": hold_speed, "duration_s": duration,
         "encounter_period_initial_s": sea.encounter_period(speed),
-        "final_speed_m_s": float(x_end[4]),
+        "final_speed_m_s": float(x_end[I_SPEED]),
         "means": means,
         "energy_audit": _audit(integ, means, xa0, x_end, duration),
         "wave_power": metrics.wave_power_figures(boat, sea),
@@ -777,6 +803,6 @@ def simulate(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
             "start_s": ta, "period_s": tb - ta,
             "means": _quadrature_means(xa_, xb, tb - ta),
             "speed_mean_m_s": float(np.mean(out["speed"][(ts >= ta) & (ts <= tb)])),
-            "periodicity_residual": _residual(sea, boat, max(xb[4], 1e-9), xa_, xb),
+            "periodicity_residual": _residual(sea, boat, max(xb[I_SPEED], 1e-9), xa_, xb),
         }
     return SimulationResult("consistent", ts, out, list(integ.events), summary)

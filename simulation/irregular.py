@@ -57,7 +57,8 @@ from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import (DEFAULT_MAX_UNRESOLVED_ENERGY, heave_transfer,
                                            hydrodynamics_record, plate_force, plate_transfer,
                                            resolve_irregular, resolved_range_report)
-from wave_actuator_ocp.models.layout import FORCING, TANK
+from wave_actuator_ocp.models.layout import (FORCED_STATE, FORCING, OPENINGS, STEP_FORCING,
+                                             STEP_GAINS, STEP_STAGE, STEP_STATE, TANK)
 from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import Sea, WaveComponents
 
@@ -67,8 +68,17 @@ from .laws import Measurements, Policy, ValveLaw
 from .result import SimulationResult
 
 STATE_NAMES = ("zt", "speed", "x", "u_out", "u_in", "p_prev") + QUADRATURES
+assert len(STATE_NAMES) == STEP_STATE.size + len(QUADRATURES)
 RECORD_NAMES = ("zeta", "z", "z_dot", "Fw", "p", "Q_out", "Q_in", "thrust", "resistance",
                 "u_out", "u_in", "blocked")
+#: Rows of the step's state (:data:`models.layout.STEP_STATE`; quadratures from I_Q on).
+I_ZT, I_SPEED, I_X = (STEP_STATE.index(n) for n in ("zt", "speed", "x"))
+I_Q = STEP_STATE.size
+#: Rows of the openings in the step's records.
+R_U_OUT, R_U_IN = RECORD_NAMES.index("u_out"), RECORD_NAMES.index("u_in")
+R_OPENINGS = slice(R_U_OUT, R_U_IN + 1)  #: both openings, rows in OPENINGS order
+assert R_OPENINGS.stop - R_OPENINGS.start == OPENINGS.size
+R_THRUST = RECORD_NAMES.index("thrust")  #: row of the thrust in the records
 STEPS_PER_PERIOD = 24
 CHUNK_STEPS = 128
 X_TOL = 1e-4  #: m, convergence of a chunk's path (phase error <= k_max X_TOL)
@@ -129,29 +139,33 @@ def _step_function(model: ConsistentModel, law: ValveLaw | None) -> ca.Function:
     gain = [surge gain (0 holds the speed), plate gain (speeds the plate up in the pilot)]."""
     boat = model.boat
     nq = len(QUADRATURES)
-    nx = 6 + nq
+    nx = STEP_STATE.size + nq
     X = ca.SX.sym("X", nx)
-    F = ca.SX.sym("F", 21)
-    sched = ca.SX.sym("sched", 2)
+    F = STEP_FORCING.sym()
+    sched = ca.SX.sym("sched", OPENINGS.size)
     prm = ca.SX.sym("prm", _n_parameters(law))
-    dt, gain = ca.SX.sym("dt"), ca.SX.sym("gain", 2)
-    surge = gain[0]
+    dt, gain = ca.SX.sym("dt"), STEP_GAINS.sym()
+    surge = STEP_GAINS.get(gain, "surge")
     design = ca.SX.sym("design", 5)
-    zt, speed, u_prev, p_prev = X[0], X[1], X[3:5], X[5]
+    st = STEP_STATE.unpack(X)
+    zt, speed, u_prev, p_prev = st["zt"], st["speed"], st["u"], st["p_prev"]
+    q0 = X[I_Q:]
     stroke, mass = boat.tank.stroke, boat.hull.mass
     ip = CONSISTENT_OUTPUTS.index
     qidx = [ip(n) for n in QUADRATURES]
 
     def blocked_for(u, forcing, z_t):
         fnet = forcing[FORCING.index("Fw")] - design[TANK.index("c_t")] * z_t
-        top = ca.logic_and(ca.logic_and(z_t >= stroke * (1.0 - 1e-12), fnet > 0), u[0] > 0)
-        bottom = ca.logic_and(ca.logic_and(z_t <= stroke * 1e-12, fnet < 0), u[1] > 0)
+        top = ca.logic_and(ca.logic_and(z_t >= stroke * (1.0 - 1e-12), fnet > 0),
+                           OPENINGS.get(u, "outlet") > 0)
+        bottom = ca.logic_and(ca.logic_and(z_t <= stroke * 1e-12, fnet < 0),
+                              OPENINGS.get(u, "inlet") > 0)
         return ca.if_else(ca.logic_or(top, bottom), 1.0, 0.0)
 
-    f0 = F[0:7]
+    f0 = STEP_FORCING.get(F, "start")
     fc0 = FORCING.unpack(f0)
-    _, y_prev = model.forced(ca.vertcat(zt, speed), u_prev, f0, design, QUASI_STEADY_HYD,
-                             blocked_for(u_prev, f0, zt), surge)
+    _, y_prev = model.forced(FORCED_STATE.pack(zt=zt, speed=speed), u_prev, f0, design,
+                             QUASI_STEADY_HYD, blocked_for(u_prev, f0, zt), surge)
     p0 = y_prev[ip("p")]
     if law is None:
         u = sched
@@ -161,22 +175,29 @@ def _step_function(model: ConsistentModel, law: ValveLaw | None) -> ca.Function:
     blk = blocked_for(u, f0, zt)
 
     def g(s, forcing):
-        xdot, y = model.forced(s[0:2], u, forcing, design, QUASI_STEADY_HYD, blk, surge)
-        return ca.vertcat(gain[1] * xdot[0], xdot[1], s[1], y[qidx]), y
+        c = STEP_STAGE.unpack(s)
+        xdot, y = model.forced(FORCED_STATE.pack(zt=c["zt"], speed=c["speed"]), u, forcing, design,
+                               QUASI_STEADY_HYD, blk, surge)
+        stage = STEP_STAGE.pack(zt=STEP_GAINS.get(gain, "plate") * FORCED_STATE.get(xdot, "zt"),
+                                speed=FORCED_STATE.get(xdot, "speed"), x=c["speed"])
+        return ca.vertcat(stage, y[qidx]), y
 
-    s0 = ca.vertcat(zt, speed, X[2], X[6:])
+    s0 = ca.vertcat(STEP_STAGE.pack(zt=zt, speed=speed, x=st["x"]), q0)
+    f_mid = STEP_FORCING.get(F, "mid")
     k1, y0 = g(s0, f0)
-    k2, _ = g(s0 + 0.5 * dt * k1, F[7:14])
-    k3, _ = g(s0 + 0.5 * dt * k2, F[7:14])
-    k4, _ = g(s0 + dt * k3, F[14:21])
+    k2, _ = g(s0 + 0.5 * dt * k1, f_mid)
+    k3, _ = g(s0 + 0.5 * dt * k2, f_mid)
+    k4, _ = g(s0 + dt * k3, STEP_FORCING.get(F, "end"))
     s1 = s0 + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    zt1 = ca.fmin(ca.fmax(s1[0], 0.0), stroke)
+    c1 = STEP_STAGE.unpack(s1)
+    zt1 = ca.fmin(ca.fmax(c1["zt"], 0.0), stroke)
     # a step that overshoots a stop: the flows stop at the contact, so the quadratures keep the
     # part of the step before it (linear in the plate's travel)
-    travel = s1[0] - zt
+    travel = c1["zt"] - zt
     frac = ca.if_else(ca.fabs(travel) > 0, (zt1 - zt) / (travel + 1e-300), 1.0)
-    q1 = X[6:] + frac * (s1[3:] - X[6:])
-    x_next = ca.vertcat(zt1, s1[1], s1[2], u, p0, q1)
+    q1 = q0 + frac * (s1[STEP_STAGE.size:] - q0)
+    x_next = ca.vertcat(STEP_STATE.pack(zt=zt1, speed=c1["speed"], x=c1["x"], u=u, p_prev=p0),
+                        q1)
     rec = ca.vertcat(fc0["zeta"], fc0["z"], fc0["z_dot"], fc0["Fw"], y0[ip("p")], y0[ip("Q_out")],
                      y0[ip("Q_in")], y0[ip("thrust")], y0[ip("resistance")], u, blk)
     return ca.Function("irregular_step", [X, F, sched, prm, dt, gain, design], [x_next, rec])
@@ -201,10 +222,10 @@ def _chunk(model: ConsistentModel, law: ValveLaw | None, m: int) -> Callable[...
     acc = step.mapaccum("irregular_acc", m)
     nx = step.size1_in(0)
     X0 = ca.MX.sym("X0", nx)
-    F = ca.MX.sym("F", 21, m)
-    sched = ca.MX.sym("sched", 2, m)
+    F = ca.MX.sym("F", STEP_FORCING.size, m)
+    sched = ca.MX.sym("sched", OPENINGS.size, m)
     prm = ca.MX.sym("prm", _n_parameters(law))
-    dt, gain = ca.MX.sym("dt"), ca.MX.sym("gain", 2)
+    dt, gain = ca.MX.sym("dt"), STEP_GAINS.sym(ca.MX)
     design = ca.MX.sym("design", 5)
     xs, rs = acc(X0, F, sched, ca.repmat(prm, 1, m), ca.repmat(dt, 1, m),
                  ca.repmat(gain, 1, m), ca.repmat(design, 1, m))
@@ -253,19 +274,19 @@ class _Forcing:
         self.w_cos = np.vstack([wc, -ws * kc])
         self.ns, self.nc = ws.shape[0], wc.shape[0]
 
-    def prepare(self, t: np.ndarray, x: np.ndarray) -> None:
-        """Sines and cosines of the phases at times t (s) on the path x (m)."""
+    def prepare(self, t: np.ndarray, path: np.ndarray) -> None:
+        """Sines and cosines of the phases at times t (s) on the path x = ``path`` (m)."""
         # phases relative to the path's start, reduced mod 2 pi there (small arguments keep
         # numpy's sine fast and exact)
-        th0 = np.mod(self.w * t[0] - self.kc * x[0] + self.phi, 2.0 * math.pi)
+        th0 = np.mod(self.w * t[0] - self.kc * path[0] + self.phi, 2.0 * math.pi)
         th = th0[:, None] + self.w[:, None] * (t - t[0])[None, :] \
-            - self.kc[:, None] * (x - x[0])[None, :]
+            - self.kc[:, None] * (path - path[0])[None, :]
         a = self.w_sin @ np.sin(th)
         b = self.w_cos @ np.cos(th)
         ns, nc = self.ns, self.nc
         self.s0, self.c0 = a[:ns], b[:nc]
         self.ds, self.dc = b[nc:], a[ns:]  # d(rows)/dx: sin rows from cos, cos rows from sin
-        self.x0 = x.copy()
+        self.x0 = path.copy()
 
     def evaluate(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """(7, len(t)) forcing on the path ``x`` (m, near the prepared one) at speeds u (m/s)."""
@@ -416,7 +437,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
     n_total = n_pre + n_rec
     nx = len(STATE_NAMES)
     X = np.zeros(nx)
-    X[0], X[1] = zt0, speed
+    X[I_ZT], X[I_SPEED] = zt0, speed
     stepper = _Stepper(run, forcing, prm, policy if is_schedule else None, dt, ramp_s, n_ramp,
                        n_pre, hold_speed, design)
     states, records, _, passes_total, unconverged = stepper.advance(X, 0, n_total, 0.0)
@@ -424,12 +445,12 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
 
     t = np.arange(n_total + 1) * dt
     a, b = n_pre, n_total
-    speeds = states[1, a:b + 1]
-    mean_u = float((states[2, b] - states[2, a]) / (t[b] - t[a]))
+    speeds = states[I_SPEED, a:b + 1]
+    mean_u = float((states[I_X, b] - states[I_X, a]) / (t[b] - t[a]))
     _, se, tau = mean_and_stderr(speeds)
-    quad = {nm: float((states[6 + i, b] - states[6 + i, a]) / (t[b] - t[a]))
+    quad = {nm: float((states[I_Q + i, b] - states[I_Q + i, a]) / (t[b] - t[a]))
             for i, nm in enumerate(QUADRATURES)}
-    spring = 0.5 * boat.tank.stiffness * (states[0, b]**2 - states[0, a]**2) / (t[b] - t[a])
+    spring = 0.5 * boat.tank.stiffness * (states[I_ZT, b]**2 - states[I_ZT, a]**2) / (t[b] - t[a])
     # thrust bought from the stored volume: the net outflow over the record at the mean jet
     # velocity (jet momentum = thrust + intake drag); removing it gives the volume-balanced
     # figure to first order (R ~ U^2: the speed scales with the square root of the thrust)
@@ -451,20 +472,21 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
         "ramp_s": ramp_s, "pilot_s": pilot_s,
         "pilot_inertia_divisor": PILOT_GAIN, "pilot_plate_gain": PILOT_PLATE_GAIN,
         "record_start_s": t_start, "dt_s": dt,
-        "zt_record_start_m": float(states[0, a]), "zt_record_end_m": float(states[0, b]),
-        "stored_volume_change_m3": float((states[0, a] - states[0, b]) * boat.tank.plate_area),
+        "zt_record_start_m": float(states[I_ZT, a]), "zt_record_end_m": float(states[I_ZT, b]),
+        "stored_volume_change_m3": float((states[I_ZT, a] - states[I_ZT, b])
+                                         * boat.tank.plate_area),
         "stored_volume_thrust_N": volume_thrust,
         "mean_speed_volume_balanced_m_s": mean_u * corr if not hold_speed else math.nan,
         "steps": n_total, "mean_speed_m_s": mean_u, "mean_speed_stderr_m_s": se,
         "speed_autocorrelation_time_s": tau * dt,
         "speed_std_m_s": float(np.std(speeds)),
-        "final_speed_m_s": float(states[1, b]),
+        "final_speed_m_s": float(states[I_SPEED, b]),
         "means": quad,
         "energy_audit": metrics.consistent_energy_audit(quad, spring),
         **_capture_width(quad["plate_power"], sea_fig, boat),
-        "zt_range_m": [float(states[0, a:].min()), float(states[0, a:].max())],
-        "valve_switches": int(np.sum(np.abs(np.diff(records[9, a:])) > 0.5)
-                              + np.sum(np.abs(np.diff(records[10, a:])) > 0.5)),
+        "zt_range_m": [float(states[I_ZT, a:].min()), float(states[I_ZT, a:].max())],
+        "valve_switches": int(np.sum(np.abs(np.diff(records[R_U_OUT, a:])) > 0.5)
+                              + np.sum(np.abs(np.diff(records[R_U_IN, a:])) > 0.5)),
         "chunk_passes_mean": passes_total / max(1, math.ceil(n_total / CHUNK_STEPS)),
         "chunks_not_converged": unconverged,
         "wall_time_s": wall,
@@ -510,18 +532,19 @@ class _Stepper:
         while k < k1:
             t0 = k * dt
             pilot = self.n_ramp <= k < self.n_pre
-            gain = np.array([0.0 if self.hold_speed else (PILOT_GAIN if k < self.n_pre else 1.0),
-                             PILOT_PLATE_GAIN if pilot else 1.0])
-            forcing.set_speed(X[1])
+            gain = STEP_GAINS.pack(
+                surge=0.0 if self.hold_speed else (PILOT_GAIN if k < self.n_pre else 1.0),
+                plate=PILOT_PLATE_GAIN if pilot else 1.0)
+            forcing.set_speed(X[I_SPEED])
             tt = t0 + 0.5 * dt * j
             tau = tt - t0
-            xp = X[2] + X[1] * tau + 0.5 * acc * tau**2
-            up = X[1] + acc * tau
+            xp = X[I_X] + X[I_SPEED] * tau + 0.5 * acc * tau**2
+            up = X[I_SPEED] + acc * tau
             if self.schedule is not None:
                 so, si = self.schedule.at(t0 + dt * np.arange(m))  # the realisation's clock
                 sched = np.vstack([so, si])
             else:
-                sched = np.zeros((2, m))
+                sched = np.zeros((OPENINGS.size, m))
             ramp = _ramp(tt, self.ramp_s)
             # steps kept from this chunk; the path iteration converges on them only (what the
             # chunk computes beyond does not change them), so a run cut at a boundary repeats
@@ -534,13 +557,14 @@ class _Stepper:
                         > PHASE_TOL:
                     forcing.prepare(tt, xp)
                 fr = forcing.evaluate(xp, up) * ramp
+                # STEP_FORCING per step: the forcing at its start, middle and end
                 Fm = np.vstack([fr[:, 0:-1:2], fr[:, 1::2], fr[:, 2::2]])
                 out = self.run(X, Fm.ravel(order="F"), sched.ravel(order="F"), self.prm, dt,
                                gain, self.design)
                 out = out.reshape((nx + len(RECORD_NAMES), m), order="F")
                 xs = out[:nx]
-                x_full = np.concatenate([[X[2]], xs[2]])
-                u_full = np.concatenate([[X[1]], xs[1]])
+                x_full = np.concatenate([[X[I_X]], xs[I_X]])
+                u_full = np.concatenate([[X[I_SPEED]], xs[I_SPEED]])
                 x_new = np.empty(2 * m + 1)
                 u_new = np.empty(2 * m + 1)
                 x_new[0::2], u_new[0::2] = x_full, u_full
@@ -556,7 +580,8 @@ class _Stepper:
                 unconverged += 1
             states[:, k - k0 + 1:k - k0 + 1 + take] = xs[:, :take]
             records[:, k - k0:k - k0 + take] = out[nx:, :take]
-            acc = float((xs[1, take - 1] - X[1]) / (take * dt))  # the chunk's mean acceleration
+            # the chunk's mean acceleration
+            acc = float((xs[I_SPEED, take - 1] - X[I_SPEED]) / (take * dt))
             X = xs[:, take - 1].copy()
             k += take
         return states, records, acc, passes_total, unconverged
@@ -595,8 +620,8 @@ class SegmentSimulator:
     def initial_state(self, speed: float, zt0: float | None = None) -> np.ndarray:
         """The state a run starts from (speed m/s, plate at ``zt0`` m, default mid-stroke)."""
         X = np.zeros(len(STATE_NAMES))
-        X[0] = 0.5 * self.boat.tank.stroke if zt0 is None else float(zt0)
-        X[1] = speed
+        X[I_ZT] = 0.5 * self.boat.tank.stroke if zt0 is None else float(zt0)
+        X[I_SPEED] = speed
         return X
 
     def run(self, policy: "Policy | TimeSchedule", state: np.ndarray, k0: int, steps: int,

@@ -21,7 +21,7 @@ from scipy.integrate import solve_ivp
 
 from wave_actuator_ocp.models import metrics
 from wave_actuator_ocp.models.dynamics import PAPER_OUTPUTS, PaperModel, tank_vector, paper_model, sea_vector
-from wave_actuator_ocp.models.layout import PAPER_PARAMS
+from wave_actuator_ocp.models.layout import PAPER_PARAMS, PAPER_STATE
 from wave_actuator_ocp.models.errors import InputError, require_positive
 from wave_actuator_ocp.models.hull import steady_heave
 from wave_actuator_ocp.models.paper_cases import PAPER_INITIAL_SPEED_M_S
@@ -32,6 +32,9 @@ from .compiled import augmented_rhs
 from .paper_reading import OPTIONS, PaperReading, alternatives  # noqa: F401 (re-export)
 from .result import SimulationResult
 from .valves import PhaseSchedule
+
+#: Positions in the paper variant's state (:data:`models.layout.PAPER_STATE`).
+I_Z, I_ZD, I_ZT, I_THETA = (PAPER_STATE.index(n) for n in PAPER_STATE.names)
 
 #: Quadrature states appended to x = [z, z', z_t, theta] (each the time integral of an output).
 QUADRATURES = ("Fw_zeta", "Fr_zt", "V_drag", "plate_power", "jet_power")
@@ -84,7 +87,7 @@ def _compiled(model: PaperModel) -> tuple[Callable, Callable]:
         return model.rhs(x, a["gate"], a["stop"], a["fw_override"], a["use_override"], a["sea"],
                          a["tank"], a["speed0"], a["hydro_force"], a["keep_stop_force"],
                          a["drag_area"])
-    return augmented_rhs("paper", 4, N_PARAMS, rhs, PAPER_OUTPUTS, QUADRATURES)
+    return augmented_rhs("paper", PAPER_STATE.size, N_PARAMS, rhs, PAPER_OUTPUTS, QUADRATURES)
 
 
 @dataclass
@@ -141,8 +144,8 @@ class _Run:
         sol = solve_ivp(lambda _t, x: self.f(x, closed), (t0, t1), xa, method="DOP853",
                         rtol=RTOL, atol=ATOL)
         xb = sol.y[:, -1]
-        rel0 = we * amp * math.cos(xa[3]) - xa[1]
-        rel1 = we * amp * math.cos(xb[3]) - xb[1]
+        rel0 = we * amp * math.cos(xa[I_THETA]) - xa[I_ZD]
+        rel1 = we * amp * math.cos(xb[I_THETA]) - xb[I_ZD]
         return self.boat.hull.mass * (rel1 - rel0) / (t1 - t0)
 
     def crest_mean_force(self, t0: float, xa: np.ndarray) -> float | None:
@@ -170,7 +173,7 @@ class _Run:
                 evs.append(ev_gate)
             if gate and not stop and rd.stop != "none":
                 def ev_stop(_t, x):
-                    return x[2] - self.stroke
+                    return x[I_ZT] - self.stroke
                 ev_stop.terminal, ev_stop.direction = True, 1
                 evs.append(ev_stop)
             sol = solve_ivp(lambda _t, x, p=prm: f(x, p), (t, t1), xa,
@@ -230,11 +233,11 @@ class _Run:
 def initial_state(boat: Boat, sea: Sea, speed0: float, hull_start: str) -> np.ndarray:
     """Augmented state at t = 0 (theta = 0, z_t = 0, quadratures zero)."""
     sea = regular_wave(sea)
-    xa = np.zeros(4 + len(QUADRATURES))
+    xa = np.zeros(PAPER_STATE.size + len(QUADRATURES))
     if hull_start == "steady":
         we = sea.encounter_frequency(speed0)
         z, zd, _ = steady_heave(boat.hull, sea.amplitude, we, 0.0)
-        xa[0], xa[1] = float(z), float(zd)
+        xa[I_Z], xa[I_ZD] = float(z), float(zd)
     return xa
 
 
@@ -291,16 +294,16 @@ def simulate_paper(boat: Boat, sea: Sea, reading: PaperReading | None = None,
         phase = ta * we  # theta, rad (theta(0) = 0, theta' = omega_e)
         crest = k % 2 == 0
         if abs(phase - k * math.pi) < 1e-9 * max(1.0, phase):  # a crest or trough starts
-            xa[3] = k * math.pi  # theta is exact: theta' = omega_e is constant
+            xa[I_THETA] = k * math.pi  # theta is exact: theta' = omega_e is constant
             if crest:
-                marks.append((ta, np.append(xa[:3], stop)))
+                marks.append((ta, np.append(xa[PAPER_STATE.span("z", "zt")], stop)))
             fw_mean = run.crest_mean_force(ta, xa) if crest else None
         valve = schedule.at(0.5 * (ta + tb) * we)[0] > 0.5
         xa, stop = run.interval(ta, tb, xa, valve, fw_mean, stop)
         if crest and abs(tb * we - (k + 1) * math.pi) < 1e-9 * max(1.0, tb * we):
-            zt_end[k // 2] = float(xa[2])
+            zt_end[k // 2] = float(xa[I_ZT])
             if rd.closed_plate == "refill":
-                xa[2], stop = 0.0, 0.0
+                xa[I_ZT], stop = 0.0, 0.0
     t_end = n_half * half
     cycles = []
     for num, i in enumerate(counted, start=1):

@@ -272,16 +272,16 @@ def speed_bound(boat: Boat, sea: Sea, st: BoundSettings, n: int = N_CELLS,
         t_b, s_b = math.nan, math.nan
         while b - a > BISECT_TOL:
             m = 0.5 * (a + b)
-            f, t, u = _feasible(boat, sea, np.array([m]), st, n)
+            f, t, sv = _feasible(boat, sea, np.array([m]), st, n)
             solves += 1
             if f[0]:
                 a = m
             else:
-                b, t_b, s_b = m, float(t[0]), float(u[0])
+                b, t_b, s_b = m, float(t[0]), float(sv[0])
         if not math.isfinite(t_b):
-            _, t, u = _feasible(boat, sea, np.array([b]), st, n)
+            _, t, sv = _feasible(boat, sea, np.array([b]), st, n)
             solves += 1
-            t_b, s_b = float(t[0]), float(u[0])
+            t_b, s_b = float(t[0]), float(sv[0])
         return float(b), t_b, s_b
 
     last = int(np.nonzero(ok)[0][-1])

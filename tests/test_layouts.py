@@ -9,14 +9,21 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from wave_actuator_ocp.models.layout import (FORCING, HYD, PAPER_PARAMS, SEA, SIM_PARAMS, TANK,
-                                             Layout)
+from wave_actuator_ocp.models.layout import (COLLOCATED, COLLOCATED_COLUMNS, COLUMN_ALGEBRAIC,
+                                             FORCED_STATE, FORCING, HYD, OPENINGS, PAPER_PARAMS,
+                                             PAPER_STATE, SEA, SIM_PARAMS, STATE, STATE_COLUMNS,
+                                             STEP_FORCING, STEP_STATE, TANK, Layout)
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCE_DIRS = ("wave_ocp", "models", "simulation", "ocp", "studies")
 #: Variable names that hold a packed vector (model inputs, simulator parameters).
 PACKED_NAMES = {"sea", "hyd", "forcing", "tank", "design", "p", "prm", "params", "sea_v",
-                "tank_v", "hyd_v", "f0", "fc"}
+                "tank_v", "hyd_v", "f0", "fc",
+                # states, openings, stacked forcings and NLP parameters
+                "x", "xa", "xi", "xb", "xe", "x_end", "xa_new", "u", "ue", "F", "P", "X",
+                "xs5", "x3", "x5", "xf", "x1", "x4", "zs", "xdot", "xdot3", "xdot5", "s0", "s1",
+                "gain", "states", "records", "s_ref", "s_c", "path_s", "r_ref", "r_c",
+                "r_law", "path_r", "opening"}
 LAYOUT_MODULE = ROOT / "models" / "layout.py"
 
 
@@ -50,12 +57,17 @@ def test_scan_finds_positional_indexing(tmp_path):
     """The scanner itself catches the forms it is meant to catch (and skips comments)."""
     src = tmp_path / "x.py"
     src.write_text("a = sea[1]\nb = p[0:2]\nc = prm[:6]\nd = hyd[-1]\n# sea[2] in a comment\n"
-                   "e = other[3]\nf = sea[SEA.index('omega')]\n")
+                   "e = other[3]\nf = sea[SEA.index('omega')]\ng = xa[3]\nh = u[0] > 0\n"
+                   "i = F[7:14]\nj = x[5:7]\nk = states[1, a]\nl = x[I_ZT]\n"
+                   "m = 'xa[2] in a string'\n")
     hits = _numeric_subscripts(src, root=tmp_path)
-    assert [h.split(":")[1] for h in hits] == ["1", "2", "3", "4"]
+    assert [h.split(":")[1] for h in hits] == ["1", "2", "3", "4", "8", "9", "10", "11", "12"]
 
 
-@pytest.mark.parametrize("layout", [SEA, TANK, HYD, FORCING, SIM_PARAMS, PAPER_PARAMS],
+@pytest.mark.parametrize("layout", [SEA, TANK, HYD, FORCING, SIM_PARAMS, PAPER_PARAMS, OPENINGS,
+                                    STATE, STATE_COLUMNS, COLLOCATED, COLLOCATED_COLUMNS,
+                                    COLUMN_ALGEBRAIC, FORCED_STATE, PAPER_STATE, STEP_STATE,
+                                    STEP_FORCING],
                          ids=lambda lay: lay.name + str(lay.size))
 def test_pack_unpack_round_trip_numpy(layout):
     """Packing distinct values and unpacking them returns each field where it was put."""
@@ -106,6 +118,38 @@ def test_sizes_and_positions():
         assert [fn.nnz_in(i) for i in range(1, fn.n_in())] == sizes
     assert m.forced.name_in()[2] == "forcing" and m.forced.nnz_in(2) == FORCING.size
     assert SEA.index("omega") == 1 and TANK.index("c_t") == 1 and HYD.index("z_n") == 4
+
+
+def test_state_layouts_are_the_model_functions_states():
+    """Each state layout has the size of the state input of its model Function, the
+    water-column state extends the quasi-steady one, and each simulator uses its form's."""
+    from wave_actuator_ocp.models import Boat, SeaState
+    from wave_actuator_ocp.models.dynamics import consistent_model, paper_model
+    from wave_actuator_ocp.models.parameters import Hull
+    from wave_actuator_ocp.simulation.consistent import QUADRATURES, _integrator
+    from wave_actuator_ocp.simulation.irregular import _step_function
+    from wave_actuator_ocp.simulation.valves import PhaseSchedule
+
+    m = consistent_model(Boat())
+    for fn, layout in ((m.rhs, STATE), (m.inertial_rhs, STATE_COLUMNS), (m.smooth, COLLOCATED),
+                       (m.inertial_smooth, COLLOCATED_COLUMNS), (m.forced, FORCED_STATE),
+                       (paper_model(Boat(hull=Hull())).rhs, PAPER_STATE)):
+        assert fn.nnz_in(0) == layout.size, fn.name()
+    assert m.inertial_smooth.nnz_in(1) == COLUMN_ALGEBRAIC.size
+    assert m.rhs.nnz_in(1) == OPENINGS.size and OPENINGS.names == ("outlet", "inlet")
+    assert STATE_COLUMNS.names[:STATE.size] == STATE.names
+    assert STATE_COLUMNS.span("V_out", "V_in") == slice(5, 7)
+    with pytest.raises(KeyError, match="comes before"):
+        STATE.span("zt", "z")
+    step = _step_function(m, None)
+    assert step.nnz_in(0) == STEP_STATE.size + len(QUADRATURES)
+    assert step.nnz_in(1) == STEP_FORCING.size == 3 * FORCING.size
+    sea, rule = SeaState(2.0, 0.25), PhaseSchedule.paper_rule()
+    plain = _integrator(Boat().quasi_steady(), sea, rule, surge=False)
+    columns = _integrator(Boat().quasi_steady().with_tank(nozzle_length_m=0.5,
+                                                          inlet_length_m=0.2),
+                          sea, rule, surge=False)
+    assert plain.layout is STATE and columns.layout is STATE_COLUMNS
 
 
 def test_layout_errors():
