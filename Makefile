@@ -21,8 +21,9 @@ $(STAMP): pyproject.toml $(CONSTRAINTS) | $(BIN)/python
 run: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m wave_actuator_ocp.studies.main_job --out results --workers 2
 
+# Two test processes (pytest-xdist): the suite is about 6 min of CPU, 3 min on 2 cores.
 test: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2
 
 # The documentation site (Sphinx, warnings are errors); open docs/_build/html/index.html.
 # It runs the examples (the gallery) and includes results/results.md from `make run`, if any.
@@ -36,7 +37,7 @@ test-latest:
 	.venv-latest/bin/python -m pip install -q --upgrade pip
 	.venv-latest/bin/python -m pip install -q --upgrade -e ".[$(EXTRAS)]"
 	.venv-latest/bin/python -m pip freeze --exclude-editable | sed 's/^/  /'
-	MPLBACKEND=Agg .venv-latest/bin/python -m pytest -q
+	MPLBACKEND=Agg .venv-latest/bin/python -m pytest -q -n 2
 
 # Re-resolve every dependency in a fresh venv and record the versions in constraints.txt.
 lock:

@@ -34,7 +34,8 @@ def _shown(value: object) -> str:
     if isinstance(value, (bool, int)):
         return str(value)
     text = value if isinstance(value, str) else repr(value)
-    return repr(text) if len(text) <= 80 else repr(text[:77] + "...")
+    # a long value keeps its start and its end (a path's file name is at its end)
+    return repr(text) if len(text) <= 80 else repr(text[:36] + "..." + text[-41:])
 
 
 def require_finite(field: str, value: object) -> float:

@@ -394,7 +394,7 @@ def test_a_damaged_study_file_is_refused(text, words, tmp_path, capsys):
     with pytest.raises(InputError, match=words):
         load_study(f)
     _refused(["sweep", str(f), "--out", str(tmp_path / "out")], capsys, "study", words,
-             str(f))
+             f.name)
 
 
 def _npz(**arrays) -> bytes:
