@@ -33,7 +33,7 @@ import uuid
 from pathlib import Path
 from typing import Any
 
-from wave_actuator_ocp.jsonio import json_default
+from wave_actuator_ocp.jsonio import json_default, read_json_or_none
 from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.result_dir import MARKER, TMP_PREFIX, TRASH_PREFIX, clean_leftovers, \
     hold_lock, is_sea_state_folder, make_own_folder, remove_own_folder
@@ -61,10 +61,7 @@ def _committed(p: Path) -> bool:
     """True for a committed sea-state folder (its row.json names it)."""
     if p.is_symlink() or not p.is_dir():
         return False
-    try:
-        row = json.loads((p / ROW_FILE).read_text())
-    except (OSError, ValueError):
-        return False
+    row = read_json_or_none(p / ROW_FILE)
     return isinstance(row, dict) and row.get("key") == p.name
 
 
@@ -112,11 +109,7 @@ class ResultStore:
                 "settings": self.study.settings(),
                 "sea_states": [p.key for p in self.study.sea_points]}
         if meta_path.exists():
-            try:
-                old = json.loads(meta_path.read_text())
-            except (OSError, ValueError):
-                old = None
-            old = old if isinstance(old, dict) else {}
+            old = read_json_or_none(meta_path) or {}
             self._same_study(old, meta)
             if old.get("code_fingerprint") not in (None, meta["code_fingerprint"]) \
                     and any(p.is_dir() and not p.name.startswith(".") for p in self.dir.iterdir()):
@@ -140,7 +133,7 @@ class ResultStore:
         for p in sorted(self.dir.iterdir()):
             if p.name.startswith(".") or not _committed(p):
                 continue
-            self.rows[p.name] = json.loads((p / ROW_FILE).read_text())
+            self.rows[p.name] = read_json_or_none(p / ROW_FILE) or {"key": p.name}
         self.write_matrix()
         return dict(self.rows)
 

@@ -338,3 +338,18 @@ def test_every_writer_honours_the_umask(tmp_path, umask):
         {p.name for p in files}
     modes = {str(p.relative_to(tmp_path)): oct(p.stat().st_mode & 0o777) for p in files}
     assert modes == {k: oct(0o666 & ~umask) for k in modes}
+
+
+@pytest.mark.parametrize("text", ["[" * 100000 + "]" * 100000, "\xff not utf-8", "1" * 5000])
+def test_damaged_bookkeeping_files_are_damaged_not_a_crash(tmp_path, text):
+    """run.json, a lock's holder file, a study.json and a row.json that are deeply nested,
+    not UTF-8 or a 5000-digit number read as missing (None), never as a traceback."""
+    from wave_actuator_ocp.result_dir import (LOCK_FILE, MANIFEST, is_sea_state_folder,
+                                              read_lock_info, read_manifest)
+    raw = text.encode("latin-1")
+    (tmp_path / MANIFEST).write_bytes(raw)
+    (tmp_path / LOCK_FILE).write_bytes(raw)
+    (tmp_path / "study.json").write_bytes(raw)
+    (tmp_path / "H1.000_f0.300").mkdir()
+    assert read_manifest(tmp_path) is None and read_lock_info(tmp_path) is None
+    assert not is_sea_state_folder(tmp_path / "H1.000_f0.300")

@@ -185,6 +185,16 @@ def read_json(path: str | Path, field: str | None = None,
     return loads_json(decode_text(read_bytes(path, name, max_bytes), name), name)
 
 
+def read_json_or_none(path: str | Path, max_bytes: int = MAX_JSON_BYTES) -> dict | None:
+    """The JSON object of the toolkit's own bookkeeping file ``path`` (run.json, row.json,
+    study.json, a lock's holder), or None when it is missing or damaged in any way (through
+    the guards of :func:`read_json`: a deep, huge or non-UTF-8 file is damaged, not a crash)."""
+    try:
+        return read_json(path, max_bytes=max_bytes)
+    except (OSError, InputError):
+        return None
+
+
 def read_toml(path: str | Path, field: str | None = None,
               max_bytes: int = MAX_JSON_BYTES) -> dict:
     """The table of the TOML file ``path``, read through the guards of :func:`read_json`;

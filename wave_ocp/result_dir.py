@@ -49,6 +49,7 @@ try:
 except ImportError:  # pragma: no cover - platforms without flock: runs are not locked
     fcntl = None  # type: ignore[assignment]
 
+from wave_actuator_ocp.jsonio import read_json_or_none
 from wave_actuator_ocp.models.errors import InputError
 
 MANIFEST = "run.json"
@@ -144,11 +145,7 @@ def run_scope() -> Iterator[None]:
 
 def read_lock_info(d: str | Path) -> dict | None:
     """Who holds (or last held) ``d``'s lock: pid, host, command, argv, started_utc."""
-    try:
-        info = json.loads((Path(d) / LOCK_FILE).read_text())
-    except (OSError, ValueError):
-        return None
-    return info if isinstance(info, dict) else None
+    return read_json_or_none(Path(d) / LOCK_FILE)
 
 
 def describe_holder(info: dict | None) -> str:
@@ -271,10 +268,7 @@ def is_sea_state_folder(p: Path) -> bool:
     p = Path(p)
     if (p / SWEEP_ROW).is_file():
         return True
-    try:
-        study = json.loads((p.resolve().parent / SWEEP_STUDY).read_text())
-    except (OSError, ValueError):
-        return False
+    study = read_json_or_none(p.resolve().parent / SWEEP_STUDY)
     keys = study.get("sea_states") if isinstance(study, dict) else None
     return isinstance(keys, list) and p.name in keys
 
@@ -367,11 +361,7 @@ def prepare_out(out: str | Path, field: str = "out", command: str | None = None)
 # ------------------------------------------------------------------------- staging
 def read_manifest(d: Path) -> dict | None:
     """``run.json`` of ``d`` (None if absent or unreadable)."""
-    try:
-        m = json.loads((Path(d) / MANIFEST).read_text())
-    except (OSError, ValueError):
-        return None
-    return m if isinstance(m, dict) else None
+    return read_json_or_none(Path(d) / MANIFEST)
 
 
 def manifest_files(m: dict | None, key: str = "files") -> list[str]:
