@@ -353,3 +353,55 @@ def test_damaged_bookkeeping_files_are_damaged_not_a_crash(tmp_path, text):
     (tmp_path / "H1.000_f0.300").mkdir()
     assert read_manifest(tmp_path) is None and read_lock_info(tmp_path) is None
     assert not is_sea_state_folder(tmp_path / "H1.000_f0.300")
+
+
+def test_verify_holds_the_directory_from_its_first_read(tmp_path, capsys):
+    """verify reads a run, simulates it and adds verification.json: a run that holds the
+    directory meanwhile makes it refuse at once (before reading), naming the holder, so a
+    verification is never attached to a schedule it did not read."""
+    import threading
+
+    from wave_actuator_ocp.cli import main
+    from wave_actuator_ocp.result_dir import hold_lock, release_lock
+    d = tmp_path / "run"
+    d.mkdir()
+    held, done = threading.Event(), threading.Event()
+
+    def holder():
+        hold_lock(d, "optimize")
+        held.set()
+        done.wait(30)
+        release_lock(d)
+    t = threading.Thread(target=holder)
+    t.start()
+    try:
+        assert held.wait(10)
+        assert main(["verify", str(d)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "in use" in err[0], err
+    finally:
+        done.set()
+        t.join()
+
+
+@pytest.mark.parametrize("spectral", [False, True])
+def test_ablate_refuses_what_is_not_its_own(tmp_path, capsys, spectral):
+    """ablate writes through the staged, locked run of every command: an existing file as
+    --out, a user's report.md and a sweep's directory are refused with one line (exit 2)
+    before any solve, and the user's file is unchanged."""
+    from wave_actuator_ocp.cli import main
+    sea = (["--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--duration", "20"] if spectral
+           else ["--case", "2", "--intervals", "20"])
+    afile = tmp_path / "afile"
+    afile.write_text("mine")
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "report.md").write_text("my notes")
+    sweep = tmp_path / "sweep"
+    sweep.mkdir()
+    (sweep / "study.json").write_text("{}")
+    for out in (afile, mine, sweep):
+        assert main(["ablate", *sea, "--out", str(out)]) == 2, out
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("wave-ocp: error: out"), err
+    assert (mine / "report.md").read_text() == "my notes" and afile.read_text() == "mine"

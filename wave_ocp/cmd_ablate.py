@@ -42,7 +42,9 @@ def run(args: argparse.Namespace) -> int:
         from wave_actuator_ocp.models.errors import InputError
         raise InputError("intervals", "an even integer in [4, 2000]", n)
     start = case.initial_speed if case is not None else 0.0  # as wave-ocp optimize
-    rows = run_ablation(boat, sea, args.out, AblationSettings(intervals=n), start)
+    from wave_actuator_ocp.result_dir import staged_run
+    with staged_run(args.out, "ablate") as tmp:  # locked, refused if not ours, swapped in
+        rows = run_ablation(boat, sea, tmp, AblationSettings(intervals=n), start)
     for r in rows:
         what = (f"U* {r['cruise_speed_m_s']:.4f} m/s  c_t* {r['c_t_N_m']:.3g} N/m"
                 if r["status"] == "optimal" else "no cruise speed claimed")
@@ -56,7 +58,7 @@ def _run_spectral(args: argparse.Namespace, sea) -> int:
     0 when every configuration ran."""
     from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.models.errors import InputError
-    from wave_actuator_ocp.result_dir import prepare_out
+    from wave_actuator_ocp.result_dir import prepare_out, staged_run
     from wave_actuator_ocp.studies.spectral_ablation import (SpectralAblationSettings,
                                                              run_spectral_ablation)
     from .cmd_simulate import causal_policy
@@ -80,8 +82,9 @@ def _run_spectral(args: argparse.Namespace, sea) -> int:
     from .common import sea_as_met
     bem = Boat(hull=hull_for("bem", "pressure", settings.hull))  # the BEM rows' database
     sea_as_met(bem, sea, DEFAULT_SPEED_M_S, sim)  # the BEM rows' cut (a note), or refused
-    out = prepare_out(args.out)
-    rows = run_spectral_ablation(Boat(), sea, policy, out, settings)
+    out = prepare_out(args.out, command="ablate")
+    with staged_run(out, "ablate") as tmp:  # locked, refused if not ours, swapped in
+        rows = run_spectral_ablation(Boat(), sea, policy, tmp, settings)
     for r in rows:
         what = (f"{r['mean_speed_m_s']:.4f} +- {r['mean_speed_stderr_m_s']:.4f} m/s"
                 if r["status"] == "simulated" else r["message"])

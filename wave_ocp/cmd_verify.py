@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from wave_actuator_ocp.models.errors import require_range
 
@@ -23,8 +24,11 @@ def run(args: argparse.Namespace) -> int:
     """Verify; 0 when every counted check passes, 1 otherwise. Each line says whether its
     check counted: ``ok``/``FAIL`` (counted) or ``--`` (reported, not counted, and why)."""
     from wave_actuator_ocp.ocp.verify import counted, verify
-    from .horizon_cli import is_time_series, verify_horizon
+    from .horizon_cli import is_time_series
     tol = require_range("tolerance", args.tolerance, 0.0, 1.0, True)
+    if Path(args.dir).is_dir():  # held from the first read to the last write
+        from wave_actuator_ocp.result_dir import lock_run_dir
+        lock_run_dir(args.dir, "verify")
     if is_time_series(args.dir):
         return verify_horizon_cli(args.dir, tol)
     from .horizon_cli import is_policy_dir

@@ -67,6 +67,7 @@ COMMAND_NAMES = {
                             *(f"{stem}{n}.{ext}" for n in (1, 2, 3, 4)
                               for stem, ext in (("cycles_case", "csv"), ("cycles_case", "png"),
                                                 ("timeseries_case", "png")))}),
+    "ablate": frozenset({"ablation.csv", "ablation.png", "report.md"}),
 }
 LOCK_FILE = ".wave-ocp-lock"
 #: Prefix of our staging folders and temporary files (``.wave-ocp-tmp-<id>``).
@@ -504,15 +505,24 @@ def staged_run(out: str | Path, command: str) -> Iterator[Path]:
         _swap(d, tmp, manifest)
 
 
+def lock_run_dir(d: str | Path, command: str) -> None:
+    """Hold the lock a run in the existing directory ``d`` is written under (in a sweep's
+    sea-state folder: the sweep's directory) until the current :func:`run_scope` ends: a
+    command that reads a run and then adds to it (``verify``) holds it from the start, so no
+    other run can replace what it read."""
+    d = Path(d)
+    parent = d.resolve().parent
+    hold_lock(parent if is_sea_state_folder(d) and (parent / SWEEP_STUDY).is_file() else d,
+              command)
+
+
 def add_to_run(d: Path, files: dict[str, bytes]) -> list[Path]:
     """Add files (e.g. ``verification.json``) to the run in ``d``, each written atomically,
     and list them in its ``run.json``. ``d`` is locked meanwhile (in a sweep's sea-state
     folder: the sweep's directory)."""
     d = Path(d)
-    parent = d.resolve().parent
-    lock_dir = parent if is_sea_state_folder(d) and (parent / SWEEP_STUDY).is_file() else d
     with run_scope():
-        hold_lock(lock_dir, "verify")
+        lock_run_dir(d, "verify")
         paths = []
         for name, data in files.items():
             atomic_write(d / name, data)
