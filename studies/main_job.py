@@ -35,6 +35,8 @@ import hashlib
 import json
 import shutil
 
+from wave_actuator_ocp.models.errors import InputError
+
 from .fingerprint import code_fingerprint
 from .matrix import atomic_write, read_matrix
 from .report import write_report
@@ -167,7 +169,12 @@ def _fresh(out: Path, part: str, fp: str, marker: str) -> bool:
         return True
     if d.is_dir() and ((d / "study.json").is_file() or (d / "run.json").is_file()
                        or (d / "reproduce.json").is_file()):
-        shutil.rmtree(d)
+        from wave_actuator_ocp.result_dir import hold_lock, release_lock
+        hold_lock(d, "main job")  # refused (one line) while another run works in it
+        try:
+            shutil.rmtree(d)
+        finally:
+            release_lock(d)
     return False
 
 
@@ -197,12 +204,21 @@ def headline(rows: list[dict]) -> list[str]:
 
 def run_main_job(out: str | Path = "results", workers: int = 1, progress: bool = True,
                  reproduction: bool = True) -> int:
-    """Run the main job into ``out``; returns 0 when every case is solved and verified."""
+    """Run the main job into ``out``; returns 0 when every case is solved and verified.
+    ``out`` is locked for the whole run (a second main job into it is refused)."""
+    from wave_actuator_ocp.result_dir import run_scope
+    with run_scope():  # every lock taken below is released when the job ends
+        return _run_main_job(out, workers, progress, reproduction)
+
+
+def _run_main_job(out: str | Path, workers: int, progress: bool, reproduction: bool) -> int:
     from wave_actuator_ocp.result_dir import prepare_out
     command = " ".join(["python -m wave_actuator_ocp.studies.main_job", "--out", str(out),
                         "--workers", str(workers)] + ([] if reproduction else
                                                       ["--no-reproduction"]))
     out = prepare_out(out)
+    from wave_actuator_ocp.result_dir import hold_lock
+    hold_lock(out, "main job")  # one main job per directory, for the whole run
     timings: dict[str, float] = {}
     code = code_fingerprint()
     notes = []
@@ -297,6 +313,9 @@ def main(argv: list[str] | None = None) -> int:
             code = limits.exit_code(signum=got)
         except KeyboardInterrupt as exc:
             code = limits.exit_code(exc)
+        except InputError as exc:  # a directory in use, a bad --out: one line
+            print(f"main job: error: {exc}", file=sys.stderr)
+            return 2
     print("main job: " + ("terminated" if code == 143 else "interrupted"), file=sys.stderr)
     if argv is None:
         limits.exit_now(code)

@@ -405,3 +405,35 @@ def test_ablate_refuses_what_is_not_its_own(tmp_path, capsys, spectral):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("wave-ocp: error: out"), err
     assert (mine / "report.md").read_text() == "my notes" and afile.read_text() == "mine"
+
+
+def test_the_main_job_never_removes_a_directory_another_run_holds(tmp_path, capsys):
+    """The main job recomputes a stale part by removing its directory: while another run
+    (a user's sweep) holds that directory, it is refused with one line (exit 2) and the
+    directory is untouched; two main jobs into one --out are refused the same way."""
+    import threading
+
+    from wave_actuator_ocp.result_dir import hold_lock, release_lock
+    from wave_actuator_ocp.studies.main_job import main
+    part = tmp_path / "paper_cases"
+    part.mkdir()
+    (part / "study.json").write_text("{}")  # a sweep's, of another fingerprint
+    for locked in (part, tmp_path):
+        held, done = threading.Event(), threading.Event()
+
+        def holder():
+            hold_lock(locked, "sweep")
+            held.set()
+            done.wait(30)
+            release_lock(locked)
+        t = threading.Thread(target=holder)
+        t.start()
+        try:
+            assert held.wait(10)
+            assert main(["--out", str(tmp_path), "--no-reproduction"]) == 2
+            err = capsys.readouterr().err.strip().splitlines()
+            assert len(err) == 1 and "in use" in err[0], err
+            assert (part / "study.json").read_text() == "{}"
+        finally:
+            done.set()
+            t.join()
