@@ -4,6 +4,7 @@ holder's lock is taken over), a sweep's folders are refused to other commands, a
 sweep writes nothing, and every file's mode honours the umask."""
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -355,20 +356,14 @@ def test_damaged_bookkeeping_files_are_damaged_not_a_crash(tmp_path, text):
     assert not is_sea_state_folder(tmp_path / "H1.000_f0.300")
 
 
-def test_verify_holds_the_directory_from_its_first_read(tmp_path, capsys):
-    """verify reads a run, simulates it and adds verification.json: a run that holds the
-    directory meanwhile makes it refuse at once (before reading), naming the holder, so a
-    verification is never attached to a schedule it did not read."""
-    import threading
-
-    from wave_actuator_ocp.cli import main
-    from wave_actuator_ocp.result_dir import hold_lock, release_lock
-    d = tmp_path / "run"
-    d.mkdir()
+@contextlib.contextmanager
+def _held_by_another_thread(d, command: str):
+    """``d`` locked by another thread (another run, as far as the lock goes) meanwhile."""
+    from wave_actuator_ocp.result_dir import release_lock
     held, done = threading.Event(), threading.Event()
 
     def holder():
-        hold_lock(d, "optimize")
+        hold_lock(d, command)
         held.set()
         done.wait(30)
         release_lock(d)
@@ -376,12 +371,22 @@ def test_verify_holds_the_directory_from_its_first_read(tmp_path, capsys):
     t.start()
     try:
         assert held.wait(10)
-        assert main(["verify", str(d)]) == 2
-        err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and "in use" in err[0], err
+        yield
     finally:
         done.set()
         t.join()
+
+
+def test_verify_holds_the_directory_from_its_first_read(tmp_path, capsys):
+    """verify reads a run, simulates it and adds verification.json: a run that holds the
+    directory meanwhile makes it refuse at once (before reading), naming the holder, so a
+    verification is never attached to a schedule it did not read."""
+    d = tmp_path / "run"
+    d.mkdir()
+    with _held_by_another_thread(d, "optimize"):
+        assert main(["verify", str(d)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "in use" in err[0], err
 
 
 @pytest.mark.parametrize("spectral", [False, True])
@@ -411,29 +416,13 @@ def test_the_main_job_never_removes_a_directory_another_run_holds(tmp_path, caps
     """The main job recomputes a stale part by removing its directory: while another run
     (a user's sweep) holds that directory, it is refused with one line (exit 2) and the
     directory is untouched; two main jobs into one --out are refused the same way."""
-    import threading
-
-    from wave_actuator_ocp.result_dir import hold_lock, release_lock
     from wave_actuator_ocp.studies.main_job import main
     part = tmp_path / "paper_cases"
     part.mkdir()
     (part / "study.json").write_text("{}")  # a sweep's, of another fingerprint
     for locked in (part, tmp_path):
-        held, done = threading.Event(), threading.Event()
-
-        def holder():
-            hold_lock(locked, "sweep")
-            held.set()
-            done.wait(30)
-            release_lock(locked)
-        t = threading.Thread(target=holder)
-        t.start()
-        try:
-            assert held.wait(10)
+        with _held_by_another_thread(locked, "sweep"):
             assert main(["--out", str(tmp_path), "--no-reproduction"]) == 2
             err = capsys.readouterr().err.strip().splitlines()
             assert len(err) == 1 and "in use" in err[0], err
             assert (part / "study.json").read_text() == "{}"
-        finally:
-            done.set()
-            t.join()

@@ -115,11 +115,9 @@ def case_boat(case: PaperCase, hydrodynamics: str | None = None,
               variant: str = "consistent") -> Boat:
     """The boat of a paper case as ``wave-ocp optimize|simulate --case N`` builds it.
 
-    :func:`default_boat` with the case's tank (b_t, c_t, :attr:`PaperCase.boat`): for the
-    consistent variant by default the BEM database ``default`` with the plate driven by the
-    pressure (``--hydrodynamics bem --plate-force pressure --hull default``); the paper
-    variant takes the paper's constants with the hull's force only (the published model).
-    :func:`simulate` and :func:`optimize` use it for a case given without a boat.
+    :func:`default_boat` (same arguments, same hull) with the case's tank (b_t, c_t of
+    :attr:`PaperCase.boat`); :func:`simulate` and :func:`optimize` use it for a case given
+    without a boat.
 
     Parameters
     ----------
