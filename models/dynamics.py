@@ -5,7 +5,7 @@ per sea state or tank setting:
 
 * ``sea``    = [A0 (m), omega (rad/s), k (rad/m), cos(phi) (-)]        -> :func:`sea_vector`
 * ``tank`` = [b_t (N s/m), c_t (N/m), A2 (m^2), A_in (m^2), C_dis (-)] -> :func:`tank_vector`
-* ``hyd``    = [L_out (m), L_in (m), m_p (kg), tank-water inertia (0/1), z_n (m)]
+* ``hyd``    = [L_out (m), L_in (m), m_p (kg), tank-water inertia (0/1), z_n (m), h_0 (m)]
   -> :func:`hydraulic_vector` (consistent variant)
 
 Hull, water, plate area, stroke and resistance are fixed per :class:`Boat` and baked in; the
@@ -32,7 +32,7 @@ from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 SEA_NAMES = SEA.names  #: the ``sea`` input (:data:`models.layout.SEA`)
 TANK_NAMES = TANK.names  #: the ``tank`` input (:data:`models.layout.TANK`)
 #: The ``hyd`` input: water-column lengths, plate mass, tank-water inertia switch, spring
-#: neutral position -> :func:`hydraulic_vector` (:data:`models.layout.HYD`).
+#: neutral position, tank header -> :func:`hydraulic_vector` (:data:`models.layout.HYD`).
 HYDRAULIC_NAMES = HYD.names
 
 #: Outputs of the consistent variant, in order (units in :data:`OUTPUT_UNITS`).
@@ -80,14 +80,15 @@ JET_FLOOR = 1e-12
 
 def hydraulic_vector(tank: Tank) -> np.ndarray:
     """The ``hyd`` input of the consistent Functions: [L_out (m), L_in (m), m_p (kg),
-    tank-water inertia (0/1), z_n (m)]."""
+    tank-water inertia (0/1), z_n (m), h_0 (m)]."""
     h = tank.hydraulics()
     return HYD.pack(L_out=h["nozzle_length_m"], L_in=h["inlet_length_m"], m_p=h["plate_mass_kg"],
                     water_inertia=1.0 if h["tank_water_inertia"] else 0.0,
-                    z_n=h["spring_neutral_m"])
+                    z_n=h["spring_neutral_m"], h_0=h["tank_header_m"])
 
 
-#: The ``hyd`` input of the quasi-steady tank (:data:`models.parameters.QUASI_STEADY`).
+#: The ``hyd`` input of the quasi-steady tank (:data:`models.parameters.QUASI_STEADY`; its
+#: header h_0 = 0 has no effect with the tank-water inertia off).
 QUASI_STEADY_HYD = np.zeros(HYD.size)
 
 
@@ -213,7 +214,8 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, a
     else:
         omega_e = 0.0 * zt
         zeta, zeta_d, zeta_dd, z_dd, fw = wave
-    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"])
+    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"],
+                                    h["h_0"])
     f_net = fw - f_i - dsg.stiffness * (zt - h["z_n"])
     q_out, q_in, v_j, v_in = tank_eqs.consistent_flows(dsg, w, *openings(u), pos)
     free = 1.0 - blocked
@@ -251,7 +253,7 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
     omega_e = _omega_e(sea, speed)
     z, z_dot, zt, v_out, v_in = (COLLOCATED_COLUMNS.get(x5, n) for n in COLLOCATED_COLUMNS.names)
     zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
-    f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on)
+    f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on, h["h_0"])
     free = 1.0 - blocked
     q_out = free * dsg.nozzle_area * v_out
     q_in = free * dsg.inlet_area * v_in
@@ -335,7 +337,8 @@ def _exact_orifice_velocity(boat: Boat, a1: float, zt, z_dd, fw, u, tank, hyd):
     ``a1`` is the plate area, m^2."""
     rho, stroke = boat.water.density, boat.tank.stroke
     h = HYD.unpack(hyd)
-    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"])
+    f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"],
+                                    h["h_0"])
     f_net = fw - f_i - TANK.get(tank, "c_t") * (zt - h["z_n"])
     return tank_eqs.consistent_orifice_velocity(tank_coefficients(tank), a1, rho, f_net,
                                                 *openings(u))

@@ -134,8 +134,9 @@ SEA = Layout.scalars("sea", ("A0", "omega", "k", "cos_phi"))  # m, rad/s, rad/m,
 #: discharge coefficient (-).
 TANK = Layout.scalars("tank", ("b_t", "c_t", "A2", "A_in", "C_dis"))
 #: ``hyd`` input of the consistent Functions: water-column lengths (m), plate mass (kg),
-#: tank-water inertia switch (0/1), spring neutral position (m).
-HYD = Layout.scalars("hyd", ("L_out", "L_in", "m_p", "water_inertia", "z_n"))
+#: tank-water inertia switch (0/1), spring neutral position (m), tank header h_0 (m: the water
+#: height above the plate at the top of its stroke).
+HYD = Layout.scalars("hyd", ("L_out", "L_in", "m_p", "water_inertia", "z_n", "h_0"))
 #: ``forcing`` input of the forced forms: the wave at the boat (m, m/s, m/s^2), the hull's heave
 #: (m, m/s, m/s^2) and the plate force F_w (N).
 FORCING = Layout.scalars("forcing", ("zeta", "zeta_dot", "zeta_ddot", "z", "z_dot", "z_ddot",

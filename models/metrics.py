@@ -36,8 +36,11 @@ def period_mean(t: np.ndarray, values: np.ndarray) -> float:
 
 
 #: Terms of the consistent audit: plate power + inertia power (the hull-frame inertial force
-#: on plate and tank water) = spring + damper + hydraulic (+ plate kinetic energy change);
-#: hydraulic = jet + outlet orifice loss + inlet loss (+ column kinetic energy change).
+#: on plate and tank water, -(m_p + rho A1 h) z'' z_t' with h = H_t - z_t + h_0) = spring +
+#: damper + hydraulic (+ plate kinetic energy change); hydraulic = jet + outlet orifice loss +
+#: inlet loss (+ column kinetic energy change). The audit is the tank's: the inertia power is
+#: work of the hull frame that the one-way-coupled hull does not pay (docs/model.md §4c,
+#: "The tank's reaction on the hull"; models/tank_reaction.py).
 AUDIT_TERMS = ("plate_power", "inertia_power", "spring_power", "damper_loss",
                "hydraulic_power", "jet_power", "outlet_loss", "inlet_loss", "impact_loss",
                "closure_loss", "thrust_power")

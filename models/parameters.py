@@ -174,6 +174,12 @@ FLANGED_END_CORRECTION = 0.85
 #: stiffeners).
 DEFAULT_PLATE_MASS = 300.0
 
+#: Default tank header h_0, m: the water height above the plate at the top of its stroke.
+#: The ports (nozzle and inlet) sit in the tank's top face and the plate stops one port
+#: diameter below it (2 x the default 0.1 m nozzle radius), so that the water can still turn
+#: into them; docs/model.md section 4c, "The plate's force balance, from both sides".
+DEFAULT_TANK_HEADER = 0.2
+
 #: Closure laws of a commanded valve with water columns (:attr:`Tank.valve_closure`).
 VALVE_CLOSURES = ("instant", "at_rest")
 
@@ -183,11 +189,13 @@ QUASI_STEADY = {"nozzle_length_m": 0.0, "inlet_length_m": 0.0, "plate_mass_kg": 
                 "tank_water_inertia": False, "spring_neutral_m": 0.0}
 
 #: Every hydraulic effect on, with the geometric values (nozzle pipe + end correction, an
-#: inlet nozzle of the same length, a 300 kg plate, the water above the plate riding with the hull, the spring
-#: centred mid-stroke): :meth:`Boat.with_water_columns`.
+#: inlet nozzle of the same length, a 300 kg plate, the water above the plate riding with the
+#: hull over the default header, the spring centred mid-stroke): :meth:`Boat.with_water_columns`.
+#: (The header h_0 is not in :data:`QUASI_STEADY`: without the tank-water inertia it has no
+#: effect.)
 WATER_COLUMNS = {"nozzle_length_m": None, "inlet_length_m": None,
                  "plate_mass_kg": DEFAULT_PLATE_MASS, "tank_water_inertia": True,
-                 "spring_neutral_m": None}
+                 "tank_header_m": DEFAULT_TANK_HEADER, "spring_neutral_m": None}
 
 
 @dataclass(frozen=True)
@@ -215,6 +223,11 @@ class Tank:
     inlet_length_m: float | None = None
     plate_mass_kg: float = 0.0  #: m_p, kg (needs the water-column states; e.g. DEFAULT_PLATE_MASS)
     tank_water_inertia: bool = False  #: the water above the plate rides with the hull, rho h z''
+    #: h_0, m: the tank's header, the water height above the plate when the plate is at the
+    #: top of its stroke (z_t = H_t); the water height is h = H_t - z_t + h_0 wherever the tank
+    #: water's inertia enters (``tank_water_inertia``; the stroke stops stay at 0 and H_t).
+    #: Default :data:`DEFAULT_TANK_HEADER` (one port diameter of the default nozzle).
+    tank_header_m: float = DEFAULT_TANK_HEADER
     #: z_n, m: the spring's neutral plate position; None (the default) = mid-stroke H_t / 2
     #: when the nozzle has a water column (a stiff, tuned spring must not pin the plate to a
     #: stop), z_t = 0 for the quasi-steady tank (its spring force c_t z_t).
@@ -241,7 +254,8 @@ class Tank:
                               "damping": (0.0, 1e9, False, "N s/m"),
                               "stiffness": (0.0, 1e9, False, "N/m"),
                               "discharge_coefficient": (1e-3, 1.0, False, "-"),
-                              "plate_mass_kg": (0.0, 1e6, False, "kg")})
+                              "plate_mass_kg": (0.0, 1e6, False, "kg"),
+                              "tank_header_m": (0.0, 10.0, False, "m")})
         if self.inlet_area is not None:
             require_number("tank.inlet_area", self.inlet_area, 0.0, 100.0, True, "m^2")
         for name in ("nozzle_length_m", "inlet_length_m"):
@@ -315,12 +329,14 @@ class Tank:
         return 0.5 * self.stroke if self.nozzle_column_length > 0.0 else 0.0
 
     def hydraulics(self) -> dict:
-        """The resolved water-column, plate-mass and spring-neutral parameters (JSON form)."""
+        """The resolved water-column, plate-mass, tank-water (switch and header h_0, m) and
+        spring-neutral parameters and the closure law (JSON form)."""
         return {"nozzle_length_m": self.nozzle_column_length,
                 "inlet_length_m": self.inlet_column_length,
                 "plate_mass_kg": float(self.plate_mass_kg),
                 "tank_water_inertia": bool(self.tank_water_inertia),
                 "spring_neutral_m": self.spring_neutral,
+                "tank_header_m": float(self.tank_header_m),
                 "valve_closure": self.valve_closure}
 
 

@@ -95,16 +95,27 @@ def paper_jet_force(coeffs: TankCoefficients, plate_area: float, density: float,
 #     rho L_in  V_in'  = -p - rho V_in^2 / (2 C_dis^2 u_in^2)           (inlet, sea at 0 gauge)
 # and the plate (mass m_p, in the hull's frame, which accelerates at z''):
 #     m_p z_t'' = F_w - F_i - p A1 - b_t z_t' - c_t (z_t - z_n),  F_i = (m_p + rho A1 h) z''
-# with h = H_t - z_t the water height above the plate (F_i's water part switchable). Since
+# with h = H_t - z_t + h_0 the water height above the plate, h_0 the tank's header (the water
+# above the plate at the top of its stroke), F_i's water part switchable; docs/model.md §4c
+# derives it from the pressures on both sides of the plate. Since
 # z_t'' = (A2 V_out' - A_in V_in') / A1, p follows from one linear equation
 # (:func:`inertial_pressure`). L -> 0 returns the quasi-steady orifice law.
 
 
+def water_height(stroke: float, zt, header):
+    """h = H_t - z_t + h_0 (m): the tank water's height above the plate at plate position
+    ``zt`` (m), with the stroke H_t (m) and the header h_0 (m, the height at z_t = H_t)."""
+    return stroke - zt + header
+
+
 def hull_frame_force(plate_mass, density: float, plate_area: float, stroke: float, zt,
-                     z_ddot, water_on):
-    """F_i = (m_p + on rho A1 (H_t - z_t)) z'' (N): the inertial force of the plate and of the
-    tank water above it, both carried with the hull's heave acceleration ``z_ddot``."""
-    return (plate_mass + water_on * density * plate_area * (stroke - zt)) * z_ddot
+                     z_ddot, water_on, header):
+    """F_i = (m_p + on rho A1 h) z'' (N), h = H_t - z_t + h_0 (:func:`water_height`): the
+    inertial force of the plate (mass ``plate_mass``, kg) and of the tank water above it, both
+    carried with the hull's heave acceleration ``z_ddot`` (m/s^2); ``water_on`` (0/1) switches
+    the water's part, ``header`` is h_0 (m)."""
+    h = water_height(stroke, zt, header)
+    return (plate_mass + water_on * density * plate_area * h) * z_ddot
 
 
 def orifice_head_loss(density: float, cd, velocity, opening, floor: float = 1e-9):

@@ -23,6 +23,10 @@ OBJECTIVES = OBJECTIVE_NAMES  #: names of the objectives (:mod:`ocp.objectives`)
 MAX_SPEED_M_S = 30.0  #: largest fixed speed and speed bound accepted, m/s
 MAX_C_T = 1e9  #: largest c_t bound accepted, N/m (the tank.stiffness range)
 MAX_NOZZLE_RADIUS_M = 1.0  #: largest nozzle radius bound accepted, m
+#: Starts of the whole-tank OCP (:mod:`ocp.starts`): ``auto`` the check-valve seed's polish,
+#: and the relaxed collocation too when that fails or ends below the seed; ``seed`` and
+#: ``relaxed`` one start only; ``all`` both, the best kept.
+STARTS = ("auto", "seed", "relaxed", "all")
 
 
 @dataclass(frozen=True)
@@ -62,6 +66,9 @@ class OcpConfig:
     bangbang: bool = True  #: convert the relaxed optimum to a polished bang-bang timing
     u_reg: float = 1e-5  #: weight of the opening penalty (picks closed valves where idle), -
     print_level: int = 0
+    #: which starts the whole-tank OCP solves from (:data:`STARTS`; the quasi-steady tank
+    #: has one start, the relaxed collocation)
+    starts: str = "auto"
     #: IPOPT options over the defaults of every solve (:mod:`ocp.solver_options`), e.g.
     #: ``{"max_iter": 50, "mu_strategy": "monotone"}``; stored as ``ipopt.NAME``
     solver_options: Mapping[str, Any] = IpoptOptions()
@@ -70,6 +77,7 @@ class OcpConfig:
         check_choice("model", self.variant, VARIANTS)
         check_choice("objective", self.objective, OBJECTIVES)
         check_choice("scheme", self.scheme, SCHEMES)
+        check_choice("starts", self.starts, STARTS)
         if isinstance(self.intervals, bool) or not isinstance(self.intervals, Integral) \
                 or not 4 <= self.intervals <= 2000 or self.intervals % 2:
             raise InputError("intervals", "an even integer in [4, 2000]", self.intervals)

@@ -19,10 +19,11 @@ from wave_actuator_ocp.models.layout import (ALGEBRAIC, COLLOCATED, COLLOCATED_C
 from wave_actuator_ocp.models.tank import smooth_pos
 from wave_actuator_ocp.models.waves import encounter_frequency
 
-#: NLP parameters: sea state, fixed tank data, smoothing width, objective scaling, penalties.
+#: NLP parameters: sea state, fixed tank data, smoothing width, objective scaling, penalties,
+#: then the ``hyd`` input (:data:`models.layout.HYD`: L_out, L_in, m_p, water_inertia, z_n,
+#: h_0) under its own names.
 PARAM_NAMES = ("A0", "omega", "k", "cos_phi", "b_t", "C_dis", "A_in_fixed", "inlet_tied",
-               "eps", "obj_scale", "u_reg", "zt_reg", "drag_area",
-               "L_out", "L_in", "m_p", "water_inertia", "z_n")
+               "eps", "obj_scale", "u_reg", "zt_reg", "drag_area") + HYD.names
 param_index = PARAM_NAMES.index  #: position of a named NLP parameter in p
 
 #: Residuals of the force balance are scaled by this (1/N), so that they read in ~10 kPa.

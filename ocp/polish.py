@@ -297,3 +297,28 @@ def from_closures_at_rest(model: PointModel, rest_nlp: PeriodicNlp, rest_sol: So
     ev = pnlp.evaluate(sol.x, p)
     return Polished(pnlp, sol, ev, [sol], discarded,
                     bb.timing_from_stages(pnlp.stages, ev["durations"]))
+
+
+def polish_from_seed(model: PointModel, seed, p: np.ndarray, decisions: ScalarDecisions,
+                     config: OcpConfig, thrust_lb: float) -> Polished:
+    """The switching-time polish started from the check-valve seed (:mod:`ocp.seed`): its
+    effective stage sequence (each valve open while it passes flow; vanished stages removed)
+    and its orbit as the primal guess, the switching instants free over the whole period,
+    c_t (and U, the nozzle radius, where free) starting at the seed's. The solve is cold
+    (no multipliers to carry); a switch that ends on a window edge cannot happen (the window
+    is the period)."""
+    stages, durs = bb.stages_from_timing(seed.timing, config.intervals)
+    seq = bb.without_vanished_stages(stages, durs, VANISHED_STAGE)
+    if seq is not None:
+        stages, durs = bb.stages_from_sequence(seq, config.intervals)
+    pnlp = get_polish_nlp(model, stages, config.degree, config.scheme, config.objective)
+    gfn = guess_from_state(seed.state, schedule_from_timing(seed.timing, 2))
+    pdec = replace(decisions, c_t=seed.c_t,
+                   speed=seed.speed_m_s if seed.speed_m_s == seed.speed_m_s
+                   else decisions.speed)
+    pdec.__post_init__()  # start values inside their bounds
+    pb = bounds_and_guess(pnlp, pdec, gfn, durs, duration_window=1.0)
+    sol = run(pnlp, p, pb, config, thrust_lb, None)
+    ev = pnlp.evaluate(sol.x, p)
+    return Polished(pnlp, sol, ev, [sol], [],
+                    bb.timing_from_stages(pnlp.stages, ev["durations"]))

@@ -35,6 +35,9 @@ STABILITY_STEP = 1e-3  #: relative speed step of the stability test at U*, -
 REACH_RTOL = 1e-3  #: the reached speed must equal U* to this relative tolerance, -
 ROOT_XTOL = 1e-6  #: m/s, Brent tolerance of the reached speed
 MIN_SPEED = 1e-4  #: m/s, the slowest speed a periodic state is computed at ("rest")
+#: A cruise speed below the check-valve seed's (both simulated, :mod:`ocp.seed`) by more than
+#: this (relative; the two roots are found to 1e-6 m/s) is a local optimum: ``local``.
+SEED_RTOL = 1e-4
 
 
 @dataclass(frozen=True)
@@ -163,6 +166,10 @@ def judge_result(result, start_speed: float = 0.0) -> Reach | None:
     r = assess_reach(result.boat, result.sea, result.schedule, result.cruise_speed_m_s,
                      start_speed)
     result.metrics["reach"] = r.as_dict()
+    seed = result.metrics.get("check_valve_seed")
+    if seed is not None and r.reachable:  # simulated against simulated
+        result.metrics["below_seed"] = bool(
+            r.reached_speed_m_s < seed["speed_m_s"] * (1.0 - SEED_RTOL))
     return r
 
 
@@ -171,8 +178,9 @@ def outcome_status(result) -> str:
     ``optimal``, ``unreachable`` / ``unstable`` when the periodic optimum is not a cruise
     speed (:func:`judge_result`), ``capped``: a cruise speed found with the speed bound
     lowered because the uncapped optimum is not one (:func:`search_reachable`), or ``local``:
-    a cruise speed below the paper rule's, which the NLP could have taken (a local optimum,
-    ``metrics['below_paper_rule']``)."""
+    a cruise speed below the paper rule's, which the NLP could have taken, or below the
+    check-valve seed's (a local optimum, ``metrics['below_paper_rule']`` /
+    ``metrics['below_seed']``)."""
     if not result.success or result.schedule is None:
         return str(result.status)
     reach = result.metrics.get("reach")
@@ -180,7 +188,7 @@ def outcome_status(result) -> str:
         return str(reach["status"])
     if result.metrics.get("speed_cap"):
         return "capped"
-    if result.metrics.get("below_paper_rule"):
+    if result.metrics.get("below_paper_rule") or result.metrics.get("below_seed"):
         return "local"
     return "optimal"
 

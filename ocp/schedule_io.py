@@ -46,7 +46,7 @@ PARAM_KEYS = ("c_t", "b_t", "nozzle_radius_m", "inlet_area_m2", "discharge_coeff
 #: Keys of ``parameters`` a file may hold beside :data:`PARAM_KEYS`.
 PARAM_OPTIONAL = ("inlet_tied_to_nozzle", "plate_beam_m", "surge_added_mass_fraction",
                   "min_reynolds", "hydrodynamics", "plate_force", "hull",
-                  "hull_database_sha256", *QUASI_STEADY, "valve_closure")
+                  "hull_database_sha256", *QUASI_STEADY, "tank_header_m", "valve_closure")
 TOP_KEYS = ("model", "sea_state", "parameters", "cruise_speed_m_s", "period_s", "timing",
             "metrics", "solver")
 #: Keys of schedule.json a file may hold beside :data:`TOP_KEYS` (:func:`schedule_json`).
@@ -249,6 +249,10 @@ def _boat(data: dict) -> Boat:
             tank[k] = require_flag(f"parameters.{k}", prm.get(k, old))
         else:
             tank[k] = opt(k, old)
+    # files written before the tank header was a parameter had an implicit header of 0 (the
+    # water height H_t - z_t): a missing key reads as 0.0, not as today's default, so that an
+    # old schedule re-verifies as it was computed
+    tank["tank_header_m"] = opt("tank_header_m", 0.0)
     # files written before the closure law was a parameter closed valves at rest
     tank["valve_closure"] = require_text("parameters.valve_closure",
                                          prm.get("valve_closure", "at_rest"), VALVE_CLOSURES)
@@ -525,14 +529,18 @@ def schedule_json(result, samples_note: str = "") -> dict:
                             "bang_bang": result.bangbang_objective,
                             "paper_rule": result.baseline_objective},
         "baseline": {"rule": "paper (outlet open on the crest, inlet in the trough)",
-                     "cruise_speed_m_s": result.baseline_speed_m_s},
+                     "cruise_speed_m_s": result.baseline_speed_m_s}
+        | ({"c_t_N_per_m": result.metrics["paper_rule_c_t_N_per_m"]}
+           if "paper_rule_c_t_N_per_m" in result.metrics else {}),
         "solver": {k: result.solver[k] for k in ("status", "iterations", "solve_time_s",
                                                  "max_constraint_violation")}
         | {"success": result.success, "stages": result.solver.get("stages", []),
            "build_time_s": result.build_time_s, "scheme": result.config.scheme,
            "degree": result.config.degree, "intervals": result.config.intervals}
         | ({"ipopt_options": dict(result.config.solver_options)}
-           if result.config.solver_options else {}),
+           if result.config.solver_options else {})
+        | ({"starts": result.solver["starts"], "start_kept": result.solver.get("start_kept")}
+           if "starts" in result.solver else {}),
         "optimized": {"c_t": True, "nozzle_radius": bool(result.config.optimize_nozzle
                                                          and result.variant == "consistent"),
                       "c_t_bounds": list(result.config.c_t_bounds),

@@ -9,6 +9,7 @@ import numpy as np
 from wave_actuator_ocp.models import Boat, SeaState
 from wave_actuator_ocp.models.dynamics import consistent_model, hydraulic_vector, sea_vector
 from wave_actuator_ocp.models.hull import resolved_speed_max, steady_heave
+from wave_actuator_ocp.models.layout import HYD
 
 from .config import OcpConfig
 from .objectives import get_objective
@@ -35,8 +36,7 @@ def nlp_parameters(boat: Boat, sea: SeaState, config: OcpConfig, drag_area: floa
             "A_in_fixed": t.inlet_area_m2, "inlet_tied": 1.0 if t.inlet_area is None else 0.0,
             "eps": config.eps, "obj_scale": obj_scale, "u_reg": config.u_reg,
             "zt_reg": ZT_REG, "drag_area": drag_area}
-    vals.update(dict(zip(("L_out", "L_in", "m_p", "water_inertia", "z_n"),
-                         hydraulic_vector(t))))
+    vals.update(HYD.unpack(hydraulic_vector(t)))  # L_out, ..., z_n, h_0 by name
     sv = sea_vector(sea)
     vals.update(dict(zip(("A0", "omega", "k", "cos_phi"), sv)))
     return np.array([float(vals[n]) for n in PARAM_NAMES])

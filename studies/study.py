@@ -159,7 +159,8 @@ class Study:
     plate_force: str | None = None
     hull: str = "default"  #: BEM hull: ``default``, ``box`` or a database file
     #: tank field changes of the water-column model ((name, value) pairs: nozzle_length_m,
-    #: inlet_length_m, plate_mass_kg, tank_water_inertia, spring_neutral_m); () = defaults
+    #: inlet_length_m, plate_mass_kg, tank_water_inertia, tank_header_m, spring_neutral_m,
+    #: valve_closure); () = defaults
     hydraulics: tuple = ()
 
     def __post_init__(self) -> None:
@@ -385,9 +386,16 @@ HEADING_RANGE = (-360.0, 360.0)  #: deg
 
 
 def _hydraulic_settings(s: "Study") -> dict[str, Any]:
-    """The resolved water-column, plate-mass, tank-water and spring-neutral settings."""
+    """The resolved water-column, plate-mass, tank-water and spring-neutral settings.
+
+    The tank header ``tank_header_m`` only where the tank-water inertia is on (elsewhere it
+    has no effect): a study without it keeps the settings (and fingerprint) it had before
+    the header was a setting."""
     from wave_actuator_ocp.models.parameters import Tank  # noqa: PLC0415
-    return Tank(nozzle_radius=s.nozzle_radius_m, **s.tank_changes()).hydraulics()
+    h = Tank(nozzle_radius=s.nozzle_radius_m, **s.tank_changes()).hydraulics()
+    if not h["tank_water_inertia"]:
+        h.pop("tank_header_m")
+    return h
 
 
 def _hydro_settings(s: "Study") -> dict[str, str]:
@@ -435,8 +443,8 @@ _STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s", "hydrod
 _OCP_KEYS = ("intervals", "degree", "collocation", "c_t_bounds_N_m", "nozzle_radius_bounds_m",
              "optimize_nozzle", "speed_bounds_m_s", "solver_options")
 _TANK_KEYS = ("damping_N_s_m", "stiffness_N_m", "nozzle_radius_m", "nozzle_length_m",
-              "inlet_length_m", "plate_mass_kg", "tank_water_inertia", "spring_neutral_m",
-              "valve_closure")
+              "inlet_length_m", "plate_mass_kg", "tank_water_inertia", "tank_header_m",
+              "spring_neutral_m", "valve_closure")
 #: [tank] keys of the water-column model, passed to models.Tank as they are
 HYDRAULIC_KEYS = _TANK_KEYS[3:]
 _GRID_KEYS = ("heights_m", "frequencies_hz", "heading_deg")

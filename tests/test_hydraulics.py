@@ -62,8 +62,11 @@ def _case2(**tank) -> tuple[Boat, SeaState]:
 @pytest.mark.parametrize("closure", ["instant", "at_rest"])
 @pytest.mark.parametrize("tank", [
     # every effect on, default geometry; with the paper's 20 N/m spring the plate's mean
-    # position is a mode slower than 400 periods under instant closures (residual 1.8e-5)
-    {"stiffness": 2e3},
+    # position is a mode slower than 400 periods under instant closures (residual 1.8e-5).
+    # No tank header: with h_0 = 0.2 m the tank (m_p + rho A1 h = 4.9 t at mid-stroke)
+    # outweighs this hull (4.4 t), the plate's drive (m - m_p - rho A1 h) z'' reverses and
+    # the trough rule's check valves hold the plate still: no flow to audit
+    {"stiffness": 2e3, "tank_header_m": 0.0},
     {"stiffness": 6e6, "tank_water_inertia": False, "plate_mass_kg": 0.0,
      "nozzle_length_m": 0.5},
 ])
@@ -169,13 +172,13 @@ def test_closure_loss_vanishes_with_the_columns(trough_rule):
 
 
 def test_tank_water_inertia_vanishes_without_water_above_the_plate(trough_rule):
-    """rho h z'' vanishes with h = H_t - z_t: the switch is exact where h = 0, and the
-    inertia output is -(m_p + rho A1 h) z'' z_t'."""
+    """rho h z'' vanishes with h = H_t - z_t + h_0: the switch is exact where h = 0, and the
+    inertia output is -(m_p + rho A1 h) z'' z_t' (h_0 the tank header)."""
     boat, sea = _case2(stiffness=6e6)
     st = periodic_steady_state(boat, sea, 0.5, trough_rule)
     o, t = st.outputs, boat.tank
-    f_i = (t.plate_mass_kg + boat.water.density * t.plate_area * (t.stroke - o["zt"])) \
-        * o["z_ddot"]
+    h = t.stroke - o["zt"] + t.tank_header_m
+    f_i = (t.plate_mass_kg + boat.water.density * t.plate_area * h) * o["z_ddot"]
     np.testing.assert_allclose(o["F_inertial"], f_i, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(o["inertia_power"], -f_i * o["zt_dot"], rtol=1e-12, atol=1e-9)
 

@@ -200,7 +200,7 @@ def test_warm_start_is_typed_and_read_by_field():
     the very NLP it was solved on, and the sweep exports it from that field."""
     from dataclasses import fields
 
-    from wave_actuator_ocp.ocp.optimize import _warm_relaxed
+    from wave_actuator_ocp.ocp.relaxed_start import _warm_relaxed
     from wave_actuator_ocp.ocp.result import OcpWarmStart, OptimizationResult
     from wave_actuator_ocp.studies.solver import _export_warm
 

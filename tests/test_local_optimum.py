@@ -10,7 +10,7 @@ import numpy as np
 import wave_actuator_ocp as wao
 from wave_actuator_ocp.ocp.baseline import Baseline
 from wave_actuator_ocp.ocp.config import OcpConfig
-from wave_actuator_ocp.ocp.optimize import paper_rule_comparison
+from wave_actuator_ocp.ocp.relaxed_start import paper_rule_comparison
 from wave_actuator_ocp.ocp.reach import outcome_status
 from wave_actuator_ocp.studies.solver import local_if_below_rule
 

@@ -44,6 +44,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--degree", default="3", help="collocation degree")
     p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
     p.add_argument("--max-iter", default="1000", help="IPOPT iteration limit per solve")
+    p.add_argument("--starts", default="auto", help="whole tank: auto (the check-valve seed's "
+                   "polish; the relaxed collocation too if that fails or ends below the seed), "
+                   "seed, relaxed or all (both, the best kept)")
     p.add_argument("--ipopt-option", action="append", default=[], metavar="NAME=VALUE",
                    help="an IPOPT option for every solve, over the defaults and --max-iter "
                         "(repeatable; e.g. mu_strategy=monotone, ipopt.NAME for any other)")
@@ -139,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
                     degree=_int("degree", args.degree, 1, 9), scheme=args.scheme,
                     optimize_nozzle=bool(args.optimize_nozzle), speed=speed,
                     max_iter=_int("max-iter", args.max_iter, 1, 100000), c_t_bounds=ct_bounds,
-                    solver_options=_ipopt_options(args.ipopt_option))
+                    solver_options=_ipopt_options(args.ipopt_option), starts=args.starts)
     request = optimize_request(case if case is not None else sea, boat, cfg,
                                initial_speed_m_s=start, cap_search=not args.no_cap_search)
     cfg = request.config
@@ -178,6 +181,12 @@ def run(args: argparse.Namespace) -> int:
                   f"{cap['uncapped_periodic_speed_m_s']:.6g} m/s is not a cruise speed)")
         elif reach is not None and not reach.reachable:
             pass  # said above
+        elif status == "local" and res.metrics.get("below_seed"):
+            seed = res.metrics["check_valve_seed"]
+            print(f"status: local; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
+                  f"{reach.describe() if reach else ''}, below the check-valve seed's "
+                  f"{seed['speed_m_s']:.6g} m/s (c_t = {seed['c_t_N_per_m']:.4g} N/m), a "
+                  "feasible point of the NLP: a local optimum, not the optimum")
         elif status == "local":
             print(f"status: local; cruise speed {res.cruise_speed_m_s:.6g} m/s, "
                   f"{reach.describe() if reach else ''}, below the paper rule's "
@@ -196,8 +205,11 @@ def run(args: argparse.Namespace) -> int:
               f"absorbed power {res.absorbed_power_W:.6g} W")
     cont = res.solver.get("c_t_continued_from_N_per_m")
     free = "" if cont is None else f" (c_t free, then followed from {cont:.4g} N/m)"
-    print(f"objective {cfg.objective}: relaxed{free} {res.relaxed_objective:.6g} {unit}, bang-bang "
-          f"{res.bangbang_objective:.6g} {unit}, paper rule {res.baseline_objective:.6g} {unit}")
+    relaxed = "" if res.relaxed_objective != res.relaxed_objective else \
+        f"relaxed{free} {res.relaxed_objective:.6g} {unit}, "
+    print(f"objective {cfg.objective}: {relaxed}bang-bang {res.bangbang_objective:.6g} {unit}, "
+          f"paper rule {res.baseline_objective:.6g} {unit}")
+    _print_starts(res, unit)
     hyd = res.boat.hull
     rec = hydrodynamics_record(hyd)
     print(f"hydrodynamics {rec['hydrodynamics']}, plate force {hyd.plate_force}"
@@ -216,3 +228,20 @@ def run(args: argparse.Namespace) -> int:
               "which the OCP's periodic orbits exclude")
     print("wrote " + ", ".join(str(f) for f in files))
     return 0 if status in ("optimal", "capped") else 1
+
+
+def _print_starts(res, unit: str) -> None:
+    """The whole tank's starts, one line each, and the check-valve seed."""
+    seed = res.metrics.get("check_valve_seed")
+    if seed is not None:
+        print(f"check-valve seed: {seed['objective']:.6g} {unit} at c_t = "
+              f"{seed['c_t_N_per_m']:.4g} N/m ({seed['evaluations']} cruise speeds, "
+              f"{seed['seconds']:.2f} s)")
+    for rec in res.solver.get("starts", []):
+        kept = " (kept)" if rec.get("kept") else ""
+        if rec["status"] == "not_run":
+            print(f"  start {rec['start']}: not run: {rec.get('note', '')}")
+            continue
+        print(f"  start {rec['start']}: {rec['status']}, {rec['objective']:.6g} {unit}, "
+              f"c_t = {rec['c_t_N_per_m']:.4g} N/m, {rec['iterations']} iterations, "
+              f"{rec['seconds']:.2f} s{kept}")

@@ -112,7 +112,8 @@ def build_study(args: argparse.Namespace, loaded=None):
                                  plate_force=args.plate_force, hull=args.hull)
     changes = hydraulic_changes(args.nozzle_length, args.inlet_length, args.plate_mass,
                                 args.tank_water_inertia, args.spring_neutral,
-                                valve_closure=args.valve_closure)
+                                valve_closure=args.valve_closure,
+                                tank_header=args.tank_header)
     if changes:
         study = study.with_overrides(hydraulics=tuple({**study.tank_changes(),
                                                         **changes}.items()))
@@ -133,8 +134,8 @@ _SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", 
                   "tune_evals", "max_unresolved_energy")
 _REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
                  "degree", "nozzle_length", "inlet_length", "plate_mass",
-                 "tank_water_inertia", "spring_neutral", "spring_stiffness", "c_t_bounds",
-                 "valve_closure", "time_budget")
+                 "tank_water_inertia", "tank_header", "spring_neutral", "spring_stiffness",
+                 "c_t_bounds", "valve_closure", "time_budget")
 _HYDRO = ("hydrodynamics", "plate_force", "hull")
 
 

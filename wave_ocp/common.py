@@ -4,7 +4,8 @@ from __future__ import annotations
 import argparse
 
 from wave_actuator_ocp.models import VARIANTS, Boat, SeaState, paper_case
-from wave_actuator_ocp.models.errors import InputError, require_finite, require_path
+from wave_actuator_ocp.models.errors import InputError, require_finite, require_path, \
+    require_range
 from wave_actuator_ocp.models.paper_cases import PaperCase
 from wave_actuator_ocp.models.parameters import VALVE_CLOSURES, check_speed
 from wave_actuator_ocp.models.waves import MAX_DURATION_S
@@ -197,7 +198,8 @@ def add_policy_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def add_hydraulics_arguments(p: argparse.ArgumentParser, optimise: bool) -> None:
-    """Water columns, plate mass, tank-water inertia, spring (and its bounds when optimising)."""
+    """Water columns, plate mass, tank-water inertia and header, spring (and its bounds when
+    optimising)."""
     p.add_argument("--nozzle-length", default=None,
                    help="effective water-column length of the nozzle incl. end correction, m "
                         "(default 0 = quasi-steady flows; 0.585 = a 0.5 m pipe + 0.85 r)")
@@ -209,6 +211,10 @@ def add_hydraulics_arguments(p: argparse.ArgumentParser, optimise: bool) -> None
                    "300 kg is a 5 x 2 m stiffened aluminium plate)")
     p.add_argument("--tank-water-inertia", default=None,
                    help="on|off: the water above the plate rides with the hull (default off)")
+    p.add_argument("--tank-header", default=None,
+                   help="tank header h_0, m: the water height above the plate at the top of "
+                        "its stroke; the water height is H_t - z_t + h_0 (default 0.2 = one "
+                        "port diameter; matters with --tank-water-inertia on)")
     p.add_argument("--spring-neutral", default=None,
                    help="spring neutral plate position z_n, m (default mid-stroke with a nozzle "
                         "column, else 0)")
@@ -247,7 +253,7 @@ def parse_bounds(field: str, value: str) -> tuple[float, float]:
 
 def hydraulic_changes(nozzle_length=None, inlet_length=None, plate_mass=None,
                       tank_water_inertia=None, spring_neutral=None, spring_stiffness=None,
-                      valve_closure=None) -> dict:
+                      valve_closure=None, tank_header=None) -> dict:
     """Tank field changes from the hydraulic options (strings or numbers; None = default).
 
     A nozzle length of 0 (quasi-steady flows) also zeroes the inlet length and the plate mass
@@ -267,6 +273,8 @@ def hydraulic_changes(nozzle_length=None, inlet_length=None, plate_mass=None,
             else parse_on_off("tank-water-inertia", tank_water_inertia)
     if spring_neutral is not None:
         ch["spring_neutral_m"] = require_finite("spring-neutral", spring_neutral)
+    if tank_header is not None:
+        ch["tank_header_m"] = require_range("tank-header", tank_header, 0.0, 10.0, unit="m")
     if spring_stiffness is not None:
         ch["stiffness"] = require_finite("spring-stiffness", spring_stiffness)
     if valve_closure is not None:
@@ -286,7 +294,7 @@ def apply_hydraulics(args: argparse.Namespace, boat: Boat) -> Boat:
     """``boat`` with the hydraulic CLI options applied (validated by :class:`Tank`)."""
     ch = hydraulic_changes(args.nozzle_length, args.inlet_length, args.plate_mass,
                            args.tank_water_inertia, args.spring_neutral, args.spring_stiffness,
-                           args.valve_closure)
+                           args.valve_closure, args.tank_header)
     return boat.with_tank(**ch) if ch else boat
 
 
