@@ -33,8 +33,8 @@ from .config import OcpConfig
 from .objectives import get_objective
 from .points import point_model
 from .relaxed_start import consistent_result, optimize_relaxed
-from .polish import (WARM_POLISH_MAX_ITER, Polished, guess_from_eval, polish_from_seed,
-                     scalar_values)
+from .polish import (WARM_POLISH_MAX_ITER, Polished, follow_stiffness, guess_from_eval,
+                     polish_from_seed, scalar_values)
 from .result import OcpWarmStart, OptimizationResult
 from .seed import check_valve_seed
 from .solve import bounds_and_guess, nlp_parameters, run, scalar_decisions
@@ -133,23 +133,42 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
         if warm.sol.success:
             candidates.append(("warm", warm))
     seed = None
+    free_seed = None  # a fixed spring: the free-c_t seed its continuation starts from
+    lo, hi = decisions.c_t_bounds
     if not candidates:
         t0 = time.perf_counter()
-        seed = check_valve_seed(boat, sea, decisions.c_t_bounds, config.objective,
-                                config.fixed_speed_m_s if fixed else None)
-        if config.starts in ("auto", "seed", "all") and seed is not None:
-            final = last = polish_from_seed(model, seed, p, decisions, config, thrust_lb)
-            records.append(_record("seed", final, time.perf_counter() - t0))
-            if final.sol.success:
-                candidates.append(("seed", final))
-        elif seed is None:
-            records.append(_record("seed", None, time.perf_counter() - t0,
-                                   "no periodic check-valve orbit at any spring searched"))
+        if lo == hi:  # a fixed spring: free c_t first, then follow c_t to the fixed value
+            final, free_seed = _fixed_spring(model, boat, sea, p, decisions, config,
+                                             thrust_lb)
+            if final is not None:
+                last = final
+                records.append(_record("seed", final, time.perf_counter() - t0,
+                                       "free-c_t seed and polish, then c_t followed to "
+                                       f"{lo:g} N/m"))
+                if final.sol.success:
+                    candidates.append(("seed", final))
+            else:
+                records.append(_record("seed", None, time.perf_counter() - t0,
+                                       "the free-c_t seed's polish did not converge"))
+        else:
+            seed = check_valve_seed(boat, sea, decisions.c_t_bounds, config.objective,
+                                    config.fixed_speed_m_s if fixed else None)
+            if seed is not None:
+                final = last = polish_from_seed(model, seed, p, decisions, config,
+                                                thrust_lb)
+                records.append(_record("seed", final, time.perf_counter() - t0))
+                if final.sol.success:
+                    candidates.append(("seed", final))
+            else:
+                records.append(_record("seed", None, time.perf_counter() - t0,
+                                       "no periodic check-valve orbit at any spring "
+                                       "searched"))
     seed_value = seed.objective if seed is not None else -math.inf
     # the paper rule as the baseline, with the seed's spring (the boat's own c_t, e.g. the
     # paper's 20 N/m, leaves the plate on its stops, where the periodic orbit is slow to find
     # and says nothing; the neighbour's spring on a warm start)
-    base_c_t = seed.c_t if seed is not None else _start_c_t(candidates, boat)
+    base_c_t = seed.c_t if seed is not None else lo if lo == hi else \
+        _start_c_t(candidates, boat)
     base = paper_rule_baseline(boat.with_tank(stiffness=base_c_t), sea, config, warm=True)
     good = [c for c in candidates if _value(c[1]) >= seed_value - BELOW_SEED_RTOL * abs(
         seed_value)]
@@ -183,7 +202,29 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
         if seed is not None and rec.get("converged") and \
                 rec["objective"] < seed_value - BELOW_SEED_RTOL * abs(seed_value):
             rec["below_seed"] = True
+    if free_seed is not None:
+        res.metrics["check_valve_seed_free_c_t"] = free_seed.record()
     return _annotate(res, records, seed, name)
+
+
+def _fixed_spring(model, boat: Boat, sea: Sea, p, decisions, config: OcpConfig,
+                  thrust_lb: float):
+    """(polish at the fixed c_t or None, the free-c_t seed or None): the check-valve seed
+    and its polish with c_t free over the default bounds (a soft spring's check-valve orbit
+    is slow to find and a poor start), then :func:`ocp.polish.follow_stiffness` to the fixed
+    value."""
+    target = decisions.c_t_bounds[0]
+    free_lo, free_hi = OcpConfig().c_t_bounds
+    free = replace(decisions, c_t_bounds=(min(free_lo, target), max(free_hi, target)))
+    seed = check_valve_seed(boat, sea, free.c_t_bounds, config.objective,
+                            config.fixed_speed_m_s if get_objective(
+                                config.objective).fixed_speed else None)
+    if seed is None:
+        return None, None
+    start = polish_from_seed(model, seed, p, free, config, thrust_lb)
+    if not start.sol.success:
+        return start, seed
+    return follow_stiffness(model, start, p, free, config, thrust_lb, target), seed
 
 
 def _start_c_t(candidates, boat: Boat) -> float:

@@ -6,7 +6,8 @@ Configurations (each with c_t fixed at 0 and with c_t optimised within the OCP's
 * ``columns``        nozzle and inlet water columns (default lengths), nothing else;
 * ``tank water``     the tank water riding with the hull, quasi-steady flows;
 * ``columns + plate`` water columns and the plate mass (a plate mass needs the columns);
-* ``all``            every effect on (the default tank).
+* ``all, no header`` every effect on, no water above the plate at the top of its stroke;
+* ``all``            every effect on (the default tank, with its header).
 
 Writes ``ablation.csv`` (one row per configuration and c_t mode), ``ablation.png`` (bars) and
 ``report.md``. The OCP is solved with a coarse mesh and a capped iteration count (it is a
@@ -33,6 +34,9 @@ CONFIGURATIONS: tuple[tuple[str, dict], ...] = (
     ("tank water", {"tank_water_inertia": True}),
     ("columns + plate", {"nozzle_length_m": None, "inlet_length_m": None,
                          "plate_mass_kg": None}),
+    ("all, no header", {"nozzle_length_m": None, "inlet_length_m": None,
+                        "plate_mass_kg": None, "tank_water_inertia": True,
+                        "spring_neutral_m": None, "tank_header_m": 0.0}),
     ("all", {"nozzle_length_m": None, "inlet_length_m": None, "plate_mass_kg": None,
              "tank_water_inertia": True, "spring_neutral_m": None}),
 )
@@ -68,12 +72,13 @@ def configured_boat(boat: Boat, changes: dict) -> Boat:
 
 def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
                  settings: AblationSettings = AblationSettings(),
-                 start_speed: float = 0.0) -> list[dict]:
+                 start_speed: float = 0.0, progress: bool = False) -> list[dict]:
     """Solve every configuration and c_t mode; write the files; return the rows.
 
     A row's speed, c_t*, stroke and power are given only when IPOPT converged and the periodic
     optimum is a cruise speed reached from ``start_speed`` (m/s; :mod:`ocp.reach`); otherwise
     its status says why (IPOPT's status, ``unreachable``, ``unstable``) and the figures are NaN.
+    With ``progress`` each row prints one line when it is done.
     """
     from wave_actuator_ocp.limits import TaskTimeout, time_limit
     from wave_actuator_ocp.ocp.config import OcpConfig
@@ -81,6 +86,7 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
+    total = 2 * len(CONFIGURATIONS)
     for label, changes in CONFIGURATIONS:
         for mode, bounds in (("0", (0.0, 0.0)), ("optimised", (0.0, settings.c_t_max))):
             t0 = time.perf_counter()
@@ -100,6 +106,12 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
                 row["status"] = "timeout"  # past the limit without a figure
             row.update(configuration=label, c_t_mode=mode, wall_time_s=wall)
             rows.append(row)
+            if progress:
+                u = row["cruise_speed_m_s"]
+                fig = f"U* = {u:.4f} m/s, c_t* = {row['c_t_N_m']:.3g} N/m" \
+                    if u == u else "no cruise speed"
+                print(f"  [{len(rows)}/{total}] {label}, c_t {mode}: {row['status']}, {fig} "
+                      f"({wall:.1f} s)", flush=True)
     _write_csv(out / "ablation.csv", rows)
     _plot(out / "ablation.png", rows, sea, boat, settings)
     _report(out / "report.md", rows, sea, settings)

@@ -3,25 +3,30 @@
 Runs inside a worker (any process or Dask worker): the files are written to a local scratch
 directory and returned as bytes, so the sweep's driver writes them (atomically) into ``DIR``.
 Warm starts travel between processes as :class:`studies.warm.WarmStart` (the relaxed NLP
-solution, plain arrays) and are stored as ``warm_start.npz``.
+solution and/or the switching-time polish with its stage structure, plain arrays) and are
+stored as ``warm_start.npz``; a whole-tank sea state re-solves its neighbour's polish instead
+of running the check-valve seed (:func:`ocp.starts.optimize_whole_tank`).
 """
 from __future__ import annotations
 
 import math
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from wave_actuator_ocp.models import Boat, SeaState
+from wave_actuator_ocp.models.errors import InputError
 from wave_actuator_ocp.models.metrics import wave_power_figures
 from wave_actuator_ocp.ocp.objectives import get_objective
+from wave_actuator_ocp.ocp.result import OcpWarmStart
 
 from .bound import BoundSettings, bound_for, no_bound_note
 from .study import SeaPoint, Study
 from .tasks import Outcome, Task
-from .warm import WarmStart
+from .warm import WarmStart, check_stages
 
 MAX_FILE_BYTES = 5_000_000
 VERIFY_SURGE = False  #: the surge run of ``verify`` is left to ``wave-ocp verify`` (time)
@@ -45,47 +50,121 @@ def config_for(study: Study):
 
 
 def _signature(config) -> tuple:
+    """What a warm start must have been solved with to be taken: the transcription."""
     return (config.variant, config.intervals, config.degree, config.scheme, config.objective)
 
 
-class _WarmShim:
-    """Looks like an OptimizationResult to :func:`ocp.optimize.optimize` (its ``warm``)."""
+def _fits(nlp, sol) -> bool:
+    """True if ``sol``'s x and multipliers have the sizes of ``nlp``'s variables and rows."""
+    return (np.size(sol.x) == nlp.n_x and np.size(sol.lam_x) == nlp.n_x
+            and np.size(sol.lam_g) == nlp.n_g)
 
-    def __init__(self, boat: Boat, config, relaxed: Any) -> None:
+
+def _reads_polish(boat: Boat, config) -> bool:
+    """True if :func:`ocp.optimize.optimize` takes a neighbour's polish for this boat: only
+    the whole tank's starts do (:func:`ocp.starts.optimize_whole_tank`, run for a tank with
+    water columns, a bang-bang polish and ``starts`` other than ``relaxed``)."""
+    return bool(boat.tank.inertial and config.bangbang and config.starts != "relaxed")
+
+
+class _ShimWarm(OcpWarmStart):
+    """The :class:`ocp.result.OcpWarmStart` of a neighbour's :class:`WarmStart`: its relaxed
+    solution is handed out for the relaxed NLP of its structure when that NLP has been built
+    in this process (by the solve asking for it; never built here, as the whole tank's starts
+    do not ask), if the sizes fit."""
+
+    def __init__(self, relaxed_structure: tuple, relaxed: Any = None, polish_nlp: Any = None,
+                 polish: Any = None) -> None:
+        super().__init__(relaxed=relaxed, polish_nlp=polish_nlp, polish=polish)
+        self._relaxed_structure = relaxed_structure
+
+    def relaxed_for(self, nlp):
+        """The relaxed solution if ``nlp`` is the cached relaxed NLP of its structure."""
+        from wave_actuator_ocp.ocp.transcription import cached_nlp
+        if self.relaxed is None or nlp is not cached_nlp(*self._relaxed_structure):
+            return None
+        return self.relaxed if _fits(nlp, self.relaxed) else None
+
+
+class _WarmShim:
+    """Looks like an OptimizationResult to :func:`ocp.optimize.optimize` (its ``warm``).
+
+    ``polish`` (with its stage structure ``polish_stages``) is taken only where it is read
+    (:func:`_reads_polish`): the polish NLP of those stages is built (about 1 s in a fresh
+    process, then cached; :func:`ocp.transcription.get_polish_nlp` with no mesh reuse, so
+    the layout is the neighbour's) and the solution dropped if its sizes do not fit it.
+    """
+
+    def __init__(self, boat: Boat, config, relaxed: Any = None, polish: Any = None,
+                 polish_stages: tuple | None = None) -> None:
         from wave_actuator_ocp.ocp.points import point_model
-        from wave_actuator_ocp.ocp.result import OcpWarmStart
-        from wave_actuator_ocp.ocp.transcription import get_nlp
+        from wave_actuator_ocp.ocp.transcription import get_polish_nlp
         model = point_model(boat, config.variant)
-        nlp = get_nlp(model, ((config.intervals, None),), config.degree, config.scheme,
-                      config.objective, False)
-        self.warm = OcpWarmStart(relaxed_nlp=nlp, relaxed=relaxed)
+        structure = (model, ((config.intervals, None),), config.degree, config.scheme,
+                     config.objective, False)
+        pnlp = None
+        if polish is not None and polish_stages is not None and _reads_polish(boat, config):
+            pnlp = get_polish_nlp(model, polish_stages, config.degree, config.scheme,
+                                  config.objective, fraction=0.0)
+            if not _fits(pnlp, polish):
+                pnlp = None
+        self.warm = _ShimWarm(structure, relaxed, pnlp, polish if pnlp is not None else None)
+
+    @property
+    def empty(self) -> bool:
+        """True if nothing in it can be used."""
+        return self.warm.relaxed is None and self.warm.polish is None
 
 
 def _warm_for(task: Task, boat: Boat, config) -> Any:
-    """The warm start from a neighbour: its relaxed solution (x and multipliers) for the
-    relaxed NLP. The polish needs nothing from the neighbour: it starts from this sea state's
-    own relaxed optimum and that optimum's multipliers."""
+    """The warm start from a neighbour (None: a cold start): its relaxed solution (x and
+    multipliers) for the relaxed NLP and, for the whole tank, its switching-time polish for
+    the polish NLP of its stage structure (:func:`ocp.starts.optimize_whole_tank` re-solves
+    it for this sea first). Refused: another transcription (:func:`_signature`), the paper
+    variant, a polish whose stage structure is invalid (:func:`studies.warm.check_stages`;
+    the relaxed part is still taken)."""
     w = task.warm_start
     if not isinstance(w, WarmStart) or w.nlp_signature != _signature(config) \
             or config.variant != "consistent":
         return None
-    return _WarmShim(boat, config, w.relaxed)
+    polish, stages = w.polish, None
+    if polish is not None:
+        try:
+            stages = check_stages("polish_stages", w.polish_stages)
+        except InputError:
+            polish = None
+    if w.relaxed is None and polish is None:
+        return None
+    shim = _WarmShim(boat, config, w.relaxed, polish, stages)
+    return None if shim.empty else shim
 
 
 def _export_warm(key: str, result: Any, config) -> WarmStart | None:
-    from wave_actuator_ocp.ocp.result import OcpWarmStart
+    """The warm start a solved sea state leaves its neighbours: its relaxed optimum and its
+    final polish with the polish NLP's stage structure, each when there is one (None when
+    there is neither, or the result is not an OCP's)."""
     warm = getattr(result, "warm", None)
-    sol = warm.relaxed if isinstance(warm, OcpWarmStart) else None
+    if not isinstance(warm, OcpWarmStart):
+        return None
+    relaxed, polish, stages = warm.relaxed, warm.polish, None
+    if polish is not None:
+        try:
+            stages = check_stages("polish_stages", tuple(warm.polish_nlp.stages))
+        except (InputError, AttributeError, TypeError):  # no NLP, or not a valve structure
+            polish = None
+    if relaxed is None and polish is None:
+        return None
+    return WarmStart(key, _signature(config), _strip(relaxed), _strip(polish), stages)
+
+
+def _strip(sol: Any) -> Any:
+    """A Solution without its ``extra`` (not plain data); anything else as it is."""
     if sol is None:
         return None
-    from dataclasses import replace
-
-    def strip(s):
-        try:
-            return replace(s, extra={})
-        except TypeError:
-            return s
-    return WarmStart(key, _signature(config), strip(sol))
+    try:
+        return replace(sol, extra={})
+    except TypeError:
+        return sol
 
 
 def _bound(boat: Boat, sea: SeaState, study: Study, achieved_speed: float) -> dict:

@@ -44,7 +44,8 @@ def run(args: argparse.Namespace) -> int:
     start = case.initial_speed if case is not None else 0.0  # as wave-ocp optimize
     from wave_actuator_ocp.result_dir import staged_run
     with staged_run(args.out, "ablate") as tmp:  # locked, refused if not ours, swapped in
-        rows = run_ablation(boat, sea, tmp, AblationSettings(intervals=n), start)
+        rows = run_ablation(boat, sea, tmp, AblationSettings(intervals=n), start,
+                            progress=True)
     for r in rows:
         what = (f"U* {r['cruise_speed_m_s']:.4f} m/s  c_t* {r['c_t_N_m']:.3g} N/m"
                 if r["status"] == "optimal" else "no cruise speed claimed")
@@ -83,8 +84,11 @@ def _run_spectral(args: argparse.Namespace, sea) -> int:
     bem = Boat(hull=hull_for("bem", "pressure", settings.hull))  # the BEM rows' database
     sea_as_met(bem, sea, DEFAULT_SPEED_M_S, sim)  # the BEM rows' cut (a note), or refused
     out = prepare_out(args.out, command="ablate")
+    from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
+    print(f"tank: {IRREGULAR_TANK}", flush=True)
     with staged_run(out, "ablate") as tmp:  # locked, refused if not ours, swapped in
-        rows = run_spectral_ablation(Boat(), sea, policy, tmp, settings)
+        # the default boat with the quasi-steady tank (the irregular-sea simulator's)
+        rows = run_spectral_ablation(Boat().quasi_steady(), sea, policy, tmp, settings)
     for r in rows:
         what = (f"{r['mean_speed_m_s']:.4f} +- {r['mean_speed_stderr_m_s']:.4f} m/s"
                 if r["status"] == "simulated" else r["message"])
