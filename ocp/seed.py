@@ -218,9 +218,12 @@ def check_valve_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float],
 
 
 #: Rounds of the cruise-speed search (a search at a fixed speed, then the cruise speed there).
-CRUISE_ROUNDS = 3
+CRUISE_ROUNDS = 4
 #: Later rounds search this factor either side of the last spring.
 REFINE_SPAN = 2.0
+#: A cruise speed that differs from the speed searched at by more than this (relative) makes
+#: the next round search the whole span again.
+FAR_SPEED = 0.25
 #: The rounds stop when the cruise speed changes by less than this (relative).
 CRUISE_RTOL = 0.01
 
@@ -243,11 +246,12 @@ def _cruise_search(boat: Boat, sea: Sea, c_t_bounds, speed_guess: float, at_spee
             a = max(c_t_bounds[0], 1.0, c / REFINE_SPAN)
             b = min(c_t_bounds[1], c * REFINE_SPAN)
         c = _log_search(lambda ct: at_speed(ct, u), a, b)
-        span = REFINE_SPAN
         u_new = cruise(c, u)
         done = np.isfinite(u_new) and abs(u_new - u) <= CRUISE_RTOL * max(u, 1e-9)
         if not (np.isfinite(u_new) and u_new > 0.0):
             break
+        # a speed far from the one searched at: search the whole span again
+        span = REFINE_SPAN if abs(u_new - u) <= FAR_SPEED * max(u, u_new) else None
         u = u_new
         if done:
             break

@@ -55,6 +55,17 @@ class AblationSettings:
     #: wall-time limit of one row (solve and verification), s; a row past it is ``timeout``
     #: (the c_t = 0 "all" row, reached by continuation, took 200-300 s on a shared machine)
     row_time_limit_s: float | None = 60.0
+    #: the labels of :data:`CONFIGURATIONS` solved (None: every one)
+    configurations: tuple[str, ...] | None = None
+
+    def selected(self) -> tuple[tuple[str, dict], ...]:
+        """The configurations solved, in :data:`CONFIGURATIONS` order."""
+        if self.configurations is None:
+            return CONFIGURATIONS
+        unknown = set(self.configurations) - {c for c, _ in CONFIGURATIONS}
+        if unknown:
+            raise ValueError(f"unknown ablation configurations: {sorted(unknown)}")
+        return tuple(c for c in CONFIGURATIONS if c[0] in self.configurations)
 
 
 def configured_boat(boat: Boat, changes: dict) -> Boat:
@@ -86,8 +97,8 @@ def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
-    total = 2 * len(CONFIGURATIONS)
-    for label, changes in CONFIGURATIONS:
+    total = 2 * len(settings.selected())
+    for label, changes in settings.selected():
         for mode, bounds in (("0", (0.0, 0.0)), ("optimised", (0.0, settings.c_t_max))):
             t0 = time.perf_counter()
             limit = settings.row_time_limit_s

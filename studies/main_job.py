@@ -7,9 +7,10 @@
    ``results/paper_cases/``, resumable; BEM hydrodynamics and plate pressure), and the same
    under the paper's hydrodynamics (``results/paper_cases_paper_hydrodynamics/``), compared in
    ``results/hydrodynamics.md``;
-3. what each hydraulic effect does (water columns, plate mass, tank-water inertia; c_t = 0
-   and optimised) per paper case under the paper's hydrodynamics
-   (:mod:`studies.ablation` -> ``results/ablation/case{N}/``);
+3. what each hydraulic effect does (water columns, plate mass, tank water and its header;
+   c_t = 0 and optimised) for paper Case 2 under the default BEM hull with the plate pressure
+   (:mod:`studies.ablation` -> ``results/ablation/case2/``; the other cases with
+   ``wave-ocp ablate --case N``: about 3 minutes each);
 4. the study report (``results/paper_cases/report.md``), an index ``results/report.md`` and
    ``results/results.md``, the results page of the documentation site (the headline tables,
    the hydrodynamics comparison, Table 7, the ablation and the figures, with the date, the
@@ -49,17 +50,19 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
     lines = ["# Main job: the paper's four cases", "",
              "- [Reproduction of Tables 3-7 (`paper` variant)](reproduce/report.md)",
-             "- [Optimal valve timing per case (`consistent` variant, BEM hydrodynamics and "
-             "plate pressure), verified and bounded](paper_cases/report.md), data in "
-             "`paper_cases/matrix.csv`",
+             "- [Optimal valve timing and spring per case (`consistent` variant, the default "
+             "boat: the whole tank, BEM hydrodynamics and plate pressure), verified and "
+             "bounded](paper_cases/report.md), data in `paper_cases/matrix.csv`",
              "- [The same under the paper's hydrodynamics](paper_cases_paper_hydrodynamics/"
              "report.md) and [both side by side, with A33, B33, |X3| and the RAO against "
              "frequency](hydrodynamics.md)",
-             "- What each hydraulic effect (water columns, plate mass, tank-water inertia) does "
-             "to the optimum, with c_t = 0 and optimised: " + ", ".join(
+             "- What each hydraulic effect (water columns, plate mass, tank water and its "
+             "header) does to the optimum under the BEM hull, with c_t = 0 and optimised: "
+             + ", ".join(
                  f"[Case {n}](ablation/case{n}/report.md)" for n in ABLATION_CASES), "",
              "| case | paper Table 7 U (m/s) | paper rule, consistent (m/s) | optimum U* (m/s) "
-             "| bound (m/s) | gap (%) | verified |", "|---|---|---|---|---|---|---|"]
+             "| c_t* (N/m) | bound (m/s) | gap (%) | verified |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         c = PAPER_CASES.get(int(r["case"])) if r.get("case") is not None else None
         def f(k: str, fmt: str = ".4g") -> str:
@@ -67,7 +70,8 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
             return "" if not isinstance(v, float) or math.isnan(v) else format(v, fmt)
         bound = "upper_bound_branch_speed_m_s"
         lines.append(f"| {r['label'] or r['key']} | {c.cruise_speed_m_s if c else ''} | "
-                     f"{f('baseline_speed_m_s')} | {f('cruise_speed_m_s')} | {f(bound)} | "
+                     f"{f('baseline_speed_m_s')} | {f('cruise_speed_m_s')} | "
+                     f"{f('c_t_N_m', '.3g')} | {f(bound)} | "
                      f"{f('branch_gap_pct', '.2f')} | {r.get('verified')} |")
     lines += ["", "The bound column is the convex upper bound on the speeds reachable from "
               "rest (studies/bound.py); see the study report for the global bound.", "",
@@ -78,20 +82,25 @@ def _index(out: Path, rows: list[dict], timings: dict[str, float]) -> Path:
 
 
 #: Paper cases whose hydraulic effects are ablated (each is 10 coarse solves).
-ABLATION_CASES = (1, 2, 3, 4)
+#: The paper cases of the main job's ablation (14 solves each, ~3 min on one core; the main
+#: job stays under 5 minutes on two).
+ABLATION_CASES = (2,)
 #: The ablation's mesh in the main job: a comparison of effects, not a converged figure
 #: (Case 2's polished optimum with the nozzle column agrees to 1e-6 m/s between 30 and 120
 #: intervals, tests/test_hydraulics_ocp.py), so the coarse mesh keeps ``make run`` short.
-ABLATION_SETTINGS = AblationSettings(intervals=40)
+#: The main job's ablation: every effect, not the closure-law variant (``wave-ocp ablate``
+#: solves that too), 40 s a row (a soft spring's reach check with every effect on takes
+#: minutes: such a row is a labelled ``timeout``).
+ABLATION_SETTINGS = AblationSettings(
+    intervals=40, row_time_limit_s=40.0,
+    configurations=tuple(c for c, _ in CONFIGURATIONS if c != "columns, closure at rest"))
 
 
 def _ablation_boat(n: int):
-    """Paper case ``n``'s boat under the paper's hydrodynamics (hull force)."""
-    from wave_actuator_ocp.models.hull import hull_for
+    """Paper case ``n``'s default boat (the BEM hull with the plate pressure; the ablation
+    sets the tank of each configuration)."""
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
-    boat = PAPER_CASES[n].boat
-    return type(boat)(water=boat.water, hull=hull_for("paper", "hull"), tank=boat.tank,
-                      resistance=boat.resistance)
+    return PAPER_CASES[n].boat
 
 
 def ablate_case(n: int, out_dir: str) -> int:
@@ -99,12 +108,13 @@ def ablate_case(n: int, out_dir: str) -> int:
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
     from .ablation import run_ablation
     case = PAPER_CASES[n]
-    run_ablation(_ablation_boat(n), case.sea, out_dir, ABLATION_SETTINGS, case.initial_speed)
+    run_ablation(_ablation_boat(n), case.sea, out_dir, ABLATION_SETTINGS, case.initial_speed,
+                 progress=True)
     return n
 
 
 def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None:
-    """``out/ablation/case{N}/`` (studies/ablation.py) under the paper's hydrodynamics; the
+    """``out/ablation/case{N}/`` (studies/ablation.py) under the default BEM hull; the
     cases whose fingerprint changed are recomputed, ``workers`` at a time (processes)."""
     todo: dict[int, str] = {}
     for n in ABLATION_CASES:
@@ -117,7 +127,8 @@ def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None
     if not todo:
         return
     t0 = time.perf_counter()
-    print(f"ablation: {len(todo)} paper case(s), {2 * len(CONFIGURATIONS)} solves each, "
+    print(f"ablation: {len(todo)} paper case(s), {2 * len(ABLATION_SETTINGS.selected())} "
+          "solves each, "
           f"{min(workers, len(todo))} at "
           "a time", flush=True)
 
@@ -191,7 +202,10 @@ def headline(rows: list[dict]) -> list[str]:
         u = r.get("cruise_speed_m_s")
         per = r.get("periodic_speed_m_s")
         if isinstance(u, float) and math.isfinite(u):
-            what = f"optimum U* = {u:.4f} m/s"
+            ct = r.get("c_t_N_m")
+            what = f"optimum U* = {u:.4f} m/s" + (
+                f" at c_t* = {ct:.3g} N/m" if isinstance(ct, float) and math.isfinite(ct)
+                else "")
         elif isinstance(per, float) and math.isfinite(per):
             what = (f"periodic optimum {per:.4f} m/s, not a cruise speed (reached from rest: "
                     f"{r.get('reached_speed_m_s', math.nan):.4f} m/s)")
@@ -284,8 +298,8 @@ def _run_main_job(out: str | Path, workers: int, progress: bool, reproduction: b
     ok = all(r["status"] == "optimal" and r["verified"] for r in rows + paper_rows)
     print("; ".join(notes), file=sys.stderr)
     print(f"main job: {index}")
-    print("headline (consistent variant, optimal valve timing per paper case, BEM "
-          "hydrodynamics and plate pressure):")
+    print("headline (consistent variant, the default boat: the whole tank, BEM "
+          "hydrodynamics and plate pressure; optimal valve timing and spring per paper case):")
     print("\n".join(headline(rows)))
     print("the same under the paper's hydrodynamics (hull force):")
     print("\n".join(headline(paper_rows)))
