@@ -29,9 +29,9 @@ def main() -> None:
     from wave_actuator_ocp.simulation.laws import Policy
     from wave_actuator_ocp.simulation.tuning import held_speed_cruise, tune_policy
     case = PAPER_CASES[2]
-    boat = Boat()
+    boat = Boat.paper()  # the paper's published model (the quasi-steady tank)
     t0 = time.perf_counter()
-    reg = optimize(case.boat, case.sea, OcpConfig())
+    reg = optimize(case.paper_boat, case.sea, OcpConfig())
     print(f"regular Case 2 periodic optimum: {reg.cruise_speed_m_s:.4f} m/s ({reg.status})")
     hm0, te = 2**0.5 * case.height_m, 1.0 / case.frequency_hz
     sea20 = SpectralSea.from_energy_period("jonswap", hm0, te, seed=7, duration_s=1200.0)

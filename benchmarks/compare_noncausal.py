@@ -24,7 +24,7 @@ from dataclasses import replace
 def boat_for(hull: str):
     from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.models.hull import hull_for
-    boat = Boat()
+    boat = Boat().quasi_steady()  # the irregular-sea simulator's tank
     hydro, plate = ("bem", "pressure") if hull == "bem" else ("paper", "hull")
     return replace(boat, hull=hull_for(hydro, plate, "default", boat.hull, boat.water))
 

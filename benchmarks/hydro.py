@@ -34,14 +34,14 @@ def main() -> None:
     print(f"database load {1e3 * t_load:.1f} ms, interpolants {1e3 * t_interp:.1f} ms, "
           f"RAO evaluation {1e6 * t_rao:.0f} us")
     for hyd, pf in (("paper", "hull"), ("bem", "pressure")):
-        boat = replace(PAPER_CASES[2].boat, hull=hull_for(hyd, pf))
+        boat = replace(PAPER_CASES[2].paper_boat, hull=hull_for(hyd, pf))
         t0 = time.perf_counter()
         consistent_model(boat)
         print(f"{hyd:5s} model build {time.perf_counter() - t0:.2f} s")
     for n in (1, 2, 3, 4):
         for hyd, pf in (("paper", "hull"), ("bem", "pressure")):
             case = PAPER_CASES[n]
-            boat = replace(case.boat, hull=hull_for(hyd, pf))
+            boat = replace(case.paper_boat, hull=hull_for(hyd, pf))
             t0 = time.perf_counter()
             r = optimize(boat, case.sea, OcpConfig())
             print(f"case {n} {hyd:5s}: U* = {r.cruise_speed_m_s:.4f} m/s ({r.status}), "

@@ -28,7 +28,7 @@ def main(quick: bool = False) -> None:
     from wave_actuator_ocp.ocp.horizon_window import solve_windowed
     from wave_actuator_ocp.simulation.irregular import simulate_irregular
     from wave_actuator_ocp.simulation.laws import Policy
-    boat = Boat()
+    boat = Boat.paper()  # the paper's published model (the quasi-steady tank)
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=7)
     pol = Policy.make("check-valve")
     simulate_irregular(boat, sea, pol, duration=60.0)  # warm-up: compile the step

@@ -29,7 +29,7 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule  # noqa: E402
 def timing_figures(repeats: int = 5) -> None:
     """Build, cold and warm solve times of the relaxed NLP of Case 2."""
     case = PAPER_CASES[2]
-    boat, sea = case.boat, case.sea
+    boat, sea = case.paper_boat, case.sea
     cfg = OcpConfig()
     model = point_model(boat, "consistent")
     t0 = time.perf_counter()
@@ -76,7 +76,7 @@ def case_figures() -> None:
           "c_t    iter  IPOPT s  total s")
     for n, case in PAPER_CASES.items():
         t0 = time.perf_counter()
-        res = optimize(case.boat, case.sea, OcpConfig())
+        res = optimize(case.paper_boat, case.sea, OcpConfig())
         tot = time.perf_counter() - t0
         with tempfile.TemporaryDirectory() as d:
             write_outputs(res, d)
@@ -87,13 +87,13 @@ def case_figures() -> None:
               f"{rep['checks']['cruise_speed']['rel_error']:8.1e}  {res.c_t:5.1f}  "
               f"{res.iterations:4d}  {res.solve_time_s:7.3f}  {tot:7.2f}")
     print("\nCase 2 with the nozzle radius free (0.05-0.5 m):")
-    res = optimize(PAPER_CASES[2].boat, PAPER_CASES[2].sea,
+    res = optimize(PAPER_CASES[2].paper_boat, PAPER_CASES[2].sea,
                    OcpConfig(optimize_nozzle=True))
     print(f"  U = {res.cruise_speed_m_s:.6f} m/s, r = {res.nozzle_radius_m:.4f} m, "
           f"c_t = {res.c_t:.2f} N/m, {res.status}")
     print("\nCase 2, intervals -> cruise speed (relaxed, bang-bang):")
     for n in (50, 100, 200):
-        res = optimize(PAPER_CASES[2].boat, PAPER_CASES[2].sea,
+        res = optimize(PAPER_CASES[2].paper_boat, PAPER_CASES[2].sea,
                        OcpConfig(intervals=n))
         print(f"  {n:4d}: {res.relaxed_objective:.9f}  {res.bangbang_objective:.9f}  "
               f"({res.iterations} iterations, {res.solve_time_s:.3f} s)")
@@ -114,9 +114,9 @@ def columns_figures(intervals: int = 100) -> None:
     from timers import SEA_STATE_PARTS, print_parts, timed_parts
     case = PAPER_CASES[2]
     parts = [p for p in SEA_STATE_PARTS if p[0].startswith("    ")]
-    configs = (("0.5 m nozzle, c_t free", case.boat.with_tank(
+    configs = (("0.5 m nozzle, c_t free", case.paper_boat.with_water_columns().with_tank(
         nozzle_length_m=0.5, tank_water_inertia=False, plate_mass_kg=0.0)),
-        ("every effect on", case.boat.with_water_columns()))
+        ("every effect on", case.paper_boat.with_water_columns()))
     sea2 = SeaState(case.sea.height, case.sea.frequency_hz * 1.01, case.sea.heading_deg)
 
     def timed(name: str, boat, sea, cfg, warm_start=None):

@@ -22,7 +22,7 @@ def _best(fn, repeat: int = 5) -> float:
 
 def main() -> None:
     case = PAPER_CASES[2]
-    boat, sea, u0 = case.boat, case.sea, case.initial_speed
+    boat, sea, u0 = case.paper_boat, case.sea, case.initial_speed
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state, simulate
     t = _best(lambda: simulate(boat, sea, speed=u0, duration=30.0))
     print(f"consistent, surge, 30 s of Case 2:        {t * 1e3:8.1f} ms")

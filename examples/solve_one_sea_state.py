@@ -38,8 +38,10 @@ def describe(check: dict) -> str:
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_OUT
 
 case = wao.paper_case(2)
-# case.boat: the paper's hull constants (a, b, c) with the plate driven by the hull's force;
-# wao.Boat(hull=wao.hull_for("bem", "pressure")) is the BEM hull, the command line's default
+# case.boat: the default boat (the BEM hull with the plate pressure, the whole tank: water
+# columns, plate mass, tank-water inertia) with the case's b_t, c_t, as the command line builds
+# it; case.paper_boat is the paper's published model (its constants a, b, c, the plate driven
+# by the hull's force, the quasi-steady tank)
 res = wao.optimize(case.sea, boat=case.boat)          # OcpConfig() defaults: cruise speed
 print(res)
 if res.status != "Solve_Succeeded":

@@ -92,16 +92,24 @@ def hydraulic_vector(tank: Tank) -> np.ndarray:
 QUASI_STEADY_HYD = np.zeros(HYD.size)
 
 
+#: What the irregular-sea simulator (and the horizon OCP, the non-causal optimum built on it)
+#: says of its tank: the ``tank`` field of its summary (summary.json, a non-causal
+#: schedule.json) and the ``tank: ...`` line the command line prints. Their default boat is
+#: the default boat with the quasi-steady tank (``boat.quasi_steady()``).
+IRREGULAR_TANK = "quasi-steady (the irregular-sea simulator takes the quasi-steady tank only)"
+
+
 def require_quasi_steady_tank(tank: Tank, where: str) -> None:
     """Raise :class:`InputError` unless ``tank`` is the quasi-steady tank (no water columns,
     plate mass, tank-water inertia; spring neutral at z_t = 0): the irregular-sea simulator and
-    horizon OCP (``where``) have no water-column states yet."""
+    horizon OCP (``where``) have no water-column states yet, the paper variant's equations
+    none at all."""
     from .parameters import QUASI_STEADY
     have = tank.hydraulics()
     for key, want in QUASI_STEADY.items():
         if have[key] != want:
-            raise InputError(f"tank.{key}", f"{want} for {where} (the quasi-steady tank: "
-                             "water-column states are for regular waves only)", have[key])
+            raise InputError(f"tank.{key}", f"{want} for {where} (it takes the quasi-steady "
+                             "tank only: Boat.quasi_steady(), --tank quasi-steady)", have[key])
 
 
 def tank_coefficients(d) -> tank_eqs.TankCoefficients:

@@ -55,8 +55,16 @@ class PaperCase:
 
     @property
     def boat(self) -> Boat:
-        """The default boat with this case's tank coefficients (b_t, c_t)."""
+        """The default boat (``Boat()``: the BEM hull with the plate pressure, the whole tank)
+        with this case's tank coefficients (b_t, c_t)."""
         return Boat().with_tank(damping=self.tank_damping, stiffness=self.tank_stiffness)
+
+    @property
+    def paper_boat(self) -> Boat:
+        """The paper's published model (:meth:`Boat.paper`: the paper's hull constants, the
+        plate driven by the hull's force, the quasi-steady tank) with this case's tank
+        coefficients (b_t, c_t): the boat of the paper's tables."""
+        return Boat.paper().with_tank(damping=self.tank_damping, stiffness=self.tank_stiffness)
 
     def per_cycle(self) -> list[tuple[int, PublishedColumn]]:
         """(cycle, column) for every cycle 1..N, a lumped column repeated over its span."""
@@ -108,15 +116,20 @@ def paper_case(number: object) -> PaperCase:
     Returns
     -------
     PaperCase
-        ``.sea`` (the regular wave), ``.boat`` (the paper's boat with the case's b_t, c_t),
-        ``.initial_speed`` (m/s) and the published results (``.columns`` of Tables 3-6,
-        ``.cruise_speed_m_s`` and ``.efficiency_pct`` of Table 7).
+        ``.sea`` (the regular wave), ``.boat`` (the default boat with the case's b_t, c_t),
+        ``.paper_boat`` (the paper's published model with them), ``.initial_speed`` (m/s) and
+        the published results (``.columns`` of Tables 3-6, ``.cruise_speed_m_s`` and
+        ``.efficiency_pct`` of Table 7).
 
     Examples
     --------
     >>> case = paper_case(2)
     >>> case.sea.height_m, case.sea.frequency_hz, case.boat.tank.stiffness
     (1.25, 0.3, 20.0)
+    >>> case.boat.hull.kind, case.boat.tank.inertial
+    ('bem', True)
+    >>> case.paper_boat.hull.kind, case.paper_boat.tank.inertial
+    ('paper', False)
     >>> round(case.initial_speed, 4), case.cruise_speed_m_s
     (2.0578, 6.098)
     """

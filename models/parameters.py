@@ -184,23 +184,66 @@ DEFAULT_TANK_HEADER = 0.2
 VALVE_CLOSURES = ("instant", "at_rest")
 
 #: The tank of the quasi-steady model (water columns, plate mass and tank-water inertia off,
-#: spring neutral at z_t = 0): the configuration before the hydraulic states were added.
+#: spring neutral at z_t = 0): the paper's tank, the configuration before the hydraulic states
+#: were added (:meth:`Boat.quasi_steady`, :meth:`Boat.paper`; ``--tank quasi-steady``). The
+#: irregular-sea simulator and the horizon OCP take this tank only.
 QUASI_STEADY = {"nozzle_length_m": 0.0, "inlet_length_m": 0.0, "plate_mass_kg": 0.0,
                 "tank_water_inertia": False, "spring_neutral_m": 0.0}
 
 #: Every hydraulic effect on, with the geometric values (nozzle pipe + end correction, an
 #: inlet nozzle of the same length, a 300 kg plate, the water above the plate riding with the
-#: hull over the default header, the spring centred mid-stroke): :meth:`Boat.with_water_columns`.
+#: hull over the default header, the spring centred mid-stroke): the defaults of
+#: :class:`Tank` (the whole tank), restored on any tank by :meth:`Boat.with_water_columns`.
 #: (The header h_0 is not in :data:`QUASI_STEADY`: without the tank-water inertia it has no
 #: effect.)
 WATER_COLUMNS = {"nozzle_length_m": None, "inlet_length_m": None,
                  "plate_mass_kg": DEFAULT_PLATE_MASS, "tank_water_inertia": True,
                  "tank_header_m": DEFAULT_TANK_HEADER, "spring_neutral_m": None}
 
+#: The tank models a user chooses between (``--tank``, a study's ``[tank] model``): ``whole``
+#: (every hydraulic effect: :class:`Tank`'s defaults) and ``quasi-steady`` (:data:`QUASI_STEADY`
+#: applied first).
+TANK_MODELS = ("whole", "quasi-steady")
+
+
+def tank_model_changes(model: str, changes: dict | None = None) -> dict:
+    """The tank field changes of the tank model ``model`` (:data:`TANK_MODELS`: ``whole``
+    none, ``quasi-steady`` :data:`QUASI_STEADY`) with ``changes`` over them. A nozzle column
+    given over the quasi-steady tank (``nozzle_length_m`` > 0) brings what :class:`Tank`'s
+    defaults give a column: its inlet nozzle of the same construction (``inlet_length_m``
+    None) and the spring centred mid-stroke (``spring_neutral_m`` None), each unless given.
+
+    Examples
+    --------
+    >>> tank_model_changes("whole", {"plate_mass_kg": 0.0})
+    {'plate_mass_kg': 0.0}
+    >>> qs = tank_model_changes("quasi-steady", {"nozzle_length_m": 0.5})
+    >>> qs["plate_mass_kg"], qs["inlet_length_m"], qs["spring_neutral_m"]
+    (0.0, None, None)
+    """
+    if model not in TANK_MODELS:
+        raise InputError("tank", " or ".join(TANK_MODELS), model)
+    changes = dict(changes or {})
+    if model == "whole":
+        return changes
+    out = {**QUASI_STEADY, **changes}
+    nozzle = changes.get("nozzle_length_m")
+    if isinstance(nozzle, (int, float)) and not isinstance(nozzle, bool) and nozzle > 0.0:
+        for key in ("inlet_length_m", "spring_neutral_m"):
+            if key not in changes:
+                out[key] = None
+    return out
+
 
 @dataclass(frozen=True)
 class Tank:
-    """The wave actuator: plate, stroke, springs, damper, nozzle and inlet (Table 1, section 4)."""
+    """The wave actuator: plate, stroke, springs, damper, nozzle and inlet (Table 1, section 4).
+
+    The defaults are the whole tank (:data:`WATER_COLUMNS`): the nozzle and inlet water
+    columns at their geometric length, a :data:`DEFAULT_PLATE_MASS` plate, the tank water's
+    inertia over the :data:`DEFAULT_TANK_HEADER` header and the spring centred mid-stroke.
+    ``Tank(**QUASI_STEADY)`` is the paper's quasi-steady tank (docs/model.md section 4c).
+    """
 
     length: float = 5.0  #: L_t, m
     beam: float = 2.0  #: B_t, m
@@ -211,18 +254,21 @@ class Tank:
     discharge_coefficient: float = 0.97  #: C_dis (section 2.4 gives 0.95-0.99)
     inlet_area: float | None = None  #: A_in, m^2; None means equal to the nozzle area
     #: L_out, m: effective length of the water column in the thrust nozzle, end correction
-    #: included; 0 (the default) = the quasi-steady orifice law (no nozzle inertia), None = the
-    #: geometric value (:data:`NOZZLE_PIPE_LENGTH` + 0.85 r = 0.585 m). The water-column
-    #: effects are off by default until the OCP converges reliably with them (docs/model.md
+    #: included; None (the default) = the geometric value (:data:`NOZZLE_PIPE_LENGTH` + 0.85 r
+    #: = 0.585 m), 0 = the quasi-steady orifice law (no nozzle inertia; with the inlet's, the
+    #: plate mass and the tank water's inertia off too: :data:`QUASI_STEADY`; docs/model.md
     #: section 4c).
-    nozzle_length_m: float | None = 0.0
+    nozzle_length_m: float | None = None
     #: L_in, m: effective water-column length of the inlet; None = the nozzle's (the paper's
     #: device has an inlet and an outlet nozzle of one radius: the inlet is taken as the same
     #: kind of nozzle, as its area is the nozzle's unless set). A bare hole in the hull bottom
     #: would be Rayleigh's pi r_in / 2.
     inlet_length_m: float | None = None
-    plate_mass_kg: float = 0.0  #: m_p, kg (needs the water-column states; e.g. DEFAULT_PLATE_MASS)
-    tank_water_inertia: bool = False  #: the water above the plate rides with the hull, rho h z''
+    #: m_p, kg: the plate's mass (needs the water-column states; 0 for the quasi-steady tank)
+    plate_mass_kg: float = DEFAULT_PLATE_MASS
+    #: the water above the plate rides with the hull, rho A1 h z'' (off for the quasi-steady
+    #: tank)
+    tank_water_inertia: bool = True
     #: h_0, m: the tank's header, the water height above the plate when the plate is at the
     #: top of its stroke (z_t = H_t); the water height is h = H_t - z_t + h_0 wherever the tank
     #: water's inertia enters (``tank_water_inertia``; the stroke stops stay at 0 and H_t).
@@ -276,7 +322,9 @@ class Tank:
                              f"nozzle_length_m = {lo:g}", li)
         if lo == 0.0 and self.plate_mass_kg > 0.0:
             raise InputError("plate_mass_kg", "0 when nozzle_length_m = inlet_length_m = 0 "
-                             "(the plate mass needs the water-column states)",
+                             "(the plate mass needs the water-column states; for the "
+                             "quasi-steady tank use Boat.quasi_steady() or Tank(**QUASI_STEADY), "
+                             "--tank quasi-steady, [tank] model = \"quasi-steady\")",
                              self.plate_mass_kg)
 
     @property
@@ -362,12 +410,26 @@ HULL_MEMBERS = ("kind", "mass", "radiation", "excitation", "heave_acceleration",
                 "plate_pressure", "record")
 
 
+def default_hull() -> "Hull":
+    """The default boat's hull: the BEM database ``default`` with the plate driven by the
+    pressure (:func:`models.hull.bem_hull`; the database is read once, then cached by
+    :func:`models.hydro_database.load_database`)."""
+    from .hull import bem_hull  # noqa: PLC0415 - models.hull imports this module
+    return bem_hull("default", plate_force="pressure")
+
+
 @dataclass(frozen=True)
 class Boat:
-    """Everything the physics needs except the sea state: water, hull, tank, resistance."""
+    """Everything the physics needs except the sea state: water, hull, tank, resistance.
+
+    The defaults are the whole model: the BEM hull ``default`` with the plate pressure
+    (:func:`default_hull`) and the whole tank (:class:`Tank`'s defaults). :meth:`paper` is the
+    paper's published model, one switch away: its constant-coefficient hull, the plate driven
+    by the hull's force, the quasi-steady tank.
+    """
 
     water: Water = field(default_factory=Water)
-    hull: Hull = field(default_factory=Hull)
+    hull: Hull = field(default_factory=default_hull)
     tank: Tank = field(default_factory=Tank)
     resistance: Resistance = field(default_factory=Resistance)
 
@@ -381,6 +443,20 @@ class Boat:
         if not all(hasattr(self.hull, m) for m in HULL_MEMBERS):
             raise InputError("boat.hull", "a hull model (models.hull.HullModel)",
                              type(self.hull).__name__)
+
+    @classmethod
+    def paper(cls, **fields) -> "Boat":
+        """The paper's published model, one switch away: the paper's hull constants
+        (:class:`Hull`, plate force ``hull``) and the quasi-steady tank
+        (``Tank(**QUASI_STEADY)``); ``fields`` (``water``, ``resistance``) as for the class.
+
+        Examples
+        --------
+        >>> boat = Boat.paper()
+        >>> boat.hull.kind, boat.hull.plate_force, boat.tank.inertial
+        ('paper', 'hull', False)
+        """
+        return cls(**{"hull": Hull(), "tank": Tank(**QUASI_STEADY), **fields})
 
     def with_tank(self, **changes: float | None) -> "Boat":
         """A copy with some tank fields replaced (e.g. ``stiffness=40.0``)."""

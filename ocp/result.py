@@ -46,8 +46,8 @@ class OptimizationResult:
     --------
     >>> import numpy as np
     >>> import wave_actuator_ocp as wao
-    >>> case = wao.paper_case(2)  # the quasi-steady tank (no water columns)
-    >>> res = wao.optimize(case, case.boat.quasi_steady(), intervals=20)
+    >>> case = wao.paper_case(2)  # the paper's published model: the quasi-steady tank
+    >>> res = wao.optimize(case, case.paper_boat, intervals=20)
     >>> res  # doctest: +ELLIPSIS
     OptimizationResult(consistent, speed U = 0.67... m/s where T = R(U) (maximised), ...)
     >>> res.objective_summary()  # doctest: +ELLIPSIS

@@ -217,7 +217,8 @@ def _check_hydrodynamics(prm: dict, hull: Hull) -> None:
 def _boat(data: dict) -> Boat:
     prm = require_object("parameters", data["parameters"], PARAM_KEYS, PARAM_OPTIONAL)
     vals = {k: _num(prm, k, "parameters.") for k in PARAM_KEYS}
-    base = Boat()
+    # files written before the hull and water records were kept hold the paper's boat
+    base = Boat.paper()
     water = from_mapping(Water, data["water"], "water") if "water" in data else base.water
     hull = _hull(data["hull"], water) if "hull" in data else base.hull
     _check_hydrodynamics(prm, hull)

@@ -180,9 +180,14 @@ def read_events_csv(path: str | Path, period_s: float) -> PhaseSchedule:
 
 def schedule_of_events(events: list[Event], period_s: float) -> PhaseSchedule:
     """The 0/1 :class:`PhaseSchedule` that opens each valve over its events (times mod
-    ``period_s``)."""
-    arcs = {v: [(TWO_PI * e.open_s / period_s, TWO_PI * e.close_s / period_s)
-                for e in events if e.valve == v] for v in VALVES}
+    ``period_s``). An instant within :data:`RTOL` of the period's end (a close written as the
+    period to 12 digits) is the end itself, so that an arc through theta = 0, written as two
+    rows, is one arc again."""
+    def phase(t: float) -> float:
+        x = TWO_PI * t / period_s
+        return TWO_PI if abs(x - TWO_PI) <= RTOL * TWO_PI else x
+    arcs = {v: [(phase(e.open_s), phase(e.close_s)) for e in events if e.valve == v]
+            for v in VALVES}
     ph = np.unique([0.0] + [x for a in arcs.values() for arc in a for x in arc
                             if x < TWO_PI])
     ph = ph[np.concatenate([[True], np.diff(ph) > 1e-12])]

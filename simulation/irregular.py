@@ -50,7 +50,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from wave_actuator_ocp.models import metrics
-from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, QUASI_STEADY_HYD,
+from wave_actuator_ocp.models.dynamics import (CONSISTENT_OUTPUTS, IRREGULAR_TANK,
+                                               QUASI_STEADY_HYD,
                                                ConsistentModel, require_quasi_steady_tank,
                                                consistent_model, tank_vector)
 from wave_actuator_ocp.models.errors import InputError, require_positive
@@ -467,7 +468,7 @@ def _simulate(boat, sea, policy, speed, duration, hold_speed, ramp_s, pilot_s, d
         "model": "consistent", "sea": "irregular", "policy": (
             {"policy": "schedule"} if is_schedule else policy.as_dict()),
         "sea_state": sea_fig,
-        "hydrodynamics": hydrodynamics_record(boat.hull),
+        "hydrodynamics": hydrodynamics_record(boat.hull), "tank": IRREGULAR_TANK,
         "initial_speed_m_s": speed, "hold_speed": hold_speed, "duration_s": n_rec * dt,
         "ramp_s": ramp_s, "pilot_s": pilot_s,
         "pilot_inertia_divisor": PILOT_GAIN, "pilot_plate_gain": PILOT_PLATE_GAIN,

@@ -64,7 +64,7 @@ SUMMARY_OBJECTS = ("sea_state", "means", "energy_audit", "convergence", "resolve
 SERIES_KEYS = ("kind", "hydrodynamics", "cruise_speed_m_s", "stored_volume_change_m3",
                "record_s", *RUN_KEYS)
 SERIES_OPTIONAL = ("model", "sea_state", "cruise_speed_stderr_m_s", "status", "start_policy",
-                   "duration_s", "degree", "solver", "events", "events_reason",
+                   "duration_s", "degree", "solver", "events", "events_reason", "tank",
                    *RESOLVED_RECORD_KEYS)
 #: The ``events`` block of a time-series schedule.json (:func:`series_events_record`).
 SERIES_EVENTS_KEYS = ("file", "columns", "end_s", "open_while")
@@ -303,7 +303,9 @@ def _number(d: dict, key: str, lo: float = -1e12, hi: float = 1e12) -> float:
 
 def _summary(data: dict) -> tuple[dict, object, object]:
     d = require_object("", data, SUMMARY_KEYS, SUMMARY_NUMBERS + SUMMARY_OBJECTS
-                       + ("zt_range_m", "left_resolved_range"))
+                       + ("zt_range_m", "left_resolved_range", "tank"))
+    if "tank" in d:
+        require_text("tank", d["tank"])
     if "left_resolved_range" in d:
         require_flag("left_resolved_range", d["left_resolved_range"])
     require_text("model", d["model"], ("consistent",))
@@ -352,8 +354,9 @@ def _series(data: dict) -> tuple[dict, object, object]:
             require_object(k, d[k], closed=False)
     if "status" in d:
         require_text("status", d["status"])
-    if "events_reason" in d:
-        require_text("events_reason", d["events_reason"])
+    for k in ("events_reason", "tank"):
+        if k in d:
+            require_text(k, d[k])
     if d.get("events") is not None:
         ev = require_object("events", d["events"], SERIES_EVENTS_KEYS)
         require_text("events.file", ev["file"], ("events.csv",))

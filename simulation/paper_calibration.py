@@ -58,7 +58,7 @@ def _forcing_speed(case: PaperCase, reading: PaperReading) -> float:
 def _run(case: PaperCase, reading: PaperReading, speed0: float, area: float) -> PaperResult:
     """One run; a non-positive C (c_d calibrated below -c_f A_wt / A_wl) runs at C = 1 m^2
     (only V_drag depends on C) and the caller reports no cruise speed."""
-    return simulate_paper(case.boat, case.sea, reading, speed0,
+    return simulate_paper(case.paper_boat, case.sea, reading, speed0,
                           drag_area=area if area > 0.0 else 1.0,
                           counted_cycles=case.counted_cycles)
 
@@ -69,7 +69,7 @@ def calibrate(reading: PaperReading = PaperReading()) -> Calibration:
     case = PAPER_CASES[CALIBRATION_CASE]
     u0 = _forcing_speed(case, reading)
     unit = _run(case, reading, u0, 1.0).cruise_speed
-    boat = case.boat
+    boat = case.paper_boat
     c2 = (unit / case.cruise_speed_m_s) ** 2
     fa = friction_area(boat, case.initial_speed)
     c_d = (c2 - fa) / boat.hull.waterplane_area(boat.water)
@@ -116,7 +116,7 @@ class CaseRun:
 
 def run_case(case: PaperCase, reading: PaperReading, cal: Calibration) -> CaseRun:
     """Predict one case; under ``forcing = cruise`` solve U = cruise(U) for the forcing speed."""
-    boat = case.boat
+    boat = case.paper_boat
     area = drag_area(boat, cal.c_d, case.initial_speed)  # c_f at the case's initial speed
     u = _forcing_speed(case, reading)
     res = _run(case, reading, u, area)

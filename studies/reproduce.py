@@ -49,7 +49,7 @@ def _table(head: list[str], rows: list[list[str]]) -> list[str]:
 
 def _reading_section(best: Reproduction) -> list[str]:
     rd, cal = best.reading, best.calibration
-    boat = PAPER_CASES[2].boat
+    boat = PAPER_CASES[2].paper_boat
     rows = [[f"`{k}`", f"`{getattr(rd, k)}`", " / ".join(f"`{v}`" for v in OPTIONS[k]),
              _MEANING[k]] for k in OPTIONS]
     return ["## 1. The reading used (docs/model.md §4a, best reading)", "",
@@ -182,7 +182,7 @@ def _findings(best: Reproduction, best_res: data.Residuals, alts: list[data.Resi
     r1 = best.runs[1].result
     case1, case2 = best.runs[1].case, best.runs[2].case
     p1 = sum(c.P_W for c in r1.cycles) / sum(col.P_W for _, col in case1.per_cycle())
-    gain = abs(heave_transfer(case1.boat.hull, r1.summary["encounter_frequency_rad_s"]))
+    gain = abs(heave_transfer(case1.paper_boat.hull, r1.summary["encounter_frequency_rad_s"]))
     every = [best_res] + alts
     within = [a.label for a in every
               if all(abs(a.cruise_error_pct[n]) < 10.0 for n in (1, 3, 4))]

@@ -135,7 +135,7 @@ def consistent_cruise(progress: bool = True) -> dict[int, dict] | str:
     out: dict[int, dict] = {}
     for n, case in PAPER_CASES.items():
         try:
-            res = cruise_speed(case.boat, case.sea)
+            res = cruise_speed(case.paper_boat, case.sea)
             means, audit = res.state.means, res.state.audit
             plate = means.get("plate_power", math.nan)
             out[n] = {"speed_m_s": res.speed, "mean_thrust_N": res.mean_thrust,
@@ -143,7 +143,7 @@ def consistent_cruise(progress: bool = True) -> dict[int, dict] | str:
                       "jet_over_plate": means.get("jet_power", math.nan) / plate
                       if plate else math.nan,
                       "balance_error_rel": audit.get("balance_error_rel", math.nan),
-                      **wave_power_figures(case.boat, case.sea)}
+                      **wave_power_figures(case.paper_boat, case.sea)}
         except Exception as exc:  # noqa: BLE001 - a failing case is reported, not fatal
             out[n] = {"error": f"{type(exc).__name__}: {exc}"}
         if progress:

@@ -100,7 +100,7 @@ def simulate_state(p: SpectralPoint, study: SpectralStudy) -> tuple[dict, dict[s
     if "energy_fraction_cut" in summaries[0]:  # a BEM hull (the same bins in every one)
         row["energy_fraction_cut"] = max(s["energy_fraction_cut"] for s in summaries)
         row["left_resolved_range"] = any(s["left_resolved_range"] for s in summaries)
-    detail = {"row": row, "policy": policy.as_dict(),
+    detail = {"row": row, "tank": summaries[0]["tank"], "policy": policy.as_dict(),
               "tuning": None if tuning is None else tuning.as_dict(),
               "realisations": [{k: s[k] for k in ("sea_state", "mean_speed_m_s",
                                                   "mean_speed_stderr_m_s", "absorbed_power_W",

@@ -88,11 +88,13 @@ class SpectralStudy:
     hull: str = "default"
 
     def boat(self):
-        """The :class:`models.Boat` with this study's hull hydrodynamics."""
+        """The :class:`models.Boat` with this study's hull hydrodynamics and the quasi-steady
+        tank (the default boat's ``quasi_steady()``: the irregular-sea simulator takes the
+        quasi-steady tank only; :data:`models.dynamics.IRREGULAR_TANK`)."""
         from dataclasses import replace  # noqa: PLC0415
         from wave_actuator_ocp.models import Boat  # noqa: PLC0415
         from wave_actuator_ocp.models.hull import hull_for  # noqa: PLC0415
-        b = Boat()
+        b = Boat().quasi_steady()
         return replace(b, hull=hull_for(self.hydrodynamics, self.plate_force, self.hull,
                                         b.hull, b.water))
 

@@ -16,7 +16,11 @@ Schema (all sections but one source of sea states optional)::
                  c_t_bounds_N_m = [lo, hi], nozzle_radius_bounds_m = [lo, hi], optimize_nozzle,
                  speed_bounds_m_s = [lo, hi], solver_options = {NAME = value, ...} (IPOPT
                  options, :mod:`ocp.solver_options`)
-    [tank]       damping_N_s_m, stiffness_N_m (initial c_t), nozzle_radius_m
+    [tank]       model = "whole"|"quasi-steady" (default whole; quasi-steady, the only one,
+                 for model = "paper"), damping_N_s_m, stiffness_N_m (initial c_t),
+                 nozzle_radius_m, and the hydraulic keys over the model's (nozzle_length_m,
+                 inlet_length_m, plate_mass_kg, tank_water_inertia, tank_header_m,
+                 spring_neutral_m, valve_closure)
     [verify]     tolerance (relative, -)
     [grid]       heights_m, frequencies_hz (list, or {start, stop, num}), heading_deg
     [[sea_states]] label, case (1-4)  |  label, height_m, frequency_hz, heading_deg
@@ -47,7 +51,7 @@ from wave_actuator_ocp.models.errors import InputError, check_int, check_number,
     require_path
 from wave_actuator_ocp.models.paper_cases import PAPER_CASES
 from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, FREQUENCY_RANGE, \
-    HEIGHT_RANGE, Tank, deep_water_wavelength
+    HEIGHT_RANGE, TANK_MODELS, Tank, deep_water_wavelength, tank_model_changes
 from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 
 STUDY_DIR = Path(__file__).resolve().parent
@@ -160,8 +164,12 @@ class Study:
     hull: str = "default"  #: BEM hull: ``default``, ``box`` or a database file
     #: tank field changes of the water-column model ((name, value) pairs: nozzle_length_m,
     #: inlet_length_m, plate_mass_kg, tank_water_inertia, tank_header_m, spring_neutral_m,
-    #: valve_closure); () = defaults
+    #: valve_closure) over the tank model's; () = the model's
     hydraulics: tuple = ()
+    #: the tank model ``[tank] model``: ``whole`` (every hydraulic effect, :class:`Tank`'s
+    #: defaults) or ``quasi-steady`` (:data:`models.parameters.QUASI_STEADY`); None: ``whole``,
+    #: ``quasi-steady`` for the paper variant (its equations have no water columns)
+    tank_model: str | None = None
 
     def __post_init__(self) -> None:
         """Check the name, the number of sea states and their labels, and give every sea
@@ -171,9 +179,19 @@ class Study:
                              "with a letter or digit)", self.name)
         object.__setattr__(self, "sea_points", distinct_points(self.sea_points))
 
+    @property
+    def tank(self) -> str:
+        """The effective tank model: ``whole`` or ``quasi-steady`` (the paper variant's
+        default, :attr:`tank_model` unset)."""
+        if self.tank_model is not None:
+            return self.tank_model
+        return "quasi-steady" if self.config.variant == "paper" else "whole"
+
     def tank_changes(self) -> dict[str, Any]:
-        """The hydraulic tank changes as a dict (validated by :class:`models.Tank`)."""
-        return dict(self.hydraulics)
+        """The tank changes as a dict (validated by :class:`models.Tank`): the tank model's
+        (:data:`~models.parameters.QUASI_STEADY` for ``quasi-steady``), then the hydraulic
+        keys given (:func:`models.parameters.tank_model_changes`)."""
+        return tank_model_changes(self.tank, dict(self.hydraulics))
 
     def hydro_choice(self) -> dict[str, str]:
         """The effective hydrodynamics (the variant's defaults where unset)."""
@@ -420,8 +438,17 @@ def _check_settings(s: Study) -> None:
         raise InputError("study.plate_force", f"one of {', '.join(PLATE_FORCES)}",
                          s.plate_force)
     _str("study.hull", s.hull)
+    if s.tank_model is not None and s.tank_model not in TANK_MODELS:
+        raise InputError("tank.model", " or ".join(f'"{m}"' for m in TANK_MODELS),
+                         s.tank_model)
+    if s.config.variant == "paper" and s.tank != "quasi-steady":
+        raise InputError("tank.model", "\"quasi-steady\" for model = \"paper\" (the paper's "
+                         "equations have no water columns)", s.tank)
     try:  # the water-column settings, validated by the tank they go into
         _hydraulic_settings(s)
+        if s.config.variant == "paper":  # the paper's equations: the quasi-steady tank only
+            from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank  # noqa: PLC0415
+            require_quasi_steady_tank(Tank(**s.tank_changes()), 'model = "paper"')
     except InputError as exc:
         raise InputError(f"tank.{exc.field.split('.')[-1]}", exc.allowed, exc.value) from None
     c = s.hydro_choice()
@@ -442,11 +469,10 @@ _STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s", "hydrod
                "plate_force", "hull")
 _OCP_KEYS = ("intervals", "degree", "collocation", "c_t_bounds_N_m", "nozzle_radius_bounds_m",
              "optimize_nozzle", "speed_bounds_m_s", "solver_options")
-_TANK_KEYS = ("damping_N_s_m", "stiffness_N_m", "nozzle_radius_m", "nozzle_length_m",
-              "inlet_length_m", "plate_mass_kg", "tank_water_inertia", "tank_header_m",
-              "spring_neutral_m", "valve_closure")
 #: [tank] keys of the water-column model, passed to models.Tank as they are
-HYDRAULIC_KEYS = _TANK_KEYS[3:]
+HYDRAULIC_KEYS = ("nozzle_length_m", "inlet_length_m", "plate_mass_kg", "tank_water_inertia",
+                  "tank_header_m", "spring_neutral_m", "valve_closure")
+_TANK_KEYS = ("model", "damping_N_s_m", "stiffness_N_m", "nozzle_radius_m", *HYDRAULIC_KEYS)
 _GRID_KEYS = ("heights_m", "frequencies_hz", "heading_deg")
 _SEA_KEYS = ("label", "case", "height_m", "frequency_hz", "heading_deg")
 
@@ -549,6 +575,7 @@ def parse_study(doc: dict, source: str = "") -> Study:
         hydrodynamics=st.get("hydrodynamics"), plate_force=st.get("plate_force"),
         hull=st.get("hull", "default"),
         hydraulics=tuple((k, tk[k]) for k in HYDRAULIC_KEYS if k in tk),
+        tank_model=_str("tank.model", tk["model"]) if "model" in tk else None,
     )
     _check_settings(study)
     return study
@@ -582,7 +609,8 @@ def study_from_grid(heights: list[float], frequencies: list[float], heading: flo
     **settings
         Study settings by their study names: ``model``, ``objective``, ``speed_m_s``,
         ``intervals``, ``degree``, ``collocation``, ``c_t_bounds``, ``nozzle_bounds``,
-        ``speed_bounds``, ``optimize_nozzle``, ``nozzle_radius_m``, ``tolerance``.
+        ``speed_bounds``, ``optimize_nozzle``, ``nozzle_radius_m``, ``tolerance``,
+        ``tank_model`` (``"whole"`` or ``"quasi-steady"``).
 
     Examples
     --------

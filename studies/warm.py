@@ -83,7 +83,7 @@ def check_stages(field: str, stages: Any) -> tuple:
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or v not in (0, 1):
                 raise InputError(f"{where} openings[{j}]", "0 or 1", v)
             u.append(float(v))
-        out.append((n, (u[0], u[1])))
+        out.append((n, tuple(u)))
     total = sum(n for n, _ in out)
     lo, hi = STAGE_INTERVALS
     if not lo <= total <= hi:

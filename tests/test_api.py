@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent
 @pytest.fixture(scope="module")
 def res():
     case = wao.paper_case(2)
-    r = wao.optimize(case, case.boat, intervals=20)  # the paper's boat (the default: BEM)
+    r = wao.optimize(case, case.paper_boat, intervals=20)  # the paper's published model
     assert r.success
     return r
 
@@ -35,7 +35,7 @@ def test_all_names_exist_and_are_the_library_classes() -> None:
 
 def test_case_and_sea_boat_forms_agree(res) -> None:
     case = wao.paper_case(2)
-    other = wao.optimize(case.sea, boat=case.boat, config=wao.OcpConfig(intervals=20))
+    other = wao.optimize(case.sea, boat=case.paper_boat, config=wao.OcpConfig(intervals=20))
     # the same NLP solved from the same start: equal up to IPOPT's tolerance (tol 1e-8 on the
     # scaled problem; in practice bit-equal in one process)
     assert other.cruise_speed_m_s == pytest.approx(res.cruise_speed_m_s, rel=1e-7)
@@ -104,15 +104,17 @@ def test_library_code_never_chooses_a_backend() -> None:
 
 
 def test_bem_boat_in_python_is_the_command_lines_default(tmp_path):
-    """``Boat(hull=hull_for("bem", "pressure"), tank=case.boat.tank)`` is what
-    ``wave-ocp optimize --case 2`` solves by default (to 1e-9)."""
+    """``case.boat`` (= ``Boat(hull=hull_for("bem", "pressure"), tank=case.boat.tank)``, the
+    whole tank) is what ``wave-ocp optimize --case 2`` solves by default (to 1e-9)."""
     import json
 
     import wave_actuator_ocp as wao
     from wave_actuator_ocp.cli import main
     case = wao.paper_case(2)
-    res = wao.optimize(case.sea, boat=wao.Boat(hull=wao.hull_for("bem", "pressure"),
-                                               tank=case.boat.tank))
-    assert main(["optimize", "--case", "2", "--out", str(tmp_path / "cli")]) == 0
+    assert case.boat == wao.Boat(hull=wao.hull_for("bem", "pressure"), tank=case.boat.tank)
+    assert case.boat.tank.inertial and case.boat.tank.plate_mass_kg == 300.0
+    res = wao.optimize(case.sea, boat=case.boat, intervals=40)
+    assert main(["optimize", "--case", "2", "--intervals", "40",
+                 "--out", str(tmp_path / "cli")]) == 0
     cli = json.loads((tmp_path / "cli" / "schedule.json").read_text())
     assert res.cruise_speed_m_s == pytest.approx(cli["cruise_speed_m_s"], rel=1e-9, abs=0.0)

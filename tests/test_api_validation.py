@@ -327,7 +327,7 @@ def test_a_free_speed_is_bounded_where_the_hull_stops_resolving():
     assert u_res == pytest.approx((5.285239506 - math.pi) / (math.pi**2 / 9.81), rel=1e-6)
     d = scalar_decisions(bem, sea, wao.OcpConfig(), 0.3, False)
     assert d.speed_bounds[1] == pytest.approx(u_res, rel=1e-12) and u_res < 6.0
-    paper = scalar_decisions(wao.Boat(), sea, wao.OcpConfig(), 0.3, False)
+    paper = scalar_decisions(wao.Boat.paper(), sea, wao.OcpConfig(), 0.3, False)
     assert paper.speed_bounds[1] == 6.0  # the paper's constants: the configured bound
 
 
@@ -366,5 +366,5 @@ def test_a_simulation_reports_the_speed_up_to_which_its_bem_hull_is_resolved():
                                                         rel=1e-12)
     assert s["left_resolved_range"] is bool(np.max(sim.outputs["speed"])
                                             > s["resolved_speed_max_m_s"])
-    assert "resolved_speed_max_m_s" not in wao.simulate(case, case.boat,
+    assert "resolved_speed_max_m_s" not in wao.simulate(case, case.paper_boat,
                                                         duration_s=1.0).summary

@@ -65,7 +65,7 @@ def test_hull_plate_force_is_m_z_ddot(bem_boat):
 
 
 def test_paper_hydrodynamics_with_hull_force_is_the_original_model():
-    boat = PAPER_CASES[2].boat
+    boat = PAPER_CASES[2].paper_boat
     assert hull_for("paper", "hull") == boat.hull
 
 
@@ -105,3 +105,23 @@ def test_heave_transfer_takes_arrays(bem_boat):
     for i, x in enumerate(w):
         assert h[i] == pytest.approx(heave_transfer(bem_boat.hull, float(x), 0.9 * x, -1.0),
                                      rel=1e-12)
+
+
+def test_the_default_boat_is_the_bem_hull_read_once():
+    """Boat()'s hull is the BEM database ``default`` with the plate pressure, and the database
+    is read once: every later Boat() takes the cached one (no file read, the same object);
+    Boat.paper() is the published model (paper constants, hull force, quasi-steady tank)."""
+    from wave_actuator_ocp.models import Boat, Hull, Tank
+    from wave_actuator_ocp.models import hydro_database
+    from wave_actuator_ocp.models.parameters import QUASI_STEADY
+    first = Boat()
+    assert first.hull == bem_hull("default", plate_force="pressure")
+    assert first.hull.kind == "bem" and first.hull.plate_force == "pressure"
+    reads = hydro_database._load.cache_info().misses
+    later = [Boat() for _ in range(20)]
+    assert hydro_database._load.cache_info().misses == reads  # not read again
+    assert all(b.hull.db is first.hull.db and b == first for b in later)
+    paper = Boat.paper()
+    assert paper.hull == Hull() and paper.hull.plate_force == "hull"
+    assert paper.tank == Tank(**QUASI_STEADY) and not paper.tank.inertial
+    assert Boat.paper(water=first.water) == paper

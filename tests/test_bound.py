@@ -43,7 +43,7 @@ CASES = [(1.0, 0.2, 0.1, 0.0), (2.0, 0.25, 0.3, 0.0), (2.0, 0.25, 0.5, 500.0),
 @pytest.mark.parametrize("height, freq, radius, c_t", CASES)
 def test_bound_above_simulated_policies(height, freq, radius, c_t) -> None:
     """Mean thrust and plate power of valve rules (forward simulation) <= the LP bound."""
-    boat = Boat().quasi_steady().with_tank(nozzle_radius=radius, stiffness=c_t)
+    boat = Boat.paper().with_tank(nozzle_radius=radius, stiffness=c_t)
     sea, speed = SeaState(height, freq), 0.6
     st = BoundSettings(5000.0, radius, (0.0, 6.0))
     t_ub = fixed_speed_bound(boat, sea, speed, st).thrust_N
@@ -63,7 +63,7 @@ def test_bound_above_simulated_policies(height, freq, radius, c_t) -> None:
 
 
 def test_speed_bound_above_simulated_cruise_speed() -> None:
-    boat, sea = Boat().quasi_steady(), SeaState(1.25, 0.3)
+    boat, sea = Boat.paper(), SeaState(1.25, 0.3)
     b = speed_bound(boat, sea, BoundSettings(5000.0, 0.1, (0.0, 6.0)))
     u = cruise_speed(boat, sea, half_wave_rule(math.pi)).speed
     assert 0 < u <= b.branch_speed_m_s <= b.speed_m_s
@@ -73,7 +73,7 @@ def test_speed_bound_above_simulated_cruise_speed() -> None:
 
 
 def test_bound_grows_with_design_bounds() -> None:
-    boat, sea = Boat().quasi_steady(), SeaState(1.5, 0.25)
+    boat, sea = Boat.paper(), SeaState(1.5, 0.25)
     vals = [speed_bound(boat, sea, BoundSettings(c, r, (0.0, 6.0))).branch_speed_m_s
             for c, r in ((0.0, 0.1), (5000.0, 0.1), (5000.0, 0.2), (5000.0, 0.4))]
     assert all(b >= a - 1e-9 for a, b in zip(vals, vals[1:])) and vals[-1] > vals[0]

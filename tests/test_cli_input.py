@@ -23,6 +23,16 @@ BAD = [
     (["--case", "2", "--duration", "-3"], "duration", "(0, 36000]"),
     (["--case", "2", "--speed", "fast"], "speed", "finite number"),
     (["--height", "1"], "height", "--frequency"),
+    (["--case", "2", "--tank", "columns"], "tank", "whole or quasi-steady"),
+    # the paper variant and an irregular sea take the quasi-steady tank only
+    (["--case", "2", "--model", "paper", "--tank", "whole"], "tank",
+     "quasi-steady for the paper variant"),
+    (["--case", "2", "--model", "paper", "--nozzle-length", "0.5"], "tank.nozzle_length_m",
+     "for the paper variant"),
+    (["--case", "2", "--model", "paper", "--plate-mass", "300"], "plate_mass_kg",
+     "QUASI_STEADY"),
+    (["--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--tank", "whole"], "tank",
+     "quasi-steady for an irregular-sea simulation"),
 ]
 
 
@@ -53,3 +63,31 @@ def test_simulate_writes_outputs(tmp_path):
     assert summary["energy_audit"]["balance_error_rel"] < 1e-3
     assert "incident_power_beam_W" in summary["wave_power"]
     assert (out / "timeseries.png").stat().st_size > 10_000
+
+
+def test_tank_option_reaches_the_boat(tmp_path):
+    """--tank whole (the default) keeps the whole tank, --tank quasi-steady applies
+    QUASI_STEADY before the individual options; simulate with it is the API's run with
+    that boat."""
+    import wave_actuator_ocp as wao
+    from wave_actuator_ocp.cli import build_parser
+    from wave_actuator_ocp.common import apply_hydraulics
+    case = wao.paper_case(2)
+
+    def boat(*argv: str):
+        args = build_parser().parse_args(["simulate", "--case", "2", "--out", "x", *argv])
+        return apply_hydraulics(args, case.boat)
+    assert boat() == case.boat == boat("--tank", "whole") and case.boat.tank.inertial
+    assert boat("--tank", "quasi-steady") == case.boat.quasi_steady()
+    assert boat("--tank", "quasi_steady") == case.boat.quasi_steady()
+    over = boat("--tank", "quasi-steady", "--nozzle-length", "0.3").tank
+    assert over.inertial and over.inlet_column_length == 0.3 and over.plate_mass_kg == 0.0
+    out = tmp_path / "sim"
+    assert main(["simulate", "--case", "2", "--tank", "quasi-steady", "--duration", "3",
+                 "--out", str(out)]) == 0
+    cli = json.loads((out / "summary.json").read_text())
+    api = wao.simulate(case, case.boat.quasi_steady(), duration_s=3.0).summary
+    # one simulator, the same boat: equal to round-off; the whole tank ends elsewhere
+    assert cli["final_speed_m_s"] == pytest.approx(api["final_speed_m_s"], rel=1e-9)
+    whole = wao.simulate(case, duration_s=3.0).summary
+    assert abs(whole["final_speed_m_s"] - api["final_speed_m_s"]) > 1e-4

@@ -14,6 +14,7 @@ MODULES = (
     "wave_actuator_ocp",
     "wave_actuator_ocp.api",
     "wave_actuator_ocp.models.paper_cases",
+    "wave_actuator_ocp.models.parameters",
     "wave_actuator_ocp.ocp.config",
     "wave_actuator_ocp.ocp.objectives",
     "wave_actuator_ocp.ocp.plots",

@@ -26,7 +26,7 @@ def test_reach_agrees_with_the_lowest_root_from_rest(case2, trough_rule):
     finds by bracketing from rest): that root is stable and reached; twice it is neither an
     equilibrium nor reached."""
     from wave_actuator_ocp.simulation.consistent import cruise_speed
-    boat, sea = case2.boat.quasi_steady(), case2.sea
+    boat, sea = case2.paper_boat, case2.sea  # the paper's hull: the trough rule's phase
     u = cruise_speed(boat, sea, trough_rule, samples=0).speed
     r = assess_reach(boat, sea, trough_rule, u, 0.0, points=12)
     assert r.stable and r.reachable and r.status == "cruise"
@@ -43,11 +43,11 @@ def test_a_cruise_speed_is_found_below_an_unreachable_optimum():
     import wave_actuator_ocp as wao
     from wave_actuator_ocp.ocp.reach import search_reachable
     sea = wao.SeaState(0.55, 0.5)
-    first = wao.optimize(sea, wao.Boat(), intervals=40, cap_search=False)  # the paper's hull
+    first = wao.optimize(sea, wao.Boat.paper(), intervals=40, cap_search=False)  # paper hull
     assert first.outcome == "unreachable" and first.cruise_speed_m_s > 2.5
     assert "unreachable: reached" in repr(first) and len(repr(first)) < 400
     from wave_actuator_ocp.ocp.optimize import optimize
-    best = search_reachable(optimize, wao.Boat(), sea, first.config, first, 0.0, steps=1)
+    best = search_reachable(optimize, wao.Boat.paper(), sea, first.config, first, 0.0, steps=1)
     assert best is not None and best.outcome == "capped"
     reach = best.metrics["reach"]
     assert reach["reachable"] and reach["start_speed_m_s"] == 0.0
@@ -130,7 +130,7 @@ SEA = SeaState(1.25, 0.3, 180.0)
 
 def _pair(d: Path, sea: SeaState = SEA, **extra) -> Path:
     data = {"model": "consistent", "objective": "speed", "sea_state": sea.as_dict(),
-            "parameters": boat_parameters(Boat()), "cruise_speed_m_s": 0.5,
+            "parameters": boat_parameters(Boat.paper()), "cruise_speed_m_s": 0.5,
             "period_s": sea.encounter_period(0.5), "timing": [],
             "metrics": {"mean_thrust_N": 1.0, "absorbed_power_W": 1.0},
             "solver": {"status": "Solve_Succeeded", "iterations": 1, "solve_time_s": 0.1,
@@ -177,8 +177,8 @@ def test_optimize_checks_out_before_solving(tmp_path, monkeypatch, capsys):
     (lambda d: d["water"].update(density="1025"), "water.density"),
 ])
 def test_schedule_json_defects_are_one_line(tmp_path, capsys, edit, field):
-    d = _pair(tmp_path, hull=dict(Boat().as_dict()["hull"]),
-              water=dict(Boat().as_dict()["water"]))
+    d = _pair(tmp_path, hull=dict(Boat.paper().as_dict()["hull"]),
+              water=dict(Boat.paper().as_dict()["water"]))
     data = json.loads((d / "schedule.json").read_text())
     edit(data)
     (d / "schedule.json").write_text(json.dumps(data))

@@ -275,3 +275,26 @@ def test_the_reference_pages_state_the_columns_and_the_phase_reference():
         assert ",".join(PERIODIC_COLUMNS) in text and "up-crossing" in text
         assert NOT_ON_OFF in text
     assert ",".join(TIME_COLUMNS) in formats
+
+
+def test_an_arc_through_zero_written_as_two_rows_is_one_arc_again(tmp_path):
+    """An arc through theta = 0 is two rows, the second closing at the period; written to 12
+    digits that close lands within 1e-12 of the period, not on it. Read back it is the
+    period's end, so the two rows are one arc of schedule.json's timing again (the whole
+    tank's Case 2 optimum opens its inlet so), and no sliver of a closed valve is left at the
+    end of the period."""
+    from wave_actuator_ocp.simulation.events import periodic_events
+    period = 3.013282107467859  # not a round number: its close is rounded when written
+    sched = PhaseSchedule((0.0, 0.2331, 2.3846, 3.1963), (1.0, 1.0, 1.0, 0.0),
+                          (1.0, 0.0, 1.0, 1.0))
+    events = periodic_events(sched, period)
+    assert [e.valve for e in events].count("inlet") == 2  # the wrapping arc: two rows
+    path = tmp_path / EVENTS_NAME
+    path.write_text(events_csv_text(events, True))
+    back = read_events_csv(path, period)
+    assert back.start[-1] < 6.0  # no breakpoint a rounding below 2 pi
+    got, want = timing_dicts(back, period), timing_dicts(sched, period)
+    assert [t["valve"] for t in got] == [t["valve"] for t in want] == ["outlet", "inlet"]
+    for g, w in zip(got, want):
+        for k in ("open_s", "close_s"):
+            assert g[k] == pytest.approx(w[k], abs=WRITTEN * period)

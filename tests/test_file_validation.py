@@ -51,7 +51,8 @@ def _write_series(d: Path) -> None:
     from wave_actuator_ocp.simulation.irregular import TimeSchedule, simulate_irregular
     from wave_actuator_ocp.simulation.irregular_io import (sea_csv_text, time_schedule_csv_text,
                                                            write_json, write_text_atomic)
-    boat, sea = Boat(), SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=20.0)
+    # the default boat with the quasi-steady tank, the irregular-sea simulator's
+    boat, sea = Boat().quasi_steady(), SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=20.0)
     t = np.arange(0.0, 30.0, 0.5)
     out = (np.arange(t.size) % 4 < 2).astype(float)
     sched = TimeSchedule(t, out, 1.0 - out)
@@ -61,7 +62,8 @@ def _write_series(d: Path) -> None:
     write_text_atomic(d / "schedule.csv", time_schedule_csv_text(sched))
     write_json(d / "schedule.json", {
         "model": "consistent", "kind": "non-causal time series over the realisation",
-        "hydrodynamics": hydrodynamics_record(boat.hull), "sea_state": s["sea_state"],
+        "hydrodynamics": hydrodynamics_record(boat.hull), "tank": s["tank"],
+        "sea_state": s["sea_state"],
         "cruise_speed_m_s": s["mean_speed_m_s"],
         "cruise_speed_stderr_m_s": s["mean_speed_stderr_m_s"], "status": "optimal",
         "stored_volume_change_m3": s["stored_volume_change_m3"], "initial_speed_m_s": 0.5,

@@ -35,11 +35,12 @@ def test_optimize_of_a_case_is_the_command_lines_case(tmp_path) -> None:
     api = wao.optimize(wao.paper_case(2), intervals=20)
     cli = _cli_cruise_speed(tmp_path, "--case", "2", "--intervals", "20")
     # the same NLP from the same start in one process: equal to round-off (1e-9 m/s is far
-    # above IPOPT's run-to-run noise in one process, far below any change of hull: the
-    # paper's hull gives 0.68 m/s here, the BEM hull 0.163 m/s)
+    # above IPOPT's run-to-run noise in one process, far below any change of model: the
+    # paper's published model gives 0.68 m/s here, the BEM hull with the quasi-steady tank
+    # 0.163 m/s, the default boat (BEM hull, whole tank) 0.553 m/s)
     assert api.cruise_speed_m_s == pytest.approx(cli, rel=0, abs=1e-9)
     assert api.boat.hull == wao.case_boat(wao.paper_case(2)).hull
-    assert api.boat.hull.plate_force == "pressure"
+    assert api.boat.hull.plate_force == "pressure" and api.boat.tank.inertial
 
 
 def test_case_boat_is_the_command_lines_boat() -> None:
@@ -50,20 +51,26 @@ def test_case_boat_is_the_command_lines_boat() -> None:
                           (["--model", "paper"], "paper")):
         args = build_parser().parse_args(["optimize", "--case", "4", "--out", "x", *argv])
         given = {k: getattr(args, k) for k in ("hydrodynamics", "plate_force", "hull")}
+        base = case.paper_boat if variant == "paper" else case.boat
         assert wao.case_boat(case, **given, variant=variant) == \
-            boat_with_hydro(case.boat, hydro_choice(args, variant)), argv
+            boat_with_hydro(base, hydro_choice(args, variant)), argv
     assert wao.case_boat(case).hull.plate_force == "pressure"
-    assert wao.case_boat(case, variant="paper").hull == case.boat.hull  # the published model
-    assert wao.case_boat(case).tank == case.boat.tank
+    assert wao.case_boat(case) == case.boat  # the default boat: BEM hull, whole tank
+    assert wao.case_boat(case).tank.inertial
+    two = wao.paper_case(2)
+    assert wao.case_boat(two) == two.boat and wao.case_boat(two) != two.paper_boat
+    # the paper variant is the published model: its hull and the quasi-steady tank
+    assert wao.case_boat(case, variant="paper") == case.paper_boat
+    assert not wao.case_boat(case, variant="paper").tank.inertial
     with pytest.raises(wao.InputError, match="case"):
         wao.case_boat(case.sea)
 
 
-def test_an_explicit_case_boat_is_still_the_papers_boat() -> None:
+def test_an_explicit_paper_boat_is_the_papers_boat() -> None:
     case = wao.paper_case(2)
-    res = wao.optimize(case, boat=case.boat, intervals=20)
-    assert res.boat.hull == case.boat.hull and res.boat.hull.plate_force == "hull"
-    # README: wao.optimize(case.sea, boat=case.boat) is the paper's boat too
+    res = wao.optimize(case, boat=case.paper_boat, intervals=20)
+    assert res.boat.hull == case.paper_boat.hull and res.boat.hull.plate_force == "hull"
+    assert not res.boat.tank.inertial  # the published model's quasi-steady tank
     assert res.cruise_speed_m_s == pytest.approx(0.68, abs=0.01)  # the paper hull's 0.6802
 
 
@@ -88,18 +95,19 @@ def unreachable(monkeypatch):
 def test_the_cap_search_is_on_by_default_in_python_and_on_the_command_line(
         unreachable, tmp_path, capsys) -> None:
     sea = wao.RegularWave(1.25, 0.3)
-    res = wao.optimize(sea, wao.Boat(), intervals=20)  # the paper's hull, as the CLI's below
+    # the paper's published model (a quick solve), as the CLI's below
+    res = wao.optimize(sea, wao.Boat.paper(), intervals=20)
     assert unreachable == [0.0] and res.metrics["reach"]["status"] == "unreachable"
-    wao.optimize(sea, wao.Boat(), intervals=20, cap_search=False)
+    wao.optimize(sea, wao.Boat.paper(), intervals=20, cap_search=False)
     assert unreachable == [0.0]
     code = main(["optimize", "--height", "1.25", "--frequency", "0.3", "--intervals", "20",
-                 "--hydrodynamics", "paper", "--plate-force", "hull",
+                 "--hydrodynamics", "paper", "--plate-force", "hull", "--tank", "quasi-steady",
                  "--out", str(tmp_path / "a")])
     assert code == 1 and unreachable == [0.0, 0.0]
     assert "searching below it" in capsys.readouterr().out
     main(["optimize", "--height", "1.25", "--frequency", "0.3", "--intervals", "20",
-          "--hydrodynamics", "paper", "--plate-force", "hull", "--no-cap-search",
-          "--out", str(tmp_path / "b")])
+          "--hydrodynamics", "paper", "--plate-force", "hull", "--tank", "quasi-steady",
+          "--no-cap-search", "--out", str(tmp_path / "b")])
     assert unreachable == [0.0, 0.0]
 
 
@@ -129,14 +137,25 @@ def test_a_causal_law_in_a_regular_wave_runs_the_irregular_simulator() -> None:
     assert sim.summary["ramp_s"] == 5.0
 
 
-def test_simulate_of_a_spectrum_is_the_command_lines_simulate_spectrum(tmp_path) -> None:
+def test_simulate_of_a_spectrum_is_the_command_lines_simulate_spectrum(tmp_path,
+                                                                      capsys) -> None:
+    from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
     out = tmp_path / "sim"
     assert main(["simulate", "--spectrum", "pm", "--hs", "1", "--tp", "5", "--duration", "20",
                  "--components", "40", "--ramp", "5", "--pilot", "5", "--out", str(out)]) == 0
-    cli = json.loads((out / "summary.json").read_text())["mean_speed_m_s"]
-    api = wao.simulate(SPECTRAL, wao.Boat(hull=wao.hull_for("bem", "pressure")), **SHORT)
+    summary = json.loads((out / "summary.json").read_text())
+    cli = summary["mean_speed_m_s"]
+    # the default boat with the quasi-steady tank (the irregular-sea simulator's), said so
+    assert summary["tank"] == IRREGULAR_TANK
+    assert f"tank: {IRREGULAR_TANK}" in capsys.readouterr().out.splitlines()
+    api = wao.simulate(SPECTRAL, wao.Boat().quasi_steady(), **SHORT)
     # one simulator, the same steps: equal to round-off of a 30 s integration
     assert api.summary["mean_speed_m_s"] == pytest.approx(cli, rel=1e-9)
+    bare = wao.simulate(SPECTRAL, **SHORT)  # no boat: the same default
+    assert bare.summary["mean_speed_m_s"] == pytest.approx(cli, rel=1e-9)
+    assert bare.summary["tank"] == IRREGULAR_TANK
+    with pytest.raises(wao.InputError, match="tank.nozzle_length_m"):  # given: refused
+        wao.simulate(SPECTRAL, wao.Boat(), **SHORT)
 
 
 @pytest.mark.parametrize("sea", [wao.RegularWave(1.25, 0.3), wao.paper_case(2)],
@@ -191,7 +210,7 @@ class Bichromatic(Sea):
 
 
 def test_a_new_sea_type_runs_through_the_one_dispatch() -> None:
-    run = dict(boat=wao.Boat(), hold_speed=True, speed_m_s=1.0, **SHORT)  # the paper's hull
+    run = dict(boat=wao.Boat.paper(), hold_speed=True, speed_m_s=1.0, **SHORT)  # paper hull
     both = wao.simulate(Bichromatic(0.4, 0.25, 0.3, 0.35), **run)
     one = wao.simulate(Bichromatic(0.4, 0.25, 0.0, 0.35), **run)
     two = wao.simulate(Bichromatic(0.0, 0.25, 0.3, 0.35), **run)
@@ -201,7 +220,7 @@ def test_a_new_sea_type_runs_through_the_one_dispatch() -> None:
     z, z_sum = both.outputs["z"], one.outputs["z"] + two.outputs["z"]
     assert np.max(np.abs(z - z_sum)) <= 1e-3 * np.max(np.abs(z))
     assert np.max(np.abs(z)) > 0.1  # it moved
-    nc = wao.optimize(Bichromatic(0.4, 0.25, 0.3, 0.35), wao.Boat(), **SHORT_OPT)
+    nc = wao.optimize(Bichromatic(0.4, 0.25, 0.3, 0.35), wao.Boat.paper(), **SHORT_OPT)
     assert nc.success and nc.result.summary["sea_state"]["kind"] == "bichromatic"
 
 
@@ -215,12 +234,13 @@ def test_default_boat_is_the_command_lines_boat_of_a_bare_sea() -> None:
         args = build_parser().parse_args(["simulate", "--height", "1", "--frequency", "0.3",
                                           "--out", "x", *argv])
         given = {k: getattr(args, k) for k in ("hydrodynamics", "plate_force", "hull")}
+        base = wao.Boat.paper() if variant == "paper" else wao.Boat()
         assert wao.default_boat(**given, variant=variant) == \
-            boat_with_hydro(wao.Boat(), hydro_choice(args, variant)), argv
+            boat_with_hydro(base, hydro_choice(args, variant)), argv
     assert wao.default_boat().hull.plate_force == "pressure"  # the BEM hull, plate pressure
-    assert wao.default_boat().tank == wao.Boat().tank
-    assert wao.default_boat(variant="paper") == wao.Boat()  # the published model
-    assert wao.Boat().hull.plate_force == "hull"  # Boat() itself is still the paper's boat
+    assert wao.default_boat() == wao.Boat()  # Boat() itself is the default boat
+    assert wao.default_boat(variant="paper") == wao.Boat.paper()  # the published model
+    assert wao.Boat.paper().hull.plate_force == "hull" and not wao.Boat.paper().tank.inertial
     case = wao.paper_case(3)
     assert wao.case_boat(case) == wao.default_boat().with_tank(
         damping=case.tank_damping, stiffness=case.tank_stiffness)
@@ -250,10 +270,10 @@ def test_simulate_of_a_bare_sea_is_the_command_lines(tmp_path) -> None:
     api = wao.simulate(wao.RegularWave(1.0, 0.3), duration_s=20.0).summary
     cli = _cli_summary(tmp_path, "--height", "1.0", "--frequency", "0.3", "--duration", "20")
     # one simulator, the same boat and steps in one process: equal to round-off of a 20 s
-    # integration (the paper's hull ends this run at another speed altogether)
+    # integration (the paper's published model ends this run at another speed altogether)
     assert api["final_speed_m_s"] == pytest.approx(cli["final_speed_m_s"], rel=1e-9)
     assert api["means"]["thrust"] == pytest.approx(cli["means"]["thrust"], rel=1e-9)
-    paper = wao.simulate(wao.RegularWave(1.0, 0.3), wao.Boat(), duration_s=20.0).summary
+    paper = wao.simulate(wao.RegularWave(1.0, 0.3), wao.Boat.paper(), duration_s=20.0).summary
     assert abs(paper["final_speed_m_s"] - cli["final_speed_m_s"]) > 1e-3  # the test can fail
 
 

@@ -31,7 +31,7 @@ def test_the_horizon_and_window_nlps_are_built_in_one_place():
 
     from wave_actuator_ocp.ocp.horizon import _solver
     from wave_actuator_ocp.ocp.horizon_window import _window_solver
-    boat = Boat()
+    boat = Boat.paper()
     model, tank = consistent_model(boat), tuple(tank_vector(boat.tank))
     n, d, stroke = 3, 2, boat.tank.stroke
     hor = _solver(model, tank, stroke, n, d, 0.1, True, 5, 1e-6, 0)
@@ -52,7 +52,7 @@ def test_interval_at_a_held_speed_is_the_same_with_a_speed_per_point():
     horizon's (one U): same rows, end value and thrust, to rounding (the same expression
     graph evaluated: rtol 1e-12)."""
     from wave_actuator_ocp.ocp.horizon_nlp import interval_function
-    boat = Boat()
+    boat = Boat.paper()
     model, tank = consistent_model(boat), tuple(tank_vector(boat.tank))
     d, h, u = 3, 0.05, 1.2
     one = interval_function(model, tank, d, h, False, "one")

@@ -1,4 +1,5 @@
-"""Water columns with inertance, plate mass, tank-water inertia, spring neutral position."""
+"""Water columns with inertance, plate mass, tank-water inertia, spring neutral position (on
+the paper's hull, ``Boat.paper()``, whose constant coefficients the closed forms take)."""
 from __future__ import annotations
 
 import math
@@ -7,8 +8,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from wave_actuator_ocp.models import Boat, InputError, SeaState
-from wave_actuator_ocp.models.parameters import QUASI_STEADY
+from wave_actuator_ocp.models import Boat, InputError, SeaState, Tank
+from wave_actuator_ocp.models.parameters import DEFAULT_PLATE_MASS, DEFAULT_TANK_HEADER, \
+    QUASI_STEADY
 from wave_actuator_ocp.models.dynamics import (consistent_model, tank_vector,
                                                hydraulic_vector)
 from wave_actuator_ocp.simulation.consistent import periodic_steady_state, simulate
@@ -37,8 +39,9 @@ def test_linear_plate_column_oscillator(plate_mass, c_t):
     + b_t z_t' + c_t (z_t - z_n) = F. Its resonance and its amplitude under the sinusoidal
     force of a heaving hull (F = F_w - m_p z'' = -(m - m_p) c z / (m + a) per metre of heave,
     tank water inertia off) match the closed form."""
-    boat = Boat().with_tank(nozzle_length_m=0.5, inlet_length_m=0.2, plate_mass_kg=plate_mass,
-                            tank_water_inertia=False, stiffness=c_t, damping=5e4)
+    boat = Boat.paper().with_water_columns().with_tank(
+        nozzle_length_m=0.5, inlet_length_m=0.2, plate_mass_kg=plate_mass,
+        tank_water_inertia=False, stiffness=c_t, damping=5e4)
     t, h, rho = boat.tank, boat.hull, boat.water.density
     a_mat, b_vec = _linear_tank(boat)
     mass = plate_mass + rho * t.plate_area**2 / (t.nozzle_area / t.nozzle_column_length
@@ -56,7 +59,7 @@ def test_linear_plate_column_oscillator(plate_mass, c_t):
 
 def _case2(**tank) -> tuple[Boat, SeaState]:
     sea = SeaState(1.25, 0.3)
-    return Boat().with_water_columns().with_tank(damping=20.0, **tank), sea
+    return Boat.paper().with_water_columns().with_tank(damping=20.0, **tank), sea
 
 
 @pytest.mark.parametrize("closure", ["instant", "at_rest"])
@@ -195,14 +198,22 @@ def test_hydraulic_parameters_are_validated():
         Boat().with_tank(spring_neutral_m=0.6)
     with pytest.raises(InputError, match="valve_closure"):
         Boat().with_tank(valve_closure="slow")
-    have = Boat().tank.hydraulics()
-    assert not Boat().tank.inertial and {k: have[k] for k in QUASI_STEADY} == QUASI_STEADY
-    assert have["valve_closure"] == "instant"  # the default
-    t = Boat().with_water_columns().tank
+    # the quasi-steady tank alone refuses the default plate mass, naming the way to it
+    with pytest.raises(InputError, match=r"plate_mass_kg.*QUASI_STEADY"):
+        Tank(nozzle_length_m=0.0)
+    have = Boat.paper().tank.hydraulics()
+    assert not Boat.paper().tank.inertial and {k: have[k] for k in QUASI_STEADY} == QUASI_STEADY
+    assert Boat().quasi_steady().tank == Tank(**QUASI_STEADY) == Boat.paper().tank
+    # the default tank: every effect on, the geometric values (WATER_COLUMNS)
+    t = Boat().tank
+    assert t == Tank() == Boat.paper().with_water_columns().tank
+    assert t.inertial and t.tank_water_inertia and t.plate_mass_kg == DEFAULT_PLATE_MASS
+    assert t.hydraulics()["valve_closure"] == "instant"  # the default
     assert t.nozzle_column_length == pytest.approx(0.5 + 0.85 * t.nozzle_radius)
     assert t.inlet_column_length == t.nozzle_column_length  # an inlet nozzle like the outlet
     assert Boat().with_tank(nozzle_length_m=0.5).tank.inlet_column_length == 0.5
     assert t.spring_neutral == pytest.approx(0.5 * t.stroke)
+    assert t.tank_header_m == DEFAULT_TANK_HEADER
 
 
 def test_study_valve_closure_key():

@@ -15,21 +15,27 @@ BARE_HOLE_INLET = 0.5 * np.pi * 0.1
 
 
 def _columns_boat():
-    return wao.paper_case(2).boat.with_tank(nozzle_length_m=0.5, tank_water_inertia=False,
-                                            plate_mass_kg=0.0)
+    """Case 2's paper boat (its hull constants, hull force) with a 0.5 m nozzle column, the
+    inlet nozzle like it and the spring centred mid-stroke."""
+    return wao.paper_case(2).paper_boat.with_water_columns().with_tank(
+        nozzle_length_m=0.5, tank_water_inertia=False, plate_mass_kg=0.0)
 
 
 @pytest.fixture(scope="module")
 def columns_optimum():
-    """Case 2, 0.5 m nozzle column, tank-water inertia and plate mass off, c_t free."""
-    return wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40)
+    """Case 2, 0.5 m nozzle column, tank-water inertia and plate mass off, c_t free, from the
+    relaxed start (the properties below are the relaxed start's; the seed's are in
+    tests/test_seed_pipeline.py)."""
+    return wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40,
+                        starts="relaxed")
 
 
 @pytest.fixture(scope="module")
 def soft_spring_optimum():
-    """The same with c_t fixed at 0 (reached by continuation from the free-c_t polish)."""
+    """The same with c_t fixed at 0, from the relaxed start (reached by continuation from
+    the free-c_t polish)."""
     return wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40,
-                        c_t_bounds=(0.0, 0.0))
+                        c_t_bounds=(0.0, 0.0), starts="relaxed")
 
 
 def test_spring_tunes_the_columns(columns_optimum):
@@ -71,7 +77,7 @@ def _limit_boat(length: float):
     """Case 2's boat (paper hydrodynamics, hull force) with the quasi-steady tank, plus nozzle
     and inlet columns of ``length`` (m): tank-water inertia and plate mass off, spring neutral
     at z_t = 0, so that ``length`` -> 0 is exactly the quasi-steady model."""
-    boat = wao.paper_case(2).boat.quasi_steady()
+    boat = wao.paper_case(2).paper_boat
     return boat if length == 0.0 else boat.with_tank(nozzle_length_m=length,
                                                      inlet_length_m=length)
 
@@ -117,9 +123,9 @@ def test_mesh_convergence_with_column_states():
     least 4 (a first-order error in the switch placement would give 1) and the Richardson
     estimate of the error left at N = 160 below 1e-8 m/s."""
     case = wao.paper_case(2)
-    boat = case.boat.with_tank(nozzle_length_m=0.5, tank_water_inertia=False,
-                               plate_mass_kg=0.0, stiffness=6e6, valve_closure="at_rest",
-                               inlet_length_m=BARE_HOLE_INLET)
+    boat = case.paper_boat.with_water_columns().with_tank(
+        nozzle_length_m=0.5, tank_water_inertia=False, plate_mass_kg=0.0, stiffness=6e6,
+        valve_closure="at_rest", inlet_length_m=BARE_HOLE_INLET)
     u, structure = {}, {}
     for n in (40, 80, 160):  # a factor 2 apart: no polish mesh is reused across them
         res = wao.optimize(case, boat, intervals=n, c_t_bounds=(6e6, 6e6 + 6.0))
@@ -142,11 +148,12 @@ def test_mesh_convergence_with_instant_closures():
     jump would leave ~1e-4. (At 20 and 40 intervals the relaxed problem leads the polish to
     another local optimum, 0.693065 m/s at 6.09e6 N/m; at 160 the instant relaxed problem
     stops at the iteration limit and the at-rest one takes over, 0.69462923 m/s:
-    ocp/README.md.)"""
+    ocp/README.md.) The relaxed start alone (the check-valve seed's polish lands on the
+    other local optimum at 80 intervals, 0.69177 m/s)."""
     case = wao.paper_case(2)
     u, structure = {}, {}
     for n in (80, 120):
-        res = wao.optimize(case, _columns_boat(), intervals=n)
+        res = wao.optimize(case, _columns_boat(), intervals=n, starts="relaxed")
         assert res.success and res.outcome == "optimal", (n, res.status)
         u[n] = res.cruise_speed_m_s
         structure[n] = [t["valve"] for t in res.timing]
@@ -177,7 +184,7 @@ def test_instant_closures_never_below_closures_at_rest_with_a_fixed_spring():
     restarted from the at-rest optimum reaches 0.4963 m/s."""
     case = wao.paper_case(2)
     from wave_actuator_ocp.studies.ablation import configured_boat
-    boat = configured_boat(case.boat, {"nozzle_length_m": None, "inlet_length_m": None})
+    boat = configured_boat(case.paper_boat, {"nozzle_length_m": None, "inlet_length_m": None})
     soft = boat.with_tank(stiffness=0.0)
     inst = wao.optimize(case, soft, intervals=40, c_t_bounds=(0.0, 0.0))
     rest = wao.optimize(case, soft.with_tank(valve_closure="at_rest"), intervals=40,
@@ -207,7 +214,7 @@ def test_failed_instant_relaxed_problem_falls_back_to_closures_at_rest(monkeypat
     first relaxed solve is made to fail."""
     from dataclasses import replace
 
-    import wave_actuator_ocp.ocp.optimize as opt
+    import wave_actuator_ocp.ocp.relaxed_start as opt
     real_run, calls = opt.run, []
 
     def failing_first(nlp, *args, **kw):
@@ -217,7 +224,8 @@ def test_failed_instant_relaxed_problem_falls_back_to_closures_at_rest(monkeypat
             return replace(sol, success=False, status="Maximum_Iterations_Exceeded")
         return sol
     monkeypatch.setattr(opt, "run", failing_first)
-    res = wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40)
+    res = wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40,
+                       starts="relaxed")
     assert res.success and res.outcome == "optimal"
     assert res.solver["relaxed_with_closures_at_rest"] is True
     assert calls[1].model.boat.tank.valve_closure == "at_rest"

@@ -127,11 +127,12 @@ def test_optimize_uses_bem_and_pressure_by_default_and_verifies(tmp_path):
 def test_the_resonance_band_belongs_to_the_papers_constants(tmp_path):
     """H 0.55 m, f 0.5 Hz: under the paper's constants the periodic optimum sits on a heave
     resonance the boat cannot reach from rest (tests/test_edges.py); with the BEM hull and the
-    plate pressure it is an ordinary optimum, reached and verified, far below that band."""
+    plate pressure it is an ordinary optimum, reached and verified, far below that band (the
+    quasi-steady tank of that test, whose convex bound shows no second band)."""
     from wave_actuator_ocp.studies.matrix import read_matrix
     out = tmp_path / "Y"
     assert main(["sweep", "--heights", "0.55", "--frequencies", "0.5", "--workers", "1",
-                 "--no-report", "--out", str(out)]) == 0
+                 "--tank", "quasi-steady", "--no-report", "--out", str(out)]) == 0
     (row,) = read_matrix(out / "matrix.csv")
     assert row["status"] == "optimal" and row["verified"]
     assert 0 < row["cruise_speed_m_s"] < 1.0

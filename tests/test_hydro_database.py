@@ -169,7 +169,7 @@ def test_panel_mesh_geometry(name):
 def test_paper_plate_pressure_is_froude_krylov_plus_hydrostatics():
     """Paper hydrodynamics, plate-force 'pressure': rho g A1 (e^{-kd} sinc zeta - z)."""
     case = PAPER_CASES[3]
-    hull = case.boat.hull
+    hull = case.paper_boat.hull
     w = case.sea.omega
     g = plate_transfer(hull, "pressure", w)
     k = w**2 / W.gravity

@@ -33,16 +33,16 @@ SNIPPET = """
 import numpy as np
 import wave_actuator_ocp as wao
 case = wao.paper_case(2)
-res = wao.optimize(case.sea, boat=case.boat.quasi_steady())
+res = wao.optimize(case.sea, boat=case.paper_boat)
 res.write("out"); assert wao.verify("out").passed
 out, inl = res.schedule.sample(phase_deg=np.linspace(0, 360, 721))
 import json, sys
 from wave_actuator_ocp.cli import main  # the installed command, in the same interpreter
-# the library call passes the case's boat (the paper's hydrodynamics, hull force); the
-# command's default is BEM + plate pressure, so the configuration is pinned
+# the library call passes the paper's published model (its hydrodynamics, hull force, the
+# quasi-steady tank: a quick solve); the command's default is the BEM hull with the plate
+# pressure and the whole tank, so the configuration is pinned
 assert main(["optimize", "--case", "2", "--hydrodynamics", "paper", "--plate-force", "hull",
-             "--nozzle-length", "0", "--tank-water-inertia", "off", "--spring-neutral", "0",
-             "--out", "cli"]) == 0
+             "--tank", "quasi-steady", "--out", "cli"]) == 0
 from wave_actuator_ocp.models.hydro_database import shipped_path
 bem = wao.hull_for("bem", "pressure")  # the shipped database comes with the wheel
 print(json.dumps({"file": wao.__file__, "n": int(out.size),

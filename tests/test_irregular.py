@@ -118,7 +118,7 @@ def test_one_component_sea_matches_the_regular_simulator():
     """Same schedule (outlet open in the trough half, inlet on the crest half), held speed:
     the fixed-step irregular simulator agrees with the event-driven regular one to its
     discretisation error (1e-4 at 128 steps per period, falling with the step)."""
-    boat = PAPER_CASES[2].boat
+    boat = PAPER_CASES[2].paper_boat
     reg, one = _one_component()
     u = 0.68
     period = reg.encounter_period(u)
@@ -138,7 +138,7 @@ def test_one_component_sea_matches_the_regular_simulator():
 def test_wave_and_heave_are_the_superposition():
     """At a held speed the recorded elevation is the sea's at x = U t, and the recorded heave
     solves the hull's ODE (m + a) z'' + b z' + c z = a zeta'' + b zeta' + c zeta driven by it."""
-    boat = PAPER_CASES[2].boat
+    boat = PAPER_CASES[2].paper_boat
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=2, duration_s=200.0)
     u = 0.7
     res = simulate_irregular(boat, sea, Policy.make("check-valve"), speed=u, hold_speed=True,
@@ -181,7 +181,7 @@ def test_mean_and_stderr_of_a_correlated_series():
 
 
 def test_causal_laws_run_and_balance_energy():
-    boat = PAPER_CASES[2].boat
+    boat = PAPER_CASES[2].paper_boat
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=120.0)
     speeds = {}
     for name, prm in (("paper-rule", None), ("check-valve", {"p_out_crack_Pa": 500.0}),
@@ -252,7 +252,7 @@ def test_non_causal_optimum_bounds_the_causal_law_in_the_same_realisation():
     intervals dt and the causal run's own end volumes: the optimum's mean thrust is at least
     the law's, up to the two discretisations' difference (1e-3, as in the one-component test)."""
     from wave_actuator_ocp.ocp.horizon import solve_horizon
-    boat = Boat()
+    boat = Boat.paper()
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=3, duration_s=120.0)
     u, horizon, n = 1.2, 20.0, 400
     rc = simulate_irregular(boat, sea, Policy.make("check-valve"), speed=u, hold_speed=True,
@@ -290,6 +290,9 @@ def test_cli_optimize_tune_and_non_causal_then_verify(tmp_path):
                  "--window", "10", "--overlap", "2", "--out", str(nc)]) == 0
     data = json.loads((nc / "schedule.json").read_text())
     assert data["sea_state"]["seed"] == 7 and data["sea_state"]["duration_s"] == 20.0
+    # the horizon OCP's tank (the default boat's, quasi-steady): said in the record
+    from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
+    assert data["tank"] == IRREGULAR_TANK
     assert data["status"] == "optimal" and data["solver"]["windows"] == 2
     # the cruise speed is the re-simulated mean speed with surge, as simulate reports it
     summ = json.loads((nc / "summary.json").read_text())
@@ -311,7 +314,7 @@ def test_superposed_plate_force_is_the_hulls_plate_transfer(hydro, plate):
     from dataclasses import replace
     from wave_actuator_ocp.models.hull import hull_for, plate_transfer
     from wave_actuator_ocp.simulation.irregular import _Forcing
-    boat = Boat()
+    boat = Boat.paper()
     boat = replace(boat, hull=hull_for(hydro, plate, "default", boat.hull, boat.water))
     sea = IrregularWave([0.2, 0.3, 0.1, 0.05], [0.18, 0.26, 0.41, 0.6], [0.0, 1.0, 2.0, 3.0],
                         [180.0, 170.0, 150.0, 180.0])

@@ -13,7 +13,7 @@ def test_one_window_is_the_single_horizon_solve():
     that may drain the tank does): same optimal mean thrust to IPOPT's tolerance."""
     from wave_actuator_ocp.ocp.horizon import solve_horizon
     from wave_actuator_ocp.ocp.horizon_window import solve_windowed
-    boat = Boat()
+    boat = Boat.paper()
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=3, duration_s=120.0)
     u, horizon, n, z0 = 1.2, 8.0, 160, 0.25
     ref = solve_horizon(boat, sea, u, horizon, n, 3, zt_ends=(z0, z0))
@@ -33,7 +33,7 @@ def test_non_causal_with_surge_is_at_least_the_causal_law_in_the_same_realisatio
     better of the law and the fixed-point tries by the window's value), the final
     re-simulation repeats the windows' runs exactly, and no kept try lowers the value."""
     from wave_actuator_ocp.ocp.noncausal import non_causal_optimum
-    boat = Boat()
+    boat = Boat.paper()
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=5, duration_s=30.0)
     nc = non_causal_optimum(boat, sea, Policy.make("check-valve", {"p_out_crack_Pa": 500.0}),
                             duration=30.0, ramp_s=5.0, pilot_s=10.0, window_s=10.0,

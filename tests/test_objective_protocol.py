@@ -117,7 +117,7 @@ def test_the_toy_value_is_its_expression(toy):
     same evaluation (rounding only: 1e-9 relative), and its summary uses its description."""
     import wave_actuator_ocp as wao
     case = wao.paper_case(2)
-    res = wao.optimize(case, case.boat.quasi_steady(), intervals=20, objective=TOY,
+    res = wao.optimize(case, case.paper_boat, intervals=20, objective=TOY,
                        speed=SPEED_M_S)
     assert res.success, res.status
     expected = res.mean_thrust_N - CHARGE_N_PER_W * res.absorbed_power_W

@@ -15,8 +15,7 @@ from wave_actuator_ocp.cli import main
 #: the configuration these tests were written for (the CLI default is BEM + plate pressure)
 PAPER_HYDRO = ("--hydrodynamics", "paper", "--plate-force", "hull",
                # the quasi-steady tank these tests were written for (no water columns)
-               "--nozzle-length", "0", "--tank-water-inertia", "off", "--spring-neutral", "0",
-               "--c-t-bounds", "0,5000")
+               "--tank", "quasi-steady", "--c-t-bounds", "0,5000")
 
 _CACHE: dict = {}
 
@@ -26,7 +25,7 @@ def solved(n: int, tmp_factory, **cfg):
     key = (n, tuple(sorted(cfg.items())))
     if key not in _CACHE:
         case = PAPER_CASES[n]
-        res = optimize(case.boat.quasi_steady(), case.sea, OcpConfig(**cfg))
+        res = optimize(case.paper_boat, case.sea, OcpConfig(**cfg))
         res.initial_speed = case.initial_speed
         d = tmp_factory.mktemp(f"case{n}")
         write_outputs(res, d)
@@ -91,8 +90,8 @@ def test_warm_resolve(tmp_path_factory):
     rad, _ = solved(2, tmp_path_factory)
     case = PAPER_CASES[2]
     sea = type(case.sea)(case.sea.height, 0.303, 180.0)
-    cold = optimize(case.boat.quasi_steady(), sea, OcpConfig())
-    warm = optimize(case.boat.quasi_steady(), sea, OcpConfig(), warm_start=rad)
+    cold = optimize(case.paper_boat, sea, OcpConfig())
+    warm = optimize(case.paper_boat, sea, OcpConfig(), warm_start=rad)
     assert warm.success and cold.success
     assert warm.cruise_speed_m_s == pytest.approx(cold.cruise_speed_m_s, rel=1e-6)
     assert warm.solver["stages"][0]["iterations"] < cold.solver["stages"][0]["iterations"]
@@ -153,7 +152,7 @@ def test_nozzle_optimisation_helps(tmp_path_factory):
 
 def test_paper_variant(tmp_path):
     case = PAPER_CASES[2]
-    res = optimize(case.boat.quasi_steady(), case.sea,
+    res = optimize(case.paper_boat, case.sea,
                    OcpConfig(variant="paper", speed=case.initial_speed))
     assert res.success
     assert res.bangbang_objective >= res.baseline_objective

@@ -15,7 +15,8 @@ SPEED = 0.5
 
 def _data() -> dict:
     return {"model": "consistent", "objective": "speed", "sea_state": SEA.as_dict(),
-            "parameters": boat_parameters(Boat()), "cruise_speed_m_s": SPEED,
+            # no hull record: a file written before there was one, the paper's boat
+            "parameters": boat_parameters(Boat.paper()), "cruise_speed_m_s": SPEED,
             "period_s": SEA.encounter_period(SPEED), "timing": [],
             "metrics": {"mean_thrust_N": 1.0, "absorbed_power_W": 1.0},
             "solver": {"status": "Solve_Succeeded", "iterations": 1, "solve_time_s": 0.1,
@@ -34,7 +35,7 @@ def test_round_trip(pair_dir):
     assert pair.schedule.start == pytest.approx((0.0, 1.0, 4.0), abs=1e-9)
     assert pair.schedule.outlet == (0.0, 1.0, 0.0)
     from dataclasses import replace
-    tank = Boat().tank  # the file holds the resolved water-column values
+    tank = Boat.paper().tank  # the file holds the resolved water-column values
     assert pair.boat.tank == replace(tank, **tank.hydraulics())
     assert pair.period_s == pytest.approx(SEA.encounter_period(SPEED))
 

@@ -12,7 +12,7 @@ from wave_actuator_ocp.simulation.paper import PaperReading, alternatives, simul
 
 def _run(n: int, **options):
     c = PAPER_CASES[n]
-    return simulate_paper(c.boat, c.sea, PaperReading(**options), c.initial_speed,
+    return simulate_paper(c.paper_boat, c.sea, PaperReading(**options), c.initial_speed,
                           drag_area=0.1, counted_cycles=c.counted_cycles)
 
 
@@ -23,7 +23,7 @@ def case1():
 
 
 def test_zt_never_exceeds_the_stroke(case1):
-    h = PAPER_CASES[1].boat.tank.stroke
+    h = PAPER_CASES[1].paper_boat.tank.stroke
     zt = case1.outputs["zt"]
     assert case1.summary["events"]["stop"] == 1
     assert zt.max() <= h + 1e-12 and zt.min() >= 0.0
@@ -33,7 +33,7 @@ def test_zt_never_exceeds_the_stroke(case1):
 def test_without_the_limit_zt_goes_past_the_stroke():
     """The stop is what bounds z_t: the ``stop = none`` reading exceeds H_t in Case 1."""
     res = _run(1, stop="none")
-    assert res.outputs["zt"].max() > 1.5 * PAPER_CASES[1].boat.tank.stroke
+    assert res.outputs["zt"].max() > 1.5 * PAPER_CASES[1].paper_boat.tank.stroke
 
 
 def test_plate_velocity_zero_when_outlet_closed(case1):
@@ -61,7 +61,7 @@ def test_heave_is_the_closed_form_steady_state():
     res = _run(2)
     c = PAPER_CASES[2]
     we = c.sea.encounter_frequency(c.initial_speed)
-    z_ref, _, _ = steady_heave(c.boat.hull, c.sea.amplitude, we, res.outputs["theta"])
+    z_ref, _, _ = steady_heave(c.paper_boat.hull, c.sea.amplitude, we, res.outputs["theta"])
     amp = np.max(np.abs(z_ref))
     assert np.max(np.abs(res.outputs["z"] - z_ref)) / amp < 1e-4
 
@@ -91,7 +91,7 @@ def test_schedule_shuts_the_outlet():
     from wave_actuator_ocp.simulation.valves import PhaseSchedule
     c = PAPER_CASES[2]
     sch = PhaseSchedule((0.0, math.pi / 2, math.pi), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-    res = simulate_paper(c.boat, c.sea, PaperReading(), c.initial_speed,
+    res = simulate_paper(c.paper_boat, c.sea, PaperReading(), c.initial_speed,
                          drag_area=0.1, counted_cycles=11, schedule=sch)
     o = res.outputs
     ph = np.mod(o["theta"], 2 * math.pi)

@@ -32,7 +32,7 @@ def test_case2_calibrated_cruise_speed(best):
 def test_default_drag_area_uses_the_calibration():
     """simulate_paper without drag_area takes c_d from Case 2 and c_f at speed0."""
     c = PAPER_CASES[2]
-    res = simulate_paper(c.boat, c.sea, PaperReading(), c.initial_speed,
+    res = simulate_paper(c.paper_boat, c.sea, PaperReading(), c.initial_speed,
                          counted_cycles=c.counted_cycles)
     assert abs(res.cruise_speed / 6.098 - 1.0) < 5e-3
     assert 0.0 < calibrate(PaperReading()).c_d < 0.05
@@ -42,8 +42,8 @@ def test_cruise_speed_scales_as_inverse_sqrt_of_drag_area():
     """V_drag ~ C^-1/2 exactly (the closed-form calibration relies on it)."""
     c = PAPER_CASES[3]
     kw = dict(counted_cycles=c.counted_cycles)
-    a = simulate_paper(c.boat, c.sea, PaperReading(), c.initial_speed, drag_area=1.0, **kw)
-    b = simulate_paper(c.boat, c.sea, PaperReading(), c.initial_speed, drag_area=4.0, **kw)
+    a = simulate_paper(c.paper_boat, c.sea, PaperReading(), c.initial_speed, drag_area=1.0, **kw)
+    b = simulate_paper(c.paper_boat, c.sea, PaperReading(), c.initial_speed, drag_area=4.0, **kw)
     assert abs(a.cruise_speed / b.cruise_speed - 2.0) < 1e-9
 
 

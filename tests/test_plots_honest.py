@@ -84,7 +84,7 @@ def _ablation_rows() -> list[dict]:
 def test_ablation_draws_rows_without_a_figure_as_labelled_placeholders(tmp_path) -> None:
     rows = _ablation_rows()
     sea = wao.paper_case(2).sea
-    fig = ablation._plot(tmp_path / "ablation.png", rows, sea, wao.Boat(),
+    fig = ablation._plot(tmp_path / "ablation.png", rows, sea, wao.Boat.paper(),
                          ablation.AblationSettings(intervals=40))
     assert (tmp_path / "ablation.png").is_file()
     ax = fig.axes[0]
@@ -219,9 +219,10 @@ def test_hydrodynamics_labels_name_the_quantity_and_do_not_overlap(tmp_path) -> 
 
 @pytest.fixture(scope="module")
 def case2_speed():
-    """Case 2, cruise speed, c_t = 0 (its bounds), a coarse mesh."""
+    """Case 2, cruise speed, c_t = 0 (its bounds), a coarse mesh: the paper's published
+    model."""
     case = wao.paper_case(2)
-    return wao.optimize(case.sea, boat=case.boat, intervals=16)  # 65 iterations
+    return wao.optimize(case.sea, boat=case.paper_boat, intervals=16)  # 65 iterations
 
 
 def test_verification_figure_does_not_claim_an_undetermined_plate_position(case2_speed
@@ -263,7 +264,7 @@ def _number(pattern: str, text: str) -> float:
 
 def test_thrust_summary_says_net_thrust_at_the_fixed_speed_with_its_parts() -> None:
     case = wao.paper_case(2)
-    res = wao.optimize(case, case.boat, objective="thrust", speed=1.5, intervals=20)
+    res = wao.optimize(case, case.paper_boat, objective="thrust", speed=1.5, intervals=20)
     text = repr(res)
     assert res.objective_summary() in text
     assert "net thrust T - R(U) at the fixed U = 1.5 m/s" in text and "(maximised" in text
@@ -280,7 +281,7 @@ def test_thrust_summary_says_net_thrust_at_the_fixed_speed_with_its_parts() -> N
 
 def test_power_summary_names_what_was_maximised() -> None:
     case = wao.paper_case(2)
-    power = wao.optimize(case, case.boat, objective="power", speed=1.5, intervals=20)
+    power = wao.optimize(case, case.paper_boat, objective="power", speed=1.5, intervals=20)
     text = power.objective_summary()
     assert text.startswith("mean power absorbed by the plate at the fixed U = 1.5 m/s: ")
     assert _number(r": (\d+(?:\.\d+)?) W \(maximised\)", text) == \

@@ -34,12 +34,12 @@ def test_paper_case_cruise_speeds_unchanged(n):
     # the quasi-steady tank and c_t range these figures were recorded with; the compiled
     # right-hand side now carries the (zero) water-column terms and c_t is scaled by 1e7 N/m,
     # which moves the last bits: integrator and IPOPT tolerances instead of bit equality
-    boat = case.boat.quasi_steady()
+    boat = case.paper_boat
     assert cruise_speed(boat, case.sea, samples=0).speed == pytest.approx(rule, abs=1e-6)  # xtol
     res = optimize(boat, case.sea, OcpConfig(c_t_bounds=(0.0, 5000.0)))
     assert res.status == "Solve_Succeeded"
     assert float(res.cruise_speed_m_s) == pytest.approx(opt, rel=1e-5)
-    sim = simulate_paper(case.boat, case.sea, speed0=case.initial_speed,
+    sim = simulate_paper(case.paper_boat, case.sea, speed0=case.initial_speed,
                          counted_cycles=case.counted_cycles)
     # DOP853 at rtol RTOL over the counted cycles: the cruise speed is a mean over an
     # integrated trajectory, so it carries that relative error (measured drift across library
@@ -62,8 +62,8 @@ def test_one_component_sea_is_the_regular_wave():
     assert np.allclose(reg.elevation(t, u * t),
                        reg.amplitude * np.sin(reg.encounter_frequency(u) * t), atol=1e-12)
     assert np.array_equal(one.elevation(t, u * t), reg.elevation(t, u * t))
-    assert cruise_speed(PAPER_CASES[2].boat, one, samples=0).speed == \
-        cruise_speed(PAPER_CASES[2].boat, reg, samples=0).speed
+    assert cruise_speed(PAPER_CASES[2].paper_boat, one, samples=0).speed == \
+        cruise_speed(PAPER_CASES[2].paper_boat, reg, samples=0).speed
 
 
 def test_elevation_is_the_sum_of_its_components():

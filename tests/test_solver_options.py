@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parent.parent
 PACKAGE_DIRS = ("wave_ocp", "models", "simulation", "ocp", "studies")
 #: a fast consistent-variant case: Case 2, fixed speed, the paper's hydrodynamics
 FAST = ["optimize", "--case", "2", "--intervals", "20", "--objective", "thrust",
-        "--hydrodynamics", "paper", "--plate-force", "hull"]
+        "--hydrodynamics", "paper", "--plate-force", "hull",
+        "--tank", "quasi-steady"]  # one IPOPT solve (the whole tank's starts run several)
 
 
 @pytest.mark.parametrize("option, field, allowed", [

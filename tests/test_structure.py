@@ -18,9 +18,12 @@ PACKAGES = {"wave_ocp": "wave_actuator_ocp", "models": "wave_actuator_ocp.models
             "ocp": "wave_actuator_ocp.ocp", "simulation": "wave_actuator_ocp.simulation",
             "studies": "wave_actuator_ocp.studies"}
 #: Known and deliberate: the paper simulator calibrates its drag area on first use (a lazy
-#: import inside simulate_paper), and the calibration runs the simulator.
+#: import inside simulate_paper), and the calibration runs the simulator; the default boat's
+#: hull is the BEM hull of models.hull (a lazy import inside Boat's default factory,
+#: models.parameters.default_hull), whose classes derive from models.parameters.Hull.
 ALLOWED_CYCLES = [{"wave_actuator_ocp.simulation.paper",
-                   "wave_actuator_ocp.simulation.paper_calibration"}]
+                   "wave_actuator_ocp.simulation.paper_calibration"},
+                  {"wave_actuator_ocp.models.parameters", "wave_actuator_ocp.models.hull"}]
 
 
 def _import_graph() -> dict[str, set[str]]:

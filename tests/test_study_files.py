@@ -85,3 +85,36 @@ def test_grid_from_cli_and_fingerprint() -> None:
     assert ei.value.field == "ocp.intervals"
     with pytest.raises(InputError):
         study_from_grid([0.0], [0.2])
+
+
+def test_tank_model_key() -> None:
+    """[tank] model: ``whole`` (the default, every hydraulic effect) or ``quasi-steady``
+    (QUASI_STEADY under the hydraulic keys given); the paper variant takes the quasi-steady
+    tank only (its default, ``whole`` refused); a bad value names the key."""
+    from wave_actuator_ocp.models import Tank
+    from wave_actuator_ocp.models.parameters import QUASI_STEADY
+    from wave_actuator_ocp.studies.solver import boat_for
+    whole = parse_study(BASE)
+    assert whole.tank == "whole" and whole.tank_changes() == {}
+    assert boat_for(whole.sea_points[0], whole).tank.inertial
+    qs = parse_study(_with("tank", model="quasi-steady"))
+    assert qs.tank == "quasi-steady" and qs.tank_changes() == QUASI_STEADY
+    tank = boat_for(qs.sea_points[0], qs).tank
+    assert not tank.inertial and not tank.tank_water_inertia and tank.plate_mass_kg == 0.0
+    # the resolved tank is the setting: the same tank spelt out is the same study
+    spelt = parse_study(_with("tank", **QUASI_STEADY))
+    assert spelt.fingerprint() == qs.fingerprint() != whole.fingerprint()
+    # the individual keys go over the model's (a nozzle column brings its inlet nozzle)
+    over = parse_study(_with("tank", model="quasi-steady", nozzle_length_m=0.585))
+    t = Tank(**over.tank_changes())
+    assert t.inertial and t.inlet_column_length == 0.585 and t.plate_mass_kg == 0.0
+    paper = parse_study(_with("study", model="paper"))
+    assert paper.tank == "quasi-steady" and not boat_for(paper.sea_points[0],
+                                                          paper).tank.inertial
+    for doc, key in ((_with("tank", model="columns"), "tank.model"),
+                     ({**_with("tank", model="whole"), "study": {"name": "t", "model": "paper"}},
+                      "tank.model"),
+                     (_with("tank", model=3), "tank.model")):
+        with pytest.raises(InputError) as ei:
+            parse_study(doc)
+        assert ei.value.field == key

@@ -17,12 +17,7 @@ plate_force = "hull"
 intervals = 100
 c_t_bounds_N_m = [0.0, 5000.0]
 [tank]
-# the quasi-steady tank this test was written for (no water columns)
-nozzle_length_m = 0.0
-inlet_length_m = 0.0
-plate_mass_kg = 0.0
-tank_water_inertia = false
-spring_neutral_m = 0.0
+model = "quasi-steady"  # the tank this test was written for (no water columns)
 [[sea_states]]
 case = 2
 [grid]

@@ -35,7 +35,8 @@ C_T = 5.0e6  #: a stiff spring (N/m) that keeps the plate off its stops
 
 def _boat(header: float = DEFAULT_TANK_HEADER, **tank) -> Boat:
     """The paper's boat (constant coefficients, F_w = m z'') with every effect on."""
-    return Boat().with_water_columns().with_tank(stiffness=C_T, tank_header_m=header, **tank)
+    return Boat.paper().with_water_columns().with_tank(stiffness=C_T, tank_header_m=header,
+                                                       **tank)
 
 
 def _outputs(boat: Boat, z: float, zt: float, u=(1.0, 1.0), columns: bool = True) -> dict:
@@ -177,7 +178,7 @@ def test_tank_water_force_scales_with_the_water_height(columns):
                 if columns:
                     boat = _boat(header, tank_water_inertia=water)
                 else:
-                    boat = Boat().with_tank(**QUASI_STEADY).with_tank(
+                    boat = Boat.paper().with_tank(  # the paper's quasi-steady tank
                         tank_water_inertia=water, tank_header_m=header)
                 t = boat.tank
                 rho_a1 = boat.water.density * t.plate_area
@@ -299,8 +300,10 @@ def test_cli_option_and_study_key():
                     "tank_header_m": 0.25},
            "sea_states": [{"case": 2}]}
     assert parse_study(doc).settings()["tank_header_m"] == 0.25
-    doc["tank"] = {"nozzle_length_m": 0.585, "tank_header_m": 0.25}
+    doc["tank"] = {"nozzle_length_m": 0.585, "tank_water_inertia": False, "tank_header_m": 0.25}
     assert "tank_header_m" not in parse_study(doc).settings()
+    doc["tank"] = {"nozzle_length_m": 0.585, "tank_header_m": 0.25}  # the inertia by default
+    assert parse_study(doc).settings()["tank_header_m"] == 0.25
     doc["tank"]["tank_header_m"] = -0.5
     with pytest.raises(InputError, match=r"tank\.tank_header_m"):
         parse_study(doc)

@@ -55,7 +55,7 @@ def _sea() -> SpectralSea:
 
 
 def _run(policy: Policy, duration: float = 20.0):
-    return simulate_irregular(PAPER_CASES[2].boat, _sea(), policy, speed=0.8,
+    return simulate_irregular(PAPER_CASES[2].paper_boat, _sea(), policy, speed=0.8,
                               duration=duration, ramp_s=4.0, pilot_s=4.0, dt=0.05)
 
 
@@ -113,8 +113,8 @@ def test_the_toy_law_round_trips_through_policy_json(toy, tmp_path):
 def test_tuning_reads_the_search_range_from_the_law(toy):
     """The tuner scales the toy's one parameter to its range: every point it tries is in it."""
     from wave_actuator_ocp.simulation.tuning import tune_policy
-    res = tune_policy(PAPER_CASES[2].boat, _sea(), TOY, count=1, duration_s=6.0, max_evals=3,
-                      speed=0.8, ramp_s=2.0, pilot_s=2.0, dt=0.05)
+    res = tune_policy(PAPER_CASES[2].paper_boat, _sea(), TOY, count=1, duration_s=6.0,
+                      max_evals=3, speed=0.8, ramp_s=2.0, pilot_s=2.0, dt=0.05)
     assert res.policy.name == TOY and res.evaluations >= 2
     assert all(0.0 <= x[0] <= 2.0e4 for x, _ in res.history)
 

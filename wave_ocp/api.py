@@ -79,13 +79,13 @@ def default_boat(hydrodynamics: str | None = None, plate_force: str | None = Non
     """The boat of a bare sea, as ``wave-ocp optimize|simulate --height H --frequency F``
     builds it.
 
-    The paper's boat (``Boat()``: its tank, mass, resistance) with the hull of the
-    hydrodynamics choice: for the consistent variant by default the BEM database ``default``
-    with the plate driven by the pressure (``--hydrodynamics bem --plate-force pressure
-    --hull default``); the paper variant takes the paper's constants with the hull's force
-    only (the published model, ``Boat()`` itself). :func:`simulate` and :func:`optimize` use
-    it for a sea given without a boat; :func:`case_boat` is the same with a case's tank.
-    ``Boat()`` stays the paper's constant-coefficient boat.
+    The consistent variant: ``Boat()`` (the BEM database ``default`` with the plate driven by
+    the pressure, the whole tank) with the hull of the hydrodynamics choice
+    (``--hydrodynamics``, ``--plate-force``, ``--hull``; by default ``Boat()`` itself). The
+    paper variant: the published model, :meth:`Boat.paper` (the paper's constants, the hull's
+    force on the plate, the quasi-steady tank: the paper's equations have no water columns),
+    which takes no other hull. :func:`simulate` and :func:`optimize` use it for a sea given
+    without a boat; :func:`case_boat` is the same with a case's tank.
 
     Parameters
     ----------
@@ -102,12 +102,13 @@ def default_boat(hydrodynamics: str | None = None, plate_force: str | None = Non
     --------
     >>> import wave_actuator_ocp as wao
     >>> boat = wao.default_boat()
-    >>> boat.hull.plate_force, boat.tank == wao.Boat().tank
-    ('pressure', True)
-    >>> wao.default_boat(variant="paper") == wao.Boat()
+    >>> boat == wao.Boat(), boat.hull.plate_force, boat.tank.inertial
+    (True, 'pressure', True)
+    >>> wao.default_boat(variant="paper") == wao.Boat.paper()
     True
     """
-    return _with_hull(Boat(), _hull_names(hydrodynamics, plate_force, hull, variant), variant)
+    given = _hull_names(hydrodynamics, plate_force, hull, variant)
+    return _with_hull(Boat.paper() if variant == "paper" else Boat(), given, variant)
 
 
 def case_boat(case: PaperCase, hydrodynamics: str | None = None,
@@ -115,9 +116,11 @@ def case_boat(case: PaperCase, hydrodynamics: str | None = None,
               variant: str = "consistent") -> Boat:
     """The boat of a paper case as ``wave-ocp optimize|simulate --case N`` builds it.
 
-    :func:`default_boat` (same arguments, same hull) with the case's tank (b_t, c_t of
-    :attr:`PaperCase.boat`); :func:`simulate` and :func:`optimize` use it for a case given
-    without a boat.
+    :func:`default_boat` (same arguments, same hull) with the case's tank: b_t and c_t of
+    :attr:`PaperCase.boat` (the whole tank; the paper variant: :attr:`PaperCase.paper_boat`'s
+    quasi-steady tank). With the default choice it is ``case.boat`` (``case.paper_boat`` for
+    the paper variant). :func:`simulate` and :func:`optimize` use it for a case given without
+    a boat.
 
     Parameters
     ----------
@@ -135,18 +138,23 @@ def case_boat(case: PaperCase, hydrodynamics: str | None = None,
     Examples
     --------
     >>> import wave_actuator_ocp as wao
-    >>> boat = wao.case_boat(wao.paper_case(2))
-    >>> boat.hull.plate_force, boat.tank.stiffness
-    ('pressure', 20.0)
+    >>> case = wao.paper_case(2)
+    >>> boat = wao.case_boat(case)
+    >>> boat == case.boat, boat.hull.plate_force, boat.tank.stiffness
+    (True, 'pressure', 20.0)
+    >>> wao.case_boat(case, variant="paper") == case.paper_boat
+    True
     """
     if not isinstance(case, PaperCase):
         raise InputError("case", "a PaperCase (wave_actuator_ocp.paper_case(1..4))",
                          type(case).__name__)
     given = _hull_names(hydrodynamics, plate_force, hull, variant)
     boat = default_boat(**given, variant=variant)
-    # the case's tank on the default boat: the hull of default_boat is built from Boat()'s
-    # hull and water, which PaperCase.boat shares (it changes b_t and c_t only)
-    return replace(boat, tank=case.boat.tank)
+    # the case's tank on the variant's default boat: the hull of default_boat is built from
+    # that boat's hull and water, which PaperCase.boat / paper_boat share (they change b_t
+    # and c_t only)
+    tank = case.paper_boat.tank if variant == "paper" else case.boat.tank
+    return replace(boat, tank=tank)
 
 
 def _sea_and_boat(sea: Sea | PaperCase, boat: Boat | None, variant: str = "consistent"
@@ -232,11 +240,15 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
         --spectrum``): consistent variant, quasi-steady tank.
     boat : Boat, optional
         Default for a paper case: :func:`case_boat`, the boat ``wave-ocp simulate --case N``
-        builds (the BEM hull with the plate pressure, the case's tank; the paper variant: the
-        paper's constants). For a sea: :func:`default_boat`, the boat ``wave-ocp simulate
-        --height H --frequency F`` builds (the same hull on ``Boat()``'s tank; the paper
-        variant: ``Boat()``). The paper's published boat is ``Boat()`` (its hydrodynamics,
-        the plate driven by the hull's force), ``case.boat`` for a case: pass it to use it.
+        builds (``case.boat``: the BEM hull with the plate pressure, the whole tank with the
+        case's b_t, c_t; the paper variant: ``case.paper_boat``). For a sea:
+        :func:`default_boat`, the boat ``wave-ocp simulate --height H --frequency F`` builds
+        (``Boat()``; the paper variant: ``Boat.paper()``). In a sea of several components
+        (or under a causal law) the default is that boat with the quasi-steady tank
+        (``boat.quasi_steady()``: the irregular-sea simulator takes the quasi-steady tank
+        only; the summary's ``tank`` says so); a boat given with water columns is refused.
+        The paper's published model is ``Boat.paper()`` (``case.paper_boat`` for a case):
+        pass it to use it.
     schedule : PhaseSchedule, OptimizationResult, SchedulePair, str or Path, optional
         The valve timing over the wave phase (a result's or pair's schedule, a directory
         holding ``schedule.csv``, or the file); default the paper rule (outlet open on the
@@ -279,11 +291,14 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     (5.0, ['F_inertial', 'F_net', 'Fw'])
     """
     check_choice("model", model, ("consistent", "paper"))
+    given = boat
     sea, boat, case = _sea_and_boat(sea, boat, model)
     regular = as_regular(sea)
     if regular is None or _is_causal(schedule):
         if model != "consistent":
             raise InputError("model", "consistent for an irregular sea or a causal law", model)
+        if given is None:  # the irregular-sea simulator takes the quasi-steady tank only
+            boat = boat.quasi_steady()
         return _simulate_irregular(sea, boat, schedule, speed_m_s, duration_s, options)
     sea = regular
     if speed_m_s is None:
@@ -402,13 +417,16 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         ``iterations``, ``max_iter`` and ``max_unresolved_energy``.
     boat : Boat, optional
         Default for a paper case: :func:`case_boat`, the boat ``wave-ocp optimize --case N``
-        builds (the BEM hull with the plate pressure and the case's tank; the paper variant:
-        the paper's constants), so ``optimize(paper_case(N))`` is ``wave-ocp optimize --case
-        N``. For a sea: :func:`default_boat`, the boat ``wave-ocp optimize --height H
-        --frequency F`` builds (the same hull on ``Boat()``'s tank; the paper variant:
-        ``Boat()``), so ``optimize(sea)`` is that command. ``boat=Boat()`` (a case:
-        ``boat=case.boat``) is the paper's published boat (its hydrodynamics, the plate
-        driven by the hull's force).
+        builds (``case.boat``: the BEM hull with the plate pressure, the whole tank with the
+        case's b_t, c_t; the paper variant: ``case.paper_boat``), so
+        ``optimize(paper_case(N))`` is ``wave-ocp optimize --case N``. For a sea:
+        :func:`default_boat`, the boat ``wave-ocp optimize --height H --frequency F`` builds
+        (``Boat()``; the paper variant: ``Boat.paper()``), so ``optimize(sea)`` is that
+        command. An irregular sea's default is that boat with the quasi-steady tank
+        (``boat.quasi_steady()``: the non-causal optimum takes the quasi-steady tank only); a
+        boat given with water columns is refused. ``boat=Boat.paper()`` (a case:
+        ``boat=case.paper_boat``) is the paper's published model (its hydrodynamics, the
+        plate driven by the hull's force, the quasi-steady tank).
     config : OcpConfig, optional
         What to optimise and how; default ``OcpConfig()`` (consistent variant, cruise speed).
     warm_start : OptimizationResult, optional
@@ -441,10 +459,13 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
     Examples
     --------
     >>> import wave_actuator_ocp as wao
-    >>> case = wao.paper_case(2)  # the quasi-steady tank (no water columns)
-    >>> res = wao.optimize(case, case.boat.quasi_steady(), intervals=20)
-    >>> res.status, round(res.cruise_speed_m_s, 2)
-    ('Solve_Succeeded', 0.68)
+    >>> case = wao.paper_case(2)  # case.boat: the BEM hull, the whole tank
+    >>> res = wao.optimize(case, intervals=20)
+    >>> res.status, round(res.cruise_speed_m_s, 2), res.boat.tank.inertial
+    ('Solve_Succeeded', 0.55, True)
+    >>> paper = wao.optimize(case, case.paper_boat, intervals=20)  # the published model
+    >>> paper.status, round(paper.cruise_speed_m_s, 2), paper.boat.tank.inertial
+    ('Solve_Succeeded', 0.68, False)
     """
     return optimize_request(sea, boat, config, warm_start=warm_start,
                             initial_speed_m_s=initial_speed_m_s, cap_search=cap_search,
@@ -506,6 +527,7 @@ def optimize_request(sea: Sea | PaperCase, boat: Boat | None = None,
     the one implementation behind :func:`optimize` and ``wave-ocp optimize``."""
     cfg0 = config if isinstance(config, OcpConfig) else OcpConfig()
     variant = options.get("variant", cfg0.variant)
+    given = boat
     sea, boat, case = _sea_and_boat(sea, boat, variant if isinstance(variant, str)
                                     else "consistent")
     if config is not None and not isinstance(config, OcpConfig):
@@ -516,6 +538,8 @@ def optimize_request(sea: Sea | PaperCase, boat: Boat | None = None,
     cap_search = check_bool("cap_search", cap_search)
     regular = as_regular(sea)
     if regular is None:
+        if given is None:  # the non-causal optimum takes the quasi-steady tank only
+            boat = boat.quasi_steady()
         return _irregular_request(sea, boat, config, warm_start, initial_speed_m_s, options)
     sea = regular
     start = None if initial_speed_m_s is None else _speed("initial_speed_m_s",

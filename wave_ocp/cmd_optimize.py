@@ -11,7 +11,8 @@ from wave_actuator_ocp.ocp.config import OBJECTIVES, OcpConfig
 from wave_actuator_ocp.ocp.objectives import fixed_speed_objectives, get_objective
 from wave_actuator_ocp.ocp.solver_options import check_solver_options, parse_assignment
 
-from .common import add_hydraulics_arguments, apply_hydraulics, c_t_bounds
+from .common import PAPER_VARIANT_TANK, add_hydraulics_arguments, apply_hydraulics, \
+    c_t_bounds
 from .hydro_args import add_hydro_arguments, hydro_choice
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_model, parse_speed, resolve_sea_state)
@@ -132,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
         boat = case_boat(case, **given, variant=variant)
     else:  # a bare sea: the API's default boat too
         boat = default_boat(**given, variant=variant)
-    boat = apply_hydraulics(args, boat)
+    boat = apply_hydraulics(args, boat, PAPER_VARIANT_TANK if variant == "paper" else None)
     ct_bounds = c_t_bounds(args, OcpConfig.c_t_bounds)
     speed = None if args.speed is None else parse_speed("speed", args.speed)
     start = None if args.initial_speed is None else parse_speed("initial-speed",

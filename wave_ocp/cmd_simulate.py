@@ -12,7 +12,8 @@ from wave_actuator_ocp.models.waves import MAX_DURATION_S
 from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
-from .common import add_hydraulics_arguments, apply_hydraulics
+from .common import PAPER_VARIANT_TANK, add_hydraulics_arguments, apply_hydraulics, \
+    irregular_boat
 from .hydro_args import add_hydro_arguments, hydro_choice
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_float, parse_model, parse_speed,
@@ -77,14 +78,19 @@ def _schedule(path: str | None, sea) -> tuple[PhaseSchedule, float | None]:
     return pair.schedule, check_speed("schedule.json initial_speed_m_s", start)
 
 
-def _boat(args: argparse.Namespace, case: PaperCase | None, variant: str) -> Boat:
+def _boat(args: argparse.Namespace, case: PaperCase | None, variant: str,
+          irregular: bool = False) -> Boat:
     """The boat the Python API builds for this sea (:func:`api.case_boat` of a case, else
-    :func:`api.default_boat`) with the hull options, then the hydraulic options applied."""
+    :func:`api.default_boat`) with the hull options, then the tank options applied; the paper
+    variant and (``irregular``) the irregular-sea simulator take the quasi-steady tank only
+    (an irregular sea: its default, said in one printed line)."""
     from wave_actuator_ocp.api import case_boat, default_boat
     given = {k: getattr(args, k, None) for k in hydro_choice(args, variant)}
     boat = case_boat(case, **given, variant=variant) if case is not None else \
         default_boat(**given, variant=variant)
-    return apply_hydraulics(args, boat)
+    if irregular:
+        return irregular_boat(args, boat, "an irregular-sea simulation")
+    return apply_hydraulics(args, boat, PAPER_VARIANT_TANK if variant == "paper" else None)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -183,21 +189,20 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     from wave_actuator_ocp.simulation.irregular_io import read_time_schedule, \
         write_irregular_outputs
     from wave_actuator_ocp.simulation.laws import Policy
+    # the quasi-steady tank (printed; an option needing columns refused before --out is made)
     if spectral is not None:
-        sea, boat = spectral, _boat(args, None, "consistent")
+        sea, boat = spectral, _boat(args, None, "consistent", irregular=True)
         duration = sea.duration_s
         label = (f"{sea.spectrum} H_m0 = {sea.hm0_m:g} m, T_p = {sea.tp_s:.4g} s, "
                  f"seed {sea.seed}")
     else:
         sea, _, case = resolve_sea_state(args)
-        boat = _boat(args, case, "consistent")
+        boat = _boat(args, case, "consistent", irregular=True)
         duration = parse_float("duration", "1200" if args.duration is None else args.duration)
         label = f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
     if not 0 < duration <= MAX_DURATION_S:
         raise InputError("duration", f"in (0, {MAX_DURATION_S:g}] s", duration)
-    from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
     from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S
-    require_quasi_steady_tank(boat.tank, "an irregular-sea simulation")  # before --out is made
     speed = parse_speed("speed", DEFAULT_SPEED_M_S if args.speed is None else args.speed)
     sim = start_up(args)
     sea = sea_as_met(boat, sea, speed, sim)  # cut to the hull's resolved range, or refused

@@ -11,7 +11,7 @@ from wave_actuator_ocp.models.waves import MAX_DURATION_S
 from wave_actuator_ocp.ocp.objectives import OBJECTIVE_NAMES, fixed_speed_objectives, \
     get_objective
 
-from .common import add_hydraulics_arguments, c_t_bounds, hydraulic_changes
+from .common import add_hydraulics_arguments, c_t_bounds, hydraulic_changes, parse_tank_model
 from .hydro_args import add_hydro_arguments
 
 NAME = "sweep"
@@ -110,12 +110,14 @@ def build_study(args: argparse.Namespace, loaded=None):
                                  optimize_nozzle=True if args.optimize_nozzle else None,
                                  hydrodynamics=args.hydrodynamics,
                                  plate_force=args.plate_force, hull=args.hull)
+    if args.tank is not None:  # the tank model first (QUASI_STEADY under the options below)
+        study = study.with_overrides(tank_model=parse_tank_model("tank", args.tank))
     changes = hydraulic_changes(args.nozzle_length, args.inlet_length, args.plate_mass,
                                 args.tank_water_inertia, args.spring_neutral,
                                 valve_closure=args.valve_closure,
                                 tank_header=args.tank_header)
     if changes:
-        study = study.with_overrides(hydraulics=tuple({**study.tank_changes(),
+        study = study.with_overrides(hydraulics=tuple({**dict(study.hydraulics),
                                                         **changes}.items()))
     if args.spring_stiffness is not None or args.c_t_bounds is not None:
         study = study.with_overrides(c_t_bounds=c_t_bounds(args, study.config.c_t_bounds))
@@ -133,7 +135,7 @@ def build_study(args: argparse.Namespace, loaded=None):
 _SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", "policy",
                   "tune_evals", "max_unresolved_energy")
 _REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
-                 "degree", "nozzle_length", "inlet_length", "plate_mass",
+                 "degree", "tank", "nozzle_length", "inlet_length", "plate_mass",
                  "tank_water_inertia", "tank_header", "spring_neutral", "spring_stiffness",
                  "c_t_bounds", "valve_closure", "time_budget")
 _HYDRO = ("hydrodynamics", "plate_force", "hull")
@@ -188,6 +190,8 @@ def run_spectral(args: argparse.Namespace, study) -> int:
     from wave_actuator_ocp.studies.executors import check_executor
     check_executor(workers, args.dask)  # Dask there and answering: before writing anything
     prepare_out(args.out)
+    from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
+    print(f"tank: {IRREGULAR_TANK}", flush=True)
     summary = run_spectral_sweep(study, args.out, retry_failed=args.retry_failed,
                                  workers=workers, dask=args.dask, timeout_s=timeout or None)
     if not args.no_report:

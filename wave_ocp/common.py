@@ -7,7 +7,8 @@ from wave_actuator_ocp.models import VARIANTS, Boat, SeaState, paper_case
 from wave_actuator_ocp.models.errors import InputError, require_finite, require_path, \
     require_range
 from wave_actuator_ocp.models.paper_cases import PaperCase
-from wave_actuator_ocp.models.parameters import VALVE_CLOSURES, check_speed
+from wave_actuator_ocp.models.parameters import TANK_MODELS, VALVE_CLOSURES, check_speed, \
+    tank_model_changes
 from wave_actuator_ocp.models.waves import MAX_DURATION_S
 
 
@@ -198,19 +199,24 @@ def add_policy_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def add_hydraulics_arguments(p: argparse.ArgumentParser, optimise: bool) -> None:
-    """Water columns, plate mass, tank-water inertia and header, spring (and its bounds when
-    optimising)."""
+    """The tank model, then water columns, plate mass, tank-water inertia and header, spring
+    (and its bounds when optimising) over it."""
+    p.add_argument("--tank", default=None,
+                   help="tank model: whole (every hydraulic effect; default) or quasi-steady "
+                        "(the paper's tank: no water columns, plate mass or tank-water "
+                        "inertia; the only one of the paper variant and of an irregular sea), "
+                        "applied before the options below")
     p.add_argument("--nozzle-length", default=None,
                    help="effective water-column length of the nozzle incl. end correction, m "
-                        "(default 0 = quasi-steady flows; 0.585 = a 0.5 m pipe + 0.85 r)")
+                        "(default 0.585 = a 0.5 m pipe + 0.85 r; 0 = quasi-steady flows)")
     p.add_argument("--inlet-length", default=None,
                    help="effective water-column length of the inlet, m (default: the "
                         "nozzle's, an inlet nozzle of the same construction; a bare hole in the "
                         "hull bottom is pi r_in / 2 = 0.157 m)")
-    p.add_argument("--plate-mass", default=None, help="plate mass, kg (default 0; needs a nozzle column; "
-                   "300 kg is a 5 x 2 m stiffened aluminium plate)")
+    p.add_argument("--plate-mass", default=None, help="plate mass, kg (default 300, a 5 x 2 m "
+                   "stiffened aluminium plate; needs a nozzle column)")
     p.add_argument("--tank-water-inertia", default=None,
-                   help="on|off: the water above the plate rides with the hull (default off)")
+                   help="on|off: the water above the plate rides with the hull (default on)")
     p.add_argument("--tank-header", default=None,
                    help="tank header h_0, m: the water height above the plate at the top of "
                         "its stroke; the water height is H_t - z_t + h_0 (default 0.2 = one "
@@ -290,12 +296,57 @@ def parse_closure(field: str, value: str) -> str:
     return v
 
 
-def apply_hydraulics(args: argparse.Namespace, boat: Boat) -> Boat:
-    """``boat`` with the hydraulic CLI options applied (validated by :class:`Tank`)."""
+#: The paper variant in the tank options' messages: it takes the quasi-steady tank only (its
+#: equations have no water columns).
+PAPER_VARIANT_TANK = "the paper variant"
+
+
+def parse_tank_model(field: str, value: object) -> str:
+    """``whole`` or ``quasi-steady`` (also quasi_steady) as a tank model
+    (:data:`models.parameters.TANK_MODELS`), else an InputError naming ``field``."""
+    v = str(value).strip().lower().replace("_", "-")
+    if v not in TANK_MODELS:
+        raise InputError(field, " or ".join(TANK_MODELS), value)
+    return v
+
+
+def apply_hydraulics(args: argparse.Namespace, boat: Boat,
+                     quasi_steady_only: str | None = None) -> Boat:
+    """``boat`` with the tank CLI options applied (validated by :class:`Tank`): ``--tank
+    quasi-steady`` (:data:`models.parameters.QUASI_STEADY`) first, then the hydraulic options
+    (:func:`models.parameters.tank_model_changes`).
+
+    ``quasi_steady_only`` names the part that takes the quasi-steady tank only (an irregular
+    sea, the paper variant): there the quasi-steady tank is the default, and ``--tank whole``
+    or an option that needs the water columns is refused (one line, exit 2;
+    :func:`models.dynamics.require_quasi_steady_tank`)."""
+    given = getattr(args, "tank", None)
+    model = None if given is None else parse_tank_model("tank", given)
+    if quasi_steady_only is not None:
+        if model == "whole":
+            raise InputError("tank", f"quasi-steady for {quasi_steady_only} (it takes the "
+                             "quasi-steady tank only: no water columns)", given)
+        model = "quasi-steady"
     ch = hydraulic_changes(args.nozzle_length, args.inlet_length, args.plate_mass,
                            args.tank_water_inertia, args.spring_neutral, args.spring_stiffness,
                            args.valve_closure, args.tank_header)
-    return boat.with_tank(**ch) if ch else boat
+    ch = tank_model_changes(model or "whole", ch)  # QUASI_STEADY first for quasi-steady
+    boat = boat.with_tank(**ch) if ch else boat
+    if quasi_steady_only is not None:
+        from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
+        require_quasi_steady_tank(boat.tank, quasi_steady_only)
+    return boat
+
+
+def irregular_boat(args: argparse.Namespace, boat: Boat, where: str) -> Boat:
+    """The boat of an irregular sea or a causal law (``where``): ``boat`` with the quasi-steady
+    tank (the irregular-sea simulator takes it only) and the tank options, an option that
+    needs the water columns refused (one line, exit 2); prints the ``tank: ...`` line."""
+    from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
+    boat = apply_hydraulics(args, boat, where) if hasattr(args, "nozzle_length") \
+        else boat.quasi_steady()
+    print(f"tank: {IRREGULAR_TANK}", flush=True)
+    return boat
 
 
 def c_t_bounds(args: argparse.Namespace, default: tuple[float, float]) -> tuple[float, float]:

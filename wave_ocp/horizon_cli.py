@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import math
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -62,10 +61,11 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
                             overlap_s=overlap, iterations=iters, max_iter=max_iter,
                             progress=progress, **sim)
     res, causal = nc.result.summary, nc.causal.summary
+    from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
     from wave_actuator_ocp.models.hull import hydrodynamics_record
     data = {
         "model": "consistent", "kind": "non-causal time series over the realisation",
-        "hydrodynamics": hydrodynamics_record(boat.hull),
+        "hydrodynamics": hydrodynamics_record(boat.hull), "tank": IRREGULAR_TANK,
         "sea_state": res["sea_state"],
         "cruise_speed_m_s": res["mean_speed_m_s"],
         "cruise_speed_stderr_m_s": res["mean_speed_stderr_m_s"],
@@ -124,10 +124,11 @@ def _opt_float(args, name: str, default: float, lo: float, hi: float) -> float:
 
 def boat_of_record(rec, where: str = "hydrodynamics") -> "Boat":
     """The default boat with the hull a result file records (``hydrodynamics`` block,
-    validated: :func:`simulation.irregular_io.hull_of_record`)."""
+    validated: :func:`simulation.irregular_io.hull_of_record`) and the quasi-steady tank
+    (an irregular-sea record's: the simulator takes it only)."""
     from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.simulation.irregular_io import hull_of_record
-    return replace(Boat(), hull=hull_of_record(rec, where))
+    return Boat(hull=hull_of_record(rec, where)).quasi_steady()
 
 
 def is_policy_dir(out_dir) -> bool:
@@ -152,7 +153,7 @@ def verify_policy(out: Path, tolerance: float = 0.01) -> dict:
         raise InputError("policy.json", f"the law summary.json was simulated with "
                          f"({recorded.as_dict()})", pol.as_dict())
     sea = read_sea_csv(out / "sea.csv")
-    boat = replace(Boat(), hull=hull)
+    boat = Boat(hull=hull).quasi_steady()  # the irregular-sea simulator's tank
     res = simulate_irregular(boat, sea, pol, speed=run["speed"], duration=run["duration"],
                              hold_speed=run["hold_speed"], ramp_s=run["ramp_s"],
                              pilot_s=run["pilot_s"], dt=run["dt"])
@@ -190,7 +191,7 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     sea = read_sea_csv(out / "sea.csv")
     sched = read_time_schedule(out / "schedule.csv")
     check_series_events(out, data, sched)
-    boat = replace(Boat(), hull=hull)
+    boat = Boat(hull=hull).quasi_steady()  # the irregular-sea simulator's tank
     sim = dict(speed=run["speed"], duration=run["duration"], ramp_s=run["ramp_s"],
                pilot_s=run["pilot_s"], dt=run["dt"])
     s = simulate_irregular(boat, sea, sched, **sim).summary

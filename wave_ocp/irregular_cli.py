@@ -54,11 +54,10 @@ def optimize_irregular(args: argparse.Namespace) -> int:
     if hasattr(args, "hydrodynamics") or hasattr(args, "hydro"):
         from .hydro_args import boat_with_hydro, hydro_choice
         boat = boat_with_hydro(boat, hydro_choice(args, "consistent"))
-    if hasattr(args, "nozzle_length"):
-        from .common import apply_hydraulics
-        boat = apply_hydraulics(args, boat)
-    from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
-    require_quasi_steady_tank(boat.tank, "an irregular sea or a causal valve law")
+    from .common import irregular_boat
+    # the quasi-steady tank (the irregular-sea simulator's; printed), options needing columns
+    # refused
+    boat = irregular_boat(args, boat, "an irregular sea or a causal valve law")
     name = args.policy or "schedule"
     if name not in POLICIES:
         raise InputError("policy", f"one of {', '.join(POLICIES)}", name)
