@@ -83,50 +83,77 @@ def configured_boat(boat: Boat, changes: dict) -> Boat:
 
 def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,
                  settings: AblationSettings = AblationSettings(),
-                 start_speed: float = 0.0, progress: bool = False) -> list[dict]:
+                 start_speed: float = 0.0, progress: bool = False,
+                 workers: int = 1) -> list[dict]:
     """Solve every configuration and c_t mode; write the files; return the rows.
 
     A row's speed, c_t*, stroke and power are given only when IPOPT converged and the periodic
     optimum is a cruise speed reached from ``start_speed`` (m/s; :mod:`ocp.reach`); otherwise
     its status says why (IPOPT's status, ``unreachable``, ``unstable``) and the figures are NaN.
-    With ``progress`` each row prints one line when it is done.
+    With ``progress`` each row prints one line when it is done; with ``workers`` > 1 the rows
+    are solved that many at a time in worker processes (:func:`studies.executors.worker_pool`).
     """
-    from wave_actuator_ocp.limits import TaskTimeout, time_limit
-    from wave_actuator_ocp.ocp.config import OcpConfig
-    from wave_actuator_ocp.ocp.optimize import optimize
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
-    total = 2 * len(settings.selected())
-    for label, changes in settings.selected():
-        for mode, bounds in (("0", (0.0, 0.0)), ("optimised", (0.0, settings.c_t_max))):
-            t0 = time.perf_counter()
-            limit = settings.row_time_limit_s
-            try:
-                with time_limit(limit):
-                    b = configured_boat(boat, changes).with_tank(stiffness=bounds[0])
-                    cfg = OcpConfig(intervals=settings.intervals, max_iter=settings.max_iter,
-                                    c_t_bounds=bounds)
-                    row = result_row(optimize(b, sea, cfg), start_speed)
-            except TaskTimeout:
-                row = failed_row("timeout")
-            except Exception as exc:  # noqa: BLE001 - a failed row is a row, not a crash
-                row = failed_row(error_status(exc))
-            wall = time.perf_counter() - t0
-            if limit is not None and wall >= limit and row["status"] != "optimal":
-                row["status"] = "timeout"  # past the limit without a figure
-            row.update(configuration=label, c_t_mode=mode, wall_time_s=wall)
-            rows.append(row)
-            if progress:
-                u = row["cruise_speed_m_s"]
-                fig = f"U* = {u:.4f} m/s, c_t* = {row['c_t_N_m']:.3g} N/m" \
-                    if u == u else "no cruise speed"
-                print(f"  [{len(rows)}/{total}] {label}, c_t {mode}: {row['status']}, {fig} "
-                      f"({wall:.1f} s)", flush=True)
+    specs = [(label, changes, mode, bounds) for label, changes in settings.selected()
+             for mode, bounds in (("0", (0.0, 0.0)), ("optimised", (0.0, settings.c_t_max)))]
+    rows: list[dict | None] = [None] * len(specs)
+    done = 0
+
+    def record(i: int, row: dict) -> None:
+        nonlocal done
+        rows[i], done = row, done + 1
+        if progress:
+            u = row["cruise_speed_m_s"]
+            fig = f"U* = {u:.4f} m/s, c_t* = {row['c_t_N_m']:.3g} N/m" \
+                if u == u else "no cruise speed"
+            print(f"  [{done}/{len(specs)}] {row['configuration']}, c_t {row['c_t_mode']}: "
+                  f"{row['status']}, {fig} ({row['wall_time_s']:.1f} s)", flush=True)
+
+    if workers > 1 and len(specs) > 1:
+        from concurrent.futures import as_completed
+
+        from .executors import worker_pool
+        with worker_pool(min(workers, len(specs))) as ex:
+            futures = {ex.submit(ablation_row, boat, sea, *spec, settings, start_speed): i
+                       for i, spec in enumerate(specs)}
+            for f in as_completed(futures):
+                record(futures[f], f.result())
+    else:
+        for i, spec in enumerate(specs):
+            record(i, ablation_row(boat, sea, *spec, settings, start_speed))
     _write_csv(out / "ablation.csv", rows)
     _plot(out / "ablation.png", rows, sea, boat, settings)
     _report(out / "report.md", rows, sea, settings)
     return rows
+
+
+def ablation_row(boat: Boat, sea: Sea, label: str, changes: dict, mode: str,
+                 bounds: tuple[float, float], settings: AblationSettings,
+                 start_speed: float = 0.0) -> dict:
+    """One row: the configuration ``label`` (tank ``changes`` over the quasi-steady tank) with
+    c_t in ``bounds`` (N/m; ``mode`` ``0`` or ``optimised``), solved within the row's time
+    limit; its figures (:func:`result_row`) or a labelled failure."""
+    from wave_actuator_ocp.limits import TaskTimeout, time_limit
+    from wave_actuator_ocp.ocp.config import OcpConfig
+    from wave_actuator_ocp.ocp.optimize import optimize
+    t0 = time.perf_counter()
+    limit = settings.row_time_limit_s
+    try:
+        with time_limit(limit):
+            b = configured_boat(boat, changes).with_tank(stiffness=bounds[0])
+            cfg = OcpConfig(intervals=settings.intervals, max_iter=settings.max_iter,
+                            c_t_bounds=bounds)
+            row = result_row(optimize(b, sea, cfg), start_speed)
+    except TaskTimeout:
+        row = failed_row("timeout")
+    except Exception as exc:  # noqa: BLE001 - a failed row is a row, not a crash
+        row = failed_row(error_status(exc))
+    wall = time.perf_counter() - t0
+    if limit is not None and wall >= limit and row["status"] != "optimal":
+        row["status"] = "timeout"  # past the limit without a figure
+    row.update(configuration=label, c_t_mode=mode, wall_time_s=wall)
+    return row
 
 
 def error_status(exc: BaseException) -> str:
@@ -228,7 +255,7 @@ def _plot(path: Path, rows: list[dict], sea: Sea | None = None, boat: Boat | Non
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch, Rectangle
     from matplotlib.transforms import blended_transform_factory
-    labels = [c for c, _ in CONFIGURATIONS]
+    labels = [c for c, _ in CONFIGURATIONS if any(r["configuration"] == c for r in rows)]
     fig = Figure(figsize=(7.6, 4.6), layout="constrained")
     ax = fig.add_subplot()
     column = blended_transform_factory(ax.transData, ax.transAxes)  # x data, y 0..1

@@ -103,13 +103,14 @@ def _ablation_boat(n: int):
     return PAPER_CASES[n].boat
 
 
-def ablate_case(n: int, out_dir: str) -> int:
-    """One paper case's ablation into ``out_dir`` (a process-pool task); returns ``n``."""
+def ablate_case(n: int, out_dir: str, workers: int = 1) -> int:
+    """One paper case's ablation into ``out_dir`` (a process-pool task, or its rows
+    ``workers`` at a time); returns ``n``."""
     from wave_actuator_ocp.models.paper_cases import PAPER_CASES
     from .ablation import run_ablation
     case = PAPER_CASES[n]
     run_ablation(_ablation_boat(n), case.sea, out_dir, ABLATION_SETTINGS, case.initial_speed,
-                 progress=True)
+                 progress=True, workers=workers)
     return n
 
 
@@ -128,9 +129,7 @@ def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None
         return
     t0 = time.perf_counter()
     print(f"ablation: {len(todo)} paper case(s), {2 * len(ABLATION_SETTINGS.selected())} "
-          "solves each, "
-          f"{min(workers, len(todo))} at "
-          "a time", flush=True)
+          f"solves each, {workers} at a time", flush=True)
 
     def done(k: int, n: int) -> None:  # recorded as soon as it is finished
         _record(out, f"ablation/case{n}", todo[n])
@@ -154,9 +153,9 @@ def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None
                 except Exception as exc:  # noqa: BLE001 - the worker died, a write failed
                     failed(k, futures[f], exc)
     else:
-        for k, n in enumerate(list(todo), start=1):
+        for k, n in enumerate(list(todo), start=1):  # one case: its rows in parallel
             try:
-                done(k, ablate_case(n, str(out / f"ablation/case{n}")))
+                done(k, ablate_case(n, str(out / f"ablation/case{n}"), workers))
             except Exception as exc:  # noqa: BLE001 - as above
                 failed(k, n, exc)
 

@@ -86,3 +86,31 @@ def test_a_row_past_its_time_limit_is_a_timeout(tmp_path, monkeypatch):
     late = next(r for r in rows if r["status"] == "timeout")
     assert math.isnan(late["cruise_speed_m_s"]) and late["wall_time_s"] < 1.5
     assert "`timeout`: " in (tmp_path / "report.md").read_text()
+
+
+def test_a_subset_of_configurations_in_two_workers(tmp_path):
+    """The main job's subset of the configurations, two rows at a time in worker processes:
+    the rows come back in the configurations' order, both c_t modes each, and the chart and
+    report are drawn for the configurations solved only (a real solve: the quasi-steady tank
+    under the published model is quick)."""
+    from wave_actuator_ocp.studies.ablation import AblationSettings
+    case = PAPER_CASES[2]
+    settings = AblationSettings(intervals=20, configurations=("quasi-steady", "tank water"))
+    rows = run_ablation(case.paper_boat, case.sea, tmp_path, settings, workers=2)
+    assert [(r["configuration"], r["c_t_mode"]) for r in rows] == [
+        ("quasi-steady", "0"), ("quasi-steady", "optimised"), ("tank water", "0"),
+        ("tank water", "optimised")]
+    assert rows[0]["status"] == "optimal" and math.isclose(rows[0]["cruise_speed_m_s"],
+                                                          0.68, rel_tol=0.02)
+    assert (tmp_path / "ablation.png").stat().st_size > 0
+    with (tmp_path / "ablation.csv").open() as fh:
+        assert {r["configuration"] for r in csv.DictReader(fh)} == {"quasi-steady",
+                                                                     "tank water"}
+
+
+def test_an_unknown_configuration_is_refused():
+    import pytest
+
+    from wave_actuator_ocp.studies.ablation import AblationSettings
+    with pytest.raises(ValueError, match="unknown ablation configurations"):
+        AblationSettings(configurations=("colums",)).selected()
