@@ -35,6 +35,9 @@ CHECK_VALVES = PhaseSchedule((0.0,), (1.0,), (1.0,))
 SEARCH_SPAN = 10.0
 #: Tolerance of the search in log10 c_t (0.04: about 10 % in c_t; the polish then frees c_t).
 SEARCH_XATOL = 0.04
+#: The first round's tolerance (log10 c_t) over its wide span; later rounds refine to
+#: :data:`SEARCH_XATOL` around its spring.
+FIRST_XATOL = 0.1
 #: Brent tolerance (m/s) of each check-valve cruise speed in the search.
 SEARCH_SPEED_XTOL = 1e-4
 #: The seed's objective is recomputed at the chosen spring to this tolerance (m/s).
@@ -104,13 +107,31 @@ def _cruise_near(boat: Boat, sea: Sea, c_t: float, hint: float) -> float:
     root of sgn(T) sqrt|T| - sqrt(R) (as :func:`simulation.consistent.cruise_speed`)
     bracketed by steps of 20 % from the hint, refined to :data:`SEARCH_SPEED_XTOL`; 0 when
     there is no net thrust even at rest, -inf where an orbit is not found."""
-    def root_fn(u: float) -> float:
-        st = _orbit(boat, sea, c_t, u)
-        if st is None:
-            raise RuntimeError("no orbit")
-        t, r = st.means["thrust"], max(st.means["resistance"], 0.0)
-        return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(r)
+    cache: dict[float, float] = {}
 
+    def root_fn(u: float) -> float:
+        if u in cache:  # brentq evaluates the bracket's ends again
+            return cache[u]
+        cache[u] = _root_value(boat, sea, c_t, u)
+        return cache[u]
+
+    return _bracketed_root(root_fn, hint)
+
+
+def _root_value(boat: Boat, sea: Sea, c_t: float, u: float) -> float:
+    """sgn(T) sqrt|T| - sqrt(R) (sqrt N) of the check valves at (c_t, u); RuntimeError where
+    no orbit is found."""
+    st = _orbit(boat, sea, c_t, u)
+    if st is None:
+        raise RuntimeError("no orbit")
+    t, r = st.means["thrust"], max(st.means["resistance"], 0.0)
+    return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(r)
+
+
+def _bracketed_root(root_fn, hint: float) -> float:
+    """The root of ``root_fn`` next to ``hint`` (m/s), bracketed by steps of 20 %; 0 when it
+    is negative down to 1e-4 m/s, -inf where an orbit is not found or no root lies below
+    30 m/s."""
     try:
         lo, hi = max(0.9 * hint, 1e-4), 1.1 * max(hint, 1e-4)
         f_lo, f_hi = root_fn(lo), root_fn(hi)
@@ -245,7 +266,8 @@ def _cruise_search(boat: Boat, sea: Sea, c_t_bounds, speed_guess: float, at_spee
         else:  # later rounds: around the last spring
             a = max(c_t_bounds[0], 1.0, c / REFINE_SPAN)
             b = min(c_t_bounds[1], c * REFINE_SPAN)
-        c = _log_search(lambda ct: at_speed(ct, u), a, b)
+        c = _log_search(lambda ct: at_speed(ct, u), a, b,
+                        SEARCH_XATOL if span is not None else FIRST_XATOL)
         u_new = cruise(c, u)
         done = np.isfinite(u_new) and abs(u_new - u) <= CRUISE_RTOL * max(u, 1e-9)
         if not (np.isfinite(u_new) and u_new > 0.0):
@@ -258,14 +280,14 @@ def _cruise_search(boat: Boat, sea: Sea, c_t_bounds, speed_guess: float, at_spee
     return max(scanned, key=lambda cv: cv[1])[0]
 
 
-def _log_search(fn, a: float, b: float) -> float:
+def _log_search(fn, a: float, b: float, xatol: float = SEARCH_XATOL) -> float:
     """The c_t in [a, b] (N/m) maximising ``fn`` by scipy's bounded Brent search in log10 c_t
     (:data:`SEARCH_XATOL`); a failed simulation counts as -inf."""
     def neg(lc: float) -> float:
         v = fn(10.0 ** lc)
         return -v if np.isfinite(v) else 1e30
     res = minimize_scalar(neg, bounds=(math.log10(a), math.log10(b)), method="bounded",
-                          options={"xatol": SEARCH_XATOL})
+                          options={"xatol": xatol})
     return float(10.0 ** res.x)
 
 

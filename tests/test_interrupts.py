@@ -183,7 +183,7 @@ def test_a_failing_ablation_row_is_a_labelled_row(tmp_path, monkeypatch):
 def test_a_failing_ablation_case_does_not_stop_the_main_job(tmp_path, monkeypatch, capsys):
     import wave_actuator_ocp.studies.main_job as main_job
 
-    def case(n: int, out_dir: str) -> int:
+    def case(n: int, out_dir: str, workers: int = 1) -> int:
         if n == 2:
             raise OSError("disk full")
         return n
