@@ -21,9 +21,10 @@ $(STAMP): pyproject.toml $(CONSTRAINTS) | $(BIN)/python
 run: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m wave_actuator_ocp.studies.main_job --out results --workers 2
 
-# Two test processes (pytest-xdist): the suite is about 6 min of CPU, 3 min on 2 cores.
+# Two test processes (pytest-xdist; long tests stolen by an idle process): the suite is about
+# 8 min of CPU, under 4 min on 2 cores.
 test: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 --dist worksteal
 
 # The documentation site (Sphinx, warnings are errors); open docs/_build/html/index.html.
 # It runs the examples (the gallery) and includes results/results.md from `make run`, if any.

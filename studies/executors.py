@@ -112,11 +112,25 @@ def _stop_signals_blocked() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+#: The warnings filter the resource tracker is started with (see :func:`_quiet_resource_tracker`).
+TRACKER_FILTER = "ignore::UserWarning:multiprocessing.resource_tracker"
+
+
+def _quiet_resource_tracker() -> None:
+    """multiprocessing's resource tracker (a process of its own, started with the first
+    semaphore) unlinks the semaphores of workers killed on Ctrl-C or SIGTERM and says so in
+    UserWarnings on stderr, after the one ``interrupted`` line; it takes its warnings filter
+    from this interpreter's ``-W`` options, so the filter is added there before it starts."""
+    if TRACKER_FILTER not in sys.warnoptions:
+        sys.warnoptions.append(TRACKER_FILTER)
+
+
 class WorkerPool(ProcessPoolExecutor):
     """Spawned worker processes that ignore Ctrl-C and die with this process, even when it
     is killed (``kill -9``); :meth:`terminate` stops them at once."""
 
     def __init__(self, max_workers: int) -> None:
+        _quiet_resource_tracker()
         super().__init__(max_workers=max_workers,
                          mp_context=multiprocessing.get_context("spawn"),
                          initializer=_worker_init, initargs=(os.getpid(),))
