@@ -163,10 +163,19 @@ def search_bounds(boat: Boat, sea: Sea, speed: float, c_t_bounds: tuple[float, f
     return lo, hi
 
 
+#: Seeds kept per process (:func:`check_valve_seed`): the same boat, sea and settings give
+#: the same seed, which is a pure function of them.
+SEED_CACHE_SIZE = 32
+_SEEDS: dict[tuple, "CheckValveSeed | None"] = {}
+
+
 def check_valve_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float],
                      objective: str = "speed", speed: float | None = None,
                      speed_guess: float = 0.4) -> CheckValveSeed | None:
     """The check-valve orbit at the best spring in ``c_t_bounds`` (N/m; equal bounds fix it).
+
+    The last :data:`SEED_CACHE_SIZE` seeds are kept in this process: a seed asked for again
+    with equal arguments (frozen boat and sea) is the same object, found without simulating.
 
     Parameters
     ----------
@@ -189,6 +198,22 @@ def check_valve_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float],
     CheckValveSeed or None
         None if no spring gives a periodic orbit (every simulation failed).
     """
+    key = (boat, sea, tuple(float(c) for c in c_t_bounds), objective, speed, speed_guess)
+    try:
+        if key in _SEEDS:
+            return _SEEDS[key]
+    except TypeError:  # an unhashable hull model: no cache
+        return _search_seed(boat, sea, c_t_bounds, objective, speed, speed_guess)
+    seed = _search_seed(boat, sea, c_t_bounds, objective, speed, speed_guess)
+    if len(_SEEDS) >= SEED_CACHE_SIZE:
+        _SEEDS.pop(next(iter(_SEEDS)))
+    _SEEDS[key] = seed
+    return seed
+
+
+def _search_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float], objective: str,
+                 speed: float | None, speed_guess: float) -> CheckValveSeed | None:
+    """:func:`check_valve_seed` without the cache."""
     t0 = time.perf_counter()
     fixed = get_objective(objective).fixed_speed
     obj = get_objective(objective if fixed else "thrust")

@@ -101,3 +101,12 @@ def test_quasi_steady_tank_has_the_relaxed_start_only(case2):
     case, boat = case2
     res = wao.optimize(case, boat.quasi_steady(), intervals=20)
     assert res.success and "starts" not in res.solver
+
+
+def test_the_seed_is_kept_for_equal_arguments(case2, seed2):
+    case, boat = case2
+    sea = regular_wave(case.sea)
+    bounds = OcpConfig().c_t_bounds
+    assert check_valve_seed(boat, sea, bounds) is seed2  # equal frozen boat and sea
+    other = check_valve_seed(boat, sea, (1e6, 2e6))  # other bounds: searched anew
+    assert other is not seed2 and 1e6 <= other.c_t <= 2e6
