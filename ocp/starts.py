@@ -175,15 +175,17 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
     relaxed: OptimizationResult | None = None
     if config.starts == "all" or (config.starts == "auto" and not good):
         t0 = time.perf_counter()
-        relaxed = optimize_relaxed(boat, sea, config)
+        # c_t free: its start value (and the relaxed start's paper-rule baseline) the seed's
+        start_boat = boat.with_tank(stiffness=base_c_t) if lo < hi else boat
+        relaxed = optimize_relaxed(start_boat, sea, config)
         records.append(_relaxed_record(relaxed, time.perf_counter() - t0))
         if relaxed.success:
             candidates.append(("relaxed", relaxed))
     if not candidates:  # nothing converged: report the last attempt, failed
         if relaxed is None and last is not None:
             res = consistent_result(boat, sea, config, decisions, base, last.nlp,
-                                     math.nan, last, OcpWarmStart(all_sols=[
-                                         *last.sols, *last.discarded]))
+                                    math.nan, last, OcpWarmStart(all_sols=[
+                                        *last.sols, *last.discarded]))
         else:
             res = relaxed if relaxed is not None else optimize_relaxed(boat, sea, config)
         res.metrics["paper_rule_c_t_N_per_m"] = base_c_t
@@ -195,7 +197,7 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
         warm_out = OcpWarmStart(polish_nlp=best.nlp, polish=best.sol,
                                 all_sols=[*best.sols, *best.discarded])
         res = consistent_result(boat, sea, config, decisions, base, best.nlp, math.nan,
-                                 best, warm_out)
+                                best, warm_out)
     res.metrics["paper_rule_c_t_N_per_m"] = base_c_t
     for rec in records:
         rec["kept"] = rec["start"] == name
