@@ -15,7 +15,8 @@ Schema (all sections but one source of sea states optional)::
     [ocp]        intervals (even), degree, collocation = "radau"|"legendre",
                  c_t_bounds_N_m = [lo, hi], nozzle_radius_bounds_m = [lo, hi], optimize_nozzle,
                  speed_bounds_m_s = [lo, hi], solver_options = {NAME = value, ...} (IPOPT
-                 options, :mod:`ocp.solver_options`)
+                 options, :mod:`ocp.solver_options`), starts = "auto"|"seed"|"relaxed"|"all"
+                 (the whole tank's starts, :mod:`ocp.starts`)
     [tank]       model = "whole"|"quasi-steady" (default whole; quasi-steady, the only one,
                  for model = "paper"), damping_N_s_m, stiffness_N_m (initial c_t),
                  nozzle_radius_m, and the hydraulic keys over the model's (nozzle_length_m,
@@ -125,7 +126,8 @@ CONFIG_KEYS = {"model": ("study.model", "variant"),
                "nozzle_bounds": ("ocp.nozzle_radius_bounds_m", "nozzle_bounds"),
                "speed_bounds": ("ocp.speed_bounds_m_s", "speed_bounds"),
                "optimize_nozzle": ("ocp.optimize_nozzle", "optimize_nozzle"),
-               "solver_options": ("ocp.solver_options", "solver_options")}
+               "solver_options": ("ocp.solver_options", "solver_options"),
+               "starts": ("ocp.starts", "starts")}
 #: OcpConfig's error field names -> the study's TOML keys.
 _TOML_KEY = {"model" if f == "variant" else f: key for key, f in CONFIG_KEYS.values()}
 
@@ -227,6 +229,7 @@ class Study:
                 "speed_bounds": list(c.speed_bounds), "optimize_nozzle": c.optimize_nozzle,
                 # only when given: the settings (and fingerprints) of other studies stay
                 **({"solver_options": dict(c.solver_options)} if c.solver_options else {}),
+                **({"starts": c.starts} if c.starts != "auto" else {}),
                 "nozzle_radius_m": self.nozzle_radius_m, "tolerance": self.tolerance,
                 **_hydro_settings(self), **_hydraulic_settings(self)}
 
@@ -468,7 +471,7 @@ _SECTIONS = ("study", "ocp", "tank", "verify", "grid", "sea_states")
 _STUDY_KEYS = ("name", "description", "model", "objective", "speed_m_s", "hydrodynamics",
                "plate_force", "hull")
 _OCP_KEYS = ("intervals", "degree", "collocation", "c_t_bounds_N_m", "nozzle_radius_bounds_m",
-             "optimize_nozzle", "speed_bounds_m_s", "solver_options")
+             "optimize_nozzle", "speed_bounds_m_s", "solver_options", "starts")
 #: [tank] keys of the water-column model, passed to models.Tank as they are
 HYDRAULIC_KEYS = ("nozzle_length_m", "inlet_length_m", "plate_mass_kg", "tank_water_inertia",
                   "tank_header_m", "spring_neutral_m", "valve_closure")
@@ -563,7 +566,8 @@ def parse_study(doc: dict, source: str = "") -> Study:
                     "c_t_bounds": oc.get("c_t_bounds_N_m", [0.0, 5.0e7]),
                     "nozzle_bounds": oc.get("nozzle_radius_bounds_m", [0.05, 0.5]),
                     "optimize_nozzle": oc.get("optimize_nozzle", False),
-                    "solver_options": oc.get("solver_options", {})}
+                    "solver_options": oc.get("solver_options", {}),
+                    "starts": oc.get("starts", "auto")}
     study = Study(
         name=name, sea_points=tuple(points), description=st.get("description", ""),
         config=study_config(**ocp_settings),

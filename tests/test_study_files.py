@@ -118,3 +118,13 @@ def test_tank_model_key() -> None:
         with pytest.raises(InputError) as ei:
             parse_study(doc)
         assert ei.value.field == key
+
+
+def test_the_starts_key() -> None:
+    assert parse_study(BASE).config.starts == "auto"
+    s = parse_study(_with("ocp", starts="all"))
+    assert s.config.starts == "all" and s.settings()["starts"] == "all"
+    assert "starts" not in parse_study(BASE).settings()  # other studies' fingerprints kept
+    with pytest.raises(InputError, match="ocp.starts"):
+        parse_study(_with("ocp", starts="both"))
+    assert load_study("paper_cases").config.starts == "all"
