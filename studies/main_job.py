@@ -264,8 +264,7 @@ def _run_main_job(out: str | Path, workers: int, progress: bool, reproduction: b
     timings["optimisation study"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     paper_hydro = study.with_overrides(name=f"{study.name}_paper_hydrodynamics",
-                                       hydrodynamics="paper", plate_force="hull",
-                                       starts="auto")  # its relaxed start takes minutes
+                                       hydrodynamics="paper", plate_force="hull")
     part = "paper_cases_paper_hydrodynamics"
     paper_dir = out / part
     fp = hashlib.sha256(f"{part}:{code}:{paper_hydro.fingerprint()}:"

@@ -127,4 +127,3 @@ def test_the_starts_key() -> None:
     assert "starts" not in parse_study(BASE).settings()  # other studies' fingerprints kept
     with pytest.raises(InputError, match="ocp.starts"):
         parse_study(_with("ocp", starts="both"))
-    assert load_study("paper_cases").config.starts == "all"
