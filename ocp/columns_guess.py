@@ -60,18 +60,23 @@ def effective_timing(boat: Boat, sea: Sea, speed: float, schedule: PhaseSchedule
     closures at rest a commanded closure waits for the flow to stop (instant closures take
     effect at once). The polish starts from that timing and orbit (None if the simulation
     fails)."""
-    import numpy as np
-
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state
-
-    from . import bangbang as bb
     try:
         st = periodic_steady_state(boat, sea, speed, schedule, samples=EFFECTIVE_SAMPLES)
     except RuntimeError:
         return None
-    tau = st.t / st.period_s
+    return timing_in_effect(st), st
+
+
+def timing_in_effect(state):
+    """The valve timing (:class:`ocp.bangbang.Timing`) in effect on a periodic orbit: each
+    valve open while it passes flow (``u_*_eff``), read on :data:`EFFECTIVE_SAMPLES`
+    phases."""
+    import numpy as np
+
+    from . import bangbang as bb
+    tau = state.t / state.period_s
     grid = (np.arange(EFFECTIVE_SAMPLES) + 0.5) / EFFECTIVE_SAMPLES
-    ctrl = np.column_stack([np.interp(grid, tau, st.outputs[k]) for k in
+    ctrl = np.column_stack([np.interp(grid, tau, state.outputs[k]) for k in
                             ("u_out_eff", "u_in_eff")])
-    ctrl = (ctrl >= 0.5).astype(float)
-    return bb.timing_from_relaxed(ctrl), st
+    return bb.timing_from_relaxed((ctrl >= 0.5).astype(float))

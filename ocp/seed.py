@@ -26,7 +26,7 @@ from wave_actuator_ocp.models.waves import Sea
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from . import bangbang as bb
-from .columns_guess import EFFECTIVE_SAMPLES, tuned_stiffness
+from .columns_guess import EFFECTIVE_SAMPLES, timing_in_effect, tuned_stiffness
 from .objectives import get_objective
 
 #: Both gates always open: each valve is its check valve alone.
@@ -259,7 +259,7 @@ def _search_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float], objectiv
         v = u
     if st is None or not np.isfinite(v):
         return None
-    timing = _effective_timing(st)
+    timing = timing_in_effect(st)
     return CheckValveSeed(best, u, v, st, timing, scanned, time.perf_counter() - t0)
 
 
@@ -314,13 +314,3 @@ def _log_search(fn, a: float, b: float, xatol: float = SEARCH_XATOL) -> float:
     res = minimize_scalar(neg, bounds=(math.log10(a), math.log10(b)), method="bounded",
                           options={"xatol": xatol})
     return float(10.0 ** res.x)
-
-
-def _effective_timing(state) -> bb.Timing:
-    """The valve timing in effect on a check-valve orbit: each valve open while it passes
-    flow (``u_*_eff``), read on :data:`ocp.columns_guess.EFFECTIVE_SAMPLES` phases."""
-    tau = state.t / state.period_s
-    grid = (np.arange(EFFECTIVE_SAMPLES) + 0.5) / EFFECTIVE_SAMPLES
-    ctrl = np.column_stack([np.interp(grid, tau, state.outputs[k]) for k in
-                            ("u_out_eff", "u_in_eff")])
-    return bb.timing_from_relaxed((ctrl >= 0.5).astype(float))
