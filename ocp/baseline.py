@@ -11,7 +11,7 @@ from wave_actuator_ocp.models import Boat, SeaState
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from .config import OcpConfig
-from .objectives import get_objective
+from .objectives import get_objective, simulated_figures
 from .points import point_model
 from .solve import analytic_guess, bounds_and_guess, nlp_parameters, run, scalar_decisions
 from .transcription import get_nlp
@@ -80,6 +80,5 @@ def paper_rule_baseline(boat: Boat, sea: SeaState, config: OcpConfig, warm: bool
         st = periodic_steady_state(boat, sea, config.fixed_speed_m_s, rule)
     except RuntimeError:
         return collocated_baseline(boat, sea, config)
-    figures = {"mean_thrust": st.means["thrust"], "resistance": st.means["resistance"],
-               "plate_power": st.means["plate_power"]}
+    figures = simulated_figures(st.means, config.fixed_speed_m_s)
     return Baseline(cr_speed, objective.value("consistent", figures), st)

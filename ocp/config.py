@@ -122,3 +122,10 @@ class OcpConfig:
     def as_dict(self) -> dict:
         """Plain dict (for JSON)."""
         return {**asdict(self), "solver_options": dict(self.solver_options)}
+
+
+def free_c_t_bounds(fixed: float) -> tuple[float, float]:
+    """c_t bounds (N/m) over which a fixed spring ``fixed`` (N/m) is reached by continuation:
+    the default bounds, widened to include it."""
+    lo, hi = OcpConfig().c_t_bounds
+    return min(lo, fixed), max(hi, fixed)

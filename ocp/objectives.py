@@ -174,6 +174,13 @@ def fixed_speed_objectives() -> tuple[str, ...]:
     return tuple(n for n, o in OBJECTIVES.items() if o.fixed_speed)
 
 
+def simulated_figures(means: Mapping[str, float], speed: float) -> dict[str, float]:
+    """The consistent variant's objective figures from a simulated period's means
+    (``thrust`` N, ``resistance`` N, ``plate_power`` W) at ``speed`` (m/s)."""
+    return {"speed": speed, "mean_thrust": means["thrust"], "resistance": means["resistance"],
+            "plate_power": means["plate_power"]}
+
+
 def get_objective(name: str) -> Objective:
     """The objective called ``name`` (InputError naming ``objective`` otherwise)."""
     if name not in OBJECTIVES:

@@ -14,7 +14,7 @@ from wave_actuator_ocp.simulation.valves import TWO_PI, PhaseSchedule
 
 from . import bangbang as bb
 from .baseline import Baseline, paper_rule_baseline
-from .config import OcpConfig
+from .config import OcpConfig, free_c_t_bounds
 from .objectives import get_objective
 from .points import point_model
 from .polish import Polished, follow_stiffness, guess_from_state, polish, scalar_values, \
@@ -131,8 +131,7 @@ def _continued_stiffness(model, config: OcpConfig, decisions, warm) -> float | N
     lo, hi = decisions.c_t_bounds
     if not (model.inertial and config.bangbang and lo == hi and warm is None):
         return None
-    free_lo, free_hi = OcpConfig().c_t_bounds
-    decisions.c_t_bounds = (min(free_lo, lo), max(free_hi, lo))
+    decisions.c_t_bounds = free_c_t_bounds(lo)
     return lo
 
 

@@ -27,7 +27,7 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from . import bangbang as bb
 from .columns_guess import EFFECTIVE_SAMPLES, timing_in_effect, tuned_stiffness
-from .objectives import get_objective
+from .objectives import get_objective, simulated_figures
 
 #: Both gates always open: each valve is its check valve alone.
 CHECK_VALVES = PhaseSchedule((0.0,), (1.0,), (1.0,))
@@ -71,12 +71,6 @@ class CheckValveSeed:
                 "scanned": [[float(c), float(v)] for c, v in self.scanned]}
 
 
-def _figures(means: dict, speed: float) -> dict[str, float]:
-    """The objective's figures from a simulated period's means."""
-    return {"speed": speed, "mean_thrust": means["thrust"],
-            "resistance": means["resistance"], "plate_power": means["plate_power"]}
-
-
 #: Integrator tolerance (relative) of the search's orbits; the seed itself is then
 #: recomputed at the simulator's own tolerance.
 SEARCH_RTOL = 1e-6
@@ -99,7 +93,7 @@ def _value_at(boat: Boat, sea: Sea, c_t: float, objective: str, speed: float) ->
     st = _orbit(boat, sea, c_t, speed)
     if st is None:
         return -math.inf
-    return float(get_objective(objective).value("consistent", _figures(st.means, speed)))
+    return float(get_objective(objective).value("consistent", simulated_figures(st.means, speed)))
 
 
 def _cruise_near(boat: Boat, sea: Sea, c_t: float, hint: float) -> float:
@@ -242,7 +236,7 @@ def _search_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float], objectiv
             best = max(scanned, key=lambda cv: cv[1])[0]
         st = _orbit(boat, sea, best, speed, EFFECTIVE_SAMPLES, rtol=0.0)
         u = speed
-        v = float(obj.value("consistent", _figures(st.means, speed))) if st else -math.inf
+        v = float(obj.value("consistent", simulated_figures(st.means, speed))) if st else -math.inf
     else:
         if lo == hi:
             best = float(lo)

@@ -29,7 +29,7 @@ from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.waves import Sea
 
 from .baseline import paper_rule_baseline
-from .config import OcpConfig
+from .config import OcpConfig, free_c_t_bounds
 from .objectives import get_objective
 from .points import point_model
 from .relaxed_start import consistent_result, optimize_relaxed
@@ -216,8 +216,7 @@ def _fixed_spring(model, boat: Boat, sea: Sea, p, decisions, config: OcpConfig,
     is slow to find and a poor start), then :func:`ocp.polish.follow_stiffness` to the fixed
     value."""
     target = decisions.c_t_bounds[0]
-    free_lo, free_hi = OcpConfig().c_t_bounds
-    free = replace(decisions, c_t_bounds=(min(free_lo, target), max(free_hi, target)))
+    free = replace(decisions, c_t_bounds=free_c_t_bounds(target))
     seed = check_valve_seed(boat, sea, free.c_t_bounds, config.objective,
                             config.fixed_speed_m_s if get_objective(
                                 config.objective).fixed_speed else None)
