@@ -11,8 +11,9 @@ position and the path predictor handed over exactly):
 2. **Fixed point on the path**: the horizon OCP of :mod:`ocp.horizon_window` along the path
    (forcing at the encounter phases the path gives, U(t) given), started from the path's
    openings, with the stored volume at the window's end and at the overlap's end at least
-   the reference's (z_t capped there); its openings re-simulated with surge from the same
-   state give a new path; repeat while the window's value rises (at most ``iterations``).
+   the reference's (z_t capped there); its openings, rounded to on/off per control step
+   (:func:`sum_up_rounding`: a valve is open or shut, never partly open), re-simulated with
+   surge from the same state give a new path; repeat while the window's value rises (at most ``iterations``).
    The value is the distance run by the window's end plus what the speed there will still
    carry the boat, x + tau U, tau = M / R'(U) the surge time constant (a window that ends
    faster is worth that much more to the rest of the record).
@@ -137,6 +138,51 @@ def _window_schedule(t: np.ndarray, outlet: np.ndarray, inlet: np.ndarray):
     return TimeSchedule(t, outlet, inlet)
 
 
+#: An opening further than this from 0 and 1 is fractional (:func:`fractional_share`), -:
+#: IPOPT's interior point leaves an opening on its bound ~1e-5-1e-4 inside it.
+FRACTIONAL_TOL = 1e-3
+
+
+def sum_up_rounding(openings: np.ndarray) -> np.ndarray:
+    """On/off openings (0 or 1 per control step) from relaxed ones in [0, 1], per valve.
+
+    Sum-up rounding: step k opens where the relaxed openings accumulated to the end of step k
+    exceed the on/off ones accumulated before it by at least half a step,
+
+        b_k = 1  if  sum_{j<=k} u_j - sum_{j<k} b_j >= 1/2,  else 0,
+
+    so that the accumulated difference stays within half a step at every k
+    (|sum_{j<=k} (u_j - b_j)| <= 1/2): the on/off schedule passes the same volume-time
+    integral of opening as the relaxed one to half a control step, and converges to it in the
+    weak sense as dt -> 0 (the rounding error of the dynamics is O(dt)).
+
+    Parameters
+    ----------
+    openings : numpy.ndarray
+        Relaxed openings, shape (valves, steps), each in [0, 1], -.
+
+    Returns
+    -------
+    numpy.ndarray
+        The on/off openings, same shape, each 0.0 or 1.0, -.
+    """
+    u = np.clip(np.atleast_2d(np.asarray(openings, dtype=float)), 0.0, 1.0)
+    out = np.zeros_like(u)
+    acc = np.zeros(u.shape[0])
+    for k in range(u.shape[1]):
+        acc += u[:, k]
+        out[:, k] = acc >= 0.5
+        acc -= out[:, k]
+    return out
+
+
+def fractional_share(openings: np.ndarray) -> float:
+    """Share of (valve, step) entries of ``openings`` that are neither 0 nor 1 (-)."""
+    u = np.asarray(openings, dtype=float)
+    frac = (u > FRACTIONAL_TOL) & (u < 1.0 - FRACTIONAL_TOL)
+    return float(np.mean(frac)) if u.size else 0.0
+
+
 def compress(t: np.ndarray, outlet: np.ndarray, inlet: np.ndarray):
     """The TimeSchedule of per-step openings, consecutive equal rows merged (same ``at``)."""
     from wave_actuator_ocp.simulation.irregular import TimeSchedule
@@ -151,13 +197,17 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
                        window_s: float = WINDOW_S, overlap_s: float = OVERLAP_S,
                        iterations: int = ITERATIONS, degree: int = 3, max_iter: int = 500,
                        progress=None,
-                       max_unresolved_energy: float = DEFAULT_MAX_UNRESOLVED_ENERGY
-                       ) -> NonCausalResult:
+                       max_unresolved_energy: float = DEFAULT_MAX_UNRESOLVED_ENERGY,
+                       report_relaxed: bool = True) -> NonCausalResult:
     """The non-causal optimum with surge (module text), from the causal law ``start``.
 
     ``speed`` (m/s), ``duration``, ``ramp_s``, ``pilot_s``, ``dt`` (s) and
     ``max_unresolved_energy`` (-) as for :func:`simulation.irregular.simulate_irregular`;
-    ``progress(i, n, report)`` is called after each window.
+    ``progress(i, n, report)`` is called after each window. Each try's openings are made
+    on/off by :func:`sum_up_rounding` before they are simulated and compared, so the stitched
+    schedule opens and shuts its valves only (every opening 0 or 1: it has an events.csv);
+    with ``report_relaxed`` each try also records what its fractional openings would have
+    gained (``relaxed_value_gain_m``, one more simulation of the window), never kept.
     """
     from wave_actuator_ocp.models.hull import resolve_irregular
     from wave_actuator_ocp.simulation.irregular import (CHUNK_STEPS, DEFAULT_PILOT_S,
@@ -247,12 +297,20 @@ def non_causal_optimum(boat: Boat, sea: Sea, start, speed: float = 0.5,
             if not sol.success:
                 ok = False
                 break
-            sched = _window_schedule(t[:-1], sol.outlet, sol.inlet)
-            a_c, s_c, r_c = run_two(sched, X, k, keep)
+            relaxed = np.vstack([sol.outlet, sol.inlet])
+            if report_relaxed:  # what the fractional openings would give (not kept)
+                _, s_x, _ = run_two(_window_schedule(t[:-1], *relaxed), X, k, keep)
+                tr["relaxed_value_gain_m"] = float(
+                    s_x[I_X, keep] + tau * s_x[I_SPEED, keep] - v_ref)
+            on_off = sum_up_rounding(relaxed)
+            a_c, s_c, r_c = run_two(_window_schedule(t[:-1], *on_off), X, k, keep)
             v = s_c[I_X, keep] + tau * s_c[I_SPEED, keep]
             vol_ok = bool(s_c[I_ZT, keep] <= caps[keep] + ZT_TOL)
             tr.update(value_gain_m=float(v - v_ref), volume_ok=vol_ok,
-                      resim_mean_thrust_N=float(np.mean(r_c[R_THRUST, :steps])))
+                      resim_mean_thrust_N=float(np.mean(r_c[R_THRUST, :steps])),
+                      fractional_share=fractional_share(relaxed),
+                      rounding_shift_steps=float(np.max(np.abs(np.cumsum(relaxed - on_off,
+                                                                         axis=1)))))
             if not (vol_ok and v > best[0]):
                 break  # the value no longer rises: the fixed point is reached
             best = (v, a_c, r_c[R_OPENINGS, :keep])

@@ -254,18 +254,22 @@ def test_an_on_off_time_series_gets_events_and_they_are_cross_checked(tmp_path):
         check_series_events(tmp_path, keys, sched)
 
 
-def test_the_non_causal_optimum_writes_no_events_and_says_why(tmp_path):
+def test_the_non_causal_optimum_is_on_off_and_writes_its_events(tmp_path):
+    """The window openings are rounded to on/off: every opening of schedule.csv is 0 or 1,
+    events.csv holds its open intervals, and verify re-simulates and cross-checks them."""
     out = tmp_path / "nc"
     assert main(["optimize", "--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--seed", "2",
                  "--duration", "10", "--ramp", "5", "--pilot", "5", "--start-policy",
                  "paper-rule", "--out", str(out)]) == 0
     rows = _rows(out / "schedule.csv")
     openings = np.array([[float(r["outlet_open"]), float(r["inlet_open"])] for r in rows])
-    assert np.any((openings > 0.0) & (openings < 1.0)), "the optimum's openings are relaxed"
-    assert not (out / EVENTS_NAME).exists()
+    assert set(np.unique(openings)) <= {0.0, 1.0}
+    assert (out / EVENTS_NAME).is_file()
     data = json.loads((out / "schedule.json").read_text())
-    assert data["events"] is None and data["events_reason"] == NOT_ON_OFF
-    assert main(["verify", str(out)]) == 0  # the record with its reason reads back
+    assert data["events"]["file"] == EVENTS_NAME and "events_reason" not in data
+    tries = [t for w in data["solver"]["window_reports"] for t in w["tries"]]
+    assert tries and all("relaxed_value_gain_m" in t for t in tries if t["success"])
+    assert main(["verify", str(out)]) == 0
 
 
 def test_the_reference_pages_state_the_columns_and_the_phase_reference():

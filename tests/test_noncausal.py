@@ -48,8 +48,17 @@ def test_non_causal_with_surge_is_at_least_the_causal_law_in_the_same_realisatio
         if w.accepted:
             assert w.tries[w.accepted - 1]["value_gain_m"] == pytest.approx(w.value_gain_m)
             assert all(t["value_gain_m"] <= w.value_gain_m for t in w.tries if t.get("volume_ok"))
-    # and it ends the record with at least the start law's stored volume (z_t no higher)
-    assert nc.end_volume_short_m3 == 0.0
+    # and it ends the record with at least the start law's stored volume (z_t no higher, to
+    # the acceptance tolerance ZT_TOL of plate travel: a rounded try meets the cap to that)
+    from wave_actuator_ocp.ocp.noncausal import ZT_TOL
+    assert nc.end_volume_short_m3 <= ZT_TOL * boat.tank.plate_area
+    # the schedule is on/off: every opening 0 or 1, and the tries say what rounding cost
+    assert set(np.unique(nc.schedule.outlet)) <= {0.0, 1.0}
+    assert set(np.unique(nc.schedule.inlet)) <= {0.0, 1.0}
+    tried = [t for w in nc.windows for t in w.tries if t["success"]]
+    assert tried and all(0.0 <= t["fractional_share"] <= 1.0 for t in tried)
+    assert all(t["rounding_shift_steps"] <= 0.5 + 1e-9 for t in tried)
+    assert all(np.isfinite(t["relaxed_value_gain_m"]) for t in tried)
     assert nc.result.summary["zt_record_end_m"] <= nc.causal.summary["zt_record_end_m"] + 1e-4
     assert len(nc.windows) == 3 and sum(len(w.tries) for w in nc.windows) >= 3
 
@@ -79,3 +88,19 @@ def test_a_window_that_did_not_converge_is_never_exported(tmp_path, capsys):
     data = json.loads((out / "failed.json").read_text())
     assert not data["solver"]["success"] and data["status"].startswith("not converged")
     assert "not converged" in capsys.readouterr().out
+
+
+def test_sum_up_rounding_is_on_off_and_keeps_the_accumulated_opening_within_half_a_step():
+    """b in {0, 1}; |sum_{j<=k} (u_j - b_j)| <= 1/2 at every k (the rounding's theorem);
+    on/off openings are kept as they are; a constant u = 0.25 opens one step in four."""
+    from wave_actuator_ocp.ocp.noncausal import fractional_share, sum_up_rounding
+    rng = np.random.default_rng(4)
+    u = rng.uniform(0.0, 1.0, (2, 500))
+    b = sum_up_rounding(u)
+    assert set(np.unique(b)) <= {0.0, 1.0}
+    assert np.max(np.abs(np.cumsum(u - b, axis=1))) <= 0.5 + 1e-12
+    on_off = (rng.uniform(size=(2, 50)) > 0.5).astype(float)
+    assert np.array_equal(sum_up_rounding(on_off), on_off)
+    assert fractional_share(on_off) == 0.0 and fractional_share(u) > 0.99
+    quarter = sum_up_rounding(np.full((1, 400), 0.25))
+    assert quarter.sum() == pytest.approx(100, abs=1)
