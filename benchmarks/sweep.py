@@ -16,13 +16,15 @@ run: wall time, the median wall time per sea state and the median time of the OC
 (``solver.starts`` seconds in schedule.json) of the cold and the warm-started sea states, how
 many ended optimal, and how many took the neighbour's polish (``start_kept == "warm"``, no
 check-valve seed) or tried it and fell back to the seed. Usage:
-``python benchmarks/sweep.py [--n 10] [--workers 1,2] [--columns | --whole-tank]
-[--intervals 100] [--timeout S] [--out DIR]``.
+``python benchmarks/sweep.py [--n 10] [--workers 1,2] [--columns | --whole-tank [--audit]]
+[--intervals 100] [--timeout S] [--out DIR]``; ``--audit`` checks every non-breaking sea state
+afterwards against the whole tank's acceptance (:func:`audit`).
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import sys
 import tempfile
@@ -110,6 +112,59 @@ def _whole_tank_figures(out: Path, rows: list[dict]) -> dict:
             "cold_n": len(cold), "warm_n": len(warm)}
 
 
+#: A cruise speed below the check-valve seed's by more than this (relative; the seed's
+#: search tolerance on its orbit's speed) fails the audit (``--audit``).
+AUDIT_SEED_RTOL = 1e-4
+
+
+def audit(study, out: Path, rows: list[dict]) -> dict:
+    """The acceptance of every non-breaking sea state of a whole-tank sweep, after the fact
+    (not timed): ``optimal``, verified, reached from rest (``reach.reached``), c_t* strictly
+    inside the study's bounds, and a cruise speed at least the check-valve seed's, the seed
+    computed afresh for the sea state (a warm-started state never computed it). Returns the
+    counts and the failing keys with why."""
+    from wave_actuator_ocp.models import SeaState
+    from wave_actuator_ocp.ocp.seed import check_valve_seed
+    from wave_actuator_ocp.studies.solver import boat_for
+    by_key = {r["key"]: r for r in rows}
+    lo, hi = study.config.c_t_bounds
+    fails: dict[str, list[str]] = {}
+    gaps: list[float] = []
+    checked = 0
+    for pt in study.sea_points:
+        row = by_key.get(pt.key)
+        if pt.breaking or row is None or row["status"] == "breaking":
+            continue
+        checked += 1
+        why = fails.setdefault(pt.key, [])
+        if row["status"] != "optimal":
+            why.append(f"status {row['status']}")
+        if not row["verified"]:
+            why.append("not verified")
+        f = out / pt.key / "schedule.json"
+        data = json.loads(f.read_text()) if f.is_file() else {}
+        reach = data.get("metrics", {}).get("reach") or {}
+        if not (reach.get("reachable") and reach.get("stable")):
+            why.append(f"not reached ({reach.get('status', 'no reach record')})")
+        ct = float(data.get("parameters", {}).get("c_t", math.nan))
+        if not lo < ct < hi:
+            why.append(f"c_t* = {ct:.4g} N/m not strictly inside [{lo:g}, {hi:g}]")
+        seed = check_valve_seed(boat_for(pt, study),
+                                SeaState(pt.height_m, pt.frequency_hz, pt.heading_deg),
+                                (lo, hi))
+        u = float(data.get("cruise_speed_m_s", math.nan))
+        if seed is None:
+            why.append("no check-valve seed")
+        else:
+            gaps.append(u / seed.speed_m_s - 1.0)
+            if not u >= seed.speed_m_s * (1.0 - AUDIT_SEED_RTOL):
+                why.append(f"cruise speed {u:.6f} below the seed's {seed.speed_m_s:.6f} m/s")
+    fails = {k: v for k, v in fails.items() if v}
+    return {"checked": checked, "passed": checked - len(fails), "fails": fails,
+            "min_gain_over_seed_pct": 100 * min(gaps) if gaps else math.nan,
+            "max_gain_over_seed_pct": 100 * max(gaps) if gaps else math.nan}
+
+
 def bench(n: int, workers: int, out: Path, columns: bool = False, intervals: int = 100,
           whole_tank: bool = False, timeout_s: float | None = None) -> dict:
     """One sweep of n x n sea states with ``workers`` workers into ``out``; with 1 worker
@@ -175,6 +230,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--timeout", type=float, default=None,
                    help="wall-time limit per sea state, s (default 30; 120 whole tank)")
     p.add_argument("--out", help="keep the sweeps here (default: a temporary directory)")
+    p.add_argument("--audit", action="store_true",
+                   help="with --whole-tank: check every non-breaking sea state afterwards "
+                   "(optimal, verified, reached, c_t* inside its bounds, at least the "
+                   "check-valve seed; not timed)")
     a = p.parse_args(argv)
     if a.columns and a.whole_tank:
         p.error("--columns and --whole-tank exclude each other")
@@ -196,6 +255,17 @@ def main(argv: list[str] | None = None) -> int:
                   f"statuses {r['statuses']}")
             if r["whole_tank"] is not None:
                 _print_whole_tank(r)
+                if a.audit:
+                    au = audit(_study(a.n, a.intervals, False, True),
+                               base / f"workers{w}", read_matrix(base / f"workers{w}"
+                                                                 / "matrix.csv"))
+                    print(f"  audit: {au['passed']} of {au['checked']} non-breaking sea "
+                          f"states optimal, verified, reached, c_t* inside its bounds and "
+                          f"at least the check-valve seed (cruise speed over the seed's "
+                          f"{au['min_gain_over_seed_pct']:+.2f} ... "
+                          f"{au['max_gain_over_seed_pct']:+.2f} %)")
+                    for k, why in au["fails"].items():
+                        print(f"    {k}: {'; '.join(why)}")
                 if r["parts"]:
                     _print_where(r)
                 sys.stdout.flush()
