@@ -83,6 +83,7 @@ def test_wheel_has_one_top_level_package_and_the_studies(wheel: Path) -> None:
             "wave_actuator_ocp/models/data/default.nc"} <= set(names)
     shipped = {f"wave_actuator_ocp/models/data/{p.name}" for p in (ROOT / "models" / "data")
                .glob("*.nc")}  # every BEM database the hulls may read
+    shipped |= {"wave_actuator_ocp/models/data/ndbc_44005h2012.txt.gz"}  # the site record
     assert shipped <= set(names)
     (ep,) = [n for n in names if n.endswith("entry_points.txt")]
     assert "wave-ocp = wave_actuator_ocp.cli:main" in zipfile.ZipFile(wheel).read(ep).decode()
