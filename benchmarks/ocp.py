@@ -8,14 +8,26 @@ times the OCP with the water-column states (Case 2, 0.5 m nozzle column, tank-wa
 off, plate mass 0, paper hydrodynamics and hull force, c_t free; and every effect on):
 ``optimize`` cold (first call, NLP built), cold again (NLP cached), warm (f + 1 %),
 iterations, per-iteration time, and where the time goes (:mod:`timers`); then ``verify``.
-Usage: ``python benchmarks/ocp.py [--quick] [--columns]``.
+``--cold`` times ``wave-ocp optimize --case 2`` with the default boat (the whole tank: water
+columns, plate mass, tank water with its header, BEM hull) in fresh processes: the wall and
+CPU time of the command, then, in a fresh process running the same command in-process, the
+cold breakdown (imports, BEM database load, check-valve seed, polish NLP build, IPOPT,
+paper-rule baseline, reach check, PNG) and the count of periodic orbits and period maps.
+Usage: ``python benchmarks/ocp.py [--quick] [--columns] [--cold]``.
 """
 from __future__ import annotations
 
+import os
+import resource
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
+from collections import defaultdict
 from pathlib import Path
+
+_T_START = time.perf_counter()  # the cold breakdown's imports: the package's, from here
 
 from wave_actuator_ocp.models import PAPER_CASES, SeaState  # noqa: E402
 from wave_actuator_ocp.ocp.config import OcpConfig  # noqa: E402
@@ -143,8 +155,112 @@ def columns_figures(intervals: int = 100) -> None:
             print(f"  verify (no surge run): {time.perf_counter() - t0:.2f} s, "
                   f"{'passed' if check.passed else 'FAILED'}")
 
+#: (label, module, attribute) timed in the cold run; a part inside another is counted in both
+COLD_PARTS = (
+    ("BEM database load", "wave_actuator_ocp.models.hydro_database", "_read"),
+    ("check-valve seed (simulation)", "wave_actuator_ocp.ocp.starts", "check_valve_seed"),
+    ("seed polish (NLP, build, IPOPT)", "wave_actuator_ocp.ocp.starts", "polish_from_seed"),
+    ("  polish NLP (transcription)", "wave_actuator_ocp.ocp.polish", "get_polish_nlp"),
+    ("  IPOPT creation (nlpsol)", "wave_actuator_ocp.ocp.transcription", "nlpsol"),
+    ("paper-rule baseline (simulation)", "wave_actuator_ocp.ocp.starts",
+     "paper_rule_baseline"),
+    ("verify: reach check (simulation)", "wave_actuator_ocp.api", "judge_result"),
+    ("write files", "wave_actuator_ocp.ocp.optimize", "write_outputs"),
+    ("  PNG", "wave_actuator_ocp.ocp.report", "write_solution_png"),
+)
+
+
+def _wrap(totals: dict, label: str, mod, attr: str) -> None:
+    fn = getattr(mod, attr)
+
+    def wrapper(*a, **k):
+        t0 = time.perf_counter()
+        try:
+            return fn(*a, **k)
+        finally:
+            totals[label][0] += time.perf_counter() - t0
+            totals[label][1] += 1
+    setattr(mod, attr, wrapper)
+
+
+def cold_child(out: str) -> None:
+    """In this fresh process: ``wave-ocp optimize --case 2 --out OUT`` in-process, timed."""
+    import importlib
+
+    from wave_actuator_ocp.cli import main as cli_main
+    from wave_actuator_ocp.ocp import reach as reach_mod
+    from wave_actuator_ocp.ocp import starts  # noqa: F401 - what the command imports
+    from wave_actuator_ocp.simulation import consistent
+    t_import = time.perf_counter() - _T_START
+    totals: dict[str, list[float]] = defaultdict(lambda: [0.0, 0])
+    for label, mod_name, attr in COLD_PARTS:
+        mod = importlib.import_module(mod_name)
+        if mod_name == "wave_actuator_ocp.api":  # imported inside OptimizeRequest.run
+            mod = reach_mod
+        if hasattr(mod, attr):
+            _wrap(totals, label, mod, attr)
+    orbits = defaultdict(lambda: [0, 0])  # caller -> [orbits, period maps]
+    pss = consistent.periodic_steady_state
+
+    def counted(*a, **k):
+        st = pss(*a, **k)
+        f = sys._getframe(1)
+        while f is not None and f.f_code.co_filename.endswith(("consistent.py", "_zeros_py.py")):
+            f = f.f_back
+        who = Path(f.f_code.co_filename).stem if f is not None else "?"
+        orbits[who][0] += 1
+        orbits[who][1] += st.periods_used
+        return st
+    consistent.periodic_steady_state = counted
+    t0 = time.perf_counter()
+    rc = cli_main(["optimize", "--case", "2", "--out", out])
+    wall = time.perf_counter() - t0
+    print(f"  exit {rc}; in-process: imports (NumPy, CasADi, SciPy, the package) "
+          f"{t_import:.2f} s, command {wall:.2f} s")
+    for label, _, _ in COLD_PARTS:
+        t, n = totals.get(label, (0.0, 0))
+        if n:
+            print(f"    {label:36s} {t:7.3f} s  ({n} calls)")
+    if "seed polish (NLP, build, IPOPT)" in totals:
+        ipopt = totals["seed polish (NLP, build, IPOPT)"][0] \
+            - totals["  polish NLP (transcription)"][0] - totals["  IPOPT creation (nlpsol)"][0]
+        print(f"    {'  IPOPT and the rest of the polish':36s} {ipopt:7.3f} s")
+    n_orbits = sum(v[0] for v in orbits.values())
+    n_maps = sum(v[1] for v in orbits.values())
+    print(f"  periodic orbits {n_orbits}, period maps {n_maps}: " + ", ".join(
+        f"{k} {v[0]} / {v[1]}" for k, v in sorted(orbits.items())))
+
+
+def cold_figures(repeats: int = 3) -> None:
+    """``wave-ocp optimize --case 2`` cold (fresh processes): wall and CPU time, breakdown."""
+    exe = Path(sys.executable).with_name("wave-ocp")
+    print("wave-ocp optimize --case 2 (default boat: the whole tank), fresh processes, "
+          f"{os.cpu_count()} cores (wall times are noisy on a shared machine; CPU time is "
+          "user + sys of the child)")
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeats):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t0 = time.perf_counter()
+            run = subprocess.run([str(exe), "optimize", "--case", "2", "--out",
+                                  str(Path(tmp) / f"out{i}")], capture_output=True, text=True)
+            wall = time.perf_counter() - t0
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            line = [ln for ln in run.stdout.splitlines() if ln.startswith("status:")]
+            print(f"  run {i + 1}: wall {wall:5.2f} s, user {after.ru_utime - before.ru_utime:5.2f}"
+                  f" s, sys {after.ru_stime - before.ru_stime:4.2f} s; "
+                  f"{line[0][:60] if line else run.stderr.strip()[-200:]}")
+        print("  breakdown (a fresh process, the command run in-process):")
+        sys.stdout.flush()
+        subprocess.run([sys.executable, __file__, "--cold-child", str(Path(tmp) / "child")],
+                       check=False)
+
+
 if __name__ == "__main__":
-    if "--columns" in sys.argv:
+    if "--cold-child" in sys.argv:
+        cold_child(sys.argv[sys.argv.index("--cold-child") + 1])
+    elif "--cold" in sys.argv:
+        cold_figures()
+    elif "--columns" in sys.argv:
         columns_figures()
     else:
         timing_figures()

@@ -9,9 +9,12 @@ the dataset in Capytaine's own layout (``capytaine.assemble_dataset`` via
 ``hydrostatic_stiffness``, ``inertia_matrix``. The body has three dofs, all heave
 translations: ``Heave`` (the whole hull), ``Plate`` (the tank plate's panels only) and
 ``Bottom`` (every flat-bottom panel); only ``Heave`` radiates, so the ``Plate`` and ``Bottom``
-rows are the pressures integrated over those panels in exactly Capytaine's convention. Two
-variables are added: ``plate_excitation_force(omega, wave_direction)`` (incident + diffracted
-pressure over the plate per unit wave amplitude) and ``plate_radiation_force(omega)``
+rows are the pressures integrated over those panels in exactly Capytaine's convention. A
+shape with a tank shell (``tank_depth`` > 0, ``default_tank``) is the hull and the shell as
+one rigid body; its ``Plate`` is the shell's bottom face and ``Bottom`` every downward-facing
+panel (the hull bottom around the shell and the shell's bottom). Two variables are added:
+``plate_excitation_force(omega, wave_direction)`` (incident + diffracted pressure over the
+plate per unit wave amplitude) and ``plate_radiation_force(omega)``
 (radiated pressure over the plate per unit heave amplitude, = omega^2 A_p + i omega B_p).
 
 Capytaine's time convention is Re(X e^{-i omega t}); the model converts (docs/model.md).
@@ -171,6 +174,7 @@ def compute_database(shape: HullShape, *, panels: int = DEFAULT_PANELS,
         "plate_area_m2": float(areas[mesh.plate].sum()),
         "mesh": "structured wall-sided barge, quadrilateral panels, edges on the plate "
                 "outline, waterplane lid against irregular frequencies",
+        **_tank_attributes(shape, water),
         "panel_count": mesh.panel_count, "plate_panel_count": int(mesh.plate.sum()),
         "lid_panel_count": int(len(mesh.lid_faces)),
         "rho": water.density, "g": water.gravity, "water_depth": "infinite",
@@ -213,6 +217,25 @@ def compute_database(shape: HullShape, *, panels: int = DEFAULT_PANELS,
         })
     ds.attrs.update(attrs)
     return ds
+
+
+def _tank_attributes(shape: HullShape, water: Water) -> dict:
+    """Attributes of a hull + tank-shell body (none for a bare hull): the mass budget."""
+    if shape.tank_depth <= 0.0:
+        return {}
+    return {
+        "mesh": "structured wall-sided barge with the tank's shell below it (one rigid body: "
+                "the shell's walls on the plate outline, its bottom face the plate at its mean "
+                "position), quadrilateral panels, waterplane lid against irregular frequencies",
+        "hull_mass_kg": shape.hull_mass(water),
+        "tank_depth_m": shape.tank_depth,
+        "tank_water_mass_kg": shape.tank_water_mass(water),
+        "plate_mass_kg": shape.plate_mass,
+        "plate_depth_m": shape.draft + shape.tank_depth,
+        "mass_budget": "mass = hull (rho L B d, the shell's own mass in it) + the shell's "
+                       "water (rho A1 tank_depth) + the plate (neutrally buoyant, its own "
+                       "volume not meshed): the body floats at the hull's draft",
+    }
 
 
 def write_database(ds, path) -> None:

@@ -190,7 +190,39 @@ class BemHull(Hull):
     def db(self):
         """The :class:`~models.hydro_database.HydroDatabase`."""
         from .hydro_database import load_database  # noqa: PLC0415
-        return load_database(self.database)
+        return load_database(database_source(self.database))
+
+    def wetted_surface(self, water: Water) -> float:
+        """Wetted surface S (m^2): Mumford's of the hull. A hull + tank-shell body's database
+        (attribute ``hull_mass_kg``) carries the tank's water and plate in ``mass``: there S is
+        Mumford's for the hull's own displacement plus the shell's four walls,
+        2 (L_p + B_p) tank_depth (its bottom, the plate, replaces the hull bottom it covers),
+        all at the hull's friction coefficient (models/resistance.py)."""
+        a = self.db.attrs
+        hull_mass = a.get("hull_mass_kg")
+        if hull_mass is None:
+            return super().wetted_surface(water)
+        walls = 2.0 * (float(a["plate_length_m"]) + float(a["plate_beam_m"])) \
+            * float(a["tank_depth_m"])
+        return 1.7 * self.length * self.draft + float(hull_mass) / water.density / self.draft \
+            + walls
+
+    def check_tank(self, tank) -> None:
+        """A hull + tank-shell body was computed for one tank: where the tank water's inertia
+        is on, the water height above the plate at the spring's neutral,
+        h_n = H_t - z_n + h_0, must be the shell's depth (``tank_depth_m``; else
+        :class:`InputError` naming the tank). The plate area is checked with the plate force;
+        a tank model with another plate mass (the ablation's rows) changes the plate's
+        equation, not the body's mass."""
+        depth = self.db.attrs.get("tank_depth_m")
+        if depth is None or not tank.tank_water_inertia:
+            return
+        h_n = tank.stroke - tank.spring_neutral + tank.tank_header_m
+        if abs(h_n - float(depth)) > 1e-6:
+            raise InputError("tank", f"the tank built into the hull {self.database!r}: water "
+                             f"height H_t - z_n + h_0 = {float(depth):g} m above the plate "
+                             "at the spring's neutral (the hull 'default', the bare hull, "
+                             "takes any tank)", f"{h_n:g} m")
 
     def radiation(self, omega_e):
         """(A33 (kg), B33 (N s/m)) at the encounter frequency ``omega_e`` (rad/s)."""
@@ -307,14 +339,32 @@ register_hull("paper", Hull)
 register_hull("bem", BemHull)
 
 
-def bem_hull(database: str = "default", water: Water = Water(),
+#: The default boat's hull: the default hull and the tank's shell under it, one rigid body
+#: (docs/model.md section 4c); ``default`` is the bare hull, the tank's reaction left out.
+DEFAULT_HULL = "default_tank"
+#: Databases shipped beside :data:`models.hydro_database.SHIPPED`, by name (the file
+#: ``models/data/<name>.nc``): ``default_tank``, the default hull and the tank's shell as one
+#: rigid body (docs/model.md section 4c, "The tank in the hull's heave").
+SHIPPED_BODIES = ("default_tank",)
+
+
+def database_source(database):
+    """The database argument of :func:`~models.hydro_database.load_database`: the file of a
+    :data:`SHIPPED_BODIES` name, else ``database`` itself (a shipped name or a path)."""
+    if isinstance(database, str) and database in SHIPPED_BODIES:
+        from importlib import resources  # noqa: PLC0415
+        return str(resources.files("wave_actuator_ocp.models") / "data" / f"{database}.nc")
+    return database
+
+
+def bem_hull(database: str = DEFAULT_HULL, water: Water = Water(),
              expected_sha256: str | None = None, plate_force: str = "pressure") -> BemHull:
     """The :class:`BemHull` of a shipped hull name or database file.
 
     Raises :class:`InputError` when ``expected_sha256`` is given and differs.
     """
     from .hydro_database import load_database  # noqa: PLC0415
-    db = load_database(database)
+    db = load_database(database_source(database))
     if expected_sha256 and expected_sha256 != db.sha256:
         raise InputError("hull.database_sha256", f"the hash of {database} ({db.sha256})",
                          expected_sha256)
@@ -330,7 +380,7 @@ def bem_hull(database: str = "default", water: Water = Water(),
 
 
 def hull_for(hydrodynamics: str = "bem", plate_force: str = "pressure",
-             hull: str = "default", base: Hull = Hull(), water: Water = Water()) -> Hull:
+             hull: str = DEFAULT_HULL, base: Hull = Hull(), water: Water = Water()) -> Hull:
     """The hull object of a hydrodynamics choice: the registered kind ``hydrodynamics``'s
     ``from_choice``.
 

@@ -1,8 +1,11 @@
 """Read a heave hydrodynamic database (Capytaine's dataset layout) and interpolate it in omega.
 
 Needs xarray and scipy only (no Capytaine): the shipped databases (``models/data/*.nc``,
-written by ``wave-ocp hydro``) are NETCDF3 files, which xarray reads with scipy. A database
-written by Capytaine's own writer (NETCDF4/HDF5) needs ``h5netcdf`` (extra ``bem``).
+written by ``wave-ocp hydro``) are NETCDF3 files, which scipy's reader reads directly (about
+10 ms; :func:`_read_netcdf3`); any other file, and one that reader finds anything unusual in,
+is read by xarray (importing it and its backends takes about 0.5 s), whose checks name what
+is wrong. A database written by Capytaine's own writer (NETCDF4/HDF5) needs ``h5netcdf``
+(extra ``bem``).
 
 Values keep Capytaine's convention (time factor e^{-i omega t}, wave elevation at the origin
 Re(e^{-i omega t}) per unit amplitude). :mod:`models.hull` converts them to the model's
@@ -133,6 +136,9 @@ class HydroDatabase:
 
 
 def _read(path: Path) -> HydroDatabase:
+    db = _read_netcdf3(path)
+    if db is not None:
+        return db
     try:
         import xarray as xr  # noqa: PLC0415
     except ImportError:  # pragma: no cover - xarray is a core dependency
@@ -153,6 +159,168 @@ def _read(path: Path) -> HydroDatabase:
                          f"{path}: {type(exc).__name__} {exc}") from None
     _check_shapes(db, path)
     return db
+
+
+#: Variable attributes that make xarray decode values (scale, offset, masks, times): a file
+#: with any of them on a variable the database uses is read by xarray itself.
+_DECODED_ATTRIBUTES = ("scale_factor", "add_offset", "missing_value", "_Unsigned", "calendar",
+                       "dtype")
+_TIME_UNITS = ("day", "hour", "minute", "second", "millisecond", "microsecond", "nanosecond")
+
+
+def _read_netcdf3(path: Path) -> HydroDatabase | None:
+    """The database of a NETCDF3 file read with scipy alone (about 10 ms; xarray's import
+    and dataset operations take about 0.5 s), or None: the file is not NETCDF3, or anything
+    in it is not what ``wave-ocp hydro`` writes. Then :func:`_read` reads it with xarray,
+    which names what is wrong (the same checks: a file this accepts gives the same database
+    there, value for value)."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            magic = fh.read(4)
+        if magic[:3] != b"CDF" or magic[3:] not in (b"\x01", b"\x02"):
+            return None
+        from scipy.io import netcdf_file  # noqa: PLC0415
+        with netcdf_file(path, "r", mmap=False) as f:
+            raw = {k: (tuple(v.dimensions), np.array(v.data), dict(v._attributes))
+                   for k, v in f.variables.items()}
+            gattrs = dict(f._attributes)
+        return _from_arrays(raw, gattrs, path)
+    except Exception:  # noqa: BLE001 - anything unusual: xarray decides and explains
+        return None
+
+
+def _decoded(name: str, raw: dict) -> tuple[tuple[str, ...], np.ndarray]:
+    """(dims, values) of variable ``name`` as xarray decodes it: character arrays joined to
+    strings; anything xarray would rescale, mask or convert refused (ValueError)."""
+    dims, data, attrs = raw[name]
+    if data.dtype.kind == "S" and data.dtype.itemsize == 1 and dims:  # a char array
+        n = data.shape[-1]
+        enc = attrs.get("_Encoding", b"utf-8")
+        enc = enc.decode() if isinstance(enc, bytes) else str(enc)
+        joined = np.ascontiguousarray(data).view(f"S{n}").reshape(data.shape[:-1])
+        return dims[:-1], np.array([b.decode(enc) for b in joined.ravel()],
+                                   dtype=object).reshape(joined.shape)
+    if any(a in attrs for a in _DECODED_ATTRIBUTES):
+        raise ValueError(f"{name}: encoded values")
+    units = attrs.get("units", b"")
+    units = units.decode() if isinstance(units, bytes) else str(units)
+    if any(u in units.lower() for u in _TIME_UNITS):
+        raise ValueError(f"{name}: time units")
+    fill = attrs.get("_FillValue")
+    if fill is not None and not (np.ndim(fill) == 0 and math.isnan(float(fill))):
+        raise ValueError(f"{name}: a fill value that is not NaN (xarray masks it)")
+    return dims, data.astype(data.dtype.newbyteorder("=")) if data.dtype.kind == "f" else data
+
+
+def _select(dims: tuple[str, ...], values: np.ndarray, index: dict[str, int]
+            ) -> tuple[tuple[str, ...], np.ndarray]:
+    """Pick one position along each dimension of ``index``; the others are kept."""
+    sl = tuple(index[d] if d in index else slice(None) for d in dims)
+    return tuple(d for d in dims if d not in index), values[sl]
+
+
+def _order(dims: tuple[str, ...], values: np.ndarray, orders: dict[str, np.ndarray]
+           ) -> np.ndarray:
+    """``values`` reordered along each dimension of ``orders``."""
+    for d, o in orders.items():
+        if d in dims:
+            values = np.take(values, o, axis=dims.index(d))
+    return values
+
+
+def _from_arrays(raw: dict, gattrs: dict, path: Path) -> HydroDatabase | None:
+    """:func:`_from_dataset` on the arrays of a NETCDF3 file; None where the file is not
+    exactly what ``wave-ocp hydro`` writes (then xarray reads it and names what is wrong)."""
+    if any(v not in raw for v in _REQUIRED + ("omega", "wave_direction", "influenced_dof",
+                                              "radiating_dof")):
+        return None
+    dof_dims, dofs_arr = _decoded("influenced_dof", raw)
+    rdof_dims, rdofs_arr = _decoded("radiating_dof", raw)
+    if dof_dims != ("influenced_dof",) or rdof_dims != ("radiating_dof",):
+        return None
+    dofs, rdofs = [str(d) for d in dofs_arr], [str(d) for d in rdofs_arr]
+    if not {"Heave", "Plate", "Bottom"} <= set(dofs) or len(set(dofs)) != len(dofs) \
+            or rdofs.count("Heave") != 1:
+        return None
+    attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in gattrs.items()}
+    attrs = {k: (v.item() if hasattr(v, "item") else v) for k, v in attrs.items()}
+    _check_attributes(attrs, path)  # an InputError: xarray's reading raises it again
+    var = {name: _decoded(name, raw) for name in ("omega", "wave_direction", *_REQUIRED)}
+    for name, (_, values) in var.items():  # _check_finite
+        if not np.issubdtype(values.dtype, np.number) or values.size == 0 \
+                or not np.all(np.isfinite(values)):
+            return None
+    if var["omega"][0] != ("omega",) or var["wave_direction"][0] != ("wave_direction",) \
+            or not np.all(var["omega"][1] > 0):
+        return None
+    omega_order = np.argsort(var["omega"][1], kind="stable")
+    beta = np.mod(var["wave_direction"][1], 2.0 * np.pi)
+    keep = np.nonzero(beta <= np.pi + 1e-9)[0]
+    head_order = keep[np.argsort(beta[keep])]
+    orders = {"omega": omega_order, "wave_direction": head_order}
+    heading = np.mod(var["wave_direction"][1][head_order], 2.0 * np.pi)
+    if len(heading) < 3 or heading[0] > 1e-9 or abs(heading[-1] - np.pi) > 1e-9:
+        return None
+    omega = var["omega"][1][omega_order].astype(float)
+    if len(omega) < 4 or not np.all(np.diff(omega) > 0):
+        return None
+    heave = {"radiating_dof": rdofs.index("Heave")}
+
+    def rad(name: str, dof: str) -> np.ndarray:
+        dims, v = _select(*var[name], {**heave, "influenced_dof": dofs.index(dof)})
+        if dims != ("omega",):
+            raise ValueError(name)
+        return _order(dims, v, orders).astype(float)
+
+    def exc(dof: str) -> np.ndarray:
+        dims, v = var["excitation_force"]
+        if "influenced_dof" in dims:
+            dims, v = _select(dims, v, {"influenced_dof": dofs.index(dof)})
+        return _complex_array(dims, _order(dims, v, orders), raw)
+
+    def stat(name: str, dof: str) -> float:
+        dims, v = _select(*var[name], {**heave, "influenced_dof": dofs.index(dof)})
+        if dims:
+            raise ValueError(name)
+        return float(v)
+
+    coords = {d for _, (dims, _, _) in raw.items() for d in dims}
+    for _, (_, _, a) in raw.items():
+        c = a.get("coordinates", b"")
+        coords |= set((c.decode() if isinstance(c, bytes) else str(c)).split())
+    conv = {}
+    for k in raw:
+        if k.startswith("doubling_change_") and k not in coords:
+            dims, v = _decoded(k, raw)
+            conv[k[len("doubling_change_"):]] = _order(dims, v, orders).astype(float)
+    plate_dims, plate = var["plate_excitation_force"]
+    return HydroDatabase(
+        name=str(attrs.get("hull", path.stem)), sha256=file_sha256(path), omega=omega,
+        heading=heading, added_mass=rad("added_mass", "Heave"),
+        damping=rad("radiation_damping", "Heave"), excitation=exc("Heave"),
+        plate_excitation=exc("Plate"), plate_added_mass=rad("added_mass", "Plate"),
+        plate_damping=rad("radiation_damping", "Plate"),
+        stiffness=stat("hydrostatic_stiffness", "Heave"), mass=stat("inertia_matrix", "Heave"),
+        plate_stiffness=stat("hydrostatic_stiffness", "Plate"),
+        bottom_excitation=exc("Bottom"), bottom_added_mass=rad("added_mass", "Bottom"),
+        bottom_damping=rad("radiation_damping", "Bottom"),
+        bottom_stiffness=stat("hydrostatic_stiffness", "Bottom"), attrs=attrs,
+        convergence=conv)
+
+
+def _complex_array(dims: tuple[str, ...], values: np.ndarray, raw: dict) -> np.ndarray:
+    """:func:`_complex` on arrays: a ``complex`` = [re, im] dimension merged, the result's
+    dimensions ending in (omega, wave_direction)."""
+    rest = [d for d in dims if d not in ("complex", "omega", "wave_direction")]
+    if rest or not {"omega", "wave_direction"} <= set(dims):
+        raise ValueError("excitation dimensions")
+    order = (["complex"] if "complex" in dims else []) + ["omega", "wave_direction"]
+    values = np.transpose(values, [dims.index(d) for d in order])
+    if "complex" not in dims:
+        return np.asarray(values)
+    names = [str(c) for c in _decoded("complex", raw)[1]]
+    return np.asarray(values[names.index("re")] + 1j * values[names.index("im")])
 
 
 def _from_dataset(ds, path: Path) -> HydroDatabase:

@@ -411,19 +411,20 @@ HULL_MEMBERS = ("kind", "mass", "radiation", "excitation", "heave_acceleration",
 
 
 def default_hull() -> "Hull":
-    """The default boat's hull: the BEM database ``default`` with the plate driven by the
-    pressure (:func:`models.hull.bem_hull`; the database is read once, then cached by
+    """The default boat's hull: the BEM database :data:`models.hull.DEFAULT_HULL` (the default
+    hull and the tank's shell as one body) with the plate driven by the pressure
+    (:func:`models.hull.bem_hull`; the database is read once, then cached by
     :func:`models.hydro_database.load_database`)."""
-    from .hull import bem_hull  # noqa: PLC0415 - models.hull imports this module
-    return bem_hull("default", plate_force="pressure")
+    from .hull import DEFAULT_HULL, bem_hull  # noqa: PLC0415 - models.hull imports this module
+    return bem_hull(DEFAULT_HULL, plate_force="pressure")
 
 
 @dataclass(frozen=True)
 class Boat:
     """Everything the physics needs except the sea state: water, hull, tank, resistance.
 
-    The defaults are the whole model: the BEM hull ``default`` with the plate pressure
-    (:func:`default_hull`) and the whole tank (:class:`Tank`'s defaults). :meth:`paper` is the
+    The defaults are the whole model: the BEM hull + tank body ``default_tank`` with the plate
+    pressure (:func:`default_hull`) and the whole tank (:class:`Tank`'s defaults). :meth:`paper` is the
     paper's published model, one switch away: its constant-coefficient hull, the plate driven
     by the hull's force, the quasi-steady tank.
     """
@@ -443,6 +444,9 @@ class Boat:
         if not all(hasattr(self.hull, m) for m in HULL_MEMBERS):
             raise InputError("boat.hull", "a hull model (models.hull.HullModel)",
                              type(self.hull).__name__)
+        check_tank = getattr(self.hull, "check_tank", None)  # a body built around a tank
+        if check_tank is not None:
+            check_tank(self.tank)
 
     @classmethod
     def paper(cls, **fields) -> "Boat":

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from wave_actuator_ocp.jsonio import json_default
 from wave_actuator_ocp.simulation.events import EVENTS_NAME
-from wave_actuator_ocp.simulation.plots import file_axes, save_figure
+from wave_actuator_ocp.simulation.plots import file_axes
 
 from .plots import plot_solution
 from .schedule_io import schedule_json, write_schedule
@@ -44,12 +44,27 @@ def write_solution_csv(path: Path, traj: dict, columns: tuple[str, ...]) -> None
             w.writerow([f"{float(traj[c][i]):.10g}" for c in columns])
 
 
+#: Margins of solution.png (inches: left, right, bottom, top) and the gap between panels
+#: (fraction of a panel's height): fixed, as tight_layout chooses them for these panels (it
+#: measures every tick label, about half of the figure's drawing time).
+PNG_MARGINS_IN, PNG_HSPACE = (0.8, 0.16, 0.5, 0.32), 0.1
+
+
 def write_solution_png(path: Path, result) -> Path:
-    """solution.png: :func:`ocp.plots.plot_solution` on a bare figure (no backend chosen)."""
+    """solution.png: :func:`ocp.plots.plot_solution` on a bare figure (no backend chosen),
+    laid out with :data:`PNG_MARGINS_IN`, written with fast (lossless) PNG compression."""
     consistent = result.variant == "consistent"
-    fig, axs = file_axes(4 if consistent else 3, (8, 9) if consistent else (8, 7), dpi=110)
+    width, height = (8, 9) if consistent else (8, 7)
+    fig, axs = file_axes(4 if consistent else 3, (width, height), dpi=110)
     plot_solution(result, axs)
-    return save_figure(fig, path, dpi=110)
+    left, right, bottom, top = PNG_MARGINS_IN
+    fig.subplots_adjust(left=left / width, right=1.0 - right / width, bottom=bottom / height,
+                        top=1.0 - top / height, hspace=PNG_HSPACE)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # PNG is lossless at any level; level 1 encodes in about 1/4 less time than the default 6
+    fig.savefig(path, dpi=110, pil_kwargs={"compress_level": 1})
+    return path
 
 
 def write_result_files(result, out_dir: Path, plot: bool = True) -> list[Path]:

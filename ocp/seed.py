@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -28,6 +28,9 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule
 from . import bangbang as bb
 from .columns_guess import EFFECTIVE_SAMPLES, timing_in_effect, tuned_stiffness
 from .objectives import get_objective, simulated_figures
+
+if TYPE_CHECKING:
+    from wave_actuator_ocp.simulation.consistent import OrbitGuesses
 
 #: Both gates always open: each valve is its check valve alone.
 CHECK_VALVES = PhaseSchedule((0.0,), (1.0,), (1.0,))
@@ -77,26 +80,34 @@ SEARCH_RTOL = 1e-6
 
 
 def _orbit(boat: Boat, sea: Sea, c_t: float, speed: float, samples: int = 0,
-           rtol: float = SEARCH_RTOL):
+           rtol: float = SEARCH_RTOL, guesses: OrbitGuesses | None = None):
     """The check valves' periodic orbit at spring ``c_t`` (N/m) and ``speed`` (m/s), or None
-    where the simulator finds none."""
+    where the simulator finds none; started from the nearest orbit of ``guesses``
+    (:class:`simulation.consistent.OrbitGuesses`, which then keeps this one) if given."""
     from wave_actuator_ocp.simulation.consistent import RTOL, periodic_steady_state
+    guess = None if guesses is None else guesses.nearest(float(c_t), speed)
     try:
-        return periodic_steady_state(boat.with_tank(stiffness=float(c_t)), sea, speed,
-                                     CHECK_VALVES, samples=samples, rtol=rtol or RTOL)
+        st = periodic_steady_state(boat.with_tank(stiffness=float(c_t)), sea, speed,
+                                   CHECK_VALVES, samples=samples, rtol=rtol or RTOL,
+                                   guess=guess)
     except RuntimeError:
         return None
+    if guesses is not None:
+        guesses.add(float(c_t), speed, st)
+    return st
 
 
-def _value_at(boat: Boat, sea: Sea, c_t: float, objective: str, speed: float) -> float:
+def _value_at(boat: Boat, sea: Sea, c_t: float, objective: str, speed: float,
+              guesses: OrbitGuesses | None = None) -> float:
     """A fixed-speed objective's value at (c_t, speed); -inf where no orbit is found."""
-    st = _orbit(boat, sea, c_t, speed)
+    st = _orbit(boat, sea, c_t, speed, guesses=guesses)
     if st is None:
         return -math.inf
     return float(get_objective(objective).value("consistent", simulated_figures(st.means, speed)))
 
 
-def _cruise_near(boat: Boat, sea: Sea, c_t: float, hint: float) -> float:
+def _cruise_near(boat: Boat, sea: Sea, c_t: float, hint: float,
+                 guesses: OrbitGuesses | None = None) -> float:
     """The check valves' cruise speed (m/s) at spring ``c_t`` next to ``hint`` (m/s): the
     root of sgn(T) sqrt|T| - sqrt(R) (as :func:`simulation.consistent.cruise_speed`)
     bracketed by steps of 20 % from the hint, refined to :data:`SEARCH_SPEED_XTOL`; 0 when
@@ -106,16 +117,17 @@ def _cruise_near(boat: Boat, sea: Sea, c_t: float, hint: float) -> float:
     def root_fn(u: float) -> float:
         if u in cache:  # brentq evaluates the bracket's ends again
             return cache[u]
-        cache[u] = _root_value(boat, sea, c_t, u)
+        cache[u] = _root_value(boat, sea, c_t, u, guesses)
         return cache[u]
 
     return _bracketed_root(root_fn, hint)
 
 
-def _root_value(boat: Boat, sea: Sea, c_t: float, u: float) -> float:
+def _root_value(boat: Boat, sea: Sea, c_t: float, u: float,
+                guesses: OrbitGuesses | None = None) -> float:
     """sgn(T) sqrt|T| - sqrt(R) (sqrt N) of the check valves at (c_t, u); RuntimeError where
     no orbit is found."""
-    st = _orbit(boat, sea, c_t, u)
+    st = _orbit(boat, sea, c_t, u, guesses=guesses)
     if st is None:
         raise RuntimeError("no orbit")
     t, r = st.means["thrust"], max(st.means["resistance"], 0.0)
@@ -207,8 +219,19 @@ def check_valve_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float],
 
 def _search_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float], objective: str,
                  speed: float | None, speed_guess: float) -> CheckValveSeed | None:
-    """:func:`check_valve_seed` without the cache."""
+    """:func:`check_valve_seed` without the cache.
+
+    Every orbit starts from its nearest computed neighbour (one
+    :class:`simulation.consistent.OrbitGuesses` for the search, the seed's cruise speed and
+    its orbit): the same orbits, in fewer periods. Case 2 with the whole tank: 34 orbits
+    (26 in the search at the search's tolerance, 7 for the seed's cruise speed and the
+    seed's sampled orbit) in 115 period maps, about 600 when each orbit started cold. The
+    search itself (its springs and speeds) is unchanged: the seed's spring is the paper-rule
+    baseline's, so a search that found another spring within its tolerance would move that
+    figure too."""
+    from wave_actuator_ocp.simulation.consistent import OrbitGuesses
     t0 = time.perf_counter()
+    bank = OrbitGuesses()
     fixed = get_objective(objective).fixed_speed
     obj = get_objective(objective if fixed else "thrust")
     scanned: list[tuple[float, float]] = []  # (c_t, the seed's objective: U or the value)
@@ -216,13 +239,13 @@ def _search_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float], objectiv
     def at_speed(c_t: float, u: float) -> float:
         """The fixed-speed figure of merit at (c_t, u): the objective (fixed speed) or the
         net thrust T - R(u) (speed objective), -inf where the orbit is not found."""
-        v = _value_at(boat, sea, c_t, obj.name, u)
+        v = _value_at(boat, sea, c_t, obj.name, u, bank)
         if fixed:
             scanned.append((float(c_t), v))
         return v
 
     def cruise(c_t: float, hint: float) -> float:
-        v = _cruise_near(boat, sea, c_t, hint)
+        v = _cruise_near(boat, sea, c_t, hint, bank)
         scanned.append((float(c_t), v))
         return v
 
@@ -234,7 +257,7 @@ def _search_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float], objectiv
             a, b = search_bounds(boat, sea, speed, c_t_bounds)
             _log_search(lambda c: at_speed(c, speed), a, b)
             best = max(scanned, key=lambda cv: cv[1])[0]
-        st = _orbit(boat, sea, best, speed, EFFECTIVE_SAMPLES, rtol=0.0)
+        st = _orbit(boat, sea, best, speed, EFFECTIVE_SAMPLES, rtol=0.0, guesses=bank)
         u = speed
         v = float(obj.value("consistent", simulated_figures(st.means, speed))) if st else -math.inf
     else:
@@ -246,10 +269,11 @@ def _search_seed(boat: Boat, sea: Sea, c_t_bounds: tuple[float, float], objectiv
         from wave_actuator_ocp.simulation.consistent import cruise_speed
         try:  # the seed's cruise speed as the simulator defines it (the lowest root)
             u = float(cruise_speed(boat.with_tank(stiffness=best), sea, CHECK_VALVES,
-                                   xtol=FINAL_SPEED_XTOL, samples=0).speed)
+                                   xtol=FINAL_SPEED_XTOL, samples=0, guesses=bank).speed)
         except RuntimeError:
             u = -math.inf
-        st = _orbit(boat, sea, best, u, EFFECTIVE_SAMPLES, rtol=0.0) if u > 0.0 else None
+        st = _orbit(boat, sea, best, u, EFFECTIVE_SAMPLES, rtol=0.0, guesses=bank) \
+            if u > 0.0 else None
         v = u
     if st is None or not np.isfinite(v):
         return None

@@ -82,13 +82,24 @@ def _compiled_call(f: ca.Function, cc: str) -> Callable[..., np.ndarray]:
     iw_p, w_p = ctypes.cast(iw, ctypes.c_void_p), ctypes.cast(w, ctypes.c_void_p)
 
     lock = threading.Lock()  # the buffers are shared: one call at a time per process thread
+    out0 = outs[0]
 
-    def call(*args: np.ndarray) -> np.ndarray:
-        with lock:
-            for buf, a in zip(ins, args):
-                buf[:] = a
-            fn(arg_p, res_p, iw_p, w_p, 0)
-            return outs[0].copy()
+    if len(ins) == 2:  # (state, parameters): the integrators' right-hand sides, one less loop
+        in0, in1 = ins
+
+        def call(x: np.ndarray, p: np.ndarray) -> np.ndarray:
+            with lock:
+                in0[:] = x
+                in1[:] = p
+                fn(arg_p, res_p, iw_p, w_p, 0)
+                return out0.copy()
+    else:
+        def call(*args: np.ndarray) -> np.ndarray:
+            with lock:
+                for buf, a in zip(ins, args):
+                    buf[:] = a
+                fn(arg_p, res_p, iw_p, w_p, 0)
+                return out0.copy()
 
     call._keepalive = (dll, ins, outs, arg, res, iw, w)  # type: ignore[attr-defined]
     return call

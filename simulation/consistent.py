@@ -551,6 +551,9 @@ class PeriodicState:
     periodicity_residual: float
     periods_used: int
     final_state: np.ndarray
+    #: the orbit's fixed point and the period map's Jacobian there (water-column form), to
+    #: start a neighbouring orbit from (:class:`OrbitGuesses`); None for the quasi-steady form
+    guess: "OrbitGuess | None" = None
 
 
 def _residual(sea: Sea, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) -> float:
@@ -565,7 +568,8 @@ def _residual(sea: Sea, boat: Boat, speed: float, a: np.ndarray, b: np.ndarray) 
 def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
                           schedule: PhaseSchedule | None = None, zt0: float | None = None,
                           tol: float = 1e-6, max_periods: int = 400, samples: int = 400,
-                          rtol: float = RTOL) -> PeriodicState:
+                          rtol: float = RTOL, guess: "OrbitGuess | None" = None
+                          ) -> PeriodicState:
     """The periodic orbit at fixed ``speed`` (m/s), found by shooting on the plate position.
 
     The hull starts on its closed-form steady orbit, so only z_t can drift: the plate is
@@ -574,7 +578,12 @@ def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
     method over [0, H_t]; when the drift has one sign over the whole stroke the orbit rests on
     that stop, and plain period-by-period iteration from the stop converges in a few periods.
     With water-column states the fixed point of (z_t, V_out, V_in) -> one period later is
-    found by a quasi-Newton root (scipy ``hybr``) after a few plain periods.
+    found by a quasi-Newton root (scipy ``hybr``) after a few plain periods; given a ``guess``
+    (a neighbouring orbit's fixed point and Jacobian, :attr:`PeriodicState.guess`), by
+    Broyden's method started there instead (:func:`_warm_fixed_point`, typically 2-4 periods
+    instead of about 12), the cold search being the fallback. Both stop at the same
+    tolerances, so they find the same orbit to well within ``tol``; a guess replaces ``zt0``
+    as the start (where several orbits exist, the warm start finds the guess's).
     """
     sea = regular_wave(sea)
     schedule = schedule or PhaseSchedule.paper_rule()
@@ -606,9 +615,14 @@ def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
 
     z0 = (min(max(boat.tank.spring_neutral, 0.05 * stroke), 0.95 * stroke)
           if boat.tank.inertial else 0.5 * stroke) if zt0 is None else float(zt0)
+    found: "OrbitGuess | None" = None
     if boat.tank.inertial:
-        xa, x_end, res = _inertial_fixed_point(boat, sea, speed, z0, period_map, iterate, tol,
-                                               max_periods, used)
+        shoot = _Shooting(boat, sea, speed, period_map, tol, rtol)
+        warm = _warm_fixed_point(shoot, guess) if guess is not None else None
+        if warm is None:
+            warm = _inertial_fixed_point(boat, sea, speed, z0, period_map, iterate, tol,
+                                         max_periods, used, shoot)
+        xa, x_end, res, found = warm
     else:
         xa, x_end, res = iterate(initial_state(boat, sea, speed, z0), 1)
         if res >= tol and abs(x_end[I_ZT] - z0) / stroke >= tol:
@@ -634,49 +648,273 @@ def periodic_steady_state(boat: Boat, sea: Sea, speed: float,
     means = _quadrature_means(xa, x_end, period)
     audit = _audit(integ, means, xa, x_end, period)
     return PeriodicState(speed, period, ts, out, means, audit, bool(res < tol), res,
-                         used[0] + (samples > 0), x_end)
+                         used[0] + (samples > 0), x_end, found)
+
+
+@dataclass(frozen=True)
+class OrbitGuess:
+    """A periodic orbit's fixed point of the period map and the map's Jacobian there.
+
+    ``s`` = (z_t / H_t, V_out / (omega_e A), V_in / (omega_e A)) at theta = 0 (-); ``jacobian``
+    (3 x 3, -) of the scaled drift F(s) = P(s) - s over one period where the orbit was found by
+    a root of F (the cold search's hybr, or a warm start from such an orbit), None where it was
+    found by plain periods (a warm start from it then begins as a plain period, J = -I, and
+    stops as plain periods do, :func:`_warm_fixed_point`). The scalings make the guess of one
+    orbit a start for another at a nearby spring or speed.
+    """
+
+    s: np.ndarray
+    jacobian: np.ndarray | None = None
+
+
+class _Shooting:
+    """The scaled period map of the water-column form at one speed: F(s) = P(s) - s on
+    s = (z_t / H_t, V_out / (omega_e A), V_in / (omega_e A)), the hull on its closed-form
+    steady orbit (it does not feel the plate: its heave is periodic from the first period)."""
+
+    def __init__(self, boat: Boat, sea: Sea, speed: float, period_map, tol: float,
+                 rtol: float) -> None:
+        self.boat, self.sea, self.speed, self.period_map = boat, sea, speed, period_map
+        self.tol, self.rtol = tol, rtol
+        self.stroke = boat.tank.stroke
+        self.vs = sea.encounter_frequency(speed) * sea.amplitude
+        self.base: np.ndarray | None = None
+
+    def start(self, s: np.ndarray) -> np.ndarray:
+        """The augmented start state of scaled ``s`` (z_t clamped to the stroke, V >= 0)."""
+        if self.base is None:
+            self.base = initial_state(self.boat, self.sea, self.speed, 0.5 * self.stroke)
+        x = self.base.copy()
+        x[I_ZT] = min(max(s[0] * self.stroke, 0.0), self.stroke)
+        x[COLUMNS] = np.maximum(s[1:3] * self.vs, 0.0)
+        return x
+
+    def follow_hull(self, x_end: np.ndarray) -> None:
+        """The next start's hull state: the last period's end (the integrated orbit, whose
+        period-to-period change is the integrator's error, not the closed form's)."""
+        if self.base is not None:
+            self.base[[I_Z, I_ZD]] = x_end[[I_Z, I_ZD]]
+
+    def scaled(self, x: np.ndarray) -> np.ndarray:
+        """Scaled s of a start state ``x``."""
+        return np.array([x[I_ZT] / self.stroke, *(x[COLUMNS] / self.vs)])
+
+    def drift(self, x: np.ndarray, x_end: np.ndarray) -> np.ndarray:
+        """Scaled F over one period from ``x`` to ``x_end``."""
+        return np.array([(x_end[I_ZT] - x[I_ZT]) / self.stroke,
+                         *((x_end[COLUMNS] - x[COLUMNS]) / self.vs)])
+
+    def residual(self, x: np.ndarray, x_end: np.ndarray) -> float:
+        """The periodicity residual of :class:`PeriodicState` over that period."""
+        return _residual(self.sea, self.boat, self.speed, x, x_end)
+
+
+#: Broyden iterations of a warm start before it gives way to the cold search.
+WARM_ITERATIONS = 6
+
+
+def _warm_fixed_point(shoot: _Shooting, guess: OrbitGuess):
+    """The fixed point by Broyden's method from a neighbouring orbit's ``guess``; (start, end,
+    residual, guess) or None when it does not converge within :data:`WARM_ITERATIONS`.
+
+    Stops as the cold search that found the neighbour would: an orbit found by a root (the
+    guess has a Jacobian) where the full periodicity residual is below ``tol`` and the scaled
+    drift |F| below max(1e-3 tol, rtol) (the root's step tolerance; below the integrator's
+    rtol the drift is noise) or the last step was below 1e-3 tol; an orbit found by plain
+    periods (no Jacobian) where the residual is below ``tol``. The steps are Newton's on the
+    guess's Jacobian (J = -I, a plain period, where it has none), updated by Broyden's rule.
+    A step that does not reduce |F| is retried at half length once, then the warm start
+    gives up (the cold search takes over). Each evaluation is one period."""
+    plain = guess.jacobian is None
+    ftol = math.inf if plain else max(1e-3 * shoot.tol, shoot.rtol)
+    jac = -np.eye(3) if plain else np.array(guess.jacobian, dtype=float)
+    try:
+        x = shoot.start(guess.s)
+        s = shoot.scaled(x)
+        x_end = shoot.period_map(x)
+        shoot.follow_hull(x_end)
+        f = shoot.drift(x, x_end)
+        step = math.inf
+        for _ in range(WARM_ITERATIONS):
+            fmax = float(np.max(np.abs(f)))
+            res = shoot.residual(x, x_end)
+            if res < shoot.tol and (fmax <= ftol or step <= 1e-3 * shoot.tol):
+                return x, x_end, res, OrbitGuess(s, None if plain else jac)
+            try:
+                ds = np.linalg.solve(jac, -f)
+            except np.linalg.LinAlgError:
+                return None
+            for _half in range(2):
+                x_new = shoot.start(s + ds)
+                s_new = shoot.scaled(x_new)
+                xe_new = shoot.period_map(x_new)
+                shoot.follow_hull(xe_new)
+                f_new = shoot.drift(x_new, xe_new)
+                if np.max(np.abs(f_new)) <= max(0.9 * fmax, min(ftol, shoot.tol)):
+                    break
+                ds = 0.5 * ds
+            else:
+                return None
+            d = s_new - s
+            dd = float(d @ d)
+            if dd > 0.0:  # Broyden's (good) rank-one update
+                jac = jac + np.outer(f_new - f - jac @ d, d) / dd
+            step = float(np.max(np.abs(d)))
+            s, x, x_end, f = s_new, x_new, xe_new, f_new
+        res = shoot.residual(x, x_end)
+        if res < shoot.tol and float(np.max(np.abs(f))) <= ftol:
+            return x, x_end, res, OrbitGuess(s, None if plain else jac)
+    except RuntimeError:  # event chattering on the way: the cold search decides
+        return None
+    return None
+
+
+#: Plain periods from the closed-form start before the root search; more while the
+#: residual falls fast enough to reach ``tol`` within :data:`PLAIN_EXTRA` more periods (a
+#: strongly damped plate-column oscillator: plain periods are cheaper than a root there).
+PLAIN_PERIODS, PLAIN_EXTRA = 4, 4
+
+
+def _plain_periods(shoot: _Shooting, x: np.ndarray):
+    """Plain periods from ``x``: :data:`PLAIN_PERIODS`, then on while the residual contracts
+    fast enough (at most :data:`PLAIN_EXTRA` more); (last period's start, end, residual)."""
+    x_end = shoot.period_map(x)
+    res, prev, n = shoot.residual(x, x_end), math.inf, 1
+    while res >= shoot.tol:
+        rate = res / prev
+        if n >= PLAIN_PERIODS and not (
+                rate < 0.5 and n < PLAIN_PERIODS + PLAIN_EXTRA
+                and math.log(shoot.tol / res) / math.log(rate) <= PLAIN_PERIODS + PLAIN_EXTRA - n):
+            break
+        x = _restart(x_end)
+        x_end = shoot.period_map(x)
+        prev, res, n = res, shoot.residual(x, x_end), n + 1
+    return x, x_end, res
 
 
 def _inertial_fixed_point(boat: Boat, sea: Sea, speed: float, z0: float, period_map,
-                          iterate, tol: float, max_periods: int, used: list[int]):
+                          iterate, tol: float, max_periods: int, used: list[int],
+                          shoot: _Shooting):
     """Periodic orbit of the water-column form: plain periods, then a root of the period map
-    on (z_t, V_out, V_in), then plain periods again if the root did not converge."""
+    on (z_t, V_out, V_in), then plain periods again if the root did not converge; (start, end,
+    residual, :class:`OrbitGuess`)."""
     from scipy.optimize import root
-    x0 = initial_state(boat, sea, speed, z0)
-    xa, x_end, res = iterate(x0, 4)
+    xa, x_end, res = _plain_periods(shoot, initial_state(boat, sea, speed, z0))
     if res < tol:
-        return xa, x_end, res
+        return xa, x_end, res, OrbitGuess(shoot.scaled(xa))
     d0 = x_end[I_ZT] - xa[I_ZT]
     if abs(d0) > 1e-3 * boat.tank.stroke:  # drifting: try the orbit on the stop it heads to
         xe, xe_end, res_e = iterate(initial_state(boat, sea, speed,
                                                   boat.tank.stroke if d0 > 0 else 0.0), 6)
         if res_e < tol:
-            return xe, xe_end, res_e
+            return xe, xe_end, res_e, OrbitGuess(shoot.scaled(xe))
     base = _restart(x_end)
-    stroke = boat.tank.stroke
-    vs = sea.encounter_frequency(speed) * sea.amplitude
-
-    def start(s: np.ndarray) -> np.ndarray:
-        x = base.copy()
-        x[I_ZT] = min(max(s[0] * stroke, 0.0), stroke)
-        x[COLUMNS] = np.maximum(s[1:3] * vs, 0.0)
-        return x
+    shoot.base = base
 
     def fun(s: np.ndarray) -> np.ndarray:
-        x = start(s)
-        xe = period_map(x)
-        return np.array([(xe[I_ZT] - x[I_ZT]) / stroke, *((xe[COLUMNS] - x[COLUMNS]) / vs)])
+        x = shoot.start(s)
+        return shoot.drift(x, period_map(x))
 
-    s0 = np.array([base[I_ZT] / stroke, *(base[COLUMNS] / vs)])
+    s0 = shoot.scaled(base)
+    jac = None
     try:
-        sol = root(fun, s0, method="hybr", options={"xtol": 1e-3 * tol, "maxfev": 60})
-        xs = start(sol.x)
+        # step tolerance 1e-3 tol, not below the integrator's rtol (a finer step only
+        # measures the integrator's noise: tens of periods for nothing)
+        sol = root(fun, s0, method="hybr",
+                   options={"xtol": max(1e-3 * tol, shoot.rtol), "maxfev": 60})
+        xs = shoot.start(sol.x)
+        r = np.zeros((3, 3))
+        r[np.triu_indices(3)] = sol.r
+        jac = sol.fjac.T @ r  # hybr's final (Broyden-updated) Jacobian, J = Q R
     except RuntimeError:
         xs = base
     xa, x_end, res = iterate(xs, 2)
     if res >= tol:
         xa, x_end, res = iterate(_restart(x_end), max(max_periods - used[0], 1))
-    return xa, x_end, res
+        return xa, x_end, res, OrbitGuess(shoot.scaled(xa))
+    return xa, x_end, res, OrbitGuess(shoot.scaled(xa), jac)
+
+
+#: Farthest neighbour (|ln c_t ratio| + |ln speed ratio|) an orbit is started from: further,
+#: the warm start seldom converges and the cold search is cheaper.
+MAX_GUESS_DISTANCE = 1.0
+
+
+class OrbitGuesses:
+    """Guesses (:class:`OrbitGuess`) of the orbits computed so far of one boat (but for its
+    spring), sea and schedule, by spring c_t (N/m) and speed (m/s): :meth:`nearest` is the
+    one closest in |ln c_t ratio| + |ln speed ratio| (or a prediction along a line of
+    orbits through it), to start the next orbit from."""
+
+    def __init__(self) -> None:
+        self._items: list[tuple[float, float, OrbitGuess]] = []
+
+    def nearest(self, c_t: float, speed: float, max_distance: float = MAX_GUESS_DISTANCE
+                ) -> OrbitGuess | None:
+        """The guess of the orbit nearest to (c_t, speed), or None if there is none within
+        ``max_distance`` (in |ln c_t ratio| + |ln speed ratio|)."""
+        lc, lu = math.log(max(c_t, 1e-300)), math.log(max(speed, 1e-300))
+        best, dist = None, max_distance
+        for c, u, g in self._items:
+            d = abs(c - lc) + abs(u - lu)
+            if d < dist:
+                best, dist = (c, u, g), d
+        if best is None:
+            return None
+        return self._extrapolated(best, lc, lu) or best[2]
+
+    def _extrapolated(self, near: tuple[float, float, OrbitGuess], lc: float, lu: float
+                      ) -> OrbitGuess | None:
+        """A prediction along a line of fixed c_t or fixed speed through the nearest orbit:
+        linear between the nearest orbits on either side (a search inside its bracket), else
+        beyond the nearest orbit and its nearest neighbour on that line (the reach scan, a
+        cruise bracket), a third to twice their spacing, by the parabola through a third
+        orbit continuing their sequence at a like spacing or else by their secant; None where
+        there is none of these. The Jacobian is the nearest orbit's."""
+        c1, u1, g1 = near
+        line = 0 if abs(lc - c1) <= 1e-12 else 1 if abs(lu - u1) <= 1e-12 else None
+        if line is None:
+            return None
+        x = lu if line == 0 else lc
+        pts = [((u if line == 0 else c), g) for c, u, g in self._items
+               if (abs(c - c1) if line == 0 else abs(u - u1)) <= 1e-12]
+        left = max((pair for pair in pts if pair[0] < x), key=lambda pair: pair[0],
+                   default=None)
+        right = min((pair for pair in pts if pair[0] > x), key=lambda pair: pair[0],
+                    default=None)
+        inter = None  # interpolation, over a span within the farthest start (MAX_GUESS_DISTANCE)
+        if left is not None and right is not None and right[0] - left[0] <= MAX_GUESS_DISTANCE:
+            w = (x - left[0]) / (right[0] - left[0])
+            inter = OrbitGuess(left[1].s + w * (right[1].s - left[1].s), g1.jacobian)
+        x1 = u1 if line == 0 else c1
+        prev, gap = None, math.inf
+        for x0, g in pts:
+            if g is not g1 and 0.0 < abs(x0 - x1) < gap:
+                prev, gap = (x0, g), abs(x0 - x1)
+        if prev is None or not gap / 3.0 <= abs(x - x1) <= 2.0 * gap \
+                or (inter is not None and right[0] - left[0] <= abs(x - prev[0])):
+            return inter  # no neighbour on the line spaced like the step, or a closer pair
+        x0, g0 = prev
+        # a third orbit continuing the sequence (x00, x0, x1) at a like spacing: quadratic
+        beyond = [(xx, g) for xx, g in pts if (xx - x0) * (x0 - x1) > 0.0
+                  and gap / 3.0 <= abs(xx - x0) <= 3.0 * gap]
+        if beyond:
+            x00, g00 = min(beyond, key=lambda pair: abs(pair[0] - x0))
+            ls = [(x - x0) * (x - x00) / ((x1 - x0) * (x1 - x00)),
+                  (x - x1) * (x - x00) / ((x0 - x1) * (x0 - x00)),
+                  (x - x1) * (x - x0) / ((x00 - x1) * (x00 - x0))]
+            return OrbitGuess(ls[0] * g1.s + ls[1] * g0.s + ls[2] * g00.s, g1.jacobian)
+        w = (x - x1) / (x1 - x0)
+        return OrbitGuess(g1.s + w * (g1.s - g0.s), g1.jacobian)
+
+    def add(self, c_t: float, speed: float, state: PeriodicState | None) -> None:
+        """Keep the guess of ``state`` (computed at c_t, speed), if it has one and converged."""
+        if state is not None and state.guess is not None and state.converged:
+            self._items.append((math.log(max(c_t, 1e-300)), math.log(max(speed, 1e-300)),
+                                state.guess))
+
+    def __len__(self) -> int:
+        return len(self._items)
 
 
 def _restart(x_end: np.ndarray) -> np.ndarray:
@@ -699,22 +937,29 @@ class CruiseResult:
 
 def cruise_speed(boat: Boat, sea: Sea, schedule: PhaseSchedule | None = None,
                  zt0: float | None = None, xtol: float = 1e-6, max_speed: float = 30.0,
-                 samples: int = 400) -> CruiseResult:
+                 samples: int = 400, guesses: OrbitGuesses | None = None) -> CruiseResult:
     """Solve mean T(U) = R(U) for U (m/s) with omega_e evaluated at U.
 
     Bracket: 1e-4 m/s, then 0.5 m/s doubled until the net thrust is negative (the lowest root
     found that way). Brent's method runs on sgn(T) sqrt|T| - sqrt(R), which has the same roots
     and signs as T - R but is nearly linear in U (T varies slowly, R ~ U^2), so it takes a
     few periodic states. Returns speed 0 if the schedule gives no positive net thrust even at
-    rest. ``samples`` is passed to :func:`periodic_steady_state` (0: means only).
+    rest. ``samples`` is passed to :func:`periodic_steady_state` (0: means only). Each orbit
+    starts from the nearest one computed before (``guesses``: those of earlier calls with the
+    same boat, sea and schedule family, else this call's own), the same orbits found in
+    fewer periods.
     """
     sea = regular_wave(sea)
     schedule = schedule or PhaseSchedule.paper_rule()
     cache: dict[float, PeriodicState] = {}
+    bank = OrbitGuesses() if guesses is None else guesses
+    c_t = boat.tank.stiffness
 
     def state(u: float) -> PeriodicState:
         if u not in cache:
-            cache[u] = periodic_steady_state(boat, sea, u, schedule, zt0, samples=samples)
+            cache[u] = periodic_steady_state(boat, sea, u, schedule, zt0, samples=samples,
+                                             guess=bank.nearest(c_t, u))
+            bank.add(c_t, u, cache[u])
         return cache[u]
 
     def net(u: float) -> float:

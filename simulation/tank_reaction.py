@@ -8,6 +8,10 @@ a fixed spring, check valves (both gates always open) and a fixed speed, and the
 >>> rows = case_reactions(cases=(2,))
 >>> round(rows[0]["ratio_to_hull_inertia"], 2)
 1.12
+
+With ``hull="default_tank"`` the hull heaves as one rigid body with the tank's shell, mean
+water and plate; the rows' ``remainder_*`` figures are then what the one-way coupling still
+leaves out (the plate's motion relative to the body).
 """
 from __future__ import annotations
 
@@ -23,7 +27,8 @@ CHECK_VALVES = PhaseSchedule((0.0,), (1.0,), (1.0,))
 
 
 def case_reactions(cases: tuple[int, ...] = (1, 2, 3, 4), stiffness: float = 5.0e6,
-                   speed: float = 0.4, header: float | None = None) -> list[dict]:
+                   speed: float = 0.4, header: float | None = None,
+                   hull: str | None = None) -> list[dict]:
     """One row per paper case: the case, its periodic orbit's reaction ratios and checks.
 
     Parameters
@@ -36,6 +41,9 @@ def case_reactions(cases: tuple[int, ...] = (1, 2, 3, 4), stiffness: float = 5.0
         Forward speed, m/s.
     header : float, optional
         Tank header h_0, m (None: the tank's default).
+    hull : str, optional
+        BEM database of the hull (a shipped name such as ``default_tank`` or a ``.nc`` file;
+        the case boat's plate force kept); None: the case boat's hull.
 
     Returns
     -------
@@ -53,6 +61,9 @@ def case_reactions(cases: tuple[int, ...] = (1, 2, 3, 4), stiffness: float = 5.0
         boat = case_boat(case).with_water_columns().with_tank(stiffness=stiffness)
         if header is not None:
             boat = boat.with_tank(tank_header_m=header)
+        if hull is not None:
+            from wave_actuator_ocp.studies.ablation import with_database  # noqa: PLC0415
+            boat = with_database(boat, hull)
         st = periodic_steady_state(boat, case.sea, speed, CHECK_VALVES)
         rows.append({"case": n, "converged": st.converged,
                      "audit_error_rel": st.audit["balance_error_rel"],

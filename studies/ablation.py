@@ -4,10 +4,19 @@ Configurations (each with c_t fixed at 0 and with c_t optimised within the OCP's
 
 * ``quasi-steady``   every effect off (the model before the water-column states);
 * ``columns``        nozzle and inlet water columns (default lengths), nothing else;
-* ``tank water``     the tank water riding with the hull, quasi-steady flows;
+* ``tank water``     the tank water riding with the hull, quasi-steady flows (the spring
+  centred mid-stroke, where the hull + tank body holds the plate);
 * ``columns + plate`` water columns and the plate mass (a plate mass needs the columns);
-* ``all, no header`` every effect on, no water above the plate at the top of its stroke;
-* ``all``            every effect on (the default tank, with its header).
+* ``all``            every effect on (the default tank, with its header);
+* ``all, bare hull`` every effect on, the hull's heave without the tank (the BEM database
+  ``default``: the one-way coupling, the tank's reaction on the hull left out; the plate a
+  patch of the hull bottom; docs/model.md section 4c);
+* ``all, bare hull, no header`` the same without water above the plate at the top of its
+  stroke (the body's shell holds the header: a tank without one is another geometry).
+
+Every row but the bare hull's heaves with the boat's hull (the default: the hull + tank body
+``default_tank``). A row's ``hull`` swaps the BEM database (the plate force kept; a hull that
+is not a BEM database is refused).
 
 Writes ``ablation.csv`` (one row per configuration and c_t mode), ``ablation.png`` (bars) and
 ``report.md``. The OCP is solved with a coarse mesh and a capped iteration count (it is a
@@ -25,21 +34,31 @@ from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.parameters import QUASI_STEADY
 from wave_actuator_ocp.models.waves import Sea
 
+#: A configuration's spring neutral at mid-stroke, H_t / 2, whatever the tank's flows (the
+#: quasi-steady tank's own default is z_n = 0).
+MID_STROKE = "mid-stroke"
 #: (label, tank changes applied to the quasi-steady tank)
 CONFIGURATIONS: tuple[tuple[str, dict], ...] = (
     ("quasi-steady", {}),
     ("columns", {"nozzle_length_m": None, "inlet_length_m": None}),
     ("columns, closure at rest", {"nozzle_length_m": None, "inlet_length_m": None,
                                   "valve_closure": "at_rest"}),
-    ("tank water", {"tank_water_inertia": True}),
+    ("tank water", {"tank_water_inertia": True, "spring_neutral_m": MID_STROKE}),
     ("columns + plate", {"nozzle_length_m": None, "inlet_length_m": None,
                          "plate_mass_kg": None}),
-    ("all, no header", {"nozzle_length_m": None, "inlet_length_m": None,
-                        "plate_mass_kg": None, "tank_water_inertia": True,
-                        "spring_neutral_m": None, "tank_header_m": 0.0}),
     ("all", {"nozzle_length_m": None, "inlet_length_m": None, "plate_mass_kg": None,
              "tank_water_inertia": True, "spring_neutral_m": None}),
+    ("all, bare hull", {"nozzle_length_m": None, "inlet_length_m": None,
+                        "plate_mass_kg": None, "tank_water_inertia": True,
+                        "spring_neutral_m": None, "hull": "default"}),
+    ("all, bare hull, no header", {"nozzle_length_m": None, "inlet_length_m": None,
+                                   "plate_mass_kg": None, "tank_water_inertia": True,
+                                   "spring_neutral_m": None, "tank_header_m": 0.0,
+                                   "hull": "default"}),
 )
+#: The one key of a configuration that is not a tank field: the BEM database the row's hull
+#: heaves with (its plate force the boat's).
+HULL_KEY = "hull"
 COLUMNS = ("configuration", "c_t_mode", "status", "cruise_speed_m_s", "periodic_speed_m_s",
            "c_t_N_m",
            "stroke_used_m", "absorbed_power_W", "iterations", "wall_time_s")
@@ -69,16 +88,35 @@ class AblationSettings:
 
 
 def configured_boat(boat: Boat, changes: dict) -> Boat:
-    """``boat`` with the quasi-steady tank plus ``changes`` (None = the field's default)."""
+    """``boat`` with the quasi-steady tank plus ``changes`` (None = the field's default); a
+    :data:`HULL_KEY` change swaps the BEM hull's database (the plate force kept; a hull that
+    is not a BEM database is an :class:`InputError`)."""
     from wave_actuator_ocp.models.parameters import DEFAULT_PLATE_MASS
+    changes = dict(changes)
+    database = changes.pop(HULL_KEY, None)
     defaults = {"nozzle_length_m": None, "inlet_length_m": None,
                 "plate_mass_kg": DEFAULT_PLATE_MASS, "spring_neutral_m": None}
     tank = dict(QUASI_STEADY)
     if changes.get("spring_neutral_m", 0.0) is None or "nozzle_length_m" in changes:
         tank["spring_neutral_m"] = None  # a stiff spring centres the plate (mid-stroke)
     for k, v in changes.items():
-        tank[k] = defaults[k] if v is None else v
+        tank[k] = defaults[k] if v is None else boat.tank.stroke / 2 if v == MID_STROKE else v
+    if database is not None:  # the hull first: a body hull takes only its own tank
+        boat = with_database(boat, database)
     return boat.with_tank(**tank)
+
+
+def with_database(boat: Boat, database: str) -> Boat:
+    """``boat`` with its BEM hull's database replaced by ``database`` (plate force kept)."""
+    from dataclasses import replace
+
+    from wave_actuator_ocp.models.errors import InputError
+    from wave_actuator_ocp.models.hull import bem_hull, hydrodynamics_name
+    if hydrodynamics_name(boat.hull) != "bem":
+        raise InputError("hydrodynamics", f"bem for the hull {database!r}",
+                         hydrodynamics_name(boat.hull))
+    return replace(boat, hull=bem_hull(database, boat.water,
+                                       plate_force=boat.hull.plate_force))
 
 
 def run_ablation(boat: Boat, sea: Sea, out_dir: str | Path,

@@ -21,8 +21,8 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, hull_for, \
-    resolve_irregular
+from wave_actuator_ocp.models.hull import DEFAULT_HULL, DEFAULT_MAX_UNRESOLVED_ENERGY, \
+    hull_for, resolve_irregular
 from wave_actuator_ocp.models.parameters import Boat
 
 from .matrix import atomic_write, to_csv
@@ -49,7 +49,7 @@ class SpectralAblationSettings:
 
     ramp_s: float | None = None
     pilot_s: float | None = None
-    hull: str = "default"
+    hull: str = DEFAULT_HULL
     max_unresolved_energy: float = DEFAULT_MAX_UNRESOLVED_ENERGY
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from wave_actuator_ocp.models.errors import InputError, check_int, check_number
-from wave_actuator_ocp.models.hull import DEFAULT_MAX_UNRESOLVED_ENERGY, \
+from wave_actuator_ocp.models.hull import DEFAULT_HULL, DEFAULT_MAX_UNRESOLVED_ENERGY, \
     check_max_unresolved_energy
 from wave_actuator_ocp.models.waves import MAX_DURATION_S
 
@@ -85,7 +85,7 @@ class SpectralStudy:
     #: hull hydrodynamics, as for ``wave-ocp simulate`` (defaults: BEM, pressure, default hull)
     hydrodynamics: str = "bem"
     plate_force: str = "pressure"
-    hull: str = "default"
+    hull: str = DEFAULT_HULL
 
     def boat(self):
         """The :class:`models.Boat` with this study's hull hydrodynamics and the quasi-steady
@@ -186,7 +186,7 @@ def spectral_study(spectrum: str, hm0_m: list[float], periods_s: list[float],
         raise InputError("sea.tune_evals", f"0 for a law without parameters ({policy})", evals)
     hydro = {k: settings.get(k) or d for k, d in (("hydrodynamics", "bem"),
                                                     ("plate_force", "pressure"),
-                                                    ("hull", "default"))}
+                                                    ("hull", DEFAULT_HULL))}
     for k, v in hydro.items():
         if not isinstance(v, str):
             raise InputError(f"study.{k}", "a string", v)

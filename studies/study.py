@@ -50,6 +50,7 @@ from typing import Any, NoReturn
 
 from wave_actuator_ocp.models.errors import InputError, check_int, check_number, \
     require_path
+from wave_actuator_ocp.models.hull import DEFAULT_HULL
 from wave_actuator_ocp.models.paper_cases import PAPER_CASES
 from wave_actuator_ocp.models.parameters import BREAKING_STEEPNESS, FREQUENCY_RANGE, \
     HEIGHT_RANGE, TANK_MODELS, Tank, deep_water_wavelength, tank_model_changes
@@ -163,7 +164,9 @@ class Study:
     hydrodynamics: str | None = None
     #: force on the tank plate ``pressure`` | ``hull``; None: ``pressure`` / ``hull`` likewise
     plate_force: str | None = None
-    hull: str = "default"  #: BEM hull: ``default``, ``box`` or a database file
+    #: BEM hull: ``default_tank`` (the hull + tank body), ``default`` (the bare hull), ``box``
+    #: or a database file
+    hull: str = DEFAULT_HULL
     #: tank field changes of the water-column model ((name, value) pairs: nozzle_length_m,
     #: inlet_length_m, plate_mass_kg, tank_water_inertia, tank_header_m, spring_neutral_m,
     #: valve_closure) over the tank model's; () = the model's
@@ -577,7 +580,7 @@ def parse_study(doc: dict, source: str = "") -> Study:
         tolerance=check_number("verify.tolerance", vf.get("tolerance", 0.01), 0.0, 1.0, True),
         source=source,
         hydrodynamics=st.get("hydrodynamics"), plate_force=st.get("plate_force"),
-        hull=st.get("hull", "default"),
+        hull=st.get("hull", DEFAULT_HULL),
         hydraulics=tuple((k, tk[k]) for k in HYDRAULIC_KEYS if k in tk),
         tank_model=_str("tank.model", tk["model"]) if "model" in tk else None,
     )

@@ -96,7 +96,8 @@ def test_plots_draw_into_given_axes(res, tmp_path) -> None:
 
 
 def test_library_code_never_chooses_a_backend() -> None:
-    pattern = re.compile(r"matplotlib\.use\(|pyplot\.switch_backend|plt\.switch_backend")
+    pattern = re.compile(r"matplotlib\.use\(|\]\.use\(|MPLBACKEND|pyplot\.switch_backend|"
+                         r"plt\.switch_backend")
     hits = [str(p.relative_to(ROOT)) for d in ("models", "ocp", "simulation", "studies",
                                                "wave_ocp")
             for p in (ROOT / d).glob("*.py") if pattern.search(p.read_text())]

@@ -291,7 +291,7 @@ def test_a_sea_met_above_the_limit_is_refused_before_any_work(tmp_path, capsys):
     short = wao.RegularWave(0.1, 0.8)  # omega 5.03 rad/s, k 2.57 /m: omega_e 7.6 at 1 m/s
     with pytest.raises(InputError) as e:
         wao.optimize(short, bem, objective="thrust", speed=1.0, intervals=20)
-    assert e.value.field == "sea" and "5.285" in e.value.allowed
+    assert e.value.field == "sea" and f"{resolved_omega_max(bem.hull):.4g}" in e.value.allowed
     with pytest.raises(InputError) as e:
         wao.simulate(short, bem, speed_m_s=1.0)
     assert e.value.field == "sea"
@@ -323,8 +323,11 @@ def test_a_free_speed_is_bounded_where_the_hull_stops_resolving():
     bem = wao.Boat(hull=hull_for("bem", "pressure"))
     sea = wao.RegularWave(0.5, 0.5)  # omega = pi, k = 1.006 /m
     u_res = resolved_speed_max(bem.hull, sea)
-    # omega_e(U) = omega + k U (head seas) reaches 5.285 rad/s at U = 2.13 m/s
-    assert u_res == pytest.approx((5.285239506 - math.pi) / (math.pi**2 / 9.81), rel=1e-6)
+    # omega_e(U) = omega + k U (head seas) reaches the database's limit (5.23 rad/s for the
+    # default hull + tank body) at U = (omega_max - omega) / k
+    w_max = resolved_omega_max(bem.hull)
+    assert 5.0 < w_max < 5.5
+    assert u_res == pytest.approx((w_max - math.pi) / (math.pi**2 / 9.81), rel=1e-6)
     d = scalar_decisions(bem, sea, wao.OcpConfig(), 0.3, False)
     assert d.speed_bounds[1] == pytest.approx(u_res, rel=1e-12) and u_res < 6.0
     paper = scalar_decisions(wao.Boat.paper(), sea, wao.OcpConfig(), 0.3, False)

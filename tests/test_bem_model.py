@@ -108,14 +108,15 @@ def test_heave_transfer_takes_arrays(bem_boat):
 
 
 def test_the_default_boat_is_the_bem_hull_read_once():
-    """Boat()'s hull is the BEM database ``default`` with the plate pressure, and the database
+    """Boat()'s hull is the BEM database ``default_tank`` (the hull + tank body) with the plate
+    pressure, and the database
     is read once: every later Boat() takes the cached one (no file read, the same object);
     Boat.paper() is the published model (paper constants, hull force, quasi-steady tank)."""
     from wave_actuator_ocp.models import Boat, Hull, Tank
     from wave_actuator_ocp.models import hydro_database
     from wave_actuator_ocp.models.parameters import QUASI_STEADY
     first = Boat()
-    assert first.hull == bem_hull("default", plate_force="pressure")
+    assert first.hull == bem_hull("default_tank", plate_force="pressure")
     assert first.hull.kind == "bem" and first.hull.plate_force == "pressure"
     reads = hydro_database._load.cache_info().misses
     later = [Boat() for _ in range(20)]

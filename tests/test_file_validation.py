@@ -170,7 +170,7 @@ REGULAR = {
     "bem hull unknown key": ("bem", _json(SJ, _set("hull.colour", "red")),
                              "schedule.json hull.colour", "unknown key"),
     "bem hull mass not the database's": ("bem", _json(SJ, _set("hull.mass", 4000.0)),
-                                         "schedule.json hull.mass", "database 'default'"),
+                                         "schedule.json hull.mass", "database 'default_tank'"),
     "bem hull draft as text": ("bem", _json(SJ, _set("hull.draft", "0.266273")),
                                "schedule.json hull.draft", "a number"),
     "bem hull added mass": ("bem", _json(SJ, _set("hull.added_mass", 600.0)),
@@ -314,7 +314,7 @@ def test_the_valid_directories_are_read_back(dirs):
     """The fixtures are what the toolkit writes, and its readers take every key of them."""
     from wave_actuator_ocp.ocp.schedule_io import read_schedule
     from wave_actuator_ocp.simulation.irregular_io import read_series_record, read_summary
-    assert read_schedule(dirs["bem"]).boat.hull.database == "default"
+    assert read_schedule(dirs["bem"]).boat.hull.database == "default_tank"
     assert read_schedule(dirs["paper"]).model == "paper"
     assert read_summary(dirs["policy"] / SUM)[3].name == "check-valve"
     assert read_series_record(dirs["series"] / SJ)[1]["duration"] == pytest.approx(20.0,

@@ -161,8 +161,9 @@ def test_simulate_of_a_spectrum_is_the_command_lines_simulate_spectrum(tmp_path,
 @pytest.mark.parametrize("sea", [wao.RegularWave(1.25, 0.3), wao.paper_case(2)],
                          ids=["RegularWave", "PaperCase"])
 def test_optimize_takes_the_regular_seas(sea) -> None:
-    res = wao.optimize(sea, objective="thrust", speed=1.0, intervals=20)
-    assert res.success and res.cruise_speed_m_s == pytest.approx(1.0, rel=1e-12)  # fixed
+    # below the cruise speed (net thrust to spare: the jets beat the intake's drag there)
+    res = wao.optimize(sea, objective="thrust", speed=0.2, intervals=20)
+    assert res.success and res.cruise_speed_m_s == pytest.approx(0.2, rel=1e-12)  # fixed
     assert res.mean_thrust_N >= 0.0 and res.resistance_N > 0.0
 
 

@@ -60,7 +60,7 @@ DOC = {"study": {"name": "t"}, "sea_states": [{"height_m": 1.0, "frequency_hz": 
 def test_study_defaults_and_keys():
     s = load_study("paper_cases")
     assert s.hydro_choice() == {"hydrodynamics": "bem", "plate_force": "pressure",
-                                "hull": "default"}
+                                "hull": "default_tank"}
     assert len(s.settings()["hull_database_sha256"]) == 64
     p = parse_study({"study": {"name": "t", "model": "paper"}, "sea_states": DOC["sea_states"]})
     assert p.hydro_choice()["hydrodynamics"] == "paper"
@@ -117,8 +117,8 @@ def test_optimize_uses_bem_and_pressure_by_default_and_verifies(tmp_path):
     data = json.loads((out / "schedule.json").read_text())
     prm = data["parameters"]
     assert (prm["hydrodynamics"], prm["plate_force"], prm["hull"]) == ("bem", "pressure",
-                                                                      "default")
-    assert data["hull"]["database"] == "default"
+                                                                      "default_tank")
+    assert data["hull"]["database"] == "default_tank"
     assert main(["verify", str(out), "--no-surge"]) == 0
     ver = json.loads((out / "verification.json").read_text())
     assert ver["passed"] and ver["checks"]["energy_balance"]["ok"]

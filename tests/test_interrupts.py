@@ -38,8 +38,13 @@ def relaxed():
                                              scalar_decisions)
     from wave_actuator_ocp.ocp.transcription import get_nlp
     from wave_actuator_ocp.simulation.valves import PhaseSchedule
+    from dataclasses import replace
+
+    from wave_actuator_ocp.models.hull import bem_hull
     case = PAPER_CASES[2]
-    boat, sea, cfg = case.boat, regular_wave(case.sea), OcpConfig(intervals=20)
+    # on the bare hull: an NLP that converges cold from the analytic guess in ~1 s
+    boat = replace(case.boat, hull=bem_hull("default"))
+    sea, cfg = regular_wave(case.sea), OcpConfig(intervals=20)
     nlp = get_nlp(point_model(boat, "consistent"), ((20, None),), cfg.degree, cfg.scheme,
                   cfg.objective, False)
     p = nlp_parameters(boat, sea, cfg)

@@ -224,7 +224,7 @@ def test_cli_simulate_irregular_writes_the_sea_and_the_mean_speed(tmp_path):
     from wave_actuator_ocp.models.hull import hull_for, resolved_omega_max
     rebuilt = read_sea_csv(out / "sea.csv")
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=240.0).cut_to(
-        resolved_omega_max(hull_for("bem", "pressure", "default")), 0.5)
+        resolved_omega_max(hull_for("bem", "pressure")), 0.5)
     assert s["energy_fraction_cut"] == pytest.approx(sea.energy_fraction_cut, rel=1e-12)
     t = np.linspace(0.0, 100.0, 501)
     assert np.allclose(rebuilt.elevation(t, 0.3 * t), sea.elevation(t, 0.3 * t), atol=1e-12)
@@ -348,7 +348,7 @@ def test_nan_figures_are_written_as_null(tmp_path):
     out = tmp_path / "out"
     assert main(["simulate", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--seed", "1",
                  "--components", "12", "--duration", "30", "--ramp", "5", "--pilot", "5",
-                 "--policy", "check-valve", "--out", str(out)]) == 0
-    text = (out / "summary.json").read_text()
+                 "--policy", "check-valve", "--hull", "default", "--out", str(out)]) == 0
+    text = (out / "summary.json").read_text()  # (the bare hull: a record where it is NaN)
     assert "NaN" not in text
     assert json.loads(text)["mean_speed_volume_balanced_m_s"] is None

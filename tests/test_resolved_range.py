@@ -47,7 +47,7 @@ def test_jonswap_above_the_default_hulls_range_is_cut_by_the_spectrums_tail(tmp_
     code, out, stdout, err = _run(tmp_path, capsys, *SEA, *SHORT)
     assert code == 0, err
     s = json.loads((out / "summary.json").read_text())
-    hull = hull_for("bem", "pressure", "default")
+    hull = hull_for("bem", "pressure")  # the default boat's (the command line's) hull
     w_max = resolved_omega_max(hull)
     sea = SpectralSea("jonswap", 1.0, 4.0, seed=7, duration_s=20.0, components_n=400)
     d = sea.discretisation
@@ -97,7 +97,8 @@ def test_more_energy_outside_than_allowed_is_refused_in_one_line(tmp_path, capsy
         code, out, _, err = _run(tmp_path, capsys, *argv)
         assert code == 2 and len(err) == 1, err
         assert err[0].startswith("wave-ocp: error: sea: ") and "--max-unresolved-energy" in err[0]
-        assert "5.285 rad/s" in err[0] and "% of m0 outside" in err[0]
+        w_max = resolved_omega_max(hull_for("bem", "pressure"))
+        assert f"{w_max:.4g} rad/s" in err[0] and "% of m0 outside" in err[0]
         assert not out.exists()  # refused before anything is written
 
 

@@ -139,6 +139,13 @@ def test_constant_hull_acceleration_displaces_the_plate_by_the_closed_form(heade
     assert abs(without_water - closed) > 0.5 * abs(closed)
 
 
+def _bare(boat: Boat) -> Boat:
+    """``boat`` on the bare BEM hull ``default`` (any tank; the body takes its own only)."""
+    from dataclasses import replace
+    from wave_actuator_ocp.models.hull import bem_hull
+    return replace(boat, hull=bem_hull("default", plate_force=boat.hull.plate_force))
+
+
 # ----------------------------------------------------------------- (c) energy audit
 @pytest.mark.parametrize("header", [0.2, 1.0])
 def test_energy_audit_closes_with_the_header(header):
@@ -147,8 +154,9 @@ def test_energy_audit_closes_with_the_header(header):
     which the header raises, is a real part of the balance; the tank-water force along the
     orbit is (m_p + rho A1 (H_t - z_t + h_0)) z''."""
     case = wao.paper_case(2)
-    boat = wao.case_boat(case).with_water_columns().with_tank(stiffness=C_T,
-                                                               tank_header_m=header)
+    # the bare hull: the hull + tank body is built for the default header only
+    boat = _bare(wao.case_boat(case)).with_water_columns().with_tank(stiffness=C_T,
+                                                                      tank_header_m=header)
     st = periodic_steady_state(boat, case.sea, 0.4, CHECK_VALVES)
     assert st.converged
     assert st.audit["balance_error_rel"] < 1e-6
@@ -217,10 +225,11 @@ def test_header_is_validated_and_recorded():
     """tank_header_m: a number in [0, 10] m, named in the error; the JSON record holds it;
     the tank's defaults and the quasi-steady preset are as before."""
     assert Boat().tank.tank_header_m == DEFAULT_TANK_HEADER == 0.2
-    assert Boat().with_tank(tank_header_m=0.35).tank.hydraulics()["tank_header_m"] == 0.35
+    bare = _bare(Boat())  # the hull + tank body takes its own header only
+    assert bare.with_tank(tank_header_m=0.35).tank.hydraulics()["tank_header_m"] == 0.35
     for bad in (-0.1, 10.5, float("nan"), "0.2", True):
         with pytest.raises(InputError, match="tank_header_m"):
-            Boat().with_tank(tank_header_m=bad)
+            bare.with_tank(tank_header_m=bad)
     assert "tank_header_m" not in QUASI_STEADY
     assert Boat().with_water_columns().tank.tank_header_m == DEFAULT_TANK_HEADER
 
@@ -283,7 +292,7 @@ def test_cli_option_and_study_key():
     add_hydraulics_arguments(p, optimise=False)
     args = p.parse_args(["--nozzle-length", "0.585", "--tank-water-inertia", "on",
                          "--tank-header", "0.3"])
-    assert apply_hydraulics(args, Boat()).tank.tank_header_m == 0.3
+    assert apply_hydraulics(args, _bare(Boat())).tank.tank_header_m == 0.3
     with pytest.raises(InputError, match="tank-header"):
         hydraulic_changes(tank_header="-1")
     sp = argparse.ArgumentParser()

@@ -462,7 +462,7 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
     >>> case = wao.paper_case(2)  # case.boat: the BEM hull, the whole tank
     >>> res = wao.optimize(case, intervals=20)
     >>> res.status, round(res.cruise_speed_m_s, 2), res.boat.tank.inertial
-    ('Solve_Succeeded', 0.55, True)
+    ('Solve_Succeeded', 0.24, True)
     >>> paper = wao.optimize(case, case.paper_boat, intervals=20)  # the published model
     >>> paper.status, round(paper.cruise_speed_m_s, 2), paper.boat.tank.inertial
     ('Solve_Succeeded', 0.68, False)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import signal
 import sys
@@ -79,8 +80,12 @@ def main(argv: list[str] | None = None) -> int:
 
 def _main(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
-    import matplotlib
-    matplotlib.use("Agg")  # the command line only writes files: no window, no GUI toolkit
+    # the command line only writes files: no window, no GUI toolkit; matplotlib itself is
+    # imported only where a figure is drawn (about 0.2 s), and then takes MPLBACKEND
+    if "matplotlib" in sys.modules:
+        sys.modules["matplotlib"].use("Agg")
+    else:
+        os.environ["MPLBACKEND"] = "Agg"
     from wave_actuator_ocp.result_dir import run_scope
     try:
         from wave_actuator_ocp.common import check_path_arguments

@@ -76,7 +76,8 @@ def _run_spectral(args: argparse.Namespace, sea) -> int:
             raise InputError("policy", f"a causal law ({', '.join(LAWS)})", "schedule")
         policy = Policy.make("check-valve")
     sim = start_up(args)
-    settings = SpectralAblationSettings(sim["ramp_s"], sim["pilot_s"], args.hull or "default",
+    from wave_actuator_ocp.models.hull import DEFAULT_HULL
+    settings = SpectralAblationSettings(sim["ramp_s"], sim["pilot_s"], args.hull or DEFAULT_HULL,
                                         sim["max_unresolved_energy"])
     from wave_actuator_ocp.models.hull import hull_for
     from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S

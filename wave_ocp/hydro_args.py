@@ -11,9 +11,9 @@ from dataclasses import replace
 
 from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.errors import InputError
-from wave_actuator_ocp.models.hull import hull_for
+from wave_actuator_ocp.models.hull import DEFAULT_HULL, hull_for
 
-DEFAULTS = {"hydrodynamics": "bem", "plate_force": "pressure", "hull": "default"}
+DEFAULTS = {"hydrodynamics": "bem", "plate_force": "pressure", "hull": DEFAULT_HULL}
 PAPER_VARIANT = {"hydrodynamics": "paper", "plate_force": "hull", "hull": "default"}
 
 
@@ -26,8 +26,9 @@ def add_hydro_arguments(p: argparse.ArgumentParser) -> None:
                    help="force on the tank plate: pressure (the pressure integrated over the "
                         "plate; default) or hull (the whole hull's force F_w = m z'')")
     p.add_argument("--hull", default=None,
-                   help="BEM hull: default (self-consistent, paper's L, B, m), box, or a .nc "
-                        "database written by `wave-ocp hydro`")
+                   help="BEM hull: default_tank (the default: the paper's L, B, m with the "
+                        "tank's shell under it, one body), default (the bare hull: the tank's "
+                        "reaction left out), box, or a .nc database written by `wave-ocp hydro`")
 
 
 def hydro_choice(args: argparse.Namespace, variant: str = "consistent",
