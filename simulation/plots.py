@@ -24,6 +24,22 @@ def panel_axes(ax: Any, n: int, figsize: tuple[float, float], sharex: bool = Tru
     return axs[:n]
 
 
+def prefetch_figure_modules() -> None:
+    """Import matplotlib's figure and Agg modules in a background thread (about 0.3 s), so
+    that a command which will write a PNG has them by then: the import runs while the main
+    thread is in compiled code that releases the GIL (CasADi building an NLP solver). A
+    failure is left for the real import to report."""
+    import threading  # noqa: PLC0415
+
+    def load() -> None:
+        try:
+            import matplotlib.backends.backend_agg  # noqa: F401, PLC0415
+            import matplotlib.figure  # noqa: F401, PLC0415
+        except Exception:  # noqa: BLE001 - reported by the import that needs them
+            pass
+    threading.Thread(target=load, name="prefetch-matplotlib", daemon=True).start()
+
+
 def file_axes(n: int, figsize: tuple[float, float], dpi: float = 100.0, sharex: bool = True):
     """(figure, ``n`` stacked Axes) of a figure that is only written to a file: a bare
     :class:`matplotlib.figure.Figure`, outside pyplot, so no backend is involved."""

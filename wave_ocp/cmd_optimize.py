@@ -122,6 +122,9 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("ipopt-option", "used only with the periodic OCP (a regular "
                              "wave, no --spectrum or causal --policy)", args.ipopt_option[0])
         return optimize_irregular(args)
+    if not getattr(args, "no_plot", False):  # solution.png is drawn at the end
+        from wave_actuator_ocp.simulation.plots import prefetch_figure_modules
+        prefetch_figure_modules()
     sea, _, case = resolve_sea_state(args)
     variant = parse_model(args.model)
     if args.objective not in OBJECTIVES:
@@ -246,3 +249,9 @@ def _print_starts(res, unit: str) -> None:
         print(f"  start {rec['start']}: {rec['status']}, {rec['objective']:.6g} {unit}, "
               f"c_t = {rec['c_t_N_per_m']:.4g} N/m, {rec['iterations']} iterations, "
               f"{rec['seconds']:.2f} s{kept}")
+        if rec.get("form"):  # the convexified relaxed start: a bound or a start
+            print(f"    convexified relaxed {rec['relaxed_objective']:.6g} {unit} ("
+                  + ("an upper bound of the schedules switching on its grid" if rec["bound"]
+                     else "a start, not a bound") + f"), rounded "
+                  f"{rec['rounded_objective']:.6g} {unit}, "
+                  f"{100 * rec['fractional_share']:.3g} % fractional intervals")
