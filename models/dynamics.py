@@ -431,6 +431,45 @@ def _build_inertial_smooth(boat: Boat, a1: float) -> ca.Function:
                        ["xdot", "residual", "y"])
 
 
+def _build_column_mode(boat: Boat, a1: float, outlet_open: bool, inlet_open: bool
+                       ) -> ca.Function:
+    """``column_mode``: one valve mode of the collocated water-column form (each valve fully
+    open or shut), for the outer convexification of the whole-tank OCP (ocp/convexified.py).
+
+    An open valve's column follows ``inertial_smooth``'s law at u = 1 (the same
+    :func:`models.tank.column_residuals`); a shut valve's column obeys the closing law
+    rho L V' = -rho L V / tau_c (``tau_c`` in s), which holds V = 0 once it is 0 and stops a
+    flowing column within a few tau_c; the valve's work on that column, Delta p Q with
+    Delta p the head the valve takes (p - rho L V' at the outlet, -p - rho L V' at the inlet),
+    is the mode's ``closure_loss`` (W). Signature (x, z, theta, U, sea, tank, hyd, eps, tau_c)
+    -> (xdot, residual, y) as ``inertial_smooth`` (z = [p (Pa), V_out', V_in'])."""
+    xs5, zs, th, us, eps, tau_c = (COLLOCATED_COLUMNS.sym(), COLUMN_ALGEBRAIC.sym(),
+                                   ca.SX.sym("theta"), ca.SX.sym("U"), ca.SX.sym("eps"),
+                                   ca.SX.sym("tau_c"))
+    _, sea, tank, hyd = _inputs()
+    u = OPENINGS.pack(outlet=float(outlet_open), inlet=float(inlet_open))
+    h, c, a = HYD.unpack(hyd), COLLOCATED_COLUMNS.unpack(xs5), COLUMN_ALGEBRAIC.unpack(zs)
+    rho = boat.water.density
+    xdot, y, drive, dsg = _inertial_terms(boat, xs5, a["p"], a["a_out"], a["a_in"], th, us,
+                                          ca.DM(u), sea, tank, hyd, 0.0, eps)
+    r_o, r_i, r_p = tank_eqs.column_residuals(dsg, a1, rho, drive, h["m_p"], h["L_out"],
+                                             h["L_in"], c["V_out"], c["V_in"], a["a_out"],
+                                             a["a_in"], a["p"], 1.0, 1.0, eps)
+    loss = 0.0 * c["z"]
+    if not outlet_open:
+        r_o = rho * h["L_out"] * (a["a_out"] + c["V_out"] / tau_c)
+        loss = loss + (a["p"] - rho * h["L_out"] * a["a_out"]) * dsg.nozzle_area * c["V_out"]
+    if not inlet_open:
+        r_i = rho * h["L_in"] * (a["a_in"] + c["V_in"] / tau_c)
+        loss = loss + (-a["p"] - rho * h["L_in"] * a["a_in"]) * dsg.inlet_area * c["V_in"]
+    y["closure_loss"] = loss
+    name = f"column_mode_{int(outlet_open)}{int(inlet_open)}"
+    return ca.Function(name, [xs5, zs, th, us, sea, tank, hyd, eps, tau_c],
+                       [xdot, ca.vertcat(r_o, r_i, r_p), _output_vector(y, c["z"])],
+                       ["x", "z", "theta", "U", "sea", "tank", "hyd", "eps", "tau_c"],
+                       ["xdot", "residual", "y"])
+
+
 def _forced_wave(forcing):
     """((zeta, zeta', zeta'', z'', F_w), z, z') of the ``forcing`` input."""
     fc = FORCING.unpack(forcing)
@@ -492,6 +531,24 @@ def _consistent_model(key: tuple) -> ConsistentModel:
 def consistent_model(boat: Boat) -> ConsistentModel:
     """The consistent-variant Functions for ``boat`` (built once per hull/water/plate)."""
     return _consistent_model(_boat_key(boat))
+
+
+#: The valve modes (outlet open, inlet open) of :func:`column_modes`, in order.
+COLUMN_MODES = ((True, True), (True, False), (False, True), (False, False))
+
+
+@lru_cache(maxsize=16)
+def _column_modes(key: tuple) -> tuple[ca.Function, ...]:
+    water, hull, resistance, plate_area, stroke = key
+    boat = Boat(water=water, hull=hull, resistance=resistance)
+    boat = boat.with_tank(length=plate_area / boat.tank.beam, stroke=stroke)
+    return tuple(_build_column_mode(boat, plate_area, o, i) for o, i in COLUMN_MODES)
+
+
+def column_modes(boat: Boat) -> tuple[ca.Function, ...]:
+    """The ``column_mode`` Functions of ``boat``, one per valve mode of
+    :data:`COLUMN_MODES` (built once per hull/water/plate, :func:`_build_column_mode`)."""
+    return _column_modes(_boat_key(boat))
 
 
 def _require_paper_hull(boat: Boat) -> None:

@@ -7,10 +7,18 @@ timing and orbit seed the switching-time polish directly, with c_t and U free
 
 1. ``warm``: with a solved neighbour on the same NLP (a sweep), its polish re-solved for
    this sea from its solution and multipliers; if that converges, the result (no seed);
-2. ``seed``: the check-valve seed, then its polish;
-3. ``relaxed``: the relaxed collocation, its bang-bang timing and polish
-   (:func:`ocp.optimize.optimize_relaxed`), when the seed's polish failed or ended below the
-   seed (``starts = "auto"``), always (``all``) or never (``seed``);
+2. ``seed``: the check-valve seed, then its polish (with ``starts = "relaxed"`` the seed
+   only, as the relaxed start's guess);
+3. ``relaxed``: the outer-convexified relaxed collocation (:mod:`ocp.convexified`: the four
+   valve modes' laws in convex combination), its sum-up rounding and the polish of the
+   rounded mode sequence, when the seed's polish failed or ended below the seed
+   (``starts = "auto"``), always (``all``), alone (``relaxed``: from the check-valve orbit,
+   or the trough rule's where there is none) or never (``seed``); where its relaxed optimum
+   is an upper bound (:func:`ocp.convexified.bound_status`: of the schedules switching on
+   its grid) it is recorded as one in ``metrics['convexified_bound']``, with the rounding
+   gap and the share of fractional intervals; if the convexified problem does not converge, the
+   fractional-opening relaxed start (:func:`ocp.relaxed_start.optimize_relaxed`) is solved in
+   its place (recorded as ``fallback``);
 
 and keeps the converged start with the highest objective that is not below the seed's (a
 converged polish below the seed, a feasible point of its NLP, is a local optimum and is
@@ -30,14 +38,15 @@ from wave_actuator_ocp.models.waves import Sea
 
 from .baseline import paper_rule_baseline
 from .config import OcpConfig, free_c_t_bounds
+from .convexified import ConvexifiedStart, convexified_start, resolve_from_polish
 from .objectives import get_objective
 from .points import point_model
 from .relaxed_start import consistent_result, optimize_relaxed
 from .polish import (WARM_POLISH_MAX_ITER, Polished, follow_stiffness, guess_from_eval,
-                     polish_from_seed, scalar_values)
+                     guess_from_state, polish_from_seed, scalar_values, schedule_from_timing)
 from .result import OcpWarmStart, OptimizationResult
 from .seed import check_valve_seed
-from .solve import bounds_and_guess, nlp_parameters, run, scalar_decisions
+from .solve import analytic_guess, bounds_and_guess, nlp_parameters, run, scalar_decisions
 from .transcription import CT_UNIT, get_polish_nlp
 
 #: A start whose collocated objective is below the seed's simulated one by more than this
@@ -126,7 +135,8 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
     last: Polished | None = None  # the last polish solved (reported if nothing converged)
 
     t0 = time.perf_counter()
-    warm = _warm_polish(model, warm_start, p, decisions, config, thrust_lb)
+    warm = _warm_polish(model, warm_start, p, decisions, config, thrust_lb) \
+        if config.starts != "relaxed" else None  # the relaxed start alone: no other
     if warm is not None:
         last = warm
         records.append(_record("warm", warm, time.perf_counter() - t0))
@@ -135,7 +145,7 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
     seed = None
     free_seed = None  # a fixed spring: the free-c_t seed its continuation starts from
     lo, hi = decisions.c_t_bounds
-    if not candidates:
+    if not candidates and config.starts != "relaxed":
         t0 = time.perf_counter()
         if lo == hi:  # a fixed spring: free c_t first, then follow c_t to the fixed value
             final, free_seed = _fixed_spring(model, boat, sea, p, decisions, config,
@@ -163,24 +173,54 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
                 records.append(_record("seed", None, time.perf_counter() - t0,
                                        "no periodic check-valve orbit at any spring "
                                        "searched"))
+    if not candidates and config.starts == "relaxed":
+        # the relaxed start alone: the check-valve orbit is its guess (not polished)
+        found = check_valve_seed(boat, sea, decisions.c_t_bounds if lo < hi else
+                                 free_c_t_bounds(lo), config.objective,
+                                 config.fixed_speed_m_s if fixed else None)
+        seed, free_seed = (found, None) if lo < hi else (None, found)
     seed_value = seed.objective if seed is not None else -math.inf
     # the paper rule as the baseline, with the seed's spring (the boat's own c_t, e.g. the
     # paper's 20 N/m, leaves the plate on its stops, where the periodic orbit is slow to find
     # and says nothing; the neighbour's spring on a warm start)
+    cold = None  # the trough rule's tuned spring and orbit: the relaxed start alone
+    if seed is None and free_seed is None and not candidates:
+        from .columns_guess import column_guess_state
+        cold = column_guess_state(boat, sea, decisions.speed, (lo, hi),
+                                  lo if lo == hi else None)
     base_c_t = seed.c_t if seed is not None else lo if lo == hi else \
-        _start_c_t(candidates, boat)
+        cold[0] if cold is not None else _start_c_t(candidates, boat)
     base = paper_rule_baseline(boat.with_tank(stiffness=base_c_t), sea, config, warm=True)
     good = [c for c in candidates if _value(c[1]) >= seed_value - BELOW_SEED_RTOL * abs(
         seed_value)]
     relaxed: OptimizationResult | None = None
-    if config.starts == "all" or (config.starts == "auto" and not good):
+    cvx: ConvexifiedStart | None = None
+    if config.starts in ("all", "relaxed") or (config.starts == "auto" and not good):
         t0 = time.perf_counter()
-        # c_t free: its start value (and the relaxed start's paper-rule baseline) the seed's
-        start_boat = boat.with_tank(stiffness=base_c_t) if lo < hi else boat
-        relaxed = optimize_relaxed(start_boat, sea, config)
-        records.append(_relaxed_record(relaxed, time.perf_counter() - t0))
-        if relaxed.success:
-            candidates.append(("relaxed", relaxed))
+        known = [c for _, c in candidates if isinstance(c, Polished)]
+        cvx, final = _convexified(model, boat, sea, p, decisions, config, thrust_lb,
+                                  seed or free_seed, cold, known)
+        if cvx.relaxed.success:
+            if final is not None:
+                last = final
+            rec = _record("relaxed", final, time.perf_counter() - t0)
+            rec.update(cvx.record())
+            records.append(rec)
+            if final is not None and final.sol.success:
+                candidates.append(("relaxed", final))
+        else:  # the fractional-opening relaxed start in its place (recorded)
+            # c_t free: its start value (and its paper-rule baseline) the seed's
+            start_boat = boat.with_tank(stiffness=base_c_t) if lo < hi else boat
+            relaxed = optimize_relaxed(start_boat, sea, config)
+            rec = _relaxed_record(relaxed, time.perf_counter() - t0)
+            rec["convexified"] = cvx.record()
+            rec["fallback"] = ("the convexified relaxed problem did not converge "
+                               f"({cvx.relaxed.status}): the fractional-opening relaxed "
+                               "start solved instead (not a bound)")
+            rec["bound"] = False
+            records.append(rec)
+            if relaxed.success:
+                candidates.append(("relaxed", relaxed))
     if not candidates:  # nothing converged: report the last attempt, failed
         if relaxed is None and last is not None:
             res = consistent_result(boat, sea, config, decisions, base, last.nlp,
@@ -196,9 +236,11 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
     else:
         warm_out = OcpWarmStart(polish_nlp=best.nlp, polish=best.sol,
                                 all_sols=[*best.sols, *best.discarded])
-        res = consistent_result(boat, sea, config, decisions, base, best.nlp, math.nan,
-                                best, warm_out)
+        rel = cvx.relaxed_objective if name == "relaxed" and cvx is not None else math.nan
+        res = consistent_result(boat, sea, config, decisions, base, best.nlp, rel, best,
+                                warm_out)
     res.metrics["paper_rule_c_t_N_per_m"] = base_c_t
+    _bound_metrics(res, cvx, config)
     for rec in records:
         rec["kept"] = rec["start"] == name
         if seed is not None and rec.get("converged") and \
@@ -207,6 +249,64 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
     if free_seed is not None:
         res.metrics["check_valve_seed_free_c_t"] = free_seed.record()
     return _annotate(res, records, seed, name)
+
+
+def _convexified(model, boat: Boat, sea: Sea, p, decisions, config: OcpConfig,
+                 thrust_lb: float, seed, cold, known: list[Polished]
+                 ) -> tuple[ConvexifiedStart, Polished | None]:
+    """The convexified start (:func:`ocp.convexified.convexified_start`) from the seed's orbit
+    (its spring and speed as start values) or, without a seed, from ``cold`` (the trough
+    rule's (c_t, orbit), :func:`ocp.columns_guess.column_guess_state`); with a fixed spring
+    it is solved with c_t free and its polish followed to the fixed value (the free problem
+    contains the fixed one: a bound stays one). Returns (the start, its final polish or
+    None). The converged polishes ``known`` (the seed's) are schedules of the same problem:
+    one above the relaxed optimum makes it solved again from there
+    (:func:`ocp.convexified.resolve_from_polish`) and, if still above, no bound. The
+    relaxed and rounded solves lead the polish's solves (counted in the totals; a solve that
+    failed or was replaced among the discarded)."""
+    lo, hi = decisions.c_t_bounds
+    dec = replace(decisions, c_t_bounds=free_c_t_bounds(lo)) if lo == hi else \
+        replace(decisions)
+    if seed is not None:
+        guess = guess_from_state(seed.state, schedule_from_timing(seed.timing, 2))
+        dec.c_t = seed.c_t
+        if seed.speed_m_s == seed.speed_m_s:
+            dec.speed = seed.speed_m_s
+    elif cold is not None and cold[1] is not None:
+        from .columns_guess import trough_rule
+        guess, dec.c_t = guess_from_state(cold[1], trough_rule()), cold[0]
+    else:
+        from .columns_guess import trough_rule
+        guess = analytic_guess(boat, sea, dec.speed, cold[0] if cold else boat.tank.stiffness,
+                               boat.tank.nozzle_radius, trough_rule())
+    dec.__post_init__()
+    cvx = convexified_start(boat, p, dec, config, thrust_lb, guess, sea)
+    for other in known:
+        if other.sol.success:
+            cvx.note_schedule(other.ev["objective"])
+            resolve_from_polish(cvx, other, p, dec, config, thrust_lb)
+    final = cvx.polished
+    if final is None:
+        return cvx, None
+    kept = [s for s in (cvx.relaxed, cvx.rounded) if s is not None and s.success]
+    final.sols[:0] = kept
+    final.discarded[:0] = [s for s in cvx.solves() if not any(s is k for k in kept)]
+    if lo == hi and final.sol.success:
+        final = follow_stiffness(model, final, p, dec, config, thrust_lb, lo)
+    return cvx, final
+
+
+def _bound_metrics(res: OptimizationResult, cvx: ConvexifiedStart | None,
+                   config: OcpConfig) -> None:
+    """``metrics['convexified_bound']``: the convexified relaxed optimum where it is an upper
+    bound (:func:`ocp.convexified.bound_status`), with what it bounds."""
+    if cvx is None or not cvx.is_bound():
+        return
+    xs = scalar_values(cvx.nlp, cvx.relaxed.x)
+    res.metrics["convexified_bound"] = {
+        "objective": cvx.relaxed_objective, "speed_m_s": float(xs[0]),
+        "objective_name": config.objective, "intervals": config.intervals,
+        "fractional_share": cvx.fractional, "note": cvx.bound_note_now()}
 
 
 def _fixed_spring(model, boat: Boat, sea: Sea, p, decisions, config: OcpConfig,

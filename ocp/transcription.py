@@ -95,6 +95,7 @@ class PeriodicNlp:
         self._p = p
         self.n_p = p.shape[0]
         speed, ct, radius, dur = self._declare_scalars()
+        self._radius = radius
         period = 2.0 * math.pi / omega_e_of(p, speed)
         pts = self._collocate(speed, ct, radius, dur, period, p)
         self._close_period(pts, dur)
@@ -146,9 +147,16 @@ class PeriodicNlp:
                     if instant and i == 0:  # a valve shut by this stage stops its column
                         x_in, lost = self._jump(x_prev_end, self.stages[s - 1][1], fixed_u)
                         pts.closure_energy = pts.closure_energy + lost
+                    x_in = self._boundary_jump(x_in, radius, p, pts)
                     self._grow("cont", len(self._lbg_rows), nx)
                     self._rows(x_in - xk, nx)
                 uk = self._add("U", model.n_u) if fixed_u is None else ca.DM(fixed_u)
+                if fixed_u is None and hasattr(model, "control_rows"):
+                    # rows on one interval's controls (the outer convexification's
+                    # sum of mode weights = 1, ocp/convexified.py)
+                    expr, lo_c, hi_c = model.control_rows(uk)
+                    self._grow("ctrl", len(self._lbg_rows), expr.shape[0])
+                    self._rows(expr, expr.shape[0], lo_c, hi_c)
                 if fixed_u is None and model.inertial and not instant:
                     # a valve closes only once its column has stopped: V <= V_max u at the
                     # start of every interval (u = 0 forces the flow to have stopped)
@@ -192,6 +200,17 @@ class PeriodicNlp:
         pts.x_last, pts.s_last = x_prev_end, s_prev
         return pts
 
+    def _boundary_jump(self, x_in, radius, p, pts: "_Points"):
+        """The state entering an interval after the model's own jump at the boundary, if it
+        has one (``model.boundary_jump(nlp, x, radius, p) -> (x, energy lost J)``: the
+        outer convexification's closure impulses, ocp/convexified.py), else ``x_in``."""
+        if not hasattr(self.model, "boundary_jump"):
+            return x_in
+        x_out, lost = self.model.boundary_jump(self, x_in, radius, p)
+        pts.closure_energy = pts.closure_energy + lost
+        self._booked_jumps = True
+        return x_out
+
     def _close_period(self, pts: "_Points", dur) -> None:
         """Periodicity (the end of the last interval is the first state) and, with free
         durations, their sum = 1."""
@@ -200,6 +219,7 @@ class PeriodicNlp:
         if self._jump is not None:  # the closures at tau = 0
             x_in, lost = self._jump(pts.x_last, self.stages[-1][1], self.stages[0][1])
             pts.closure_energy = pts.closure_energy + lost
+        x_in = self._boundary_jump(x_in, radius=self._radius, p=self._p, pts=pts)
         self._grow("per", len(self._lbg_rows), nx)
         self._rows(x_in - pts.x_first, nx)
         if self.free_durations:
@@ -213,7 +233,8 @@ class PeriodicNlp:
         pts.wq = ca.vertcat(*pts.w)
         pts.means = means = ca.mtimes(pts.y_mat, pts.wq)  # period means of every output
         names = model.outputs
-        if self._jump is not None:  # the kinetic energy the closures destroy, per period
+        if self._jump is not None or getattr(self, "_booked_jumps", False):
+            # the kinetic energy the closures destroy, per period
             k = names.index("closure_loss")
             means[k] = means[k] + pts.closure_energy * omega_e_of(self._p, speed) / (2 * math.pi)
         drag = resistance(self.boat, speed)

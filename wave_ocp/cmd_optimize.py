@@ -46,8 +46,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheme", default="radau", help=f"one of {', '.join(SCHEMES)}")
     p.add_argument("--max-iter", default="1000", help="IPOPT iteration limit per solve")
     p.add_argument("--starts", default="auto", help="whole tank: auto (the check-valve seed's "
-                   "polish; the relaxed collocation too if that fails or ends below the seed), "
-                   "seed, relaxed or all (both, the best kept)")
+                   "polish; the outer-convexified relaxed start too if that fails or ends "
+                   "below the seed), seed, all (both, the best kept) or relaxed (the former "
+                   "fractional-opening collocation alone, for comparison)")
     p.add_argument("--ipopt-option", action="append", default=[], metavar="NAME=VALUE",
                    help="an IPOPT option for every solve, over the defaults and --max-iter "
                         "(repeatable; e.g. mu_strategy=monotone, ipopt.NAME for any other)")
