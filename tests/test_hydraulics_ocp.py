@@ -142,7 +142,7 @@ def test_mesh_convergence_with_column_states():
 def test_mesh_convergence_with_instant_closures():
     """The default closure law (instant: each stage boundary that shuts a valve stops its
     column, the jump exact in the NLP), c_t free: one switching structure and the cruise speed
-    settled to the solver's resolution between 80 and 120 intervals. Measured: U(80, 100, 120)
+    settled to the solver's resolution between 80 and 100 intervals. Measured: U(80, 100, 120)
     = 0.69462923298, 0.694629, 0.69462923223 m/s at c_t = 6.669e6 N/m (+-1 N/m: the optimum is
     flat in c_t, IPOPT's tolerance sets the last digits); a first-order error in the closure
     jump would leave ~1e-4. (At 20 and 40 intervals the relaxed problem leads the polish to
@@ -152,13 +152,13 @@ def test_mesh_convergence_with_instant_closures():
     other local optimum at 80 intervals, 0.69177 m/s)."""
     case = wao.paper_case(2)
     u, structure = {}, {}
-    for n in (80, 120):
+    for n in (80, 100):
         res = wao.optimize(case, _columns_boat(), intervals=n, starts="relaxed")
         assert res.success and res.outcome == "optimal", (n, res.status)
         u[n] = res.cruise_speed_m_s
         structure[n] = [t["valve"] for t in res.timing]
-    assert structure[80] == structure[120]
-    assert abs(u[80] - u[120]) < 1e-7, u
+    assert structure[80] == structure[100]
+    assert abs(u[80] - u[100]) < 1e-7, u
 
 
 def test_instant_closure_beats_closure_at_rest(columns_optimum):

@@ -61,8 +61,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run ``wave-ocp``; returns the exit code: 130 after Ctrl-C (SIGINT), 143 after SIGTERM,
     with one line on stderr (:mod:`wave_actuator_ocp.limits`: never raised inside CasADi;
     an interrupt swallowed on the way still gives its exit code). Run as the program
-    (``argv`` None), an interrupted command then ends the process at once
-    (:func:`wave_actuator_ocp.limits.exit_now`)."""
+    (``argv`` None), the process then ends at once, its exit handlers run and its output
+    flushed (:func:`wave_actuator_ocp.limits.exit_now`: the interpreter's teardown would free
+    the solver graphs, 0.2 s after one sea state, seconds after a sweep)."""
     with limits.interrupt_handlers():
         try:
             code = _main(argv)
@@ -70,9 +71,8 @@ def main(argv: list[str] | None = None) -> int:
             code = _interrupted(limits.exit_code(exc))
         else:
             got = limits.received()
-            if got is None:
-                return code
-            code = _interrupted(limits.exit_code(signum=got))
+            if got is not None:
+                code = _interrupted(limits.exit_code(signum=got))
     if argv is None:
         limits.exit_now(code)
     return code
