@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 CONSTRAINTS := constraints.txt
 EXTRAS := test,dask,docs
 
-.PHONY: run test docs test-latest lock bench clean
+.PHONY: run test docs test-latest lock bench clean site
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,11 @@ $(STAMP): pyproject.toml $(CONSTRAINTS) | $(BIN)/python
 
 run: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m wave_actuator_ocp.studies.main_job --out results --workers 2
+
+# The site study of the shipped buoy year (NDBC 44005, 2012): every bin solved with its own
+# spring and with the springs shared by the site (opt-in: about an hour on 2 cores; resumable).
+site: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/wave-ocp site --out results/site-study --workers 2
 
 # Two test processes (pytest-xdist; long tests stolen by an idle process): the suite is about
 # 8 min of CPU, under 4 min on 2 cores.

@@ -25,7 +25,7 @@ from . import tank as tank_eqs
 from .errors import InputError
 from .layout import (COLLOCATED, COLLOCATED_COLUMNS, COLUMN_ALGEBRAIC, FORCED_COLLOCATED,
                      FORCED_STATE, FORCING, HYD, OPENINGS, PAPER_STATE, SEA, STATE,
-                     STATE_COLUMNS, TANK)
+                     STATE_COLUMNS, TANK, Layout)
 from .parameters import Boat, Tank
 from .waves import Sea, encounter_frequency, regular_wave, wave_kinematics
 
@@ -34,6 +34,8 @@ TANK_NAMES = TANK.names  #: the ``tank`` input (:data:`models.layout.TANK`)
 #: The ``hyd`` input: water-column lengths, plate mass, tank-water inertia switch, spring
 #: neutral position, tank header -> :func:`hydraulic_vector` (:data:`models.layout.HYD`).
 HYDRAULIC_NAMES = HYD.names
+#: State of ``forced_inertial``: z_t (m), U (m/s), V_out, V_in (m/s).
+FORCED_COLUMNS = Layout.scalars("x", FORCED_STATE.names + ("V_out", "V_in"))
 
 #: Outputs of the consistent variant, in order (units in :data:`OUTPUT_UNITS`).
 CONSISTENT_OUTPUTS = (
@@ -148,6 +150,11 @@ class ConsistentModel:
 
     ``forced_smooth(x, w, U, u, forcing, tank, hyd, eps) -> (xdot, residual, y)``: ``smooth``
     with the sea given as ``forcing`` (x = [z_t]), for the OCP over an irregular sea.
+
+    ``forced_inertial(x, u, forcing, tank, hyd, blocked, surge) -> (xdot, y)``: the water-column
+    form of ``inertial_rhs`` (the same algebra, :func:`_inertial_terms`) with the sea given as
+    ``forcing``, x = [z_t, U, V_out, V_in] (:data:`FORCED_COLUMNS`; m, m/s, m/s, m/s): the
+    whole tank in an irregular sea (simulation/irregular_tank.py).
     """
 
     boat: Boat
@@ -157,6 +164,7 @@ class ConsistentModel:
     inertial_smooth: ca.Function
     forced: ca.Function
     forced_smooth: ca.Function
+    forced_inertial: ca.Function
 
     def output_index(self, name: str) -> int:
         """Row of output ``name`` in y."""
@@ -250,17 +258,25 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, a
 
 
 def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, hyd,
-                    blocked, jet_floor):
+                    blocked, jet_floor, wave=None):
     """Shared algebra of the water-column forms: x5 = [z, z', z_t, V_out, V_in], tank pressure
     ``p`` and column accelerations given (solved in :func:`_inertial_solve` for the simulator,
-    algebraic variables in the OCP). ``jet_floor`` regularises V / u at u -> 0."""
+    algebraic variables in the OCP). ``jet_floor`` regularises V / u at u -> 0.
+
+    ``wave`` = (zeta, zeta', zeta'', z'', F_w) given from outside (the irregular-sea forcing)
+    replaces the regular wave of phase ``theta`` and its hull, as in
+    :func:`_consistent_terms`; ``omega_e`` is then reported as 0."""
     rho, a1, stroke = boat.water.density, boat.tank.plate_area, boat.tank.stroke
     dsg = tank_coefficients(tank)
     h = HYD.unpack(hyd)
     l_out, l_in, m_p, water_on, z_n = h["L_out"], h["L_in"], h["m_p"], h["water_inertia"], h["z_n"]
-    omega_e = _omega_e(sea, speed)
     z, z_dot, zt, v_out, v_in = (COLLOCATED_COLUMNS.get(x5, n) for n in COLLOCATED_COLUMNS.names)
-    zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
+    if wave is None:
+        omega_e = _omega_e(sea, speed)
+        zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
+    else:
+        omega_e = 0.0 * zt
+        zeta, zeta_d, zeta_dd, z_dd, fw = wave
     f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on, h["h_0"])
     free = 1.0 - blocked
     q_out = free * dsg.nozzle_area * v_out
@@ -301,13 +317,14 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
     return xdot, y, drive, dsg
 
 
-def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd):
-    """(p, V_out', V_in') of the exact water-column dynamics; a valve with u = 0 is shut."""
+def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd, wave=None):
+    """(p, V_out', V_in') of the exact water-column dynamics; a valve with u = 0 is shut.
+    ``wave`` as :func:`_inertial_terms`."""
     rho, a1 = boat.water.density, boat.tank.plate_area
     dsg = tank_coefficients(tank)
     cd = dsg.discharge_coefficient
     _, y, drive, _ = _inertial_terms(boat, x5, 0.0, 0.0, 0.0, theta, speed, u, sea, tank,
-                                     hyd, 0.0, JET_FLOOR)
+                                     hyd, 0.0, JET_FLOOR, wave=wave)
     uo, ui = openings(u)
     v_out, v_in = COLLOCATED_COLUMNS.get(x5, "V_out"), COLLOCATED_COLUMNS.get(x5, "V_in")
     open_out = ca.if_else(uo > 0, 1.0, 0.0)
@@ -498,6 +515,27 @@ def _build_forced(boat: Boat, a1: float) -> ca.Function:
                        ["x", "u", "forcing", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
 
 
+def _build_forced_inertial(boat: Boat, a1: float) -> ca.Function:
+    """``forced_inertial``: the exact water-column form and surge with the sea given as
+    ``forcing``, x = [z_t, U, V_out, V_in] (:data:`FORCED_COLUMNS`)."""
+    xf = FORCED_COLUMNS.sym()
+    s = FORCED_COLUMNS.unpack(xf)
+    u, _, tank, hyd = _inputs()
+    forcing = FORCING.sym()
+    blocked, surge = ca.SX.sym("blocked"), ca.SX.sym("surge")
+    wave, z, z_dot = _forced_wave(forcing)
+    x5 = COLLOCATED_COLUMNS.pack(z=z, z_dot=z_dot, zt=s["zt"], V_out=s["V_out"], V_in=s["V_in"])
+    p, a_out, a_in = _inertial_solve(boat, x5, 0.0, s["speed"], u, None, tank, hyd, wave=wave)
+    xdot5, y, _, _ = _inertial_terms(boat, x5, p, a_out, a_in, 0.0, s["speed"], u, None, tank,
+                                     hyd, blocked, JET_FLOOR, wave=wave)
+    u_dot = surge * (y["thrust"] - y["resistance"]) / _surge_mass(boat)
+    c = COLLOCATED_COLUMNS.unpack(xdot5)
+    xdot = FORCED_COLUMNS.pack(zt=c["zt"], speed=u_dot, V_out=c["V_out"], V_in=c["V_in"])
+    return ca.Function("consistent_forced_inertial", [xf, u, forcing, tank, hyd, blocked, surge],
+                       [xdot, _output_vector(y, s["zt"])],
+                       ["x", "u", "forcing", "tank", "hyd", "blocked", "surge"], ["xdot", "y"])
+
+
 def _build_forced_smooth(boat: Boat, a1: float) -> ca.Function:
     """``forced_smooth``: ``smooth`` with the sea given as ``forcing``, x = [z_t]."""
     x1, ws, us, eps = FORCED_COLLOCATED.sym(), ca.SX.sym("w"), ca.SX.sym("U"), ca.SX.sym("eps")
@@ -524,7 +562,8 @@ def _consistent_model(key: tuple) -> ConsistentModel:
     boat = boat.with_tank(length=plate_area / boat.tank.beam, stroke=stroke)
     # the key's plate area (the tank's length x beam may differ from it in the last bit)
     builders = (_build_rhs, _build_smooth, _build_inertial_rhs, _build_inertial_smooth,
-                _build_forced, _build_forced_smooth)  # the fields of ConsistentModel, in order
+                _build_forced, _build_forced_smooth,
+                _build_forced_inertial)  # the fields of ConsistentModel, in order
     return ConsistentModel(boat, *(build(boat, plate_area) for build in builders))
 
 

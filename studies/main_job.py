@@ -163,6 +163,28 @@ def _ablations(out: Path, code: str, notes: list[str], workers: int = 1) -> None
 FINGERPRINTS = "fingerprints.json"
 
 
+def _site_scatter(out: Path) -> str:
+    """The shipped buoy year's scatter diagram (IEC bins, 0.5 m x 1 s) into ``out/site``:
+    ``scatter.csv`` and ``scatter.png``; the site study itself (``make site``, ``wave-ocp
+    site``) solves every bin and is not part of the main job (tens of minutes)."""
+    from wave_actuator_ocp.models.scatter import scatter_diagram
+    from wave_actuator_ocp.models.site import SHIPPED_RECORD, read_ndbc_stdmet
+    from wave_actuator_ocp.simulation.irregular_io import write_text_atomic
+
+    from .site_report import scatter_figure
+    d = scatter_diagram(read_ndbc_stdmet(SHIPPED_RECORD))
+    folder = out / "site"
+    folder.mkdir(parents=True, exist_ok=True)
+    cols = ("status", "hm0_lo_m", "hm0_hi_m", "te_lo_s", "te_hi_s", "hm0_m", "te_s", "hours",
+            "probability", "energy_flux_W_per_m", "records")
+    lines = [",".join(cols)] + [",".join(f"{getattr(b, c):.10g}" if isinstance(
+        getattr(b, c), float) else str(getattr(b, c)) for c in cols) for b in d.bins]
+    write_text_atomic(folder / "scatter.csv", "\n".join(lines) + "\n")
+    scatter_figure(d, folder / "scatter.png", "NDBC 44005, 2012: hours per bin")
+    return (f"site scatter diagram: {len(d.bins)} bins, {d.hours_counted:.0f} h counted, mean "
+            f"energy flux {d.mean_energy_flux_W_per_m / 1000:.2f} kW/m ({folder})")
+
+
 def _fingerprints(out: Path) -> dict:
     try:
         d = json.loads((out / FINGERPRINTS).read_text())
@@ -286,6 +308,9 @@ def _run_main_job(out: str | Path, workers: int, progress: bool, reproduction: b
     t0 = time.perf_counter()
     _ablations(out, code, notes, workers)
     timings["ablation of the hydraulic effects"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    notes.append(_site_scatter(out))
+    timings["the shipped buoy year's scatter diagram"] = time.perf_counter() - t0
     rows = read_matrix(out / "paper_cases" / "matrix.csv")
     paper_rows = read_matrix(paper_dir / "matrix.csv")
     index = _index(out, rows, timings)

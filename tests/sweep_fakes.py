@@ -37,3 +37,20 @@ def fake_solve(task: Task) -> Outcome:
     files = {"schedule.csv": b"time_s,phase_deg,outlet_open,inlet_open\n0,0,1,0\n",
              "schedule.json": json.dumps({"cruise_speed_m_s": u}).encode()}
     return Outcome(row, files, {"speed": u, "from": p.key})
+
+
+def fake_site_solve(task: Task) -> Outcome:
+    """A fake periodic optimum of a site's bin: the spring tuned to the wave period,
+    U(c) = 0.1 H exp(-(log10 c - log10 c*)^2 / 0.1), c* = 1e6 T^2 N/m (free spring: c*);
+    a bin with f > 0.4 Hz fails (an IPOPT-like status)."""
+    import math
+    p = task.point
+    if p.frequency_hz > 0.4:
+        return Outcome({"status": "Maximum_Iterations_Exceeded", "verified": False})
+    lo, hi = task.study.config.c_t_bounds
+    best = 1e6 / p.frequency_hz**2
+    c = best if lo != hi else lo
+    u = 0.1 * p.height_m * math.exp(-(math.log10(c) - math.log10(best)) ** 2 / 0.1)
+    row = {"status": "optimal", "verified": True, "cruise_speed_m_s": u, "c_t_N_m": c,
+           "nozzle_radius_m": 0.1, "iterations": 5.0}
+    return Outcome(row, {"schedule.json": json.dumps({"cruise_speed_m_s": u}).encode()})

@@ -36,6 +36,8 @@ from .simulation.result import SimulationResult
 from .simulation.valves import PhaseSchedule
 from .studies.matrix import read_matrix
 from .studies.plots import plot_heat_map
+from .studies.site import SiteSettings
+from .studies.site_report import site_study
 from .studies.spectral import SpectralStudy, spectral_study
 from .studies.study import Study, load_study, study_from_grid
 from .studies.sweep import SweepSummary
@@ -56,6 +58,8 @@ __all__ = [
     # many sea states
     "sweep", "Study", "load_study", "study_from_grid", "SweepSummary", "read_matrix",
     "SpectralStudy", "spectral_study",
+    # one design for a site
+    "site_study", "SiteSettings",
     # figures (drawn into given Axes)
     "plot_solution", "plot_verification", "plot_heat_map", "plot_timeseries",
     # errors

@@ -16,7 +16,7 @@ import sys
 from wave_actuator_ocp import limits
 from wave_actuator_ocp.models.errors import InputError
 
-COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep", "hydro", "ablate")
+COMMANDS = ("simulate", "reproduce", "optimize", "verify", "sweep", "hydro", "ablate", "site")
 
 
 class _Parser(argparse.ArgumentParser):

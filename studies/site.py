@@ -1,0 +1,429 @@
+"""One boat for a site: the scatter diagram's sea states solved with the spring free per bin
+(an adjustable spring) and with one spring shared by every bin (a fixed design).
+
+The question a builder brings: for my site, which spring, what mean speed over the year, and
+what does a fixed spring cost against an adjustable one? Each counted bin of the site's
+scatter diagram (:mod:`models.scatter`) is met as its energy-equivalent regular wave,
+H = H_m0 / sqrt 2 at T = T_e (the same energy flux), head seas, and solved as every regular
+sea state is (the periodic OCP of the default boat with its starts, verified by the
+simulator, a sweep: resumable, warm-started from solved neighbours, on processes or Dask):
+
+* **adjustable**: c_t free per bin: U_i* and c_t,i*;
+* **a design** c: every bin with the spring fixed at c (N/m), the valve timing free per bin:
+  U_i(c); the site's mean speed f(c) = sum_i p_i U_i(c), calms counted at U = 0;
+* **the site design**: the best f over the designs evaluated — a bounded Brent search over
+  log10 c between the bins' own springs (widened by :data:`SEARCH_MARGIN_DECADES`), plus every
+  bin's own spring applied to the whole site, plus the most frequent bin's; designs are
+  springs a builder could order, c rounded to :data:`DESIGN_DIGITS` significant digits. The
+  site design's f is then at least every bin's design applied to the whole site (they are
+  among the candidates), and at most the adjustable mean (a fixed spring is one point of each
+  bin's free-spring problem): :func:`run_site_study` checks both and reports the gaps, never
+  hides a violation (a bin's free-spring solve that ended below a fixed one is a local
+  optimum of that bin, named in the report).
+
+A design whose bins are not all solved (a failed or timed-out solve, a speed the boat does
+not reach) has no site mean (NaN) and is listed with the bins that are missing; it is never
+the site design. Calms are counted with U = 0; breaking bins and bins outside the given edges
+are not counted (:mod:`models.scatter`) and their hours are reported.
+
+The spring is the design variable here; the nozzle radius and the spring's neutral stay the
+boat's (their joint design is not made). Files (:func:`run_site_study`): ``scatter.csv``,
+``bins.csv``, ``design.json``, ``report.md`` and its figures (:mod:`studies.site_report`),
+and the sweeps under ``adjustable/`` and ``designs/c_t_<c>/``.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from wave_actuator_ocp.models.errors import InputError, check_int, check_number
+from wave_actuator_ocp.models.scatter import CALM_HM0_M, ScatterDiagram, SiteBin, \
+    default_edges, scatter_diagram
+from wave_actuator_ocp.models.site import DEFAULT_GAMMA, SiteRecord, read_site
+
+from .study import SeaPoint, Study
+
+#: Default bin sizes of the site study: 1 m x 2 s (IEC TS 62600-101's 0.5 m x 1 s are
+#: ``hm0_step_m=0.5, te_step_s=1.0``: four times the solves).
+HM0_STEP_M, TE_STEP_S = 1.0, 2.0
+#: A design is a spring rounded to this many significant digits (N/m).
+DESIGN_DIGITS = 3
+#: The design search spans the bins' own springs widened by this, decades of c_t.
+SEARCH_MARGIN_DECADES = 0.3
+#: Tolerance of the design search, decades of c_t (4.7 %: near its optimum the site mean is
+#: flat in c_t, 0.07 % lower 5 % away on a test site).
+SEARCH_XATOL_DECADES = 0.02
+#: The search's value of a design that is not solved in every bin (-U, m/s: below any speed).
+UNSOLVED_PENALTY = 1.0e3
+#: Most evaluations of the design search (each a sweep over every sea bin).
+SEARCH_MAX_EVALUATIONS = 12
+#: The paper's spring (its Table 1), N/m: the paper's design applied to the site.
+PAPER_SPRING_N_M = 20.0
+#: Speed of the availability figure: the share of the counted hours at or above it, m/s.
+AVAILABILITY_SPEED_M_S = 0.1
+#: A bin's speed U_i(c) above its free-spring optimum U_i* by more than this (relative; the
+#: polish's tolerance with a margin) is a local optimum of the free-spring solve.
+LOCAL_RTOL = 1e-4
+
+
+@dataclass(frozen=True)
+class SiteSettings:
+    """The site study's settings (validated; every number through :mod:`models.errors`).
+
+    ``hm0_step_m`` (m), ``te_step_s`` (s) bin sizes; ``calm_hm0_m`` (m) the calm threshold;
+    ``period`` the buoy period read (``dpd`` T_p or ``apd`` T_m02) and ``gamma`` the JONSWAP
+    shape turning it into T_e; ``intervals`` of the periodic OCP; ``c_t_max`` (N/m) the
+    spring's upper bound; ``timeout_s`` (s) per solve; ``paper_design`` whether the paper's
+    spring (20 N/m) is applied to the site too (a soft spring's orbits are slow).
+    """
+
+    hm0_step_m: float = HM0_STEP_M
+    te_step_s: float = TE_STEP_S
+    calm_hm0_m: float = CALM_HM0_M
+    period: str = "dpd"
+    gamma: float = DEFAULT_GAMMA
+    intervals: int = 40
+    c_t_max: float = 5.0e7
+    timeout_s: float = 300.0
+    paper_design: bool = True
+
+    def __post_init__(self) -> None:
+        check_number("hm0_step_m", self.hm0_step_m, 0.05, 10.0)
+        check_number("te_step_s", self.te_step_s, 0.1, 20.0)
+        check_number("calm_hm0_m", self.calm_hm0_m, 0.0, 5.0)
+        check_int("intervals", self.intervals, 8, 400)
+        if self.intervals % 2:
+            raise InputError("intervals", "even", self.intervals)
+        check_number("c_t_max", self.c_t_max, 1.0, 1e10)
+        check_number("timeout_s", self.timeout_s, 1.0, 1e6)
+        if not isinstance(self.paper_design, bool):
+            raise InputError("paper_design", "true or false", self.paper_design)
+
+
+@dataclass
+class Design:
+    """One spring applied to the whole site: its bins' speeds and the site's figures."""
+
+    name: str
+    c_t_N_m: float
+    speeds: dict[str, float]  #: bin key -> U_i(c), m/s (NaN: not solved)
+    statuses: dict[str, str]
+    site_mean_m_s: float = math.nan
+    missing: list[str] = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "c_t_N_m": self.c_t_N_m,
+                "site_mean_speed_m_s": _num(self.site_mean_m_s),
+                "range_km_per_day": _num(self.site_mean_m_s * 86.4),
+                "missing_bins": self.missing}
+
+
+def _num(x: float) -> float | None:
+    return None if not math.isfinite(x) else float(x)
+
+
+def design_spring(c: float) -> float:
+    """A spring a builder orders: ``c`` (N/m) to :data:`DESIGN_DIGITS` significant digits."""
+    if not c > 0:
+        return float(c)
+    return float(f"{c:.{DESIGN_DIGITS - 1}e}")
+
+
+def bin_key(i: int) -> str:
+    """Folder name of the i-th counted sea bin."""
+    return f"bin{i:03d}"
+
+
+def sea_bins(diagram: ScatterDiagram) -> list[SiteBin]:
+    """The counted bins that are seas (not calms), in the diagram's order."""
+    return [b for b in diagram.bins if b.status == "sea"]
+
+
+def bin_study(diagram: ScatterDiagram, settings: SiteSettings, c_t: float | None,
+              name: str) -> Study:
+    """The regular-wave study of the sea bins: each its energy-equivalent regular wave
+    (H_m0 / sqrt 2, f = 1 / T_e, head seas); the spring free in [0, c_t_max] (``c_t`` None)
+    or fixed at ``c_t`` (N/m)."""
+    points = tuple(SeaPoint(height_m=b.regular_height_m, frequency_hz=1.0 / b.te_s,
+                            label=bin_key(i), digits=6)
+                   for i, b in enumerate(sea_bins(diagram)))
+    if not points:
+        raise InputError("record", "at least one sea bin that is not calm, breaking or out "
+                         "of range")
+    bounds = [0.0, settings.c_t_max] if c_t is None else [c_t, c_t]
+    return Study(name=name, sea_points=points).with_overrides(
+        intervals=settings.intervals, c_t_bounds=bounds)
+
+
+def _solved_speeds(rows: list[dict]) -> tuple[dict[str, float], dict[str, str], dict]:
+    """(speed, status, c_t) per key of a sweep's rows: the cruise speed of an ``optimal``,
+    verified row, else NaN."""
+    speeds, statuses, springs = {}, {}, {}
+    for r in rows:
+        ok = r["status"] == "optimal" and bool(r["verified"])
+        speeds[r["key"]] = float(r["cruise_speed_m_s"]) if ok else math.nan
+        statuses[r["key"]] = r["status"] if ok or r["status"] != "optimal" else "unverified"
+        springs[r["key"]] = float(r["c_t_N_m"]) if ok else math.nan
+    return speeds, statuses, springs
+
+
+def site_mean(diagram: ScatterDiagram, speeds: dict[str, float]) -> tuple[float, list[str]]:
+    """sum_i p_i U_i over the counted rows (calms at U = 0), m/s, and the sea bins without a
+    speed (then NaN)."""
+    total, missing = 0.0, []
+    for i, b in enumerate(sea_bins(diagram)):
+        u = speeds.get(bin_key(i), math.nan)
+        if not math.isfinite(u):
+            missing.append(bin_key(i))
+        total += b.probability * u
+    return (math.nan if missing else total), missing
+
+
+class _Runner:
+    """Runs (or resumes) the sweeps of a site study and keeps the designs evaluated."""
+
+    def __init__(self, diagram: ScatterDiagram, settings: SiteSettings, out: Path,
+                 workers: int | None, dask: str | None, progress: bool) -> None:
+        self.diagram, self.settings, self.out = diagram, settings, out
+        self.workers, self.dask, self.progress = workers, dask, progress
+        self.designs: dict[float, Design] = {}
+        self.solve_s = 0.0
+
+    def sweep(self, study: Study, folder: Path) -> list[dict]:
+        from .matrix import read_matrix  # noqa: PLC0415
+        from .sweep import run_sweep  # noqa: PLC0415
+        t0 = time.perf_counter()
+        run_sweep(study, folder, workers=self.workers, dask=self.dask,
+                  progress=self.progress, timeout_s=self.settings.timeout_s)
+        self.solve_s += time.perf_counter() - t0
+        return read_matrix(folder / "matrix.csv")
+
+    def design(self, c: float, name: str) -> Design:
+        c = design_spring(c)
+        if c in self.designs:
+            d = self.designs[c]
+            if name not in d.name.split(", "):
+                d.name = f"{d.name}, {name}"
+            return d
+        if self.progress:
+            print(f"site: design c_t = {c:.3g} N/m ({name}), {len(sea_bins(self.diagram))} "
+                  "bins", flush=True)
+        folder = self.out / "designs" / f"c_t_{c:.{DESIGN_DIGITS - 1}e}"
+        rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design"), folder)
+        speeds, statuses, _ = _solved_speeds(rows)
+        mean, missing = site_mean(self.diagram, speeds)
+        d = Design(name, c, speeds, statuses, mean, missing)
+        self.designs[c] = d
+        return d
+
+
+@dataclass
+class SiteResult:
+    """A site study: the diagram, the adjustable spring's bins, every design evaluated."""
+
+    record: SiteRecord
+    diagram: ScatterDiagram
+    adjustable: dict[str, float]  #: bin key -> U_i*, m/s
+    adjustable_springs: dict[str, float]  #: bin key -> c_t,i*, N/m
+    adjustable_statuses: dict[str, str]
+    adjustable_mean_m_s: float
+    designs: list[Design]
+    site_design: Design | None
+    most_frequent: Design | None
+    checks: dict
+    wall_time_s: float
+
+    def design_named(self, name: str) -> Design | None:
+        return next((d for d in self.designs if name in d.name.split(", ")), None)
+
+
+def _search(runner: _Runner, lo: float, hi: float) -> None:
+    """Bounded Brent search of f over log10 c in [lo, hi] (a design that is not solved
+    everywhere counts as -inf)."""
+    from scipy.optimize import minimize_scalar  # noqa: PLC0415
+
+    def neg(logc: float) -> float:  # a design not solved everywhere: worse than any speed
+        d = runner.design(10.0 ** logc, "search")
+        return -d.site_mean_m_s if math.isfinite(d.site_mean_m_s) else UNSOLVED_PENALTY
+    if hi - lo < 1e-9:
+        neg(lo)
+        return
+    minimize_scalar(neg, bounds=(lo, hi), method="bounded",
+                    options={"xatol": SEARCH_XATOL_DECADES, "maxiter": SEARCH_MAX_EVALUATIONS})
+
+
+def run_site_study(record: SiteRecord | str | Path, out: str | Path,
+                   settings: SiteSettings = SiteSettings(), workers: int | None = 1,
+                   dask: str | None = None, progress: bool = True) -> SiteResult:
+    """The site study of ``record`` (module text) into ``out``; resumes what is there.
+
+    Parameters
+    ----------
+    record : SiteRecord or path
+        The site (a buoy's NDBC file or an occurrence table, :func:`models.site.read_site`).
+    out : path
+        Output folder (the sweeps under it are resumed on a second run).
+    settings : SiteSettings
+        Bins, periods, OCP intervals, spring bound, time limit per solve.
+    workers, dask
+        Where the sweeps run (:func:`studies.sweep.run_sweep`).
+    """
+    t0 = time.perf_counter()
+    if not isinstance(settings, SiteSettings):
+        raise InputError("settings", "a SiteSettings", type(settings).__name__)
+    if not isinstance(record, SiteRecord):
+        record = read_site(record, settings.period, settings.gamma)
+    he = default_edges(record.hm0_m, settings.hm0_step_m)
+    te = default_edges(record.te_s, settings.te_step_s)
+    diagram = scatter_diagram(record, he, te, settings.calm_hm0_m)
+    out = Path(out)
+    runner = _Runner(diagram, settings, out, workers, dask, progress)
+    if progress:
+        print(f"site: {len(sea_bins(diagram))} sea bins, {record.total_hours:.0f} h "
+              f"({diagram.hours_counted:.0f} h counted); the adjustable spring first",
+              flush=True)
+    rows = runner.sweep(bin_study(diagram, settings, None, "site_adjustable"),
+                        out / "adjustable")
+    adj, adj_status, adj_c = _solved_speeds(rows)
+    adj_mean, _ = site_mean(diagram, adj)
+    bins = sea_bins(diagram)
+    own = [c for c in adj_c.values() if math.isfinite(c) and c > 0]
+    if own:
+        lo = math.log10(min(own)) - SEARCH_MARGIN_DECADES
+        hi = min(math.log10(max(own)) + SEARCH_MARGIN_DECADES, math.log10(settings.c_t_max))
+        _search(runner, lo, hi)
+    for i, _ in enumerate(bins):  # every bin's own spring, applied to the whole site
+        c = adj_c[bin_key(i)]
+        if math.isfinite(c) and c > 0:
+            runner.design(c, f"{bin_key(i)}'s design")
+    frequent = max(range(len(bins)), key=lambda i: bins[i].hours)
+    c_freq = adj_c[bin_key(frequent)]
+    most = runner.design(c_freq, "most frequent bin's design") if math.isfinite(c_freq) \
+        and c_freq > 0 else None
+    if settings.paper_design:
+        runner.design(PAPER_SPRING_N_M, "the paper's design")
+    designs = sorted(runner.designs.values(), key=lambda d: d.c_t_N_m)
+    solved = [d for d in designs if math.isfinite(d.site_mean_m_s)]
+    best = max(solved, key=lambda d: d.site_mean_m_s) if solved else None
+    if best is not None and "site design" not in best.name:
+        best.name = f"site design, {best.name}"
+    checks = _checks(diagram, adj, adj_mean, designs, best)
+    return SiteResult(record, diagram, adj, adj_c, adj_status, adj_mean, designs, best, most,
+                      checks, time.perf_counter() - t0)
+
+
+def _checks(diagram: ScatterDiagram, adj: dict[str, float], adj_mean: float,
+            designs: list[Design], best: Design | None) -> dict:
+    """The site study's claims, each measured: the site design at least every bin's design,
+    at most the adjustable spring; bins whose free-spring solve ended below a fixed spring."""
+    bin_designs = [d for d in designs if "design" in d.name and "bin" in d.name]
+    local = sorted({k for d in designs for k, u in d.speeds.items()
+                    if math.isfinite(u) and math.isfinite(adj.get(k, math.nan))
+                    and u > adj[k] * (1.0 + LOCAL_RTOL)})
+    out = {"probability_sum": sum(b.probability for b in diagram.bins if b.counted),
+           "bins_local_free_spring": local}
+    if best is not None:
+        others = [d.site_mean_m_s for d in bin_designs if math.isfinite(d.site_mean_m_s)]
+        out["site_at_least_every_bin_design"] = all(best.site_mean_m_s >= u for u in others)
+        out["site_at_most_adjustable"] = bool(math.isfinite(adj_mean)
+                                              and best.site_mean_m_s
+                                              <= adj_mean * (1.0 + LOCAL_RTOL))
+        out["gap_to_adjustable_pct"] = _num(100.0 * (adj_mean / best.site_mean_m_s - 1.0))
+        worst = min(others) if others else math.nan
+        out["gain_over_worst_bin_design_pct"] = _num(100.0 * (best.site_mean_m_s / worst - 1.0))
+    return out
+
+
+# ------------------------------------------------------------------------------ files
+BIN_COLUMNS = ("key", "status", "hm0_lo_m", "hm0_hi_m", "te_lo_s", "te_hi_s", "hm0_m", "te_s",
+               "regular_height_m", "frequency_hz", "hours", "probability",
+               "energy_flux_W_per_m", "U_adjustable_m_s", "c_t_adjustable_N_m",
+               "U_site_design_m_s", "c_t_site_design_N_m", "contribution_m_s")
+
+
+def bins_rows(res: SiteResult) -> list[dict]:
+    """One row per scatter row (calms, sea bins, breaking bins): occurrence, energy flux,
+    the adjustable spring's U and c_t, the site design's U and c_t, p U."""
+    rows, i = [], 0
+    best = res.site_design
+    for b in res.diagram.bins:
+        key = "calm" if b.status == "calm" else ""
+        u_adj = c_adj = u_site = math.nan
+        if b.status == "sea":
+            key = bin_key(i)
+            u_adj, c_adj = res.adjustable[key], res.adjustable_springs[key]
+            u_site = best.speeds.get(key, math.nan) if best is not None else math.nan
+            i += 1
+        elif b.status == "calm":
+            u_adj = u_site = 0.0
+        elif b.status == "breaking":
+            key = "breaking"
+        rows.append({"key": key, "status": b.status, "hm0_lo_m": b.hm0_lo_m,
+                     "hm0_hi_m": b.hm0_hi_m, "te_lo_s": b.te_lo_s, "te_hi_s": b.te_hi_s,
+                     "hm0_m": b.hm0_m, "te_s": b.te_s, "regular_height_m": b.regular_height_m,
+                     "frequency_hz": 1.0 / b.te_s, "hours": b.hours,
+                     "probability": b.probability,
+                     "energy_flux_W_per_m": b.energy_flux_W_per_m,
+                     "U_adjustable_m_s": u_adj, "c_t_adjustable_N_m": c_adj,
+                     "U_site_design_m_s": u_site,
+                     "c_t_site_design_N_m": best.c_t_N_m if best is not None else math.nan,
+                     "contribution_m_s": b.probability * u_site})
+    return rows
+
+
+def csv_text(rows: list[dict], columns: tuple[str, ...]) -> str:
+    """CSV text of ``rows`` (dicts) in ``columns``: floats to 10 digits, NaN empty."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow(["" if isinstance(r[c], float) and not math.isfinite(r[c]) else
+                    (f"{r[c]:.10g}" if isinstance(r[c], float) else r[c]) for c in columns])
+    return buf.getvalue()
+
+
+def design_record(res: SiteResult) -> dict:
+    """design.json: the site, the designs compared, the checks."""
+    d, best = res.diagram, res.site_design
+    counted = [b for b in d.bins if b.counted]
+
+    def availability(speeds: dict[str, float]) -> float | None:
+        hours = 0.0
+        for i, b in enumerate(sea_bins(d)):
+            u = speeds.get(bin_key(i), math.nan)
+            if not math.isfinite(u):
+                return None
+            hours += b.hours if u >= AVAILABILITY_SPEED_M_S else 0.0
+        return hours / d.hours_counted
+    return {
+        "record": res.record.source, "period_source": res.record.period_source,
+        "hours": {"total": d.hours_total, "counted": d.hours_counted,
+                  "breaking": d.hours_breaking, "out_of_range": d.hours_out_of_range,
+                  "missing_records": d.records_missing},
+        "bins": {"sea": len(sea_bins(d)), "counted_rows": len(counted),
+                 "hm0_edges_m": d.hm0_edges_m.tolist(), "te_edges_s": d.te_edges_s.tolist(),
+                 "calm_hm0_m": d.calm_hm0_m},
+        "mean_energy_flux_W_per_m": d.mean_energy_flux_W_per_m,
+        "adjustable": {"site_mean_speed_m_s": _num(res.adjustable_mean_m_s),
+                       "range_km_per_day": _num(res.adjustable_mean_m_s * 86.4),
+                       f"availability_at_{AVAILABILITY_SPEED_M_S:g}_m_s":
+                           availability(res.adjustable)},
+        "site_design": None if best is None else {
+            **best.as_dict(), f"availability_at_{AVAILABILITY_SPEED_M_S:g}_m_s":
+                availability(best.speeds)},
+        "most_frequent_bin_design": None if res.most_frequent is None
+        else res.most_frequent.as_dict(),
+        "designs": [x.as_dict() for x in res.designs],
+        "checks": res.checks, "wall_time_s": res.wall_time_s,
+        "note": "each sea bin met as its energy-equivalent regular wave (H_m0/sqrt 2, T_e), "
+                "head seas; calms at U = 0; only the spring is designed (nozzle and spring "
+                "neutral are the boat's); irregular realisations of the bins are not solved",
+    }
+
+
+__all__ = ["SiteSettings", "SiteResult", "Design", "run_site_study", "bins_rows",
+           "design_record", "site_mean", "bin_study", "design_spring", "BIN_COLUMNS", "csv_text"]

@@ -1,0 +1,256 @@
+"""The site study's files: ``scatter.csv``, ``bins.csv``, ``design.json``, ``report.md`` and
+its figures (the scatter diagram, the speed matrix under the site design, each bin's
+contribution to the site mean, the designs compared), and :func:`site_study`, the study and
+its files in one call (``wave-ocp site``, ``wao.site_study``).
+
+A bin without a speed is drawn as missing — hatched and labelled with its status — never as
+a zero; calms and breaking bins are labelled as such.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from wave_actuator_ocp.simulation.irregular_io import write_text_atomic
+from wave_actuator_ocp.simulation.plots import file_axes
+
+from wave_actuator_ocp.models.site import SiteRecord
+
+from .site import AVAILABILITY_SPEED_M_S, BIN_COLUMNS, SiteResult, SiteSettings, bins_rows, \
+    csv_text, design_record, run_site_study, sea_bins
+
+
+def _cell_index(edges: np.ndarray, lo: float) -> int:
+    return int(np.searchsorted(edges, lo + 1e-9, "right")) - 1
+
+
+def _grid(res: SiteResult, value) -> np.ndarray:
+    """(T_e bins, H_m0 bins) of ``value(row)`` over the bins' rows (NaN where none)."""
+    d = res.diagram
+    m = np.full((d.te_edges_s.size - 1, d.hm0_edges_m.size - 1), np.nan)
+    for r in bins_rows(res):
+        if r["status"] == "calm":
+            continue
+        m[_cell_index(d.te_edges_s, r["te_lo_s"]), _cell_index(d.hm0_edges_m, r["hm0_lo_m"])] \
+            = value(r)
+    return m
+
+
+def _matrix_figure(res: SiteResult, path: Path, values: np.ndarray, label: str,
+                   annotate, title: str) -> Path:
+    d = res.diagram
+    fig, (ax,) = file_axes(1, (7.5, 5.0), dpi=110)
+    mesh = ax.pcolormesh(d.hm0_edges_m, d.te_edges_s, np.ma.masked_invalid(values),
+                         cmap="viridis", shading="flat")
+    fig.colorbar(mesh, ax=ax, label=label)
+    for r in bins_rows(res):
+        if r["status"] == "calm":
+            continue
+        x, y = 0.5 * (r["hm0_lo_m"] + r["hm0_hi_m"]), 0.5 * (r["te_lo_s"] + r["te_hi_s"])
+        text, missing = annotate(r)
+        if missing:
+            ax.add_patch(_hatch(r))
+        ax.text(x, y, text, ha="center", va="center", fontsize=7,
+                color="k" if missing else "w")
+    calm = next((b for b in d.bins if b.status == "calm"), None)
+    note = f"calm (H_m0 < {d.calm_hm0_m:g} m): {calm.hours:.0f} h" if calm else "no calms"
+    note += f"; breaking {d.hours_breaking:.0f} h, out of range {d.hours_out_of_range:.0f} h, "
+    note += f"missing records {d.records_missing}"
+    ax.set_xlabel("H_m0 (m)")
+    ax.set_ylabel("T_e (s)")
+    ax.set_title(f"{title}\n{note}", fontsize=9)
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def _hatch(r):
+    from matplotlib.patches import Rectangle  # noqa: PLC0415
+    return Rectangle((r["hm0_lo_m"], r["te_lo_s"]), r["hm0_hi_m"] - r["hm0_lo_m"],
+                     r["te_hi_s"] - r["te_lo_s"], fill=False, hatch="///", lw=0.0)
+
+
+def _scatter_png(res: SiteResult, out: Path) -> Path:
+    def note(r):
+        if r["status"] == "breaking":
+            return f"{r['hours']:.0f} h\nbreaking", True
+        return f"{r['hours']:.0f} h", False
+    return _matrix_figure(res, out / "scatter.png", _grid(res, lambda r: r["hours"]),
+                          "hours", note, "Scatter diagram: hours per bin")
+
+
+def _speed_png(res: SiteResult, out: Path) -> Path:
+    best = res.site_design
+
+    def note(r):
+        u = r["U_site_design_m_s"]
+        if r["status"] == "breaking":
+            return "breaking", True
+        if not math.isfinite(u):
+            status = best.statuses.get(r["key"], "not solved") if best else "no design"
+            return status, True
+        return f"{u:.3f}", False
+    c = f"{best.c_t_N_m:.3g} N/m" if best else "none solved"
+    return _matrix_figure(res, out / "speed_matrix.png",
+                          _grid(res, lambda r: r["U_site_design_m_s"]), "U (m/s)", note,
+                          f"Cruise speed per bin under the site design (c_t = {c})")
+
+
+def _contribution_png(res: SiteResult, out: Path) -> Path:
+    rows = [r for r in bins_rows(res) if r["status"] in ("sea", "calm")]
+    rows.sort(key=lambda r: -(r["contribution_m_s"] if math.isfinite(r["contribution_m_s"])
+                               else -1.0))
+    fig, (ax,) = file_axes(1, (8.0, 4.0), dpi=110)
+    x = np.arange(len(rows))
+    vals = [r["contribution_m_s"] for r in rows]
+    ok = [math.isfinite(v) for v in vals]
+    ax.bar(x[ok], [v for v, k in zip(vals, ok) if k], color="C0")
+    for xi, k in zip(x, ok):
+        if not k:
+            ax.text(xi, 0.0, "missing", rotation=90, ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(x, [r["key"] for r in rows], rotation=90, fontsize=6)
+    ax.set_ylabel("p_i U_i (m/s)")
+    ax.set_title("Each bin's contribution to the site mean speed (site design)", fontsize=9)
+    fig.subplots_adjust(bottom=0.25)
+    path = out / "contribution.png"
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def _design_png(res: SiteResult, out: Path) -> Path:
+    fig, (ax,) = file_axes(1, (7.5, 4.0), dpi=110)
+    for d in res.designs:
+        c = max(d.c_t_N_m, 1.0)
+        if math.isfinite(d.site_mean_m_s):
+            ax.plot(c, d.site_mean_m_s, "o", color="C1" if d is res.site_design else "C0")
+        else:
+            ax.annotate("not solved", (c, 0.0), rotation=90, fontsize=7, ha="center",
+                        va="bottom")
+    if math.isfinite(res.adjustable_mean_m_s):
+        ax.axhline(res.adjustable_mean_m_s, color="C2", ls="--",
+                   label=f"adjustable spring {res.adjustable_mean_m_s:.4f} m/s")
+    if res.site_design is not None:
+        ax.plot([], [], "o", color="C1", label=f"site design {res.site_design.c_t_N_m:.3g} N/m")
+    ax.set_xscale("log")
+    ax.set_xlabel("spring c_t shared by every bin (N/m)")
+    ax.set_ylabel("site mean speed (m/s)")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    ax.set_title("Designs applied to the whole site", fontsize=9)
+    path = out / "designs.png"
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def scatter_figure(diagram, path: Path, title: str = "Scatter diagram: hours per bin") -> Path:
+    """The scatter diagram alone (hours per bin, breaking bins labelled), before any solve."""
+    d = diagram
+    fig, (ax,) = file_axes(1, (7.5, 5.0), dpi=110)
+    m = np.ma.masked_equal(d.hours_matrix(), 0.0)
+    mesh = ax.pcolormesh(d.hm0_edges_m, d.te_edges_s, m, cmap="viridis", shading="flat")
+    fig.colorbar(mesh, ax=ax, label="hours")
+    for b in d.bins:
+        if b.status == "calm":
+            continue
+        x, y = 0.5 * (b.hm0_lo_m + b.hm0_hi_m), 0.5 * (b.te_lo_s + b.te_hi_s)
+        ax.text(x, y, f"{b.hours:.0f}" + ("\nbreaking" if b.status == "breaking" else ""),
+                ha="center", va="center", fontsize=6, color="w")
+    calm = next((b for b in d.bins if b.status == "calm"), None)
+    ax.set_title(f"{title}\ncalm {calm.hours if calm else 0:.0f} h, breaking "
+                 f"{d.hours_breaking:.0f} h, out of range {d.hours_out_of_range:.0f} h, "
+                 f"missing records {d.records_missing}; mean energy flux "
+                 f"{d.mean_energy_flux_W_per_m / 1000:.2f} kW/m", fontsize=9)
+    ax.set_xlabel("H_m0 (m)")
+    ax.set_ylabel("T_e (s)")
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def _fmt(x: float, digits: int = 4) -> str:
+    return f"{x:.{digits}f}" if math.isfinite(x) else "not solved"
+
+
+def site_report(res: SiteResult, out: Path) -> list[Path]:
+    """The figures and ``report.md`` of a site study (returns their paths)."""
+    figs = [_scatter_png(res, out), _speed_png(res, out), _contribution_png(res, out),
+            _design_png(res, out)]
+    d, best, ch = res.diagram, res.site_design, res.checks
+    lines = [f"# Site study: {Path(res.record.source).name}", "",
+             f"{d.hours_total:.0f} h of sea states ({d.records_missing} records missing), "
+             f"{res.record.period_source}; {len(sea_bins(d))} sea bins of "
+             f"{d.hm0_edges_m[1] - d.hm0_edges_m[0]:g} m x {d.te_edges_s[1] - d.te_edges_s[0]:g}"
+             f" s; counted {d.hours_counted:.0f} h (calms included at U = 0), breaking "
+             f"{d.hours_breaking:.0f} h, out of range {d.hours_out_of_range:.0f} h. Mean "
+             f"energy flux {d.mean_energy_flux_W_per_m / 1000:.2f} kW/m.", "",
+             "Each sea bin is met as its energy-equivalent regular wave (H_m0/sqrt 2 at T_e, "
+             "head seas) and solved by the periodic OCP of the default boat, verified by the "
+             "simulator. Only the spring is designed.", "",
+             "| design | c_t (N/m) | site mean speed (m/s) | km/day | bins not solved |",
+             "|---|---|---|---|---|",
+             f"| adjustable spring (each bin its own) | per bin | "
+             f"{_fmt(res.adjustable_mean_m_s)} | {_fmt(res.adjustable_mean_m_s * 86.4, 1)} "
+             f"| {sum(not math.isfinite(u) for u in res.adjustable.values())} |"]
+    for x in sorted(res.designs, key=lambda x: -(x.site_mean_m_s if math.isfinite(
+            x.site_mean_m_s) else -1.0)):
+        lines.append(f"| {x.name} | {x.c_t_N_m:.3g} | {_fmt(x.site_mean_m_s)} | "
+                     f"{_fmt(x.site_mean_m_s * 86.4, 1)} | {len(x.missing)} |")
+    lines += ["", "## Checks", ""]
+    if best is None:
+        lines.append("No design was solved in every bin: there is no site design.")
+    else:
+        lines += [f"- Site design c_t = {best.c_t_N_m:.3g} N/m: {_fmt(best.site_mean_m_s)} m/s "
+                  f"= sum of p_i U_i in bins.csv.",
+                  f"- At least every bin's own design applied to the whole site: "
+                  f"{ch.get('site_at_least_every_bin_design')} (it gains "
+                  f"{_fmt(ch.get('gain_over_worst_bin_design_pct') or math.nan, 2)} % over the "
+                  "worst of them).",
+                  f"- At most the adjustable spring: {ch.get('site_at_most_adjustable')}; "
+                  f"an adjustable spring would buy "
+                  f"{_fmt(ch.get('gap_to_adjustable_pct') or math.nan, 2)} %."]
+    if ch.get("bins_local_free_spring"):
+        lines.append("- Bins whose free-spring solve ended below a fixed spring (a local "
+                     f"optimum there): {', '.join(ch['bins_local_free_spring'])}.")
+    lines += [f"- Probabilities over the counted rows sum to {ch['probability_sum']:.12g}.",
+              f"- Availability is the share of counted hours at or above "
+              f"{AVAILABILITY_SPEED_M_S:g} m/s (design.json).", "",
+              "## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figs] + [""]
+    path = out / "report.md"
+    write_text_atomic(path, "\n".join(lines))
+    return [*figs, path]
+
+
+def write_site_files(res: SiteResult, out: str | Path) -> list[Path]:
+    """scatter.csv, bins.csv, design.json, the figures and report.md (atomically, each)."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    scatter_cols = ("status", "hm0_lo_m", "hm0_hi_m", "te_lo_s", "te_hi_s", "hm0_m", "te_s",
+                    "hours", "probability", "energy_flux_W_per_m", "records")
+    scatter = [{c: getattr(b, c) for c in scatter_cols} for b in res.diagram.bins]
+    for r in scatter:
+        r["records"] = str(r["records"])
+    files = [out / "scatter.csv", out / "bins.csv", out / "design.json"]
+    write_text_atomic(files[0], csv_text(scatter, scatter_cols))
+    write_text_atomic(files[1], csv_text(bins_rows(res), BIN_COLUMNS))
+    write_text_atomic(files[2], json.dumps(design_record(res), indent=2, allow_nan=False))
+    return files + site_report(res, out)
+
+
+def default_record() -> Path:
+    """The shipped buoy year (:data:`models.site.SHIPPED_RECORD`)."""
+    from wave_actuator_ocp.models.site import SHIPPED_RECORD  # noqa: PLC0415
+    return SHIPPED_RECORD
+
+
+
+def site_study(record: SiteRecord | str | Path | None = None, out: str | Path = "site",
+               settings: SiteSettings = SiteSettings(), workers: int | None = 1,
+               dask: str | None = None, progress: bool = True) -> SiteResult:
+    """:func:`run_site_study` and :func:`write_site_files` into ``out`` (``wave-ocp site``);
+    ``record`` None is the shipped buoy year."""
+    from wave_actuator_ocp.models.errors import require_path  # noqa: PLC0415
+    res = run_site_study(default_record() if record is None else record,
+                         require_path("out", out), settings, workers, dask, progress)
+    write_site_files(res, out)
+    return res

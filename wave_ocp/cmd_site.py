@@ -1,0 +1,71 @@
+"""``wave-ocp site [RECORD] --out DIR``: one boat for a site, from a buoy's record (an NDBC
+standard meteorological file) or an occurrence table (CSV): the scatter diagram, each bin's
+optimum with its own spring and with one spring shared by the site (:mod:`studies.site`)."""
+from __future__ import annotations
+
+import argparse
+
+from wave_actuator_ocp.models.errors import InputError, require_range
+
+NAME = "site"
+HELP = ("one boat for a site: scatter diagram, each bin's optimum, the best spring shared by "
+        "every bin (the shipped NDBC 44005 year by default)")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``wave-ocp site``."""
+    p.add_argument("record", nargs="?", help="NDBC standard meteorological file (.txt or "
+                   ".txt.gz) or occurrence table (.csv: hm0_m, te_s or tp_s, hours or "
+                   "probability); default: the shipped year of NDBC 44005 (2012)")
+    p.add_argument("--out", required=True, help="output folder (a second run resumes it)")
+    p.add_argument("--period", default="dpd", help="buoy period turned into T_e: dpd (the "
+                   "peak period, default) or apd (the average period T_m02)")
+    p.add_argument("--gamma", default="3.3", help="JONSWAP peak enhancement assumed for that "
+                   "conversion (default 3.3, IEC TS 62600-101)")
+    p.add_argument("--hm0-step", default="1.0", help="H_m0 bin width, m (default 1)")
+    p.add_argument("--te-step", default="2.0", help="T_e bin width, s (default 2)")
+    p.add_argument("--calm", default="0.1", help="H_m0 below which a sea state is calm, m")
+    p.add_argument("--intervals", default="40", help="collocation intervals per period")
+    p.add_argument("--c-t-max", default="5e7", help="the spring's upper bound, N/m")
+    p.add_argument("--timeout", default="300", help="wall-time limit per solve, s")
+    p.add_argument("--no-paper-design", action="store_true",
+                   help="do not apply the paper's spring (20 N/m) to the site")
+    p.add_argument("--workers", default="1", help="parallel workers (1 runs in this process)")
+    p.add_argument("--dask", metavar="ADDRESS|local",
+                   help="run on a Dask scheduler (tcp://host:8786) or a LocalCluster ('local')")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run (or resume) the site study; exit 1 when no design was solved in every bin."""
+    from wave_actuator_ocp.result_dir import prepare_out
+    from wave_actuator_ocp.studies.executors import check_executor
+    from wave_actuator_ocp.studies.site import SiteSettings
+    from wave_actuator_ocp.studies.site_report import site_study
+
+    from .common import _int
+    if args.period not in ("dpd", "apd"):
+        raise InputError("period", "dpd or apd", args.period)
+    settings = SiteSettings(
+        hm0_step_m=require_range("hm0-step", args.hm0_step, 0.05, 10.0, unit="m"),
+        te_step_s=require_range("te-step", args.te_step, 0.1, 20.0, unit="s"),
+        calm_hm0_m=require_range("calm", args.calm, 0.0, 5.0, unit="m"),
+        period=args.period, gamma=require_range("gamma", args.gamma, 1.0, 10.0),
+        intervals=_int("intervals", args.intervals, 8, 400),
+        c_t_max=require_range("c-t-max", args.c_t_max, 1.0, 1e10, unit="N/m"),
+        timeout_s=require_range("timeout", args.timeout, 1.0, 1e6, unit="s"),
+        paper_design=not args.no_paper_design)
+    workers = _int("workers", args.workers, 1, 512)
+    check_executor(workers, args.dask)
+    from wave_actuator_ocp.models.site import SHIPPED_RECORD, read_site
+    record = read_site(args.record or SHIPPED_RECORD, settings.period, settings.gamma)
+    prepare_out(args.out)
+    res = site_study(record, args.out, settings, workers=workers, dask=args.dask)
+    best, adj = res.site_design, res.adjustable_mean_m_s
+    print(f"adjustable spring (each bin its own): site mean {adj:.4f} m/s")
+    if best is None:
+        print(f"no design was solved in every bin; see {args.out}/report.md")
+        return 1
+    print(f"site design c_t = {best.c_t_N_m:.3g} N/m: site mean {best.site_mean_m_s:.4f} m/s "
+          f"({best.site_mean_m_s * 86.4:.1f} km/day); checks {res.checks}")
+    print(f"wrote {args.out}/scatter.csv, bins.csv, design.json, report.md")
+    return 0
