@@ -14,8 +14,9 @@ defaults; the BEM default hull with the plate pressure) on H = 0.5-1.5 m x f = 0
 (n x n; H/lambda >= 0.1412 is a breaking row), each sea state limited to 120 s, and prints per
 run: wall time, the median wall time per sea state and the median time of the OCP's starts
 (``solver.starts`` seconds in schedule.json) of the cold and the warm-started sea states, how
-many ended optimal, and how many took the neighbour's polish (``start_kept == "warm"``, no
-check-valve seed) or tried it and fell back to the seed. Usage:
+many ended optimal, and how many kept the neighbour's polish (``start_kept == "warm"``; the
+check-valve seed is computed all the same, to judge it) or tried it and kept the seed's
+polish. Usage:
 ``python benchmarks/sweep.py [--n 10] [--workers 1,2] [--columns | --whole-tank [--audit]]
 [--intervals 100] [--timeout S] [--out DIR]``; ``--audit`` checks every non-breaking sea state
 afterwards against the whole tank's acceptance (:func:`audit`).
@@ -205,8 +206,9 @@ def bench(n: int, workers: int, out: Path, columns: bool = False, intervals: int
 def _print_whole_tank(r: dict) -> None:
     w = r["whole_tank"]
     print(f"  ended optimal: {w['optimal']} of {r['sea_states']}; the neighbour's polish "
-          f"taken (no seed) in {w['warm_kept']}, tried and fallen back to the seed in "
-          f"{w['warm_tried'] - w['warm_kept']}, of {w['warm_n']} warm-started sea states")
+          f"kept in {w['warm_kept']}, tried and the seed's polish kept in "
+          f"{w['warm_tried'] - w['warm_kept']}, of {w['warm_n']} warm-started sea states "
+          "(each also computes its check-valve seed)")
     print(f"  median wall per sea state (optimize, files, verify): cold "
           f"{w['median_cold_wall_s']:.2f} s over {w['cold_n']}, warm-started "
           f"{w['median_warm_wall_s']:.2f} s over {w['warm_n']}")

@@ -6,7 +6,9 @@ timing and orbit seed the switching-time polish directly, with c_t and U free
 (:func:`ocp.polish.polish_from_seed`). :func:`optimize_whole_tank` solves
 
 1. ``warm``: with a solved neighbour on the same NLP (a sweep), its polish re-solved for
-   this sea from its solution and multipliers; if that converges, the result (no seed);
+   this sea from its solution and multipliers; the check-valve seed is still computed (the
+   measure of a defect), and only where the warm polish ends below it is the seed's polish
+   solved too;
 2. ``seed``: the check-valve seed, then its polish (with ``starts = "relaxed"`` the seed
    only, as the relaxed start's guess);
 3. ``relaxed``: the outer-convexified relaxed collocation (:mod:`ocp.convexified`: the four
@@ -101,6 +103,21 @@ def _warm_polish(model, warm_start: OptimizationResult | None, p, decisions, con
                     bb.timing_from_stages(wnlp.stages, pev["durations"]))
 
 
+def _seed_start(model, seed, p, decisions, config, thrust_lb, records: list[dict],
+                candidates: list, t0: float, note: str = "") -> Polished | None:
+    """The seed's polish as a start (recorded; a candidate when it converged); None without
+    a seed."""
+    if seed is None:
+        records.append(_record("seed", None, time.perf_counter() - t0,
+                               "no periodic check-valve orbit at any spring searched"))
+        return None
+    final = polish_from_seed(model, seed, p, decisions, config, thrust_lb)
+    records.append(_record("seed", final, time.perf_counter() - t0, note))
+    if final.sol.success:
+        candidates.append(("seed", final))
+    return final
+
+
 def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
                         warm_start: OptimizationResult | None = None) -> OptimizationResult:
     """The whole-tank OCP from its starts (module text); the result of the start kept.
@@ -163,16 +180,19 @@ def optimize_whole_tank(boat: Boat, sea: Sea, config: OcpConfig,
         else:
             seed = check_valve_seed(boat, sea, decisions.c_t_bounds, config.objective,
                                     config.fixed_speed_m_s if fixed else None)
-            if seed is not None:
-                final = last = polish_from_seed(model, seed, p, decisions, config,
-                                                thrust_lb)
-                records.append(_record("seed", final, time.perf_counter() - t0))
-                if final.sol.success:
-                    candidates.append(("seed", final))
-            else:
-                records.append(_record("seed", None, time.perf_counter() - t0,
-                                       "no periodic check-valve orbit at any spring "
-                                       "searched"))
+            final = _seed_start(model, seed, p, decisions, config, thrust_lb, records,
+                                candidates, t0)
+            last = final if final is not None else last
+    elif candidates and lo < hi and config.starts != "relaxed":
+        # a warm start converged: the seed is still the measure of a defect (a neighbour's
+        # polish can land on a poorer local optimum); below it, the seed's polish is solved too
+        t0 = time.perf_counter()
+        seed = check_valve_seed(boat, sea, decisions.c_t_bounds, config.objective,
+                                config.fixed_speed_m_s if fixed else None)
+        if seed is not None and _value(warm) < seed.objective - BELOW_SEED_RTOL * abs(
+                seed.objective):
+            _seed_start(model, seed, p, decisions, config, thrust_lb, records, candidates,
+                        t0, "the neighbour's polish ended below the check-valve seed")
     if not candidates and config.starts == "relaxed":
         # the relaxed start alone: the check-valve orbit is its guess (not polished)
         found = check_valve_seed(boat, sea, decisions.c_t_bounds if lo < hi else

@@ -84,7 +84,11 @@ def test_warm_start_from_a_neighbour_converges_in_few_iterations(case2, result2)
     first = res.solver["starts"][0]
     assert first["start"] == "warm" and first["kept"]
     assert first["iterations"] <= 40
-    assert res.metrics["check_valve_seed"] is None  # not computed on a warm start
+    # the seed is computed on a warm start too: the warm polish is judged against it, and
+    # only one below it brings the seed's polish in (here it is above: one start)
+    seed = res.metrics["check_valve_seed"]
+    assert seed is not None and res.cruise_speed_m_s >= seed["speed_m_s"]
+    assert [s["start"] for s in res.solver["starts"]] == ["warm"]
 
 
 def test_auto_runs_the_relaxed_start_only_when_the_seed_fails(result2):
