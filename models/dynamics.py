@@ -212,6 +212,15 @@ def _wave_and_hull(boat: Boat, z, z_dot, theta, omega_e, sea):
     return zeta, zeta_d, zeta_dd, z_dd, fw
 
 
+def _wave_or_given(boat: Boat, z, z_dot, zt, theta, speed, sea, wave):
+    """(omega_e, (zeta, zeta', zeta'', z'', F_w)): from the regular ``sea`` at ``theta``
+    (:func:`_wave_and_hull`), or ``wave`` as given (a forced form; omega_e reported as 0)."""
+    if wave is None:
+        omega_e = _omega_e(sea, speed)
+        return omega_e, _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
+    return 0.0 * zt, wave
+
+
 def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, absw,
                       blocked, wave=None):
     """Shared algebra of the exact, smooth and forced quasi-steady consistent forms.
@@ -224,12 +233,8 @@ def _consistent_terms(boat: Boat, x3, w, theta, speed, u, sea, tank, hyd, pos, a
     dsg = tank_coefficients(tank)
     z, z_dot, zt = (COLLOCATED.get(x3, n) for n in ("z", "z_dot", "zt"))
     h = HYD.unpack(hyd)
-    if wave is None:
-        omega_e = _omega_e(sea, speed)
-        zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
-    else:
-        omega_e = 0.0 * zt
-        zeta, zeta_d, zeta_dd, z_dd, fw = wave
+    omega_e, (zeta, zeta_d, zeta_dd, z_dd, fw) = _wave_or_given(boat, z, z_dot, zt, theta,
+                                                                 speed, sea, wave)
     f_i = tank_eqs.hull_frame_force(0.0, rho, a1, stroke, zt, z_dd, h["water_inertia"],
                                     h["h_0"])
     f_net = fw - f_i - dsg.stiffness * (zt - h["z_n"])
@@ -271,12 +276,8 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
     h = HYD.unpack(hyd)
     l_out, l_in, m_p, water_on, z_n = h["L_out"], h["L_in"], h["m_p"], h["water_inertia"], h["z_n"]
     z, z_dot, zt, v_out, v_in = (COLLOCATED_COLUMNS.get(x5, n) for n in COLLOCATED_COLUMNS.names)
-    if wave is None:
-        omega_e = _omega_e(sea, speed)
-        zeta, zeta_d, zeta_dd, z_dd, fw = _wave_and_hull(boat, z, z_dot, theta, omega_e, sea)
-    else:
-        omega_e = 0.0 * zt
-        zeta, zeta_d, zeta_dd, z_dd, fw = wave
+    omega_e, (zeta, zeta_d, zeta_dd, z_dd, fw) = _wave_or_given(boat, z, z_dot, zt, theta,
+                                                                 speed, sea, wave)
     f_i = tank_eqs.hull_frame_force(m_p, rho, a1, stroke, zt, z_dd, water_on, h["h_0"])
     free = 1.0 - blocked
     q_out = free * dsg.nozzle_area * v_out

@@ -190,7 +190,7 @@ class BemHull(Hull):
     def db(self):
         """The :class:`~models.hydro_database.HydroDatabase`."""
         from .hydro_database import load_database  # noqa: PLC0415
-        return load_database(database_source(self.database))
+        return load_database(self.database)
 
     def wetted_surface(self, water: Water) -> float:
         """Wetted surface S (m^2): Mumford's of the hull. A hull + tank-shell body's database
@@ -342,19 +342,6 @@ register_hull("bem", BemHull)
 #: The default boat's hull: the default hull and the tank's shell under it, one rigid body
 #: (docs/model.md section 4c); ``default`` is the bare hull, the tank's reaction left out.
 DEFAULT_HULL = "default_tank"
-#: Databases shipped beside :data:`models.hydro_database.SHIPPED`, by name (the file
-#: ``models/data/<name>.nc``): ``default_tank``, the default hull and the tank's shell as one
-#: rigid body (docs/model.md section 4c, "The tank in the hull's heave").
-SHIPPED_BODIES = ("default_tank",)
-
-
-def database_source(database):
-    """The database argument of :func:`~models.hydro_database.load_database`: the file of a
-    :data:`SHIPPED_BODIES` name, else ``database`` itself (a shipped name or a path)."""
-    if isinstance(database, str) and database in SHIPPED_BODIES:
-        from importlib import resources  # noqa: PLC0415
-        return str(resources.files("wave_actuator_ocp.models") / "data" / f"{database}.nc")
-    return database
 
 
 def bem_hull(database: str = DEFAULT_HULL, water: Water = Water(),
@@ -364,7 +351,7 @@ def bem_hull(database: str = DEFAULT_HULL, water: Water = Water(),
     Raises :class:`InputError` when ``expected_sha256`` is given and differs.
     """
     from .hydro_database import load_database  # noqa: PLC0415
-    db = load_database(database_source(database))
+    db = load_database(database)
     if expected_sha256 and expected_sha256 != db.sha256:
         raise InputError("hull.database_sha256", f"the hash of {database} ({db.sha256})",
                          expected_sha256)

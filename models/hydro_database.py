@@ -35,7 +35,7 @@ import numpy as np
 from .errors import InputError, require_path
 
 #: Shipped hull databases (``wave-ocp hydro --hull NAME`` computed them).
-SHIPPED = ("default", "box")
+SHIPPED = ("default", "box", "default_tank")
 _HEAVE = {"influenced_dof": "Heave", "radiating_dof": "Heave"}
 _REQUIRED = ("added_mass", "radiation_damping", "excitation_force", "hydrostatic_stiffness",
              "inertia_matrix", "plate_excitation_force", "plate_radiation_force")
@@ -294,7 +294,14 @@ def _from_arrays(raw: dict, gattrs: dict, path: Path) -> HydroDatabase | None:
         if k.startswith("doubling_change_") and k not in coords:
             dims, v = _decoded(k, raw)
             conv[k[len("doubling_change_"):]] = _order(dims, v, orders).astype(float)
-    plate_dims, plate = var["plate_excitation_force"]
+    return _assemble(path, attrs, omega, heading, rad, exc, stat, conv)
+
+
+def _assemble(path: Path, attrs: dict, omega: np.ndarray, heading: np.ndarray, rad, exc, stat,
+              conv: dict) -> "HydroDatabase":
+    """The :class:`HydroDatabase` of a file from its readers' accessors (the fast reader's and
+    xarray's alike): ``rad(var, dof)`` radiation rows, ``exc(dof)`` excitation,
+    ``stat(var, dof)`` the static matrices' Heave column."""
     return HydroDatabase(
         name=str(attrs.get("hull", path.stem)), sha256=file_sha256(path), omega=omega,
         heading=heading, added_mass=rad("added_mass", "Heave"),
@@ -363,18 +370,7 @@ def _from_dataset(ds, path: Path) -> HydroDatabase:
 
     conv = {k[len("doubling_change_"):]: ds[k].values.astype(float) for k in ds.data_vars
             if k.startswith("doubling_change_")}
-    return HydroDatabase(
-        name=str(attrs.get("hull", path.stem)), sha256=file_sha256(path), omega=omega,
-        heading=heading, added_mass=rad("added_mass", "Heave"),
-        damping=rad("radiation_damping", "Heave"), excitation=exc("Heave"),
-        plate_excitation=exc("Plate"), plate_added_mass=rad("added_mass", "Plate"),
-        plate_damping=rad("radiation_damping", "Plate"),
-        stiffness=stat("hydrostatic_stiffness", "Heave"), mass=stat("inertia_matrix", "Heave"),
-        plate_stiffness=stat("hydrostatic_stiffness", "Plate"),
-        bottom_excitation=exc("Bottom"), bottom_added_mass=rad("added_mass", "Bottom"),
-        bottom_damping=rad("radiation_damping", "Bottom"),
-        bottom_stiffness=stat("hydrostatic_stiffness", "Bottom"), attrs=attrs,
-        convergence=conv)
+    return _assemble(path, attrs, omega, heading, rad, exc, stat, conv)
 
 
 #: Attributes a database must carry: positive finite numbers (m, m, m, m^2, kg/m^3, m/s^2).

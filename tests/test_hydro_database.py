@@ -199,7 +199,12 @@ def test_capytaine_recomputes_the_box_database(tmp_path):
     assert np.allclose(b, db.damping[idx], rtol=1e-6)
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+#: The bare hulls: the closed form is a wall-sided hull's flat bottom (the hull + tank body's
+#: shell is another geometry)
+BARE = tuple(n for n in SHIPPED if n != "default_tank")
+
+
+@pytest.mark.parametrize("name", BARE)
 def test_froude_krylov_is_the_closed_form(name):
     """The incident wave's pressure over a flat bottom at depth d, per unit amplitude:
     rho g e^{-kd} B L sinc(k L cos(beta)/2) sinc(k B sin(beta)/2), real (the hull is centred on

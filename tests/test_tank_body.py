@@ -119,22 +119,6 @@ def test_long_wave_limit_of_the_heave_excitation(body):
     assert np.all(np.diff(np.abs(plate)) > 0)
 
 
-def test_haskind_relation(body):
-    """Deep water: B33 = omega^3 / (4 pi rho g^3) int |X3|^2 d beta within the Richardson
-    estimate of the panel error, at every resolved frequency (as for the other databases)."""
-    db = body.db
-    x2 = np.abs(db.excitation) ** 2
-    dbeta = db.heading[1] - db.heading[0]
-    integral = 2.0 * dbeta * (x2[:, 1:-1].sum(axis=1) + 0.5 * (x2[:, 0] + x2[:, -1]))
-    haskind = db.omega**3 / (4 * math.pi * W.density * W.gravity**3) * integral
-    resid = haskind / db.damping - 1.0
-    tol = RICHARDSON * (db.convergence["radiation_damping"]
-                        + 2.0 * db.convergence["excitation_force"])
-    ok = db.omega <= db.attrs["resolved_omega_max"]
-    assert ok.sum() >= 20
-    assert np.all(np.abs(resid[ok]) <= tol[ok]), (resid[ok], tol[ok])
-
-
 def test_downward_panels_carry_the_whole_heave_force(body):
     """The hull's and the shell's walls are vertical: the hull bottom around the shell plus
     the shell's bottom carry the whole heave force, and the plate formula over them gives the
