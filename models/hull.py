@@ -13,8 +13,11 @@ Every function here takes the boat's ``hull``, a hull model: an object of the hu
   by its wavenumber k = w^2/g), beta = the heading phi (180 deg = head seas).
 
 Steady state: z = Im(H A0 e^{i theta}) with :func:`heave_transfer` H. The hull is driven by
-the wave only: the tank's plate is massless and inside the hull, so the heave equation has no
-tank term (the coupling is one-way, hull to tank).
+the wave only; the heave equation has no tank term. The default BEM database
+(:data:`DEFAULT_HULL`, ``default_tank``) is the hull and the tank's shell as one body, carrying
+the tank's water and plate in its mass, so the tank's reaction is in the heave but for the
+plate's motion relative to the hull (docs/model.md section 4c); the bare hulls keep the
+one-way coupling, hull to tank.
 
 The plate force (what drives the tank; :func:`plate_force`) is either ``hull`` -- the whole
 hull's wave force F_w = m z'' -- or ``pressure`` -- the pressure integrated over the plate:

@@ -12,7 +12,7 @@ HELP = ("compute a hull's heave hydrodynamics and tank-plate pressure forces wit
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of the command."""
-    p.add_argument("--hull", required=True, help="hull name: box or default")
+    p.add_argument("--hull", required=True, help="hull name: box, default or default_tank (the hull with the tank's shell; --panels 400 for the shipped file)")
     p.add_argument("--out", required=True, help="output NetCDF file")
     p.add_argument("--panels", default="320", help="target hull panel count (default 320)")
     p.add_argument("--frequencies", default="0.3,8,40",
