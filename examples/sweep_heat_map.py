@@ -20,11 +20,12 @@ import wave_actuator_ocp as wao
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else \
     Path(tempfile.gettempdir()) / "wave_actuator_ocp_examples" / "grid"
 
-# a study's default boat is Boat()'s: the BEM hull with the plate pressure and the whole tank
+# a study's default boat is Boat()'s: the BEM hull + tank body with the plate pressure and
+# the whole tank
 # (hydrodynamics="paper", plate_force="hull", tank_model="quasi-steady" would take the
 # paper's published model, as case.paper_boat does)
 study = wao.study_from_grid(heights=[1.0, 1.5], frequencies=[0.25, 0.3], name="small_grid",
-                            intervals=40)
+                            intervals=20)
 summary = wao.sweep(study, out, workers=1, progress=False, report=False)
 print(f"{summary.total} sea states, statuses {summary.statuses}")
 

@@ -43,8 +43,8 @@ from wave_actuator_ocp.models.parameters import Boat
 from wave_actuator_ocp.models.waves import MAX_DURATION_S, Sea, check_speed
 
 from .compiled import compile_function
-from .consistent import (I_SPEED, I_THETA, I_V, I_Z, I_ZD, I_ZT, INERTIAL_QUADRATURES, RTOL,
-                         _energies, _InertialIntegrator)
+from .consistent import (I_SPEED, I_THETA, I_V, I_Z, I_ZD, I_ZT, INERTIAL_QUADRATURES, INLET,
+                         OUTLET, RTOL, _energies, _InertialIntegrator)
 from .irregular import TimeSchedule, _Forcing, _ramp
 from .result import SimulationResult
 
@@ -400,7 +400,7 @@ def _outputs(integ: _IrregularTankIntegrator, t: np.ndarray, xa: np.ndarray) -> 
     out = {name: y[i] for i, name in enumerate(CONSISTENT_OUTPUTS)}
     out.update(zt=xa[I_ZT], speed=xa[I_SPEED], V_out=xa[I_V[0]], V_in=xa[I_V[1]],
                x=xa[I_X], z=fc[FORCING.index("z")], z_dot=fc[FORCING.index("z_dot")])
-    out.update(u_out=uo, u_in=ui, blocked=bl, u_out_eff=ue[0], u_in_eff=ue[1])
+    out.update(u_out=uo, u_in=ui, blocked=bl, u_out_eff=ue[OUTLET], u_in_eff=ue[INLET])
     return out
 
 

@@ -238,7 +238,7 @@ def test_one_small_builder_per_model_function():
     model = dynamics.consistent_model(boat)
     names = [f.name for f in fields(dynamics.ConsistentModel) if f.name != "boat"]
     assert names == ["rhs", "smooth", "inertial_rhs", "inertial_smooth", "forced",
-                     "forced_smooth"]
+                     "forced_smooth", "forced_inertial"]
     for name in names:
         build = getattr(dynamics, f"_build_{name}")
         assert len(inspect.getsource(build).splitlines()) <= 25, name
