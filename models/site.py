@@ -303,16 +303,24 @@ def read_occurrence_table(path: str | Path, gamma: float = DEFAULT_GAMMA) -> Sit
     text = _open_text(p, "record")
     reader = csv.DictReader(io.StringIO(text))
     cols = [c.strip() for c in (reader.fieldnames or [])]
-    period = next((c for c in ("te_s", "tp_s") if c in cols), None)
-    weight = next((c for c in ("hours", "probability") if c in cols), None)
-    if "hm0_m" not in cols or period is None or weight is None:
-        raise InputError(f"{p.name} line 1", "the columns hm0_m, te_s or tp_s, and hours or "
-                         "probability", ",".join(cols)[:80])
+    dup = sorted({c for c in cols if cols.count(c) > 1})
+    if dup:
+        raise InputError(f"{p.name} line 1", "each column once", ",".join(dup))
+    period = [c for c in ("te_s", "tp_s") if c in cols]
+    weight = [c for c in ("hours", "probability") if c in cols]
+    if "hm0_m" not in cols or len(period) != 1 or len(weight) != 1:
+        raise InputError(f"{p.name} line 1", "the columns hm0_m, exactly one of te_s and tp_s, "
+                         "and exactly one of hours and probability", ",".join(cols)[:80])
+    period, weight = period[0], weight[0]
     rows = []
     for i, row in enumerate(reader, start=2):
         if len(rows) >= MAX_ROWS:
             raise InputError(f"{p.name}", f"at most {MAX_ROWS} rows")
-        row = {(k or "").strip(): (v or "").strip() for k, v in row.items()}
+        if None in row or any(v is None for v in row.values()):  # too many or too few cells
+            n = len(row) - 1 + len(row[None]) if None in row else \
+                sum(v is not None for v in row.values())
+            raise InputError(f"{p.name} line {i}", f"{len(cols)} columns as in the header", n)
+        row = {k.strip(): v.strip() for k, v in row.items()}
         h = _cell_number(p.name, i, "hm0_m", row["hm0_m"], 0.0, HM0_MAX_M, "m")
         t = _cell_number(p.name, i, period, row[period], 0.0, PERIOD_MAX_S, "s")
         if t == 0.0:

@@ -204,10 +204,18 @@ def compare_events(got: list[Event], want: list[Event], span_s: float, name: str
     :data:`RTOL` of ``span_s``; else an InputError naming both files."""
     def shown(ev: list[Event]) -> str:
         return ", ".join(f"{e.valve} {e.open_s:.6g}-{e.close_s:.6g} s" for e in ev) or "none"
+
+    def one(e: Event | None) -> str:
+        return "none" if e is None else f"{e.valve} {e.open_s:.9g}-{e.close_s:.9g} s"
     got, want = _sorted(got), _sorted(want)
-    same = len(got) == len(want) and all(
-        a.valve == b.valve and abs(a.open_s - b.open_s) <= RTOL * span_s
-        and abs(a.close_s - b.close_s) <= RTOL * span_s for a, b in zip(got, want))
-    if not same:
-        raise InputError(name, f"the open intervals of {other} ({shown(want)}; to "
-                         f"{RTOL * span_s:.1e} s)", shown(got))
+    tol = RTOL * span_s
+    for i in range(max(len(got), len(want))):  # the first interval that differs, named
+        a = got[i] if i < len(got) else None
+        b = want[i] if i < len(want) else None
+        if a is None or b is None or a.valve != b.valve or abs(a.open_s - b.open_s) > tol \
+                or abs(a.close_s - b.close_s) > tol:
+            if len(got) + len(want) <= 8:  # a short list is shown whole
+                raise InputError(name, f"the open intervals of {other} ({shown(want)}; to "
+                                 f"{tol:.1e} s)", shown(got))
+            raise InputError(f"{name} interval {i + 1} of {len(got)}", f"{one(b)} as in "
+                             f"{other} ({len(want)} intervals; to {tol:.1e} s)", one(a))

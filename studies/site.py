@@ -187,9 +187,11 @@ class _Runner:
     """Runs (or resumes) the sweeps of a site study and keeps the designs evaluated."""
 
     def __init__(self, diagram: ScatterDiagram, settings: SiteSettings, out: Path,
-                 workers: int | None, dask: str | None, progress: bool) -> None:
+                 workers: int | None, dask: str | None, progress: bool,
+                 retry_failed: bool = False) -> None:
         self.diagram, self.settings, self.out = diagram, settings, out
         self.workers, self.dask, self.progress = workers, dask, progress
+        self.retry_failed = retry_failed
         self.designs: dict[float, Design] = {}
         self.solve_s = 0.0
 
@@ -198,7 +200,8 @@ class _Runner:
         from .sweep import run_sweep  # noqa: PLC0415
         t0 = time.perf_counter()
         run_sweep(study, folder, workers=self.workers, dask=self.dask,
-                  progress=self.progress, timeout_s=self.settings.timeout_s)
+                  progress=self.progress, timeout_s=self.settings.timeout_s,
+                  retry_failed=self.retry_failed)
         self.solve_s += time.perf_counter() - t0
         return read_matrix(folder / "matrix.csv")
 
@@ -258,7 +261,8 @@ def _search(runner: _Runner, lo: float, hi: float) -> None:
 
 def run_site_study(record: SiteRecord | str | Path, out: str | Path,
                    settings: SiteSettings = SiteSettings(), workers: int | None = 1,
-                   dask: str | None = None, progress: bool = True) -> SiteResult:
+                   dask: str | None = None, progress: bool = True,
+                   retry_failed: bool = False) -> SiteResult:
     """The site study of ``record`` (module text) into ``out``; resumes what is there.
 
     Parameters
@@ -271,6 +275,9 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
         Bins, periods, OCP intervals, spring bound, time limit per solve.
     workers, dask
         Where the sweeps run (:func:`studies.sweep.run_sweep`).
+    retry_failed : bool
+        Solve again the bins whose solve failed or timed out in an earlier run (a resumed
+        study keeps them otherwise, as a sweep does).
     """
     t0 = time.perf_counter()
     if not isinstance(settings, SiteSettings):
@@ -281,7 +288,7 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
     te = default_edges(record.te_s, settings.te_step_s)
     diagram = scatter_diagram(record, he, te, settings.calm_hm0_m)
     out = Path(out)
-    runner = _Runner(diagram, settings, out, workers, dask, progress)
+    runner = _Runner(diagram, settings, out, workers, dask, progress, retry_failed)
     if progress:
         print(f"site: {len(sea_bins(diagram))} sea bins, {record.total_hours:.0f} h "
               f"({diagram.hours_counted:.0f} h counted); the adjustable spring first",
@@ -307,23 +314,34 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
     if settings.paper_design:
         runner.design(PAPER_SPRING_N_M, "the paper's design")
     designs = sorted(runner.designs.values(), key=lambda d: d.c_t_N_m)
+    # the adjustable spring's speed of a bin is the best found for it: a fixed spring that beat
+    # the free-spring solve is a spring the adjustable boat may choose (that solve was a local
+    # optimum, named in the checks)
+    free = dict(adj)
+    for k in adj:
+        for d in designs:
+            u = d.speeds.get(k, math.nan)
+            if math.isfinite(u) and (not math.isfinite(adj[k]) or u > adj[k]):
+                adj[k], adj_c[k], adj_status[k] = u, d.c_t_N_m, "optimal"
+    adj_mean, _ = site_mean(diagram, adj)
     solved = [d for d in designs if math.isfinite(d.site_mean_m_s)]
     best = max(solved, key=lambda d: d.site_mean_m_s) if solved else None
     if best is not None and "site design" not in best.name:
         best.name = f"site design, {best.name}"
-    checks = _checks(diagram, adj, adj_mean, designs, best)
+    checks = _checks(diagram, free, adj, adj_mean, designs, best)
     return SiteResult(record, diagram, adj, adj_c, adj_status, adj_mean, designs, best, most,
                       checks, time.perf_counter() - t0)
 
 
-def _checks(diagram: ScatterDiagram, adj: dict[str, float], adj_mean: float,
-            designs: list[Design], best: Design | None) -> dict:
+def _checks(diagram: ScatterDiagram, free: dict[str, float], adj: dict[str, float],
+            adj_mean: float, designs: list[Design], best: Design | None) -> dict:
     """The site study's claims, each measured: the site design at least every bin's design,
-    at most the adjustable spring; bins whose free-spring solve ended below a fixed spring."""
+    at most the adjustable spring; bins whose free-spring solve (``free``) ended below a fixed
+    spring (a local optimum; the adjustable figure ``adj`` takes the better)."""
     bin_designs = [d for d in designs if "design" in d.name and "bin" in d.name]
     local = sorted({k for d in designs for k, u in d.speeds.items()
-                    if math.isfinite(u) and math.isfinite(adj.get(k, math.nan))
-                    and u > adj[k] * (1.0 + LOCAL_RTOL)})
+                    if math.isfinite(u) and math.isfinite(free.get(k, math.nan))
+                    and u > free[k] * (1.0 + LOCAL_RTOL)})
     out = {"probability_sum": sum(b.probability for b in diagram.bins if b.counted),
            "bins_local_free_spring": local}
     if best is not None:

@@ -17,6 +17,15 @@ import numpy as np
 from wave_actuator_ocp.simulation.irregular_io import write_text_atomic
 from wave_actuator_ocp.simulation.plots import file_axes
 
+
+def _save(fig, path: Path) -> Path:
+    """Write ``fig`` to ``path`` atomically (a temporary file beside it, then renamed)."""
+    import os  # noqa: PLC0415
+    tmp = path.with_name(f".{path.name}.tmp")
+    fig.savefig(tmp, dpi=110, format="png")
+    os.replace(tmp, path)
+    return path
+
 from wave_actuator_ocp.models.site import SiteRecord
 
 from .site import AVAILABILITY_SPEED_M_S, BIN_COLUMNS, SiteResult, SiteSettings, bins_rows, \
@@ -62,8 +71,7 @@ def _matrix_figure(res: SiteResult, path: Path, values: np.ndarray, label: str,
     ax.set_xlabel("H_m0 (m)")
     ax.set_ylabel("T_e (s)")
     ax.set_title(f"{title}\n{note}", fontsize=9)
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, path)
 
 
 def _hatch(r):
@@ -115,8 +123,7 @@ def _contribution_png(res: SiteResult, out: Path) -> Path:
     ax.set_title("Each bin's contribution to the site mean speed (site design)", fontsize=9)
     fig.subplots_adjust(bottom=0.25)
     path = out / "contribution.png"
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, path)
 
 
 def _design_png(res: SiteResult, out: Path) -> Path:
@@ -140,8 +147,7 @@ def _design_png(res: SiteResult, out: Path) -> Path:
         ax.legend(fontsize=8)
     ax.set_title("Designs applied to the whole site", fontsize=9)
     path = out / "designs.png"
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, path)
 
 
 def scatter_figure(diagram, path: Path, title: str = "Scatter diagram: hours per bin") -> Path:
@@ -164,8 +170,7 @@ def scatter_figure(diagram, path: Path, title: str = "Scatter diagram: hours per
                  f"{d.mean_energy_flux_W_per_m / 1000:.2f} kW/m", fontsize=9)
     ax.set_xlabel("H_m0 (m)")
     ax.set_ylabel("T_e (s)")
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, path)
 
 
 def _fmt(x: float, digits: int = 4) -> str:
@@ -246,11 +251,13 @@ def default_record() -> Path:
 
 def site_study(record: SiteRecord | str | Path | None = None, out: str | Path = "site",
                settings: SiteSettings = SiteSettings(), workers: int | None = 1,
-               dask: str | None = None, progress: bool = True) -> SiteResult:
+               dask: str | None = None, progress: bool = True,
+               retry_failed: bool = False) -> SiteResult:
     """:func:`run_site_study` and :func:`write_site_files` into ``out`` (``wave-ocp site``);
     ``record`` None is the shipped buoy year."""
     from wave_actuator_ocp.models.errors import require_path  # noqa: PLC0415
     res = run_site_study(default_record() if record is None else record,
-                         require_path("out", out), settings, workers, dask, progress)
+                         require_path("out", out), settings, workers, dask, progress,
+                         retry_failed)
     write_site_files(res, out)
     return res

@@ -54,3 +54,17 @@ def fake_site_solve(task: Task) -> Outcome:
     row = {"status": "optimal", "verified": True, "cruise_speed_m_s": u, "c_t_N_m": c,
            "nozzle_radius_m": 0.1, "iterations": 5.0}
     return Outcome(row, {"schedule.json": json.dumps({"cruise_speed_m_s": u}).encode()})
+
+
+def fake_site_solve_local(task: Task) -> Outcome:
+    """As :func:`fake_site_solve`, but the free-spring solve lands on a local optimum: a spring
+    1.6 times the best, so some fixed springs beat it."""
+    lo, hi = task.study.config.c_t_bounds
+    out = fake_site_solve(task)
+    if lo != hi and out.row.get("status") == "optimal":
+        import math
+        best = 1e6 / task.point.frequency_hz**2
+        c = 1.6 * best
+        u = 0.1 * task.point.height_m * math.exp(-math.log10(1.6) ** 2 / 0.1)
+        out.row.update(cruise_speed_m_s=u, c_t_N_m=c)
+    return out

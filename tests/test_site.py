@@ -121,6 +121,15 @@ def test_an_occurrence_table_in_hours_or_probabilities(tmp_path):
     with pytest.raises(InputError) as e:
         read_occurrence_table(bad)
     assert e.value.field == "bad.csv line 2 te_s"
+    for text, field in (("hm0_m,te_s,hours\n1.0,7.0,5,9\n", "bad.csv line 2"),  # a cell more
+                        ("hm0_m,te_s,hours\n1.0,7.0\n", "bad.csv line 2"),  # a cell fewer
+                        ("hm0_m,te_s,te_s,hours\n1,7,8,5\n", "bad.csv line 1"),  # twice
+                        ("hm0_m,te_s,tp_s,hours\n1,7,8,5\n", "bad.csv line 1"),  # both periods
+                        ("hm0_m,te_s,hours,probability\n1,7,5,1\n", "bad.csv line 1")):
+        bad.write_text(text)
+        with pytest.raises(InputError) as e:
+            read_occurrence_table(bad)
+        assert e.value.field == field, text
 
 
 def test_the_scatter_diagram_keeps_every_hour_and_the_energy_flux():

@@ -9,7 +9,7 @@ import math
 
 import pytest
 
-from sweep_fakes import fake_site_solve
+from sweep_fakes import fake_site_solve, fake_site_solve_local
 from wave_actuator_ocp.cli import main
 from wave_actuator_ocp.models.site import read_occurrence_table
 from wave_actuator_ocp.studies.site import SiteSettings, design_spring, run_site_study
@@ -105,3 +105,20 @@ def test_bad_options_are_one_line_before_any_work(option, value, field, table, t
 def test_a_missing_record_is_one_line(tmp_path, capsys):
     assert main(["site", str(tmp_path / "none.txt"), "--out", str(tmp_path / "o")]) == 2
     assert "record" in capsys.readouterr().err
+
+
+def test_a_fixed_spring_that_beats_the_free_solve_is_the_adjustable_figure(monkeypatch, table,
+                                                                           tmp_path):
+    """A free-spring solve that lands on a local optimum (the fake's: 1.6 times the best
+    spring) is beaten by a fixed spring: the bin is named, the adjustable figure takes the
+    better speed, and the site design stays at most the adjustable spring."""
+    import wave_actuator_ocp.studies.solver as solver
+    monkeypatch.setattr(solver, "solve_one", fake_site_solve_local)
+    res = run_site_study(table, tmp_path / "o", SiteSettings(intervals=20, paper_design=False),
+                         progress=False)
+    assert res.checks["bins_local_free_spring"]
+    for k in res.checks["bins_local_free_spring"]:
+        assert res.adjustable[k] >= max(d.speeds[k] for d in res.designs
+                                        if math.isfinite(d.speeds.get(k, math.nan)))
+    assert res.site_design.site_mean_m_s <= res.adjustable_mean_m_s
+    assert res.checks["site_at_most_adjustable"] is True

@@ -30,6 +30,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--timeout", default="300", help="wall-time limit per solve, s")
     p.add_argument("--no-paper-design", action="store_true",
                    help="do not apply the paper's spring (20 N/m) to the site")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="solve again the bins whose solve failed or timed out in an earlier run "
+                   "into --out (kept otherwise)")
     p.add_argument("--workers", default="1", help="parallel workers (1 runs in this process)")
     p.add_argument("--dask", metavar="ADDRESS|local",
                    help="run on a Dask scheduler (tcp://host:8786) or a LocalCluster ('local')")
@@ -59,9 +62,14 @@ def run(args: argparse.Namespace) -> int:
     from wave_actuator_ocp.models.site import SHIPPED_RECORD, read_site
     record = read_site(args.record or SHIPPED_RECORD, settings.period, settings.gamma)
     prepare_out(args.out)
-    res = site_study(record, args.out, settings, workers=workers, dask=args.dask)
+    res = site_study(record, args.out, settings, workers=workers, dask=args.dask,
+                     retry_failed=args.retry_failed)
     best, adj = res.site_design, res.adjustable_mean_m_s
-    print(f"adjustable spring (each bin its own): site mean {adj:.4f} m/s")
+    missing = [k for k, u in res.adjustable.items() if u != u]
+    print("adjustable spring (each bin its own): " + (
+        f"site mean {adj:.4f} m/s" if not missing else
+        f"no site mean, bins not solved: {', '.join(missing)} (statuses in "
+        f"{args.out}/adjustable/matrix.csv; --retry-failed solves them again)"))
     if best is None:
         print(f"no design was solved in every bin; see {args.out}/report.md")
         return 1
