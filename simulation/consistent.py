@@ -192,7 +192,7 @@ class _Integrator:
             evs, kinds = [ev_break, *evs], ["break", *kinds]
             sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_end), xa, method="DOP853",
                             rtol=self.rtol, atol=ATOL, events=evs,
-                            dense_output=t_eval is not None)
+                            dense_output=t_eval is not None or self.sampled_law)
             if sol.status == -1:
                 raise RuntimeError(f"integration failed at t = {t:.6g} s: {sol.message}")
             hit = [i for i, e in enumerate(sol.t_events) if e.size] if sol.status == 1 else []
@@ -202,6 +202,11 @@ class _Integrator:
                 kind = kinds[kidx]
             else:
                 t_new, xa_new, kind = float(sol.t[-1]), sol.y[:, -1].copy(), ""
+            # a sampled valve law whose decision changes at a control instant of the segment:
+            # the segment ends there (or, at its end event, the decision follows the event)
+            decision = self._law_decision(sol, t, t_new, u, prm) if self.sampled_law else None
+            if decision is not None and decision[3]:
+                t_new, xa_new, kind = decision[0], decision[1].copy(), "law"
             if t_eval is not None:
                 hi = t_end if t_new >= t_end * (1 - 1e-12) else t_new  # last sample kept
                 te = t_eval[(t_eval >= t) & (t_eval <= hi)]
@@ -223,13 +228,27 @@ class _Integrator:
                 xa_new[I_ZT] = self.stroke if kind == "stop_top" else 0.0
                 self._on_stop(xa_new, ue)
                 self.events.append((t_new, kind))
-            elif kind:
+            elif kind and kind != "law":
                 hint, force = self._on_form_event(kind, t_new, xa_new)
+            if decision is not None:  # the law's new openings from here on
+                u = decision[2]
+                self.events.append((t_new, "valve"))
             stalls = stalls + 1 if t_new <= t else 0
             if stalls > 8:
                 raise RuntimeError(f"event chattering at t = {t:.6g} s: {self.events[-3:]}")
             t, xa = t_new, xa_new
         return xa, samples
+
+    #: True where a causal law decides the openings at control instants (the irregular
+    #: whole-tank simulator): the segments keep their dense output for :meth:`_law_decision`
+    sampled_law = False
+
+    def _law_decision(self, sol, t: float, t_new: float, u: tuple[float, float],
+                      prm: np.ndarray) -> tuple[float, np.ndarray, tuple[float, float], bool] | None:
+        """The first control instant in (t, t_new] at which a sampled law changes the
+        openings ``u``: (its time s, the state there, the new openings, whether the segment
+        is cut there: False at the segment's end event itself); None without a change."""
+        return None
 
     # -- hooks of the quasi-steady form (the water-column form overrides them) ------------
     def _start_segment(self, xa: np.ndarray, u: tuple[float, float], t: float, hint: int,

@@ -171,7 +171,8 @@ def _step_function(model: ConsistentModel, law: ValveLaw | None) -> ca.Function:
     if law is None:
         u = sched
     else:
-        meas = Measurements(p=p0, p_rate=(p0 - p_prev) / dt, zeta=fc0["zeta"], z_dot=fc0["z_dot"])
+        meas = Measurements(p=p0, p_rate=(p0 - p_prev) / dt, zeta=fc0["zeta"], z_dot=fc0["z_dot"],
+                            q_out=y_prev[ip("Q_out")], q_in=y_prev[ip("Q_in")])
         u = ca.vertcat(*law.openings(meas, u_prev, prm))
     blk = blocked_for(u, f0, zt)
 

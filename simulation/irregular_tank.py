@@ -46,6 +46,7 @@ from .compiled import compile_function
 from .consistent import (I_SPEED, I_THETA, I_V, I_Z, I_ZD, I_ZT, INERTIAL_QUADRATURES, INLET,
                          OUTLET, RTOL, _energies, _InertialIntegrator)
 from .irregular import TimeSchedule, _Forcing, _ramp
+from .laws import Measurements, Policy, ValveLaw
 from .result import SimulationResult
 
 #: Packed parameters of this simulator's compiled Functions (one call): openings, forcing at
@@ -183,6 +184,118 @@ class _TimeBreaks:
         return float(o), float(i)
 
 
+#: Surge inertia divisor of the pilot (:func:`simulate_irregular_tank`'s ``pilot_s``): the
+#: surge time constant, ~400 s at 0.2 m/s for the default boat, becomes ~20 s, still several
+#: wave periods.
+PILOT_GAIN = 20.0
+#: A causal law's control step, s (a valve actuator's response time is ~0.1 s; the check
+#: valves themselves act at once, as events).
+CONTROL_DT = 0.02
+#: Control instants a compiled law or measurement call takes at once (padded).
+LAW_BATCH = 64
+
+
+@lru_cache(maxsize=16)
+def _measure_function(model: ConsistentModel):
+    """Mapped (xa [N_AUG x B], prm [FORCED_PARAMS x B]) -> [p (Pa), Q_out, Q_in (m^3/s)]
+    (3 x B) of the water-column form, B = :data:`LAW_BATCH`."""
+    xa, prm = ca.SX.sym("xa", N_AUG), FORCED_PARAMS.sym()
+    _, y = _forced_call(model, xa, prm)
+    ix = CONSISTENT_OUTPUTS.index
+    f = ca.Function("irregular_tank_measure", [xa, prm],
+                    [ca.vertcat(y[ix("p")], y[ix("Q_out")], y[ix("Q_in")])])
+    return f.map(LAW_BATCH)
+
+
+@lru_cache(maxsize=32)
+def _law_function(law: ValveLaw):
+    """Mapped (measurements [6 x B], u_prev [2 x B], parameters [n x B]) -> openings [2 x B]
+    of a causal law (its :meth:`ValveLaw.openings`), B = :data:`LAW_BATCH`."""
+    m = ca.SX.sym("m", len(Measurements._fields))
+    u_prev, prm = ca.SX.sym("u_prev", OPENINGS.size), ca.SX.sym("prm", len(law.parameters))
+    out = law.openings(Measurements(*[m[i] for i in range(m.numel())]), u_prev, prm)
+    f = ca.Function(f"law_{law.name.replace('-', '_')}", [m, u_prev, prm],
+                    [ca.vertcat(out.outlet, out.inlet)])
+    return f.map(LAW_BATCH)
+
+
+def _batched(fn, *cols: np.ndarray) -> np.ndarray:
+    """``fn`` (mapped over :data:`LAW_BATCH`) on columns of any count n: (rows, n)."""
+    n = cols[0].shape[1]
+    out = []
+    for a in range(0, n, LAW_BATCH):
+        b = min(a + LAW_BATCH, n)
+        pad = [np.pad(c[:, a:b], ((0, 0), (0, LAW_BATCH - (b - a))), mode="edge")
+               for c in cols]
+        out.append(np.asarray(fn(*pad))[:, :b - a])
+    return np.hstack(out)
+
+
+class _LawBreaks:
+    """The breakpoint source of a causal law sampled every ``dt`` s (instants k dt on the
+    clock): no breakpoints of its own (the integrator asks :meth:`decide` along each
+    segment's dense output); the decisions in force and their record (the realised
+    schedule)."""
+
+    def __init__(self, policy: Policy, dt: float) -> None:
+        self.policy, self.dt = policy, float(dt)
+        self.fn = _law_function(policy.law)
+        self.values = np.asarray(policy.values, dtype=float).reshape(-1, 1)
+        self.u: tuple[float, float] = (0.0, 0.0)  # both gates shut before the first decision
+        self.k_next = 0  # the first control instant not yet decided
+        self.p_last: float | None = None
+        self.rows: list[tuple[float, float, float]] = []
+
+    def next_break(self, t: float) -> float:
+        return NO_BREAK
+
+    def at(self, t: float) -> tuple[float, float]:
+        return self.u
+
+    def instants(self, t_end: float) -> np.ndarray:
+        """The undecided control instants up to ``t_end`` (s)."""
+        k_end = int(math.floor(t_end / self.dt + 1e-9))
+        return np.arange(self.k_next, k_end + 1) * self.dt
+
+    def decide(self, times: np.ndarray, meas3: np.ndarray, zeta: np.ndarray,
+               z_dot: np.ndarray) -> tuple[int, tuple[float, float]] | None:
+        """Decide at ``times`` (measured p, Q_out, Q_in ``meas3`` (3, n), the elevation and the
+        heave rate): (index of the first change, the new openings) or None; the instants up
+        to it (or all) are consumed."""
+        p = meas3[0]
+        p_prev = np.concatenate([[p[0] if self.p_last is None else self.p_last], p[:-1]])
+        m = np.vstack([p, (p - p_prev) / self.dt, zeta, z_dot, meas3[1], meas3[2]])
+        n = times.size
+        u_prev = np.tile(np.array(self.u)[:, None], (1, n))
+        dec = _batched(self.fn, m, u_prev, np.tile(self.values, (1, n)))
+        diff = np.flatnonzero(np.any(np.abs(dec - u_prev) > 0.0, axis=0))
+        j = int(diff[0]) if diff.size else n - 1
+        self.k_next += j + 1
+        self.p_last = float(p[j])
+        if not diff.size:
+            return None
+        self.u = (float(dec[0, j]), float(dec[1, j]))
+        self.rows.append((float(times[j]), *self.u))
+        return j, self.u
+
+    def start(self, t0: float, meas3: np.ndarray, zeta: float, z_dot: float) -> None:
+        """The first decision, at the start ``t0`` (s) of the run; the next at the first
+        control instant after it."""
+        self.rows = [(0.0, *self.u)]
+        self.k_next = 0
+        self.decide(np.array([t0]), meas3, np.array([zeta]), np.array([z_dot]))
+        self.k_next = int(math.floor(t0 / self.dt + 1e-9)) + 1
+
+    def schedule(self) -> TimeSchedule:
+        """The openings the law commanded, as a time schedule (rows at its changes)."""
+        rows = {}
+        for t, o, i in self.rows:
+            rows[t] = (o, i)
+        ts = np.array(sorted(rows))
+        return TimeSchedule(ts, np.array([rows[t][0] for t in ts]),
+                            np.array([rows[t][1] for t in ts]))
+
+
 class _SeaClock:
     """What the integrator asks of its sea: a short encounter period (its probe step)."""
 
@@ -198,11 +311,17 @@ class _IrregularTankIntegrator(_InertialIntegrator):
     """The water-column integrator with the forcing of an irregular sea at (t, x) and the
     valves' breakpoints in time (module text); everything else is the regular form's."""
 
-    def __init__(self, boat: Boat, sea: Sea, schedule: TimeSchedule | None, surge: bool,
-                 rtol: float, ramp_s: float, speed: float) -> None:
+    def __init__(self, boat: Boat, sea: Sea, schedule: "TimeSchedule | Policy | None",
+                 surge: bool, rtol: float, ramp_s: float, speed: float,
+                 control_dt: float = 0.0) -> None:
         # the base initialisers build the regular wave's Functions: set their fields here
         self.boat, self.rtol = boat, rtol
-        self.schedule = _TimeBreaks(schedule)
+        if isinstance(schedule, Policy):
+            self.schedule = _LawBreaks(schedule, control_dt)
+            self.sampled_law = True
+            self.measure = _measure_function(consistent_model(boat))
+        else:
+            self.schedule = _TimeBreaks(schedule)
         self.model = consistent_model(boat)
         self.forcing = _PointForcing(boat, sea, ramp_s)
         self.forcing.refresh(0.0, speed)
@@ -243,6 +362,39 @@ class _IrregularTankIntegrator(_InertialIntegrator):
         return FORCED_PARAMS.pack(u=u, forcing=np.zeros(FORCING.size), tank=self.tank_v,
                                   hyd=self.hyd_v, blocked=blocked, surge=self.surge)
 
+    def _measurements(self, times: np.ndarray, xa: np.ndarray, prm: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, Q_out, Q_in) (3, n), zeta and z' (n) at ``times`` (s) and states ``xa``
+        (N_AUG, n) under a segment's packed parameters ``prm`` (openings in effect)."""
+        fc = self.forcing(times, xa[I_X], xa[I_SPEED]) * _ramp(times, self.forcing.ramp_s)
+        prms = np.tile(prm[:, None], (1, times.size))
+        prms[_FORCING_SLICE, :] = fc
+        return (_batched(self.measure, xa, prms), fc[FORCING.index("zeta")],
+                fc[FORCING.index("z_dot")])
+
+    def start_law(self, xa: np.ndarray, t0: float) -> None:
+        """A causal law's first decision at the start state ``xa`` (both gates shut)."""
+        src = self.schedule
+        ue, _ = self._effective(xa, src.u)
+        m, zeta, zd = self._measurements(np.array([t0]), xa[:, None], self._prm(ue, 0.0))
+        src.start(t0, m, float(zeta[0]), float(zd[0]))
+
+    def _law_decision(self, sol, t, t_new, u, prm):
+        """The law's decisions at its control instants in (t, t_new] along the segment's
+        dense output (:meth:`simulation.consistent._Integrator._law_decision`)."""
+        src = self.schedule
+        times = src.instants(t_new + 1e-12 * max(1.0, abs(t_new)))
+        if not times.size:
+            return None
+        xs = np.atleast_2d(sol.sol(times)).reshape(N_AUG, -1)
+        m, zeta, zd = self._measurements(times, xs, prm)
+        got = src.decide(times, m, zeta, zd)
+        if got is None:
+            return None
+        j, u_new = got
+        cut = times[j] < t_new - 1e-9 * src.dt
+        return float(times[j]), xs[:, j], u_new, bool(cut)
+
     def _start_segment(self, xa, u, t, hint, force):
         """The regular form's segment start, after re-evaluating the hull's transfers if the
         speed has moved by more than :data:`SPEED_REFRESH` since they were (at most every
@@ -260,6 +412,13 @@ class IrregularTankResult(SimulationResult):
     the statistics begin. ``wall_time_s``: the run's wall-clock time, s."""
 
     wall_time_s: float = 0.0
+    #: augmented states (:func:`initial_state`'s layout) at the record's start (after the
+    #: ramp) and at its end: a later run started from ``end_state`` continues this one
+    record_start_state: np.ndarray | None = None
+    end_state: np.ndarray | None = None
+    #: the commanded openings: the given schedule, or the ones a causal law decided (None:
+    #: check valves alone)
+    schedule: TimeSchedule | None = None
 
 
 def _check_inputs(boat: Boat, sea: Sea, schedule, speed: float, duration: float,
@@ -275,9 +434,9 @@ def _check_inputs(boat: Boat, sea: Sea, schedule, speed: float, duration: float,
             or not np.any(sea.components.amplitude_m > 0):
         raise InputError("sea", "a sea with at least one component of amplitude > 0",
                          type(sea).__name__)
-    if schedule is not None and not isinstance(schedule, TimeSchedule):
-        raise InputError("schedule", "a TimeSchedule or None (check valves)",
-                         type(schedule).__name__)
+    if schedule is not None and not isinstance(schedule, (TimeSchedule, Policy)):
+        raise InputError("schedule", "a TimeSchedule, a causal law's Policy or None (check "
+                         "valves)", type(schedule).__name__)
     check_speed("speed", speed)
     require_range("duration", duration, 0.0, MAX_DURATION_S, lo_open=True, unit="s")
     require_range("ramp_s", ramp_s, 0.0, MAX_DURATION_S, unit="s")
@@ -307,12 +466,15 @@ def initial_state(boat: Boat, speed: float, zt0: float | None = None,
     return xa
 
 
-def simulate_irregular_tank(boat: Boat, sea: Sea, schedule: TimeSchedule | None = None,
+def simulate_irregular_tank(boat: Boat, sea: Sea,
+                            schedule: "TimeSchedule | Policy | None" = None,
                             speed: float = 0.5, duration: float = 60.0,
                             hold_speed: bool = False, ramp_s: float = 0.0,
                             sample_dt: float = 0.05, zt0: float | None = None,
                             columns: tuple[float, float] = (0.0, 0.0), rtol: float = RTOL,
-                            start: np.ndarray | None = None) -> IrregularTankResult:
+                            start: np.ndarray | None = None,
+                            control_dt: float = CONTROL_DT, pilot_s: float = 0.0,
+                            pilot_gain: float = PILOT_GAIN) -> IrregularTankResult:
     """Simulate the whole tank in ``sea`` for ``ramp_s + duration`` s from ``speed`` (m/s).
 
     Parameters
@@ -321,9 +483,11 @@ def simulate_irregular_tank(boat: Boat, sea: Sea, schedule: TimeSchedule | None 
         A boat whose tank has water columns (``boat.tank.inertial``).
     sea : Sea
         Any sea (its components, :class:`models.waves.WaveComponents`).
-    schedule : TimeSchedule or None
-        Commanded openings in time (s from the start, ramp included); None: both gates open,
-        check valves alone.
+    schedule : TimeSchedule, Policy or None
+        Commanded openings in time (s from the start, ramp included); a causal law
+        (:class:`simulation.laws.Policy`) deciding the gates every ``control_dt`` s from
+        what is measured then (the realised openings are ``result.schedule``); None: both
+        gates open, check valves alone.
     speed : float
         Start speed U0, m/s (held with ``hold_speed``).
     duration : float
@@ -338,6 +502,13 @@ def simulate_irregular_tank(boat: Boat, sea: Sea, schedule: TimeSchedule | None 
         DOP853 relative tolerance.
     start : ndarray, optional
         A full augmented start state (as :func:`initial_state`), overriding the above.
+    control_dt : float
+        A causal law's control step, s (its decisions at the instants k control_dt).
+    pilot_s, pilot_gain : float
+        After the ramp, ``pilot_s`` s (excluded from the statistics) with the surge inertia
+        divided by ``pilot_gain``: the speed settles to the law's cruise in tau / gain
+        instead of the surge time constant tau = M / R'(U) (hundreds of seconds at walking
+        pace), so the record starts near it. The plate, columns and hull are unchanged.
 
     Returns
     -------
@@ -349,9 +520,13 @@ def simulate_irregular_tank(boat: Boat, sea: Sea, schedule: TimeSchedule | None 
     wall = _time.perf_counter()
     _check_inputs(boat, sea, schedule, speed, duration, ramp_s, sample_dt, zt0, rtol, columns,
                   start)
+    require_range("control_dt", control_dt, 1e-4, 1.0, unit="s")
+    require_range("pilot_s", pilot_s, 0.0, MAX_DURATION_S, unit="s")
+    require_range("pilot_gain", pilot_gain, 1.0, 1000.0, unit="-")
     with threadpool_limits(1, user_api="blas"):  # small products: threads only contend
         result = _simulate(boat, sea, schedule, speed, duration, hold_speed, ramp_s,
-                           sample_dt, zt0, columns, rtol, start)
+                           sample_dt, zt0, columns, rtol, start, control_dt, pilot_s,
+                           pilot_gain)
     wall = _time.perf_counter() - wall
     result.summary["wall_time_s"] = result.wall_time_s = wall
     return result
@@ -360,30 +535,44 @@ def simulate_irregular_tank(boat: Boat, sea: Sea, schedule: TimeSchedule | None 
 def _simulate(boat: Boat, sea: Sea, schedule: TimeSchedule | None, speed: float,
               duration: float, hold_speed: bool, ramp_s: float, sample_dt: float,
               zt0: float | None, columns: tuple[float, float], rtol: float,
-              start: np.ndarray | None) -> IrregularTankResult:
+              start: np.ndarray | None, control_dt: float = CONTROL_DT,
+              pilot_s: float = 0.0, pilot_gain: float = PILOT_GAIN) -> IrregularTankResult:
     """:func:`simulate_irregular_tank` on checked inputs: the ramp, then the record."""
-    integ = _IrregularTankIntegrator(boat, sea, schedule, not hold_speed, rtol, ramp_s, speed)
+    integ = _IrregularTankIntegrator(boat, sea, schedule, not hold_speed, rtol, ramp_s, speed,
+                                     control_dt)
     xa0 = initial_state(boat, speed, zt0, columns) if start is None else np.array(start, float)
     fc0 = integ.forcing.point(xa0[I_THETA], xa0[I_X], xa0[I_SPEED])
     xa0[I_Z], xa0[I_ZD] = fc0[FORCING.index("z")], fc0[FORCING.index("z_dot")]
     t0 = float(xa0[I_THETA])
-    t_end = t0 + ramp_s + duration
+    if integ.sampled_law:
+        integ.start_law(xa0, t0)
+    t_rec = t0 + ramp_s + pilot_s
+    t_end = t_rec + duration
     n = int(math.floor((t_end - t0) / sample_dt + 1e-9))
     t_eval = t0 + np.arange(n + 1) * sample_dt
     samples = []
     xa_rec = xa0
-    if ramp_s > 0:
-        xa_rec, smp = integ.run(xa0, t0, t0 + ramp_s, t_eval=t_eval)
-        samples += smp
-    xa_end, smp = integ.run(xa_rec, t0 + ramp_s, t_end, t_eval=t_eval)
+    surge = integ.surge
+    for a, b, gain in ((t0, t0 + ramp_s, 1.0), (t0 + ramp_s, t_rec, pilot_gain)):
+        if b > a:
+            integ.surge = surge * gain
+            xa_rec, smp = integ.run(xa_rec, a, b, t_eval=t_eval)
+            samples += smp
+    integ.surge = surge
+    xa_end, smp = integ.run(xa_rec, t_rec, t_end, t_eval=t_eval)
     samples += smp
     ts = np.concatenate([s[0] for s in samples])
     xs = np.hstack([s[1] for s in samples])
     ts, idx = np.unique(ts, return_index=True)
     out = _outputs(integ, ts, xs[:, idx])
-    summary = _summary(integ, xa_rec, xa_end, duration, t0 + ramp_s, out, ts)
+    summary = _summary(integ, xa_rec, xa_end, duration, t_rec, out, ts)
+    summary.update(_record_figures(boat, sea, schedule, integ, xa_rec, xa_end, duration,
+                                   out, ts, t_rec, ramp_s, control_dt))
+    summary.update(pilot_s=pilot_s, pilot_inertia_divisor=pilot_gain if pilot_s > 0 else 1.0)
+    realised = integ.schedule.schedule() if integ.sampled_law else schedule
     return IrregularTankResult("consistent-irregular-tank", ts, out, list(integ.events),
-                               summary)
+                               summary, record_start_state=np.array(xa_rec, dtype=float),
+                               end_state=np.array(xa_end, dtype=float), schedule=realised)
 
 
 def _outputs(integ: _IrregularTankIntegrator, t: np.ndarray, xa: np.ndarray) -> dict:
@@ -440,4 +629,54 @@ def _summary(integ: _IrregularTankIntegrator, xa_start: np.ndarray, xa_end: np.n
         "segments": len(integ.segments),
         "transfer_refreshes": len(integ.forcing.refreshes),
         "forcing_evaluations": integ.forcing_calls,
+    }
+
+
+def _record_figures(boat: Boat, sea: Sea, schedule, integ: _IrregularTankIntegrator,
+                    xa_start: np.ndarray, xa_end: np.ndarray, duration: float, out: dict,
+                    ts: np.ndarray, t_rec: float, ramp_s: float, control_dt: float) -> dict:
+    """The figures :func:`simulation.irregular.simulate_irregular` reports, for this record:
+    the policy, the sea's figures, the mean speed's standard error (from the sampled speed's
+    autocorrelation), the stored volume's change and the volume-balanced speed, the capture
+    width (IEC TS 62600-100 names)."""
+    from wave_actuator_ocp.models.hull import hydrodynamics_record
+
+    from .irregular import _capture_width, _sea_figures, mean_and_stderr
+    rec = ts >= t_rec - 1e-12
+    speeds = out["speed"][rec]
+    _, se, tau = mean_and_stderr(speeds)
+    means = record_means(xa_start, xa_end, duration)
+    mean_u = float((xa_end[I_X] - xa_start[I_X]) / duration)
+    rho = boat.water.density
+    area = boat.tank.plate_area
+    dv = float((xa_start[I_ZT] - xa_end[I_ZT]) * area)  # m^3 the tank gave up
+    q_out, thrust = means.get("Q_out", 0.0), means.get("thrust", 0.0)
+    jet = (thrust + rho * float(np.mean(speeds)) * means.get("Q_in", 0.0))
+    v_jet = jet / (rho * q_out) if q_out > 0 else 0.0
+    volume_thrust = rho * v_jet * dv / duration
+    # first order only: defined where the stored volume bought under half the thrust
+    corr = math.sqrt((thrust - volume_thrust) / thrust) \
+        if thrust > 0 and abs(volume_thrust) < 0.5 * thrust else math.nan
+    sea_fig = _sea_figures(sea, boat)
+    policy = ({"policy": "check-valve gates open"} if schedule is None else
+              schedule.as_dict() if isinstance(schedule, Policy) else {"policy": "schedule"})
+    uo = out["u_out"][rec]
+    ui = out["u_in"][rec]
+    return {
+        "policy": policy, "sea_state": sea_fig,
+        "hydrodynamics": hydrodynamics_record(boat.hull),
+        "tank": "whole (water columns, check valves, plate mass, tank water)",
+        "ramp_s": ramp_s, "dt_s": control_dt,
+        "mean_speed_stderr_m_s": se,
+        "speed_autocorrelation_time_s": tau * float(np.median(np.diff(ts))) if ts.size > 1
+        else math.nan,
+        "speed_std_m_s": float(np.std(speeds)),
+        "zt_record_start_m": float(xa_start[I_ZT]), "zt_record_end_m": float(xa_end[I_ZT]),
+        "stored_volume_change_m3": dv, "stored_volume_thrust_N": volume_thrust,
+        "mean_speed_volume_balanced_m_s": mean_u * corr if integ.surge else math.nan,
+        "valve_switches": int(np.sum(np.abs(np.diff(uo)) > 0.5)
+                              + np.sum(np.abs(np.diff(ui)) > 0.5)),
+        # the wave's work on the tank: on the plate and on the tank water it accelerates
+        **_capture_width(means.get("plate_power", math.nan) + means.get("inertia_power", 0.0),
+                         sea_fig, boat),
     }

@@ -4,13 +4,18 @@ A causal valve law is an object (:class:`ValveLaw`) that carries its name, its t
 parameters (:class:`Parameter`: name, unit, default, search range) and its decision rule
 :meth:`ValveLaw.decide`. It maps the measurements at the start of a control step
 (:class:`Measurements`: the tank gauge pressure p, its rate p' by the backward difference over
-the step, the elevation zeta at the boat from a wave probe, the hull heave velocity z') and
+the step, the elevation zeta at the boat from a wave probe, the hull heave velocity z', the
+outlet and inlet flows) and
 the openings in force to the openings for the step. The laws shipped:
 
 * ``paper-rule``: outlet open while zeta > 0 (on the crest), inlet open in the trough;
 * ``check-valve``: two check valves; one opens when the pressure difference across it reaches
   its cracking pressure (outlet: p >= p_out_crack; inlet: -p >= p_in_crack) and recloses when
-  its flow stops (the pressure across it changes sign);
+  its flow stops and the pressure no longer drives it (in the quasi-steady tank: when the
+  pressure across it changes sign; a water column flows on a while after);
+* ``latching``: the outlet is held shut until the tank pressure reaches a release pressure,
+  then open until its flow stops (and the pressure no longer drives it); the inlet likewise with
+  a release suction. With both release pressures 0 it is the check-valve law;
 * ``pressure-lead``: a feedback law on the predicted pressure p^ = p + tau p' (a phase lead of
   tau seconds): the outlet is open while p^ >= p_out, the inlet while p^ <= -p_in; with
   tau = 0 it is a pair of relief valves that close at their set pressures.
@@ -51,6 +56,8 @@ class Measurements(NamedTuple):
     p_rate: Any  #: its backward difference over the control step, Pa/s
     zeta: Any  #: wave elevation at the boat (a wave probe), m
     z_dot: Any  #: hull heave velocity, m/s
+    q_out: Any  #: outlet (nozzle) flow out of the tank, m^3/s (a flow meter)
+    q_in: Any  #: inlet flow into the tank, m^3/s
 
 
 #: Measurements a law may use, in the order of :class:`Measurements`.
@@ -243,9 +250,13 @@ class CheckValve(ValveLaw):
 
     def decide(self, m, u_prev, prm):
         p = m.p
-        out = ca.if_else(u_prev.outlet > 0.5, ca.if_else(p > 0, 1.0, 0.0),
+        # an open valve recloses when its flow has stopped and the pressure no longer drives
+        # it (the quasi-steady tank: when p changes sign; water columns flow on a while)
+        out = ca.if_else(u_prev.outlet > 0.5,
+                         ca.if_else(ca.logic_or(m.q_out > 0, p > 0), 1.0, 0.0),
                          ca.if_else(p >= prm["p_out_crack_Pa"], 1.0, 0.0))
-        inl = ca.if_else(u_prev.inlet > 0.5, ca.if_else(p < 0, 1.0, 0.0),
+        inl = ca.if_else(u_prev.inlet > 0.5,
+                         ca.if_else(ca.logic_or(m.q_in > 0, p < 0), 1.0, 0.0),
                          ca.if_else(-p >= prm["p_in_crack_Pa"], 1.0, 0.0))
         return Openings(out, inl)
 
@@ -267,7 +278,27 @@ class PressureLead(ValveLaw):
                         ca.if_else(p_hat <= -prm["p_in_Pa"], 1.0, 0.0))
 
 
-for _law in (PaperRule(), CheckValve(), PressureLead()):
+class Latching(ValveLaw):
+    """Latching of the plate on its compression stroke: the outlet is held shut until the
+    tank pressure reaches the release pressure, then open until its flow stops; the inlet is a
+    plain check valve (open while the tank sucks or its water still flows in)."""
+
+    name = "latching"
+    doc = "outlet shut until p >= p_release, then open until its flow stops; inlet free"
+    parameters = (
+        Parameter("p_release_Pa", "Pa", 2.0e3, 0.0, 5.0e4, "outlet release pressure"),
+    )
+
+    def decide(self, m, u_prev, prm):
+        p = m.p
+        out = ca.if_else(u_prev.outlet > 0.5,
+                         ca.if_else(ca.logic_or(m.q_out > 0, p > 0), 1.0, 0.0),
+                         ca.if_else(p >= prm["p_release_Pa"], 1.0, 0.0))
+        inl = ca.if_else(ca.logic_or(m.q_in > 0, p < 0), 1.0, 0.0)
+        return Openings(out, inl)
+
+
+for _law in (PaperRule(), CheckValve(), Latching(), PressureLead()):
     register_law(_law)
 del _law
 

@@ -28,16 +28,33 @@ from wave_actuator_ocp.models.spectra import SpectralSea
 from wave_actuator_ocp.models.waves import Sea
 
 from .irregular import simulate_irregular
+from .irregular_record import simulate_record
 from .laws import Policy, law
 
 #: The tuned figure: the mean speed with the thrust bought from the stored volume removed
 #: (a law that drains the tank's 5 m^3 over a record is not faster for long).
 OBJECTIVE = "mean_speed_volume_balanced_m_s"
+#: The whole tank's: the mean speed itself. Its spring returns the plate to the neutral
+#: position, so a law cannot buy thrust from the stored volume beyond the plate's excursion
+#: (millimetres at the springs it is tuned to), and the first-order volume correction is
+#: ill-conditioned where the thrust is small.
+OBJECTIVE_TANK = "mean_speed_m_s"
+
+
+#: The spring's search range when it is tuned with a law (the whole tank), N/m: the
+#: periodic OCP's (:class:`ocp.config.OcpConfig`), from a stiffness where the plate still
+#: follows the waves.
+C_T_RANGE = (1.0e5, 5.0e7)
+#: Name of the spring in a tuning record and its search (log10 c_t scaled to [0, 1]).
+C_T_NAME = "c_t_N_per_m"
 
 
 @dataclass
 class TuningResult:
-    """Best parameters, the mean speed over the tuning realisations and the search record."""
+    """Best parameters, the mean speed over the tuning realisations and the search record.
+
+    ``c_t`` (N/m) is the spring the law was tuned with (the whole tank tunes it as one more
+    parameter; the quasi-steady tank keeps the boat's); :meth:`boat_for` applies it."""
 
     policy: Policy
     mean_speed_m_s: float  #: mean over the realisations of their volume-balanced mean speeds
@@ -48,15 +65,28 @@ class TuningResult:
     wall_time_s: float
     seeds: list[int]
     history: list[tuple[list[float], float]] = field(default_factory=list)
+    c_t: float | None = None
+    c_t_start: float | None = None  #: N/m, where the spring's search began
+    tuned_c_t: bool = False
+
+    def boat_for(self, boat: Boat) -> Boat:
+        """``boat`` with the tuned spring (unchanged when the spring was not tuned)."""
+        return boat.with_tank(stiffness=self.c_t) if self.tuned_c_t else boat
 
     def as_dict(self) -> dict:
-        return {**self.policy.as_dict(), "cruise_speed_m_s": self.mean_speed_m_s,
-                "cruise_speed_stderr_m_s": self.stderr_m_s,
-                "realisation_speeds_m_s": self.speeds_m_s,
-                "default_parameters_speed_m_s": self.default_speed_m_s,
-                "tuning": {"method": "Nelder-Mead on parameters scaled to [0, 1]",
-                           "evaluations": self.evaluations, "seeds": self.seeds,
-                           "wall_time_s": self.wall_time_s}}
+        out = {**self.policy.as_dict(), "cruise_speed_m_s": self.mean_speed_m_s,
+               "cruise_speed_stderr_m_s": self.stderr_m_s,
+               "realisation_speeds_m_s": self.speeds_m_s,
+               "default_parameters_speed_m_s": self.default_speed_m_s,
+               "tuning": {"method": "Nelder-Mead on parameters scaled to [0, 1]"
+                          + (" (the spring as log10 c_t)" if self.tuned_c_t else ""),
+                          "evaluations": self.evaluations, "seeds": self.seeds,
+                          "wall_time_s": self.wall_time_s}}
+        if self.c_t is not None:
+            out[C_T_NAME] = self.c_t
+            out["tuning"]["c_t_tuned"] = self.tuned_c_t
+            out["tuning"]["c_t_start_N_per_m"] = self.c_t_start
+        return out
 
 
 def realisations(sea: Sea, count: int, duration_s: float | None) -> list[Sea]:
@@ -69,17 +99,43 @@ def realisations(sea: Sea, count: int, duration_s: float | None) -> list[Sea]:
 
 
 def evaluate(boat: Boat, seas: list[Sea], policy: Policy, speed: float, **sim) -> list:
-    """Summaries of ``policy`` over ``seas``."""
-    return [simulate_irregular(boat, s, policy, speed=speed, **sim).summary for s in seas]
+    """Summaries of ``policy`` over ``seas`` (either tank: :func:`simulate_record`)."""
+    return [simulate_record(boat, s, policy, speed=speed, **sim).summary for s in seas]
+
+
+def spring_start(boat: Boat, sea: Sea) -> float:
+    """Where the spring's search starts, N/m: the check valves' best spring in the sea's
+    energy-equivalent regular wave (H = H_m0 / sqrt 2, T = T_e: the same energy flux;
+    :func:`ocp.seed.check_valve_seed`), the geometric middle of :data:`C_T_RANGE` where that
+    finds no orbit or the sea has no spectral figures."""
+    from wave_actuator_ocp.models.waves import RegularWave
+    from wave_actuator_ocp.ocp.seed import check_valve_seed
+    fallback = math.sqrt(C_T_RANGE[0] * C_T_RANGE[1])
+    fig = sea.figures(boat.water.density) if hasattr(sea, "figures") else {}
+    h, te = fig.get("hm0_m"), fig.get("te_s")
+    if not h or not te:
+        return fallback
+    try:
+        reg = RegularWave(float(h) / math.sqrt(2.0), 1.0 / float(te))
+        seed = check_valve_seed(boat, reg, C_T_RANGE)
+    except (InputError, RuntimeError, ValueError):
+        return fallback
+    return fallback if seed is None else float(min(max(seed.c_t, C_T_RANGE[0]), C_T_RANGE[1]))
 
 
 def tune_policy(boat: Boat, sea: Sea, name: str, count: int = 2,
                 duration_s: float | None = 300.0, max_evals: int = 30, speed: float = 0.5,
-                start: dict | None = None, **sim) -> TuningResult:
-    """Tune law ``name`` for the mean speed over ``count`` realisations of ``sea``."""
+                start: dict | None = None, tune_c_t: bool | None = None,
+                c_t_start: float | None = None, **sim) -> TuningResult:
+    """Tune law ``name`` for the mean speed over ``count`` realisations of ``sea``.
+
+    With the whole tank (``boat.tank.inertial``; or ``tune_c_t``) the spring c_t is tuned with
+    the law's parameters (log10 c_t over :data:`C_T_RANGE`, from ``c_t_start`` N/m or
+    :func:`spring_start`); a law without parameters then tunes the spring alone."""
     wall = time.perf_counter()
     lw = law(name)
-    if not lw.parameters:
+    tune_c_t = bool(boat.tank.inertial) if tune_c_t is None else bool(tune_c_t)
+    if not lw.parameters and not tune_c_t:
         raise InputError("policy", f"a law with parameters to tune ({name} has none)", name)
     if max_evals < 1:
         raise InputError("max_evals", ">= 1", max_evals)
@@ -87,20 +143,35 @@ def tune_policy(boat: Boat, sea: Sea, name: str, count: int = 2,
     lo = np.array([p.lower for p in lw.parameters])
     hi = np.array([p.upper for p in lw.parameters])
     x0 = (np.array(Policy.make(name, start).values) - lo) / (hi - lo)
+    c0 = None
+    if tune_c_t:
+        c0 = spring_start(boat, sea) if c_t_start is None else float(c_t_start)
+        if not C_T_RANGE[0] <= c0 <= C_T_RANGE[1]:
+            raise InputError("c_t_start", f"in [{C_T_RANGE[0]:g}, {C_T_RANGE[1]:g}] N/m", c0)
+        lc = np.log10(C_T_RANGE)
+        x0 = np.append(x0, (math.log10(c0) - lc[0]) / (lc[1] - lc[0]))
+    n_law = len(lw.parameters)
+    objective = OBJECTIVE_TANK if boat.tank.inertial else OBJECTIVE
     cache: dict[tuple, tuple[float, list]] = {}
     history: list[tuple[list[float], float]] = []
 
-    def policy_of(x: np.ndarray) -> Policy:
-        v = lo + np.clip(x, 0.0, 1.0) * (hi - lo)
-        return Policy.make(name, {p.name: float(val) for p, val in zip(lw.parameters, v)})
+    def decode(x: np.ndarray) -> tuple[Policy, float | None]:
+        x = np.clip(x, 0.0, 1.0)
+        v = lo + x[:n_law] * (hi - lo)
+        pol = Policy.make(name, {p.name: float(val) for p, val in zip(lw.parameters, v)})
+        if not tune_c_t:
+            return pol, None
+        lc = np.log10(C_T_RANGE)
+        return pol, float(10.0 ** (lc[0] + x[n_law] * (lc[1] - lc[0])))
 
     def run(x: np.ndarray) -> tuple[float, list]:
-        pol = policy_of(x)
-        key = pol.values
+        pol, c_t = decode(x)
+        key = (pol.values, c_t)
         if key not in cache:
-            sums = evaluate(boat, seas, pol, speed, **sim)
-            cache[key] = (float(np.mean([s[OBJECTIVE] for s in sums])), sums)
-            history.append((list(pol.values), cache[key][0]))
+            b = boat if c_t is None else boat.with_tank(stiffness=c_t)
+            sums = evaluate(b, seas, pol, speed, **sim)
+            cache[key] = (float(np.mean([s[objective] for s in sums])), sums)
+            history.append((list(pol.values) + ([] if c_t is None else [c_t]), cache[key][0]))
         return cache[key]
 
     default_speed = run(x0)[0]
@@ -116,10 +187,12 @@ def tune_policy(boat: Boat, sea: Sea, name: str, count: int = 2,
     best, sums = cache[best_key]
     errs = [s["mean_speed_stderr_m_s"] for s in sums]
     se = math.sqrt(sum(e * e for e in errs if math.isfinite(e))) / len(errs)
-    pol = Policy(name, best_key)
-    return TuningResult(pol, best, se, [s[OBJECTIVE] for s in sums], default_speed,
+    pol = Policy(name, best_key[0])
+    c_t = best_key[1] if tune_c_t else float(boat.tank.stiffness)
+    return TuningResult(pol, best, se, [s[objective] for s in sums], default_speed,
                         len(cache), time.perf_counter() - wall,
-                        [int(getattr(s, "seed", 0)) for s in seas], history)
+                        [int(getattr(s, "seed", 0)) for s in seas], history, c_t, c0,
+                        tune_c_t)
 
 
 def held_speed_cruise(boat: Boat, sea: Sea, policy, duration: float,

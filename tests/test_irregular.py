@@ -198,7 +198,7 @@ def test_causal_laws_run_and_balance_energy():
     with pytest.raises(InputError, match="p_out_crack_Pa"):
         Policy.make("check-valve", {"p_out_crack_Pa": -1.0})
     with pytest.raises(InputError, match="policy"):
-        Policy.make("latching")
+        Policy.make("no-such-law")
 
 
 def test_cli_simulate_irregular_writes_the_sea_and_the_mean_speed(tmp_path):
