@@ -190,7 +190,8 @@ class _Integrator:
             ev_break.terminal, ev_break.direction = True, 1
             evs, kinds = self._segment_events(mode, sign, prm, vstate)
             evs, kinds = [ev_break, *evs], ["break", *kinds]
-            sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_end), xa, method="DOP853",
+            t_stop = min(t_end, t + self.max_span) if self.sampled_law else t_end
+            sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_stop), xa, method="DOP853",
                             rtol=self.rtol, atol=ATOL, events=evs,
                             dense_output=t_eval is not None or self.sampled_law)
             if sol.status == -1:
@@ -242,6 +243,10 @@ class _Integrator:
     #: True where a causal law decides the openings at control instants (the irregular
     #: whole-tank simulator): the segments keep their dense output for :meth:`_law_decision`
     sampled_law = False
+    #: Longest segment integrated before a sampled law is asked, s: a decision that changes
+    #: early in a long segment (a sealed tank waiting for its pressure to turn) then wastes at
+    #: most this much integration, cut back to the decision.
+    max_span = math.inf
 
     def _law_decision(self, sol, t: float, t_new: float, u: tuple[float, float],
                       prm: np.ndarray) -> tuple[float, np.ndarray, tuple[float, float], bool] | None:

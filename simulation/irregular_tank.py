@@ -191,6 +191,9 @@ PILOT_GAIN = 20.0
 #: A causal law's control step, s (a valve actuator's response time is ~0.1 s; the check
 #: valves themselves act at once, as events).
 CONTROL_DT = 0.02
+#: Control steps a segment is integrated at most before the law is asked
+#: (:attr:`simulation.consistent._Integrator.max_span`).
+LAW_SPAN_STEPS = 12
 #: Control instants a compiled law or measurement call takes at once (padded).
 LAW_BATCH = 64
 
@@ -319,6 +322,7 @@ class _IrregularTankIntegrator(_InertialIntegrator):
         if isinstance(schedule, Policy):
             self.schedule = _LawBreaks(schedule, control_dt)
             self.sampled_law = True
+            self.max_span = LAW_SPAN_STEPS * float(control_dt)
             self.measure = _measure_function(consistent_model(boat))
         else:
             self.schedule = _TimeBreaks(schedule)

@@ -1,11 +1,14 @@
 """Tuning a causal valve law's parameters for the mean speed in one sea state.
 
-The objective is the mean speed, with the thrust bought from the stored volume removed
-(``mean_speed_volume_balanced_m_s`` of :mod:`simulation.irregular`), averaged over a set of
-realisations of the sea state (seeds
-``seed, seed + 1, ...``, the same ones at every evaluation: common random numbers make the
-objective a deterministic function of the parameters). It is searched by Nelder-Mead on the
-parameters scaled to [0, 1] within each law's ranges (:mod:`simulation.laws`).
+The objective is the mean speed with surge, averaged over a set of realisations of the sea
+state (seeds ``seed, seed + 1, ...``, the same ones at every evaluation: common random numbers
+make the objective a deterministic function of the parameters). With the quasi-steady tank the
+thrust bought from the stored volume is removed first (``mean_speed_volume_balanced_m_s`` of
+:mod:`simulation.irregular`); the whole tank's spring returns the plate to its neutral, so
+there the mean speed itself is the objective (:data:`OBJECTIVE_TANK`). With the whole tank
+the spring c_t is tuned with the law (:data:`C_T_RANGE`, from :func:`spring_start`). It is
+searched by Nelder-Mead on the parameters scaled to [0, 1] within each law's ranges
+(:mod:`simulation.laws`).
 
 Why derivative-free: the laws switch on thresholds and the controller is sampled, so the mean
 speed is piecewise smooth in the parameters with small steps where a switch moves from one
@@ -57,7 +60,7 @@ class TuningResult:
     parameter; the quasi-steady tank keeps the boat's); :meth:`boat_for` applies it."""
 
     policy: Policy
-    mean_speed_m_s: float  #: mean over the realisations of their volume-balanced mean speeds
+    mean_speed_m_s: float  #: mean over the realisations of the objective (module text)
     stderr_m_s: float  #: standard error of that mean (from the realisations' own errors)
     speeds_m_s: list[float]
     default_speed_m_s: float  #: the law's default parameters, same realisations
