@@ -1,5 +1,9 @@
 """Irregular seas (run: python benchmarks/irregular.py [--quick]).
 
+0. The whole tank (the default boat, event by event, simulation/irregular_tank.py): wall time
+   of 20 minutes of the same JONSWAP sea after its 20 s ramp and 120 s pilot, at a spring of
+   5 MN/m, for the check valves alone, the check-valve law and the paper rule sampled every
+   0.02 s: segments, forcing evaluations, the energy audit's error and the mean speed.
 1. Wall time of 20 minutes of a JONSWAP sea (H_m0 1 m, T_p 4 s, seed 7) in the irregular-sea
    simulator with surge under the check-valve law (after one warm-up run that compiles the
    step; the 60 s ramp and 120 s pilot included in the time).
@@ -23,7 +27,28 @@ from wave_actuator_ocp.models import Boat
 from wave_actuator_ocp.models.spectra import SpectralSea
 
 
+def whole_tank(quick: bool = False) -> None:
+    from wave_actuator_ocp.simulation.irregular_record import simulate_record
+    from wave_actuator_ocp.simulation.laws import Policy
+    boat = Boat().with_tank(stiffness=5.0e6)
+    duration = 300.0 if quick else 1200.0
+    sea = SpectralSea("jonswap", 1.0, 4.0, gamma=3.3, seed=7, duration_s=duration)
+    simulate_record(boat, sea, None, speed=0.13, duration=10.0)  # compile the Functions
+    print(f"whole tank, {duration:g} s of JONSWAP (H_m0 1 m, T_p 4 s, gamma 3.3, "
+          f"{sea.n_components} components) after a 20 s ramp and 120 s pilot, c_t 5 MN/m:")
+    print(" policy          wall_s  segments  forcing_evals  audit_err  U (m/s)")
+    for name, pol in (("check valves", None), ("check-valve law", Policy.make("check-valve")),
+                      ("paper rule", Policy.make("paper-rule"))):
+        t0 = time.perf_counter()
+        s = simulate_record(boat, sea, pol, speed=0.13).summary
+        wall = time.perf_counter() - t0
+        print(f" {name:<15} {wall:6.2f}  {s['segments']:8d}  {s['forcing_evaluations']:13d}"
+              f"  {s['energy_audit']['balance_error_rel']:9.1e}  {s['mean_speed_m_s']:.4f}"
+              f" +- {s['mean_speed_stderr_m_s']:.4f}", flush=True)
+
+
 def main(quick: bool = False) -> None:
+    whole_tank(quick)
     from wave_actuator_ocp.ocp.horizon import solve_horizon
     from wave_actuator_ocp.ocp.horizon_window import solve_windowed
     from wave_actuator_ocp.simulation.irregular import simulate_irregular

@@ -265,9 +265,10 @@ class _LawBreaks:
         """Decide at ``times`` (measured p, Q_out, Q_in ``meas3`` (3, n), the elevation and the
         heave rate): (index of the first change, the new openings) or None; the instants up
         to it (or all) are consumed."""
-        p = meas3[0]
-        p_prev = np.concatenate([[p[0] if self.p_last is None else self.p_last], p[:-1]])
-        m = np.vstack([p, (p - p_prev) / self.dt, zeta, z_dot, meas3[1], meas3[2]])
+        p, q_out, q_in = meas3
+        first = p[:min(1, p.size)] if self.p_last is None else np.array([self.p_last])
+        p_prev = np.concatenate([first, p[:-1]])
+        m = np.vstack([p, (p - p_prev) / self.dt, zeta, z_dot, q_out, q_in])
         n = times.size
         u_prev = np.tile(np.array(self.u)[:, None], (1, n))
         dec = _batched(self.fn, m, u_prev, np.tile(self.values, (1, n)))

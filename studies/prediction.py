@@ -290,13 +290,13 @@ def summarise(st: PredictionSettings, tuned: dict, evals: dict,
                    if (a, s) in speeds and (b, s) in speeds]
             if not per:
                 continue
-            m = [p[0] for p in per]
+            m = [diff for diff, _ in per]
             k = len(m)
             pairs.append({"a": a, "b": b, "mean_difference_m_s": float(np.mean(m)),
                           "stderr_m_s": float(np.std(m, ddof=1) / math.sqrt(k)) if k > 1
                           else per[0][1],
-                          "per_seed": [{"difference_m_s": p[0], "stderr_m_s": p[1]}
-                                       for p in per]})
+                          "per_seed": [{"difference_m_s": diff, "stderr_m_s": se}
+                                       for diff, se in per]})
     return {"settings": json.loads(json.dumps(asdict(st))), "laws": rows, "paired": pairs}
 
 

@@ -21,6 +21,20 @@ simulator, a sweep: resumable, warm-started from solved neighbours, on processes
   hides a violation (a bin's free-spring solve that ended below a fixed one is a local
   optimum of that bin, named in the report).
 
+**The irregular figure** (:mod:`studies.site_irregular`, ``irregular``, on by default): every
+counted sea bin is then simulated in irregular realisations of its sea state (JONSWAP with the
+bin's H_m0 and T_e and the settings' gamma; ``irregular_seeds`` realisations, seeds 1, 2, ...,
+each a record of ``irregular_duration_s`` s after a 20 s ramp and a 120 s surge pilot), the whole
+tank of the same boat with its check valves alone (both gates open: no valve timing), once with
+the bin's own spring c_t,i* (the adjustable figure) and once with the site design's spring,
+each given, not re-tuned to the irregular sea, starting from the bin's regular U_i*. A bin's
+figure is the mean of its realisations' mean speeds with their standard error; the site mean,
+range and availability follow as for the regular figures (calms at 0). A realisation that
+fails leaves its bin without a figure (NaN, its status named) and the site mean NaN with the
+bin listed. The regular figures are each bin's optimum timing of the valves in the
+energy-equivalent regular wave; the irregular ones what the same springs give the check-valve
+boat in the real sea: their ratio per bin is reported, not a claim about either alone.
+
 A design whose bins are not all solved (a failed or timed-out solve, a speed the boat does
 not reach) has no site mean (NaN) and is listed with the bins that are missing; it is never
 the site design. Calms are counted with U = 0; breaking bins and bins outside the given edges
@@ -29,7 +43,8 @@ are not counted (:mod:`models.scatter`) and their hours are reported.
 The spring is the design variable here; the nozzle radius and the spring's neutral stay the
 boat's (their joint design is not made). Files (:func:`run_site_study`): ``scatter.csv``,
 ``bins.csv``, ``design.json``, ``report.md`` and its figures (:mod:`studies.site_report`),
-and the sweeps under ``adjustable/`` and ``designs/c_t_<c>/``.
+the sweeps under ``adjustable/`` and ``designs/c_t_<c>/`` and the irregular realisations, one
+file per bin, under ``irregular/``.
 """
 from __future__ import annotations
 
@@ -39,6 +54,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from wave_actuator_ocp.models.errors import InputError, check_int, check_number
 from wave_actuator_ocp.models.scatter import CALM_HM0_M, ScatterDiagram, SiteBin, \
@@ -46,6 +62,9 @@ from wave_actuator_ocp.models.scatter import CALM_HM0_M, ScatterDiagram, SiteBin
 from wave_actuator_ocp.models.site import DEFAULT_GAMMA, SiteRecord, read_site
 
 from .study import SeaPoint, Study
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .site_irregular import IrregularResult
 
 #: Default bin sizes of the site study: 1 m x 2 s (IEC TS 62600-101's 0.5 m x 1 s are
 #: ``hm0_step_m=0.5, te_step_s=1.0``: four times the solves).
@@ -68,6 +87,12 @@ AVAILABILITY_SPEED_M_S = 0.1
 #: A bin's speed U_i(c) above its free-spring optimum U_i* by more than this (relative; the
 #: polish's tolerance with a margin) is a local optimum of the free-spring solve.
 LOCAL_RTOL = 1e-4
+#: Record length of each irregular realisation of a bin (after its ramp and pilot), s, and
+#: the range allowed.
+IRREGULAR_DURATION_S = 600.0
+IRREGULAR_DURATION_RANGE_S = (60.0, 7200.0)
+#: Range of the number of irregular realisations per bin and spring.
+IRREGULAR_SEEDS_RANGE = (1, 20)
 
 
 @dataclass(frozen=True)
@@ -78,7 +103,10 @@ class SiteSettings:
     ``period`` the buoy period read (``dpd`` T_p or ``apd`` T_m02) and ``gamma`` the JONSWAP
     shape turning it into T_e; ``intervals`` of the periodic OCP; ``c_t_max`` (N/m) the
     spring's upper bound; ``timeout_s`` (s) per solve; ``paper_design`` whether the paper's
-    spring (20 N/m) is applied to the site too (a soft spring's orbits are slow).
+    spring (20 N/m) is applied to the site too (a soft spring's orbits are slow);
+    ``irregular`` whether the bins' irregular realisations are simulated (module text),
+    ``irregular_duration_s`` (s) the record length of each, ``irregular_seeds`` how many per
+    bin and spring.
     """
 
     hm0_step_m: float = HM0_STEP_M
@@ -90,6 +118,9 @@ class SiteSettings:
     c_t_max: float = 5.0e7
     timeout_s: float = 300.0
     paper_design: bool = True
+    irregular: bool = True
+    irregular_duration_s: float = IRREGULAR_DURATION_S
+    irregular_seeds: int = 1
 
     def __post_init__(self) -> None:
         check_number("hm0_step_m", self.hm0_step_m, 0.05, 10.0)
@@ -102,6 +133,11 @@ class SiteSettings:
         check_number("timeout_s", self.timeout_s, 1.0, 1e6)
         if not isinstance(self.paper_design, bool):
             raise InputError("paper_design", "true or false", self.paper_design)
+        if not isinstance(self.irregular, bool):
+            raise InputError("irregular", "true or false", self.irregular)
+        check_number("irregular_duration_s", self.irregular_duration_s,
+                     *IRREGULAR_DURATION_RANGE_S)
+        check_int("irregular_seeds", self.irregular_seeds, *IRREGULAR_SEEDS_RANGE)
 
 
 @dataclass
@@ -239,6 +275,8 @@ class SiteResult:
     most_frequent: Design | None
     checks: dict
     wall_time_s: float
+    #: The bins' irregular figures (:mod:`studies.site_irregular`; None: not simulated)
+    irregular: "IrregularResult | None" = None
 
     def design_named(self, name: str) -> Design | None:
         return next((d for d in self.designs if name in d.name.split(", ")), None)
@@ -277,7 +315,8 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
         Where the sweeps run (:func:`studies.sweep.run_sweep`).
     retry_failed : bool
         Solve again the bins whose solve failed or timed out in an earlier run (a resumed
-        study keeps them otherwise, as a sweep does).
+        study keeps them otherwise, as a sweep does), and simulate again their irregular
+        realisations that failed.
     """
     t0 = time.perf_counter()
     if not isinstance(settings, SiteSettings):
@@ -293,8 +332,8 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
         print(f"site: {len(sea_bins(diagram))} sea bins, {record.total_hours:.0f} h "
               f"({diagram.hours_counted:.0f} h counted); the adjustable spring first",
               flush=True)
-    rows = runner.sweep(bin_study(diagram, settings, None, "site_adjustable"),
-                        out / "adjustable")
+    adjustable_study = bin_study(diagram, settings, None, "site_adjustable")
+    rows = runner.sweep(adjustable_study, out / "adjustable")
     adj, adj_status, adj_c = _solved_speeds(rows)
     adj_mean, _ = site_mean(diagram, adj)
     bins = sea_bins(diagram)
@@ -329,8 +368,16 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
     if best is not None and "site design" not in best.name:
         best.name = f"site design, {best.name}"
     checks = _checks(diagram, free, adj, adj_mean, designs, best)
+    irregular = None
+    if settings.irregular:
+        from .site_irregular import run_irregular  # noqa: PLC0415
+        irregular = run_irregular(diagram, out, adjustable_study, adj, adj_c, adj_status,
+                                  None if best is None else best.c_t_N_m,
+                                  settings.irregular_duration_s, settings.irregular_seeds,
+                                  settings.gamma, settings.timeout_s, workers, dask, progress,
+                                  retry_failed)
     return SiteResult(record, diagram, adj, adj_c, adj_status, adj_mean, designs, best, most,
-                      checks, time.perf_counter() - t0)
+                      checks, time.perf_counter() - t0, irregular)
 
 
 def _checks(diagram: ScatterDiagram, free: dict[str, float], adj: dict[str, float],
@@ -360,24 +407,33 @@ def _checks(diagram: ScatterDiagram, free: dict[str, float], adj: dict[str, floa
 BIN_COLUMNS = ("key", "status", "hm0_lo_m", "hm0_hi_m", "te_lo_s", "te_hi_s", "hm0_m", "te_s",
                "regular_height_m", "frequency_hz", "hours", "probability",
                "energy_flux_W_per_m", "U_adjustable_m_s", "c_t_adjustable_N_m",
-               "U_site_design_m_s", "c_t_site_design_N_m", "contribution_m_s")
+               "U_site_design_m_s", "c_t_site_design_N_m", "contribution_m_s",
+               "u_irregular_adjustable_m_s", "u_irregular_adjustable_se_m_s",
+               "u_irregular_site_m_s", "u_irregular_site_se_m_s")
 
 
 def bins_rows(res: SiteResult) -> list[dict]:
     """One row per scatter row (calms, sea bins, breaking bins): occurrence, energy flux,
-    the adjustable spring's U and c_t, the site design's U and c_t, p U."""
+    the adjustable spring's U and c_t, the site design's U and c_t, p U, and the irregular
+    figures with both springs and their standard errors (m/s; NaN where not simulated or
+    failed, 0 for the calms)."""
     rows, i = [], 0
-    best = res.site_design
+    best, irr = res.site_design, res.irregular
     for b in res.diagram.bins:
         key = "calm" if b.status == "calm" else ""
         u_adj = c_adj = u_site = math.nan
+        ir = [math.nan] * 4
         if b.status == "sea":
             key = bin_key(i)
             u_adj, c_adj = res.adjustable[key], res.adjustable_springs[key]
             u_site = best.speeds.get(key, math.nan) if best is not None else math.nan
+            if irr is not None:
+                ir = [f.get(key, math.nan) for x in (irr.adjustable, irr.site_design)
+                      for f in (x.speeds, x.stderr)]
             i += 1
         elif b.status == "calm":
             u_adj = u_site = 0.0
+            ir = [0.0] * 4 if irr is not None else ir
         elif b.status == "breaking":
             key = "breaking"
         rows.append({"key": key, "status": b.status, "hm0_lo_m": b.hm0_lo_m,
@@ -389,7 +445,9 @@ def bins_rows(res: SiteResult) -> list[dict]:
                      "U_adjustable_m_s": u_adj, "c_t_adjustable_N_m": c_adj,
                      "U_site_design_m_s": u_site,
                      "c_t_site_design_N_m": best.c_t_N_m if best is not None else math.nan,
-                     "contribution_m_s": b.probability * u_site})
+                     "contribution_m_s": b.probability * u_site,
+                     "u_irregular_adjustable_m_s": ir[0], "u_irregular_adjustable_se_m_s": ir[1],
+                     "u_irregular_site_m_s": ir[2], "u_irregular_site_se_m_s": ir[3]})
     return rows
 
 
@@ -404,19 +462,62 @@ def csv_text(rows: list[dict], columns: tuple[str, ...]) -> str:
     return buf.getvalue()
 
 
+def availability(diagram: ScatterDiagram, speeds: dict[str, float]) -> float | None:
+    """The share of the counted hours with U >= :data:`AVAILABILITY_SPEED_M_S` (calms below
+    it), -; None when a sea bin has no speed."""
+    hours = 0.0
+    for i, b in enumerate(sea_bins(diagram)):
+        u = speeds.get(bin_key(i), math.nan)
+        if not math.isfinite(u):
+            return None
+        hours += b.hours if u >= AVAILABILITY_SPEED_M_S else 0.0
+    return hours / diagram.hours_counted
+
+
+AVAILABILITY_KEY = f"availability_at_{AVAILABILITY_SPEED_M_S:g}_m_s"
+
+
+def site_figures(diagram: ScatterDiagram, mean_m_s: float, speeds: dict[str, float],
+                 missing: list[str]) -> dict:
+    """A spring kind's site figures: the mean speed (m/s), the range (km/day = U * 86.4), the
+    availability and the bins missing (then the first two null)."""
+    return {"site_mean_speed_m_s": _num(mean_m_s), "range_km_per_day": _num(mean_m_s * 86.4),
+            AVAILABILITY_KEY: availability(diagram, speeds), "missing_bins": list(missing)}
+
+
+def irregular_record(res: SiteResult) -> dict | None:
+    """design.json's ``irregular``: the settings, per spring kind the site figures beside
+    the regular ones and the bins' statuses; None when not simulated."""
+    irr, d = res.irregular, res.diagram
+    if irr is None:
+        return None
+    from .site_irregular import PILOT_S, RAMP_S, START_SPEED_M_S  # noqa: PLC0415
+    best = res.site_design
+    reg = {"adjustable": (res.adjustable_mean_m_s, res.adjustable,
+                          [k for k, u in res.adjustable.items() if not math.isfinite(u)]),
+           "site_design": (math.nan, {}, []) if best is None else
+           (best.site_mean_m_s, best.speeds, best.missing)}
+    out = {"duration_s": irr.duration_s, "realisations_per_bin": irr.seeds,
+           "ramp_s": RAMP_S, "pilot_s": PILOT_S, "spectrum": "jonswap", "gamma": irr.gamma,
+           "start_speed": f"the bin's regular U_i* ({START_SPEED_M_S:g} m/s where none)",
+           "max_balance_error_rel": irr.max_balance_error_rel,
+           "simulated_this_run": irr.simulated, "kept_from_before": irr.kept,
+           "redone_bins": irr.redone_bins, "wall_time_s": irr.wall_time_s}
+    for v in ("adjustable", "site_design"):
+        f = irr.figures(v)
+        out[v] = {"irregular": site_figures(d, f.site_mean_m_s, f.speeds, f.missing),
+                  "regular": site_figures(d, *reg[v]),
+                  "statuses": {k: s for k, s in f.statuses.items() if s != "ok"}}
+        if v == "site_design":
+            out[v]["c_t_N_m"] = None if best is None else best.c_t_N_m
+    return out
+
+
 def design_record(res: SiteResult) -> dict:
-    """design.json: the site, the designs compared, the checks."""
+    """design.json: the site, the designs compared, the checks, the irregular figures."""
     d, best = res.diagram, res.site_design
     counted = [b for b in d.bins if b.counted]
-
-    def availability(speeds: dict[str, float]) -> float | None:
-        hours = 0.0
-        for i, b in enumerate(sea_bins(d)):
-            u = speeds.get(bin_key(i), math.nan)
-            if not math.isfinite(u):
-                return None
-            hours += b.hours if u >= AVAILABILITY_SPEED_M_S else 0.0
-        return hours / d.hours_counted
+    irregular = irregular_record(res)
     return {
         "record": res.record.source, "period_source": res.record.period_source,
         "hours": {"total": d.hours_total, "counted": d.hours_counted,
@@ -428,20 +529,22 @@ def design_record(res: SiteResult) -> dict:
         "mean_energy_flux_W_per_m": d.mean_energy_flux_W_per_m,
         "adjustable": {"site_mean_speed_m_s": _num(res.adjustable_mean_m_s),
                        "range_km_per_day": _num(res.adjustable_mean_m_s * 86.4),
-                       f"availability_at_{AVAILABILITY_SPEED_M_S:g}_m_s":
-                           availability(res.adjustable)},
+                       AVAILABILITY_KEY: availability(d, res.adjustable)},
         "site_design": None if best is None else {
-            **best.as_dict(), f"availability_at_{AVAILABILITY_SPEED_M_S:g}_m_s":
-                availability(best.speeds)},
+            **best.as_dict(), AVAILABILITY_KEY: availability(d, best.speeds)},
         "most_frequent_bin_design": None if res.most_frequent is None
         else res.most_frequent.as_dict(),
         "designs": [x.as_dict() for x in res.designs],
         "checks": res.checks, "wall_time_s": res.wall_time_s,
+        "irregular": irregular,
         "note": "each sea bin met as its energy-equivalent regular wave (H_m0/sqrt 2, T_e), "
                 "head seas; calms at U = 0; only the spring is designed (nozzle and spring "
-                "neutral are the boat's); irregular realisations of the bins are not solved",
+                "neutral are the boat's); the irregular figures are the check valves alone "
+                "in JONSWAP realisations of each bin with the spring given (the bin's own or "
+                "the site design's), not re-tuned",
     }
 
 
 __all__ = ["SiteSettings", "SiteResult", "Design", "run_site_study", "bins_rows",
-           "design_record", "site_mean", "bin_study", "design_spring", "BIN_COLUMNS", "csv_text"]
+           "design_record", "site_mean", "bin_study", "design_spring", "BIN_COLUMNS", "csv_text",
+           "availability", "site_figures", "irregular_record"]

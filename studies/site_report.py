@@ -1,7 +1,8 @@
 """The site study's files: ``scatter.csv``, ``bins.csv``, ``design.json``, ``report.md`` and
 its figures (the scatter diagram, the speed matrix under the site design, each bin's
-contribution to the site mean, the designs compared), and :func:`site_study`, the study and
-its files in one call (``wave-ocp site``, ``wao.site_study``).
+contribution to the site mean, the designs compared, and the regular against the irregular
+speed per bin), and :func:`site_study`, the study and its files in one call (``wave-ocp
+site``, ``wao.site_study``).
 
 A bin without a speed is drawn as missing — hatched and labelled with its status — never as
 a zero; calms and breaking bins are labelled as such.
@@ -28,8 +29,9 @@ def _save(fig, path: Path) -> Path:
 
 from wave_actuator_ocp.models.site import SiteRecord
 
-from .site import AVAILABILITY_SPEED_M_S, BIN_COLUMNS, SiteResult, SiteSettings, bins_rows, \
-    csv_text, design_record, run_site_study, sea_bins
+from .site import AVAILABILITY_KEY, AVAILABILITY_SPEED_M_S, BIN_COLUMNS, SiteResult, \
+    SiteSettings, bin_key, bins_rows, csv_text, design_record, irregular_record, \
+    run_site_study, sea_bins
 
 
 def _cell_index(edges: np.ndarray, lo: float) -> int:
@@ -150,6 +152,92 @@ def _design_png(res: SiteResult, out: Path) -> Path:
     return _save(fig, path)
 
 
+def _irregular_png(res: SiteResult, out: Path) -> Path:
+    """Per sea bin the regular speed and the irregular one (with its standard error), for the
+    adjustable spring and the site design; a missing speed is labelled, never drawn as 0."""
+    irr, best = res.irregular, res.site_design
+    keys = [bin_key(i) for i in range(len(sea_bins(res.diagram)))]
+    fig, axes = file_axes(2, (max(7.5, 0.28 * len(keys) + 2.0), 6.5), dpi=110)
+    panels = (("adjustable spring (each bin its own c_t)", res.adjustable, irr.adjustable),
+              (f"site design (c_t = {best.c_t_N_m:.3g} N/m)" if best else "site design (none)",
+               best.speeds if best else {}, irr.site_design))
+    x = np.arange(len(keys))
+    for ax, (title, regular, f) in zip(axes, panels):
+        for dx, vals, se, label, color in (
+                (-0.2, [regular.get(k, math.nan) for k in keys], None, "regular (optimal "
+                 "valve timing)", "C0"),
+                (0.2, [f.speeds.get(k, math.nan) for k in keys],
+                 [f.stderr.get(k, math.nan) for k in keys], "irregular (check valves)", "C1")):
+            ok = np.array([math.isfinite(v) for v in vals], dtype=bool)
+            err = None if se is None else np.array([s if math.isfinite(s) else 0.0
+                                                    for s in se])[ok]
+            ax.bar(x[ok] + dx, np.array(vals)[ok], width=0.4, color=color, label=label,
+                   yerr=err, capsize=2 if err is not None else 0)
+            for xi in x[~ok]:
+                ax.text(xi + dx, 0.0, "missing", rotation=90, ha="center", va="bottom",
+                        fontsize=6, color=color)
+        ax.set_xticks(x, keys, rotation=90, fontsize=6)
+        ax.set_ylabel("U (m/s)")
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=7)
+    axes[0].figure.suptitle(f"Regular against irregular speed per bin ({irr.seeds} x "
+                            f"{irr.duration_s:g} s per bin and spring)", fontsize=9)
+    fig.subplots_adjust(hspace=0.55, bottom=0.12)
+    return _save(fig, out / "irregular.png")
+
+
+def _ratio(a: float, b: float) -> str:
+    return f"{a / b:.3f}" if math.isfinite(a) and math.isfinite(b) and b > 0 else "-"
+
+
+def _irregular_lines(res: SiteResult) -> list[str]:
+    """report.md's irregular section: the site figures beside the regular ones, then per bin
+    the speeds and the irregular/regular ratio."""
+    irr, rec = res.irregular, irregular_record(res)
+    lines = ["## Irregular seas (check valves)", "",
+             f"Each sea bin simulated in {irr.seeds} JONSWAP realisation"
+             f"{'s' if irr.seeds > 1 else ''} (gamma {irr.gamma:g}, seeds 1..{irr.seeds}) of "
+             f"{irr.duration_s:g} s after a {rec['ramp_s']:g} s ramp and a {rec['pilot_s']:g} s "
+             "surge pilot: the whole tank with its check valves alone (gates open, no valve "
+             "timing), the spring given (the bin's own, or the site design's), not re-tuned; "
+             "start speed the bin's regular optimum. Calms at U = 0. A bin's U is the mean "
+             "of its realisations ± its standard error (the records' own, or the "
+             "realisations' scatter where larger); the ratio is irregular / regular.", "",
+             "| spring | figure | site mean speed (m/s) | km/day | availability | bins "
+             "missing |", "|---|---|---|---|---|---|"]
+    for v, name in (("adjustable", "adjustable (each bin its own)"),
+                    ("site_design", "site design")):
+        for kind in ("regular", "irregular"):
+            x = rec[v][kind]
+            u = x["site_mean_speed_m_s"]
+            a = x[AVAILABILITY_KEY]
+            lines.append(f"| {name} | {kind} | {_fmt(math.nan if u is None else u)} | "
+                         f"{_fmt(math.nan if u is None else u * 86.4, 1)} | "
+                         f"{'-' if a is None else f'{100 * a:.1f} %'} | "
+                         f"{', '.join(x['missing_bins']) or 'none'} |")
+    lines += ["", f"Availability: the share of counted hours at or above "
+              f"{AVAILABILITY_SPEED_M_S:g} m/s. Largest relative energy-balance error of a "
+              f"record {irr.max_balance_error_rel:.1e}.", "",
+              "| bin | H_m0 (m) | T_e (s) | p | U* regular | U irregular (adj.) | ratio | "
+              "U regular (site) | U irregular (site) | ratio |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    best = res.site_design
+    for i, b in enumerate(sea_bins(res.diagram)):
+        k = bin_key(i)
+        ua, ia = res.adjustable.get(k, math.nan), irr.adjustable.speeds.get(k, math.nan)
+        us = best.speeds.get(k, math.nan) if best else math.nan
+        is_ = irr.site_design.speeds.get(k, math.nan)
+
+        def cell(u: float, f) -> str:
+            if math.isfinite(u):
+                return f"{u:.4f} ± {f.stderr.get(k, math.nan):.4f}"
+            return f"missing ({f.statuses.get(k, 'not simulated')})"
+        lines.append(f"| {k} | {b.hm0_m:.2f} | {b.te_s:.2f} | {b.probability:.4f} | "
+                     f"{_fmt(ua)} | {cell(ia, irr.adjustable)} | {_ratio(ia, ua)} | "
+                     f"{_fmt(us)} | {cell(is_, irr.site_design)} | {_ratio(is_, us)} |")
+    return lines + [""]
+
+
 def scatter_figure(diagram, path: Path, title: str = "Scatter diagram: hours per bin") -> Path:
     """The scatter diagram alone (hours per bin, breaking bins labelled), before any solve."""
     d = diagram
@@ -181,6 +269,8 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
     """The figures and ``report.md`` of a site study (returns their paths)."""
     figs = [_scatter_png(res, out), _speed_png(res, out), _contribution_png(res, out),
             _design_png(res, out)]
+    if res.irregular is not None:
+        figs.append(_irregular_png(res, out))
     d, best, ch = res.diagram, res.site_design, res.checks
     lines = [f"# Site study: {Path(res.record.source).name}", "",
              f"{d.hours_total:.0f} h of sea states ({d.records_missing} records missing), "
@@ -219,8 +309,13 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
                      f"optimum there): {', '.join(ch['bins_local_free_spring'])}.")
     lines += [f"- Probabilities over the counted rows sum to {ch['probability_sum']:.12g}.",
               f"- Availability is the share of counted hours at or above "
-              f"{AVAILABILITY_SPEED_M_S:g} m/s (design.json).", "",
-              "## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figs] + [""]
+              f"{AVAILABILITY_SPEED_M_S:g} m/s (design.json).", ""]
+    if res.irregular is not None:
+        lines += _irregular_lines(res)
+    else:
+        lines += ["The bins' irregular realisations were not simulated (`--no-irregular`).",
+                  ""]
+    lines += ["## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figs] + [""]
     path = out / "report.md"
     write_text_atomic(path, "\n".join(lines))
     return [*figs, path]

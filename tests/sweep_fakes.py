@@ -68,3 +68,37 @@ def fake_site_solve_local(task: Task) -> Outcome:
         u = 0.1 * task.point.height_m * math.exp(-math.log10(1.6) ** 2 / 0.1)
         out.row.update(cruise_speed_m_s=u, c_t_N_m=c)
     return out
+
+
+class _FakeRecord:
+    def __init__(self, summary: dict) -> None:
+        self.summary = summary
+
+
+#: The fake irregular record's speed over the fake regular optimum's (:func:`fake_simulate_record`).
+FAKE_IRREGULAR_RATIO = 0.8
+
+
+def fake_simulate_record(boat, sea, policy, speed=0.5, duration=None, **kw):
+    """A fake check-valve record of a site's bin: :data:`FAKE_IRREGULAR_RATIO` times
+    :func:`fake_site_solve`'s U(c) of the energy-equivalent regular wave (H_m0 / sqrt 2 at
+    T_e), standard error 1 mm/s; a sea of H_m0 = 0.6 m with seed ``SITE_FAKE_FAIL_SEED``
+    (environment) raises; ``SITE_FAKE_SEED_SCATTER`` = e scales seed k's speed by
+    1 + e (k - 1). ``SWEEP_FAKE_LOG`` names a file each call appends a line to."""
+    import math
+    log = os.environ.get("SWEEP_FAKE_LOG")
+    if log:
+        with open(log, "a") as fh:
+            fh.write(f"{sea.hm0_m} {sea.seed} {boat.tank.stiffness}\n")
+    fail = os.environ.get("SITE_FAKE_FAIL_SEED")
+    if fail and abs(sea.hm0_m - 0.6) < 1e-9 and sea.seed == int(fail):
+        raise RuntimeError("fake simulator diverged")
+    f = 1.0 / sea.te_requested_s
+    best = 1e6 / f**2
+    c = boat.tank.stiffness
+    u = 0.1 * sea.hm0_m / math.sqrt(2.0) * math.exp(-(math.log10(c) - math.log10(best)) ** 2
+                                                   / 0.1)
+    u *= 1.0 + float(os.environ.get("SITE_FAKE_SEED_SCATTER", "0")) * (sea.seed - 1)
+    return _FakeRecord({"mean_speed_m_s": FAKE_IRREGULAR_RATIO * u,
+                        "mean_speed_stderr_m_s": 0.001, "capture_width_m": 0.01,
+                        "energy_audit": {"balance_error_rel": 1e-12}, "wall_time_s": 0.0})

@@ -1,15 +1,17 @@
 """The site study (studies.site, `wave-ocp site`): bins, designs, files, resume, checks.
 
 The sweeps run a fake optimum (tests/sweep_fakes.py ``fake_site_solve``: each bin's speed
-peaked at its own spring, 1e6 T^2 N/m) so that every claim of the study is checked in
-seconds; the real solves are the sweeps' (tests/test_sweep_*.py)."""
+peaked at its own spring, 1e6 T^2 N/m) and the irregular realisations a fake record
+(``fake_simulate_record``) so that every claim of the study is checked in seconds; the real
+solves are the sweeps' (tests/test_sweep_*.py), the real irregular records
+tests/test_site_irregular.py's."""
 import csv
 import json
 import math
 
 import pytest
 
-from sweep_fakes import fake_site_solve, fake_site_solve_local
+from sweep_fakes import fake_simulate_record, fake_site_solve, fake_site_solve_local
 from wave_actuator_ocp.cli import main
 from wave_actuator_ocp.models.site import read_occurrence_table
 from wave_actuator_ocp.studies.site import SiteSettings, design_spring, run_site_study
@@ -20,8 +22,10 @@ TABLE = "hm0_m,te_s,hours\n0.05,4.0,100\n1.2,4.5,500\n0.6,7.0,300\n1.4,3.0,50\n"
 
 @pytest.fixture
 def fake(monkeypatch):
+    import wave_actuator_ocp.studies.site_irregular as site_irregular
     import wave_actuator_ocp.studies.solver as solver
     monkeypatch.setattr(solver, "solve_one", fake_site_solve)
+    monkeypatch.setattr(site_irregular, "simulate_record", fake_simulate_record)
 
 
 @pytest.fixture
@@ -91,7 +95,11 @@ def test_a_bin_that_is_not_solved_leaves_its_designs_without_a_site_mean(fake, t
     ("--hm0-step", "0", "hm0-step"), ("--te-step", "x", "te-step"),
     ("--intervals", "7", "intervals"), ("--period", "wpd", "period"),
     ("--gamma", "0.5", "gamma"), ("--workers", "0", "workers"),
-    ("--c-t-max", "-1", "c-t-max"),
+    ("--c-t-max", "-1", "c-t-max"), ("--irregular-duration", "59", "irregular-duration"),
+    ("--irregular-duration", "7201", "irregular-duration"),
+    ("--irregular-duration", "nan", "irregular-duration"),
+    ("--irregular-seeds", "0", "irregular-seeds"), ("--irregular-seeds", "21", "irregular-seeds"),
+    ("--irregular-seeds", "1.5", "irregular-seeds"),
 ])
 def test_bad_options_are_one_line_before_any_work(option, value, field, table, tmp_path,
                                                   capsys):
@@ -114,8 +122,9 @@ def test_a_fixed_spring_that_beats_the_free_solve_is_the_adjustable_figure(monke
     better speed, and the site design stays at most the adjustable spring."""
     import wave_actuator_ocp.studies.solver as solver
     monkeypatch.setattr(solver, "solve_one", fake_site_solve_local)
-    res = run_site_study(table, tmp_path / "o", SiteSettings(intervals=20, paper_design=False),
-                         progress=False)
+    res = run_site_study(table, tmp_path / "o", SiteSettings(intervals=20, paper_design=False,
+                                                             irregular=False), progress=False)
+    assert res.irregular is None
     assert res.checks["bins_local_free_spring"]
     for k in res.checks["bins_local_free_spring"]:
         assert res.adjustable[k] >= max(d.speeds[k] for d in res.designs

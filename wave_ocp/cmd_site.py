@@ -1,6 +1,8 @@
 """``wave-ocp site [RECORD] --out DIR``: one boat for a site, from a buoy's record (an NDBC
 standard meteorological file) or an occurrence table (CSV): the scatter diagram, each bin's
-optimum with its own spring and with one spring shared by the site (:mod:`studies.site`)."""
+optimum with its own spring and with one spring shared by the site (:mod:`studies.site`), and
+each bin's irregular realisations with the check valves and those springs
+(:mod:`studies.site_irregular`; ``--no-irregular`` leaves them out)."""
 from __future__ import annotations
 
 import argparse
@@ -30,9 +32,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--timeout", default="300", help="wall-time limit per solve, s")
     p.add_argument("--no-paper-design", action="store_true",
                    help="do not apply the paper's spring (20 N/m) to the site")
+    p.add_argument("--irregular-duration", default="600", metavar="S",
+                   help="record length of each irregular realisation of a bin, s (60-7200, "
+                   "default 600; after a 20 s ramp and a 120 s surge pilot)")
+    p.add_argument("--irregular-seeds", default="1", metavar="N",
+                   help="irregular realisations per bin and spring, seeds 1..N (1-20, "
+                   "default 1)")
+    p.add_argument("--no-irregular", action="store_true",
+                   help="do not simulate the bins' irregular realisations (check valves with "
+                   "the bin's own spring and the site design's)")
     p.add_argument("--retry-failed", action="store_true",
                    help="solve again the bins whose solve failed or timed out in an earlier run "
-                   "into --out (kept otherwise)")
+                   "into --out, and simulate again their failed irregular realisations (kept "
+                   "otherwise)")
     p.add_argument("--workers", default="1", help="parallel workers (1 runs in this process)")
     p.add_argument("--dask", metavar="ADDRESS|local",
                    help="run on a Dask scheduler (tcp://host:8786) or a LocalCluster ('local')")
@@ -42,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
     """Run (or resume) the site study; exit 1 when no design was solved in every bin."""
     from wave_actuator_ocp.result_dir import prepare_out
     from wave_actuator_ocp.studies.executors import check_executor
-    from wave_actuator_ocp.studies.site import SiteSettings
+    from wave_actuator_ocp.studies.site import IRREGULAR_DURATION_RANGE_S, \
+        IRREGULAR_SEEDS_RANGE, SiteSettings
     from wave_actuator_ocp.studies.site_report import site_study
 
     from .common import _int
@@ -56,7 +69,10 @@ def run(args: argparse.Namespace) -> int:
         intervals=_int("intervals", args.intervals, 8, 400),
         c_t_max=require_range("c-t-max", args.c_t_max, 1.0, 1e10, unit="N/m"),
         timeout_s=require_range("timeout", args.timeout, 1.0, 1e6, unit="s"),
-        paper_design=not args.no_paper_design)
+        paper_design=not args.no_paper_design, irregular=not args.no_irregular,
+        irregular_duration_s=require_range("irregular-duration", args.irregular_duration,
+                                           *IRREGULAR_DURATION_RANGE_S, unit="s"),
+        irregular_seeds=_int("irregular-seeds", args.irregular_seeds, *IRREGULAR_SEEDS_RANGE))
     workers = _int("workers", args.workers, 1, 512)
     check_executor(workers, args.dask)
     from wave_actuator_ocp.models.site import SHIPPED_RECORD, read_site
@@ -70,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
         f"site mean {adj:.4f} m/s" if not missing else
         f"no site mean, bins not solved: {', '.join(missing)} (statuses in "
         f"{args.out}/adjustable/matrix.csv; --retry-failed solves them again)"))
+    _print_irregular(res, args.out)
     if best is None:
         print(f"no design was solved in every bin; see {args.out}/report.md")
         return 1
@@ -77,3 +94,17 @@ def run(args: argparse.Namespace) -> int:
           f"({best.site_mean_m_s * 86.4:.1f} km/day); checks {res.checks}")
     print(f"wrote {args.out}/scatter.csv, bins.csv, design.json, report.md")
     return 0
+
+
+def _print_irregular(res, out: str) -> None:
+    """One line per spring kind: the irregular site mean, or the bins it misses."""
+    irr = res.irregular
+    if irr is None:
+        return
+    for name, f in (("adjustable spring", irr.adjustable), ("site design", irr.site_design)):
+        if f.missing:
+            print(f"irregular seas, check valves, {name}: no site mean, bins missing: "
+                  f"{', '.join(f.missing)} (statuses in {out}/report.md)")
+        else:
+            print(f"irregular seas, check valves, {name}: site mean {f.site_mean_m_s:.4f} m/s "
+                  f"({f.site_mean_m_s * 86.4:.1f} km/day)")
