@@ -13,6 +13,15 @@ value of the wrong type or outside its range is one :class:`InputError` naming t
 field. The settings a re-simulation is run with are bounded by the CLI's own limits
 (:data:`MAX_DURATION_S`, :data:`MAX_START_UP_S`, :data:`DT_RANGE_S`, :data:`MAX_STEPS`), so no
 file can ask for an unbounded allocation.
+
+Either simulator's result is written the same way: the fixed-step one's
+(:class:`simulation.irregular.IrregularResult`) and the whole tank's event-driven one
+(:class:`simulation.irregular_tank.IrregularTankResult`). For the latter, summary.json's
+``initial_speed_m_s`` is the run's start speed (as the fixed-step simulator's: the speed a
+re-simulation starts from), the speed at the record's start is ``record_start_speed_m_s``, and
+the convergence of the mean speed is that of its samples over the record
+(:func:`speed_record`). ``tank_parameters`` (every :class:`models.parameters.Tank` field) is the
+tank the record was run with.
 """
 from __future__ import annotations
 
@@ -44,7 +53,8 @@ MAX_SEA_COMPONENTS = 20000  #: most rows of a sea.csv (the spectra's own limit)
 POLICY_FILE_KEYS = ("parameters", "sea_state", "mean_speed_m_s", "mean_speed_stderr_m_s",
                     "mean_speed_volume_balanced_m_s", "cruise_speed_m_s",
                     "cruise_speed_stderr_m_s", "realisation_speeds_m_s",
-                    "default_parameters_speed_m_s", "tuning", *RESOLVED_RECORD_KEYS)
+                    "default_parameters_speed_m_s", "tuning", "c_t_N_per_m",
+                    "realised_events", "realised_events_reason", *RESOLVED_RECORD_KEYS)
 #: The settings of a re-simulation in summary.json / a time-series schedule.json.
 RUN_KEYS = ("initial_speed_m_s", "ramp_s", "pilot_s", "dt_s")
 #: summary.json (:func:`simulation.irregular.simulate_irregular`'s summary + convergence):
@@ -52,6 +62,8 @@ RUN_KEYS = ("initial_speed_m_s", "ramp_s", "pilot_s", "dt_s")
 SUMMARY_KEYS = ("model", "sea", "policy", "hydrodynamics", "hold_speed", "duration_s",
                 "mean_speed_m_s", *RUN_KEYS)
 SUMMARY_NUMBERS = ("pilot_inertia_divisor", "pilot_plate_gain", "record_start_s",
+                   "record_start_speed_m_s", "distance_m", "events_per_s", "segments",
+                   "transfer_refreshes", "forcing_evaluations", "seed",
                    "zt_record_start_m", "zt_record_end_m", "stored_volume_change_m3",
                    "stored_volume_thrust_N", "mean_speed_volume_balanced_m_s", "steps",
                    "mean_speed_stderr_m_s", "speed_autocorrelation_time_s", "speed_std_m_s",
@@ -59,7 +71,10 @@ SUMMARY_NUMBERS = ("pilot_inertia_divisor", "pilot_plate_gain", "record_start_s"
                    "capture_width_ratio", "characteristic_width_m", "valve_switches",
                    "chunk_passes_mean", "chunks_not_converged", "wall_time_s",
                    "energy_fraction_cut", "resolved_speed_max_m_s")
-SUMMARY_OBJECTS = ("sea_state", "means", "energy_audit", "convergence", "resolved_range")
+SUMMARY_OBJECTS = ("sea_state", "means", "energy_audit", "convergence", "resolved_range",
+                   "events", "tank_parameters")
+#: The ``model`` of a summary.json: the fixed-step simulator's, the whole tank's.
+SUMMARY_MODELS = ("consistent", "consistent (water columns, irregular sea)")
 #: A time-series schedule.json (:func:`wave_ocp.horizon_cli.optimize_horizon`).
 SERIES_KEYS = ("kind", "hydrodynamics", "cruise_speed_m_s", "stored_volume_change_m3",
                "record_s", *RUN_KEYS)
@@ -118,9 +133,24 @@ def read_sea_csv(path: str | Path) -> IrregularWave:
         raise InputError(f"{name} {exc.field}", exc.allowed, exc.value) from None
 
 
-def convergence(res: IrregularResult, points: int = 40) -> dict[str, list[float]]:
-    """Running mean speed and its standard error against the record length (s)."""
-    u = res.speed_window
+def speed_record(res) -> tuple[np.ndarray, float]:
+    """(speeds over the record, m/s; their spacing, s) of either simulator's result: the
+    fixed-step one's every step, the whole tank's samples from ``summary['record_start_s']``
+    on (their mean differs from the exact mean speed, distance / duration, by the sampling's
+    quadrature error only)."""
+    if isinstance(res, IrregularResult):
+        return res.speed_window, float(res.dt)
+    t0 = float(res.summary.get("record_start_s", 0.0))
+    keep = res.t >= t0 - 1e-9 * max(1.0, abs(t0))
+    t = res.t[keep]
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    return np.asarray(res.outputs["speed"])[keep], dt
+
+
+def convergence(res, points: int = 40) -> dict[str, list[float]]:
+    """Running mean speed and its standard error against the record length (s), of either
+    simulator's result (:func:`speed_record`)."""
+    u, dt = speed_record(res)
     n = u.size
     lengths = np.unique(np.geomspace(max(16, n // 200), n, points).astype(int))
     mean, se = [], []
@@ -128,11 +158,11 @@ def convergence(res: IrregularResult, points: int = 40) -> dict[str, list[float]
         mu, s, _ = mean_and_stderr(u[:m])
         mean.append(mu)
         se.append(s)
-    return {"record_length_s": [float(m * res.dt) for m in lengths], "mean_speed_m_s": mean,
+    return {"record_length_s": [float(m * dt) for m in lengths], "mean_speed_m_s": mean,
             "stderr_m_s": se}
 
 
-def plot_mean_convergence(res: IrregularResult, ax=None):
+def plot_mean_convergence(res, ax=None):
     """Running mean speed with a +-2 standard error band against the record length; returns
     the Axes (drawn into ``ax`` if given)."""
     if ax is None:
@@ -173,15 +203,29 @@ def write_json(path: Path, data: dict) -> None:
     write_text_atomic(path, json.dumps(_plain(data), indent=2, allow_nan=False))
 
 
-def write_irregular_outputs(res: IrregularResult, comps: WaveComponents, out: Path,
-                            plot: bool = True) -> list[Path]:
-    """sea.csv, summary.json (with the convergence data), timeseries.csv, convergence.png."""
+def summary_record(res, tank=None) -> dict:
+    """summary.json of either simulator's result (module text): its summary, the convergence
+    data and, with ``tank`` (:class:`models.parameters.Tank`), ``tank_parameters``."""
+    from dataclasses import asdict
+    summary = dict(res.summary)
+    if not isinstance(res, IrregularResult):  # the whole tank's (event-driven) result
+        summary.setdefault("sea", "irregular")
+        summary["record_start_speed_m_s"] = summary.get("initial_speed_m_s")
+        summary["initial_speed_m_s"] = float(res.outputs["speed"][0])  # the state at t = 0
+    if tank is not None:
+        summary["tank_parameters"] = asdict(tank)
+    summary["convergence"] = convergence(res)
+    return summary
+
+
+def write_irregular_outputs(res, comps: WaveComponents, out: Path, plot: bool = True,
+                            tank=None) -> list[Path]:
+    """sea.csv, summary.json (:func:`summary_record`, with the convergence data and
+    ``tank``'s parameters), timeseries.csv, convergence.png, of either simulator's result."""
     out = Path(out)
     files = [out / "sea.csv", out / "summary.json", out / "timeseries.csv"]
     write_text_atomic(files[0], sea_csv_text(comps))
-    summary = dict(res.summary)
-    summary["convergence"] = convergence(res)
-    write_json(files[1], summary)
+    write_json(files[1], summary_record(res, tank))
     names = [("zeta_m", "zeta"), ("z_m", "z"), ("zt_m", "zt"), ("Fw_N", "Fw"), ("p_Pa", "p"),
              ("Q_out_m3_s", "Q_out"), ("Q_in_m3_s", "Q_in"), ("thrust_N", "thrust"),
              ("resistance_N", "resistance"), ("speed_m_s", "speed"), ("x_m", "x"),
@@ -226,6 +270,41 @@ def read_time_schedule(path: str | Path) -> TimeSchedule:
         raise InputError(f"{name} line {lines[bad[0] + 1]} time_s", "strictly increasing",
                          t[bad[0] + 1])
     return TimeSchedule(t, o, i)
+
+
+def time_schedule_of_events(events, end_s: float | None = None) -> TimeSchedule:
+    """The 0/1 :class:`TimeSchedule` that opens each valve over its ``events``
+    (:class:`simulation.events.Event`, times on the realisation's clock, s): rows at 0 and at
+    every open/close instant (before ``end_s`` when given), each valve open while
+    ``open_s <= t < close_s``."""
+    cuts = [0.0] + [x for e in events for x in (e.open_s, e.close_s)]
+    t = np.unique(np.array(cuts, dtype=float))
+    if end_s is not None:
+        t = t[(t < end_s) | (t == 0.0)]
+
+    def opening(valve: str) -> np.ndarray:
+        mine = [(e.open_s, e.close_s) for e in events if e.valve == valve]
+        return np.array([float(any(a <= x < b for a, b in mine)) for x in t])
+    return TimeSchedule(t, opening("outlet"), opening("inlet"))
+
+
+def read_time_events(path: str | Path) -> TimeSchedule:
+    """A time-series ``events.csv`` (``valve,open_s,close_s`` on the realisation's clock,
+    :mod:`simulation.events`; validated by its guarded reader, times at most
+    :data:`MAX_DURATION_S` + 2 :data:`MAX_START_UP_S`) as the :class:`TimeSchedule` it runs."""
+    from .events import read_events_table
+    rows = read_events_table(path, False, MAX_DURATION_S + 2.0 * MAX_START_UP_S)
+    return time_schedule_of_events([e for e, _ in rows])
+
+
+def read_any_time_schedule(path: str | Path) -> TimeSchedule:
+    """A time-series ``schedule.csv`` (:func:`read_time_schedule`; a directory means its
+    schedule.csv) or ``events.csv`` (:func:`read_time_events`), by the file's name."""
+    from .events import EVENTS_NAME
+    p = Path(path)
+    if p.name == EVENTS_NAME and not p.is_dir():
+        return read_time_events(p)
+    return read_time_schedule(p)
 
 
 # ---------------------------------------------------------------------- JSON records
@@ -279,6 +358,32 @@ def read_policy_file(path: str | Path):
     return _in_file(name, policy_of_record, data, "", True)
 
 
+def policy_file_c_t(path: str | Path) -> float | None:
+    """The spring ``c_t_N_per_m`` (N/m) a causal law's record names (the one it was tuned or
+    run with), None when it names none; read and validated as :func:`read_policy_file`, the
+    value a finite number in the tank's range [0, 1e9] N/m."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "policy.json"
+    data = read_json(path, path.name)
+    _in_file(path.name, policy_of_record, data, "", True)
+    if data.get("c_t_N_per_m") is None:
+        return None
+    return require_number(f"{path.name} c_t_N_per_m", data["c_t_N_per_m"], 0.0, 1e9,
+                          unit="N/m")
+
+
+def tank_of_record(rec: object, where: str = "tank_parameters"):
+    """The :class:`models.parameters.Tank` of a ``tank_parameters`` record (every field;
+    an unknown, missing or bad value is one InputError naming ``where.key``)."""
+    from dataclasses import fields
+
+    from wave_actuator_ocp.models.errors import from_mapping
+    from wave_actuator_ocp.models.parameters import Tank
+    require_object(where, rec, tuple(f.name for f in fields(Tank)))
+    return from_mapping(Tank, rec, where)
+
+
 def _run_settings(d: dict, duration_key: str) -> dict:
     """The re-simulation settings of a record: speed, duration, ramp, pilot, step (bounded:
     :data:`MAX_DURATION_S`, :data:`MAX_START_UP_S`, :data:`DT_RANGE_S`, :data:`MAX_STEPS`)."""
@@ -308,7 +413,7 @@ def _summary(data: dict) -> tuple[dict, object, object]:
         require_text("tank", d["tank"])
     if "left_resolved_range" in d:
         require_flag("left_resolved_range", d["left_resolved_range"])
-    require_text("model", d["model"], ("consistent",))
+    require_text("model", d["model"], SUMMARY_MODELS)
     require_text("sea", d["sea"], ("irregular",))
     run = _run_settings(d, "duration_s")
     run["hold_speed"] = require_flag("hold_speed", d["hold_speed"])
@@ -393,6 +498,26 @@ def series_events_record(schedule: TimeSchedule, end_s: float) -> tuple[str | No
         "file": EVENTS_NAME, "columns": list(TIME_COLUMNS), "end_s": float(end_s),
         "open_while": "open_s <= t < close_s, t on the realisation's clock (ramp and pilot "
                       "included), s"}}
+
+
+def realised_schedule_files(res) -> tuple[dict[str, str], dict]:
+    """({file name: text}, policy.json keys) of the openings a causal law commanded in a
+    whole-tank record (``res.schedule``, :class:`simulation.irregular_tank.
+    IrregularTankResult`): ``schedule.csv`` (a time series) always, ``events.csv`` when every
+    opening is 0 or 1 (:func:`series_events_record`, until the record's end), and
+    ``realised_events`` (its block, or null with ``realised_events_reason``). Nothing for a
+    result without a realised schedule."""
+    sched = getattr(res, "schedule", None)
+    if sched is None:
+        return {}, {}
+    end_s = float(res.summary["record_start_s"]) + float(res.summary["duration_s"])
+    text, keys = series_events_record(sched, end_s)
+    files = {"schedule.csv": time_schedule_csv_text(sched)}
+    if text is not None:
+        files["events.csv"] = text
+    return files, {"realised_events": keys["events"],
+                   **({"realised_events_reason": keys["events_reason"]}
+                      if "events_reason" in keys else {})}
 
 
 def check_series_events(d: Path, data: dict, schedule: TimeSchedule) -> None:

@@ -281,7 +281,7 @@ def summarise(st: PredictionSettings, tuned: dict, evals: dict,
                            parameters=tuned[n]["parameters"],
                            tuning_speed_m_s=tuned[n]["cruise_speed_m_s"])
     pairs = []
-    base = "paper-rule" if "paper-rule" in names else names[0]
+    base = names[0]  # the first law of the settings (the paper rule by default)
     for a in names:
         for b in names:
             if a == b or (b != base and not (a == NON_CAUSAL)):

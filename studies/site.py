@@ -57,10 +57,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from wave_actuator_ocp.models.errors import InputError, check_int, check_number
-from wave_actuator_ocp.models.scatter import CALM_HM0_M, ScatterDiagram, SiteBin, \
+from wave_actuator_ocp.models.scatter import CALM_HM0_M, ScatterDiagram, \
     default_edges, scatter_diagram
 from wave_actuator_ocp.models.site import DEFAULT_GAMMA, SiteRecord, read_site
 
+from .site_bins import bin_key, sea_bins, site_mean
 from .study import SeaPoint, Study
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -169,16 +170,6 @@ def design_spring(c: float) -> float:
     return float(f"{c:.{DESIGN_DIGITS - 1}e}")
 
 
-def bin_key(i: int) -> str:
-    """Folder name of the i-th counted sea bin."""
-    return f"bin{i:03d}"
-
-
-def sea_bins(diagram: ScatterDiagram) -> list[SiteBin]:
-    """The counted bins that are seas (not calms), in the diagram's order."""
-    return [b for b in diagram.bins if b.status == "sea"]
-
-
 def bin_study(diagram: ScatterDiagram, settings: SiteSettings, c_t: float | None,
               name: str) -> Study:
     """The regular-wave study of the sea bins: each its energy-equivalent regular wave
@@ -205,18 +196,6 @@ def _solved_speeds(rows: list[dict]) -> tuple[dict[str, float], dict[str, str], 
         statuses[r["key"]] = r["status"] if ok or r["status"] != "optimal" else "unverified"
         springs[r["key"]] = float(r["c_t_N_m"]) if ok else math.nan
     return speeds, statuses, springs
-
-
-def site_mean(diagram: ScatterDiagram, speeds: dict[str, float]) -> tuple[float, list[str]]:
-    """sum_i p_i U_i over the counted rows (calms at U = 0), m/s, and the sea bins without a
-    speed (then NaN)."""
-    total, missing = 0.0, []
-    for i, b in enumerate(sea_bins(diagram)):
-        u = speeds.get(bin_key(i), math.nan)
-        if not math.isfinite(u):
-            missing.append(bin_key(i))
-        total += b.probability * u
-    return (math.nan if missing else total), missing
 
 
 class _Runner:

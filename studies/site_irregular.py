@@ -56,6 +56,7 @@ from wave_actuator_ocp.simulation.irregular_record import TANK_PILOT_S, TANK_RAM
     simulate_record
 
 from .executors import default_workers, open_executor
+from .site_bins import bin_key, sea_bins, site_mean
 from .progress import Progress, fmt_duration
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -336,7 +337,6 @@ def run_irregular(diagram: "ScatterDiagram", out: str | Path, study: "Study",
     retry_failed : bool
         Simulate again the realisations that failed in an earlier run (kept otherwise).
     """
-    from .site import bin_key, sea_bins, site_mean  # noqa: PLC0415
     t0 = time.perf_counter()
     folder = Path(out) / FOLDER
     folder.mkdir(parents=True, exist_ok=True)

@@ -24,15 +24,17 @@ BAD = [
     (["--case", "2", "--speed", "fast"], "speed", "finite number"),
     (["--height", "1"], "height", "--frequency"),
     (["--case", "2", "--tank", "columns"], "tank", "whole or quasi-steady"),
-    # the paper variant and an irregular sea take the quasi-steady tank only
+    # the paper variant takes the quasi-steady tank only, and so does the fixed-step
+    # irregular-sea simulator that an irregular sea runs with --tank quasi-steady
     (["--case", "2", "--model", "paper", "--tank", "whole"], "tank",
      "quasi-steady for the paper variant"),
     (["--case", "2", "--model", "paper", "--nozzle-length", "0.5"], "tank.nozzle_length_m",
      "for the paper variant"),
     (["--case", "2", "--model", "paper", "--plate-mass", "300"], "plate_mass_kg",
      "QUASI_STEADY"),
-    (["--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--tank", "whole"], "tank",
-     "quasi-steady for an irregular-sea simulation"),
+    (["--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--hull", "default", "--tank",
+      "quasi-steady", "--tank-water-inertia", "on"], "tank.tank_water_inertia",
+     "for an irregular-sea simulation"),
 ]
 
 

@@ -260,7 +260,7 @@ def test_the_non_causal_optimum_is_on_off_and_writes_its_events(tmp_path):
     out = tmp_path / "nc"
     assert main(["optimize", "--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--seed", "2",
                  "--duration", "10", "--ramp", "5", "--pilot", "5", "--start-policy",
-                 "paper-rule", "--out", str(out)]) == 0
+                 "paper-rule", "--tank", "quasi-steady", "--out", str(out)]) == 0
     rows = _rows(out / "schedule.csv")
     openings = np.array([[float(r["outlet_open"]), float(r["inlet_open"])] for r in rows])
     assert set(np.unique(openings)) <= {0.0, 1.0}

@@ -142,10 +142,13 @@ def test_simulate_of_a_spectrum_is_the_command_lines_simulate_spectrum(tmp_path,
     from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
     out = tmp_path / "sim"
     assert main(["simulate", "--spectrum", "pm", "--hs", "1", "--tp", "5", "--duration", "20",
-                 "--components", "40", "--ramp", "5", "--pilot", "5", "--out", str(out)]) == 0
+                 "--components", "40", "--ramp", "5", "--pilot", "5", "--tank", "quasi-steady",
+                 "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     cli = summary["mean_speed_m_s"]
-    # the default boat with the quasi-steady tank (the irregular-sea simulator's), said so
+    # the default boat with the quasi-steady tank (the Python API's default in an irregular
+    # sea; the command line's with --tank quasi-steady, its default being the whole tank), said
+    # so
     assert summary["tank"] == IRREGULAR_TANK
     assert f"tank: {IRREGULAR_TANK}" in capsys.readouterr().out.splitlines()
     api = wao.simulate(SPECTRAL, wao.Boat().quasi_steady(), **SHORT)

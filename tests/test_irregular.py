@@ -208,7 +208,7 @@ def test_cli_simulate_irregular_writes_the_sea_and_the_mean_speed(tmp_path):
     out = tmp_path / "D"
     assert main(["simulate", "--spectrum", "jonswap", "--hs", "1.0", "--tp", "4.0", "--seed",
                  "7", "--duration", "240", "--ramp", "20", "--pilot", "30", "--policy",
-                 "check-valve", "--out", str(out)]) == 0
+                 "check-valve", "--tank", "quasi-steady", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
     ss = s["sea_state"]
     assert abs(ss["hm0_m"] - 1.0) < 0.01 and abs(ss["hm0_spectral_m"] - 1.0) < 1e-9
@@ -273,7 +273,7 @@ def test_cli_optimize_tune_and_non_causal_then_verify(tmp_path):
     from wave_actuator_ocp.cli import main
     import json
     sea_args = ["--spectrum", "jonswap", "--hs", "1.0", "--tp", "4.0", "--seed", "7",
-                "--duration", "20", "--ramp", "10", "--pilot", "10"]
+                "--duration", "20", "--ramp", "10", "--pilot", "10", "--tank", "quasi-steady"]
     tuned = tmp_path / "tuned"
     assert main(["optimize", *sea_args, "--policy", "check-valve", "--max-evals", "3",
                  "--realisations", "1", "--tune-duration", "20", "--out", str(tuned)]) == 0
@@ -329,14 +329,16 @@ def test_superposed_plate_force_is_the_hulls_plate_transfer(hydro, plate):
 
 @pytest.mark.parametrize("command", ["simulate", "optimize"])
 def test_irregular_sea_refuses_water_columns_before_writing(command, tmp_path, capsys):
-    """The irregular-sea paths take the quasi-steady tank: a nozzle column is one line and
-    exit 2, and --out is not created."""
+    """With --tank quasi-steady the irregular-sea paths run the fixed-step simulator, which
+    takes the quasi-steady tank only: the tank water's inertia over it is one line and exit
+    2, and --out is not created."""
     from wave_actuator_ocp.cli import main
     out = tmp_path / "out"
     rc = main([command, "--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--duration", "60",
-               "--nozzle-length", "0.5", "--out", str(out)])
+               "--hull", "default", "--tank", "quasi-steady", "--tank-water-inertia", "on",
+               "--out", str(out)])
     assert rc == 2 and not out.exists()
-    assert "tank.nozzle_length_m" in capsys.readouterr().err
+    assert "tank.tank_water_inertia" in capsys.readouterr().err
 
 
 def test_nan_figures_are_written_as_null(tmp_path):
@@ -348,7 +350,8 @@ def test_nan_figures_are_written_as_null(tmp_path):
     out = tmp_path / "out"
     assert main(["simulate", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--seed", "1",
                  "--components", "12", "--duration", "30", "--ramp", "5", "--pilot", "5",
-                 "--policy", "check-valve", "--hull", "default", "--out", str(out)]) == 0
+                 "--policy", "check-valve", "--hull", "default", "--tank", "quasi-steady",
+                 "--out", str(out)]) == 0
     text = (out / "summary.json").read_text()  # (the bare hull: a record where it is NaN)
     assert "NaN" not in text
     assert json.loads(text)["mean_speed_volume_balanced_m_s"] is None

@@ -69,7 +69,7 @@ def test_non_causal_with_surge_is_at_least_the_causal_law_in_the_same_realisatio
 def test_non_causal_options_are_validated_before_any_work(option, value, tmp_path, capsys):
     from wave_actuator_ocp.cli import main
     rc = main(["optimize", "--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--duration", "60",
-               option, value, "--out", str(tmp_path / "out")])
+               "--tank", "quasi-steady", option, value, "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and option.lstrip("-").split("-")[0] in err[0]
 
@@ -83,7 +83,7 @@ def test_a_window_that_did_not_converge_is_never_exported(tmp_path, capsys):
     out = tmp_path / "nc"
     rc = main(["optimize", "--spectrum", "jonswap", "--hs", "1", "--tp", "4", "--seed", "2",
                "--duration", "10", "--ramp", "5", "--pilot", "5", "--start-policy",
-               "paper-rule", "--max-iter", "1", "--out", str(out)])
+               "paper-rule", "--max-iter", "1", "--tank", "quasi-steady", "--out", str(out)])
     assert rc == 1 and not (out / "schedule.csv").exists()
     data = json.loads((out / "failed.json").read_text())
     assert not data["solver"]["success"] and data["status"].startswith("not converged")

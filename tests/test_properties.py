@@ -395,8 +395,10 @@ def heavy_stubs(stubs, monkeypatch):
     import wave_actuator_ocp.models.bem_solver as bem
     import wave_actuator_ocp.ocp.horizon as hor
     import wave_actuator_ocp.simulation.irregular as irr
+    import wave_actuator_ocp.simulation.irregular_tank as irt
     import wave_actuator_ocp.simulation.tuning as tun
     monkeypatch.setattr(irr, "simulate_irregular", _stub)
+    monkeypatch.setattr(irt, "simulate_irregular_tank", _stub)  # the whole tank's
     monkeypatch.setattr(tun, "tune_policy", _stub)
     monkeypatch.setattr(hor, "horizon_cruise_speed", _stub)
     monkeypatch.setattr(bem, "compute_database", _stub)

@@ -25,9 +25,10 @@ def test_rows_are_the_simulations_of_each_hull_model(tmp_path, capsys):
     for r in rows:
         assert r["status"] == "simulated"
         sim = tmp_path / f"sim-{r['hydrodynamics']}-{r['plate_force']}"
+        # (ablate runs the quasi-steady tank: simulate's with --tank quasi-steady)
         assert main(["simulate", *SEA, "--policy", "check-valve", "--hydrodynamics",
-                     r["hydrodynamics"], "--plate-force", r["plate_force"], "--out",
-                     str(sim)]) == 0
+                     r["hydrodynamics"], "--plate-force", r["plate_force"], "--tank",
+                     "quasi-steady", "--out", str(sim)]) == 0
         summary = json.loads((sim / "summary.json").read_text())
         assert float(r["mean_speed_m_s"]) == pytest.approx(summary["mean_speed_m_s"],
                                                            rel=1e-9)

@@ -13,11 +13,12 @@ from wave_actuator_ocp.simulation.plots import plot_timeseries
 from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from .common import PAPER_VARIANT_TANK, add_hydraulics_arguments, apply_hydraulics, \
-    irregular_boat
+    irregular_boat, record_settings, run_record, sea_and_cut, \
+    spring_of_policy_file
 from .hydro_args import add_hydro_arguments, hydro_choice
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_float, parse_model, parse_speed,
-                     range_note, resolve_sea_state, resolve_spectral_sea, sea_as_met, start_up)
+                     range_note, resolve_sea_state, resolve_spectral_sea)
 
 NAME = "simulate"
 HELP = ("simulate one sea state in time (paper valve rule unless --schedule or --policy is "
@@ -44,8 +45,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", default=None, help="simulated time, s (default 30; an "
                    "irregular sea: its record, 1200, after the ramp and pilot)")
     p.add_argument("--schedule", help="a schedule.csv or events.csv (with its schedule.json "
-                   "beside it, for this sea state) instead of the paper rule; with --policy "
-                   "schedule a time-series schedule.csv")
+                   "beside it, for this sea state) instead of the paper rule; with --spectrum "
+                   "(or --policy schedule) a time-series schedule.csv or events.csv on the "
+                   "realisation's clock")
     add_policy_arguments(p)
     p.add_argument("--out", required=True, help="output directory")
 
@@ -82,8 +84,8 @@ def _boat(args: argparse.Namespace, case: PaperCase | None, variant: str,
           irregular: bool = False) -> Boat:
     """The boat the Python API builds for this sea (:func:`api.case_boat` of a case, else
     :func:`api.default_boat`) with the hull options, then the tank options applied; the paper
-    variant and (``irregular``) the irregular-sea simulator take the quasi-steady tank only
-    (an irregular sea: its default, said in one printed line)."""
+    variant takes the quasi-steady tank only; ``irregular`` (an irregular sea or a causal
+    law): the tank said in one printed line (:func:`common.irregular_boat`)."""
     from wave_actuator_ocp.api import case_boat, default_boat
     given = {k: getattr(args, k, None) for k in hydro_choice(args, variant)}
     boat = case_boat(case, **given, variant=variant) if case is not None else \
@@ -184,12 +186,14 @@ def causal_policy(args: argparse.Namespace):
 
 
 def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
-    """An irregular sea (or a regular one under a causal law): the irregular-sea simulator."""
-    from wave_actuator_ocp.simulation.irregular import resolved_record
-    from wave_actuator_ocp.simulation.irregular_io import read_time_schedule, \
-        write_irregular_outputs
+    """An irregular sea (or a regular one under a causal law): one record of the boat's tank
+    (:func:`common.run_record`: the whole tank's event-driven simulator by default, the
+    fixed-step one with ``--tank quasi-steady``)."""
+    from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S, resolved_record
+    from wave_actuator_ocp.simulation.irregular_io import read_any_time_schedule, \
+        realised_schedule_files, write_irregular_outputs, write_json, write_text_atomic
     from wave_actuator_ocp.simulation.laws import Policy
-    # the quasi-steady tank (printed; an option needing columns refused before --out is made)
+    # the tank (printed); an option the tank cannot take refused before --out is made
     if spectral is not None:
         sea, boat = spectral, _boat(args, None, "consistent", irregular=True)
         duration = sea.duration_s
@@ -202,47 +206,58 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
         label = f"H = {sea.height:g} m, f = {sea.frequency_hz:g} Hz"
     if not 0 < duration <= MAX_DURATION_S:
         raise InputError("duration", f"in (0, {MAX_DURATION_S:g}] s", duration)
-    from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S
+    boat = spring_of_policy_file(args, boat)
     speed = parse_speed("speed", DEFAULT_SPEED_M_S if args.speed is None else args.speed)
-    sim = start_up(args)
-    sea = sea_as_met(boat, sea, speed, sim)  # cut to the hull's resolved range, or refused
+    sim = record_settings(args, boat)
+    sea, cut = sea_and_cut(boat, sea, speed, sim)  # cut to the hull's resolved range, or refused
+    if isinstance(policy, Policy) and args.schedule is not None:
+        raise InputError("schedule", f"not given with the causal law {policy.name} (it decides "
+                         "the openings itself)", args.schedule)
     if policy is None:
-        if args.schedule is not None:
-            policy = "schedule"
-        else:
-            policy = Policy.make("paper-rule")
+        policy = "schedule" if args.schedule is not None else Policy.make("paper-rule")
     if policy == "schedule":
         if args.schedule is None:
             raise InputError("schedule", "a time-series schedule.csv with --policy schedule")
-        policy = read_time_schedule(args.schedule)
+        policy = read_any_time_schedule(args.schedule)
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
     out = prepare_out(args.out, command="simulate")
-    from wave_actuator_ocp.api import simulate as api_simulate
-    res = api_simulate(sea, boat, policy, speed_m_s=speed, duration_s=duration,
-                       hold_speed=args.hold_speed, **sim)
-    every = max(1, int(round(0.05 / res.dt)))
+    res = run_record(boat, sea, policy, speed, sim, cut, duration, args.hold_speed)
     res_dec = res
-    if every > 1:
+    every = max(1, int(round(0.05 / res.dt))) if hasattr(res, "speed_window") else 1
+    if every > 1:  # the fixed-step simulator's every step: files at about 0.05 s
         from dataclasses import replace
         res_dec = replace(res, t=res.t[::every],
                           outputs={k: v[::every] for k, v in res.outputs.items()})
     with staged_run(out, "simulate") as tmp:
-        names = [f.name for f in write_irregular_outputs(res_dec, sea.components, tmp)]
+        names = [f.name for f in write_irregular_outputs(res_dec, sea.components, tmp,
+                                                         tank=boat.tank)]
         if isinstance(policy, Policy):
-            from wave_actuator_ocp.simulation.irregular_io import write_json
+            files, keys = realised_schedule_files(res)
+            for name, text in files.items():
+                write_text_atomic(tmp / name, text)
+                names.append(name)
             write_json(tmp / "policy.json", {
-                **policy.as_dict(), "sea_state": res.summary["sea_state"],
+                **policy.as_dict(), "c_t_N_per_m": float(boat.tank.stiffness),
+                "sea_state": res.summary["sea_state"],
                 "mean_speed_m_s": res.summary["mean_speed_m_s"],
                 "mean_speed_stderr_m_s": res.summary["mean_speed_stderr_m_s"],
-                **resolved_record(res.summary)})
+                **keys, **resolved_record(res.summary)})
             names.append("policy.json")
         plot_timeseries(res_dec, tmp / "timeseries.png", f"consistent variant, {label}")
     files = [out / n for n in names]
-    s = res.summary
+    _print_irregular(res.summary)
+    print("wrote " + ", ".join(str(f) for f in files + [out / "timeseries.png"]))
+    return 0
+
+
+def _print_irregular(s: dict) -> None:
+    """The summary lines of an irregular-sea record."""
     ss = s["sea_state"]
+    start = f"a {s['ramp_s']:.0f} s ramp" + (f" and a {s['pilot_s']:.0f} s pilot"
+                                             if s.get("pilot_s") else "")
     print(f"mean speed {s['mean_speed_m_s']:.4f} +- {s['mean_speed_stderr_m_s']:.4f} m/s "
-          f"(1 s.e.) over {s['duration_s']:.0f} s after a {s['ramp_s']:.0f} s ramp and a "
-          f"{s['pilot_s']:.0f} s pilot; H_m0 {ss.get('hm0_m', float('nan')):.4g} m "
+          f"(1 s.e.) over {s['duration_s']:.0f} s after {start}; H_m0 "
+          f"{ss.get('hm0_m', float('nan')):.4g} m "
           f"(realised {ss.get('hm0_realised_m', float('nan')):.4g} m), energy flux "
           f"{ss.get('energy_flux_W_per_m', float('nan')):.4g} W/m; energy balance error "
           f"{s['energy_audit']['balance_error_rel']:.1e}; {s['wall_time_s']:.1f} s wall")
@@ -252,5 +267,3 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     note = range_note(s)
     if note:
         print(note)
-    print("wrote " + ", ".join(str(f) for f in files + [out / "timeseries.png"]))
-    return 0

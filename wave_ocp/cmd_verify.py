@@ -69,6 +69,8 @@ def verify_horizon_cli(d: str, tol: float, policy: bool = False) -> int:
                   f"(counted{note})")
         else:
             print(f"--   {name} rel. error {c['rel_error']:.3e} (not counted{note})")
-    print(f"verification {'passed' if rep['passed'] else 'FAILED'} (tolerance {tol:g}); "
-          f"wrote {files[0]}")
+    used = rep.get("tolerance", tol)  # a whole-tank law's: its integrator's
+    basis = f", {rep['tolerance_basis']}" if rep.get("tolerance_basis") else ""
+    print(f"verification {'passed' if rep['passed'] else 'FAILED'} (tolerance {used:.3g}"
+          f"{basis}); wrote {files[0]}")
     return 0 if rep["passed"] else 1

@@ -89,8 +89,8 @@ def add_spectrum_arguments(p: argparse.ArgumentParser, duration: bool = False) -
     if duration:
         g.add_argument("--duration", help="record duration and repeat period, s (default 1200)")
     g.add_argument("--ramp", help="half-cosine ramp of the wave before the record, s "
-                   "(default 60; excluded from the statistics)")
-    g.add_argument("--pilot", help="pilot after the ramp with the surge inertia / 5, s "
+                   "(default 60, the whole tank 20; excluded from the statistics)")
+    g.add_argument("--pilot", help="pilot after the ramp with a reduced surge inertia, s "
                    "(default 120; excluded from the statistics)")
     g.add_argument("--max-unresolved-energy",
                    help="fraction of the sea's energy m0 a BEM hull may meet above the "
@@ -124,11 +124,7 @@ def sea_as_met(boat: Boat, sea, speed: float, sim: dict):
     database resolves (:func:`models.hull.resolve_irregular` with ``sim``'s
     ``max_unresolved_energy``), with a one-line note on stdout when components are cut; an
     :class:`InputError` (exit 2) before any work when they carry more than the option allows."""
-    from wave_actuator_ocp.models.hull import resolve_irregular
-    met, cut = resolve_irregular(boat.hull, sea, speed, sim["max_unresolved_energy"])
-    if cut is not None and cut.components_cut:
-        print(cut.note(), flush=True)
-    return met
+    return sea_and_cut(boat, sea, speed, sim)[0]
 
 
 def range_note(summary: dict) -> str | None:
@@ -204,8 +200,9 @@ def add_hydraulics_arguments(p: argparse.ArgumentParser, optimise: bool) -> None
     p.add_argument("--tank", default=None,
                    help="tank model: whole (every hydraulic effect; default) or quasi-steady "
                         "(the paper's tank: no water columns, plate mass or tank-water "
-                        "inertia; the only one of the paper variant and of an irregular sea), "
-                        "applied before the options below")
+                        "inertia; the only one of the paper variant; an irregular sea or a "
+                        "causal law runs it on the fixed-step simulator, the whole tank on the "
+                        "event-driven one), applied before the options below")
     p.add_argument("--nozzle-length", default=None,
                    help="effective water-column length of the nozzle incl. end correction, m "
                         "(default 0.585 = a 0.5 m pipe + 0.85 r; 0 = quasi-steady flows)")
@@ -316,8 +313,8 @@ def apply_hydraulics(args: argparse.Namespace, boat: Boat,
     quasi-steady`` (:data:`models.parameters.QUASI_STEADY`) first, then the hydraulic options
     (:func:`models.parameters.tank_model_changes`).
 
-    ``quasi_steady_only`` names the part that takes the quasi-steady tank only (an irregular
-    sea, the paper variant): there the quasi-steady tank is the default, and ``--tank whole``
+    ``quasi_steady_only`` names the part that takes the quasi-steady tank only (the paper
+    variant): there the quasi-steady tank is the default, and ``--tank whole``
     or an option that needs the water columns is refused (one line, exit 2;
     :func:`models.dynamics.require_quasi_steady_tank`)."""
     given = getattr(args, "tank", None)
@@ -339,14 +336,85 @@ def apply_hydraulics(args: argparse.Namespace, boat: Boat,
 
 
 def irregular_boat(args: argparse.Namespace, boat: Boat, where: str) -> Boat:
-    """The boat of an irregular sea or a causal law (``where``): ``boat`` with the quasi-steady
-    tank (the irregular-sea simulator takes it only) and the tank options, an option that
-    needs the water columns refused (one line, exit 2); prints the ``tank: ...`` line."""
-    from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
-    boat = apply_hydraulics(args, boat, where) if hasattr(args, "nozzle_length") \
-        else boat.quasi_steady()
-    print(f"tank: {IRREGULAR_TANK}", flush=True)
+    """The boat of an irregular sea or a causal law (``where``): ``boat`` with the tank
+    options applied (:func:`apply_hydraulics`: the whole tank by default, ``--tank
+    quasi-steady`` the paper's); prints the one ``tank: ...`` line (:func:`tank_line`).
+
+    A tank that has no water columns must be exactly the quasi-steady one (the fixed-step
+    simulator's; :func:`models.dynamics.require_quasi_steady_tank`), else one line, exit 2."""
+    boat = apply_hydraulics(args, boat) if hasattr(args, "nozzle_length") else boat
+    if not boat.tank.inertial:
+        from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
+        require_quasi_steady_tank(boat.tank, where)
+    print(f"tank: {tank_line(boat)}", flush=True)
     return boat
+
+
+def tank_line(boat: Boat) -> str:
+    """What an irregular-sea run says of its tank: the whole tank's water columns (m), plate
+    mass (kg), tank water and closure law, or the quasi-steady tank
+    (:data:`models.dynamics.IRREGULAR_TANK`)."""
+    if not boat.tank.inertial:
+        from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
+        return IRREGULAR_TANK
+    h = boat.tank.hydraulics()
+    return (f"whole (water columns L_out = {h['nozzle_length_m']:.4g} m, L_in = "
+            f"{h['inlet_length_m']:.4g} m, plate mass {h['plate_mass_kg']:.4g} kg, tank water "
+            f"{'on' if h['tank_water_inertia'] else 'off'}, closure "
+            f"{h['valve_closure'].replace('_', '-')}; the event-driven whole-tank simulator)")
+
+
+def record_settings(args: argparse.Namespace, boat: Boat) -> dict:
+    """:func:`start_up` for ``boat``'s tank: the keywords of
+    :func:`simulation.irregular_record.simulate_record` (and the tuner). With the whole tank a
+    ramp or pilot not given is None: the event-driven simulator's own default
+    (:data:`simulation.irregular_record.TANK_RAMP_S`, ``TANK_PILOT_S``)."""
+    sim = start_up(args)
+    if boat.tank.inertial:
+        for key, name in (("ramp_s", "ramp"), ("pilot_s", "pilot")):
+            if getattr(args, name, None) is None:
+                sim[key] = None
+    return sim
+
+
+def sea_and_cut(boat: Boat, sea, speed: float, sim: dict):
+    """(``sea`` as ``boat``'s hull meets it from ``speed`` m/s, the cut made or None):
+    :func:`sea_as_met` with the :class:`models.hull.ResolvedCut` kept for the record."""
+    from wave_actuator_ocp.models.hull import resolve_irregular
+    met, cut = resolve_irregular(boat.hull, sea, speed, sim["max_unresolved_energy"])
+    if cut is not None and cut.components_cut:
+        print(cut.note(), flush=True)
+    return met, cut
+
+
+def run_record(boat: Boat, sea, policy, speed: float, sim: dict, cut=None,
+               duration: float | None = None, hold_speed: bool = False):
+    """One irregular-sea record of either tank (:func:`simulation.irregular_record.
+    simulate_record`) of ``sea`` (already met: :func:`sea_and_cut`) under ``policy`` from
+    ``speed`` (m/s) for ``duration`` s (default the sea's); the whole tank's summary gets the
+    resolved-range keys of ``cut`` (:func:`models.hull.resolved_range_report`), as the
+    fixed-step simulator's has them."""
+    from wave_actuator_ocp.simulation.irregular_record import simulate_record
+    res = simulate_record(boat, sea, policy, speed=speed, duration=duration,
+                          ramp_s=sim.get("ramp_s"), pilot_s=sim.get("pilot_s"),
+                          max_unresolved_energy=sim["max_unresolved_energy"],
+                          hold_speed=hold_speed)
+    if boat.tank.inertial:
+        from wave_actuator_ocp.models.hull import resolved_range_report
+        res.summary.update(resolved_range_report(boat.hull, sea, cut,
+                                                 res.summary["mean_speed_m_s"]))
+    return res
+
+
+def spring_of_policy_file(args: argparse.Namespace, boat: Boat) -> Boat:
+    """``boat`` with the spring c_t a ``--policy-file`` names (``c_t_N_per_m``: the one the
+    law was tuned or run with), unless ``--spring-stiffness`` fixes it or the file names none."""
+    if getattr(args, "policy_file", None) is None or \
+            getattr(args, "spring_stiffness", None) is not None:
+        return boat
+    from wave_actuator_ocp.simulation.irregular_io import policy_file_c_t
+    c_t = policy_file_c_t(args.policy_file)
+    return boat if c_t is None else boat.with_tank(stiffness=c_t)
 
 
 def c_t_bounds(args: argparse.Namespace, default: tuple[float, float]) -> tuple[float, float]:

@@ -122,13 +122,19 @@ def _opt_float(args, name: str, default: float, lo: float, hi: float) -> float:
     return float(val)
 
 
-def boat_of_record(rec, where: str = "hydrodynamics") -> "Boat":
+def boat_of_record(rec, where: str = "hydrodynamics", tank=None) -> "Boat":
     """The default boat with the hull a result file records (``hydrodynamics`` block,
-    validated: :func:`simulation.irregular_io.hull_of_record`) and the quasi-steady tank
-    (an irregular-sea record's: the simulator takes it only)."""
+    validated: :func:`simulation.irregular_io.hull_of_record`) and the tank of its
+    ``tank_parameters`` record (:func:`simulation.irregular_io.tank_of_record`), or, for a
+    record that has none (written before the whole tank ran irregular seas), the quasi-steady
+    tank."""
     from wave_actuator_ocp.models import Boat
-    from wave_actuator_ocp.simulation.irregular_io import hull_of_record
-    return Boat(hull=hull_of_record(rec, where)).quasi_steady()
+    from wave_actuator_ocp.simulation.irregular_io import hull_of_record, tank_of_record
+    boat = Boat(hull=hull_of_record(rec, where))
+    if tank is None:
+        return boat.quasi_steady()
+    from dataclasses import replace
+    return replace(boat, tank=tank_of_record(tank, "summary.json tank_parameters"))
 
 
 def is_policy_dir(out_dir) -> bool:
@@ -140,20 +146,32 @@ def is_policy_dir(out_dir) -> bool:
 
 def verify_policy(out: Path, tolerance: float = 0.01) -> dict:
     """Re-simulate a causal law (policy.json) in its realisation rebuilt from sea.csv, with the
-    record's settings (summary.json): the mean speed must be the recorded one. The law of
-    summary.json must be policy.json's (else both files are named)."""
-    from wave_actuator_ocp.models import Boat
+    record's settings and tank (summary.json) and the spring policy.json names
+    (``c_t_N_per_m``): the mean speed must be the recorded one. The law of summary.json must
+    be policy.json's (else both files are named).
+
+    The quasi-steady tank's record is compared within ``tolerance`` (relative); the whole
+    tank's by :func:`_verify_policy_tank`, within its integrator's tolerance."""
     from wave_actuator_ocp.simulation.irregular import simulate_irregular
-    from wave_actuator_ocp.simulation.irregular_io import read_policy_file, read_sea_csv, \
-        read_summary
-    summ, run, hull, recorded = read_summary(out / "summary.json")
+    from wave_actuator_ocp.simulation.irregular_io import policy_file_c_t, read_policy_file, \
+        read_sea_csv, read_summary
+    summ, run, _, recorded = read_summary(out / "summary.json")
     pol = read_policy_file(out / "policy.json")
     if pol.name != recorded.name or not np.allclose(pol.values, recorded.values, rtol=1e-12,
                                                     atol=0.0):
         raise InputError("policy.json", f"the law summary.json was simulated with "
                          f"({recorded.as_dict()})", pol.as_dict())
     sea = read_sea_csv(out / "sea.csv")
-    boat = Boat(hull=hull).quasi_steady()  # the irregular-sea simulator's tank
+    boat = boat_of_record(summ["hydrodynamics"], tank=summ.get("tank_parameters"))
+    c_t = policy_file_c_t(out / "policy.json")
+    spring = {"policy_json_N_per_m": c_t, "summary_json_N_per_m": boat.tank.stiffness,
+              "rel_error": 0.0 if c_t is None else
+              abs(c_t - boat.tank.stiffness) / max(abs(boat.tank.stiffness), 1e-12)}
+    spring["ok"] = bool(spring["rel_error"] <= 1e-12)
+    if c_t is not None:
+        boat = boat.with_tank(stiffness=c_t)  # the law's spring: what is verified
+    if boat.tank.inertial:
+        return _verify_policy_tank(out, summ, run, boat, sea, pol, spring)
     res = simulate_irregular(boat, sea, pol, speed=run["speed"], duration=run["duration"],
                              hold_speed=run["hold_speed"], ramp_s=run["ramp_s"],
                              pilot_s=run["pilot_s"], dt=run["dt"])
@@ -162,7 +180,116 @@ def verify_policy(out: Path, tolerance: float = 0.01) -> dict:
     checks = {"mean_speed": {"simulated_m_s": u, "recorded_m_s": ref, "rel_error": err,
                              "stderr_m_s": res.summary["mean_speed_stderr_m_s"],
                              "ok": bool(err <= tolerance)}}
-    return {"passed": checks["mean_speed"]["ok"], "tolerance": tolerance, "checks": checks}
+    if c_t is not None:
+        checks["spring"] = spring
+    passed = all(c["ok"] for c in checks.values())
+    return {"passed": passed, "tolerance": tolerance, "checks": checks}
+
+
+def integrator_tolerance(*summaries: dict) -> float:
+    """The relative tolerance a whole-tank re-simulation is compared within: the integrator's
+    ``rtol`` (:data:`simulation.consistent.RTOL`) per segment, the segments' errors added
+    (each DOP853 segment starts from a state its predecessor reached to ``rtol``), over the
+    most segments any of the runs (``summaries``) took."""
+    from wave_actuator_ocp.simulation.consistent import RTOL
+    segs = [float(s.get("segments", 1) or 1) for s in summaries]
+    return RTOL * max([1.0, *segs])
+
+
+def _events_check(got_path: Path, want, end_s: float, other: str) -> dict:
+    """A check that the events file ``got_path`` holds the open intervals ``want``
+    (:class:`simulation.events.Event`) to :data:`simulation.events.RTOL` of ``end_s``:
+    ``rel_error`` the largest instant's difference / ``end_s`` (1 where the intervals do not
+    pair up; the first difference named in ``note``)."""
+    from wave_actuator_ocp.simulation.events import RTOL, compare_events, read_events_table
+    got = [e for e, _ in read_events_table(got_path, False, None)]
+    check = {"intervals_file": len(got), "intervals_simulated": len(want)}
+    try:
+        compare_events(got, want, end_s, got_path.name, other)
+    except InputError as exc:
+        return {**check, "rel_error": 1.0, "ok": False, "note": str(exc)}
+    diff = max([0.0] + [max(abs(a.open_s - b.open_s), abs(a.close_s - b.close_s))
+                        for a, b in zip(sorted(got, key=lambda e: (e.open_s, e.valve)),
+                                        sorted(want, key=lambda e: (e.open_s, e.valve)))])
+    err = diff / max(end_s, 1e-12)
+    return {**check, "rel_error": err, "ok": bool(err <= RTOL)}
+
+
+def _verify_policy_tank(out: Path, summ: dict, run: dict, boat, sea, pol,
+                        spring: dict) -> dict:
+    """The whole tank's causal-law record re-simulated (:func:`verify_policy`): the law with
+    the record's spring and settings must give the recorded mean speed and command the
+    openings of schedule.csv and events.csv (when there); events.csv replayed as a time
+    schedule is reported beside them (not counted: replayed, a check valve that closes as its
+    flow grazes zero before a commanded closure can close after it instead, a water hammer the
+    law's run did not have; in a regular wave that moves the mean speed by some 1e-4, far less
+    than its standard error), each within :func:`integrator_tolerance` (the events to
+    :data:`simulation.events.RTOL` of the run)."""
+    from wave_actuator_ocp.simulation.events import EVENTS_NAME, series_events
+    from wave_actuator_ocp.simulation.irregular_io import read_time_events, \
+        read_time_schedule
+    from wave_actuator_ocp.simulation.irregular_record import simulate_record
+    kw = dict(speed=run["speed"], duration=run["duration"], hold_speed=run["hold_speed"],
+              ramp_s=run["ramp_s"], pilot_s=run["pilot_s"], dt=run["dt"])
+    law_run = simulate_record(boat, sea, pol, **kw)
+    s = law_run.summary
+    end_s = float(s["record_start_s"]) + float(s["duration_s"])
+    ref = float(summ["mean_speed_m_s"])
+    ev_path = out / EVENTS_NAME
+    from wave_actuator_ocp.jsonio import read_json
+    block = read_json(out / "policy.json", "policy.json").get("realised_events")  # read above
+    if isinstance(block, dict) and not ev_path.is_file():
+        raise InputError(str(ev_path), "an existing file (policy.json realised_events names it)")
+    sched_path = out / "schedule.csv"
+    if not sched_path.is_file():
+        raise InputError(str(sched_path), "an existing file (a whole-tank law's record: the "
+                         "openings it commanded)")
+    replay = None
+    if ev_path.is_file():
+        replay = simulate_record(boat, sea, read_time_events(ev_path), **kw)
+    tol = integrator_tolerance(s, summ, *([replay.summary] if replay is not None else []))
+
+    def speed_check(u: float, se: float) -> dict:
+        err = abs(u - ref) / max(abs(ref), 1e-9)
+        return {"simulated_m_s": u, "recorded_m_s": ref, "stderr_m_s": se, "rel_error": err,
+                "ok": bool(err <= tol)}
+    checks = {"mean_speed": speed_check(s["mean_speed_m_s"], s["mean_speed_stderr_m_s"]),
+              "spring": spring}
+    rs = law_run.schedule
+    want = series_events(rs.time_s, rs.outlet, rs.inlet, end_s)
+    written = read_time_schedule(sched_path)
+    got = series_events(written.time_s, written.outlet, written.inlet, end_s)
+    if want is not None and got is not None:
+        from wave_actuator_ocp.simulation.events import compare_events
+        try:
+            compare_events(got, want, end_s, "schedule.csv", "the re-simulated law")
+            checks["schedule_csv"] = {"rel_error": 0.0, "ok": True}
+        except InputError as exc:
+            checks["schedule_csv"] = {"rel_error": 1.0, "ok": False, "note": str(exc)}
+    else:  # fractional openings: the rows themselves
+        same = written.time_s.shape == rs.time_s.shape and \
+            np.allclose(written.time_s, rs.time_s, rtol=0.0, atol=1e-9 * end_s) and \
+            np.allclose(written.outlet, rs.outlet, rtol=0.0, atol=1e-12) and \
+            np.allclose(written.inlet, rs.inlet, rtol=0.0, atol=1e-12)
+        checks["schedule_csv"] = {"rel_error": 0.0 if same else 1.0, "ok": bool(same)}
+    if replay is not None:
+        if want is None:
+            raise InputError(EVENTS_NAME, "absent (the law's openings are not all 0 or 1)",
+                             str(ev_path))
+        checks["events_csv"] = _events_check(ev_path, want, end_s, "the re-simulated law")
+        rp = replay.summary
+        replayed = speed_check(rp["mean_speed_m_s"], rp["mean_speed_stderr_m_s"])
+        se = abs(replayed["simulated_m_s"] - ref) / max(s["mean_speed_stderr_m_s"], 1e-300)
+        checks["events_replayed"] = {
+            **replayed, "difference_in_stderr": se, "counted": False,
+            "note": f"events.csv run as a time schedule, {se:.2g} standard errors from the "
+                    "record; not counted: its segments are not the law's, and a check valve "
+                    "whose flow stops near a commanded closure can move by more than rtol"}
+    passed = all(c["ok"] for c in checks.values() if c.get("counted", True))
+    return {"passed": passed, "tolerance": tol,
+            "tolerance_basis": "integrator rtol x segments (simulation/consistent.py RTOL); "
+                               "the events to simulation/events.py RTOL of the run",
+            "checks": checks}
 
 
 def is_time_series(out_dir) -> bool:

@@ -62,7 +62,9 @@ COMMAND_NAMES = {
                            "sea.csv", "policy.json", "summary.json", "timeseries.csv",
                            "timeseries.png", "convergence.png"}),
     "simulate": frozenset({"timeseries.csv", "summary.json", "timeseries.png",
-                           "sea.csv", "policy.json", "convergence.png"}),
+                           "sea.csv", "policy.json", "convergence.png",
+                           # a causal law with the whole tank: the openings it commanded
+                           "events.csv", "schedule.csv"}),
     "reproduce": frozenset({"table7.csv", "report.md", "reproduce.json",
                             *(f"{stem}{n}.{ext}" for n in (1, 2, 3, 4)
                               for stem, ext in (("cycles_case", "csv"), ("cycles_case", "png"),
