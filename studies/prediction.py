@@ -325,8 +325,6 @@ def report_text(data: dict) -> str:
 
 def plot(data: dict, path: Path) -> None:
     """The laws' mean speeds with their between-seed standard errors, and each seed's."""
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     names = list(data["laws"])
     fig, ax = plt.subplots(figsize=(7, 3.8))

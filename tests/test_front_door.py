@@ -123,7 +123,10 @@ def test_simulate_takes_the_regular_seas(sea) -> None:
 def test_simulate_takes_the_irregular_seas(sea) -> None:
     sim = wao.simulate(sea, **SHORT)
     s = sim.summary
-    assert s["duration_s"] == pytest.approx(20.0, abs=1.01 * sim.dt)  # whole steps of dt
+    # the fixed-step simulator (a quasi-steady tank) runs whole steps of dt; the whole tank's
+    # event-driven one the record exactly
+    assert s["duration_s"] == pytest.approx(20.0, abs=1.01 * getattr(sim, "dt", 1e-9))
+    assert "whole" in s["tank"]  # the default boat's tank, in an irregular sea too
     assert s["ramp_s"] == 5.0 and s["pilot_s"] == 5.0
     assert 0.0 < s["mean_speed_m_s"] < 5.0
     assert s["energy_audit"]["balance_error_rel"] < 1e-3  # the simulator's own audit
@@ -146,19 +149,21 @@ def test_simulate_of_a_spectrum_is_the_command_lines_simulate_spectrum(tmp_path,
                  "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     cli = summary["mean_speed_m_s"]
-    # the default boat with the quasi-steady tank (the Python API's default in an irregular
-    # sea; the command line's with --tank quasi-steady, its default being the whole tank), said
-    # so
+    # the default boat with the quasi-steady tank (the command line's with --tank
+    # quasi-steady, its default being the whole tank), said so
     assert summary["tank"] == IRREGULAR_TANK
     assert f"tank: {IRREGULAR_TANK}" in capsys.readouterr().out.splitlines()
     api = wao.simulate(SPECTRAL, wao.Boat().quasi_steady(), **SHORT)
     # one simulator, the same steps: equal to round-off of a 30 s integration
     assert api.summary["mean_speed_m_s"] == pytest.approx(cli, rel=1e-9)
-    bare = wao.simulate(SPECTRAL, **SHORT)  # no boat: the same default
-    assert bare.summary["mean_speed_m_s"] == pytest.approx(cli, rel=1e-9)
-    assert bare.summary["tank"] == IRREGULAR_TANK
-    with pytest.raises(wao.InputError, match="tank.nozzle_length_m"):  # given: refused
-        wao.simulate(SPECTRAL, wao.Boat(), **SHORT)
+    bare = wao.simulate(SPECTRAL, **SHORT)  # no boat: the default boat, the whole tank
+    assert "whole" in bare.summary["tank"]
+    out2 = tmp_path / "whole"
+    assert main(["simulate", "--spectrum", "pm", "--hs", "1", "--tp", "5", "--duration", "20",
+                 "--components", "40", "--ramp", "5", "--pilot", "5", "--out", str(out2)]) == 0
+    whole = json.loads((out2 / "summary.json").read_text())["mean_speed_m_s"]
+    # the same event-driven run: equal to the integrator's tolerance over the record
+    assert bare.summary["mean_speed_m_s"] == pytest.approx(whole, rel=1e-7)
 
 
 @pytest.mark.parametrize("sea", [wao.RegularWave(1.25, 0.3), wao.paper_case(2)],

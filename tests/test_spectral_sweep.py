@@ -277,6 +277,7 @@ def test_row_equals_wave_ocp_simulate_in_the_same_realisation(tmp_path) -> None:
     sim = tmp_path / "sim"
     assert main(["simulate", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--seed", "1",
                  "--components", "12", "--duration", "30", "--policy", "check-valve",
+                 "--tank", "quasi-steady",  # a spectral sweep's tank (quasi-steady)
                  "--out", str(sim)]) == 0  # the simulator's default ramp and pilot
     ref = json.loads((sim / "summary.json").read_text())
     one = {"seeds": [1], "components": 12, "duration_s": 30.0}

@@ -235,19 +235,17 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
         The sea state (a paper case brings its boat and initial speed). A sea of one
         component runs the regular-wave simulators; a sea of several components (an
         :class:`IrregularWave`, a spectrum's :class:`~models.spectra.SpectralSea`, any
-        :class:`Sea`) runs the irregular-sea simulator
-        (:func:`simulation.irregular.simulate_irregular`, as ``wave-ocp simulate
-        --spectrum``): consistent variant, quasi-steady tank.
+        :class:`Sea`) runs an irregular-sea simulator
+        (:func:`simulation.irregular_record.simulate_record`, as ``wave-ocp simulate
+        --spectrum``): consistent variant; the whole tank event by event
+        (:mod:`simulation.irregular_tank`), the quasi-steady tank on the fixed-step simulator.
     boat : Boat, optional
         Default for a paper case: :func:`case_boat`, the boat ``wave-ocp simulate --case N``
         builds (``case.boat``: the BEM hull with the plate pressure, the whole tank with the
         case's b_t, c_t; the paper variant: ``case.paper_boat``). For a sea:
         :func:`default_boat`, the boat ``wave-ocp simulate --height H --frequency F`` builds
-        (``Boat()``; the paper variant: ``Boat.paper()``). In a sea of several components
-        (or under a causal law) the default is that boat with the quasi-steady tank
-        (``boat.quasi_steady()``: the irregular-sea simulator takes the quasi-steady tank
-        only; the summary's ``tank`` says so); a boat given with water columns is refused.
-        The paper's published model is ``Boat.paper()`` (``case.paper_boat`` for a case):
+        (``Boat()``; the paper variant: ``Boat.paper()``), in an irregular sea too (its
+        summary's ``tank`` says which). The paper's published model is ``Boat.paper()`` (``case.paper_boat`` for a case):
         pass it to use it.
     schedule : PhaseSchedule, OptimizationResult, SchedulePair, str or Path, optional
         The valve timing over the wave phase (a result's or pair's schedule, a directory
@@ -297,8 +295,6 @@ def simulate(sea: Sea | PaperCase, boat: Boat | None = None, schedule: Any = Non
     if regular is None or _is_causal(schedule):
         if model != "consistent":
             raise InputError("model", "consistent for an irregular sea or a causal law", model)
-        if given is None:  # the irregular-sea simulator takes the quasi-steady tank only
-            boat = boat.quasi_steady()
         return _simulate_irregular(sea, boat, schedule, speed_m_s, duration_s, options)
     sea = regular
     if speed_m_s is None:
@@ -385,14 +381,17 @@ def _irregular_run(sea: Sea, speed_m_s: float | None, duration_s: float | None
 
 def _simulate_irregular(sea: Sea, boat: Boat, schedule: Any, speed_m_s: float | None,
                         duration_s: float | None, options: dict[str, Any]) -> SimulationResult:
-    """:func:`simulate` in a sea of several components (``wave-ocp simulate --spectrum``)."""
-    from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
-    from wave_actuator_ocp.simulation.irregular import simulate_irregular
+    """:func:`simulate` in a sea of several components (``wave-ocp simulate --spectrum``):
+    the boat's tank as it is (the whole tank event by event, the quasi-steady one on the
+    fixed-step simulator; :func:`simulation.irregular_record.simulate_record`)."""
+    from wave_actuator_ocp.simulation.irregular_record import simulate_record
     speed, duration = _irregular_run(sea, speed_m_s, duration_s)
     options = _irregular_options(options)
-    require_quasi_steady_tank(boat.tank, "an irregular-sea simulation")
-    return simulate_irregular(boat, sea, _irregular_policy(schedule), speed=speed,
-                              duration=duration, **options)
+    if boat.tank.inertial and "zt0" in options:
+        raise InputError("zt0", "not an option of the whole tank (its plate starts at the "
+                         "spring's neutral)", options["zt0"])
+    return simulate_record(boat, sea, _irregular_policy(schedule), speed=speed,
+                           duration=duration, **options)
 
 
 def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig | None = None,
