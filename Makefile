@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 CONSTRAINTS := constraints.txt
 EXTRAS := test,dask,docs
 
-.PHONY: run test docs test-latest lock bench clean site
+.PHONY: run test docs test-latest lock bench clean site prediction
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,11 @@ run: $(STAMP)
 # sweep of them, not timed yet; resumable).
 site: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/wave-ocp site --out results/site-study --workers 2
+
+# What prediction is worth with the whole tank: four causal laws tuned (spring included), then
+# three 1200 s realisations of each and the non-causal optimum on them (resumable; opt-in).
+prediction: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m wave_actuator_ocp.studies.prediction results/prediction --workers 2
 
 # Two test processes (pytest-xdist; long tests stolen by an idle process): the suite is about
 # 8 min of CPU, under 4 min on 2 cores.

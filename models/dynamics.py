@@ -449,6 +449,30 @@ def _build_inertial_smooth(boat: Boat, a1: float) -> ca.Function:
                        ["xdot", "residual", "y"])
 
 
+def _column_mode_terms(boat: Boat, a1: float, xs5, zs, th, us, sea, tank, hyd, eps, tau_c,
+                       outlet_open: bool, inlet_open: bool, wave=None):
+    """(xdot, residual, y) of one valve mode (:func:`_build_column_mode`) at the collocated
+    water-column state ``xs5`` with algebraic variables ``zs`` = [p, V_out', V_in']; ``wave``
+    as :func:`_inertial_terms` (the forced form of :func:`_build_forced_column_mode`)."""
+    u = OPENINGS.pack(outlet=float(outlet_open), inlet=float(inlet_open))
+    h, c, a = HYD.unpack(hyd), COLLOCATED_COLUMNS.unpack(xs5), COLUMN_ALGEBRAIC.unpack(zs)
+    rho = boat.water.density
+    xdot, y, drive, dsg = _inertial_terms(boat, xs5, a["p"], a["a_out"], a["a_in"], th, us,
+                                          ca.DM(u), sea, tank, hyd, 0.0, eps, wave=wave)
+    r_o, r_i, r_p = tank_eqs.column_residuals(dsg, a1, rho, drive, h["m_p"], h["L_out"],
+                                             h["L_in"], c["V_out"], c["V_in"], a["a_out"],
+                                             a["a_in"], a["p"], 1.0, 1.0, eps)
+    loss = 0.0 * c["z"]
+    if not outlet_open:
+        r_o = rho * h["L_out"] * (a["a_out"] + c["V_out"] / tau_c)
+        loss = loss + (a["p"] - rho * h["L_out"] * a["a_out"]) * dsg.nozzle_area * c["V_out"]
+    if not inlet_open:
+        r_i = rho * h["L_in"] * (a["a_in"] + c["V_in"] / tau_c)
+        loss = loss + (-a["p"] - rho * h["L_in"] * a["a_in"]) * dsg.inlet_area * c["V_in"]
+    y["closure_loss"] = loss
+    return xdot, ca.vertcat(r_o, r_i, r_p), _output_vector(y, c["z"])
+
+
 def _build_column_mode(boat: Boat, a1: float, outlet_open: bool, inlet_open: bool
                        ) -> ca.Function:
     """``column_mode``: one valve mode of the collocated water-column form (each valve fully
@@ -465,26 +489,42 @@ def _build_column_mode(boat: Boat, a1: float, outlet_open: bool, inlet_open: boo
                                    ca.SX.sym("theta"), ca.SX.sym("U"), ca.SX.sym("eps"),
                                    ca.SX.sym("tau_c"))
     _, sea, tank, hyd = _inputs()
-    u = OPENINGS.pack(outlet=float(outlet_open), inlet=float(inlet_open))
-    h, c, a = HYD.unpack(hyd), COLLOCATED_COLUMNS.unpack(xs5), COLUMN_ALGEBRAIC.unpack(zs)
-    rho = boat.water.density
-    xdot, y, drive, dsg = _inertial_terms(boat, xs5, a["p"], a["a_out"], a["a_in"], th, us,
-                                          ca.DM(u), sea, tank, hyd, 0.0, eps)
-    r_o, r_i, r_p = tank_eqs.column_residuals(dsg, a1, rho, drive, h["m_p"], h["L_out"],
-                                             h["L_in"], c["V_out"], c["V_in"], a["a_out"],
-                                             a["a_in"], a["p"], 1.0, 1.0, eps)
-    loss = 0.0 * c["z"]
-    if not outlet_open:
-        r_o = rho * h["L_out"] * (a["a_out"] + c["V_out"] / tau_c)
-        loss = loss + (a["p"] - rho * h["L_out"] * a["a_out"]) * dsg.nozzle_area * c["V_out"]
-    if not inlet_open:
-        r_i = rho * h["L_in"] * (a["a_in"] + c["V_in"] / tau_c)
-        loss = loss + (-a["p"] - rho * h["L_in"] * a["a_in"]) * dsg.inlet_area * c["V_in"]
-    y["closure_loss"] = loss
+    xdot, res, y = _column_mode_terms(boat, a1, xs5, zs, th, us, sea, tank, hyd, eps, tau_c,
+                                      outlet_open, inlet_open)
     name = f"column_mode_{int(outlet_open)}{int(inlet_open)}"
-    return ca.Function(name, [xs5, zs, th, us, sea, tank, hyd, eps, tau_c],
-                       [xdot, ca.vertcat(r_o, r_i, r_p), _output_vector(y, c["z"])],
+    return ca.Function(name, [xs5, zs, th, us, sea, tank, hyd, eps, tau_c], [xdot, res, y],
                        ["x", "z", "theta", "U", "sea", "tank", "hyd", "eps", "tau_c"],
+                       ["xdot", "residual", "y"])
+
+
+#: State of :func:`forced_column_modes`: z_t (m), V_out, V_in (m/s) (the hull's z, z' are in
+#: the ``forcing`` input).
+FORCED_MODE_STATE = Layout.scalars("x", ("zt", "V_out", "V_in"))
+
+
+def _build_forced_column_mode(boat: Boat, a1: float, outlet_open: bool, inlet_open: bool
+                              ) -> ca.Function:
+    """``forced_column_mode``: :func:`_build_column_mode` with the sea given as ``forcing``
+    (:data:`models.layout.FORCING`, as ``forced_inertial`` takes it: the wave, the hull's
+    heave z, z', z'' and F_w at the boat) instead of (theta, sea), for the whole-tank OCP over
+    an irregular sea (ocp/window_tank.py). Signature (x, z, U, forcing, tank, hyd, eps, tau_c)
+    -> (xdot, residual, y), x = [z_t, V_out, V_in] (:data:`FORCED_MODE_STATE`), xdot its
+    rates, z = [p (Pa), V_out', V_in']; ``omega_e`` is reported as 0."""
+    x3, zs, us, eps, tau_c = (FORCED_MODE_STATE.sym(), COLUMN_ALGEBRAIC.sym(), ca.SX.sym("U"),
+                              ca.SX.sym("eps"), ca.SX.sym("tau_c"))
+    _, _, tank, hyd = _inputs()
+    forcing = FORCING.sym()
+    wave, z, z_dot = _forced_wave(forcing)
+    s = FORCED_MODE_STATE.unpack(x3)
+    xs5 = COLLOCATED_COLUMNS.pack(z=z, z_dot=z_dot, zt=s["zt"], V_out=s["V_out"],
+                                  V_in=s["V_in"])
+    xdot5, res, y = _column_mode_terms(boat, a1, xs5, zs, 0.0, us, None, tank, hyd, eps,
+                                       tau_c, outlet_open, inlet_open, wave=wave)
+    c = COLLOCATED_COLUMNS.unpack(xdot5)
+    xdot = FORCED_MODE_STATE.pack(zt=c["zt"], V_out=c["V_out"], V_in=c["V_in"])
+    name = f"forced_column_mode_{int(outlet_open)}{int(inlet_open)}"
+    return ca.Function(name, [x3, zs, us, forcing, tank, hyd, eps, tau_c], [xdot, res, y],
+                       ["x", "z", "U", "forcing", "tank", "hyd", "eps", "tau_c"],
                        ["xdot", "residual", "y"])
 
 
@@ -589,6 +629,21 @@ def column_modes(boat: Boat) -> tuple[ca.Function, ...]:
     """The ``column_mode`` Functions of ``boat``, one per valve mode of
     :data:`COLUMN_MODES` (built once per hull/water/plate, :func:`_build_column_mode`)."""
     return _column_modes(_boat_key(boat))
+
+
+@lru_cache(maxsize=16)
+def _forced_column_modes(key: tuple) -> tuple[ca.Function, ...]:
+    water, hull, resistance, plate_area, stroke = key
+    boat = Boat(water=water, hull=hull, resistance=resistance)
+    boat = boat.with_tank(length=plate_area / boat.tank.beam, stroke=stroke)
+    return tuple(_build_forced_column_mode(boat, plate_area, o, i) for o, i in COLUMN_MODES)
+
+
+def forced_column_modes(boat: Boat) -> tuple[ca.Function, ...]:
+    """The ``forced_column_mode`` Functions of ``boat``, one per valve mode of
+    :data:`COLUMN_MODES` (built once per hull/water/plate,
+    :func:`_build_forced_column_mode`)."""
+    return _forced_column_modes(_boat_key(boat))
 
 
 def _require_paper_hull(boat: Boat) -> None:
