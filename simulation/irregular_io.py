@@ -80,7 +80,7 @@ SERIES_KEYS = ("kind", "hydrodynamics", "cruise_speed_m_s", "stored_volume_chang
                "record_s", *RUN_KEYS)
 SERIES_OPTIONAL = ("model", "sea_state", "cruise_speed_stderr_m_s", "status", "start_policy",
                    "duration_s", "degree", "solver", "events", "events_reason", "tank",
-                   *RESOLVED_RECORD_KEYS)
+                   "tank_parameters", *RESOLVED_RECORD_KEYS)
 #: The ``events`` block of a time-series schedule.json (:func:`series_events_record`).
 SERIES_EVENTS_KEYS = ("file", "columns", "end_s", "open_while")
 

@@ -149,23 +149,32 @@ def _run_record(s: dict) -> dict:
 
 def _non_causal(st: PredictionSettings, tuned: dict, seed: int) -> tuple[dict, np.ndarray]:
     from wave_actuator_ocp.models import Boat
-    from wave_actuator_ocp.ocp.noncausal_tank import non_causal_tank_optimum
+    from wave_actuator_ocp.ocp.noncausal_tank import non_causal_tank
     policy, c_t = _policy_of(tuned)
     boat = Boat().with_tank(stiffness=c_t)
-    nc = non_causal_tank_optimum(boat, _sea(st, seed, st.duration_s), policy,
-                                 speed=st.speed_m_s, duration=st.duration_s,
-                                 ramp_s=st.ramp_s, sample_dt=SAMPLE_DT_S)
+    nc = non_causal_tank(boat, _sea(st, seed, st.duration_s), policy, speed=st.speed_m_s,
+                         duration=st.duration_s, ramp_s=st.ramp_s)
     rec = _run_record(nc.result.summary)
+    d = nc.as_dict()
     rec.update(status=nc.status, success=bool(nc.success), start_law=tuned["law"],
-               relaxed_value=getattr(nc, "relaxed_summary", None),
-               wall_time_s=nc.wall_time_s)
+               start_law_mean_speed_m_s=d["start_mean_speed_m_s"],
+               relaxed_mean_thrust_N=d["relaxed_mean_thrust_N"],
+               on_off_mean_thrust_N=d["on_off_mean_thrust_N"],
+               start_mean_thrust_N=d["start_mean_thrust_N"],
+               windows=d["windows"], windows_improved=d["windows_improved"],
+               solves=d["solves"], chatter=d["chatter"], wall_time_s=nc.wall_time_s)
     return rec, _speeds(nc.result)
 
 
 def _paired(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """Mean ± standard error of a - b sample by sample: two speed series over the same record
+    at uniform (possibly different) spacings, the finer one taken at the coarser's times."""
     from wave_actuator_ocp.simulation.irregular import mean_and_stderr
-    n = min(a.size, b.size)
-    m, se, _ = mean_and_stderr(a[:n] - b[:n])
+    if a.size != b.size:
+        n = min(a.size, b.size)
+        grid = np.linspace(0.0, 1.0, n)
+        a, b = (np.interp(grid, np.linspace(0.0, 1.0, x.size), x) for x in (a, b))
+    m, se, _ = mean_and_stderr(a - b)
     return m, se
 
 
@@ -182,7 +191,8 @@ def run_prediction_study(out: str | Path, settings: PredictionSettings | None = 
     out = Path(out)
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
-    key = json.loads(json.dumps(asdict(st)))
+    # a run's identity: every setting but whether the non-causal stage runs
+    key = {k: v for k, v in json.loads(json.dumps(asdict(st))).items() if k != "non_causal"}
     t_start = time.perf_counter()
 
     def done(label: str, i: int, n: int) -> None:

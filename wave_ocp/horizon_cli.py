@@ -318,9 +318,19 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     sea = read_sea_csv(out / "sea.csv")
     sched = read_time_schedule(out / "schedule.csv")
     check_series_events(out, data, sched)
-    boat = Boat(hull=hull).quasi_steady()  # the irregular-sea simulator's tank
     sim = dict(speed=run["speed"], duration=run["duration"], ramp_s=run["ramp_s"],
                pilot_s=run["pilot_s"], dt=run["dt"])
+    if data.get("tank_parameters") is not None:  # the whole tank: its own event-driven run
+        from wave_actuator_ocp.simulation.irregular_io import read_time_events
+        from wave_actuator_ocp.simulation.irregular_record import simulate_record
+        boat = boat_of_record(data["hydrodynamics"], tank=data["tank_parameters"])
+        # re-simulated from the controller's file itself (events.csv: open/close instants)
+        sched = read_time_events(out / "events.csv")
+
+        def simulate_irregular(b, sea_, policy, **kw):  # noqa: F811 - the whole tank's
+            return simulate_record(b, sea_, policy, **kw)
+    else:
+        boat = Boat(hull=hull).quasi_steady()  # the fixed-step simulator's tank
     s = simulate_irregular(boat, sea, sched, **sim).summary
     u, ref = s["mean_speed_m_s"], float(data["cruise_speed_m_s"])
     vol = boat.tank.plate_area * boat.tank.stroke
