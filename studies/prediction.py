@@ -323,7 +323,7 @@ def report_text(data: dict) -> str:
     for n, r in data["laws"].items():
         ct = f"{r['c_t_N_per_m']:.3g}" if "c_t_N_per_m" in r else "(start law's)"
         lines.append(f"| {n} | {r['mean_speed_m_s']:.4f} | {r['stderr_between_m_s']:.4f} | "
-                     f"{r['stderr_within_m_s']:.4f} | {ct} | {r['capture_width_m']:.3f} | "
+                     f"{r['stderr_within_m_s']:.4f} | {ct} | {r['capture_width_m']:.3g} | "
                      + ", ".join(f"{v:.4f}" for v in r["per_seed_m_s"]) + " |")
     lines += ["", "Like for like (the same waves, speed series differenced sample by sample):",
               "", "| a − b | mean difference (m/s) | s.e. |", "|---|---|---|"]
