@@ -129,12 +129,14 @@ def spring_start(boat: Boat, sea: Sea) -> float:
 def tune_policy(boat: Boat, sea: Sea, name: str, count: int = 2,
                 duration_s: float | None = 300.0, max_evals: int = 30, speed: float = 0.5,
                 start: dict | None = None, tune_c_t: bool | None = None,
-                c_t_start: float | None = None, **sim) -> TuningResult:
+                c_t_start: float | None = None, progress=None, **sim) -> TuningResult:
     """Tune law ``name`` for the mean speed over ``count`` realisations of ``sea``.
 
     With the whole tank (``boat.tank.inertial``; or ``tune_c_t``) the spring c_t is tuned with
     the law's parameters (log10 c_t over :data:`C_T_RANGE`, from ``c_t_start`` N/m or
-    :func:`spring_start`); a law without parameters then tunes the spring alone."""
+    :func:`spring_start`); a law without parameters then tunes the spring alone.
+    ``progress(n, max_evals, value, best, parameters)`` is called after each new simulation
+    set (values in m/s)."""
     wall = time.perf_counter()
     lw = law(name)
     tune_c_t = bool(boat.tank.inertial) if tune_c_t is None else bool(tune_c_t)
@@ -175,6 +177,11 @@ def tune_policy(boat: Boat, sea: Sea, name: str, count: int = 2,
             sums = evaluate(b, seas, pol, speed, **sim)
             cache[key] = (float(np.mean([s[objective] for s in sums])), sums)
             history.append((list(pol.values) + ([] if c_t is None else [c_t]), cache[key][0]))
+            if progress is not None:
+                prm = {**pol.as_dict()["parameters"], **({} if c_t is None else
+                                                          {C_T_NAME: c_t})}
+                progress(len(cache), max_evals, cache[key][0],
+                         max(v for v, _ in cache.values()), prm)
         return cache[key]
 
     default_speed = run(x0)[0]

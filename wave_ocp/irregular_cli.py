@@ -72,7 +72,12 @@ def tune_from_args(args: argparse.Namespace, boat, sea, name: str, sim: dict,
     ``options`` it returned) in ``sea`` with the record settings ``sim``."""
     from wave_actuator_ocp.simulation.tuning import tune_policy
     kw = tuning_options(args, boat, name) if options is None else options
-    return tune_policy(boat, sea, name, **kw, **sim)
+
+    def progress(n, total, value, best, prm):
+        shown = ", ".join(f"{k} {v:.4g}" for k, v in prm.items())
+        print(f"  tuning {name} [{n}/{total}]: {value:.4f} m/s (best {best:.4f}) at {shown}",
+              flush=True)
+    return tune_policy(boat, sea, name, progress=progress, **kw, **sim)
 
 
 def _tuned_note(tuned) -> str:
