@@ -354,23 +354,45 @@ def plot(data: dict, path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if not argv or argv[0].startswith("-"):
-        print("usage: python -m wave_actuator_ocp.studies.prediction OUT [--quick] "
-              "[--workers N]",
-              file=sys.stderr)
-        return 2
-    quick = "--quick" in argv
+    """``python -m wave_actuator_ocp.studies.prediction OUT [--quick] [--workers N]``: exit 0
+    when done, 2 with one line on a bad input, 130 on Ctrl-C (the runs finished so far are
+    kept: a rerun resumes)."""
+    import argparse
+    ap = argparse.ArgumentParser(prog="prediction", description="what prediction is worth "
+                                 "with the whole tank (module text of studies/prediction.py)")
+    ap.add_argument("out", help="output folder (resumed when it holds this study's runs)")
+    ap.add_argument("--quick", action="store_true",
+                    help="one 120 s realisation, laws tuned on one 60 s one (a smoke run)")
+    ap.add_argument("--workers", default="1", help="processes (default 1)")
+    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
     st = PredictionSettings(seeds=(7,), duration_s=120.0, tune_seeds=(101,),
-                            tune_duration_s=60.0, max_evals=6) if quick \
+                            tune_duration_s=60.0, max_evals=6) if args.quick \
         else PredictionSettings()
-    workers = int(argv[argv.index("--workers") + 1]) if "--workers" in argv else 1
     try:
-        run_prediction_study(argv[0], st, workers=workers)
+        from wave_actuator_ocp.models.errors import check_int
+        workers = check_int("workers", _int_or_text(args.workers), 1, 64)
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise InputError("out", "a folder (new, or this study's)", str(out))
+        run_prediction_study(out, st, workers=workers)
     except InputError as exc:
         print(f"prediction: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        print(f"prediction: error: out: {exc.strerror or exc} ({exc.filename})", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("prediction: interrupted (the runs finished so far are kept; rerun to resume)",
+              file=sys.stderr)
+        return 130
     return 0
+
+
+def _int_or_text(v: str):
+    try:
+        return int(v)
+    except ValueError:
+        return v
 
 
 if __name__ == "__main__":

@@ -306,6 +306,7 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
     te = default_edges(record.te_s, settings.te_step_s)
     diagram = scatter_diagram(record, he, te, settings.calm_hm0_m)
     out = Path(out)
+    claim_site_folder(out, diagram, settings)
     runner = _Runner(diagram, settings, out, workers, dask, progress, retry_failed)
     if progress:
         print(f"site: {len(sea_bins(diagram))} sea bins, {record.total_hours:.0f} h "
@@ -357,6 +358,48 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
                                   retry_failed)
     return SiteResult(record, diagram, adj, adj_c, adj_status, adj_mean, designs, best, most,
                       checks, time.perf_counter() - t0, irregular)
+
+
+#: The file that names the site a study's folder holds (its digest): a rerun of another
+#: record or other bin/solver settings into it is refused instead of resumed.
+SITE_FILE = "site.json"
+#: Settings that do not change what a folder's solves are (a rerun may change them).
+RESUMABLE_SETTINGS = ("timeout_s", "paper_design", "irregular", "irregular_duration_s",
+                      "irregular_seeds")
+
+
+def site_digest(diagram: ScatterDiagram, settings: SiteSettings) -> str:
+    """SHA-256 of the counted bins (edges, representatives, hours) and the settings that
+    define the solves."""
+    import hashlib
+    import json
+    from dataclasses import asdict
+    bins = [[b.status, b.hm0_lo_m, b.hm0_hi_m, b.te_lo_s, b.te_hi_s, b.hm0_m, b.te_s, b.hours]
+            for b in diagram.bins]
+    st = {k: v for k, v in asdict(settings).items() if k not in RESUMABLE_SETTINGS}
+    text = json.dumps({"bins": bins, "settings": st}, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def claim_site_folder(out: Path, diagram: ScatterDiagram, settings: SiteSettings) -> None:
+    """Write :data:`SITE_FILE` into a new folder; refuse (InputError) a folder that holds
+    another site's, or another command's results (a ``run.json``)."""
+    import json
+    from wave_actuator_ocp.jsonio import read_json_or_none
+    from wave_actuator_ocp.result_dir import atomic_write
+    digest = site_digest(diagram, settings)
+    path = out / SITE_FILE
+    old = read_json_or_none(path) if path.exists() else None
+    if old is not None:
+        if old.get("digest") != digest:
+            raise InputError("out", "a new folder or one of this site record and these bin "
+                             "and solver settings (it holds another site's study)", str(out))
+        return
+    if (out / "run.json").exists():
+        raise InputError("out", "a new folder or a site study's (it holds another "
+                         "command's run)", str(out))
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, json.dumps({"kind": "site study", "digest": digest}, indent=1) + "\n")
 
 
 def _checks(diagram: ScatterDiagram, free: dict[str, float], adj: dict[str, float],

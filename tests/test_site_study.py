@@ -131,3 +131,24 @@ def test_a_fixed_spring_that_beats_the_free_solve_is_the_adjustable_figure(monke
                                         if math.isfinite(d.speeds.get(k, math.nan)))
     assert res.site_design.site_mean_m_s <= res.adjustable_mean_m_s
     assert res.checks["site_at_most_adjustable"] is True
+
+
+def test_a_folder_of_another_site_or_command_is_refused(fake, table, tmp_path):
+    """A site study's folder names its site (site.json): another record into it is refused,
+    not resumed with the old bins' solves; another command's run folder is refused for a
+    site, and a site's folder for another command."""
+    out = tmp_path / "site"
+    settings = SiteSettings(intervals=8, paper_design=False, irregular=False)
+    run_site_study(read_occurrence_table(table), out, settings, progress=False)
+    assert (out / "site.json").is_file()
+    other = tmp_path / "other.csv"
+    other.write_text("hm0_m,te_s,hours\n1.7,5.1,10\n")
+    assert main(["site", str(other), "--out", str(out), "--no-irregular",
+                 "--no-paper-design", "--intervals", "8"]) == 2
+    run_site_study(read_occurrence_table(table), out, settings, progress=False)  # resumes
+    assert main(["simulate", "--height", "1", "--frequency", "0.3", "--duration", "2",
+                 "--out", str(out)]) == 2
+    sim = tmp_path / "sim"
+    assert main(["simulate", "--height", "1", "--frequency", "0.3", "--duration", "2",
+                 "--out", str(sim)]) == 0
+    assert main(["site", str(table), "--out", str(sim), "--no-irregular"]) == 2

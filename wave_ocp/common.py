@@ -417,6 +417,32 @@ def spring_of_policy_file(args: argparse.Namespace, boat: Boat) -> Boat:
     return boat if c_t is None else boat.with_tank(stiffness=c_t)
 
 
+def spring_of_schedule_file(args: argparse.Namespace, boat: Boat) -> Boat:
+    """``boat`` with the spring of the whole-tank ``schedule.json`` beside a ``--schedule``
+    file (its ``tank_parameters.stiffness``: the spring the schedule was optimised for),
+    unless ``--spring-stiffness`` fixes it, the tank is not the whole tank or no such record
+    is there; one printed line says so when it is applied."""
+    sched = getattr(args, "schedule", None)
+    if sched is None or getattr(args, "spring_stiffness", None) is not None \
+            or not boat.tank.inertial:
+        return boat
+    from pathlib import Path
+
+    from wave_actuator_ocp.jsonio import read_json_or_none
+    p = Path(sched)
+    rec = read_json_or_none((p if p.is_dir() else p.parent) / "schedule.json")
+    tank = rec.get("tank_parameters") if isinstance(rec, dict) else None
+    c = tank.get("stiffness") if isinstance(tank, dict) else None
+    if c is None:
+        return boat
+    c = require_finite("schedule.json tank_parameters.stiffness", c)
+    if c < 0:
+        raise InputError("schedule.json tank_parameters.stiffness", ">= 0 N/m", c)
+    print(f"spring c_t = {c:.6g} N/m, the schedule's (its schedule.json; "
+          "--spring-stiffness overrides it)", flush=True)
+    return boat.with_tank(stiffness=c)
+
+
 def c_t_bounds(args: argparse.Namespace, default: tuple[float, float]) -> tuple[float, float]:
     """c_t bounds: fixed by --spring-stiffness, else --c-t-bounds, else ``default``."""
     if args.spring_stiffness is not None:

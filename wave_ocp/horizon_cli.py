@@ -320,18 +320,29 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     check_series_events(out, data, sched)
     sim = dict(speed=run["speed"], duration=run["duration"], ramp_s=run["ramp_s"],
                pilot_s=run["pilot_s"], dt=run["dt"])
-    if data.get("tank_parameters") is not None:  # the whole tank: its own event-driven run
-        from wave_actuator_ocp.simulation.irregular_io import read_time_events
+    whole = data.get("tank_parameters") is not None
+    spring_check = None
+    if whole:  # the whole tank: its own event-driven run, deterministic to its rtol
+        from wave_actuator_ocp.simulation.irregular_io import read_json, read_time_events
         from wave_actuator_ocp.simulation.irregular_record import simulate_record
         boat = boat_of_record(data["hydrodynamics"], tank=data["tank_parameters"])
         # re-simulated from the controller's file itself (events.csv: open/close instants)
         sched = read_time_events(out / "events.csv")
+        # the spring (and every tank field) of schedule.json against the run's summary.json
+        summ = read_json(out / "summary.json", "summary.json")
+        recorded_tank = summ.get("tank_parameters") if isinstance(summ, dict) else None
+        same = recorded_tank == data["tank_parameters"]
+        spring_check = {"schedule_json_c_t_N_per_m": data["tank_parameters"].get("stiffness"),
+                        "summary_json_c_t_N_per_m": (recorded_tank or {}).get("stiffness"),
+                        "rel_error": 0.0 if same else 1.0, "ok": bool(same)}
 
         def simulate_irregular(b, sea_, policy, **kw):  # noqa: F811 - the whole tank's
             return simulate_record(b, sea_, policy, **kw)
     else:
         boat = Boat(hull=hull).quasi_steady()  # the fixed-step simulator's tank
     s = simulate_irregular(boat, sea, sched, **sim).summary
+    if whole:  # one deterministic re-run: within the integrator's tolerance, not 1 %
+        tolerance = min(tolerance, integrator_tolerance(s))
     u, ref = s["mean_speed_m_s"], float(data["cruise_speed_m_s"])
     vol = boat.tank.plate_area * boat.tank.stroke
     dv = abs(s["stored_volume_change_m3"] - float(data["stored_volume_change_m3"]))
@@ -345,6 +356,8 @@ def verify_horizon(out: Path, tolerance: float = 0.01) -> dict:
     }
     for c in checks.values():
         c["ok"] = bool(c["rel_error"] <= tolerance)
+    if spring_check is not None:
+        checks["tank_and_spring"] = spring_check
     if start is not None:
         c = simulate_irregular(boat, sea, start, **sim).summary
         gain = u - c["mean_speed_m_s"]

@@ -133,7 +133,7 @@ def optimize_noncausal_tank(args: argparse.Namespace, sea, boat, out: Path,
         raise AssertionError("the whole tank's non-causal schedule is not on/off")
     data.update(events_keys)
     with staged_run(out, "optimize") as tmp:
-        write_irregular_outputs(nc.result, sea.components, tmp)
+        write_irregular_outputs(nc.result, sea.components, tmp, tank=boat.tank)
         write_text_atomic(tmp / "schedule.csv", time_schedule_csv_text(nc.schedule))
         write_text_atomic(tmp / "events.csv", events_text)
         write_json(tmp / "schedule.json", data)

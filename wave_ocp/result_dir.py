@@ -279,8 +279,8 @@ def is_sea_state_folder(p: Path) -> bool:
 def is_sweep_dir(p: Path) -> bool:
     """True for a sweep's results directory or one of its sea-state folders."""
     p = Path(p)
-    if (p / SWEEP_STUDY).is_file() or is_sea_state_folder(p):
-        return True
+    if (p / SWEEP_STUDY).is_file() or is_sea_state_folder(p) or (p / "site.json").is_file():
+        return True  # a site study's folder holds sweeps too
     try:
         return any((q / SWEEP_ROW).is_file() for q in p.iterdir() if q.is_dir())
     except OSError:  # unreadable: refused as unwritable by the caller
