@@ -94,11 +94,13 @@ def hydraulic_vector(tank: Tank) -> np.ndarray:
 QUASI_STEADY_HYD = np.zeros(HYD.size)
 
 
-#: What the irregular-sea simulator (and the horizon OCP, the non-causal optimum built on it)
-#: says of its tank: the ``tank`` field of its summary (summary.json, a non-causal
-#: schedule.json) and the ``tank: ...`` line the command line prints. Their default boat is
-#: the default boat with the quasi-steady tank (``boat.quasi_steady()``).
-IRREGULAR_TANK = "quasi-steady (the irregular-sea simulator takes the quasi-steady tank only)"
+#: What the fixed-step irregular-sea simulator (and the horizon OCP, the quasi-steady
+#: non-causal optimum built on it) says of its tank: the ``tank`` field of its summary
+#: (summary.json, a non-causal schedule.json) and the ``tank: ...`` line the command line
+#: prints with ``--tank quasi-steady``. The whole tank runs on the event-driven simulator
+#: (:mod:`simulation.irregular_tank`), which says ``tank: whole (...)``.
+IRREGULAR_TANK = ("quasi-steady (the fixed-step irregular-sea simulator and the horizon OCP "
+                  "take the quasi-steady tank only)")
 
 
 def require_quasi_steady_tank(tank: Tank, where: str) -> None:
