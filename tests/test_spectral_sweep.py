@@ -67,8 +67,9 @@ def test_toml_sweep_2x2_rows_report_and_capture_width(tmp_path, capsys) -> None:
         # the discretised spectrum's T_e near the requested one; J of the same spectrum
         assert float(r["te_s"]) == pytest.approx(float(r["T_s"]), rel=0.03)
         detail = json.loads((out / r["key"] / "summary.json").read_text())
-        # the default boat with the quasi-steady tank, the irregular-sea simulator's: said so
-        assert detail["tank"].startswith("quasi-steady (the irregular-sea simulator")
+        # the default boat with the quasi-steady tank, the fixed-step simulator's: said so
+        from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
+        assert detail["tank"] == IRREGULAR_TANK and IRREGULAR_TANK.startswith("quasi-steady (")
         real = detail["realisations"]
         assert len(real) == 2 and real[0]["sea_state"]["seed"] == 1
         assert p == pytest.approx(sum(x["absorbed_power_W"] for x in real) / 2, rel=csv_rel)
