@@ -35,7 +35,7 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
     from wave_actuator_ocp.simulation.irregular_io import (series_events_record,
                                                            time_schedule_csv_text,
                                                            write_irregular_outputs, write_json,
-                                                           write_text_atomic, sea_csv_text)
+                                                           write_text_atomic)
 
     from wave_actuator_ocp.simulation.irregular import resolved_record
 
@@ -79,20 +79,9 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
         "dt_s": res["dt_s"], "degree": 3, "solver": nc.as_dict(), **resolved_record(res),
     }
     from wave_actuator_ocp.result_dir import staged_run
-    summary_line = (f"mean speed with surge {res['mean_speed_m_s']:.4f} +- "
-                    f"{res['mean_speed_stderr_m_s']:.4f} m/s (start law "
-                    f"{causal['mean_speed_m_s']:.4f} +- {causal['mean_speed_stderr_m_s']:.4f} "
-                    f"m/s, same realisation and record); {len(nc.windows)} windows of "
-                    f"{nc.window_steps * nc.dt:.1f} s + {nc.overlap_steps * nc.dt:.1f} s, "
-                    f"{data['solver']['solves']} NLP solves ({nc.solve_time_s:.0f} s, build "
-                    f"{nc.build_time_s:.0f} s), {nc.wall_time_s:.0f} s in all")
+    summary_line = non_causal_summary_line(nc, data["solver"]["solves"])
     if not nc.success:
-        with staged_run(out, "optimize") as tmp:
-            write_text_atomic(tmp / "sea.csv", sea_csv_text(sea.components))
-            write_json(tmp / "failed.json", data)
-        print(f"{nc.status}: no schedule written; see {out / 'failed.json'}")
-        print(summary_line)
-        return 1
+        return write_failed(out, sea, data, nc.status, summary_line)
     end_s = max(float(nc.schedule.time_s[-1]),
                 res["ramp_s"] + res["pilot_s"] + res["duration_s"])
     events_text, events_keys = series_events_record(nc.schedule, end_s)
@@ -111,6 +100,33 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
           + (f", {out / 'events.csv'}" if events_text is not None else
              f"; no events.csv ({data['events_reason']})"))
     return 0
+
+
+def non_causal_summary_line(nc, solves: int, grid: str = "") -> str:
+    """The one line a non-causal optimum ``nc`` (either tank's result) ends with: its mean
+    speed, the start law's, the windows, the NLP solves (``solves``) and the times."""
+    res, causal = nc.result.summary, nc.causal.summary
+    return (f"mean speed with surge {res['mean_speed_m_s']:.4f} +- "
+            f"{res['mean_speed_stderr_m_s']:.4f} m/s (start law "
+            f"{causal['mean_speed_m_s']:.4f} +- {causal['mean_speed_stderr_m_s']:.4f} "
+            f"m/s, same realisation and record); {len(nc.windows)} windows of "
+            f"{nc.window_steps * nc.dt:.1f} s + {nc.overlap_steps * nc.dt:.1f} s{grid}, "
+            f"{solves} NLP solves ({nc.solve_time_s:.0f} s, build "
+            f"{nc.build_time_s:.0f} s), {nc.wall_time_s:.0f} s in all")
+
+
+def write_failed(out: Path, sea, data: dict, status: str, summary_line: str) -> int:
+    """A non-causal optimum whose window NLPs did not all converge: sea.csv and failed.json
+    (``data``) written, no schedule; the status and ``summary_line`` printed; exit code 1."""
+    from wave_actuator_ocp.result_dir import staged_run
+    from wave_actuator_ocp.simulation.irregular_io import sea_csv_text, write_json, \
+        write_text_atomic
+    with staged_run(out, "optimize") as tmp:
+        write_text_atomic(tmp / "sea.csv", sea_csv_text(sea.components))
+        write_json(tmp / "failed.json", data)
+    print(f"{status}: no schedule written; see {out / 'failed.json'}")
+    print(summary_line)
+    return 1
 
 
 def _opt_float(args, name: str, default: float, lo: float, hi: float) -> float:

@@ -63,14 +63,14 @@ def optimize_noncausal_tank(args: argparse.Namespace, sea, boat, out: Path,
         non_causal_tank
     from wave_actuator_ocp.result_dir import staged_run
     from wave_actuator_ocp.simulation.irregular import resolved_record
-    from wave_actuator_ocp.simulation.irregular_io import (sea_csv_text, series_events_record,
+    from wave_actuator_ocp.simulation.irregular_io import (series_events_record,
                                                            time_schedule_csv_text,
                                                            write_irregular_outputs, write_json,
                                                            write_text_atomic)
     from wave_actuator_ocp.simulation.irregular_tank import CONTROL_DT
 
     from .common import _int, range_note, tank_line
-    from .horizon_cli import _opt_float
+    from .horizon_cli import _opt_float, non_causal_summary_line, write_failed
     horizon = float(getattr(sea, "duration_s", 0.0) or 0.0)
     if not horizon > 0:
         raise InputError("duration", "> 0 s (the horizon)", horizon)
@@ -113,20 +113,9 @@ def optimize_noncausal_tank(args: argparse.Namespace, sea, boat, out: Path,
         "record_s": res["duration_s"], "ramp_s": ramp_s, "pilot_s": pilot_s,
         "dt_s": CONTROL_DT, "degree": 3, "solver": solver, **resolved_record(res),
     }
-    summary_line = (f"mean speed with surge {res['mean_speed_m_s']:.4f} +- "
-                    f"{res['mean_speed_stderr_m_s']:.4f} m/s (start law "
-                    f"{causal['mean_speed_m_s']:.4f} +- {causal['mean_speed_stderr_m_s']:.4f} "
-                    f"m/s, same realisation and record); {len(nc.windows)} windows of "
-                    f"{nc.window_steps * nc.dt:.1f} s + {nc.overlap_steps * nc.dt:.1f} s on a "
-                    f"{nc.dt:g} s grid, {solver['solves']} NLP solves ({nc.solve_time_s:.0f} s, "
-                    f"build {nc.build_time_s:.0f} s), {nc.wall_time_s:.0f} s in all")
+    summary_line = non_causal_summary_line(nc, solver["solves"], f" on a {nc.dt:g} s grid")
     if not nc.success:
-        with staged_run(out, "optimize") as tmp:
-            write_text_atomic(tmp / "sea.csv", sea_csv_text(sea.components))
-            write_json(tmp / "failed.json", data)
-        print(f"{nc.status}: no schedule written; see {out / 'failed.json'}")
-        print(summary_line)
-        return 1
+        return write_failed(out, sea, data, nc.status, summary_line)
     end_s = ramp_s + pilot_s + res["duration_s"]
     events_text, events_keys = series_events_record(nc.schedule, end_s)
     if events_text is None:  # the driver exports on/off openings only
