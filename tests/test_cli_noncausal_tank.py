@@ -58,3 +58,21 @@ def test_a_tampered_event_fails_verification(optimum, tmp_path):
     rows[k][2] = repr(a + 0.5 * (b - a))
     (bad / "events.csv").write_text("\n".join([lines[0]] + [",".join(r) for r in rows]) + "\n")
     assert main(["verify", str(bad)]) != 0
+
+
+def test_a_schedule_run_in_other_waves_says_so(optimum, tmp_path, capsys):
+    """The schedule's spring is taken from its schedule.json, and a run in another
+    realisation (another seed) prints a note; in its own realisation none."""
+    code, out = optimum
+    assert code == 0
+    capsys.readouterr()
+    args = ["simulate", *SEA, "--schedule", str(out / "events.csv")]
+    assert main(args + ["--out", str(tmp_path / "own")]) == 0
+    own = capsys.readouterr().out
+    assert "the schedule's" in own and "another realisation" not in own
+    other = [a if a != "7" else "8" for a in args]
+    assert main(other + ["--out", str(tmp_path / "other")]) == 0
+    assert "another realisation (seed 7 (now 8))" in capsys.readouterr().out
+    recorded = json.loads((out / "schedule.json").read_text())["cruise_speed_m_s"]
+    again = json.loads((tmp_path / "own" / "summary.json").read_text())["mean_speed_m_s"]
+    assert again == pytest.approx(recorded, rel=1e-6)  # the same run, from the events

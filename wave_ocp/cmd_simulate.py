@@ -14,7 +14,7 @@ from wave_actuator_ocp.simulation.valves import PhaseSchedule
 
 from .common import PAPER_VARIANT_TANK, add_hydraulics_arguments, apply_hydraulics, \
     irregular_boat, record_settings, run_record, sea_and_cut, \
-    spring_of_policy_file, spring_of_schedule_file
+    schedule_sea_note, spring_of_policy_file, spring_of_schedule_file
 from .hydro_args import add_hydro_arguments, hydro_choice
 from .common import (add_model_argument, add_policy_arguments, add_sea_state_arguments,
                      add_spectrum_arguments, parse_float, parse_model, parse_speed,
@@ -207,6 +207,9 @@ def _run_irregular(args: argparse.Namespace, spectral, policy) -> int:
     if not 0 < duration <= MAX_DURATION_S:
         raise InputError("duration", f"in (0, {MAX_DURATION_S:g}] s", duration)
     boat = spring_of_schedule_file(args, spring_of_policy_file(args, boat))
+    note = schedule_sea_note(args, sea)
+    if note is not None:
+        print(note, flush=True)
     speed = parse_speed("speed", DEFAULT_SPEED_M_S if args.speed is None else args.speed)
     sim = record_settings(args, boat)
     sea, cut = sea_and_cut(boat, sea, speed, sim)  # cut to the hull's resolved range, or refused

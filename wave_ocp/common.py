@@ -443,6 +443,36 @@ def spring_of_schedule_file(args: argparse.Namespace, boat: Boat) -> Boat:
     return boat.with_tank(stiffness=c)
 
 
+#: The sea-state figures that make a realisation: a time-series schedule made in a sea that
+#: differs in any of them was made for other waves.
+REALISATION_KEYS = ("spectrum", "hm0_m", "tp_s", "gamma", "seed", "duration_s", "heading_deg")
+
+
+def schedule_sea_note(args: argparse.Namespace, sea) -> str | None:
+    """One line when a ``--schedule`` time series was made for another realisation than
+    ``sea`` (its ``schedule.json``'s ``sea_state`` differs in :data:`REALISATION_KEYS`): a
+    non-causal schedule fits its own waves only. None otherwise or without a record."""
+    sched = getattr(args, "schedule", None)
+    figures = getattr(sea, "figures", None)
+    if sched is None or figures is None:
+        return None
+    from pathlib import Path
+
+    from wave_actuator_ocp.jsonio import read_json_or_none
+    p = Path(sched)
+    rec = read_json_or_none((p if p.is_dir() else p.parent) / "schedule.json")
+    made = rec.get("sea_state") if isinstance(rec, dict) else None
+    if not isinstance(made, dict):
+        return None
+    now = figures(1025.0)
+    differ = [k for k in REALISATION_KEYS if k in made and k in now and made[k] != now[k]]
+    if not differ:
+        return None
+    shown = ", ".join(f"{k} {made[k]} (now {now[k]})" for k in differ)
+    return (f"note: the schedule was made for another realisation ({shown}); a time series "
+            "fits the waves it was made for only")
+
+
 def c_t_bounds(args: argparse.Namespace, default: tuple[float, float]) -> tuple[float, float]:
     """c_t bounds: fixed by --spring-stiffness, else --c-t-bounds, else ``default``."""
     if args.spring_stiffness is not None:
