@@ -39,24 +39,16 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
 
     from wave_actuator_ocp.simulation.irregular import resolved_record
 
-    from .common import _int, range_note, start_up
+    from .common import range_note, start_up
     horizon = float(getattr(sea, "duration_s", 0.0) or 0.0)
     if not horizon > 0:
         raise InputError("duration", "> 0 s (the horizon)", horizon)
     sim = start_up(args)
-    window = _opt_float(args, "window", WINDOW_S, 1.0, 3600.0)
-    overlap = _opt_float(args, "overlap", OVERLAP_S, 0.0, 600.0)
-    iters = int(_opt_float(args, "fixed_point_iterations", ITERATIONS, 1, 50))
-    mi = getattr(args, "max_iter", None)
-    max_iter = 500 if mi is None else _int("max-iter", mi, 1, 100000)
+    window, overlap, iters, max_iter = window_options(args, WINDOW_S, OVERLAP_S, ITERATIONS)
     start, how = get_start()
     print(f"start law {start.name} {start.as_dict()['parameters']} {how}")
 
-    def progress(i, n, rep):
-        if i == 1 or i == n or i % 10 == 0:
-            print(f"  window {i}/{n} at {rep.start_s:.1f} s: {len(rep.tries)} tries, kept "
-                  f"{'the start law' if rep.accepted == 0 else 'try %d' % rep.accepted}",
-                  flush=True)
+    progress = window_progress
     nc = non_causal_optimum(boat, sea, start, duration=horizon, window_s=window,
                             overlap_s=overlap, iterations=iters, max_iter=max_iter,
                             progress=progress, **sim)
@@ -100,6 +92,28 @@ def optimize_horizon(args: argparse.Namespace, sea, boat, out: Path, get_start) 
           + (f", {out / 'events.csv'}" if events_text is not None else
              f"; no events.csv ({data['events_reason']})"))
     return 0
+
+
+def window_options(args, window_s: float, overlap_s: float, iterations: int
+                   ) -> tuple[float, float, int, int]:
+    """(window s, overlap s, fixed-point tries, IPOPT iterations) of a non-causal optimum:
+    ``--window``, ``--overlap``, ``--fixed-point-iterations``, ``--max-iter`` validated, the
+    given defaults where not set (the IPOPT limit 500)."""
+    from .common import _int
+    window = _opt_float(args, "window", window_s, 1.0, 3600.0)
+    overlap = _opt_float(args, "overlap", overlap_s, 0.0, 600.0)
+    iters = int(_opt_float(args, "fixed_point_iterations", iterations, 1, 50))
+    mi = getattr(args, "max_iter", None)
+    return window, overlap, iters, 500 if mi is None else _int("max-iter", mi, 1, 100000)
+
+
+def window_progress(i: int, n: int, rep) -> None:
+    """A non-causal optimum's progress line after window ``i`` of ``n`` (the first, every
+    tenth and the last)."""
+    if i == 1 or i == n or i % 10 == 0:
+        print(f"  window {i}/{n} at {rep.start_s:.1f} s: {len(rep.tries)} tries, kept "
+              f"{'the start law' if rep.accepted == 0 else 'try %d' % rep.accepted}",
+              flush=True)
 
 
 def non_causal_summary_line(nc, solves: int, grid: str = "") -> str:

@@ -69,26 +69,19 @@ def optimize_noncausal_tank(args: argparse.Namespace, sea, boat, out: Path,
                                                            write_text_atomic)
     from wave_actuator_ocp.simulation.irregular_tank import CONTROL_DT
 
-    from .common import _int, range_note, tank_line
-    from .horizon_cli import _opt_float, non_causal_summary_line, write_failed
+    from .common import range_note, tank_line
+    from .horizon_cli import non_causal_summary_line, window_options, window_progress, \
+        write_failed
     horizon = float(getattr(sea, "duration_s", 0.0) or 0.0)
     if not horizon > 0:
         raise InputError("duration", "> 0 s (the horizon)", horizon)
     ramp_s, pilot_s = _start_up(args)
-    window = _opt_float(args, "window", WINDOW_S, 1.0, 3600.0)
-    overlap = _opt_float(args, "overlap", OVERLAP_S, 0.0, 600.0)
-    iters = int(_opt_float(args, "fixed_point_iterations", ITERATIONS, 1, 50))
-    mi = getattr(args, "max_iter", None)
-    max_iter = 500 if mi is None else _int("max-iter", mi, 1, 100000)
+    window, overlap, iters, max_iter = window_options(args, WINDOW_S, OVERLAP_S, ITERATIONS)
     start, how, boat = get_start()
     print(f"start law {start.name} {start.as_dict()['parameters']} {how}; spring c_t "
           f"{boat.tank.stiffness:.4g} N/m", flush=True)
 
-    def progress(i, n, rep):
-        if i == 1 or i == n or i % 10 == 0:
-            print(f"  window {i}/{n} at {rep.start_s:.1f} s: {len(rep.tries)} tries, kept "
-                  f"{'the start law' if rep.accepted == 0 else 'try %d' % rep.accepted}",
-                  flush=True)
+    progress = window_progress
     from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S
     speed = float(getattr(args, "speed", None) or DEFAULT_SPEED_M_S)
     nc = non_causal_tank(boat, sea, start, speed=speed, duration=horizon, ramp_s=ramp_s,
