@@ -70,6 +70,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/sweep.py
 	$(BIN)/python benchmarks/hydro.py
 	$(BIN)/python benchmarks/irregular.py
+	$(BIN)/python benchmarks/noncausal.py
 
 clean:
 	rm -rf $(VENV) .venv-latest .venv-lock results docs/_build docs/_generated \

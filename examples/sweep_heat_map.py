@@ -3,12 +3,15 @@
 
 Two heights x two frequencies, solved one after the other (each warm-started from its
 neighbour), verified and bounded; rerunning resumes instead of solving again. OUT_DIR
-defaults to ``wave_actuator_ocp_examples/grid`` in the system's temporary directory.
+defaults to ``wave_actuator_ocp_examples/grid`` in the system's temporary directory. With
+``WAVE_OCP_EXAMPLE_QUICK=1`` in the environment (the test suite sets it) the grid is solved
+for the paper's published model instead, the quasi-steady tank: seconds instead of a minute.
 
 From the repository root::
 
     python examples/sweep_heat_map.py [OUT_DIR]
 """
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -21,11 +24,12 @@ out = Path(sys.argv[1]) if len(sys.argv) > 1 else \
     Path(tempfile.gettempdir()) / "wave_actuator_ocp_examples" / "grid"
 
 # a study's default boat is Boat()'s: the BEM hull + tank body with the plate pressure and
-# the whole tank
-# (hydrodynamics="paper", plate_force="hull", tank_model="quasi-steady" would take the
-# paper's published model, as case.paper_boat does)
+# the whole tank; the quick run takes the paper's published model, as case.paper_boat does
+quick = os.environ.get("WAVE_OCP_EXAMPLE_QUICK") == "1"
+model = {"hydrodynamics": "paper", "plate_force": "hull", "tank_model": "quasi-steady"} \
+    if quick else {}
 study = wao.study_from_grid(heights=[1.0, 1.5], frequencies=[0.25, 0.3], name="small_grid",
-                            intervals=20)
+                            intervals=20, **model)
 summary = wao.sweep(study, out, workers=1, progress=False, report=False)
 print(f"{summary.total} sea states, statuses {summary.statuses}")
 

@@ -103,7 +103,7 @@ class ConvexifiedModel:
             zm = z[m * nza:(m + 1) * nza]
             zs = ca.vertcat(zm[0] * PRESSURE_UNIT, zm[1], zm[2])
             xdot, res, y = fn(x, zs, theta, speed, sea_of(p), tank_vector_of(c_t, radius, p),
-                              hyd_of(p), p[param_index("eps")], self.tau_c)
+                              hyd_of(p, radius), p[param_index("eps")], self.tau_c)
             out.append((xdot, res * ca.DM(COLUMN_RESIDUAL_SCALE), y))
         return out
 

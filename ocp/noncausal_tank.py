@@ -70,7 +70,17 @@ CONTROL_STEP_S = 0.1  #: the schedule's grid h, s (docs/model.md §13b: accuracy
 #: value is taken at the kept end; the overlap credits the end state with part of what it
 #: can still give (docs/model.md §13b: 0.25 measured against 0 and 1)
 OVERLAP_WEIGHT = 0.25
+#: Radau degree of the window OCP (docs/model.md §13b: degree 2 gained more than 3 on the
+#: realisations measured, in half to three quarters of the time)
+DEGREE = 2
 ITERATIONS = 3  #: most relaxed OCP solves per window (the first along the reference's path)
+#: Where a window's solve fails: solved again from the path with (barrier route of
+#: :data:`ocp.window_tank.BARRIERS`, iteration limit in multiples of ``max_iter``, slack added
+#: to the volume caps in m), in order. The slack is for windows where the start law's own
+#: z_t sits at its cap and the collocated dynamics, which differ from the simulator's by the
+#: discretisation error (~1e-4 m of z_t at h = 0.1 s), cannot meet it: IPOPT then stalls
+#: at the cap. The rounded schedule is re-simulated and held to the cap without slack.
+RETRIES = (("monotone", 2, 0.0), ("adaptive", 2, 0.0), ("monotone", 2, 1e-3))
 PULSE_STEPS = 2  #: pulses shorter than this many control steps are chatter, -
 #: The start-up: ramp and surge pilot, s, those of every whole-tank record
 #: (:func:`simulation.irregular_record.simulate_record`), so a causal law's figure and this
@@ -101,6 +111,9 @@ class TankWindowReport:
     relaxed_mean_thrust_N: float = math.nan
     polish: dict = field(default_factory=dict)
     wall_time_s: float = 0.0
+    #: the first try's NLP did not converge along any route (:data:`RETRIES`): the window
+    #: keeps the start law
+    failed: bool = False
 
     def as_dict(self) -> dict:
         return {"start_s": self.start_s, "steps": self.steps, "accepted": self.accepted,
@@ -108,7 +121,8 @@ class TankWindowReport:
                 "reference_volume_ok": self.reference_volume_ok,
                 "relaxed_mean_thrust_N": self.relaxed_mean_thrust_N,
                 "value_gain_m": self.value_gain_m, "tries": self.tries,
-                "polish": self.polish, "wall_time_s": self.wall_time_s}
+                "polish": self.polish, "wall_time_s": self.wall_time_s,
+                "failed": self.failed}
 
 
 @dataclass
@@ -133,13 +147,14 @@ class NonCausalTankResult:
     end_volume_short_m3: float = 0.0
     chatter: dict = field(default_factory=dict)
     sea: Sea | None = None  #: the sea as the hull met it (cut to its resolved range)
+    degree: int = DEGREE  #: Radau degree of the window OCPs
 
     def as_dict(self) -> dict:
         tries = [t for w in self.windows for t in w.tries]
         return {"status": self.status, "success": self.success,
                 "windows": len(self.windows), "window_s": self.window_steps * self.dt,
                 "overlap_s": self.overlap_steps * self.dt, "dt_s": self.dt,
-                "solves": len(tries),
+                "degree": self.degree, "solves": len(tries),
                 "windows_improved": sum(w.accepted > 0 for w in self.windows),
                 "windows_polished": sum(bool(w.polish.get("kept")) for w in self.windows),
                 "tries_per_window": [len(w.tries) for w in self.windows],
@@ -362,7 +377,9 @@ class _Window:
 
     def solve(self, X: np.ndarray, t0: float, path: dict, caps: dict, keep: int, warm=None):
         """The relaxed window OCP along ``path`` (from its states and openings in effect, or
-        ``warm``: a solve of the same window), retried once from the path."""
+        ``warm``: a solve of the same window); where it fails, again from the path along
+        :data:`RETRIES`. The solution's ``attempts`` lists every solve (barrier, iteration
+        limit, cap slack, status, iterations, s)."""
         from wave_actuator_ocp.simulation.consistent import I_V, I_ZT
 
         from .horizon_window import forcing_on_path
@@ -376,13 +393,22 @@ class _Window:
         gop = np.vstack([path["u_out_eff"][1::2], path["u_in_eff"][1::2]]).T
         om = np.where(np.arange(U.shape[0]) < keep, 1.0, self.overlap_weight)
         self.last = (F, U, xs, caps, om)
-        sol = solve_tank_window(self.boat, F, U, h, xs, caps, t0_s=t0, degree=d,
-                                guess_x=gx, guess_openings=(gop > 0.5), warm=warm,
-                                interval_weights=om, max_iter=self.max_iter)
-        if not sol.success:  # once more from the path itself, with more iterations
-            sol = solve_tank_window(self.boat, F, U, h, xs, caps, t0_s=t0, degree=d,
+        routes = [("warm" if warm is not None else "monotone", 1, 0.0)] + list(RETRIES)
+        attempts = []
+        for i, (barrier, factor, slack) in enumerate(routes):
+            caps_i = {c: v + slack for c, v in caps.items()}
+            sol = solve_tank_window(self.boat, F, U, h, xs, caps_i, t0_s=t0, degree=d,
                                     guess_x=gx, guess_openings=(gop > 0.5),
-                                    interval_weights=om, max_iter=2 * self.max_iter)
+                                    warm=warm if i == 0 else None,
+                                    interval_weights=om, max_iter=factor * self.max_iter,
+                                    barrier="monotone" if barrier == "warm" else barrier)
+            attempts.append({"barrier": barrier, "max_iter": factor * self.max_iter,
+                             "cap_slack_m": slack, "status": sol.status, "iterations": sol.iterations,
+                             "solve_time_s": sol.solve_time_s,
+                             "build_time_s": sol.build_time_s})
+            if sol.success:
+                break
+        sol.attempts = attempts
         return sol
 
     def restricted(self, sol, modes: np.ndarray):
@@ -440,7 +466,7 @@ def non_causal_tank(boat: Boat, sea: Sea, start=None, speed: float = 0.5,
                     pilot_s: float = DEFAULT_PILOT_S,
                     h: float = CONTROL_STEP_S, window_s: float = WINDOW_S,
                     overlap_s: float = OVERLAP_S, iterations: int = ITERATIONS,
-                    degree: int = 3, max_iter: int = 500, polish: bool = True,
+                    degree: int = DEGREE, max_iter: int = 500, polish: bool = True,
                     refine: bool = False, overlap_weight: float = OVERLAP_WEIGHT,
                     pulse_steps: int = PULSE_STEPS, rtol: float | None = None,
                     progress=None,
@@ -555,22 +581,26 @@ def non_causal_tank(boat: Boat, sea: Sea, start=None, speed: float = 0.5,
         warm, last_modes = None, None
         for it in range(1, iterations + 1):
             sol = win.solve(X, t_a, path, caps_ocp, keep, warm)
-            key = (keep + on, len(caps), warm is not None)
-            if key not in seen:
-                seen.add(key)
-                build += sol.build_time_s
-            solve += sol.solve_time_s
+            for a in sol.attempts:
+                key = (keep + on, len(caps), a["barrier"], a["max_iter"])  # one solver each
+                if key not in seen:
+                    seen.add(key)
+                    build += a["build_time_s"]
+                solve += a["solve_time_s"]
             tr = {"try": it, "start": "warm" if warm is not None else "path",
                   "status": sol.status, "success": sol.success,
-                  "iterations": sol.iterations, "solve_time_s": sol.solve_time_s,
+                  "iterations": sol.iterations,
+                  "solve_time_s": sum(a["solve_time_s"] for a in sol.attempts),
+                  "attempts": sol.attempts,
                   "variables": sol.variables, "ocp_objective_N": sol.objective_N,
                   "relaxed_kept_mean_thrust_N": float(np.mean(sol.thrust_N[:keep])),
                   "fractional_share": sol.fractional_share,
                   "closure_weight_max": float(np.max(sol.jumps)) if sol.jumps.size else 0.0,
                   "cap_m": caps_ocp[keep]}
             rep.tries.append(tr)
-            if not sol.success:
-                ok = False
+            if not sol.success:  # a later try's failure keeps what the earlier tries found
+                if it == 1:
+                    rep.failed, ok = True, False
                 break
             if first_relaxed is None:
                 first_relaxed = tr["relaxed_kept_mean_thrust_N"]
@@ -640,7 +670,7 @@ def non_causal_tank(boat: Boat, sea: Sea, start=None, speed: float = 0.5,
     result = simulate_irregular_tank(boat, sea, schedule, speed=speed, duration=duration,
                                      ramp_s=ramp_s, pilot_s=pilot_s,
                                      sample_dt=min(0.1, duration), rtol=rtol)
-    bad = [i for i, w in enumerate(windows) if any(not t["success"] for t in w.tries)]
+    bad = [i for i, w in enumerate(windows) if w.failed]
     status = "optimal" if ok else (
         f"not converged: the window NLP failed in {len(bad)} of {len(windows)} windows (at "
         + ", ".join(f"{windows[i].start_s:g}" for i in bad) + " s); those windows keep the "
@@ -648,7 +678,7 @@ def non_causal_tank(boat: Boat, sea: Sea, start=None, speed: float = 0.5,
     return NonCausalTankResult(
         schedule, result, causal, windows, ok, status, wn, on, float(h),
         time.perf_counter() - wall, build, solve, chain_speed, relaxed_sum / n_rec, short,
-        chatter(schedule, t_pre, t_pre + duration, pulse_steps * h), sea)
+        chatter(schedule, t_pre, t_pre + duration, pulse_steps * h), sea, int(degree))
 
 
 def _is_schedule(law) -> bool:

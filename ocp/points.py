@@ -16,14 +16,18 @@ from wave_actuator_ocp.models.layout import (ALGEBRAIC, COLLOCATED, COLLOCATED_C
                                              COLUMN_ALGEBRAIC, HYD, OPENINGS,
                                              PAPER_COLLOCATED, PAPER_OPENINGS, PAPER_STATE,
                                              SEA)
+from wave_actuator_ocp.models.parameters import FLANGED_END_CORRECTION, NOZZLE_PIPE_LENGTH
 from wave_actuator_ocp.models.tank import smooth_pos
 from wave_actuator_ocp.models.waves import encounter_frequency
 
 #: NLP parameters: sea state, fixed tank data, smoothing width, objective scaling, penalties,
 #: then the ``hyd`` input (:data:`models.layout.HYD`: L_out, L_in, m_p, water_inertia, z_n,
-#: h_0) under its own names.
+#: h_0) under its own names, then whether the column lengths follow the nozzle radius
+#: (``L_out_tied`` = 1: the tank's geometric nozzle length, pipe + 0.85 r, of the radius
+#: decided; ``L_in_tied`` = 1: the inlet's length is the nozzle's; :func:`column_lengths_of`).
 PARAM_NAMES = ("A0", "omega", "k", "cos_phi", "b_t", "C_dis", "A_in_fixed", "inlet_tied",
-               "eps", "obj_scale", "u_reg", "zt_reg", "drag_area") + HYD.names
+               "eps", "obj_scale", "u_reg", "zt_reg", "drag_area") + HYD.names + (
+    "L_out_tied", "L_in_tied")
 param_index = PARAM_NAMES.index  #: position of a named NLP parameter in p
 
 #: Residuals of the force balance are scaled by this (1/N), so that they read in ~10 kPa.
@@ -41,9 +45,27 @@ def sea_of(p):
     return ca.vertcat(*(p[param_index(n)] for n in SEA.names))
 
 
-def hyd_of(p):
-    """The ``hyd`` input of the consistent Functions from the NLP parameters."""
-    return ca.vertcat(*[p[param_index(n)] for n in HYD.names])
+def column_lengths_of(radius, p):
+    """(L_out, L_in), m: the nozzle's and the inlet's water-column lengths for the nozzle
+    radius ``radius`` (m, a decision variable): the tank's geometric nozzle length
+    (:data:`models.parameters.NOZZLE_PIPE_LENGTH` + :data:`FLANGED_END_CORRECTION` r) where
+    ``L_out_tied`` = 1, else the parameter L_out; the inlet's the nozzle's where ``L_in_tied``
+    = 1, else L_in (:attr:`models.parameters.Tank.nozzle_column_length`)."""
+    t_out, t_in = p[param_index("L_out_tied")], p[param_index("L_in_tied")]
+    l_out = t_out * (NOZZLE_PIPE_LENGTH + FLANGED_END_CORRECTION * radius) \
+        + (1.0 - t_out) * p[param_index("L_out")]
+    l_in = t_in * l_out + (1.0 - t_in) * p[param_index("L_in")]
+    return l_out, l_in
+
+
+def hyd_of(p, radius=None):
+    """The ``hyd`` input of the consistent Functions from the NLP parameters, with the
+    column lengths of the nozzle radius ``radius`` (m; :func:`column_lengths_of`) when given."""
+    vals = [p[param_index(n)] for n in HYD.names]
+    if radius is not None:
+        vals[HYD.names.index("L_out")], vals[HYD.names.index("L_in")] = \
+            column_lengths_of(radius, p)
+    return ca.vertcat(*vals)
 
 
 def omega_e_of(p, speed):
@@ -105,7 +127,7 @@ def tank_vector_of(c_t, radius, p):
 def _consistent_point(boat, x, z, theta, speed, u, c_t, radius, p):
     model = consistent_model(boat)
     xdot, res, y = model.smooth(x, ALGEBRAIC.get(z, "w"), theta, speed, u, sea_of(p),
-                                tank_vector_of(c_t, radius, p), hyd_of(p),
+                                tank_vector_of(c_t, radius, p), hyd_of(p, radius),
                                 p[param_index("eps")])
     return xdot, res * RESIDUAL_SCALE, y
 
@@ -116,7 +138,7 @@ def _inertial_point(boat, x, z, theta, speed, u, c_t, radius, p):
     a = COLUMN_ALGEBRAIC.unpack(z)
     zs = COLUMN_ALGEBRAIC.pack(p=a["p"] * PRESSURE_UNIT, a_out=a["a_out"], a_in=a["a_in"])
     xdot, res, y = model.inertial_smooth(x, zs, theta, speed, u, sea_of(p),
-                                         tank_vector_of(c_t, radius, p), hyd_of(p),
+                                         tank_vector_of(c_t, radius, p), hyd_of(p, radius),
                                          p[param_index("eps")])
     return xdot, res * ca.DM(COLUMN_RESIDUAL_SCALE), y
 

@@ -161,6 +161,24 @@ def polish_solve(pnlp: PeriodicNlp, p: np.ndarray, bounds, config: OcpConfig,
     return run(pnlp, p, bounds, config, thrust_lb, None, fill=False)
 
 
+def resolve_bounds(model: PointModel, nlp: PeriodicNlp, x: np.ndarray, p: np.ndarray,
+                   decisions: ScalarDecisions
+                   ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], dict]:
+    """((lbx, ubx, x0), the evaluation of ``x``) of solving the switching-time NLP ``nlp``
+    again from its solution ``x`` with the parameters ``p``: U, c_t and the radius start at
+    ``x``'s, bounded by ``decisions``' bounds (equal bounds fix one), every stage duration
+    free over the whole period, the primal guess ``x``'s orbit. A neighbour's polish
+    re-solved for another sea (:mod:`ocp.starts`) and a sea bin of the site's multi-scenario
+    NLP (:mod:`studies.site_nlp`) start so."""
+    ev = nlp.evaluate(x, p)
+    xs = scalar_values(nlp, x)
+    dec = replace(decisions, speed=float(xs[0]), c_t=float(xs[1] * CT_UNIT),
+                  radius=float(xs[2]))
+    dec.__post_init__()
+    gfn = guess_from_eval(ev, model.state_names, True, model.alg_names)
+    return bounds_and_guess(nlp, dec, gfn, ev["durations"], duration_window=1.0), ev
+
+
 def _decisions_at(nlp: PeriodicNlp, x: np.ndarray, like: ScalarDecisions) -> ScalarDecisions:
     xs = scalar_values(nlp, x)
     return ScalarDecisions(float(xs[0]), float(xs[1] * CT_UNIT), float(xs[2]),

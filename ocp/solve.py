@@ -35,7 +35,10 @@ def nlp_parameters(boat: Boat, sea: SeaState, config: OcpConfig, drag_area: floa
     vals = {"b_t": t.damping, "C_dis": t.discharge_coefficient,
             "A_in_fixed": t.inlet_area_m2, "inlet_tied": 1.0 if t.inlet_area is None else 0.0,
             "eps": config.eps, "obj_scale": obj_scale, "u_reg": config.u_reg,
-            "zt_reg": ZT_REG, "drag_area": drag_area}
+            "zt_reg": ZT_REG, "drag_area": drag_area,
+            # the column lengths follow the radius decided where they are the geometric ones
+            "L_out_tied": 1.0 if t.nozzle_length_m is None else 0.0,
+            "L_in_tied": 1.0 if t.inlet_length_m is None else 0.0}
     vals.update(HYD.unpack(hydraulic_vector(t)))  # L_out, ..., z_n, h_0 by name
     sv = sea_vector(sea)
     vals.update(dict(zip(("A0", "omega", "k", "cos_phi"), sv)))

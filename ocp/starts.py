@@ -44,11 +44,11 @@ from .convexified import ConvexifiedStart, convexified_start, resolve_from_polis
 from .objectives import get_objective
 from .points import point_model
 from .relaxed_start import consistent_result, optimize_relaxed
-from .polish import (WARM_POLISH_MAX_ITER, Polished, follow_stiffness, guess_from_eval,
-                     guess_from_state, polish_from_seed, scalar_values, schedule_from_timing)
+from .polish import (WARM_POLISH_MAX_ITER, Polished, follow_stiffness, guess_from_state,
+                     polish_from_seed, resolve_bounds, scalar_values, schedule_from_timing)
 from .result import OcpWarmStart, OptimizationResult
 from .seed import check_valve_seed
-from .solve import analytic_guess, bounds_and_guess, nlp_parameters, run, scalar_decisions
+from .solve import analytic_guess, nlp_parameters, run, scalar_decisions
 from .transcription import CT_UNIT, get_polish_nlp
 
 #: A start whose collocated objective is below the seed's simulated one by more than this
@@ -87,13 +87,7 @@ def _warm_polish(model, warm_start: OptimizationResult | None, p, decisions, con
     if get_polish_nlp(model, wnlp.stages, config.degree, config.scheme,
                       config.objective, fraction=0.0) is not wnlp:
         return None  # another boat or transcription: not this NLP
-    ev = wnlp.evaluate(wsol.x, p)
-    xs = scalar_values(wnlp, wsol.x)
-    dec = replace(decisions, speed=float(xs[0]), c_t=float(xs[1] * CT_UNIT),
-                  radius=float(xs[2]))
-    dec.__post_init__()
-    gfn = guess_from_eval(ev, model.state_names, True, model.alg_names)
-    pb = bounds_and_guess(wnlp, dec, gfn, ev["durations"], duration_window=1.0)
+    pb, _ = resolve_bounds(model, wnlp, wsol.x, p, decisions)
     cap = min(WARM_POLISH_MAX_ITER, config.max_iter)
     sol = run(wnlp, p, pb, config.with_(max_iter=cap), thrust_lb,
               replace(wsol, x=pb[2], extra={}), fill=False)

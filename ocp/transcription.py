@@ -38,7 +38,8 @@ from wave_actuator_ocp.models.tank import closure_jump, kinetic_energy
 from .collocation import collocation
 from .ipopt_stop import nlpsol
 from .objectives import get_objective
-from .points import PARAM_NAMES, PointModel, omega_e_of, param_index, tank_vector_of
+from .points import (PARAM_NAMES, PointModel, column_lengths_of, omega_e_of, param_index,
+                     tank_vector_of)
 from .solver_options import ipopt_options, options_key
 
 THRUST_SCALE = 1e-2  #: scaling of the mean-thrust constraint, 1/N
@@ -65,6 +66,28 @@ class Solution:
     max_constraint_violation: float
     p: np.ndarray
     extra: dict = field(default_factory=dict)
+
+
+def ipopt_settings(warm: bool, max_iter: int, tol: float, print_level: int,
+                   free_durations: bool) -> dict[str, Any]:
+    """The package's IPOPT options of a solve of this transcription (the user's options go
+    over them, :func:`ocp.solver_options.ipopt_options`). A ``warm`` solve starts at the
+    given point and multipliers with mu = 1e-6 and bound pushes of 1e-9; with
+    ``free_durations`` (a switching-time polish, or NLPs stacked from polishes) it never
+    switches to the monotone mu mode."""
+    site: dict[str, Any] = {"print_level": print_level, "max_iter": max_iter, "tol": tol,
+                            "acceptable_iter": 0}
+    if warm:
+        push = 1e-9
+        site.update({"warm_start_init_point": "yes", "mu_init": 1e-6,
+                     "warm_start_bound_push": push, "warm_start_bound_frac": push,
+                     "warm_start_slack_bound_push": push, "warm_start_slack_bound_frac": push,
+                     "warm_start_mult_bound_push": push})
+        if free_durations:
+            # a polish starts next to its optimum (the relaxed one's multipliers): no switch
+            # to the monotone mu mode, which was seen to stall there
+            site["adaptive_mu_globalization"] = "never-monotone-mode"
+    return site
 
 
 class PeriodicNlp:
@@ -322,6 +345,21 @@ class PeriodicNlp:
         return np.array(blocks, dtype=int) if blocks else np.zeros((0, 0), dtype=int)
 
     @property
+    def problem(self) -> dict:
+        """The NLP as CasADi's ``nlpsol`` takes it: ``{"x", "p", "f", "g"}`` (SX; ``f`` the
+        cost of :meth:`_cost`, ``g`` every row, bounded by :meth:`constraint_bounds`). A copy
+        of the dict: what a multi-scenario NLP stacks (:mod:`studies.site_nlp`)."""
+        return dict(self._nlp)
+
+    def constraint_bounds(self, thrust_lb: float = -np.inf) -> tuple[np.ndarray, np.ndarray]:
+        """(lbg, ubg) of every row, the mean-thrust row's lower bound ``thrust_lb`` (0 for
+        the speed objective: mean T >= R(U); -inf leaves it inactive), as :meth:`solve`
+        uses them (copies)."""
+        lbg, ubg = self._lbg.copy(), self._ubg.copy()
+        lbg[self._g_thrust] = thrust_lb
+        return lbg, ubg
+
+    @property
     def thrust_constraint_row(self) -> int:
         """Row of the scaled mean-thrust constraint (mean T - R(U)) / 100 N (the paper variant:
     mean F_r, inactive)."""
@@ -334,19 +372,7 @@ class PeriodicNlp:
         :func:`ocp.solver_options.ipopt_options`)."""
         key = (warm, max_iter, tol, print_level, options_key(solver_options))
         if key not in self._solvers:
-            site: dict[str, Any] = {"print_level": print_level, "max_iter": max_iter,
-                                    "tol": tol, "acceptable_iter": 0}
-            if warm:
-                push = 1e-9
-                site.update({"warm_start_init_point": "yes", "mu_init": 1e-6,
-                             "warm_start_bound_push": push, "warm_start_bound_frac": push,
-                             "warm_start_slack_bound_push": push,
-                             "warm_start_slack_bound_frac": push,
-                             "warm_start_mult_bound_push": push})
-                if self.free_durations:
-                    # a polish starts next to its optimum (the relaxed one's multipliers):
-                    # no switch to the monotone mu mode, which was seen to stall there
-                    site["adaptive_mu_globalization"] = "never-monotone-mode"
+            site = ipopt_settings(warm, max_iter, tol, print_level, self.free_durations)
             opts = ipopt_options(solver_options, **site)
             self._solvers[key] = nlpsol("ocp", self._nlp, opts)
         return self._solvers[key]
@@ -364,8 +390,7 @@ class PeriodicNlp:
         :mod:`ocp.ipopt_stop`)."""
         limits.check()
         warm = lam_x0 is not None and lam_g0 is not None
-        lbg, ubg = self._lbg.copy(), self._ubg.copy()
-        lbg[self._g_thrust] = thrust_lb
+        lbg, ubg = self.constraint_bounds(thrust_lb)
         solver = self.solver(warm, max_iter, tol, print_level, solver_options)
         args = {"x0": x0, "p": p, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
         if warm:
@@ -443,7 +468,8 @@ class _ClosureJump:
         self.names = model.state_names
         tv = tank_vector_of(0.0, radius, p)
         self.a2, self.a_in = tv[2], tv[3]
-        self.m_p, self.l_out, self.l_in = (p[param_index(n)] for n in ("m_p", "L_out", "L_in"))
+        self.m_p = p[param_index("m_p")]
+        self.l_out, self.l_in = column_lengths_of(radius, p)
         self.a1, self.rho = tk.plate_area, rho
 
     def energy(self, v_out, v_in):

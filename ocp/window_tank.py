@@ -83,6 +83,10 @@ MAX_ITER = 500
 #: IPOPT's barrier strategy: monotone from mu = 1e-3 (fewer iterations than the adaptive
 #: default on the windows measured: 305 against 460, 125 against 230, 172 against 180)
 IPOPT_OPTIONS = {"mu_strategy": "monotone", "mu_init": 1e-3}
+#: The barrier routes a cold solve can take (:func:`solve_tank_window` ``barrier``):
+#: "monotone" (:data:`IPOPT_OPTIONS`), or "adaptive" from mu = 0.1, another sequence of
+#: barrier problems, the non-causal driver's fallback where the monotone one fails.
+BARRIERS = {"monotone": IPOPT_OPTIONS, "adaptive": {"mu_strategy": "adaptive", "mu_init": 0.1}}
 #: A warm solve (:func:`solve_tank_window` ``warm``) starts at the given primal-dual point:
 #: the barrier small and the bounds not pushed, so it stays where it starts unless it gains
 WARM_OPTIONS = {"mu_init": 1e-7, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
@@ -188,10 +192,11 @@ def _solver_key(boat: Boat) -> tuple:
 
 @lru_cache(maxsize=6)
 def _window_solver(key: tuple, n: int, d: int, h: float, n_caps: int, cap_at: tuple,
-                   max_iter: int, tol: float, warm: bool = False) -> _Solver:
+                   max_iter: int, tol: float, warm: bool = False,
+                   barrier: str = "monotone") -> _Solver:
     """The window NLP of ``n`` intervals (module text); P = [U (d n), forcing (7 d n),
     x_start (3), cap values, the intervals' objective weights (n)]; ``warm``: the solver of
-    warm starts (:data:`WARM_OPTIONS`)."""
+    warm starts (:data:`WARM_OPTIONS`); ``barrier``: one of :data:`BARRIERS`."""
     water, hull, resistance, tank = key
     t0 = time.perf_counter()
     boat = Boat(water=water, hull=hull, resistance=resistance, tank=tank)
@@ -214,7 +219,7 @@ def _window_solver(key: tuple, n: int, d: int, h: float, n_caps: int, cap_at: tu
     cap_rows = [x_end[i_zt, c - 1] - caps[i] for i, c in enumerate(cap_at)]
     g = ca.vertcat(ca.vec(rows), ca.vec(lam_sum), *cap_rows)
     obj = -THRUST_SCALE * ca.sum2(weights * thr) / n
-    opts = {**IPOPT_OPTIONS, **(WARM_OPTIONS if warm else {})}
+    opts = {**BARRIERS[barrier], **(WARM_OPTIONS if warm else {})}
     solver = nlpsol("tank_window", {"x": V, "p": P, "f": obj, "g": g},
                     ipopt_options(expand=True, print_level=0, max_iter=max_iter, tol=tol,
                                   **opts))
@@ -304,7 +309,8 @@ def solve_tank_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: fl
                       fixed_modes: np.ndarray | None = None,
                       warm: "TankWindowSolution | None" = None,
                       interval_weights: np.ndarray | None = None,
-                      max_iter: int = MAX_ITER, tol: float = TOL) -> TankWindowSolution:
+                      max_iter: int = MAX_ITER, tol: float = TOL,
+                      barrier: str = "monotone") -> TankWindowSolution:
     """Maximise the mean thrust over one window of the whole tank (module text).
 
     Parameters
@@ -333,6 +339,13 @@ def solve_tank_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: fl
     interval_weights : (n,) array, optional
         Weights (>= 0, not all 0) of the intervals' mean thrust in the objective (default
         equal): the objective is their weighted mean (``objective_N``).
+    max_iter : int
+        IPOPT's iteration limit.
+    tol : float
+        IPOPT's tolerance.
+    barrier : str
+        The barrier route of the solve, one of :data:`BARRIERS` (a ``warm`` solve keeps its
+        small barrier, :data:`WARM_OPTIONS`).
     """
     if not boat.tank.inertial:
         raise InputError("tank", "a tank with water columns for the whole-tank window OCP "
@@ -352,9 +365,11 @@ def solve_tank_window(boat: Boat, forcing: np.ndarray, speeds: np.ndarray, h: fl
     keys = tuple(sorted(caps))
     if any(not 1 <= c <= n for c in keys):
         raise InputError("caps", f"boundary indices in [1, {n}]", keys)
+    if barrier not in BARRIERS:
+        raise InputError("barrier", f"one of {', '.join(BARRIERS)}", barrier)
     stroke = boat.tank.stroke
     slv = _window_solver(_solver_key(boat), n, d, float(h), len(keys), keys, int(max_iter),
-                         float(tol), warm is not None)
+                         float(tol), warm is not None, barrier)
     U = np.asarray(speeds, dtype=float).reshape(n, d)
     om = np.ones(n) if interval_weights is None else np.asarray(interval_weights, float)
     if om.shape != (n,) or not np.all(np.isfinite(om)) or om.min() < 0 or om.sum() <= 0:

@@ -40,11 +40,19 @@ not reach) has no site mean (NaN) and is listed with the bins that are missing; 
 the site design. Calms are counted with U = 0; breaking bins and bins outside the given edges
 are not counted (:mod:`models.scatter`) and their hours are reported.
 
-The spring is the design variable here; the nozzle radius and the spring's neutral stay the
-boat's (their joint design is not made). Files (:func:`run_site_study`): ``scatter.csv``,
-``bins.csv``, ``design.json``, ``report.md`` and its figures (:mod:`studies.site_report`),
-the sweeps under ``adjustable/`` and ``designs/c_t_<c>/`` and the irregular realisations, one
-file per bin, under ``irregular/``.
+The spring is the design variable of the outer search; the nozzle radius and the spring's
+neutral stay the boat's there. **The multi-scenario NLP** (:mod:`studies.site_nlp`,
+``design_nlp``, off by default) then stacks every bin's polished OCP of the site design into
+one NLP with c_t shared by linking rows (and the nozzle radius too with ``design_nozzle``),
+the valve timing free per bin, sum_i p_i U_i maximised, warm from the site design's solves;
+each bin's schedule at its design is verified by the simulator (``design_nlp/<key>/``) and
+the result is design.json's ``design_nlp`` and a line of report.md, beside the site design
+(which it does not replace). The spring's neutral is not designed: the default hull (the
+BEM body built for the tank's water at the neutral, ``default_tank``) refuses another.
+Files (:func:`run_site_study`): ``scatter.csv``, ``bins.csv``, ``design.json``,
+``report.md`` and its figures (:mod:`studies.site_report`), the sweeps under
+``adjustable/`` and ``designs/c_t_<c>/``, the irregular realisations, one file per bin,
+under ``irregular/``, and the NLP's schedules under ``design_nlp/``.
 """
 from __future__ import annotations
 
@@ -107,7 +115,10 @@ class SiteSettings:
     spring (20 N/m) is applied to the site too (a soft spring's orbits are slow);
     ``irregular`` whether the bins' irregular realisations are simulated (module text),
     ``irregular_duration_s`` (s) the record length of each, ``irregular_seeds`` how many per
-    bin and spring.
+    bin and spring; ``design_nlp`` whether the multi-scenario NLP is solved from the site
+    design (:mod:`studies.site_nlp`), ``design_nozzle`` whether it shares and designs the
+    nozzle radius too (the NLP is then solved whatever ``design_nlp`` says). Neither
+    changes the sweeps (:data:`RESUMABLE_SETTINGS`).
     """
 
     hm0_step_m: float = HM0_STEP_M
@@ -122,6 +133,8 @@ class SiteSettings:
     irregular: bool = True
     irregular_duration_s: float = IRREGULAR_DURATION_S
     irregular_seeds: int = 1
+    design_nlp: bool = False
+    design_nozzle: bool = False
 
     def __post_init__(self) -> None:
         check_number("hm0_step_m", self.hm0_step_m, 0.05, 10.0)
@@ -139,6 +152,14 @@ class SiteSettings:
         check_number("irregular_duration_s", self.irregular_duration_s,
                      *IRREGULAR_DURATION_RANGE_S)
         check_int("irregular_seeds", self.irregular_seeds, *IRREGULAR_SEEDS_RANGE)
+        for name in ("design_nlp", "design_nozzle"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(name, "true or false", getattr(self, name))
+
+    @property
+    def runs_nlp(self) -> bool:
+        """True if the multi-scenario NLP is solved (``design_nlp`` or ``design_nozzle``)."""
+        return self.design_nlp or self.design_nozzle
 
 
 @dataclass
@@ -168,6 +189,11 @@ def design_spring(c: float) -> float:
     if not c > 0:
         return float(c)
     return float(f"{c:.{DESIGN_DIGITS - 1}e}")
+
+
+def design_folder(out: Path, c: float) -> Path:
+    """The sweep folder of the design ``c`` (N/m, a :func:`design_spring`) under ``out``."""
+    return Path(out) / "designs" / f"c_t_{c:.{DESIGN_DIGITS - 1}e}"
 
 
 def bin_study(diagram: ScatterDiagram, settings: SiteSettings, c_t: float | None,
@@ -230,7 +256,7 @@ class _Runner:
         if self.progress:
             print(f"site: design c_t = {c:.3g} N/m ({name}), {len(sea_bins(self.diagram))} "
                   "bins", flush=True)
-        folder = self.out / "designs" / f"c_t_{c:.{DESIGN_DIGITS - 1}e}"
+        folder = design_folder(self.out, c)
         rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design"), folder)
         speeds, statuses, _ = _solved_speeds(rows)
         mean, missing = site_mean(self.diagram, speeds)
@@ -256,6 +282,8 @@ class SiteResult:
     wall_time_s: float
     #: The bins' irregular figures (:mod:`studies.site_irregular`; None: not simulated)
     irregular: "IrregularResult | None" = None
+    #: design.json's ``design_nlp`` (:func:`studies.site_nlp.site_design_nlp`; None: not run)
+    design_nlp: dict | None = None
 
     def design_named(self, name: str) -> Design | None:
         return next((d for d in self.designs if name in d.name.split(", ")), None)
@@ -348,6 +376,13 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
     if best is not None and "site design" not in best.name:
         best.name = f"site design, {best.name}"
     checks = _checks(diagram, free, adj, adj_mean, designs, best)
+    nlp = None
+    if settings.runs_nlp:
+        from .site_nlp import site_design_nlp  # noqa: PLC0415
+        c_best = None if best is None else best.c_t_N_m
+        nlp = site_design_nlp(diagram, adjustable_study, out, c_best,
+                              None if c_best is None else design_folder(out, c_best),
+                              settings.design_nozzle, progress)
     irregular = None
     if settings.irregular:
         from .site_irregular import run_irregular  # noqa: PLC0415
@@ -357,7 +392,7 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
                                   settings.gamma, settings.timeout_s, workers, dask, progress,
                                   retry_failed)
     return SiteResult(record, diagram, adj, adj_c, adj_status, adj_mean, designs, best, most,
-                      checks, time.perf_counter() - t0, irregular)
+                      checks, time.perf_counter() - t0, irregular, nlp)
 
 
 #: The file that names the site a study's folder holds (its digest): a rerun of another
@@ -365,7 +400,7 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
 SITE_FILE = "site.json"
 #: Settings that do not change what a folder's solves are (a rerun may change them).
 RESUMABLE_SETTINGS = ("timeout_s", "paper_design", "irregular", "irregular_duration_s",
-                      "irregular_seeds")
+                      "irregular_seeds", "design_nlp", "design_nozzle")
 
 
 def site_digest(diagram: ScatterDiagram, settings: SiteSettings) -> str:
@@ -540,6 +575,13 @@ def design_record(res: SiteResult) -> dict:
     d, best = res.diagram, res.site_design
     counted = [b for b in d.bins if b.counted]
     irregular = irregular_record(res)
+    nlp = {} if res.design_nlp is None else {"design_nlp": res.design_nlp}
+    designed = "only the spring is designed (nozzle and spring neutral are the boat's)"
+    if res.design_nlp is not None:
+        designed = ("the spring is designed by the outer search and, in design_nlp, by the "
+                    "multi-scenario NLP" + (" with the nozzle radius" if "nozzle_radius" in
+                                            res.design_nlp.get("design_variables", []) else "")
+                    + " (the spring neutral is the boat's)")
     return {
         "record": res.record.source, "period_source": res.record.period_source,
         "hours": {"total": d.hours_total, "counted": d.hours_counted,
@@ -559,9 +601,10 @@ def design_record(res: SiteResult) -> dict:
         "designs": [x.as_dict() for x in res.designs],
         "checks": res.checks, "wall_time_s": res.wall_time_s,
         "irregular": irregular,
+        **nlp,
         "note": "each sea bin met as its energy-equivalent regular wave (H_m0/sqrt 2, T_e), "
-                "head seas; calms at U = 0; only the spring is designed (nozzle and spring "
-                "neutral are the boat's); the irregular figures are the check valves alone "
+                f"head seas; calms at U = 0; {designed}; the irregular figures are the check "
+                "valves alone "
                 "in JONSWAP realisations of each bin with the spring given (the bin's own or "
                 "the site design's), not re-tuned",
     }
@@ -569,4 +612,4 @@ def design_record(res: SiteResult) -> dict:
 
 __all__ = ["SiteSettings", "SiteResult", "Design", "run_site_study", "bins_rows",
            "design_record", "site_mean", "bin_study", "design_spring", "BIN_COLUMNS", "csv_text",
-           "availability", "site_figures", "irregular_record"]
+           "availability", "site_figures", "irregular_record", "design_folder"]

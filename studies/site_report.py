@@ -265,6 +265,34 @@ def _fmt(x: float, digits: int = 4) -> str:
     return f"{x:.{digits}f}" if math.isfinite(x) else "not solved"
 
 
+def _nlp_nozzle(res: SiteResult) -> bool:
+    return "nozzle_radius" in (res.design_nlp or {}).get("design_variables", [])
+
+
+def _nlp_line(res: SiteResult) -> str:
+    """report.md's line of the multi-scenario NLP (design.json ``design_nlp``): its design
+    and site mean beside the site design's, its status and the bins verified; or why it
+    has no design."""
+    r = res.design_nlp
+    shared = "c_t and the nozzle radius" if _nlp_nozzle(res) else "c_t"
+    head = (f"- Multi-scenario NLP ({shared} shared by linking rows, the valve timing free "
+            "per bin, started from the site design)")
+    if r.get("status") == "not run":
+        return f"{head}: not run ({r.get('note', '')})."
+    if not r.get("converged"):
+        return (f"{head}: did not converge ({r['status']}, {r['iterations']} iterations): "
+                "no design, not verified.")
+    u, best = r["site_mean_speed_m_s"], res.site_design
+    gain = "" if best is None or not math.isfinite(best.site_mean_m_s) else \
+        f" ({100.0 * (u / best.site_mean_m_s - 1.0):+.3f} % on the site design's)"
+    own = all(b.get("stack_is_own_optimum") for b in r["bins"].values())
+    return (f"{head}: c_t = {r['c_t_N_m']:.4g} N/m, nozzle radius "
+            f"{r['nozzle_radius_m']:.4g} m, site mean {u:.4f} m/s{gain}; {r['status']} in "
+            f"{r['iterations']} iterations; {r['verified_bins']} of {len(r['bins'])} bins "
+            f"verified by the simulator; every bin's timing its own optimum at that design: "
+            f"{own} (design.json `design_nlp`, schedules in `design_nlp/`).")
+
+
 def site_report(res: SiteResult, out: Path) -> list[Path]:
     """The figures and ``report.md`` of a site study (returns their paths)."""
     figs = [_scatter_png(res, out), _speed_png(res, out), _contribution_png(res, out),
@@ -281,7 +309,10 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
              f"energy flux {d.mean_energy_flux_W_per_m / 1000:.2f} kW/m.", "",
              "Each sea bin is met as its energy-equivalent regular wave (H_m0/sqrt 2 at T_e, "
              "head seas) and solved by the periodic OCP of the default boat, verified by the "
-             "simulator. Only the spring is designed.", "",
+             "simulator. " + ("Only the spring is designed." if res.design_nlp is None else
+                              "The outer search designs the spring; the multi-scenario NLP "
+                              "below designs it too" + (" with the nozzle radius" if
+                                                       _nlp_nozzle(res) else "") + "."), "",
              "| design | c_t (N/m) | site mean speed (m/s) | km/day | bins not solved |",
              "|---|---|---|---|---|",
              f"| adjustable spring (each bin its own) | per bin | "
@@ -307,6 +338,8 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
     if ch.get("bins_local_free_spring"):
         lines.append("- Bins whose free-spring solve ended below a fixed spring (a local "
                      f"optimum there): {', '.join(ch['bins_local_free_spring'])}.")
+    if res.design_nlp is not None:
+        lines.append(_nlp_line(res))
     lines += [f"- Probabilities over the counted rows sum to {ch['probability_sum']:.12g}.",
               f"- Availability is the share of counted hours at or above "
               f"{AVAILABILITY_SPEED_M_S:g} m/s (design.json).", ""]

@@ -1,19 +1,25 @@
 """Sweeps over spectral sea states (H_m0, T_e or T_p): a causal valve law simulated in each.
 
 The study (the ``[sea]`` table of a study TOML) is :mod:`studies.spectral_study`. Each sea
-state is simulated in every realisation by :func:`simulation.irregular.simulate_irregular`;
-its row holds the mean speed over the realisations with its standard error, the IEC figures
-(``hm0_m``, ``te_s``, ``tp_s``, ``energy_flux_W_per_m``), the mean absorbed power and the
-capture width ``capture_width_m`` = P / J with ``capture_width_ratio`` = P / (J B). Statuses:
+state is simulated in every realisation by :func:`simulation.irregular_record.simulate_record`
+with the study's tank: the whole tank (the default boat's: water columns, plate mass, tank
+water) event by event, or ``tank = "quasi-steady"`` on the fixed-step simulator. The law keeps
+its default parameters, or (``tune_evals`` > 0) is tuned per sea state by
+:func:`simulation.tuning.tune_policy` -- with the whole tank the spring c_t with it -- and
+then simulated, with the tuned spring, in every realisation. Its row names the ``tank`` and
+the spring ``c_t_N_m`` it ran with and holds the mean speed over the realisations with its
+standard error, the IEC figures (``hm0_m``, ``te_s``, ``tp_s``, ``energy_flux_W_per_m``), the
+mean absorbed power and the capture width ``capture_width_m`` = P / J with ``capture_width_ratio`` = P / (J B). Statuses:
 ``simulated`` (every realisation ran), ``breaking`` (H_m0 / lambda_p >= 0.1, not simulated),
 ``error`` (exception, see ``message``; also a sea state with more than the study's
 ``max_unresolved_energy`` of its m0 met above the frequencies a BEM hull resolves at the start
 speed), ``timeout`` (past the wall-time limit). A BEM hull meets each realisation cut to that
 range (:func:`models.hull.resolve_irregular`); the row's ``energy_fraction_cut`` says how much
 of m0 went, ``left_resolved_range`` whether a realisation's mean speed took the boat past the
-speed up to which the kept components are resolved. Sea states
-run on local processes or Dask as regular sweeps do. Results go through :class:`studies.store.ResultStore`:
-atomic per-state folders, kill-safe resume.
+speed up to which the kept components are resolved. Sea states run on local processes or Dask
+as regular sweeps do. Results go through :class:`studies.store.ResultStore`: atomic
+per-state folders, kill-safe resume; the study's settings hold the tank (its model and every
+field), so a folder of one tank's rows is never resumed with another.
 """
 from __future__ import annotations
 
@@ -21,7 +27,7 @@ import json
 import math
 import time
 import traceback
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
@@ -38,7 +44,8 @@ from .store import ResultStore
 #: (the heat maps' axes); ``te_s`` is that of the discretised spectrum (bins and cut-offs).
 SPECTRAL_COLUMNS = (
     "key", "spectrum", "hm0_m", "te_s", "tp_s", "gamma", "heading_deg", "H_m", "T_s",
-    "status", "policy", "realisations", "components", "duration_s", "mean_speed_m_s",
+    "status", "policy", "tank", "c_t_N_m", "realisations", "components", "duration_s",
+    "mean_speed_m_s",
     "mean_speed_stderr_m_s", "energy_flux_W_per_m", "absorbed_power_W", "capture_width_m",
     "capture_width_ratio", "characteristic_width_m", "hm0_realised_m", "energy_fraction_cut",
     "left_resolved_range", "wall_time_s", "message",
@@ -54,11 +61,28 @@ def base_row(p: SpectralPoint) -> dict:
             "T_s": p.period_s if p.period_kind == "te" else math.nan}
 
 
+def record_summary(boat, sea, cut, policy, sim: dict) -> dict:
+    """The summary of ``policy`` in ``sea`` (already as the hull meets it, ``cut`` the cut
+    made) from :data:`simulation.irregular.DEFAULT_SPEED_M_S` with ``boat``'s tank
+    (:func:`simulation.irregular_record.simulate_record`, the record settings ``sim``); the
+    whole tank's gets the resolved-range keys the fixed-step simulator's has
+    (:func:`models.hull.resolved_range_report`), as ``wave-ocp simulate`` gives them."""
+    from wave_actuator_ocp.models.hull import resolved_range_report  # noqa: PLC0415
+    from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S  # noqa: PLC0415
+    from wave_actuator_ocp.simulation.irregular_record import simulate_record  # noqa: PLC0415
+    s = simulate_record(boat, sea, policy, speed=DEFAULT_SPEED_M_S, **sim).summary
+    if boat.tank.inertial:
+        s.update(resolved_range_report(boat.hull, sea, cut, s["mean_speed_m_s"]))
+    return s
+
+
 def simulate_state(p: SpectralPoint, study: SpectralStudy) -> tuple[dict, dict[str, bytes]]:
-    """Simulate sea state ``p`` in every realisation; returns its row and its files."""
+    """Simulate sea state ``p`` in every realisation with the study's tank (the law tuned
+    first when ``study.tune_evals``: with the whole tank its spring too); returns its row and
+    its files."""
     from wave_actuator_ocp.models.hull import resolve_irregular  # noqa: PLC0415
     from wave_actuator_ocp.simulation.irregular import DEFAULT_SPEED_M_S, RESOLVED_KEYS, \
-        _capture_width, simulate_irregular  # noqa: PLC0415
+        _capture_width  # noqa: PLC0415
     from wave_actuator_ocp.simulation.irregular_io import sea_csv_text  # noqa: PLC0415
     from wave_actuator_ocp.simulation.laws import Policy  # noqa: PLC0415
     boat = study.boat()
@@ -68,12 +92,13 @@ def simulate_state(p: SpectralPoint, study: SpectralStudy) -> tuple[dict, dict[s
         if "lambda_p" not in exc.allowed:
             raise
         return {**base_row(p), "status": "breaking", "message": str(exc)[:300]}, {}
-    sim = {k: v for k, v in (("ramp_s", study.ramp_s), ("pilot_s", study.pilot_s))
-           if v is not None}
-    sim["max_unresolved_energy"] = study.max_unresolved_energy
+    # None: the simulator's own ramp and pilot (the whole tank's or the fixed-step one's)
+    sim = {"ramp_s": study.ramp_s, "pilot_s": study.pilot_s,
+           "max_unresolved_energy": study.max_unresolved_energy}
     # the realisations as the hull meets them from the start speed (sea_seed<N>.csv too)
-    seas = [resolve_irregular(boat.hull, sea, DEFAULT_SPEED_M_S, study.max_unresolved_energy)[0]
-            for sea in seas]
+    met = [resolve_irregular(boat.hull, sea, DEFAULT_SPEED_M_S, study.max_unresolved_energy)
+           for sea in seas]
+    seas = [sea for sea, _ in met]
     policy = Policy.make(study.policy)
     tuning = None
     if study.tune_evals:
@@ -81,13 +106,15 @@ def simulate_state(p: SpectralPoint, study: SpectralStudy) -> tuple[dict, dict[s
         tuning = tune_policy(boat, seas[0], study.policy, count=len(seas),
                              duration_s=study.duration_s, max_evals=study.tune_evals, **sim)
         policy = tuning.policy
-    summaries = [simulate_irregular(boat, sea, policy, **sim).summary for sea in seas]
+        boat = tuning.boat_for(boat)  # the tuned spring (the whole tank's; else the boat's)
+    summaries = [record_summary(boat, sea, cut, policy, sim) for sea, cut in met]
     n = len(summaries)
     speeds = [s["mean_speed_m_s"] for s in summaries]
     ses = [s["mean_speed_stderr_m_s"] for s in summaries]
     power = sum(s["absorbed_power_W"] for s in summaries) / n
     fig = summaries[0]["sea_state"]  # the spectrum's figures: the same in every realisation
-    row = {**base_row(p), "status": "simulated", "policy": study.policy, "realisations": n,
+    row = {**base_row(p), "status": "simulated", "policy": study.policy, "tank": study.tank,
+           "c_t_N_m": float(boat.tank.stiffness), "realisations": n,
            "components": fig.get("components"), "duration_s": study.duration_s,
            "te_s": fig["te_s"], "tp_s": fig["tp_s"],
            "T_s": p.period_s if p.period_kind == "te" else fig["te_s"],
@@ -100,7 +127,8 @@ def simulate_state(p: SpectralPoint, study: SpectralStudy) -> tuple[dict, dict[s
     if "energy_fraction_cut" in summaries[0]:  # a BEM hull (the same bins in every one)
         row["energy_fraction_cut"] = max(s["energy_fraction_cut"] for s in summaries)
         row["left_resolved_range"] = any(s["left_resolved_range"] for s in summaries)
-    detail = {"row": row, "tank": summaries[0]["tank"], "policy": policy.as_dict(),
+    detail = {"row": row, "tank": summaries[0]["tank"], "tank_parameters": asdict(boat.tank),
+              "policy": policy.as_dict(),
               "tuning": None if tuning is None else tuning.as_dict(),
               "realisations": [{k: s[k] for k in ("sea_state", "mean_speed_m_s",
                                                   "mean_speed_stderr_m_s", "absorbed_power_W",
@@ -231,7 +259,7 @@ def write_spectral_report(out_dir: str | Path, study: SpectralStudy) -> Path:
     rows = _read_rows(out / "matrix.csv")
     lines = [f"# Spectral sweep `{study.name}`", "",
              f"{len(rows)} sea states ({study.sea_points[0].spectrum}), policy "
-             f"`{study.policy}`{' (tuned per sea state)' if study.tune_evals else ''}, "
+             f"`{study.policy}`{_tuned_note(study)}, {_TANK_NOTE[study.tank]}, "
              f"{len(study.seeds)} realisation(s) of {study.duration_s:g} s each. Capture width "
              "= mean absorbed power / energy flux J (IEC TS 62600-100); ratio = width / beam.",
              ""]
@@ -239,20 +267,33 @@ def write_spectral_report(out_dir: str | Path, study: SpectralStudy) -> Path:
     lines += [f"![{c}]({f})" for c, f in figs] + [""]
     lines += _cw_matrix(rows)
     lines += ["", "| key | status | H_m0 (m) | T_e (s) | T_p (s) | J (W/m) | P (W) | "
-              "mean speed (m/s) | stderr (m/s) | capture width (m) |", "|" + "---|" * 10]
+              "mean speed (m/s) | stderr (m/s) | capture width (m) | c_t (N/m) |",
+              "|" + "---|" * 11]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(c)) for c in (
             "key", "status", "hm0_m", "te_s", "tp_s", "energy_flux_W_per_m",
             "absorbed_power_W", "mean_speed_m_s", "mean_speed_stderr_m_s",
-            "capture_width_m")) + " |")
+            "capture_width_m", "c_t_N_m")) + " |")
     path = out / "report.md"
     atomic_write(path, "\n".join(lines) + "\n")
     return path
 
 
+#: What the report says of the study's tank.
+_TANK_NOTE = {"whole": "the whole tank (water columns, plate mass, tank water; event by event)",
+              "quasi-steady": "the quasi-steady tank (fixed-step simulator)"}
+
+
+def _tuned_note(study: SpectralStudy) -> str:
+    if not study.tune_evals:
+        return ""
+    spring = " with the spring c_t" if study.tank == "whole" else ""
+    return f" (tuned per sea state{spring}, {study.tune_evals} simulation sets)"
+
+
 def _read_rows(path: Path) -> list[dict]:
     import csv  # noqa: PLC0415
-    text = {"key", "spectrum", "status", "policy", "message"}
+    text = {"key", "spectrum", "status", "policy", "tank", "message"}
     flags = {"left_resolved_range"}
 
     def cell(k: str, v: str):

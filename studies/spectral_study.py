@@ -8,9 +8,13 @@ A study TOML with a ``[sea]`` table is a spectral study (no ``[grid]``, ``[[sea_
     [sea]    spectrum = "jonswap"|"pm", hm0_m = [..], te_s = [..] (or tp_s = [..]),
              gamma (JONSWAP; absent: IEC TS 62600-2 default), seeds = [..] or realisations = N
              (seeds 0..N-1), components, duration_s, heading_deg, policy (a causal law),
-             ramp_s, pilot_s, tune_evals (0: the law's default parameters; > 0: tuned per
-             sea state by simulation/tuning.py), max_unresolved_energy (the fraction of m0
-             a BEM hull may meet unresolved at the start speed, then cut; default 0.02)
+             ramp_s, pilot_s (None: the simulator's own), tune_evals (0: the law's
+             default parameters; > 0: tuned per sea state by simulation/tuning.py, with the
+             whole tank the spring c_t with it), max_unresolved_energy (the fraction of m0
+             a BEM hull may meet unresolved at the start speed, then cut; default 0.02),
+             tank = "whole" (default: the default boat's tank, water columns, plate mass,
+             tank water, on the event-driven simulator) | "quasi-steady"
+             (``Boat().quasi_steady()`` on the fixed-step simulator)
 
 Every unknown key and every out-of-range value raises :class:`models.errors.InputError` naming
 the key (``sea.hm0_m[1]``). The sweep itself is :mod:`studies.spectral`.
@@ -31,7 +35,10 @@ from wave_actuator_ocp.models.waves import MAX_DURATION_S
 
 SEA_KEYS = ("spectrum", "hm0_m", "te_s", "tp_s", "gamma", "seeds", "realisations",
             "components", "duration_s", "heading_deg", "policy", "ramp_s", "pilot_s",
-            "tune_evals", "max_unresolved_energy")
+            "tune_evals", "max_unresolved_energy", "tank")
+#: The tank models of a spectral study (:data:`models.parameters.TANK_MODELS`, the command
+#: line's ``--tank`` words): the first is the default.
+SPECTRAL_TANKS = ("whole", "quasi-steady")
 HM0_RANGE = (1e-3, 30.0)  #: m (the regular wave's height range)
 PERIOD_RANGE = (0.2, 100.0)  #: s
 DEFAULT_DURATION_S = 300.0  #: record per realisation, s (short: a sweep is a survey)
@@ -75,7 +82,8 @@ class SpectralStudy:
     components: int | None = None
     duration_s: float = DEFAULT_DURATION_S
     policy: str = "check-valve"
-    ramp_s: float | None = None  #: None: simulation.irregular's default
+    #: None: the simulator's default (:func:`simulation.irregular_record.simulate_record`)
+    ramp_s: float | None = None
     pilot_s: float | None = None
     tune_evals: int = 0
     #: fraction of a realisation's m0 a BEM hull may meet unresolved at the start speed (cut)
@@ -86,27 +94,36 @@ class SpectralStudy:
     hydrodynamics: str = "bem"
     plate_force: str = "pressure"
     hull: str = DEFAULT_HULL
+    #: the tank model (:data:`SPECTRAL_TANKS`): ``whole``, the default boat's tank (water
+    #: columns, plate mass, tank water; the event-driven simulator), or ``quasi-steady``
+    #: (``Boat().quasi_steady()``; the fixed-step simulator)
+    tank: str = "whole"
 
     def boat(self):
-        """The :class:`models.Boat` with this study's hull hydrodynamics and the quasi-steady
-        tank (the default boat's ``quasi_steady()``: the irregular-sea simulator takes the
-        quasi-steady tank only; :data:`models.dynamics.IRREGULAR_TANK`)."""
+        """The :class:`models.Boat` with this study's hull hydrodynamics and tank: the default
+        boat's (the whole tank), or its ``quasi_steady()`` with ``tank = "quasi-steady"``
+        (:data:`models.dynamics.IRREGULAR_TANK`)."""
         from dataclasses import replace  # noqa: PLC0415
         from wave_actuator_ocp.models import Boat  # noqa: PLC0415
         from wave_actuator_ocp.models.hull import hull_for  # noqa: PLC0415
-        b = Boat().quasi_steady()
+        b = Boat() if self.tank == "whole" else Boat().quasi_steady()
         return replace(b, hull=hull_for(self.hydrodynamics, self.plate_force, self.hull,
                                         b.hull, b.water))
 
     def settings(self) -> dict[str, Any]:
         """Everything except the sea states that determines the results (resume check);
-        the hull database's hash included (a changed database is a changed study)."""
+        the hull database's hash included (a changed database is a changed study), and the
+        tank: its model and every field (a folder of quasi-steady rows is never resumed as
+        whole-tank rows, nor one of another spring)."""
+        from dataclasses import asdict  # noqa: PLC0415
         from wave_actuator_ocp.models.hull import hydrodynamics_record  # noqa: PLC0415
-        rec = hydrodynamics_record(self.boat().hull)
+        boat = self.boat()
+        rec = hydrodynamics_record(boat.hull)
         return {"kind": "spectral", "seeds": list(self.seeds), "components": self.components,
                 "duration_s": self.duration_s, "policy": self.policy, "ramp_s": self.ramp_s,
                 "pilot_s": self.pilot_s, "tune_evals": self.tune_evals,
                 "max_unresolved_energy": self.max_unresolved_energy,
+                "tank": self.tank, "tank_parameters": asdict(boat.tank),
                 **{k: rec[k] for k in ("hydrodynamics", "plate_force", "hull",
                                        "hull_database_sha256")}}
 
@@ -145,10 +162,10 @@ def spectral_study(spectrum: str, hm0_m: list[float], periods_s: list[float],
     **settings
         :class:`SpectralStudy` fields: seeds, components, duration_s, policy, ramp_s,
         pilot_s, tune_evals, max_unresolved_energy, hydrodynamics, plate_force, hull,
-        description.
+        tank (``"whole"``, the default, or ``"quasi-steady"``), description.
     """
     from wave_actuator_ocp.models.spectra import MAX_COMPONENTS, SPECTRA  # noqa: PLC0415
-    from wave_actuator_ocp.simulation.laws import LAWS, law  # noqa: PLC0415
+    from wave_actuator_ocp.simulation.laws import LAWS  # noqa: PLC0415
     pk = "te_s" if period_kind == "te" else "tp_s"
     if spectrum not in SPECTRA:
         raise InputError("sea.spectrum", f"one of {', '.join(SPECTRA)}", spectrum)
@@ -182,8 +199,7 @@ def spectral_study(spectrum: str, hm0_m: list[float], periods_s: list[float],
     unresolved = check_max_unresolved_energy(check_number("sea.max_unresolved_energy",
                                                           unresolved, 0.0, 1.0),
                                              "sea.max_unresolved_energy")
-    if evals and not law(policy).parameters:
-        raise InputError("sea.tune_evals", f"0 for a law without parameters ({policy})", evals)
+    tank = check_tank("sea.tank", settings.get("tank", SPECTRAL_TANKS[0]))
     hydro = {k: settings.get(k) or d for k, d in (("hydrodynamics", "bem"),
                                                     ("plate_force", "pressure"),
                                                     ("hull", DEFAULT_HULL))}
@@ -196,22 +212,41 @@ def spectral_study(spectrum: str, hm0_m: list[float], periods_s: list[float],
                           duration_s=duration, policy=policy, ramp_s=ramp, pilot_s=pilot,
                           tune_evals=evals, max_unresolved_energy=unresolved,
                           description=settings.get("description", ""),
-                          source=settings.get("source", ""), **hydro)
+                          source=settings.get("source", ""), tank=tank, **hydro)
     return check_boat(study)
 
 
+def check_tank(field: str, value: Any) -> str:
+    """``whole`` or ``quasi-steady`` (also ``quasi_steady``, any case) as the tank model of a
+    spectral study (:data:`SPECTRAL_TANKS`), else an :class:`InputError` naming ``field``."""
+    v = value.strip().lower().replace("_", "-") if isinstance(value, str) else value
+    if v not in SPECTRAL_TANKS:
+        raise InputError(field, " or ".join(f'"{t}"' for t in SPECTRAL_TANKS), value)
+    return v
+
+
 def check_boat(study: SpectralStudy) -> SpectralStudy:
-    """``study``, once its hull hydrodynamics are valid (InputError ``study.<field>``)."""
+    """``study``, once its hull hydrodynamics are valid (InputError ``study.<field>``) and its
+    tuning has something to tune: the law's parameters, or with the whole tank the spring c_t
+    (a law without parameters then tunes the spring alone; ``sea.tune_evals`` otherwise)."""
+    from wave_actuator_ocp.simulation.laws import law  # noqa: PLC0415
+    check_tank("sea.tank", study.tank)
     try:
         study.boat()
     except InputError as exc:
         raise InputError(f"study.{exc.field}", exc.allowed, exc.value) from None
+    if study.tune_evals and not law(study.policy).parameters and study.tank != "whole":
+        raise InputError("sea.tune_evals", f"0 for a law without parameters ({study.policy}) "
+                         "with the quasi-steady tank (it keeps its spring)", study.tune_evals)
     return study
 
 
 def parse_spectral_study(doc: dict, source: str = "") -> SpectralStudy:
     """Validate a TOML document with a ``[sea]`` table (see the module docstring)."""
     for k in doc:
+        if k == "tank":
+            raise InputError("tank", "absent in a spectral study (one with [sea]): its tank is "
+                             '[sea] tank = "whole" | "quasi-steady"', "given")
         if k not in ("study", "sea"):
             raise InputError(k, "absent in a spectral study (one with [sea]); known: study, sea",
                              "given")
@@ -246,7 +281,7 @@ def parse_spectral_study(doc: dict, source: str = "") -> SpectralStudy:
         raise InputError("study.description", "a string", desc)
     kind = "te" if "te_s" in sea else "tp"
     settings = {k: sea[k] for k in ("components", "duration_s", "policy", "ramp_s", "pilot_s",
-                                    "tune_evals", "max_unresolved_energy") if k in sea}
+                                    "tune_evals", "max_unresolved_energy", "tank") if k in sea}
     settings.update({k: st[k] for k in ("hydrodynamics", "plate_force", "hull") if k in st})
     return spectral_study(sea["spectrum"], sea["hm0_m"], sea[f"{kind}_s"], kind,
                           sea.get("gamma"), sea.get("heading_deg", 180.0), name=name,

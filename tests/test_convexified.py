@@ -20,7 +20,18 @@ from wave_actuator_ocp.ocp.polish import guess_from_state, schedule_from_timing
 from wave_actuator_ocp.ocp.seed import check_valve_seed
 from wave_actuator_ocp.ocp.solve import nlp_parameters, scalar_decisions
 
-INTERVALS = 24
+#: The convexified start's mesh. 12 intervals: the relaxed NLP and its rounding solves take
+#: 2-3 s instead of 10-18 s at 24, and the checks below are no weaker there. The weights'
+#: bounds and sum and the rounding's one-interval bound hold on any grid; the bound check is
+#: tighter, since the relaxed optimum grows with the grid's freedom while the polish (free
+#: switching instants) does not: measured relaxed / rounded / polished 0.38758 / 0.38660 /
+#: 0.38706 (at rest) and 0.38758 / 0.38740 / 0.38715 (instant) at 12 intervals against
+#: 0.39187 / 0.39122 / 0.38707 and 0.39187 / 0.39194 / 0.38716 at 24, so the polish sits
+#: 0.11-0.13 % below the relaxed optimum at 12 (1.2 % at 24), one interval is fractional.
+#: The whole-tank solves below (starts "all" and "relaxed", 20 intervals before) converge at
+#: 12 to the same polish, 0.38715 and 0.38736 m/s, under a relaxed optimum of 0.38758 (at 20:
+#: 0.38737 under 0.39226), in three quarters of the time.
+INTERVALS = 12
 
 
 @pytest.fixture(scope="module")
@@ -34,8 +45,8 @@ def at_rest():
 
 @pytest.fixture(scope="module", params=["at_rest", "instant"])
 def start(request, at_rest):
-    """The convexified start from the check-valve orbit (as ocp.starts), 24 intervals, for
-    valves closing at rest (no closure jumps) and instantly (with them)."""
+    """The convexified start from the check-valve orbit (as ocp.starts), :data:`INTERVALS`
+    intervals, for valves closing at rest (no closure jumps) and instantly (with them)."""
     _, boat, sea = at_rest
     boat = boat.with_tank(valve_closure=request.param)
     cfg = OcpConfig(intervals=INTERVALS)
@@ -120,7 +131,8 @@ def test_relaxed_bounds_rounded_and_polished_where_it_is_a_bound(start):
     pol = float(start.polished.ev["objective"])
     assert start.polished.sol.success
     # the relaxed NLP is not convex: its optimum may sit a little below a point of it (the
-    # rounded schedule, measured 1.6e-4 relative at 24 intervals), within BOUND_RTOL
+    # rounded schedule, measured 1.6e-4 relative at 24 intervals, instant closures; at 12
+    # both rounded schedules are below it), within BOUND_RTOL
     assert rel >= rnd * (1 - cv.BOUND_RTOL)
     assert rel >= pol * (1 - cv.BOUND_RTOL)
     assert 0.0 <= start.fractional <= 1.0
@@ -191,7 +203,7 @@ def test_the_record_in_schedule_json(at_rest, tmp_path):
     metrics.convexified_bound of schedule.json."""
     from wave_actuator_ocp.ocp.optimize import write_outputs
     case, boat, _ = at_rest
-    res = wao.optimize(case, boat.with_tank(valve_closure="instant"), intervals=20,
+    res = wao.optimize(case, boat.with_tank(valve_closure="instant"), intervals=INTERVALS,
                        starts="all")
     write_outputs(res, tmp_path, plot=False)
     data = json.loads((tmp_path / "schedule.json").read_text()) if res.success else \
@@ -214,7 +226,7 @@ def test_the_relaxed_start_alone_takes_the_check_valve_orbit_as_its_guess(at_res
     start only (the seed computed as its guess, not polished), kept."""
     from wave_actuator_ocp.ocp.starts import optimize_whole_tank
     _, boat, sea = at_rest
-    res = optimize_whole_tank(boat, sea, OcpConfig(intervals=20, starts="relaxed"))
+    res = optimize_whole_tank(boat, sea, OcpConfig(intervals=INTERVALS, starts="relaxed"))
     assert res.success
     assert [s["start"] for s in res.solver["starts"]] == ["relaxed"]
     assert res.solver["start_kept"] == "relaxed"
@@ -238,7 +250,7 @@ def test_a_failed_convexified_problem_falls_back_to_the_fractional_relaxed_start
         return out
     monkeypatch.setattr(starts, "convexified_start", failing)
     _, boat, sea = at_rest
-    res = starts.optimize_whole_tank(boat, sea, OcpConfig(intervals=20, starts="all"))
+    res = starts.optimize_whole_tank(boat, sea, OcpConfig(intervals=INTERVALS, starts="all"))
     rec = res.solver["starts"][1]
     assert rec["start"] == "relaxed" and "fallback" in rec and rec["bound"] is False
     assert rec["convexified"]["relaxed_status"] == "Maximum_Iterations_Exceeded"

@@ -39,11 +39,14 @@ def test_reach_agrees_with_the_lowest_root_from_rest(case2, trough_rule):
 
 def test_a_cruise_speed_is_found_below_an_unreachable_optimum():
     """H 0.55 m, f 0.5 Hz: the periodic optimum (heave-resonance band) is unreachable; one
-    bisection step on the speed bound finds a cruise speed that a surge from rest reaches."""
+    bisection step on the speed bound finds a cruise speed that a surge from rest reaches.
+    20 intervals (40 before): the same verdicts and figures, the periodic optimum 2.9563 m/s
+    (2.9552 at 40), the surge from rest ending at 0.149 (0.154), the capped cruise speed 1.4781
+    (1.4776), in 3 s of CPU instead of 5."""
     import wave_actuator_ocp as wao
     from wave_actuator_ocp.ocp.reach import search_reachable
     sea = wao.SeaState(0.55, 0.5)
-    first = wao.optimize(sea, wao.Boat.paper(), intervals=40, cap_search=False)  # paper hull
+    first = wao.optimize(sea, wao.Boat.paper(), intervals=20, cap_search=False)  # paper hull
     assert first.outcome == "unreachable" and first.cruise_speed_m_s > 2.5
     assert "unreachable: reached" in repr(first) and len(repr(first)) < 400
     from wave_actuator_ocp.ocp.optimize import optimize

@@ -51,7 +51,11 @@ def test_solve_then_resimulate(tmp_path, capsys, monkeypatch) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["wave_actuator_ocp_examples"]
 
 
-def test_sweep_heat_map(tmp_path, capsys) -> None:
+def test_sweep_heat_map(tmp_path, capsys, monkeypatch) -> None:
+    """The sweep example with its quick option (the paper's published model: the same script,
+    study, sweep, matrix and heat map in seconds; the default boat's sweep runs in the
+    gallery of ``make docs``)."""
+    monkeypatch.setenv("WAVE_OCP_EXAMPLE_QUICK", "1")
     out = tmp_path / "grid"
     _run("sweep_heat_map.py", str(out))
     assert (out / "matrix.csv").is_file() and (out / "cruise_speed_heat_map.png").is_file()

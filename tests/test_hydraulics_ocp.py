@@ -12,6 +12,14 @@ from wave_actuator_ocp.ocp.columns_guess import tuned_stiffness
 #: pi r / 2: the inlet the mesh-convergence figures below were measured with (with the
 #: default inlet, a nozzle like the outlet, 40 intervals land on another local optimum).
 BARE_HOLE_INLET = 0.5 * np.pi * 0.1
+#: The mesh of the shared optima and of the closure-law comparisons below (not of the
+#: limit and convergence studies, which state their own). Their optima are those of 40 to the
+#: figures the checks use, in about half the time: measured at 20 / 40 intervals, c_t free
+#: 0.693065 / 0.693064 m/s at 6.0883e6 N/m both, closures at rest 0.688097 / 0.688095, c_t = 0
+#: 0.52740 / 0.52657, verify's cruise-speed error 2.2e-7 / 9.4e-7, the energy balance 3.5e-6
+#: / 2.2e-6; geometric columns at c_t = 0 (ablation) 0.497252 / 0.497248 (instant) and
+#: 0.494470 / 0.494469 (at rest).
+INTERVALS = 20
 
 
 def _columns_boat():
@@ -26,7 +34,7 @@ def columns_optimum():
     """Case 2, 0.5 m nozzle column, tank-water inertia and plate mass off, c_t free, from the
     relaxed start (the properties below are the relaxed start's; the seed's are in
     tests/test_seed_pipeline.py)."""
-    return wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40,
+    return wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=INTERVALS,
                         starts="relaxed")
 
 
@@ -34,7 +42,7 @@ def columns_optimum():
 def soft_spring_optimum():
     """The same with c_t fixed at 0, from the relaxed start (reached by continuation from
     the free-c_t polish)."""
-    return wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40,
+    return wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=INTERVALS,
                         c_t_bounds=(0.0, 0.0), starts="relaxed")
 
 
@@ -168,7 +176,7 @@ def test_instant_closure_beats_closure_at_rest(columns_optimum):
     the destroyed energy and the audit closes to the collocation error."""
     res_rest = wao.optimize(wao.paper_case(2).sea,
                             boat=_columns_boat().with_tank(valve_closure="at_rest"),
-                            intervals=40)
+                            intervals=INTERVALS)
     assert res_rest.success and res_rest.outcome == "optimal"
     assert columns_optimum.cruise_speed_m_s > res_rest.cruise_speed_m_s
     m = columns_optimum.metrics
@@ -181,13 +189,15 @@ def test_instant_closures_never_below_closures_at_rest_with_a_fixed_spring():
     """Every schedule of the at-rest law is feasible for the instant law, so the instant
     optimum must not be slower. With c_t fixed the continuation alone ended below it (paper
     Case 2, geometric columns, c_t = 0, 40 intervals: 0.4826 against 0.4945 m/s); the polish
-    restarted from the at-rest optimum reaches 0.4963 m/s."""
+    restarted from the at-rest optimum reaches 0.4963 m/s. At :data:`INTERVALS` intervals
+    the two optima are those of 40 (module text) in less than half the time (the at-rest
+    law's continuation: 3.5 s of CPU against 17 s)."""
     case = wao.paper_case(2)
     from wave_actuator_ocp.studies.ablation import configured_boat
     boat = configured_boat(case.paper_boat, {"nozzle_length_m": None, "inlet_length_m": None})
     soft = boat.with_tank(stiffness=0.0)
-    inst = wao.optimize(case, soft, intervals=40, c_t_bounds=(0.0, 0.0))
-    rest = wao.optimize(case, soft.with_tank(valve_closure="at_rest"), intervals=40,
+    inst = wao.optimize(case, soft, intervals=INTERVALS, c_t_bounds=(0.0, 0.0))
+    rest = wao.optimize(case, soft.with_tank(valve_closure="at_rest"), intervals=INTERVALS,
                         c_t_bounds=(0.0, 0.0))
     assert inst.outcome == rest.outcome == "optimal"
     assert inst.cruise_speed_m_s >= rest.cruise_speed_m_s * (1 - 1e-9)
@@ -224,7 +234,7 @@ def test_failed_instant_relaxed_problem_falls_back_to_closures_at_rest(monkeypat
             return replace(sol, success=False, status="Maximum_Iterations_Exceeded")
         return sol
     monkeypatch.setattr(opt, "run", failing_first)
-    res = wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=40,
+    res = wao.optimize(wao.paper_case(2).sea, boat=_columns_boat(), intervals=INTERVALS,
                        starts="relaxed")
     assert res.success and res.outcome == "optimal"
     assert res.solver["relaxed_with_closures_at_rest"] is True

@@ -215,3 +215,43 @@ def test_bad_inputs_are_refused(sea):
     with pytest.raises(InputError, match="caps"):
         solve_tank_window(boat, np.zeros((7, 10, 3)), np.zeros((10, 3)), H, np.zeros(3),
                           caps={11: 0.2})
+
+
+def test_a_failed_solve_is_retried_along_other_routes_and_a_window_fails_only_on_all(
+        sea, monkeypatch):
+    """A window whose solve fails is solved again from the path along RETRIES (twice the
+    iterations, the adaptive barrier, the caps with slack), every attempt in its report.
+    Faked here: in the first window every solve fails, so it keeps the start law, is marked
+    failed and named in the status; in the second, all attempts but the last fail and the
+    last counts, so that window is not failed."""
+    import dataclasses
+
+    import wave_actuator_ocp.ocp.window_tank as wt
+    from wave_actuator_ocp.ocp.noncausal_tank import RETRIES, non_causal_tank
+    real, calls, solved = wt.solve_tank_window, {}, {}
+
+    def flaky(*args, **kw):  # one real solve a window, its result replayed after
+        t0 = round(kw["t0_s"], 6)
+        if t0 not in solved:
+            solved[t0] = real(*args, **kw)
+        sol = solved[t0]
+        calls[t0] = calls.get(t0, 0) + 1
+        if t0 == round(RAMP, 6) or calls[t0] <= len(RETRIES):
+            return dataclasses.replace(sol, success=False,
+                                       status="Maximum_Iterations_Exceeded")
+        return dataclasses.replace(sol)
+    monkeypatch.setattr(wt, "solve_tank_window", flaky)
+    nc = non_causal_tank(Boat(), sea, None, duration=RECORD, ramp_s=RAMP, pilot_s=0.0, h=H,
+                         window_s=WINDOW, overlap_s=OVERLAP, iterations=1, max_iter=500)
+    first, second = nc.windows
+    routes = [("monotone", 500, 0.0)] + [(b, f * 500, c) for b, f, c in RETRIES]
+    for w in (first, second):
+        att = w.tries[0]["attempts"]
+        assert [(a["barrier"], a["max_iter"], a["cap_slack_m"]) for a in att] == routes
+        fails = len(RETRIES)
+        assert [a["status"] for a in att[:fails]] == ["Maximum_Iterations_Exceeded"] * fails
+    assert first.failed and first.accepted == 0 and not first.tries[0]["success"]
+    assert not second.failed and second.tries[0]["success"]
+    assert second.tries[0]["attempts"][-1]["status"] == second.tries[0]["status"]
+    assert not nc.success and nc.status.startswith("not converged")
+    assert f"at {RAMP:g} s" in nc.status and "1 of 2 windows" in nc.status

@@ -18,19 +18,25 @@ PAPER_HYDRO = ("--hydrodynamics", "paper", "--plate-force", "hull",
                "--tank", "quasi-steady", "--c-t-bounds", "0,5000")
 
 _CACHE: dict = {}
+_WRITTEN: dict = {}
 
 
-def solved(n: int, tmp_factory, **cfg):
-    """Optimised (and written) case ``n``, cached over the module."""
-    key = (n, tuple(sorted(cfg.items())))
+def solved(n: int, tmp_factory, write: bool = True, **cfg):
+    """Optimised case ``n`` and the folder its files are written to (None without
+    ``write``), cached over the module by the configuration itself (``intervals=100`` is the
+    default's solve), the files written once, when a test first reads them."""
+    key = (n, OcpConfig(**cfg))
     if key not in _CACHE:
         case = PAPER_CASES[n]
-        res = optimize(case.paper_boat, case.sea, OcpConfig(**cfg))
+        res = optimize(case.paper_boat, case.sea, key[1])
         res.initial_speed = case.initial_speed
+        _CACHE[key] = res
+    res = _CACHE[key]
+    if write and key not in _WRITTEN:
         d = tmp_factory.mktemp(f"case{n}")
         write_outputs(res, d)
-        _CACHE[key] = (res, d)
-    return _CACHE[key]
+        _WRITTEN[key] = d
+    return res, _WRITTEN.get(key) if write else None
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
@@ -53,7 +59,7 @@ def test_optimum_agrees_with_forward_simulation(n, tmp_path_factory):
 
 @pytest.mark.parametrize("n", [2])
 def test_periodicity_and_energy_balance(n, tmp_path_factory):
-    res, _ = solved(n, tmp_path_factory)
+    res, _ = solved(n, tmp_path_factory, write=False)
     assert res.max_constraint_violation < 1e-7
     nlp, sol = res.warm.polish_nlp, res.warm.polish
     x0 = sol.x[nlp.index("X")[0]]
@@ -69,7 +75,7 @@ def test_periodicity_and_energy_balance(n, tmp_path_factory):
 
 
 def test_interval_convergence(tmp_path_factory):
-    u = {N: solved(2, tmp_path_factory, intervals=N)[0] for N in (50, 100, 200)}
+    u = {N: solved(2, tmp_path_factory, write=False, intervals=N)[0] for N in (50, 100, 200)}
     ref = u[200].cruise_speed_m_s
     assert all(r.success for r in u.values())
     assert abs(u[100].cruise_speed_m_s - ref) <= 1e-4 * ref
@@ -80,14 +86,14 @@ def test_interval_convergence(tmp_path_factory):
 
 
 def test_legendre_agrees_with_radau(tmp_path_factory):
-    leg, _ = solved(2, tmp_path_factory, scheme="legendre")
-    rad, _ = solved(2, tmp_path_factory)
+    leg, _ = solved(2, tmp_path_factory, write=False, scheme="legendre")
+    rad, _ = solved(2, tmp_path_factory, write=False)
     assert leg.success
     assert leg.cruise_speed_m_s == pytest.approx(rad.cruise_speed_m_s, rel=1e-4)
 
 
 def test_warm_resolve(tmp_path_factory):
-    rad, _ = solved(2, tmp_path_factory)
+    rad, _ = solved(2, tmp_path_factory, write=False)
     case = PAPER_CASES[2]
     sea = type(case.sea)(case.sea.height, 0.303, 180.0)
     cold = optimize(case.paper_boat, sea, OcpConfig())
@@ -143,7 +149,7 @@ def test_fixed_speed_objectives(objective, tmp_path_factory):
 
 def test_nozzle_optimisation_helps(tmp_path_factory):
     noz, d = solved(2, tmp_path_factory, optimize_nozzle=True)
-    fixed, _ = solved(2, tmp_path_factory)
+    fixed, _ = solved(2, tmp_path_factory, write=False)
     assert noz.success
     assert 0.05 <= noz.nozzle_radius_m <= 0.5
     assert noz.cruise_speed_m_s >= fixed.cruise_speed_m_s

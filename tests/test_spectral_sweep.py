@@ -25,12 +25,15 @@ components = 12
 duration_s = 30.0
 ramp_s = 5.0
 pilot_s = 5.0
+tank = "quasi-steady"
 """
 SETTINGS = dict(seeds=[1, 2], components=12, duration_s=30.0, ramp_s=5.0, pilot_s=5.0)
+#: The sweep mechanics (resume, crashes) on the quasi-steady tank: the cheaper simulator.
+QUASI = dict(SETTINGS, tank="quasi-steady")
 
 
 def _tiny():
-    return spectral_study("jonswap", [0.5, 1.0], [3.5, 4.5], "te", name="tiny", **SETTINGS)
+    return spectral_study("jonswap", [0.5, 1.0], [3.5, 4.5], "te", name="tiny", **QUASI)
 
 
 def _rows(path):
@@ -58,6 +61,7 @@ def test_toml_sweep_2x2_rows_report_and_capture_width(tmp_path, capsys) -> None:
     csv_rel = 2e-9  # matrix.csv holds 10 significant digits: 5e-10 per cell, two cells
     for r in rows:
         assert r["status"] == "simulated" and r["realisations"] == "2"
+        assert r["tank"] == "quasi-steady"  # the study's [sea] tank
         speed, se = float(r["mean_speed_m_s"]), float(r["mean_speed_stderr_m_s"])
         assert speed > 0 and 0 < se < speed
         p, j = float(r["absorbed_power_W"]), float(r["energy_flux_W_per_m"])
@@ -67,7 +71,7 @@ def test_toml_sweep_2x2_rows_report_and_capture_width(tmp_path, capsys) -> None:
         # the discretised spectrum's T_e near the requested one; J of the same spectrum
         assert float(r["te_s"]) == pytest.approx(float(r["T_s"]), rel=0.03)
         detail = json.loads((out / r["key"] / "summary.json").read_text())
-        # the default boat with the quasi-steady tank, the fixed-step simulator's: said so
+        # the default boat with the quasi-steady tank (tank = "quasi-steady"): said so
         from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
         assert detail["tank"] == IRREGULAR_TANK and IRREGULAR_TANK.startswith("quasi-steady (")
         real = detail["realisations"]
@@ -87,17 +91,29 @@ def test_toml_sweep_2x2_rows_report_and_capture_width(tmp_path, capsys) -> None:
     capsys.readouterr()
     assert main(["sweep", str(f), "--out", str(out), "--no-report"]) == 0
     assert "4 kept from before, 0 run now" in capsys.readouterr().out
+    # --tank whole over the study's quasi-steady tank: another study, never resumed here
+    assert main(["sweep", str(f), "--tank", "whole", "--out", str(out), "--no-report"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "settings differ: tank, tank_parameters" in err[0]
+    assert _rows(out) == rows
 
 
-def test_cli_spectrum_grid_equals_study(tmp_path) -> None:
+def test_cli_spectrum_grid_equals_study(tmp_path, capsys) -> None:
     out = tmp_path / "cli"
     assert main(["sweep", "--spectrum", "pm", "--hs", "0.5,1", "--tp", "4", "--seeds", "3",
                  "--components", "10", "--duration", "20", "--policy", "paper-rule",
-                 "--no-report", "--out", str(out)]) == 0
+                 "--ramp", "5", "--pilot", "5", "--no-report", "--out", str(out)]) == 0
+    assert capsys.readouterr().out.startswith("tank: whole (water columns")  # the default
     rows = _rows(out)
     assert [r["key"] for r in rows] == ["Hs0.500_Tp4.000", "Hs1.000_Tp4.000"]
     assert all(r["status"] == "simulated" and r["policy"] == "paper-rule" for r in rows)
     assert all(float(r["tp_s"]) == pytest.approx(4.0) and r["gamma"] == "1" for r in rows)
+    assert all(r["tank"] == "whole" and float(r["c_t_N_m"]) == Boat().tank.stiffness
+               for r in rows)
+    # the study the options make: the one the Python API makes (its fingerprint stored)
+    study = spectral_study("pm", [0.5, 1.0], [4.0], "tp", seeds=[3], components=10,
+                           duration_s=20.0, policy="paper-rule", ramp_s=5.0, pilot_s=5.0)
+    assert json.loads((out / "study.json").read_text())["fingerprint"] == study.fingerprint()
 
 
 def test_breaking_state_is_a_row(tmp_path) -> None:
@@ -154,7 +170,7 @@ def test_resume_after_simulated_crash(tmp_path, store_cls) -> None:
 
 
 def test_error_rows_kept_then_retried(tmp_path) -> None:
-    s = spectral_study("pm", [0.5], [4.0], "te", **SETTINGS)
+    s = spectral_study("pm", [0.5], [4.0], "te", **QUASI)
 
     def broken(p, study):
         raise RuntimeError("boom")
@@ -174,7 +190,7 @@ def _slow(p, study):
 def test_timeout_rows_kept_then_retried(tmp_path) -> None:
     """A sea state past the wall-time limit is a ``timeout`` row, not a hang; a resumed run
     keeps it, ``retry_failed`` runs it again."""
-    s = spectral_study("pm", [0.5], [4.0], "te", **SETTINGS)
+    s = spectral_study("pm", [0.5], [4.0], "te", **QUASI)
     run_spectral_sweep(s, tmp_path, simulate=_slow, progress=False, timeout_s=0.2)
     row = _rows(tmp_path)[0]
     assert row["status"] == "timeout" and "0.2 s" in row["message"]
@@ -184,9 +200,9 @@ def test_timeout_rows_kept_then_retried(tmp_path) -> None:
 
 
 def test_changed_settings_rejected(tmp_path) -> None:
-    run_spectral_sweep(spectral_study("pm", [0.5], [4.0], "te", **SETTINGS), tmp_path,
+    run_spectral_sweep(spectral_study("pm", [0.5], [4.0], "te", **QUASI), tmp_path,
                        progress=False)
-    other = spectral_study("pm", [0.5], [4.0], "te", **{**SETTINGS, "duration_s": 40.0})
+    other = spectral_study("pm", [0.5], [4.0], "te", **{**QUASI, "duration_s": 40.0})
     with pytest.raises(InputError, match="duration_s"):
         run_spectral_sweep(other, tmp_path, progress=False)
 
@@ -210,7 +226,10 @@ def _doc(**sea):
     (_doc(seeds=[1, -2]), "sea.seeds[1]"),
     (_doc(components=0), "sea.components"),
     (_doc(duration_s=0.0), "sea.duration_s"),
-    (_doc(policy="paper-rule", tune_evals=3), "sea.tune_evals"),
+    (_doc(policy="paper-rule", tune_evals=3, tank="quasi-steady"), "sea.tune_evals"),
+    (_doc(tank="half"), "sea.tank"),
+    (_doc(tank=1), "sea.tank"),
+    ({**_doc(), "tank": {"model": "quasi-steady"}}, "tank"),
     ({**_doc(), "grid": {"heights_m": [1.0]}}, "grid"),
     ({**_doc(), "study": {"model": "paper"}}, "study.model"),
     ({**_doc(), "study": {"hydrodynamics": "cfd"}}, "study.hydrodynamics"),
@@ -253,6 +272,12 @@ def test_toml_realisations_and_dispatch(tmp_path) -> None:
       "--out", "X"], "study.hull"),
     (["sweep", "--spectrum", "pm", "--hs", "1", "--te", "4", "--plate-mass", "10",
       "--out", "X"], "plate-mass"),
+    (["sweep", "--spectrum", "pm", "--hs", "1", "--te", "4", "--tank", "half",
+      "--out", "X"], "tank"),
+    (["sweep", "--spectrum", "pm", "--hs", "1", "--te", "4", "--ramp", "-1",
+      "--out", "X"], "ramp"),
+    (["sweep", "--spectrum", "pm", "--hs", "1", "--te", "4", "--tank", "quasi-steady",
+      "--policy", "paper-rule", "--tune-evals", "3", "--out", "X"], "sea.tune_evals"),
 ])
 def test_spectral_cli_errors(argv, word, capsys, tmp_path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
@@ -263,10 +288,10 @@ def test_spectral_cli_errors(argv, word, capsys, tmp_path, monkeypatch) -> None:
 
 
 def test_stderr_of_the_mean_over_realisations(tmp_path) -> None:
-    s = spectral_study("jonswap", [1.0], [4.0], "te", **SETTINGS)
+    s = spectral_study("jonswap", [1.0], [4.0], "te", **QUASI)
     row, _ = simulate_state(s.sea_points[0], s)
     one = [simulate_state(s.sea_points[0], spectral_study(
-        "jonswap", [1.0], [4.0], "te", **{**SETTINGS, "seeds": [k]}))[0] for k in (1, 2)]
+        "jonswap", [1.0], [4.0], "te", **{**QUASI, "seeds": [k]}))[0] for k in (1, 2)]
     se = math.sqrt(sum(r["mean_speed_stderr_m_s"] ** 2 for r in one)) / 2
     assert row["mean_speed_stderr_m_s"] == pytest.approx(se, rel=1e-12)
     assert row["mean_speed_m_s"] == pytest.approx(
@@ -281,7 +306,7 @@ def test_row_equals_wave_ocp_simulate_in_the_same_realisation(tmp_path) -> None:
                  "--tank", "quasi-steady",  # a spectral sweep's tank (quasi-steady)
                  "--out", str(sim)]) == 0  # the simulator's default ramp and pilot
     ref = json.loads((sim / "summary.json").read_text())
-    one = {"seeds": [1], "components": 12, "duration_s": 30.0}
+    one = {"seeds": [1], "components": 12, "duration_s": 30.0, "tank": "quasi-steady"}
     s = spectral_study("jonswap", [1.0], [4.0], "te", **one)
     row, _ = simulate_state(s.sea_points[0], s)
     for k in ("mean_speed_m_s", "mean_speed_stderr_m_s", "absorbed_power_W",
@@ -294,3 +319,94 @@ def test_row_equals_wave_ocp_simulate_in_the_same_realisation(tmp_path) -> None:
     assert paper.fingerprint() != s.fingerprint()
     assert simulate_state(paper.sea_points[0], paper)[0]["mean_speed_m_s"] != \
         pytest.approx(row["mean_speed_m_s"], rel=1e-6)
+
+
+# --------------------------------------------------------------------------- the whole tank
+def test_whole_tank_row_is_simulate_in_each_realisation(tmp_path) -> None:
+    """The default tank of a spectral sweep is the default boat's whole tank: each
+    realisation is what ``wave-ocp simulate --spectrum`` runs by default (the event-driven
+    simulator), the row their mean, the folder says which tank with every field."""
+    from dataclasses import asdict
+    short = dict(SETTINGS, duration_s=20.0)
+    s = spectral_study("jonswap", [1.0], [4.0], "te", **short)
+    assert s.tank == "whole" and s.boat().tank == Boat().tank
+    row, files = simulate_state(s.sea_points[0], s)
+    assert row["tank"] == "whole" and row["c_t_N_m"] == Boat().tank.stiffness
+    detail = json.loads(files["summary.json"])
+    assert detail["tank"].startswith("whole (") and \
+        detail["tank_parameters"] == json.loads(json.dumps(asdict(Boat().tank)))
+    speeds = []
+    for seed, real in zip(SETTINGS["seeds"], detail["realisations"]):
+        sim = tmp_path / f"sim{seed}"
+        assert main(["simulate", "--spectrum", "jonswap", "--hs", "1", "--te", "4", "--seed",
+                     str(seed), "--components", "12", "--duration", "20", "--ramp", "5",
+                     "--pilot", "5", "--policy", "check-valve", "--out", str(sim)]) == 0
+        ref = json.loads((sim / "summary.json").read_text())
+        assert ref["tank"] == detail["tank"]
+        # the same event-driven run: equal to the integrator's tolerance over the record
+        for k in ("mean_speed_m_s", "absorbed_power_W"):
+            assert real[k] == pytest.approx(ref[k], rel=1e-7), k
+        assert real["energy_fraction_cut"] == ref["energy_fraction_cut"]
+        # the record's own energy audit closes (quadrature states: the integrator's rtol)
+        assert real["energy_audit"]["balance_error_rel"] < 1e-4
+        speeds.append(ref["mean_speed_m_s"])
+    assert row["mean_speed_m_s"] == pytest.approx(sum(speeds) / 2, rel=1e-7)
+
+
+def test_whole_tank_tuning_tunes_the_spring_and_runs_with_it(monkeypatch) -> None:
+    """``tune_evals`` on the whole tank tunes the spring c_t with the law (the paper rule,
+    without parameters: the spring alone); the realisations then run with the tuned spring,
+    the row names it."""
+    from wave_actuator_ocp.simulation import tuning as tuner
+    # the spring's search starts here (its own start, the check valves' best spring in the
+    # energy-equivalent regular wave, costs ~11 s: not what this test is about)
+    monkeypatch.setattr(tuner, "spring_start", lambda boat, sea: 1.0e6)
+    one = dict(SETTINGS, seeds=[1], tune_evals=3, policy="paper-rule")
+    s = spectral_study("jonswap", [1.0], [4.0], "te", **one)
+    row, files = simulate_state(s.sea_points[0], s)
+    tuning = json.loads(files["summary.json"])["tuning"]
+    assert tuning["tuning"]["c_t_tuned"] and tuning["tuning"]["c_t_start_N_per_m"] == 1.0e6
+    assert 2 <= tuning["tuning"]["evaluations"] <= 3  # the start and at least one more
+    c_t = tuning["c_t_N_per_m"]
+    lo, hi = tuner.C_T_RANGE
+    assert lo <= c_t <= hi and row["c_t_N_m"] == pytest.approx(c_t, rel=1e-12)
+    assert json.loads(files["summary.json"])["tank_parameters"]["stiffness"] == \
+        pytest.approx(c_t, rel=1e-12)
+    # one realisation, the tuner's own (seed 1, same record): the row's speed is the tuned
+    # one, not below the start spring's (the search keeps its best)
+    assert row["mean_speed_m_s"] == pytest.approx(tuning["cruise_speed_m_s"], rel=1e-9)
+    assert row["mean_speed_m_s"] >= tuning["default_parameters_speed_m_s"] - 1e-12
+    with pytest.raises(InputError) as exc:  # the quasi-steady tank keeps its spring
+        spectral_study("jonswap", [1.0], [4.0], "te", **dict(one, tank="quasi-steady"))
+    assert exc.value.field == "sea.tune_evals"
+
+
+def _fake_state(p, study):
+    """A row without a simulation (the store's resume rules only)."""
+    from wave_actuator_ocp.studies.spectral import base_row
+    return {**base_row(p), "status": "simulated", "tank": study.tank}, {}
+
+
+def test_a_quasi_steady_folder_is_never_resumed_as_whole_tank_rows(tmp_path) -> None:
+    """The tank is part of the stored fingerprint: a folder of quasi-steady rows refuses the
+    whole-tank study (and the reverse), and resumes its own; a spelling of the same tank is
+    the same study."""
+    qs = spectral_study("pm", [0.5], [4.0], "te", **QUASI)
+    whole = spectral_study("pm", [0.5], [4.0], "te", **SETTINGS)
+    assert qs.fingerprint() != whole.fingerprint()
+    assert spectral_study("pm", [0.5], [4.0], "te", **dict(QUASI, tank="Quasi_Steady")) \
+        .fingerprint() == qs.fingerprint()
+    # every tank field is in the settings (the quasi-steady tank's its own)
+    from dataclasses import asdict
+    assert whole.settings()["tank_parameters"] == asdict(Boat().tank)
+    assert qs.settings()["tank_parameters"] == asdict(Boat().quasi_steady().tank)
+    for first, other, name in ((qs, whole, "qs"), (whole, qs, "whole")):
+        out = tmp_path / name
+        run_spectral_sweep(first, out, simulate=_fake_state, progress=False)
+        before = _rows(out)
+        assert before[0]["tank"] == first.tank
+        with pytest.raises(InputError, match="settings differ: tank, tank_parameters"):
+            run_spectral_sweep(other, out, simulate=_fake_state, progress=False)
+        assert _rows(out) == before
+        again = run_spectral_sweep(first, out, simulate=_fake_state, progress=False)
+        assert (again.reused, again.solved) == (1, 0)

@@ -22,8 +22,8 @@ from wave_actuator_ocp.cli import main
     (["sweep", "--heights", "1", "--frequencies", "0.2", "--tank", "x", "--out", "X"], "tank"),
     (["sweep", "--heights", "1", "--frequencies", "0.2", "--model", "paper", "--tank",
       "whole", "--out", "X"], "tank.model"),
-    (["sweep", "--spectrum", "pm", "--hs", "1", "--te", "4", "--tank", "quasi-steady",
-      "--out", "X"], "tank"),
+    (["sweep", "--spectrum", "pm", "--hs", "1", "--te", "4", "--tank", "half",
+      "--out", "X"], "tank"),  # a spectral sweep takes --tank whole|quasi-steady
 ])
 def test_sweep_cli_errors(argv, word, capsys, tmp_path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)

@@ -15,7 +15,10 @@ COMPARED = ("status", "cruise_speed_m_s", "c_t_N_m", "baseline_speed_m_s",
 
 def test_real_sweep_on_dask_matches_serial(tmp_path) -> None:
     pytest.importorskip("distributed")
-    study = study_from_grid([0.75, 1.25], [0.3], name="dask-real").with_overrides(
+    # 40 intervals, not the default 100: the two runs are compared with each other, not with
+    # a mesh-converged figure (both rows optimal and verified at 40 as at 100, the speeds
+    # 3e-5 and 2e-4 m/s apart), in 5 s of CPU per run instead of 8
+    study = study_from_grid([0.75, 1.25], [0.3], name="dask-real", intervals=40).with_overrides(
         hydraulics=tuple(QUASI_STEADY.items()))  # the quasi-steady tank it was written for
     run_sweep(study, tmp_path / "serial", progress=False)
     run_sweep(study, tmp_path / "dask", progress=False, workers=1, dask="local",

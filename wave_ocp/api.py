@@ -43,10 +43,12 @@ SIMULATE_OPTIONS = {"consistent": ("hold_speed", "sample_dt", "zt0", "initial",
                     "paper": ("sample_dt", "counted_cycles", "reading", "drag_area"),
                     "irregular": ("hold_speed", "ramp_s", "pilot_s", "dt", "zt0",
                                   "max_unresolved_energy")}
-#: The options :func:`optimize` passes on for an irregular sea (the non-causal optimum,
-#: :func:`ocp.noncausal.non_causal_optimum`) instead of :class:`OcpConfig` fields.
-IRREGULAR_OPTIMIZE_OPTIONS = ("start_policy", "speed_m_s", "duration_s", "ramp_s", "pilot_s",
-                              "window_s", "overlap_s", "iterations", "max_iter",
+#: The options :func:`optimize` passes on for an irregular sea (the non-causal optimum: the
+#: whole tank's :func:`ocp.noncausal_tank.non_causal_tank`, the quasi-steady tank's
+#: :func:`ocp.noncausal.non_causal_optimum`) instead of :class:`OcpConfig` fields; ``tank``
+#: chooses between them.
+IRREGULAR_OPTIMIZE_OPTIONS = ("tank", "start_policy", "speed_m_s", "duration_s", "ramp_s",
+                              "pilot_s", "window_s", "overlap_s", "iterations", "max_iter",
                               "max_unresolved_energy")
 
 
@@ -407,13 +409,20 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         of the thrust/power objectives and the paper variant (as ``wave-ocp optimize --case``).
         A sea of several components (an :class:`IrregularWave`, a spectrum's
         :class:`~models.spectra.SpectralSea`, any :class:`Sea`) gets the non-causal optimum
-        over its realisation instead (:func:`ocp.noncausal.non_causal_optimum`, as
-        ``wave-ocp optimize --spectrum``): ``config`` and ``warm_start`` are not taken; the
-        options are ``start_policy`` (a :class:`simulation.laws.Policy` or a law's name,
-        default ``"check-valve"`` with its default parameters -- the command line tunes it
-        first), ``speed_m_s`` (start, default 0.5 m/s), ``duration_s`` (horizon, default the
-        sea's record, else 1200 s), ``ramp_s``, ``pilot_s``, ``window_s``, ``overlap_s``,
-        ``iterations``, ``max_iter`` and ``max_unresolved_energy``.
+        over its realisation instead, as ``wave-ocp optimize --spectrum``: with the whole
+        tank (the default boat's) :func:`ocp.noncausal_tank.non_causal_tank` (on/off
+        switching on a 0.1 s grid, event-driven re-simulation), with ``tank="quasi-steady"``
+        (or a boat given with the quasi-steady tank) the horizon OCP
+        :func:`ocp.noncausal.non_causal_optimum` on the fixed-step simulator. ``config`` and
+        ``warm_start`` are not taken; the options are ``tank`` (``"whole"`` or
+        ``"quasi-steady"``, as ``--tank``; None: the boat's), ``start_policy`` (a
+        :class:`simulation.laws.Policy` or a law's name, default ``"check-valve"`` with its
+        default parameters and the boat's spring -- the command line tunes it, and with the
+        whole tank the spring, first), ``speed_m_s`` (start, default 0.5 m/s),
+        ``duration_s`` (horizon, default the sea's record, else 1200 s), ``ramp_s``,
+        ``pilot_s`` (default each tank's own: :data:`simulation.irregular_record.TANK_RAMP_S`,
+        ``TANK_PILOT_S`` for the whole tank), ``window_s``, ``overlap_s``, ``iterations``,
+        ``max_iter`` and ``max_unresolved_energy``.
     boat : Boat, optional
         Default for a paper case: :func:`case_boat`, the boat ``wave-ocp optimize --case N``
         builds (``case.boat``: the BEM hull with the plate pressure, the whole tank with the
@@ -421,9 +430,10 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         ``optimize(paper_case(N))`` is ``wave-ocp optimize --case N``. For a sea:
         :func:`default_boat`, the boat ``wave-ocp optimize --height H --frequency F`` builds
         (``Boat()``; the paper variant: ``Boat.paper()``), so ``optimize(sea)`` is that
-        command. An irregular sea's default is that boat with the quasi-steady tank
-        (``boat.quasi_steady()``: the non-causal optimum takes the quasi-steady tank only); a
-        boat given with water columns is refused. ``boat=Boat.paper()`` (a case:
+        command; an irregular sea's too (the whole tank; ``tank="quasi-steady"``:
+        ``boat.quasi_steady()``, the paper's tank over the same boat). A boat without water
+        columns must have exactly the quasi-steady tank (else one line naming ``tank``).
+        ``boat=Boat.paper()`` (a case:
         ``boat=case.paper_boat``) is the paper's published model (its hydrodynamics, the
         plate driven by the hull's force, the quasi-steady tank).
     config : OcpConfig, optional
@@ -451,9 +461,13 @@ def optimize(sea: Sea | PaperCase, boat: Boat | None = None, config: OcpConfig |
         ``status`` says whether IPOPT converged; only then is ``schedule`` the optimum.
         ``outcome`` is ``optimal`` only if, in addition (speed objective), the optimum is a
         cruise speed: stable and reached from the start (else ``unreachable``/``unstable``,
-        with ``metrics['reach']``). An irregular sea: the
-        :class:`ocp.noncausal.NonCausalResult` (time-series ``schedule``, its re-simulation
-        ``result``, the start law's ``causal``).
+        with ``metrics['reach']``). An irregular sea: the whole tank's
+        :class:`ocp.noncausal_tank.NonCausalTankResult` or the quasi-steady tank's
+        :class:`ocp.noncausal.NonCausalResult`, as data (time-series ``schedule``, its
+        re-simulation ``result``, the start law's ``causal``, the ``windows``; ``as_dict()``
+        the solver's record). Its ``status`` is ``"optimal"`` only when every window's NLP
+        converged; otherwise ``success`` is False and ``status`` (``"not converged: ..."``)
+        names the windows that failed, which keep the start law.
 
     Examples
     --------
@@ -478,8 +492,9 @@ class OptimizeRequest:
 
     ``fixed``: the speed is given (thrust/power objectives, paper variant), not optimised;
     ``start_m_s``: the start the cruise speed must be reached from (m/s), judged when not
-    ``fixed``; ``irregular``: the non-causal optimum's keywords (a sea of several components),
-    else None.
+    ``fixed``; ``irregular``: the non-causal optimum's keywords (a sea of several components;
+    ``whole_tank`` chooses :func:`ocp.noncausal_tank.non_causal_tank` over
+    :func:`ocp.noncausal.non_causal_optimum`), else None.
     """
 
     sea: Sea
@@ -496,9 +511,12 @@ class OptimizeRequest:
         """Solve; judge the reach (speed objective) and, with ``cap_search``, search below an
         unreachable optimum (``on_unreachable(first)`` is called before that search)."""
         if self.irregular is not None:
-            from wave_actuator_ocp.ocp.noncausal import non_causal_optimum
             kw = dict(self.irregular)
             start = kw.pop("start_policy")
+            if kw.pop("whole_tank"):
+                from wave_actuator_ocp.ocp.noncausal_tank import non_causal_tank
+                return non_causal_tank(self.boat, self.sea, start, **kw)
+            from wave_actuator_ocp.ocp.noncausal import non_causal_optimum
             return non_causal_optimum(self.boat, self.sea, start, **kw)
         from wave_actuator_ocp.ocp.optimize import optimize as run
         from wave_actuator_ocp.ocp.reach import judge_result, search_reachable
@@ -526,7 +544,6 @@ def optimize_request(sea: Sea | PaperCase, boat: Boat | None = None,
     the one implementation behind :func:`optimize` and ``wave-ocp optimize``."""
     cfg0 = config if isinstance(config, OcpConfig) else OcpConfig()
     variant = options.get("variant", cfg0.variant)
-    given = boat
     sea, boat, case = _sea_and_boat(sea, boat, variant if isinstance(variant, str)
                                     else "consistent")
     if config is not None and not isinstance(config, OcpConfig):
@@ -536,9 +553,7 @@ def optimize_request(sea: Sea | PaperCase, boat: Boat | None = None,
                          type(warm_start).__name__)
     cap_search = check_bool("cap_search", cap_search)
     regular = as_regular(sea)
-    if regular is None:
-        if given is None:  # the non-causal optimum takes the quasi-steady tank only
-            boat = boat.quasi_steady()
+    if regular is None:  # the boat's tank (the default boat's: whole) unless ``tank`` says
         return _irregular_request(sea, boat, config, warm_start, initial_speed_m_s, options)
     sea = regular
     start = None if initial_speed_m_s is None else _speed("initial_speed_m_s",
@@ -559,8 +574,8 @@ def optimize_request(sea: Sea | PaperCase, boat: Boat | None = None,
 
 def _irregular_request(sea: Sea, boat: Boat, config, warm_start, initial_speed_m_s,
                        options: dict[str, Any]) -> OptimizeRequest:
-    """:func:`optimize_request` for a sea of several components: the non-causal optimum."""
-    from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
+    """:func:`optimize_request` for a sea of several components: the non-causal optimum of
+    the whole tank (a boat with water columns) or of the quasi-steady tank."""
     from wave_actuator_ocp.simulation.laws import LAWS, Policy
     for name, value in (("config", config), ("warm_start", warm_start),
                         ("initial_speed_m_s", initial_speed_m_s)):
@@ -572,6 +587,7 @@ def _irregular_request(sea: Sea, boat: Boat, config, warm_start, initial_speed_m
             raise TypeError(f"optimize() got an unexpected keyword argument {k!r} (an "
                             f"irregular sea takes: {', '.join(IRREGULAR_OPTIMIZE_OPTIONS)})")
     kw = dict(options)
+    boat = _irregular_tank(boat, kw.pop("tank", None))
     start = kw.pop("start_policy", "check-valve")
     if isinstance(start, str):
         check_choice("start_policy", start, tuple(LAWS))
@@ -588,10 +604,33 @@ def _irregular_request(sea: Sea, boat: Boat, config, warm_start, initial_speed_m
         kw["iterations"] = check_int("iterations", kw["iterations"], 1, 50)
     if kw.get("max_iter") is not None:
         kw["max_iter"] = check_int("max_iter", kw["max_iter"], 1, 100000)
-    require_quasi_steady_tank(boat.tank, "an irregular sea (the non-causal optimum)")
+    whole = bool(boat.tank.inertial)
+    if whole:  # the whole tank's start-up: that of every whole-tank record
+        from wave_actuator_ocp.simulation.irregular_record import TANK_PILOT_S, TANK_RAMP_S
+        sim.setdefault("ramp_s", TANK_RAMP_S)
+        sim.setdefault("pilot_s", TANK_PILOT_S)
     irregular = {"start_policy": start, "speed": speed, "duration": duration, **sim,
-                 **{k: v for k, v in kw.items() if v is not None}}
+                 **{k: v for k, v in kw.items() if v is not None}, "whole_tank": whole}
     return OptimizeRequest(sea, boat, None, None, False, speed, False, None, irregular)
+
+
+def _irregular_tank(boat: Boat, tank: Any) -> Boat:
+    """``boat`` for the non-causal optimum with ``tank`` (:data:`models.parameters.
+    TANK_MODELS`, the command line's ``--tank`` words; None: the boat's own): ``quasi-steady``
+    is ``boat.quasi_steady()``; ``whole`` needs water columns. A tank without water columns
+    must be exactly the quasi-steady one (:func:`models.dynamics.require_quasi_steady_tank`)."""
+    from wave_actuator_ocp.models.dynamics import require_quasi_steady_tank
+    from wave_actuator_ocp.models.parameters import TANK_MODELS
+    if tank is not None:
+        check_choice("tank", tank, TANK_MODELS)
+        if tank == "quasi-steady":
+            boat = boat.quasi_steady()
+        elif not boat.tank.inertial:
+            raise InputError("tank", "quasi-steady (or None) for a boat without water columns "
+                             "(the whole tank needs them)", tank)
+    if not boat.tank.inertial:
+        require_quasi_steady_tank(boat.tank, "an irregular sea (the non-causal optimum)")
+    return boat
 
 
 def verify(result_or_dir: OptimizationResult | str | Path, tolerance: float = 0.01,
@@ -678,7 +717,8 @@ def sweep(study: Any, out_dir: str | Path, *, report: bool = True, **options: An
     study : Study, SpectralStudy, str or Path
         A :class:`studies.study.Study` (e.g. from :func:`study_from_grid`), a
         :class:`studies.spectral.SpectralStudy` (from :func:`spectral_study`, or a TOML file
-        with a ``[sea]`` table: a causal law simulated in irregular seas), a study TOML file
+        with a ``[sea]`` table: a causal law simulated in irregular seas, with the whole tank
+        by default and ``tank="quasi-steady"`` the quasi-steady one), a study TOML file
         or the name of one shipped with the package (``"paper_cases"``, ``"regular_grid"``).
     out_dir : str or Path
         One folder per sea state, ``matrix.csv`` (one row each) and, with ``report``, heat

@@ -55,8 +55,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_spectral(args: argparse.Namespace, sea) -> int:
-    """``ablate --spectrum ...``: a causal law under each hull model (studies.spectral_ablation);
-    0 when every configuration ran."""
+    """``ablate --spectrum ...``: a causal law under each hull model with the quasi-steady
+    tank, then with the whole tank's effects added one at a time (studies.spectral_ablation;
+    the spring of ``--policy-file`` when it names one, else the default boat's); 0 when every
+    configuration ran."""
     from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.models.errors import InputError
     from wave_actuator_ocp.result_dir import prepare_out, staged_run
@@ -76,6 +78,9 @@ def _run_spectral(args: argparse.Namespace, sea) -> int:
             raise InputError("policy", f"a causal law ({', '.join(LAWS)})", "schedule")
         policy = Policy.make("check-valve")
     sim = start_up(args)
+    for key, name in (("ramp_s", "ramp"), ("pilot_s", "pilot")):
+        if getattr(args, name, None) is None:  # each simulator's own (the rows say which)
+            sim[key] = None
     from wave_actuator_ocp.models.hull import DEFAULT_HULL
     settings = SpectralAblationSettings(sim["ramp_s"], sim["pilot_s"], args.hull or DEFAULT_HULL,
                                         sim["max_unresolved_energy"])
@@ -86,13 +91,15 @@ def _run_spectral(args: argparse.Namespace, sea) -> int:
     sea_as_met(bem, sea, DEFAULT_SPEED_M_S, sim)  # the BEM rows' cut (a note), or refused
     out = prepare_out(args.out, command="ablate")
     from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
-    print(f"tank: {IRREGULAR_TANK}", flush=True)
+    from .common import spring_of_policy_file, tank_line
+    boat = spring_of_policy_file(args, Boat())  # the default boat (its whole tank last)
+    print(f"tank: {IRREGULAR_TANK} in the hull-model rows; then water columns, plate mass and "
+          f"tank water added: {tank_line(boat)}", flush=True)
     with staged_run(out, "ablate") as tmp:  # locked, refused if not ours, swapped in
-        # the default boat with the quasi-steady tank (the irregular-sea simulator's)
-        rows = run_spectral_ablation(Boat().quasi_steady(), sea, policy, tmp, settings)
+        rows = run_spectral_ablation(boat, sea, policy, tmp, settings)
     for r in rows:
         what = (f"{r['mean_speed_m_s']:.4f} +- {r['mean_speed_stderr_m_s']:.4f} m/s"
                 if r["status"] == "simulated" else r["message"])
-        print(f"{r['configuration']:28s} {r['status']:9s} {what}")
+        print(f"{r['configuration']:28s} {r['tank']:16s} {r['status']:9s} {what}")
     print(f"wrote {out}/ablation.csv, ablation.png, report.md")
     return 0 if all(r["status"] == "simulated" for r in rows) else 1

@@ -41,6 +41,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-irregular", action="store_true",
                    help="do not simulate the bins' irregular realisations (check valves with "
                    "the bin's own spring and the site design's)")
+    p.add_argument("--design-nlp", action="store_true",
+                   help="solve the multi-scenario NLP from the site design too: every bin's "
+                   "OCP in one NLP, c_t shared, the valve timing free per bin, the site mean "
+                   "speed maximised, each bin verified (design.json design_nlp, design_nlp/; "
+                   "off by default)")
+    p.add_argument("--design-nozzle", action="store_true",
+                   help="share and design the nozzle radius too in that NLP (implies "
+                   "--design-nlp; the spring neutral is the boat's: the default hull refuses "
+                   "another)")
     p.add_argument("--retry-failed", action="store_true",
                    help="solve again the bins whose solve failed or timed out in an earlier run "
                    "into --out, and simulate again their failed irregular realisations (kept "
@@ -51,7 +60,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run (or resume) the site study; exit 1 when no design was solved in every bin."""
+    """Run (or resume) the site study; exit 1 when no design was solved in every bin, or
+    the multi-scenario NLP asked for gave none verified in every bin."""
     from wave_actuator_ocp.result_dir import prepare_out
     from wave_actuator_ocp.studies.executors import check_executor
     from wave_actuator_ocp.studies.site import IRREGULAR_DURATION_RANGE_S, \
@@ -72,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
         paper_design=not args.no_paper_design, irregular=not args.no_irregular,
         irregular_duration_s=require_range("irregular-duration", args.irregular_duration,
                                            *IRREGULAR_DURATION_RANGE_S, unit="s"),
-        irregular_seeds=_int("irregular-seeds", args.irregular_seeds, *IRREGULAR_SEEDS_RANGE))
+        irregular_seeds=_int("irregular-seeds", args.irregular_seeds, *IRREGULAR_SEEDS_RANGE),
+        design_nlp=bool(args.design_nlp), design_nozzle=bool(args.design_nozzle))
     workers = _int("workers", args.workers, 1, 512)
     check_executor(workers, args.dask)
     from wave_actuator_ocp.models.site import SHIPPED_RECORD, read_site
@@ -92,8 +103,27 @@ def run(args: argparse.Namespace) -> int:
         return 1
     print(f"site design c_t = {best.c_t_N_m:.3g} N/m: site mean {best.site_mean_m_s:.4f} m/s "
           f"({best.site_mean_m_s * 86.4:.1f} km/day); checks {res.checks}")
+    nlp_ok = _print_nlp(res)
     print(f"wrote {args.out}/scatter.csv, bins.csv, design.json, report.md")
-    return 0
+    return 0 if nlp_ok else 1
+
+
+def _print_nlp(res) -> bool:
+    """The multi-scenario NLP's line (when it was asked for); False when it was asked for
+    and gave no design verified in every bin (not run, not converged, a bin unverified)."""
+    r = res.design_nlp
+    if r is None:
+        return True
+    if r.get("status") == "not run":
+        print(f"multi-scenario NLP not run: {r.get('note', '')}")
+        return False
+    if not r.get("converged"):
+        print(f"multi-scenario NLP did not converge ({r['status']}): no design")
+        return False
+    print(f"multi-scenario NLP: c_t = {r['c_t_N_m']:.4g} N/m, nozzle radius "
+          f"{r['nozzle_radius_m']:.4g} m: site mean {r['site_mean_speed_m_s']:.4f} m/s; "
+          f"{r['verified_bins']} of {len(r['bins'])} bins verified")
+    return r["verified_bins"] == len(r["bins"])
 
 
 def _print_irregular(res, out: str) -> None:

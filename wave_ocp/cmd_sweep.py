@@ -47,7 +47,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time-budget", metavar="SECONDS",
                    help="refuse up front when the estimated wall time (solves x a typical "
                    "time per solve / workers, printed as the plan) exceeds it, s")
-    g = p.add_argument_group("spectral sea states (a causal law simulated in each)")
+    g = p.add_argument_group("spectral sea states (a causal law simulated in each; --tank "
+                             "whole, the default, or quasi-steady)")
     g.add_argument("--spectrum", help="jonswap or pm: sweep irregular seas over --hs x --te")
     g.add_argument("--hs", help="comma-separated significant wave heights H_m0, m")
     g.add_argument("--te", help="comma-separated energy periods T_e, s")
@@ -57,9 +58,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "(default 0)")
     g.add_argument("--components", help="number of wave components")
     g.add_argument("--duration", help="record per realisation, s (default 300)")
+    g.add_argument("--ramp", help="half-cosine ramp of the wave before each record, s "
+                   "(default: the simulator's, 20 with the whole tank, 60 quasi-steady)")
+    g.add_argument("--pilot", help="pilot after the ramp with a reduced surge inertia, s "
+                   "(default 120)")
     g.add_argument("--policy", help="causal valve law (default check-valve)")
     g.add_argument("--tune-evals", help="tune the law per sea state with this many "
-                   "simulations (default 0: the law's default parameters)")
+                   "simulation sets (default 0: the law's default parameters; the whole "
+                   "tank tunes the spring c_t with it)")
     g.add_argument("--max-unresolved-energy",
                    help="fraction of a realisation's energy m0 a BEM hull may meet above the "
                    "frequencies its database resolves, at the start speed: cut and reported "
@@ -132,10 +138,11 @@ def build_study(args: argparse.Namespace, loaded=None):
     return study
 
 
-_SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", "policy",
-                  "tune_evals", "max_unresolved_energy")
+_SPECTRAL_ONLY = ("hs", "te", "tp", "gamma", "seeds", "components", "duration", "ramp",
+                  "pilot", "policy", "tune_evals", "max_unresolved_energy")
+#: Refused in a spectral sweep (``--tank`` is taken: the tank model of every sea state).
 _REGULAR_ONLY = ("heights", "frequencies", "model", "objective", "speed", "intervals",
-                 "degree", "tank", "nozzle_length", "inlet_length", "plate_mass",
+                 "degree", "nozzle_length", "inlet_length", "plate_mass",
                  "tank_water_inertia", "tank_header", "spring_neutral", "spring_stiffness",
                  "c_t_bounds", "valve_closure", "time_budget")
 _HYDRO = ("hydrodynamics", "plate_force", "hull")
@@ -165,6 +172,11 @@ def build_spectral_study(args: argparse.Namespace):
     if args.duration is not None:
         settings["duration_s"] = require_range("duration", args.duration, 0.0, MAX_DURATION_S,
                                                True, "s")
+    for key, name in (("ramp_s", "ramp"), ("pilot_s", "pilot")):
+        if getattr(args, name) is not None:
+            settings[key] = require_range(name, getattr(args, name), 0.0, 3600.0, unit="s")
+    if args.tank is not None:
+        settings["tank"] = parse_tank_model("tank", args.tank)
     if args.policy is not None:
         settings["policy"] = args.policy
     if args.tune_evals is not None:
@@ -190,8 +202,8 @@ def run_spectral(args: argparse.Namespace, study) -> int:
     from wave_actuator_ocp.studies.executors import check_executor
     check_executor(workers, args.dask)  # Dask there and answering: before writing anything
     prepare_out(args.out)
-    from wave_actuator_ocp.models.dynamics import IRREGULAR_TANK
-    print(f"tank: {IRREGULAR_TANK}", flush=True)
+    from .common import tank_line
+    print(f"tank: {tank_line(study.boat())}", flush=True)
     summary = run_spectral_sweep(study, args.out, retry_failed=args.retry_failed,
                                  workers=workers, dask=args.dask, timeout_s=timeout or None)
     if not args.no_report:
@@ -229,6 +241,8 @@ def run(args: argparse.Namespace) -> int:
             if args.optimize_nozzle:
                 raise InputError("optimize-nozzle", "absent in a spectral sweep", "given")
             hydro = {k: getattr(args, k) for k in _HYDRO if getattr(args, k) is not None}
+            if args.tank is not None:  # the study's [sea] tank overridden
+                hydro["tank"] = parse_tank_model("tank", args.tank)
             if hydro:
                 from dataclasses import replace
                 from wave_actuator_ocp.studies.spectral_study import check_boat

@@ -104,7 +104,7 @@ def optimize_noncausal_tank(args: argparse.Namespace, sea, boat, out: Path,
         "stored_volume_change_m3": res["stored_volume_change_m3"],
         "initial_speed_m_s": speed, "duration_s": horizon,
         "record_s": res["duration_s"], "ramp_s": ramp_s, "pilot_s": pilot_s,
-        "dt_s": CONTROL_DT, "degree": 3, "solver": solver, **resolved_record(res),
+        "dt_s": CONTROL_DT, "degree": nc.degree, "solver": solver, **resolved_record(res),
     }
     summary_line = non_causal_summary_line(nc, solver["solves"], f" on a {nc.dt:g} s grid")
     if not nc.success:
