@@ -194,13 +194,18 @@ def open_executor(workers: int | None = None, dask: str | None = None,
         yield ex, n
 
 
+#: Most parallel workers accepted (a process each).
+MAX_WORKERS = 512
+
+
 def check_executor(workers: int | None = None, dask: str | None = None,
                    dask_timeout: float | None = None) -> None:
     """InputError now, before anything is written, when :func:`open_executor` would refuse
     these settings: ``workers`` < 1, Dask not installed, no scheduler answering at the
     address (it is connected to and left; ``local`` starts no cluster here)."""
-    if workers is not None and int(workers) < 1:
-        raise InputError("workers", ">= 1", workers)
+    if workers is not None:
+        from wave_actuator_ocp.models.errors import check_int  # noqa: PLC0415
+        check_int("workers", workers, 1, MAX_WORKERS)
     if not dask:
         return
     check_dask_address(dask)

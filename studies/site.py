@@ -334,6 +334,8 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
     te = default_edges(record.te_s, settings.te_step_s)
     diagram = scatter_diagram(record, he, te, settings.calm_hm0_m)
     out = Path(out)
+    from .executors import check_executor  # noqa: PLC0415
+    check_executor(workers, dask)  # before the folder is claimed
     claim_site_folder(out, diagram, settings)
     runner = _Runner(diagram, settings, out, workers, dask, progress, retry_failed)
     if progress:

@@ -219,6 +219,8 @@ class SiteNlpResult:
     #: per bin, its valve timing at the shared design: each valve's open arcs (deg of wave
     #: phase and s from theta = 0, :func:`simulation.valves.timing_dicts`)
     timings: dict[str, list[dict]] = field(default_factory=dict)
+    #: the design variables that ended on a bound of theirs ("lower" / "upper")
+    at_bound: dict[str, str] = field(default_factory=dict)
 
     def record(self) -> dict:
         """JSON form (design.json's ``design_nlp``)."""
@@ -230,6 +232,7 @@ class SiteNlpResult:
             "status": self.status, "converged": self.success,
             "design_variables": ["c_t"] + (["nozzle_radius"] if self.design_nozzle else []),
             "c_t_N_m": num(self.c_t_N_m), "nozzle_radius_m": num(self.nozzle_radius_m),
+            "on_bound": dict(self.at_bound),
             "site_mean_speed_m_s": num(self.site_mean_m_s),
             "range_km_per_day": num(self.site_mean_m_s * 86.4),
             "start": {"c_t_N_m": num(self.start_c_t_N_m),
@@ -437,6 +440,22 @@ def solve_site_nlp(problems: list[BinProblem], design_nozzle: bool = False,
     speeds = {k: d[0] for k, d in designs.items()}
     start_speeds = {pb.key: pb.design()[0] for pb in problems}
     c, r = designs[keys[0]][1], designs[keys[0]][2]
+    # IPOPT may end its bounds' relaxation (1e-8 relative) outside them: the design is
+    # clipped to its bounds, and a design variable on its bound is named
+    dec = problems[0].decisions
+    at_bound = {}
+    for name, lo_hi, val in (("c_t", dec.c_t_bounds, c), ("nozzle_radius", dec.radius_bounds, r)):
+        if name == "nozzle_radius" and not design_nozzle:
+            continue
+        lo, hi = (float(v) for v in lo_hi)
+        clipped = min(max(val, lo), hi)
+        tol = 1e-6 * max(abs(hi), 1e-12)
+        if clipped - lo <= tol or hi - clipped <= tol:
+            at_bound[name] = "lower" if clipped - lo <= tol else "upper"
+        if name == "c_t":
+            c = clipped
+        else:
+            r = clipped
     res = SiteNlpResult(
         keys, {pb.key: pb.probability for pb in problems}, design_nozzle, c, r, speeds,
         _site_mean(problems, speeds), c0, r0, start_speeds, _site_mean(problems, start_speeds),
@@ -444,7 +463,8 @@ def solve_site_nlp(problems: list[BinProblem], design_nozzle: bool = False,
         float(sum(x["seconds"] for x in runs)),
         st.build_time_s + float(sum(x["build_s"] for x in runs)), last["violation"], sols,
         [{k: v for k, v in x.items() if k in ("start", "status", "success", "iterations",
-                                              "seconds")} for x in runs], timings=timings)
+                                              "seconds")} for x in runs], timings=timings,
+        at_bound=at_bound)
     if check_alone and res.success:
         for pb in problems:
             alone = solve_bin(pb, c, r if design_nozzle else None, sols[pb.key])
@@ -601,8 +621,20 @@ def site_design_nlp(diagram, study, out: str | Path, c_t: float | None,
         if not (dest / NLP_RECORD).is_file():  # not ours: left alone
             return _not_run(f"{dest} exists without {NLP_RECORD}: not a folder this study "
                             "wrote, left as it is", nozzle)
+        try:
+            before = json.loads((dest / NLP_RECORD).read_text(encoding="utf-8"))
+            was = " and ".join(before.get("design_variables") or ["an unfinished run"])
+        except (OSError, ValueError):
+            was = "an unreadable record"
+        if progress:
+            print(f"site: replacing {dest} (the design NLP of {was}) with this run's "
+                  f"({'c_t and the nozzle radius' if nozzle else 'c_t'})", flush=True)
         shutil.rmtree(dest)
     dest.mkdir(parents=True)
+    # marked as this study's at once: a run stopped while verifying is replaced next time
+    atomic_write(dest / NLP_RECORD, json.dumps({"status": "unfinished", "design_variables":
+                                                ["c_t"] + (["nozzle_radius"] if nozzle
+                                                           else [])}) + "\n")
     if res.success:
         verify_bins(problems, res, dest, study.tolerance)
     rec = res.record()

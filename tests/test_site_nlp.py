@@ -186,7 +186,9 @@ def test_designing_the_nozzle_too_is_a_superset(site_run):
     radii = [pb.design(both.solutions[pb.key].x)[2] for pb in problems]
     assert max(radii) - min(radii) <= 1e-8
     lo, hi = problems[0].decisions.radius_bounds
-    assert lo <= both.nozzle_radius_m <= hi + 1e-8
+    assert lo <= both.nozzle_radius_m <= hi  # clipped to its bounds
+    if hi - both.nozzle_radius_m <= 1e-6 * hi:  # the radius on its bound is named
+        assert both.record()["on_bound"].get("nozzle_radius") == "upper"
     assert set(both.alone) == set(both.speeds)
     for k, u in both.alone.items():
         assert both.speeds[k] == pytest.approx(u, rel=site_nlp.ALONE_RTOL), k

@@ -100,8 +100,8 @@ def window_options(args, window_s: float, overlap_s: float, iterations: int
     ``--window``, ``--overlap``, ``--fixed-point-iterations``, ``--max-iter`` validated, the
     given defaults where not set (the IPOPT limit 500)."""
     from .common import _int
-    window = _opt_float(args, "window", window_s, 1.0, 3600.0)
-    overlap = _opt_float(args, "overlap", overlap_s, 0.0, 600.0)
+    window = _opt_float(args, "window", window_s, 1.0, 3600.0, " s")
+    overlap = _opt_float(args, "overlap", overlap_s, 0.0, 600.0, " s")
     iters = int(_opt_float(args, "fixed_point_iterations", iterations, 1, 50))
     mi = getattr(args, "max_iter", None)
     return window, overlap, iters, 500 if mi is None else _int("max-iter", mi, 1, 100000)
@@ -143,12 +143,12 @@ def write_failed(out: Path, sea, data: dict, status: str, summary_line: str) -> 
     return 1
 
 
-def _opt_float(args, name: str, default: float, lo: float, hi: float) -> float:
+def _opt_float(args, name: str, default: float, lo: float, hi: float, unit: str = "") -> float:
     from .common import parse_float
     v = getattr(args, name, None)
     val = default if v is None else parse_float(name.replace("_", "-"), v)
     if not lo <= val <= hi:
-        raise InputError(name.replace("_", "-"), f"in [{lo:g}, {hi:g}]", v)
+        raise InputError(name.replace("_", "-"), f"in [{lo:g}, {hi:g}]{unit}", v)
     return float(val)
 
 
