@@ -71,7 +71,7 @@ CONTROL_STEP_S = 0.1  #: the schedule's grid h, s (docs/model.md §13b: accuracy
 #: can still give (docs/model.md §13b: 0.25 measured against 0 and 1)
 OVERLAP_WEIGHT = 0.25
 #: Radau degree of the window OCP (docs/model.md §13b: degree 2 gained more than 3 on the
-#: realisations measured, in half to three quarters of the time)
+#: realisations measured, at 0.85 times the CPU time)
 DEGREE = 2
 ITERATIONS = 3  #: most relaxed OCP solves per window (the first along the reference's path)
 #: Where a window's solve fails: solved again from the path with (barrier route of
