@@ -170,6 +170,13 @@ NOZZLE_PIPE_LENGTH = 0.5
 #: End correction of a pipe end opening into a large volume (flanged), in radii: the tank end
 #: of the nozzle. The jet end has none (a free jet carries no radiation mass).
 FLANGED_END_CORRECTION = 0.85
+
+
+def geometric_nozzle_length(radius):
+    """L_out of a nozzle of the default construction, m: the pipe plus the flanged tank end's
+    correction, :data:`NOZZLE_PIPE_LENGTH` + :data:`FLANGED_END_CORRECTION` r (``radius`` in
+    m; a float or a CasADi expression of a radius decided by the OCP)."""
+    return NOZZLE_PIPE_LENGTH + FLANGED_END_CORRECTION * radius
 #: Default plate mass, kg: a 5 m x 2 m stiffened aluminium plate (10 mm skin, ~270 kg, plus
 #: stiffeners).
 DEFAULT_PLATE_MASS = 300.0
@@ -347,7 +354,7 @@ class Tank:
         """L_out, m: the set nozzle length or its geometric default (pipe + 0.85 r)."""
         if self.nozzle_length_m is not None:
             return float(self.nozzle_length_m)
-        return NOZZLE_PIPE_LENGTH + FLANGED_END_CORRECTION * self.nozzle_radius
+        return float(geometric_nozzle_length(self.nozzle_radius))
 
     @property
     def inlet_column_length(self) -> float:

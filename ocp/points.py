@@ -16,7 +16,7 @@ from wave_actuator_ocp.models.layout import (ALGEBRAIC, COLLOCATED, COLLOCATED_C
                                              COLUMN_ALGEBRAIC, HYD, OPENINGS,
                                              PAPER_COLLOCATED, PAPER_OPENINGS, PAPER_STATE,
                                              SEA)
-from wave_actuator_ocp.models.parameters import FLANGED_END_CORRECTION, NOZZLE_PIPE_LENGTH
+from wave_actuator_ocp.models.parameters import geometric_nozzle_length
 from wave_actuator_ocp.models.tank import smooth_pos
 from wave_actuator_ocp.models.waves import encounter_frequency
 
@@ -48,12 +48,11 @@ def sea_of(p):
 def column_lengths_of(radius, p):
     """(L_out, L_in), m: the nozzle's and the inlet's water-column lengths for the nozzle
     radius ``radius`` (m, a decision variable): the tank's geometric nozzle length
-    (:data:`models.parameters.NOZZLE_PIPE_LENGTH` + :data:`FLANGED_END_CORRECTION` r) where
+    (:func:`models.parameters.geometric_nozzle_length`) where
     ``L_out_tied`` = 1, else the parameter L_out; the inlet's the nozzle's where ``L_in_tied``
     = 1, else L_in (:attr:`models.parameters.Tank.nozzle_column_length`)."""
     t_out, t_in = p[param_index("L_out_tied")], p[param_index("L_in_tied")]
-    l_out = t_out * (NOZZLE_PIPE_LENGTH + FLANGED_END_CORRECTION * radius) \
-        + (1.0 - t_out) * p[param_index("L_out")]
+    l_out = t_out * geometric_nozzle_length(radius) + (1.0 - t_out) * p[param_index("L_out")]
     l_in = t_in * l_out + (1.0 - t_in) * p[param_index("L_in")]
     return l_out, l_in
 
