@@ -71,6 +71,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/hydro.py
 	$(BIN)/python benchmarks/irregular.py
 	$(BIN)/python benchmarks/noncausal.py
+	$(BIN)/python benchmarks/site.py --quick
 
 clean:
 	rm -rf $(VENV) .venv-latest .venv-lock results docs/_build docs/_generated \

@@ -10,7 +10,11 @@ simulator, a sweep: resumable, warm-started from solved neighbours, on processes
 
 * **adjustable**: c_t free per bin: U_i* and c_t,i*;
 * **a design** c: every bin with the spring fixed at c (N/m), the valve timing free per bin:
-  U_i(c); the site's mean speed f(c) = sum_i p_i U_i(c), calms counted at U = 0;
+  U_i(c); the site's mean speed f(c) = sum_i p_i U_i(c), calms counted at U = 0. By default
+  (``inner`` ``continuation``) each bin's polished OCP is continued in c_t from its own
+  optimum and verified, a bin it does not reach solved in full
+  (:mod:`studies.site_continuation`); ``inner`` ``sweep`` solves every bin in full at every
+  design (a sweep under ``designs/``);
 * **the site design**: the best f over the designs evaluated — a bounded Brent search over
   log10 c between the bins' own springs (widened by :data:`SEARCH_MARGIN_DECADES`), plus every
   bin's own spring applied to the whole site, plus the most frequent bin's; designs are
@@ -50,12 +54,14 @@ the result is design.json's ``design_nlp`` and a line of report.md, beside the s
 (which it does not replace). The spring's neutral is not designed: the default hull (the
 BEM body built for the tank's water at the neutral, ``default_tank``) refuses another.
 Files (:func:`run_site_study`): ``scatter.csv``, ``bins.csv``, ``design.json``,
-``report.md`` and its figures (:mod:`studies.site_report`), the sweeps under
-``adjustable/`` and ``designs/c_t_<c>/``, the irregular realisations, one file per bin,
+``report.md`` and its figures (:mod:`studies.site_report`), the sweep under
+``adjustable/``, the designs under ``continuation/c_t_<c>/`` (or with ``inner`` ``sweep`` the
+sweeps under ``designs/c_t_<c>/``), the irregular realisations, one file per bin,
 under ``irregular/``, and the NLP's schedules under ``design_nlp/``.
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import math
@@ -100,6 +106,8 @@ LOCAL_RTOL = 1e-4
 #: the range allowed.
 IRREGULAR_DURATION_S = 600.0
 IRREGULAR_DURATION_RANGE_S = (60.0, 7200.0)
+#: How a design's bins are solved (:class:`SiteSettings` ``inner``).
+INNER_SOLVES = ("continuation", "sweep")
 #: Range of the number of irregular realisations per bin and spring.
 IRREGULAR_SEEDS_RANGE = (1, 20)
 
@@ -117,8 +125,11 @@ class SiteSettings:
     ``irregular_duration_s`` (s) the record length of each, ``irregular_seeds`` how many per
     bin and spring; ``design_nlp`` whether the multi-scenario NLP is solved from the site
     design (:mod:`studies.site_nlp`), ``design_nozzle`` whether it shares and designs the
-    nozzle radius too (the NLP is then solved whatever ``design_nlp`` says). Neither
-    changes the sweeps (:data:`RESUMABLE_SETTINGS`).
+    nozzle radius too (the NLP is then solved whatever ``design_nlp`` says); ``inner`` how
+    a design's bins are solved: ``continuation`` (default) each bin's polished OCP continued
+    in c_t from its own optimum and verified (:mod:`studies.site_continuation`, under
+    ``continuation/``), ``sweep`` a full solve of every bin (a sweep under ``designs/``).
+    None of the last three changes the adjustable sweep (:data:`RESUMABLE_SETTINGS`).
     """
 
     hm0_step_m: float = HM0_STEP_M
@@ -135,6 +146,7 @@ class SiteSettings:
     irregular_seeds: int = 1
     design_nlp: bool = False
     design_nozzle: bool = False
+    inner: str = "continuation"
 
     def __post_init__(self) -> None:
         check_number("hm0_step_m", self.hm0_step_m, 0.05, 10.0)
@@ -155,6 +167,8 @@ class SiteSettings:
         for name in ("design_nlp", "design_nozzle"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(name, "true or false", getattr(self, name))
+        if self.inner not in INNER_SOLVES:
+            raise InputError("inner", " or ".join(INNER_SOLVES), self.inner)
 
     @property
     def runs_nlp(self) -> bool:
@@ -172,12 +186,20 @@ class Design:
     statuses: dict[str, str]
     site_mean_m_s: float = math.nan
     missing: list[str] = field(default_factory=list)
+    #: bin key -> how it was solved (``continuation``, ``full solve``, ``sweep``)
+    methods: dict[str, str] = field(default_factory=dict)
+    #: the folder of the bins' schedules (relative to the study's)
+    folder: str = ""
 
     def as_dict(self) -> dict:
+        counts: dict[str, int] = {}
+        for m in self.methods.values():
+            counts[m] = counts.get(m, 0) + 1
         return {"name": self.name, "c_t_N_m": self.c_t_N_m,
                 "site_mean_speed_m_s": _num(self.site_mean_m_s),
                 "range_km_per_day": _num(self.site_mean_m_s * 86.4),
-                "missing_bins": self.missing}
+                "missing_bins": self.missing, "folder": self.folder,
+                "bins_solved_by": counts}
 
 
 def _num(x: float) -> float | None:
@@ -197,13 +219,14 @@ def design_folder(out: Path, c: float) -> Path:
 
 
 def bin_study(diagram: ScatterDiagram, settings: SiteSettings, c_t: float | None,
-              name: str) -> Study:
-    """The regular-wave study of the sea bins: each its energy-equivalent regular wave
-    (H_m0 / sqrt 2, f = 1 / T_e, head seas); the spring free in [0, c_t_max] (``c_t`` None)
-    or fixed at ``c_t`` (N/m)."""
+              name: str, keys: set[str] | None = None) -> Study:
+    """The regular-wave study of the sea bins (those of ``keys`` only, when given): each its
+    energy-equivalent regular wave (H_m0 / sqrt 2, f = 1 / T_e, head seas); the spring free
+    in [0, c_t_max] (``c_t`` None) or fixed at ``c_t`` (N/m)."""
     points = tuple(SeaPoint(height_m=b.regular_height_m, frequency_hz=1.0 / b.te_s,
                             label=bin_key(i), digits=6)
-                   for i, b in enumerate(sea_bins(diagram)))
+                   for i, b in enumerate(sea_bins(diagram))
+                   if keys is None or bin_key(i) in keys)
     if not points:
         raise InputError("record", "at least one sea bin that is not calm, breaking or out "
                          "of range")
@@ -235,6 +258,24 @@ class _Runner:
         self.retry_failed = retry_failed
         self.designs: dict[float, Design] = {}
         self.solve_s = 0.0
+        #: the bins' continuation in c_t (``inner`` continuation; set after the adjustable
+        #: sweep) and the executor its checks run on (opened at its first design)
+        self.continuation = None
+        self.tolerance = 0.0
+        self._stack = contextlib.ExitStack()
+        self._executor = None
+
+    def close(self) -> None:
+        """Stop the executor of the continued designs' checks."""
+        self._stack.close()
+        self._executor = None
+
+    def executor(self):
+        from .executors import open_executor  # noqa: PLC0415
+        if self._executor is None:
+            self._executor, _ = self._stack.enter_context(open_executor(self.workers,
+                                                                        self.dask))
+        return self._executor
 
     def sweep(self, study: Study, folder: Path) -> list[dict]:
         from .matrix import read_matrix  # noqa: PLC0415
@@ -256,13 +297,85 @@ class _Runner:
         if self.progress:
             print(f"site: design c_t = {c:.3g} N/m ({name}), {len(sea_bins(self.diagram))} "
                   "bins", flush=True)
-        folder = design_folder(self.out, c)
-        rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design"), folder)
-        speeds, statuses, _ = _solved_speeds(rows)
+        if self.continuation is not None:
+            from .site_continuation import design_folder as continued  # noqa: PLC0415
+            speeds, statuses, methods = self._continued(c)
+            folder = continued(self.out, c, DESIGN_DIGITS)
+        else:
+            folder = design_folder(self.out, c)
+            rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design"),
+                              folder)
+            speeds, statuses, _ = _solved_speeds(rows)
+            methods = {k: "sweep" for k in speeds}
         mean, missing = site_mean(self.diagram, speeds)
-        d = Design(name, c, speeds, statuses, mean, missing)
+        d = Design(name, c, speeds, statuses, mean, missing, methods,
+                   str(folder.relative_to(self.out)))
         self.designs[c] = d
         return d
+
+
+    def _add_starts(self, folder: Path) -> None:
+        """The polishes of the verified full solves in the sweep ``folder`` (a design's
+        fallback): starts of the continuation for later designs."""
+        from .matrix import read_matrix  # noqa: PLC0415
+        from .site_nlp import folder_problems  # noqa: PLC0415
+        if not (folder / "matrix.csv").is_file():
+            return
+        ok = {r["key"] for r in read_matrix(folder / "matrix.csv")
+              if r["status"] == "optimal" and bool(r["verified"])}
+        study = bin_study(self.diagram, self.settings, None, "site_adjustable")
+        problems, _ = folder_problems(self.diagram, study, folder, False)
+        for pb in problems:
+            if pb.key in ok:
+                self.continuation.add(pb)
+
+    def _continued(self, c: float) -> tuple[dict[str, float], dict[str, str],
+                                             dict[str, str]]:
+        """(speed, status, method) per bin of the design ``c`` by continuation
+        (:mod:`studies.site_continuation`): read from its record, else solved, the bins it
+        did not give solved in full by a sweep of them, and the record written."""
+        from . import site_continuation as sc  # noqa: PLC0415
+        folder = sc.design_folder(self.out, c, DESIGN_DIGITS)
+        rec = sc.read_record(folder)
+        keys = [bin_key(i) for i in range(len(sea_bins(self.diagram)))]
+        redo = rec is None or set(rec["bins"]) != set(keys) or (
+            self.retry_failed and any(v.get("U_m_s") is None for v in rec["bins"].values()))
+        if redo:
+            t0 = time.perf_counter()
+            bins = sc.continue_design(self.continuation, keys, c, folder, self.tolerance,
+                                      self.executor())
+            failed = {k for k, v in bins.items() if v["U_m_s"] is None}
+            if failed:
+                if self.progress:
+                    print(f"site: c_t = {c:.3g} N/m: {len(failed)} bins not given by the "
+                          f"continuation ({', '.join(sorted(failed))}), solved in full",
+                          flush=True)
+                where = sc.fallback_folder(folder, failed)
+                rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design",
+                                            failed), where)
+                self._add_starts(where)
+                sp, st, _ = _solved_speeds(rows)
+                for k in failed:
+                    u = sp.get(k, math.nan)
+                    bins[k].update({"continuation_status": bins[k]["status"],
+                                    "status": st.get(k, "not solved"),
+                                    "U_m_s": _num(u), "method": sc.FULL_SOLVE,
+                                    "folder": where.name})
+            self.solve_s += time.perf_counter() - t0
+            sc.write_record(folder, c, bins, time.perf_counter() - t0)
+            rec = sc.read_record(folder)
+            if self.progress:
+                done = sum(v["U_m_s"] is not None for v in bins.values())
+                print(f"site: c_t = {c:.3g} N/m: {done}/{len(keys)} bins verified in "
+                      f"{time.perf_counter() - t0:.0f} s", flush=True)
+        else:  # the full solves there: starts for later designs
+            for where in sc.fallback_folders(folder):
+                self._add_starts(where)
+        speeds = {k: math.nan if v.get("U_m_s") is None else float(v["U_m_s"])
+                  for k, v in rec["bins"].items()}
+        statuses = {k: str(v.get("status", "not solved")) for k, v in rec["bins"].items()}
+        methods = {k: str(v.get("method", "continuation")) for k, v in rec["bins"].items()}
+        return speeds, statuses, methods
 
 
 @dataclass
@@ -336,17 +449,45 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
     out = Path(out)
     from .executors import check_executor  # noqa: PLC0415
     check_executor(workers, dask)  # before the folder is claimed
-    claim_site_folder(out, diagram, settings)
+    from wave_actuator_ocp.result_dir import hold_lock, run_scope  # noqa: PLC0415
+    with run_scope():
+        claim_site_folder(out, diagram, settings)
+        hold_lock(out, "site study")  # one run per folder: a second is refused (one line)
+        return _run(record, diagram, settings, out, workers, dask, progress, retry_failed, t0)
+
+
+def _run(record: SiteRecord, diagram: ScatterDiagram, settings: SiteSettings, out: Path,
+         workers: int | None, dask: str | None, progress: bool, retry_failed: bool,
+         t0: float) -> SiteResult:
     runner = _Runner(diagram, settings, out, workers, dask, progress, retry_failed)
     if progress:
         print(f"site: {len(sea_bins(diagram))} sea bins, {record.total_hours:.0f} h "
               f"({diagram.hours_counted:.0f} h counted); the adjustable spring first",
               flush=True)
     adjustable_study = bin_study(diagram, settings, None, "site_adjustable")
+    try:
+        return _designs(runner, record, diagram, adjustable_study, t0)
+    finally:
+        runner.close()
+
+
+def _designs(runner: _Runner, record: SiteRecord, diagram: ScatterDiagram,
+             adjustable_study: Study, t0: float) -> SiteResult:
+    """The adjustable sweep, the designs, the NLP and the irregular figures of a site study
+    (:func:`run_site_study`)."""
+    settings, out, progress = runner.settings, runner.out, runner.progress
+    workers, dask, retry_failed = runner.workers, runner.dask, runner.retry_failed
     rows = runner.sweep(adjustable_study, out / "adjustable")
     adj, adj_status, adj_c = _solved_speeds(rows)
     adj_mean, _ = site_mean(diagram, adj)
     bins = sea_bins(diagram)
+    if settings.inner == "continuation":
+        from .site_continuation import SpringContinuation  # noqa: PLC0415
+        from .site_nlp import folder_problems  # noqa: PLC0415
+        problems, _ = folder_problems(diagram, adjustable_study, out / "adjustable", False)
+        solved = {k for k, u in adj.items() if math.isfinite(u)}
+        runner.continuation = SpringContinuation([pb for pb in problems if pb.key in solved])
+        runner.tolerance = adjustable_study.tolerance
     own = [c for c in adj_c.values() if math.isfinite(c) and c > 0]
     if own:
         lo = math.log10(min(own)) - SEARCH_MARGIN_DECADES
@@ -378,13 +519,19 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
     if best is not None and "site design" not in best.name:
         best.name = f"site design, {best.name}"
     checks = _checks(diagram, free, adj, adj_mean, designs, best)
+    runner.close()
     nlp = None
     if settings.runs_nlp:
         from .site_nlp import site_design_nlp  # noqa: PLC0415
         c_best = None if best is None else best.c_t_N_m
+        starts = None
+        if runner.continuation is not None and c_best is not None:
+            starts = _continued_problems(runner.continuation,
+                                         [bin_key(i) for i in range(len(bins))], c_best,
+                                         settings.design_nozzle)
         nlp = site_design_nlp(diagram, adjustable_study, out, c_best,
                               None if c_best is None else design_folder(out, c_best),
-                              settings.design_nozzle, progress)
+                              settings.design_nozzle, progress, starts)
     irregular = None
     if settings.irregular:
         from .site_irregular import run_irregular  # noqa: PLC0415
@@ -397,12 +544,34 @@ def run_site_study(record: SiteRecord | str | Path, out: str | Path,
                       checks, time.perf_counter() - t0, irregular, nlp)
 
 
+def _continued_problems(cont, keys: list[str], c: float, design_nozzle: bool):
+    """(the bins' problems at the spring ``c`` (N/m) from the continuation, the bins it does
+    not give): the multi-scenario NLP's start (the radius free in the OCP's nozzle bounds when
+    ``design_nozzle``)."""
+    from dataclasses import replace  # noqa: PLC0415
+
+    from .site_nlp import bin_problem  # noqa: PLC0415
+    problems, missing = [], []
+    for key in keys:
+        sol, info = cont.solve(key, c)
+        pb = info.get("problem")
+        if sol is None:
+            missing.append(key)
+        elif design_nozzle:
+            problems.append(bin_problem(key, pb.probability, pb.boat, pb.sea, pb.config, pb.nlp,
+                                        sol, pb.decisions.c_t_bounds,
+                                        pb.config.nozzle_bounds))
+        else:
+            problems.append(replace(pb, sol=sol))
+    return problems, missing
+
+
 #: The file that names the site a study's folder holds (its digest): a rerun of another
 #: record or other bin/solver settings into it is refused instead of resumed.
 SITE_FILE = "site.json"
 #: Settings that do not change what a folder's solves are (a rerun may change them).
 RESUMABLE_SETTINGS = ("timeout_s", "paper_design", "irregular", "irregular_duration_s",
-                      "irregular_seeds", "design_nlp", "design_nozzle")
+                      "irregular_seeds", "design_nlp", "design_nozzle", "inner")
 
 
 def site_digest(diagram: ScatterDiagram, settings: SiteSettings) -> str:

@@ -157,11 +157,14 @@ def bin_problem(key: str, probability: float, boat: Boat, sea: SeaState, config:
 
 
 def solve_bin(problem: BinProblem, c_t: float | None, radius: float | None = None,
-              warm: Solution | None = None) -> Solution:
+              warm: Solution | None = None, cold: bool = True,
+              max_iter: int = WARM_MAX_ITER) -> Solution:
     """The bin alone at a fixed design (c_t N/m, ``radius`` m; None: the start's), warm from
     ``warm`` (default: the bin's start solution), again cold from it if the warm solve does
     not converge: the inner solve of an outer search over the design on this bin's NLP.
-    ``c_t`` None leaves the spring free in the problem's bounds (the bin's own spring)."""
+    ``c_t`` None leaves the spring free in the problem's bounds (the bin's own spring);
+    ``cold`` False returns the warm solve's outcome (a continuation halves its step instead,
+    :mod:`studies.site_continuation`); ``max_iter`` limits the warm solve."""
     start = problem.sol if warm is None else warm
     lbx, ubx = problem.lbx.copy(), problem.ubx.copy()
     ic, ir = problem.index("ct"), problem.index("radius")
@@ -172,9 +175,9 @@ def solve_bin(problem: BinProblem, c_t: float | None, radius: float | None = Non
     x0 = np.clip(start.x, lbx, ubx)
     cfg = problem.config
     sol = problem.nlp.solve(p, lbx, ubx, x0, problem.thrust_lb, start.lam_x,
-                            start.lam_g, min(WARM_MAX_ITER, cfg.max_iter), cfg.tol,
+                            start.lam_g, min(max_iter, cfg.max_iter), cfg.tol,
                             cfg.print_level, cfg.solver_options)
-    if not sol.success:
+    if not sol.success and cold:
         sol = problem.nlp.solve(p, lbx, ubx, x0, problem.thrust_lb,
                                 max_iter=cfg.max_iter, tol=cfg.tol,
                                 print_level=cfg.print_level,
@@ -592,12 +595,15 @@ def folder_problems(diagram, study, folder: Path, design_nozzle: bool
 
 
 def site_design_nlp(diagram, study, out: str | Path, c_t: float | None,
-                    folder: Path | None, design_nozzle: bool, progress: bool = True) -> dict:
+                    folder: Path | None, design_nozzle: bool, progress: bool = True,
+                    starts: tuple[list[BinProblem], list[str]] | None = None) -> dict:
     """The site study's multi-scenario NLP (``--design-nlp``; ``--design-nozzle`` adds the
     nozzle radius): started from the outer search's site design ``c_t`` (N/m; None: there
     is none) whose sweep is ``folder``, the bins those of ``study`` (the spring free), each
     bin's schedule at the NLP's design verified (the study's tolerance) and written under
-    ``out/design_nlp/<key>/``. Returns design.json's ``design_nlp``: the record of
+    ``out/design_nlp/<key>/``; ``starts`` (the bins' problems at ``c_t``, the bins missing)
+    replaces the polishes stored in ``folder`` (a continued design,
+    :mod:`studies.site_continuation`). Returns design.json's ``design_nlp``: the record of
     :meth:`SiteNlpResult.record`, or ``status`` ``not run`` with the reason."""
     import json  # noqa: PLC0415
 
@@ -606,9 +612,11 @@ def site_design_nlp(diagram, study, out: str | Path, c_t: float | None,
     if c_t is None or folder is None:
         return _not_run("no design was solved in every bin: no start", nozzle)
     out = Path(out)
-    problems, missing = folder_problems(diagram, study, folder, nozzle)
+    problems, missing = folder_problems(diagram, study, folder, nozzle) if starts is None \
+        else starts
     if missing:
-        return _not_run(f"no stored polish at the site design c_t = {c_t:.3g} N/m for "
+        what = "no stored polish" if starts is None else "no continued solution"
+        return _not_run(f"{what} at the site design c_t = {c_t:.3g} N/m for "
                         f"{', '.join(missing)}", nozzle)
     if progress:
         print(f"site: multi-scenario NLP of {len(problems)} bins from c_t = {c_t:.3g} N/m "

@@ -334,7 +334,11 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
                   "worst of them).",
                   f"- At most the adjustable spring: {ch.get('site_at_most_adjustable')}; "
                   f"an adjustable spring would buy "
-                  f"{_fmt(ch.get('gap_to_adjustable_pct') or math.nan, 2)} %."]
+                  f"{_fmt(ch.get('gap_to_adjustable_pct') or math.nan, 2)} %.",
+                  f"- The site design's schedules, each verified by the simulator: "
+                  f"`{best.folder}/<bin>/` ("
+                  + ", ".join(f"{n} by {m}" for m, n in sorted(
+                      best.as_dict()["bins_solved_by"].items())) + ")."]
     if ch.get("bins_local_free_spring"):
         lines.append("- Bins whose free-spring solve ended below a fixed spring (a local "
                      f"optimum there): {', '.join(ch['bins_local_free_spring'])}.")

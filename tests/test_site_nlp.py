@@ -28,8 +28,12 @@ from wave_actuator_ocp.studies.site_bins import sea_bins
 from wave_actuator_ocp.studies.tasks import Outcome
 
 TABLE = "hm0_m,te_s,hours\n0.05,5.0,100\n1.5,6.0,500\n1.0,8.0,300\n"
-SETTINGS = SiteSettings(intervals=20, paper_design=False, irregular=False, design_nlp=True)
+#: The outer search's inner solves are the fake sweeps' (_InnerSolves: ``inner`` sweep);
+#: the continued designs (the default) are compared with them below.
+SETTINGS = SiteSettings(intervals=20, paper_design=False, irregular=False, design_nlp=True,
+                        inner="sweep")
 C_START = 1.0e6  #: N/m, the check-valve start of every bin's polish
+SETTINGS_TOLERANCE = 0.01  #: the site study's verification tolerance (a Study's default)
 #: A design is rounded to DESIGN_DIGITS significant digits: up to half a unit of the last one,
 #: relative, from the search's point (decades).
 ROUNDING_DECADES = math.log10(1.0 + 0.5 * 10.0 ** (1 - DESIGN_DIGITS))
@@ -266,3 +270,71 @@ def test_without_stored_polishes_the_nlp_says_it_did_not_run(monkeypatch, table,
     assert "multi-scenario NLP not run" in capsys.readouterr().out
     assert (out / "bins.csv").is_file()
     assert not (out / site_nlp.NLP_FOLDER).exists()
+
+
+def test_the_continuation_follows_one_branch_and_is_verified(problems, tmp_path):
+    """Each bin continued from its polish at 1e6 N/m up to 1.8e6 and down to 4e5 N/m (steps of
+    at most 0.1 decade) converges; up to 1.8e6 N/m it stays on one branch of local
+    optima: continued back to 1e6 N/m it returns to the polish it left (IPOPT's tolerance:
+    1e-6 relative). (Down to 4e5 N/m and back, the first bin returns 2e-4 below its start:
+    a stage's bound became active on the way.) The continued schedules pass the simulator's check (the sweep's verdict,
+    ``optimal``). The branch is the start's: the same NLP solved at 1.8e6 N/m in one go, or
+    a polish from the check-valve seed there, lands on other local optima (for the first
+    bin 2.0 % and 0.6 % slower). Beyond about 2.1e6 N/m the first bin's stage sequence of
+    1e6 N/m has no feasible point: the continuation stops there and says where (the site
+    study then solves that bin in full)."""
+    from wave_actuator_ocp.studies import site_continuation as sc
+    cont = sc.SpringContinuation(list(problems.values()))
+    for c in (1.8e6, 4.0e5):
+        for key, pb in problems.items():
+            sol, info = cont.solve(key, c)
+            assert sol is not None, info
+            # at least ceil(0.26 / 0.1) = 3 and ceil(0.40 / 0.1) = 4 steps (more if halved)
+            assert info["steps"] >= math.ceil(abs(math.log10(c / C_START)) / sc.STEP_DECADES
+                                              - 1e-9)
+            if c > C_START:
+                back = sc.SpringContinuation([replace(pb, sol=sol)])
+                home, binfo = back.solve(key, C_START)
+                assert home is not None, binfo
+                assert pb.design(home.x)[0] == pytest.approx(pb.design()[0], rel=1e-6), key
+    sol, info = cont.solve("bin000", 3e6)
+    assert sol is None and info["status"].startswith("continuation stopped at 2.")
+    bins = sc.continue_design(cont, list(problems), 1.8e6, tmp_path / "d",
+                              SETTINGS_TOLERANCE)
+    for key, b in bins.items():
+        assert b["status"] == "optimal" and b["verified"] and b["U_m_s"] > 0, (key, b)
+        assert b["simulated_speed_m_s"] == pytest.approx(b["U_m_s"], rel=1e-2)
+        assert (tmp_path / "d" / key / "schedule.csv").is_file()
+
+
+def test_the_continued_designs_and_the_nlp_agree(problems, table, tmp_path, monkeypatch):
+    """The site study with its default inner solves (each bin's own optimum continued in the
+    spring, studies.site_continuation) on the same adjustable solves: its site design and
+    the NLP started from the continued solutions there agree as the sweeps' do (the test
+    above: the search's tolerance, the flatness it implies). The fake sweeps' inner solves
+    (warm from the spring solved last) land on other local optima than the continuation's
+    branch, by up to 0.5 % per bin on this site. The simulator's check of each continued
+    schedule is stubbed here (it is real in the test above)."""
+    import wave_actuator_ocp.studies.site_continuation as sc
+    import wave_actuator_ocp.studies.solver as solver
+    monkeypatch.setattr(solver, "solve_one", _InnerSolves(problems))
+    monkeypatch.setattr(sc, "_verify_folder", lambda folder, tol: {
+        "status": "optimal", "verified": True, "verify_error": 0.0,
+        "simulated_speed_m_s": math.nan, "message": ""})
+    monkeypatch.setattr(site_nlp, "verify_bins", lambda *a, **k: {})
+    res = run_site_study(table, tmp_path / "o", replace(SETTINGS, inner="continuation"),
+                         progress=False)
+    best, nlp = res.site_design, res.design_nlp
+    assert best is not None and nlp["converged"], nlp
+    assert set(best.methods.values()) == {"continuation"}
+    for d in res.designs:  # a bin the continuation did not reach: solved in full
+        assert set(d.methods.values()) <= {"continuation", sc.FULL_SOLVE}
+        assert d.folder.startswith(sc.FOLDER)
+        assert (tmp_path / "o" / d.folder / sc.RECORD).is_file()
+    delta = SEARCH_XATOL_DECADES + ROUNDING_DECADES
+    assert abs(math.log10(nlp["c_t_N_m"] / best.c_t_N_m)) <= delta
+    flat = 0.5 * _curvature(res.designs) * delta ** 2
+    u_nlp, u_outer = nlp["site_mean_speed_m_s"], best.site_mean_m_s
+    assert u_nlp >= u_outer - SOLVER_SLACK_M_S
+    assert u_nlp - u_outer <= flat + SOLVER_SLACK_M_S
+    assert nlp["start"]["site_mean_speed_m_s"] == pytest.approx(u_outer, abs=SOLVER_SLACK_M_S)

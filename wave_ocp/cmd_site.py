@@ -50,6 +50,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="share and design the nozzle radius too in that NLP (implies "
                    "--design-nlp; the spring neutral is the boat's: the default hull refuses "
                    "another)")
+    p.add_argument("--inner", default="continuation", metavar="continuation|sweep",
+                   help="how a design's bins are solved: continuation (default: each bin's "
+                   "polished OCP continued in the spring from its own optimum, verified; a "
+                   "bin it does not give solved in full) or sweep (every bin solved in full "
+                   "at every design: tens of times slower)")
     p.add_argument("--retry-failed", action="store_true",
                    help="solve again the bins whose solve failed or timed out in an earlier run "
                    "into --out, and simulate again their failed irregular realisations (kept "
@@ -83,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
         irregular_duration_s=require_range("irregular-duration", args.irregular_duration,
                                            *IRREGULAR_DURATION_RANGE_S, unit="s"),
         irregular_seeds=_int("irregular-seeds", args.irregular_seeds, *IRREGULAR_SEEDS_RANGE),
-        design_nlp=bool(args.design_nlp), design_nozzle=bool(args.design_nozzle))
+        design_nlp=bool(args.design_nlp), design_nozzle=bool(args.design_nozzle),
+        inner=args.inner)
     workers = _int("workers", args.workers, 1, 512)
     check_executor(workers, args.dask)
     from wave_actuator_ocp.models.site import SHIPPED_RECORD, read_site

@@ -1,0 +1,205 @@
+"""The continuation of a bin's polished OCP in the spring (studies.site_continuation): its
+steps, their halving, the starts it keeps, and the site study's fallback to full solves.
+
+The steps' solves are faked here (a problem whose warm solve converges only within a given
+distance in log10 c of its start), so that the step logic is checked exactly; the real
+continuation of a bin's OCP against a fresh solve at the spring is tests/test_site_nlp.py's.
+"""
+import json
+import math
+from types import SimpleNamespace
+
+import pytest
+
+import wave_actuator_ocp.studies.site_continuation as sc
+from wave_actuator_ocp.models.errors import InputError
+
+
+class FakeProblem:
+    """A bin whose solution at c is x = [c, U(c)], U peaked at its own spring."""
+
+    def __init__(self, key, c_own, reach_decades, limit=math.inf):
+        self.key, self.reach, self.limit = key, reach_decades, limit
+        self.sol = self.solution(c_own)
+
+    def solution(self, c, success=True):
+        u = 0.1 - 0.01 * math.log10(c / 1e6) ** 2
+        return SimpleNamespace(x=[c, u], success=success, iterations=7,
+                               status="Solve_Succeeded" if success else "Maximum_Iterations_Exceeded")
+
+    def design(self, x=None):
+        x = self.sol.x if x is None else x
+        return x[1], x[0], 0.1
+
+
+@pytest.fixture
+def fake_solves(monkeypatch):
+    calls = []
+
+    def solve_bin(pb, c, radius=None, warm=None, cold=True, max_iter=100):
+        assert cold is False and max_iter == sc.STEP_MAX_ITER
+        calls.append((pb.key, c))
+        ok = abs(math.log10(c / warm.x[0])) <= pb.reach + 1e-12 and c <= pb.limit
+        return pb.solution(c, ok)
+    monkeypatch.setattr(sc, "solve_bin", solve_bin)
+    return calls
+
+
+def test_steps_are_at_most_a_tenth_of_a_decade_and_the_target_is_exact(fake_solves):
+    """From 1e6 to 3e6 N/m (0.477 decade): 5 steps of at most STEP_DECADES, the last exactly
+    at the target; each spring reached is kept and the next design starts from the nearest."""
+    pb = FakeProblem("bin000", 1e6, 1.0)
+    cont = sc.SpringContinuation([pb])
+    sol, info = cont.solve("bin000", 3e6)
+    assert sol.x[0] == 3e6 and info["status"] == "optimal" and info["steps"] == 5
+    cs = [c for _, c in fake_solves]
+    steps = [math.log10(b / a) for a, b in zip([1e6] + cs, cs)]
+    assert max(steps) <= sc.STEP_DECADES + 1e-12 and cs[-1] == 3e6
+    assert info["problem"] is pb and info["from_c_t_N_m"] == 1e6
+    fake_solves.clear()
+    _, again = cont.solve("bin000", 3.2e6)
+    assert again["from_c_t_N_m"] == 3e6 and again["steps"] == 1 and len(fake_solves) == 1
+
+
+def test_a_step_that_fails_is_halved_and_one_that_keeps_failing_stops(fake_solves):
+    """A bin that converges only 0.03 decade from its start: the step halves to 0.025 decade
+    and the target is reached; one that converges nowhere stops after halving to
+    MIN_STEP_DECADES, with the spring it stopped at named."""
+    cont = sc.SpringContinuation([FakeProblem("a", 1e6, 0.03)])
+    sol, info = cont.solve("a", 2e6)
+    assert sol is not None and sol.x[0] == 2e6 and info["status"] == "optimal"
+    assert info["steps"] >= math.ceil(math.log10(2) / 0.03)
+    cont = sc.SpringContinuation([FakeProblem("b", 1e6, 0.0)])
+    fake_solves.clear()
+    sol, info = cont.solve("b", 2e6)
+    assert sol is None and "continuation stopped at 1e+06 N/m" in info["status"]
+    # 0.1, 0.05, 0.025 decade: halved down to MIN_STEP_DECADES and no further
+    assert len(fake_solves) == round(math.log2(sc.STEP_DECADES / sc.MIN_STEP_DECADES)) + 1
+
+
+def test_a_start_added_later_is_used_when_it_is_nearer(fake_solves):
+    """A full solve at 5e6 N/m (a design the continuation did not reach) is a start: a design
+    at 4e6 continues from it, on its own problem."""
+    own, full = FakeProblem("k", 1e6, 1.0), FakeProblem("k", 5e6, 1.0)
+    cont = sc.SpringContinuation([own])
+    cont.add(full)
+    _, info = cont.solve("k", 4e6)
+    assert info["from_c_t_N_m"] == 5e6 and info["problem"] is full
+    assert cont.problems["k"] is own  # the bin's own optimum stays its first problem
+
+
+def test_a_continuation_that_breaks_off_is_tried_from_the_other_side(fake_solves):
+    """The bin's own stage sequence has no point above 1.5e6 N/m; a full solve at 5e6 N/m is
+    a start too: 1.8e6 N/m (nearer 1e6) is reached from 5e6 after the walk up stops, and
+    the failure says where; with no start on the other side it is None."""
+    own, full = FakeProblem("k", 1e6, 1.0, limit=1.5e6), FakeProblem("k", 5e6, 1.0)
+    cont = sc.SpringContinuation([own])
+    sol, info = cont.solve("k", 1.8e6)
+    assert sol is None and info["tried_from_c_t_N_m"] == [1e6]
+    assert info["status"].startswith("continuation stopped at 1.")
+    cont.add(full)
+    sol, info = cont.solve("k", 1.8e6)
+    assert sol.x[0] == 1.8e6 and info["from_c_t_N_m"] == 5e6 and info["problem"] is full
+
+
+def test_no_start_and_bad_springs():
+    cont = sc.SpringContinuation([])
+    sol, info = cont.solve("bin007", 1e6)
+    assert sol is None and "no start" in info["status"]
+    for bad in (0.0, -1.0, math.nan, math.inf, "1e6", True):
+        with pytest.raises(InputError, match="c_t"):
+            cont.solve("bin007", bad)
+
+
+def test_the_record_is_written_once_and_read_back(tmp_path):
+    """design.json holds every bin (no NaN: null) and is read back; a damaged one is None."""
+    bins = {"bin000": {"U_m_s": 0.1, "status": "optimal"},
+            "bin001": {"U_m_s": None, "status": "continuation stopped at 1e+06 N/m (x)"}}
+    folder = sc.design_folder(tmp_path, 1.234e6, 3)
+    assert folder.name == "c_t_1.23e+06" and folder.parent.name == sc.FOLDER
+    sc.write_record(folder, 1.23e6, bins, 1.0)
+    rec = sc.read_record(folder)
+    assert rec["bins"] == bins and rec["step_max_iter"] == sc.STEP_MAX_ITER
+    (folder / sc.RECORD).write_text("{")
+    assert sc.read_record(folder) is None
+    (folder / sc.RECORD).write_text(json.dumps({"bins": [1]}))
+    assert sc.read_record(folder) is None
+
+
+def test_a_site_without_starts_solves_every_design_in_full(monkeypatch, tmp_path):
+    """Sweeps that leave no polish (the fake optimum): every bin of every design is solved in
+    full under a fallback-*/ folder, the record says so, and a second run solves nothing."""
+    import wave_actuator_ocp.studies.solver as solver
+    from sweep_fakes import fake_site_solve
+    from wave_actuator_ocp.studies.site import SiteSettings, run_site_study
+    calls = []
+
+    def counted(task):
+        calls.append(task.point.key)
+        return fake_site_solve(task)
+    monkeypatch.setattr(solver, "solve_one", counted)
+    table = tmp_path / "t.csv"
+    table.write_text("hm0_m,te_s,hours\n1.2,4.5,500\n0.6,7.0,300\n")
+    settings = SiteSettings(intervals=20, paper_design=False, irregular=False)
+    res = run_site_study(table, tmp_path / "o", settings, progress=False)
+    assert res.site_design is not None
+    for d in res.designs:
+        rec = sc.read_record(sc.design_folder(tmp_path / "o", d.c_t_N_m, 3))
+        assert {v["method"] for v in rec["bins"].values()} == {sc.FULL_SOLVE}
+        assert all("no start" in v["continuation_status"] for v in rec["bins"].values())
+    n = len(calls)
+    again = run_site_study(table, tmp_path / "o", settings, progress=False)
+    assert len(calls) == n
+    assert again.site_design.site_mean_m_s == pytest.approx(res.site_design.site_mean_m_s,
+                                                            rel=1e-12)
+
+
+def test_the_inner_setting_is_checked_and_keeps_the_digest():
+    from wave_actuator_ocp.studies.site import SiteSettings
+    with pytest.raises(InputError, match="inner"):
+        SiteSettings(inner="full")
+    from wave_actuator_ocp.studies.site import RESUMABLE_SETTINGS
+    assert "inner" in RESUMABLE_SETTINGS
+
+
+def test_a_second_run_into_the_folder_is_refused(monkeypatch, tmp_path):
+    """While a run works in a site folder (its lock held, here by another thread) a second
+    run into it is refused with one line, before it solves anything."""
+    import threading
+
+    import wave_actuator_ocp.studies.solver as solver
+    from wave_actuator_ocp.result_dir import hold_lock, run_scope
+    from wave_actuator_ocp.studies.site import SiteSettings, run_site_study
+    monkeypatch.setattr(solver, "solve_one", lambda task: pytest.fail("solved"))
+    table = tmp_path / "t.csv"
+    table.write_text("hm0_m,te_s,hours\n1.2,4.5,500\n")
+    out = tmp_path / "o"
+    out.mkdir()
+    held, done = threading.Event(), threading.Event()
+
+    def other():
+        with run_scope():
+            hold_lock(out, "site study")
+            held.set()
+            done.wait(10.0)
+    t = threading.Thread(target=other)
+    t.start()
+    try:
+        assert held.wait(10.0)
+        with pytest.raises(InputError, match="no other run"):
+            run_site_study(table, out, SiteSettings(intervals=20, irregular=False),
+                           progress=False)
+    finally:
+        done.set()
+        t.join()
+
+
+def test_a_fallback_sweep_is_named_by_its_bins(tmp_path):
+    """One sweep folder per set of bins (a sweep holds one set of sea states): the same set in
+    any order gives the same folder (a resumed run finds its sweep), another set another."""
+    a = sc.fallback_folder(tmp_path, {"bin002", "bin001"})
+    assert a == sc.fallback_folder(tmp_path, {"bin001", "bin002"})
+    assert a != sc.fallback_folder(tmp_path, {"bin001"})
+    a.mkdir()
+    (tmp_path / "fallback").mkdir()  # not a fallback sweep's name
+    assert sc.fallback_folders(tmp_path) == [a]
