@@ -264,6 +264,20 @@ class _Runner:
         self.tolerance = 0.0
         self._stack = contextlib.ExitStack()
         self._executor = None
+        #: designs the study may evaluate (the search's most, the bins', the most frequent
+        #: bin's, the paper's) and the wall times of those solved this run, s
+        self.planned = SEARCH_MAX_EVALUATIONS + len(sea_bins(diagram)) + 1 \
+            + int(settings.paper_design)
+        self._solved_s: list[float] = []
+
+    def _eta(self, n: int) -> str:
+        """``, ETA at most ...`` from the designs solved this run (their mean wall time)
+        times the designs that may remain after the ``n``-th; empty before the first."""
+        if not self._solved_s:
+            return ""
+        left = max(self.planned, n) - n + 1
+        eta = left * sum(self._solved_s) / len(self._solved_s)
+        return f", ETA at most {eta / 60.0:.0f} min"
 
     def close(self) -> None:
         """Stop the executor of the continued designs' checks."""
@@ -295,8 +309,10 @@ class _Runner:
                 d.name = f"{d.name}, {name}"
             return d
         if self.progress:
-            print(f"site: design c_t = {c:.3g} N/m ({name}), {len(sea_bins(self.diagram))} "
-                  "bins", flush=True)
+            n = len(self.designs) + 1
+            print(f"site: design {n} of at most {max(self.planned, n)}: c_t = {c:.3g} N/m "
+                  f"({name}), {len(sea_bins(self.diagram))} bins{self._eta(n)}", flush=True)
+        t0 = time.perf_counter()
         if self.continuation is not None:
             from .site_continuation import design_folder as continued  # noqa: PLC0415
             speeds, statuses, methods = self._continued(c)
@@ -307,6 +323,8 @@ class _Runner:
                               folder)
             speeds, statuses, _ = _solved_speeds(rows)
             methods = {k: "sweep" for k in speeds}
+        if time.perf_counter() - t0 > 1.0:  # solved now, not read back: counts in the ETA
+            self._solved_s.append(time.perf_counter() - t0)
         mean, missing = site_mean(self.diagram, speeds)
         d = Design(name, c, speeds, statuses, mean, missing, methods,
                    str(folder.relative_to(self.out)))

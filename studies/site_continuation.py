@@ -45,6 +45,8 @@ MIN_STEP_DECADES = STEP_DECADES / 4.0
 #: IPOPT's iteration limit of a step (a converging step of 0.1 decade takes 4-40 on the
 #: shipped year; one that does not, more than a full solve of the bin when let run to 100).
 STEP_MAX_ITER = 50
+#: Most starts a bin's continuation to a design is tried from (:meth:`SpringContinuation.solve`).
+MAX_STARTS = 4
 #: Folder of the continued designs (under the site study's ``out``).
 FOLDER = "continuation"
 #: Each continued design's record.
@@ -112,7 +114,8 @@ class SpringContinuation:
         ``iterations``, ``seconds``, ``from_c_t_N_m``; ``problem`` the
         :class:`~studies.site_nlp.BinProblem` it solves): from the nearest spring reached,
         and if a step there does not converge at :data:`MIN_STEP_DECADES`, from the nearest
-        on the other side of ``c_t``. None when neither gets there (``status`` says where the
+        on the other side of ``c_t``, then on another stage sequence (:meth:`_starts`). None
+        when none gets there (``status`` says where the
         last stopped, ``tried_from_c_t_N_m`` whence) or the bin has no start."""
         if isinstance(c_t, bool) or not (isinstance(c_t, (int, float)) and math.isfinite(c_t)
                                          and c_t > 0):
@@ -136,16 +139,21 @@ class SpringContinuation:
                       "seconds": round(time.perf_counter() - t0, 3), "tried_from_c_t_N_m": tried}
 
     def _starts(self, key: str, target: float) -> list[Reached]:
-        """The nearest spring reached at or below ``target`` (log10 c) and the nearest at or
-        above it, nearest first: a continuation that breaks off on one side is tried from the
-        other."""
+        """Where to continue from, nearest first (at most :data:`MAX_STARTS`): on each of the
+        bin's stage sequences (its own optimum's, each full solve's), the nearest spring
+        reached at or below ``target`` (log10 c) and the nearest above it. A continuation
+        that breaks off (its sequence has no feasible point on the way) is tried from the
+        other side, then from another sequence."""
         def dist(r: Reached) -> float:
             return math.log10(max(r.c_t_N_m, 1e-300)) - target
-        known = self.reached[key]
-        below = [r for r in known if dist(r) <= 0.0]
-        above = [r for r in known if dist(r) > 0.0]
-        out = [min(side, key=lambda r: abs(dist(r))) for side in (below, above) if side]
-        return sorted(out, key=lambda r: abs(dist(r)))
+        out = []
+        for seq in {id(r.problem) for r in self.reached[key]}:
+            known = [r for r in self.reached[key] if id(r.problem) == seq]
+            for side in ([r for r in known if dist(r) <= 0.0],
+                         [r for r in known if dist(r) > 0.0]):
+                if side:
+                    out.append(min(side, key=lambda r: abs(dist(r))))
+        return sorted(out, key=lambda r: abs(dist(r)))[:MAX_STARTS]
 
     def _walk(self, key: str, near: Reached, c_t: float, target: float
               ) -> tuple[object | None, int, int, str]:

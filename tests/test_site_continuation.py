@@ -39,7 +39,8 @@ def fake_solves(monkeypatch):
     def solve_bin(pb, c, radius=None, warm=None, cold=True, max_iter=100):
         assert cold is False and max_iter == sc.STEP_MAX_ITER
         calls.append((pb.key, c))
-        ok = abs(math.log10(c / warm.x[0])) <= pb.reach + 1e-12 and c <= pb.limit
+        ok = abs(math.log10(c / warm.x[0])) <= pb.reach + 1e-12 and c <= pb.limit \
+            and c >= getattr(pb, "floor", 0.0)
         return pb.solution(c, ok)
     monkeypatch.setattr(sc, "solve_bin", solve_bin)
     return calls
@@ -203,3 +204,20 @@ def test_a_fallback_sweep_is_named_by_its_bins(tmp_path):
     a.mkdir()
     (tmp_path / "fallback").mkdir()  # not a fallback sweep's name
     assert sc.fallback_folders(tmp_path) == [a]
+
+
+def test_another_stage_sequence_is_tried_after_both_sides_of_one(fake_solves):
+    """The own sequence breaks off above 1.5e6 N/m, a full solve's sequence at 5e6 N/m has no
+    point below 3e6 N/m, another full solve at 1.2e6 N/m holds everywhere: 1.8e6 N/m is
+    reached from that one, after the nearest start (the own sequence at 1.45e6) broke off."""
+    own = FakeProblem("k", 1e6, 1.0, limit=1.5e6)
+    high = FakeProblem("k", 5e6, 1.0)
+    high.floor = 3e6
+    other = FakeProblem("k", 1.2e6, 1.0)
+    cont = sc.SpringContinuation([own])
+    cont.solve("k", 1.45e6)  # the own sequence reached close to its end
+    cont.add(high)
+    cont.add(other)
+    sol, info = cont.solve("k", 1.8e6)
+    assert sol is not None and info["problem"] is other and info["from_c_t_N_m"] == 1.2e6
+    assert len(cont._starts("k", math.log10(1.8e6))) <= sc.MAX_STARTS
