@@ -541,7 +541,8 @@ def get_polish_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, sc
                    objective: str, fraction: float = MESH_REUSE_FRACTION) -> PeriodicNlp:
     """The switching-time NLP (free stage durations) for ``stages``: the cached one with the
     same openings per stage whose interval counts are closest to ``stages``' (each within
-    ``fraction`` of the wanted count, at least one interval), else a new one."""
+    ``fraction`` of the wanted count, at least one interval; ``fraction`` 0: the same counts,
+    the NLP of exactly ``stages``), else a new one."""
     exact = _key(model, stages, degree, scheme, objective, True)
     if exact in _CACHE:
         return _CACHE[exact]
@@ -553,7 +554,8 @@ def get_polish_nlp(model: PointModel, stages: tuple[Stage, ...], degree: int, sc
                 or tuple(u for _, u in key.stages) != pattern:
             continue
         have = [n for n, _ in key.stages]
-        if all(abs(h - w) <= max(1.0, fraction * w) for h, w in zip(have, want)):
+        if fraction > 0.0 and all(abs(h - w) <= max(1.0, fraction * w)
+                                  for h, w in zip(have, want)):
             dev = sum(abs(h - w) for h, w in zip(have, want))
             if dev < best_dev:
                 best, best_dev = nlp, dev

@@ -315,15 +315,15 @@ class _Runner:
         t0 = time.perf_counter()
         if self.continuation is not None:
             from .site_continuation import design_folder as continued  # noqa: PLC0415
-            speeds, statuses, methods = self._continued(c)
+            speeds, statuses, methods, solved_now = self._continued(c)
             folder = continued(self.out, c, DESIGN_DIGITS)
         else:
             folder = design_folder(self.out, c)
             rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design"),
                               folder)
             speeds, statuses, _ = _solved_speeds(rows)
-            methods = {k: "sweep" for k in speeds}
-        if time.perf_counter() - t0 > 1.0:  # solved now, not read back: counts in the ETA
+            methods, solved_now = {k: "sweep" for k in speeds}, True
+        if solved_now:  # not read back: counts in the ETA
             self._solved_s.append(time.perf_counter() - t0)
         mean, missing = site_mean(self.diagram, speeds)
         d = Design(name, c, speeds, statuses, mean, missing, methods,
@@ -348,8 +348,9 @@ class _Runner:
                 self.continuation.add(pb)
 
     def _continued(self, c: float) -> tuple[dict[str, float], dict[str, str],
-                                             dict[str, str]]:
-        """(speed, status, method) per bin of the design ``c`` by continuation
+                                             dict[str, str], bool]:
+        """(speed, status, method) per bin of the design ``c`` by continuation, and whether
+        it was solved now
         (:mod:`studies.site_continuation`): read from its record, else solved, the bins it
         did not give solved in full by a sweep of them, and the record written."""
         from . import site_continuation as sc  # noqa: PLC0415
@@ -393,7 +394,7 @@ class _Runner:
                   for k, v in rec["bins"].items()}
         statuses = {k: str(v.get("status", "not solved")) for k, v in rec["bins"].items()}
         methods = {k: str(v.get("method", "continuation")) for k, v in rec["bins"].items()}
-        return speeds, statuses, methods
+        return speeds, statuses, methods, redo
 
 
 @dataclass

@@ -169,7 +169,8 @@ def test_layout_errors():
 # --------------------------------------------------------------------------- NLP cache key
 def test_polish_nlp_cache_key_is_named_and_reuses_the_nearest_mesh(monkeypatch):
     """get_polish_nlp reuses the cached free-duration NLP with the same openings per stage and
-    the nearest interval counts, never one that differs in anything but the stages."""
+    the nearest interval counts, never one that differs in anything but the stages; with
+    fraction 0 only the exact one (a stored polish is read on its own NLP)."""
     from wave_actuator_ocp.models import Boat
     from wave_actuator_ocp.ocp import transcription as tr
     from wave_actuator_ocp.ocp.points import point_model
@@ -189,6 +190,9 @@ def test_polish_nlp_cache_key_is_named_and_reuses_the_nearest_mesh(monkeypatch):
     assert key.same_but_stages(tr._key(model, want, 3, "radau", "speed", True))
     assert not key.same_but_stages(tr._key(model, want, 4, "radau", "speed", True))
     assert tr.get_polish_nlp(model, want, 3, "radau", "speed") == "near"
+    # fraction 0: the NLP of exactly these stages (a stored solution's sizes), never a near one
+    assert tr.get_polish_nlp(model, want, 3, "radau", "speed", fraction=0.0) == "new"
+    assert tr.get_polish_nlp(model, near, 3, "radau", "speed", fraction=0.0) == "near"
     assert tr.get_polish_nlp(model, want, 3, "legendre", "speed") == "new"
     other = ((10, (1.0, 0.0)), (10, (0.0, 0.0)))  # another opening pattern: no reuse
     assert tr.get_polish_nlp(model, other, 3, "radau", "speed") == "new"
