@@ -293,6 +293,17 @@ def _nlp_line(res: SiteResult) -> str:
             f"{own} (design.json `design_nlp`, schedules in `design_nlp/`).")
 
 
+def _schedules_line(best) -> str:
+    """Where the site design's schedules are and how each bin was solved."""
+    where = {"continuation": f"`{best.folder}/<bin>/`",
+             "full solve": f"`{best.folder}/fallback-*/<bin>/`",
+             "sweep": f"`{best.folder}/<bin>/`"}
+    parts = [f"{n} by {m} in {where.get(m, '`' + best.folder + '`')}"
+             for m, n in sorted(best.as_dict()["bins_solved_by"].items())]
+    return ("- The site design's schedules, each verified by the simulator (`wave-ocp verify` "
+            "checks one again): " + "; ".join(parts) + ".")
+
+
 def site_report(res: SiteResult, out: Path) -> list[Path]:
     """The figures and ``report.md`` of a site study (returns their paths)."""
     figs = [_scatter_png(res, out), _speed_png(res, out), _contribution_png(res, out),
@@ -335,10 +346,7 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
                   f"- At most the adjustable spring: {ch.get('site_at_most_adjustable')}; "
                   f"an adjustable spring would buy "
                   f"{_fmt(ch.get('gap_to_adjustable_pct') or math.nan, 2)} %.",
-                  f"- The site design's schedules, each verified by the simulator: "
-                  f"`{best.folder}/<bin>/` ("
-                  + ", ".join(f"{n} by {m}" for m, n in sorted(
-                      best.as_dict()["bins_solved_by"].items())) + ")."]
+                  _schedules_line(best)]
     if ch.get("bins_local_free_spring"):
         lines.append("- Bins whose free-spring solve ended below a fixed spring (a local "
                      f"optimum there): {', '.join(ch['bins_local_free_spring'])}.")
