@@ -106,9 +106,6 @@ LOCAL_RTOL = 1e-4
 #: the range allowed.
 IRREGULAR_DURATION_S = 600.0
 IRREGULAR_DURATION_RANGE_S = (60.0, 7200.0)
-#: A bin whose full solve at a design fails the simulator's check is solved again at twice
-#: the intervals, at most this many.
-FINER_INTERVALS_MAX = 400
 #: How a design's bins are solved (:class:`SiteSettings` ``inner``).
 INNER_SOLVES = ("continuation", "sweep")
 #: Range of the number of irregular realisations per bin and spring.
@@ -350,23 +347,19 @@ class _Runner:
             if pb.key in ok:
                 self.continuation.add(pb)
 
-    def _full_solves(self, c: float, folder: Path, bins: dict[str, dict], keys: set[str],
-                     intervals: int) -> None:
-        """The bins ``keys`` of the design ``c`` solved in full (a sweep of them at
-        ``intervals``, :func:`studies.site_continuation.fallback_folder`), their entries of
-        ``bins`` replaced (the earlier attempt kept under ``before``); a solve at the
-        study's intervals is a start of the continuation for later designs."""
-        from dataclasses import replace  # noqa: PLC0415
-
+    def _full_solves(self, c: float, folder: Path, bins: dict[str, dict],
+                     keys: set[str]) -> None:
+        """The bins ``keys`` of the design ``c`` solved in full (a sweep of them,
+        :func:`studies.site_continuation.fallback_folder`), their entries of ``bins``
+        replaced (the earlier attempt kept under ``before``); each solve a start of the
+        continuation for later designs."""
         from . import site_continuation as sc  # noqa: PLC0415
-        fine = intervals != self.settings.intervals
-        where = sc.fallback_folder(folder, keys, intervals if fine else None)
-        settings = replace(self.settings, intervals=intervals)
-        rows = self.sweep(bin_study(self.diagram, settings, c, "site_design", keys), where)
-        if not fine:
-            self._add_starts(where)
+        where = sc.fallback_folder(folder, keys)
+        rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design", keys),
+                          where)
+        self._add_starts(where)
         sp, st, _ = _solved_speeds(rows)
-        method = sc.FULL_SOLVE + (f", {intervals} intervals" if fine else "")
+        method = sc.FULL_SOLVE
         for k in keys:
             before = {x: v for x, v in bins[k].items() if x != "before"}
             bins[k] = {"U_m_s": _num(sp.get(k, math.nan)), "status": st.get(k, "not solved"),
@@ -394,15 +387,7 @@ class _Runner:
                     print(f"site: c_t = {c:.3g} N/m: {len(failed)} bins not given by the "
                           f"continuation ({', '.join(sorted(failed))}), solved in full",
                           flush=True)
-                self._full_solves(c, folder, bins, failed, self.settings.intervals)
-            finer = min(2 * self.settings.intervals, FINER_INTERVALS_MAX)
-            unverified = {k for k in failed if bins[k]["status"] == "unverified"}
-            if unverified and finer > self.settings.intervals:
-                if self.progress:
-                    print(f"site: c_t = {c:.3g} N/m: {', '.join(sorted(unverified))} failed "
-                          f"the simulator's check, solved in full at {finer} intervals",
-                          flush=True)
-                self._full_solves(c, folder, bins, unverified, finer)
+                self._full_solves(c, folder, bins, failed)
             self.solve_s += time.perf_counter() - t0
             sc.write_record(folder, c, bins, time.perf_counter() - t0)
             rec = sc.read_record(folder)

@@ -58,21 +58,18 @@ FALLBACK = "fallback"
 FULL_SOLVE = "full solve"
 
 
-def fallback_folder(folder: Path, keys: set[str], intervals: int | None = None) -> Path:
+def fallback_folder(folder: Path, keys: set[str]) -> Path:
     """The sweep folder of the bins ``keys`` solved in full at the design in ``folder``: one
     per set of bins (a sweep's folder holds one set of sea states), the same on a resumed
-    run, which finds the same set; ``intervals`` (a finer mesh than the study's) adds
-    ``-n<intervals>``."""
+    run, which finds the same set."""
     import hashlib  # noqa: PLC0415
     digest = hashlib.sha256(",".join(sorted(keys)).encode()).hexdigest()[:10]
-    return Path(folder) / (f"{FALLBACK}-{digest}" + (f"-n{intervals}" if intervals else ""))
+    return Path(folder) / f"{FALLBACK}-{digest}"
 
 
 def fallback_folders(folder: Path) -> list[Path]:
-    """The fallback sweeps of the design in ``folder`` at the study's intervals (the starts
-    of later designs; a finer mesh's are not)."""
-    return sorted(p for p in Path(folder).glob(f"{FALLBACK}-*")
-                  if p.is_dir() and "-n" not in p.name)
+    """The fallback sweeps of the design in ``folder``."""
+    return sorted(p for p in Path(folder).glob(f"{FALLBACK}-*") if p.is_dir())
 
 
 def design_folder(out: Path, c: float, digits: int) -> Path:

@@ -221,36 +221,3 @@ def test_another_stage_sequence_is_tried_after_both_sides_of_one(fake_solves):
     sol, info = cont.solve("k", 1.8e6)
     assert sol is not None and info["problem"] is other and info["from_c_t_N_m"] == 1.2e6
     assert len(cont._starts("k", math.log10(1.8e6))) <= sc.MAX_STARTS
-
-
-def test_a_full_solve_the_simulator_fails_is_solved_again_on_a_finer_mesh(monkeypatch,
-                                                                          tmp_path):
-    """A bin whose full solve at 20 intervals fails the simulator's check (faked) is solved
-    again at 40: its speed is that one's, the record names the mesh and keeps the earlier
-    attempt; no start is taken from the finer mesh."""
-    import wave_actuator_ocp.studies.solver as solver
-    from sweep_fakes import fake_site_solve
-    from wave_actuator_ocp.studies.site import SiteSettings, run_site_study
-    meshes = []
-
-    def solve(task):
-        out = fake_site_solve(task)
-        n = task.study.config.intervals
-        meshes.append((task.point.key, n))
-        if task.point.key == "bin001" and n == 20:
-            out.row["verified"] = False
-        return out
-    monkeypatch.setattr(solver, "solve_one", solve)
-    table = tmp_path / "t.csv"
-    table.write_text("hm0_m,te_s,hours\n1.2,4.5,500\n0.6,7.0,300\n")
-    res = run_site_study(table, tmp_path / "o", SiteSettings(intervals=20, paper_design=False,
-                                                             irregular=False),
-                         progress=False)
-    best = res.site_design
-    assert best is not None and best.methods["bin001"] == sc.FULL_SOLVE + ", 40 intervals"
-    rec = sc.read_record(tmp_path / "o" / best.folder)
-    b = rec["bins"]["bin001"]
-    assert b["status"] == "optimal" and b["folder"].endswith("-n40")
-    assert b["before"]["status"] == "unverified" and b["before"]["method"] == sc.FULL_SOLVE
-    assert ("bin000", 40) not in meshes
-    assert all("-n" not in p.name for p in sc.fallback_folders(tmp_path / "o" / best.folder))
