@@ -190,6 +190,9 @@ class Design:
     methods: dict[str, str] = field(default_factory=dict)
     #: the folder of the bins' schedules (relative to the study's)
     folder: str = ""
+    #: a design left unsolved in some bins because it cannot beat the best design: the site
+    #: mean it would have at most (its solved bins' p U plus the others' free-spring U*, m/s)
+    site_mean_bound_m_s: float = math.nan
 
     def as_dict(self) -> dict:
         counts: dict[str, int] = {}
@@ -199,7 +202,8 @@ class Design:
                 "site_mean_speed_m_s": _num(self.site_mean_m_s),
                 "range_km_per_day": _num(self.site_mean_m_s * 86.4),
                 "missing_bins": self.missing, "folder": self.folder,
-                "bins_solved_by": counts}
+                "bins_solved_by": counts,
+                "site_mean_upper_bound_m_s": _num(self.site_mean_bound_m_s)}
 
 
 def _num(x: float) -> float | None:
@@ -262,6 +266,8 @@ class _Runner:
         #: sweep) and the executor its checks run on (opened at its first design)
         self.continuation = None
         self.tolerance = 0.0
+        #: bin key -> its free-spring optimum U_i* (m/s; the bound of a dominated design)
+        self.free: dict[str, float] = {}
         self._stack = contextlib.ExitStack()
         self._executor = None
         #: designs the study may evaluate (the search's most, the bins', the most frequent
@@ -301,7 +307,10 @@ class _Runner:
         self.solve_s += time.perf_counter() - t0
         return read_matrix(folder / "matrix.csv")
 
-    def design(self, c: float, name: str) -> Design:
+    def design(self, c: float, name: str, may_bound: bool = False) -> Design:
+        """The design ``c`` (N/m) evaluated (or read back); ``may_bound``: bins the
+        continuation does not reach are not solved in full when the design cannot beat the
+        best one so far (:meth:`_dominated`)."""
         c = design_spring(c)
         if c in self.designs:
             d = self.designs[c]
@@ -315,19 +324,19 @@ class _Runner:
         t0 = time.perf_counter()
         if self.continuation is not None:
             from .site_continuation import design_folder as continued  # noqa: PLC0415
-            speeds, statuses, methods, solved_now = self._continued(c)
+            speeds, statuses, methods, solved_now, bound = self._continued(c, may_bound)
             folder = continued(self.out, c, DESIGN_DIGITS)
         else:
             folder = design_folder(self.out, c)
             rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design"),
                               folder)
             speeds, statuses, _ = _solved_speeds(rows)
-            methods, solved_now = {k: "sweep" for k in speeds}, True
+            methods, solved_now, bound = {k: "sweep" for k in speeds}, True, math.nan
         if solved_now:  # not read back: counts in the ETA
             self._solved_s.append(time.perf_counter() - t0)
         mean, missing = site_mean(self.diagram, speeds)
         d = Design(name, c, speeds, statuses, mean, missing, methods,
-                   str(folder.relative_to(self.out)))
+                   str(folder.relative_to(self.out)), bound)
         self.designs[c] = d
         return d
 
@@ -365,10 +374,31 @@ class _Runner:
             bins[k] = {"U_m_s": _num(sp.get(k, math.nan)), "status": st.get(k, "not solved"),
                        "method": method, "folder": where.name, "before": before}
 
-    def _continued(self, c: float) -> tuple[dict[str, float], dict[str, str],
-                                             dict[str, str], bool]:
-        """(speed, status, method) per bin of the design ``c`` by continuation, and whether
-        it was solved now
+    def _dominated(self, c: float, bins: dict[str, dict]) -> float:
+        """The most the design ``c`` could reach, when that is below the best design's site
+        mean so far (else NaN): its bins' speeds where they are solved, each other bin's
+        free-spring optimum U_i* (the adjustable figure, the best found for it: no fixed
+        spring did better in any design evaluated) elsewhere, calms at 0."""
+        best = max((d.site_mean_m_s for d in self.designs.values()
+                    if math.isfinite(d.site_mean_m_s)), default=math.nan)
+        if not math.isfinite(best):
+            return math.nan
+        total = 0.0
+        for i, b in enumerate(sea_bins(self.diagram)):
+            k = bin_key(i)
+            u = bins[k]["U_m_s"]
+            if u is None:
+                found = [d.speeds.get(k, math.nan) for d in self.designs.values()]
+                u = max([self.free.get(k, math.nan)] + [x for x in found if math.isfinite(x)])
+            if not math.isfinite(u):
+                return math.nan
+            total += b.probability * u
+        return total if total < best else math.nan
+
+    def _continued(self, c: float, may_bound: bool = False
+                   ) -> tuple[dict[str, float], dict[str, str], dict[str, str], bool, float]:
+        """(speed, status, method) per bin of the design ``c`` by continuation, whether
+        it was solved now and the bound of a dominated design (:meth:`_dominated`; NaN)
         (:mod:`studies.site_continuation`): read from its record, else solved, the bins it
         did not give solved in full by a sweep of them, and the record written."""
         from . import site_continuation as sc  # noqa: PLC0415
@@ -382,6 +412,16 @@ class _Runner:
             bins = sc.continue_design(self.continuation, keys, c, folder, self.tolerance,
                                       self.executor())
             failed = {k for k, v in bins.items() if v["U_m_s"] is None}
+            bound = self._dominated(c, bins) if failed and may_bound else math.nan
+            if math.isfinite(bound):
+                if self.progress:
+                    print(f"site: c_t = {c:.3g} N/m: {len(failed)} bins not given by the "
+                          f"continuation; not solved in full: the design reaches at most "
+                          f"{bound:.5f} m/s, below the best so far", flush=True)
+                for k in failed:
+                    bins[k] = {"U_m_s": None, "status": "dominated", "method": "continuation",
+                               "before": bins[k]}
+                failed = set()
             if failed:
                 if self.progress:
                     print(f"site: c_t = {c:.3g} N/m: {len(failed)} bins not given by the "
@@ -389,7 +429,7 @@ class _Runner:
                           flush=True)
                 self._full_solves(c, folder, bins, failed)
             self.solve_s += time.perf_counter() - t0
-            sc.write_record(folder, c, bins, time.perf_counter() - t0)
+            sc.write_record(folder, c, bins, time.perf_counter() - t0, bound)
             rec = sc.read_record(folder)
             if self.progress:
                 done = sum(v["U_m_s"] is not None for v in bins.values())
@@ -402,7 +442,8 @@ class _Runner:
                   for k, v in rec["bins"].items()}
         statuses = {k: str(v.get("status", "not solved")) for k, v in rec["bins"].items()}
         methods = {k: str(v.get("method", "continuation")) for k, v in rec["bins"].items()}
-        return speeds, statuses, methods, redo
+        bound = rec.get("site_mean_upper_bound_m_s")
+        return speeds, statuses, methods, redo, math.nan if bound is None else float(bound)
 
 
 @dataclass
@@ -515,6 +556,7 @@ def _designs(runner: _Runner, record: SiteRecord, diagram: ScatterDiagram,
         solved = {k for k, u in adj.items() if math.isfinite(u)}
         runner.continuation = SpringContinuation([pb for pb in problems if pb.key in solved])
         runner.tolerance = adjustable_study.tolerance
+        runner.free = dict(adj)
     own = [c for c in adj_c.values() if math.isfinite(c) and c > 0]
     if own:
         lo = math.log10(min(own)) - SEARCH_MARGIN_DECADES
@@ -523,7 +565,7 @@ def _designs(runner: _Runner, record: SiteRecord, diagram: ScatterDiagram,
     for i, _ in enumerate(bins):  # every bin's own spring, applied to the whole site
         c = adj_c[bin_key(i)]
         if math.isfinite(c) and c > 0:
-            runner.design(c, f"{bin_key(i)}'s design")
+            runner.design(c, f"{bin_key(i)}'s design", may_bound=True)
     frequent = max(range(len(bins)), key=lambda i: bins[i].hours)
     c_freq = adj_c[bin_key(frequent)]
     most = runner.design(c_freq, "most frequent bin's design") if math.isfinite(c_freq) \
@@ -647,8 +689,16 @@ def _checks(diagram: ScatterDiagram, free: dict[str, float], adj: dict[str, floa
     out = {"probability_sum": sum(b.probability for b in diagram.bins if b.counted),
            "bins_local_free_spring": local}
     if best is not None:
-        others = [d.site_mean_m_s for d in bin_designs if math.isfinite(d.site_mean_m_s)]
+        others = [d.site_mean_m_s if math.isfinite(d.site_mean_m_s) else d.site_mean_bound_m_s
+                  for d in bin_designs]
+        others = [u for u in others if math.isfinite(u)]
         out["site_at_least_every_bin_design"] = all(best.site_mean_m_s >= u for u in others)
+        out["bin_designs_by_bound"] = sorted(d.name for d in bin_designs
+                                             if not math.isfinite(d.site_mean_m_s)
+                                             and math.isfinite(d.site_mean_bound_m_s))
+        out["bin_designs_unsolved"] = sorted(d.name for d in bin_designs
+                                             if not math.isfinite(d.site_mean_m_s)
+                                             and not math.isfinite(d.site_mean_bound_m_s))
         out["site_at_most_adjustable"] = bool(math.isfinite(adj_mean)
                                               and best.site_mean_m_s
                                               <= adj_mean * (1.0 + LOCAL_RTOL))

@@ -246,8 +246,11 @@ def continue_design(cont: SpringContinuation, keys: list[str], c_t: float, folde
     return out
 
 
-def write_record(folder: Path, c_t: float, bins: dict[str, dict], wall_time_s: float) -> None:
-    """``folder/design.json``: the design's bins (atomically, after all of them)."""
+def write_record(folder: Path, c_t: float, bins: dict[str, dict], wall_time_s: float,
+                 bound: float = math.nan) -> None:
+    """``folder/design.json``: the design's bins (atomically, after all of them) and, for a
+    design not solved in every bin because it cannot beat the best one, the most its site
+    mean could be (``bound``, m/s; NaN: none)."""
     from wave_actuator_ocp.result_dir import atomic_write  # noqa: PLC0415
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -255,7 +258,8 @@ def write_record(folder: Path, c_t: float, bins: dict[str, dict], wall_time_s: f
            "verified by the simulator; bins it did not give solved in full (fallback-*/)",
            "step_decades": STEP_DECADES, "min_step_decades": MIN_STEP_DECADES,
            "step_max_iter": STEP_MAX_ITER,
-           "bins": bins, "wall_time_s": round(wall_time_s, 3)}
+           "bins": bins, "wall_time_s": round(wall_time_s, 3),
+           "site_mean_upper_bound_m_s": _plain(float(bound))}
     atomic_write(folder / RECORD, json.dumps(rec, indent=1, allow_nan=False) + "\n")
 
 

@@ -134,9 +134,15 @@ def _design_png(res: SiteResult, out: Path) -> Path:
         c = max(d.c_t_N_m, 1.0)
         if math.isfinite(d.site_mean_m_s):
             ax.plot(c, d.site_mean_m_s, "o", color="C1" if d is res.site_design else "C0")
+        elif math.isfinite(d.site_mean_bound_m_s):  # at most this: a bound, drawn as one
+            ax.plot(c, d.site_mean_bound_m_s, "v", color="C7", mfc="none")
         else:
             ax.annotate("not solved", (c, 0.0), rotation=90, fontsize=7, ha="center",
                         va="bottom")
+    if any(not math.isfinite(d.site_mean_m_s) and math.isfinite(d.site_mean_bound_m_s)
+           for d in res.designs):
+        ax.plot([], [], "v", color="C7", mfc="none",
+                label="at most (bins not solved: below the best)")
     if math.isfinite(res.adjustable_mean_m_s):
         ax.axhline(res.adjustable_mean_m_s, color="C2", ls="--",
                    label=f"adjustable spring {res.adjustable_mean_m_s:.4f} m/s")
@@ -331,6 +337,12 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
              f"| {sum(not math.isfinite(u) for u in res.adjustable.values())} |"]
     for x in sorted(res.designs, key=lambda x: -(x.site_mean_m_s if math.isfinite(
             x.site_mean_m_s) else -1.0)):
+        if not math.isfinite(x.site_mean_m_s) and math.isfinite(x.site_mean_bound_m_s):
+            b = x.site_mean_bound_m_s
+            lines.append(f"| {x.name} | {x.c_t_N_m:.3g} | at most {_fmt(b)} | at most "
+                         f"{_fmt(b * 86.4, 1)} | {len(x.missing)} (below the best: not "
+                         "solved) |")
+            continue
         lines.append(f"| {x.name} | {x.c_t_N_m:.3g} | {_fmt(x.site_mean_m_s)} | "
                      f"{_fmt(x.site_mean_m_s * 86.4, 1)} | {len(x.missing)} |")
     lines += ["", "## Checks", ""]
@@ -347,6 +359,13 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
                   f"an adjustable spring would buy "
                   f"{_fmt(ch.get('gap_to_adjustable_pct') or math.nan, 2)} %.",
                   _schedules_line(best)]
+    if ch.get("bin_designs_by_bound"):
+        lines.append("- Bins' designs shown at most (some bins not solved in full: their "
+                     "solved bins' p U plus the others' free-spring U* stays below the site "
+                     f"design): {', '.join(ch['bin_designs_by_bound'])}.")
+    if ch.get("bin_designs_unsolved"):
+        lines.append("- Bins' designs with bins not solved and no bound below the site design "
+                     f"(not compared): {', '.join(ch['bin_designs_unsolved'])}.")
     if ch.get("bins_local_free_spring"):
         lines.append("- Bins whose free-spring solve ended below a fixed spring (a local "
                      f"optimum there): {', '.join(ch['bins_local_free_spring'])}.")

@@ -221,3 +221,64 @@ def test_another_stage_sequence_is_tried_after_both_sides_of_one(fake_solves):
     sol, info = cont.solve("k", 1.8e6)
     assert sol is not None and info["problem"] is other and info["from_c_t_N_m"] == 1.2e6
     assert len(cont._starts("k", math.log10(1.8e6))) <= sc.MAX_STARTS
+
+
+def test_a_bin_design_that_cannot_win_is_not_solved_in_full(monkeypatch, tmp_path):
+    """The continuation (faked: the fake optimum's speeds) misses bin002 below 1e7 N/m. At
+    bin000's design (9e6 N/m) the solved bins' p U plus bin002's free-spring U* stays below
+    the site design: bin002 is not solved in full there, the design is shown at most that
+    bound, the check holds with it, and a second run reads it back."""
+    import wave_actuator_ocp.studies.solver as solver
+    from sweep_fakes import fake_site_solve
+    from wave_actuator_ocp.studies.site import SiteSettings, run_site_study
+    from wave_actuator_ocp.studies.site_bins import sea_bins
+    full = []
+
+    def solve(task):
+        lo, hi = task.study.config.c_t_bounds
+        if lo == hi:
+            full.append((task.point.key, lo))
+        return fake_site_solve(task)
+
+    def continued(cont, keys, c, folder, tol, executor=None):
+        out = {}
+        for i, b in enumerate(sea_bins(diagram[0])):
+            k = f"bin{i:03d}"
+            best = 1e6 * b.te_s ** 2
+            u = 0.1 * b.regular_height_m * math.exp(-(math.log10(c / best)) ** 2 / 0.1)
+            miss = k == "bin002" and c < 1e7
+            out[k] = {"U_m_s": None if miss else u, "method": "continuation",
+                      "status": "continuation stopped at 1e+07 N/m (x)" if miss else "optimal"}
+        return out
+    diagram = []
+    import wave_actuator_ocp.studies.site as site
+    real = site.sea_bins
+
+    def grab(d):
+        diagram[:] = [d]
+        return real(d)
+    monkeypatch.setattr(site, "sea_bins", grab)
+    monkeypatch.setattr(solver, "solve_one", solve)
+    monkeypatch.setattr(sc, "continue_design", continued)
+    table = tmp_path / "t.csv"
+    table.write_text("hm0_m,te_s,hours\n0.05,4.0,100\n1.2,4.5,500\n0.6,7.0,300\n1.4,3.0,50\n")
+    res = run_site_study(table, tmp_path / "o", SiteSettings(intervals=20, paper_design=False,
+                                                             irregular=False),
+                         progress=False)
+    own0 = res.design_named("bin000's design")
+    best = res.site_design
+    assert not math.isfinite(own0.site_mean_m_s) and own0.statuses["bin002"] == "dominated"
+    p = {f"bin{i:03d}": b.probability for i, b in enumerate(sea_bins(res.diagram))}
+    bound = sum(p[k] * own0.speeds[k] for k in ("bin000", "bin001")) \
+        + p["bin002"] * res.adjustable["bin002"]
+    assert own0.site_mean_bound_m_s == pytest.approx(bound, rel=1e-12)
+    assert own0.site_mean_bound_m_s < best.site_mean_m_s
+    assert ("bin002", own0.c_t_N_m) not in full
+    assert res.checks["site_at_least_every_bin_design"] is True
+    assert res.checks["bin_designs_by_bound"] == [own0.name]
+    rec = sc.read_record(tmp_path / "o" / own0.folder)
+    assert rec["site_mean_upper_bound_m_s"] == pytest.approx(bound, rel=1e-12)
+    again = run_site_study(table, tmp_path / "o", SiteSettings(intervals=20, paper_design=False,
+                                                               irregular=False),
+                           progress=False)
+    assert again.design_named("bin000's design").site_mean_bound_m_s == pytest.approx(bound)
