@@ -230,8 +230,9 @@ def _detail(row: dict) -> str:
     fixed, reached = _speed(row, "fixed_speed_m_s"), _speed(row, "reached_speed_m_s")
     if math.isfinite(u):
         return f"U={u:.4g} m/s"
-    if math.isfinite(per):
-        return f"periodic U={per:.4g} m/s, reached from rest {reached:.4g} m/s"
+    if math.isfinite(per):  # an unverified orbit has no reach figure: none is printed
+        return f"periodic U={per:.4g} m/s" + (f", reached from rest {reached:.4g} m/s"
+                                              if math.isfinite(reached) else "")
     if math.isfinite(fixed):
         return f"fixed U={fixed:.4g} m/s, T={_speed(row, 'mean_thrust_N'):.4g} N"
     return ""
