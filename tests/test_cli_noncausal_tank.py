@@ -76,3 +76,16 @@ def test_a_schedule_run_in_other_waves_says_so(optimum, tmp_path, capsys):
     recorded = json.loads((out / "schedule.json").read_text())["cruise_speed_m_s"]
     again = json.loads((tmp_path / "own" / "summary.json").read_text())["mean_speed_m_s"]
     assert again == pytest.approx(recorded, rel=1e-6)  # the same run, from the events
+
+
+@pytest.mark.parametrize("option,value", [("--window", "0"), ("--overlap", "-1"),
+                                          ("--fixed-point-iterations", "0")])
+def test_bad_window_options_are_one_line_before_the_sea_is_built(option, value, tmp_path,
+                                                                 capsys):
+    """A window option out of its range is refused (exit 2, one line naming it) before the
+    sea is met: no note about the sea's cut, no output folder."""
+    out = tmp_path / "o"
+    assert main(["optimize", *SEA, option, value, "--out", str(out)]) == 2
+    cap = capsys.readouterr()
+    assert "note: cut" not in cap.out and option.lstrip("-").split("-")[0] in cap.err
+    assert not out.exists()

@@ -144,6 +144,9 @@ def optimize_irregular(args: argparse.Namespace) -> int:
                          "is searched over the tuner's range; --spring-stiffness fixes it)",
                          args.c_t_bounds)
     sim = record_settings(args, boat)
+    if name == "schedule":  # the window options refused before any note is printed
+        from .horizon_cli import window_options
+        window_options(args, 1.0, 0.0, 1)
     # the sea as the hull meets it from the start speed (cut, or refused before any work)
     sea, cut = sea_and_cut(boat, sea, DEFAULT_SPEED_M_S, sim)
     from wave_actuator_ocp.result_dir import prepare_out
