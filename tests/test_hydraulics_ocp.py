@@ -94,10 +94,11 @@ def test_short_columns_tend_to_the_quasi_steady_optimum():
     """The optimised cruise speed (c_t free, 40 intervals) with columns of length L tends to
     the quasi-steady optimum (0.6802 m/s) linearly in L (docs/model.md 4c).
 
-    Measured (40 intervals, instant closures, c_t* = 0 at these lengths): U(0.32, 0.16, 0.08,
-    0.04 m) = 0.58187, 0.64515, 0.66674, 0.67447 m/s, errors 0.0983, 0.0351, 0.0135, 0.0057:
-    local orders 1.49, 1.38, 1.23, approaching 1 from above (an O(L^2) remainder; with
-    closures at rest 1.27, 1.21, 1.04). So the order observed between L = 0.08 and 0.04 m
+    Measured (40 intervals, instant closures): U(0.08, 0.04 m) = 0.666311, 0.673481 m/s (c_t*
+    = 113 and 4862 N/m), errors 0.01389, 0.00672: local order 1.05. (On the code of 15
+    December, c_t* = 0: U(0.32, 0.16, 0.08, 0.04 m) = 0.58187, 0.64515, 0.66674, 0.67447 m/s,
+    local orders 1.49, 1.38, 1.23, approaching 1 from above: an O(L^2) remainder; with
+    closures at rest 1.27, 1.21, 1.04.) So the order observed between L = 0.08 and 0.04 m
     must be 1 within 0.25, and the first-order (Richardson) extrapolation 2 U(L/2) - U(L)
     must then meet the quasi-steady optimum within |2 - 2^p| e(L/2) <= 0.4 e(L/2) for p in
     [0.75, 1.25]."""
@@ -125,9 +126,11 @@ def test_mesh_convergence_with_column_states():
     from the free-c_t polish, and both land on mesh-dependent local optima (free: 0.62952 m/s
     at 3.80e6 N/m at 40 and 160 intervals, 0.63455 at 4.50e6 at 80; fixed 6e6: 0.59651 at 20
     and 40, 0.62686 at 80). Held at 6e6 the polish runs directly and stays on one optimum
-    from 40 intervals on (at 20 it polishes to an unstable 0.0549 m/s). Measured: U(40, 80,
-    160) = 0.626862763, 0.626862597, 0.626862593 m/s, differences 1.7e-7 and 3.2e-9 (order
-    5.7; the 1e-9 spread between runs is IPOPT's tolerance). The observed order must be at
+    from 40 intervals on. Measured: U(40, 80, 160) = 0.59651307482, 0.59651272277,
+    0.59651271069 m/s, differences 3.5e-7 and 1.2e-8 (order 4.86; 20 intervals reach the same
+    optimum; the 1e-9 spread between runs is IPOPT's tolerance). (On the code of 15 December
+    the three gave 0.626862763, 0.626862597, 0.626862593 m/s, order 5.7, and 20 intervals an
+    unstable 0.0549 m/s.) The observed order must be at
     least 4 (a first-order error in the switch placement would give 1) and the Richardson
     estimate of the error left at N = 160 below 1e-8 m/s."""
     case = wao.paper_case(2)
@@ -151,7 +154,7 @@ def test_mesh_convergence_with_instant_closures():
     """The default closure law (instant: each stage boundary that shuts a valve stops its
     column, the jump exact in the NLP), c_t free: one switching structure and the cruise speed
     settled to the solver's resolution between 80 and 100 intervals. Measured: U(80, 100, 120)
-    = 0.69462923298, 0.694629, 0.69462923223 m/s at c_t = 6.669e6 N/m (+-1 N/m: the optimum is
+    = 0.69462923298, 0.69462923285, 0.69462923223 m/s at c_t = 6.669e6 N/m (+-1 N/m: the optimum is
     flat in c_t, IPOPT's tolerance sets the last digits); a first-order error in the closure
     jump would leave ~1e-4. (At 20 and 40 intervals the relaxed problem leads the polish to
     another local optimum, 0.693065 m/s at 6.09e6 N/m; at 160 the instant relaxed problem
