@@ -410,7 +410,7 @@ class _Runner:
         if redo:
             t0 = time.perf_counter()
             bins = sc.continue_design(self.continuation, keys, c, folder, self.tolerance,
-                                      self.executor())
+                                      self.executor(), self.settings.timeout_s)
             failed = {k for k, v in bins.items() if v["U_m_s"] is None}
             bound = self._dominated(c, bins) if failed and may_bound else math.nan
             if math.isfinite(bound):

@@ -180,10 +180,17 @@ class SpringContinuation:
         return sol, steps, iters, ""
 
 
-def _verify_folder(folder: str, tolerance: float) -> dict:
-    """The sweep's verdict on the schedule in ``folder`` (a task of the executor)."""
+def _verify_folder(folder: str, tolerance: float, timeout_s: float | None = None) -> dict:
+    """The sweep's verdict on the schedule in ``folder`` (a task of the executor), within
+    ``timeout_s`` (s; None: no limit): past it, status ``timeout``, not verified."""
+    from wave_actuator_ocp import limits  # noqa: PLC0415
     from wave_actuator_ocp.ocp.verify import verify  # noqa: PLC0415
-    return _verdict(verify(Path(folder), tolerance, surge=False, plot=False))
+    try:
+        with limits.time_limit(timeout_s):
+            return _verdict(verify(Path(folder), tolerance, surge=False, plot=False))
+    except limits.TaskTimeout:
+        return {"status": "timeout", "verified": False,
+                "message": f"the simulator's check took over {timeout_s:g} s"}
 
 
 def _plain(x):
@@ -203,10 +210,11 @@ def read_record(folder: Path) -> dict | None:
 
 
 def continue_design(cont: SpringContinuation, keys: list[str], c_t: float, folder: Path,
-                    tolerance: float, executor=None) -> dict[str, dict]:
+                    tolerance: float, executor=None,
+                    timeout_s: float | None = None) -> dict[str, dict]:
     """Every bin of ``keys`` at the spring ``c_t`` (N/m) by continuation, its schedule
     written to ``folder/<key>/`` and verified (``executor``: where the simulator's checks
-    run, default inline). Returns per bin ``U_m_s`` (the collocated cruise speed; None unless
+    run, default inline; each within ``timeout_s``, s). Returns per bin ``U_m_s`` (the collocated cruise speed; None unless
     verified ``optimal``), ``status`` and the continuation's and the check's figures; the
     record is not written here (:func:`write_record`)."""
     from wave_actuator_ocp.ocp.optimize import write_outputs  # noqa: PLC0415
@@ -228,9 +236,10 @@ def continue_design(cont: SpringContinuation, keys: list[str], c_t: float, folde
             continue
         todo[key] = float(pb.design(sol.x)[0])
     if executor is None:
-        verdicts = {k: _verify_folder(str(folder / k), tolerance) for k in todo}
+        verdicts = {k: _verify_folder(str(folder / k), tolerance, timeout_s) for k in todo}
     else:
-        futs = {k: executor.submit(_verify_folder, str(folder / k), tolerance) for k in todo}
+        futs = {k: executor.submit(_verify_folder, str(folder / k), tolerance, timeout_s)
+                for k in todo}
         verdicts = {k: f.result() for k, f in futs.items()}
     for key, u in todo.items():
         v = verdicts[key]

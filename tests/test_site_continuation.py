@@ -240,7 +240,7 @@ def test_a_bin_design_that_cannot_win_is_not_solved_in_full(monkeypatch, tmp_pat
             full.append((task.point.key, lo))
         return fake_site_solve(task)
 
-    def continued(cont, keys, c, folder, tol, executor=None):
+    def continued(cont, keys, c, folder, tol, executor=None, timeout_s=None):
         out = {}
         for i, b in enumerate(sea_bins(diagram[0])):
             k = f"bin{i:03d}"
@@ -282,3 +282,20 @@ def test_a_bin_design_that_cannot_win_is_not_solved_in_full(monkeypatch, tmp_pat
                                                                irregular=False),
                            progress=False)
     assert again.design_named("bin000's design").site_mean_bound_m_s == pytest.approx(bound)
+
+
+def test_a_check_past_its_time_limit_is_a_timeout(monkeypatch, tmp_path):
+    """The simulator's check of a continued schedule runs within the study's time limit: past
+    it the bin is ``timeout``, not verified (its design then has no site mean)."""
+    import time as _time
+
+    import wave_actuator_ocp.ocp.verify as verify
+
+    def slow(*a, **k):
+        _time.sleep(5.0)
+        return {}
+    monkeypatch.setattr(verify, "verify", slow)
+    t0 = _time.perf_counter()
+    v = sc._verify_folder(str(tmp_path), 0.01, 0.3)
+    assert v["status"] == "timeout" and v["verified"] is False
+    assert _time.perf_counter() - t0 < 3.0

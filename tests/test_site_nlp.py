@@ -318,7 +318,7 @@ def test_the_continued_designs_and_the_nlp_agree(problems, table, tmp_path, monk
     import wave_actuator_ocp.studies.site_continuation as sc
     import wave_actuator_ocp.studies.solver as solver
     monkeypatch.setattr(solver, "solve_one", _InnerSolves(problems))
-    monkeypatch.setattr(sc, "_verify_folder", lambda folder, tol: {
+    monkeypatch.setattr(sc, "_verify_folder", lambda folder, tol, timeout=None: {
         "status": "optimal", "verified": True, "verify_error": 0.0,
         "simulated_speed_m_s": math.nan, "message": ""})
     monkeypatch.setattr(site_nlp, "verify_bins", lambda *a, **k: {})
