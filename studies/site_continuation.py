@@ -47,6 +47,8 @@ MIN_STEP_DECADES = STEP_DECADES / 4.0
 STEP_MAX_ITER = 50
 #: Most starts a bin's continuation to a design is tried from (:meth:`SpringContinuation.solve`).
 MAX_STARTS = 4
+#: How often a wait for the simulator's checks looks for a Ctrl-C or SIGTERM, s.
+WAIT_SLICE_S = 0.2
 #: Folder of the continued designs (under the site study's ``out``).
 FOLDER = "continuation"
 #: Each continued design's record.
@@ -240,6 +242,7 @@ def continue_design(cont: SpringContinuation, keys: list[str], c_t: float, folde
     else:
         futs = {k: executor.submit(_verify_folder, str(folder / k), tolerance, timeout_s)
                 for k in todo}
+        _wait(list(futs.values()))
         verdicts = {k: f.result() for k, f in futs.items()}
     for key, u in todo.items():
         v = verdicts[key]
@@ -253,6 +256,20 @@ def continue_design(cont: SpringContinuation, keys: list[str], c_t: float, folde
         if v["status"] == "optimal" and v["verified"]:
             rec["U_m_s"] = u
     return out
+
+
+def _wait(futures: list) -> None:
+    """Wait for ``futures`` in short slices, raising a pending Ctrl-C or SIGTERM between
+    them (:func:`wave_actuator_ocp.limits.check`): a wait on a future alone would hold them
+    until the slowest check ends."""
+    from concurrent.futures import wait  # noqa: PLC0415
+
+    from wave_actuator_ocp import limits  # noqa: PLC0415
+    pending = set(futures)
+    while pending:
+        limits.check()
+        _, pending = wait(pending, timeout=WAIT_SLICE_S)
+    limits.check()
 
 
 def write_record(folder: Path, c_t: float, bins: dict[str, dict], wall_time_s: float,

@@ -299,3 +299,24 @@ def test_a_check_past_its_time_limit_is_a_timeout(monkeypatch, tmp_path):
     v = sc._verify_folder(str(tmp_path), 0.01, 0.3)
     assert v["status"] == "timeout" and v["verified"] is False
     assert _time.perf_counter() - t0 < 3.0
+
+
+def test_a_sigterm_stops_the_wait_for_the_checks():
+    """SIGTERM while the study waits for the simulator's checks stops it at once (within a
+    wait slice), not when the slowest check ends."""
+    import os
+    import signal
+    import threading
+    import time as _time
+    from concurrent.futures import ThreadPoolExecutor
+
+    from wave_actuator_ocp import limits
+    with ThreadPoolExecutor(1) as ex:
+        fut = ex.submit(_time.sleep, 3.0)
+        timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGTERM))
+        t0 = _time.perf_counter()
+        with pytest.raises(limits.Terminated):
+            with limits.interrupt_handlers():
+                timer.start()
+                sc._wait([fut])
+        assert _time.perf_counter() - t0 < 0.3 + 10 * sc.WAIT_SLICE_S
