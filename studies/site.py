@@ -374,6 +374,17 @@ class _Runner:
             bins[k] = {"U_m_s": _num(sp.get(k, math.nan)), "status": st.get(k, "not solved"),
                        "method": method, "folder": where.name, "before": before}
 
+    def bound_unsolved(self) -> None:
+        """Each bin's design left without a site mean (bins whose solves failed or were not
+        checked) gets the most it could reach (:meth:`_dominated`) when that is below the best
+        design's site mean: it cannot be the site design whatever its missing bins give."""
+        for d in self.designs.values():
+            if math.isfinite(d.site_mean_m_s) or math.isfinite(d.site_mean_bound_m_s) \
+                    or "bin" not in d.name:
+                continue
+            bins = {k: {"U_m_s": u if math.isfinite(u) else None} for k, u in d.speeds.items()}
+            d.site_mean_bound_m_s = self._dominated(d.c_t_N_m, bins)
+
     def _dominated(self, c: float, bins: dict[str, dict]) -> float:
         """The most the design ``c`` could reach, when that is below the best design's site
         mean so far (else NaN): its bins' speeds where they are solved, each other bin's
@@ -572,6 +583,7 @@ def _designs(runner: _Runner, record: SiteRecord, diagram: ScatterDiagram,
         and c_freq > 0 else None
     if settings.paper_design:
         runner.design(PAPER_SPRING_N_M, "the paper's design")
+    runner.bound_unsolved()
     designs = sorted(runner.designs.values(), key=lambda d: d.c_t_N_m)
     # the adjustable spring's speed of a bin is the best found for it: a fixed spring that beat
     # the free-spring solve is a spring the adjustable boat may choose (that solve was a local

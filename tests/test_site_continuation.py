@@ -320,3 +320,29 @@ def test_a_sigterm_stops_the_wait_for_the_checks():
                 timer.start()
                 sc._wait([fut])
         assert _time.perf_counter() - t0 < 0.3 + 10 * sc.WAIT_SLICE_S
+
+
+def test_a_bin_design_with_unsolved_bins_is_bounded_when_it_cannot_win(tmp_path):
+    """A bin's design whose missing bins failed their solves (not left as dominated) gets the
+    bound too once every design is in: its solved bins' p U plus the others' best U found;
+    shown at most that when below the best design, else left without a figure."""
+    from wave_actuator_ocp.models.scatter import default_edges, scatter_diagram
+    from wave_actuator_ocp.models.site import read_occurrence_table
+    from wave_actuator_ocp.studies.site import Design, SiteSettings, _Runner
+    from wave_actuator_ocp.studies.site_bins import sea_bins
+    table = tmp_path / "t.csv"
+    table.write_text("hm0_m,te_s,hours\n1.2,4.5,500\n0.6,7.0,300\n")
+    rec = read_occurrence_table(table)
+    d = scatter_diagram(rec, default_edges(rec.hm0_m, 1.0), default_edges(rec.te_s, 2.0), 0.1)
+    p = [b.probability for b in sea_bins(d)]
+    run = _Runner(d, SiteSettings(), tmp_path, 1, None, False)
+    run.free = {"bin000": 0.10, "bin001": 0.05}
+    best = Design("search", 1e6, {"bin000": 0.09, "bin001": 0.045}, {}, 0.09 * p[0] + 0.045 * p[1])
+    low = Design("bin000's design", 5e6, {"bin000": 0.01, "bin001": math.nan}, {})
+    high = Design("bin001's design", 2e5, {"bin000": 0.095, "bin001": math.nan}, {})
+    run.designs = {1e6: best, 5e6: low, 2e5: high}
+    run.bound_unsolved()
+    assert low.site_mean_bound_m_s == pytest.approx(0.01 * p[0] + 0.05 * p[1], rel=1e-12)
+    assert low.site_mean_bound_m_s < best.site_mean_m_s
+    assert math.isnan(high.site_mean_bound_m_s)  # 0.095 p0 + 0.05 p1 would beat the best
+    assert math.isnan(best.site_mean_bound_m_s)
