@@ -715,7 +715,8 @@ def _checks(diagram: ScatterDiagram, free: dict[str, float], adj: dict[str, floa
                                               and best.site_mean_m_s
                                               <= adj_mean * (1.0 + LOCAL_RTOL))
         out["gap_to_adjustable_pct"] = _num(100.0 * (adj_mean / best.site_mean_m_s - 1.0))
-        worst = min(others) if others else math.nan
+        solved = [d.site_mean_m_s for d in bin_designs if math.isfinite(d.site_mean_m_s)]
+        worst = min(solved) if solved else math.nan  # of the site means (a bound is no figure)
         out["gain_over_worst_bin_design_pct"] = _num(100.0 * (best.site_mean_m_s / worst - 1.0))
     return out
 
