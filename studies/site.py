@@ -307,10 +307,12 @@ class _Runner:
         self.solve_s += time.perf_counter() - t0
         return read_matrix(folder / "matrix.csv")
 
-    def design(self, c: float, name: str, may_bound: bool = False) -> Design:
+    def design(self, c: float, name: str, may_bound: bool = False,
+               fallback: bool = True) -> Design:
         """The design ``c`` (N/m) evaluated (or read back); ``may_bound``: bins the
         continuation does not reach are not solved in full when the design cannot beat the
-        best one so far (:meth:`_dominated`)."""
+        best one so far (:meth:`_dominated`); ``fallback`` False: never solved in full
+        (they stay unsolved, their statuses kept)."""
         c = design_spring(c)
         if c in self.designs:
             d = self.designs[c]
@@ -324,7 +326,8 @@ class _Runner:
         t0 = time.perf_counter()
         if self.continuation is not None:
             from .site_continuation import design_folder as continued  # noqa: PLC0415
-            speeds, statuses, methods, solved_now, bound = self._continued(c, may_bound)
+            speeds, statuses, methods, solved_now, bound = self._continued(c, may_bound,
+                                                                           fallback)
             folder = continued(self.out, c, DESIGN_DIGITS)
         else:
             folder = design_folder(self.out, c)
@@ -406,7 +409,7 @@ class _Runner:
             total += b.probability * u
         return total if total < best else math.nan
 
-    def _continued(self, c: float, may_bound: bool = False
+    def _continued(self, c: float, may_bound: bool = False, fallback: bool = True
                    ) -> tuple[dict[str, float], dict[str, str], dict[str, str], bool, float]:
         """(speed, status, method) per bin of the design ``c`` by continuation, whether
         it was solved now and the bound of a dominated design (:meth:`_dominated`; NaN)
@@ -433,7 +436,7 @@ class _Runner:
                     bins[k] = {"U_m_s": None, "status": "dominated", "method": "continuation",
                                "before": bins[k]}
                 failed = set()
-            if failed:
+            if failed and fallback:
                 if self.progress:
                     print(f"site: c_t = {c:.3g} N/m: {len(failed)} bins not given by the "
                           f"continuation ({', '.join(sorted(failed))}), solved in full",
@@ -582,7 +585,9 @@ def _designs(runner: _Runner, record: SiteRecord, diagram: ScatterDiagram,
     most = runner.design(c_freq, "most frequent bin's design") if math.isfinite(c_freq) \
         and c_freq > 0 else None
     if settings.paper_design:
-        runner.design(PAPER_SPRING_N_M, "the paper's design")
+        # its continued schedules are checked, its misses not solved in full: a spring
+        # this soft has slow orbits (a check ~90 s, a full solve to the time limit)
+        runner.design(PAPER_SPRING_N_M, "the paper's design", fallback=False)
     runner.bound_unsolved()
     designs = sorted(runner.designs.values(), key=lambda d: d.c_t_N_m)
     # the adjustable spring's speed of a bin is the best found for it: a fixed spring that beat
