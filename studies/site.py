@@ -366,16 +366,28 @@ class _Runner:
         replaced (the earlier attempt kept under ``before``); each solve a start of the
         continuation for later designs."""
         from . import site_continuation as sc  # noqa: PLC0415
-        where = sc.fallback_folder(folder, keys)
-        rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design", keys),
-                          where)
-        self._add_starts(where)
-        sp, st, _ = _solved_speeds(rows)
+        from .matrix import read_matrix  # noqa: PLC0415
+        done: dict[str, tuple[float, str, str]] = {}  # solved in full before, at this design
+        for old in sc.fallback_folders(folder):
+            if (old / "matrix.csv").is_file():
+                sp, st, _ = _solved_speeds(read_matrix(old / "matrix.csv"))
+                done.update({k: (sp[k], st[k], old.name) for k in sp
+                             if k in keys and math.isfinite(sp[k])})
+        todo = set(keys) - set(done)
+        if todo:
+            where = sc.fallback_folder(folder, todo)
+            rows = self.sweep(bin_study(self.diagram, self.settings, c, "site_design", todo),
+                              where)
+            self._add_starts(where)
+            sp, st, _ = _solved_speeds(rows)
+            done.update({k: (sp.get(k, math.nan), st.get(k, "not solved"), where.name)
+                         for k in todo})
         method = sc.FULL_SOLVE
         for k in keys:
             before = {x: v for x, v in bins[k].items() if x != "before"}
-            bins[k] = {"U_m_s": _num(sp.get(k, math.nan)), "status": st.get(k, "not solved"),
-                       "method": method, "folder": where.name, "before": before}
+            u, status, name = done[k]
+            bins[k] = {"U_m_s": _num(u), "status": status, "method": method, "folder": name,
+                       "before": before}
 
     def bound_unsolved(self) -> None:
         """Each bin's design left without a site mean (bins whose solves failed or were not
@@ -449,9 +461,6 @@ class _Runner:
                 done = sum(v["U_m_s"] is not None for v in bins.values())
                 print(f"site: c_t = {c:.3g} N/m: {done}/{len(keys)} bins verified in "
                       f"{time.perf_counter() - t0:.0f} s", flush=True)
-        else:  # the full solves there: starts for later designs
-            for where in sc.fallback_folders(folder):
-                self._add_starts(where)
         speeds = {k: math.nan if v.get("U_m_s") is None else float(v["U_m_s"])
                   for k, v in rec["bins"].items()}
         statuses = {k: str(v.get("status", "not solved")) for k, v in rec["bins"].items()}
@@ -570,6 +579,10 @@ def _designs(runner: _Runner, record: SiteRecord, diagram: ScatterDiagram,
         solved = {k for k, u in adj.items() if math.isfinite(u)}
         runner.continuation = SpringContinuation([pb for pb in problems if pb.key in solved])
         runner.tolerance = adjustable_study.tolerance
+        from .site_continuation import FOLDER, fallback_folders  # noqa: PLC0415
+        for d in sorted((out / FOLDER).glob("c_t_*")) if (out / FOLDER).is_dir() else []:
+            for where in fallback_folders(d):  # an earlier run's full solves: starts too
+                runner._add_starts(where)
         runner.free = dict(adj)
     own = [c for c in adj_c.values() if math.isfinite(c) and c > 0]
     if own:

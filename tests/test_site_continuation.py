@@ -129,7 +129,8 @@ def test_the_record_is_written_once_and_read_back(tmp_path):
 
 def test_a_site_without_starts_solves_every_design_in_full(monkeypatch, tmp_path):
     """Sweeps that leave no polish (the fake optimum): every bin of every design is solved in
-    full under a fallback-*/ folder, the record says so, and a second run solves nothing."""
+    full under a fallback-*/ folder, the record says so, and a second run solves nothing, nor
+    a third whose records were lost (the full solves there are read back)."""
     import wave_actuator_ocp.studies.solver as solver
     from sweep_fakes import fake_site_solve
     from wave_actuator_ocp.studies.site import SiteSettings, run_site_study
@@ -152,6 +153,13 @@ def test_a_site_without_starts_solves_every_design_in_full(monkeypatch, tmp_path
     again = run_site_study(table, tmp_path / "o", settings, progress=False)
     assert len(calls) == n
     assert again.site_design.site_mean_m_s == pytest.approx(res.site_design.site_mean_m_s,
+                                                            rel=1e-12)
+    # the records lost: the designs are made again from the full solves already there
+    for d in res.designs:
+        (tmp_path / "o" / d.folder / sc.RECORD).unlink()
+    third = run_site_study(table, tmp_path / "o", settings, progress=False)
+    assert len(calls) == n
+    assert third.site_design.site_mean_m_s == pytest.approx(res.site_design.site_mean_m_s,
                                                             rel=1e-12)
 
 
