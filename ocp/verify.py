@@ -32,6 +32,11 @@ def _rel(a: float, b: float) -> float:
 
 
 SURGE_MAX_S = 3000.0  #: longest surge run, s (a run that has not settled is extended to it)
+#: A surge run that has not settled is compared by its extrapolated end only when it spans at
+#: least this many linearised time constants (Aitken's extrapolation from the last three
+#: tenths of a run of 1-2 time constants misses by tens of per cent); shorter, the reach check
+#: (the periodic map from the start speed) decides.
+SURGE_MIN_TIME_CONSTANTS = 3.0
 
 
 def _window_means(t: np.ndarray, u: np.ndarray, duration: float) -> list[float]:
@@ -187,11 +192,17 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         end = sg["asymptote_m_s"] if sg["asymptote_m_s"] is not None else sg["final_speed_m_s"]
         se = _rel(end, target)
         checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}
-        decided = bool(sg["settled"]) or sg["asymptote_m_s"] is not None
+        long_enough = sg["duration_s"] >= SURGE_MIN_TIME_CONSTANTS * sg["time_constant_s"]
+        decided = bool(sg["settled"]) or (sg["asymptote_m_s"] is not None and long_enough)
         counts = decided and cruise
         note = None
         if not cruise:
             note = "a fixed-speed objective: the boat need not hold this speed"
+        elif not decided and not long_enough:
+            note = (f"the run ({sg['duration_s']:.0f} s) is shorter than "
+                    f"{SURGE_MIN_TIME_CONSTANTS:g} time constants "
+                    f"({SURGE_MIN_TIME_CONSTANTS * sg['time_constant_s']:.0f} s) and had not "
+                    "settled: not compared (the reach check decides)")
         elif not decided:
             note = "the speed was still changing at the end of the run"
         elif not sg["settled"]:

@@ -129,6 +129,23 @@ def test_cli_optimize_verify_and_tampering(tmp_path, capsys):
     rep = json.loads((out / "verification.json").read_text())
     assert rep["passed"] and rep["checks"]["surge"]["ok"]
     assert (out / "verification.png").is_file()
+    # a surge run that has not settled is compared by its extrapolated end only when it spans
+    # SURGE_MIN_TIME_CONSTANTS time constants (else the reach check decides)
+    import wave_actuator_ocp.ocp.verify as vmod
+    real = vmod._surge
+    for tau, counted in ((5000.0, False), (100.0, True)):
+        def fake(pair, u0, target, tau=tau):
+            sg = real(pair, u0, target)
+            sg.update(settled=False, duration_s=3000.0, time_constant_s=tau,
+                      asymptote_m_s=1.5 * target)
+            return sg
+        vmod._surge = fake
+        try:
+            rep = verify(out, tolerance=0.01, surge=True, plot=False)
+        finally:
+            vmod._surge = real
+        assert rep["checks"]["surge"]["counted"] is counted, tau
+        assert rep["passed"] is (not counted), tau
     # a prediction the simulation does not confirm fails verify (exit 1)
     bad = tmp_path / "bad"
     shutil.copytree(out, bad)
