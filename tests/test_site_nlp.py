@@ -133,6 +133,21 @@ def _curvature(designs) -> float:
     return max(-2.0 * np.polyfit(x, y, 2)[0], 0.0)
 
 
+def _search_and_nlp_agree(res) -> float:
+    """The outer search's site design and the NLP's agree (module text of the test below);
+    returns the NLP's site mean (m/s)."""
+    best, nlp = res.site_design, res.design_nlp
+    assert best is not None and nlp["converged"], nlp
+    delta = SEARCH_XATOL_DECADES + ROUNDING_DECADES
+    assert abs(math.log10(nlp["c_t_N_m"] / best.c_t_N_m)) <= delta
+    flat = 0.5 * _curvature(res.designs) * delta ** 2
+    u_nlp, u_outer = nlp["site_mean_speed_m_s"], best.site_mean_m_s
+    assert u_nlp >= u_outer - SOLVER_SLACK_M_S
+    assert u_nlp - u_outer <= flat + SOLVER_SLACK_M_S
+    assert nlp["start"]["site_mean_speed_m_s"] == pytest.approx(u_outer, abs=SOLVER_SLACK_M_S)
+    return u_nlp
+
+
 def test_the_nlp_and_the_outer_search_agree(site_run):
     """Same spring to the search's tolerance (SEARCH_XATOL_DECADES plus the rounding of a
     design), and the same site mean to what the flatness there implies: a design within
@@ -142,15 +157,8 @@ def test_the_nlp_and_the_outer_search_agree(site_run):
     optimum (re-solved alone) and is verified by the simulator."""
     res, out = site_run
     best, nlp = res.site_design, res.design_nlp
-    assert best is not None and nlp["converged"], nlp
-    delta = SEARCH_XATOL_DECADES + ROUNDING_DECADES
-    assert abs(math.log10(nlp["c_t_N_m"] / best.c_t_N_m)) <= delta
-    flat = 0.5 * _curvature(res.designs) * delta ** 2
-    u_nlp, u_outer = nlp["site_mean_speed_m_s"], best.site_mean_m_s
-    assert u_nlp >= u_outer - SOLVER_SLACK_M_S
-    assert u_nlp - u_outer <= flat + SOLVER_SLACK_M_S
+    u_nlp = _search_and_nlp_agree(res)
     assert nlp["start"]["c_t_N_m"] == pytest.approx(best.c_t_N_m, rel=1e-6)
-    assert nlp["start"]["site_mean_speed_m_s"] == pytest.approx(u_outer, abs=SOLVER_SLACK_M_S)
     bins = nlp["bins"]
     assert sum(b["probability"] * b["U_m_s"] for b in bins.values()) == pytest.approx(
         u_nlp, rel=1e-12)
@@ -331,10 +339,4 @@ def test_the_continued_designs_and_the_nlp_agree(problems, table, tmp_path, monk
         assert set(d.methods.values()) <= {"continuation", sc.FULL_SOLVE}
         assert d.folder.startswith(sc.FOLDER)
         assert (tmp_path / "o" / d.folder / sc.RECORD).is_file()
-    delta = SEARCH_XATOL_DECADES + ROUNDING_DECADES
-    assert abs(math.log10(nlp["c_t_N_m"] / best.c_t_N_m)) <= delta
-    flat = 0.5 * _curvature(res.designs) * delta ** 2
-    u_nlp, u_outer = nlp["site_mean_speed_m_s"], best.site_mean_m_s
-    assert u_nlp >= u_outer - SOLVER_SLACK_M_S
-    assert u_nlp - u_outer <= flat + SOLVER_SLACK_M_S
-    assert nlp["start"]["site_mean_speed_m_s"] == pytest.approx(u_outer, abs=SOLVER_SLACK_M_S)
+    _search_and_nlp_agree(res)
