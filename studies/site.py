@@ -737,11 +737,6 @@ def _checks(diagram: ScatterDiagram, free: dict[str, float], adj: dict[str, floa
     return out
 
 
-# the files as data (re-exported: studies.site_files)
-from .site_files import (AVAILABILITY_KEY, BIN_COLUMNS, availability,  # noqa: E402
-                         bins_rows, csv_text, design_record, irregular_record, site_figures)
-
-__all__ = ["SiteSettings", "SiteResult", "Design", "run_site_study", "bins_rows",
-           "design_record", "site_mean", "bin_study", "design_spring", "BIN_COLUMNS", "csv_text",
-           "availability", "site_figures", "irregular_record", "design_folder",
-           "AVAILABILITY_KEY"]
+# the files as data: studies.site_files (bins.csv's rows, design.json's record)
+__all__ = ["SiteSettings", "SiteResult", "Design", "run_site_study", "site_mean", "bin_study",
+           "design_spring", "design_folder"]

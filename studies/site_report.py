@@ -29,9 +29,10 @@ def _save(fig, path: Path) -> Path:
 
 from wave_actuator_ocp.models.site import SiteRecord
 
-from .site import AVAILABILITY_KEY, AVAILABILITY_SPEED_M_S, BIN_COLUMNS, SiteResult, \
-    SiteSettings, bin_key, bins_rows, csv_text, design_record, irregular_record, \
-    run_site_study, sea_bins
+from .site import AVAILABILITY_SPEED_M_S, SiteResult, SiteSettings, bin_key, run_site_study, \
+    sea_bins
+from .site_files import AVAILABILITY_KEY, BIN_COLUMNS, bins_rows, csv_text, design_record, \
+    irregular_record
 
 
 def _cell_index(edges: np.ndarray, lo: float) -> int:

@@ -22,9 +22,10 @@ from wave_actuator_ocp.models.scatter import default_edges, scatter_diagram
 from wave_actuator_ocp.models.site import read_occurrence_table
 from wave_actuator_ocp.studies import site_nlp
 from wave_actuator_ocp.studies.site import (DESIGN_DIGITS, SEARCH_XATOL_DECADES, SiteSettings,
-                                            bin_study, design_folder, design_record,
+                                            bin_study, design_folder,
                                             run_site_study, site_digest)
 from wave_actuator_ocp.studies.site_bins import sea_bins
+from wave_actuator_ocp.studies.site_files import design_record
 from wave_actuator_ocp.studies.tasks import Outcome
 
 TABLE = "hm0_m,te_s,hours\n0.05,5.0,100\n1.5,6.0,500\n1.0,8.0,300\n"
