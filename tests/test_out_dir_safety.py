@@ -222,23 +222,11 @@ def test_a_second_sweep_into_a_running_sweeps_directory_is_refused(tmp_path):
 def test_another_thread_of_the_process_is_refused(tmp_path):
     d = tmp_path / "D"
     d.mkdir()
-    held, done = threading.Event(), threading.Event()
-
-    def hold():
-        with run_scope():
-            hold_lock(d, "optimize")
-            held.set()
-            done.wait(10)
-    t = threading.Thread(target=hold)
-    t.start()
-    try:
-        assert held.wait(10)
+    from lock_helpers import held_by_another_thread
+    with held_by_another_thread(d, "optimize"):
         with pytest.raises(InputError, match=f"pid {os.getpid()}"):
             with staged_run(d, "optimize"):
                 pass
-    finally:
-        done.set()
-        t.join()
     with staged_run(d, "optimize") as tmp:  # free again once the thread's scope ended
         (tmp / "schedule.csv").write_text("x")
 

@@ -174,33 +174,18 @@ def test_the_inner_setting_is_checked_and_keeps_the_digest():
 def test_a_second_run_into_the_folder_is_refused(monkeypatch, tmp_path):
     """While a run works in a site folder (its lock held, here by another thread) a second
     run into it is refused with one line, before it solves anything."""
-    import threading
-
     import wave_actuator_ocp.studies.solver as solver
-    from wave_actuator_ocp.result_dir import hold_lock, run_scope
+    from lock_helpers import held_by_another_thread
     from wave_actuator_ocp.studies.site import SiteSettings, run_site_study
     monkeypatch.setattr(solver, "solve_one", lambda task: pytest.fail("solved"))
     table = tmp_path / "t.csv"
     table.write_text("hm0_m,te_s,hours\n1.2,4.5,500\n")
     out = tmp_path / "o"
     out.mkdir()
-    held, done = threading.Event(), threading.Event()
-
-    def other():
-        with run_scope():
-            hold_lock(out, "site study")
-            held.set()
-            done.wait(10.0)
-    t = threading.Thread(target=other)
-    t.start()
-    try:
-        assert held.wait(10.0)
+    with held_by_another_thread(out, "site study"):
         with pytest.raises(InputError, match="no other run"):
             run_site_study(table, out, SiteSettings(intervals=20, irregular=False),
                            progress=False)
-    finally:
-        done.set()
-        t.join()
 
 
 def test_a_fallback_sweep_is_named_by_its_bins(tmp_path):
