@@ -119,9 +119,14 @@ def hull_frame_force(plate_mass, density: float, plate_area: float, stroke: floa
 
 
 def orifice_head_loss(density: float, cd, velocity, opening, floor: float = 1e-9):
-    """rho V|V| / (2 C_dis^2 u^2) (Pa) of a column velocity V through an opening u (> 0)."""
+    """rho V^2 / (2 C_dis^2 u^2) (Pa) of a column velocity V >= 0 through an opening u (> 0).
+
+    A column flows one way only (its check valve shuts at V = 0 and takes a reversal), so
+    V^2 equals V|V| wherever the model is used; V^2 is its analytic continuation past V = 0,
+    where the closure is an event: an integrator step that overshoots the event before it is
+    located meets no kink in the right-hand side (V|V| would reject such steps repeatedly)."""
     u = ca.fmax(opening, floor)
-    return density * velocity * ca.fabs(velocity) / (2.0 * cd * cd * u * u)
+    return density * velocity * velocity / (2.0 * cd * cd * u * u)
 
 
 def inertial_pressure(coeffs: TankCoefficients, plate_area: float, density: float, drive, plate_mass,

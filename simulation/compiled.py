@@ -35,13 +35,40 @@ def _fallback(f: ca.Function) -> Callable[..., np.ndarray]:
 
 def compile_function(f: ca.Function) -> Callable[..., np.ndarray]:
     """A callable ``g(*dense_inputs) -> first output (1-D array)`` equal to ``f``."""
-    cc = shutil.which("cc") or shutil.which("gcc")
-    if os.environ.get("WAVE_OCP_NO_JIT") == "1" or cc is None:
+    cc = c_compiler()
+    if cc is None:
         return _fallback(f)
     try:
         return _compiled_call(f, cc)
     except (OSError, subprocess.SubprocessError, AttributeError):
         return _fallback(f)
+
+
+def shared_library(name: str, code: str, cc: str, flags: tuple[str, ...] = ("-O2",)
+                   ) -> ctypes.CDLL:
+    """The C source ``code`` compiled with ``cc`` into the cache (once per machine and
+    source: the file's name holds a digest of the source, the flags and CasADi's version) and
+    loaded. Raises OSError or subprocess.SubprocessError where it cannot be built."""
+    key = hashlib.sha256((code + " ".join(flags) + ca.__version__).encode()).hexdigest()[:16]
+    cache = _cache_dir()
+    lib = cache / f"{name}_{key}.so"
+    if not lib.exists():
+        cache.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=cache) as tmp:
+            src = Path(tmp, f"{name}.c")
+            src.write_text(code)
+            out = Path(tmp, lib.name)
+            subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", str(out), "-lm"],
+                           check=True, capture_output=True, timeout=120)
+            os.replace(out, lib)  # atomic: concurrent processes never see half a library
+    return ctypes.CDLL(str(lib))
+
+
+def c_compiler() -> str | None:
+    """The system C compiler, or None where there is none or ``WAVE_OCP_NO_JIT=1``."""
+    if os.environ.get("WAVE_OCP_NO_JIT") == "1":
+        return None
+    return shutil.which("cc") or shutil.which("gcc")
 
 
 def _compiled_call(f: ca.Function, cc: str) -> Callable[..., np.ndarray]:
@@ -51,19 +78,7 @@ def _compiled_call(f: ca.Function, cc: str) -> Callable[..., np.ndarray]:
         cg.add(f)
         cg.generate(tmp + os.sep)
         code = Path(tmp, f"{name}.c").read_text()
-    key = hashlib.sha256((code + ca.__version__).encode()).hexdigest()[:16]
-    cache = _cache_dir()
-    lib = cache / f"{name}_{key}.so"
-    if not lib.exists():
-        cache.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=cache) as tmp:
-            src = Path(tmp, f"{name}.c")
-            src.write_text(code)
-            out = Path(tmp, lib.name)
-            subprocess.run([cc, "-O2", "-fPIC", "-shared", str(src), "-o", str(out), "-lm"],
-                           check=True, capture_output=True, timeout=120)
-            os.replace(out, lib)  # atomic: concurrent processes never see half a library
-    dll = ctypes.CDLL(str(lib))
+    dll = shared_library(name, code, cc)
     fn = getattr(dll, name)
     work = getattr(dll, f"{name}_work")
     sz = [ctypes.c_longlong() for _ in range(4)]

@@ -179,6 +179,7 @@ class _Integrator:
         samples: list[tuple[np.ndarray, np.ndarray]] = []
         stop_requested = False
         hint, force, stalls = 0, -1, 0
+        h_law: float | None = None  # the first step after a law's decision, s
         while t < t_end * (1 - 1e-15) - 1e-15 and not stop_requested:
             mode, sign, ue, vstate, blocked = self._start_segment(xa, u, t, hint, force)
             hint, force = 0, -1
@@ -191,8 +192,9 @@ class _Integrator:
             evs, kinds = self._segment_events(mode, sign, prm, vstate)
             evs, kinds = [ev_break, *evs], ["break", *kinds]
             t_stop = min(t_end, t + self.max_span) if self.sampled_law else t_end
+            h0 = None if h_law is None else min(h_law, t_stop - t)
             sol = solve_ivp(lambda _t, x: f(x, prm), (t, t_stop), xa, method="DOP853",
-                            rtol=self.rtol, atol=ATOL, events=evs,
+                            rtol=self.rtol, atol=ATOL, events=evs, first_step=h0,
                             dense_output=t_eval is not None or self.sampled_law)
             if sol.status == -1:
                 raise RuntimeError(f"integration failed at t = {t:.6g} s: {sol.message}")
@@ -234,6 +236,12 @@ class _Integrator:
             if decision is not None:  # the law's new openings from here on
                 u = decision[2]
                 self.events.append((t_new, "valve"))
+            # a segment cut by a law's decision (the state smooth there, only the openings
+            # change) starts with the last full step; after any other event the solver picks
+            # its own, small first step (an event function right at its zero is resolved)
+            h_law = None
+            if kind == "law" and sol.t.size >= 3 and sol.t[-2] > t:
+                h_law = float(sol.t[-2] - sol.t[-3])
             stalls = stalls + 1 if t_new <= t else 0
             if stalls > 8:
                 raise RuntimeError(f"event chattering at t = {t:.6g} s: {self.events[-3:]}")
@@ -306,13 +314,29 @@ class _Integrator:
         """A form's own event ``kind`` at (t, xa): (hint, force) for the next segment."""
         raise AssertionError(f"unknown event kind {kind!r}")
 
+    def segment_at(self, t: np.ndarray) -> np.ndarray:
+        """Index of the last segment holding each sample time ``t`` (t0 <= t <= t1; the later
+        one at a shared end), -1 where none does."""
+        t = np.asarray(t, dtype=float)
+        t0 = np.array([s.t0 for s in self.segments])
+        t1 = np.array([s.t1 for s in self.segments])
+        out = np.full(t.shape, -1, dtype=int)
+        if t0.size and np.all(t1[:-1] <= t0[1:]) and np.all(t0 <= t1):  # in time order
+            i = np.searchsorted(t0, t, side="right") - 1
+            ok = (i >= 0) & (t <= t1[np.maximum(i, 0)])
+            out[ok] = i[ok]
+            return out
+        for k, (a, b) in enumerate(zip(t0, t1)):  # any order: the last listed wins
+            out[(t >= a) & (t <= b)] = k
+        return out
+
     def openings_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(u_out, u_in, blocked) in force at sample times ``t``."""
-        uo, ui, bl = (np.zeros_like(t) for _ in range(3))
-        for s in self.segments:
-            m = (t >= s.t0) & (t <= s.t1)
-            uo[m], ui[m], bl[m] = s.u[OUTLET], s.u[INLET], s.blocked
-        return uo, ui, bl
+        k = self.segment_at(t)
+        table = np.array([(s.u[OUTLET], s.u[INLET], s.blocked) for s in self.segments]
+                         + [(0.0, 0.0, 0.0)])  # row -1: no segment
+        uo, ui, bl = table[k].T
+        return uo.astype(float), ui.astype(float), bl.astype(float)
 
 
 #: A column velocity below this (m/s) counts as at rest when a segment starts.
@@ -369,11 +393,10 @@ class _InertialIntegrator(_Integrator):
 
     def effective_openings_at(self, t: np.ndarray) -> np.ndarray:
         """Effective openings (2, n) at sample times ``t`` (0 where a check valve holds)."""
-        ue = np.zeros((OPENINGS.size, t.size))
-        for s in self.segments:
-            m = (t >= s.t0) & (t <= s.t1)
-            ue[OUTLET, m], ue[INLET, m] = s.ue
-        return ue
+        k = self.segment_at(t)
+        table = np.array([(s.ue[OUTLET], s.ue[INLET]) for s in self.segments] + [(0.0, 0.0)],
+                         dtype=float)
+        return table[k].T.copy()
 
     def _pressure(self, xa: np.ndarray, ue: tuple[float, float]) -> float:
         return float(self.aux(xa, self._prm(ue, 0.0))[0])

@@ -47,6 +47,7 @@ from .consistent import (I_SPEED, I_THETA, I_V, I_Z, I_ZD, I_ZT, INERTIAL_QUADRA
                          OUTLET, RTOL, _energies, _InertialIntegrator)
 from .irregular import TimeSchedule, _Forcing, _ramp
 from .laws import Measurements, Policy, ValveLaw
+from .sea_kernel import SeaPoint
 from .result import SimulationResult
 
 #: Packed parameters of this simulator's compiled Functions (one call): openings, forcing at
@@ -129,6 +130,10 @@ class _PointForcing(_Forcing):
         self._wsc[:ns, :n], self._wsc[ns:, n:] = self._ws, self._wc
         self._phase = np.ascontiguousarray(np.column_stack([self.w, -self.kc, self.phi]))
         self._txo, self._trig = np.array([0.0, 0.0, 1.0]), np.empty(2 * n)
+        self._kernel = None
+        if SeaPoint.available():
+            g = np.stack([e @ self._wsc for e in (self._e0, self._e1, self._e2)])  # (3, 7, 2n)
+            self._kernel = SeaPoint(self.w, self.kc, self.phi, g[:, :, :n], g[:, :, n:])
 
     def refresh(self, t: float, speed: float) -> None:
         """Re-evaluate the transfers at ``speed`` (m/s) from time ``t`` (s)."""
@@ -137,6 +142,9 @@ class _PointForcing(_Forcing):
 
     def point(self, t: float, x: float, u: float) -> np.ndarray:
         """The forcing (:data:`models.layout.FORCING`, 7 values) at t (s), x (m), U (m/s)."""
+        if self._kernel is not None:
+            ramp = 1.0 if t >= self.ramp_s else float(_ramp(np.array([t]), self.ramp_s)[0])
+            return self._kernel(t, x, u, ramp)
         n = self.w.size
         self._txo[0], self._txo[1] = t, x
         th = self._phase @ self._txo  # omega t - k cos(beta) x + phi
@@ -194,44 +202,26 @@ CONTROL_DT = 0.02
 #: Control steps a segment is integrated at most before the law is asked
 #: (:attr:`simulation.consistent._Integrator.max_span`).
 LAW_SPAN_STEPS = 12
-#: Control instants a compiled law or measurement call takes at once (padded).
-LAW_BATCH = 64
-
-
 @lru_cache(maxsize=16)
 def _measure_function(model: ConsistentModel):
-    """Mapped (xa [N_AUG x B], prm [FORCED_PARAMS x B]) -> [p (Pa), Q_out, Q_in (m^3/s)]
-    (3 x B) of the water-column form, B = :data:`LAW_BATCH`."""
+    """Compiled (xa, prm :data:`FORCED_PARAMS`) -> [p (Pa), Q_out, Q_in (m^3/s)] of the
+    water-column form at one point."""
     xa, prm = ca.SX.sym("xa", N_AUG), FORCED_PARAMS.sym()
     _, y = _forced_call(model, xa, prm)
     ix = CONSISTENT_OUTPUTS.index
-    f = ca.Function("irregular_tank_measure", [xa, prm],
-                    [ca.vertcat(y[ix("p")], y[ix("Q_out")], y[ix("Q_in")])])
-    return f.map(LAW_BATCH)
+    return compile_function(ca.Function("irregular_tank_measure", [xa, prm],
+                                        [ca.vertcat(y[ix("p")], y[ix("Q_out")], y[ix("Q_in")])]))
 
 
 @lru_cache(maxsize=32)
 def _law_function(law: ValveLaw):
-    """Mapped (measurements [6 x B], u_prev [2 x B], parameters [n x B]) -> openings [2 x B]
-    of a causal law (its :meth:`ValveLaw.openings`), B = :data:`LAW_BATCH`."""
+    """Compiled (measurements [6], u_prev [2], parameters [n]) -> openings [2] of a causal law
+    (its :meth:`ValveLaw.openings`) at one control instant."""
     m = ca.SX.sym("m", len(Measurements._fields))
     u_prev, prm = ca.SX.sym("u_prev", OPENINGS.size), ca.SX.sym("prm", len(law.parameters))
     out = law.openings(Measurements(*[m[i] for i in range(m.numel())]), u_prev, prm)
-    f = ca.Function(f"law_{law.name.replace('-', '_')}", [m, u_prev, prm],
-                    [ca.vertcat(out.outlet, out.inlet)])
-    return f.map(LAW_BATCH)
-
-
-def _batched(fn, *cols: np.ndarray) -> np.ndarray:
-    """``fn`` (mapped over :data:`LAW_BATCH`) on columns of any count n: (rows, n)."""
-    n = cols[0].shape[1]
-    out = []
-    for a in range(0, n, LAW_BATCH):
-        b = min(a + LAW_BATCH, n)
-        pad = [np.pad(c[:, a:b], ((0, 0), (0, LAW_BATCH - (b - a))), mode="edge")
-               for c in cols]
-        out.append(np.asarray(fn(*pad))[:, :b - a])
-    return np.hstack(out)
+    return compile_function(ca.Function(f"law_{law.name.replace('-', '_')}", [m, u_prev, prm],
+                                        [ca.vertcat(out.outlet, out.inlet)]))
 
 
 class _LawBreaks:
@@ -270,15 +260,18 @@ class _LawBreaks:
         p_prev = np.concatenate([first, p[:-1]])
         m = np.vstack([p, (p - p_prev) / self.dt, zeta, z_dot, q_out, q_in])
         n = times.size
-        u_prev = np.tile(np.array(self.u)[:, None], (1, n))
-        dec = _batched(self.fn, m, u_prev, np.tile(self.values, (1, n)))
-        diff = np.flatnonzero(np.any(np.abs(dec - u_prev) > 0.0, axis=0))
-        j = int(diff[0]) if diff.size else n - 1
+        u_prev, values = np.array(self.u), self.values[:, 0]
+        dec = None
+        for j in range(n):  # the law at each instant in turn, up to its first change
+            d = self.fn(m[:, j], u_prev, values)
+            if np.any(d != u_prev):
+                dec = d
+                break
         self.k_next += j + 1
         self.p_last = float(p[j])
-        if not diff.size:
+        if dec is None:
             return None
-        self.u = (float(dec[0, j]), float(dec[1, j]))
+        self.u = (float(dec[0]), float(dec[1]))
         self.rows.append((float(times[j]), *self.u))
         return j, self.u
 
@@ -371,11 +364,13 @@ class _IrregularTankIntegrator(_InertialIntegrator):
                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(p, Q_out, Q_in) (3, n), zeta and z' (n) at ``times`` (s) and states ``xa``
         (N_AUG, n) under a segment's packed parameters ``prm`` (openings in effect)."""
-        fc = self.forcing(times, xa[I_X], xa[I_SPEED]) * _ramp(times, self.forcing.ramp_s)
-        prms = np.tile(prm[:, None], (1, times.size))
-        prms[_FORCING_SLICE, :] = fc
-        return (_batched(self.measure, xa, prms), fc[FORCING.index("zeta")],
-                fc[FORCING.index("z_dot")])
+        n = times.size
+        fc, meas, p = np.empty((FORCING.size, n)), np.empty((3, n)), prm.copy()
+        point = self.forcing.point
+        for j in range(n):
+            fc[:, j] = p[_FORCING_SLICE] = point(times[j], xa[I_X, j], xa[I_SPEED, j])
+            meas[:, j] = self.measure(xa[:, j], p)
+        return meas, fc[FORCING.index("zeta")], fc[FORCING.index("z_dot")]
 
     def start_law(self, xa: np.ndarray, t0: float) -> None:
         """A causal law's first decision at the start state ``xa`` (both gates shut)."""
