@@ -86,15 +86,19 @@ SCAN_RTOL = 1e-6
 
 
 def _net_fn(boat: Boat, sea: SeaState, schedule: PhaseSchedule, tol: float | None = None,
-            guesses: OrbitGuesses | None = None, rtol: float | None = None):
+            guesses: OrbitGuesses | None = None, rtol: float | None = None,
+            zt0: float | None = None):
     """(net(u), its cache): each periodic state started from the nearest one computed before
     (``guesses``, :class:`simulation.consistent.OrbitGuesses`, shared by the scan and the
-    confirmations)."""
+    confirmations), the first from the plate position ``zt0`` (m; None: the simulator's
+    default)."""
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state
     cache: dict[float, float] = {}
     kw = {} if tol is None else {"tol": tol}
     if rtol is not None:
         kw["rtol"] = rtol
+    if zt0 is not None:
+        kw["zt0"] = zt0
     c_t = boat.tank.stiffness
 
     def net(u: float) -> float:
@@ -150,9 +154,12 @@ def surge_end(net, start: float, toward: float, points: int = SCAN_POINTS,
 
 
 def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_speed: float,
-                 start_speed: float = 0.0, points: int = SCAN_POINTS) -> Reach:
+                 start_speed: float = 0.0, points: int = SCAN_POINTS,
+                 zt0: float | None = None) -> Reach:
     """Judge the periodic equilibrium ``periodic_speed`` (m/s) of ``schedule``: stable, and
     reached by the averaged surge from ``start_speed`` (m/s, 0 = rest)? See the module text.
+    ``zt0`` (m): the plate position the periodic states are searched from (the optimum's, see
+    :func:`orbit_start_zt`; None: the simulator's default).
 
     Every periodic state starts from its nearest computed neighbour (one
     :class:`simulation.consistent.OrbitGuesses` for the stability test, the scan and the
@@ -161,9 +168,9 @@ def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_sp
     in 60 period maps (174 before), the same verdict and reached speed."""
     from wave_actuator_ocp.simulation.consistent import OrbitGuesses
     bank = OrbitGuesses()
-    net, cache = _net_fn(boat, sea, schedule, guesses=bank)
+    net, cache = _net_fn(boat, sea, schedule, guesses=bank, zt0=zt0)
     coarse, coarse_cache = _net_fn(boat, sea, schedule, SCAN_TOL, guesses=bank,
-                                   rtol=SCAN_RTOL)
+                                   rtol=SCAN_RTOL, zt0=zt0)
     u_star, u0 = float(periodic_speed), max(float(start_speed), 0.0)
     if not u_star > 0.0:  # no positive equilibrium: reached only by a boat at rest
         return Reach(u_star, u0, 0.0, True, u0 == 0.0, 0)
@@ -182,6 +189,25 @@ def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_sp
                  len(cache) + len(coarse_cache))
 
 
+def orbit_start_zt(metrics: dict, stroke: float) -> float | None:
+    """The plate position (m) the simulator searches an optimum's periodic orbit from: the
+    middle of the collocated orbit's z_t range (``metrics['zt_min_m']``, ``['zt_max_m']``),
+    within the stroke; None without them.
+
+    With a stiff spring the orbit is unique and this only shortens the search. With a weak
+    one (the paper's 20 N/m) the plate holds any mean position for hundreds of periods; the
+    orbit the optimum claims (e.g. riding on the top stop) is then found only from there,
+    while a search from mid-stroke finds another, slowly drifting one."""
+    lo, hi = metrics.get("zt_min_m"), metrics.get("zt_max_m")
+    try:
+        lo, hi = float(lo), float(hi)
+    except (TypeError, ValueError):
+        return None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return None
+    return float(min(max(0.5 * (lo + hi), 0.0), stroke))
+
+
 def judge_result(result, start_speed: float = 0.0) -> Reach | None:
     """Judge a converged consistent-variant, speed-objective optimisation (an
     :class:`ocp.optimize.OptimizationResult`) from ``start_speed`` (m/s, 0 = rest) and store
@@ -190,7 +216,7 @@ def judge_result(result, start_speed: float = 0.0) -> Reach | None:
             and not get_objective(result.objective).fixed_speed):
         return None
     r = assess_reach(result.boat, result.sea, result.schedule, result.cruise_speed_m_s,
-                     start_speed)
+                     start_speed, zt0=orbit_start_zt(result.metrics, result.boat.tank.stroke))
     result.metrics["reach"] = r.as_dict()
     seed = result.metrics.get("check_valve_seed")
     if seed is not None and r.reachable:  # simulated against simulated

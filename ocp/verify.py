@@ -54,7 +54,7 @@ def _asymptote(m: list[float]) -> float | None:
     return m[2] - d2 * d2 / (d2 - d1)
 
 
-def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
+def _surge(pair: SchedulePair, u0: float, target: float, zt0: float | None = None) -> dict:
     """Time-domain surge run from ``u0`` (m/s): 8 linearised time constants at ``target``
     (120-1500 s), extended once (to at most :data:`SURGE_MAX_S`) while the speed still
     changes. ``final_speed_m_s`` is the last period's mean, ``asymptote_m_s`` its Aitken
@@ -67,7 +67,7 @@ def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
     duration = float(np.clip(8.0 * tau, 120.0, 1500.0))
     while True:
         sim = simulate(pair.boat, pair.sea, pair.schedule, speed=u0, duration=duration,
-                       sample_dt=max(0.05, duration / 6000.0))
+                       sample_dt=max(0.05, duration / 6000.0), zt0=zt0)
         t, speed = sim.t, sim.outputs["speed"]
         last = sim.summary.get("last_period", {})
         final = float(last.get("speed_mean_m_s", speed[-1]))
@@ -82,7 +82,8 @@ def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
             "late_relative_change": change, "time_constant_s": tau, "t": t, "speed": speed}
 
 
-def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str]:
+def _cruise_root(pair: SchedulePair, u: float, net_u: float, zt0: float | None = None
+                 ) -> tuple[float, str]:
     """The simulator's cruise speed nearest the predicted ``u`` (m/s): the root of
     mean T(U) - R(U) bracketed between u (where it is ``net_u``) and u (1 +- frac) for frac
     = 0.001 %, 0.1 %, 2 %, 20 % (Brent), else the lowest root. Brent's method runs on
@@ -95,7 +96,7 @@ def _cruise_root(pair: SchedulePair, u: float, net_u: float) -> tuple[float, str
 
     def root_fn(v: float) -> float:
         # means are exact quadratures: a coarse sample grid is enough here
-        st = periodic_steady_state(pair.boat, pair.sea, v, pair.schedule, samples=16)
+        st = periodic_steady_state(pair.boat, pair.sea, v, pair.schedule, samples=16, zt0=zt0)
         t, r = st.means["thrust"], float(resistance(pair.boat, v))
         return math.copysign(math.sqrt(abs(t)), t) - math.sqrt(max(r, 0.0))
 
@@ -141,7 +142,9 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
     # the speed objective's schedule is a cruise speed; a fixed-speed one's is not
     cruise = not get_objective(d.get("objective", "speed")).fixed_speed
     u = pair.speed
-    st = periodic_steady_state(pair.boat, pair.sea, u, pair.schedule)
+    from .reach import orbit_start_zt
+    zt0 = orbit_start_zt(m, pair.boat.tank.stroke)  # the orbit the optimum claims
+    st = periodic_steady_state(pair.boat, pair.sea, u, pair.schedule, zt0=zt0)
     thrust, drag = st.means["thrust"], float(resistance(pair.boat, u))
     power = st.means["plate_power"]
     zt = st.outputs["zt"]
@@ -172,7 +175,7 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         tr = _rel(thrust, drag)
         checks["thrust_vs_resistance"] = {"simulated_thrust_N": thrust, "resistance_N": drag,
                                           "rel_error": tr, "ok": bool(tr <= tolerance)}
-        us, how = _cruise_root(pair, u, thrust - drag)
+        us, how = _cruise_root(pair, u, thrust - drag, zt0)
         ce = _rel(us, u)
         checks["cruise_speed"] = {"simulated_m_s": us, "predicted_m_s": u, "method": how,
                                   "rel_error": ce, "ok": bool(ce <= tolerance)}
@@ -180,7 +183,7 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
     if cruise:
         from .reach import assess_reach
         target = checks["cruise_speed"]["simulated_m_s"]
-        rc = assess_reach(pair.boat, pair.sea, pair.schedule, target, u0)
+        rc = assess_reach(pair.boat, pair.sea, pair.schedule, target, u0, zt0=zt0)
         checks["reach"] = {**rc.as_dict(), "rel_error": _rel(rc.reached_speed_m_s, target),
                            "ok": bool(rc.reachable),
                            "note": "cruise speed: stable and reached from the start" if
@@ -188,7 +191,7 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
     if surge:
         target = checks.get("cruise_speed", {}).get("simulated_m_s", u)
         ends = checks.get("reach", {}).get("reached_speed_m_s", target)
-        sg = _surge(pair, u0, ends if ends > 0.0 else target)
+        sg = _surge(pair, u0, ends if ends > 0.0 else target, zt0)
         end = sg["asymptote_m_s"] if sg["asymptote_m_s"] is not None else sg["final_speed_m_s"]
         se = _rel(end, target)
         checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}

@@ -238,7 +238,12 @@ def continue_design(cont: SpringContinuation, keys: list[str], c_t: float, folde
             continue
         todo[key] = float(pb.design(sol.x)[0])
     if executor is None:
-        verdicts = {k: _verify_folder(str(folder / k), tolerance, timeout_s) for k in todo}
+        from wave_actuator_ocp import limits  # noqa: PLC0415
+        verdicts = {}
+        for k in todo:  # a pending Ctrl-C or SIGTERM is raised between the checks
+            limits.check()
+            verdicts[k] = _verify_folder(str(folder / k), tolerance, timeout_s)
+        limits.check()
     else:
         futs = {k: executor.submit(_verify_folder, str(folder / k), tolerance, timeout_s)
                 for k in todo}

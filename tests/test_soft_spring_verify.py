@@ -1,0 +1,47 @@
+"""verify searches an optimum's periodic orbit where the optimum has it (ocp/reach.py:
+orbit_start_zt): with a weak spring the plate holds any mean position for hundreds of periods,
+and the orbit an optimum claims is found only from there."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from wave_actuator_ocp.ocp.reach import orbit_start_zt
+
+
+def test_the_start_is_the_middle_of_the_predicted_range_within_the_stroke():
+    assert orbit_start_zt({"zt_min_m": 0.1, "zt_max_m": 0.3}, 0.5) == pytest.approx(0.2)
+    assert orbit_start_zt({"zt_min_m": 0.49, "zt_max_m": 0.53}, 0.5) == 0.5
+    assert orbit_start_zt({"zt_min_m": -0.03, "zt_max_m": 0.01}, 0.5) == 0.0
+    for bad in ({}, {"zt_min_m": 0.1}, {"zt_min_m": None, "zt_max_m": 0.2},
+                {"zt_min_m": math.nan, "zt_max_m": 0.2}, {"zt_min_m": "x", "zt_max_m": 0.2}):
+        assert orbit_start_zt(bad, 0.5) is None
+
+
+def test_a_paper_spring_optimum_on_the_top_stop_is_verified_there(tmp_path):
+    """The whole tank with the paper's c_t = 20 N/m, H 1.02 m, f 0.202 Hz (a bin of the
+    shipped year), 20 intervals: the optimum rides on the top stop (z_t 0.4975-0.5 m). From
+    the middle of that range the simulator finds the orbit there (its plate within the top 5 mm
+    of the stroke: 0.4961-0.5 m, measured) and the cruise speed to 0.4 % (measured). The mean thrust differs by
+    0.97 % (the stop contact: collocation holds z_t at its bound, the simulator books
+    impacts), inside verify's 1 %. Searched from mid-stroke instead (the former start), the
+    plate drifts by about 2e-5 m a period and after 400 periods has no orbit (thrust -0.07 N
+    against 1.27 N predicted), a run of about 90 s, not repeated here."""
+    import wave_actuator_ocp as wao
+    from wave_actuator_ocp.ocp.optimize import write_outputs
+    from wave_actuator_ocp.ocp.verify import verify
+    res = wao.optimize(wao.SeaState(1.02, 0.202), wao.Boat().with_tank(stiffness=20.0),
+                       c_t_bounds=(20.0, 20.0), intervals=20)
+    assert res.success
+    stroke = res.boat.tank.stroke
+    lo, hi = res.metrics["zt_min_m"], res.metrics["zt_max_m"]
+    assert hi == pytest.approx(stroke, abs=1e-6) and lo > 0.9 * stroke  # on the top stop
+    write_outputs(res, tmp_path, plot=False)
+    rep = verify(tmp_path, tolerance=0.01, surge=False, plot=False)
+    c = rep["checks"]
+    assert c["periodic_steady_state"]["ok"]
+    sim_lo, sim_hi = c["zt_range"]["simulated_m"]
+    assert sim_lo > 0.99 * stroke and sim_hi <= stroke + 1e-9  # the same orbit: on the stop
+    assert c["cruise_speed"]["rel_error"] < 0.01
+    assert c["energy_balance"]["ok"]
