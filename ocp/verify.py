@@ -37,6 +37,12 @@ SURGE_MAX_S = 3000.0  #: longest surge run, s (a run that has not settled is ext
 #: tenths of a run of 1-2 time constants misses by tens of per cent); shorter, the reach check
 #: (the periodic map from the start speed) decides.
 SURGE_MIN_TIME_CONSTANTS = 3.0
+#: Largest change of the tank's water, as a share of the hull body's mass, between the
+#: orbit's mean plate position and the spring's neutral, for a hull whose BEM body holds the
+#: tank's water at the neutral (``hull_contents``): 5 % moves the body's heave natural
+#: frequency by about 2.5 %; beyond it the one-way hull model (the hull's motion computed for
+#: the body as built) no longer describes the boat.
+CONTENTS_TOL = 0.05
 
 
 def _window_means(t: np.ndarray, u: np.ndarray, duration: float) -> list[float]:
@@ -117,6 +123,28 @@ def _cruise_root(pair: SchedulePair, u: float, net_u: float, zt0: float | None =
     return float(rule_cruise_speed(pair.boat, pair.sea, pair.schedule)[0]), "lowest root"
 
 
+def hull_contents(boat, zt_mean: float) -> dict | None:
+    """The ``hull_contents`` check: the tank water the orbit holds against the hull body's.
+
+    A BEM body built with the tank (``tank_depth_m`` in its database) holds the tank's water
+    at the spring's neutral z_n; an orbit whose mean plate position ``zt_mean`` (m) is z_n + d
+    holds rho A1 d less (kg). That change must stay within :data:`CONTENTS_TOL` of the body's
+    mass: the hull's motion is computed for the body as built (the one-way coupling). None
+    for a hull without a tank or a tank without its water's inertia."""
+    depth = getattr(getattr(boat.hull, "db", None), "attrs", {}).get("tank_depth_m")
+    tank = boat.tank
+    if depth is None or not tank.tank_water_inertia:
+        return None
+    d = float(zt_mean) - tank.spring_neutral
+    dm = boat.water.density * tank.plate_area * d
+    share = abs(dm) / float(boat.hull.mass)
+    return {"mean_zt_m": float(zt_mean), "spring_neutral_m": tank.spring_neutral,
+            "water_change_kg": -dm, "body_mass_kg": float(boat.hull.mass),
+            "rel_error": share, "ok": bool(share <= CONTENTS_TOL),
+            "note": "the tank water the orbit holds, against the hull body's (its water at "
+                    f"the spring's neutral); at most {CONTENTS_TOL:.0%} of the body's mass"}
+
+
 def zt_note(tank: Tank) -> str:
     """What the ``zt_range`` check asserts for ``tank``: the plate stays within its stroke;
     its position is not compared with the prediction.
@@ -166,6 +194,9 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
                            "ok": bool(st.audit["balance_error_rel"] < 1e-3)},
     }
     checks["zt_range"].update(c_t_N_m=pair.boat.tank.stiffness, note=zt_note(pair.boat.tank))
+    contents = hull_contents(pair.boat, float(np.mean(zt)))
+    if contents is not None:
+        checks["hull_contents"] = contents
     if not cruise:  # fixed speed: T need not equal R, so thrust is compared only
         checks["mean_thrust"]["note"] = "at the fixed speed (not a cruise speed)"
     for k in ("mean_thrust", "absorbed_power"):

@@ -461,10 +461,21 @@ class _Runner:
                       f"{time.perf_counter() - t0:.0f} s", flush=True)
         speeds = {k: math.nan if v.get("U_m_s") is None else float(v["U_m_s"])
                   for k, v in rec["bins"].items()}
-        statuses = {k: str(v.get("status", "not solved")) for k, v in rec["bins"].items()}
+        statuses = {k: _status_with_checks(v) for k, v in rec["bins"].items()}
         methods = {k: str(v.get("method", "continuation")) for k, v in rec["bins"].items()}
         bound = rec.get("site_mean_upper_bound_m_s")
         return speeds, statuses, methods, redo, math.nan if bound is None else float(bound)
+
+
+def _status_with_checks(rec: dict) -> str:
+    """A continued bin's status, an unverified one with the checks it failed
+    (``unverified (hull_contents, mean_thrust)``)."""
+    status = str(rec.get("status", "not solved"))
+    msg = str(rec.get("message", ""))
+    prefix = "verification failed: "
+    if status == "unverified" and msg.startswith(prefix):
+        return f"unverified ({msg[len(prefix):]})"
+    return status
 
 
 @dataclass

@@ -367,6 +367,23 @@ def site_report(res: SiteResult, out: Path) -> list[Path]:
     if ch.get("bin_designs_unsolved"):
         lines.append("- Bins' designs with bins not solved and no bound below the site design "
                      f"(not compared): {', '.join(ch['bin_designs_unsolved'])}.")
+    from wave_actuator_ocp.ocp.verify import CONTENTS_TOL  # noqa: PLC0415
+    for x in res.designs:  # a design without a figure: why its bins are missing
+        if math.isfinite(x.site_mean_m_s) or math.isfinite(x.site_mean_bound_m_s):
+            continue
+        why: dict[str, int] = {}
+        for k in x.missing:
+            s = x.statuses.get(k, "not solved")
+            s = "continuation stopped" if s.startswith("continuation stopped") else s
+            why[s] = why.get(s, 0) + 1
+        lines.append(f"- {x.name} ({x.c_t_N_m:.3g} N/m) has no site mean: "
+                     + "; ".join(f"{n} bins {s}" for s, n in sorted(why.items(),
+                                                                   key=lambda a: -a[1]))
+                     + (". `hull_contents`: the orbit's tank holds more than "
+                        f"{CONTENTS_TOL:.0%} of the hull body's mass less (or more) water than "
+                        "the body was built with (its water at the spring's neutral), outside "
+                        "the hull model"
+                        if any("hull_contents" in s for s in why) else "") + ".")
     if ch.get("bins_local_free_spring"):
         lines.append("- Bins whose free-spring solve ended below a fixed spring (a local "
                      f"optimum there): {', '.join(ch['bins_local_free_spring'])}.")

@@ -25,7 +25,8 @@ def test_a_paper_spring_optimum_on_the_top_stop_is_verified_there(tmp_path):
     the middle of that range the simulator finds the orbit there (its plate within the top 5 mm
     of the stroke: 0.4961-0.5 m, measured) and the cruise speed to 0.4 % (measured). The mean thrust differs by
     0.97 % (the stop contact: collocation holds z_t at its bound, the simulator books
-    impacts), inside verify's 1 %. Searched from mid-stroke instead (the former start), the
+    impacts), inside verify's 1 %. The schedule still fails verify: its tank holds 2.5 t less
+    water than the hull body was built with (hull_contents). Searched from mid-stroke instead (the former start), the
     plate drifts by about 2e-5 m a period and after 400 periods has no orbit (thrust -0.07 N
     against 1.27 N predicted), a run of about 90 s, not repeated here."""
     import wave_actuator_ocp as wao
@@ -45,3 +46,24 @@ def test_a_paper_spring_optimum_on_the_top_stop_is_verified_there(tmp_path):
     assert sim_lo > 0.99 * stroke and sim_hi <= stroke + 1e-9  # the same orbit: on the stop
     assert c["cruise_speed"]["rel_error"] < 0.01
     assert c["energy_balance"]["ok"]
+    # but on the top stop the tank holds rho A1 (z_t - z_n) = 1025 * 10 * 0.247 = 2.5 t less
+    # water than the hull body (9.3 t, its water at the neutral): outside the hull model
+    hc = c["hull_contents"]
+    assert not hc["ok"] and not rep["passed"]
+    assert hc["rel_error"] == pytest.approx(1025.0 * 10.0 * (hc["mean_zt_m"] - 0.25) / 9310.4,
+                                            rel=1e-3)
+    assert 0.25 < hc["rel_error"] < 0.28
+
+
+def test_a_stiff_springs_orbit_holds_the_bodys_water():
+    """The default boat's optimum (c_t free) keeps the plate within millimetres of the
+    neutral: the hull_contents check passes by a wide margin."""
+    import wave_actuator_ocp as wao
+    from wave_actuator_ocp.ocp.verify import CONTENTS_TOL, hull_contents
+    boat = wao.Boat().with_tank(stiffness=1.0e6)
+    ok = hull_contents(boat, boat.tank.spring_neutral + 0.003)
+    assert ok["ok"] and ok["rel_error"] < 0.1 * CONTENTS_TOL
+    limit = CONTENTS_TOL * boat.hull.mass / (boat.water.density * boat.tank.plate_area)
+    assert hull_contents(boat, boat.tank.spring_neutral + 0.99 * limit)["ok"]
+    assert not hull_contents(boat, boat.tank.spring_neutral - 1.01 * limit)["ok"]
+    assert hull_contents(wao.Boat.paper(), 0.3) is None  # no tank in the paper's hull
