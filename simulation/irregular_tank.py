@@ -47,8 +47,8 @@ from .consistent import (I_SPEED, I_THETA, I_V, I_Z, I_ZD, I_ZT, INERTIAL_QUADRA
                          OUTLET, RTOL, _energies, _InertialIntegrator)
 from .irregular import TimeSchedule, _Forcing, _ramp
 from .laws import Measurements, Policy, ValveLaw
-from .sea_kernel import SeaPoint
 from .result import SimulationResult
+from .sea_kernel import SeaPoint
 
 #: Packed parameters of this simulator's compiled Functions (one call): openings, forcing at
 #: the boat (:data:`models.layout.FORCING`), tank, hyd, blocked flag, surge switch.
@@ -202,6 +202,8 @@ CONTROL_DT = 0.02
 #: Control steps a segment is integrated at most before the law is asked
 #: (:attr:`simulation.consistent._Integrator.max_span`).
 LAW_SPAN_STEPS = 12
+
+
 @lru_cache(maxsize=16)
 def _measure_function(model: ConsistentModel):
     """Compiled (xa, prm :data:`FORCED_PARAMS`) -> [p (Pa), Q_out, Q_in (m^3/s)] of the
