@@ -189,10 +189,15 @@ def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_sp
                  len(cache) + len(coarse_cache))
 
 
+#: A collocated plate within this share of the stroke of a stop rides on it.
+STOP_TOUCH = 1e-6
+
+
 def orbit_start_zt(metrics: dict, stroke: float) -> float | None:
     """The plate position (m) the simulator searches an optimum's periodic orbit from: the
     middle of the collocated orbit's z_t range (``metrics['zt_min_m']``, ``['zt_max_m']``),
-    within the stroke; None without them.
+    within the stroke, or the stop the range touches (within :data:`STOP_TOUCH` of the
+    stroke); None without them.
 
     With a stiff spring the orbit is unique and this only shortens the search. With a weak
     one (the paper's 20 N/m) the plate holds any mean position for hundreds of periods; the
@@ -205,6 +210,11 @@ def orbit_start_zt(metrics: dict, stroke: float) -> float | None:
         return None
     if not (math.isfinite(lo) and math.isfinite(hi)):
         return None
+    touch = STOP_TOUCH * stroke
+    if lo <= touch:  # an orbit on a stop is searched from the stop itself
+        return 0.0
+    if hi >= stroke - touch:
+        return float(stroke)
     return float(min(max(0.5 * (lo + hi), 0.0), stroke))
 
 

@@ -60,7 +60,7 @@ def _asymptote(m: list[float]) -> float | None:
     return m[2] - d2 * d2 / (d2 - d1)
 
 
-def _surge(pair: SchedulePair, u0: float, target: float, zt0: float | None = None) -> dict:
+def _surge(pair: SchedulePair, u0: float, target: float) -> dict:
     """Time-domain surge run from ``u0`` (m/s): 8 linearised time constants at ``target``
     (120-1500 s), extended once (to at most :data:`SURGE_MAX_S`) while the speed still
     changes. ``final_speed_m_s`` is the last period's mean, ``asymptote_m_s`` its Aitken
@@ -73,7 +73,7 @@ def _surge(pair: SchedulePair, u0: float, target: float, zt0: float | None = Non
     duration = float(np.clip(8.0 * tau, 120.0, 1500.0))
     while True:
         sim = simulate(pair.boat, pair.sea, pair.schedule, speed=u0, duration=duration,
-                       sample_dt=max(0.05, duration / 6000.0), zt0=zt0)
+                       sample_dt=max(0.05, duration / 6000.0))
         t, speed = sim.t, sim.outputs["speed"]
         last = sim.summary.get("last_period", {})
         final = float(last.get("speed_mean_m_s", speed[-1]))
@@ -222,7 +222,7 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
     if surge:
         target = checks.get("cruise_speed", {}).get("simulated_m_s", u)
         ends = checks.get("reach", {}).get("reached_speed_m_s", target)
-        sg = _surge(pair, u0, ends if ends > 0.0 else target, zt0)
+        sg = _surge(pair, u0, ends if ends > 0.0 else target)  # the boat as launched
         end = sg["asymptote_m_s"] if sg["asymptote_m_s"] is not None else sg["final_speed_m_s"]
         se = _rel(end, target)
         checks["surge"] = {k: v for k, v in sg.items() if k not in ("t", "speed")}

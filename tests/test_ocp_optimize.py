@@ -134,8 +134,8 @@ def test_cli_optimize_verify_and_tampering(tmp_path, capsys):
     import wave_actuator_ocp.ocp.verify as vmod
     real = vmod._surge
     for tau, counted in ((5000.0, False), (100.0, True)):
-        def fake(pair, u0, target, zt0=None, tau=tau):
-            sg = real(pair, u0, target, zt0)
+        def fake(pair, u0, target, tau=tau):
+            sg = real(pair, u0, target)
             sg.update(settled=False, duration_s=3000.0, time_constant_s=tau,
                       asymptote_m_s=1.5 * target)
             return sg

@@ -10,10 +10,14 @@ import pytest
 from wave_actuator_ocp.ocp.reach import orbit_start_zt
 
 
-def test_the_start_is_the_middle_of_the_predicted_range_within_the_stroke():
+def test_the_start_is_the_middle_of_the_predicted_range_or_the_stop_it_touches():
     assert orbit_start_zt({"zt_min_m": 0.1, "zt_max_m": 0.3}, 0.5) == pytest.approx(0.2)
     assert orbit_start_zt({"zt_min_m": 0.49, "zt_max_m": 0.53}, 0.5) == 0.5
     assert orbit_start_zt({"zt_min_m": -0.03, "zt_max_m": 0.01}, 0.5) == 0.0
+    # a range touching a stop (within 1e-6 of the stroke): the stop itself
+    assert orbit_start_zt({"zt_min_m": -1e-8, "zt_max_m": 0.0034}, 0.5) == 0.0
+    assert orbit_start_zt({"zt_min_m": 0.4975, "zt_max_m": 0.50000001}, 0.5) == 0.5
+    assert orbit_start_zt({"zt_min_m": 1e-5, "zt_max_m": 0.0034}, 0.5) == pytest.approx(0.001705)
     for bad in ({}, {"zt_min_m": 0.1}, {"zt_min_m": None, "zt_max_m": 0.2},
                 {"zt_min_m": math.nan, "zt_max_m": 0.2}, {"zt_min_m": "x", "zt_max_m": 0.2}):
         assert orbit_start_zt(bad, 0.5) is None
@@ -22,13 +26,12 @@ def test_the_start_is_the_middle_of_the_predicted_range_within_the_stroke():
 def test_a_paper_spring_optimum_on_the_top_stop_is_verified_there(tmp_path):
     """The whole tank with the paper's c_t = 20 N/m, H 1.02 m, f 0.202 Hz (a bin of the
     shipped year), 20 intervals: the optimum rides on the top stop (z_t 0.4975-0.5 m). From
-    the middle of that range the simulator finds the orbit there (its plate within the top 5 mm
-    of the stroke: 0.4961-0.5 m, measured) and the cruise speed to 0.4 % (measured). The mean thrust differs by
-    0.97 % (the stop contact: collocation holds z_t at its bound, the simulator books
-    impacts), inside verify's 1 %. The schedule still fails verify: its tank holds 2.5 t less
-    water than the hull body was built with (hull_contents). Searched from mid-stroke instead (the former start), the
-    plate drifts by about 2e-5 m a period and after 400 periods has no orbit (thrust -0.07 N
-    against 1.27 N predicted), a run of about 90 s, not repeated here."""
+    that stop the simulator finds the orbit there (plate 0.4973-0.4998 m, measured): cruise
+    speed to 0.06 %, mean thrust to 0.14 %. The schedule still fails verify: its tank holds
+    2.5 t less water than the hull body was built with (hull_contents). Searched from
+    mid-stroke (the former start), the plate drifts by about 2e-5 m a period and after 400
+    periods has no orbit (thrust -0.07 N against 1.27 N predicted), a run of about 90 s, not
+    repeated here."""
     import wave_actuator_ocp as wao
     from wave_actuator_ocp.ocp.optimize import write_outputs
     from wave_actuator_ocp.ocp.verify import verify
