@@ -24,7 +24,7 @@ run: $(STAMP)
 # The site study of the shipped buoy year (NDBC 44005, 2012): every bin solved with its own
 # spring and with the springs shared by the site (opt-in: 34 bins, about 45 min for their
 # own springs and 45 min for the 44 designs on two workers, then the irregular realisations
-# and the paper's 20 N/m design, whose checks are slow; resumable).
+# and the paper's 20 N/m design, about 4 min; resumable).
 site: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/wave-ocp site --out results/site-study --workers 2
 

@@ -86,19 +86,15 @@ SCAN_RTOL = 1e-6
 
 
 def _net_fn(boat: Boat, sea: SeaState, schedule: PhaseSchedule, tol: float | None = None,
-            guesses: OrbitGuesses | None = None, rtol: float | None = None,
-            zt0: float | None = None):
+            guesses: OrbitGuesses | None = None, rtol: float | None = None):
     """(net(u), its cache): each periodic state started from the nearest one computed before
     (``guesses``, :class:`simulation.consistent.OrbitGuesses`, shared by the scan and the
-    confirmations), the first from the plate position ``zt0`` (m; None: the simulator's
-    default)."""
+    confirmations)."""
     from wave_actuator_ocp.simulation.consistent import periodic_steady_state
     cache: dict[float, float] = {}
     kw = {} if tol is None else {"tol": tol}
     if rtol is not None:
         kw["rtol"] = rtol
-    if zt0 is not None:
-        kw["zt0"] = zt0
     c_t = boat.tank.stiffness
 
     def net(u: float) -> float:
@@ -154,12 +150,9 @@ def surge_end(net, start: float, toward: float, points: int = SCAN_POINTS,
 
 
 def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_speed: float,
-                 start_speed: float = 0.0, points: int = SCAN_POINTS,
-                 zt0: float | None = None) -> Reach:
+                 start_speed: float = 0.0, points: int = SCAN_POINTS) -> Reach:
     """Judge the periodic equilibrium ``periodic_speed`` (m/s) of ``schedule``: stable, and
     reached by the averaged surge from ``start_speed`` (m/s, 0 = rest)? See the module text.
-    ``zt0`` (m): the plate position the periodic states are searched from (the optimum's, see
-    :func:`orbit_start_zt`; None: the simulator's default).
 
     Every periodic state starts from its nearest computed neighbour (one
     :class:`simulation.consistent.OrbitGuesses` for the stability test, the scan and the
@@ -168,9 +161,9 @@ def assess_reach(boat: Boat, sea: SeaState, schedule: PhaseSchedule, periodic_sp
     in 60 period maps (174 before), the same verdict and reached speed."""
     from wave_actuator_ocp.simulation.consistent import OrbitGuesses
     bank = OrbitGuesses()
-    net, cache = _net_fn(boat, sea, schedule, guesses=bank, zt0=zt0)
+    net, cache = _net_fn(boat, sea, schedule, guesses=bank)
     coarse, coarse_cache = _net_fn(boat, sea, schedule, SCAN_TOL, guesses=bank,
-                                   rtol=SCAN_RTOL, zt0=zt0)
+                                   rtol=SCAN_RTOL)
     u_star, u0 = float(periodic_speed), max(float(start_speed), 0.0)
     if not u_star > 0.0:  # no positive equilibrium: reached only by a boat at rest
         return Reach(u_star, u0, 0.0, True, u0 == 0.0, 0)
@@ -226,7 +219,7 @@ def judge_result(result, start_speed: float = 0.0) -> Reach | None:
             and not get_objective(result.objective).fixed_speed):
         return None
     r = assess_reach(result.boat, result.sea, result.schedule, result.cruise_speed_m_s,
-                     start_speed, zt0=orbit_start_zt(result.metrics, result.boat.tank.stroke))
+                     start_speed)
     result.metrics["reach"] = r.as_dict()
     seed = result.metrics.get("check_valve_seed")
     if seed is not None and r.reachable:  # simulated against simulated

@@ -211,10 +211,18 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
         checks["cruise_speed"] = {"simulated_m_s": us, "predicted_m_s": u, "method": how,
                                   "rel_error": ce, "ok": bool(ce <= tolerance)}
     u0 = check_speed("initial_speed_m_s", d.get("initial_speed_m_s", DEFAULT_INITIAL_SPEED))
-    if cruise:
+    outside = contents is not None and not contents["ok"]
+    if outside:  # the boat as launched is not this body: reach and surge are not assessed
+        note = "not assessed: the orbit is outside the hull model (hull_contents)"
+        if cruise:
+            checks["reach"] = {"ok": None, "counted": False, "note": note}
+        if surge:
+            checks["surge"] = {"ok": None, "counted": False, "note": note}
+        surge = False
+    if cruise and not outside:
         from .reach import assess_reach
         target = checks["cruise_speed"]["simulated_m_s"]
-        rc = assess_reach(pair.boat, pair.sea, pair.schedule, target, u0, zt0=zt0)
+        rc = assess_reach(pair.boat, pair.sea, pair.schedule, target, u0)  # as launched
         checks["reach"] = {**rc.as_dict(), "rel_error": _rel(rc.reached_speed_m_s, target),
                            "ok": bool(rc.reachable),
                            "note": "cruise speed: stable and reached from the start" if

@@ -52,7 +52,8 @@ def shared_library(name: str, code: str, cc: str, flags: tuple[str, ...] = ("-O2
     key = hashlib.sha256((code + " ".join(flags) + ca.__version__).encode()).hexdigest()[:16]
     cache = _cache_dir()
     lib = cache / f"{name}_{key}.so"
-    if not lib.exists():
+    tag = cache / f"{name}_{key}.so.sha256"  # the library's digest, written after it
+    if not _intact(lib, tag):  # missing, or damaged (loading a truncated library crashes)
         cache.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=cache) as tmp:
             src = Path(tmp, f"{name}.c")
@@ -60,8 +61,25 @@ def shared_library(name: str, code: str, cc: str, flags: tuple[str, ...] = ("-O2
             out = Path(tmp, lib.name)
             subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", str(out), "-lm"],
                            check=True, capture_output=True, timeout=120)
+            digest = Path(tmp, tag.name)
+            digest.write_text(_sha256(out))
             os.replace(out, lib)  # atomic: concurrent processes never see half a library
+            os.replace(digest, tag)
+        if not _intact(lib, tag):
+            raise OSError(f"the compiled library {lib} does not match its digest")
     return ctypes.CDLL(str(lib))
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _intact(lib: Path, tag: Path) -> bool:
+    """True where ``lib`` exists and its digest is the one ``tag`` holds."""
+    try:
+        return lib.is_file() and tag.read_text().strip() == _sha256(lib)
+    except OSError:
+        return False
 
 
 def c_compiler() -> str | None:

@@ -112,9 +112,9 @@ def _library() -> ctypes.CDLL | None:
         return None
     try:
         dll = shared_library("sea_point", _SOURCE, cc, ("-O3",))
-    except (OSError, subprocess.SubprocessError):  # no build: the numpy sum is used
+        fn = dll.sea_point
+    except (OSError, subprocess.SubprocessError, AttributeError):  # no build: numpy sums
         return None
-    fn = dll.sea_point
     fn.argtypes = [ctypes.c_void_p] * 3
     fn.restype = ctypes.c_int
     return fn

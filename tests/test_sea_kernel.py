@@ -114,3 +114,37 @@ def test_the_segment_lookup_equals_the_last_listed_segment_holding_each_time():
     shuffled = [ordered[i] for i in (3, 0, 5, 1, 6, 2, 4)]
     assert np.array_equal(Segs(shuffled).segment_at(t), loop(shuffled, t))
     assert np.array_equal(Segs([]).segment_at(t), np.full(t.shape, -1))
+
+
+@needs_kernel
+def test_a_damaged_cached_library_is_built_again(tmp_path):
+    """A truncated or zero-filled library in the cache (loading one crashes the process) does
+    not match the digest written beside it: it is built again. Run in fresh processes with
+    their own cache, as a new session would."""
+    import os
+    import subprocess
+    import sys
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    env.pop("WAVE_OCP_NO_JIT", None)
+    probe = ("from wave_actuator_ocp.simulation.sea_kernel import SeaPoint; "
+             "import numpy as np; k = SeaPoint(np.ones(3), np.zeros(3), np.zeros(3), "
+             "np.ones((1, 1, 3)), np.zeros((1, 1, 3))); print(float(k(0.0, 0.0)[0]))")
+
+    def run() -> float:
+        out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
+                             text=True, timeout=120)
+        assert out.returncode == 0, out.stderr[-500:]
+        return float(out.stdout.strip())
+
+    assert run() == pytest.approx(0.0, abs=1e-12)  # sin(0) weighted
+    jit = tmp_path / "wave-actuator-ocp" / "jit"
+    libs = list(jit.glob("sea_point_*.so"))
+    tag = libs[0].with_name(libs[0].name + ".sha256")
+    assert len(libs) == 1 and tag.is_file()
+    good = libs[0].read_bytes()
+    for damaged in (good[:3000], good[: len(good) // 2] + bytes(len(good) - len(good) // 2)):
+        libs[0].write_bytes(damaged)
+        assert run() == pytest.approx(0.0, abs=1e-12)
+        import hashlib
+        assert tag.read_text().strip() == hashlib.sha256(libs[0].read_bytes()).hexdigest()
+        assert libs[0].read_bytes() != damaged

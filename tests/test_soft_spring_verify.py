@@ -33,10 +33,12 @@ def test_a_paper_spring_optimum_on_the_top_stop_is_verified_there(tmp_path):
     periods has no orbit (thrust -0.07 N against 1.27 N predicted), a run of about 90 s, not
     repeated here."""
     import wave_actuator_ocp as wao
-    from wave_actuator_ocp.ocp.optimize import write_outputs
+    from wave_actuator_ocp.ocp.config import OcpConfig
+    from wave_actuator_ocp.ocp.optimize import optimize, write_outputs
     from wave_actuator_ocp.ocp.verify import verify
-    res = wao.optimize(wao.SeaState(1.02, 0.202), wao.Boat().with_tank(stiffness=20.0),
-                       c_t_bounds=(20.0, 20.0), intervals=20)
+    # the optimiser alone (the front door's reach verdict, from mid-stroke, is slow here)
+    res = optimize(wao.Boat().with_tank(stiffness=20.0), wao.SeaState(1.02, 0.202),
+                   OcpConfig(c_t_bounds=(20.0, 20.0), intervals=20))
     assert res.success
     stroke = res.boat.tank.stroke
     lo, hi = res.metrics["zt_min_m"], res.metrics["zt_max_m"]
@@ -49,6 +51,7 @@ def test_a_paper_spring_optimum_on_the_top_stop_is_verified_there(tmp_path):
     assert sim_lo > 0.99 * stroke and sim_hi <= stroke + 1e-9  # the same orbit: on the stop
     assert c["cruise_speed"]["rel_error"] < 0.01
     assert c["energy_balance"]["ok"]
+    assert not c["reach"]["counted"] and "outside the hull model" in c["reach"]["note"]
     # but on the top stop the tank holds rho A1 (z_t - z_n) = 1025 * 10 * 0.247 = 2.5 t less
     # water than the hull body (9.3 t, its water at the neutral): outside the hull model
     hc = c["hull_contents"]
