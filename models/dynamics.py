@@ -322,7 +322,8 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
 
 def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd, wave=None):
     """(p, V_out', V_in') of the exact water-column dynamics; a valve with u = 0 is shut.
-    ``wave`` as :func:`_inertial_terms`."""
+    ``wave`` as :func:`_inertial_terms`; with it (the irregular-sea form) the orifice loss is
+    written one way (:func:`models.tank.orifice_head_loss`)."""
     rho, a1 = boat.water.density, boat.tank.plate_area
     dsg = tank_coefficients(tank)
     cd = dsg.discharge_coefficient
@@ -332,8 +333,9 @@ def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd, wave=None):
     v_out, v_in = COLLOCATED_COLUMNS.get(x5, "V_out"), COLLOCATED_COLUMNS.get(x5, "V_in")
     open_out = ca.if_else(uo > 0, 1.0, 0.0)
     open_in = ca.if_else(ui > 0, 1.0, 0.0)
-    loss_out = open_out * tank_eqs.orifice_head_loss(rho, cd, v_out, uo)
-    loss_in = open_in * tank_eqs.orifice_head_loss(rho, cd, v_in, ui)
+    one_way = wave is not None
+    loss_out = open_out * tank_eqs.orifice_head_loss(rho, cd, v_out, uo, one_way=one_way)
+    loss_in = open_in * tank_eqs.orifice_head_loss(rho, cd, v_in, ui, one_way=one_way)
     h = HYD.unpack(hyd)
     p = tank_eqs.inertial_pressure(dsg, a1, rho, drive, h["m_p"], h["L_out"], h["L_in"],
                                    loss_out, loss_in, open_out, open_in)

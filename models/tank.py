@@ -118,15 +118,18 @@ def hull_frame_force(plate_mass, density: float, plate_area: float, stroke: floa
     return (plate_mass + water_on * density * plate_area * h) * z_ddot
 
 
-def orifice_head_loss(density: float, cd, velocity, opening, floor: float = 1e-9):
-    """rho V^2 / (2 C_dis^2 u^2) (Pa) of a column velocity V >= 0 through an opening u (> 0).
+def orifice_head_loss(density: float, cd, velocity, opening, floor: float = 1e-9,
+                      one_way: bool = False):
+    """rho V|V| / (2 C_dis^2 u^2) (Pa) of a column velocity V through an opening u (> 0).
 
-    A column flows one way only (its check valve shuts at V = 0 and takes a reversal), so
-    V^2 equals V|V| wherever the model is used; V^2 is its analytic continuation past V = 0,
-    where the closure is an event: an integrator step that overshoots the event before it is
-    located meets no kink in the right-hand side (V|V| would reject such steps repeatedly)."""
+    ``one_way``: rho V^2 / (...) instead. A column flows one way only (its check valve shuts
+    at V = 0 and takes a reversal), so the two agree wherever the model is used; V^2 is the
+    analytic continuation past V = 0, where the closure is an event: an integrator step that
+    overshoots the event before it is located meets no kink (with V|V| the irregular-sea
+    simulator rejected such steps again and again, a quarter of its forcing evaluations)."""
     u = ca.fmax(opening, floor)
-    return density * velocity * velocity / (2.0 * cd * cd * u * u)
+    mag = velocity if one_way else ca.fabs(velocity)
+    return density * velocity * mag / (2.0 * cd * cd * u * u)
 
 
 def inertial_pressure(coeffs: TankCoefficients, plate_area: float, density: float, drive, plate_mass,

@@ -171,7 +171,10 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
     cruise = not get_objective(d.get("objective", "speed")).fixed_speed
     u = pair.speed
     from .reach import orbit_start_zt
-    zt0 = orbit_start_zt(m, pair.boat.tank.stroke)  # the orbit the optimum claims
+    # a hull that carries the tank: the orbit the optimum claims is searched where it is
+    # claimed, and hull_contents judges it; else from the launch position (module text)
+    carries = hull_contents(pair.boat, pair.boat.tank.spring_neutral) is not None
+    zt0 = orbit_start_zt(m, pair.boat.tank.stroke) if carries else None
     st = periodic_steady_state(pair.boat, pair.sea, u, pair.schedule, zt0=zt0)
     thrust, drag = st.means["thrust"], float(resistance(pair.boat, u))
     power = st.means["plate_power"]
