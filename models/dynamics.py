@@ -320,10 +320,11 @@ def _inertial_terms(boat: Boat, x5, p, a_out, a_in, theta, speed, u, sea, tank, 
     return xdot, y, drive, dsg
 
 
-def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd, wave=None):
+def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd, wave=None,
+                    one_way: bool = False):
     """(p, V_out', V_in') of the exact water-column dynamics; a valve with u = 0 is shut.
-    ``wave`` as :func:`_inertial_terms`; with it (the irregular-sea form) the orifice loss is
-    written one way (:func:`models.tank.orifice_head_loss`)."""
+    ``wave`` as :func:`_inertial_terms`; ``one_way``: the orifice loss written V^2
+    (:func:`models.tank.orifice_head_loss`, the irregular-sea form's)."""
     rho, a1 = boat.water.density, boat.tank.plate_area
     dsg = tank_coefficients(tank)
     cd = dsg.discharge_coefficient
@@ -333,7 +334,6 @@ def _inertial_solve(boat: Boat, x5, theta, speed, u, sea, tank, hyd, wave=None):
     v_out, v_in = COLLOCATED_COLUMNS.get(x5, "V_out"), COLLOCATED_COLUMNS.get(x5, "V_in")
     open_out = ca.if_else(uo > 0, 1.0, 0.0)
     open_in = ca.if_else(ui > 0, 1.0, 0.0)
-    one_way = wave is not None
     loss_out = open_out * tank_eqs.orifice_head_loss(rho, cd, v_out, uo, one_way=one_way)
     loss_in = open_in * tank_eqs.orifice_head_loss(rho, cd, v_in, ui, one_way=one_way)
     h = HYD.unpack(hyd)
@@ -570,7 +570,8 @@ def _build_forced_inertial(boat: Boat, a1: float) -> ca.Function:
     blocked, surge = ca.SX.sym("blocked"), ca.SX.sym("surge")
     wave, z, z_dot = _forced_wave(forcing)
     x5 = COLLOCATED_COLUMNS.pack(z=z, z_dot=z_dot, zt=s["zt"], V_out=s["V_out"], V_in=s["V_in"])
-    p, a_out, a_in = _inertial_solve(boat, x5, 0.0, s["speed"], u, None, tank, hyd, wave=wave)
+    p, a_out, a_in = _inertial_solve(boat, x5, 0.0, s["speed"], u, None, tank, hyd, wave=wave,
+                                     one_way=True)
     xdot5, y, _, _ = _inertial_terms(boat, x5, p, a_out, a_in, 0.0, s["speed"], u, None, tank,
                                      hyd, blocked, JET_FLOOR, wave=wave)
     u_dot = surge * (y["thrust"] - y["resistance"]) / _surge_mass(boat)

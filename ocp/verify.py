@@ -123,6 +123,13 @@ def _cruise_root(pair: SchedulePair, u: float, net_u: float, zt0: float | None =
     return float(rule_cruise_speed(pair.boat, pair.sea, pair.schedule)[0]), "lowest root"
 
 
+def carries_tank(boat) -> bool:
+    """True for a hull whose BEM body was built with the tank (``tank_depth_m`` in its
+    database) under a tank whose water's inertia is on: where :func:`hull_contents` applies."""
+    depth = getattr(getattr(boat.hull, "db", None), "attrs", {}).get("tank_depth_m")
+    return depth is not None and bool(boat.tank.tank_water_inertia)
+
+
 def hull_contents(boat, zt_mean: float) -> dict | None:
     """The ``hull_contents`` check: the tank water the orbit holds against the hull body's.
 
@@ -131,10 +138,9 @@ def hull_contents(boat, zt_mean: float) -> dict | None:
     holds rho A1 d less (kg). That change must stay within :data:`CONTENTS_TOL` of the body's
     mass: the hull's motion is computed for the body as built (the one-way coupling). None
     for a hull without a tank or a tank without its water's inertia."""
-    depth = getattr(getattr(boat.hull, "db", None), "attrs", {}).get("tank_depth_m")
-    tank = boat.tank
-    if depth is None or not tank.tank_water_inertia:
+    if not carries_tank(boat):
         return None
+    tank = boat.tank
     d = float(zt_mean) - tank.spring_neutral
     dm = boat.water.density * tank.plate_area * d
     share = abs(dm) / float(boat.hull.mass)
@@ -173,8 +179,7 @@ def verify_consistent(pair: SchedulePair, tolerance: float, surge: bool = True) 
     from .reach import orbit_start_zt
     # a hull that carries the tank: the orbit the optimum claims is searched where it is
     # claimed, and hull_contents judges it; else from the launch position (module text)
-    carries = hull_contents(pair.boat, pair.boat.tank.spring_neutral) is not None
-    zt0 = orbit_start_zt(m, pair.boat.tank.stroke) if carries else None
+    zt0 = orbit_start_zt(m, pair.boat.tank.stroke) if carries_tank(pair.boat) else None
     st = periodic_steady_state(pair.boat, pair.sea, u, pair.schedule, zt0=zt0)
     thrust, drag = st.means["thrust"], float(resistance(pair.boat, u))
     power = st.means["plate_power"]
